@@ -1,0 +1,63 @@
+cmake_minimum_required(VERSION 3.25)
+project(asymtre VERSION 0.1.0 DESCRIPTION "ASyMTRe multi-robot coalition formation framework" LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(ASYMTRE_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(ASYMTRE_BUILD_BENCH "Build the Google Benchmark suites" ON)
+option(ASYMTRE_BUILD_FUZZ "Build libFuzzer targets (needs clang)" OFF)
+
+include(GNUInstallDirs)
+
+find_package(nlohmann_json 3.10 CONFIG REQUIRED)
+find_package(Eigen3 3.3 CONFIG REQUIRED)
+find_package(CLI11 CONFIG REQUIRED)
+
+# Helper: one library target per folder, with an asymtre:: alias and the install/export set.
+function(asymtre_library name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
+  add_library(asymtre_${name} ${ARG_SOURCES})
+  add_library(asymtre::${name} ALIAS asymtre_${name})
+  set_target_properties(asymtre_${name} PROPERTIES EXPORT_NAME ${name} OUTPUT_NAME asymtre_${name})
+  target_include_directories(asymtre_${name} PUBLIC
+    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/asymtre>)
+  target_link_libraries(asymtre_${name} PUBLIC ${ARG_PUBLIC_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
+  target_compile_features(asymtre_${name} PUBLIC cxx_std_20)
+  install(TARGETS asymtre_${name} EXPORT asymtreTargets
+    ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+    LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  install(DIRECTORY ${PROJECT_SOURCE_DIR}/${name}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/asymtre/${name}
+    FILES_MATCHING PATTERN "*.hpp")
+endfunction()
+
+add_subdirectory(core)
+add_subdirectory(centralized)
+add_subdirectory(distributed)
+add_subdirectory(compare)
+add_subdirectory(experiments)
+
+if(ASYMTRE_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest CONFIG REQUIRED)
+  include(GoogleTest)
+  add_subdirectory(tests)
+endif()
+
+if(ASYMTRE_BUILD_BENCH)
+  find_package(benchmark CONFIG REQUIRED)
+  add_subdirectory(bench)
+endif()
+
+include(CMakePackageConfigHelpers)
+set(ASYMTRE_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/asymtre)
+install(EXPORT asymtreTargets NAMESPACE asymtre:: DESTINATION ${ASYMTRE_CMAKE_DIR})
+configure_package_config_file(cmake/asymtreConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/asymtreConfig.cmake INSTALL_DESTINATION ${ASYMTRE_CMAKE_DIR})
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/asymtreConfigVersion.cmake
+  COMPATIBILITY SameMajorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/asymtreConfig.cmake
+  ${CMAKE_CURRENT_BINARY_DIR}/asymtreConfigVersion.cmake DESTINATION ${ASYMTRE_CMAKE_DIR})

@@ -1,0 +1,1 @@
+# centralized: targets are added here as the folder gets code.

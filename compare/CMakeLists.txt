@@ -1,0 +1,1 @@
+# compare: targets are added here as the folder gets code.

@@ -1,0 +1,128 @@
+// The scenario as data: information types, sensors, schemas, robot types, robots, task and
+// parameters (DESIGN §2). Plain structs with dense integer ids; everything derived from them
+// (potential solutions, utilities, services) lives in Model (core/problem.hpp).
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace asymtre::core {
+
+using InfoId = int;
+using SensorId = int;
+using SchemaId = int;
+using TypeId = int;
+using RobotIdx = int;
+
+inline constexpr RobotIdx kNoRobot = -1;
+// Information types are kept in 64-bit masks by the enumeration and the services.
+inline constexpr int kMaxInformationTypes = 64;
+
+enum class SchemaKind { PS, CS, MS };
+
+const char* to_string(SchemaKind kind);
+
+struct InformationType {
+  std::string name;
+  std::string description;
+  bool relational = false;  // about another robot (F2, F3): never reused across receivers
+};
+
+// A cost or probability: its number and, when the scenario gave a level name, that name
+// (kept so a scenario written back reads as the one that was loaded).
+struct Quantity {
+  double value = 0.0;
+  std::string level;  // empty when given as a number
+  friend bool operator==(const Quantity&, const Quantity&) = default;
+};
+
+struct Schema {
+  std::string name;
+  SchemaKind kind = SchemaKind::PS;
+  std::vector<SensorId> sensors;               // sorted, unique
+  std::vector<std::vector<InfoId>> inputs;     // OR of AND; {{}} = no inputs. Empty for CS.
+  std::vector<InfoId> outputs;                 // PS and MS. Empty for CS.
+  std::vector<std::pair<InfoId, InfoId>> transfers;  // CS only: (sent, received), sorted by sent
+  Quantity cost;
+  Quantity probability;
+  friend bool operator==(const Schema&, const Schema&) = default;
+};
+
+struct RobotType {
+  std::string name;
+  std::vector<SensorId> sensors;   // sorted, unique
+  std::vector<SchemaId> schemas;   // sorted, unique
+  friend bool operator==(const RobotType&, const RobotType&) = default;
+};
+
+struct SchemaOverride {
+  std::optional<Quantity> cost;
+  std::optional<Quantity> probability;
+  friend bool operator==(const SchemaOverride&, const SchemaOverride&) = default;
+};
+
+struct Robot {
+  std::string id;
+  TypeId type = 0;
+  std::optional<std::pair<double, double>> start;  // for motion planning; unused by the model
+  std::optional<std::pair<double, double>> goal;
+  std::map<SchemaId, SchemaOverride> overrides;
+  friend bool operator==(const Robot&, const Robot&) = default;
+};
+
+struct Timeouts {
+  double reply = 0.75;           // Table III: finite waiting time t for replies
+  double request_window = 10.0;  // Table III: repeat requests for this long, then report failure
+  double confirmation = 4.0;     // Table III: a helper waits this long for a confirmation
+  friend bool operator==(const Timeouts&, const Timeouts&) = default;
+};
+
+struct Parameters {
+  double w = 0.5;                          // Eq. 2 weight of probability against cost
+  int max_to_help = 2;                     // k: distinct receivers per provider
+  std::optional<int> max_coalition_size;   // nullopt = unlimited
+  double coalition_penalty = 0.0;          // lambda per extra coalition member
+  Timeouts timeouts;
+  friend bool operator==(const Parameters&, const Parameters&) = default;
+};
+
+struct Levels {
+  std::map<std::string, double> cost;
+  std::map<std::string, double> probability;
+  // The documented default mapping (DESIGN §3), used when a scenario gives no "levels".
+  static Levels defaults();
+  friend bool operator==(const Levels&, const Levels&) = default;
+};
+
+struct Scenario {
+  std::string name;
+  Levels levels = Levels::defaults();
+  std::vector<InformationType> information;
+  std::vector<std::string> sensors;   // every sensor name used by a schema or a robot type
+  std::vector<Schema> schemas;
+  std::vector<RobotType> robot_types;
+  std::vector<Robot> team;
+  std::vector<SchemaId> task;         // motor schemas every robot must run
+  Parameters parameters;
+
+  // Lookups by name; -1 when absent.
+  InfoId find_information(const std::string& name) const;
+  SensorId find_sensor(const std::string& name) const;
+  SchemaId find_schema(const std::string& name) const;
+  TypeId find_type(const std::string& name) const;
+  RobotIdx find_robot(const std::string& id) const;
+
+  // Effective cost / probability of schema s on robot r (per-robot overrides applied).
+  double cost(RobotIdx r, SchemaId s) const;
+  double probability(RobotIdx r, SchemaId s) const;
+  // True when robot r has schema s pre-programmed and all of its sensors.
+  bool can_run(RobotIdx r, SchemaId s) const;
+
+  friend bool operator==(const Scenario&, const Scenario&) = default;
+};
+
+}  // namespace asymtre::core

@@ -1,0 +1,34 @@
+// Scenario and solution JSON (DESIGN §3) <-> model. Every rejection names the JSON path.
+#pragma once
+
+#include <stdexcept>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "core/model.hpp"
+#include "core/solution.hpp"
+
+namespace asymtre::core {
+
+// Thrown for malformed input only; what() is "PATH: problem" (or "line L, column C: ..." for
+// syntax errors). Never thrown for a well-formed file.
+class InputError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+Scenario scenario_from_json(const nlohmann::json& j);      // throws InputError
+Scenario parse_scenario(const std::string& text);          // throws InputError (incl. syntax)
+Scenario load_scenario(const std::string& path);           // throws InputError (incl. I/O)
+nlohmann::json to_json(const Scenario& s);
+
+// Solution JSON: {"robots": {"r1": {"activate": [...], "receive": [...]}, "r2": null}}.
+// Unknown robot keys / schema / information names are InputErrors; an unknown provider id is
+// kept as kNoRobot so the validator reports it as a violation.
+TeamSolution solution_from_json(const Scenario& s, const nlohmann::json& j);
+TeamSolution parse_solution(const Scenario& s, const std::string& text);
+TeamSolution load_solution(const Scenario& s, const std::string& path);
+nlohmann::json to_json(const Scenario& s, const TeamSolution& solution);
+
+}  // namespace asymtre::core

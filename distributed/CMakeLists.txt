@@ -1,0 +1,1 @@
+# distributed: targets are added here as the folder gets code.

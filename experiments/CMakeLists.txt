@@ -1,0 +1,1 @@
+# experiments: targets are added here as the folder gets code.
