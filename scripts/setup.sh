@@ -1,0 +1,56 @@
+# Shared setup for ./run.sh and ./test.sh: the Debian 12 packages the build needs.
+# Sourced, not executed. Installs only what is missing (apt-get update + install), and is
+# silent when everything is already there. All output goes to stderr so that stdout stays
+# reserved for the command run.sh executes.
+
+ASYMTRE_PACKAGES=(
+  g++ clang cmake ninja-build git pkg-config
+  libgtest-dev libgmock-dev libbenchmark-dev
+  nlohmann-json3-dev libcli11-dev libeigen3-dev
+  libompl-dev libboost-serialization-dev libboost-filesystem-dev
+  libnlopt-cxx-dev cyclonedds-dev cyclonedds-tools
+  gnuplot-nox libclang-rt-14-dev
+)
+
+# Prints the packages of ASYMTRE_PACKAGES that are not installed, one per line.
+asymtre_missing_packages() {
+  local p status
+  for p in "${ASYMTRE_PACKAGES[@]}"; do
+    status=$(dpkg-query -W -f='${Status}' "$p" 2>/dev/null || true)
+    [[ "$status" == "install ok installed" ]] || echo "$p"
+  done
+}
+
+# Installs the missing packages; returns non-zero when that is impossible or fails.
+asymtre_setup() {
+  if ! command -v dpkg-query >/dev/null 2>&1; then
+    echo "setup: dpkg-query not found; this script expects Debian 12. Install the packages listed in scripts/setup.sh by hand." >&2
+    return 1
+  fi
+  local missing
+  mapfile -t missing < <(asymtre_missing_packages)
+  ((${#missing[@]} == 0)) && return 0
+
+  local sudo=()
+  if [[ $(id -u) -ne 0 ]]; then
+    if command -v sudo >/dev/null 2>&1; then
+      sudo=(sudo)
+    else
+      echo "setup: missing packages (${missing[*]}) and neither root nor sudo is available" >&2
+      return 1
+    fi
+  fi
+  echo "setup: installing ${missing[*]}" >&2
+  {
+    "${sudo[@]}" env DEBIAN_FRONTEND=noninteractive apt-get update -q &&
+      "${sudo[@]}" env DEBIAN_FRONTEND=noninteractive apt-get install -y -q "${missing[@]}"
+  } 1>&2 || {
+    echo "setup: apt-get failed while installing: ${missing[*]}" >&2
+    return 1
+  }
+  mapfile -t missing < <(asymtre_missing_packages)
+  if ((${#missing[@]})); then
+    echo "setup: still missing after install: ${missing[*]}" >&2
+    return 1
+  fi
+}

@@ -1,0 +1,59 @@
+#!/usr/bin/env bash
+# Full check on a fresh Debian 12 machine: install what is missing, build the `ci` preset
+# (warnings as errors, ASan + UBSan), run every test, then build and briefly run the fuzzers.
+set -euo pipefail
+cd "$(dirname "${BASH_SOURCE[0]}")"
+source scripts/setup.sh
+asymtre_setup
+
+jobs=$(nproc 2>/dev/null || echo 2)
+start=$SECONDS
+
+echo "test.sh: configure (ci)" >&2
+cmake --preset ci >&2
+echo "test.sh: build (ci, -j$jobs)" >&2
+cmake --build --preset ci -j "$jobs" >&2
+echo "test.sh: ctest (ci)" >&2
+ctest --preset ci --output-on-failure --parallel 2
+
+# Fuzzers: only with clang; a crash (non-zero exit) fails the script.
+fuzz_seconds=${ASYMTRE_FUZZ_SECONDS:-20}
+if command -v clang++ >/dev/null 2>&1; then
+  echo "test.sh: configure + build (fuzz)" >&2
+  cmake --preset fuzz >&2
+  cmake --build --preset fuzz -j "$jobs" >&2
+  shopt -s nullglob
+  fuzzers=()
+  for f in build/fuzz/tests/fuzz/*; do
+    [[ -f "$f" && -x "$f" ]] && fuzzers+=("$f")
+  done
+  if ((${#fuzzers[@]} == 0)); then
+    echo "test.sh: no fuzz targets yet" >&2
+  fi
+  for f in "${fuzzers[@]}"; do
+    name=$(basename "$f")
+    corpus=()
+    # A per-target corpus folder wins over the shared one; the seeds are copied so that
+    # what libFuzzer adds does not land in the source tree.
+    for c in "tests/fuzz/corpus/$name" "tests/fuzz/corpus/${name%_fuzz}" tests/fuzz/corpus; do
+      if [[ -d "$c" ]]; then
+        work="build/fuzz/corpus-$name"
+        mkdir -p "$work"
+        find "$c" -maxdepth 1 -type f -exec cp -f {} "$work"/ \;
+        corpus=("$work")
+        break
+      fi
+    done
+    echo "test.sh: fuzz $name for ${fuzz_seconds}s" >&2
+    if ! "$f" -max_total_time="$fuzz_seconds" -timeout=10 -rss_limit_mb=2048 \
+        -artifact_prefix="build/fuzz/" "${corpus[@]}" >"build/fuzz/$name.log" 2>&1; then
+      echo "test.sh: fuzzer $name failed; last lines of build/fuzz/$name.log:" >&2
+      tail -n 40 "build/fuzz/$name.log" >&2
+      exit 1
+    fi
+  done
+else
+  echo "test.sh: clang++ not found, fuzzers skipped" >&2
+fi
+
+echo "test.sh: all passed in $((SECONDS - start))s" >&2
