@@ -12,9 +12,21 @@ option(ASYMTRE_BUILD_FUZZ "Build libFuzzer targets (needs clang)" OFF)
 
 include(GNUInstallDirs)
 
-find_package(nlohmann_json 3.10 CONFIG REQUIRED)
-find_package(Eigen3 3.3 CONFIG REQUIRED)
-find_package(CLI11 CONFIG REQUIRED)
+# find_package for a dependency of an installed target; also written into asymtreConfig.cmake
+# so that find_package(asymtre) finds it for the consumer. Use it instead of find_package for
+# any package an asymtre_library links.
+macro(asymtre_find_dependency name)
+  find_package(${name} ${ARGN})
+  set(_asymtre_dep_args ${ARGN})
+  list(REMOVE_ITEM _asymtre_dep_args REQUIRED)
+  list(JOIN _asymtre_dep_args " " _asymtre_dep_args)
+  set_property(GLOBAL APPEND PROPERTY ASYMTRE_CONFIG_DEPENDENCIES
+    "find_dependency(${name} ${_asymtre_dep_args})")
+endmacro()
+
+asymtre_find_dependency(nlohmann_json 3.10 CONFIG REQUIRED)
+asymtre_find_dependency(Eigen3 3.3 CONFIG REQUIRED)
+asymtre_find_dependency(CLI11 CONFIG REQUIRED)
 
 # Helper: one library target per folder, with an asymtre:: alias and the install/export set.
 function(asymtre_library name)
@@ -53,6 +65,9 @@ if(ASYMTRE_BUILD_BENCH)
 endif()
 
 include(CMakePackageConfigHelpers)
+get_property(_asymtre_deps GLOBAL PROPERTY ASYMTRE_CONFIG_DEPENDENCIES)
+list(REMOVE_DUPLICATES _asymtre_deps)
+list(JOIN _asymtre_deps "\n" ASYMTRE_CONFIG_DEPENDENCIES)
 set(ASYMTRE_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/asymtre)
 install(EXPORT asymtreTargets NAMESPACE asymtre:: DESTINATION ${ASYMTRE_CMAKE_DIR})
 configure_package_config_file(cmake/asymtreConfig.cmake.in

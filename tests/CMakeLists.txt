@@ -10,3 +10,14 @@ function(asymtre_test_suite name)
 endfunction()
 
 add_subdirectory(core)
+
+# The installed package works for a project outside the tree: install into a temporary prefix,
+# then configure, build and run tests/consumer against it (with this build's compiler flags).
+add_test(NAME package.consumer COMMAND ${CMAKE_COMMAND}
+  -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+  -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer -DGENERATOR=${CMAKE_GENERATOR}
+  -DCXX_COMPILER=${CMAKE_CXX_COMPILER} -DBUILD_TYPE=${CMAKE_BUILD_TYPE}
+  -DCXX_FLAGS=${CMAKE_CXX_FLAGS} -DEXE_LINKER_FLAGS=${CMAKE_EXE_LINKER_FLAGS}
+  -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)
+set_tests_properties(package.consumer PROPERTIES TIMEOUT 600
+  ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
