@@ -1,5 +1,9 @@
 asymtre_library(core
   SOURCES
+    builder.cpp
     model.cpp
+    problem.cpp
+    solution.cpp
+    validator.cpp
     random.cpp
   PUBLIC_DEPS nlohmann_json::nlohmann_json Eigen3::Eigen)

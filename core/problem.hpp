@@ -50,8 +50,8 @@ class Problem {
   const std::vector<ReceivedItem>& items() const { return items_; }
   int find_item(const ReceivedItem& item) const;  // -1 when absent
 
-  // Potential solutions of robot r (shared by robots of one type), sorted by decreasing
-  // local_utility, ties by (activate, receive) lexicographically.
+  // Potential solutions of robot r, shared by robots of one type, in a canonical order: fewer
+  // received items first, then (activate, receive) lexicographically.
   const std::vector<PotentialSolution>& potential(RobotIdx r) const;
   // Sum of U over the solution's own activations on r.
   double local_utility(RobotIdx r, int solution) const;

@@ -1,4 +1,5 @@
 asymtre_test_suite(core
   SOURCES
+    problem_test.cpp
     random_test.cpp
   DEPS asymtre::core)

@@ -1,0 +1,271 @@
+#include "core/validator.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <set>
+#include <sstream>
+
+namespace asymtre::core {
+
+namespace {
+
+std::uint64_t bit(InfoId i) { return std::uint64_t{1} << i; }
+
+class Checker {
+ public:
+  Checker(const Problem& p, const TeamSolution& sol, Evaluation& ev) : p_(p), s_(p.scenario()), sol_(sol), ev_(ev) {}
+
+  void run() {
+    const int n = p_.size();
+    if (static_cast<int>(sol_.robots.size()) != n) {
+      add(violation::kWrongSize, kNoRobot,
+          "solution lists " + std::to_string(sol_.robots.size()) + " robots, the team has " + std::to_string(n));
+      return;
+    }
+    own_.assign(static_cast<std::size_t>(n), -1);
+    for (RobotIdx r = 0; r < n; ++r)
+      if (const auto& a = at(r)) own_[static_cast<std::size_t>(r)] = check_robot(r, *a);
+    for (RobotIdx r = 0; r < n; ++r)
+      if (const auto& a = at(r)) check_providers(r, *a);
+    check_team();
+  }
+
+ private:
+  const std::optional<Assignment>& at(RobotIdx r) const { return sol_.robots[static_cast<std::size_t>(r)]; }
+  const std::string& id(RobotIdx r) const { return s_.team[static_cast<std::size_t>(r)].id; }
+  const std::string& info(InfoId i) const { return s_.information[static_cast<std::size_t>(i)].name; }
+  const Schema& schema(SchemaId c) const { return s_.schemas[static_cast<std::size_t>(c)]; }
+
+  void add(const char* kind, RobotIdx r, std::string msg) {
+    ev_.violations.push_back({kind, r, r == kNoRobot ? std::move(msg) : id(r) + ": " + msg});
+  }
+
+  // Checks r's own assignment; returns its potential-solution index or -1.
+  int check_robot(RobotIdx r, const Assignment& a) {
+    const RobotType& type = s_.robot_types[static_cast<std::size_t>(s_.team[static_cast<std::size_t>(r)].type)];
+    bool ok = true;
+    for (SchemaId c : a.activate) {
+      const Schema& sc = schema(c);
+      if (sc.kind == SchemaKind::CS || !std::binary_search(type.schemas.begin(), type.schemas.end(), c)) {
+        add(violation::kSchemaNotOnRobot, r,
+            sc.kind == SchemaKind::CS ? sc.name + " is a CS; transfers are listed under receive"
+                                      : sc.name + " is not pre-programmed on type " + type.name);
+        ok = false;
+        continue;
+      }
+      for (SensorId e : sc.sensors)
+        if (!std::binary_search(type.sensors.begin(), type.sensors.end(), e)) {
+          add(violation::kSensorMissing, r, sc.name + " needs sensor " + s_.sensors[static_cast<std::size_t>(e)]);
+          ok = false;
+        }
+    }
+    std::uint64_t have = 0;
+    for (const Receipt& rc : a.receive) {
+      const Schema& cs = schema(rc.item.via);
+      const auto tr = std::make_pair(rc.item.sent, rc.item.info);
+      if (cs.kind != SchemaKind::CS || std::find(cs.transfers.begin(), cs.transfers.end(), tr) == cs.transfers.end()) {
+        add(violation::kBadTransfer, r, cs.name + " does not transfer " + info(rc.item.sent) + " as " + info(rc.item.info));
+        ok = false;
+        continue;
+      }
+      if (!p_.can_run(r, rc.item.via)) {
+        add(violation::kCsUnavailable, r, "cannot run " + cs.name + " to receive " + info(rc.item.info));
+        ok = false;
+      }
+      have |= bit(rc.item.info);
+    }
+    if (!ok) return -1;
+    // Fixpoint from the received items: every activation must become satisfiable.
+    std::vector<SchemaId> pending = a.activate;
+    bool progress = true;
+    while (progress && !pending.empty()) {
+      progress = false;
+      for (auto it = pending.begin(); it != pending.end();) {
+        const Schema& sc = schema(*it);
+        const bool sat = std::any_of(sc.inputs.begin(), sc.inputs.end(), [&](const std::vector<InfoId>& alt) {
+          return std::all_of(alt.begin(), alt.end(), [&](InfoId x) { return (have & bit(x)) != 0; });
+        });
+        if (sat) {
+          for (InfoId x : sc.outputs) have |= bit(x);
+          it = pending.erase(it);
+          progress = true;
+        } else {
+          ++it;
+        }
+      }
+    }
+    for (SchemaId c : pending)
+      add(violation::kMissingInput, r, schema(c).name + " has no input alternative satisfied without a cycle");
+    for (SchemaId m : s_.task)
+      if (std::find(a.activate.begin(), a.activate.end(), m) == a.activate.end()) {
+        add(violation::kTaskNotCovered, r, "task motor schema " + schema(m).name + " is not activated");
+        ok = false;
+      }
+    if (!pending.empty() || !ok) return -1;
+    const int k = find_potential(p_, r, a);
+    if (k < 0) {
+      add(violation::kNotMinimal, r, "the activations and received items are not a minimal potential solution");
+      return -1;
+    }
+    if (!a.receive.empty() && p_.self_sufficient(r))
+      add(violation::kSelfSufficientReceives, r, "is self-sufficient but receives information");
+    return k;
+  }
+
+  void check_providers(RobotIdx r, const Assignment& a) {
+    const int n = p_.size();
+    for (const Receipt& rc : a.receive) {
+      const int item = p_.find_item(rc.item);
+      if (item < 0) continue;  // already reported as bad_transfer
+      if (rc.from < 0 || rc.from >= n) {
+        add(violation::kUnknownProvider, r, "receives " + info(rc.item.info) + " from an unknown robot");
+        continue;
+      }
+      if (rc.from == r) {
+        add(violation::kSelfProvider, r, "lists itself as provider of " + info(rc.item.info));
+        continue;
+      }
+      if (!service(rc.from, item)) {
+        add(violation::kProviderCannotProduce, r,
+            id(rc.from) + " cannot provide " + info(rc.item.sent) + " via " + schema(rc.item.via).name);
+        continue;
+      }
+      edges_.emplace(rc.from, r);
+    }
+  }
+
+  // The provider's service, from its own (possibly invalid or failed) assignment.
+  std::optional<Service> service(RobotIdx from, int item) const {
+    const int k = own_[static_cast<std::size_t>(from)];
+    const auto& a = at(from);
+    if (k >= 0 || !a) return p_.service(from, k, item);
+    std::uint64_t have = 0;
+    for (SchemaId c : a->activate)
+      for (InfoId x : schema(c).outputs) have |= bit(x);
+    for (const Receipt& rc : a->receive) have |= bit(rc.item.info);
+    std::uint64_t reusable = 0;
+    for (std::size_t x = 0; x < s_.information.size(); ++x)
+      if (!s_.information[x].relational) reusable |= have & bit(static_cast<InfoId>(x));
+    return p_.service_for(from, reusable, item);
+  }
+
+  void check_team() {
+    const int n = p_.size();
+    std::vector<std::vector<RobotIdx>> out(static_cast<std::size_t>(n));
+    for (auto [from, to] : edges_) out[static_cast<std::size_t>(from)].push_back(to);
+    for (RobotIdx p = 0; p < n; ++p) {
+      const auto& receivers = out[static_cast<std::size_t>(p)];
+      if (static_cast<int>(receivers.size()) > s_.parameters.max_to_help) {
+        std::string list;
+        for (RobotIdx r : receivers) list += (list.empty() ? "" : ", ") + id(r);
+        add(violation::kKExceeded, p,
+            "provides to " + std::to_string(receivers.size()) + " robots (" + list + "), max_to_help is " +
+                std::to_string(s_.parameters.max_to_help));
+      }
+    }
+    check_cycles(out);
+    // Coalitions: weakly connected components of the helps graph.
+    std::vector<int> parent(static_cast<std::size_t>(n));
+    std::iota(parent.begin(), parent.end(), 0);
+    auto find = [&](int x) {
+      while (parent[static_cast<std::size_t>(x)] != x) x = parent[static_cast<std::size_t>(x)] = parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(x)])];
+      return x;
+    };
+    for (auto [a, b] : edges_) parent[static_cast<std::size_t>(find(a))] = find(b);
+    std::vector<int> index(static_cast<std::size_t>(n), -1);
+    ev_.coalition.assign(static_cast<std::size_t>(n), -1);
+    for (int r = 0; r < n; ++r) {
+      int& c = index[static_cast<std::size_t>(find(r))];
+      if (c < 0) {
+        c = static_cast<int>(ev_.coalition_size.size());
+        ev_.coalition_size.push_back(0);
+      }
+      ev_.coalition[static_cast<std::size_t>(r)] = c;
+      ++ev_.coalition_size[static_cast<std::size_t>(c)];
+    }
+    if (const auto cap = s_.parameters.max_coalition_size) {
+      std::vector<char> reported(ev_.coalition_size.size(), 0);
+      for (int r = 0; r < n; ++r) {
+        const int c = ev_.coalition[static_cast<std::size_t>(r)];
+        if (ev_.coalition_size[static_cast<std::size_t>(c)] > *cap && !reported[static_cast<std::size_t>(c)]) {
+          reported[static_cast<std::size_t>(c)] = 1;
+          add(violation::kCoalitionTooLarge, r,
+              "is in a coalition of " + std::to_string(ev_.coalition_size[static_cast<std::size_t>(c)]) +
+                  " robots, max_coalition_size is " + std::to_string(*cap));
+        }
+      }
+    }
+  }
+
+  void check_cycles(const std::vector<std::vector<RobotIdx>>& out) {
+    const int n = p_.size();
+    std::vector<int> state(static_cast<std::size_t>(n), 0);  // 0 new, 1 on stack, 2 done
+    std::vector<RobotIdx> stack;
+    auto dfs = [&](auto&& self, RobotIdx v) -> void {
+      state[static_cast<std::size_t>(v)] = 1;
+      stack.push_back(v);
+      for (RobotIdx w : out[static_cast<std::size_t>(v)]) {
+        if (state[static_cast<std::size_t>(w)] == 1) {
+          std::string cyc;
+          for (auto it = std::find(stack.begin(), stack.end(), w); it != stack.end(); ++it) cyc += id(*it) + " -> ";
+          add(violation::kCycle, w, "depends on itself: " + cyc + id(w));
+        } else if (state[static_cast<std::size_t>(w)] == 0) {
+          self(self, w);
+        }
+      }
+      stack.pop_back();
+      state[static_cast<std::size_t>(v)] = 2;
+    };
+    for (RobotIdx v = 0; v < n; ++v)
+      if (state[static_cast<std::size_t>(v)] == 0) dfs(dfs, v);
+  }
+
+  const Problem& p_;
+  const Scenario& s_;
+  const TeamSolution& sol_;
+  Evaluation& ev_;
+  std::vector<int> own_;
+  std::set<std::pair<RobotIdx, RobotIdx>> edges_;  // provider -> receiver, distinct
+};
+
+}  // namespace
+
+Evaluation evaluate(const Problem& problem, const TeamSolution& solution) {
+  Evaluation ev;
+  Checker(problem, solution, ev).run();
+  ev.valid = ev.violations.empty();
+  if (!ev.valid) return ev;
+  const Scenario& s = problem.scenario();
+  const int n = problem.size();
+  ev.robot_quality.assign(static_cast<std::size_t>(n), 0.0);
+  double total = 0.0;
+  for (RobotIdx r = 0; r < n; ++r) {
+    const auto& a = solution.robots[static_cast<std::size_t>(r)];
+    if (!a) continue;
+    ++ev.solved;
+    double q = 0.0;
+    for (SchemaId c : a->activate) q += problem.utility(r, c);
+    for (const Receipt& rc : a->receive) {
+      const auto& pa = solution.robots[static_cast<std::size_t>(rc.from)];
+      const int own = pa ? find_potential(problem, rc.from, *pa) : -1;
+      q += problem.service(rc.from, own, problem.find_item(rc.item))->utility;
+    }
+    const int size = ev.coalition_size[static_cast<std::size_t>(ev.coalition[static_cast<std::size_t>(r)])];
+    q = std::max(0.0, q - s.parameters.coalition_penalty * (size - 1));
+    ev.robot_quality[static_cast<std::size_t>(r)] = q;
+    total += q;
+  }
+  ev.quality = n > 0 ? total / n : 0.0;
+  ev.success = ev.solved == n;
+  return ev;
+}
+
+int compare(const Evaluation& a, const Evaluation& b) {
+  if (a.valid != b.valid) return a.valid ? 1 : -1;
+  if (a.solved != b.solved) return a.solved > b.solved ? 1 : -1;
+  if (std::fabs(a.quality - b.quality) <= kQualityTolerance) return 0;
+  return a.quality > b.quality ? 1 : -1;
+}
+
+}  // namespace asymtre::core
