@@ -2,4 +2,5 @@ asymtre_test_suite(core
   SOURCES
     problem_test.cpp
     random_test.cpp
+    validator_test.cpp
   DEPS asymtre::core)
