@@ -1,1 +1,6 @@
-# experiments: targets are added here as the folder gets code.
+# Reusable command code (method registry, JSON reports) and the `asymtre` CLI.
+asymtre_library(experiments
+  SOURCES
+    methods.cpp
+    report.cpp
+  PUBLIC_DEPS asymtre::core)

@@ -1,0 +1,45 @@
+#include "experiments/methods.hpp"
+
+#include <algorithm>
+#include <stdexcept>
+#include <utility>
+
+namespace asymtre::experiments {
+
+void MethodRegistry::add(Method method) {
+  if (method.name.empty()) throw std::logic_error("MethodRegistry::add: empty method name");
+  if (!method.run) throw std::logic_error("MethodRegistry::add: method \"" + method.name + "\" has no function");
+  if (find(method.name)) throw std::logic_error("MethodRegistry::add: duplicate method \"" + method.name + "\"");
+  methods_.push_back(std::move(method));
+}
+
+const Method* MethodRegistry::find(const std::string& name) const {
+  for (const Method& m : methods_)
+    if (m.name == name) return &m;
+  return nullptr;
+}
+
+std::vector<std::string> MethodRegistry::names() const {
+  std::vector<std::string> out;
+  out.reserve(methods_.size());
+  for (const Method& m : methods_) out.push_back(m.name);
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+void register_builtin_methods(MethodRegistry& registry) {
+  // One line per method, e.g.
+  //   registry.add({"central", "anytime ASyMTRe search on one node", &run_central});
+  (void)registry;
+}
+
+const MethodRegistry& builtin_methods() {
+  static const MethodRegistry registry = [] {
+    MethodRegistry r;
+    register_builtin_methods(r);
+    return r;
+  }();
+  return registry;
+}
+
+}  // namespace asymtre::experiments
