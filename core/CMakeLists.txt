@@ -6,4 +6,7 @@ asymtre_library(core
     solution.cpp
     validator.cpp
     random.cpp
+    scenario_io.cpp
+    builtin_scenarios.cpp
+    generator.cpp
   PUBLIC_DEPS nlohmann_json::nlohmann_json Eigen3::Eigen)

@@ -18,6 +18,11 @@ class InputError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// Strict JSON text parsing shared by every reader: syntax errors become "line L, column C: ..."
+// and duplicate object keys (which nlohmann would silently merge) "PATH: duplicate key".
+nlohmann::json parse_json_text(const std::string& text);   // throws InputError
+std::string read_text_file(const std::string& path);       // throws InputError "PATH: cannot open"
+
 Scenario scenario_from_json(const nlohmann::json& j);      // throws InputError
 Scenario parse_scenario(const std::string& text);          // throws InputError (incl. syntax)
 Scenario load_scenario(const std::string& path);           // throws InputError (incl. I/O)
