@@ -1,1 +1,7 @@
-# distributed: targets are added here as the folder gets code.
+asymtre_library(distributed
+  SOURCES
+    event_queue.cpp
+    network.cpp
+    simulator.cpp
+    wire.cpp
+  PUBLIC_DEPS asymtre::core)

@@ -1,0 +1,96 @@
+// The runtime interface protocol agents are written against. An agent is a state machine that
+// only sees virtual or wall-clock time, its own id, a message pipe and timers; it never sees the
+// transport. Two runtimes implement it: the deterministic simulator (simulator.hpp) and, later,
+// the DDS runtime (one OS process per robot). The same agent code runs on both.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <functional>
+#include <limits>
+#include <span>
+#include <vector>
+
+#include "core/random.hpp"
+
+namespace asymtre::distributed {
+
+// Integer time ticks; 1 tick = 1 microsecond. Integers keep event ordering exact and traces
+// byte-identical across platforms (no floating-point time comparisons).
+using Time = std::int64_t;
+inline constexpr Time kTicksPerSecond = 1'000'000;
+inline constexpr Time kForever = std::numeric_limits<Time>::max();
+
+// Seconds -> ticks, rounded to the nearest tick (paper timeouts such as 0.75 s are exact).
+inline Time seconds(double s) { return static_cast<Time>(std::llround(s * kTicksPerSecond)); }
+inline constexpr Time microseconds(std::int64_t us) { return us; }
+inline constexpr Time milliseconds(std::int64_t ms) { return ms * 1000; }
+inline constexpr double to_seconds(Time t) {
+  return static_cast<double>(t) / static_cast<double>(kTicksPerSecond);
+}
+
+// Robots are numbered 0..n-1 inside a runtime; kBroadcast stands for "everyone" in traces.
+using RobotId = int;
+inline constexpr RobotId kBroadcast = -1;
+
+// Opaque timer handle. 0 is never returned by schedule(), so it can mean "no timer".
+using TimerId = std::uint64_t;
+inline constexpr TimerId kNoTimer = 0;
+
+using Bytes = std::vector<std::uint8_t>;
+
+// What an agent may do. All calls are made from inside an agent callback (start, on_message,
+// a timer, on_revive); the runtime is single-threaded from the agent's point of view, so agents
+// need no locking.
+class Runtime {
+ public:
+  virtual ~Runtime() = default;
+
+  // Current time in ticks (virtual time in the simulator, monotonic wall clock on robots).
+  virtual Time now() const = 0;
+  // This robot's id.
+  virtual RobotId self() const = 0;
+
+  // Sends to every other robot on the shared medium (the paper's protocol broadcasts).
+  // Best effort: a message can be delayed, lost, or reach only some robots.
+  virtual void broadcast(Bytes bytes) = 0;
+  // Sends to one robot. Same medium and the same best-effort semantics as broadcast; sending to
+  // yourself or to an id outside the team is an agent bug and the message is dropped.
+  virtual void send(RobotId to, Bytes bytes) = 0;
+
+  // Runs `fn` once after `delay` ticks (>= 0). Timers with the same due time fire in the order
+  // they were scheduled. Timers die with the robot: a robot that dies never sees the timers it
+  // scheduled before dying, even after revival.
+  virtual TimerId schedule(Time delay, std::function<void()> fn) = 0;
+  // Cancels a pending timer. Returns false (and does nothing) for a timer that already fired,
+  // was already cancelled, or was never issued — handles are always safe to pass.
+  virtual bool cancel(TimerId timer) = 0;
+
+  // This robot's own random stream, derived from the trial's master seed and the robot id, so
+  // an agent's random choices (back-off, tie breaks) are reproducible and independent of others.
+  virtual core::Rng& rng() = 0;
+};
+
+// A protocol participant. The runtime owns the event loop and calls these; an agent acts only
+// through the Runtime it is given (keep the reference: it stays valid for the agent's lifetime
+// in that runtime).
+class Agent {
+ public:
+  virtual ~Agent() = default;
+
+  // Called once when the robot starts (time 0 unless the runtime staggers starts).
+  virtual void start(Runtime& runtime) = 0;
+  // A message from robot `from`. `bytes` is only valid during the call: copy what you keep.
+  // Bytes come from the network: decode them defensively (wire.hpp never throws or crashes).
+  virtual void on_message(RobotId from, std::span<const std::uint8_t> bytes) = 0;
+  // Called when a dead robot comes back (simulated robot death/revival). The agent's object
+  // survives death, but its pending timers were dropped and messages sent to it while it was
+  // dead were lost. The default calls start() again (the agent should reset its negotiation
+  // state there); override to model a robot that resumes with its memory.
+  virtual void on_revive(Runtime& runtime) { start(runtime); }
+  // Called once when the runtime shuts down (end of a simulation), for final bookkeeping.
+  // Messages sent and timers scheduled from here are ignored.
+  virtual void on_stop() {}
+};
+
+}  // namespace asymtre::distributed

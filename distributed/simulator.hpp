@@ -1,0 +1,152 @@
+// Deterministic simulated runtime: hosts N agents, one simulated Runtime per robot, on the
+// shared broadcast medium of network.hpp, in virtual time driven by an EventQueue.
+//
+// Determinism: every random draw comes from streams derived from SimulatorOptions::seed via
+// core::derive_seed — one per robot (Runtime::rng(), path {kRobotStream, robot}) and one per
+// directed link (loss and jitter, path {kLinkStream, from, to}). Same seed, options and agents
+// give the same events in the same order, hence identical traces.
+//
+// Robot death (NetworkOptions::outages): a dead robot does not send (its calls are ignored),
+// receive (messages in flight to it are dropped, even if it revives before they arrive), or
+// fire timers (timers it scheduled before dying are dropped for good). A message it handed to
+// the medium before dying is already committed and still goes out. On revival the agent gets
+// Agent::on_revive (default: start() again); a robot dead at its start time is started when it
+// first comes back.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "distributed/event_queue.hpp"
+#include "distributed/network.hpp"
+#include "distributed/runtime.hpp"
+
+namespace asymtre::distributed {
+
+// Stream ids for core::derive_seed (first path element).
+inline constexpr std::uint64_t kRobotStream = 1;
+inline constexpr std::uint64_t kLinkStream = 2;
+
+struct SimulatorOptions {
+  std::uint64_t seed = 0;     // the trial's master seed
+  NetworkOptions network;
+  // Start time of each robot (the protocol's robot ordering can be staggered here); empty =
+  // every robot starts at 0. Robots starting at the same time start in id order.
+  std::vector<Time> start_times;
+
+  std::string validate() const;               // field-independent checks
+  std::string validate(int team_size) const;  // plus ids and sizes against the team
+};
+
+enum class TraceKind { Send, Deliver, Drop, Die, Revive };
+enum class DropReason { None, Loss, ReceiverDead, BadDestination };
+std::string_view to_string(TraceKind kind);
+std::string_view to_string(DropReason reason);
+
+// One observable network event, for JSONL traces and golden-trace tests.
+//  Send:    `from` handed `size` bytes to the medium at `time`; `to` = destination or kBroadcast.
+//  Deliver: `to` received it from `from` (Agent::on_message runs right after the hook).
+//  Drop:    the copy for `to` was lost (reason Loss, recorded at send time), `to` was dead
+//           (ReceiverDead, at send or arrival time) or `to` was not a valid destination.
+//  Die / Revive: robot `from` died / came back (to = kBroadcast, no bytes).
+struct TraceRecord {
+  Time time = 0;
+  TraceKind kind = TraceKind::Send;
+  RobotId from = kBroadcast;
+  RobotId to = kBroadcast;
+  std::size_t size = 0;
+  std::span<const std::uint8_t> bytes;  // valid only during the hook call
+  DropReason reason = DropReason::None;
+};
+using TraceHook = std::function<void(const TraceRecord&)>;
+
+struct RobotStats {
+  std::uint64_t messages_sent = 0;      // broadcasts and unicasts handed to the medium
+  std::uint64_t bytes_sent = 0;         // payload bytes of those
+  std::uint64_t messages_received = 0;
+  std::uint64_t bytes_received = 0;
+  std::uint64_t messages_lost = 0;      // copies addressed to this robot that were lost
+  std::uint64_t timers_fired = 0;
+  std::uint64_t deaths = 0;
+};
+
+struct SimulationSummary {
+  StopReason reason = StopReason::Quiet;  // of the last run() call
+  Time final_time = 0;
+  std::uint64_t events_executed = 0;      // over the simulator's lifetime
+  std::uint64_t messages_sent = 0;
+  std::uint64_t bytes_sent = 0;
+  std::uint64_t deliveries = 0;
+  std::uint64_t losses = 0;               // dropped by loss_probability
+  std::uint64_t dead_drops = 0;           // dropped because the receiver was dead
+  Time medium_busy = 0;                   // total airtime
+  std::vector<RobotStats> robots;
+};
+
+class Simulator {
+ public:
+  // Throws std::invalid_argument with the validate() message for invalid options (bad
+  // configuration is a user error; call options.validate() first for a non-throwing check).
+  explicit Simulator(SimulatorOptions options);
+  ~Simulator();
+  Simulator(const Simulator&) = delete;
+  Simulator& operator=(const Simulator&) = delete;
+
+  // Adds robot number size(); only before the first run().
+  RobotId add_agent(std::unique_ptr<Agent> agent);
+  template <class A, class... Args>
+  A& emplace_agent(Args&&... args) {
+    auto owned = std::make_unique<A>(std::forward<Args>(args)...);
+    A& ref = *owned;
+    add_agent(std::move(owned));
+    return ref;
+  }
+  int size() const { return static_cast<int>(robots_.size()); }
+  Agent& agent(RobotId id);
+  Runtime& runtime(RobotId id);
+  bool alive(RobotId id) const;
+
+  // Called for every TraceRecord, in time order.
+  void set_trace(TraceHook hook) { trace_ = std::move(hook); }
+
+  // The first call checks the team-dependent options (throws std::invalid_argument), schedules
+  // the outages and starts the agents. Can be called again to continue (e.g. in time slices).
+  SimulationSummary run(const RunLimits& limits = {});
+  // Calls Agent::on_stop on every robot once; afterwards sends and timers are ignored.
+  void stop();
+
+  SimulationSummary summary() const;
+  Time now() const { return queue_.now(); }
+  // For harness-level events (e.g. injecting a sensor failure at a given time).
+  EventQueue& events() { return queue_; }
+
+ private:
+  class RobotRuntime;
+  friend class RobotRuntime;
+
+  void begin();
+  void transmit(RobotId from, RobotId to, Bytes bytes);
+  void die(RobotId id);
+  void revive(RobotId id);
+  void emit(const TraceRecord& record) {
+    if (trace_) trace_(record);
+  }
+  core::Rng& link_rng(RobotId from, RobotId to);
+
+  SimulatorOptions options_;
+  EventQueue queue_;
+  Medium medium_;
+  std::vector<std::unique_ptr<RobotRuntime>> robots_;
+  std::vector<core::Rng> links_;  // n*n, row = sender; created in begin()
+  TraceHook trace_;
+  SimulationSummary totals_;
+  bool begun_ = false;
+  bool stopped_ = false;
+};
+
+}  // namespace asymtre::distributed
