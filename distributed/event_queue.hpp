@@ -44,7 +44,7 @@ struct RunLimits {
   // At most this many events in this call.
   std::uint64_t max_events = UINT64_MAX;
   // Checked after every event; run() returns as soon as it yields true.
-  std::function<bool()> stop_when;
+  std::function<bool()> stop_when = nullptr;
 };
 
 enum class StopReason { Quiet, TimeLimit, EventLimit, Predicate, Requested };

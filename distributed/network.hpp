@@ -41,7 +41,7 @@ struct Jitter {
 struct Outage {
   RobotId robot = 0;
   Time die_at = 0;
-  std::optional<Time> revive_at;
+  std::optional<Time> revive_at = std::nullopt;
 };
 
 struct NetworkOptions {

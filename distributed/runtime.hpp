@@ -55,7 +55,7 @@ class Runtime {
   // Best effort: a message can be delayed, lost, or reach only some robots.
   virtual void broadcast(Bytes bytes) = 0;
   // Sends to one robot. Same medium and the same best-effort semantics as broadcast; sending to
-  // yourself or to an id outside the team is an agent bug and the message is dropped.
+  // yourself or to an id outside the team is an agent bug: the message is dropped (and traced).
   virtual void send(RobotId to, Bytes bytes) = 0;
 
   // Runs `fn` once after `delay` ticks (>= 0). Timers with the same due time fire in the order

@@ -160,7 +160,6 @@ void Simulator::transmit(RobotId from, RobotId to, Bytes bytes) {
   const Time t = queue_.now();
   const std::size_t n_bytes = bytes.size();
   if (to != kBroadcast && (to < 0 || to >= size() || to == from)) {
-    assert(false && "send() to self or to a robot outside the team");
     emit({t, TraceKind::Drop, from, to, n_bytes, bytes, DropReason::BadDestination});
     return;
   }

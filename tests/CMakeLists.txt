@@ -10,6 +10,7 @@ function(asymtre_test_suite name)
 endfunction()
 
 add_subdirectory(core)
+add_subdirectory(distributed)
 
 # The installed package works for a project outside the tree: install into a temporary prefix,
 # then configure, build and run tests/consumer against it (with this build's compiler flags).
