@@ -1,6 +1,16 @@
-# Reusable command code (method registry, JSON reports) and the `asymtre` CLI.
+# Reusable command code (method registry, JSON reports, demo, generate) and the `asymtre` CLI.
 asymtre_library(experiments
   SOURCES
+    cli.cpp
+    demo.cpp
+    generate.cpp
     methods.cpp
     report.cpp
-  PUBLIC_DEPS asymtre::core)
+    scenario_arg.cpp
+  PUBLIC_DEPS asymtre::core
+  PRIVATE_DEPS CLI11::CLI11)
+target_compile_definitions(asymtre_experiments PRIVATE ASYMTRE_VERSION="${PROJECT_VERSION}")
+
+add_executable(asymtre main.cpp)
+target_link_libraries(asymtre PRIVATE asymtre::experiments)
+install(TARGETS asymtre RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

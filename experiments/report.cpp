@@ -7,7 +7,7 @@ namespace asymtre::experiments {
 
 namespace {
 
-using nlohmann::json;
+using json = Json;
 
 const std::string& schema_name(const core::Scenario& s, core::SchemaId id) {
   return s.schemas[static_cast<std::size_t>(id)].name;
@@ -18,15 +18,28 @@ const std::string& info_name(const core::Scenario& s, core::InfoId id) {
 
 }  // namespace
 
+std::vector<std::string> schema_names(const core::Scenario& s, const std::vector<core::SchemaId>& ids) {
+  std::vector<core::SchemaId> sorted = ids;
+  std::sort(sorted.begin(), sorted.end(), [&](core::SchemaId a, core::SchemaId b) {
+    const core::Schema& x = s.schemas[static_cast<std::size_t>(a)];
+    const core::Schema& y = s.schemas[static_cast<std::size_t>(b)];
+    return std::pair(static_cast<int>(x.kind), x.name) < std::pair(static_cast<int>(y.kind), y.name);
+  });
+  std::vector<std::string> names;
+  for (core::SchemaId id : sorted) names.push_back(schema_name(s, id));
+  return names;
+}
+
 json potential_json(const core::Problem& problem, core::RobotIdx r) {
   const core::Scenario& s = problem.scenario();
   const core::Robot& robot = s.team[static_cast<std::size_t>(r)];
   const core::RobotType& type = s.robot_types[static_cast<std::size_t>(robot.type)];
 
   json schemas = json::object();
-  for (core::SchemaId id : type.schemas) {
+  for (const std::string& name : schema_names(s, type.schemas)) {
+    const core::SchemaId id = s.find_schema(name);
     if (!problem.can_run(r, id)) continue;
-    schemas[schema_name(s, id)] = {{"cost", s.cost(r, id)},
+    schemas[name] = {{"cost", s.cost(r, id)},
                                    {"probability", s.probability(r, id)},
                                    {"utility", problem.utility(r, id)}};
   }
@@ -35,8 +48,7 @@ json potential_json(const core::Problem& problem, core::RobotIdx r) {
   const auto& potential = problem.potential(r);
   for (std::size_t i = 0; i < potential.size(); ++i) {
     const core::PotentialSolution& p = potential[i];
-    json activate = json::array();
-    for (core::SchemaId id : p.activate) activate.push_back(schema_name(s, id));
+    json activate = schema_names(s, p.activate);
     json receive = json::array();
     for (int item_index : p.receive) {
       const core::ReceivedItem& item = problem.items()[static_cast<std::size_t>(item_index)];

@@ -11,6 +11,7 @@ endfunction()
 
 add_subdirectory(core)
 add_subdirectory(distributed)
+add_subdirectory(experiments)
 
 # The installed package works for a project outside the tree: install into a temporary prefix,
 # then configure, build and run tests/consumer against it (with this build's compiler flags).

@@ -1,0 +1,291 @@
+#include "experiments/cli.hpp"
+
+#include <CLI/CLI.hpp>
+
+#include <cstdint>
+#include <fstream>
+#include <iostream>
+#include <iterator>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "core/problem.hpp"
+#include "core/scenario_io.hpp"
+#include "core/validator.hpp"
+#include "experiments/demo.hpp"
+#include "experiments/generate.hpp"
+#include "experiments/methods.hpp"
+#include "experiments/report.hpp"
+#include "experiments/scenario_arg.hpp"
+
+#ifndef ASYMTRE_VERSION
+#define ASYMTRE_VERSION "unknown"
+#endif
+
+namespace asymtre::experiments {
+
+namespace {
+
+using nlohmann::json;
+using Json = nlohmann::ordered_json;  // output keeps the documented key order
+
+// A bad flag value found after parsing; what() names the flag.
+class UsageError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+std::string join(const std::vector<std::string>& names, const char* none = "none") {
+  if (names.empty()) return none;
+  std::string out;
+  for (const auto& n : names) out += (out.empty() ? "" : ", ") + n;
+  return out;
+}
+
+const std::vector<std::string>& command_names() {
+  static const std::vector<std::string> names{"check", "demo", "generate", "potential", "solve", "validate"};
+  return names;
+}
+
+std::string scenario_help() {
+  return "Scenario JSON file, - for stdin, or builtin:NAME (" + join(builtin_scenario_names()) + ")";
+}
+
+// The scenario prepared for solving; errors name the scenario source.
+core::Problem make_problem(const std::string& source, core::Scenario scenario) {
+  try {
+    return core::Problem(std::move(scenario));
+  } catch (const std::invalid_argument& e) {  // limits of the model, e.g. too many information types
+    throw core::InputError(name_source(source, e.what()));
+  }
+}
+
+core::Problem load_problem(const std::string& source) {
+  return make_problem(source, load_scenario_arg(source));
+}
+
+// A solution file, or a `solve` result (its "solution" member); "-" reads stdin.
+core::TeamSolution load_solution_arg(const core::Scenario& scenario, const std::string& path) {
+  try {
+    std::string text;
+    if (path == "-") {
+      text.assign(std::istreambuf_iterator<char>(std::cin), std::istreambuf_iterator<char>());
+    } else {
+      text = core::read_text_file(path);
+    }
+    json j = core::parse_json_text(text);
+    if (j.is_object() && j.contains("solution") && !j.contains("robots")) {
+      json inner = j["solution"];
+      return core::solution_from_json(scenario, inner);
+    }
+    return core::solution_from_json(scenario, j);
+  } catch (const core::InputError& e) {
+    throw core::InputError(name_source(path == "-" ? "<stdin>" : path, e.what()));
+  }
+}
+
+void write_json(std::ostream& out, const Json& j) { out << j.dump(2) << "\n"; }
+
+// --- commands ---------------------------------------------------------------------------------
+
+int cmd_validate(const std::string& source, std::ostream& err) {
+  const core::Problem problem = load_problem(source);
+  const core::Scenario& s = problem.scenario();
+  err << source << ": valid (" << s.team.size() << " robots, " << s.robot_types.size() << " robot types, "
+      << s.schemas.size() << " schemas)\n";
+  return kExitOk;
+}
+
+int cmd_potential(const std::string& source, const std::vector<std::string>& robot_ids, std::ostream& out) {
+  const core::Problem problem = load_problem(source);
+  std::vector<core::RobotIdx> robots;
+  for (const auto& id : robot_ids) {
+    const core::RobotIdx r = problem.scenario().find_robot(id);
+    if (r < 0) throw UsageError("--robot: unknown robot \"" + id + "\" in " + source);
+    robots.push_back(r);
+  }
+  write_json(out, potential_report(problem, robots));
+  return kExitOk;
+}
+
+int cmd_check(const std::string& source, const std::string& solution_path, std::ostream& out) {
+  const core::Problem problem = load_problem(source);
+  const core::TeamSolution solution = load_solution_arg(problem.scenario(), solution_path);
+  const core::Evaluation e = core::evaluate(problem, solution);
+  write_json(out, evaluation_json(problem, e));
+  return e.valid ? kExitOk : kExitInvalid;
+}
+
+// KEY=VALUE; VALUE is JSON when it parses as JSON (numbers, true, [..]), else a string.
+json parse_params(const std::vector<std::string>& items) {
+  json params = json::object();
+  for (const auto& item : items) {
+    const auto eq = item.find('=');
+    if (eq == std::string::npos || eq == 0)
+      throw UsageError("--param: expected KEY=VALUE, got \"" + item + "\"");
+    const std::string key = item.substr(0, eq), value = item.substr(eq + 1);
+    json v = json::parse(value, nullptr, /*allow_exceptions=*/false);
+    params[key] = v.is_discarded() ? json(value) : v;
+  }
+  return params;
+}
+
+int cmd_solve(const std::string& source, const std::string& method_name, std::uint64_t seed,
+              const std::vector<std::string>& param_items, std::ostream& out) {
+  const MethodRegistry& registry = builtin_methods();
+  const Method* method = registry.find(method_name);
+  if (!method)
+    throw UsageError("--method: unknown method \"" + method_name + "\" (known: " +
+                     join(registry.names(), "none registered yet") + ")");
+  MethodOptions options;
+  options.seed = seed;
+  options.params = parse_params(param_items);
+  const core::Problem problem = load_problem(source);
+
+  const MethodResult result = method->run(problem, options);
+  // The method never scores itself: core's validator and quality function do.
+  const core::Evaluation e = core::evaluate(problem, result.solution);
+  Json report = evaluation_json(problem, e);
+  write_json(out, Json{{"method", method->name},
+                       {"scenario", problem.scenario().name},
+                       {"seed", seed},
+                       {"valid", e.valid},
+                       {"violations", report["violations"]},
+                       {"success", e.success},
+                       {"solved", e.solved},
+                       {"quality", e.quality},
+                       {"robot_quality", report["robot_quality"]},
+                       {"coalitions", report["coalitions"]},
+                       {"solution", core::to_json(problem.scenario(), result.solution)},
+                       {"stats", result.stats}});
+  return e.valid ? kExitOk : kExitInvalid;
+}
+
+int cmd_generate(const GenerateOptions& options, const std::string& output, std::ostream& out) {
+  const core::Scenario scenario = generate_scenario(options);
+  // What we write must load back: check it before it reaches a file.
+  const std::string text = core::to_json(scenario).dump(2) + "\n";
+  (void)make_problem("generated scenario", core::parse_scenario(text));
+  if (output.empty() || output == "-") {
+    out << text;
+  } else {
+    std::ofstream file(output, std::ios::binary);
+    if (!file) throw core::InputError("-o: " + output + ": cannot open for writing");
+    file << text;
+    file.close();
+    if (!file) throw core::InputError("-o: " + output + ": write failed");
+  }
+  return kExitOk;
+}
+
+// --- parsing ----------------------------------------------------------------------------------
+
+int print_parse_error(const CLI::ParseError& e, const std::string& command, std::ostream& err) {
+  err << "asymtre" << (command.empty() ? "" : " " + command) << ": " << e.what() << "\n"
+      << "Run 'asymtre" << (command.empty() ? "" : " " + command) << " --help' for usage.\n";
+  return kExitInput;
+}
+
+}  // namespace
+
+int run_cli(int argc, const char* const* argv, std::ostream& out, std::ostream& err) {
+  CLI::App app{"ASyMTRe / ASyMTRe-D multi-robot coalition formation (Tang & Parker).\n"
+               "Exit codes: 0 ok, 1 invalid solution, 2 bad input or flags, 3 internal error.",
+               "asymtre"};
+  app.set_version_flag("--version", std::string("asymtre ") + ASYMTRE_VERSION);
+  app.require_subcommand(1);
+
+  std::string scenario, solution_path, method_name, output;
+  std::vector<std::string> robot_ids, params;
+  std::uint64_t seed = 1;
+  bool demo_json = false;
+  GenerateOptions gen;
+
+  auto* validate = app.add_subcommand("validate", "Check a scenario; exit 0 when valid, 2 with the error on stderr");
+  validate->add_option("scenario", scenario, scenario_help())->required();
+
+  auto* potential = app.add_subcommand("potential", "Potential solutions (Eq. 1) and utilities (Eq. 2) as JSON");
+  potential->add_option("scenario", scenario, scenario_help())->required();
+  potential->add_option("--robot", robot_ids, "Only this robot (repeatable); default: every robot");
+
+  auto* check = app.add_subcommand("check", "Validate and score a team solution (exit 0 valid, 1 invalid)");
+  check->add_option("scenario", scenario, scenario_help())->required();
+  check->add_option("solution", solution_path,
+                    "Solution JSON {\"robots\": {...}} or a `solve` result; - reads stdin")->required();
+
+  auto* generate = app.add_subcommand("generate", "Write a scenario: a base team replicated or randomized");
+  auto* base_opt = generate->add_option("--base", gen.base, "Base scenario JSON file (or builtin:NAME)");
+  auto* builtin_opt = generate->add_option("--builtin", gen.builtin, "Base builtin scenario (" + join(builtin_scenario_names()) + ")");
+  base_opt->excludes(builtin_opt);
+  auto* copies_opt = generate->add_option("--copies", gen.copies, "Replicate the base team N times")->check(CLI::PositiveNumber);
+  auto* random_opt = generate->add_option("--random", gen.random, "A random team of N robots of the base types")->check(CLI::PositiveNumber);
+  copies_opt->excludes(random_opt);
+  auto* seed_opt = generate->add_option("--seed", gen.seed, "Seed of the random team (default 1)");
+  auto* mix_opt = generate->add_option("--mix", gen.mix, "Type weights of the random team, e.g. I=1,II=2 (default: equal)");
+  auto* cost_opt = generate->add_option("--cost-jitter", gen.cost_jitter, "Relative jitter of schema costs per robot (random team)")->check(CLI::NonNegativeNumber);
+  auto* prob_opt = generate->add_option("--probability-jitter", gen.probability_jitter, "Jitter of schema probabilities per robot (random team)")->check(CLI::NonNegativeNumber);
+  for (auto* opt : {seed_opt, mix_opt, cost_opt, prob_opt}) opt->needs(random_opt);
+  generate->add_option("-o,--output", output, "Output file (default: stdout)");
+
+  auto* solve = app.add_subcommand("solve", "Form coalitions with a method; prints {method, success, quality, solution, stats}");
+  solve->add_option("scenario", scenario, scenario_help())->required();
+  solve->add_option("--method", method_name,
+                    "Method id (known: " + join(builtin_methods().names(), "none registered yet") + ")")->required();
+  solve->add_option("--seed", seed, "Master seed of the trial (default 1)");
+  solve->add_option("--param", params, "Method parameter KEY=VALUE (repeatable; VALUE as JSON when it parses)");
+
+  auto* demo = app.add_subcommand("demo", "The paper's simple case: potential solutions and the two coalitions of Fig. 3");
+  demo->add_flag("--json", demo_json, "Print the results as one JSON object instead of text");
+
+  // The command named on the line, for error messages; unknown commands get a clear message.
+  std::string command;
+  if (argc > 1) {
+    const std::string first = argv[1];
+    if (!first.empty() && first[0] != '-') {
+      bool known = false;
+      for (const auto& n : command_names()) known = known || n == first;
+      if (!known) {
+        err << "asymtre: unknown command \"" << first << "\" (known: " << join(command_names()) << ")\n"
+            << "Run 'asymtre --help' for usage.\n";
+        return kExitInput;
+      }
+      command = first;
+    }
+  }
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return app.exit(e, out, err) == 0 ? kExitOk : kExitInput;  // --help, --version
+    return print_parse_error(e, command, err);
+  }
+
+  try {
+    if (validate->parsed()) return cmd_validate(scenario, err);
+    if (potential->parsed()) return cmd_potential(scenario, robot_ids, out);
+    if (check->parsed()) return cmd_check(scenario, solution_path, out);
+    if (generate->parsed()) {
+      if (gen.base.empty() && gen.builtin.empty()) throw UsageError("one of --base or --builtin is required");
+      if (gen.copies == 0 && gen.random == 0) throw UsageError("one of --copies or --random is required");
+      return cmd_generate(gen, output, out);
+    }
+    if (solve->parsed()) return cmd_solve(scenario, method_name, seed, params, out);
+    if (demo->parsed()) return run_demo(out, demo_json);
+  } catch (const core::InputError& e) {
+    err << e.what() << "\n";
+    return kExitInput;
+  } catch (const UsageError& e) {
+    err << "asymtre " << command << ": " << e.what() << "\n";
+    return kExitInput;
+  } catch (const std::exception& e) {
+    err << "asymtre " << command << ": internal error: " << e.what() << "\n";
+    return kExitInternal;
+  }
+  err << "asymtre: no command given\n";
+  return kExitInput;
+}
+
+}  // namespace asymtre::experiments

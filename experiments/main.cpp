@@ -1,0 +1,7 @@
+#include <iostream>
+
+#include "experiments/cli.hpp"
+
+int main(int argc, char** argv) {
+  return asymtre::experiments::run_cli(argc, argv, std::cout, std::cerr);
+}

@@ -1,0 +1,57 @@
+#include "experiments/scenario_arg.hpp"
+
+#include <iostream>
+#include <iterator>
+#include <string_view>
+#include <type_traits>
+
+#include "core/builtin_scenarios.hpp"
+#include "core/scenario_io.hpp"
+
+namespace asymtre::experiments {
+
+namespace {
+
+// The builtins are given as JSON text or as a json value; accept either.
+template <class T>
+core::Scenario from_builtin(const T& value) {
+  if constexpr (std::is_convertible_v<const T&, std::string_view>)
+    return core::parse_scenario(std::string(std::string_view(value)));
+  else
+    return core::scenario_from_json(value);
+}
+
+std::string join(const std::vector<std::string>& names) {
+  std::string out;
+  for (const auto& n : names) out += (out.empty() ? "" : ", ") + n;
+  return out;
+}
+
+}  // namespace
+
+std::vector<std::string> builtin_scenario_names() { return {"transport_simple"}; }
+
+std::string name_source(const std::string& source, const std::string& message) {
+  if (message.rfind(source, 0) == 0) return message;
+  return source + ": " + message;
+}
+
+core::Scenario load_scenario_arg(const std::string& arg) {
+  try {
+    if (arg.rfind(kBuiltinPrefix, 0) == 0) {
+      const std::string name = arg.substr(std::string_view(kBuiltinPrefix).size());
+      if (name == "transport_simple") return from_builtin(core::transport_simple_json());
+      throw core::InputError("unknown builtin scenario \"" + name + "\" (known: " +
+                             join(builtin_scenario_names()) + ")");
+    }
+    if (arg == "-") {
+      const std::string text(std::istreambuf_iterator<char>(std::cin), std::istreambuf_iterator<char>{});
+      return core::parse_scenario(text);
+    }
+    return core::load_scenario(arg);
+  } catch (const core::InputError& e) {
+    throw core::InputError(name_source(arg == "-" ? "<stdin>" : arg, e.what()));
+  }
+}
+
+}  // namespace asymtre::experiments

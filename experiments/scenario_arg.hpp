@@ -1,0 +1,23 @@
+// SCENARIO arguments of the CLI: a file path, `-` for stdin, or `builtin:NAME` for a scenario
+// embedded in core.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "core/model.hpp"
+
+namespace asymtre::experiments {
+
+inline constexpr const char* kBuiltinPrefix = "builtin:";
+
+std::vector<std::string> builtin_scenario_names();
+
+// Loads a scenario from `arg`. Throws core::InputError whose message starts with `arg`
+// (the file or builtin name), then the loader's "PATH: problem".
+core::Scenario load_scenario_arg(const std::string& arg);
+
+// Prefixes `message` with `source + ": "` unless it already names the source.
+std::string name_source(const std::string& source, const std::string& message);
+
+}  // namespace asymtre::experiments

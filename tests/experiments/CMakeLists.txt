@@ -1,0 +1,8 @@
+asymtre_test_suite(experiments
+  SOURCES
+    cli_test.cpp
+    methods_test.cpp
+  DEPS asymtre::experiments)
+# The CLI tests run the real binary, as scripts and users do.
+add_dependencies(asymtre_experiments_tests asymtre)
+target_compile_definitions(asymtre_experiments_tests PRIVATE ASYMTRE_CLI="$<TARGET_FILE:asymtre>")

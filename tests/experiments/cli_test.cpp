@@ -1,0 +1,352 @@
+// Runs the built `asymtre` binary with good and bad arguments, as scripts outside the project
+// do (DESIGN §3 CLI contract), and checks exit codes, stdout and stderr.
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "core/builtin_scenarios.hpp"
+#include "experiments/methods.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+struct Result {
+  int code = -1;
+  std::string out, err;
+};
+
+std::string quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+std::string read_file(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+void write_file(const fs::path& p, const std::string& text) {
+  std::ofstream(p, std::ios::binary) << text;
+}
+
+class Cli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = fs::path(::testing::TempDir()) /
+           ("asymtre_cli_" + std::string(info->name()) + "_" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  fs::path path(const std::string& name) const { return dir_ / name; }
+
+  // Runs asymtre ARGS (stdin from `input` when given); captures both streams separately.
+  Result run(const std::vector<std::string>& args, const std::string& input = "") const {
+    std::string cmd = quote(ASYMTRE_CLI);
+    for (const auto& a : args) cmd += " " + quote(a);
+    const fs::path in = path("stdin"), out = path("stdout"), err = path("stderr");
+    write_file(in, input);
+    cmd += " <" + quote(in.string()) + " >" + quote(out.string()) + " 2>" + quote(err.string());
+    const int status = std::system(cmd.c_str());
+    Result r;
+    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    r.out = read_file(out);
+    r.err = read_file(err);
+    return r;
+  }
+
+  std::string scenario_file() const {
+    const fs::path p = path("transport_simple.json");
+    write_file(p, asymtre::core::transport_simple_json());
+    return p.string();
+  }
+
+  fs::path dir_;
+};
+
+TEST_F(Cli, ValidateGoodFileExitsZeroWithNothingOnStdout) {
+  const std::string file = scenario_file();
+  const Result r = run({"validate", file});
+  EXPECT_EQ(r.code, 0);
+  EXPECT_EQ(r.out, "");
+  EXPECT_EQ(r.err, file + ": valid (5 robots, 4 robot types, 7 schemas)\n");
+}
+
+TEST_F(Cli, ValidateBuiltinAndStdin) {
+  EXPECT_EQ(run({"validate", "builtin:transport_simple"}).code, 0);
+  const Result r = run({"validate", "-"}, asymtre::core::transport_simple_json());
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.out, "");
+}
+
+TEST_F(Cli, ValidateBadFileExitsTwoWithPathNamedError) {
+  json j = json::parse(asymtre::core::transport_simple_json());
+  j["team"][3]["type"] = "V";
+  const std::string file = path("bad.json").string();
+  write_file(file, j.dump());
+  const Result r = run({"validate", file});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.out, "");
+  EXPECT_EQ(r.err, file + ": team[3].type: unknown robot type \"V\"\n");
+}
+
+TEST_F(Cli, ValidateMissingFileAndSyntaxErrorNameTheFile) {
+  const std::string missing = path("missing.json").string();
+  Result r = run({"validate", missing});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.out, "");
+  EXPECT_EQ(r.err.rfind(missing + ": ", 0), 0u) << r.err;
+
+  const std::string broken = path("broken.json").string();
+  write_file(broken, "{\"name\": ");
+  r = run({"validate", broken});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err.rfind(broken + ": line ", 0), 0u) << r.err;
+}
+
+TEST_F(Cli, UnknownBuiltinIsAnInputError) {
+  const Result r = run({"validate", "builtin:nope"});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err, "builtin:nope: unknown builtin scenario \"nope\" (known: transport_simple)\n");
+}
+
+TEST_F(Cli, UnknownSubcommand) {
+  const Result r = run({"frobnicate"});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.out, "");
+  EXPECT_EQ(r.err,
+            "asymtre: unknown command \"frobnicate\" (known: check, demo, generate, potential, solve, validate)\n"
+            "Run 'asymtre --help' for usage.\n");
+}
+
+TEST_F(Cli, NoSubcommandAndBadFlagsExitTwoNamingTheFlag) {
+  Result r = run({});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("subcommand is required"), std::string::npos) << r.err;
+
+  r = run({"validate", "builtin:transport_simple", "--bogus"});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.out, "");
+  EXPECT_EQ(r.err,
+            "asymtre validate: The following argument was not expected: --bogus\n"
+            "Run 'asymtre validate --help' for usage.\n");
+
+  r = run({"validate"});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err, "asymtre validate: scenario is required\nRun 'asymtre validate --help' for usage.\n");
+
+  r = run({"solve", "builtin:transport_simple", "--method", "x", "--seed", "abc"});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--seed"), std::string::npos) << r.err;
+}
+
+TEST_F(Cli, HelpAndVersionExitZeroOnStdout) {
+  Result r = run({"--help"});
+  EXPECT_EQ(r.code, 0);
+  for (const char* command : {"validate", "potential", "check", "generate", "solve", "demo"})
+    EXPECT_NE(r.out.find(command), std::string::npos) << command;
+  for (const char* command : {"validate", "potential", "check", "generate", "solve", "demo"}) {
+    r = run({command, "--help"});
+    EXPECT_EQ(r.code, 0) << command;
+    EXPECT_NE(r.out.find(std::string("Usage: asymtre ") + command), std::string::npos) << r.out;
+  }
+  r = run({"--version"});
+  EXPECT_EQ(r.code, 0);
+  EXPECT_EQ(r.out.rfind("asymtre ", 0), 0u);
+}
+
+TEST_F(Cli, SolveUnknownMethodListsTheKnownOnes) {
+  const auto names = asymtre::experiments::builtin_methods().names();
+  std::string known;
+  for (const auto& n : names) known += (known.empty() ? "" : ", ") + n;
+  if (known.empty()) known = "none registered yet";
+  const Result r = run({"solve", "builtin:transport_simple", "--method", "foo"});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.out, "");
+  EXPECT_EQ(r.err, "asymtre solve: --method: unknown method \"foo\" (known: " + known + ")\n");
+}
+
+TEST_F(Cli, SolveRequiresMethod) {
+  const Result r = run({"solve", "builtin:transport_simple"});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--method is required"), std::string::npos) << r.err;
+}
+
+TEST_F(Cli, PotentialOfTypeTwoRobotHasExactlyOneSolution) {
+  const Result r = run({"potential", "builtin:transport_simple", "--robot", "r2"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.err, "");
+  const json j = json::parse(r.out);
+  ASSERT_EQ(j["robots"].size(), 1u);
+  const json& robot = j["robots"][0];
+  EXPECT_EQ(robot["id"], "r2");
+  EXPECT_EQ(robot["type"], "II");
+  EXPECT_EQ(robot["self_sufficient"], false);
+  ASSERT_EQ(robot["solutions"].size(), 1u);
+  const json& s = robot["solutions"][0];
+  EXPECT_EQ(s["activate"], json({"PS2", "MS1"}));
+  EXPECT_EQ(s["receive"], json::parse(R"([{"info": "F1", "sent": "F2", "via": "CS1"}])"));
+  EXPECT_TRUE(s["local_utility"].is_number());
+  EXPECT_TRUE(robot["schemas"].contains("CS1"));
+  EXPECT_TRUE(robot["schemas"]["MS1"]["utility"].is_number());
+  EXPECT_EQ(j["c_max"], 3.0);
+}
+
+TEST_F(Cli, PotentialOfEveryRobotAndUnknownRobot) {
+  Result r = run({"potential", "builtin:transport_simple"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json j = json::parse(r.out);
+  ASSERT_EQ(j["robots"].size(), 5u);
+  EXPECT_EQ(j["robots"][0]["self_sufficient"], true);
+
+  r = run({"potential", "builtin:transport_simple", "--robot", "r9"});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.out, "");
+  EXPECT_EQ(r.err, "asymtre potential: --robot: unknown robot \"r9\" in builtin:transport_simple\n");
+}
+
+// Fig. 3 left as a solution file (DESIGN §3 format).
+const char* kFig3Left = R"({"robots": {
+  "r1": {"activate": ["PS1", "PS2", "MS1"], "receive": []},
+  "r2": {"activate": ["PS2", "MS1"], "receive": [{"info": "F1", "sent": "F2", "via": "CS1", "from": "r5"}]},
+  "r3": {"activate": ["PS2", "MS1"], "receive": [{"info": "F1", "sent": "F2", "via": "CS1", "from": "r5"}]},
+  "r4": {"activate": ["PS2", "PS3", "PS4", "MS1"], "receive": [{"info": "F2", "sent": "F1", "via": "CS1", "from": "r1"}]},
+  "r5": {"activate": ["PS1", "PS2", "MS1"], "receive": []}}})";
+
+TEST_F(Cli, CheckValidSolution) {
+  const std::string file = path("left.json").string();
+  write_file(file, kFig3Left);
+  const Result r = run({"check", scenario_file(), file});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json j = json::parse(r.out);
+  EXPECT_EQ(j["valid"], true);
+  EXPECT_EQ(j["violations"], json::array());
+  EXPECT_EQ(j["success"], true);
+  EXPECT_GT(j["quality"].get<double>(), 0.0);
+  EXPECT_EQ(j["coalitions"], json::parse(R"([["r1", "r4"], ["r2", "r3", "r5"]])"));
+}
+
+TEST_F(Cli, CheckInvalidSolutionExitsOne) {
+  json j = json::parse(kFig3Left);
+  j["robots"]["r2"]["receive"][0]["from"] = "r2";  // a robot cannot help itself
+  const std::string file = path("self.json").string();
+  write_file(file, j.dump());
+  const Result r = run({"check", "builtin:transport_simple", file});
+  EXPECT_EQ(r.code, 1) << r.err;
+  const json out = json::parse(r.out);
+  EXPECT_EQ(out["valid"], false);
+  ASSERT_FALSE(out["violations"].empty());
+  for (const json& v : out["violations"]) {
+    EXPECT_TRUE(v["kind"].is_string());
+    EXPECT_TRUE(v["message"].is_string());
+    EXPECT_TRUE(v.contains("robot"));
+  }
+  EXPECT_EQ(out["violations"][0]["robot"], "r2");
+}
+
+TEST_F(Cli, CheckMalformedSolutionExitsTwo) {
+  json j = json::parse(kFig3Left);
+  j["robots"]["r2"]["activate"][0] = "PS9";
+  const std::string file = path("unknown_schema.json").string();
+  write_file(file, j.dump());
+  Result r = run({"check", "builtin:transport_simple", file});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.out, "");
+  EXPECT_EQ(r.err.rfind(file + ": ", 0), 0u) << r.err;
+  EXPECT_NE(r.err.find("PS9"), std::string::npos) << r.err;
+
+  r = run({"check", "builtin:transport_simple", path("none.json").string()});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("none.json"), std::string::npos) << r.err;
+}
+
+TEST_F(Cli, GenerateCopiesThreeGivesFifteenRobotsThatValidate) {
+  const std::string file = path("g3.json").string();
+  Result r = run({"generate", "--builtin", "transport_simple", "--copies", "3", "-o", file});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.out, "");
+  const json j = json::parse(read_file(file));
+  EXPECT_EQ(j["team"].size(), 15u);
+  r = run({"validate", file});
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.err, file + ": valid (15 robots, 4 robot types, 7 schemas)\n");
+}
+
+TEST_F(Cli, GenerateRandomIsDeterministicAndChecksFlags) {
+  const std::vector<std::string> args{"generate", "--base", scenario_file(), "--random", "8", "--seed", "7",
+                                      "--mix", "I=1,II=2", "--cost-jitter", "0.1"};
+  const Result a = run(args), b = run(args);
+  ASSERT_EQ(a.code, 0) << a.err;
+  EXPECT_EQ(a.out, b.out);
+  EXPECT_EQ(json::parse(a.out)["team"].size(), 8u);
+  EXPECT_EQ(run({"validate", "-"}, a.out).code, 0);
+
+  Result r = run({"generate", "--builtin", "transport_simple", "--random", "4", "--mix", "V=1"});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err, "--mix: unknown robot type \"V\" (known: I, II, III, IV)\n");
+  r = run({"generate", "--builtin", "transport_simple", "--copies", "2", "--random", "3"});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--copies"), std::string::npos) << r.err;
+  r = run({"generate", "--builtin", "transport_simple"});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err, "asymtre generate: one of --copies or --random is required\n");
+  r = run({"generate", "--copies", "2"});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err, "asymtre generate: one of --base or --builtin is required\n");
+  r = run({"generate", "--builtin", "transport_simple", "--copies", "0"});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--copies"), std::string::npos) << r.err;
+}
+
+TEST_F(Cli, DemoShowsBothFig3CoalitionsWithTheQualityCheckGives) {
+  const Result text = run({"demo"});
+  ASSERT_EQ(text.code, 0) << text.err;
+  const Result js = run({"demo", "--json"});
+  ASSERT_EQ(js.code, 0) << js.err;
+  const json demo = json::parse(js.out);
+  ASSERT_EQ(demo["figures"].size(), 2u);
+  EXPECT_EQ(demo["potential"]["robots"].size(), 5u);
+
+  std::size_t from = 0;
+  for (const json& figure : demo["figures"]) {
+    // The figure's solution, written to a file, gets the same score from `check`.
+    const std::string file = path(figure["name"].get<std::string>() + ".json").string();
+    write_file(file, figure["solution"].dump());
+    const Result c = run({"check", "builtin:transport_simple", file});
+    ASSERT_EQ(c.code, 0) << c.err;
+    const json checked = json::parse(c.out);
+    EXPECT_EQ(checked["valid"], true);
+    EXPECT_EQ(checked["success"], true);
+    EXPECT_EQ(checked["quality"], figure["evaluation"]["quality"]);
+
+    char quality[64];
+    std::snprintf(quality, sizeof quality, "quality Q = %.4f", checked["quality"].get<double>());
+    const std::string title = figure["name"] == "fig3_left" ? "Fig. 3 left" : "Fig. 3 right";
+    const std::size_t at = text.out.find(title, from);
+    ASSERT_NE(at, std::string::npos) << title;
+    const std::size_t q = text.out.find(quality, at);
+    EXPECT_NE(q, std::string::npos) << quality << "\n" << text.out;
+    from = q;
+  }
+  EXPECT_EQ(demo["figures"][0]["evaluation"]["coalitions"], json::parse(R"([["r1", "r4"], ["r2", "r3", "r5"]])"));
+  EXPECT_EQ(demo["figures"][1]["evaluation"]["coalitions"], json::parse(R"([["r1", "r2", "r4"], ["r3", "r5"]])"));
+}
+
+}  // namespace
