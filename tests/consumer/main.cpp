@@ -1,19 +1,32 @@
-// Uses the installed package through its public headers only; exits 0 when they behave.
+// Uses the installed package through its public headers only, as a project outside the tree
+// would: load a scenario from JSON text, prepare it, score a solution. Exits 0 when all works.
 #include <cstdio>
+#include <string>
 
-#include "core/model.hpp"
+#include "core/builtin_scenarios.hpp"
+#include "core/problem.hpp"
 #include "core/random.hpp"
+#include "core/scenario_io.hpp"
+#include "core/validator.hpp"
 
 int main() {
   using namespace asymtre::core;
-  Scenario s;
-  s.name = "consumer";
-  s.information.push_back({"F1", "own global position", false});
-  if (s.find_information("F1") != 0 || s.find_information("F9") != -1) return 1;
-  if (Levels::defaults().cost.at("high") != 3.0) return 1;
+  const Scenario s = parse_scenario(transport_simple_json());
+  const Problem problem(s);
+  if (problem.size() != 5 || problem.potential(s.find_robot("r2")).size() != 1) return 1;
+
+  const Evaluation none = evaluate(problem, TeamSolution::all_failed(problem.size()));
+  if (!none.valid || none.success || none.solved != 0) return 1;
+
+  try {
+    (void)parse_scenario("{\"name\": 1}");
+    return 1;
+  } catch (const InputError&) {  // expected: the error type is part of the package
+  }
+
   Rng a(derive_seed(42, {1, 2}));
   Rng b(derive_seed(42, {1, 2}));
   if (a.next() != b.next()) return 1;
-  std::printf("asymtre consumer: ok\n");
+  std::printf("asymtre consumer: ok (%s, %d robots)\n", s.name.c_str(), problem.size());
   return 0;
 }
