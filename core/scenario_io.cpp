@@ -543,15 +543,14 @@ class ScenarioReader {
   void read_team(const json& j) {
     expect_array(j, "team");
     if (j.empty()) fail("team", "must not be empty");
-    std::map<std::string, std::size_t> seen;
+    std::set<std::string> seen;
     for (std::size_t i = 0; i < j.size(); ++i) {
       const std::string p = at_index("team", i);
       const json& e = expect_object(j[i], p);
       check_keys(e, p, {"id", "type", "start", "goal", "overrides"});
       Robot r;
       r.id = get_name(require(e, p, "id"), child(p, "id"));
-      if (auto [it, fresh] = seen.emplace(r.id, i); !fresh)
-        fail(child(p, "id"), "duplicate robot id " + quote(r.id) + " (also team[" + std::to_string(it->second) + "])");
+      if (!seen.insert(r.id).second) fail(child(p, "id"), "duplicate robot id " + quote(r.id));
       const std::string tp = child(p, "type");
       const std::string type = get_name(require(e, p, "type"), tp);
       auto t = type_ids_.find(type);

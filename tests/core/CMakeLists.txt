@@ -2,5 +2,8 @@ asymtre_test_suite(core
   SOURCES
     problem_test.cpp
     random_test.cpp
+    scenario_io_test.cpp
+    generator_test.cpp
+    malformed_test.cpp
     validator_test.cpp
   DEPS asymtre::core)
