@@ -64,6 +64,10 @@ if(ASYMTRE_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
 
+if(ASYMTRE_BUILD_FUZZ)
+  add_subdirectory(tests/fuzz)
+endif()
+
 include(CMakePackageConfigHelpers)
 get_property(_asymtre_deps GLOBAL PROPERTY ASYMTRE_CONFIG_DEPENDENCIES)
 list(REMOVE_DUPLICATES _asymtre_deps)
