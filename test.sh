@@ -21,7 +21,10 @@ fuzz_seconds=${ASYMTRE_FUZZ_SECONDS:-20}
 if command -v clang++ >/dev/null 2>&1; then
   echo "test.sh: configure + build (fuzz)" >&2
   cmake --preset fuzz >&2
-  cmake --build --preset fuzz -j "$jobs" >&2
+  # Only the fuzz targets (and what they link): the rest is built and tested above.
+  if [[ -d build/fuzz/tests/fuzz ]]; then
+    cmake --build --preset fuzz -j "$jobs" --target tests/fuzz/all >&2
+  fi
   shopt -s nullglob
   fuzzers=()
   for f in build/fuzz/tests/fuzz/*; do
@@ -35,7 +38,9 @@ if command -v clang++ >/dev/null 2>&1; then
     corpus=()
     # A per-target corpus folder wins over the shared one; the seeds are copied so that
     # what libFuzzer adds does not land in the source tree.
-    for c in "tests/fuzz/corpus/$name" "tests/fuzz/corpus/${name%_fuzz}" tests/fuzz/corpus; do
+    short=${name#asymtre_}
+    short=${short%_fuzz}
+    for c in "tests/fuzz/corpus/$name" "tests/fuzz/corpus/$short" tests/fuzz/corpus; do
       if [[ -d "$c" ]]; then
         work="build/fuzz/corpus-$name"
         mkdir -p "$work"
