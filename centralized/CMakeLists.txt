@@ -1,1 +1,8 @@
-# centralized: targets are added here as the folder gets code.
+asymtre_library(centralized
+  SOURCES
+    termination.cpp
+    bound.cpp
+    anytime_search.cpp
+    exact.cpp
+    brute_force.cpp
+  PUBLIC_DEPS asymtre::core)

@@ -1,0 +1,404 @@
+#include "centralized/exact.hpp"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <stdexcept>
+#include <utility>
+
+#include "centralized/bound.hpp"
+
+namespace asymtre::centralized {
+
+using core::Problem;
+using core::RobotIdx;
+
+namespace {
+
+constexpr double kPruneEps = 1e-11;  // a branch must beat the incumbent by more than this
+constexpr std::int64_t kPollEvery = 64;
+
+// Union-find by size without path compression, so merges can be undone in LIFO order.
+class UndoableCoalitions {
+ public:
+  explicit UndoableCoalitions(int n) : parent_(static_cast<std::size_t>(n)), size_(static_cast<std::size_t>(n), 1) {
+    for (int i = 0; i < n; ++i) parent_[static_cast<std::size_t>(i)] = i;
+  }
+  int find(int x) const {
+    while (parent_[static_cast<std::size_t>(x)] != x) x = parent_[static_cast<std::size_t>(x)];
+    return x;
+  }
+  int size(int root) const { return size_[static_cast<std::size_t>(root)]; }
+  // Returns the absorbed root (to undo), or -1 when already joined.
+  int unite(int a, int b) {
+    a = find(a);
+    b = find(b);
+    if (a == b) return -1;
+    if (size(a) < size(b)) std::swap(a, b);
+    parent_[static_cast<std::size_t>(b)] = a;
+    size_[static_cast<std::size_t>(a)] += size_[static_cast<std::size_t>(b)];
+    return b;
+  }
+  void undo(int absorbed) {
+    if (absorbed < 0) return;
+    const int a = parent_[static_cast<std::size_t>(absorbed)];
+    size_[static_cast<std::size_t>(a)] -= size_[static_cast<std::size_t>(absorbed)];
+    parent_[static_cast<std::size_t>(absorbed)] = absorbed;
+  }
+
+ private:
+  std::vector<int> parent_;
+  std::vector<int> size_;
+};
+
+struct Candidate {
+  RobotIdx provider;
+  double utility;
+};
+
+struct Slot {
+  RobotIdx receiver;
+  int position;  // index in the receiver's potential-solution receive list
+  std::vector<Candidate> candidates;  // best utility first, then lower index
+};
+
+class Solver {
+ public:
+  Solver(const Problem& problem, const ExactSearch::Options& options, ExactSearch::Summary& summary)
+      : p_(problem),
+        opt_(options),
+        sum_(summary),
+        n_(problem.size()),
+        k_(problem.scenario().parameters.max_to_help),
+        lambda_(problem.scenario().parameters.coalition_penalty),
+        cap_(problem.scenario().parameters.max_coalition_size),
+        bound_(optimistic_bound(problem)),
+        choice_(static_cast<std::size_t>(n_), -1),
+        position_(static_cast<std::size_t>(n_), 0),
+        coalitions_(n_) {}
+
+  void run() {
+    best_ = core::TeamSolution::all_failed(n_);
+    if (opt_.seed_with_greedy) {
+      Configuration c = configure(p_, heuristic_order(p_));
+      best_ = std::move(c.solution);
+      best_solved_ = c.solved;
+      best_quality_ = c.quality;
+    }
+    ++progress_.solutions;
+    record_trace();
+
+    // Level-1 order: grouped by class (symmetry), within a class by index.
+    for (RobotIdx r = 0; r < n_; ++r) order_.push_back(r);
+    std::stable_sort(order_.begin(), order_.end(),
+                     [&](RobotIdx a, RobotIdx b) { return p_.robot_class(a) < p_.robot_class(b); });
+    // Options per robot: best optimistic value first; failing last.
+    options_.resize(static_cast<std::size_t>(n_));
+    for (RobotIdx r = 0; r < n_; ++r) {
+      const RobotBound& rb = bound_.robots[static_cast<std::size_t>(r)];
+      std::vector<std::pair<double, int>> sorted;
+      for (std::size_t i = 0; i < rb.options.size(); ++i) sorted.emplace_back(-rb.option_ub[i], rb.options[i]);
+      std::sort(sorted.begin(), sorted.end());
+      auto& o = options_[static_cast<std::size_t>(r)];
+      for (const auto& [neg_ub, k] : sorted) o.push_back({k, -neg_ub});
+      o.push_back({-1, 0.0});
+    }
+    suffix_solvable_.assign(static_cast<std::size_t>(n_) + 1, 0);
+    suffix_ub_.assign(static_cast<std::size_t>(n_) + 1, 0.0);
+    for (int d = n_ - 1; d >= 0; --d) {
+      const RobotBound& rb = bound_.robots[static_cast<std::size_t>(order_[static_cast<std::size_t>(d)])];
+      suffix_solvable_[static_cast<std::size_t>(d)] = suffix_solvable_[static_cast<std::size_t>(d) + 1] + (rb.solvable() ? 1 : 0);
+      suffix_ub_[static_cast<std::size_t>(d)] = suffix_ub_[static_cast<std::size_t>(d) + 1] + rb.best_ub;
+    }
+    level1(0, 0, 0.0);
+  }
+
+  bool aborted() const { return aborted_; }
+  TerminationKind why() const { return why_; }
+  const core::TeamSolution& best() const { return best_; }
+  const Progress& progress() const { return progress_; }
+  const TeamBound& bound() const { return bound_; }
+
+ private:
+  struct Option {
+    int solution;  // -1: failed
+    double ub;
+  };
+
+  bool improves(int solved, double quality_sum) const {
+    if (solved != best_solved_) return solved > best_solved_;
+    return quality_sum / n_ > best_quality_ + kPruneEps;
+  }
+
+  bool poll() {
+    ++progress_.iterations;
+    progress_.operations = progress_.iterations;
+    if (progress_.iterations % kPollEvery == 0) {
+      why_ = opt_.termination.check(progress_);
+      if (why_ != TerminationKind::kNone) aborted_ = true;
+    }
+    return aborted_;
+  }
+
+  void record_trace() {
+    sum_.trace.push_back({progress_.iterations, progress_.elapsed_seconds(), best_quality_, best_solved_});
+  }
+
+  void level1(int depth, int solved, double ub_sum) {
+    if (poll()) return;
+    if (!improves(solved + suffix_solvable_[static_cast<std::size_t>(depth)],
+                  ub_sum + suffix_ub_[static_cast<std::size_t>(depth)]))
+      return;
+    if (depth == n_) {
+      level2_start();
+      return;
+    }
+    const RobotIdx r = order_[static_cast<std::size_t>(depth)];
+    int first = 0;
+    if (opt_.use_symmetry && depth > 0) {
+      const RobotIdx prev = order_[static_cast<std::size_t>(depth) - 1];
+      if (p_.robot_class(prev) == p_.robot_class(r)) first = position_[static_cast<std::size_t>(prev)];
+    }
+    const auto& opts = options_[static_cast<std::size_t>(r)];
+    for (int i = first; i < static_cast<int>(opts.size()) && !aborted_; ++i) {
+      const Option& o = opts[static_cast<std::size_t>(i)];
+      choice_[static_cast<std::size_t>(r)] = o.solution;
+      position_[static_cast<std::size_t>(r)] = i;
+      level1(depth + 1, solved + (o.solution >= 0 ? 1 : 0), ub_sum + o.ub);
+    }
+    choice_[static_cast<std::size_t>(r)] = -1;
+  }
+
+  void level2_start() {
+    slots_.clear();
+    solved_now_ = 0;
+    local_.assign(static_cast<std::size_t>(n_), 0.0);
+    cur_.assign(static_cast<std::size_t>(n_), 0.0);
+    receives_.assign(static_cast<std::size_t>(n_), 0);
+    for (RobotIdx r = 0; r < n_; ++r) {
+      const int c = choice_[static_cast<std::size_t>(r)];
+      if (c < 0) continue;
+      ++solved_now_;
+      local_[static_cast<std::size_t>(r)] = p_.local_utility(r, c);
+      cur_[static_cast<std::size_t>(r)] = local_[static_cast<std::size_t>(r)];
+      const auto& recv = p_.potential(r)[static_cast<std::size_t>(c)].receive;
+      receives_[static_cast<std::size_t>(r)] = recv.empty() ? 0 : 1;
+      for (int pos = 0; pos < static_cast<int>(recv.size()); ++pos) {
+        Slot s{r, pos, {}};
+        if (k_ > 0)
+          for (RobotIdx q = 0; q < n_; ++q) {
+            if (q == r) continue;
+            if (const auto& sv = p_.service(q, choice_[static_cast<std::size_t>(q)], recv[static_cast<std::size_t>(pos)]))
+              s.candidates.push_back({q, sv->utility});
+          }
+        if (s.candidates.empty()) return;  // this choice vector cannot be completed
+        std::stable_sort(s.candidates.begin(), s.candidates.end(),
+                         [](const Candidate& a, const Candidate& b) { return a.utility > b.utility; });
+        cur_[static_cast<std::size_t>(r)] += s.candidates.front().utility;
+        slots_.push_back(std::move(s));
+      }
+    }
+    // Most constrained items first (static order: the symmetry argument needs nothing more).
+    std::stable_sort(slots_.begin(), slots_.end(), [](const Slot& a, const Slot& b) {
+      return a.candidates.size() < b.candidates.size();
+    });
+    edges_.assign(static_cast<std::size_t>(n_) * static_cast<std::size_t>(n_), 0);
+    out_.assign(static_cast<std::size_t>(n_), {});
+    receivers_.assign(static_cast<std::size_t>(n_), 0);
+    touched_.assign(static_cast<std::size_t>(n_), 0);
+    assigned_.assign(slots_.size(), core::kNoRobot);
+    coalitions_ = UndoableCoalitions(n_);
+    level2(0);
+  }
+
+  // Optimistic team quality sum for the current partial provider assignment.
+  double level2_bound() const {
+    double total = 0.0;
+    for (RobotIdx r = 0; r < n_; ++r) {
+      if (choice_[static_cast<std::size_t>(r)] < 0) continue;
+      const int members = std::max(coalitions_.size(coalitions_.find(r)), 1 + receives_[static_cast<std::size_t>(r)]);
+      total += std::max(0.0, cur_[static_cast<std::size_t>(r)] - lambda_ * (members - 1));
+    }
+    return total;
+  }
+
+  bool reaches(RobotIdx from, RobotIdx to) {
+    stack_.clear();
+    seen_.assign(static_cast<std::size_t>(n_), 0);
+    stack_.push_back(from);
+    seen_[static_cast<std::size_t>(from)] = 1;
+    while (!stack_.empty()) {
+      const RobotIdx v = stack_.back();
+      stack_.pop_back();
+      if (v == to) return true;
+      for (RobotIdx w : out_[static_cast<std::size_t>(v)])
+        if (!seen_[static_cast<std::size_t>(w)]) {
+          seen_[static_cast<std::size_t>(w)] = 1;
+          stack_.push_back(w);
+        }
+    }
+    return false;
+  }
+
+  int& edge(RobotIdx a, RobotIdx b) {
+    return edges_[static_cast<std::size_t>(a) * static_cast<std::size_t>(n_) + static_cast<std::size_t>(b)];
+  }
+
+  void level2(std::size_t idx) {
+    if (poll()) return;
+    const double ub = level2_bound();
+    if (!improves(solved_now_, ub)) return;
+    if (idx == slots_.size()) {
+      leaf(ub);  // every open item is assigned: the bound is the exact quality sum
+      return;
+    }
+    const Slot& s = slots_[idx];
+    const RobotIdx r = s.receiver;
+    const double top = s.candidates.front().utility;
+    std::vector<std::pair<int, int>> tried;  // (class, choice) of untouched providers tried
+    for (const Candidate& c : s.candidates) {
+      const RobotIdx q = c.provider;
+      if (opt_.use_symmetry && touched_[static_cast<std::size_t>(q)] == 0) {
+        const std::pair<int, int> key{p_.robot_class(q), choice_[static_cast<std::size_t>(q)]};
+        if (std::find(tried.begin(), tried.end(), key) != tried.end()) continue;
+        tried.push_back(key);
+      }
+      const bool fresh = edge(q, r) == 0;
+      int absorbed = -1;
+      if (fresh) {
+        if (receivers_[static_cast<std::size_t>(q)] >= k_) continue;
+        const int rq = coalitions_.find(q), rr = coalitions_.find(r);
+        if (rq == rr) {
+          if (reaches(r, q)) continue;  // q -> r would close a cycle
+        } else if (cap_ && coalitions_.size(rq) + coalitions_.size(rr) > *cap_) {
+          continue;
+        }
+        ++receivers_[static_cast<std::size_t>(q)];
+        out_[static_cast<std::size_t>(q)].push_back(r);
+        absorbed = coalitions_.unite(q, r);
+      }
+      ++edge(q, r);
+      ++touched_[static_cast<std::size_t>(q)];
+      ++touched_[static_cast<std::size_t>(r)];
+      cur_[static_cast<std::size_t>(r)] -= top - c.utility;
+      assigned_[idx] = q;
+
+      level2(idx + 1);
+
+      assigned_[idx] = core::kNoRobot;
+      cur_[static_cast<std::size_t>(r)] += top - c.utility;
+      --touched_[static_cast<std::size_t>(r)];
+      --touched_[static_cast<std::size_t>(q)];
+      --edge(q, r);
+      if (fresh) {
+        coalitions_.undo(absorbed);
+        out_[static_cast<std::size_t>(q)].pop_back();
+        --receivers_[static_cast<std::size_t>(q)];
+      }
+      if (aborted_) return;
+    }
+  }
+
+  void leaf(double quality_sum) {
+    core::TeamSolution sol = core::TeamSolution::all_failed(n_);
+    std::vector<std::vector<RobotIdx>> providers(static_cast<std::size_t>(n_));
+    for (RobotIdx r = 0; r < n_; ++r) {
+      const int c = choice_[static_cast<std::size_t>(r)];
+      if (c >= 0) providers[static_cast<std::size_t>(r)].assign(p_.potential(r)[static_cast<std::size_t>(c)].receive.size(), core::kNoRobot);
+    }
+    for (std::size_t i = 0; i < slots_.size(); ++i)
+      providers[static_cast<std::size_t>(slots_[i].receiver)][static_cast<std::size_t>(slots_[i].position)] = assigned_[i];
+    for (RobotIdx r = 0; r < n_; ++r) {
+      const int c = choice_[static_cast<std::size_t>(r)];
+      if (c >= 0) sol.robots[static_cast<std::size_t>(r)] = core::make_assignment(p_, r, c, providers[static_cast<std::size_t>(r)]);
+    }
+    best_ = std::move(sol);
+    best_solved_ = solved_now_;
+    best_quality_ = n_ > 0 ? quality_sum / n_ : 0.0;
+    ++progress_.solutions;
+#ifndef NDEBUG
+    const core::Evaluation ev = core::evaluate(p_, best_);
+    assert(ev.valid && ev.solved == best_solved_ && std::fabs(ev.quality - best_quality_) < 1e-9);
+#endif
+    record_trace();
+  }
+
+  const Problem& p_;
+  const ExactSearch::Options& opt_;
+  ExactSearch::Summary& sum_;
+  const int n_;
+  const int k_;
+  const double lambda_;
+  const std::optional<int> cap_;
+  const TeamBound bound_;
+  Progress progress_;
+  bool aborted_ = false;
+  TerminationKind why_ = TerminationKind::kNone;
+
+  core::TeamSolution best_;
+  int best_solved_ = 0;
+  double best_quality_ = 0.0;
+
+  std::vector<RobotIdx> order_;
+  std::vector<std::vector<Option>> options_;
+  std::vector<int> suffix_solvable_;
+  std::vector<double> suffix_ub_;
+  std::vector<int> choice_;
+  std::vector<int> position_;
+
+  // Level 2 state.
+  std::vector<Slot> slots_;
+  int solved_now_ = 0;
+  std::vector<double> local_, cur_;
+  std::vector<int> receives_;
+  std::vector<int> edges_;
+  std::vector<std::vector<RobotIdx>> out_;
+  std::vector<int> receivers_;
+  std::vector<int> touched_;
+  std::vector<RobotIdx> assigned_;
+  UndoableCoalitions coalitions_;
+  std::vector<RobotIdx> stack_;
+  std::vector<char> seen_;
+};
+
+}  // namespace
+
+const char* to_string(ExactSearch::Status status) {
+  switch (status) {
+    case ExactSearch::Status::kProvenOptimal: return "proven_optimal";
+    case ExactSearch::Status::kBudgetExhausted: return "budget_exhausted";
+  }
+  return "?";
+}
+
+std::string ExactSearch::Options::validate() const { return {}; }
+
+ExactSearch::Summary ExactSearch::solve(const Problem& problem, const Options& options) {
+  if (const std::string err = options.validate(); !err.empty())
+    throw std::invalid_argument("ExactSearch::Options: " + err);
+  Summary summary;
+  Solver solver(problem, options, summary);
+  solver.run();
+  summary.best = solver.best();
+  summary.evaluation = core::evaluate(problem, summary.best);
+  summary.nodes = solver.progress().iterations;
+  summary.seconds = solver.progress().elapsed_seconds();
+  if (solver.aborted()) {
+    summary.status = Status::kBudgetExhausted;
+    summary.termination = solver.why();
+    summary.bound_solved = solver.bound().solved_ub;
+    summary.bound_quality = solver.bound().quality_ub;
+    summary.message = std::string("stopped by ") + options.termination.description() + "; best bound is the root bound";
+  } else {
+    summary.status = Status::kProvenOptimal;
+    summary.termination = TerminationKind::kExhausted;
+    summary.bound_solved = summary.evaluation.solved;
+    summary.bound_quality = summary.evaluation.quality;
+    summary.message = "search tree closed";
+  }
+  summary.status_name = to_string(summary.status);
+  summary.termination_name = to_string(summary.termination);
+  return summary;
+}
+
+}  // namespace asymtre::centralized

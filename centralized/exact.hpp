@@ -1,0 +1,62 @@
+// Certified optimum of the DESIGN §2 model, independent of robot orderings: depth-first branch
+// and bound in two levels.
+//   Level 1 fixes every robot's choice (failed, or a potential solution; a self-sufficient
+//   robot only local ones), robots grouped by class; interchangeable robots (one class) take
+//   non-decreasing option positions, so each multiset of choices is visited once. Bound: solved
+//   so far + robots that might still be solved, and the sum of optimistic per-robot Q_r
+//   (centralized/bound.hpp).
+//   Level 2, for a complete choice vector, assigns a provider to every received item (the
+//   provider's service given its fixed choice) within k, acyclicity and the coalition cap.
+//   Bound: per robot the assigned service utilities plus the best candidate for each open item,
+//   minus λ·(current coalition size − 1) (coalitions only grow; a receiver is in one of at least
+//   two), floored at 0. Symmetry: among providers that are still untouched (no edge in or out),
+//   only one per (class, choice) is tried for an item: swapping two of them maps the rest of
+//   the problem onto itself.
+// Seeded with the greedy solution of the heuristic ordering.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "centralized/anytime_search.hpp"
+#include "centralized/termination.hpp"
+#include "core/problem.hpp"
+#include "core/solution.hpp"
+#include "core/validator.hpp"
+
+namespace asymtre::centralized {
+
+class ExactSearch {
+ public:
+  struct Options {
+    TerminationCondition termination;  // default: never (run to proof)
+    bool use_symmetry = true;
+    bool seed_with_greedy = true;
+    std::string validate() const;      // empty when valid
+  };
+
+  enum class Status { kProvenOptimal, kBudgetExhausted };
+
+  struct Summary {
+    Status status = Status::kBudgetExhausted;
+    std::string status_name;               // "proven_optimal" | "budget_exhausted"
+    TerminationKind termination = TerminationKind::kNone;
+    std::string termination_name;
+    std::string message;
+    core::TeamSolution best;
+    core::Evaluation evaluation;           // core::evaluate(best)
+    int bound_solved = 0;                  // no solution solves more robots
+    double bound_quality = 0.0;            // no solution with bound_solved robots has higher Q
+    std::int64_t nodes = 0;                // level-1 plus level-2 nodes (also the operation count)
+    double seconds = 0.0;
+    std::vector<AnytimeSearch::TracePoint> trace;  // incumbent improvements (operations = nodes)
+  };
+
+  // Throws std::invalid_argument when options.validate() is not empty.
+  static Summary solve(const core::Problem& problem, const Options& options);
+};
+
+const char* to_string(ExactSearch::Status status);
+
+}  // namespace asymtre::centralized

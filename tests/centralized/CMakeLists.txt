@@ -1,0 +1,4 @@
+asymtre_test_suite(centralized
+  SOURCES
+    exact_property_test.cpp
+  DEPS asymtre::centralized)
