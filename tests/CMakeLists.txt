@@ -10,6 +10,7 @@ function(asymtre_test_suite name)
 endfunction()
 
 add_subdirectory(core)
+add_subdirectory(centralized)
 add_subdirectory(distributed)
 add_subdirectory(experiments)
 
