@@ -256,6 +256,24 @@ TEST(ScenarioIo, SyntaxErrorsGiveLineAndColumn) {
   EXPECT_EQ(error_of([] { parse_scenario("[1, 2] x"); }).rfind("line 1, column 8: ", 0), 0u);
 }
 
+TEST(ScenarioIo, SensorsAreTheSortedUnionOfSchemaAndTypeSensors) {
+  json j = transport();
+  j["robot_types"]["II"]["sensors"].push_back("gps");  // on a type only
+  j["schemas"]["PS3"]["sensors"].push_back("arm");     // on a schema only
+  const Scenario s = scenario_from_json(j);
+  EXPECT_EQ(s.sensors, (std::vector<std::string>{"arm", "camera", "comm", "gps", "laser"}));
+  const RobotType& t2 = s.robot_types[static_cast<std::size_t>(s.find_type("II"))];
+  EXPECT_EQ(t2.sensors, (std::vector<SensorId>{s.find_sensor("comm"), s.find_sensor("gps")}));
+}
+
+TEST(ScenarioIo, SixtyFourInformationTypesAreAccepted) {
+  json j = transport();
+  for (int i = 6; i <= 64; ++i) j["information"]["G" + std::to_string(100 + i)] = json::object();
+  EXPECT_EQ(scenario_from_json(j).information.size(), 64u);
+  j["information"]["G999"] = json::object();
+  EXPECT_EQ(error_of([&] { scenario_from_json(j); }), "information: at most 64 information types are supported, got 65");
+}
+
 TEST(ScenarioIo, MissingFile) {
   EXPECT_EQ(error_of([] { load_scenario("/nonexistent/x.json"); }), "/nonexistent/x.json: cannot open");
 }
