@@ -30,6 +30,7 @@ struct InformationType {
   std::string name;
   std::string description;
   bool relational = false;  // about another robot (F2, F3): never reused across receivers
+  friend bool operator==(const InformationType&, const InformationType&) = default;
 };
 
 // A cost or probability: its number and, when the scenario gave a level name, that name

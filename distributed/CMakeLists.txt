@@ -1,7 +1,13 @@
 asymtre_library(distributed
   SOURCES
+    asymtre_d.cpp
+    asymtre_d_agent.cpp
+    capability_wire.cpp
+    central_protocol.cpp
     event_queue.cpp
+    knowledge_base.cpp
     network.cpp
+    replicated_protocol.cpp
     simulator.cpp
     wire.cpp
-  PUBLIC_DEPS asymtre::core)
+  PUBLIC_DEPS asymtre::core asymtre::centralized)

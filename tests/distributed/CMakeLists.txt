@@ -1,6 +1,14 @@
 asymtre_test_suite(distributed
   SOURCES
+    asymtre_d_test.cpp
     event_queue_test.cpp
     simulator_test.cpp
     wire_test.cpp
+  DEPS asymtre::distributed)
+
+# The central and replicated protocols and their capability codec (Table V rows 2 and 3).
+asymtre_test_suite(protocols
+  SOURCES
+    capability_wire_test.cpp
+    central_protocol_test.cpp
   DEPS asymtre::distributed)

@@ -1,0 +1,153 @@
+#include "distributed/asymtre_d.hpp"
+
+#include <algorithm>
+#include <numeric>
+#include <stdexcept>
+
+namespace asymtre::distributed {
+
+namespace {
+
+using core::RobotIdx;
+
+// Turns the agents' beliefs into the team solution that actually works: a dead robot has
+// nothing; a received item counts only when the provider also counts the receiver (both sides
+// agree), is alive and can still provide it. Failures propagate down chains.
+core::TeamSolution assemble(const core::Problem& p, const std::vector<AsymtreDAgent*>& agents,
+                            const Simulator& sim) {
+  const int n = p.size();
+  std::vector<int> own(static_cast<std::size_t>(n), -1);
+  for (int r = 0; r < n; ++r)
+    if (sim.alive(r)) own[static_cast<std::size_t>(r)] = agents[static_cast<std::size_t>(r)]->own();
+  bool changed = true;
+  while (changed) {
+    changed = false;
+    for (int r = 0; r < n; ++r) {
+      const int k = own[static_cast<std::size_t>(r)];
+      if (k < 0) continue;
+      const auto& sol = p.potential(r)[static_cast<std::size_t>(k)];
+      const auto& prov = agents[static_cast<std::size_t>(r)]->providers();
+      bool ok = prov.size() == sol.receive.size();
+      for (std::size_t i = 0; ok && i < prov.size(); ++i) {
+        const RobotIdx h = prov[i];
+        ok = sim.alive(h) && agents[static_cast<std::size_t>(h)]->serves(r) &&
+             p.service(h, own[static_cast<std::size_t>(h)], sol.receive[i]).has_value();
+      }
+      if (!ok) {
+        own[static_cast<std::size_t>(r)] = -1;
+        changed = true;
+      }
+    }
+  }
+  core::TeamSolution t = core::TeamSolution::all_failed(n);
+  for (int r = 0; r < n; ++r)
+    if (own[static_cast<std::size_t>(r)] >= 0)
+      t.robots[static_cast<std::size_t>(r)] =
+          core::make_assignment(p, r, own[static_cast<std::size_t>(r)], agents[static_cast<std::size_t>(r)]->providers());
+  return t;
+}
+
+std::string trace_line(const TraceRecord& rec) {
+  nlohmann::json j;
+  j["t"] = rec.time;
+  j["event"] = to_string(rec.kind);
+  j["from"] = rec.from;
+  if (rec.kind == TraceKind::Send || rec.kind == TraceKind::Deliver || rec.kind == TraceKind::Drop) {
+    j["to"] = rec.to;
+    j["size"] = rec.size;
+    const wire::DecodeResult d = wire::decode(rec.bytes);
+    if (const wire::Message* m = wire::message_if(d)) {
+      j["type"] = wire::paper_tag(wire::kind_of(*m));
+      j["msg"] = wire::describe(*m);
+    }
+    if (rec.kind == TraceKind::Drop) j["reason"] = to_string(rec.reason);
+  }
+  return j.dump();
+}
+
+}  // namespace
+
+nlohmann::json NegotiationResult::stats() const {
+  nlohmann::json j;
+  j["seed"] = seed;
+  j["time_to_solution"] = time_to_solution;
+  j["operations"] = operations;
+  std::array<std::uint64_t, kMessageKinds> msgs{}, bytes{};
+  std::uint64_t rank = 0, rounds = 0;
+  nlohmann::json per = nlohmann::json::array();
+  for (std::size_t r = 0; r < robots.size(); ++r) {
+    const AgentStats& a = robots[r];
+    for (std::size_t k = 0; k < kMessageKinds; ++k) {
+      msgs[k] += a.sent[k];
+      bytes[k] += a.bytes[k];
+    }
+    rank += a.rank_messages;
+    rounds += a.rounds;
+    nlohmann::json pr{{"messages_sent", std::accumulate(a.sent.begin(), a.sent.end(), std::uint64_t{0})},
+                      {"received", a.received}, {"rank_messages", a.rank_messages}, {"replies", a.replies},
+                      {"operations", a.operations}, {"rounds", a.rounds}};
+    pr["solved_at"] = a.solved_at ? nlohmann::json(*a.solved_at) : nlohmann::json(nullptr);
+    pr["failed_at"] = a.failed_at ? nlohmann::json(*a.failed_at) : nlohmann::json(nullptr);
+    per.push_back(std::move(pr));
+  }
+  nlohmann::json by_type = nlohmann::json::object();
+  std::uint64_t total = 0, total_bytes = 0;
+  for (std::size_t k = 0; k < kMessageKinds; ++k) {
+    const auto kind = static_cast<wire::MessageKind>(k + 1);
+    by_type[std::string(wire::paper_tag(kind))] = {{"messages", msgs[k]}, {"bytes", bytes[k]}};
+    total += msgs[k];
+    total_bytes += bytes[k];
+  }
+  j["messages"] = total;
+  j["bytes"] = total_bytes;
+  j["mean_message_size"] = total ? static_cast<double>(total_bytes) / static_cast<double>(total) : 0.0;
+  j["by_type"] = std::move(by_type);
+  j["rank_messages_per_round"] = rounds ? static_cast<double>(rank) / static_cast<double>(rounds) : 0.0;
+  j["believed_solved"] = believed_solved;
+  j["network"] = {{"deliveries", network.deliveries}, {"losses", network.losses},
+                  {"dead_drops", network.dead_drops}, {"events", network.events_executed},
+                  {"final_time", to_seconds(network.final_time)}};
+  j["robots"] = std::move(per);
+  return j;
+}
+
+NegotiationResult run_asymtre_d(const core::Problem& problem, const AsymtreDOptions& options,
+                                const SimulatorOptions& sim_options, const StartOrder& order, TraceSink* trace) {
+  if (const std::string e = options.validate(); !e.empty()) throw std::invalid_argument(e);
+  const int n = problem.size();
+  std::vector<Time> delay(static_cast<std::size_t>(n), 0);
+  if (!order.order.empty()) {
+    if (static_cast<int>(order.order.size()) != n) throw std::invalid_argument("order: must name every robot once");
+    std::vector<char> seen(static_cast<std::size_t>(n), 0);
+    for (std::size_t i = 0; i < order.order.size(); ++i) {
+      const RobotIdx r = order.order[i];
+      if (r < 0 || r >= n || seen[static_cast<std::size_t>(r)]) throw std::invalid_argument("order: must name every robot once");
+      seen[static_cast<std::size_t>(r)] = 1;
+      delay[static_cast<std::size_t>(r)] = static_cast<Time>(i) * seconds(order.start_gap);
+    }
+  }
+
+  NegotiationResult res;
+  res.seed = sim_options.seed;
+  res.robots.assign(static_cast<std::size_t>(n), {});
+  Simulator sim(sim_options);
+  std::vector<AsymtreDAgent*> agents;
+  for (int r = 0; r < n; ++r)
+    agents.push_back(&sim.emplace_agent<AsymtreDAgent>(problem, options, r, delay[static_cast<std::size_t>(r)],
+                                                      res.robots[static_cast<std::size_t>(r)]));
+  if (trace) sim.set_trace([trace](const TraceRecord& rec) { trace->lines.push_back(trace_line(rec)); });
+  sim.run();
+  sim.stop();
+  res.network = sim.summary();
+  for (int r = 0; r < n; ++r)
+    if (agents[static_cast<std::size_t>(r)]->own() >= 0 && sim.alive(r)) res.believed_solved.push_back(r);
+  res.solution = assemble(problem, agents, sim);
+  res.evaluation = core::evaluate(problem, res.solution);
+  for (const AgentStats& a : res.robots) {
+    res.operations += a.operations;
+    res.time_to_solution = std::max({res.time_to_solution, a.solved_at.value_or(0.0), a.failed_at.value_or(0.0)});
+  }
+  return res;
+}
+
+}  // namespace asymtre::distributed

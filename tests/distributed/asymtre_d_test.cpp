@@ -1,0 +1,460 @@
+#include "distributed/asymtre_d.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <deque>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <thread>
+
+#include "core/builtin_scenarios.hpp"
+#include "core/scenario_io.hpp"
+#include "tests/core/fixtures.hpp"
+
+namespace asymtre::distributed {
+namespace {
+
+using core::RobotIdx;
+
+// A peer that sends scripted messages at given times and records what it receives, so one real
+// agent can be driven through each protocol step in isolation.
+class ScriptedPeer final : public Agent {
+ public:
+  struct Step {
+    Time at;
+    wire::Message message;
+    std::optional<RobotId> to;  // nullopt = broadcast
+  };
+  struct Received {
+    Time at;
+    RobotId from;
+    wire::Message message;
+  };
+  explicit ScriptedPeer(std::vector<Step> script) : script_(std::move(script)) {}
+  void start(Runtime& rt) override {
+    rt_ = &rt;
+    self_ = rt.self();
+    for (const Step& s : script_)
+      rt.schedule(s.at, [this, s] {
+        if (s.to)
+          rt_->send(*s.to, wire::encode(s.message));
+        else
+          rt_->broadcast(wire::encode(s.message));
+      });
+  }
+  void on_message(RobotId from, std::span<const std::uint8_t> bytes) override {
+    const auto r = wire::decode(bytes);
+    ASSERT_NE(wire::message_if(r), nullptr);
+    inbox.push_back({rt_->now(), from, *wire::message_if(r)});
+  }
+  // Messages of type M this peer received; for replies, confirmations and cancellations only
+  // those addressed to it (the protocol broadcasts them all).
+  template <class M>
+  std::vector<std::pair<Time, M>> got() const {
+    std::vector<std::pair<Time, M>> out;
+    for (const auto& r : inbox)
+      if (const M* m = std::get_if<M>(&r.message)) {
+        if constexpr (requires { m->to; })
+          if (m->to != self_) continue;
+        out.emplace_back(r.at, *m);
+      }
+    return out;
+  }
+  std::vector<Received> inbox;
+
+ private:
+  std::vector<Step> script_;
+  Runtime* rt_ = nullptr;
+  RobotId self_ = -1;
+};
+
+class ProtocolStep : public ::testing::Test {
+ protected:
+  // Team: the listed types, robot i is "r<i>".
+  void team(std::initializer_list<const char*> types, int k = 2) {
+    auto b = core::testing::transport_builder();
+    core::Parameters p;
+    p.max_to_help = k;
+    p.coalition_penalty = 0.05;
+    b.parameters(p);
+    int i = 0;
+    for (const char* t : types) b.robot("r" + std::to_string(i++), t);
+    problem_ = std::make_unique<core::Problem>(b.build());
+    sim_ = std::make_unique<Simulator>(SimulatorOptions{});
+  }
+  wire::Item item(const char* info, const char* sent) const {
+    const core::Scenario& s = problem_->scenario();
+    return {static_cast<std::uint32_t>(s.find_information(info)), static_cast<std::uint32_t>(s.find_information(sent)),
+            static_cast<std::uint32_t>(s.find_schema("CS1"))};
+  }
+  AsymtreDAgent& real(AsymtreDOptions o = {}) {
+    stats_.emplace_back();
+    return sim_->emplace_agent<AsymtreDAgent>(*problem_, o, sim_->size(), 0, stats_.back());
+  }
+  ScriptedPeer& peer(std::vector<ScriptedPeer::Step> script = {}) {
+    stats_.emplace_back();
+    return sim_->emplace_agent<ScriptedPeer>(std::move(script));
+  }
+  static double at_s(Time t) { return to_seconds(t); }
+
+  std::unique_ptr<core::Problem> problem_;
+  std::unique_ptr<Simulator> sim_;
+  std::deque<AgentStats> stats_;
+};
+
+TEST_F(ProtocolStep, NoReplyRepeatsRequestsEveryTThenFailsAtTheWindow) {
+  team({"II", "IV"});
+  AsymtreDOptions o;
+  o.simple_requests = false;
+  AsymtreDAgent& ii = real(o);
+  ScriptedPeer& silent = peer();
+  sim_->run();
+  const auto reqs = silent.got<wire::ComplexRequest>();
+  // Requests at 0, 0.75, ..., 9.0; the 13th round's ranking at 9.75 s is the last that fits
+  // the 10 s window, so the robot reports failure then.
+  ASSERT_EQ(reqs.size(), 13u);
+  for (std::size_t i = 1; i < reqs.size(); ++i) EXPECT_EQ(reqs[i].first - reqs[i - 1].first, seconds(0.75));
+  EXPECT_EQ(reqs[0].second.request_id + 12, reqs.back().second.request_id);  // a new round each time
+  EXPECT_TRUE(ii.failed());
+  EXPECT_EQ(ii.own(), -1);
+  ASSERT_TRUE(stats_[0].failed_at);
+  EXPECT_DOUBLE_EQ(*stats_[0].failed_at, 9.75);
+}
+
+TEST_F(ProtocolStep, LostReplyIsCoveredByTheRepeatedRequest) {
+  team({"II", "IV"});
+  AsymtreDOptions o;
+  o.simple_requests = false;
+  AsymtreDAgent& ii = real(o);
+  // The helper's reply to round 1 never comes (lost); it answers round 2.
+  ScriptedPeer& helper = peer({{seconds(0.76), wire::ComplexReply{1, 0, 2, 0, 0.3F}, 0}});
+  sim_->run();
+  EXPECT_EQ(ii.own(), 0);
+  EXPECT_EQ(ii.providers(), std::vector<RobotIdx>{1});
+  ASSERT_TRUE(stats_[0].solved_at);
+  EXPECT_DOUBLE_EQ(*stats_[0].solved_at, 1.5);  // ranked at the end of round 2
+  const auto conf = helper.got<wire::Confirmation>();
+  ASSERT_EQ(conf.size(), 1u);
+  EXPECT_EQ(conf[0].second.to, 1);
+  EXPECT_EQ(conf[0].second.request_id, 2u);
+}
+
+TEST_F(ProtocolStep, ReplyToAnOldRoundIsIgnored) {
+  team({"II", "IV"});
+  AsymtreDOptions o;
+  o.simple_requests = false;
+  AsymtreDAgent& ii = real(o);
+  peer({{seconds(0.76), wire::ComplexReply{1, 0, 1, 0, 0.3F}, 0}});  // round 1 is over at 0.75 s
+  sim_->run();
+  EXPECT_TRUE(ii.failed());
+}
+
+TEST_F(ProtocolStep, LostConfirmationHelperWithdrawsAfterConfirmationTimeout) {
+  team({"II", "IV", "II"}, 1);
+  ScriptedPeer& req = peer({{0, wire::ComplexRequest{0, 7, {item("F1", "F2")}}, std::nullopt}});
+  AsymtreDAgent& iv = real();
+  // A second requester asks while the only slot (k = 1) is held, and again after the release.
+  ScriptedPeer& other = peer({{seconds(1.0), wire::ComplexRequest{2, 1, {item("F1", "F2")}}, std::nullopt},
+                              {seconds(4.5), wire::ComplexRequest{2, 2, {item("F1", "F2")}}, std::nullopt}});
+  sim_->run();
+  const auto replies = req.got<wire::ComplexReply>();
+  ASSERT_EQ(replies.size(), 1u);
+  EXPECT_NEAR(replies[0].second.utility, 2 * (0.35 - 1.0 / 3.0) + 0.45 - 1.0 / 6.0, 1e-6);
+  const auto cancel = req.got<wire::Cancellation>();
+  ASSERT_EQ(cancel.size(), 1u);
+  // The hold started when the request arrived (just before the reply went out) and ran out
+  // exactly 4 s later.
+  EXPECT_GE(cancel[0].first - replies[0].first, seconds(4.0) - milliseconds(1));
+  EXPECT_LE(cancel[0].first - replies[0].first, seconds(4.0));
+  const auto other_replies = other.got<wire::ComplexReply>();
+  ASSERT_EQ(other_replies.size(), 1u);  // none while held, one after the release
+  EXPECT_EQ(other_replies[0].second.request_id, 2u);
+  EXPECT_FALSE(iv.serves(0));
+}
+
+TEST_F(ProtocolStep, ConfirmationToAnotherRobotReleasesAtOnce) {
+  team({"II", "IV", "II", "IV"}, 1);
+  ScriptedPeer& req = peer({{0, wire::ComplexRequest{0, 7, {item("F1", "F2")}}, std::nullopt},
+                            {seconds(0.5), wire::Confirmation{0, 3, 7, 0}, std::nullopt}});
+  AsymtreDAgent& iv = real();
+  ScriptedPeer& other = peer({{seconds(0.6), wire::ComplexRequest{2, 1, {item("F1", "F2")}}, std::nullopt}});
+  peer();  // r3, the confirmed one (scripted, silent)
+  sim_->run();
+  EXPECT_EQ(req.got<wire::Cancellation>().size(), 0u);  // released silently, no withdrawal
+  ASSERT_EQ(other.got<wire::ComplexReply>().size(), 1u);  // the slot was free again at 0.6 s
+  // r2 never confirmed: after 4 s r1 withdraws its offer to r2.
+  ASSERT_EQ(other.got<wire::Cancellation>().size(), 1u);
+  EXPECT_FALSE(iv.serves(0));
+  EXPECT_FALSE(iv.serves(2));
+}
+
+TEST_F(ProtocolStep, ConfirmedHelperCommits) {
+  team({"II", "IV"}, 1);
+  ScriptedPeer& req = peer({{0, wire::ComplexRequest{0, 7, {item("F1", "F2")}}, std::nullopt},
+                            {seconds(0.5), wire::Confirmation{0, 1, 7, 0}, std::nullopt}});
+  AsymtreDAgent& iv = real();
+  sim_->run();
+  EXPECT_TRUE(iv.serves(0));
+  EXPECT_EQ(req.got<wire::Cancellation>().size(), 0u);
+}
+
+TEST_F(ProtocolStep, MaxToHelpRespectedUnderConcurrentRequests) {
+  team({"IV", "II", "II", "II"}, 2);
+  AsymtreDAgent& iv = real();
+  std::vector<ScriptedPeer*> reqs;
+  for (std::uint32_t r = 1; r <= 3; ++r)
+    reqs.push_back(&peer({{0, wire::ComplexRequest{static_cast<RobotId>(r), 1, {item("F1", "F2")}}, std::nullopt},
+                          {seconds(0.75), wire::Confirmation{static_cast<RobotId>(r), 0, 1, 0}, std::nullopt}}));
+  sim_->run();
+  // First come first served: r1 and r2's requests reach IV first and take both slots.
+  EXPECT_EQ(reqs[0]->got<wire::ComplexReply>().size(), 1u);
+  EXPECT_EQ(reqs[1]->got<wire::ComplexReply>().size(), 1u);
+  EXPECT_EQ(reqs[2]->got<wire::ComplexReply>().size(), 0u);
+  EXPECT_TRUE(iv.serves(1));
+  EXPECT_TRUE(iv.serves(2));
+  EXPECT_FALSE(iv.serves(3));  // its unsolicited confirmation is refused ...
+  EXPECT_EQ(reqs[2]->got<wire::Cancellation>().size(), 1u);  // ... with a cancellation
+}
+
+TEST_F(ProtocolStep, EqualUtilitiesGoFirstComeFirstServed) {
+  for (int first : {1, 2}) {
+    team({"II", "IV", "IV"});
+    AsymtreDOptions o;
+    o.simple_requests = false;
+    AsymtreDAgent& ii = real(o);
+    const int second = 3 - first;
+    const Time t_first = milliseconds(10), t_second = milliseconds(20);
+    peer({{first == 1 ? t_first : t_second, wire::ComplexReply{1, 0, 1, 0, 0.3F}, 0}});
+    peer({{first == 2 ? t_first : t_second, wire::ComplexReply{2, 0, 1, 0, 0.3F}, 0}});
+    sim_->run();
+    ASSERT_EQ(ii.own(), 0);
+    EXPECT_EQ(ii.providers(), std::vector<RobotIdx>{first}) << "second " << second;
+  }
+}
+
+TEST_F(ProtocolStep, HigherUtilityWinsOverEarlierReply) {
+  team({"II", "IV", "IV"});
+  AsymtreDOptions o;
+  o.simple_requests = false;
+  AsymtreDAgent& ii = real(o);
+  peer({{milliseconds(10), wire::ComplexReply{1, 0, 1, 0, 0.2F}, 0}});
+  ScriptedPeer& best = peer({{milliseconds(20), wire::ComplexReply{2, 0, 1, 0, 0.3F}, 0}});
+  sim_->run();
+  EXPECT_EQ(ii.providers(), std::vector<RobotIdx>{2});
+  EXPECT_EQ(best.got<wire::Confirmation>().size(), 1u);
+}
+
+TEST_F(ProtocolStep, SimpleRequestsCountHelpersAndDelayComplexRequests) {
+  team({"II", "IV", "IV", "IV"});
+  real();  // simple requests on
+  std::vector<ScriptedPeer*> helpers;
+  for (RobotId h = 1; h <= 3; ++h)
+    helpers.push_back(&peer(h <= 2 ? std::vector<ScriptedPeer::Step>{{milliseconds(5), wire::SimpleReply{h, 0, 1, 0}, 0}}
+                                   : std::vector<ScriptedPeer::Step>{}));
+  sim_->run();
+  const auto simple = helpers[2]->got<wire::SimpleRequest>();
+  const auto complex = helpers[2]->got<wire::ComplexRequest>();
+  ASSERT_GE(simple.size(), 1u);
+  ASSERT_GE(complex.size(), 1u);
+  // pn = 2 replies: complex requests go out t + 2 * 0.25 s after the simple ones.
+  EXPECT_EQ(complex[0].first - simple[0].first, seconds(0.75) + 2 * seconds(0.25));
+}
+
+TEST_F(ProtocolStep, SelfSufficientRobotAsksNothing) {
+  team({"IV", "II"});
+  AsymtreDAgent& iv = real();
+  ScriptedPeer& listener = peer();
+  sim_->run();
+  EXPECT_TRUE(listener.inbox.empty());
+  EXPECT_EQ(iv.own(), problem_->best_local(0));
+}
+
+TEST_F(ProtocolStep, MalformedBytesAreIgnored) {
+  team({"IV", "II"});
+  AsymtreDAgent& iv = real();
+  class Garbage final : public Agent {
+   public:
+    void start(Runtime& rt) override {
+      rt.broadcast({0x01, 0x02, 0xff});
+      rt.broadcast({});
+      rt.broadcast({0x09, 0x09});
+    }
+    void on_message(RobotId, std::span<const std::uint8_t>) override {}
+  };
+  stats_.emplace_back();
+  sim_->emplace_agent<Garbage>();
+  sim_->run();
+  EXPECT_EQ(stats_[0].received, 3u);
+  EXPECT_EQ(iv.own(), problem_->best_local(0));
+}
+
+// ---- the whole team -----------------------------------------------------------------------------
+
+core::Problem simple_case(int k) {
+  core::Scenario s = core::parse_scenario(core::transport_simple_json());
+  s.parameters.max_to_help = k;
+  return core::Problem(std::move(s));
+}
+
+std::vector<std::vector<RobotIdx>> all_orders() {
+  std::vector<RobotIdx> o{0, 1, 2, 3, 4};
+  std::vector<std::vector<RobotIdx>> out;
+  do out.push_back(o);
+  while (std::next_permutation(o.begin(), o.end()));
+  return out;
+}
+
+// Providers per robot, e.g. "r2<r5 r3<r5 r4<r1" (failed: "r2:x").
+std::string structure(const core::Problem& p, const core::TeamSolution& t) {
+  std::string out;
+  for (std::size_t r = 0; r < t.robots.size(); ++r) {
+    const auto& a = t.robots[r];
+    const std::string& id = p.scenario().team[r].id;
+    if (!a) {
+      out += (out.empty() ? "" : " ") + id + ":x";
+      continue;
+    }
+    if (a->receive.empty()) continue;
+    out += (out.empty() ? "" : " ") + id + "<";
+    for (const auto& rc : a->receive) out += p.scenario().team[static_cast<std::size_t>(rc.from)].id;
+  }
+  return out;
+}
+
+TEST(SimpleCase, DefaultOrderFormsFig3Left) {
+  const core::Problem p = simple_case(2);
+  const NegotiationResult r = run_asymtre_d(p, {}, SimulatorOptions{});
+  ASSERT_TRUE(r.evaluation.valid);
+  EXPECT_TRUE(r.evaluation.success);
+  EXPECT_EQ(structure(p, r.solution), "r2<r5 r3<r5 r4<r1");
+  EXPECT_NEAR(r.evaluation.quality, 1.06, 1e-12);
+}
+
+struct Tally {
+  int success = 0;
+  std::map<std::string, int> structures;
+  std::vector<double> quality;
+};
+
+Tally run_orders(const core::Problem& p, Time jitter, std::size_t from = 0, std::size_t to = 120) {
+  Tally t;
+  const auto orders = all_orders();
+  for (std::size_t i = from; i < to; ++i) {
+    SimulatorOptions so;
+    so.seed = 1000 + i;
+    if (jitter > 0) so.network.jitter = Jitter::uniform(jitter);
+    const NegotiationResult r = run_asymtre_d(p, {}, so, StartOrder{orders[i], 0.1});
+    EXPECT_TRUE(r.evaluation.valid) << r.evaluation.violations.front().message;
+    t.success += r.evaluation.success ? 1 : 0;
+    ++t.structures[structure(p, r.solution)];
+    t.quality.push_back(r.evaluation.quality);
+  }
+  return t;
+}
+
+// Sec. IV.B: 120 orderings, k = 2 and k = 1. Exact counts pinned (the simulator is
+// deterministic); paper/asymtre_d.md explains them beside the paper's 100 % and 50 %.
+TEST(SimpleCase, AllOrdersKTwoAlwaysSucceedsAndShowsBothFig3Coalitions) {
+  Tally t = run_orders(simple_case(2), milliseconds(2));
+  EXPECT_EQ(t.success, 120);
+  EXPECT_GT(t.structures["r2<r5 r3<r5 r4<r1"], 0);  // Fig. 3 left
+  EXPECT_GT(t.structures["r2<r4 r3<r5 r4<r1"] + t.structures["r2<r5 r3<r4 r4<r1"], 0);  // Fig. 3 right
+}
+
+TEST(SimpleCase, AllOrdersKOne) {
+  const Tally jittered = run_orders(simple_case(1), milliseconds(2));
+  EXPECT_EQ(jittered.success, 99);
+  // Every failure is the paper's: the capable robots were all engaged helping others.
+  for (const auto& [s, count] : jittered.structures)
+    if (s.find(":x") != std::string::npos) EXPECT_NE(s.find("r4<r5"), std::string::npos) << s;
+  const Tally exact = run_orders(simple_case(1), 0);
+  EXPECT_EQ(exact.success, 120);
+}
+
+TEST(Determinism, SameSeedSameTraceDifferentSeedDifferentTrace) {
+  const core::Problem p = simple_case(1);
+  auto trace_of = [&](std::uint64_t seed) {
+    SimulatorOptions so;
+    so.seed = seed;
+    so.network.jitter = Jitter::uniform(milliseconds(2));
+    so.network.loss_probability = 0.1;
+    TraceSink sink;
+    run_asymtre_d(p, {}, so, StartOrder{{3, 1, 0, 4, 2}, 0.1}, &sink);
+    return sink.lines;
+  };
+  EXPECT_EQ(trace_of(5), trace_of(5));
+  EXPECT_NE(trace_of(5), trace_of(6));
+}
+
+TEST(Determinism, AllOrdersSameOnOneOrTwoThreads) {
+  const core::Problem p = simple_case(1);
+  const Tally one = run_orders(p, milliseconds(2));
+  Tally a, b;
+  std::thread ta([&] { a = run_orders(p, milliseconds(2), 0, 60); });
+  std::thread tb([&] { b = run_orders(p, milliseconds(2), 60, 120); });
+  ta.join();
+  tb.join();
+  std::vector<double> two = a.quality;
+  two.insert(two.end(), b.quality.begin(), b.quality.end());
+  EXPECT_EQ(one.quality, two);
+  EXPECT_EQ(one.success, a.success + b.success);
+}
+
+// The checked-in trace of the simple case for seed 42 and order r4 r2 r1 r5 r3. Regenerate
+// deliberately with ASYMTRE_UPDATE_GOLDEN=1 and review the diff.
+TEST(GoldenTrace, SimpleCaseByteForByte) {
+  const core::Problem p = simple_case(2);
+  SimulatorOptions so;
+  so.seed = 42;
+  so.network.jitter = Jitter::uniform(milliseconds(2));
+  TraceSink sink;
+  const NegotiationResult r = run_asymtre_d(p, {}, so, StartOrder{{3, 1, 0, 4, 2}, 0.1}, &sink);
+  ASSERT_TRUE(r.evaluation.success);
+  std::string text;
+  for (const auto& l : sink.lines) text += l + "\n";
+  const std::string path = std::string(ASYMTRE_TEST_DATA) + "/golden/simple_case_seed42.jsonl";
+  if (std::getenv("ASYMTRE_UPDATE_GOLDEN")) std::ofstream(path) << text;
+  std::ifstream in(path);
+  ASSERT_TRUE(in) << "missing " << path;
+  std::stringstream golden;
+  golden << in.rdbuf();
+  EXPECT_EQ(text, golden.str());
+}
+
+TEST(Results, StatsCountMessagesByPaperTag) {
+  const core::Problem p = simple_case(2);
+  const NegotiationResult r = run_asymtre_d(p, {}, SimulatorOptions{});
+  const nlohmann::json s = r.stats();
+  std::uint64_t sum = 0;
+  for (const char* tag : {"F1", "F2", "H1", "H2", "C", "A"}) sum += s["by_type"][tag]["messages"].get<std::uint64_t>();
+  EXPECT_EQ(sum, s["messages"].get<std::uint64_t>());
+  EXPECT_EQ(s["messages"].get<std::uint64_t>(), r.network.messages_sent);
+  EXPECT_EQ(s["bytes"].get<std::uint64_t>(), r.network.bytes_sent);
+  EXPECT_EQ(s["by_type"]["F1"]["messages"].get<int>(), 3);  // the three robots that need help
+  EXPECT_GT(r.operations, 0u);
+}
+
+TEST(Results, RobotDeadAtTheEndFailsWithItsReceivers) {
+  const core::Problem p = simple_case(2);
+  SimulatorOptions so;
+  so.network.outages = {{4, seconds(20.0), std::nullopt}};  // IV dies after the negotiation
+  const NegotiationResult r = run_asymtre_d(p, {}, so);
+  ASSERT_TRUE(r.evaluation.valid);
+  EXPECT_FALSE(r.evaluation.success);
+  EXPECT_EQ(r.evaluation.solved, 2);  // r1 and r4; the IIs relied on r5
+  EXPECT_EQ(r.believed_solved.size(), 4u);
+}
+
+TEST(Results, BadOptionsAreRejected) {
+  const core::Problem p = simple_case(2);
+  AsymtreDOptions o;
+  o.pn_wait = -1;
+  EXPECT_THROW(run_asymtre_d(p, o, SimulatorOptions{}), std::invalid_argument);
+  EXPECT_THROW(run_asymtre_d(p, {}, SimulatorOptions{}, StartOrder{{0, 1, 2}, 0.1}), std::invalid_argument);
+  EXPECT_THROW(run_asymtre_d(p, {}, SimulatorOptions{}, StartOrder{{0, 1, 2, 3, 3}, 0.1}), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace asymtre::distributed
