@@ -1,0 +1,169 @@
+// Table V row 2, "centralized ASyMTRe on one robot (base station)", as agents on the same
+// Runtime as ASyMTRe-D:
+//   1. every robot sends its capability (capability_wire.hpp) to the base station and resends
+//      it every `retransmit_timeout` until acknowledged (at most `max_retransmits` times);
+//   2. the base plans when it knows every robot of the roster or `collect_window` after its
+//      start, whichever comes first: it poses the problem of what it knows and runs the anytime
+//      search (centralized/anytime_search.hpp) with `search`'s budget. The search takes virtual
+//      time: operations x `seconds_per_operation`; the real CPU time is recorded too;
+//   3. the base broadcasts the solution plan and rebroadcasts it every `ack_timeout` while a
+//      known robot has not acknowledged it (at most `max_retransmits` times);
+//   4. a capability that changes the base's knowledge later (a late robot, a team change)
+//      makes it re-plan and broadcast plan number + 1.
+// The team solution is what each robot ends up believing (knowledge_base.hpp assemble());
+// robots that never received a plan are failed. Judged by core::evaluate.
+//
+// Team changes (maintenance, Table V's last column) are injected by the harness at a given
+// time; everything sent from then on is counted as maintenance.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "centralized/anytime_search.hpp"
+#include "core/problem.hpp"
+#include "core/solution.hpp"
+#include "core/validator.hpp"
+#include "distributed/capability_wire.hpp"
+#include "distributed/knowledge_base.hpp"
+#include "distributed/simulator.hpp"
+
+namespace asymtre::distributed {
+
+// Documented default: 1 us of robot CPU per major operation (one utility evaluation and
+// comparison, the paper's unit), i.e. a 2007-era embedded CPU doing Eq. 2 in ~1000 cycles.
+inline constexpr double kDefaultSecondsPerOperation = 1e-6;
+// Default search budget of the protocols: 200 000 operations (0.2 s of virtual time).
+inline constexpr std::int64_t kDefaultOperationBudget = 200'000;
+
+enum class TeamChangeKind { Join, Leave, SensorLoss };
+const char* to_string(TeamChangeKind kind);
+
+// One change of the team at virtual time `at` (seconds):
+//  Join: `robot` is absent (dead) until `at`, then starts and announces itself;
+//  Leave: `robot` announces its departure at `at` (and stops taking part);
+//  SensorLoss: `robot` loses sensor `sensor` (scenario sensor id) at `at` and re-announces.
+struct TeamChange {
+  TeamChangeKind kind = TeamChangeKind::SensorLoss;
+  core::RobotIdx robot = 0;
+  core::SensorId sensor = -1;
+  double at = 1.0;
+  std::string validate(const core::Scenario& scenario) const;  // empty when valid
+};
+
+// The true team before and after a change, as knowledge bases (what an omniscient observer
+// knows), and the problems core judges the two phases on.
+struct TeamTruth {
+  KnowledgeBase before, after;
+};
+TeamTruth team_truth(const core::Scenario& scenario, const std::optional<TeamChange>& change);
+
+// Per-node figures.
+struct NodeStats {
+  std::array<std::uint64_t, capwire::kKinds> sent{};   // by capwire::kind_index
+  std::array<std::uint64_t, capwire::kKinds> bytes{};
+  std::uint64_t received = 0;
+  std::uint64_t malformed = 0;          // messages rejected by the decoder
+  std::uint64_t retransmissions = 0;
+  std::uint64_t plans = 0;              // searches run on this node
+  std::uint64_t operations = 0;         // search operations on this node
+  double cpu_seconds = 0.0;             // real CPU time of those searches
+  std::optional<double> plan_at;        // virtual seconds when it got (or computed) its final plan
+  // Everything sent at or after the team change (maintenance).
+  std::uint64_t maintenance_messages = 0, maintenance_bytes = 0, maintenance_operations = 0;
+  std::uint64_t maintenance_plans = 0;  // searches started at or after the change
+};
+
+struct PlanningResult {
+  std::string method;                   // "central" | "replicated"
+  core::TeamSolution solution;          // assembled from the robots' beliefs, team indices
+  core::Evaluation evaluation;          // by core, on the true team at the end of the run
+  int cascaded_failures = 0;
+  std::vector<NodeStats> nodes;         // robots, then the station node when there is one
+  SimulationSummary network;
+  double time_to_solution = 0.0;        // virtual seconds until the last robot held its final plan
+  std::uint64_t operations = 0;         // summed over every node
+  double cpu_seconds = 0.0;
+  std::vector<int> believed_solved;     // robots whose held plan gives them a solution
+  std::vector<int> without_plan;        // robots (alive at the end) that hold no plan
+  // Replicated: whether every alive robot computed the same team solution.
+  bool agreement = true;
+  int distinct_solutions = 1;
+  int disagreeing_robots = 0;           // alive robots whose solution differs from the most common one
+  std::uint64_t consistency_messages = 0, consistency_bytes = 0;  // digests, requests, forwarded capabilities
+  // Maintenance phase (after TeamChange::at); zeros without a change.
+  bool team_changed = false;
+  std::uint64_t maintenance_messages = 0, maintenance_bytes = 0, maintenance_operations = 0;
+  std::uint64_t maintenance_replans = 0;
+  std::uint64_t seed = 0;
+
+  std::uint64_t messages() const;
+  std::uint64_t bytes() const;
+  nlohmann::json stats() const;  // DESIGN §3 "stats" object
+};
+
+struct CentralOptions {
+  // The base station: robot `base`, or, with `station_node`, an extra node (id n) that has no
+  // capabilities of its own and is never part of the team.
+  core::RobotIdx base = 0;
+  bool station_node = false;
+  double seconds_per_operation = kDefaultSecondsPerOperation;
+  // Search options; default: the anytime search with an operation budget of
+  // kDefaultOperationBudget (stops earlier when the incumbent is proven optimal).
+  centralized::AnytimeSearch::Options search = default_search();
+  double collect_window = 1.0;      // s: plan with what is known by then
+  double retransmit_timeout = 0.05; // s: resend an unacknowledged capability
+  double ack_timeout = 0.05;        // s: rebroadcast a plan not acknowledged by every known robot
+  int max_retransmits = 20;
+  std::optional<TeamChange> change;
+
+  static centralized::AnytimeSearch::Options default_search();
+  std::string validate(int team_size) const;  // empty when valid, else "field: problem"
+};
+
+// Runs the protocol on the simulator (robot i = runtime node i). The simulator options'
+// outages may kill any node, the base included ("single point of failure").
+// Throws std::invalid_argument for invalid options.
+PlanningResult run_central(const core::Problem& problem, const CentralOptions& options, const SimulatorOptions& sim,
+                           const TraceHook& trace = nullptr);
+
+// The planning step both methods share: pose the problem of `kb`, search, lift to team
+// indices. Deterministic in `kb`; `cache` (optional) reuses the result for an identical
+// knowledge base (the robots of `replicated` with the same view compute the same thing; each
+// is still charged the operations and the measured CPU time).
+struct PlanOutcome {
+  core::TeamSolution solution;   // team indices
+  std::int64_t operations = 0;
+  double cpu_seconds = 0.0;
+  int known = 0;
+};
+class PlanCache {
+ public:
+  const PlanOutcome* find(const Bytes& key) const;
+  void put(Bytes key, PlanOutcome outcome);
+  std::size_t size() const { return entries_.size(); }
+
+ private:
+  std::map<Bytes, PlanOutcome> entries_;
+};
+PlanOutcome plan_from_knowledge(const core::Scenario& catalogue, const KnowledgeBase& kb, int team_size,
+                                const centralized::AnytimeSearch::Options& search, PlanCache* cache = nullptr);
+
+namespace detail {
+// Shared by both protocols: counts one encoded message on `stats` (maintenance when sent at or
+// after `change_at`) and hands it to the runtime (to = kBroadcast broadcasts).
+void send_counted(Runtime& rt, RobotId to, const capwire::Message& m, NodeStats& stats, Time change_at);
+// Fills the result's solution, evaluation and totals from the nodes' beliefs after the run.
+// `present[r]`: robot r is part of the team at the end (not departed).
+void finish(PlanningResult& result, const core::Problem& problem, const std::optional<TeamChange>& change,
+            const std::vector<std::optional<core::TeamSolution>>& beliefs, const Simulator& sim);
+Time change_time(const std::optional<TeamChange>& change);
+}  // namespace detail
+
+}  // namespace asymtre::distributed

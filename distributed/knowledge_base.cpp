@@ -1,0 +1,232 @@
+#include "distributed/knowledge_base.hpp"
+
+#include <algorithm>
+#include <stdexcept>
+#include <string>
+
+namespace asymtre::distributed {
+
+namespace {
+
+std::uint64_t fnv1a(std::uint64_t h, std::span<const std::uint8_t> bytes) {
+  for (std::uint8_t b : bytes) {
+    h ^= b;
+    h *= 0x100000001b3ULL;
+  }
+  return h;
+}
+
+}  // namespace
+
+capwire::Capability capability_of(const core::Scenario& scenario, core::RobotIdx r, std::uint32_t epoch) {
+  const core::Robot& robot = scenario.team.at(static_cast<std::size_t>(r));
+  const core::RobotType& type = scenario.robot_types.at(static_cast<std::size_t>(robot.type));
+  capwire::Capability c;
+  c.robot = r;
+  c.epoch = epoch;
+  for (auto s : type.sensors) c.sensors.push_back(static_cast<std::uint32_t>(s));
+  for (auto s : type.schemas) c.schemas.push_back(static_cast<std::uint32_t>(s));
+  for (const auto& [schema, o] : robot.overrides) {
+    if (!o.cost && !o.probability) continue;
+    capwire::Override w;
+    w.schema = static_cast<std::uint32_t>(schema);
+    if (o.cost) w.cost = o.cost->value;
+    if (o.probability) w.probability = o.probability->value;
+    c.overrides.push_back(w);
+  }
+  return c;
+}
+
+bool KnowledgeBase::update(const capwire::Capability& c) {
+  auto it = entries_.find(c.robot);
+  if (it != entries_.end() && it->second.epoch >= c.epoch) return false;
+  entries_[c.robot] = c;
+  return true;
+}
+
+const capwire::Capability* KnowledgeBase::find(RobotId robot) const {
+  auto it = entries_.find(robot);
+  return it == entries_.end() ? nullptr : &it->second;
+}
+
+std::size_t KnowledgeBase::present() const {
+  return static_cast<std::size_t>(
+      std::count_if(entries_.begin(), entries_.end(), [](const auto& e) { return !e.second.departed; }));
+}
+
+capwire::Digest KnowledgeBase::digest() const {
+  capwire::Digest d;
+  std::uint64_t h = 0xcbf29ce484222325ULL;
+  for (const auto& [robot, c] : entries_) {
+    d.entries.push_back({robot, c.epoch});
+    const Bytes b = capwire::encode(c);
+    h = fnv1a(h, b);
+  }
+  d.hash = h;
+  return d;
+}
+
+std::vector<RobotId> KnowledgeBase::newer_in(const capwire::Digest& theirs) const {
+  std::vector<RobotId> out;
+  for (const auto& e : theirs.entries) {
+    const auto* mine = find(e.robot);
+    if (!mine || mine->epoch < e.epoch) out.push_back(e.robot);
+  }
+  return out;
+}
+
+KnownProblem pose_problem(const core::Scenario& catalogue, const KnowledgeBase& kb) {
+  KnownProblem out;
+  core::Scenario s = catalogue;
+  s.team.clear();
+  s.robot_types.clear();
+  std::map<std::pair<std::vector<std::uint32_t>, std::vector<std::uint32_t>>, core::TypeId> types;
+  const auto n_schemas = static_cast<std::uint32_t>(catalogue.schemas.size());
+  const auto n_sensors = static_cast<std::uint32_t>(catalogue.sensors.size());
+  for (const auto& [robot, c] : kb.entries()) {
+    if (c.departed) continue;
+    const bool fits = std::all_of(c.sensors.begin(), c.sensors.end(), [&](auto x) { return x < n_sensors; }) &&
+                      std::all_of(c.schemas.begin(), c.schemas.end(), [&](auto x) { return x < n_schemas; }) &&
+                      std::all_of(c.overrides.begin(), c.overrides.end(), [&](const auto& o) {
+                        return o.schema < n_schemas && (!o.probability || (*o.probability >= 0.0 && *o.probability <= 1.0)) &&
+                               (!o.cost || *o.cost >= 0.0);
+                      });
+    if (!fits) {
+      ++out.rejected;
+      continue;
+    }
+    auto key = std::make_pair(c.sensors, c.schemas);
+    auto it = types.find(key);
+    if (it == types.end()) {
+      core::RobotType t;
+      t.name = "K" + std::to_string(s.robot_types.size());
+      for (auto x : c.sensors) t.sensors.push_back(static_cast<core::SensorId>(x));
+      for (auto x : c.schemas) t.schemas.push_back(static_cast<core::SchemaId>(x));
+      it = types.emplace(key, static_cast<core::TypeId>(s.robot_types.size())).first;
+      s.robot_types.push_back(std::move(t));
+    }
+    core::Robot r;
+    r.id = robot < static_cast<RobotId>(catalogue.team.size()) ? catalogue.team[static_cast<std::size_t>(robot)].id
+                                                               : "robot" + std::to_string(robot);
+    r.type = it->second;
+    for (const auto& o : c.overrides) {
+      core::SchemaOverride so;
+      if (o.cost) so.cost = core::Quantity{*o.cost, ""};
+      if (o.probability) so.probability = core::Quantity{*o.probability, ""};
+      r.overrides[static_cast<core::SchemaId>(o.schema)] = so;
+    }
+    s.team.push_back(std::move(r));
+    out.robots.push_back(robot);
+  }
+  if (s.team.empty()) return out;
+  try {
+    out.problem.emplace(std::move(s));
+  } catch (const std::exception&) {
+    // A knowledge base the model cannot pose (should not happen for catalogue-conforming
+    // capabilities): the node has nothing to plan with.
+    out.rejected += static_cast<int>(out.robots.size());
+    out.robots.clear();
+  }
+  return out;
+}
+
+core::TeamSolution lift(const KnownProblem& known, const core::TeamSolution& sub, int n) {
+  core::TeamSolution out = core::TeamSolution::all_failed(n);
+  for (std::size_t i = 0; i < sub.robots.size() && i < known.robots.size(); ++i) {
+    if (!sub.robots[i]) continue;
+    core::Assignment a = *sub.robots[i];
+    for (auto& rc : a.receive)
+      rc.from = rc.from >= 0 && static_cast<std::size_t>(rc.from) < known.robots.size()
+                    ? known.robots[static_cast<std::size_t>(rc.from)]
+                    : core::kNoRobot;
+    const RobotId team_id = known.robots[i];
+    if (team_id >= 0 && team_id < n) out.robots[static_cast<std::size_t>(team_id)] = std::move(a);
+  }
+  return out;
+}
+
+capwire::SolutionPlan to_plan(const core::TeamSolution& solution, std::uint32_t plan) {
+  capwire::SolutionPlan p;
+  p.plan = plan;
+  for (const auto& a : solution.robots) {
+    capwire::PlanEntry e;
+    if (a) {
+      e.assigned = true;
+      for (auto s : a->activate) e.activate.push_back(static_cast<std::uint32_t>(s));
+      for (const auto& rc : a->receive)
+        e.receive.push_back({static_cast<std::uint32_t>(rc.item.info), static_cast<std::uint32_t>(rc.item.sent),
+                             static_cast<std::uint32_t>(rc.item.via), rc.from < 0 ? 0 : rc.from});
+    }
+    p.robots.push_back(std::move(e));
+  }
+  return p;
+}
+
+core::TeamSolution from_plan(const capwire::SolutionPlan& plan, int n) {
+  core::TeamSolution out = core::TeamSolution::all_failed(n);
+  for (std::size_t i = 0; i < plan.robots.size() && i < static_cast<std::size_t>(n); ++i) {
+    const auto& e = plan.robots[i];
+    if (!e.assigned) continue;
+    core::Assignment a;
+    for (auto s : e.activate) a.activate.push_back(static_cast<core::SchemaId>(s));
+    for (const auto& rc : e.receive) {
+      core::Receipt r;
+      r.item = {static_cast<core::InfoId>(rc.info), static_cast<core::InfoId>(rc.sent), static_cast<core::SchemaId>(rc.via)};
+      r.from = rc.from < n ? rc.from : core::kNoRobot;
+      a.receive.push_back(r);
+    }
+    out.robots[i] = std::move(a);
+  }
+  return out;
+}
+
+Assembly assemble(const core::Problem& truth, const std::vector<std::optional<core::TeamSolution>>& beliefs,
+                  const std::vector<bool>& alive) {
+  const int n = truth.size();
+  Assembly out;
+  out.solution = core::TeamSolution::all_failed(n);
+  auto holds = [&](int r) {
+    return static_cast<std::size_t>(r) < beliefs.size() && static_cast<std::size_t>(r) < alive.size() && alive[static_cast<std::size_t>(r)] &&
+           beliefs[static_cast<std::size_t>(r)] && beliefs[static_cast<std::size_t>(r)]->robots.size() == static_cast<std::size_t>(n);
+  };
+  for (int r = 0; r < n; ++r)
+    if (holds(r)) out.solution.robots[static_cast<std::size_t>(r)] = beliefs[static_cast<std::size_t>(r)]->robots[static_cast<std::size_t>(r)];
+  // A receipt is honoured only when the provider's own plan has r receive the same item from it.
+  for (int r = 0; r < n; ++r) {
+    auto& a = out.solution.robots[static_cast<std::size_t>(r)];
+    if (!a) continue;
+    for (const auto& rc : a->receive) {
+      const bool ok = rc.from >= 0 && rc.from < n && holds(rc.from) && [&] {
+        const auto& theirs = beliefs[static_cast<std::size_t>(rc.from)]->robots[static_cast<std::size_t>(r)];
+        return theirs && std::find(theirs->receive.begin(), theirs->receive.end(), rc) != theirs->receive.end();
+      }();
+      if (!ok) {
+        a.reset();
+        ++out.cascaded_failures;
+        break;
+      }
+    }
+  }
+  // Failing a robot can take away what it provides (services depend on the provider's own
+  // solution): let the validator name what breaks, fail it, repeat.
+  for (int guard = 0; guard <= n; ++guard) {
+    out.evaluation = core::evaluate(truth, out.solution);
+    if (out.evaluation.valid) break;
+    bool changed = false;
+    for (const auto& v : out.evaluation.violations) {
+      if (v.robot >= 0 && v.robot < n && out.solution.robots[static_cast<std::size_t>(v.robot)]) {
+        out.solution.robots[static_cast<std::size_t>(v.robot)].reset();
+        ++out.cascaded_failures;
+        changed = true;
+      }
+    }
+    if (!changed) {
+      out.solution = core::TeamSolution::all_failed(n);
+      out.evaluation = core::evaluate(truth, out.solution);
+      break;
+    }
+  }
+  return out;
+}
+
+}  // namespace asymtre::distributed

@@ -1,0 +1,71 @@
+// What a base station (central) or every robot (replicated) knows about the team: one
+// capability per robot, newest epoch wins. Turns that knowledge into a core::Problem the
+// centralized search can solve, and the search's answer back into team indices; also the
+// solution-plan encoding and the assembly of a team solution from what each robot believes.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <vector>
+
+#include "core/problem.hpp"
+#include "core/solution.hpp"
+#include "core/validator.hpp"
+#include "distributed/capability_wire.hpp"
+
+namespace asymtre::distributed {
+
+// Robot r's capability as it would announce it: its type's sensors and schemas, its overrides.
+capwire::Capability capability_of(const core::Scenario& scenario, core::RobotIdx r, std::uint32_t epoch = 0);
+
+class KnowledgeBase {
+ public:
+  // Stores `c` when it is new or has a higher epoch than what is held; true when it changed.
+  bool update(const capwire::Capability& c);
+  const capwire::Capability* find(RobotId robot) const;
+  std::size_t size() const { return entries_.size(); }
+  // Robots present (not departed).
+  std::size_t present() const;
+  capwire::Digest digest() const;
+  // Robots whose capability `theirs` holds newer than we do (what to request from its sender).
+  std::vector<RobotId> newer_in(const capwire::Digest& theirs) const;
+  const std::map<RobotId, capwire::Capability>& entries() const { return entries_; }
+  friend bool operator==(const KnowledgeBase&, const KnowledgeBase&) = default;
+
+ private:
+  std::map<RobotId, capwire::Capability> entries_;
+};
+
+// The problem a node can pose from its knowledge: the catalogue's information types, schemas,
+// task and parameters, and a team of the known, present robots (ascending robot id), one robot
+// type per distinct (sensors, schemas) so interchangeable robots stay one class for the search.
+// Capabilities naming schemas or sensors outside the catalogue are skipped (counted).
+struct KnownProblem {
+  std::optional<core::Problem> problem;  // nullopt when nobody is known
+  std::vector<RobotId> robots;           // sub index -> team robot id
+  int rejected = 0;                      // capabilities that did not fit the catalogue
+};
+KnownProblem pose_problem(const core::Scenario& catalogue, const KnowledgeBase& kb);
+
+// A sub-problem's solution in team indices (team size n; unknown robots failed).
+core::TeamSolution lift(const KnownProblem& known, const core::TeamSolution& sub, int n);
+
+capwire::SolutionPlan to_plan(const core::TeamSolution& solution, std::uint32_t plan);
+// Entries beyond n are ignored, missing ones failed; bad providers are kept as kNoRobot.
+core::TeamSolution from_plan(const capwire::SolutionPlan& plan, int n);
+
+// The team solution that actually runs: robot r executes its own entry of the plan it believes
+// (nullopt: it holds none, or is dead); a received item arrives only when the provider believes
+// a plan with the same receipt for r. Robots whose items do not arrive fail, and failures are
+// propagated until core's validator accepts the solution (each violation fails the robot it
+// names), so the result is always judged by core::evaluate.
+struct Assembly {
+  core::TeamSolution solution;
+  core::Evaluation evaluation;
+  int cascaded_failures = 0;  // robots failed because a provider did not hold the same plan
+};
+Assembly assemble(const core::Problem& truth, const std::vector<std::optional<core::TeamSolution>>& beliefs,
+                  const std::vector<bool>& alive);
+
+}  // namespace asymtre::distributed

@@ -1,0 +1,50 @@
+// Table V row 3, "centralized ASyMTRe on every robot": every robot broadcasts its capability
+// (`announce_repeats` times, `announce_gap` apart; no acknowledgements, so under loss views can
+// differ) and plans on what it knows — as soon as it knows the whole roster, or
+// `collect_window` after its start — with the same anytime search as `central`, each robot
+// paying the search's operations in virtual time. A capability that changes a robot's
+// knowledge after it planned makes it re-plan.
+//
+// Disagreement: after the run the robots' team solutions are compared (PlanningResult's
+// agreement / distinct_solutions / disagreeing_robots); the assembled team solution honours a
+// received item only when the provider's own plan has it too (knowledge_base.hpp assemble()).
+//
+// Optional consistency round (`consistency_rounds` > 0): from the end of the collect window,
+// every robot broadcasts a digest of its knowledge base (capwire::Digest) `consistency_rounds`
+// times, `digest_interval` apart; a robot that sees a digest with capabilities it lacks (or
+// holds older) requests them from that robot (CapabilityRequest), which answers with the
+// capabilities (forwarded). Robots plan after the last round; messages of the round are counted
+// as consistency cost.
+//
+// Team changes: the changed robot broadcasts its new capability; a robot receiving a
+// capability of a robot it did not know (a joiner) answers with its own, so the joiner learns
+// the team; every robot re-plans.
+#pragma once
+
+#include <string>
+
+#include "distributed/central_protocol.hpp"
+
+namespace asymtre::distributed {
+
+struct ReplicatedOptions {
+  double seconds_per_operation = kDefaultSecondsPerOperation;
+  centralized::AnytimeSearch::Options search = CentralOptions::default_search();
+  double collect_window = 1.0;   // s
+  int announce_repeats = 1;      // broadcasts of each capability (>= 1)
+  double announce_gap = 0.05;    // s between repeats
+  int consistency_rounds = 0;    // 0 = no consistency round
+  double digest_interval = 0.05; // s
+  std::optional<TeamChange> change;
+  // Robots with the same knowledge base compute the same solution: reuse one search's result
+  // (operations and CPU time are still charged to every robot). Only a simulation shortcut.
+  bool share_identical_searches = true;
+
+  std::string validate() const;  // empty when valid
+};
+
+// Throws std::invalid_argument for invalid options.
+PlanningResult run_replicated(const core::Problem& problem, const ReplicatedOptions& options,
+                              const SimulatorOptions& sim, const TraceHook& trace = nullptr);
+
+}  // namespace asymtre::distributed
