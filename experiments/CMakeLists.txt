@@ -4,10 +4,11 @@ asymtre_library(experiments
     cli.cpp
     demo.cpp
     generate.cpp
+    method_asymtre_d.cpp
     methods.cpp
     report.cpp
     scenario_arg.cpp
-  PUBLIC_DEPS asymtre::core
+  PUBLIC_DEPS asymtre::core asymtre::distributed
   PRIVATE_DEPS CLI11::CLI11)
 target_compile_definitions(asymtre_experiments PRIVATE ASYMTRE_VERSION="${PROJECT_VERSION}")
 

@@ -236,6 +236,9 @@ int run_cli(int argc, const char* const* argv, std::ostream& out, std::ostream& 
                     "Method id (known: " + join(builtin_methods().names(), "none registered yet") + ")")->required();
   solve->add_option("--seed", seed, "Master seed of the trial (default 1)");
   solve->add_option("--param", params, "Method parameter KEY=VALUE (repeatable; VALUE as JSON when it parses)");
+  std::string order, trace;
+  solve->add_option("--order", order, "asymtre-d: start order of the robots, e.g. r3,r1,r2,r5,r4 (= --param order=...)");
+  solve->add_option("--trace", trace, "asymtre-d: write the JSONL message trace to FILE (= --param trace=...)");
 
   auto* demo = app.add_subcommand("demo", "The paper's simple case: potential solutions and the two coalitions of Fig. 3");
   demo->add_flag("--json", demo_json, "Print the results as one JSON object instead of text");
@@ -272,7 +275,11 @@ int run_cli(int argc, const char* const* argv, std::ostream& out, std::ostream& 
       if (gen.copies == 0 && gen.random == 0) throw UsageError("one of --copies or --random is required");
       return cmd_generate(gen, output, out);
     }
-    if (solve->parsed()) return cmd_solve(scenario, method_name, seed, params, out);
+    if (solve->parsed()) {
+      if (!order.empty()) params.push_back("order=" + order);
+      if (!trace.empty()) params.push_back("trace=" + trace);
+      return cmd_solve(scenario, method_name, seed, params, out);
+    }
     if (demo->parsed()) return run_demo(out, demo_json);
   } catch (const core::InputError& e) {
     err << e.what() << "\n";

@@ -1,5 +1,7 @@
 #include "experiments/methods.hpp"
 
+#include "experiments/method_asymtre_d.hpp"
+
 #include <algorithm>
 #include <stdexcept>
 #include <utility>
@@ -30,7 +32,7 @@ std::vector<std::string> MethodRegistry::names() const {
 void register_builtin_methods(MethodRegistry& registry) {
   // One line per method, e.g.
   //   registry.add({"central", "anytime ASyMTRe search on one node", &run_central});
-  (void)registry;
+  registry.add({"asymtre-d", "ASyMTRe-D: every robot negotiates for itself (simulated network)", &run_asymtre_d_method});
 }
 
 const MethodRegistry& builtin_methods() {
