@@ -123,9 +123,12 @@ Bytes encode(const Message& message);
 // encodings: encode(decode(b)) == b for every accepted b.
 DecodeResult decode(std::span<const std::uint8_t> bytes);
 
-// Convenience accessors for DecodeResult.
+// Convenience accessors for DecodeResult (nullptr when it holds the other alternative). Not
+// callable on temporaries: the pointer would dangle (`message_if(decode(b))` does not compile).
 inline const Message* message_if(const DecodeResult& r) { return std::get_if<Message>(&r); }
 inline const DecodeError* error_if(const DecodeResult& r) { return std::get_if<DecodeError>(&r); }
+const Message* message_if(const DecodeResult&& r) = delete;
+const DecodeError* error_if(const DecodeResult&& r) = delete;
 
 // Human-readable one-line rendering for logs and traces, e.g.
 // "ComplexReply{from=3,to=1,request=7,item=0,utility=0.85}".

@@ -58,7 +58,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (const wire::Message* m = wire::message_if(r)) {
     const asymtre::distributed::Bytes again = wire::encode(*m);
     if (!std::equal(again.begin(), again.end(), input.begin(), input.end())) fail("accepted input is not canonical");
-    const wire::Message* m2 = wire::message_if(wire::decode(again));
+    const wire::DecodeResult r2 = wire::decode(again);
+    const wire::Message* m2 = wire::message_if(r2);
     if (m2 == nullptr || !(*m2 == *m)) fail("re-decode differs");
   } else {
     const wire::DecodeError& e = *wire::error_if(r);
