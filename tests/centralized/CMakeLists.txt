@@ -1,5 +1,8 @@
 asymtre_test_suite(centralized
   SOURCES
+    anytime_search_test.cpp
     exact_property_test.cpp
+    exact_test.cpp
     paper_claim_test.cpp
+    termination_test.cpp
   DEPS asymtre::centralized)

@@ -1,0 +1,53 @@
+#include "centralized/termination.hpp"
+
+#include <gtest/gtest.h>
+
+#include <stdexcept>
+
+namespace asymtre::centralized {
+namespace {
+
+TEST(Termination, LeavesFireOnTheirOwnFigures) {
+  Progress p;
+  EXPECT_EQ(never().check(p), TerminationKind::kNone);
+  EXPECT_EQ(first_solution().check(p), TerminationKind::kNone);
+  p.solutions = 1;
+  EXPECT_EQ(first_solution().check(p), TerminationKind::kFirstSolution);
+  EXPECT_FALSE(operation_budget(10)(p));
+  p.operations = 10;
+  EXPECT_EQ(operation_budget(10).check(p), TerminationKind::kOperationBudget);
+  p.iterations = 3;
+  EXPECT_EQ(iteration_budget(3).check(p), TerminationKind::kIterationBudget);
+  EXPECT_FALSE(exhausted()(p));
+  p.exhausted = true;
+  EXPECT_TRUE(exhausted()(p));
+  p.proven_optimal = true;
+  EXPECT_EQ(proven_optimal().check(p), TerminationKind::kProvenOptimal);
+}
+
+TEST(Termination, WallTime) {
+  Progress p;
+  EXPECT_EQ(wall_time(0.0).check(p), TerminationKind::kWallTime);
+  EXPECT_EQ(wall_time(3600.0).check(p), TerminationKind::kNone);
+  EXPECT_THROW(wall_time(-1.0), std::invalid_argument);
+  EXPECT_THROW(operation_budget(-1), std::invalid_argument);
+}
+
+TEST(Termination, OrReportsTheFirstPartThatFiredAndAndNeedsBoth) {
+  Progress p;
+  p.operations = 5;
+  const auto either = wall_time(3600.0) || operation_budget(5) || first_solution();
+  EXPECT_EQ(either.check(p), TerminationKind::kOperationBudget);
+  const auto both = first_solution() && operation_budget(5);
+  EXPECT_EQ(both.check(p), TerminationKind::kNone);
+  p.solutions = 1;
+  EXPECT_EQ(both.check(p), TerminationKind::kOperationBudget);
+  EXPECT_EQ(both.description(), "(first_solution && operation_budget(5))");
+  // Copies share the immutable tree.
+  const TerminationCondition copy = both;
+  EXPECT_EQ(copy.check(p), TerminationKind::kOperationBudget);
+  EXPECT_STREQ(to_string(TerminationKind::kProvenOptimal), "proven_optimal");
+}
+
+}  // namespace
+}  // namespace asymtre::centralized
