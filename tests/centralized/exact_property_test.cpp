@@ -10,8 +10,10 @@
 #include "centralized/anytime_search.hpp"
 #include "centralized/brute_force.hpp"
 #include "centralized/exact.hpp"
+#include "core/generator.hpp"
 #include "core/random.hpp"
 #include "tests/centralized/random_scenario.hpp"
+#include "tests/core/fixtures.hpp"
 
 namespace asymtre::centralized {
 namespace {
@@ -72,6 +74,47 @@ TEST(ExactProperty, EqualsBruteForceAndAnytimeGapIsMeasured) {
   for (const auto& [k, total] : by_k_total)
     std::printf("[ property ]   k=%d: %d/%d below the optimum\n", k, by_k_miss[k], total);
   RecordProperty("anytime_misses", misses);
+}
+
+// The paper's own type library (transport task, types I-IV): random teams of 2..7 robots with
+// cost/probability jitter (distinct classes), random k, caps and penalties.
+TEST(ExactProperty, TransportTeamsEqualBruteForceAndAnytimeGapIsMeasured) {
+  constexpr int kTeams = 150;
+  const core::Scenario base = core::testing::transport_simple();
+  int misses = 0, solved_misses = 0;
+  for (int i = 0; i < kTeams; ++i) {
+    const std::uint64_t seed = core::derive_seed(kMaster, {0x7472616e, static_cast<std::uint64_t>(i)});
+    core::Rng rng(seed);
+    core::RandomTeamOptions o;
+    o.n = 2 + static_cast<int>(rng.below(6));
+    o.seed = seed;
+    o.cost_jitter = o.probability_jitter = rng.bernoulli(0.5) ? 0.3 : 0.0;
+    core::Scenario s = core::random_team(base, o);
+    const int ks[] = {0, 1, 1, 2, 3};
+    s.parameters.max_to_help = ks[rng.below(5)];
+    const std::uint64_t cap = rng.below(3);
+    if (cap > 0) s.parameters.max_coalition_size = static_cast<int>(cap) + 1;
+    const double penalties[] = {0.0, 0.05, 0.2};
+    s.parameters.coalition_penalty = penalties[rng.below(3)];
+    const core::Problem p(std::move(s));
+    SCOPED_TRACE("transport team " + std::to_string(i));
+    const BruteForceResult bf = brute_force(p);
+    const ExactSearch::Summary ex = ExactSearch::solve(p, {});
+    ASSERT_TRUE(ex.evaluation.valid);
+    EXPECT_EQ(ex.status, ExactSearch::Status::kProvenOptimal);
+    EXPECT_EQ(ex.evaluation.solved, bf.evaluation.solved);
+    EXPECT_NEAR(ex.evaluation.quality, bf.evaluation.quality, 1e-9);
+    const AnytimeSearch::Summary any = AnytimeSearch::solve(p, {});
+    ASSERT_TRUE(any.evaluation.valid);
+    EXPECT_LE(core::compare(any.evaluation, ex.evaluation), 0);
+    if (core::compare(any.evaluation, ex.evaluation) < 0) {
+      ++misses;
+      if (any.evaluation.solved < ex.evaluation.solved) ++solved_misses;
+    }
+  }
+  std::printf("[ property ] %d transport teams: anytime-all-orderings below the optimum on %d (%.1f%%), %d of them "
+              "with fewer robots solved\n",
+              kTeams, misses, 100.0 * misses / kTeams, solved_misses);
 }
 
 }  // namespace
