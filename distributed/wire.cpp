@@ -12,7 +12,7 @@ namespace asymtre::distributed::wire {
 namespace {
 
 template <class>
-inline constexpr bool kAlwaysFalse = false;
+[[maybe_unused]] inline constexpr bool kAlwaysFalse = false;
 
 constexpr std::uint64_t kMaxRobotId = 0x7fffffff;  // RobotId is int
 constexpr std::uint64_t kMaxU32 = 0xffffffff;

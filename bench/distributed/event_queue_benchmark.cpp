@@ -22,9 +22,9 @@ void BM_HoldModel(benchmark::State& state) {
   EventQueue q;
   core::Rng rng(1);
   for (std::int64_t i = 0; i < state.range(0); ++i) q.schedule_in(static_cast<Time>(rng.below(1000)), Hold{&q, &rng});
-  constexpr std::uint64_t kBatch = 10000;
-  for (auto _ : state) q.run({.max_events = kBatch});
-  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * kBatch));
+  constexpr std::int64_t kBatch = 10000;
+  for (auto _ : state) q.run({.max_events = static_cast<std::uint64_t>(kBatch)});
+  state.SetItemsProcessed(state.iterations() * kBatch);
 }
 BENCHMARK(BM_HoldModel)->Arg(16)->Arg(1024)->Arg(65536);
 
@@ -57,9 +57,9 @@ void BM_TimeoutChurn(benchmark::State& state) {
     }
   };
   q.schedule_in(0, Tick{&q, &timeout});
-  constexpr std::uint64_t kBatch = 10000;
-  for (auto _ : state) q.run({.max_events = kBatch});
-  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * kBatch));
+  constexpr std::int64_t kBatch = 10000;
+  for (auto _ : state) q.run({.max_events = static_cast<std::uint64_t>(kBatch)});
+  state.SetItemsProcessed(state.iterations() * kBatch);
 }
 BENCHMARK(BM_TimeoutChurn);
 
@@ -74,9 +74,9 @@ void BM_HoldModelLargeCapture(benchmark::State& state) {
     void operator()() const { q->schedule_in(static_cast<Time>(rng->below(1000)), *this); }
   };
   for (int i = 0; i < 1024; ++i) q.schedule_in(static_cast<Time>(rng.below(1000)), Big{&q, &rng, {}});
-  constexpr std::uint64_t kBatch = 10000;
-  for (auto _ : state) q.run({.max_events = kBatch});
-  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * kBatch));
+  constexpr std::int64_t kBatch = 10000;
+  for (auto _ : state) q.run({.max_events = static_cast<std::uint64_t>(kBatch)});
+  state.SetItemsProcessed(state.iterations() * kBatch);
 }
 BENCHMARK(BM_HoldModelLargeCapture);
 
