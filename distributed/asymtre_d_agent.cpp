@@ -37,6 +37,34 @@ AsymtreDAgent::AsymtreDAgent(const core::Problem& problem, const AsymtreDOptions
   wanted_.assign(items.begin(), items.end());
 }
 
+// Every robot keeps the helps graph it has heard about: confirmations and cancellations are
+// broadcast, so on the shared medium all views agree up to messages in flight or lost.
+void AsymtreDAgent::observe(const wire::Message& m) {
+  if (const auto* c = std::get_if<wire::Confirmation>(&m)) {
+    view_.insert({c->to, c->from});  // provider, receiver
+  } else if (const auto* a = std::get_if<wire::Cancellation>(&m)) {
+    view_.erase({a->from, a->to});
+    view_.erase({a->to, a->from});
+  }
+}
+
+// Size of the coalition this robot and `robots` would form together (one weakly connected
+// component of the helps graph as this robot knows it).
+int AsymtreDAgent::merged_size(const std::set<core::RobotIdx>& robots) const {
+  std::set<core::RobotIdx> seen(robots.begin(), robots.end());
+  seen.insert(self_);
+  std::vector<core::RobotIdx> stack(seen.begin(), seen.end());
+  while (!stack.empty()) {
+    const core::RobotIdx x = stack.back();
+    stack.pop_back();
+    for (const auto& [a, b] : view_) {
+      const core::RobotIdx y = a == x ? b : (b == x ? a : -1);
+      if (y >= 0 && seen.insert(y).second) stack.push_back(y);
+    }
+  }
+  return static_cast<int>(seen.size());
+}
+
 const std::optional<core::Service>& AsymtreDAgent::service(int item) const { return p_.service(self_, own_, item); }
 
 void AsymtreDAgent::start(Runtime& rt) {
@@ -58,6 +86,7 @@ void AsymtreDAgent::on_message(RobotId from, std::span<const std::uint8_t> bytes
   const wire::DecodeResult r = wire::decode(bytes);
   const wire::Message* m = wire::message_if(r);
   if (!m) return;  // malformed bytes from the network are ignored, never trusted
+  if (std::visit([&](const auto& msg) { return msg.from == from; }, *m)) observe(*m);
   std::visit([&](const auto& msg) { handle(from, msg); }, *m);
 }
 
@@ -66,6 +95,7 @@ void AsymtreDAgent::reset() {
   own_ = -1;
   providers_.clear();
   receivers_.clear();
+  view_.clear();
   holds_.clear();
   offers_.clear();
   responders_.clear();
@@ -73,6 +103,7 @@ void AsymtreDAgent::reset() {
 }
 
 void AsymtreDAgent::send(wire::Message m, std::optional<RobotId> to) {
+  observe(m);
   Bytes b = wire::encode(m);
   const std::size_t k = kind_index(wire::kind_of(m));
   ++stats_.sent[k];
@@ -155,6 +186,7 @@ void AsymtreDAgent::retry_or_fail(const std::function<void()>& again) {
 void AsymtreDAgent::rank() {
   timer_ = kNoTimer;
   const auto& sols = p_.potential(self_);
+  const auto& cap = p_.scenario().parameters.max_coalition_size;
   int best = -1;
   double best_u = 0.0;
   std::uint64_t best_last = 0;
@@ -166,15 +198,23 @@ void AsymtreDAgent::rank() {
     ++stats_.operations;
     std::uint64_t last = 0;
     std::vector<const Offer*> pick;
+    std::set<RobotIdx> joined;  // helpers picked so far, for the coalition-size cap
     for (int item : s.receive) {
       const Offer* top = nullptr;
       for (const Offer& o : offers_) {
         if (o.item != item) continue;
         ++stats_.operations;
-        if (!top || o.utility > top->utility + kTie) top = &o;  // earlier arrival wins ties
+        if (top && o.utility <= top->utility + kTie) continue;  // earlier arrival wins ties
+        if (cap && !joined.count(o.from)) {
+          std::set<RobotIdx> with = joined;
+          with.insert(o.from);
+          if (merged_size(with) > *cap) continue;
+        }
+        top = &o;
       }
       if (!top) break;
       pick.push_back(top);
+      joined.insert(top->from);
       u += top->utility;
       last = std::max(last, top->arrival);
     }
@@ -189,7 +229,7 @@ void AsymtreDAgent::rank() {
   std::set<RobotIdx> repliers;
   for (const Offer& o : offers_) repliers.insert(o.from);
   if (best < 0) {
-    for (RobotIdx h : repliers) send(wire::Cancellation{self_, h, round_, 0}, h);
+    for (RobotIdx h : repliers) send(wire::Cancellation{self_, h, round_, 0});
     offers_.clear();
     retry_or_fail([this] { request(); });
     return;
@@ -203,7 +243,7 @@ void AsymtreDAgent::rank() {
   }
   // Releases the others at once; the broadcast confirmations release them too (Sec. III.B).
   for (RobotIdx h : repliers)
-    if (!chosen.count(h)) send(wire::Cancellation{self_, h, round_, 0}, h);
+    if (!chosen.count(h)) send(wire::Cancellation{self_, h, round_, 0});
   offers_.clear();
   settle_solved(best, std::move(prov));
 }
@@ -227,9 +267,14 @@ void AsymtreDAgent::settle_failed() {
 }
 
 void AsymtreDAgent::lose_solution() {
-  for (RobotIdx h : providers_) send(wire::Cancellation{self_, h, round_, 0}, h);
-  for (const auto& [r, _] : receivers_) send(wire::Cancellation{self_, r, 0, 0}, r);
+  for (RobotIdx h : providers_) send(wire::Cancellation{self_, h, round_, 0});
+  for (const auto& [r, _] : receivers_) send(wire::Cancellation{self_, r, 0, 0});
   receivers_.clear();
+  for (const auto& [r, h] : holds_) {
+    rt_->cancel(h.expiry);
+    send(wire::Cancellation{self_, r, h.round, 0});
+  }
+  holds_.clear();
   own_ = -1;
   providers_.clear();
   stats_.solved_at.reset();
@@ -298,20 +343,23 @@ void AsymtreDAgent::handle(RobotId from, const wire::Confirmation& m) {
     return;
   }
   const bool held = it != holds_.end() && it->second.round == m.request_id;
-  if (held || (serving() && has_capacity_for(from))) {
+  const auto& cap = p_.scenario().parameters.max_coalition_size;
+  const bool fits = !cap || merged_size({self_, from}) <= *cap;
+  if (fits && serving() && (held || has_capacity_for(from))) {
     release(from);
     receivers_[from].insert(m.item);
     if (options_.sequential_help)
       rt_->schedule(execution_, [this, from] { finish_helping(from); });
   } else {
-    send(wire::Cancellation{self_, from, m.request_id, m.item}, from);  // cannot honour it
+    release(from);
+    send(wire::Cancellation{self_, from, m.request_id, m.item});  // cannot honour it
   }
 }
 
 void AsymtreDAgent::handle(RobotId from, const wire::Cancellation& m) {
   if (m.from != from || m.to != self_) {
     // Overheard release of a helper: a robot that failed may try again (sequential help).
-    if (options_.sequential_help && phase_ == Phase::Failed && receivers_.empty()) begin();
+    if (options_.sequential_help && m.item == kHelpEnded && phase_ == Phase::Failed && receivers_.empty()) begin();
     return;
   }
   if (holds_.count(from)) release(from);
@@ -335,12 +383,12 @@ void AsymtreDAgent::expire(RobotIdx r) {
   if (it == holds_.end()) return;
   const std::uint32_t round = it->second.round;
   holds_.erase(it);
-  send(wire::Cancellation{self_, r, round, 0}, r);
+  send(wire::Cancellation{self_, r, round, 0});
 }
 
 void AsymtreDAgent::finish_helping(RobotIdx r) {
   if (!receivers_.erase(r)) return;
-  send(wire::Cancellation{self_, r, 0, 0});  // broadcast: failed robots may try again
+  send(wire::Cancellation{self_, r, 0, kHelpEnded});  // failed robots may try again
 }
 
 }  // namespace asymtre::distributed

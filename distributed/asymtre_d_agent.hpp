@@ -39,6 +39,8 @@ struct AsymtreDOptions {
 };
 
 inline constexpr std::size_t kMessageKinds = 6;
+// Cancellation item marking "my help has ended" (sequential help), as opposed to a release.
+inline constexpr std::uint32_t kHelpEnded = 0xffff;
 
 // Per-robot figures.
 struct AgentStats {
@@ -102,6 +104,9 @@ class AsymtreDAgent final : public Agent {
   void settle_failed();
   void lose_solution();
 
+  void observe(const wire::Message& m);
+  int merged_size(const std::set<core::RobotIdx>& robots) const;  // with self
+
   // helper side
   bool serving() const { return phase_ == Phase::Solved || phase_ == Phase::Failed; }
   bool has_capacity_for(core::RobotIdx r) const;
@@ -134,6 +139,7 @@ class AsymtreDAgent final : public Agent {
   std::map<core::RobotIdx, Hold> holds_;
   std::vector<Offer> offers_;
   std::set<core::RobotIdx> responders_;
+  std::set<std::pair<core::RobotIdx, core::RobotIdx>> view_;  // (provider, receiver) heard of
   std::uint32_t round_ = 0, next_round_ = 1;
   std::uint64_t arrivals_ = 0;
   Time window_end_ = 0;

@@ -11,6 +11,7 @@
 
 #include "core/builtin_scenarios.hpp"
 #include "core/scenario_io.hpp"
+#include "tests/centralized/random_scenario.hpp"
 #include "tests/core/fixtures.hpp"
 
 namespace asymtre::distributed {
@@ -454,6 +455,41 @@ TEST(Results, BadOptionsAreRejected) {
   EXPECT_THROW(run_asymtre_d(p, o, SimulatorOptions{}), std::invalid_argument);
   EXPECT_THROW(run_asymtre_d(p, {}, SimulatorOptions{}, StartOrder{{0, 1, 2}, 0.1}), std::invalid_argument);
   EXPECT_THROW(run_asymtre_d(p, {}, SimulatorOptions{}, StartOrder{{0, 1, 2, 3, 3}, 0.1}), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace asymtre::distributed
+
+namespace asymtre::distributed {
+namespace {
+
+// Whatever the scenario — random type libraries, k, coalition caps, penalties — and whatever the
+// network does, the assembled solution satisfies every constraint of the model.
+TEST(RandomScenarios, SolutionsAlwaysPassTheValidator) {
+  int success = 0, capped = 0;
+  for (std::uint64_t seed = 1; seed <= 150; ++seed) {
+    core::Scenario s = centralized::testing::random_scenario(seed);
+    core::Rng rng(core::derive_seed(seed, {77}));
+    s.parameters.max_to_help = static_cast<int>(rng.below(4));
+    const int caps[] = {0, 2, 3};
+    if (const int c = caps[rng.below(3)]; c > 0) {
+      s.parameters.max_coalition_size = c;
+      ++capped;
+    }
+    const core::Problem p(s);
+    SimulatorOptions so;
+    so.seed = seed;
+    so.network.jitter = Jitter::uniform(milliseconds(2));
+    if (seed % 3 == 0) so.network.loss_probability = 0.1;
+    AsymtreDOptions o;
+    o.simple_requests = seed % 2 == 0;
+    const NegotiationResult r = run_asymtre_d(p, o, so);
+    ASSERT_TRUE(r.evaluation.valid) << "seed " << seed << ": " << r.evaluation.violations.front().kind << " "
+                                    << r.evaluation.violations.front().message;
+    success += r.evaluation.success ? 1 : 0;
+  }
+  EXPECT_GT(capped, 0);
+  EXPECT_GT(success, 0);
 }
 
 }  // namespace
