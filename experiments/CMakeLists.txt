@@ -5,6 +5,7 @@ asymtre_library(experiments
     demo.cpp
     generate.cpp
     method_asymtre_d.cpp
+    method_central.cpp
     methods.cpp
     report.cpp
     scenario_arg.cpp

@@ -239,6 +239,9 @@ int run_cli(int argc, const char* const* argv, std::ostream& out, std::ostream& 
   std::string order, trace;
   solve->add_option("--order", order, "asymtre-d: start order of the robots, e.g. r3,r1,r2,r5,r4 (= --param order=...)");
   solve->add_option("--trace", trace, "asymtre-d: write the JSONL message trace to FILE (= --param trace=...)");
+  std::string budget_ms, max_orderings;
+  solve->add_option("--budget-ms", budget_ms, "central, exact: wall-clock budget in ms (= --param budget_ms=...)");
+  solve->add_option("--max-orderings", max_orderings, "central: orderings to try at most (= --param max_orderings=...)");
 
   auto* demo = app.add_subcommand("demo", "The paper's simple case: potential solutions and the two coalitions of Fig. 3");
   demo->add_flag("--json", demo_json, "Print the results as one JSON object instead of text");
@@ -278,6 +281,8 @@ int run_cli(int argc, const char* const* argv, std::ostream& out, std::ostream& 
     if (solve->parsed()) {
       if (!order.empty()) params.push_back("order=" + order);
       if (!trace.empty()) params.push_back("trace=" + trace);
+      if (!budget_ms.empty()) params.push_back("budget_ms=" + budget_ms);
+      if (!max_orderings.empty()) params.push_back("max_orderings=" + max_orderings);
       return cmd_solve(scenario, method_name, seed, params, out);
     }
     if (demo->parsed()) return run_demo(out, demo_json);

@@ -1,6 +1,7 @@
 #include "experiments/methods.hpp"
 
 #include "experiments/method_asymtre_d.hpp"
+#include "experiments/method_central.hpp"
 
 #include <algorithm>
 #include <stdexcept>
@@ -33,6 +34,8 @@ void register_builtin_methods(MethodRegistry& registry) {
   // One line per method, e.g.
   //   registry.add({"central", "anytime ASyMTRe search on one node", &run_central});
   registry.add({"asymtre-d", "ASyMTRe-D: every robot negotiates for itself (simulated network)", &run_asymtre_d_method});
+  registry.add({"central", "anytime ASyMTRe search on one node (all class orderings, greedy per ordering)", &run_central_method});
+  registry.add({"exact", "certified optimum of the model (branch and bound)", &run_exact_method});
 }
 
 const MethodRegistry& builtin_methods() {

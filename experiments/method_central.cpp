@@ -1,0 +1,103 @@
+#include "experiments/method_central.hpp"
+
+#include <cmath>
+#include <set>
+#include <string>
+
+#include "centralized/anytime_search.hpp"
+#include "centralized/exact.hpp"
+#include "core/scenario_io.hpp"
+
+namespace asymtre::experiments {
+
+namespace {
+
+using nlohmann::json;
+
+[[noreturn]] void bad(const std::string& key, const std::string& what) {
+  throw core::InputError("--param " + key + ": " + what);
+}
+
+void reject_unknown(const json& p, const std::set<std::string>& known, const char* method) {
+  for (const auto& [key, _] : p.items())
+    if (!known.count(key)) bad(key, std::string("unknown parameter for ") + method);
+}
+
+double non_negative(const json& p, const char* key) {
+  const json& v = p.at(key);
+  if (!v.is_number() || !std::isfinite(v.get<double>()) || v.get<double>() < 0)
+    bad(key, "expected a finite number >= 0, got " + v.dump());
+  return v.get<double>();
+}
+
+std::int64_t positive_integer(const json& p, const char* key) {
+  const json& v = p.at(key);
+  if (!v.is_number_integer() || v.get<std::int64_t>() < 1) bad(key, "expected an integer >= 1, got " + v.dump());
+  return v.get<std::int64_t>();
+}
+
+json trace_json(const std::vector<centralized::AnytimeSearch::TracePoint>& trace) {
+  json out = json::array();
+  for (const auto& t : trace)
+    out.push_back({{"operations", t.operations}, {"seconds", t.seconds}, {"quality", t.quality}, {"solved", t.solved}});
+  return out;
+}
+
+centralized::TerminationCondition with(const centralized::TerminationCondition& a, const centralized::TerminationCondition& b,
+                                       bool& have) {
+  if (!have) {
+    have = true;
+    return b;
+  }
+  return a || b;
+}
+
+}  // namespace
+
+MethodResult run_central_method(const core::Problem& problem, const MethodOptions& options) {
+  const json& p = options.params;
+  reject_unknown(p, {"budget_ms", "max_orderings", "operations", "symmetry"}, "central");
+  centralized::AnytimeSearch::Options o;
+  bool have = false;
+  if (p.contains("budget_ms")) o.termination = with(o.termination, centralized::wall_time(non_negative(p, "budget_ms") / 1000.0), have);
+  if (p.contains("operations")) o.termination = with(o.termination, centralized::operation_budget(positive_integer(p, "operations")), have);
+  if (p.contains("max_orderings")) o.max_orderings = positive_integer(p, "max_orderings");
+  if (p.contains("symmetry")) {
+    if (!p.at("symmetry").is_boolean()) bad("symmetry", "expected true or false");
+    o.use_symmetry = p.at("symmetry").get<bool>();
+  }
+  const auto s = centralized::AnytimeSearch::solve(problem, o);
+  MethodResult out;
+  out.solution = s.best;
+  out.stats = {{"termination", s.termination_name},
+               {"message", s.message},
+               {"orderings", s.orderings},
+               {"ordering_space", s.ordering_space},
+               {"operations", s.operations},
+               {"wall_time_s", s.seconds},
+               {"trace", trace_json(s.trace)}};
+  return out;
+}
+
+MethodResult run_exact_method(const core::Problem& problem, const MethodOptions& options) {
+  const json& p = options.params;
+  reject_unknown(p, {"budget_ms", "nodes"}, "exact");
+  centralized::ExactSearch::Options o;
+  bool have = false;
+  if (p.contains("budget_ms")) o.termination = with(o.termination, centralized::wall_time(non_negative(p, "budget_ms") / 1000.0), have);
+  if (p.contains("nodes")) o.termination = with(o.termination, centralized::iteration_budget(positive_integer(p, "nodes")), have);
+  const auto s = centralized::ExactSearch::solve(problem, o);
+  MethodResult out;
+  out.solution = s.best;
+  out.stats = {{"status", s.status_name},
+               {"termination", s.termination_name},
+               {"message", s.message},
+               {"nodes", s.nodes},
+               {"operations", s.nodes},
+               {"wall_time_s", s.seconds},
+               {"bound", {{"solved", s.bound_solved}, {"quality", s.bound_quality}}},
+               {"trace", trace_json(s.trace)}};
+  return out;
+}
+
+}  // namespace asymtre::experiments
