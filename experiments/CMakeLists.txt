@@ -9,9 +9,11 @@ asymtre_library(experiments
     methods.cpp
     report.cpp
     scenario_arg.cpp
-  PUBLIC_DEPS asymtre::core asymtre::distributed
+    table5_command.cpp
+  PUBLIC_DEPS asymtre::core asymtre::distributed asymtre::compare
   PRIVATE_DEPS CLI11::CLI11)
-target_compile_definitions(asymtre_experiments PRIVATE ASYMTRE_VERSION="${PROJECT_VERSION}")
+target_compile_definitions(asymtre_experiments PRIVATE ASYMTRE_VERSION="${PROJECT_VERSION}"
+  ASYMTRE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_executable(asymtre main.cpp)
 target_link_libraries(asymtre PRIVATE asymtre::experiments)

@@ -20,6 +20,7 @@
 #include "experiments/methods.hpp"
 #include "experiments/report.hpp"
 #include "experiments/scenario_arg.hpp"
+#include "experiments/table5_command.hpp"
 
 #ifndef ASYMTRE_VERSION
 #define ASYMTRE_VERSION "unknown"
@@ -46,7 +47,7 @@ std::string join(const std::vector<std::string>& names, const char* none = "none
 }
 
 const std::vector<std::string>& command_names() {
-  static const std::vector<std::string> names{"check", "demo", "generate", "potential", "solve", "validate"};
+  static const std::vector<std::string> names{"check", "demo", "generate", "potential", "solve", "table5", "validate"};
   return names;
 }
 
@@ -246,6 +247,17 @@ int run_cli(int argc, const char* const* argv, std::ostream& out, std::ostream& 
   auto* demo = app.add_subcommand("demo", "The paper's simple case: potential solutions and the two coalitions of Fig. 3");
   demo->add_flag("--json", demo_json, "Print the results as one JSON object instead of text");
 
+  Table5CommandOptions t5;
+  auto* table5 = app.add_subcommand("table5", "Measure the paper's Table V on N copies of the simple case; Markdown on stdout, JSON report to --output");
+  table5->add_option("--n-min", t5.n_min, "Smallest team (multiple of 5, default 5)");
+  table5->add_option("--n-max", t5.n_max, "Largest team (multiple of 5, default 50)");
+  table5->add_option("--n-step", t5.n_step, "Team-size step (multiple of 5, default 5)");
+  table5->add_option("--seeds", t5.seeds, "Master seeds of the trials (default 1 2 3)");
+  table5->add_option("--threads", t5.threads, "Trials run in parallel (results do not depend on it; default 2)");
+  table5->add_option("--exact-budget", t5.exact_budget, "Node budget of the exact optimum per scenario (default 2000000)");
+  table5->add_option("-o,--output", t5.output, "JSON report file (default results/table5.json; - for none)");
+  table5->add_flag("--json", t5.json, "Print the JSON report instead of the Markdown table");
+
   // The command named on the line, for error messages; unknown commands get a clear message.
   std::string command;
   if (argc > 1) {
@@ -286,6 +298,10 @@ int run_cli(int argc, const char* const* argv, std::ostream& out, std::ostream& 
       return cmd_solve(scenario, method_name, seed, params, out);
     }
     if (demo->parsed()) return run_demo(out, demo_json);
+    if (table5->parsed()) {
+      for (int i = 0; i < argc; ++i) t5.command_line += (i ? " " : "") + std::string(argv[i]);
+      return run_table5_command(t5, out, err);
+    }
   } catch (const core::InputError& e) {
     err << e.what() << "\n";
     return kExitInput;

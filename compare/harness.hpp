@@ -1,0 +1,139 @@
+// The comparison harness (DESIGN §4 compare/): methods x scenarios x seeds x fault schedules
+// -> one TrialRow per trial, every solution judged by core; aggregates with mean and 95 %
+// Student-t confidence intervals; a versioned JSON report with provenance.
+//
+// Determinism: trial i's master seed is the spec's seed list entry; every stream (simulator,
+// fault choice) is derived from it. Trials may run on several threads; rows are stored by
+// trial index, so the report is identical whatever the thread count.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "compare/stats.hpp"
+#include "core/model.hpp"
+#include "distributed/asymtre_d.hpp"
+#include "distributed/central_protocol.hpp"
+#include "distributed/replicated_protocol.hpp"
+
+namespace asymtre::compare {
+
+inline constexpr int kReportVersion = 1;
+inline constexpr std::uint64_t kFaultStream = 0x6661756c74;  // "fault"
+
+// The robot-protocol methods the harness runs (the `exact` reference is computed per scenario).
+inline const std::vector<std::string>& protocol_methods() {
+  static const std::vector<std::string> m{"asymtre-d", "central", "replicated"};
+  return m;
+}
+
+enum class Kill { None, RandomRobot, BaseStation };
+
+struct FaultSchedule {
+  std::string name = "none";
+  double loss = 0.0;               // message loss probability per receiver
+  Kill kill = Kill::None;          // who dies (for good) at kill_at
+  double kill_at = 0.001;          // s: during the negotiation / capability collection
+  std::optional<distributed::TeamChangeKind> change;  // a team change at change_at
+  double change_at = 30.0;         // s: after every method has settled
+  std::string validate() const;
+};
+// The standard fault set of Table V's robustness column, plus the maintenance changes.
+std::vector<FaultSchedule> standard_faults();
+std::vector<FaultSchedule> maintenance_faults();
+
+struct ScenarioCase {
+  std::string name;
+  core::Scenario scenario;
+};
+
+struct HarnessSpec {
+  std::vector<std::string> methods = protocol_methods();
+  std::vector<ScenarioCase> scenarios;
+  std::vector<std::uint64_t> seeds{1};
+  std::vector<FaultSchedule> faults{FaultSchedule{}};
+  distributed::AsymtreDOptions asymtre_d;
+  distributed::CentralOptions central;
+  distributed::ReplicatedOptions replicated;
+  // Branch-and-bound node budget of the per-scenario reference optimum (gap reported only when
+  // the optimum is proven within it).
+  std::int64_t exact_node_budget = 2'000'000;
+  int threads = 1;
+  std::string validate() const;  // empty when valid
+};
+
+struct Reference {
+  bool proven = false;
+  double quality = 0.0;
+  int solved = 0;
+  std::int64_t nodes = 0;
+  double seconds = 0.0;
+};
+
+struct TrialRow {
+  std::size_t index = 0;
+  std::string method, scenario, fault;
+  int n = 0;
+  std::uint64_t seed = 0;
+  bool valid = false;               // core's validator accepted the solution
+  int violations = 0;
+  bool success = false;             // every robot solved
+  int solved = 0;
+  int alive = 0;                    // robots alive (and in the team) at the end
+  double solved_fraction = 0.0;     // solved / n
+  double survivor_solved_fraction = 0.0;  // solved / alive
+  double quality = 0.0;             // core's team quality Q
+  std::optional<double> gap;        // (Q* - Q) / Q* when the optimum is proven (0 when Q* = 0)
+  double time_to_solution = 0.0;    // virtual seconds
+  std::uint64_t messages = 0, bytes = 0;
+  nlohmann::json by_type = nlohmann::json::object();  // kind -> {messages, bytes}
+  std::uint64_t operations = 0;
+  double cpu_seconds = 0.0;
+  bool team_changed = false;
+  std::uint64_t maintenance_messages = 0, maintenance_bytes = 0, maintenance_operations = 0;
+  std::optional<bool> agreement;    // replicated only
+  nlohmann::json to_json() const;
+};
+
+struct Aggregate {
+  std::string method, scenario, fault;
+  int n = 0;
+  std::size_t trials = 0;
+  double valid_rate = 0.0;
+  SampleSummary success, solved_fraction, survivor_solved_fraction, quality, gap, time_to_solution, messages, bytes,
+      operations, cpu_seconds, maintenance_messages, maintenance_operations;
+  nlohmann::json to_json() const;
+};
+
+struct HarnessResult {
+  std::vector<Reference> references;  // per scenario
+  std::vector<TrialRow> rows;         // by trial index
+  std::vector<Aggregate> aggregates;  // by (scenario, fault, method) in spec order
+};
+
+// Throws std::invalid_argument when spec.validate() is not empty.
+HarnessResult run_harness(const HarnessSpec& spec);
+// One trial (exposed for tests).
+TrialRow run_trial(const HarnessSpec& spec, const ScenarioCase& scenario, const Reference& reference,
+                   const std::string& method, const FaultSchedule& fault, std::uint64_t seed);
+Reference compute_reference(const core::Problem& problem, std::int64_t node_budget);
+
+// Groups rows by (method, scenario, n, fault), in first-appearance order.
+std::vector<Aggregate> aggregate(const std::vector<TrialRow>& rows);
+
+struct Provenance {
+  std::string git_commit = "unknown";
+  std::string version = "unknown";
+  std::string command;
+};
+// The git commit: `git rev-parse HEAD` in `source_dir` at run time, else ASYMTRE_GIT_COMMIT
+// recorded at configure time, else "unknown".
+std::string git_commit(const std::string& source_dir = "");
+
+nlohmann::json report_json(const HarnessSpec& spec, const HarnessResult& result, const Provenance& provenance);
+
+}  // namespace asymtre::compare

@@ -1,0 +1,45 @@
+#include "experiments/table5_command.hpp"
+
+#include <filesystem>
+#include <fstream>
+
+#include "compare/table5.hpp"
+#include "core/scenario_io.hpp"
+
+#ifndef ASYMTRE_VERSION
+#define ASYMTRE_VERSION "unknown"
+#endif
+
+namespace asymtre::experiments {
+
+int run_table5_command(const Table5CommandOptions& o, std::ostream& out, std::ostream& err) {
+  compare::Table5Options t;
+  t.n_min = o.n_min;
+  t.n_max = o.n_max;
+  t.n_step = o.n_step;
+  t.seeds = o.seeds;
+  t.threads = o.threads;
+  t.exact_node_budget = o.exact_budget;
+  if (auto e = t.validate(); !e.empty()) throw core::InputError(e);
+  compare::Provenance prov;
+  prov.git_commit = compare::git_commit(ASYMTRE_SOURCE_DIR);
+  prov.version = ASYMTRE_VERSION;
+  prov.command = o.command_line;
+  const compare::Table5Result r = compare::run_table5(t, prov);
+  if (!o.output.empty() && o.output != "-") {
+    const std::filesystem::path path(o.output);
+    std::error_code ec;
+    if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path(), ec);
+    std::ofstream file(path, std::ios::binary);
+    if (!file) throw core::InputError("--output: " + o.output + ": cannot open for writing");
+    file << r.report.dump(2) << "\n";
+    file.close();
+    if (!file) throw core::InputError("--output: " + o.output + ": write failed");
+    err << "table5: " << r.harness.rows.size() << " trials written to " << o.output << "\n";
+  }
+  if (o.json) out << r.report.dump(2) << "\n";
+  else out << r.markdown;
+  return 0;
+}
+
+}  // namespace asymtre::experiments
