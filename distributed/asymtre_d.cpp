@@ -108,6 +108,16 @@ nlohmann::json NegotiationResult::stats() const {
                   {"dead_drops", network.dead_drops}, {"events", network.events_executed},
                   {"final_time", to_seconds(network.final_time)}};
   j["robots"] = std::move(per);
+  if (sequential) {
+    nlohmann::json later = nlohmann::json::array();
+    for (const auto& [r, t] : sequential->solved_later) later.push_back({{"robot", r}, {"at", t}});
+    nlohmann::json waves = nlohmann::json::array();
+    for (const auto& w : sequential->waves)
+      waves.push_back({{"time", w.time}, {"valid", w.evaluation.valid}, {"solved", w.evaluation.solved},
+                       {"quality", w.evaluation.quality}});
+    j["sequential"] = {{"waves", std::move(waves)}, {"solved_later", std::move(later)},
+                       {"all_served", sequential->all_served}, {"all_valid", sequential->all_valid}};
+  }
   return j;
 }
 
@@ -136,13 +146,39 @@ NegotiationResult run_asymtre_d(const core::Problem& problem, const AsymtreDOpti
     agents.push_back(&sim.emplace_agent<AsymtreDAgent>(problem, options, r, delay[static_cast<std::size_t>(r)],
                                                       res.robots[static_cast<std::size_t>(r)]));
   if (trace) sim.set_trace([trace](const TraceRecord& rec) { trace->lines.push_back(trace_line(rec)); });
-  sim.run();
+  if (options.sequential_help) {
+    NegotiationResult::Sequential seq;
+    std::vector<char> served(static_cast<std::size_t>(n), 0);
+    const Time exec = seconds(options.execution_time);
+    seq.all_valid = true;
+    for (Time k = 1;; ++k) {
+      const SimulationSummary part = sim.run(RunLimits{k * exec - 1, UINT64_MAX, {}});
+      NegotiationResult::Wave w{to_seconds(sim.now()), assemble(problem, agents, sim), {}};
+      w.evaluation = core::evaluate(problem, w.solution);
+      seq.all_valid = seq.all_valid && w.evaluation.valid;
+      for (int r = 0; r < n; ++r) {
+        if (!w.solution.robots[static_cast<std::size_t>(r)] || served[static_cast<std::size_t>(r)]) continue;
+        served[static_cast<std::size_t>(r)] = 1;
+        if (k > 1) seq.solved_later.emplace_back(r, res.robots[static_cast<std::size_t>(r)].solved_at.value_or(0.0));
+      }
+      seq.waves.push_back(std::move(w));
+      if (part.reason == StopReason::Quiet || k >= 10000) break;
+    }
+    seq.all_served = std::all_of(served.begin(), served.end(), [](char c) { return c != 0; });
+    res.solution = seq.waves.front().solution;
+    res.evaluation = seq.waves.front().evaluation;
+    res.sequential = std::move(seq);
+  } else {
+    sim.run();
+  }
   sim.stop();
   res.network = sim.summary();
   for (int r = 0; r < n; ++r)
     if (agents[static_cast<std::size_t>(r)]->own() >= 0 && sim.alive(r)) res.believed_solved.push_back(r);
-  res.solution = assemble(problem, agents, sim);
-  res.evaluation = core::evaluate(problem, res.solution);
+  if (!res.sequential) {
+    res.solution = assemble(problem, agents, sim);
+    res.evaluation = core::evaluate(problem, res.solution);
+  }
   for (const AgentStats& a : res.robots) {
     res.operations += a.operations;
     res.time_to_solution = std::max({res.time_to_solution, a.solved_at.value_or(0.0), a.failed_at.value_or(0.0)});

@@ -37,6 +37,21 @@ struct NegotiationResult {
   double time_to_solution = 0.0;     // virtual seconds until the last robot settled
   std::uint64_t operations = 0;
   std::vector<int> believed_solved;  // robots that ended believing they had a solution
+  // Sequential help only: the configuration just before each round of releases (at multiples
+  // of execution_time; a robot served in one round is still helped at the next snapshot).
+  // `solution` is the first; robots first served in a later wave are listed with the time.
+  struct Wave {
+    double time = 0.0;
+    core::TeamSolution solution;
+    core::Evaluation evaluation;
+  };
+  struct Sequential {
+    std::vector<Wave> waves;
+    std::vector<std::pair<int, double>> solved_later;  // robot, virtual seconds
+    bool all_served = false;  // every robot solved in some wave
+    bool all_valid = false;   // every wave passes the validator
+  };
+  std::optional<Sequential> sequential;
   std::uint64_t seed = 0;
   nlohmann::json stats() const;      // DESIGN §3 "stats" object
 };

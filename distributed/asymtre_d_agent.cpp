@@ -65,7 +65,7 @@ int AsymtreDAgent::merged_size(const std::set<core::RobotIdx>& robots) const {
   return static_cast<int>(seen.size());
 }
 
-const std::optional<core::Service>& AsymtreDAgent::service(int item) const { return p_.service(self_, own_, item); }
+const std::optional<core::Service>& AsymtreDAgent::service(int item) const { return p_.service(self_, completed_ ? -1 : own_, item); }
 
 void AsymtreDAgent::start(Runtime& rt) {
   rt_ = &rt;
@@ -93,6 +93,7 @@ void AsymtreDAgent::on_message(RobotId from, std::span<const std::uint8_t> bytes
 void AsymtreDAgent::reset() {
   phase_ = Phase::Idle;
   own_ = -1;
+  completed_ = false;
   providers_.clear();
   receivers_.clear();
   view_.clear();
@@ -360,6 +361,13 @@ void AsymtreDAgent::handle(RobotId from, const wire::Cancellation& m) {
   if (m.from != from || m.to != self_) {
     // Overheard release of a helper: a robot that failed may try again (sequential help).
     if (options_.sequential_help && m.item == kHelpEnded && phase_ == Phase::Failed && receivers_.empty()) begin();
+    return;
+  }
+  if (m.item == kHelpEnded) {  // sequential help: the task is done, nothing was withdrawn
+    // What it had only through that help is gone: from now on it serves like a robot
+    // without a solution of its own.
+    if (phase_ == Phase::Solved && !stats_.completed_at) stats_.completed_at = secs();
+    completed_ = true;
     return;
   }
   if (holds_.count(from)) release(from);

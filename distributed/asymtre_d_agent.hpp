@@ -53,6 +53,7 @@ struct AgentStats {
   std::uint64_t rounds = 0;         // complex-request rounds
   std::optional<double> solved_at;  // virtual seconds when it last obtained a solution
   std::optional<double> failed_at;  // virtual seconds when it reported failure
+  std::optional<double> completed_at;  // sequential help: when its helpers finished
 };
 
 class AsymtreDAgent final : public Agent {
@@ -134,6 +135,7 @@ class AsymtreDAgent final : public Agent {
 
   Phase phase_ = Phase::Idle;
   int own_ = -1;
+  bool completed_ = false;  // sequential help: its helpers have finished
   std::vector<core::RobotIdx> providers_;
   std::map<core::RobotIdx, std::set<std::uint32_t>> receivers_;
   std::map<core::RobotIdx, Hold> holds_;

@@ -494,3 +494,39 @@ TEST(RandomScenarios, SolutionsAlwaysPassTheValidator) {
 
 }  // namespace
 }  // namespace asymtre::distributed
+
+namespace asymtre::distributed {
+namespace {
+
+// The paper: robots that report failure "can wait until other robots are finished with their
+// current activity, and try again": with k = 1 every robot is eventually served.
+TEST(SequentialHelp, FailedRobotsAreServedAfterAHelperIsReleased) {
+  const core::Problem p = simple_case(1);
+  const auto orders = all_orders();
+  int failed_first = 0, served_later = 0;
+  for (std::size_t i = 0; i < orders.size(); ++i) {
+    SimulatorOptions so;
+    so.seed = 1000 + i;
+    so.network.jitter = Jitter::uniform(milliseconds(2));
+    AsymtreDOptions o;
+    o.sequential_help = true;
+    o.execution_time = 30.0;
+    const NegotiationResult r = run_asymtre_d(p, o, so, StartOrder{orders[i], 0.1});
+    ASSERT_TRUE(r.sequential);
+    ASSERT_TRUE(r.evaluation.valid);
+    EXPECT_TRUE(r.sequential->all_valid);
+    EXPECT_TRUE(r.sequential->all_served) << "order " << i;
+    if (!r.evaluation.success) {
+      ++failed_first;
+      ASSERT_EQ(r.sequential->solved_later.size(), 1u);
+      EXPECT_GT(r.sequential->solved_later[0].second, 30.0);  // after the first release
+      EXPECT_LT(r.sequential->solved_later[0].second, 40.0);
+      ++served_later;
+    }
+  }
+  EXPECT_EQ(failed_first, 21);  // the same 21 orders that fail without sequential help
+  EXPECT_EQ(served_later, 21);
+}
+
+}  // namespace
+}  // namespace asymtre::distributed
