@@ -44,7 +44,8 @@ std::optional<TeamChange> draw_change(const FaultSchedule& f, const core::Scenar
   TeamChange c;
   c.kind = *f.change;
   c.at = f.change_at;
-  c.robot = static_cast<int>(rng.below(static_cast<std::uint64_t>(n)));
+  // Robot 0 is the base station of `central`: a change there is the base-death fault's business.
+  c.robot = n > 1 ? 1 + static_cast<int>(rng.below(static_cast<std::uint64_t>(n - 1))) : 0;
   if (c.kind == TeamChangeKind::SensorLoss) {
     // A robot with a sensor to lose (every robot type in the transport task has one).
     for (int tries = 0; tries < n; ++tries) {
@@ -53,7 +54,7 @@ std::optional<TeamChange> draw_change(const FaultSchedule& f, const core::Scenar
         c.sensor = type.sensors[static_cast<std::size_t>(rng.below(type.sensors.size()))];
         return c;
       }
-      c.robot = (c.robot + 1) % n;
+      c.robot = n > 1 ? 1 + c.robot % (n - 1) : 0;
     }
     return std::nullopt;
   }
@@ -214,7 +215,7 @@ TrialRow run_trial(const HarnessSpec& spec, const ScenarioCase& sc, const Refere
         const auto r = distributed::run_asymtre_d(*after.problem, spec.asymtre_d, sim2, {}, &sink);
         for (const auto& line : sink.lines) {
           const auto j = nlohmann::json::parse(line, nullptr, false);
-          if (j.is_discarded() || j.value("event", "") != "Send" || !j.contains("msg")) continue;
+          if (j.is_discarded() || j.value("event", "") != "send" || !j.contains("msg")) continue;
           const std::string msg = j["msg"];
           const int from = field(msg, "from"), to = field(msg, "to");
           if (affected_sub.count(from) || affected_sub.count(to)) {
