@@ -8,6 +8,7 @@ asymtre_library(experiments
     method_central.cpp
     methods.cpp
     report.cpp
+    reproduce.cpp
     scenario_arg.cpp
     table5_command.cpp
   PUBLIC_DEPS asymtre::core asymtre::distributed asymtre::compare

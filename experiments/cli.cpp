@@ -18,6 +18,7 @@
 #include "experiments/demo.hpp"
 #include "experiments/generate.hpp"
 #include "experiments/methods.hpp"
+#include "experiments/reproduce.hpp"
 #include "experiments/report.hpp"
 #include "experiments/scenario_arg.hpp"
 #include "experiments/table5_command.hpp"
@@ -47,7 +48,7 @@ std::string join(const std::vector<std::string>& names, const char* none = "none
 }
 
 const std::vector<std::string>& command_names() {
-  static const std::vector<std::string> names{"check", "demo", "generate", "potential", "solve", "table5", "validate"};
+  static const std::vector<std::string> names{"check", "demo", "generate", "potential", "reproduce", "solve", "table5", "validate"};
   return names;
 }
 
@@ -244,6 +245,16 @@ int run_cli(int argc, const char* const* argv, std::ostream& out, std::ostream& 
   solve->add_option("--budget-ms", budget_ms, "central, exact: wall-clock budget in ms (= --param budget_ms=...)");
   solve->add_option("--max-orderings", max_orderings, "central: orderings to try at most (= --param max_orderings=...)");
 
+  auto* reproduce = app.add_subcommand("reproduce", "ASyMTRe-D, Sec. IV.B/IV.C: the simple case over all 120 start orders (k = 1, 2) and Eq. 3");
+  ReproduceOptions repro;
+  bool repro_json = false;
+  reproduce->add_option("--jitter-us", repro.jitter_us, "Uniform latency jitter bound, microseconds (default 2000)")->check(CLI::NonNegativeNumber);
+  reproduce->add_option("--start-gap", repro.start_gap, "Seconds between robots starting (default 0.1)")->check(CLI::NonNegativeNumber);
+  reproduce->add_option("--eq3-copies", repro.eq3_team_copies, "Eq. 3 team: copies of the simple team (default 2, n = 10)")->check(CLI::PositiveNumber);
+  reproduce->add_option("--eq3-trials", repro.eq3_trials, "Eq. 3: random start orders (default 100)")->check(CLI::PositiveNumber);
+  reproduce->add_option("--seed", repro.seed, "Trial i uses seed + i (default 1000)");
+  reproduce->add_flag("--json", repro_json, "Print the JSON report instead of Markdown");
+
   auto* demo = app.add_subcommand("demo", "The paper's simple case: potential solutions and the two coalitions of Fig. 3");
   demo->add_flag("--json", demo_json, "Print the results as one JSON object instead of text");
 
@@ -298,6 +309,14 @@ int run_cli(int argc, const char* const* argv, std::ostream& out, std::ostream& 
       return cmd_solve(scenario, method_name, seed, params, out);
     }
     if (demo->parsed()) return run_demo(out, demo_json);
+    if (reproduce->parsed()) {
+      const json report = reproduce_simple_case(repro);
+      if (repro_json)
+        write_json(out, report);
+      else
+        print_reproduction(report, out);
+      return kExitOk;
+    }
     if (table5->parsed()) {
       for (int i = 0; i < argc; ++i) t5.command_line += (i ? " " : "") + std::string(argv[i]);
       return run_table5_command(t5, out, err);
