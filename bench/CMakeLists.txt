@@ -7,4 +7,5 @@ function(asymtre_benchmark name)
   target_link_libraries(asymtre_${name}_benchmarks PRIVATE ${ARG_DEPS} benchmark::benchmark_main)
 endfunction()
 
+add_subdirectory(centralized)
 add_subdirectory(distributed)
