@@ -88,7 +88,10 @@ void fill_from_planning(TrialRow& row, const distributed::PlanningResult& r) {
   row.maintenance_messages = r.maintenance_messages;
   row.maintenance_bytes = r.maintenance_bytes;
   row.maintenance_operations = r.maintenance_operations;
-  if (r.method == "replicated") row.agreement = r.agreement;
+  if (r.method == "replicated") {
+    row.agreement = r.agreement;
+    row.consistency_messages = r.consistency_messages;
+  }
 }
 
 }  // namespace
@@ -127,7 +130,7 @@ std::string HarnessSpec::validate() const {
   if (methods.empty()) return "methods: empty";
   for (const auto& m : methods)
     if (std::find(protocol_methods().begin(), protocol_methods().end(), m) == protocol_methods().end())
-      return "methods: unknown method \"" + m + "\" (known: asymtre-d, central, replicated)";
+      return "methods: unknown method \"" + m + "\" (known: asymtre-d, central, replicated, replicated+consistency)";
   if (scenarios.empty()) return "scenarios: empty";
   if (seeds.empty()) return "seeds: empty";
   if (faults.empty()) return "faults: empty";
@@ -243,8 +246,9 @@ TrialRow run_trial(const HarnessSpec& spec, const ScenarioCase& sc, const Refere
     if (!change) eval = core::evaluate(problem, r.solution);
     fill_from_planning(row, r);
     row.team_changed = r.team_changed;
-  } else if (method == "replicated") {
+  } else if (method == "replicated" || method == "replicated+consistency") {
     distributed::ReplicatedOptions o = spec.replicated;
+    if (method == "replicated+consistency" && o.consistency_rounds == 0) o.consistency_rounds = 2;
     o.change = change;
     const auto r = distributed::run_replicated(problem, o, sim);
     eval = r.evaluation;
@@ -377,7 +381,8 @@ nlohmann::json TrialRow::to_json() const {
                    {"team_changed", team_changed},
                    {"maintenance_messages", maintenance_messages},
                    {"maintenance_bytes", maintenance_bytes},
-                   {"maintenance_operations", maintenance_operations}};
+                   {"maintenance_operations", maintenance_operations},
+                   {"consistency_messages", consistency_messages}};
   j["agreement"] = agreement ? nlohmann::json(*agreement) : nlohmann::json(nullptr);
   return j;
 }

@@ -27,7 +27,8 @@ inline constexpr std::uint64_t kFaultStream = 0x6661756c74;  // "fault"
 
 // The robot-protocol methods the harness runs (the `exact` reference is computed per scenario).
 inline const std::vector<std::string>& protocol_methods() {
-  static const std::vector<std::string> m{"asymtre-d", "central", "replicated"};
+  // "replicated+consistency": `replicated` with a consistency round (2 digest rounds).
+  static const std::vector<std::string> m{"asymtre-d", "central", "replicated", "replicated+consistency"};
   return m;
 }
 
@@ -96,6 +97,7 @@ struct TrialRow {
   bool team_changed = false;
   std::uint64_t maintenance_messages = 0, maintenance_bytes = 0, maintenance_operations = 0;
   std::optional<bool> agreement;    // replicated only
+  std::uint64_t consistency_messages = 0;  // replicated: digests, requests, forwarded capabilities
   nlohmann::json to_json() const;
 };
 

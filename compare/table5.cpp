@@ -119,6 +119,7 @@ Table5Result run_table5(const Table5Options& options, const Provenance& provenan
     p["messages"].v.push_back(static_cast<double>(r.messages));
     p["time"].v.push_back(r.time_to_solution);
     if (r.agreement) p["agree"].v.push_back(*r.agreement ? 1.0 : 0.0);
+    p["consistency"].v.push_back(static_cast<double>(r.consistency_messages));
   }
   auto get = [&](const std::string& m, const std::string& f, const std::string& col) { return pool[{m, f}][col].summary(); };
 
@@ -144,7 +145,12 @@ Table5Result run_table5(const Table5Options& options, const Provenance& provenan
     std::string rb = "survivors solved: 10% loss " + pct(get(m, "loss10", "survivors").mean) + ", robot death " +
                      pct(get(m, "robot_death", "survivors").mean) + ", base death " + pct(get(m, "base_death", "survivors").mean) +
                      "; all solved under loss " + pct(get(m, "loss10", "success").mean);
-    if (m == "replicated") rb += "; views agree under loss " + pct(get(m, "loss10", "agree").mean);
+    if (m == "replicated") {
+      const std::string c = "replicated+consistency";
+      rb += "; views agree under loss " + pct(get(m, "loss10", "agree").mean) + "; with a consistency round (2 digest rounds): survivors solved " +
+            pct(get(c, "loss10", "survivors").mean) + ", views agree " + pct(get(c, "loss10", "agree").mean) + ", at " +
+            fmt("%.1f", get(c, "loss10", "consistency").mean) + " extra msgs";
+    }
     std::string mt = "msgs/change: sensor loss " + mean_ci(get(m, "change_sensor_loss", "maint_msgs"), "%.1f") + ", join " +
                      mean_ci(get(m, "change_join", "maint_msgs"), "%.1f") + ", leave " + mean_ci(get(m, "change_leave", "maint_msgs"), "%.1f") +
                      "; re-plan ops (sensor loss) " + fmt("%.0f", get(m, "change_sensor_loss", "maint_ops").mean);

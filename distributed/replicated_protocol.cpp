@@ -77,7 +77,9 @@ class ReplicatedRobot final : public Agent {
       const bool was_known = kb_.find(c->robot) != nullptr;
       if (!kb_.update(*c)) return;
       // A robot we never heard of, announcing itself after the start: a joiner. Tell it who we are.
-      if (!was_known && c->robot == from && rt_->now() >= sh_.change_at) send(from, cap_, false);
+      const bool i_joined = sh_.options.change && sh_.options.change->kind == TeamChangeKind::Join &&
+                            sh_.options.change->robot == self_;
+      if (!was_known && c->robot == from && rt_->now() >= sh_.change_at && !i_joined) send(from, cap_, false);
       if (plans_ > 0 || (rounds_done() && kb_.present() >= expected_) || joiner()) plan();
     } else if (const auto* d = std::get_if<capwire::Digest>(m)) {
       const auto wanted = kb_.newer_in(*d);

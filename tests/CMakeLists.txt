@@ -12,6 +12,7 @@ endfunction()
 add_subdirectory(core)
 add_subdirectory(centralized)
 add_subdirectory(distributed)
+add_subdirectory(compare)
 add_subdirectory(experiments)
 
 # The installed package works for a project outside the tree: install into a temporary prefix,

@@ -1,0 +1,4 @@
+asymtre_test_suite(compare
+  SOURCES
+    harness_test.cpp
+  DEPS asymtre::compare)

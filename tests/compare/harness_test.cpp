@@ -1,0 +1,153 @@
+#include "compare/harness.hpp"
+
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "compare/stats.hpp"
+#include "core/builtin_scenarios.hpp"
+#include "core/generator.hpp"
+#include "core/scenario_io.hpp"
+
+namespace asymtre::compare {
+namespace {
+
+TEST(Stats, StudentTQuantilesMatchTables) {
+  EXPECT_NEAR(student_t_quantile(0.975, 1), 12.706204736, 1e-6);
+  EXPECT_NEAR(student_t_quantile(0.975, 4), 2.776445105, 1e-8);
+  EXPECT_NEAR(student_t_quantile(0.975, 9), 2.262157163, 1e-8);
+  EXPECT_NEAR(student_t_quantile(0.975, 30), 2.042272456, 1e-8);
+  EXPECT_NEAR(student_t_quantile(0.025, 4), -2.776445105, 1e-8);
+  EXPECT_THROW(student_t_quantile(1.0, 4), std::invalid_argument);
+  EXPECT_THROW(student_t_quantile(0.5, 0), std::invalid_argument);
+}
+
+TEST(Stats, SummaryOfAHandMadeSample) {
+  const std::vector<double> v{1, 2, 3, 4, 5};
+  const SampleSummary s = summarize(v);
+  EXPECT_EQ(s.count, 5U);
+  EXPECT_DOUBLE_EQ(s.mean, 3.0);
+  EXPECT_NEAR(s.stddev, std::sqrt(2.5), 1e-12);
+  EXPECT_NEAR(s.ci95_half, 2.776445105 * std::sqrt(2.5) / std::sqrt(5.0), 1e-8);  // 1.963243
+  EXPECT_EQ(summarize(std::vector<double>{7}).ci95_half, 0.0);
+  EXPECT_EQ(summarize(std::vector<double>{}).count, 0U);
+}
+
+TEST(Stats, PowerLawFit) {
+  std::vector<double> x{5, 10, 20, 40}, y;
+  for (double v : x) y.push_back(3.0 * v * v);
+  const auto fit = fit_power_law(x, y);
+  ASSERT_TRUE(fit);
+  EXPECT_NEAR(fit->exponent, 2.0, 1e-12);
+  EXPECT_NEAR(fit->coefficient, 3.0, 1e-9);
+  EXPECT_NEAR(fit->r_squared, 1.0, 1e-12);
+  EXPECT_FALSE(fit_power_law(std::vector<double>{1, 1}, std::vector<double>{2, 3}));
+}
+
+TEST(Aggregate, HandMadeRows) {
+  std::vector<TrialRow> rows;
+  const double q[] = {1.0, 0.8, 0.6};
+  for (int i = 0; i < 3; ++i) {
+    TrialRow r;
+    r.method = "central";
+    r.scenario = "s";
+    r.fault = "none";
+    r.n = 5;
+    r.valid = true;
+    r.success = i != 2;
+    r.quality = q[i];
+    r.messages = static_cast<std::uint64_t>(10 * (i + 1));
+    if (i < 2) r.gap = 0.1 * i;
+    rows.push_back(r);
+  }
+  TrialRow other = rows[0];
+  other.method = "replicated";
+  rows.push_back(other);
+  const auto aggs = aggregate(rows);
+  ASSERT_EQ(aggs.size(), 2U);
+  const Aggregate& a = aggs[0];
+  EXPECT_EQ(a.method, "central");
+  EXPECT_EQ(a.trials, 3U);
+  EXPECT_NEAR(a.quality.mean, 0.8, 1e-12);
+  EXPECT_NEAR(a.quality.stddev, 0.2, 1e-12);
+  EXPECT_NEAR(a.quality.ci95_half, 4.302652730 * 0.2 / std::sqrt(3.0), 1e-8);  // t(0.975, 2)
+  EXPECT_NEAR(a.success.mean, 2.0 / 3.0, 1e-12);
+  EXPECT_NEAR(a.messages.mean, 20.0, 1e-12);
+  EXPECT_EQ(a.gap.count, 2U);
+  EXPECT_NEAR(a.gap.mean, 0.05, 1e-12);
+  EXPECT_EQ(aggs[1].trials, 1U);
+}
+
+HarnessSpec small_spec(int copies) {
+  HarnessSpec spec;
+  const core::Scenario base = core::parse_scenario(core::transport_simple_json());
+  spec.scenarios.push_back({"simple", copies == 1 ? base : core::replicate_team(base, copies)});
+  spec.seeds = {1, 2};
+  spec.faults = standard_faults();
+  return spec;
+}
+
+TEST(Harness, EverySolutionValidAndLosslessCentralIsOptimal) {
+  HarnessSpec spec = small_spec(1);
+  spec.central.search = centralized::AnytimeSearch::Options{};
+  const HarnessResult r = run_harness(spec);
+  ASSERT_EQ(r.rows.size(), 1U * 4 * 4 * 2);
+  ASSERT_TRUE(r.references[0].proven);
+  for (const auto& row : r.rows) {
+    EXPECT_TRUE(row.valid) << row.method << " " << row.fault << " " << row.seed;
+    if (row.fault == "none" && row.method != "asymtre-d") {
+      ASSERT_TRUE(row.gap);
+      EXPECT_NEAR(*row.gap, 0.0, 1e-9) << row.method;
+    }
+  }
+}
+
+TEST(Harness, RandomScenariosAreValidForEveryMethod) {
+  const core::Scenario base = core::parse_scenario(core::transport_simple_json());
+  HarnessSpec spec;
+  for (std::uint64_t s = 1; s <= 3; ++s) {
+    core::RandomTeamOptions ro;
+    ro.n = 7;
+    ro.seed = s;
+    ro.cost_jitter = 0.3;
+    spec.scenarios.push_back({"random" + std::to_string(s), core::random_team(base, ro)});
+  }
+  FaultSchedule loss;
+  loss.name = "loss10";
+  loss.loss = 0.1;
+  spec.faults = {FaultSchedule{}, loss};
+  const HarnessResult r = run_harness(spec);
+  for (const auto& row : r.rows) EXPECT_TRUE(row.valid) << row.method << " " << row.scenario << " " << row.fault;
+}
+
+TEST(Harness, ResultsDoNotDependOnThreadCount) {
+  HarnessSpec spec = small_spec(2);
+  spec.faults = maintenance_faults();
+  spec.faults.push_back(standard_faults()[1]);
+  const HarnessResult one = run_harness(spec);
+  spec.threads = 3;
+  const HarnessResult three = run_harness(spec);
+  ASSERT_EQ(one.rows.size(), three.rows.size());
+  for (std::size_t i = 0; i < one.rows.size(); ++i) {
+    nlohmann::json a = one.rows[i].to_json(), b = three.rows[i].to_json();
+    a.erase("cpu_seconds");
+    b.erase("cpu_seconds");
+    EXPECT_EQ(a, b) << i;
+  }
+  const auto rep = report_json(spec, one, Provenance{});
+  EXPECT_EQ(rep["version"], kReportVersion);
+  EXPECT_EQ(rep["trials"].size(), one.rows.size());
+}
+
+TEST(Harness, BadSpecsAreRejected) {
+  HarnessSpec spec = small_spec(1);
+  spec.methods = {"telepathy"};
+  EXPECT_NE(spec.validate().find("unknown method \"telepathy\""), std::string::npos);
+  spec = small_spec(1);
+  spec.faults[0].loss = 2.0;
+  EXPECT_NE(spec.validate().find("loss"), std::string::npos);
+  EXPECT_THROW(run_harness(spec), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace asymtre::compare
