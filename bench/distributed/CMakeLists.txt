@@ -1,5 +1,6 @@
 asymtre_benchmark(distributed
   SOURCES
+    asymtre_d_benchmark.cpp
     event_queue_benchmark.cpp
     network_benchmark.cpp
   DEPS asymtre::distributed)
