@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Runs the `asymtre` CLI (release build): ./run.sh ARGS == asymtre ARGS; with no ARGS the
-# main job, `asymtre demo`. Setup and build output never reach stdout (it carries only the
+# main job, `asymtre table5` (Table V measured; JSON report in results/table5.json). Setup and build output never reach stdout (it carries only the
 # command's output, so it can be piped into jq); the build log is printed only on failure.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
@@ -26,6 +26,6 @@ if ! cmake --build --preset release --target asymtre -j "$(nproc 2>/dev/null || 
   exit 2
 fi
 
-(($# == 0)) && set -- demo
+(($# == 0)) && set -- table5
 cd "$caller"
 exec "$root/$build/experiments/asymtre" "$@"
