@@ -131,9 +131,15 @@ TEST_F(Cli, UnknownSubcommand) {
   const Result r = run({"frobnicate"});
   EXPECT_EQ(r.code, 2);
   EXPECT_EQ(r.out, "");
-  EXPECT_EQ(r.err,
-            "asymtre: unknown command \"frobnicate\" (known: check, demo, generate, potential, solve, validate)\n"
-            "Run 'asymtre --help' for usage.\n");
+  // The list grows as commands are added; the contract commands must be in it.
+  const std::string head = "asymtre: unknown command \"frobnicate\" (known: ";
+  const std::string tail = ")\nRun 'asymtre --help' for usage.\n";
+  ASSERT_EQ(r.err.rfind(head, 0), 0u) << r.err;
+  ASSERT_GE(r.err.size(), head.size() + tail.size());
+  EXPECT_EQ(r.err.substr(r.err.size() - tail.size()), tail) << r.err;
+  const std::string known = ", " + r.err.substr(head.size(), r.err.size() - head.size() - tail.size()) + ",";
+  for (const char* command : {"check", "demo", "generate", "potential", "solve", "validate"})
+    EXPECT_NE(known.find(std::string(", ") + command + ","), std::string::npos) << command << " in " << r.err;
 }
 
 TEST_F(Cli, NoSubcommandAndBadFlagsExitTwoNamingTheFlag) {
