@@ -163,6 +163,9 @@ void AsymtreDAgent::after_probe() {
   phase_ = Phase::PnWait;
   timer_ = rt_->schedule(pn * pn_wait_, [this] {
     timer_ = kNoTimer;
+    // The request window (Table III: repeat requests, then report failure) counts from the
+    // first complex request, so a long priority wait in a large team does not use it up.
+    window_end_ = rt_->now() + window_;
     request();
   });
 }
