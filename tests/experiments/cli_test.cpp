@@ -189,6 +189,22 @@ TEST_F(Cli, SolveUnknownMethodListsTheKnownOnes) {
   EXPECT_EQ(r.err, "asymtre solve: --method: unknown method \"foo\" (known: " + known + ")\n");
 }
 
+TEST_F(Cli, SolveOutputOfEveryMethodFollowsTheContractAndChecksTheSame) {
+  for (const auto& method : asymtre::experiments::builtin_methods().names()) {
+    const Result r = run({"solve", "builtin:transport_simple", "--method", method, "--seed", "3"});
+    ASSERT_EQ(r.code, 0) << method << ": " << r.err;
+    const json j = json::parse(r.out);
+    for (const char* key : {"method", "success", "quality", "solution", "stats"})
+      EXPECT_TRUE(j.contains(key)) << method << " lacks " << key;
+    EXPECT_EQ(j["method"], method);
+    EXPECT_EQ(j["solution"]["robots"].size(), 5u) << method;
+    // A `solve` result is accepted by `check`, from stdin, with the same score.
+    const Result c = run({"check", "builtin:transport_simple", "-"}, r.out);
+    ASSERT_EQ(c.code, 0) << method << ": " << c.err;
+    EXPECT_EQ(json::parse(c.out)["quality"], j["quality"]) << method;
+  }
+}
+
 TEST_F(Cli, SolveRequiresMethod) {
   const Result r = run({"solve", "builtin:transport_simple"});
   EXPECT_EQ(r.code, 2);
