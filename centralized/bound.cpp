@@ -1,6 +1,7 @@
 #include "centralized/bound.hpp"
 
 #include <algorithm>
+#include <limits>
 #include <optional>
 
 namespace asymtre::centralized {
@@ -77,6 +78,110 @@ TeamBound optimistic_bound(const core::Problem& problem) {
   }
   tb.quality_ub = n > 0 ? total / n : 0.0;
   return tb;
+}
+
+namespace {
+
+// Maximum bipartite matching (Kuhn's augmenting paths): left = sources, right = receivers.
+int max_matching(const std::vector<std::vector<int>>& adj, int right) {
+  std::vector<int> match(static_cast<std::size_t>(right), -1);
+  std::vector<char> seen;
+  const auto augment = [&](auto&& self, int u) -> bool {
+    for (int v : adj[static_cast<std::size_t>(u)]) {
+      if (seen[static_cast<std::size_t>(v)]) continue;
+      seen[static_cast<std::size_t>(v)] = 1;
+      if (match[static_cast<std::size_t>(v)] < 0 || self(self, match[static_cast<std::size_t>(v)])) {
+        match[static_cast<std::size_t>(v)] = u;
+        return true;
+      }
+    }
+    return false;
+  };
+  int size = 0;
+  for (int u = 0; u < static_cast<int>(adj.size()); ++u) {
+    seen.assign(static_cast<std::size_t>(right), 0);
+    if (augment(augment, u)) ++size;
+  }
+  return size;
+}
+
+// split[j][x]: least Σ cost(x_i) over exactly j parts x_i in [1, x_max] summing to x.
+std::vector<std::vector<double>> splits(int parts, int total, int x_max, const std::vector<double>& cost) {
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  std::vector<std::vector<double>> a(static_cast<std::size_t>(parts) + 1,
+                                     std::vector<double>(static_cast<std::size_t>(total) + 1, kInf));
+  a[0][0] = 0.0;
+  for (int j = 1; j <= parts; ++j)
+    for (int x = j; x <= total; ++x)
+      for (int y = 1; y <= std::min(x_max, x); ++y) {
+        const double prev = a[static_cast<std::size_t>(j) - 1][static_cast<std::size_t>(x - y)];
+        if (prev < kInf)
+          a[static_cast<std::size_t>(j)][static_cast<std::size_t>(x)] =
+              std::min(a[static_cast<std::size_t>(j)][static_cast<std::size_t>(x)], prev + cost[static_cast<std::size_t>(y)]);
+      }
+  return a;
+}
+
+}  // namespace
+
+double coalition_penalty_lower_bound(const core::Problem& problem, const std::vector<int>& choice,
+                                     double floor_at) {
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  const int n = problem.size();
+  const auto& params = problem.scenario().parameters;
+  std::vector<RobotIdx> receivers, solved_sources, failed_sources;
+  std::vector<int> receiver_index(static_cast<std::size_t>(n), -1);
+  for (RobotIdx r = 0; r < n; ++r) {
+    const int c = choice[static_cast<std::size_t>(r)];
+    if (c >= 0 && !problem.potential(r)[static_cast<std::size_t>(c)].local()) {
+      receiver_index[static_cast<std::size_t>(r)] = static_cast<int>(receivers.size());
+      receivers.push_back(r);
+    } else {
+      (c >= 0 ? solved_sources : failed_sources).push_back(r);
+    }
+  }
+  const int R = static_cast<int>(receivers.size());
+  if (R == 0) return 0.0;
+  const int x_max = params.max_coalition_size ? std::min(*params.max_coalition_size - 1, R) : R;
+  if (params.max_to_help <= 0 || x_max < 1) return kInf;
+
+  // Candidate edges source -> receiver: the source offers some item the receiver needs.
+  const auto edges = [&](const std::vector<RobotIdx>& sources) {
+    std::vector<std::vector<int>> adj(sources.size());
+    for (std::size_t i = 0; i < sources.size(); ++i) {
+      const RobotIdx q = sources[i];
+      for (RobotIdx r : receivers) {
+        const auto& recv = problem.potential(r)[static_cast<std::size_t>(choice[static_cast<std::size_t>(r)])].receive;
+        for (int item : recv)
+          if (problem.service(q, choice[static_cast<std::size_t>(q)], item)) {
+            adj[i].push_back(receiver_index[static_cast<std::size_t>(r)]);
+            break;
+          }
+      }
+    }
+    return adj;
+  };
+  const auto adj1 = edges(solved_sources), adj0 = edges(failed_sources);
+  std::vector<std::vector<int>> adj = adj1;
+  adj.insert(adj.end(), adj0.begin(), adj0.end());
+  const int nu1 = max_matching(adj1, R), nu0 = max_matching(adj0, R), nu = max_matching(adj, R);
+  if (nu == 0) return kInf;
+
+  // A coalition with x receivers: x + 1 payers with a solved source, x with only failed ones.
+  std::vector<double> cost1(static_cast<std::size_t>(x_max) + 1, 0.0), cost0(cost1);
+  for (int x = 1; x <= x_max; ++x) {
+    const double each = std::min(static_cast<double>(x), floor_at);
+    cost1[static_cast<std::size_t>(x)] = (x + 1) * each;
+    cost0[static_cast<std::size_t>(x)] = x * each;
+  }
+  const auto a1 = splits(nu1, R, x_max, cost1), a0 = splits(nu0, R, x_max, cost0);
+  double best = kInf;
+  for (int c0 = 0; c0 <= nu0; ++c0)
+    for (int c1 = 0; c1 <= std::min(nu1, nu - c0); ++c1)
+      for (int x1 = 0; x1 <= R; ++x1)
+        best = std::min(best, a1[static_cast<std::size_t>(c1)][static_cast<std::size_t>(x1)] +
+                                  a0[static_cast<std::size_t>(c0)][static_cast<std::size_t>(R - x1)]);
+  return best;
 }
 
 }  // namespace asymtre::centralized

@@ -2,6 +2,7 @@
 // search to prune and by the anytime search to recognise a proven optimum.
 #pragma once
 
+#include <limits>
 #include <vector>
 
 #include "core/problem.hpp"
@@ -27,5 +28,22 @@ struct TeamBound {
 // options are its local solutions; an item is providable when some other robot, with any own
 // choice (or failed), offers a service for it, and k > 0.
 TeamBound optimistic_bound(const core::Problem& problem);
+
+// Lower bound on Σ_r min(|coalition(r)| − 1, floor_at) over the solved robots r of any valid team
+// solution in which every robot r runs choice[r] (a potential-solution index, or -1: failed).
+// Multiply by λ for a penalty. A robot whose Q_r before the penalty is at least λ·floor_at pays
+// λ·min(|coalition| − 1, floor_at) or more (Q_r is floored at 0), so Σ_r Q_r ≤ Σ_r (Q_r before the
+// penalty) − λ·this. +infinity when no such team solution exists (an item nobody can provide,
+// k = 0, or a cap below 2).
+//   Why it sees what the per-robot bound cannot: every coalition with a receiver has a source (a
+// robot receiving nothing: acyclic helps graph), and one source per coalition, each matched to one
+// of its own receivers, is a matching in the candidate graph (source → receiver it could serve).
+// So there are at most ν coalitions, ν the maximum matching; x receivers in a coalition put all
+// its x + 1 (x when its sources all failed) paying members at |coalition| − 1 ≥ x. The least
+// total over splits of the receivers into at most ν such coalitions is a small DP. Example: 12
+// type II and 6 type III receivers in 6 copies of the simple team, 12 sources (I, IV): ≥ 6
+// coalitions of 3 and 6 of 2, exactly the optimum's penalty.
+double coalition_penalty_lower_bound(const core::Problem& problem, const std::vector<int>& choice,
+                                     double floor_at);
 
 }  // namespace asymtre::centralized

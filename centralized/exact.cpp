@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <utility>
 
@@ -114,6 +115,11 @@ class Solver {
   }
 
   bool aborted() const { return aborted_; }
+  // The best (solved, Q) bound over the subtrees an abort left open, or none (solved = -1).
+  int open_solved() const { return open_solved_; }
+  double open_quality() const { return n_ > 0 ? open_sum_ / n_ : 0.0; }
+  int best_solved() const { return best_solved_; }
+  double best_quality() const { return best_quality_; }
   TerminationKind why() const { return why_; }
   const core::TeamSolution& best() const { return best_; }
   const Progress& progress() const { return progress_; }
@@ -140,15 +146,28 @@ class Solver {
     return aborted_;
   }
 
+  // A subtree left unexplored by an abort, with its bound; only those that could still improve
+  // on the incumbent matter (the others were, or would have been, pruned).
+  void note_open(int solved_ub, double quality_sum_ub) {
+    if (!improves(solved_ub, quality_sum_ub)) return;
+    if (solved_ub > open_solved_ || (solved_ub == open_solved_ && quality_sum_ub > open_sum_)) {
+      open_solved_ = solved_ub;
+      open_sum_ = quality_sum_ub;
+    }
+  }
+
   void record_trace() {
     sum_.trace.push_back({progress_.iterations, progress_.elapsed_seconds(), best_quality_, best_solved_});
   }
 
   void level1(int depth, int solved, double ub_sum) {
-    if (poll()) return;
-    if (!improves(solved + suffix_solvable_[static_cast<std::size_t>(depth)],
-                  ub_sum + suffix_ub_[static_cast<std::size_t>(depth)]))
+    const int solved_ub = solved + suffix_solvable_[static_cast<std::size_t>(depth)];
+    const double quality_ub = ub_sum + suffix_ub_[static_cast<std::size_t>(depth)];
+    if (poll()) {
+      note_open(solved_ub, quality_ub);
       return;
+    }
+    if (!improves(solved_ub, quality_ub)) return;
     if (depth == n_) {
       level2_start();
       return;
@@ -165,6 +184,11 @@ class Solver {
       choice_[static_cast<std::size_t>(r)] = o.solution;
       position_[static_cast<std::size_t>(r)] = i;
       level1(depth + 1, solved + (o.solution >= 0 ? 1 : 0), ub_sum + o.ub);
+      if (aborted_)  // the child noted its own open part; the untried siblings are open too
+        for (int j = i + 1; j < static_cast<int>(opts.size()); ++j)
+          note_open(solved + (opts[static_cast<std::size_t>(j)].solution >= 0 ? 1 : 0) +
+                        suffix_solvable_[static_cast<std::size_t>(depth) + 1],
+                    ub_sum + opts[static_cast<std::size_t>(j)].ub + suffix_ub_[static_cast<std::size_t>(depth) + 1]);
     }
     choice_[static_cast<std::size_t>(r)] = -1;
   }
@@ -208,18 +232,36 @@ class Solver {
     touched_.assign(static_cast<std::size_t>(n_), 0);
     assigned_.assign(slots_.size(), core::kNoRobot);
     coalitions_ = UndoableCoalitions(n_);
+    penalty_lb_ = 0.0;
+    if (lambda_ > 0.0 && opt_.use_penalty_bound) {
+      // Floor: the least Q_r before the penalty any solved robot can end up with here.
+      double least = std::numeric_limits<double>::infinity();
+      std::vector<double> worst = local_;
+      for (const Slot& s : slots_) worst[static_cast<std::size_t>(s.receiver)] += s.candidates.back().utility;
+      for (RobotIdx r = 0; r < n_; ++r)
+        if (choice_[static_cast<std::size_t>(r)] >= 0) least = std::min(least, worst[static_cast<std::size_t>(r)]);
+      penalty_lb_ = lambda_ * coalition_penalty_lower_bound(p_, choice_, least / lambda_);
+      if (!(penalty_lb_ < std::numeric_limits<double>::infinity())) return;  // no valid completion
+    }
     level2(0);
   }
 
-  // Optimistic team quality sum for the current partial provider assignment.
-  double level2_bound() const {
-    double total = 0.0;
+  // Optimistic team quality sum for the current partial provider assignment: per robot, and for
+  // the team with the coalition-penalty lower bound. Once every item is assigned, the per-robot
+  // figure is the exact quality sum.
+  struct Level2Bound {
+    double per_robot = 0.0;
+    double team = 0.0;  // ≤ per_robot
+  };
+  Level2Bound level2_bound() const {
+    double total = 0.0, unpenalized = 0.0;
     for (RobotIdx r = 0; r < n_; ++r) {
       if (choice_[static_cast<std::size_t>(r)] < 0) continue;
       const int members = std::max(coalitions_.size(coalitions_.find(r)), 1 + receives_[static_cast<std::size_t>(r)]);
       total += std::max(0.0, cur_[static_cast<std::size_t>(r)] - lambda_ * (members - 1));
+      unpenalized += cur_[static_cast<std::size_t>(r)];
     }
-    return total;
+    return {total, std::min(total, unpenalized - penalty_lb_)};
   }
 
   bool reaches(RobotIdx from, RobotIdx to) {
@@ -245,13 +287,18 @@ class Solver {
   }
 
   void level2(std::size_t idx) {
-    if (poll()) return;
-    const double ub = level2_bound();
-    if (!improves(solved_now_, ub)) return;
-    if (idx == slots_.size()) {
-      leaf(ub);  // every open item is assigned: the bound is the exact quality sum
+    const bool stop = poll();
+    const Level2Bound ub = level2_bound();
+    if (stop) {
+      note_open(solved_now_, idx == slots_.size() ? ub.per_robot : ub.team);
       return;
     }
+    if (idx == slots_.size()) {
+      // Every open item is assigned: the per-robot figure is the exact quality sum.
+      if (improves(solved_now_, ub.per_robot)) leaf(ub.per_robot);
+      return;
+    }
+    if (!improves(solved_now_, ub.team)) return;
     const Slot& s = slots_[idx];
     const RobotIdx r = s.receiver;
     const double top = s.candidates.front().utility;
@@ -295,7 +342,10 @@ class Solver {
         out_[static_cast<std::size_t>(q)].pop_back();
         --receivers_[static_cast<std::size_t>(q)];
       }
-      if (aborted_) return;
+      if (aborted_) {
+        note_open(solved_now_, ub.team);  // covers this node's untried providers
+        return;
+      }
     }
   }
 
@@ -333,6 +383,8 @@ class Solver {
   const TeamBound bound_;
   Progress progress_;
   bool aborted_ = false;
+  int open_solved_ = -1;
+  double open_sum_ = 0.0;
   TerminationKind why_ = TerminationKind::kNone;
 
   core::TeamSolution best_;
@@ -357,6 +409,7 @@ class Solver {
   std::vector<int> touched_;
   std::vector<RobotIdx> assigned_;
   UndoableCoalitions coalitions_;
+  double penalty_lb_ = 0.0;  // λ · coalition_penalty_lower_bound for the current choice vector
   std::vector<RobotIdx> stack_;
   std::vector<char> seen_;
 };
@@ -386,9 +439,17 @@ ExactSearch::Summary ExactSearch::solve(const Problem& problem, const Options& o
   if (solver.aborted()) {
     summary.status = Status::kBudgetExhausted;
     summary.termination = solver.why();
-    summary.bound_solved = solver.bound().solved_ub;
-    summary.bound_quality = solver.bound().quality_ub;
-    summary.message = std::string("stopped by ") + options.termination.description() + "; best bound is the root bound";
+    // The best bound over the branches left unexplored, or the incumbent when none could beat it.
+    summary.bound_solved = solver.best_solved();
+    summary.bound_quality = solver.best_quality();
+    if (solver.open_solved() > summary.bound_solved) {
+      summary.bound_solved = solver.open_solved();
+      summary.bound_quality = solver.open_quality();
+    } else if (solver.open_solved() == summary.bound_solved) {
+      summary.bound_quality = std::max(summary.bound_quality, solver.open_quality());
+    }
+    summary.message = std::string("stopped by ") + options.termination.description() +
+                      "; bound is the best over the unexplored branches";
   } else {
     summary.status = Status::kProvenOptimal;
     summary.termination = TerminationKind::kExhausted;

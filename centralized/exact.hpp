@@ -9,10 +9,13 @@
 //   provider's service given its fixed choice) within k, acyclicity and the coalition cap.
 //   Bound: per robot the assigned service utilities plus the best candidate for each open item,
 //   minus λ·(current coalition size − 1) (coalitions only grow; a receiver is in one of at least
-//   two), floored at 0. Symmetry: among providers that are still untouched (no edge in or out),
+//   two), floored at 0; and for the team, the sum of those figures before the penalty minus
+//   λ·coalition_penalty_lower_bound (bound.hpp: sources, matching, capacity of coalitions), which
+//   sees that receivers must share coalitions. Symmetry: among providers that are still untouched (no edge in or out),
 //   only one per (class, choice) is tried for an item: swapping two of them maps the rest of
 //   the problem onto itself.
-// Seeded with the greedy solution of the heuristic ordering.
+// Seeded with the greedy solution of the heuristic ordering. When stopped early, the reported bound
+// is the best over the branches left open (each open branch's own bound), not the root bound.
 #pragma once
 
 #include <cstdint>
@@ -33,6 +36,7 @@ class ExactSearch {
     TerminationCondition termination;  // default: never (run to proof)
     bool use_symmetry = true;
     bool seed_with_greedy = true;
+    bool use_penalty_bound = true;     // level 2: coalition_penalty_lower_bound (bound.hpp)
     std::string validate() const;      // empty when valid
   };
 
@@ -48,6 +52,7 @@ class ExactSearch {
     core::Evaluation evaluation;           // core::evaluate(best)
     int bound_solved = 0;                  // no solution solves more robots
     double bound_quality = 0.0;            // no solution with bound_solved robots has higher Q
+                                           // (budget_exhausted: best over the unexplored branches)
     std::int64_t nodes = 0;                // level-1 plus level-2 nodes (also the operation count)
     double seconds = 0.0;
     std::vector<AnytimeSearch::TracePoint> trace;  // incumbent improvements (operations = nodes)

@@ -26,7 +26,7 @@ void BM_ExactProof_Copies(benchmark::State& state) {
   for (auto _ : state) s = ExactSearch::solve(p, o);
   report(state, s, p.size());
 }
-BENCHMARK(BM_ExactProof_Copies)->DenseRange(5, 30, 5)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ExactProof_Copies)->DenseRange(5, 30, 5)->Arg(50)->Arg(100)->Unit(benchmark::kMillisecond);
 
 void BM_ExactProof_RandomTeam(benchmark::State& state) {
   core::RandomTeamOptions r;
@@ -40,7 +40,7 @@ void BM_ExactProof_RandomTeam(benchmark::State& state) {
   for (auto _ : state) s = ExactSearch::solve(p, o);
   report(state, s, p.size());
 }
-BENCHMARK(BM_ExactProof_RandomTeam)->Arg(5)->Arg(8)->Arg(10)->Arg(12)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ExactProof_RandomTeam)->Arg(5)->Arg(8)->Arg(10)->Arg(12)->Arg(15)->Arg(20)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace asymtre::centralized

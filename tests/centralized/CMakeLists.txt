@@ -1,6 +1,7 @@
 asymtre_test_suite(centralized
   SOURCES
     anytime_search_test.cpp
+    bound_test.cpp
     exact_property_test.cpp
     exact_test.cpp
     paper_claim_test.cpp

@@ -46,6 +46,7 @@ TEST(ExactSearch, ProvesCopiesOfTheSimpleTeam) {
 TEST(ExactSearch, BudgetExhaustedKeepsAValidIncumbentAndABound) {
   const core::Problem p(core::replicate_team(core::testing::transport_simple(2), 4));
   ExactSearch::Options o;
+  o.use_penalty_bound = false;  // with it, 4 copies are proven within 100 nodes
   o.termination = iteration_budget(100);
   const ExactSearch::Summary ex = ExactSearch::solve(p, o);
   EXPECT_EQ(ex.status, ExactSearch::Status::kBudgetExhausted);

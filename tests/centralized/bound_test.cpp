@@ -1,0 +1,245 @@
+// The bounds of centralized/bound.hpp against brute force, and the exact search's best-bound
+// reporting when stopped early.
+#include "centralized/bound.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <numeric>
+#include <vector>
+
+#include "centralized/anytime_search.hpp"
+#include "centralized/brute_force.hpp"
+#include "centralized/exact.hpp"
+#include "core/generator.hpp"
+#include "core/random.hpp"
+#include "tests/centralized/random_scenario.hpp"
+#include "tests/core/fixtures.hpp"
+
+namespace asymtre::centralized {
+namespace {
+
+constexpr std::uint64_t kMaster = 20240717;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// Random type libraries (as in the property test) and random teams of the paper's types with k,
+// caps and penalties; small enough for brute force in Debug+ASan (a few seconds in all).
+struct Instance {
+  core::Problem problem;
+  BruteForceResult optimum;
+};
+
+std::vector<Instance> build_instances() {
+  std::vector<core::Problem> out;
+  for (std::uint64_t i = 0; out.size() < 160; ++i) {
+    core::Problem p(testing::random_scenario(core::derive_seed(kMaster, {i})));
+    if (testing::choice_space(p) <= 1500.0) out.push_back(std::move(p));
+  }
+  const core::Scenario base = core::testing::transport_simple();
+  for (std::uint64_t i = 0; i < 80; ++i) {
+    const std::uint64_t seed = core::derive_seed(kMaster, {0x7472616e, i});
+    core::Rng rng(seed);
+    core::RandomTeamOptions o;
+    o.n = 2 + static_cast<int>(rng.below(5));
+    o.seed = seed;
+    o.cost_jitter = o.probability_jitter = rng.bernoulli(0.5) ? 0.3 : 0.0;
+    core::Scenario s = core::random_team(base, o);
+    const int ks[] = {0, 1, 2, 2, 3};
+    s.parameters.max_to_help = ks[rng.below(5)];
+    if (const std::uint64_t cap = rng.below(3); cap > 0) s.parameters.max_coalition_size = static_cast<int>(cap) + 1;
+    const double penalties[] = {0.0, 0.05, 0.2};
+    s.parameters.coalition_penalty = penalties[rng.below(3)];
+    out.emplace_back(std::move(s));
+  }
+  std::vector<Instance> with_optimum;
+  for (core::Problem& p : out) {
+    BruteForceResult bf = brute_force(p);
+    with_optimum.push_back({std::move(p), std::move(bf)});
+  }
+  return with_optimum;
+}
+
+// Brute force once for the whole suite.
+const std::vector<Instance>& instances() {
+  static const std::vector<Instance> all = build_instances();
+  return all;
+}
+
+std::vector<int> choices(const core::Problem& p, const core::TeamSolution& sol) {
+  std::vector<int> c(static_cast<std::size_t>(p.size()), -1);
+  for (core::RobotIdx r = 0; r < p.size(); ++r)
+    if (const auto& a = sol.robots[static_cast<std::size_t>(r)]) c[static_cast<std::size_t>(r)] = core::find_potential(p, r, *a);
+  return c;
+}
+
+// Σ over solved robots of min(|coalition| − 1, floor_at): what the lower bound must not exceed.
+double actual(const core::TeamSolution& sol, const core::Evaluation& ev, double floor_at) {
+  double total = 0.0;
+  for (std::size_t r = 0; r < sol.robots.size(); ++r)
+    if (sol.robots[r]) total += std::min(static_cast<double>(ev.coalition_size[static_cast<std::size_t>(ev.coalition[r])] - 1), floor_at);
+  return total;
+}
+
+// Valid team solutions of several shapes: the optimum, and greedy ones for random orderings.
+std::vector<core::TeamSolution> solutions(const Instance& in, std::uint64_t seed) {
+  const core::Problem& p = in.problem;
+  std::vector<core::TeamSolution> out{in.optimum.best};
+  std::vector<core::RobotIdx> order = heuristic_order(p);
+  out.push_back(configure(p, order).solution);
+  core::Rng rng(seed);
+  for (int t = 0; t < 6; ++t) {
+    for (std::size_t i = order.size(); i > 1; --i) std::swap(order[i - 1], order[rng.below(i)]);
+    out.push_back(configure(p, order).solution);
+  }
+  return out;
+}
+
+TEST(PenaltyBound, NeverAboveTheActualPenaltyOfAValidSolution) {
+  int checked = 0, positive = 0;
+  const std::vector<Instance>& ps = instances();
+  for (std::size_t i = 0; i < ps.size(); ++i) {
+    const core::Problem& p = ps[i].problem;
+    SCOPED_TRACE("instance " + std::to_string(i));
+    for (const core::TeamSolution& sol : solutions(ps[i], i)) {
+      const core::Evaluation ev = core::evaluate(p, sol);
+      ASSERT_TRUE(ev.valid);
+      const std::vector<int> c = choices(p, sol);
+      for (double floor_at : {kInf, 0.0, 0.5, 1.0, 2.0, 3.5}) {
+        const double lb = coalition_penalty_lower_bound(p, c, floor_at);
+        EXPECT_LE(lb, actual(sol, ev, floor_at) + 1e-9) << "floor " << floor_at;
+        ++checked;
+        positive += lb > 0.0 ? 1 : 0;
+      }
+    }
+  }
+  std::printf("[ bound    ] %d checks, %d with a positive penalty bound\n", checked, positive);
+  EXPECT_GT(positive, checked / 10);  // the bound is not trivially 0
+}
+
+// The team bound the exact search prunes with, for the optimum's own choices: per robot the
+// best service per item, minus λ times the penalty bound with the floor at the least Q_r before
+// the penalty. It must not be below the brute-force optimum.
+TEST(PenaltyBound, TeamBoundNeverBelowTheBruteForceOptimum) {
+  int tight = 0;
+  const std::vector<Instance>& ps = instances();
+  for (std::size_t i = 0; i < ps.size(); ++i) {
+    const core::Problem& p = ps[i].problem;
+    SCOPED_TRACE("instance " + std::to_string(i));
+    const BruteForceResult& bf = ps[i].optimum;
+    const std::vector<int> c = choices(p, bf.best);
+    const double lambda = p.scenario().parameters.coalition_penalty;
+    double best_sum = 0.0, least = kInf;
+    for (core::RobotIdx r = 0; r < p.size(); ++r) {
+      const int own = c[static_cast<std::size_t>(r)];
+      if (own < 0) continue;
+      double hi = p.local_utility(r, own), lo = hi;
+      for (int item : p.potential(r)[static_cast<std::size_t>(own)].receive) {
+        double b = -kInf, w = kInf;
+        for (core::RobotIdx q = 0; q < p.size(); ++q)
+          if (const auto& sv = p.service(q, c[static_cast<std::size_t>(q)], item); sv && q != r) {
+            b = std::max(b, sv->utility);
+            w = std::min(w, sv->utility);
+          }
+        ASSERT_GT(b, -kInf);
+        hi += b;
+        lo += w;
+      }
+      best_sum += hi;
+      least = std::min(least, lo);
+    }
+    const double penalty = lambda > 0.0 ? lambda * coalition_penalty_lower_bound(p, c, least / lambda) : 0.0;
+    const double ub = best_sum - penalty;
+    EXPECT_GE(ub + 1e-9, bf.evaluation.quality * p.size());
+    tight += std::fabs(ub - bf.evaluation.quality * p.size()) < 1e-9 ? 1 : 0;
+  }
+  std::printf("[ bound    ] team bound equals the optimum on %d of %zu instances\n", tight, ps.size());
+  EXPECT_GT(tight, 0);
+}
+
+TEST(PenaltyBound, SeesThatCopiesOfTheSimpleTeamShareCoalitions) {
+  // 6 copies: 12 II and 6 III receivers, 12 sources (I, IV). At least 6 coalitions of 3 and 6 of
+  // 2: Σ (|coalition| − 1) = 6·3·2 + 6·2·1 = 48, exactly the optimum's.
+  const core::Problem p(core::replicate_team(core::testing::transport_simple(2), 6));
+  const ExactSearch::Summary ex = ExactSearch::solve(p, {});
+  ASSERT_EQ(ex.status, ExactSearch::Status::kProvenOptimal);
+  const std::vector<int> c = choices(p, ex.best);
+  EXPECT_DOUBLE_EQ(coalition_penalty_lower_bound(p, c, kInf), 48.0);
+  EXPECT_DOUBLE_EQ(actual(ex.best, ex.evaluation, kInf), 48.0);
+  // A cap of 2 leaves no room for 18 receivers among 12 sources.
+  core::Scenario s = core::replicate_team(core::testing::transport_simple(2), 6);
+  s.parameters.max_coalition_size = 2;
+  EXPECT_EQ(coalition_penalty_lower_bound(core::Problem(s), c, kInf), kInf);
+}
+
+TEST(ExactSearch, PenaltyBoundChangesNodesNotTheOptimum) {
+  for (int copies : {1, 2}) {
+    const core::Problem p(core::replicate_team(core::testing::transport_simple(2), copies));
+    ExactSearch::Options off;
+    off.use_penalty_bound = false;
+    const ExactSearch::Summary a = ExactSearch::solve(p, {}), b = ExactSearch::solve(p, off);
+    EXPECT_EQ(a.status, ExactSearch::Status::kProvenOptimal);
+    EXPECT_EQ(b.status, ExactSearch::Status::kProvenOptimal);
+    EXPECT_EQ(core::compare(a.evaluation, b.evaluation), 0);
+    EXPECT_LE(a.nodes, b.nodes);
+  }
+}
+
+// Stopped early, the reported bound is the best over the unexplored branches: never below the
+// optimum, never above the root bound, and (given enough nodes) tighter than the root bound.
+TEST(ExactSearch, BudgetExhaustedReportsTheBestOpenBound) {
+  const std::vector<Instance>& ps = instances();
+  int tighter = 0, stopped = 0;
+  for (std::size_t i = 0; i < ps.size(); ++i) {
+    const core::Problem& p = ps[i].problem;
+    SCOPED_TRACE("instance " + std::to_string(i));
+    const BruteForceResult& bf = ps[i].optimum;
+    const TeamBound root = optimistic_bound(p);
+    for (std::int64_t budget : {64, 128, 256, 1024}) {
+      for (bool penalty : {true, false}) {
+        ExactSearch::Options o;
+        o.termination = iteration_budget(budget);
+        o.use_penalty_bound = penalty;
+        o.seed_with_greedy = budget != 128;
+        const ExactSearch::Summary ex = ExactSearch::solve(p, o);
+        ASSERT_TRUE(ex.evaluation.valid);
+        if (ex.status == ExactSearch::Status::kProvenOptimal) {
+          EXPECT_EQ(core::compare(ex.evaluation, bf.evaluation), 0);
+          continue;
+        }
+        ++stopped;
+        EXPECT_GE(ex.bound_solved, bf.evaluation.solved);
+        if (ex.bound_solved == bf.evaluation.solved) {
+          EXPECT_GE(ex.bound_quality + 1e-9, bf.evaluation.quality);
+        }
+        EXPECT_LE(ex.bound_solved, root.solved_ub);
+        if (ex.bound_solved == root.solved_ub) {
+          EXPECT_LE(ex.bound_quality, root.quality_ub + 1e-9);
+        }
+        if (ex.bound_solved < root.solved_ub || ex.bound_quality < root.quality_ub - 1e-9) ++tighter;
+      }
+    }
+  }
+  std::printf("[ bound    ] %d early stops, %d with a bound tighter than the root bound\n", stopped, tighter);
+  EXPECT_GT(stopped, 0);
+  EXPECT_GT(tighter, 0);
+}
+
+TEST(ExactSearch, BudgetExhaustedOnCopiesBoundsTheKnownOptimum) {
+  // 4 copies without the penalty bound: the proof takes many nodes; the optimum is 1.06.
+  const core::Problem p(core::replicate_team(core::testing::transport_simple(2), 4));
+  ExactSearch::Options o;
+  o.use_penalty_bound = false;
+  o.termination = iteration_budget(2000);
+  const ExactSearch::Summary ex = ExactSearch::solve(p, o);
+  ASSERT_EQ(ex.status, ExactSearch::Status::kBudgetExhausted);
+  EXPECT_EQ(ex.bound_solved, 20);
+  EXPECT_GE(ex.bound_quality + 1e-9, 1.06);
+  EXPECT_LE(ex.bound_quality, optimistic_bound(p).quality_ub + 1e-12);
+  EXPECT_NE(ex.message.find("unexplored"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace asymtre::centralized
