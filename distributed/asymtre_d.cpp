@@ -1,6 +1,7 @@
 #include "distributed/asymtre_d.hpp"
 
 #include <algorithm>
+#include <map>
 #include <numeric>
 #include <stdexcept>
 
@@ -90,6 +91,12 @@ nlohmann::json NegotiationResult::stats() const {
     pr["failed_at"] = a.failed_at ? nlohmann::json(*a.failed_at) : nlohmann::json(nullptr);
     per.push_back(std::move(pr));
   }
+  std::map<std::size_t, std::uint64_t> sizes;
+  for (const AgentStats& a : robots)
+    for (const auto& [size, count] : a.sizes) sizes[size] += count;
+  nlohmann::json size_distribution = nlohmann::json::object();
+  for (const auto& [size, count] : sizes) size_distribution[std::to_string(size)] = count;
+  j["size_distribution"] = std::move(size_distribution);
   nlohmann::json by_type = nlohmann::json::object();
   std::uint64_t total = 0, total_bytes = 0;
   for (std::size_t k = 0; k < kMessageKinds; ++k) {

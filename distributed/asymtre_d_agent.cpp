@@ -109,6 +109,7 @@ void AsymtreDAgent::send(wire::Message m, std::optional<RobotId> to) {
   const std::size_t k = kind_index(wire::kind_of(m));
   ++stats_.sent[k];
   stats_.bytes[k] += b.size();
+  ++stats_.sizes[b.size()];
   if (to)
     rt_->send(*to, std::move(b));
   else

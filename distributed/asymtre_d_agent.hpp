@@ -46,6 +46,7 @@ inline constexpr std::uint32_t kHelpEnded = 0xffff;
 struct AgentStats {
   std::array<std::uint64_t, kMessageKinds> sent{};   // by wire::MessageKind - 1
   std::array<std::uint64_t, kMessageKinds> bytes{};  // bytes sent by kind
+  std::map<std::size_t, std::uint64_t> sizes;        // encoded size -> messages sent
   std::uint64_t received = 0;
   std::uint64_t rank_messages = 0;  // messages received while waiting to rank (Eq. 3's e)
   std::uint64_t replies = 0;        // complex replies addressed to it

@@ -76,6 +76,7 @@ json eq3(const core::Scenario& base, const ReproduceOptions& o) {
   const core::Problem p(core::replicate_team(base, o.eq3_team_copies));
   const int n = p.size();
   std::uint64_t msgs = 0, bytes = 0, rank = 0, rounds = 0;
+  std::map<std::size_t, std::uint64_t> sizes;
   for (int t = 0; t < o.eq3_trials; ++t) {
     const std::uint64_t seed = o.seed + static_cast<std::uint64_t>(t);
     std::vector<core::RobotIdx> order(static_cast<std::size_t>(n));
@@ -88,6 +89,8 @@ json eq3(const core::Scenario& base, const ReproduceOptions& o) {
     const auto r = distributed::run_asymtre_d(p, {}, so, distributed::StartOrder{order, o.start_gap});
     msgs += r.network.messages_sent;
     bytes += r.network.bytes_sent;
+    for (const auto& a : r.robots)
+      for (const auto& [size, count] : a.sizes) sizes[size] += count;
     for (const auto& a : r.robots) {
       rank += a.rank_messages;
       rounds += a.rounds;
@@ -96,7 +99,10 @@ json eq3(const core::Scenario& base, const ReproduceOptions& o) {
   const double s = static_cast<double>(bytes) / static_cast<double>(msgs);
   const double e = static_cast<double>(rank) / static_cast<double>(rounds);
   const double r = 11e6, v = 0.5;
-  return {{"n", n}, {"trials", o.eq3_trials}, {"mean_message_size_bytes", s}, {"messages_in_rank_step", e},
+  json dist = json::object();
+  for (const auto& [size, count] : sizes) dist[std::to_string(size)] = count;
+  return {{"n", n}, {"trials", o.eq3_trials}, {"mean_message_size_bytes", s}, {"size_distribution", dist},
+          {"messages_in_rank_step", e},
           {"t_min", n * e * s * 8.0 / r + v}, {"v", v}, {"bandwidth_bps", r},
           {"paper", {{"mean_message_size_bytes", 11}, {"messages_in_rank_step", 8}, {"t_min", 0.50064}}}};
 }
@@ -143,6 +149,9 @@ void print_reproduction(const json& rep, std::ostream& out) {
       << "| mean message size s (bytes) | 11 | " << e["mean_message_size_bytes"].get<double>() << " |\n"
       << "| messages received in rank-and-confirm e | about 8 | " << e["messages_in_rank_step"].get<double>() << " |\n"
       << std::setprecision(5) << "| t_min = n e s / r + v (s) | 0.50064 | " << e["t_min"].get<double>() << " |\n";
+  out << "\nMessage sizes (bytes: messages):";
+  for (const auto& [size, count] : e["size_distribution"].items()) out << " " << size << ": " << count.get<std::uint64_t>();
+  out << "\n";
 }
 
 }  // namespace asymtre::experiments
