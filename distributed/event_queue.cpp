@@ -13,6 +13,24 @@ struct Later {
     return a.time != b.time ? a.time > b.time : a.seq > b.seq;
   }
 };
+
+// Restores the heap after the front entry was replaced by a later one: one sift-down instead
+// of a pop and a push. Sequence numbers are unique, so there are no ties.
+template <class E>
+void sift_down_front(std::vector<E>& heap) {
+  const std::size_t n = heap.size();
+  const E x = heap[0];
+  std::size_t i = 0;
+  while (true) {
+    std::size_t c = 2 * i + 1;
+    if (c >= n) break;
+    if (c + 1 < n && Later{}(heap[c], heap[c + 1])) ++c;
+    if (!Later{}(x, heap[c])) break;
+    heap[i] = heap[c];
+    i = c;
+  }
+  heap[i] = x;
+}
 }  // namespace
 
 std::string_view to_string(StopReason reason) {
@@ -46,6 +64,41 @@ EventId EventQueue::schedule_at(Time at, std::function<void()> fn) {
   return EventId(slot, s.generation);
 }
 
+void EventQueue::schedule_group(std::span<const Time> times, std::function<void(std::uint32_t)> fn) {
+  if (times.empty()) return;
+  assert(times.size() <= UINT32_MAX && "group too large");
+  std::uint32_t id;
+  if (!free_groups_.empty()) {
+    id = free_groups_.back();
+    free_groups_.pop_back();
+  } else {
+    id = static_cast<std::uint32_t>(groups_.size());
+    groups_.emplace_back();
+  }
+  Group& g = groups_[id];
+  g.members.clear();
+  g.members.reserve(times.size());
+  for (std::size_t i = 0; i < times.size(); ++i) {
+    Time at = times[i];
+    assert(at >= now_ && "scheduling in the past");
+    if (at < now_) at = now_;
+    g.members.push_back(Member{at, static_cast<std::uint32_t>(i)});
+  }
+  const auto earlier = [](const Member& a, const Member& b) {
+    return a.time != b.time ? a.time < b.time : a.index < b.index;
+  };
+  if (!std::is_sorted(g.members.begin(), g.members.end(), earlier))
+    std::sort(g.members.begin(), g.members.end(), earlier);
+  g.next = 0;
+  g.base_seq = next_seq_;
+  next_seq_ += times.size();
+  g.fn = std::move(fn);
+  const Member& head = g.members.front();
+  heap_.push_back(Entry{head.time, g.base_seq + head.index, id, kGroup});
+  std::push_heap(heap_.begin(), heap_.end(), Later{});
+  pending_ += times.size();
+}
+
 bool EventQueue::is_pending(EventId id) const {
   return id.valid() && id.slot_ < slots_.size() && slots_[id.slot_].pending &&
          slots_[id.slot_].generation == id.generation_;
@@ -70,13 +123,16 @@ bool EventQueue::cancel(EventId id) {
 }
 
 void EventQueue::compact() {
-  std::erase_if(heap_, [this](const Entry& e) { return slots_[e.slot].generation != e.generation; });
+  std::erase_if(heap_, [this](const Entry& e) {
+    return e.generation != kGroup && slots_[e.slot].generation != e.generation;
+  });
   std::make_heap(heap_.begin(), heap_.end(), Later{});
   stale_ = 0;
 }
 
 void EventQueue::skip_stale() {
-  while (!heap_.empty() && slots_[heap_.front().slot].generation != heap_.front().generation) {
+  while (!heap_.empty() && heap_.front().generation != kGroup &&
+         slots_[heap_.front().slot].generation != heap_.front().generation) {
     std::pop_heap(heap_.begin(), heap_.end(), Later{});
     heap_.pop_back();
     --stale_;
@@ -91,6 +147,10 @@ std::optional<Time> EventQueue::next_time() {
 
 void EventQueue::execute_top() {
   const Entry e = heap_.front();
+  if (e.generation == kGroup) {
+    execute_group_member(e);
+    return;
+  }
   std::pop_heap(heap_.begin(), heap_.end(), Later{});
   heap_.pop_back();
   // Free the slot before running: the callback may schedule (reusing it) or cancel itself
@@ -100,6 +160,29 @@ void EventQueue::execute_top() {
   now_ = e.time;
   ++executed_;
   fn();
+}
+
+void EventQueue::execute_group_member(const Entry& e) {
+  Group& g = groups_[e.slot];
+  const std::uint32_t index = g.members[g.next++].index;
+  now_ = e.time;
+  ++executed_;
+  --pending_;
+  if (g.next < g.members.size()) {
+    // The group's next member takes its heap entry; the group stays alive while fn runs.
+    const Member& m = g.members[g.next];
+    heap_.front() = Entry{m.time, g.base_seq + m.index, e.slot, kGroup};
+    sift_down_front(heap_);
+    g.fn(index);
+    return;
+  }
+  std::pop_heap(heap_.begin(), heap_.end(), Later{});
+  heap_.pop_back();
+  // Last member: free the group first (fn may schedule groups that reuse it).
+  std::function<void(std::uint32_t)> fn = std::move(g.fn);
+  g.fn = nullptr;
+  free_groups_.push_back(e.slot);
+  fn(index);
 }
 
 bool EventQueue::step() {

@@ -5,8 +5,10 @@
 #pragma once
 
 #include <cstdint>
+#include <deque>
 #include <functional>
 #include <optional>
+#include <span>
 #include <string_view>
 #include <vector>
 
@@ -71,6 +73,13 @@ class EventQueue {
     return schedule_at(delay > kForever - now_ ? kForever : now_ + delay, std::move(fn));
   }
 
+  // Schedules times.size() events sharing one callable: event i runs fn(i) at times[i]. Same
+  // order as that many schedule_at calls in index order (the group takes consecutive sequence
+  // numbers, so ties run by index), but the whole group holds a single heap entry: a broadcast's
+  // fan-out to every receiver keeps the heap small. Members have no handles and cannot be
+  // cancelled; each counts as one event in pending(), executed() and RunLimits::max_events.
+  void schedule_group(std::span<const Time> times, std::function<void(std::uint32_t)> fn);
+
   // True when the event is scheduled and has neither run nor been cancelled.
   bool is_pending(EventId id) const;
   // Cancels a pending event; false (no-op) for anything else, including the running event.
@@ -100,15 +109,30 @@ class EventQueue {
     std::uint32_t generation = 1;
     bool pending = false;
   };
+  // Entries with generation kGroup index groups_ instead of slots_ (slot generations skip 0).
+  static constexpr std::uint32_t kGroup = 0;
+  struct Member {
+    Time time;
+    std::uint32_t index;
+  };
+  struct Group {
+    std::vector<Member> members;  // sorted by (time, index); capacity kept across reuses
+    std::uint32_t next = 0;       // first member not yet run
+    std::uint64_t base_seq = 0;   // member i has sequence number base_seq + i
+    std::function<void(std::uint32_t)> fn;
+  };
 
   void release(std::uint32_t slot);
   void skip_stale();
   void compact();
   void execute_top();
+  void execute_group_member(const Entry& e);
 
   std::vector<Entry> heap_;  // binary min-heap on (time, seq); may hold stale (cancelled) entries
   std::vector<Slot> slots_;
   std::vector<std::uint32_t> free_;
+  std::deque<Group> groups_;  // deque: a running group's fn stays put when groups are added
+  std::vector<std::uint32_t> free_groups_;
   Time now_ = 0;
   std::uint64_t next_seq_ = 0;
   std::uint64_t executed_ = 0;

@@ -1,5 +1,6 @@
 #include "distributed/simulator.hpp"
 
+#include <algorithm>
 #include <cassert>
 #include <stdexcept>
 
@@ -171,10 +172,16 @@ void Simulator::transmit(RobotId from, RobotId to, Bytes bytes) {
   emit({t, TraceKind::Send, from, to, n_bytes, bytes, DropReason::None});
 
   const Medium::Transmission tx = medium_.reserve(t, n_bytes);
-  const auto payload = std::make_shared<const Bytes>(std::move(bytes));
+  // One shared record per transmission: the payload is not copied per receiver, and the whole
+  // fan-out is one event group (one heap entry, one callable).
+  auto fanout = std::make_shared<Fanout>();
+  fanout->from = from;
+  fanout->payload = std::move(bytes);
+  const std::span<const std::uint8_t> payload = fanout->payload;
   const NetworkOptions& net = options_.network;
   const RobotId first = to == kBroadcast ? 0 : to;
   const RobotId last = to == kBroadcast ? size() - 1 : to;
+  pending_.clear();
   for (RobotId r = first; r <= last; ++r) {
     if (r == from) continue;
     RobotRuntime& receiver = *robots_[static_cast<std::size_t>(r)];
@@ -185,25 +192,42 @@ void Simulator::transmit(RobotId from, RobotId to, Bytes bytes) {
     if (lost || !receiver.alive_) {
       ++(lost ? totals_.losses : totals_.dead_drops);
       if (lost) ++receiver.stats_.messages_lost;
-      emit({t, TraceKind::Drop, from, r, n_bytes, *payload, lost ? DropReason::Loss : DropReason::ReceiverDead});
+      emit({t, TraceKind::Drop, from, r, n_bytes, payload, lost ? DropReason::Loss : DropReason::ReceiverDead});
       continue;
     }
-    const std::uint32_t life = receiver.incarnation_;
-    queue_.schedule_at(tx.end + jitter + net.processing_delay, [this, &receiver, from, life, payload] {
-      const Time now = queue_.now();
-      if (!receiver.alive_ || receiver.incarnation_ != life) {
-        ++totals_.dead_drops;
-        emit({now, TraceKind::Drop, from, receiver.id_, payload->size(), *payload, DropReason::ReceiverDead});
-        return;
-      }
-      if (stopped_) return;
-      ++receiver.stats_.messages_received;
-      receiver.stats_.bytes_received += payload->size();
-      ++totals_.deliveries;
-      emit({now, TraceKind::Deliver, from, receiver.id_, payload->size(), *payload, DropReason::None});
-      receiver.agent_->on_message(from, *payload);
-    });
+    pending_.push_back({tx.end + jitter + net.processing_delay, r, receiver.incarnation_});
   }
+  if (pending_.empty()) return;
+  // In delivery order (ties by receiver id = the order they were drawn in), so each delivery
+  // reads the entry next to the previous one. The group's events keep the (time, draw order)
+  // order that one schedule_at per receiver had.
+  std::sort(pending_.begin(), pending_.end(), [](const PendingDelivery& a, const PendingDelivery& b) {
+    return a.at != b.at ? a.at < b.at : a.to < b.to;
+  });
+  group_times_.clear();
+  fanout->receivers.reserve(pending_.size());
+  for (const PendingDelivery& d : pending_) {
+    group_times_.push_back(d.at);
+    fanout->receivers.push_back({d.to, d.life});
+  }
+  queue_.schedule_group(group_times_, [this, fanout = std::move(fanout)](std::uint32_t i) { deliver(*fanout, i); });
+}
+
+void Simulator::deliver(const Fanout& fanout, std::uint32_t i) {
+  RobotRuntime& receiver = *robots_[static_cast<std::size_t>(fanout.receivers[i].id)];
+  const std::span<const std::uint8_t> payload = fanout.payload;
+  const Time now = queue_.now();
+  if (!receiver.alive_ || receiver.incarnation_ != fanout.receivers[i].life) {
+    ++totals_.dead_drops;
+    emit({now, TraceKind::Drop, fanout.from, receiver.id_, payload.size(), payload, DropReason::ReceiverDead});
+    return;
+  }
+  if (stopped_) return;
+  ++receiver.stats_.messages_received;
+  receiver.stats_.bytes_received += payload.size();
+  ++totals_.deliveries;
+  emit({now, TraceKind::Deliver, fanout.from, receiver.id_, payload.size(), payload, DropReason::None});
+  receiver.agent_->on_message(fanout.from, payload);
 }
 
 void Simulator::die(RobotId id) {

@@ -111,7 +111,7 @@ class Simulator {
   Runtime& runtime(RobotId id);
   bool alive(RobotId id) const;
 
-  // Called for every TraceRecord, in time order.
+  // Called for every TraceRecord, in time order. The hook observes; it must not schedule events.
   void set_trace(TraceHook hook) { trace_ = std::move(hook); }
 
   // The first call checks the team-dependent options (throws std::invalid_argument), schedules
@@ -129,8 +129,25 @@ class Simulator {
   class RobotRuntime;
   friend class RobotRuntime;
 
+  // One transmission's payload and the receivers it is scheduled for (shared by its deliveries).
+  struct Fanout {
+    struct Receiver {
+      RobotId id;
+      std::uint32_t life;  // receiver's incarnation at send time
+    };
+    RobotId from = kBroadcast;
+    Bytes payload;
+    std::vector<Receiver> receivers;  // in delivery order; index = member of the event group
+  };
+  struct PendingDelivery {
+    Time at;
+    RobotId to;
+    std::uint32_t life;
+  };
+
   void begin();
   void transmit(RobotId from, RobotId to, Bytes bytes);
+  void deliver(const Fanout& fanout, std::uint32_t i);
   void die(RobotId id);
   void revive(RobotId id);
   void emit(const TraceRecord& record) {
@@ -143,6 +160,8 @@ class Simulator {
   Medium medium_;
   std::vector<std::unique_ptr<RobotRuntime>> robots_;
   std::vector<core::Rng> links_;  // n*n, row = sender; created in begin()
+  std::vector<PendingDelivery> pending_;  // scratch for transmit()
+  std::vector<Time> group_times_;         // scratch for transmit()
   TraceHook trace_;
   SimulationSummary totals_;
   bool begun_ = false;

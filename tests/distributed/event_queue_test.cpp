@@ -2,8 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <functional>
 #include <string>
 #include <vector>
+
+#include "core/random.hpp"
 
 namespace asymtre::distributed {
 namespace {
@@ -132,6 +135,73 @@ TEST(EventQueue, ManyCancellationsKeepOrderAfterCompaction) {
     const int a = ran[k - 1], b = ran[k];
     EXPECT_TRUE(a % 50 < b % 50 || (a % 50 == b % 50 && a < b)) << a << " before " << b;
   }
+}
+
+// A group runs exactly as the same schedule_at calls would, interleaved with other events.
+TEST(EventQueue, GroupMatchesIndividualSchedulesInOrder) {
+  std::vector<std::string> logs;
+  for (int grouped = 0; grouped < 2; ++grouped) {
+    EventQueue q;
+    std::string log;
+    core::Rng draw(9);
+    // Each event logs itself and, now and then, schedules a fan-out and a plain event.
+    std::function<void(int)> fanout = [&](int depth) {
+      const Time base = q.now();
+      std::vector<Time> times;
+      for (int i = 0; i < 7; ++i) times.push_back(base + static_cast<Time>(draw.below(4)));
+      const std::string tag(1, static_cast<char>('a' + depth));
+      auto member = [&q, &log, &fanout, &draw, tag, depth](std::uint32_t i) {
+        log += tag + std::to_string(i) + "@" + std::to_string(q.now()) + " ";
+        if (depth < 3 && draw.below(3) == 0) fanout(depth + 1);
+        if (draw.below(4) == 0) q.schedule_in(static_cast<Time>(draw.below(3)), [&log] { log += "p "; });
+      };
+      if (grouped) {
+        q.schedule_group(times, member);
+      } else {
+        for (std::uint32_t i = 0; i < times.size(); ++i) q.schedule_at(times[i], [member, i] { member(i); });
+      }
+    };
+    q.schedule_at(0, [&] { fanout(0); });
+    q.schedule_at(2, [&] { fanout(0); });
+    q.run();
+    logs.push_back(log);
+  }
+  EXPECT_FALSE(logs[0].empty());
+  EXPECT_EQ(logs[0], logs[1]);
+}
+
+TEST(EventQueue, GroupTiesRunByIndexAndMembersCountAsEvents) {
+  EventQueue q;
+  std::string order;
+  q.schedule_at(5, [&] { order += 'x'; });
+  const std::vector<Time> times{5, 3, 5, 3};
+  q.schedule_group(times, [&](std::uint32_t i) { order += static_cast<char>('0' + i); });
+  q.schedule_at(3, [&] { order += 'y'; });
+  q.schedule_group({}, [&](std::uint32_t) { order += '!'; });  // empty group: nothing
+  EXPECT_EQ(q.pending(), 6u);
+  EXPECT_EQ(*q.next_time(), 3);
+  EXPECT_EQ(q.run({.max_events = 2}).reason, StopReason::EventLimit);
+  EXPECT_EQ(order, "13");
+  EXPECT_EQ(q.pending(), 4u);
+  EXPECT_EQ(q.run().events_executed, 4u);
+  EXPECT_EQ(order, "13yx02");
+  EXPECT_EQ(q.executed(), 6u);
+  EXPECT_TRUE(q.empty());
+}
+
+TEST(EventQueue, GroupSurvivesCompactionAndReuse) {
+  EventQueue q;
+  std::vector<EventId> timeouts;
+  int members = 0;
+  for (int i = 0; i < 3000; ++i) timeouts.push_back(q.schedule_at(100 + i, [] {}));
+  const std::vector<Time> times(50, 10);
+  q.schedule_group(times, [&](std::uint32_t) { ++members; });
+  for (EventId id : timeouts) q.cancel(id);  // triggers compaction
+  q.run({.until = 50});
+  EXPECT_EQ(members, 50);
+  q.schedule_group(std::vector<Time>(3, 60), [&](std::uint32_t) { ++members; });  // reuses the group
+  q.run();
+  EXPECT_EQ(members, 53);
 }
 
 TEST(EventQueue, StepAndNextTime) {
