@@ -45,14 +45,17 @@ double Rng::uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }
 
 double Rng::uniform(double lo, double hi) { return lo + (hi - lo) * uniform(); }
 
+// 128-bit products are a GCC/Clang extension; __extension__ keeps -Wpedantic quiet about it.
+__extension__ typedef unsigned __int128 U128;
+
 std::uint64_t Rng::below(std::uint64_t n) {
   // Lemire's nearly divisionless method, with rejection for exact uniformity.
-  unsigned __int128 m = static_cast<unsigned __int128>(next()) * n;
+  U128 m = static_cast<U128>(next()) * n;
   auto low = static_cast<std::uint64_t>(m);
   if (low < n) {
     const std::uint64_t threshold = (0 - n) % n;
     while (low < threshold) {
-      m = static_cast<unsigned __int128>(next()) * n;
+      m = static_cast<U128>(next()) * n;
       low = static_cast<std::uint64_t>(m);
     }
   }

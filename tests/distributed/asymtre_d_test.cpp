@@ -368,8 +368,11 @@ TEST(SimpleCase, AllOrdersKOne) {
   const Tally jittered = run_orders(simple_case(1), milliseconds(2));
   EXPECT_EQ(jittered.success, 99);
   // Every failure is the paper's: the capable robots were all engaged helping others.
-  for (const auto& [s, count] : jittered.structures)
-    if (s.find(":x") != std::string::npos) EXPECT_NE(s.find("r4<r5"), std::string::npos) << s;
+  for (const auto& [s, count] : jittered.structures) {
+    if (s.find(":x") != std::string::npos) {
+      EXPECT_NE(s.find("r4<r5"), std::string::npos) << s;
+    }
+  }
   const Tally exact = run_orders(simple_case(1), 0);
   EXPECT_EQ(exact.success, 120);
 }
