@@ -83,6 +83,9 @@ void AsymtreDAgent::on_revive(Runtime& rt) {
 void AsymtreDAgent::on_message(RobotId from, std::span<const std::uint8_t> bytes) {
   ++stats_.received;
   if (phase_ == Phase::Requesting) ++stats_.rank_messages;
+  // Most traffic is broadcast replies meant for other robots; handle() ignores those, so they
+  // need no decoding (counted above all the same).
+  if (const auto to = wire::peek_reply_addressee(bytes); to && *to != self_) return;
   const wire::DecodeResult r = wire::decode(bytes);
   const wire::Message* m = wire::message_if(r);
   if (!m) return;  // malformed bytes from the network are ignored, never trusted

@@ -270,6 +270,17 @@ DecodeResult decode(std::span<const std::uint8_t> bytes) {
   return message;
 }
 
+std::optional<RobotId> peek_reply_addressee(std::span<const std::uint8_t> bytes) {
+  if (bytes.size() < 2 || bytes[0] != kWireVersion) return std::nullopt;
+  const auto kind = static_cast<MessageKind>(bytes[1]);
+  if (kind != MessageKind::SimpleReply && kind != MessageKind::ComplexReply) return std::nullopt;
+  Reader in(bytes, 2);
+  in.robot("from");
+  const RobotId to = in.robot("to");
+  if (in.failed()) return std::nullopt;
+  return to;
+}
+
 std::string describe(const Message& message) {
   return std::visit(
       [](const auto& m) {

@@ -24,6 +24,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -122,6 +123,12 @@ Bytes encode(const Message& message);
 // DecodeError whose reason names what is wrong. Accepted inputs are exactly the canonical
 // encodings: encode(decode(b)) == b for every accepted b.
 DecodeResult decode(std::span<const std::uint8_t> bytes);
+
+// The addressee of a reply (SimpleReply or ComplexReply) read from its first fields, without
+// decoding the rest; nullopt for other kinds or when those fields are malformed. Replies are
+// broadcast, so a receiver can skip the ones meant for another robot; decode() alone decides
+// whether a message is valid.
+std::optional<RobotId> peek_reply_addressee(std::span<const std::uint8_t> bytes);
 
 // Convenience accessors for DecodeResult (nullptr when it holds the other alternative). Not
 // callable on temporaries: the pointer would dangle (`message_if(decode(b))` does not compile).

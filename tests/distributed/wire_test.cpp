@@ -131,5 +131,36 @@ TEST(Wire, RandomBytesNeverCrashAndAcceptedInputsAreCanonical) {
   EXPECT_GT(accepted, 100);
 }
 
+// The peek agrees with decode() on every accepted reply, and says nothing about other kinds.
+TEST(Wire, PeekReplyAddresseeAgreesWithDecode) {
+  EXPECT_EQ(peek_reply_addressee(encode(SimpleReply{3, 200, 7, 1})), 200);
+  EXPECT_EQ(peek_reply_addressee(encode(ComplexReply{3, 5, 7, 1, 0.5F})), 5);
+  EXPECT_FALSE(peek_reply_addressee(encode(Confirmation{3, 5, 7, 1})));
+  EXPECT_FALSE(peek_reply_addressee(encode(SimpleRequest{3, 7, {{1, 2, 6}}})));
+  EXPECT_FALSE(peek_reply_addressee(Bytes{kWireVersion, 0x03, 0x03}));  // truncated before `to`
+  EXPECT_FALSE(peek_reply_addressee(Bytes{}));
+  std::mt19937_64 gen(777);
+  int replies = 0;
+  for (int i = 0; i < 200000; ++i) {
+    Bytes b(gen() % 14);
+    for (auto& x : b) x = static_cast<std::uint8_t>(gen() % 4 == 0 ? gen() : gen() % 8);
+    if (b.size() > 1 && gen() % 2) b[0] = kWireVersion;
+    const DecodeResult r = decode(b);
+    const Message* m = message_if(r);
+    if (!m) continue;
+    const auto to = peek_reply_addressee(b);
+    if (const auto* sr = std::get_if<SimpleReply>(m)) {
+      ++replies;
+      ASSERT_EQ(to, sr->to);
+    } else if (const auto* cr = std::get_if<ComplexReply>(m)) {
+      ++replies;
+      ASSERT_EQ(to, cr->to);
+    } else {
+      ASSERT_FALSE(to);
+    }
+  }
+  EXPECT_GT(replies, 10);
+}
+
 }  // namespace
 }  // namespace asymtre::distributed::wire
