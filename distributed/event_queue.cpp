@@ -76,25 +76,31 @@ void EventQueue::schedule_group(std::span<const Time> times, std::function<void(
     groups_.emplace_back();
   }
   Group& g = groups_[id];
-  g.members.clear();
-  g.members.reserve(times.size());
+  g.times.clear();
+  g.order.clear();
+  // Callers that pass times in order (the simulator does) need no permutation.
+  bool sorted = true;
   for (std::size_t i = 0; i < times.size(); ++i) {
     Time at = times[i];
     assert(at >= now_ && "scheduling in the past");
     if (at < now_) at = now_;
-    g.members.push_back(Member{at, static_cast<std::uint32_t>(i)});
+    if (!g.times.empty() && at < g.times.back()) sorted = false;
+    g.times.push_back(at);
   }
-  const auto earlier = [](const Member& a, const Member& b) {
-    return a.time != b.time ? a.time < b.time : a.index < b.index;
-  };
-  if (!std::is_sorted(g.members.begin(), g.members.end(), earlier))
-    std::sort(g.members.begin(), g.members.end(), earlier);
+  if (!sorted) {
+    for (std::uint32_t i = 0; i < g.times.size(); ++i) g.order.push_back(i);
+    std::sort(g.order.begin(), g.order.end(), [&g](std::uint32_t a, std::uint32_t b) {
+      return g.times[a] != g.times[b] ? g.times[a] < g.times[b] : a < b;
+    });
+    scratch_times_.clear();
+    for (std::uint32_t i : g.order) scratch_times_.push_back(g.times[i]);
+    g.times.swap(scratch_times_);
+  }
   g.next = 0;
   g.base_seq = next_seq_;
   next_seq_ += times.size();
   g.fn = std::move(fn);
-  const Member& head = g.members.front();
-  heap_.push_back(Entry{head.time, g.base_seq + head.index, id, kGroup});
+  heap_.push_back(Entry{g.times.front(), g.base_seq + g.index(0), id, kGroup});
   std::push_heap(heap_.begin(), heap_.end(), Later{});
   pending_ += times.size();
 }
@@ -164,14 +170,14 @@ void EventQueue::execute_top() {
 
 void EventQueue::execute_group_member(const Entry& e) {
   Group& g = groups_[e.slot];
-  const std::uint32_t index = g.members[g.next++].index;
+  const auto index = static_cast<std::uint32_t>(e.seq - g.base_seq);
+  ++g.next;
   now_ = e.time;
   ++executed_;
   --pending_;
-  if (g.next < g.members.size()) {
+  if (g.next < g.times.size()) {
     // The group's next member takes its heap entry; the group stays alive while fn runs.
-    const Member& m = g.members[g.next];
-    heap_.front() = Entry{m.time, g.base_seq + m.index, e.slot, kGroup};
+    heap_.front() = Entry{g.times[g.next], g.base_seq + g.index(g.next), e.slot, kGroup};
     sift_down_front(heap_);
     g.fn(index);
     return;

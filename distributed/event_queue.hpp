@@ -111,15 +111,13 @@ class EventQueue {
   };
   // Entries with generation kGroup index groups_ instead of slots_ (slot generations skip 0).
   static constexpr std::uint32_t kGroup = 0;
-  struct Member {
-    Time time;
-    std::uint32_t index;
-  };
   struct Group {
-    std::vector<Member> members;  // sorted by (time, index); capacity kept across reuses
-    std::uint32_t next = 0;       // first member not yet run
-    std::uint64_t base_seq = 0;   // member i has sequence number base_seq + i
+    std::vector<Time> times;            // in run order; capacity kept across reuses
+    std::vector<std::uint32_t> order;   // member index of each position; empty = identity
+    std::uint32_t next = 0;             // first position not yet run
+    std::uint64_t base_seq = 0;         // member i has sequence number base_seq + i
     std::function<void(std::uint32_t)> fn;
+    std::uint32_t index(std::uint32_t pos) const { return order.empty() ? pos : order[pos]; }
   };
 
   void release(std::uint32_t slot);
@@ -133,6 +131,7 @@ class EventQueue {
   std::vector<std::uint32_t> free_;
   std::deque<Group> groups_;  // deque: a running group's fn stays put when groups are added
   std::vector<std::uint32_t> free_groups_;
+  std::vector<Time> scratch_times_;  // for schedule_group()
   Time now_ = 0;
   std::uint64_t next_seq_ = 0;
   std::uint64_t executed_ = 0;
