@@ -16,7 +16,11 @@ Time Jitter::draw(core::Rng& rng) const {
   }
   if (!(v > 0.0)) return 0;
   // Bounded so a pathological draw cannot overflow the clock.
-  return static_cast<Time>(std::llround(std::min(v, 1e15)));
+  v = std::min(v, 1e15);
+  // std::llround without the libm call: for 0 < v < 2^52 the truncation and the fraction are
+  // exact, so this is round-half-away-from-zero bit for bit.
+  const auto whole = static_cast<Time>(v);
+  return whole + (v - static_cast<double>(whole) >= 0.5 ? 1 : 0);
 }
 
 namespace {
