@@ -137,7 +137,8 @@ void EventQueue::compact() {
 }
 
 void EventQueue::skip_stale() {
-  while (!heap_.empty() && heap_.front().generation != kGroup &&
+  // With no cancelled entry left in the heap the top is live: skip the look at its slot.
+  while (stale_ != 0 && !heap_.empty() && heap_.front().generation != kGroup &&
          slots_[heap_.front().slot].generation != heap_.front().generation) {
     std::pop_heap(heap_.begin(), heap_.end(), Later{});
     heap_.pop_back();
