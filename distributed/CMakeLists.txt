@@ -2,6 +2,7 @@ asymtre_library(distributed
   SOURCES
     asymtre_d.cpp
     asymtre_d_agent.cpp
+    byte_codec.cpp
     capability_wire.cpp
     central_protocol.cpp
     event_queue.cpp

@@ -1,5 +1,7 @@
 #include "distributed/capability_wire.hpp"
 
+#include "distributed/byte_codec.hpp"
+
 #include <bit>
 #include <cassert>
 #include <cmath>
@@ -13,27 +15,12 @@ namespace {
 template <class>
 inline constexpr bool kAlwaysFalse = false;
 
-constexpr std::uint64_t kMaxRobotId = 0x7fffffff;
-constexpr std::uint64_t kMaxU32 = 0xffffffff;
+using codec::put_f64;
+using codec::put_u64le;
+using codec::kMaxU32;
+using codec::put_robot;
+using codec::put_varint;
 
-void put_varint(Bytes& out, std::uint64_t v) {
-  while (v >= 0x80) {
-    out.push_back(static_cast<std::uint8_t>(v | 0x80));
-    v >>= 7;
-  }
-  out.push_back(static_cast<std::uint8_t>(v));
-}
-void put_robot(Bytes& out, RobotId id) {
-  assert(id >= 0);
-  put_varint(out, static_cast<std::uint64_t>(id < 0 ? 0 : id));
-}
-void put_u64le(Bytes& out, std::uint64_t bits) {
-  for (int shift = 0; shift < 64; shift += 8) out.push_back(static_cast<std::uint8_t>(bits >> shift));
-}
-void put_f64(Bytes& out, double d) {
-  assert(std::isfinite(d));
-  put_u64le(out, std::bit_cast<std::uint64_t>(d));
-}
 template <class T>
 void put_list(Bytes& out, const std::vector<T>& v) {
   assert(v.size() <= kMaxList);
@@ -41,77 +28,15 @@ void put_list(Bytes& out, const std::vector<T>& v) {
   for (const T& x : v) put_varint(out, static_cast<std::uint64_t>(x));
 }
 
-// Bounds-checked cursor; the first failure sticks.
-class Reader {
+// A strictly increasing list (sorted, unique), as the encoder writes sets.
+class Reader : public codec::Reader {
  public:
-  Reader(std::span<const std::uint8_t> bytes, std::size_t start) : bytes_(bytes), pos_(start) {}
-  bool failed() const { return error_.has_value(); }
-  std::size_t pos() const { return pos_; }
-  std::size_t remaining() const { return bytes_.size() - pos_; }
-  DecodeError take_error() { return std::move(*error_); }
-  void fail(std::size_t at, std::string reason) {
-    if (!error_) error_ = DecodeError{std::move(reason), at};
-  }
-
-  std::uint64_t varint(const std::string& field, std::uint64_t max) {
-    if (failed()) return 0;
-    const std::size_t start = pos_;
-    std::uint64_t value = 0;
-    for (int shift = 0;; shift += 7) {
-      if (pos_ >= bytes_.size()) {
-        fail(start, "truncated varint at byte " + std::to_string(start) + " (" + field + ")");
-        return 0;
-      }
-      const std::uint8_t b = bytes_[pos_++];
-      if (shift == 63 && b > 1) {
-        fail(start, "varint too long at byte " + std::to_string(start) + " (" + field + ")");
-        return 0;
-      }
-      value |= std::uint64_t{b & 0x7fU} << shift;
-      if ((b & 0x80) == 0) {
-        if (b == 0 && shift > 0) {
-          fail(start, "non-canonical varint at byte " + std::to_string(start) + " (" + field + ")");
-          return 0;
-        }
-        break;
-      }
-    }
-    if (value > max) {
-      fail(start, field + " " + std::to_string(value) + " exceeds limit " + std::to_string(max) + " at byte " +
-                      std::to_string(start));
-      return 0;
-    }
-    return value;
-  }
-  RobotId robot(const std::string& field) { return static_cast<RobotId>(varint(field, kMaxRobotId)); }
-  std::uint32_t u32(const std::string& field) { return static_cast<std::uint32_t>(varint(field, kMaxU32)); }
-  std::size_t count(const std::string& field, std::size_t max) {
-    return static_cast<std::size_t>(varint(field, max));
-  }
-  std::uint64_t u64le(const std::string& field) {
-    if (failed()) return 0;
-    if (remaining() < 8) {
-      fail(pos_, "truncated " + field + " at byte " + std::to_string(pos_) + ": need 8 bytes, have " +
-                     std::to_string(remaining()));
-      return 0;
-    }
-    std::uint64_t bits = 0;
-    for (int i = 0; i < 8; ++i) bits |= std::uint64_t{bytes_[pos_ + static_cast<std::size_t>(i)]} << (8 * i);
-    pos_ += 8;
-    return bits;
-  }
-  double f64(const std::string& field) {
-    const std::size_t at = pos_;
-    const double d = std::bit_cast<double>(u64le(field));
-    if (!failed() && !std::isfinite(d)) fail(at, field + " is not finite");
-    return d;
-  }
-  // A strictly increasing list (sorted, unique), as the encoder writes sets.
+  using codec::Reader::Reader;
   std::vector<std::uint32_t> set(const std::string& field) {
     std::vector<std::uint32_t> v;
     const std::size_t n = count(field + " count", kMaxList);
     for (std::size_t i = 0; i < n && !failed(); ++i) {
-      const std::size_t at = pos_;
+      const std::size_t at = pos();
       const std::uint32_t x = u32(field + "[" + std::to_string(i) + "]");
       if (!failed() && !v.empty() && x <= v.back())
         fail(at, field + "[" + std::to_string(i) + "] " + std::to_string(x) + " is not above the previous entry");
@@ -119,12 +44,8 @@ class Reader {
     }
     return v;
   }
-
- private:
-  std::span<const std::uint8_t> bytes_;
-  std::size_t pos_ = 0;
-  std::optional<DecodeError> error_;
 };
+
 
 void put(Bytes& out, const Capability& m) {
   put_robot(out, m.robot);

@@ -1,5 +1,7 @@
 #include "distributed/wire.hpp"
 
+#include "distributed/byte_codec.hpp"
+
 #include <bit>
 #include <cassert>
 #include <cmath>
@@ -14,26 +16,10 @@ namespace {
 template <class>
 [[maybe_unused]] inline constexpr bool kAlwaysFalse = false;
 
-constexpr std::uint64_t kMaxRobotId = 0x7fffffff;  // RobotId is int
-constexpr std::uint64_t kMaxU32 = 0xffffffff;
-
-void put_varint(Bytes& out, std::uint64_t v) {
-  while (v >= 0x80) {
-    out.push_back(static_cast<std::uint8_t>(v | 0x80));
-    v >>= 7;
-  }
-  out.push_back(static_cast<std::uint8_t>(v));
-}
-
-void put_robot(Bytes& out, RobotId id) {
-  assert(id >= 0 && "robot ids on the wire are >= 0");
-  put_varint(out, static_cast<std::uint64_t>(id < 0 ? 0 : id));
-}
-
-void put_f32(Bytes& out, float f) {
-  const auto bits = std::bit_cast<std::uint32_t>(f);
-  for (int shift = 0; shift < 32; shift += 8) out.push_back(static_cast<std::uint8_t>(bits >> shift));
-}
+using codec::kMaxU32;
+using codec::put_robot;
+using codec::put_varint;
+using codec::Reader;
 
 template <class Request>
 void put_request(Bytes& out, const Request& m) {
@@ -56,75 +42,6 @@ void put_reply(Bytes& out, const Reply& m) {
   put_varint(out, m.item);
 }
 
-// Bounds-checked cursor; the first failure is recorded and every later read fails too.
-class Reader {
- public:
-  // Positions are absolute within `bytes`, so error offsets match what a hex dump shows.
-  Reader(std::span<const std::uint8_t> bytes, std::size_t start) : bytes_(bytes), pos_(start) {}
-
-  bool failed() const { return error_.has_value(); }
-  std::size_t pos() const { return pos_; }
-  std::size_t remaining() const { return bytes_.size() - pos_; }
-  DecodeError take_error() { return std::move(*error_); }
-
-  void fail(std::size_t at, std::string reason) {
-    if (!error_) error_ = DecodeError{std::move(reason), at};
-  }
-
-  // Canonical LEB128 varint no larger than `max`.
-  std::uint64_t varint(std::string_view field, std::uint64_t max) {
-    if (failed()) return 0;
-    const std::size_t start = pos_;
-    std::uint64_t value = 0;
-    for (int shift = 0;; shift += 7) {
-      if (pos_ >= bytes_.size()) {
-        fail(start, "truncated varint at byte " + std::to_string(start) + " (" + std::string(field) + ")");
-        return 0;
-      }
-      const std::uint8_t b = bytes_[pos_++];
-      // 10 bytes carry 64 bits; the 10th may only contribute its lowest bit.
-      if (shift == 63 && b > 1) {
-        fail(start, "varint too long at byte " + std::to_string(start) + " (" + std::string(field) + ")");
-        return 0;
-      }
-      value |= std::uint64_t{b & 0x7fU} << shift;
-      if ((b & 0x80) == 0) {
-        if (b == 0 && shift > 0) {
-          fail(start, "non-canonical varint at byte " + std::to_string(start) + " (" + std::string(field) + ")");
-          return 0;
-        }
-        break;
-      }
-    }
-    if (value > max) {
-      fail(start, std::string(field) + " " + std::to_string(value) + " exceeds limit " +
-                      std::to_string(max) + " at byte " + std::to_string(start));
-      return 0;
-    }
-    return value;
-  }
-
-  RobotId robot(std::string_view field) { return static_cast<RobotId>(varint(field, kMaxRobotId)); }
-  std::uint32_t u32(std::string_view field) { return static_cast<std::uint32_t>(varint(field, kMaxU32)); }
-
-  float f32(std::string_view field) {
-    if (failed()) return 0.0F;
-    if (remaining() < 4) {
-      fail(pos_, "truncated " + std::string(field) + " at byte " + std::to_string(pos_) +
-                     ": need 4 bytes, have " + std::to_string(remaining()));
-      return 0.0F;
-    }
-    std::uint32_t bits = 0;
-    for (int i = 0; i < 4; ++i) bits |= std::uint32_t{bytes_[pos_ + static_cast<std::size_t>(i)]} << (8 * i);
-    pos_ += 4;
-    return std::bit_cast<float>(bits);
-  }
-
- private:
-  std::span<const std::uint8_t> bytes_;
-  std::size_t pos_ = 0;
-  std::optional<DecodeError> error_;
-};
 
 template <class Request>
 Request get_request(Reader& in) {
@@ -226,7 +143,7 @@ Bytes encode(const Message& message) {
           put_reply(out, m);
           if constexpr (std::is_same_v<T, ComplexReply>) {
             assert(std::isfinite(m.utility) && m.utility >= 0.0F);
-            put_f32(out, m.utility);
+            codec::put_f32(out, m.utility);
           }
         }
       },
