@@ -372,3 +372,38 @@ TEST_F(Cli, DemoShowsBothFig3CoalitionsWithTheQualityCheckGives) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST_F(Cli, ReproduceReportsTheSimpleCaseBesideThePaper) {
+  const Result r = run({"reproduce", "--eq3-trials", "3"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  // k = 2 always succeeds; k = 1 without jitter too, 99 of 120 with the default 2 ms jitter.
+  EXPECT_NE(r.out.find("| 2 | 100 % | 120/120 | 120/120 |"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("| 1 | 50 % | 120/120 | 99/120 |"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("Fig. 3 left"), std::string::npos);
+  EXPECT_NE(r.out.find("Fig. 3 right"), std::string::npos);
+  EXPECT_NE(r.out.find("| t_min = n e s / r + v (s) | 0.50064 |"), std::string::npos);
+  const Result bad = run({"reproduce", "--eq3-trials", "0"});
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("--eq3-trials"), std::string::npos) << bad.err;
+}
+
+TEST_F(Cli, Table5PrintsThePaperLayoutAndWritesTheReport) {
+  const std::string report = path("table5.json").string();
+  const Result r = run({"table5", "--n-min", "5", "--n-max", "10", "--seeds", "1", "-o", report});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("| Method | Computational Complexity | Solution Quality | Robustness | Maintenance of Knowledge Base |"),
+            std::string::npos)
+      << r.out;
+  for (const char* row : {"| 1. ASyMTRe-D |", "| 2. Centralized ASyMTRe on one robot (base station) |",
+                          "| 3. Centralized ASyMTRe on every robot |"})
+    EXPECT_NE(r.out.find(row), std::string::npos) << row;
+  const nlohmann::json j = nlohmann::json::parse(read_file(report));
+  EXPECT_FALSE(j.dump().empty());
+  EXPECT_NE(j.dump().find("\"seed\""), std::string::npos);
+  const Result bad = run({"table5", "--n-min", "7"});
+  EXPECT_EQ(bad.code, 2);
+}
+
+}  // namespace
