@@ -9,6 +9,16 @@
 
 namespace asymtre::distributed {
 
+std::optional<capwire::Message> receive_capability(std::span<const std::uint8_t> bytes, NodeStats& stats) {
+  ++stats.received;
+  if (!capwire::is_capability_kind(bytes)) return std::nullopt;
+  capwire::DecodeResult r = capwire::decode(bytes);
+  if (auto* m = std::get_if<capwire::Message>(&r)) return std::move(*m);
+  ++stats.malformed;
+  return std::nullopt;
+}
+
+
 namespace {
 
 std::string check_seconds(const char* field, double v, bool allow_zero) {
@@ -303,14 +313,9 @@ class CentralRobot final : public Agent {
 
   void on_message(RobotId from, std::span<const std::uint8_t> bytes) override {
     NodeStats& st = sh_.stats[static_cast<std::size_t>(self_)];
-    ++st.received;
-    if (!capwire::is_capability_kind(bytes)) return;
-    const auto r = capwire::decode(bytes);
-    const auto* m = capwire::message_if(r);
-    if (!m) {
-      ++st.malformed;
-      return;
-    }
+    const std::optional<capwire::Message> msg = receive_capability(bytes, st);
+    if (!msg) return;
+    const capwire::Message* m = &*msg;
     if (const auto* ack = std::get_if<capwire::CapabilityAck>(m)) {
       if (ack->robot == self_ && ack->epoch == cap_.epoch) acked_ = true;
     } else if (const auto* plan = std::get_if<capwire::SolutionPlan>(m)) {
@@ -387,15 +392,10 @@ class CentralBase final : public Agent {
   }
 
   void on_message(RobotId from, std::span<const std::uint8_t> bytes) override {
-    NodeStats& st = stats();
-    ++st.received;
-    if (!capwire::is_capability_kind(bytes)) return;
-    const auto r = capwire::decode(bytes);
-    const auto* m = capwire::message_if(r);
-    if (!m) {
-      ++st.malformed;
-      return;
-    }
+    NodeStats& st = sh_.stats[static_cast<std::size_t>(self_)];
+    const std::optional<capwire::Message> msg = receive_capability(bytes, st);
+    if (!msg) return;
+    const capwire::Message* m = &*msg;
     if (const auto* c = std::get_if<capwire::Capability>(m)) {
       // Only a robot speaks for itself here (no forwarding in this protocol).
       if (c->robot != from) return;

@@ -80,6 +80,10 @@ struct NodeStats {
   std::uint64_t maintenance_plans = 0;  // searches started at or after the change
 };
 
+// Counts a received message and decodes it when it is a capability-protocol message: nullopt
+// for other kinds (ignored) and for malformed bytes (counted in `malformed`, never trusted).
+std::optional<capwire::Message> receive_capability(std::span<const std::uint8_t> bytes, NodeStats& stats);
+
 struct PlanningResult {
   std::string method;                   // "central" | "replicated"
   core::TeamSolution solution;          // assembled from the robots' beliefs, team indices

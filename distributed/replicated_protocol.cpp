@@ -64,15 +64,9 @@ class ReplicatedRobot final : public Agent {
   }
 
   void on_message(RobotId from, std::span<const std::uint8_t> bytes) override {
-    NodeStats& st = stats();
-    ++st.received;
-    if (!capwire::is_capability_kind(bytes)) return;
-    const auto r = capwire::decode(bytes);
-    const auto* m = capwire::message_if(r);
-    if (!m) {
-      ++st.malformed;
-      return;
-    }
+    const std::optional<capwire::Message> msg = receive_capability(bytes, sh_.stats[static_cast<std::size_t>(self_)]);
+    if (!msg) return;
+    const capwire::Message* m = &*msg;
     if (const auto* c = std::get_if<capwire::Capability>(m)) {
       const bool was_known = kb_.find(c->robot) != nullptr;
       if (!kb_.update(*c)) return;
