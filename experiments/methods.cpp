@@ -2,6 +2,7 @@
 
 #include "experiments/method_asymtre_d.hpp"
 #include "experiments/method_central.hpp"
+#include "experiments/method_protocols.hpp"
 
 #include <algorithm>
 #include <stdexcept>
@@ -36,6 +37,10 @@ void register_builtin_methods(MethodRegistry& registry) {
   registry.add({"asymtre-d", "ASyMTRe-D: every robot negotiates for itself (simulated network)", &run_asymtre_d_method});
   registry.add({"central", "anytime ASyMTRe search on one node (all class orderings, greedy per ordering)", &run_central_method});
   registry.add({"exact", "certified optimum of the model (branch and bound)", &run_exact_method});
+  registry.add({"central-protocol", "Table V row 2: base station collects capabilities, plans, broadcasts (simulated network)",
+                &run_central_protocol_method});
+  registry.add({"replicated", "Table V row 3: every robot collects capabilities and plans itself (simulated network)",
+                &run_replicated_method});
 }
 
 const MethodRegistry& builtin_methods() {
