@@ -6,6 +6,7 @@ asymtre_library(experiments
     generate.cpp
     method_asymtre_d.cpp
     method_central.cpp
+    method_params.cpp
     method_protocols.cpp
     methods.cpp
     report.cpp

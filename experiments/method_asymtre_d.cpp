@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "core/scenario_io.hpp"
+#include "experiments/method_params.hpp"
 #include "distributed/asymtre_d.hpp"
 
 namespace asymtre::experiments {
@@ -12,24 +13,9 @@ namespace asymtre::experiments {
 namespace {
 
 using nlohmann::json;
-
-[[noreturn]] void bad(const std::string& key, const std::string& what) {
-  throw core::InputError("--param " + key + ": " + what);
-}
-
-double number(const json& p, const char* key, double lo, double hi) {
-  const json& v = p.at(key);
-  if (!v.is_number()) bad(key, "expected a number, got " + v.dump());
-  const double x = v.get<double>();
-  if (!(x >= lo && x <= hi)) bad(key, "must be in [" + json(lo).dump() + ", " + json(hi).dump() + "], got " + v.dump());
-  return x;
-}
-
-bool boolean(const json& p, const char* key) {
-  const json& v = p.at(key);
-  if (!v.is_boolean()) bad(key, "expected true or false, got " + v.dump());
-  return v.get<bool>();
-}
+using params::bad;
+using params::boolean;
+using params::number;
 
 std::vector<core::RobotIdx> parse_order(const core::Scenario& s, const json& v) {
   if (!v.is_string()) bad("order", "expected robot ids separated by commas");
@@ -51,13 +37,11 @@ std::vector<core::RobotIdx> parse_order(const core::Scenario& s, const json& v) 
 }  // namespace
 
 MethodResult run_asymtre_d_method(const core::Problem& problem, const MethodOptions& options) {
-  static const std::set<std::string> known{"order", "start_gap", "trace", "simple_requests", "pn_wait",
-                                           "sequential_help", "execution_time", "reply_timeout",
-                                           "request_window", "confirmation_timeout", "loss", "jitter_us",
-                                           "bandwidth_bps"};
+  std::set<std::string> known{"order", "start_gap", "trace", "simple_requests", "pn_wait", "sequential_help",
+                              "execution_time", "reply_timeout", "request_window", "confirmation_timeout"};
+  known.insert(params::network_keys().begin(), params::network_keys().end());
   const json& p = options.params;
-  for (const auto& [key, _] : p.items())
-    if (!known.count(key)) bad(key, "unknown parameter for asymtre-d");
+  params::reject_unknown(p, known, "asymtre-d");
   constexpr double kBig = 1e9;
   distributed::AsymtreDOptions o;
   if (p.contains("simple_requests")) o.simple_requests = boolean(p, "simple_requests");
@@ -68,12 +52,7 @@ MethodResult run_asymtre_d_method(const core::Problem& problem, const MethodOpti
   if (p.contains("request_window")) o.request_window = number(p, "request_window", 1e-6, kBig);
   if (p.contains("confirmation_timeout")) o.confirmation_timeout = number(p, "confirmation_timeout", 1e-6, kBig);
 
-  distributed::SimulatorOptions sim;
-  sim.seed = options.seed;
-  if (p.contains("loss")) sim.network.loss_probability = number(p, "loss", 0, 1);
-  if (p.contains("jitter_us"))
-    sim.network.jitter = distributed::Jitter::uniform(static_cast<distributed::Time>(number(p, "jitter_us", 0, kBig)));
-  if (p.contains("bandwidth_bps")) sim.network.bandwidth_bps = number(p, "bandwidth_bps", 1, 1e12);
+  const distributed::SimulatorOptions sim = params::simulator_options(options);
 
   distributed::StartOrder order;
   if (p.contains("order")) order.order = parse_order(problem.scenario(), p.at("order"));

@@ -7,34 +7,17 @@
 #include "centralized/anytime_search.hpp"
 #include "centralized/exact.hpp"
 #include "core/scenario_io.hpp"
+#include "experiments/method_params.hpp"
 
 namespace asymtre::experiments {
 
 namespace {
 
 using nlohmann::json;
-
-[[noreturn]] void bad(const std::string& key, const std::string& what) {
-  throw core::InputError("--param " + key + ": " + what);
-}
-
-void reject_unknown(const json& p, const std::set<std::string>& known, const char* method) {
-  for (const auto& [key, _] : p.items())
-    if (!known.count(key)) bad(key, std::string("unknown parameter for ") + method);
-}
-
-double non_negative(const json& p, const char* key) {
-  const json& v = p.at(key);
-  if (!v.is_number() || !std::isfinite(v.get<double>()) || v.get<double>() < 0)
-    bad(key, "expected a finite number >= 0, got " + v.dump());
-  return v.get<double>();
-}
-
-std::int64_t positive_integer(const json& p, const char* key) {
-  const json& v = p.at(key);
-  if (!v.is_number_integer() || v.get<std::int64_t>() < 1) bad(key, "expected an integer >= 1, got " + v.dump());
-  return v.get<std::int64_t>();
-}
+using params::bad;
+using params::non_negative;
+using params::positive_integer;
+using params::reject_unknown;
 
 json trace_json(const std::vector<centralized::AnytimeSearch::TracePoint>& trace) {
   json out = json::array();
@@ -63,8 +46,7 @@ MethodResult run_central_method(const core::Problem& problem, const MethodOption
   if (p.contains("operations")) o.termination = with(o.termination, centralized::operation_budget(positive_integer(p, "operations")), have);
   if (p.contains("max_orderings")) o.max_orderings = positive_integer(p, "max_orderings");
   if (p.contains("symmetry")) {
-    if (!p.at("symmetry").is_boolean()) bad("symmetry", "expected true or false");
-    o.use_symmetry = p.at("symmetry").get<bool>();
+    o.use_symmetry = params::boolean(p, "symmetry");
   }
   const auto s = centralized::AnytimeSearch::solve(problem, o);
   MethodResult out;

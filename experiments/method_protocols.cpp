@@ -6,36 +6,22 @@
 
 #include "core/scenario_io.hpp"
 #include "distributed/replicated_protocol.hpp"
+#include "experiments/method_params.hpp"
 
 namespace asymtre::experiments {
 
 namespace {
 
 using nlohmann::json;
+using params::bad;
+using params::number;
 
-[[noreturn]] void bad(const std::string& key, const std::string& what) {
-  throw core::InputError("--param " + key + ": " + what);
-}
-
-double number(const json& p, const char* key, double lo, double hi) {
-  const json& v = p.at(key);
-  if (!v.is_number() || !(v.get<double>() >= lo && v.get<double>() <= hi))
-    bad(key, "expected a number in [" + json(lo).dump() + ", " + json(hi).dump() + "], got " + v.dump());
-  return v.get<double>();
-}
-
-// The network parameters both protocols share; rejects keys neither the network nor `own` knows.
-distributed::SimulatorOptions network(const MethodOptions& o, const std::set<std::string>& own, const char* method) {
-  const json& p = o.params;
-  for (const auto& [key, _] : p.items())
-    if (key != "loss" && key != "jitter_us" && key != "seconds_per_operation" && !own.count(key))
-      bad(key, std::string("unknown parameter for ") + method);
-  distributed::SimulatorOptions sim;
-  sim.seed = o.seed;
-  if (p.contains("loss")) sim.network.loss_probability = number(p, "loss", 0, 1);
-  if (p.contains("jitter_us"))
-    sim.network.jitter = distributed::Jitter::uniform(static_cast<distributed::Time>(number(p, "jitter_us", 0, 1e9)));
-  return sim;
+// The trial's simulator, after rejecting keys neither the network, the search cost nor `own` know.
+distributed::SimulatorOptions network(const MethodOptions& o, std::set<std::string> own, const char* method) {
+  own.insert(params::network_keys().begin(), params::network_keys().end());
+  own.insert("seconds_per_operation");
+  params::reject_unknown(o.params, own, method);
+  return params::simulator_options(o);
 }
 
 MethodResult result(const distributed::PlanningResult& r) {
@@ -53,8 +39,7 @@ MethodResult run_central_protocol_method(const core::Problem& problem, const Met
   distributed::CentralOptions o;
   if (p.contains("seconds_per_operation")) o.seconds_per_operation = number(p, "seconds_per_operation", 0, 1);
   if (p.contains("station_node")) {
-    if (!p.at("station_node").is_boolean()) bad("station_node", "expected true or false");
-    o.station_node = p.at("station_node").get<bool>();
+    o.station_node = params::boolean(p, "station_node");
   }
   return result(distributed::run_central(problem, o, sim));
 }

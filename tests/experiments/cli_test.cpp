@@ -407,3 +407,29 @@ TEST_F(Cli, Table5PrintsThePaperLayoutAndWritesTheReport) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST_F(Cli, BadMethodParametersNameTheKey) {
+  const std::vector<std::pair<std::vector<std::string>, std::string>> cases{
+      {{"--method", "asymtre-d", "--param", "loss=2"}, "--param loss: must be in [0.0, 1.0], got 2\n"},
+      {{"--method", "asymtre-d", "--param", "simple_requests=1"}, "--param simple_requests: expected true or false, got 1\n"},
+      {{"--method", "asymtre-d", "--order", "r1,r1,r2,r3,r4"}, "--param order: robot \"r1\" listed twice\n"},
+      {{"--method", "replicated", "--param", "jitter_us=-1"}, "--param jitter_us: must be in [0.0, 1000000000.0], got -1\n"},
+      {{"--method", "replicated", "--param", "consistency_rounds=1.5"},
+       "--param consistency_rounds: expected an integer in [0, 100], got 1.5\n"},
+      {{"--method", "central-protocol", "--param", "order=r1"}, "--param order: unknown parameter for central-protocol\n"},
+      {{"--method", "central", "--param", "symmetry=3"}, "--param symmetry: expected true or false, got 3\n"},
+      {{"--method", "exact", "--param", "nodes=0"}, "--param nodes: expected an integer >= 1, got 0\n"},
+  };
+  for (const auto& [args, message] : cases) {
+    std::vector<std::string> full{"solve", "builtin:transport_simple"};
+    full.insert(full.end(), args.begin(), args.end());
+    const Result r = run(full);
+    EXPECT_EQ(r.code, 2) << message;
+    EXPECT_EQ(r.out, "");
+    EXPECT_EQ(r.err, message);
+  }
+}
+
+}  // namespace
