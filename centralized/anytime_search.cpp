@@ -66,12 +66,11 @@ double multinomial(const std::vector<int>& counts) {
 std::vector<int> potential_helpers(const Problem& problem) {
   const int n = problem.size();
   const int classes = problem.class_count();
-  std::vector<RobotIdx> rep(static_cast<std::size_t>(classes), core::kNoRobot);
-  std::vector<int> count(static_cast<std::size_t>(classes), 0);
-  for (RobotIdx r = 0; r < n; ++r) {
-    const auto c = static_cast<std::size_t>(problem.robot_class(r));
-    if (rep[c] == core::kNoRobot) rep[c] = r;
-    ++count[c];
+  std::vector<RobotIdx> rep;
+  std::vector<int> count;
+  for (int c = 0; c < classes; ++c) {
+    rep.push_back(problem.class_representative(c));
+    count.push_back(problem.class_size(c));
   }
   // helps[a][b]: a member of class a could provide some item of some solution of class b.
   std::vector<std::vector<char>> helps(static_cast<std::size_t>(classes), std::vector<char>(static_cast<std::size_t>(classes), 0));

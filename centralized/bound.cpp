@@ -17,12 +17,11 @@ TeamBound optimistic_bound(const core::Problem& problem) {
 
   // Per class: a representative, its size, and the best service utility it can offer per item
   // over all of its own choices (failed included). Services are cached per class.
-  std::vector<RobotIdx> rep(static_cast<std::size_t>(classes), core::kNoRobot);
-  std::vector<int> count(static_cast<std::size_t>(classes), 0);
-  for (RobotIdx r = 0; r < n; ++r) {
-    const auto c = static_cast<std::size_t>(problem.robot_class(r));
-    if (rep[c] == core::kNoRobot) rep[c] = r;
-    ++count[c];
+  std::vector<RobotIdx> rep;
+  std::vector<int> count;
+  for (int c = 0; c < classes; ++c) {
+    rep.push_back(problem.class_representative(c));
+    count.push_back(problem.class_size(c));
   }
   std::vector<std::vector<std::optional<double>>> best_service(
       static_cast<std::size_t>(classes), std::vector<std::optional<double>>(static_cast<std::size_t>(items)));

@@ -251,8 +251,12 @@ void Problem::build_classes() {
                           scenario_.probability(ri, static_cast<SchemaId>(sc)));
     auto key = std::make_pair(scenario_.team[r].type, std::move(values));
     auto [it, inserted] = seen.emplace(std::move(key), static_cast<int>(class_rep_.size()));
-    if (inserted) class_rep_.push_back(ri);
+    if (inserted) {
+      class_rep_.push_back(ri);
+      class_size_.push_back(0);
+    }
     class_of_[r] = it->second;
+    ++class_size_[static_cast<std::size_t>(it->second)];
   }
 }
 

@@ -62,6 +62,8 @@ class Problem {
   // Robots of one class are interchangeable: same type and same effective overrides.
   int robot_class(RobotIdx r) const { return class_of_[static_cast<std::size_t>(r)]; }
   int class_count() const { return static_cast<int>(class_rep_.size()); }
+  RobotIdx class_representative(int c) const { return class_rep_[static_cast<std::size_t>(c)]; }  // lowest index
+  int class_size(int c) const { return class_size_[static_cast<std::size_t>(c)]; }
 
   // Whether robot r can run the CS of `item` (a transfer needs it on both robots).
   bool can_run(RobotIdx r, SchemaId s) const;
@@ -88,6 +90,7 @@ class Problem {
   std::vector<int> best_local_;                     // [robot]
   std::vector<int> class_of_;
   std::vector<RobotIdx> class_rep_;
+  std::vector<int> class_size_;
   // [class][own_solution + 1][item]
   std::vector<std::vector<std::vector<std::optional<Service>>>> services_;
 };

@@ -173,6 +173,10 @@ TEST(Classes, InterchangeableRobotsShareAClass) {
   EXPECT_NE(p.robot_class(0), p.robot_class(2));
   EXPECT_NE(p.robot_class(0), p.robot_class(3));
   EXPECT_EQ(p.class_count(), 3);
+  EXPECT_EQ(p.class_representative(p.robot_class(1)), 0);  // lowest index of the class
+  EXPECT_EQ(p.class_size(p.robot_class(0)), 2);
+  EXPECT_EQ(p.class_size(p.robot_class(2)), 1);
+  EXPECT_EQ(p.class_representative(p.robot_class(3)), 3);
 }
 
 }  // namespace
