@@ -25,25 +25,45 @@ macro(asymtre_find_dependency name)
 endmacro()
 
 asymtre_find_dependency(nlohmann_json 3.10 CONFIG REQUIRED)
-asymtre_find_dependency(Eigen3 3.3 CONFIG REQUIRED)
-asymtre_find_dependency(CLI11 CONFIG REQUIRED)
+# Only the CLI uses CLI11; it is not part of the installed package.
+find_package(CLI11 CONFIG REQUIRED)
+find_package(Boost 1.74 REQUIRED)  # Boost.Math (header-only) for compare/stats.cpp
+
+# One include root: sources and users both write #include <asymtre/core/problem.hpp>. In the
+# build tree build/include/asymtre/<folder> links to the source folder.
+set(ASYMTRE_BUILD_INCLUDE ${PROJECT_BINARY_DIR}/include)
+file(MAKE_DIRECTORY ${ASYMTRE_BUILD_INCLUDE}/asymtre)
+foreach(folder core centralized distributed compare experiments)
+  if(NOT EXISTS ${ASYMTRE_BUILD_INCLUDE}/asymtre/${folder})
+    file(CREATE_LINK ${PROJECT_SOURCE_DIR}/${folder} ${ASYMTRE_BUILD_INCLUDE}/asymtre/${folder} SYMBOLIC)
+  endif()
+endforeach()
 
 # Helper: one library target per folder, with an asymtre:: alias and the install/export set.
+# INTERNAL: built for the CLI only, neither installed nor exported. PRIVATE_HEADERS: headers of
+# the folder that are not installed (implementation details).
 function(asymtre_library name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
+  cmake_parse_arguments(ARG "INTERNAL" "" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS;PRIVATE_HEADERS" ${ARGN})
   add_library(asymtre_${name} ${ARG_SOURCES})
   add_library(asymtre::${name} ALIAS asymtre_${name})
   set_target_properties(asymtre_${name} PROPERTIES EXPORT_NAME ${name} OUTPUT_NAME asymtre_${name})
   target_include_directories(asymtre_${name} PUBLIC
-    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
-    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/asymtre>)
+    $<BUILD_INTERFACE:${ASYMTRE_BUILD_INCLUDE}>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_link_libraries(asymtre_${name} PUBLIC ${ARG_PUBLIC_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
   target_compile_features(asymtre_${name} PUBLIC cxx_std_20)
+  if(ARG_INTERNAL)
+    return()
+  endif()
   install(TARGETS asymtre_${name} EXPORT asymtreTargets
     ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
     LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  set(excludes)
+  foreach(h ${ARG_PRIVATE_HEADERS})
+    list(APPEND excludes PATTERN ${h} EXCLUDE)
+  endforeach()
   install(DIRECTORY ${PROJECT_SOURCE_DIR}/${name}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/asymtre/${name}
-    FILES_MATCHING PATTERN "*.hpp")
+    FILES_MATCHING PATTERN "*.hpp" ${excludes})
 endfunction()
 
 add_subdirectory(core)

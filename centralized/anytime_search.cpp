@@ -1,4 +1,4 @@
-#include "centralized/anytime_search.hpp"
+#include "asymtre/centralized/anytime_search.hpp"
 
 #include <algorithm>
 #include <cassert>
@@ -6,7 +6,7 @@
 #include <limits>
 #include <stdexcept>
 
-#include "centralized/bound.hpp"
+#include "asymtre/centralized/bound.hpp"
 
 namespace asymtre::centralized {
 

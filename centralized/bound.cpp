@@ -1,4 +1,4 @@
-#include "centralized/bound.hpp"
+#include "asymtre/centralized/bound.hpp"
 
 #include <algorithm>
 #include <limits>

@@ -5,7 +5,7 @@
 #include <limits>
 #include <vector>
 
-#include "core/problem.hpp"
+#include "asymtre/core/problem.hpp"
 
 namespace asymtre::centralized {
 

@@ -1,4 +1,4 @@
-#include "centralized/brute_force.hpp"
+#include "asymtre/centralized/brute_force.hpp"
 
 #include <algorithm>
 #include <bit>

@@ -5,9 +5,9 @@
 
 #include <cstdint>
 
-#include "core/problem.hpp"
-#include "core/solution.hpp"
-#include "core/validator.hpp"
+#include "asymtre/core/problem.hpp"
+#include "asymtre/core/solution.hpp"
+#include "asymtre/core/validator.hpp"
 
 namespace asymtre::centralized {
 

@@ -1,4 +1,4 @@
-#include "centralized/exact.hpp"
+#include "asymtre/centralized/exact.hpp"
 
 #include <algorithm>
 #include <cassert>
@@ -7,7 +7,7 @@
 #include <stdexcept>
 #include <utility>
 
-#include "centralized/bound.hpp"
+#include "asymtre/centralized/bound.hpp"
 
 namespace asymtre::centralized {
 

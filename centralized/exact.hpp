@@ -22,11 +22,11 @@
 #include <string>
 #include <vector>
 
-#include "centralized/anytime_search.hpp"
-#include "centralized/termination.hpp"
-#include "core/problem.hpp"
-#include "core/solution.hpp"
-#include "core/validator.hpp"
+#include "asymtre/centralized/anytime_search.hpp"
+#include "asymtre/centralized/termination.hpp"
+#include "asymtre/core/problem.hpp"
+#include "asymtre/core/solution.hpp"
+#include "asymtre/core/validator.hpp"
 
 namespace asymtre::centralized {
 

@@ -1,4 +1,4 @@
-#include "centralized/termination.hpp"
+#include "asymtre/centralized/termination.hpp"
 
 #include <stdexcept>
 #include <utility>

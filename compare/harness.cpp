@@ -1,4 +1,4 @@
-#include "compare/harness.hpp"
+#include "asymtre/compare/harness.hpp"
 
 #include <algorithm>
 #include <array>
@@ -11,10 +11,10 @@
 #include <stdexcept>
 #include <thread>
 
-#include "centralized/exact.hpp"
-#include "core/random.hpp"
-#include "core/validator.hpp"
-#include "distributed/knowledge_base.hpp"
+#include "asymtre/centralized/exact.hpp"
+#include "asymtre/core/random.hpp"
+#include "asymtre/core/validator.hpp"
+#include "asymtre/distributed/knowledge_base.hpp"
 
 #ifndef ASYMTRE_GIT_COMMIT
 #define ASYMTRE_GIT_COMMIT ""

@@ -14,11 +14,11 @@
 
 #include <nlohmann/json.hpp>
 
-#include "compare/stats.hpp"
-#include "core/model.hpp"
-#include "distributed/asymtre_d.hpp"
-#include "distributed/central_protocol.hpp"
-#include "distributed/replicated_protocol.hpp"
+#include "asymtre/compare/stats.hpp"
+#include "asymtre/core/model.hpp"
+#include "asymtre/distributed/asymtre_d.hpp"
+#include "asymtre/distributed/central_protocol.hpp"
+#include "asymtre/distributed/replicated_protocol.hpp"
 
 namespace asymtre::compare {
 

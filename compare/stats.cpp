@@ -1,4 +1,4 @@
-#include "compare/stats.hpp"
+#include "asymtre/compare/stats.hpp"
 
 #include <algorithm>
 #include <cassert>

@@ -1,4 +1,4 @@
-#include "compare/table5.hpp"
+#include "asymtre/compare/table5.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -6,10 +6,10 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "centralized/anytime_search.hpp"
-#include "core/builtin_scenarios.hpp"
-#include "core/generator.hpp"
-#include "core/scenario_io.hpp"
+#include "asymtre/centralized/anytime_search.hpp"
+#include "asymtre/core/builtin_scenarios.hpp"
+#include "asymtre/core/generator.hpp"
+#include "asymtre/core/scenario_io.hpp"
 
 namespace asymtre::compare {
 

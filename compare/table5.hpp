@@ -14,7 +14,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "compare/harness.hpp"
+#include "asymtre/compare/harness.hpp"
 
 namespace asymtre::compare {
 

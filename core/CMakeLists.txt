@@ -9,4 +9,4 @@ asymtre_library(core
     scenario_io.cpp
     builtin_scenarios.cpp
     generator.cpp
-  PUBLIC_DEPS nlohmann_json::nlohmann_json Eigen3::Eigen)
+  PUBLIC_DEPS nlohmann_json::nlohmann_json)

@@ -1,4 +1,4 @@
-#include "core/builder.hpp"
+#include "asymtre/core/builder.hpp"
 
 #include <algorithm>
 #include <set>

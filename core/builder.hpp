@@ -5,7 +5,7 @@
 #include <utility>
 #include <vector>
 
-#include "core/model.hpp"
+#include "asymtre/core/model.hpp"
 
 namespace asymtre::core {
 

@@ -1,4 +1,4 @@
-#include "core/builtin_scenarios.hpp"
+#include "asymtre/core/builtin_scenarios.hpp"
 
 namespace asymtre::core {
 

@@ -1,4 +1,4 @@
-#include "core/generator.hpp"
+#include "asymtre/core/generator.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "core/random.hpp"
+#include "asymtre/core/random.hpp"
 
 namespace asymtre::core {
 

@@ -6,7 +6,7 @@
 #include <map>
 #include <string>
 
-#include "core/model.hpp"
+#include "asymtre/core/model.hpp"
 
 namespace asymtre::core {
 

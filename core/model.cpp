@@ -1,4 +1,4 @@
-#include "core/model.hpp"
+#include "asymtre/core/model.hpp"
 
 #include <algorithm>
 

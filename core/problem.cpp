@@ -1,7 +1,8 @@
-#include "core/problem.hpp"
+#include "asymtre/core/problem.hpp"
 
 #include <algorithm>
 #include <cassert>
+#include <cmath>
 #include <map>
 #include <set>
 #include <stdexcept>
@@ -115,14 +116,19 @@ double sum_utility(const std::vector<double>& u, const SchemaSet& set) {
 
 }  // namespace
 
-Problem::Problem(Scenario scenario) : scenario_(std::move(scenario)) {
+Problem::Problem(Scenario scenario, std::optional<double> c_max) : scenario_(std::move(scenario)) {
   const Scenario& s = scenario_;
   if (s.information.size() > static_cast<std::size_t>(kMaxInformationTypes))
     throw std::invalid_argument("information: more than 64 information types are not supported");
   const std::size_t n = s.team.size();
-  for (std::size_t r = 0; r < n; ++r)
-    for (SchemaId sc : s.robot_types[static_cast<std::size_t>(s.team[r].type)].schemas)
-      c_max_ = std::max(c_max_, s.cost(static_cast<RobotIdx>(r), sc));
+  if (c_max) {
+    if (!std::isfinite(*c_max) || *c_max < 0.0) throw std::invalid_argument("c_max: must be finite and >= 0");
+    c_max_ = *c_max;
+  } else {
+    for (std::size_t r = 0; r < n; ++r)
+      for (SchemaId sc : s.robot_types[static_cast<std::size_t>(s.team[r].type)].schemas)
+        c_max_ = std::max(c_max_, s.cost(static_cast<RobotIdx>(r), sc));
+  }
   const double w = s.parameters.w;
   utility_.assign(n, std::vector<double>(s.schemas.size(), 0.0));
   can_run_.assign(n, std::vector<char>(s.schemas.size(), 0));

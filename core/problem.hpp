@@ -8,7 +8,7 @@
 #include <optional>
 #include <vector>
 
-#include "core/model.hpp"
+#include "asymtre/core/model.hpp"
 
 namespace asymtre::core {
 
@@ -37,7 +37,9 @@ struct Service {
 
 class Problem {
  public:
-  explicit Problem(Scenario scenario);
+  // `c_max`: Eq. 2's normaliser when given (a robot that knows only itself is programmed with
+  // the team's value); default: the largest cost of any schema on any robot of the scenario.
+  explicit Problem(Scenario scenario, std::optional<double> c_max = std::nullopt);
 
   const Scenario& scenario() const { return scenario_; }
   int size() const { return static_cast<int>(scenario_.team.size()); }

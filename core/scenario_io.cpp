@@ -1,4 +1,4 @@
-#include "core/scenario_io.hpp"
+#include "asymtre/core/scenario_io.hpp"
 
 #include <algorithm>
 #include <cmath>

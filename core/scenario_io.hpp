@@ -6,8 +6,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "core/model.hpp"
-#include "core/solution.hpp"
+#include "asymtre/core/model.hpp"
+#include "asymtre/core/solution.hpp"
 
 namespace asymtre::core {
 

@@ -1,4 +1,4 @@
-#include "core/solution.hpp"
+#include "asymtre/core/solution.hpp"
 
 #include <algorithm>
 #include <cassert>

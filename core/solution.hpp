@@ -5,7 +5,7 @@
 #include <optional>
 #include <vector>
 
-#include "core/problem.hpp"
+#include "asymtre/core/problem.hpp"
 
 namespace asymtre::core {
 

@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-#include "core/solution.hpp"
+#include "asymtre/core/solution.hpp"
 
 namespace asymtre::core {
 

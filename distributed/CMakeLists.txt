@@ -2,6 +2,7 @@ asymtre_library(distributed
   SOURCES
     asymtre_d.cpp
     asymtre_d_agent.cpp
+    belief.cpp
     byte_codec.cpp
     capability_wire.cpp
     central_protocol.cpp
@@ -9,6 +10,7 @@ asymtre_library(distributed
     knowledge_base.cpp
     network.cpp
     replicated_protocol.cpp
+    robot_knowledge.cpp
     simulator.cpp
     wire.cpp
   PUBLIC_DEPS asymtre::core asymtre::centralized)

@@ -1,4 +1,4 @@
-#include "distributed/asymtre_d.hpp"
+#include "asymtre/distributed/asymtre_d.hpp"
 
 #include <algorithm>
 #include <map>

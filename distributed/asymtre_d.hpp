@@ -12,13 +12,13 @@
 
 #include <nlohmann/json.hpp>
 
-#include "core/problem.hpp"
-#include "core/solution.hpp"
-#include "core/validator.hpp"
-#include "distributed/asymtre_d_agent.hpp"
-#include "distributed/runtime.hpp"
-#include "distributed/simulator.hpp"
-#include "distributed/wire.hpp"
+#include "asymtre/core/problem.hpp"
+#include "asymtre/core/solution.hpp"
+#include "asymtre/core/validator.hpp"
+#include "asymtre/distributed/asymtre_d_agent.hpp"
+#include "asymtre/distributed/runtime.hpp"
+#include "asymtre/distributed/simulator.hpp"
+#include "asymtre/distributed/wire.hpp"
 
 namespace asymtre::distributed {
 

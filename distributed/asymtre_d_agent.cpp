@@ -1,4 +1,4 @@
-#include "distributed/asymtre_d_agent.hpp"
+#include "asymtre/distributed/asymtre_d_agent.hpp"
 
 #include <algorithm>
 #include <cmath>

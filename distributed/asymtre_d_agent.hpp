@@ -15,9 +15,9 @@
 #include <string>
 #include <vector>
 
-#include "core/problem.hpp"
-#include "distributed/runtime.hpp"
-#include "distributed/wire.hpp"
+#include "asymtre/core/problem.hpp"
+#include "asymtre/distributed/runtime.hpp"
+#include "asymtre/distributed/wire.hpp"
 
 namespace asymtre::distributed {
 

@@ -1,4 +1,4 @@
-#include "distributed/byte_codec.hpp"
+#include "asymtre/distributed/byte_codec.hpp"
 
 #include <bit>
 #include <cassert>

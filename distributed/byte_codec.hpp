@@ -10,7 +10,7 @@
 #include <string>
 #include <string_view>
 
-#include "distributed/wire.hpp"
+#include "asymtre/distributed/wire.hpp"
 
 namespace asymtre::distributed::codec {
 

@@ -1,6 +1,6 @@
-#include "distributed/capability_wire.hpp"
+#include "asymtre/distributed/capability_wire.hpp"
 
-#include "distributed/byte_codec.hpp"
+#include "asymtre/distributed/byte_codec.hpp"
 
 #include <bit>
 #include <cassert>

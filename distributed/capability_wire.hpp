@@ -28,8 +28,8 @@
 #include <variant>
 #include <vector>
 
-#include "distributed/runtime.hpp"
-#include "distributed/wire.hpp"
+#include "asymtre/distributed/runtime.hpp"
+#include "asymtre/distributed/wire.hpp"
 
 namespace asymtre::distributed::capwire {
 

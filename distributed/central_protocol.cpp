@@ -1,4 +1,4 @@
-#include "distributed/central_protocol.hpp"
+#include "asymtre/distributed/central_protocol.hpp"
 
 #include <algorithm>
 #include <chrono>

@@ -26,13 +26,13 @@
 
 #include <nlohmann/json.hpp>
 
-#include "centralized/anytime_search.hpp"
-#include "core/problem.hpp"
-#include "core/solution.hpp"
-#include "core/validator.hpp"
-#include "distributed/capability_wire.hpp"
-#include "distributed/knowledge_base.hpp"
-#include "distributed/simulator.hpp"
+#include "asymtre/centralized/anytime_search.hpp"
+#include "asymtre/core/problem.hpp"
+#include "asymtre/core/solution.hpp"
+#include "asymtre/core/validator.hpp"
+#include "asymtre/distributed/capability_wire.hpp"
+#include "asymtre/distributed/knowledge_base.hpp"
+#include "asymtre/distributed/simulator.hpp"
 
 namespace asymtre::distributed {
 

@@ -1,4 +1,4 @@
-#include "distributed/event_queue.hpp"
+#include "asymtre/distributed/event_queue.hpp"
 
 #include <algorithm>
 #include <cassert>

@@ -12,7 +12,7 @@
 #include <string_view>
 #include <vector>
 
-#include "distributed/runtime.hpp"
+#include "asymtre/distributed/runtime.hpp"
 
 namespace asymtre::distributed {
 

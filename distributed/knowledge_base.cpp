@@ -1,4 +1,4 @@
-#include "distributed/knowledge_base.hpp"
+#include "asymtre/distributed/knowledge_base.hpp"
 
 #include <algorithm>
 #include <stdexcept>

@@ -9,10 +9,10 @@
 #include <optional>
 #include <vector>
 
-#include "core/problem.hpp"
-#include "core/solution.hpp"
-#include "core/validator.hpp"
-#include "distributed/capability_wire.hpp"
+#include "asymtre/core/problem.hpp"
+#include "asymtre/core/solution.hpp"
+#include "asymtre/core/validator.hpp"
+#include "asymtre/distributed/capability_wire.hpp"
 
 namespace asymtre::distributed {
 

@@ -1,4 +1,4 @@
-#include "distributed/network.hpp"
+#include "asymtre/distributed/network.hpp"
 
 #include <algorithm>
 #include <cmath>

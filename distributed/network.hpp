@@ -16,8 +16,8 @@
 #include <string>
 #include <vector>
 
-#include "core/random.hpp"
-#include "distributed/runtime.hpp"
+#include "asymtre/core/random.hpp"
+#include "asymtre/distributed/runtime.hpp"
 
 namespace asymtre::distributed {
 

@@ -1,4 +1,4 @@
-#include "distributed/replicated_protocol.hpp"
+#include "asymtre/distributed/replicated_protocol.hpp"
 
 #include <algorithm>
 #include <cmath>

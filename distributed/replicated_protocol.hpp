@@ -23,7 +23,7 @@
 
 #include <string>
 
-#include "distributed/central_protocol.hpp"
+#include "asymtre/distributed/central_protocol.hpp"
 
 namespace asymtre::distributed {
 

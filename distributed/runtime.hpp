@@ -11,7 +11,7 @@
 #include <span>
 #include <vector>
 
-#include "core/random.hpp"
+#include "asymtre/core/random.hpp"
 
 namespace asymtre::distributed {
 

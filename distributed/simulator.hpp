@@ -22,9 +22,9 @@
 #include <string_view>
 #include <vector>
 
-#include "distributed/event_queue.hpp"
-#include "distributed/network.hpp"
-#include "distributed/runtime.hpp"
+#include "asymtre/distributed/event_queue.hpp"
+#include "asymtre/distributed/network.hpp"
+#include "asymtre/distributed/runtime.hpp"
 
 namespace asymtre::distributed {
 

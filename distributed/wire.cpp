@@ -1,6 +1,6 @@
-#include "distributed/wire.hpp"
+#include "asymtre/distributed/wire.hpp"
 
-#include "distributed/byte_codec.hpp"
+#include "asymtre/distributed/byte_codec.hpp"
 
 #include <bit>
 #include <cassert>

@@ -31,7 +31,7 @@
 #include <variant>
 #include <vector>
 
-#include "distributed/runtime.hpp"
+#include "asymtre/distributed/runtime.hpp"
 
 namespace asymtre::distributed::wire {
 

@@ -1,5 +1,5 @@
-# Reusable command code (method registry, JSON reports, demo, generate) and the `asymtre` CLI.
-asymtre_library(experiments
+# Not installed: the CLI's implementation. Reusable command code (method registry, JSON reports, demo, generate) and the `asymtre` CLI.
+asymtre_library(experiments INTERNAL
   SOURCES
     cli.cpp
     demo.cpp

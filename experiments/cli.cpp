@@ -1,4 +1,4 @@
-#include "experiments/cli.hpp"
+#include "asymtre/experiments/cli.hpp"
 
 #include <CLI/CLI.hpp>
 
@@ -12,16 +12,16 @@
 
 #include <nlohmann/json.hpp>
 
-#include "core/problem.hpp"
-#include "core/scenario_io.hpp"
-#include "core/validator.hpp"
-#include "experiments/demo.hpp"
-#include "experiments/generate.hpp"
-#include "experiments/methods.hpp"
-#include "experiments/reproduce.hpp"
-#include "experiments/report.hpp"
-#include "experiments/scenario_arg.hpp"
-#include "experiments/table5_command.hpp"
+#include "asymtre/core/problem.hpp"
+#include "asymtre/core/scenario_io.hpp"
+#include "asymtre/core/validator.hpp"
+#include "asymtre/experiments/demo.hpp"
+#include "asymtre/experiments/generate.hpp"
+#include "asymtre/experiments/methods.hpp"
+#include "asymtre/experiments/reproduce.hpp"
+#include "asymtre/experiments/report.hpp"
+#include "asymtre/experiments/scenario_arg.hpp"
+#include "asymtre/experiments/table5_command.hpp"
 
 #ifndef ASYMTRE_VERSION
 #define ASYMTRE_VERSION "unknown"

@@ -1,14 +1,14 @@
-#include "experiments/demo.hpp"
+#include "asymtre/experiments/demo.hpp"
 
 #include <algorithm>
 #include <cstdio>
 #include <stdexcept>
 
-#include "core/problem.hpp"
-#include "core/scenario_io.hpp"
-#include "core/validator.hpp"
-#include "experiments/report.hpp"
-#include "experiments/scenario_arg.hpp"
+#include "asymtre/core/problem.hpp"
+#include "asymtre/core/scenario_io.hpp"
+#include "asymtre/core/validator.hpp"
+#include "asymtre/experiments/report.hpp"
+#include "asymtre/experiments/scenario_arg.hpp"
 
 namespace asymtre::experiments {
 

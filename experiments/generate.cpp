@@ -1,12 +1,12 @@
-#include "experiments/generate.hpp"
+#include "asymtre/experiments/generate.hpp"
 
 #include <cmath>
 #include <cstdlib>
 #include <stdexcept>
 
-#include "core/generator.hpp"
-#include "core/scenario_io.hpp"
-#include "experiments/scenario_arg.hpp"
+#include "asymtre/core/generator.hpp"
+#include "asymtre/core/scenario_io.hpp"
+#include "asymtre/experiments/scenario_arg.hpp"
 
 namespace asymtre::experiments {
 

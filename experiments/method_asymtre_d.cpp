@@ -1,12 +1,12 @@
-#include "experiments/method_asymtre_d.hpp"
+#include "asymtre/experiments/method_asymtre_d.hpp"
 
 #include <fstream>
 #include <set>
 #include <sstream>
 
-#include "core/scenario_io.hpp"
-#include "experiments/method_params.hpp"
-#include "distributed/asymtre_d.hpp"
+#include "asymtre/core/scenario_io.hpp"
+#include "asymtre/experiments/method_params.hpp"
+#include "asymtre/distributed/asymtre_d.hpp"
 
 namespace asymtre::experiments {
 

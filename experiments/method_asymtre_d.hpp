@@ -1,7 +1,7 @@
 // `solve --method asymtre-d`: one ASyMTRe-D negotiation on the deterministic simulator.
 #pragma once
 
-#include "experiments/methods.hpp"
+#include "asymtre/experiments/methods.hpp"
 
 namespace asymtre::experiments {
 

@@ -1,13 +1,13 @@
-#include "experiments/method_central.hpp"
+#include "asymtre/experiments/method_central.hpp"
 
 #include <cmath>
 #include <set>
 #include <string>
 
-#include "centralized/anytime_search.hpp"
-#include "centralized/exact.hpp"
-#include "core/scenario_io.hpp"
-#include "experiments/method_params.hpp"
+#include "asymtre/centralized/anytime_search.hpp"
+#include "asymtre/centralized/exact.hpp"
+#include "asymtre/core/scenario_io.hpp"
+#include "asymtre/experiments/method_params.hpp"
 
 namespace asymtre::experiments {
 

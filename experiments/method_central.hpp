@@ -2,7 +2,7 @@
 // (certified optimum by branch and bound), run directly on the Problem (no network).
 #pragma once
 
-#include "experiments/methods.hpp"
+#include "asymtre/experiments/methods.hpp"
 
 namespace asymtre::experiments {
 

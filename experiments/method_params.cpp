@@ -1,9 +1,9 @@
-#include "experiments/method_params.hpp"
+#include "asymtre/experiments/method_params.hpp"
 
 #include <cmath>
 #include <limits>
 
-#include "core/scenario_io.hpp"
+#include "asymtre/core/scenario_io.hpp"
 
 namespace asymtre::experiments::params {
 

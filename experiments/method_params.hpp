@@ -8,8 +8,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "distributed/simulator.hpp"
-#include "experiments/methods.hpp"
+#include "asymtre/distributed/simulator.hpp"
+#include "asymtre/experiments/methods.hpp"
 
 namespace asymtre::experiments::params {
 

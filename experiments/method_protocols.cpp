@@ -1,12 +1,12 @@
-#include "experiments/method_protocols.hpp"
+#include "asymtre/experiments/method_protocols.hpp"
 
 #include <cmath>
 #include <set>
 #include <string>
 
-#include "core/scenario_io.hpp"
-#include "distributed/replicated_protocol.hpp"
-#include "experiments/method_params.hpp"
+#include "asymtre/core/scenario_io.hpp"
+#include "asymtre/distributed/replicated_protocol.hpp"
+#include "asymtre/experiments/method_params.hpp"
 
 namespace asymtre::experiments {
 

@@ -3,7 +3,7 @@
 // every robot, the solution broadcast), as the Table V harness runs them.
 #pragma once
 
-#include "experiments/methods.hpp"
+#include "asymtre/experiments/methods.hpp"
 
 namespace asymtre::experiments {
 

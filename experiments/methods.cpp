@@ -1,8 +1,8 @@
-#include "experiments/methods.hpp"
+#include "asymtre/experiments/methods.hpp"
 
-#include "experiments/method_asymtre_d.hpp"
-#include "experiments/method_central.hpp"
-#include "experiments/method_protocols.hpp"
+#include "asymtre/experiments/method_asymtre_d.hpp"
+#include "asymtre/experiments/method_central.hpp"
+#include "asymtre/experiments/method_protocols.hpp"
 
 #include <algorithm>
 #include <stdexcept>

@@ -13,8 +13,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "core/problem.hpp"
-#include "core/solution.hpp"
+#include "asymtre/core/problem.hpp"
+#include "asymtre/core/solution.hpp"
 
 namespace asymtre::experiments {
 

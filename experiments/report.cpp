@@ -1,4 +1,4 @@
-#include "experiments/report.hpp"
+#include "asymtre/experiments/report.hpp"
 
 #include <algorithm>
 #include <map>

@@ -6,8 +6,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "core/problem.hpp"
-#include "core/validator.hpp"
+#include "asymtre/core/problem.hpp"
+#include "asymtre/core/validator.hpp"
 
 namespace asymtre::experiments {
 

@@ -1,4 +1,4 @@
-#include "experiments/reproduce.hpp"
+#include "asymtre/experiments/reproduce.hpp"
 
 #include <algorithm>
 #include <iomanip>
@@ -6,11 +6,11 @@
 #include <numeric>
 #include <sstream>
 
-#include "core/builtin_scenarios.hpp"
-#include "core/generator.hpp"
-#include "core/random.hpp"
-#include "core/scenario_io.hpp"
-#include "distributed/asymtre_d.hpp"
+#include "asymtre/core/builtin_scenarios.hpp"
+#include "asymtre/core/generator.hpp"
+#include "asymtre/core/random.hpp"
+#include "asymtre/core/scenario_io.hpp"
+#include "asymtre/distributed/asymtre_d.hpp"
 
 namespace asymtre::experiments {
 

@@ -1,12 +1,12 @@
-#include "experiments/scenario_arg.hpp"
+#include "asymtre/experiments/scenario_arg.hpp"
 
 #include <iostream>
 #include <iterator>
 #include <string_view>
 #include <type_traits>
 
-#include "core/builtin_scenarios.hpp"
-#include "core/scenario_io.hpp"
+#include "asymtre/core/builtin_scenarios.hpp"
+#include "asymtre/core/scenario_io.hpp"
 
 namespace asymtre::experiments {
 

@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "core/model.hpp"
+#include "asymtre/core/model.hpp"
 
 namespace asymtre::experiments {
 

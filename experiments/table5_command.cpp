@@ -1,10 +1,10 @@
-#include "experiments/table5_command.hpp"
+#include "asymtre/experiments/table5_command.hpp"
 
 #include <filesystem>
 #include <fstream>
 
-#include "compare/table5.hpp"
-#include "core/scenario_io.hpp"
+#include "asymtre/compare/table5.hpp"
+#include "asymtre/core/scenario_io.hpp"
 
 #ifndef ASYMTRE_VERSION
 #define ASYMTRE_VERSION "unknown"

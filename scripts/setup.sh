@@ -1,4 +1,4 @@
-# Shared setup for ./run.sh and ./test.sh: the Debian 12 packages the build needs.
+# Shared setup for ./run.sh and ./test.sh: the Debian 12 packages the build uses (and no others).
 # Sourced, not executed. Installs only what is missing (apt-get update + install), and is
 # silent when everything is already there. All output goes to stderr so that stdout stays
 # reserved for the command run.sh executes.
@@ -6,10 +6,8 @@
 ASYMTRE_PACKAGES=(
   g++ clang cmake ninja-build git pkg-config
   libgtest-dev libgmock-dev libbenchmark-dev
-  nlohmann-json3-dev libcli11-dev libeigen3-dev
-  libompl-dev libboost-serialization-dev libboost-filesystem-dev
-  libnlopt-cxx-dev cyclonedds-dev cyclonedds-tools
-  gnuplot-nox libclang-rt-14-dev
+  nlohmann-json3-dev libcli11-dev libboost-math-dev
+  libclang-rt-14-dev
 )
 
 # Prints the packages of ASYMTRE_PACKAGES that are not installed, one per line.

@@ -5,10 +5,10 @@
 
 #include <chrono>
 
-#include "centralized/anytime_search.hpp"
-#include "centralized/exact.hpp"
-#include "core/generator.hpp"
-#include "core/problem.hpp"
+#include "asymtre/centralized/anytime_search.hpp"
+#include "asymtre/centralized/exact.hpp"
+#include "asymtre/core/generator.hpp"
+#include "asymtre/core/problem.hpp"
 #include "tests/core/fixtures.hpp"
 
 namespace asymtre::centralized {

@@ -2,9 +2,9 @@
 // small random teams of the transport types with per-robot jitter (little symmetry).
 #include <benchmark/benchmark.h>
 
-#include "centralized/exact.hpp"
-#include "core/generator.hpp"
-#include "core/problem.hpp"
+#include "asymtre/centralized/exact.hpp"
+#include "asymtre/core/generator.hpp"
+#include "asymtre/core/problem.hpp"
 #include "tests/core/fixtures.hpp"
 
 namespace asymtre::centralized {

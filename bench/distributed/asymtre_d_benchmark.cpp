@@ -3,10 +3,10 @@
 // represents and the message count as counters.
 #include <benchmark/benchmark.h>
 
-#include "core/builtin_scenarios.hpp"
-#include "core/generator.hpp"
-#include "core/scenario_io.hpp"
-#include "distributed/asymtre_d.hpp"
+#include "asymtre/core/builtin_scenarios.hpp"
+#include "asymtre/core/generator.hpp"
+#include "asymtre/core/scenario_io.hpp"
+#include "asymtre/distributed/asymtre_d.hpp"
 
 namespace {
 

@@ -1,11 +1,11 @@
 // Event-queue throughput. items_per_second = events executed per second.
-#include "distributed/event_queue.hpp"
+#include "asymtre/distributed/event_queue.hpp"
 
 #include <benchmark/benchmark.h>
 
 #include <array>
 
-#include "core/random.hpp"
+#include "asymtre/core/random.hpp"
 
 namespace asymtre::distributed {
 namespace {

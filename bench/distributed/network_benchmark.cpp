@@ -1,6 +1,6 @@
 // Whole-simulator throughput on the shared medium: every robot broadcasts an 11-byte message
 // every millisecond of virtual time. items_per_second = simulator events per second.
-#include "distributed/simulator.hpp"
+#include "asymtre/distributed/simulator.hpp"
 
 #include <benchmark/benchmark.h>
 

@@ -1,9 +1,9 @@
-#include "centralized/anytime_search.hpp"
+#include "asymtre/centralized/anytime_search.hpp"
 
 #include <gtest/gtest.h>
 
-#include "centralized/exact.hpp"
-#include "core/generator.hpp"
+#include "asymtre/centralized/exact.hpp"
+#include "asymtre/core/generator.hpp"
 #include "tests/core/fixtures.hpp"
 
 namespace asymtre::centralized {

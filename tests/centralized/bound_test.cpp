@@ -1,6 +1,6 @@
 // The bounds of centralized/bound.hpp against brute force, and the exact search's best-bound
 // reporting when stopped early.
-#include "centralized/bound.hpp"
+#include "asymtre/centralized/bound.hpp"
 
 #include <gtest/gtest.h>
 
@@ -11,11 +11,11 @@
 #include <numeric>
 #include <vector>
 
-#include "centralized/anytime_search.hpp"
-#include "centralized/brute_force.hpp"
-#include "centralized/exact.hpp"
-#include "core/generator.hpp"
-#include "core/random.hpp"
+#include "asymtre/centralized/anytime_search.hpp"
+#include "asymtre/centralized/brute_force.hpp"
+#include "asymtre/centralized/exact.hpp"
+#include "asymtre/core/generator.hpp"
+#include "asymtre/core/random.hpp"
 #include "tests/centralized/random_scenario.hpp"
 #include "tests/core/fixtures.hpp"
 

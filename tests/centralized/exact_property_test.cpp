@@ -7,11 +7,11 @@
 #include <cstdio>
 #include <map>
 
-#include "centralized/anytime_search.hpp"
-#include "centralized/brute_force.hpp"
-#include "centralized/exact.hpp"
-#include "core/generator.hpp"
-#include "core/random.hpp"
+#include "asymtre/centralized/anytime_search.hpp"
+#include "asymtre/centralized/brute_force.hpp"
+#include "asymtre/centralized/exact.hpp"
+#include "asymtre/core/generator.hpp"
+#include "asymtre/core/random.hpp"
 #include "tests/centralized/random_scenario.hpp"
 #include "tests/core/fixtures.hpp"
 

@@ -1,9 +1,9 @@
-#include "centralized/exact.hpp"
+#include "asymtre/centralized/exact.hpp"
 
 #include <gtest/gtest.h>
 
-#include "centralized/brute_force.hpp"
-#include "core/generator.hpp"
+#include "asymtre/centralized/brute_force.hpp"
+#include "asymtre/core/generator.hpp"
 #include "tests/core/fixtures.hpp"
 
 namespace asymtre::centralized {

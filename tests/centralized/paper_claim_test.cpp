@@ -5,9 +5,9 @@
 
 #include <algorithm>
 
-#include "centralized/anytime_search.hpp"
-#include "centralized/brute_force.hpp"
-#include "centralized/exact.hpp"
+#include "asymtre/centralized/anytime_search.hpp"
+#include "asymtre/centralized/brute_force.hpp"
+#include "asymtre/centralized/exact.hpp"
 #include "tests/core/fixtures.hpp"
 
 namespace asymtre::centralized {

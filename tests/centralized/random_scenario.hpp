@@ -9,10 +9,10 @@
 #include <utility>
 #include <vector>
 
-#include "core/builder.hpp"
-#include "core/model.hpp"
-#include "core/problem.hpp"
-#include "core/random.hpp"
+#include "asymtre/core/builder.hpp"
+#include "asymtre/core/model.hpp"
+#include "asymtre/core/problem.hpp"
+#include "asymtre/core/random.hpp"
 
 namespace asymtre::centralized::testing {
 

@@ -1,13 +1,13 @@
-#include "compare/harness.hpp"
+#include "asymtre/compare/harness.hpp"
 
 #include <cmath>
 
 #include <gtest/gtest.h>
 
-#include "compare/stats.hpp"
-#include "core/builtin_scenarios.hpp"
-#include "core/generator.hpp"
-#include "core/scenario_io.hpp"
+#include "asymtre/compare/stats.hpp"
+#include "asymtre/core/builtin_scenarios.hpp"
+#include "asymtre/core/generator.hpp"
+#include "asymtre/core/scenario_io.hpp"
 
 namespace asymtre::compare {
 namespace {

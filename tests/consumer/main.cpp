@@ -3,11 +3,11 @@
 #include <cstdio>
 #include <string>
 
-#include "core/builtin_scenarios.hpp"
-#include "core/problem.hpp"
-#include "core/random.hpp"
-#include "core/scenario_io.hpp"
-#include "core/validator.hpp"
+#include <asymtre/core/builtin_scenarios.hpp>
+#include <asymtre/core/problem.hpp>
+#include <asymtre/core/random.hpp>
+#include <asymtre/core/scenario_io.hpp>
+#include <asymtre/core/validator.hpp>
 
 int main() {
   using namespace asymtre::core;

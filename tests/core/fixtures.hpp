@@ -1,7 +1,7 @@
 // Scenarios built in code for the core tests: the paper's Fig. 1 example and the transport task.
 #pragma once
 
-#include "core/builder.hpp"
+#include "asymtre/core/builder.hpp"
 
 namespace asymtre::core::testing {
 

@@ -1,13 +1,13 @@
-#include "core/generator.hpp"
+#include "asymtre/core/generator.hpp"
 
 #include <gtest/gtest.h>
 
 #include <set>
 #include <stdexcept>
 
-#include "core/builtin_scenarios.hpp"
+#include "asymtre/core/builtin_scenarios.hpp"
 #include "tests/core/scenario_equal.hpp"
-#include "core/scenario_io.hpp"
+#include "asymtre/core/scenario_io.hpp"
 
 namespace asymtre::core {
 namespace {

@@ -10,7 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "core/scenario_io.hpp"
+#include "asymtre/core/scenario_io.hpp"
 
 namespace asymtre::core {
 namespace {

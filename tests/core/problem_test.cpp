@@ -1,4 +1,4 @@
-#include "core/problem.hpp"
+#include "asymtre/core/problem.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-#include "core/random.hpp"
+#include "asymtre/core/random.hpp"
 
 #include <gtest/gtest.h>
 

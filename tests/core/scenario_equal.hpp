@@ -4,7 +4,7 @@
 
 #include <gtest/gtest.h>
 
-#include "core/model.hpp"
+#include "asymtre/core/model.hpp"
 
 namespace asymtre::core::test_support {
 

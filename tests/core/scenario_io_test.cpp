@@ -1,4 +1,4 @@
-#include "core/scenario_io.hpp"
+#include "asymtre/core/scenario_io.hpp"
 
 #include <gtest/gtest.h>
 
@@ -6,7 +6,7 @@
 #include <limits>
 #include <string>
 
-#include "core/builtin_scenarios.hpp"
+#include "asymtre/core/builtin_scenarios.hpp"
 #include "tests/core/scenario_equal.hpp"
 
 namespace asymtre::core {

@@ -1,4 +1,4 @@
-#include "core/validator.hpp"
+#include "asymtre/core/validator.hpp"
 
 #include <gtest/gtest.h>
 

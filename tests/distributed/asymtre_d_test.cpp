@@ -1,4 +1,4 @@
-#include "distributed/asymtre_d.hpp"
+#include "asymtre/distributed/asymtre_d.hpp"
 
 #include <gtest/gtest.h>
 
@@ -9,8 +9,8 @@
 #include <sstream>
 #include <thread>
 
-#include "core/builtin_scenarios.hpp"
-#include "core/scenario_io.hpp"
+#include "asymtre/core/builtin_scenarios.hpp"
+#include "asymtre/core/scenario_io.hpp"
 #include "tests/centralized/random_scenario.hpp"
 #include "tests/core/fixtures.hpp"
 

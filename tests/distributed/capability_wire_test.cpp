@@ -1,10 +1,10 @@
-#include "distributed/capability_wire.hpp"
+#include "asymtre/distributed/capability_wire.hpp"
 
 #include <gtest/gtest.h>
 
-#include "core/builtin_scenarios.hpp"
-#include "core/scenario_io.hpp"
-#include "distributed/knowledge_base.hpp"
+#include "asymtre/core/builtin_scenarios.hpp"
+#include "asymtre/core/scenario_io.hpp"
+#include "asymtre/distributed/knowledge_base.hpp"
 
 namespace asymtre::distributed::capwire {
 namespace {

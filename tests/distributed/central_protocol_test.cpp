@@ -1,12 +1,12 @@
-#include "distributed/central_protocol.hpp"
+#include "asymtre/distributed/central_protocol.hpp"
 
 #include <gtest/gtest.h>
 
-#include "centralized/exact.hpp"
-#include "core/builtin_scenarios.hpp"
-#include "core/generator.hpp"
-#include "core/scenario_io.hpp"
-#include "distributed/replicated_protocol.hpp"
+#include "asymtre/centralized/exact.hpp"
+#include "asymtre/core/builtin_scenarios.hpp"
+#include "asymtre/core/generator.hpp"
+#include "asymtre/core/scenario_io.hpp"
+#include "asymtre/distributed/replicated_protocol.hpp"
 
 namespace asymtre::distributed {
 namespace {

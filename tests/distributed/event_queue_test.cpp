@@ -1,4 +1,4 @@
-#include "distributed/event_queue.hpp"
+#include "asymtre/distributed/event_queue.hpp"
 
 #include <gtest/gtest.h>
 
@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "core/random.hpp"
+#include "asymtre/core/random.hpp"
 
 namespace asymtre::distributed {
 namespace {

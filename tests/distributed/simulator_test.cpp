@@ -1,4 +1,4 @@
-#include "distributed/simulator.hpp"
+#include "asymtre/distributed/simulator.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-#include "distributed/wire.hpp"
+#include "asymtre/distributed/wire.hpp"
 
 #include <gtest/gtest.h>
 

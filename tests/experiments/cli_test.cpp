@@ -14,8 +14,8 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "core/builtin_scenarios.hpp"
-#include "experiments/methods.hpp"
+#include "asymtre/core/builtin_scenarios.hpp"
+#include "asymtre/experiments/methods.hpp"
 
 namespace {
 

@@ -1,4 +1,4 @@
-#include "experiments/methods.hpp"
+#include "asymtre/experiments/methods.hpp"
 
 #include <stdexcept>
 

@@ -5,7 +5,7 @@
 #include <cstdlib>
 #include <string>
 
-#include "core/scenario_io.hpp"
+#include "asymtre/core/scenario_io.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace asymtre::core;

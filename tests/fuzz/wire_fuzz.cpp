@@ -10,7 +10,7 @@
 #include <cstdio>
 #include <cstdlib>
 
-#include "distributed/wire.hpp"
+#include "asymtre/distributed/wire.hpp"
 
 namespace wire = asymtre::distributed::wire;
 
