@@ -9,3 +9,6 @@ asymtre_library(compare
 execute_process(COMMAND git rev-parse HEAD WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
   OUTPUT_VARIABLE ASYMTRE_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
 target_compile_definitions(asymtre_compare PRIVATE ASYMTRE_GIT_COMMIT="${ASYMTRE_GIT_COMMIT}")
+# Boost.Math is header-only and used by stats.cpp alone: a private include path, so it stays out
+# of the installed package's link interface (no Boost::headers in asymtreTargets).
+target_include_directories(asymtre_compare SYSTEM PRIVATE ${Boost_INCLUDE_DIRS})

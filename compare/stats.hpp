@@ -10,10 +10,10 @@
 
 namespace asymtre::compare {
 
-// Quantile of Student's t distribution with `df` (> 0) degrees of freedom, p in (0, 1).
-// Computed from the regularized incomplete beta function (no table), accurate to ~1e-10.
+// Quantile of Student's t distribution with `df` (> 0) degrees of freedom, p in (0, 1), and its
+// CDF; both from Boost.Math (a private, header-only dependency of stats.cpp). Bad arguments
+// throw std::invalid_argument.
 double student_t_quantile(double p, double df);
-// Its CDF, for tests and for the quantile's root finding.
 double student_t_cdf(double t, double df);
 
 struct SampleSummary {

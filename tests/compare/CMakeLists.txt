@@ -1,4 +1,5 @@
 asymtre_test_suite(compare
   SOURCES
     harness_test.cpp
+    stats_test.cpp
   DEPS asymtre::compare)

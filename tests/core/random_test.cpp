@@ -14,9 +14,11 @@ TEST(Random, SameSeedSameStream) {
 
 TEST(Random, KnownFirstValueIsStableAcrossBuilds) {
   // Pinned so a change of generator (which would change every trace) is deliberate.
+  // Values computed once from the xoshiro256** implementation seeded through mix64.
   Rng a(1);
-  EXPECT_EQ(a.next(), Rng(1).next());
-  EXPECT_NE(Rng(1).next(), Rng(2).next());
+  EXPECT_EQ(a.next(), 14233695028433725123ULL);
+  EXPECT_EQ(a.next(), 151843346328975388ULL);
+  EXPECT_EQ(Rng(2).next(), 3077351508365923923ULL);
 }
 
 TEST(Random, DerivedStreamsDiffer) {
