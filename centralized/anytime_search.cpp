@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "asymtre/centralized/bound.hpp"
+#include "asymtre/core/coalition.hpp"
 
 namespace asymtre::centralized {
 
@@ -16,35 +17,6 @@ using core::RobotIdx;
 namespace {
 
 constexpr double kTieEps = 1e-12;  // below this, utilities are equal for tie-breaking
-
-// Union-find by size, path halving; the greedy never undoes a merge.
-class Coalitions {
- public:
-  explicit Coalitions(int n) : parent_(static_cast<std::size_t>(n)), size_(static_cast<std::size_t>(n), 1) {
-    for (int i = 0; i < n; ++i) parent_[static_cast<std::size_t>(i)] = i;
-  }
-  int find(int x) {
-    while (parent_[static_cast<std::size_t>(x)] != x) {
-      auto& px = parent_[static_cast<std::size_t>(x)];
-      px = parent_[static_cast<std::size_t>(px)];
-      x = px;
-    }
-    return x;
-  }
-  int size(int root) const { return size_[static_cast<std::size_t>(root)]; }
-  void unite(int a, int b) {
-    a = find(a);
-    b = find(b);
-    if (a == b) return;
-    if (size(a) < size(b)) std::swap(a, b);
-    parent_[static_cast<std::size_t>(b)] = a;
-    size_[static_cast<std::size_t>(a)] += size_[static_cast<std::size_t>(b)];
-  }
-
- private:
-  std::vector<int> parent_;
-  std::vector<int> size_;
-};
 
 bool contains(const std::vector<int>& v, int x) { return std::find(v.begin(), v.end(), x) != v.end(); }
 
@@ -119,7 +91,7 @@ Configuration configure(const Problem& problem, const std::vector<RobotIdx>& ord
   std::vector<int> receivers(static_cast<std::size_t>(n), 0);
   std::vector<double> base(static_cast<std::size_t>(n), 0.0);  // Q_r before the penalty
   std::vector<std::vector<RobotIdx>> providers(static_cast<std::size_t>(n));
-  Coalitions coalitions(n);
+  core::CoalitionTracker coalitions(n);
   std::int64_t ops = 0;
 
   for (RobotIdx r = 0; r < n; ++r)
@@ -155,10 +127,10 @@ Configuration configure(const Problem& problem, const std::vector<RobotIdx>& ord
           if (!sv) continue;
           const bool already = contains(chosen, p);
           if (!already && receivers[static_cast<std::size_t>(p)] >= k) continue;
-          const int root = coalitions.find(p);
+          const int root = coalitions.root(p);
           const bool in = contains(joined, root);
-          if (!in && cap && joined_size + coalitions.size(root) > *cap) continue;
-          const double score = sv->utility - (in ? 0.0 : lambda * coalitions.size(root));
+          if (!in && cap && joined_size + coalitions.root_size(root) > *cap) continue;
+          const double score = sv->utility - (in ? 0.0 : lambda * coalitions.root_size(root));
           if (best_p == core::kNoRobot || score > best_score + kTieEps) {
             best_p = p;
             best_score = score;
@@ -174,11 +146,11 @@ Configuration configure(const Problem& problem, const std::vector<RobotIdx>& ord
         q += best_u;
         if (best_root >= 0) {
           joined.push_back(best_root);
-          joined_size += coalitions.size(best_root);
+          joined_size += coalitions.root_size(best_root);
         }
       }
       if (!ok) continue;
-      const double qr = std::max(0.0, q - lambda * (joined_size - 1));
+      const double qr = core::penalized_quality(q, joined_size, lambda);
       if (best_k < 0 || qr > best_q + kTieEps) {
         best_k = kk;
         best_q = qr;
@@ -195,7 +167,7 @@ Configuration configure(const Problem& problem, const std::vector<RobotIdx>& ord
       if (std::find(best_chosen.begin(), best_chosen.begin() + static_cast<std::ptrdiff_t>(i), p) ==
           best_chosen.begin() + static_cast<std::ptrdiff_t>(i))
         ++receivers[static_cast<std::size_t>(p)];
-      coalitions.unite(p, r);
+      coalitions.join(p, r);
     }
     providers[static_cast<std::size_t>(r)] = best_chosen;
   }
@@ -210,8 +182,7 @@ Configuration configure(const Problem& problem, const std::vector<RobotIdx>& ord
     ++out.solved;
     out.solution.robots[static_cast<std::size_t>(r)] =
         core::make_assignment(problem, r, c, providers[static_cast<std::size_t>(r)]);
-    const int size = coalitions.size(coalitions.find(r));
-    total += std::max(0.0, base[static_cast<std::size_t>(r)] - lambda * (size - 1));
+    total += core::penalized_quality(base[static_cast<std::size_t>(r)], coalitions.size(r), lambda);
   }
   out.quality = n > 0 ? total / n : 0.0;
   if (operations) *operations += ops;

@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "asymtre/core/coalition.hpp"
+
 namespace asymtre::centralized {
 
 using core::Problem;
@@ -92,31 +94,13 @@ class Enumerator {
       }
     }
     if (left) return;  // a cycle remains
-    // Coalitions: connected components of the undirected helps graph.
-    std::vector<int> comp(static_cast<std::size_t>(n_), -1), size;
-    for (RobotIdx s = 0; s < n_; ++s) {
-      if (comp[static_cast<std::size_t>(s)] >= 0) continue;
-      const int id = static_cast<int>(size.size());
-      size.push_back(0);
-      std::vector<RobotIdx> todo{s};
-      comp[static_cast<std::size_t>(s)] = id;
-      while (!todo.empty()) {
-        const RobotIdx v = todo.back();
-        todo.pop_back();
-        ++size.back();
-        for (RobotIdx u = 0; u < n_; ++u) {
-          const bool linked = (helped_[static_cast<std::size_t>(v)] & (1u << u)) || (helped_[static_cast<std::size_t>(u)] & (1u << v));
-          if (linked && comp[static_cast<std::size_t>(u)] < 0) {
-            comp[static_cast<std::size_t>(u)] = id;
-            todo.push_back(u);
-          }
-        }
-      }
-    }
-    const auto cap = p_.scenario().parameters.max_coalition_size;
-    if (cap)
-      for (int sz : size)
-        if (sz > *cap) return;
+    core::CoalitionTracker coalitions(n_);
+    for (RobotIdx v = 0; v < n_; ++v)
+      for (RobotIdx u = 0; u < n_; ++u)
+        if (helped_[static_cast<std::size_t>(v)] & (1u << u)) coalitions.join(v, u);
+    if (const auto cap = p_.scenario().parameters.max_coalition_size)
+      for (RobotIdx r = 0; r < n_; ++r)
+        if (coalitions.size(r) > *cap) return;
     ++count_;
     int solved = 0;
     double total = 0.0;
@@ -131,9 +115,8 @@ class Enumerator {
           p_.service(from_[i], choice_[static_cast<std::size_t>(from_[i])], slots_[i].item)->utility;
     for (RobotIdx r = 0; r < n_; ++r)
       if (choice_[static_cast<std::size_t>(r)] >= 0)
-        total += std::max(0.0, q[static_cast<std::size_t>(r)] -
-                                   p_.scenario().parameters.coalition_penalty *
-                                       (size[static_cast<std::size_t>(comp[static_cast<std::size_t>(r)])] - 1));
+        total += core::penalized_quality(q[static_cast<std::size_t>(r)], coalitions.size(r),
+                                         p_.scenario().parameters.coalition_penalty);
     const double quality = n_ > 0 ? total / n_ : 0.0;
     if (count_ > 1 && (solved < best_solved_ || (solved == best_solved_ && quality <= best_quality_ + 1e-12))) return;
     best_solved_ = solved;

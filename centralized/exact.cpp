@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "asymtre/centralized/bound.hpp"
+#include "asymtre/core/coalition.hpp"
 
 namespace asymtre::centralized {
 
@@ -18,39 +19,6 @@ namespace {
 
 constexpr double kPruneEps = 1e-11;  // a branch must beat the incumbent by more than this
 constexpr std::int64_t kPollEvery = 64;
-
-// Union-find by size without path compression, so merges can be undone in LIFO order.
-class UndoableCoalitions {
- public:
-  explicit UndoableCoalitions(int n) : parent_(static_cast<std::size_t>(n)), size_(static_cast<std::size_t>(n), 1) {
-    for (int i = 0; i < n; ++i) parent_[static_cast<std::size_t>(i)] = i;
-  }
-  int find(int x) const {
-    while (parent_[static_cast<std::size_t>(x)] != x) x = parent_[static_cast<std::size_t>(x)];
-    return x;
-  }
-  int size(int root) const { return size_[static_cast<std::size_t>(root)]; }
-  // Returns the absorbed root (to undo), or -1 when already joined.
-  int unite(int a, int b) {
-    a = find(a);
-    b = find(b);
-    if (a == b) return -1;
-    if (size(a) < size(b)) std::swap(a, b);
-    parent_[static_cast<std::size_t>(b)] = a;
-    size_[static_cast<std::size_t>(a)] += size_[static_cast<std::size_t>(b)];
-    return b;
-  }
-  void undo(int absorbed) {
-    if (absorbed < 0) return;
-    const int a = parent_[static_cast<std::size_t>(absorbed)];
-    size_[static_cast<std::size_t>(a)] -= size_[static_cast<std::size_t>(absorbed)];
-    parent_[static_cast<std::size_t>(absorbed)] = absorbed;
-  }
-
- private:
-  std::vector<int> parent_;
-  std::vector<int> size_;
-};
 
 struct Candidate {
   RobotIdx provider;
@@ -231,7 +199,7 @@ class Solver {
     receivers_.assign(static_cast<std::size_t>(n_), 0);
     touched_.assign(static_cast<std::size_t>(n_), 0);
     assigned_.assign(slots_.size(), core::kNoRobot);
-    coalitions_ = UndoableCoalitions(n_);
+    coalitions_.reset(n_);
     penalty_lb_ = 0.0;
     if (lambda_ > 0.0 && opt_.use_penalty_bound) {
       // Floor: the least Q_r before the penalty any solved robot can end up with here.
@@ -257,8 +225,8 @@ class Solver {
     double total = 0.0, unpenalized = 0.0;
     for (RobotIdx r = 0; r < n_; ++r) {
       if (choice_[static_cast<std::size_t>(r)] < 0) continue;
-      const int members = std::max(coalitions_.size(coalitions_.find(r)), 1 + receives_[static_cast<std::size_t>(r)]);
-      total += std::max(0.0, cur_[static_cast<std::size_t>(r)] - lambda_ * (members - 1));
+      const int members = std::max(coalitions_.size(r), 1 + receives_[static_cast<std::size_t>(r)]);
+      total += core::penalized_quality(cur_[static_cast<std::size_t>(r)], members, lambda_);
       unpenalized += cur_[static_cast<std::size_t>(r)];
     }
     return {total, std::min(total, unpenalized - penalty_lb_)};
@@ -314,15 +282,15 @@ class Solver {
       int absorbed = -1;
       if (fresh) {
         if (receivers_[static_cast<std::size_t>(q)] >= k_) continue;
-        const int rq = coalitions_.find(q), rr = coalitions_.find(r);
+        const RobotIdx rq = coalitions_.root(q), rr = coalitions_.root(r);
         if (rq == rr) {
           if (reaches(r, q)) continue;  // q -> r would close a cycle
-        } else if (cap_ && coalitions_.size(rq) + coalitions_.size(rr) > *cap_) {
+        } else if (cap_ && coalitions_.root_size(rq) + coalitions_.root_size(rr) > *cap_) {
           continue;
         }
         ++receivers_[static_cast<std::size_t>(q)];
         out_[static_cast<std::size_t>(q)].push_back(r);
-        absorbed = coalitions_.unite(q, r);
+        absorbed = coalitions_.join(q, r);
       }
       ++edge(q, r);
       ++touched_[static_cast<std::size_t>(q)];
@@ -408,7 +376,7 @@ class Solver {
   std::vector<int> receivers_;
   std::vector<int> touched_;
   std::vector<RobotIdx> assigned_;
-  UndoableCoalitions coalitions_;
+  core::CoalitionTracker coalitions_;
   double penalty_lb_ = 0.0;  // λ · coalition_penalty_lower_bound for the current choice vector
   std::vector<RobotIdx> stack_;
   std::vector<char> seen_;

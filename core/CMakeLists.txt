@@ -5,6 +5,7 @@ asymtre_library(core
     problem.cpp
     solution.cpp
     validator.cpp
+    coalition.cpp
     random.cpp
     scenario_io.cpp
     builtin_scenarios.cpp

@@ -2,9 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numeric>
 #include <set>
 #include <sstream>
+
+#include "asymtre/core/coalition.hpp"
 
 namespace asymtre::core {
 
@@ -165,25 +166,10 @@ class Checker {
       }
     }
     check_cycles(out);
-    // Coalitions: weakly connected components of the helps graph.
-    std::vector<int> parent(static_cast<std::size_t>(n));
-    std::iota(parent.begin(), parent.end(), 0);
-    auto find = [&](int x) {
-      while (parent[static_cast<std::size_t>(x)] != x) x = parent[static_cast<std::size_t>(x)] = parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(x)])];
-      return x;
-    };
-    for (auto [a, b] : edges_) parent[static_cast<std::size_t>(find(a))] = find(b);
-    std::vector<int> index(static_cast<std::size_t>(n), -1);
-    ev_.coalition.assign(static_cast<std::size_t>(n), -1);
-    for (int r = 0; r < n; ++r) {
-      int& c = index[static_cast<std::size_t>(find(r))];
-      if (c < 0) {
-        c = static_cast<int>(ev_.coalition_size.size());
-        ev_.coalition_size.push_back(0);
-      }
-      ev_.coalition[static_cast<std::size_t>(r)] = c;
-      ++ev_.coalition_size[static_cast<std::size_t>(c)];
-    }
+    // Only edges whose provider can serve count, so a bad receipt adds no coalition violation.
+    Coalitions comp = coalitions(n, edges_);
+    ev_.coalition = std::move(comp.of);
+    ev_.coalition_size = std::move(comp.size);
     if (const auto cap = s_.parameters.max_coalition_size) {
       std::vector<char> reported(ev_.coalition_size.size(), 0);
       for (int r = 0; r < n; ++r) {
@@ -236,7 +222,6 @@ Evaluation evaluate(const Problem& problem, const TeamSolution& solution) {
   Checker(problem, solution, ev).run();
   ev.valid = ev.violations.empty();
   if (!ev.valid) return ev;
-  const Scenario& s = problem.scenario();
   const int n = problem.size();
   ev.robot_quality.assign(static_cast<std::size_t>(n), 0.0);
   double total = 0.0;
@@ -244,15 +229,8 @@ Evaluation evaluate(const Problem& problem, const TeamSolution& solution) {
     const auto& a = solution.robots[static_cast<std::size_t>(r)];
     if (!a) continue;
     ++ev.solved;
-    double q = 0.0;
-    for (SchemaId c : a->activate) q += problem.utility(r, c);
-    for (const Receipt& rc : a->receive) {
-      const auto& pa = solution.robots[static_cast<std::size_t>(rc.from)];
-      const int own = pa ? find_potential(problem, rc.from, *pa) : -1;
-      q += problem.service(rc.from, own, problem.find_item(rc.item))->utility;
-    }
-    const int size = ev.coalition_size[static_cast<std::size_t>(ev.coalition[static_cast<std::size_t>(r)])];
-    q = std::max(0.0, q - s.parameters.coalition_penalty * (size - 1));
+    const double q = robot_quality(problem, solution, r,
+                                   ev.coalition_size[static_cast<std::size_t>(ev.coalition[static_cast<std::size_t>(r)])]);
     ev.robot_quality[static_cast<std::size_t>(r)] = q;
     total += q;
   }

@@ -6,4 +6,5 @@ asymtre_test_suite(core
     generator_test.cpp
     malformed_test.cpp
     validator_test.cpp
+    coalition_test.cpp
   DEPS asymtre::core)
