@@ -1,7 +1,10 @@
 # compare: the harness behind Table V (methods x scenarios x seeds x faults -> rows, statistics).
 asymtre_library(compare
   SOURCES
+    builtin_methods.cpp
     harness.cpp
+    method.cpp
+    params.cpp
     stats.cpp
     table5.cpp
   PUBLIC_DEPS asymtre::distributed asymtre::centralized asymtre::core)

@@ -14,7 +14,6 @@
 #include "asymtre/centralized/exact.hpp"
 #include "asymtre/core/random.hpp"
 #include "asymtre/core/validator.hpp"
-#include "asymtre/distributed/knowledge_base.hpp"
 
 #ifndef ASYMTRE_GIT_COMMIT
 #define ASYMTRE_GIT_COMMIT ""
@@ -70,30 +69,6 @@ int draw_victim(const FaultSchedule& f, int n, std::uint64_t seed) {
   return -1;
 }
 
-// "Kind{from=3,to=1,...}" -> the value of `key=`, or -1.
-int field(const std::string& msg, const std::string& key) {
-  const auto at = msg.find(key + "=");
-  if (at == std::string::npos) return -1;
-  return std::atoi(msg.c_str() + at + key.size() + 1);
-}
-
-void fill_from_planning(TrialRow& row, const distributed::PlanningResult& r) {
-  row.time_to_solution = r.time_to_solution;
-  row.messages = r.messages();
-  row.bytes = r.bytes();
-  const auto st = r.stats();
-  row.by_type = st["by_type"];
-  row.operations = r.operations;
-  row.cpu_seconds = r.cpu_seconds;
-  row.maintenance_messages = r.maintenance_messages;
-  row.maintenance_bytes = r.maintenance_bytes;
-  row.maintenance_operations = r.maintenance_operations;
-  if (r.method == "replicated") {
-    row.agreement = r.agreement;
-    row.consistency_messages = r.consistency_messages;
-  }
-}
-
 }  // namespace
 
 std::string FaultSchedule::validate() const {
@@ -126,11 +101,33 @@ std::vector<FaultSchedule> maintenance_faults() {
   return out;
 }
 
+std::vector<MethodRun> protocol_methods() {
+  return {{"asymtre-d", "asymtre-d", nlohmann::json::object()},
+          {"central", "central", nlohmann::json::object()},
+          {"replicated", "replicated", nlohmann::json::object()},
+          {"replicated+consistency", "replicated", {{"consistency_rounds", 2}}}};
+}
+
 std::string HarnessSpec::validate() const {
   if (methods.empty()) return "methods: empty";
-  for (const auto& m : methods)
-    if (std::find(protocol_methods().begin(), protocol_methods().end(), m) == protocol_methods().end())
-      return "methods: unknown method \"" + m + "\" (known: asymtre-d, central, replicated, replicated+consistency)";
+  for (std::size_t i = 0; i < methods.size(); ++i) {
+    const MethodRun& m = methods[i];
+    const std::string at = "methods[" + std::to_string(i) + "]";
+    if (m.label.empty()) return at + ".label: empty";
+    const Method* method = builtin_methods().find(m.method);
+    if (!method) {
+      std::string known;
+      for (const auto& id : builtin_methods().ids()) known += (known.empty() ? "" : ", ") + id;
+      return at + ".method: unknown method \"" + m.method + "\" (known: " + known + ")";
+    }
+    try {
+      (void)method->params().validate(m.params, m.method);
+    } catch (const std::exception& e) {
+      return at + ".params: " + e.what();
+    }
+    for (std::size_t j = 0; j < i; ++j)
+      if (methods[j].label == m.label) return at + ".label: \"" + m.label + "\" used twice";
+  }
   if (scenarios.empty()) return "scenarios: empty";
   if (seeds.empty()) return "seeds: empty";
   if (faults.empty()) return "faults: empty";
@@ -138,8 +135,6 @@ std::string HarnessSpec::validate() const {
     if (auto e = f.validate(); !e.empty()) return e;
   if (threads < 1) return "threads: " + std::to_string(threads) + " must be >= 1";
   if (exact_node_budget < 1) return "exact_node_budget: must be >= 1";
-  if (auto e = asymtre_d.validate(); !e.empty()) return "asymtre_d." + e;
-  if (auto e = replicated.validate(); !e.empty()) return "replicated." + e;
   return "";
 }
 
@@ -156,121 +151,64 @@ Reference compute_reference(const core::Problem& problem, std::int64_t node_budg
   return r;
 }
 
-TrialRow run_trial(const HarnessSpec& spec, const ScenarioCase& sc, const Reference& ref, const std::string& method,
-                   const FaultSchedule& fault, std::uint64_t seed) {
+TrialRow run_trial(const ScenarioCase& sc, const Reference& ref, const MethodRun& run, const FaultSchedule& fault,
+                   std::uint64_t seed) {
   const core::Problem problem(sc.scenario);
   const int n = problem.size();
   TrialRow row;
-  row.method = method;
+  row.method = run.label;
   row.scenario = sc.name;
   row.fault = fault.name;
   row.n = n;
   row.seed = seed;
 
-  distributed::SimulatorOptions sim;
-  sim.seed = seed;
-  sim.network.loss_probability = fault.loss;
+  // The same trial for every method (DESIGN §4a): seed, network, faults.
+  Trial trial;
+  trial.seed = seed;
+  trial.network.loss_probability = fault.loss;
   const int victim = draw_victim(fault, n, seed);
-  if (victim >= 0) sim.network.outages.push_back({victim, distributed::seconds(fault.kill_at), std::nullopt});
-  const std::optional<TeamChange> change = draw_change(fault, sc.scenario, seed);
+  if (victim >= 0) trial.network.outages.push_back({victim, distributed::seconds(fault.kill_at), std::nullopt});
+  trial.change = draw_change(fault, sc.scenario, seed);
 
-  core::Evaluation eval;
+  const Method* method = builtin_methods().find(run.method);
+  if (!method) throw std::invalid_argument("unknown method \"" + run.method + "\"");
+  const Result r = run_method(*method, problem, run.params, trial);
+  const core::Evaluation& eval = r.evaluation;
+  const Figures& f = r.summary.figures;
+
   std::vector<bool> gone(static_cast<std::size_t>(n), false);
   if (victim >= 0) gone[static_cast<std::size_t>(victim)] = true;
-  if (change && change->kind == TeamChangeKind::Leave) gone[static_cast<std::size_t>(change->robot)] = true;
+  const bool leave = trial.change && trial.change->kind == TeamChangeKind::Leave;
+  if (leave) gone[static_cast<std::size_t>(trial.change->robot)] = true;
 
-  if (method == "asymtre-d") {
-    if (!change) {
-      const auto r = distributed::run_asymtre_d(problem, spec.asymtre_d, sim);
-      eval = core::evaluate(problem, r.solution);  // judged again here: the harness trusts nobody
-      row.time_to_solution = r.time_to_solution;
-      const auto st = r.stats();
-      row.messages = st["messages"].get<std::uint64_t>();
-      row.bytes = st["bytes"].get<std::uint64_t>();
-      row.by_type = st["by_type"];
-      row.operations = r.operations;
-    } else {
-      // Maintenance in ASyMTRe-D is local: only the robots the change affects negotiate again
-      // (the changed robot, the robots it provided for; a joiner). Their messages are counted
-      // in a negotiation of the changed team: messages sent by an affected robot or addressed
-      // to one; their operations are the re-planning work.
-      const auto before = distributed::run_asymtre_d(problem, spec.asymtre_d, sim);
-      std::set<int> affected;
-      if (change->kind != TeamChangeKind::Leave) affected.insert(change->robot);
-      if (change->kind != TeamChangeKind::Join)
-        for (int r = 0; r < n; ++r)
-          if (const auto& a = before.solution.robots[static_cast<std::size_t>(r)])
-            for (const auto& rc : a->receive)
-              if (rc.from == change->robot) affected.insert(r);
-      const auto truth = distributed::team_truth(sc.scenario, change);
-      const auto after = distributed::pose_problem(sc.scenario, truth.after);
-      row.team_changed = true;
-      if (after.problem) {
-        std::map<int, int> sub;
-        for (std::size_t i = 0; i < after.robots.size(); ++i) sub[after.robots[i]] = static_cast<int>(i);
-        std::set<int> affected_sub;
-        for (int r : affected)
-          if (sub.count(r)) affected_sub.insert(sub[r]);
-        distributed::SimulatorOptions sim2 = sim;
-        sim2.network.outages.clear();
-        if (victim >= 0 && sub.count(victim)) sim2.network.outages.push_back({sub[victim], 0, std::nullopt});
-        distributed::TraceSink sink;
-        const auto r = distributed::run_asymtre_d(*after.problem, spec.asymtre_d, sim2, {}, &sink);
-        for (const auto& line : sink.lines) {
-          const auto j = nlohmann::json::parse(line, nullptr, false);
-          if (j.is_discarded() || j.value("event", "") != "send" || !j.contains("msg")) continue;
-          const std::string msg = j["msg"];
-          const int from = field(msg, "from"), to = field(msg, "to");
-          if (affected_sub.count(from) || affected_sub.count(to)) {
-            ++row.maintenance_messages;
-            row.maintenance_bytes += j.value("size", std::uint64_t{0});
-          }
-        }
-        for (int a : affected_sub) row.maintenance_operations += r.robots[static_cast<std::size_t>(a)].operations;
-        eval = r.evaluation;
-      } else {
-        eval = core::evaluate(problem, core::TeamSolution::all_failed(n));
-      }
-      const auto st = before.stats();
-      row.time_to_solution = before.time_to_solution;
-      row.messages = st["messages"].get<std::uint64_t>() + row.maintenance_messages;
-      row.bytes = st["bytes"].get<std::uint64_t>() + row.maintenance_bytes;
-      row.by_type = st["by_type"];
-      row.operations = before.operations + row.maintenance_operations;
-    }
-  } else if (method == "central") {
-    distributed::CentralOptions o = spec.central;
-    o.change = change;
-    const auto r = distributed::run_central(problem, o, sim);
-    eval = r.evaluation;
-    if (!change) eval = core::evaluate(problem, r.solution);
-    fill_from_planning(row, r);
-    row.team_changed = r.team_changed;
-  } else if (method == "replicated" || method == "replicated+consistency") {
-    distributed::ReplicatedOptions o = spec.replicated;
-    if (method == "replicated+consistency" && o.consistency_rounds == 0) o.consistency_rounds = 2;
-    o.change = change;
-    const auto r = distributed::run_replicated(problem, o, sim);
-    eval = r.evaluation;
-    if (!change) eval = core::evaluate(problem, r.solution);
-    fill_from_planning(row, r);
-    row.team_changed = r.team_changed;
-  } else {
-    throw std::invalid_argument("unknown method \"" + method + "\"");
-  }
-
-  const int team = static_cast<int>(eval.robot_quality.size()) > 0 ? static_cast<int>(eval.robot_quality.size()) : n;
+  row.status = to_string(r.status);
   row.valid = eval.valid;
   row.violations = static_cast<int>(eval.violations.size());
   row.success = eval.success;
   row.solved = eval.solved;
   row.alive = static_cast<int>(std::count(gone.begin(), gone.end(), false));
-  if (change && change->kind == TeamChangeKind::Leave) row.alive = std::min(row.alive, team);
+  // The team the result is judged on (a leaver is not part of it).
+  const int team = n - (leave ? 1 : 0);
   row.solved_fraction = static_cast<double>(eval.solved) / static_cast<double>(std::max(team, 1));
   row.survivor_solved_fraction = row.alive > 0 ? std::min(1.0, static_cast<double>(eval.solved) / row.alive) : 0.0;
   row.quality = eval.quality;
-  if (ref.proven && !change && fault.kill == Kill::None)
+  row.belief_mismatch = r.belief_mismatch();
+  if (ref.proven && !trial.change && fault.kill == Kill::None)
     row.gap = ref.quality > 0.0 ? (ref.quality - eval.quality) / ref.quality : 0.0;
+  row.time_to_solution = f.time_to_solution;
+  row.messages = f.messages;
+  row.bytes = f.bytes;
+  row.by_type = f.by_type;
+  row.operations = f.operations;
+  row.cpu_seconds = f.cpu_seconds;
+  row.team_changed = trial.change.has_value();
+  row.maintenance_messages = f.maintenance_messages;
+  row.maintenance_bytes = f.maintenance_bytes;
+  row.maintenance_operations = f.maintenance_operations;
+  row.maintenance_emulated = f.maintenance_emulated;
+  const nlohmann::json& d = r.summary.details;
+  if (d.contains("agreement")) row.agreement = d["agreement"].get<bool>();
+  if (d.contains("consistency")) row.consistency_messages = d["consistency"]["messages"].get<std::uint64_t>();
   return row;
 }
 
@@ -280,19 +218,19 @@ HarnessResult run_harness(const HarnessSpec& spec) {
   for (const auto& sc : spec.scenarios) out.references.push_back(compute_reference(core::Problem(sc.scenario), spec.exact_node_budget));
   struct Job {
     std::size_t scenario;
-    std::string method;
+    std::size_t method;
     std::size_t fault;
     std::uint64_t seed;
   };
   std::vector<Job> jobs;
   for (std::size_t s = 0; s < spec.scenarios.size(); ++s)
     for (std::size_t f = 0; f < spec.faults.size(); ++f)
-      for (const auto& m : spec.methods)
+      for (std::size_t m = 0; m < spec.methods.size(); ++m)
         for (auto seed : spec.seeds) jobs.push_back({s, m, f, seed});
   out.rows.resize(jobs.size());
   auto work = [&](std::size_t i) {
     const Job& j = jobs[i];
-    out.rows[i] = run_trial(spec, spec.scenarios[j.scenario], out.references[j.scenario], j.method, spec.faults[j.fault], j.seed);
+    out.rows[i] = run_trial(spec.scenarios[j.scenario], out.references[j.scenario], spec.methods[j.method], spec.faults[j.fault], j.seed);
     out.rows[i].index = i;
   };
   if (spec.threads <= 1) {
@@ -340,6 +278,7 @@ std::vector<Aggregate> aggregate(const std::vector<TrialRow>& rows) {
     for (const TrialRow* r : groups[g]) valid += r->valid ? 1 : 0;
     a.valid_rate = static_cast<double>(valid) / static_cast<double>(a.trials);
     using O = std::optional<double>;
+    a.belief_mismatch = col([](const TrialRow& r) { return O(static_cast<double>(r.belief_mismatch)); });
     a.success = col([](const TrialRow& r) { return O(r.success ? 1.0 : 0.0); });
     a.solved_fraction = col([](const TrialRow& r) { return O(r.solved_fraction); });
     a.survivor_solved_fraction = col([](const TrialRow& r) { return O(r.survivor_solved_fraction); });
@@ -363,6 +302,7 @@ nlohmann::json TrialRow::to_json() const {
                    {"n", n},
                    {"seed", seed},
                    {"fault", fault},
+                   {"status", status},
                    {"valid", valid},
                    {"violations", violations},
                    {"success", success},
@@ -371,6 +311,7 @@ nlohmann::json TrialRow::to_json() const {
                    {"solved_fraction", solved_fraction},
                    {"survivor_solved_fraction", survivor_solved_fraction},
                    {"quality", quality},
+                   {"belief_mismatch", belief_mismatch},
                    {"gap", gap ? nlohmann::json(*gap) : nlohmann::json(nullptr)},
                    {"time_to_solution", time_to_solution},
                    {"messages", messages},
@@ -379,6 +320,7 @@ nlohmann::json TrialRow::to_json() const {
                    {"operations", operations},
                    {"cpu_seconds", cpu_seconds},
                    {"team_changed", team_changed},
+                   {"maintenance_emulated", maintenance_emulated},
                    {"maintenance_messages", maintenance_messages},
                    {"maintenance_bytes", maintenance_bytes},
                    {"maintenance_operations", maintenance_operations},
@@ -395,6 +337,7 @@ nlohmann::json Aggregate::to_json() const {
           {"fault", fault},
           {"trials", trials},
           {"valid_rate", valid_rate},
+          {"belief_mismatch", to_json(belief_mismatch)},
           {"success", to_json(success)},
           {"solved_fraction", to_json(solved_fraction)},
           {"survivor_solved_fraction", to_json(survivor_solved_fraction)},
@@ -430,6 +373,11 @@ nlohmann::json report_json(const HarnessSpec& spec, const HarnessResult& result,
     faults.push_back({{"name", f.name}, {"loss", f.loss}, {"kill", kill_name(f.kill)}, {"kill_at", f.kill_at},
                       {"change", f.change ? nlohmann::json(distributed::to_string(*f.change)) : nlohmann::json(nullptr)},
                       {"change_at", f.change_at}});
+  // Every method with the parameters it ran with, defaults filled in.
+  nlohmann::json methods = nlohmann::json::array();
+  for (const auto& m : spec.methods)
+    methods.push_back({{"label", m.label}, {"method", m.method},
+                       {"params", builtin_methods().find(m.method)->params().validate(m.params, m.method).json()}});
   nlohmann::json scenarios = nlohmann::json::array();
   for (std::size_t i = 0; i < spec.scenarios.size(); ++i) {
     const auto& r = result.references[i];
@@ -444,17 +392,7 @@ nlohmann::json report_json(const HarnessSpec& spec, const HarnessResult& result,
           {"version", kReportVersion},
           {"provenance", {{"git_commit", prov.git_commit}, {"asymtre_version", prov.version}, {"command", prov.command}}},
           {"parameters",
-           {{"methods", spec.methods},
-            {"seeds", spec.seeds},
-            {"faults", faults},
-            {"exact_node_budget", spec.exact_node_budget},
-            {"seconds_per_operation", spec.central.seconds_per_operation},
-            {"central", {{"collect_window", spec.central.collect_window}, {"retransmit_timeout", spec.central.retransmit_timeout},
-                         {"ack_timeout", spec.central.ack_timeout}, {"max_retransmits", spec.central.max_retransmits},
-                         {"operation_budget", distributed::kDefaultOperationBudget}}},
-            {"replicated", {{"collect_window", spec.replicated.collect_window}, {"announce_repeats", spec.replicated.announce_repeats},
-                            {"consistency_rounds", spec.replicated.consistency_rounds}}},
-            {"asymtre_d", {{"simple_requests", spec.asymtre_d.simple_requests}, {"pn_wait", spec.asymtre_d.pn_wait}}}}},
+           {{"methods", methods}, {"seeds", spec.seeds}, {"faults", faults}, {"exact_node_budget", spec.exact_node_budget}}},
           {"scenarios", scenarios},
           {"trials", rows},
           {"aggregates", aggs}};

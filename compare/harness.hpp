@@ -16,21 +16,25 @@
 
 #include "asymtre/compare/stats.hpp"
 #include "asymtre/core/model.hpp"
-#include "asymtre/distributed/asymtre_d.hpp"
+#include "asymtre/compare/method.hpp"
 #include "asymtre/distributed/central_protocol.hpp"
-#include "asymtre/distributed/replicated_protocol.hpp"
 
 namespace asymtre::compare {
 
 inline constexpr int kReportVersion = 1;
 inline constexpr std::uint64_t kFaultStream = 0x6661756c74;  // "fault"
 
-// The robot-protocol methods the harness runs (the `exact` reference is computed per scenario).
-inline const std::vector<std::string>& protocol_methods() {
-  // "replicated+consistency": `replicated` with a consistency round (2 digest rounds).
-  static const std::vector<std::string> m{"asymtre-d", "central", "replicated", "replicated+consistency"};
-  return m;
-}
+// One method of a comparison: a registered method id (method.hpp), the parameters it runs
+// with, and the label rows carry (several labels may run one method with different parameters).
+struct MethodRun {
+  std::string label;
+  std::string method;
+  nlohmann::json params = nlohmann::json::object();
+};
+
+// The robot protocols of Table V: asymtre-d, central, replicated, and "replicated+consistency"
+// (replicated with a consistency round of 2 digest rounds).
+std::vector<MethodRun> protocol_methods();
 
 enum class Kill { None, RandomRobot, BaseStation };
 
@@ -53,18 +57,15 @@ struct ScenarioCase {
 };
 
 struct HarnessSpec {
-  std::vector<std::string> methods = protocol_methods();
+  std::vector<MethodRun> methods = protocol_methods();
   std::vector<ScenarioCase> scenarios;
   std::vector<std::uint64_t> seeds{1};
   std::vector<FaultSchedule> faults{FaultSchedule{}};
-  distributed::AsymtreDOptions asymtre_d;
-  distributed::CentralOptions central;
-  distributed::ReplicatedOptions replicated;
   // Branch-and-bound node budget of the per-scenario reference optimum (gap reported only when
   // the optimum is proven within it).
   std::int64_t exact_node_budget = 2'000'000;
   int threads = 1;
-  std::string validate() const;  // empty when valid
+  std::string validate() const;  // empty when valid (method ids and their parameters included)
 };
 
 struct Reference {
@@ -80,6 +81,7 @@ struct TrialRow {
   std::string method, scenario, fault;
   int n = 0;
   std::uint64_t seed = 0;
+  std::string status;               // compare::Status of the result (method.hpp)
   bool valid = false;               // core's validator accepted the solution
   int violations = 0;
   bool success = false;             // every robot solved
@@ -88,6 +90,7 @@ struct TrialRow {
   double solved_fraction = 0.0;     // solved / n
   double survivor_solved_fraction = 0.0;  // solved / alive
   double quality = 0.0;             // core's team quality Q
+  int belief_mismatch = 0;          // robots believing they are solved that are not
   std::optional<double> gap;        // (Q* - Q) / Q* when the optimum is proven (0 when Q* = 0)
   double time_to_solution = 0.0;    // virtual seconds
   std::uint64_t messages = 0, bytes = 0;
@@ -95,8 +98,9 @@ struct TrialRow {
   std::uint64_t operations = 0;
   double cpu_seconds = 0.0;
   bool team_changed = false;
+  bool maintenance_emulated = false;  // maintenance figures from an emulation (said in reports)
   std::uint64_t maintenance_messages = 0, maintenance_bytes = 0, maintenance_operations = 0;
-  std::optional<bool> agreement;    // replicated only
+  std::optional<bool> agreement;    // methods that report whether the robots' views agree
   std::uint64_t consistency_messages = 0;  // replicated: digests, requests, forwarded capabilities
   nlohmann::json to_json() const;
 };
@@ -106,7 +110,7 @@ struct Aggregate {
   int n = 0;
   std::size_t trials = 0;
   double valid_rate = 0.0;
-  SampleSummary success, solved_fraction, survivor_solved_fraction, quality, gap, time_to_solution, messages, bytes,
+  SampleSummary belief_mismatch, success, solved_fraction, survivor_solved_fraction, quality, gap, time_to_solution, messages, bytes,
       operations, cpu_seconds, maintenance_messages, maintenance_operations;
   nlohmann::json to_json() const;
 };
@@ -120,8 +124,8 @@ struct HarnessResult {
 // Throws std::invalid_argument when spec.validate() is not empty.
 HarnessResult run_harness(const HarnessSpec& spec);
 // One trial (exposed for tests).
-TrialRow run_trial(const HarnessSpec& spec, const ScenarioCase& scenario, const Reference& reference,
-                   const std::string& method, const FaultSchedule& fault, std::uint64_t seed);
+TrialRow run_trial(const ScenarioCase& scenario, const Reference& reference, const MethodRun& method,
+                   const FaultSchedule& fault, std::uint64_t seed);
 Reference compute_reference(const core::Problem& problem, std::int64_t node_budget);
 
 // Groups rows by (method, scenario, n, fault), in first-appearance order.

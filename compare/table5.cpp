@@ -120,6 +120,8 @@ Table5Result run_table5(const Table5Options& options, const Provenance& provenan
     p["time"].v.push_back(r.time_to_solution);
     if (r.agreement) p["agree"].v.push_back(*r.agreement ? 1.0 : 0.0);
     p["consistency"].v.push_back(static_cast<double>(r.consistency_messages));
+    p["mismatch"].v.push_back(static_cast<double>(r.belief_mismatch));
+    p["emulated"].v.push_back(r.maintenance_emulated ? 1.0 : 0.0);
   }
   auto get = [&](const std::string& m, const std::string& f, const std::string& col) { return pool[{m, f}][col].summary(); };
 
@@ -144,7 +146,8 @@ Table5Result run_table5(const Table5Options& options, const Provenance& provenan
     std::string ql = "Q " + mean_ci(q) + "; gap to optimum " + (gap.count ? pct(gap.mean) + " ± " + pct(gap.ci95_half) : std::string("n/a"));
     std::string rb = "survivors solved: 10% loss " + pct(get(m, "loss10", "survivors").mean) + ", robot death " +
                      pct(get(m, "robot_death", "survivors").mean) + ", base death " + pct(get(m, "base_death", "survivors").mean) +
-                     "; all solved under loss " + pct(get(m, "loss10", "success").mean);
+                     "; all solved under loss " + pct(get(m, "loss10", "success").mean) + "; robots believing they are solved but not, under loss: " +
+                     fmt("%.2f", get(m, "loss10", "mismatch").mean) + " per trial";
     if (m == "replicated") {
       const std::string c = "replicated+consistency";
       rb += "; views agree under loss " + pct(get(m, "loss10", "agree").mean) + "; with a consistency round (2 digest rounds): survivors solved " +
@@ -154,6 +157,8 @@ Table5Result run_table5(const Table5Options& options, const Provenance& provenan
     std::string mt = "msgs/change: sensor loss " + mean_ci(get(m, "change_sensor_loss", "maint_msgs"), "%.1f") + ", join " +
                      mean_ci(get(m, "change_join", "maint_msgs"), "%.1f") + ", leave " + mean_ci(get(m, "change_leave", "maint_msgs"), "%.1f") +
                      "; re-plan ops (sensor loss) " + fmt("%.0f", get(m, "change_sensor_loss", "maint_ops").mean);
+    if (get(m, "change_sensor_loss", "emulated").mean > 0)
+      mt += " (EMULATED: the changed team re-negotiates from scratch; messages of the affected robots counted)";
     md << "| " << title << " | " << cx << " | " << ql << " | " << rb << " | " << mt << " |\n";
   }
   md << "\nn = " << options.n_min << ".." << options.n_max << " step " << options.n_step << " (copies of the simple case), seeds";

@@ -12,5 +12,7 @@ asymtre_library(distributed
     replicated_protocol.cpp
     robot_knowledge.cpp
     simulator.cpp
+    trace.cpp
     wire.cpp
-  PUBLIC_DEPS asymtre::core asymtre::centralized)
+  PUBLIC_DEPS asymtre::core asymtre::centralized
+  PRIVATE_HEADERS planning_node.hpp)

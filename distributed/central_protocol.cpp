@@ -1,5 +1,8 @@
 #include "asymtre/distributed/central_protocol.hpp"
 
+#include "asymtre/distributed/planning_node.hpp"
+#include "asymtre/distributed/robot_knowledge.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <memory>
@@ -128,6 +131,8 @@ nlohmann::json PlanningResult::stats() const {
   j["malformed"] = malformed;
   j["cascaded_failures"] = cascaded_failures;
   j["believed_solved"] = believed_solved;
+  j["belief_mismatch"] = mismatched.size();
+  j["mismatched"] = mismatched;
   j["without_plan"] = without_plan;
   j["agreement"] = agreement;
   j["distinct_solutions"] = distinct_solutions;
@@ -165,7 +170,7 @@ const PlanOutcome* PlanCache::find(const Bytes& key) const {
 }
 void PlanCache::put(Bytes key, PlanOutcome outcome) { entries_.emplace(std::move(key), std::move(outcome)); }
 
-PlanOutcome plan_from_knowledge(const core::Scenario& catalogue, const KnowledgeBase& kb, int team_size,
+PlanOutcome plan_from_knowledge(const core::Scenario& catalogue, const KnowledgeBase& kb, int team_size, double c_max,
                                 const centralized::AnytimeSearch::Options& search, PlanCache* cache) {
   Bytes key;
   if (cache) {
@@ -178,7 +183,7 @@ PlanOutcome plan_from_knowledge(const core::Scenario& catalogue, const Knowledge
   PlanOutcome out;
   out.solution = core::TeamSolution::all_failed(team_size);
   const auto t0 = std::chrono::steady_clock::now();
-  const KnownProblem known = pose_problem(catalogue, kb);
+  const KnownProblem known = pose_problem(catalogue, kb, c_max);
   out.known = static_cast<int>(known.robots.size());
   if (known.problem) {
     const auto summary = centralized::AnytimeSearch::solve(*known.problem, search);
@@ -190,7 +195,7 @@ PlanOutcome plan_from_knowledge(const core::Scenario& catalogue, const Knowledge
   return out;
 }
 
-namespace detail {
+namespace planning {
 
 Time change_time(const std::optional<TeamChange>& change) { return change ? seconds(change->at) : kForever; }
 
@@ -207,66 +212,82 @@ void send_counted(Runtime& rt, RobotId to, const capwire::Message& m, NodeStats&
   else rt.send(to, std::move(b));
 }
 
+Belief belief_from_plan(const core::TeamSolution& plan, RobotId self) {
+  Belief b;
+  if (self >= 0 && static_cast<std::size_t>(self) < plan.robots.size()) b.own = plan.robots[static_cast<std::size_t>(self)];
+  for (std::size_t r = 0; r < plan.robots.size(); ++r)
+    if (const auto& a = plan.robots[r])
+      for (const auto& rc : a->receive)
+        if (rc.from == self) b.provides.push_back({static_cast<core::RobotIdx>(r), rc.item});
+  return b;
+}
+
+capwire::Capability changed_capability(const capwire::Capability& c, const TeamChange& change) {
+  capwire::Capability out = c;
+  ++out.epoch;
+  if (change.kind == TeamChangeKind::Leave) out.departed = true;
+  if (change.kind == TeamChangeKind::SensorLoss) std::erase(out.sensors, static_cast<std::uint32_t>(change.sensor));
+  return out;
+}
+
+int roster_size(int n, const std::optional<TeamChange>& change) {
+  return n - (change && change->kind == TeamChangeKind::Join ? 1 : 0);
+}
+
 namespace {
-// Team solution in team indices -> the sub-problem's indices (robots outside it dropped).
-core::TeamSolution restrict_to(const KnownProblem& known, const core::TeamSolution& team) {
-  std::map<RobotId, int> sub;
-  for (std::size_t i = 0; i < known.robots.size(); ++i) sub[known.robots[i]] = static_cast<int>(i);
-  core::TeamSolution out = core::TeamSolution::all_failed(static_cast<int>(known.robots.size()));
-  for (std::size_t i = 0; i < known.robots.size(); ++i) {
-    const auto r = static_cast<std::size_t>(known.robots[i]);
-    if (r >= team.robots.size() || !team.robots[r]) continue;
-    core::Assignment a = *team.robots[r];
-    for (auto& rc : a.receive) {
-      auto it = sub.find(rc.from);
-      rc.from = it == sub.end() ? core::kNoRobot : it->second;
-    }
-    out.robots[i] = std::move(a);
+// A belief in team indices -> the sub-problem's indices (robots outside it dropped).
+Belief restrict_to(const std::map<RobotId, int>& sub, const Belief& b) {
+  auto map = [&](RobotId r) {
+    auto it = sub.find(r);
+    return it == sub.end() ? core::kNoRobot : it->second;
+  };
+  Belief out;
+  if (b.own) {
+    out.own = b.own;
+    for (auto& rc : out.own->receive) rc.from = map(rc.from);
   }
+  for (const auto& p : b.provides)
+    if (map(p.to) != core::kNoRobot) out.provides.push_back({map(p.to), p.item});
   return out;
 }
 }  // namespace
 
 void finish(PlanningResult& result, const core::Problem& problem, const std::optional<TeamChange>& change,
-            const std::vector<std::optional<core::TeamSolution>>& beliefs, const Simulator& sim) {
+            const std::vector<std::optional<Belief>>& beliefs, const std::vector<bool>& holds_plan, const Simulator& sim) {
   const int n = problem.size();
-  std::vector<bool> alive(static_cast<std::size_t>(n));
-  for (int r = 0; r < n; ++r) alive[static_cast<std::size_t>(r)] = sim.alive(r);
   result.team_changed = change.has_value();
+  TeamAssembly a;
   if (!change) {
-    const Assembly a = assemble(problem, beliefs, alive);
+    a = assemble_team(problem, beliefs);
     result.solution = a.solution;
-    result.evaluation = a.evaluation;
-    result.cascaded_failures = a.cascaded_failures;
   } else {
-    // The true team after the change (a leaver is no longer part of it).
+    // Judged on the true team after the change (a leaver is no longer part of it).
     const TeamTruth truth = team_truth(problem.scenario(), change);
-    const KnownProblem after = pose_problem(problem.scenario(), truth.after);
-    std::vector<std::optional<core::TeamSolution>> sub_beliefs;
-    std::vector<bool> sub_alive;
+    const KnownProblem after = pose_problem(problem.scenario(), truth.after, problem.c_max());
+    std::map<RobotId, int> sub;
+    for (std::size_t i = 0; i < after.robots.size(); ++i) sub[after.robots[i]] = static_cast<int>(i);
+    std::vector<std::optional<Belief>> sub_beliefs;
     for (RobotId r : after.robots) {
       const auto& b = beliefs[static_cast<std::size_t>(r)];
-      sub_beliefs.push_back(b ? std::optional<core::TeamSolution>(restrict_to(after, *b)) : std::nullopt);
-      sub_alive.push_back(alive[static_cast<std::size_t>(r)]);
+      sub_beliefs.push_back(b ? std::optional<Belief>(restrict_to(sub, *b)) : std::nullopt);
     }
     if (after.problem) {
-      const Assembly a = assemble(*after.problem, sub_beliefs, sub_alive);
+      a = assemble_team(*after.problem, sub_beliefs);
       result.solution = lift(after, a.solution, n);
-      result.evaluation = a.evaluation;
-      result.cascaded_failures = a.cascaded_failures;
+      for (auto& r : a.believed_solved) r = after.robots[static_cast<std::size_t>(r)];
+      for (auto& r : a.mismatched) r = after.robots[static_cast<std::size_t>(r)];
     } else {
       result.solution = core::TeamSolution::all_failed(n);
-      result.evaluation = core::evaluate(problem, result.solution);
+      a.evaluation = core::evaluate(problem, result.solution);
     }
   }
-  const std::set<RobotId> leaver = change && change->kind == TeamChangeKind::Leave ? std::set<RobotId>{change->robot}
-                                                                                    : std::set<RobotId>{};
+  result.evaluation = a.evaluation;
+  result.believed_solved = a.believed_solved;
+  result.mismatched = a.mismatched;
+  const bool leaver_known = change && change->kind == TeamChangeKind::Leave;
   for (int r = 0; r < n; ++r) {
-    if (leaver.count(r) || !alive[static_cast<std::size_t>(r)]) continue;
-    const auto& b = beliefs[static_cast<std::size_t>(r)];
-    if (!b) result.without_plan.push_back(r);
-    else if (static_cast<std::size_t>(r) < b->robots.size() && b->robots[static_cast<std::size_t>(r)])
-      result.believed_solved.push_back(r);
+    if ((leaver_known && change->robot == r) || !sim.alive(r)) continue;
+    if (!holds_plan[static_cast<std::size_t>(r)]) result.without_plan.push_back(r);
   }
   result.time_to_solution = 0.0;
   for (const auto& node : result.nodes) {
@@ -281,29 +302,17 @@ void finish(PlanningResult& result, const core::Problem& problem, const std::opt
   result.network = sim.summary();
 }
 
-}  // namespace detail
+}  // namespace planning
 
 namespace {
 
-struct CentralShared {
-  const core::Problem* problem = nullptr;
-  CentralOptions options;
-  int n = 0;
-  RobotId base = 0;
-  Time change_at = kForever;
-  TeamTruth truth;
-  std::vector<NodeStats> stats;
-  std::vector<std::optional<core::TeamSolution>> beliefs;  // per robot
-  std::vector<std::uint32_t> belief_plan;
-};
-
-// A robot that is not the base station.
-class CentralRobot final : public Agent {
+// A robot that is not the base station. Knows its own capability, the base's id and the
+// protocol options; learns its plan from the base.
+class CentralRobot final : public PlanningAgent {
  public:
-  CentralRobot(CentralShared& sh, RobotId self) : sh_(sh), self_(self) {
-    const auto* c = sh_.truth.before.find(self);
-    cap_ = c ? *c : *sh_.truth.after.find(self);
-  }
+  CentralRobot(const RobotKnowledge& knowledge, const CentralOptions& options, RobotId base, Time change_at, NodeStats& stats)
+      : options_(options), self_(knowledge.self), base_(base), change_at_(change_at), stats_(stats),
+        cap_(own_capability(knowledge)), team_size_(knowledge.team_size) {}
 
   void start(Runtime& rt) override {
     rt_ = &rt;
@@ -312,33 +321,34 @@ class CentralRobot final : public Agent {
   void on_revive(Runtime& rt) override { start(rt); }  // resumes with its memory (plan kept)
 
   void on_message(RobotId from, std::span<const std::uint8_t> bytes) override {
-    NodeStats& st = sh_.stats[static_cast<std::size_t>(self_)];
-    const std::optional<capwire::Message> msg = receive_capability(bytes, st);
+    const std::optional<capwire::Message> msg = receive_capability(bytes, stats_);
     if (!msg) return;
-    const capwire::Message* m = &*msg;
-    if (const auto* ack = std::get_if<capwire::CapabilityAck>(m)) {
+    if (const auto* ack = std::get_if<capwire::CapabilityAck>(&*msg)) {
       if (ack->robot == self_ && ack->epoch == cap_.epoch) acked_ = true;
-    } else if (const auto* plan = std::get_if<capwire::SolutionPlan>(m)) {
-      if (from != sh_.base) return;
-      auto& held = sh_.beliefs[static_cast<std::size_t>(self_)];
-      if (!held || plan->plan > sh_.belief_plan[static_cast<std::size_t>(self_)]) {
-        held = cap_.departed ? std::nullopt : std::optional(from_plan(*plan, sh_.n));
-        sh_.belief_plan[static_cast<std::size_t>(self_)] = plan->plan;
-        st.plan_at = to_seconds(rt_->now());
+    } else if (const auto* plan = std::get_if<capwire::SolutionPlan>(&*msg)) {
+      if (from != base_) return;
+      if (!held_ || plan->plan > held_plan_) {
+        held_ = cap_.departed ? std::nullopt : std::optional(from_plan(*plan, team_size_));
+        held_plan_ = plan->plan;
+        stats_.plan_at = to_seconds(rt_->now());
       }
-      detail::send_counted(*rt_, sh_.base, capwire::SolutionAck{plan->plan}, st, sh_.change_at);
+      planning::send_counted(*rt_, base_, capwire::SolutionAck{plan->plan}, stats_, change_at_);
     }
   }
 
-  // The harness's team-change event for this robot.
-  void change() {
+  // The robot itself changes (its sensor fails, it leaves): it re-announces.
+  void change(const TeamChange& c) override {
     if (!rt_) return;
-    const auto* c = sh_.truth.after.find(self_);
-    if (!c) return;
-    cap_ = *c;
-    if (cap_.departed) sh_.beliefs[static_cast<std::size_t>(self_)].reset();
+    cap_ = planning::changed_capability(cap_, c);
+    if (cap_.departed) held_.reset();
     announce();
   }
+
+  std::optional<Belief> belief() const override {
+    if (!held_ || cap_.departed) return std::nullopt;
+    return planning::belief_from_plan(*held_, self_);
+  }
+  const std::optional<core::TeamSolution>& held() const override { return held_; }
 
  private:
   void announce() {
@@ -348,40 +358,47 @@ class CentralRobot final : public Agent {
     send_capability();
   }
   void send_capability() {
-    NodeStats& st = sh_.stats[static_cast<std::size_t>(self_)];
-    detail::send_counted(*rt_, sh_.base, cap_, st, sh_.change_at);
-    timer_ = rt_->schedule(seconds(sh_.options.retransmit_timeout), [this] {
-      if (acked_ || retries_ >= sh_.options.max_retransmits) return;
+    planning::send_counted(*rt_, base_, cap_, stats_, change_at_);
+    timer_ = rt_->schedule(seconds(options_.retransmit_timeout), [this] {
+      if (acked_ || retries_ >= options_.max_retransmits) return;
       ++retries_;
-      ++sh_.stats[static_cast<std::size_t>(self_)].retransmissions;
+      ++stats_.retransmissions;
       send_capability();
     });
   }
 
-  CentralShared& sh_;
-  RobotId self_;
-  Runtime* rt_ = nullptr;
+  const CentralOptions& options_;
+  RobotId self_, base_;
+  Time change_at_;
+  NodeStats& stats_;
   capwire::Capability cap_;
+  int team_size_;
+  Runtime* rt_ = nullptr;
+  std::optional<core::TeamSolution> held_;
+  std::uint32_t held_plan_ = 0;
   bool acked_ = false;
   int retries_ = 0;
   TimerId timer_ = kNoTimer;
 };
 
-// The base station: a robot of the team (it knows its own capability) or a station node.
-class CentralBase final : public Agent {
+// The base station: a robot of the team (it knows its own capability) or a station node with
+// none. Knows the library, C_max and the roster size it was deployed with.
+class CentralBase final : public PlanningAgent {
  public:
-  explicit CentralBase(CentralShared& sh) : sh_(sh), self_(sh.base), is_robot_(!sh.options.station_node) {}
+  CentralBase(const RobotKnowledge& knowledge, bool is_robot, const CentralOptions& options, int roster, Time change_at,
+              NodeStats& stats)
+      : options_(options), self_(knowledge.self), is_robot_(is_robot), roster_(roster), team_size_(knowledge.team_size),
+        c_max_(knowledge.c_max), change_at_(change_at), stats_(stats), library_(knowledge.library) {
+    if (is_robot_) own_ = own_capability(knowledge);
+  }
 
   void start(Runtime& rt) override {
     rt_ = &rt;
-    if (is_robot_) {
-      if (const auto* c = sh_.truth.before.find(self_)) kb_.update(*c);
-    }
-    expected_ = sh_.truth.before.present();
-    rt_->schedule(seconds(sh_.options.collect_window), [this] {
+    if (own_) kb_.update(*own_);
+    rt_->schedule(seconds(options_.collect_window), [this] {
       if (plans_started_ == 0) plan();
     });
-    if (kb_.present() >= expected_) plan();
+    if (static_cast<int>(kb_.present()) >= roster_) plan();
   }
   // A revived base has lost its knowledge: it collects again (robots resend only on change).
   void on_revive(Runtime& rt) override {
@@ -392,33 +409,35 @@ class CentralBase final : public Agent {
   }
 
   void on_message(RobotId from, std::span<const std::uint8_t> bytes) override {
-    NodeStats& st = sh_.stats[static_cast<std::size_t>(self_)];
-    const std::optional<capwire::Message> msg = receive_capability(bytes, st);
+    const std::optional<capwire::Message> msg = receive_capability(bytes, stats_);
     if (!msg) return;
-    const capwire::Message* m = &*msg;
-    if (const auto* c = std::get_if<capwire::Capability>(m)) {
+    if (const auto* c = std::get_if<capwire::Capability>(&*msg)) {
       // Only a robot speaks for itself here (no forwarding in this protocol).
       if (c->robot != from) return;
       const bool changed = kb_.update(*c);
-      detail::send_counted(*rt_, from, capwire::CapabilityAck{c->robot, c->epoch}, st, sh_.change_at);
+      planning::send_counted(*rt_, from, capwire::CapabilityAck{c->robot, c->epoch}, stats_, change_at_);
       if (!changed) return;
-      if (plans_started_ > 0 || kb_.present() >= expected_) plan();
-    } else if (const auto* ack = std::get_if<capwire::SolutionAck>(m)) {
+      if (plans_started_ > 0 || static_cast<int>(kb_.present()) >= roster_) plan();
+    } else if (const auto* ack = std::get_if<capwire::SolutionAck>(&*msg)) {
       if (ack->plan == plan_no_) acked_.insert(from);
     }
   }
 
-  void change() {
-    // The base itself changes: it knows at once and re-plans.
-    if (!rt_ || !is_robot_) return;
-    if (const auto* c = sh_.truth.after.find(self_)) {
-      if (kb_.update(*c)) plan();
-    }
+  // The base robot itself changes: it knows at once and re-plans.
+  void change(const TeamChange& c) override {
+    if (!rt_ || !own_) return;
+    own_ = planning::changed_capability(*own_, c);
+    if (own_->departed) held_.reset();
+    if (kb_.update(*own_)) plan();
   }
 
- private:
-  NodeStats& stats() { return sh_.stats[static_cast<std::size_t>(self_)]; }
+  std::optional<Belief> belief() const override {
+    if (!is_robot_ || !held_ || (own_ && own_->departed)) return std::nullopt;
+    return planning::belief_from_plan(*held_, self_);
+  }
+  const std::optional<core::TeamSolution>& held() const override { return held_; }
 
+ private:
   void plan() {
     ++plans_started_;
     if (computing_) {
@@ -427,16 +446,15 @@ class CentralBase final : public Agent {
     }
     computing_ = true;
     dirty_ = false;
-    const PlanOutcome out = plan_from_knowledge(sh_.problem->scenario(), kb_, sh_.n, sh_.options.search);
-    NodeStats& st = stats();
-    ++st.plans;
-    st.operations += static_cast<std::uint64_t>(out.operations);
-    st.cpu_seconds += out.cpu_seconds;
-    if (rt_->now() >= sh_.change_at) {
-      st.maintenance_operations += static_cast<std::uint64_t>(out.operations);
-      ++st.maintenance_plans;
+    const PlanOutcome out = plan_from_knowledge(library_, kb_, team_size_, c_max_, options_.search);
+    ++stats_.plans;
+    stats_.operations += static_cast<std::uint64_t>(out.operations);
+    stats_.cpu_seconds += out.cpu_seconds;
+    if (rt_->now() >= change_at_) {
+      stats_.maintenance_operations += static_cast<std::uint64_t>(out.operations);
+      ++stats_.maintenance_plans;
     }
-    const Time delay = seconds(static_cast<double>(out.operations) * sh_.options.seconds_per_operation);
+    const Time delay = seconds(static_cast<double>(out.operations) * options_.seconds_per_operation);
     rt_->schedule(delay, [this, sol = out.solution] { publish(sol); });
   }
 
@@ -444,10 +462,9 @@ class CentralBase final : public Agent {
     computing_ = false;
     ++plan_no_;
     plan_ = to_plan(solution, plan_no_);
-    if (is_robot_) {
-      sh_.beliefs[static_cast<std::size_t>(self_)] = solution;
-      sh_.belief_plan[static_cast<std::size_t>(self_)] = plan_no_;
-      stats().plan_at = to_seconds(rt_->now());
+    if (is_robot_ && !(own_ && own_->departed)) {
+      held_ = solution;
+      stats_.plan_at = to_seconds(rt_->now());
     }
     acked_.clear();
     retries_ = 0;
@@ -457,34 +474,50 @@ class CentralBase final : public Agent {
   }
 
   void broadcast_plan() {
-    detail::send_counted(*rt_, kBroadcast, plan_, stats(), sh_.change_at);
-    ack_timer_ = rt_->schedule(seconds(sh_.options.ack_timeout), [this] {
+    planning::send_counted(*rt_, kBroadcast, plan_, stats_, change_at_);
+    ack_timer_ = rt_->schedule(seconds(options_.ack_timeout), [this] {
       bool missing = false;
       for (const auto& [robot, c] : kb_.entries())
         if (robot != self_ && !c.departed && !acked_.count(robot)) missing = true;
-      if (!missing || retries_ >= sh_.options.max_retransmits) return;
+      if (!missing || retries_ >= options_.max_retransmits) return;
       ++retries_;
-      ++stats().retransmissions;
+      ++stats_.retransmissions;
       broadcast_plan();
     });
   }
 
-  CentralShared& sh_;
+  const CentralOptions& options_;
   RobotId self_;
   bool is_robot_;
+  int roster_, team_size_;
+  double c_max_;
+  Time change_at_;
+  NodeStats& stats_;
+  core::Scenario library_;
+  std::optional<capwire::Capability> own_;
   Runtime* rt_ = nullptr;
   KnowledgeBase kb_;
-  std::size_t expected_ = 0;
   int plans_started_ = 0;
   bool computing_ = false, dirty_ = false;
   std::uint32_t plan_no_ = 0;
   capwire::SolutionPlan plan_;
+  std::optional<core::TeamSolution> held_;
   std::set<RobotId> acked_;
   int retries_ = 0;
   TimerId ack_timer_ = kNoTimer;
 };
 
 }  // namespace
+
+std::unique_ptr<PlanningAgent> make_central_robot(const RobotKnowledge& knowledge, const CentralOptions& options, RobotId base,
+                                                  Time change_at, NodeStats& stats) {
+  return std::make_unique<CentralRobot>(knowledge, options, base, change_at, stats);
+}
+
+std::unique_ptr<PlanningAgent> make_central_base(const RobotKnowledge& knowledge, bool is_robot, const CentralOptions& options,
+                                                 int roster, Time change_at, NodeStats& stats) {
+  return std::make_unique<CentralBase>(knowledge, is_robot, options, roster, change_at, stats);
+}
 
 PlanningResult run_central(const core::Problem& problem, const CentralOptions& options, const SimulatorOptions& sim_options,
                            const TraceHook& trace) {
@@ -493,45 +526,49 @@ PlanningResult run_central(const core::Problem& problem, const CentralOptions& o
   if (options.change) {
     if (auto e = options.change->validate(problem.scenario()); !e.empty()) throw std::invalid_argument("central options: " + e);
   }
-  CentralShared sh;
-  sh.problem = &problem;
-  sh.options = options;
-  sh.n = n;
-  sh.base = options.station_node ? n : options.base;
-  sh.change_at = detail::change_time(options.change);
-  sh.truth = team_truth(problem.scenario(), options.change);
+  const RobotId base_id = options.station_node ? n : options.base;
+  const Time change_at = planning::change_time(options.change);
+  const int roster = planning::roster_size(n, options.change);
   const int nodes = n + (options.station_node ? 1 : 0);
-  sh.stats.assign(static_cast<std::size_t>(nodes), {});
-  sh.beliefs.assign(static_cast<std::size_t>(n), std::nullopt);
-  sh.belief_plan.assign(static_cast<std::size_t>(n), 0);
+  std::vector<NodeStats> stats(static_cast<std::size_t>(nodes));
 
   SimulatorOptions so = sim_options;
   if (options.change && options.change->kind == TeamChangeKind::Join)
-    so.network.outages.push_back({options.change->robot, 0, sh.change_at});
+    so.network.outages.push_back({options.change->robot, 0, change_at});
   Simulator sim(so);
   if (trace) sim.set_trace(trace);
-  std::vector<CentralRobot*> robots(static_cast<std::size_t>(n), nullptr);
-  CentralBase* base = nullptr;
+  // Each node is built from what its robot knows (deployment), nothing else.
+  std::vector<PlanningAgent*> agents;
   for (int r = 0; r < nodes; ++r) {
-    if (r == sh.base) base = &sim.emplace_agent<CentralBase>(sh);
-    else robots[static_cast<std::size_t>(r)] = &sim.emplace_agent<CentralRobot>(sh, r);
+    NodeStats& st = stats[static_cast<std::size_t>(r)];
+    RobotKnowledge k = knowledge_of(problem, std::min(r, n - 1));
+    k.self = r;
+    auto agent = r == base_id ? make_central_base(k, !options.station_node, options, roster, change_at, st)
+                              : make_central_robot(k, options, base_id, change_at, st);
+    agents.push_back(agent.get());
+    sim.add_agent(std::move(agent));
   }
   if (options.change && options.change->kind != TeamChangeKind::Join) {
-    const RobotId who = options.change->robot;
-    sim.events().schedule_at(sh.change_at, [&sim, &robots, base, who] {
-      if (!sim.alive(who)) return;
-      if (robots[static_cast<std::size_t>(who)]) robots[static_cast<std::size_t>(who)]->change();
-      else base->change();
+    const TeamChange c = *options.change;
+    sim.events().schedule_at(change_at, [&sim, &agents, c] {
+      if (sim.alive(c.robot)) agents[static_cast<std::size_t>(c.robot)]->change(c);
     });
   }
   sim.run();
   sim.stop();
 
+  // Each robot's final report; the dead report nothing.
+  std::vector<std::optional<Belief>> beliefs(static_cast<std::size_t>(n));
+  std::vector<bool> holds(static_cast<std::size_t>(n), false);
+  for (int r = 0; r < n; ++r) {
+    holds[static_cast<std::size_t>(r)] = agents[static_cast<std::size_t>(r)]->held().has_value();
+    if (sim.alive(r)) beliefs[static_cast<std::size_t>(r)] = agents[static_cast<std::size_t>(r)]->belief();
+  }
   PlanningResult result;
   result.method = "central";
   result.seed = sim_options.seed;
-  result.nodes = sh.stats;
-  detail::finish(result, problem, options.change, sh.beliefs, sim);
+  result.nodes = stats;
+  planning::finish(result, problem, options.change, beliefs, holds, sim);
   return result;
 }
 

@@ -10,8 +10,10 @@
 //      known robot has not acknowledged it (at most `max_retransmits` times);
 //   4. a capability that changes the base's knowledge later (a late robot, a team change)
 //      makes it re-plan and broadcast plan number + 1.
-// The team solution is what each robot ends up believing (knowledge_base.hpp assemble());
-// robots that never received a plan are failed. Judged by core::evaluate.
+// Every node is an actor (robot_knowledge.hpp): it starts from its own robot, the library and
+// the roster size, and learns the rest from messages. The team solution is assembled from what
+// each robot ends up believing (belief.hpp assemble_team()); robots that never received a plan
+// are failed. Judged by core::evaluate.
 //
 // Team changes (maintenance, Table V's last column) are injected by the harness at a given
 // time; everything sent from then on is counted as maintenance.
@@ -20,6 +22,7 @@
 #include <array>
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -31,7 +34,9 @@
 #include "asymtre/core/solution.hpp"
 #include "asymtre/core/validator.hpp"
 #include "asymtre/distributed/capability_wire.hpp"
+#include "asymtre/distributed/belief.hpp"
 #include "asymtre/distributed/knowledge_base.hpp"
+#include "asymtre/distributed/robot_knowledge.hpp"
 #include "asymtre/distributed/simulator.hpp"
 
 namespace asymtre::distributed {
@@ -78,6 +83,7 @@ struct NodeStats {
   // Everything sent at or after the team change (maintenance).
   std::uint64_t maintenance_messages = 0, maintenance_bytes = 0, maintenance_operations = 0;
   std::uint64_t maintenance_plans = 0;  // searches started at or after the change
+  std::uint64_t consistency_messages = 0, consistency_bytes = 0;  // replicated: digests, requests, forwarded
 };
 
 // Counts a received message and decodes it when it is a capability-protocol message: nullopt
@@ -95,6 +101,7 @@ struct PlanningResult {
   std::uint64_t operations = 0;         // summed over every node
   double cpu_seconds = 0.0;
   std::vector<int> believed_solved;     // robots whose held plan gives them a solution
+  std::vector<int> mismatched;          // ... that are failed in the assembled solution
   std::vector<int> without_plan;        // robots (alive at the end) that hold no plan
   // Replicated: whether every alive robot computed the same team solution.
   bool agreement = true;
@@ -131,16 +138,35 @@ struct CentralOptions {
   std::string validate(int team_size) const;  // empty when valid, else "field: problem"
 };
 
+// A node of the central or replicated protocol as the runner sees it after a run.
+class PlanningAgent : public Agent {
+ public:
+  // The robot's final report (nullopt: holds no plan, departed, or is a station node).
+  virtual std::optional<Belief> belief() const = 0;
+  // The team plan it holds (team indices), if any.
+  virtual const std::optional<core::TeamSolution>& held() const = 0;
+  // The world changes this robot (its sensor fails, it leaves): it re-announces itself.
+  virtual void change(const TeamChange& change) = 0;
+};
+
+// The protocol's nodes, each built only from what its robot knows (robot_knowledge.hpp) and the
+// protocol options (kept by reference: they must outlive the agent). `base`: the base station's
+// node id; `roster`: robots the base waits for; `change_at`: only to count maintenance traffic.
+std::unique_ptr<PlanningAgent> make_central_robot(const RobotKnowledge& knowledge, const CentralOptions& options, RobotId base,
+                                                  Time change_at, NodeStats& stats);
+// `is_robot` false: a station node (id knowledge.self) with no capability of its own.
+std::unique_ptr<PlanningAgent> make_central_base(const RobotKnowledge& knowledge, bool is_robot, const CentralOptions& options,
+                                                 int roster, Time change_at, NodeStats& stats);
+
 // Runs the protocol on the simulator (robot i = runtime node i). The simulator options'
 // outages may kill any node, the base included ("single point of failure").
 // Throws std::invalid_argument for invalid options.
 PlanningResult run_central(const core::Problem& problem, const CentralOptions& options, const SimulatorOptions& sim,
                            const TraceHook& trace = nullptr);
 
-// The planning step both methods share: pose the problem of `kb`, search, lift to team
-// indices. Deterministic in `kb`; `cache` (optional) reuses the result for an identical
-// knowledge base (the robots of `replicated` with the same view compute the same thing; each
-// is still charged the operations and the measured CPU time).
+// The planning step both methods share: pose the problem of `kb` (with the team's C_max the
+// node is programmed with), search, lift to team indices. Deterministic in `kb`; `cache`
+// (optional, private to one node) reuses the result for an identical knowledge base.
 struct PlanOutcome {
   core::TeamSolution solution;   // team indices
   std::int64_t operations = 0;
@@ -156,18 +182,8 @@ class PlanCache {
  private:
   std::map<Bytes, PlanOutcome> entries_;
 };
-PlanOutcome plan_from_knowledge(const core::Scenario& catalogue, const KnowledgeBase& kb, int team_size,
+PlanOutcome plan_from_knowledge(const core::Scenario& catalogue, const KnowledgeBase& kb, int team_size, double c_max,
                                 const centralized::AnytimeSearch::Options& search, PlanCache* cache = nullptr);
 
-namespace detail {
-// Shared by both protocols: counts one encoded message on `stats` (maintenance when sent at or
-// after `change_at`) and hands it to the runtime (to = kBroadcast broadcasts).
-void send_counted(Runtime& rt, RobotId to, const capwire::Message& m, NodeStats& stats, Time change_at);
-// Fills the result's solution, evaluation and totals from the nodes' beliefs after the run.
-// `present[r]`: robot r is part of the team at the end (not departed).
-void finish(PlanningResult& result, const core::Problem& problem, const std::optional<TeamChange>& change,
-            const std::vector<std::optional<core::TeamSolution>>& beliefs, const Simulator& sim);
-Time change_time(const std::optional<TeamChange>& change);
-}  // namespace detail
 
 }  // namespace asymtre::distributed

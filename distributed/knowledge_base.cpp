@@ -75,7 +75,7 @@ std::vector<RobotId> KnowledgeBase::newer_in(const capwire::Digest& theirs) cons
   return out;
 }
 
-KnownProblem pose_problem(const core::Scenario& catalogue, const KnowledgeBase& kb) {
+KnownProblem pose_problem(const core::Scenario& catalogue, const KnowledgeBase& kb, std::optional<double> c_max) {
   KnownProblem out;
   core::Scenario s = catalogue;
   s.team.clear();
@@ -106,8 +106,7 @@ KnownProblem pose_problem(const core::Scenario& catalogue, const KnowledgeBase& 
       s.robot_types.push_back(std::move(t));
     }
     core::Robot r;
-    r.id = robot < static_cast<RobotId>(catalogue.team.size()) ? catalogue.team[static_cast<std::size_t>(robot)].id
-                                                               : "robot" + std::to_string(robot);
+    r.id = "#" + std::to_string(robot);
     r.type = it->second;
     for (const auto& o : c.overrides) {
       core::SchemaOverride so;
@@ -120,7 +119,7 @@ KnownProblem pose_problem(const core::Scenario& catalogue, const KnowledgeBase& 
   }
   if (s.team.empty()) return out;
   try {
-    out.problem.emplace(std::move(s));
+    out.problem.emplace(std::move(s), c_max);
   } catch (const std::exception&) {
     // A knowledge base the model cannot pose (should not happen for catalogue-conforming
     // capabilities): the node has nothing to plan with.
@@ -176,55 +175,6 @@ core::TeamSolution from_plan(const capwire::SolutionPlan& plan, int n) {
       a.receive.push_back(r);
     }
     out.robots[i] = std::move(a);
-  }
-  return out;
-}
-
-Assembly assemble(const core::Problem& truth, const std::vector<std::optional<core::TeamSolution>>& beliefs,
-                  const std::vector<bool>& alive) {
-  const int n = truth.size();
-  Assembly out;
-  out.solution = core::TeamSolution::all_failed(n);
-  auto holds = [&](int r) {
-    return static_cast<std::size_t>(r) < beliefs.size() && static_cast<std::size_t>(r) < alive.size() && alive[static_cast<std::size_t>(r)] &&
-           beliefs[static_cast<std::size_t>(r)] && beliefs[static_cast<std::size_t>(r)]->robots.size() == static_cast<std::size_t>(n);
-  };
-  for (int r = 0; r < n; ++r)
-    if (holds(r)) out.solution.robots[static_cast<std::size_t>(r)] = beliefs[static_cast<std::size_t>(r)]->robots[static_cast<std::size_t>(r)];
-  // A receipt is honoured only when the provider's own plan has r receive the same item from it.
-  for (int r = 0; r < n; ++r) {
-    auto& a = out.solution.robots[static_cast<std::size_t>(r)];
-    if (!a) continue;
-    for (const auto& rc : a->receive) {
-      const bool ok = rc.from >= 0 && rc.from < n && holds(rc.from) && [&] {
-        const auto& theirs = beliefs[static_cast<std::size_t>(rc.from)]->robots[static_cast<std::size_t>(r)];
-        return theirs && std::find(theirs->receive.begin(), theirs->receive.end(), rc) != theirs->receive.end();
-      }();
-      if (!ok) {
-        a.reset();
-        ++out.cascaded_failures;
-        break;
-      }
-    }
-  }
-  // Failing a robot can take away what it provides (services depend on the provider's own
-  // solution): let the validator name what breaks, fail it, repeat.
-  for (int guard = 0; guard <= n; ++guard) {
-    out.evaluation = core::evaluate(truth, out.solution);
-    if (out.evaluation.valid) break;
-    bool changed = false;
-    for (const auto& v : out.evaluation.violations) {
-      if (v.robot >= 0 && v.robot < n && out.solution.robots[static_cast<std::size_t>(v.robot)]) {
-        out.solution.robots[static_cast<std::size_t>(v.robot)].reset();
-        ++out.cascaded_failures;
-        changed = true;
-      }
-    }
-    if (!changed) {
-      out.solution = core::TeamSolution::all_failed(n);
-      out.evaluation = core::evaluate(truth, out.solution);
-      break;
-    }
   }
   return out;
 }

@@ -46,7 +46,8 @@ struct KnownProblem {
   std::vector<RobotId> robots;           // sub index -> team robot id
   int rejected = 0;                      // capabilities that did not fit the catalogue
 };
-KnownProblem pose_problem(const core::Scenario& catalogue, const KnowledgeBase& kb);
+// `c_max`: Eq. 2's normaliser (default: from the known robots). Robots are named "#<id>".
+KnownProblem pose_problem(const core::Scenario& catalogue, const KnowledgeBase& kb, std::optional<double> c_max = std::nullopt);
 
 // A sub-problem's solution in team indices (team size n; unknown robots failed).
 core::TeamSolution lift(const KnownProblem& known, const core::TeamSolution& sub, int n);
@@ -54,18 +55,5 @@ core::TeamSolution lift(const KnownProblem& known, const core::TeamSolution& sub
 capwire::SolutionPlan to_plan(const core::TeamSolution& solution, std::uint32_t plan);
 // Entries beyond n are ignored, missing ones failed; bad providers are kept as kNoRobot.
 core::TeamSolution from_plan(const capwire::SolutionPlan& plan, int n);
-
-// The team solution that actually runs: robot r executes its own entry of the plan it believes
-// (nullopt: it holds none, or is dead); a received item arrives only when the provider believes
-// a plan with the same receipt for r. Robots whose items do not arrive fail, and failures are
-// propagated until core's validator accepts the solution (each violation fails the robot it
-// names), so the result is always judged by core::evaluate.
-struct Assembly {
-  core::TeamSolution solution;
-  core::Evaluation evaluation;
-  int cascaded_failures = 0;  // robots failed because a provider did not hold the same plan
-};
-Assembly assemble(const core::Problem& truth, const std::vector<std::optional<core::TeamSolution>>& beliefs,
-                  const std::vector<bool>& alive);
 
 }  // namespace asymtre::distributed

@@ -1,5 +1,8 @@
 #include "asymtre/distributed/replicated_protocol.hpp"
 
+#include "asymtre/distributed/planning_node.hpp"
+#include "asymtre/distributed/robot_knowledge.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -24,111 +27,100 @@ std::string ReplicatedOptions::validate() const {
 
 namespace {
 
-struct ReplShared {
-  const core::Problem* problem = nullptr;
-  ReplicatedOptions options;
-  int n = 0;
-  Time change_at = kForever;
-  TeamTruth truth;
-  std::vector<NodeStats> stats;
-  std::vector<std::optional<core::TeamSolution>> beliefs;
-  PlanCache cache;
-  std::uint64_t consistency_messages = 0, consistency_bytes = 0;
-};
-
-class ReplicatedRobot final : public Agent {
+// Every robot of the team: knows its own capability, the library, C_max and the roster size;
+// learns the others' capabilities from their broadcasts and plans itself.
+class ReplicatedRobot final : public PlanningAgent {
  public:
-  ReplicatedRobot(ReplShared& sh, RobotId self) : sh_(sh), self_(self) {
-    const auto* c = sh_.truth.before.find(self);
-    cap_ = c ? *c : *sh_.truth.after.find(self);
-  }
+  ReplicatedRobot(const RobotKnowledge& knowledge, const ReplicatedOptions& options, int roster, bool joins_late, Time change_at,
+                  NodeStats& stats)
+      : options_(options), self_(knowledge.self), roster_(roster), team_size_(knowledge.team_size), c_max_(knowledge.c_max),
+        joins_late_(joins_late), change_at_(change_at), stats_(stats), library_(knowledge.library),
+        cap_(own_capability(knowledge)) {}
 
   void start(Runtime& rt) override {
     rt_ = &rt;
     kb_.update(cap_);
-    expected_ = sh_.truth.before.present();
     announce(cap_);
     if (joiner()) return;  // a joiner plans when the team answers
-    if (sh_.options.consistency_rounds > 0) {
-      rt_->schedule(seconds(sh_.options.collect_window), [this] { digest_round(0); });
+    if (options_.consistency_rounds > 0) {
+      rt_->schedule(seconds(options_.collect_window), [this] { digest_round(0); });
     } else {
-      rt_->schedule(seconds(sh_.options.collect_window), [this] {
+      rt_->schedule(seconds(options_.collect_window), [this] {
         if (plans_ == 0) plan();
       });
-      if (kb_.present() >= expected_) plan();
+      if (static_cast<int>(kb_.present()) >= roster_) plan();
     }
   }
   void on_revive(Runtime& rt) override {
+    if (!rt_) return start(rt);  // a late joiner's first start
     rt_ = &rt;  // keeps its knowledge and plan; re-announces itself
     announce(cap_);
   }
 
   void on_message(RobotId from, std::span<const std::uint8_t> bytes) override {
-    const std::optional<capwire::Message> msg = receive_capability(bytes, sh_.stats[static_cast<std::size_t>(self_)]);
+    const std::optional<capwire::Message> msg = receive_capability(bytes, stats_);
     if (!msg) return;
-    const capwire::Message* m = &*msg;
-    if (const auto* c = std::get_if<capwire::Capability>(m)) {
+    if (const auto* c = std::get_if<capwire::Capability>(&*msg)) {
       const bool was_known = kb_.find(c->robot) != nullptr;
       if (!kb_.update(*c)) return;
-      // A robot we never heard of, announcing itself after the start: a joiner. Tell it who we are.
-      const bool i_joined = sh_.options.change && sh_.options.change->kind == TeamChangeKind::Join &&
-                            sh_.options.change->robot == self_;
-      if (!was_known && c->robot == from && rt_->now() >= sh_.change_at && !i_joined) send(from, cap_, false);
-      if (plans_ > 0 || (rounds_done() && kb_.present() >= expected_) || joiner()) plan();
-    } else if (const auto* d = std::get_if<capwire::Digest>(m)) {
+      // A robot we never heard of announcing itself after we planned: a joiner. Tell it who we are.
+      if (!was_known && c->robot == from && plans_ > 0 && !joins_late_) send(from, cap_, false);
+      if (plans_ > 0 || (rounds_done() && static_cast<int>(kb_.present()) >= roster_) || joiner()) plan();
+    } else if (const auto* d = std::get_if<capwire::Digest>(&*msg)) {
       const auto wanted = kb_.newer_in(*d);
       if (!wanted.empty()) send(from, capwire::CapabilityRequest{wanted}, true);
-    } else if (const auto* q = std::get_if<capwire::CapabilityRequest>(m)) {
+    } else if (const auto* q = std::get_if<capwire::CapabilityRequest>(&*msg)) {
       for (RobotId who : q->robots)
         if (const auto* held = kb_.find(who)) send(from, *held, true);
     }
   }
 
-  void change() {
+  // The robot itself changes (its sensor fails, it leaves): it re-announces and re-plans.
+  void change(const TeamChange& c) override {
     if (!rt_) return;
-    const auto* c = sh_.truth.after.find(self_);
-    if (!c) return;
-    cap_ = *c;
+    cap_ = planning::changed_capability(cap_, c);
     kb_.update(cap_);
     announce(cap_);
     if (cap_.departed) {
-      sh_.beliefs[static_cast<std::size_t>(self_)].reset();
+      held_.reset();
       return;
     }
     plan();
   }
 
- private:
-  NodeStats& stats() { return sh_.stats[static_cast<std::size_t>(self_)]; }
-  bool joiner() const {
-    return sh_.options.change && sh_.options.change->kind == TeamChangeKind::Join && sh_.options.change->robot == self_ &&
-           plans_ == 0 && kb_.size() <= 1;
+  std::optional<Belief> belief() const override {
+    if (!held_ || cap_.departed) return std::nullopt;
+    return planning::belief_from_plan(*held_, self_);
   }
-  bool rounds_done() const { return sh_.options.consistency_rounds == 0 || rounds_finished_; }
+  const std::optional<core::TeamSolution>& held() const override { return held_; }
+
+ private:
+  bool joiner() const { return joins_late_ && plans_ == 0 && kb_.size() <= 1; }
+  bool rounds_done() const { return options_.consistency_rounds == 0 || rounds_finished_; }
 
   void send(RobotId to, const capwire::Message& m, bool consistency) {
-    NodeStats& st = stats();
-    const auto before = st.bytes[capwire::kind_index(capwire::kind_of(m))];
-    detail::send_counted(*rt_, to, m, st, sh_.change_at);
+    const auto k = capwire::kind_index(capwire::kind_of(m));
+    const auto before = stats_.bytes[k];
+    planning::send_counted(*rt_, to, m, stats_, change_at_);
     if (consistency) {
-      ++sh_.consistency_messages;
-      sh_.consistency_bytes += st.bytes[capwire::kind_index(capwire::kind_of(m))] - before;
+      ++stats_.consistency_messages;
+      stats_.consistency_bytes += stats_.bytes[k] - before;
     }
   }
 
   void announce(const capwire::Capability& c) {
     send(kBroadcast, c, false);
-    for (int i = 1; i < sh_.options.announce_repeats; ++i)
-      rt_->schedule(seconds(sh_.options.announce_gap * i), [this, c] { send(kBroadcast, c, false); });
+    for (int i = 1; i < options_.announce_repeats; ++i)
+      rt_->schedule(seconds(options_.announce_gap * i), [this, c] { send(kBroadcast, c, false); });
   }
 
   void digest_round(int round) {
     send(kBroadcast, kb_.digest(), true);
-    if (round + 1 < sh_.options.consistency_rounds) {
-      rt_->schedule(seconds(sh_.options.digest_interval), [this, round] { digest_round(round + 1); });
+    if (round + 1 < options_.consistency_rounds) {
+      rt_->schedule(seconds(options_.digest_interval), [this, round] { digest_round(round + 1); });
     } else {
       // Give the last requests time to be answered, then plan.
-      rt_->schedule(seconds(sh_.options.digest_interval), [this] {
+      rt_->schedule(seconds(options_.digest_interval), [this] {
         rounds_finished_ = true;
         if (plans_ == 0) plan();
       });
@@ -143,36 +135,46 @@ class ReplicatedRobot final : public Agent {
     }
     computing_ = true;
     dirty_ = false;
-    const PlanOutcome out = plan_from_knowledge(sh_.problem->scenario(), kb_, sh_.n, sh_.options.search,
-                                                sh_.options.share_identical_searches ? &sh_.cache : nullptr);
-    NodeStats& st = stats();
-    ++st.plans;
-    st.operations += static_cast<std::uint64_t>(out.operations);
-    st.cpu_seconds += out.cpu_seconds;
-    if (rt_->now() >= sh_.change_at) {
-      st.maintenance_operations += static_cast<std::uint64_t>(out.operations);
-      ++st.maintenance_plans;
+    const PlanOutcome out = plan_from_knowledge(library_, kb_, team_size_, c_max_, options_.search, &cache_);
+    ++stats_.plans;
+    stats_.operations += static_cast<std::uint64_t>(out.operations);
+    stats_.cpu_seconds += out.cpu_seconds;
+    if (rt_->now() >= change_at_) {
+      stats_.maintenance_operations += static_cast<std::uint64_t>(out.operations);
+      ++stats_.maintenance_plans;
     }
-    const Time delay = seconds(static_cast<double>(out.operations) * sh_.options.seconds_per_operation);
+    const Time delay = seconds(static_cast<double>(out.operations) * options_.seconds_per_operation);
     rt_->schedule(delay, [this, sol = out.solution] {
       computing_ = false;
-      if (!cap_.departed) sh_.beliefs[static_cast<std::size_t>(self_)] = sol;
-      stats().plan_at = to_seconds(rt_->now());
+      if (!cap_.departed) held_ = sol;
+      stats_.plan_at = to_seconds(rt_->now());
       if (dirty_) plan();
     });
   }
 
-  ReplShared& sh_;
+  const ReplicatedOptions& options_;
   RobotId self_;
-  Runtime* rt_ = nullptr;
+  int roster_, team_size_;
+  double c_max_;
+  bool joins_late_;
+  Time change_at_;
+  NodeStats& stats_;
+  core::Scenario library_;
   capwire::Capability cap_;
+  Runtime* rt_ = nullptr;
   KnowledgeBase kb_;
-  std::size_t expected_ = 0;
+  PlanCache cache_;  // private: a robot re-planning on a knowledge base it has seen before
+  std::optional<core::TeamSolution> held_;
   int plans_ = 0;
   bool computing_ = false, dirty_ = false, rounds_finished_ = false;
 };
 
 }  // namespace
+
+std::unique_ptr<PlanningAgent> make_replicated_robot(const RobotKnowledge& knowledge, const ReplicatedOptions& options, int roster,
+                                                     bool joins_late, Time change_at, NodeStats& stats) {
+  return std::make_unique<ReplicatedRobot>(knowledge, options, roster, joins_late, change_at, stats);
+}
 
 PlanningResult run_replicated(const core::Problem& problem, const ReplicatedOptions& options,
                               const SimulatorOptions& sim_options, const TraceHook& trace) {
@@ -182,38 +184,46 @@ PlanningResult run_replicated(const core::Problem& problem, const ReplicatedOpti
     if (auto e = options.change->validate(problem.scenario()); !e.empty())
       throw std::invalid_argument("replicated options: " + e);
   }
-  ReplShared sh;
-  sh.problem = &problem;
-  sh.options = options;
-  sh.n = n;
-  sh.change_at = detail::change_time(options.change);
-  sh.truth = team_truth(problem.scenario(), options.change);
-  sh.stats.assign(static_cast<std::size_t>(n), {});
-  sh.beliefs.assign(static_cast<std::size_t>(n), std::nullopt);
+  const Time change_at = planning::change_time(options.change);
+  const int roster = planning::roster_size(n, options.change);
+  std::vector<NodeStats> stats(static_cast<std::size_t>(n));
 
   SimulatorOptions so = sim_options;
-  if (options.change && options.change->kind == TeamChangeKind::Join)
-    so.network.outages.push_back({options.change->robot, 0, sh.change_at});
+  const bool join = options.change && options.change->kind == TeamChangeKind::Join;
+  if (join) so.network.outages.push_back({options.change->robot, 0, change_at});
   Simulator sim(so);
   if (trace) sim.set_trace(trace);
-  std::vector<ReplicatedRobot*> robots;
-  for (int r = 0; r < n; ++r) robots.push_back(&sim.emplace_agent<ReplicatedRobot>(sh, r));
-  if (options.change && options.change->kind != TeamChangeKind::Join) {
-    const RobotId who = options.change->robot;
-    sim.events().schedule_at(sh.change_at, [&sim, &robots, who] {
-      if (sim.alive(who)) robots[static_cast<std::size_t>(who)]->change();
+  std::vector<PlanningAgent*> robots;
+  for (int r = 0; r < n; ++r) {
+    auto agent = make_replicated_robot(knowledge_of(problem, r), options, roster, join && options.change->robot == r, change_at,
+                                       stats[static_cast<std::size_t>(r)]);
+    robots.push_back(agent.get());
+    sim.add_agent(std::move(agent));
+  }
+  if (options.change && !join) {
+    const TeamChange c = *options.change;
+    sim.events().schedule_at(change_at, [&sim, &robots, c] {
+      if (sim.alive(c.robot)) robots[static_cast<std::size_t>(c.robot)]->change(c);
     });
   }
   sim.run();
   sim.stop();
 
+  std::vector<std::optional<Belief>> beliefs(static_cast<std::size_t>(n));
+  std::vector<bool> holds(static_cast<std::size_t>(n), false);
+  for (int r = 0; r < n; ++r) {
+    holds[static_cast<std::size_t>(r)] = robots[static_cast<std::size_t>(r)]->held().has_value();
+    if (sim.alive(r)) beliefs[static_cast<std::size_t>(r)] = robots[static_cast<std::size_t>(r)]->belief();
+  }
   PlanningResult result;
   result.method = "replicated";
   result.seed = sim_options.seed;
-  result.nodes = sh.stats;
-  result.consistency_messages = sh.consistency_messages;
-  result.consistency_bytes = sh.consistency_bytes;
-  detail::finish(result, problem, options.change, sh.beliefs, sim);
+  result.nodes = stats;
+  for (const auto& s : stats) {
+    result.consistency_messages += s.consistency_messages;
+    result.consistency_bytes += s.consistency_bytes;
+  }
+  planning::finish(result, problem, options.change, beliefs, holds, sim);
 
   // Disagreement among the robots that are alive and still in the team.
   std::vector<std::pair<core::TeamSolution, int>> groups;
@@ -221,7 +231,7 @@ PlanningResult run_replicated(const core::Problem& problem, const ReplicatedOpti
   for (int r = 0; r < n; ++r) {
     if (!sim.alive(r)) continue;
     if (options.change && options.change->kind == TeamChangeKind::Leave && options.change->robot == r) continue;
-    const auto& b = sh.beliefs[static_cast<std::size_t>(r)];
+    const auto& b = robots[static_cast<std::size_t>(r)]->held();
     ++voters;
     const core::TeamSolution held = b ? *b : core::TeamSolution{};
     auto it = std::find_if(groups.begin(), groups.end(), [&](const auto& g) { return g.first == held; });

@@ -6,8 +6,9 @@
 // knowledge after it planned makes it re-plan.
 //
 // Disagreement: after the run the robots' team solutions are compared (PlanningResult's
-// agreement / distinct_solutions / disagreeing_robots); the assembled team solution honours a
-// received item only when the provider's own plan has it too (knowledge_base.hpp assemble()).
+// agreement / distinct_solutions / disagreeing_robots); the team solution is assembled from
+// the robots' beliefs (belief.hpp): a received item counts only when the provider's own plan
+// has it too. Every robot is an actor (robot_knowledge.hpp) and searches on its own.
 //
 // Optional consistency round (`consistency_rounds` > 0): from the end of the collect window,
 // every robot broadcasts a digest of its knowledge base (capwire::Digest) `consistency_rounds`
@@ -36,12 +37,14 @@ struct ReplicatedOptions {
   int consistency_rounds = 0;    // 0 = no consistency round
   double digest_interval = 0.05; // s
   std::optional<TeamChange> change;
-  // Robots with the same knowledge base compute the same solution: reuse one search's result
-  // (operations and CPU time are still charged to every robot). Only a simulation shortcut.
-  bool share_identical_searches = true;
 
   std::string validate() const;  // empty when valid
 };
+
+// One robot of the protocol, built only from what it knows (see make_central_robot).
+// `joins_late`: it is deployed after the others (a joiner waits for the team to answer).
+std::unique_ptr<PlanningAgent> make_replicated_robot(const RobotKnowledge& knowledge, const ReplicatedOptions& options, int roster,
+                                                     bool joins_late, Time change_at, NodeStats& stats);
 
 // Throws std::invalid_argument for invalid options.
 PlanningResult run_replicated(const core::Problem& problem, const ReplicatedOptions& options,

@@ -4,11 +4,6 @@ asymtre_library(experiments INTERNAL
     cli.cpp
     demo.cpp
     generate.cpp
-    method_asymtre_d.cpp
-    method_central.cpp
-    method_params.cpp
-    method_protocols.cpp
-    methods.cpp
     report.cpp
     reproduce.cpp
     scenario_arg.cpp

@@ -15,9 +15,10 @@
 #include "asymtre/core/problem.hpp"
 #include "asymtre/core/scenario_io.hpp"
 #include "asymtre/core/validator.hpp"
+#include "asymtre/compare/method.hpp"
+#include "asymtre/distributed/trace.hpp"
 #include "asymtre/experiments/demo.hpp"
 #include "asymtre/experiments/generate.hpp"
-#include "asymtre/experiments/methods.hpp"
 #include "asymtre/experiments/reproduce.hpp"
 #include "asymtre/experiments/report.hpp"
 #include "asymtre/experiments/scenario_arg.hpp"
@@ -135,34 +136,54 @@ json parse_params(const std::vector<std::string>& items) {
   return params;
 }
 
+std::string unknown_method(const std::string& name) {
+  return "--method: unknown method \"" + name + "\"; the methods and their parameters (--param KEY=VALUE):\n" +
+         compare::builtin_methods().describe();
+}
+
 int cmd_solve(const std::string& source, const std::string& method_name, std::uint64_t seed,
-              const std::vector<std::string>& param_items, std::ostream& out) {
-  const MethodRegistry& registry = builtin_methods();
-  const Method* method = registry.find(method_name);
-  if (!method)
-    throw UsageError("--method: unknown method \"" + method_name + "\" (known: " +
-                     join(registry.names(), "none registered yet") + ")");
-  MethodOptions options;
-  options.seed = seed;
-  options.params = parse_params(param_items);
+              const std::vector<std::string>& param_items, const std::string& trace_path, std::ostream& out) {
+  const compare::Method* method = compare::builtin_methods().find(method_name);
+  if (!method) throw UsageError(unknown_method(method_name));
+  const json params = parse_params(param_items);
+  (void)method->params().validate(params, method->id());  // bad flags before any work
   const core::Problem problem = load_problem(source);
 
-  const MethodResult result = method->run(problem, options);
-  // The method never scores itself: core's validator and quality function do.
-  const core::Evaluation e = core::evaluate(problem, result.solution);
-  Json report = evaluation_json(problem, e);
-  write_json(out, Json{{"method", method->name},
+  compare::Trial trial;
+  trial.seed = seed;
+  std::ofstream trace_file;
+  if (!trace_path.empty()) {
+    if (!method->simulated()) throw UsageError("--trace: method " + method->id() + " sends no messages (it runs on no network)");
+    trace_file.open(trace_path, std::ios::binary);
+    if (!trace_file) throw UsageError("--trace: " + trace_path + ": cannot open for writing");
+    trial.trace = [&trace_file](const distributed::TraceEvent& e) { trace_file << distributed::to_jsonl(e) << "\n"; };
+  }
+  const compare::Result result = compare::run_method(*method, problem, params, trial);
+  if (trace_file.is_open()) {
+    trace_file.close();
+    if (!trace_file) throw UsageError("--trace: " + trace_path + ": write failed");
+  }
+  // The method never scores itself: run_method had core's validator and quality function do it.
+  const core::Evaluation& e = result.evaluation;
+  const Json report = evaluation_json(problem, e);
+  const json r = result.to_json(problem);
+  write_json(out, Json{{"method", method->id()},
                        {"scenario", problem.scenario().name},
                        {"seed", seed},
+                       {"status", r["status"]},
+                       {"reason", r["reason"]},
                        {"valid", e.valid},
                        {"violations", report["violations"]},
                        {"success", e.success},
                        {"solved", e.solved},
                        {"quality", e.quality},
+                       {"belief_mismatch", r["belief_mismatch"]},
+                       {"mismatched", r["mismatched"]},
                        {"robot_quality", report["robot_quality"]},
                        {"coalitions", report["coalitions"]},
-                       {"solution", core::to_json(problem.scenario(), result.solution)},
-                       {"stats", result.stats}});
+                       {"solution", core::to_json(problem.scenario(), result.summary.solution)},
+                       {"params", r["params"]},
+                       {"stats", r["stats"]}});
   return e.valid ? kExitOk : kExitInvalid;
 }
 
@@ -232,18 +253,19 @@ int run_cli(int argc, const char* const* argv, std::ostream& out, std::ostream& 
   for (auto* opt : {seed_opt, mix_opt, cost_opt, prob_opt}) opt->needs(random_opt);
   generate->add_option("-o,--output", output, "Output file (default: stdout)");
 
-  auto* solve = app.add_subcommand("solve", "Form coalitions with a method; prints {method, success, quality, solution, stats}");
+  auto* solve = app.add_subcommand("solve", "Form coalitions with a method; prints {method, status, success, quality, belief_mismatch, solution, stats}");
+  solve->footer("Methods (--method ID) and their parameters (--param KEY=VALUE):\n" + compare::builtin_methods().describe() +
+                "search and exact stop after budget_ms (default 10 s) and report status budget_exhausted then.");
   solve->add_option("scenario", scenario, scenario_help())->required();
-  solve->add_option("--method", method_name,
-                    "Method id (known: " + join(builtin_methods().names(), "none registered yet") + ")")->required();
+  solve->add_option("--method", method_name, "Method id (known: " + join(compare::builtin_methods().ids()) + "; see below)")->required();
   solve->add_option("--seed", seed, "Master seed of the trial (default 1)");
   solve->add_option("--param", params, "Method parameter KEY=VALUE (repeatable; VALUE as JSON when it parses)");
   std::string order, trace;
   solve->add_option("--order", order, "asymtre-d: start order of the robots, e.g. r3,r1,r2,r5,r4 (= --param order=...)");
-  solve->add_option("--trace", trace, "asymtre-d: write the JSONL message trace to FILE (= --param trace=...)");
+  solve->add_option("--trace", trace, "Simulated methods: write the JSONL message trace to FILE");
   std::string budget_ms, max_orderings;
-  solve->add_option("--budget-ms", budget_ms, "central, exact: wall-clock budget in ms (= --param budget_ms=...)");
-  solve->add_option("--max-orderings", max_orderings, "central: orderings to try at most (= --param max_orderings=...)");
+  solve->add_option("--budget-ms", budget_ms, "search, exact: wall-clock budget in ms (= --param budget_ms=...)");
+  solve->add_option("--max-orderings", max_orderings, "search: orderings to try at most (= --param max_orderings=...)");
 
   auto* reproduce = app.add_subcommand("reproduce", "ASyMTRe-D, Sec. IV.B/IV.C: the simple case over all 120 start orders (k = 1, 2) and Eq. 3");
   ReproduceOptions repro;
@@ -303,10 +325,9 @@ int run_cli(int argc, const char* const* argv, std::ostream& out, std::ostream& 
     }
     if (solve->parsed()) {
       if (!order.empty()) params.push_back("order=" + order);
-      if (!trace.empty()) params.push_back("trace=" + trace);
       if (!budget_ms.empty()) params.push_back("budget_ms=" + budget_ms);
       if (!max_orderings.empty()) params.push_back("max_orderings=" + max_orderings);
-      return cmd_solve(scenario, method_name, seed, params, out);
+      return cmd_solve(scenario, method_name, seed, params, trace, out);
     }
     if (demo->parsed()) return run_demo(out, demo_json);
     if (reproduce->parsed()) {

@@ -89,12 +89,14 @@ HarnessSpec small_spec(int copies) {
 
 TEST(Harness, EverySolutionValidAndLosslessCentralIsOptimal) {
   HarnessSpec spec = small_spec(1);
-  spec.central.search = centralized::AnytimeSearch::Options{};
+  for (auto& m : spec.methods)
+    if (m.method != "asymtre-d") m.params["operations"] = 1'000'000'000'000;  // run to proof
   const HarnessResult r = run_harness(spec);
   ASSERT_EQ(r.rows.size(), 1U * 4 * 4 * 2);
   ASSERT_TRUE(r.references[0].proven);
   for (const auto& row : r.rows) {
     EXPECT_TRUE(row.valid) << row.method << " " << row.fault << " " << row.seed;
+    if (row.fault == "none") EXPECT_EQ(row.belief_mismatch, 0) << row.method << " " << row.seed;
     if (row.fault == "none" && row.method != "asymtre-d") {
       ASSERT_TRUE(row.gap);
       EXPECT_NEAR(*row.gap, 0.0, 1e-9) << row.method;
@@ -141,8 +143,12 @@ TEST(Harness, ResultsDoNotDependOnThreadCount) {
 
 TEST(Harness, BadSpecsAreRejected) {
   HarnessSpec spec = small_spec(1);
-  spec.methods = {"telepathy"};
-  EXPECT_NE(spec.validate().find("unknown method \"telepathy\""), std::string::npos);
+  spec.methods = {{"telepathy", "telepathy", nlohmann::json::object()}};
+  EXPECT_NE(spec.validate().find("methods[0].method: unknown method \"telepathy\""), std::string::npos) << spec.validate();
+  spec.methods = {{"c", "central", {{"loss", 2}}}};
+  EXPECT_EQ(spec.validate(), "methods[0].params: --param loss: must be in [0.0, 1.0], got 2");
+  spec.methods = {{"c", "central", nlohmann::json::object()}, {"c", "replicated", nlohmann::json::object()}};
+  EXPECT_EQ(spec.validate(), "methods[1].label: \"c\" used twice");
   spec = small_spec(1);
   spec.faults[0].loss = 2.0;
   EXPECT_NE(spec.validate().find("loss"), std::string::npos);

@@ -1,7 +1,6 @@
 asymtre_test_suite(experiments
   SOURCES
     cli_test.cpp
-    methods_test.cpp
   DEPS asymtre::experiments)
 # The CLI tests run the real binary, as scripts and users do.
 add_dependencies(asymtre_experiments_tests asymtre)

@@ -11,11 +11,13 @@
 #include <string>
 #include <vector>
 
+#include <set>
+
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
 #include "asymtre/core/builtin_scenarios.hpp"
-#include "asymtre/experiments/methods.hpp"
+#include "asymtre/compare/method.hpp"
 
 namespace {
 
@@ -178,26 +180,43 @@ TEST_F(Cli, HelpAndVersionExitZeroOnStdout) {
   EXPECT_EQ(r.out.rfind("asymtre ", 0), 0u);
 }
 
-TEST_F(Cli, SolveUnknownMethodListsTheKnownOnes) {
-  const auto names = asymtre::experiments::builtin_methods().names();
-  std::string known;
-  for (const auto& n : names) known += (known.empty() ? "" : ", ") + n;
-  if (known.empty()) known = "none registered yet";
+TEST_F(Cli, SolveUnknownMethodListsEveryMethodWithItsParameters) {
   const Result r = run({"solve", "builtin:transport_simple", "--method", "foo"});
   EXPECT_EQ(r.code, 2);
   EXPECT_EQ(r.out, "");
-  EXPECT_EQ(r.err, "asymtre solve: --method: unknown method \"foo\" (known: " + known + ")\n");
+  EXPECT_EQ(r.err.rfind("asymtre solve: --method: unknown method \"foo\"; the methods and their parameters", 0), 0u) << r.err;
+  // DESIGN §1's ids and the search alone, each with its description and its parameters.
+  const auto ids = asymtre::compare::builtin_methods().ids();
+  EXPECT_EQ(ids, (std::vector<std::string>{"asymtre-d", "central", "replicated", "exact", "search"}));
+  for (const auto& id : ids) {
+    const auto* m = asymtre::compare::builtin_methods().find(id);
+    EXPECT_NE(r.err.find("  " + id + ": " + m->description() + "\n"), std::string::npos) << id;
+    for (const auto& p : m->params().specs()) EXPECT_NE(r.err.find(p.describe()), std::string::npos) << id << " " << p.name;
+  }
+  const Result help = run({"solve", "--help"});
+  EXPECT_EQ(help.code, 0);
+  for (const auto& id : ids) EXPECT_NE(help.out.find("  " + id + ": "), std::string::npos) << id;
+  EXPECT_NE(help.out.find("budget_ms (default 10 s)"), std::string::npos) << help.out;
 }
 
-TEST_F(Cli, SolveOutputOfEveryMethodFollowsTheContractAndChecksTheSame) {
-  for (const auto& method : asymtre::experiments::builtin_methods().names()) {
+TEST_F(Cli, SolveOutputOfEveryMethodHasOneShapeAndChecksTheSame) {
+  std::set<std::string> shape;
+  for (const auto& method : asymtre::compare::builtin_methods().ids()) {
     const Result r = run({"solve", "builtin:transport_simple", "--method", method, "--seed", "3"});
     ASSERT_EQ(r.code, 0) << method << ": " << r.err;
     const json j = json::parse(r.out);
-    for (const char* key : {"method", "success", "quality", "solution", "stats"})
+    for (const char* key : {"method", "status", "success", "quality", "belief_mismatch", "solution", "stats"})
       EXPECT_TRUE(j.contains(key)) << method << " lacks " << key;
+    std::set<std::string> keys;
+    for (const auto& [k, v] : j.items()) keys.insert(k);
+    if (shape.empty()) shape = keys;
+    EXPECT_EQ(keys, shape) << method;
     EXPECT_EQ(j["method"], method);
+    EXPECT_EQ(j["status"], "solved") << method;
+    EXPECT_EQ(j["belief_mismatch"], 0) << method;
     EXPECT_EQ(j["solution"]["robots"].size(), 5u) << method;
+    for (const char* key : {"time_to_solution", "messages", "bytes", "operations", "by_type", "robots", "maintenance"})
+      EXPECT_TRUE(j["stats"].contains(key)) << method << " stats lack " << key;
     // A `solve` result is accepted by `check`, from stdin, with the same score.
     const Result c = run({"check", "builtin:transport_simple", "-"}, r.out);
     ASSERT_EQ(c.code, 0) << method << ": " << c.err;
@@ -415,12 +434,20 @@ TEST_F(Cli, BadMethodParametersNameTheKey) {
       {{"--method", "asymtre-d", "--param", "loss=2"}, "--param loss: must be in [0.0, 1.0], got 2\n"},
       {{"--method", "asymtre-d", "--param", "simple_requests=1"}, "--param simple_requests: expected true or false, got 1\n"},
       {{"--method", "asymtre-d", "--order", "r1,r1,r2,r3,r4"}, "--param order: robot \"r1\" listed twice\n"},
+      {{"--method", "asymtre-d", "--param", "reply_timeout=0"}, "--param reply_timeout: must be in [0.001, 1000000.0], got 0\n"},
       {{"--method", "replicated", "--param", "jitter_us=-1"}, "--param jitter_us: must be in [0.0, 1000000000.0], got -1\n"},
       {{"--method", "replicated", "--param", "consistency_rounds=1.5"},
        "--param consistency_rounds: expected an integer in [0, 100], got 1.5\n"},
-      {{"--method", "central-protocol", "--param", "order=r1"}, "--param order: unknown parameter for central-protocol\n"},
-      {{"--method", "central", "--param", "symmetry=3"}, "--param symmetry: expected true or false, got 3\n"},
-      {{"--method", "exact", "--param", "nodes=0"}, "--param nodes: expected an integer >= 1, got 0\n"},
+      {{"--method", "replicated", "--param", "consistency_rounds=4294967296"},
+       "--param consistency_rounds: must be in [0, 100], got 4294967296\n"},
+      {{"--method", "central", "--param", "order=r1"},
+       "--param order: unknown parameter for central (known: operations, seconds_per_operation, collect_window, loss, jitter_us, "
+       "bandwidth_bps, station_node, retransmit_timeout, ack_timeout, max_retransmits)\n"},
+      {{"--method", "search", "--param", "symmetry=3"}, "--param symmetry: expected true or false, got 3\n"},
+      {{"--method", "exact", "--param", "nodes=0"}, "--param nodes: must be in [1, 2^63-1], got 0\n"},
+      {{"--method", "exact", "--param", "nodes=18446744073709551615"},
+       "--param nodes: expected an integer in [1, 2^63-1], got 18446744073709551615\n"},
+      {{"--method", "exact", "--trace", "t.jsonl"}, "asymtre solve: --trace: method exact sends no messages (it runs on no network)\n"},
   };
   for (const auto& [args, message] : cases) {
     std::vector<std::string> full{"solve", "builtin:transport_simple"};

@@ -1,0 +1,122 @@
+#include "asymtre/compare/method.hpp"
+
+#include <chrono>
+#include <stdexcept>
+
+namespace asymtre::compare {
+
+const char* to_string(Status status) {
+  switch (status) {
+    case Status::kSolved: return "solved";
+    case Status::kPartial: return "partial";
+    case Status::kFailed: return "failed";
+    case Status::kBudgetExhausted: return "budget_exhausted";
+    case Status::kInvalid: return "invalid";
+  }
+  return "?";
+}
+
+void MethodRegistry::add(std::unique_ptr<Method> method) {
+  if (!method || method->id().empty()) throw std::logic_error("MethodRegistry::add: a method needs an id");
+  if (find(method->id())) throw std::logic_error("MethodRegistry::add: duplicate method \"" + method->id() + "\"");
+  methods_.push_back(std::move(method));
+}
+
+const Method* MethodRegistry::find(const std::string& id) const {
+  for (const auto& m : methods_)
+    if (m->id() == id) return m.get();
+  return nullptr;
+}
+
+std::vector<std::string> MethodRegistry::ids() const {
+  std::vector<std::string> out;
+  for (const auto& m : methods_) out.push_back(m->id());
+  return out;
+}
+
+std::string MethodRegistry::describe() const {
+  std::string out;
+  for (const auto& m : methods_) {
+    out += "  " + m->id() + ": " + m->description() + "\n";
+    for (const auto& p : m->params().specs()) out += "      " + p.describe() + "\n";
+  }
+  return out;
+}
+
+namespace {
+
+nlohmann::json robot_ids(const core::Problem& p, const std::vector<core::RobotIdx>& robots) {
+  nlohmann::json out = nlohmann::json::array();
+  for (core::RobotIdx r : robots)
+    out.push_back(r >= 0 && r < p.size() ? nlohmann::json(p.scenario().team[static_cast<std::size_t>(r)].id) : nlohmann::json(r));
+  return out;
+}
+
+nlohmann::json figures_json(const core::Problem& p, const Figures& f) {
+  nlohmann::json j{{"time_to_solution", f.time_to_solution},
+                   {"wall_seconds", f.wall_seconds},
+                   {"cpu_seconds", f.cpu_seconds},
+                   {"messages", f.messages},
+                   {"bytes", f.bytes},
+                   {"mean_message_size", f.messages ? static_cast<double>(f.bytes) / static_cast<double>(f.messages) : 0.0},
+                   {"operations", f.operations},
+                   {"by_type", f.by_type},
+                   {"maintenance",
+                    {{"messages", f.maintenance_messages},
+                     {"bytes", f.maintenance_bytes},
+                     {"operations", f.maintenance_operations},
+                     {"emulated", f.maintenance_emulated}}}};
+  nlohmann::json robots = nlohmann::json::array();
+  for (std::size_t r = 0; r < f.robots.size(); ++r) {
+    const RobotFigures& x = f.robots[r];
+    robots.push_back({{"robot", r < p.scenario().team.size() ? nlohmann::json(p.scenario().team[r].id) : nlohmann::json(r)},
+                      {"messages", x.messages},
+                      {"bytes", x.bytes},
+                      {"received", x.received},
+                      {"operations", x.operations},
+                      {"solved_at", x.solved_at ? nlohmann::json(*x.solved_at) : nlohmann::json(nullptr)},
+                      {"believes_solved", x.believes_solved}});
+  }
+  j["robots"] = std::move(robots);
+  return j;
+}
+
+}  // namespace
+
+nlohmann::json Result::to_json(const core::Problem& problem) const {
+  nlohmann::json stats = figures_json(problem, summary.figures);
+  for (const auto& [k, v] : summary.details.items()) stats[k] = v;
+  return {{"method", method},
+          {"seed", seed},
+          {"status", to_string(status)},
+          {"reason", summary.reason},
+          {"valid", evaluation.valid},
+          {"success", evaluation.success},
+          {"solved", evaluation.solved},
+          {"quality", evaluation.quality},
+          {"belief_mismatch", belief_mismatch()},
+          {"mismatched", robot_ids(problem, summary.mismatched)},
+          {"params", params},
+          {"stats", std::move(stats)}};
+}
+
+Result run_method(const Method& method, const core::Problem& problem, const nlohmann::json& params, const Trial& trial) {
+  const Params p = method.params().validate(params, method.id());
+  Result r;
+  r.method = method.id();
+  r.seed = trial.seed;
+  r.params = p.json();
+  const auto t0 = std::chrono::steady_clock::now();
+  r.summary = method.solve(problem, p, trial);
+  r.summary.figures.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  // The method never scores itself.
+  r.evaluation = core::evaluate(problem, r.summary.solution);
+  if (!r.evaluation.valid) r.status = Status::kInvalid;
+  else if (r.summary.stopped_by_budget) r.status = Status::kBudgetExhausted;
+  else if (r.evaluation.success) r.status = Status::kSolved;
+  else if (r.evaluation.solved > 0) r.status = Status::kPartial;
+  else r.status = Status::kFailed;
+  return r;
+}
+
+}  // namespace asymtre::compare

@@ -1,0 +1,122 @@
+// The one method interface (DESIGN §1, §4a). Every way of forming coalitions — the ASyMTRe-D
+// negotiation, the central and replicated protocols on the simulated network, the anytime
+// search alone, the certified optimum — is a Method: it declares its parameters (params.hpp),
+// takes the prepared problem, validated parameters and the trial (seed, network and faults,
+// termination condition, trace hook), and returns one Summary. The registry is the only place
+// that knows which methods exist; the CLI and the harness both dispatch through it, so a new
+// method is one registration (builtin_methods.cpp).
+//
+// A method never judges its own result: run_method() hands the team solution to core's
+// validator and quality function and derives the status from that judgement.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "asymtre/centralized/termination.hpp"
+#include "asymtre/compare/params.hpp"
+#include "asymtre/core/problem.hpp"
+#include "asymtre/core/solution.hpp"
+#include "asymtre/core/validator.hpp"
+#include "asymtre/distributed/central_protocol.hpp"
+#include "asymtre/distributed/network.hpp"
+#include "asymtre/distributed/trace.hpp"
+
+namespace asymtre::compare {
+
+// What the trial gives every method alike (DESIGN §4a: same seed, network, faults).
+struct Trial {
+  std::uint64_t seed = 1;                        // master seed; every stream derives from it
+  distributed::NetworkOptions network;           // medium, loss, jitter, robot outages
+  std::optional<distributed::TeamChange> change; // a team change during the run (maintenance)
+  centralized::TerminationCondition termination; // the caller's budget (default: never)
+  distributed::TraceEventHook trace;             // every message event, typed (simulated methods)
+};
+
+enum class Status {
+  kSolved,           // valid, every robot solved
+  kPartial,          // valid, some robots solved
+  kFailed,           // valid, no robot solved
+  kBudgetExhausted,  // stopped by its budget before it finished (the result is its incumbent)
+  kInvalid,          // core's validator rejected the assembled solution
+};
+const char* to_string(Status status);
+
+struct RobotFigures {
+  std::uint64_t messages = 0, bytes = 0, received = 0, operations = 0;
+  std::optional<double> solved_at;  // virtual seconds when it held its final solution
+  bool believes_solved = false;
+};
+
+// Figures every method reports in the same units (zeros where a method has none).
+struct Figures {
+  double time_to_solution = 0.0;  // virtual seconds (simulated); wall seconds for search/exact
+  double wall_seconds = 0.0;      // real time of the whole solve() call
+  double cpu_seconds = 0.0;       // measured CPU time of the searches inside it
+  std::uint64_t messages = 0, bytes = 0, operations = 0;
+  nlohmann::json by_type = nlohmann::json::object();  // message kind -> {messages, bytes}
+  std::uint64_t maintenance_messages = 0, maintenance_bytes = 0, maintenance_operations = 0;
+  bool maintenance_emulated = false;  // maintenance figures come from an emulation, not a run
+  std::vector<RobotFigures> robots;   // per robot (empty for search/exact)
+};
+
+struct Summary {
+  core::TeamSolution solution;
+  bool stopped_by_budget = false;     // set by the method
+  std::string reason;                 // why it stopped / what happened, one line
+  std::vector<core::RobotIdx> believed_solved, mismatched;  // from the robots' beliefs
+  Figures figures;
+  nlohmann::json details = nlohmann::json::object();  // the method's own extra figures
+};
+
+class Method {
+ public:
+  virtual ~Method() = default;
+  virtual std::string id() const = 0;
+  virtual std::string description() const = 0;
+  virtual const ParamSet& params() const = 0;
+  // Runs on the simulated network (uses Trial::network and Trial::trace).
+  virtual bool simulated() const = 0;
+  // `params` has been validated against params(). Throws core::InputError for values that
+  // only the problem can reject (e.g. an unknown robot in a start order).
+  virtual Summary solve(const core::Problem& problem, const Params& params, const Trial& trial) const = 0;
+};
+
+class MethodRegistry {
+ public:
+  // Throws std::logic_error for an empty or duplicate id.
+  void add(std::unique_ptr<Method> method);
+  const Method* find(const std::string& id) const;  // nullptr when unknown
+  std::vector<std::string> ids() const;             // in registration order
+  // "id: description\n  param (type ...): doc\n..." for --help and unknown-method errors.
+  std::string describe() const;
+
+ private:
+  std::vector<std::unique_ptr<Method>> methods_;
+};
+
+const MethodRegistry& builtin_methods();
+
+// A method's summary judged by core: the status and the figures every report shares.
+struct Result {
+  std::string method;
+  std::uint64_t seed = 0;
+  Status status = Status::kFailed;
+  Summary summary;
+  core::Evaluation evaluation;
+  nlohmann::json params;  // the validated parameters, defaults filled in
+  int belief_mismatch() const { return static_cast<int>(summary.mismatched.size()); }
+  // {method, seed, status, reason, valid, success, solved, quality, belief_mismatch, mismatched,
+  //  stats: {figures..., details...}, params}
+  nlohmann::json to_json(const core::Problem& problem) const;
+};
+
+// Validates `params` (throws core::InputError naming the key), solves, judges with core.
+Result run_method(const Method& method, const core::Problem& problem, const nlohmann::json& params, const Trial& trial);
+
+}  // namespace asymtre::compare

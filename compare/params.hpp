@@ -1,0 +1,66 @@
+// Declared method parameters (in the spirit of OMPL's ParamSet): every parameter a method takes
+// has a name, a type, a default, a range and a one-line doc. A method declares them once; the
+// CLI's --param KEY=VALUE, `solve --help` and the harness all go through the declaration, so an
+// unknown key, a wrong type or an out-of-range value is an InputError naming the key
+// ("--param loss: must be in [0, 1], got 2"), never ignored or wrapped.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace asymtre::compare {
+
+enum class ParamType { Number, Integer, Boolean, String };
+const char* to_string(ParamType type);
+
+struct ParamSpec {
+  std::string name;
+  ParamType type = ParamType::Number;
+  nlohmann::json default_value;  // null: unset (the scenario's or the model's value applies)
+  double min = 0.0, max = 0.0;   // Number and Integer, inclusive
+  std::string doc;
+  std::string describe() const;  // "name (number in [0.0, 1.0], default 0): doc"
+  std::string range() const;     // "[0.0, 1.0]"; integers "[0, 100]"
+};
+
+// Values after validation: every declared key is present (its default, possibly null).
+class Params {
+ public:
+  Params() = default;
+  explicit Params(nlohmann::json values) : values_(std::move(values)) {}
+  bool has(const std::string& key) const;  // declared and not null
+  double number(const std::string& key) const;
+  std::int64_t integer(const std::string& key) const;
+  bool boolean(const std::string& key) const;
+  std::string string(const std::string& key) const;
+  const nlohmann::json& json() const { return values_; }
+
+ private:
+  const nlohmann::json& at(const std::string& key) const;
+  nlohmann::json values_ = nlohmann::json::object();
+};
+
+class ParamSet {
+ public:
+  ParamSet& number(std::string name, nlohmann::json default_value, double min, double max, std::string doc);
+  ParamSet& integer(std::string name, nlohmann::json default_value, std::int64_t min, std::int64_t max, std::string doc);
+  ParamSet& boolean(std::string name, nlohmann::json default_value, std::string doc);
+  ParamSet& string(std::string name, nlohmann::json default_value, std::string doc);
+  ParamSet& add(const ParamSet& other);  // appends other's declarations (shared groups)
+
+  // Throws core::InputError "--param KEY: ..." for an unknown key (naming `method`), a wrong
+  // type or a value out of range. Integers must be exact (no 1.5, no 2^32 wrap).
+  Params validate(const nlohmann::json& given, const std::string& method) const;
+  const std::vector<ParamSpec>& specs() const { return specs_; }
+  const ParamSpec* find(const std::string& name) const;
+  nlohmann::json to_json() const;  // [{name, type, default, min, max, doc}]
+
+ private:
+  ParamSet& declare(ParamSpec spec);
+  std::vector<ParamSpec> specs_;
+};
+
+}  // namespace asymtre::compare

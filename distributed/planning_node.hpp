@@ -1,0 +1,33 @@
+// Implementation details shared by the central and replicated protocols (not installed): the
+// counted send, a planning node's private search, the belief a held plan gives, and the result
+// assembly from the robots' beliefs.
+#pragma once
+
+#include <optional>
+#include <vector>
+
+#include "asymtre/distributed/belief.hpp"
+#include "asymtre/distributed/central_protocol.hpp"
+
+namespace asymtre::distributed::planning {
+
+// Counts one encoded message on `stats` (maintenance when sent at or after `change_at`) and
+// hands it to the runtime (to = kBroadcast broadcasts).
+void send_counted(Runtime& rt, RobotId to, const capwire::Message& m, NodeStats& stats, Time change_at);
+Time change_time(const std::optional<TeamChange>& change);
+
+// What robot `self` believes when it holds team plan `plan` (team indices).
+Belief belief_from_plan(const core::TeamSolution& plan, RobotId self);
+
+// The capability after a change the robot itself experiences (its sensor fails, it leaves).
+capwire::Capability changed_capability(const capwire::Capability& c, const TeamChange& change);
+
+// The deploy-time roster size (a robot that joins later is not on it).
+int roster_size(int n, const std::optional<TeamChange>& change);
+
+// Fills the result's solution, evaluation, belief figures and totals. `beliefs[r]` is robot
+// r's final report (nullopt: dead, departed, or holds no plan and believes nothing).
+void finish(PlanningResult& result, const core::Problem& problem, const std::optional<TeamChange>& change,
+            const std::vector<std::optional<Belief>>& beliefs, const std::vector<bool>& holds_plan, const Simulator& sim);
+
+}  // namespace asymtre::distributed::planning
