@@ -96,7 +96,9 @@ TEST(Harness, EverySolutionValidAndLosslessCentralIsOptimal) {
   ASSERT_TRUE(r.references[0].proven);
   for (const auto& row : r.rows) {
     EXPECT_TRUE(row.valid) << row.method << " " << row.fault << " " << row.seed;
-    if (row.fault == "none") EXPECT_EQ(row.belief_mismatch, 0) << row.method << " " << row.seed;
+    if (row.fault == "none") {
+      EXPECT_EQ(row.belief_mismatch, 0) << row.method << " " << row.seed;
+    }
     if (row.fault == "none" && row.method != "asymtre-d") {
       ASSERT_TRUE(row.gap);
       EXPECT_NEAR(*row.gap, 0.0, 1e-9) << row.method;
