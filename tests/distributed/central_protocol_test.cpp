@@ -1,5 +1,7 @@
 #include "asymtre/distributed/central_protocol.hpp"
 
+#include <set>
+
 #include <gtest/gtest.h>
 
 #include "asymtre/centralized/exact.hpp"
@@ -171,6 +173,127 @@ TEST(ReplicatedProtocol, RandomScenariosGiveValidSolutions) {
     const PlanningResult cen = run_central(p, CentralOptions{}, sim);
     EXPECT_TRUE(cen.evaluation.valid) << seed;
   }
+}
+
+}  // namespace
+}  // namespace asymtre::distributed
+
+namespace asymtre::distributed {
+namespace {
+
+TEST(RobotKnowledge, OwnModelIsTheRobotsRowsOfTheTeamModel) {
+  const core::Scenario base = core::parse_scenario(core::transport_simple_json());
+  core::RandomTeamOptions o;
+  o.n = 12;
+  o.seed = 5;
+  o.cost_jitter = 0.4;
+  o.probability_jitter = 0.2;
+  const core::Problem team(core::random_team(base, o));
+  for (int r = 0; r < team.size(); ++r) {
+    const RobotKnowledge k = knowledge_of(team, r);
+    ASSERT_EQ(k.validate(), "");
+    EXPECT_EQ(k.library.team.size(), 1u);  // nothing about the others
+    const core::Problem own = own_problem(k);
+    EXPECT_EQ(own.items(), team.items());
+    EXPECT_EQ(own.potential(0), team.potential(r)) << r;
+    EXPECT_EQ(own.c_max(), team.c_max());
+    for (int s = 0; s < static_cast<int>(base.schemas.size()); ++s) EXPECT_DOUBLE_EQ(own.utility(0, s), team.utility(r, s));
+    for (int sol = -1; sol < static_cast<int>(team.potential(r).size()); ++sol)
+      for (int item = 0; item < static_cast<int>(team.items().size()); ++item) {
+        const auto& a = own.service(0, sol, item);
+        const auto& b = team.service(r, sol, item);
+        ASSERT_EQ(a.has_value(), b.has_value());
+        if (a) EXPECT_DOUBLE_EQ(a->utility, b->utility);
+      }
+    EXPECT_EQ(own_capability(k), capability_of(team.scenario(), r));
+  }
+}
+
+// Agents put on a simulator by hand, built only from what their robots know, give what the
+// runner gives: nothing else reaches them.
+TEST(Actors, CentralAndReplicatedNodesBuiltFromTheirOwnKnowledgeOnly) {
+  const core::Problem p = simple(2);
+  const int n = p.size();
+  {
+    CentralOptions o;
+    Simulator sim(SimulatorOptions{});
+    std::vector<NodeStats> stats(static_cast<std::size_t>(n));
+    std::vector<PlanningAgent*> agents;
+    for (int r = 0; r < n; ++r) {
+      auto a = r == 0 ? make_central_base(knowledge_of(p, r), true, o, n, kForever, stats[0])
+                      : make_central_robot(knowledge_of(p, r), o, 0, kForever, stats[static_cast<std::size_t>(r)]);
+      agents.push_back(a.get());
+      sim.add_agent(std::move(a));
+    }
+    sim.run();
+    std::vector<std::optional<Belief>> beliefs;
+    for (auto* a : agents) beliefs.push_back(a->belief());
+    const TeamAssembly assembled = assemble_team(p, beliefs);
+    const PlanningResult r = run_central(p, o, SimulatorOptions{});
+    EXPECT_EQ(assembled.solution, r.solution);
+    EXPECT_TRUE(assembled.evaluation.success);
+    EXPECT_EQ(assembled.belief_mismatch(), 0);
+  }
+  {
+    ReplicatedOptions o;
+    Simulator sim(SimulatorOptions{});
+    std::vector<NodeStats> stats(static_cast<std::size_t>(n));
+    std::vector<PlanningAgent*> agents;
+    for (int r = 0; r < n; ++r) {
+      auto a = make_replicated_robot(knowledge_of(p, r), o, n, false, kForever, stats[static_cast<std::size_t>(r)]);
+      agents.push_back(a.get());
+      sim.add_agent(std::move(a));
+    }
+    sim.run();
+    std::vector<std::optional<Belief>> beliefs;
+    for (auto* a : agents) beliefs.push_back(a->belief());
+    const TeamAssembly assembled = assemble_team(p, beliefs);
+    EXPECT_EQ(assembled.solution, run_replicated(p, o, SimulatorOptions{}).solution);
+    EXPECT_TRUE(assembled.evaluation.success);
+    // Every robot searched on its own (no shared cache): each paid for a search.
+    for (const auto& s : stats) EXPECT_GT(s.operations, 0u);
+  }
+}
+
+// assemble_team: a receipt counts only when the provider believes it provides; failures
+// propagate down relay chains; believing robots that are failed are the mismatch.
+TEST(AssembleTeam, ReceiptsNeedTheProvidersBeliefAndPropagate) {
+  const core::Problem p = simple();
+  const PlanningResult r = run_central(p, unlimited_central(), SimulatorOptions{});
+  ASSERT_TRUE(r.evaluation.success);
+  std::vector<std::optional<Belief>> beliefs;
+  for (int x = 0; x < p.size(); ++x) {
+    Belief b;
+    b.own = r.solution.robots[static_cast<std::size_t>(x)];
+    for (int y = 0; y < p.size(); ++y)
+      for (const auto& rc : r.solution.robots[static_cast<std::size_t>(y)]->receive)
+        if (rc.from == x) b.provides.push_back({y, rc.item});
+    beliefs.push_back(b);
+  }
+  TeamAssembly all = assemble_team(p, beliefs);
+  EXPECT_EQ(all.solution, r.solution);
+  EXPECT_EQ(all.belief_mismatch(), 0);
+  // A helper that does not believe it helps: its receivers are failed, and they are the mismatch.
+  int helper = -1;
+  std::set<int> helped;
+  for (int y = 0; y < p.size(); ++y)
+    for (const auto& rc : r.solution.robots[static_cast<std::size_t>(y)]->receive) {
+      if (helper < 0) helper = rc.from;
+      if (rc.from == helper) helped.insert(y);
+    }
+  ASSERT_GE(helper, 0);
+  auto forgetful = beliefs;
+  forgetful[static_cast<std::size_t>(helper)]->provides.clear();
+  const TeamAssembly a = assemble_team(p, forgetful);
+  EXPECT_TRUE(a.evaluation.valid);
+  EXPECT_EQ(std::set<int>(a.mismatched.begin(), a.mismatched.end()), helped);
+  for (int y : helped) EXPECT_FALSE(a.solution.robots[static_cast<std::size_t>(y)]);
+  // A dead helper reports nothing: the same receivers fail, the helper is not a mismatch.
+  auto dead = beliefs;
+  dead[static_cast<std::size_t>(helper)].reset();
+  const TeamAssembly d = assemble_team(p, dead);
+  EXPECT_EQ(std::set<int>(d.mismatched.begin(), d.mismatched.end()), helped);
+  EXPECT_FALSE(d.solution.robots[static_cast<std::size_t>(helper)]);
 }
 
 }  // namespace
