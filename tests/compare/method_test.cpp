@@ -1,0 +1,196 @@
+#include "asymtre/compare/method.hpp"
+
+#include <stdexcept>
+
+#include <gtest/gtest.h>
+
+#include "asymtre/core/builtin_scenarios.hpp"
+#include "asymtre/core/generator.hpp"
+#include "asymtre/core/scenario_io.hpp"
+#include "tests/centralized/random_scenario.hpp"
+
+namespace asymtre::compare {
+namespace {
+
+using nlohmann::json;
+
+std::string input_error(const ParamSet& set, const json& given) {
+  try {
+    (void)set.validate(given, "m");
+  } catch (const core::InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(ParamSet, FillsDefaultsAndRejectsWhatIsNotDeclared) {
+  ParamSet s;
+  s.number("x", 0.5, 0, 1, "a fraction").integer("k", 3, 1, 10, "a count").boolean("b", nullptr, "a flag").string("o", nullptr, "text");
+  const Params p = s.validate(json{{"k", 7}}, "m");
+  EXPECT_EQ(p.number("x"), 0.5);
+  EXPECT_EQ(p.integer("k"), 7);
+  EXPECT_FALSE(p.has("b"));
+  EXPECT_THROW((void)p.boolean("b"), std::logic_error);  // unset: reading it is a bug
+  EXPECT_EQ(input_error(s, {{"y", 1}}), "--param y: unknown parameter for m (known: x, k, b, o)");
+  EXPECT_EQ(input_error(s, {{"x", 1.5}}), "--param x: must be in [0.0, 1.0], got 1.5");
+  EXPECT_EQ(input_error(s, {{"x", "a"}}), "--param x: expected a number, got \"a\"");
+  EXPECT_EQ(input_error(s, {{"k", 2.5}}), "--param k: expected an integer in [1, 10], got 2.5");
+  EXPECT_EQ(input_error(s, {{"k", 11}}), "--param k: must be in [1, 10], got 11");
+  EXPECT_EQ(input_error(s, {{"k", 18446744073709551615ULL}}), "--param k: expected an integer in [1, 10], got 18446744073709551615");
+  EXPECT_EQ(input_error(s, {{"b", 1}}), "--param b: expected true or false, got 1");
+  EXPECT_EQ(input_error(s, {{"o", 3}}), "--param o: expected a string, got 3");
+  EXPECT_EQ(input_error(s, {{"o", std::string(1000, 'z')}}), "");
+  // A long value is cut in the message.
+  const std::string long_msg = input_error(s, {{"x", std::string(1'000'000, 'q')}});
+  EXPECT_LT(long_msg.size(), 120u);
+  EXPECT_NE(long_msg.find("…"), std::string::npos);
+  EXPECT_THROW(s.number("x", 0, 0, 1, "again"), std::logic_error);
+}
+
+// A method that returns what it is told to, for the registry and the judgement.
+class Fake final : public Method {
+ public:
+  Fake(std::string id, std::function<Summary(const core::Problem&)> fn) : id_(std::move(id)), fn_(std::move(fn)) {}
+  std::string id() const override { return id_; }
+  std::string description() const override { return "fake " + id_; }
+  const ParamSet& params() const override { return params_; }
+  bool simulated() const override { return false; }
+  Summary solve(const core::Problem& p, const Params&, const Trial&) const override { return fn_(p); }
+
+ private:
+  std::string id_;
+  std::function<Summary(const core::Problem&)> fn_;
+  ParamSet params_;
+};
+
+core::Problem simple() { return core::Problem(core::parse_scenario(core::transport_simple_json())); }
+
+TEST(MethodRegistry, OneRegistrationPerMethod) {
+  MethodRegistry r;
+  auto failed = [](const core::Problem& p) { return Summary{core::TeamSolution::all_failed(p.size())}; };
+  r.add(std::make_unique<Fake>("zeta", failed));
+  r.add(std::make_unique<Fake>("alpha", failed));
+  EXPECT_EQ(r.ids(), (std::vector<std::string>{"zeta", "alpha"}));  // registration order
+  ASSERT_NE(r.find("alpha"), nullptr);
+  EXPECT_EQ(r.find("alpha")->description(), "fake alpha");
+  EXPECT_EQ(r.find("beta"), nullptr);
+  EXPECT_THROW(r.add(std::make_unique<Fake>("zeta", failed)), std::logic_error);
+  EXPECT_THROW(r.add(std::make_unique<Fake>("", failed)), std::logic_error);
+  EXPECT_NE(r.describe().find("  alpha: fake alpha\n"), std::string::npos);
+}
+
+TEST(RunMethod, StatusComesFromCoresJudgement) {
+  const core::Problem p = simple();
+  const Fake failed("f", [](const core::Problem& q) { return Summary{core::TeamSolution::all_failed(q.size())}; });
+  EXPECT_EQ(run_method(failed, p, json::object(), {}).status, Status::kFailed);
+  const Fake budget("b", [](const core::Problem& q) {
+    Summary s{core::TeamSolution::all_failed(q.size())};
+    s.stopped_by_budget = true;
+    return s;
+  });
+  EXPECT_EQ(run_method(budget, p, json::object(), {}).status, Status::kBudgetExhausted);
+  // A method that claims a robot runs a schema it does not have is judged invalid.
+  const Fake liar("l", [](const core::Problem& q) {
+    core::TeamSolution t = core::TeamSolution::all_failed(q.size());
+    t.robots[1] = core::Assignment{{q.scenario().find_schema("PS1"), q.scenario().find_schema("PS2"), q.scenario().find_schema("MS1")}, {}};
+    return Summary{t};
+  });
+  const Result r = run_method(liar, p, json::object(), {});
+  EXPECT_EQ(r.status, Status::kInvalid);
+  EXPECT_FALSE(r.evaluation.valid);
+  EXPECT_EQ(r.to_json(p)["status"], "invalid");
+  EXPECT_THROW((void)run_method(liar, p, json{{"x", 1}}, {}), core::InputError);
+}
+
+TEST(BuiltinMethods, TheIdsOfDesignSectionOneAndTheSearch) {
+  EXPECT_EQ(builtin_methods().ids(), (std::vector<std::string>{"asymtre-d", "central", "replicated", "exact", "search"}));
+  for (const auto& id : builtin_methods().ids()) {
+    const Method* m = builtin_methods().find(id);
+    EXPECT_EQ(m->simulated(), id != "exact" && id != "search") << id;
+    for (const auto& spec : m->params().specs()) EXPECT_FALSE(spec.doc.empty()) << id << " " << spec.name;
+  }
+}
+
+// Held-out style: random type libraries (tests/centralized/random_scenario.hpp) and jittered
+// random teams of the paper's types. Every method gives a solution core accepts, and without
+// faults no robot believes it is solved when it is not.
+TEST(BuiltinMethods, EveryMethodOnRandomScenariosIsValidWithoutBeliefMismatch) {
+  std::vector<core::Scenario> scenarios;
+  for (std::uint64_t seed = 1; seed <= 12; ++seed) scenarios.push_back(centralized::testing::random_scenario(seed));
+  const core::Scenario base = core::parse_scenario(core::transport_simple_json());
+  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+    core::RandomTeamOptions o;
+    o.n = 9;
+    o.seed = seed;
+    o.cost_jitter = 0.3;
+    o.probability_jitter = 0.1;
+    scenarios.push_back(core::random_team(base, o));
+  }
+  for (std::size_t i = 0; i < scenarios.size(); ++i) {
+    const core::Problem p(scenarios[i]);
+    const Result exact = run_method(*builtin_methods().find("exact"), p, json::object(), {});
+    ASSERT_EQ(exact.summary.details["proof"], "proven_optimal") << i;
+    for (const auto& id : builtin_methods().ids()) {
+      Trial t;
+      t.seed = 100 + i;
+      const Result r = run_method(*builtin_methods().find(id), p, json::object(), t);
+      EXPECT_TRUE(r.evaluation.valid) << id << " scenario " << i;
+      EXPECT_NE(r.status, Status::kInvalid) << id << " scenario " << i;
+      EXPECT_EQ(r.belief_mismatch(), 0) << id << " scenario " << i;
+      EXPECT_GE(core::compare(exact.evaluation, r.evaluation), 0) << id << " beats the proven optimum on scenario " << i;
+      bool needs_help = false;
+      for (int x = 0; x < p.size(); ++x) needs_help = needs_help || (!p.self_sufficient(x) && !p.potential(x).empty());
+      if (builtin_methods().find(id)->simulated() && (needs_help || id != std::string("asymtre-d")))
+        EXPECT_GT(r.summary.figures.messages, 0u) << id << " scenario " << i;
+    }
+  }
+}
+
+// Under 30 % loss a lost confirmation leaves robots believing they are helped: the framework
+// must show it (fixing it is the faults issue's job).
+TEST(BuiltinMethods, BeliefMismatchUnderLossIsCounted) {
+  const core::Problem p = simple();
+  int mismatched_runs = 0, successes = 0;
+  for (std::uint64_t seed = 1; seed <= 40; ++seed) {
+    Trial t;
+    t.seed = seed;
+    t.network.loss_probability = 0.3;
+    const Result r = run_method(*builtin_methods().find("asymtre-d"), p, json::object(), t);
+    EXPECT_TRUE(r.evaluation.valid) << seed;
+    const json j = r.to_json(p);
+    EXPECT_EQ(j["belief_mismatch"], j["mismatched"].size()) << seed;
+    // Every mismatched robot believes it is solved and is failed in the assembly.
+    for (core::RobotIdx m : r.summary.mismatched) {
+      EXPECT_FALSE(r.summary.solution.robots[static_cast<std::size_t>(m)]) << seed;
+      EXPECT_TRUE(r.summary.figures.robots[static_cast<std::size_t>(m)].believes_solved) << seed;
+    }
+    mismatched_runs += r.belief_mismatch() > 0 ? 1 : 0;
+    successes += r.evaluation.success ? 1 : 0;
+  }
+  EXPECT_GT(mismatched_runs, 0);
+  EXPECT_LT(successes, 40);
+  EXPECT_GE(successes + mismatched_runs, 40) << "every failed run here is a lost-message mismatch";
+}
+
+TEST(BuiltinMethods, SimulatedMethodsShareTheTrialsNetworkAndTrace) {
+  const core::Problem p = simple();
+  for (const auto& id : {"asymtre-d", "central", "replicated"}) {
+    Trial t;
+    std::size_t sends = 0, decoded = 0;
+    t.trace = [&](const distributed::TraceEvent& e) {
+      if (e.event != distributed::TraceKind::Send) return;
+      ++sends;
+      decoded += e.type.empty() ? 0 : 1;
+    };
+    const Result r = run_method(*builtin_methods().find(id), p, json::object(), t);
+    EXPECT_EQ(sends, r.summary.figures.messages) << id;
+    EXPECT_EQ(decoded, sends) << id << ": every message of every protocol decodes in the typed trace";
+    // The same loss for every method, from the trial: lossy runs lose messages.
+    t.network.loss_probability = 1.0;
+    const Result lost = run_method(*builtin_methods().find(id), p, json::object(), t);
+    EXPECT_EQ(lost.summary.details["network"]["deliveries"], 0) << id;
+  }
+}
+
+}  // namespace
+}  // namespace asymtre::compare
