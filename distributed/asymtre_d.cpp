@@ -11,59 +11,12 @@ namespace {
 
 using core::RobotIdx;
 
-// Turns the agents' beliefs into the team solution that actually works: a dead robot has
-// nothing; a received item counts only when the provider also counts the receiver (both sides
-// agree), is alive and can still provide it. Failures propagate down chains.
-core::TeamSolution assemble(const core::Problem& p, const std::vector<AsymtreDAgent*>& agents,
-                            const Simulator& sim) {
-  const int n = p.size();
-  std::vector<int> own(static_cast<std::size_t>(n), -1);
-  for (int r = 0; r < n; ++r)
-    if (sim.alive(r)) own[static_cast<std::size_t>(r)] = agents[static_cast<std::size_t>(r)]->own();
-  bool changed = true;
-  while (changed) {
-    changed = false;
-    for (int r = 0; r < n; ++r) {
-      const int k = own[static_cast<std::size_t>(r)];
-      if (k < 0) continue;
-      const auto& sol = p.potential(r)[static_cast<std::size_t>(k)];
-      const auto& prov = agents[static_cast<std::size_t>(r)]->providers();
-      bool ok = prov.size() == sol.receive.size();
-      for (std::size_t i = 0; ok && i < prov.size(); ++i) {
-        const RobotIdx h = prov[i];
-        ok = sim.alive(h) && agents[static_cast<std::size_t>(h)]->serves(r) &&
-             p.service(h, own[static_cast<std::size_t>(h)], sol.receive[i]).has_value();
-      }
-      if (!ok) {
-        own[static_cast<std::size_t>(r)] = -1;
-        changed = true;
-      }
-    }
-  }
-  core::TeamSolution t = core::TeamSolution::all_failed(n);
-  for (int r = 0; r < n; ++r)
-    if (own[static_cast<std::size_t>(r)] >= 0)
-      t.robots[static_cast<std::size_t>(r)] =
-          core::make_assignment(p, r, own[static_cast<std::size_t>(r)], agents[static_cast<std::size_t>(r)]->providers());
-  return t;
-}
-
-std::string trace_line(const TraceRecord& rec) {
-  nlohmann::json j;
-  j["t"] = rec.time;
-  j["event"] = to_string(rec.kind);
-  j["from"] = rec.from;
-  if (rec.kind == TraceKind::Send || rec.kind == TraceKind::Deliver || rec.kind == TraceKind::Drop) {
-    j["to"] = rec.to;
-    j["size"] = rec.size;
-    const wire::DecodeResult d = wire::decode(rec.bytes);
-    if (const wire::Message* m = wire::message_if(d)) {
-      j["type"] = wire::paper_tag(wire::kind_of(*m));
-      j["msg"] = wire::describe(*m);
-    }
-    if (rec.kind == TraceKind::Drop) j["reason"] = to_string(rec.reason);
-  }
-  return j.dump();
+// The robots' final reports: a dead robot reports nothing.
+std::vector<std::optional<Belief>> beliefs_of(const std::vector<AsymtreDAgent*>& agents, const Simulator& sim) {
+  std::vector<std::optional<Belief>> out(agents.size());
+  for (std::size_t r = 0; r < agents.size(); ++r)
+    if (sim.alive(static_cast<RobotId>(r))) out[r] = agents[r]->belief();
+  return out;
 }
 
 }  // namespace
@@ -111,6 +64,8 @@ nlohmann::json NegotiationResult::stats() const {
   j["by_type"] = std::move(by_type);
   j["rank_messages_per_round"] = rounds ? static_cast<double>(rank) / static_cast<double>(rounds) : 0.0;
   j["believed_solved"] = believed_solved;
+  j["belief_mismatch"] = belief_mismatch;
+  j["mismatched"] = mismatched;
   j["network"] = {{"deliveries", network.deliveries}, {"losses", network.losses},
                   {"dead_drops", network.dead_drops}, {"events", network.events_executed},
                   {"final_time", to_seconds(network.final_time)}};
@@ -130,6 +85,11 @@ nlohmann::json NegotiationResult::stats() const {
 
 NegotiationResult run_asymtre_d(const core::Problem& problem, const AsymtreDOptions& options,
                                 const SimulatorOptions& sim_options, const StartOrder& order, TraceSink* trace) {
+  return run_asymtre_d(problem, options, sim_options, order, trace ? jsonl_trace(*trace) : TraceHook{});
+}
+
+NegotiationResult run_asymtre_d(const core::Problem& problem, const AsymtreDOptions& options,
+                                const SimulatorOptions& sim_options, const StartOrder& order, const TraceHook& trace) {
   if (const std::string e = options.validate(); !e.empty()) throw std::invalid_argument(e);
   const int n = problem.size();
   std::vector<Time> delay(static_cast<std::size_t>(n), 0);
@@ -150,9 +110,10 @@ NegotiationResult run_asymtre_d(const core::Problem& problem, const AsymtreDOpti
   Simulator sim(sim_options);
   std::vector<AsymtreDAgent*> agents;
   for (int r = 0; r < n; ++r)
-    agents.push_back(&sim.emplace_agent<AsymtreDAgent>(problem, options, r, delay[static_cast<std::size_t>(r)],
+    agents.push_back(&sim.emplace_agent<AsymtreDAgent>(knowledge_of(problem, r), options,
+                                                      delay[static_cast<std::size_t>(r)],
                                                       res.robots[static_cast<std::size_t>(r)]));
-  if (trace) sim.set_trace([trace](const TraceRecord& rec) { trace->lines.push_back(trace_line(rec)); });
+  if (trace) sim.set_trace(trace);
   if (options.sequential_help) {
     NegotiationResult::Sequential seq;
     std::vector<char> served(static_cast<std::size_t>(n), 0);
@@ -160,8 +121,9 @@ NegotiationResult run_asymtre_d(const core::Problem& problem, const AsymtreDOpti
     seq.all_valid = true;
     for (Time k = 1;; ++k) {
       const SimulationSummary part = sim.run(RunLimits{k * exec - 1, UINT64_MAX, {}});
-      NegotiationResult::Wave w{to_seconds(sim.now()), assemble(problem, agents, sim), {}};
-      w.evaluation = core::evaluate(problem, w.solution);
+      TeamAssembly team = assemble_team(problem, beliefs_of(agents, sim));
+      if (k == 1) res.mismatched = team.mismatched;
+      NegotiationResult::Wave w{to_seconds(sim.now()), std::move(team.solution), std::move(team.evaluation)};
       seq.all_valid = seq.all_valid && w.evaluation.valid;
       for (int r = 0; r < n; ++r) {
         if (!w.solution.robots[static_cast<std::size_t>(r)] || served[static_cast<std::size_t>(r)]) continue;
@@ -180,12 +142,14 @@ NegotiationResult run_asymtre_d(const core::Problem& problem, const AsymtreDOpti
   }
   sim.stop();
   res.network = sim.summary();
-  for (int r = 0; r < n; ++r)
-    if (agents[static_cast<std::size_t>(r)]->own() >= 0 && sim.alive(r)) res.believed_solved.push_back(r);
+  TeamAssembly team = assemble_team(problem, beliefs_of(agents, sim));
+  res.believed_solved = team.believed_solved;
   if (!res.sequential) {
-    res.solution = assemble(problem, agents, sim);
-    res.evaluation = core::evaluate(problem, res.solution);
+    res.solution = std::move(team.solution);
+    res.evaluation = std::move(team.evaluation);
+    res.mismatched = std::move(team.mismatched);
   }
+  res.belief_mismatch = static_cast<int>(res.mismatched.size());
   for (const AgentStats& a : res.robots) {
     res.operations += a.operations;
     res.time_to_solution = std::max({res.time_to_solution, a.solved_at.value_or(0.0), a.failed_at.value_or(0.0)});

@@ -1,6 +1,7 @@
 // ASyMTRe-D (paper Sec. III.B): every robot negotiates for itself with Contract-Net-style
-// broadcasts and timeouts. The agent is a state machine over the Runtime interface only; the
-// team solution is assembled afterwards from the agents' final states and judged by core.
+// broadcasts and timeouts. Each agent is built from its robot's knowledge_of() only and is a
+// state machine over the Runtime interface; the team solution is assembled afterwards from the
+// agents' final beliefs with assemble_team() (belief.hpp) and judged by core.
 #pragma once
 
 #include <array>
@@ -16,8 +17,10 @@
 #include "asymtre/core/solution.hpp"
 #include "asymtre/core/validator.hpp"
 #include "asymtre/distributed/asymtre_d_agent.hpp"
+#include "asymtre/distributed/belief.hpp"
 #include "asymtre/distributed/runtime.hpp"
 #include "asymtre/distributed/simulator.hpp"
+#include "asymtre/distributed/trace.hpp"
 #include "asymtre/distributed/wire.hpp"
 
 namespace asymtre::distributed {
@@ -30,13 +33,17 @@ struct StartOrder {
 };
 
 struct NegotiationResult {
-  core::TeamSolution solution;       // assembled from final agent states (see assemble())
+  core::TeamSolution solution;       // assemble_team() of the robots' beliefs (dead: none)
   core::Evaluation evaluation;       // by core
   std::vector<AgentStats> robots;
   SimulationSummary network;
   double time_to_solution = 0.0;     // virtual seconds until the last robot settled
   std::uint64_t operations = 0;
   std::vector<int> believed_solved;  // robots that ended believing they had a solution
+  // Robots that believe they are solved but are failed in `solution` (DESIGN §4a), from the
+  // same assembly as `solution` (sequential help: the first wave).
+  int belief_mismatch = 0;
+  std::vector<int> mismatched;
   // Sequential help only: the configuration just before each round of releases (at multiples
   // of execution_time; a robot served in one round is still helped at the next snapshot).
   // `solution` is the first; robots first served in a later wave are listed with the time.
@@ -56,15 +63,16 @@ struct NegotiationResult {
   nlohmann::json stats() const;      // DESIGN §3 "stats" object
 };
 
-// Records every network event as one JSON line per message (virtual timestamps, decoded).
-struct TraceSink {
-  std::vector<std::string> lines;
-};
 
-// Runs one negotiation of the whole team on the simulator. Robots dead at the end count as
-// failed, and so does any robot whose provider ended dead or failed and can no longer provide.
+// Runs one negotiation of the whole team on the simulator. Robots dead at the end report no
+// belief and count as failed, and so does any robot whose provider does not believe it provides
+// the item, ended dead, or can no longer produce it (assemble_team's rules).
+// `trace` sees every network event (trace.hpp: typed_trace() decodes them).
 NegotiationResult run_asymtre_d(const core::Problem& problem, const AsymtreDOptions& options,
                                 const SimulatorOptions& sim, const StartOrder& order = {},
-                                TraceSink* trace = nullptr);
+                                const TraceHook& trace = nullptr);
+// The same, recording the trace as JSONL lines (trace.hpp to_jsonl()).
+NegotiationResult run_asymtre_d(const core::Problem& problem, const AsymtreDOptions& options,
+                                const SimulatorOptions& sim, const StartOrder& order, TraceSink* trace);
 
 }  // namespace asymtre::distributed

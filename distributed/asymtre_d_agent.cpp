@@ -1,5 +1,7 @@
 #include "asymtre/distributed/asymtre_d_agent.hpp"
 
+#include "asymtre/core/coalition.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -7,7 +9,6 @@
 namespace asymtre::distributed {
 
 namespace {
-using core::RobotIdx;
 constexpr double kTie = 1e-9;  // utilities closer than this are equal (ties go FCFS)
 std::size_t kind_index(wire::MessageKind k) { return static_cast<std::size_t>(k) - 1; }
 }  // namespace
@@ -22,10 +23,11 @@ std::string AsymtreDOptions::validate() const {
   return {};
 }
 
-AsymtreDAgent::AsymtreDAgent(const core::Problem& problem, const AsymtreDOptions& options, core::RobotIdx self,
-                             Time start_delay, AgentStats& stats)
-    : p_(problem), options_(options), self_(self), start_delay_(start_delay), stats_(stats) {
-  const core::Timeouts& t = problem.scenario().parameters.timeouts;
+AsymtreDAgent::AsymtreDAgent(const RobotKnowledge& knowledge, const AsymtreDOptions& options, Time start_delay,
+                             AgentStats& stats)
+    : model_(own_problem(knowledge)), options_(options), self_(knowledge.self), start_delay_(start_delay), stats_(stats) {
+  if (const std::string e = knowledge.validate(); !e.empty()) throw std::invalid_argument("knowledge." + e);
+  const core::Timeouts& t = model_.scenario().parameters.timeouts;
   reply_ = seconds(options.reply_timeout.value_or(t.reply));
   window_ = seconds(options.request_window.value_or(t.request_window));
   confirmation_ = seconds(options.confirmation_timeout.value_or(t.confirmation));
@@ -33,8 +35,16 @@ AsymtreDAgent::AsymtreDAgent(const core::Problem& problem, const AsymtreDOptions
   execution_ = seconds(options.execution_time);
   // Items this robot could ever ask for: the union over its potential solutions.
   std::set<int> items;
-  for (const auto& sol : p_.potential(self_)) items.insert(sol.receive.begin(), sol.receive.end());
+  for (const auto& sol : model_.potential(kMe)) items.insert(sol.receive.begin(), sol.receive.end());
   wanted_.assign(items.begin(), items.end());
+}
+
+Belief AsymtreDAgent::belief() const {
+  Belief b;
+  if (own_ >= 0) b.own = core::make_assignment(model_, kMe, own_, providers_);  // providers_: team ids
+  for (const auto& [r, items] : receivers_)
+    for (const core::ReceivedItem& it : items) b.provides.push_back({r, it});
+  return b;
 }
 
 // Every robot keeps the helps graph it has heard about: confirmations and cancellations are
@@ -45,27 +55,34 @@ void AsymtreDAgent::observe(const wire::Message& m) {
   } else if (const auto* a = std::get_if<wire::Cancellation>(&m)) {
     view_.erase({a->from, a->to});
     view_.erase({a->to, a->from});
+  } else if (const auto* e = std::get_if<wire::HelpEnded>(&m)) {
+    view_.erase({e->from, e->to});
+    view_.erase({e->to, e->from});
   }
 }
 
 // Size of the coalition this robot and `robots` would form together (one weakly connected
 // component of the helps graph as this robot knows it).
-int AsymtreDAgent::merged_size(const std::set<core::RobotIdx>& robots) const {
-  std::set<core::RobotIdx> seen(robots.begin(), robots.end());
-  seen.insert(self_);
-  std::vector<core::RobotIdx> stack(seen.begin(), seen.end());
-  while (!stack.empty()) {
-    const core::RobotIdx x = stack.back();
-    stack.pop_back();
-    for (const auto& [a, b] : view_) {
-      const core::RobotIdx y = a == x ? b : (b == x ? a : -1);
-      if (y >= 0 && seen.insert(y).second) stack.push_back(y);
-    }
-  }
-  return static_cast<int>(seen.size());
+int AsymtreDAgent::merged_size(const std::set<RobotId>& robots) const {
+  return core::merged_coalition_size(view_, robots, self_);
 }
 
-const std::optional<core::Service>& AsymtreDAgent::service(int item) const { return p_.service(self_, completed_ ? -1 : own_, item); }
+bool AsymtreDAgent::within_coalition_cap(const std::set<RobotId>& with) const {
+  const auto& cap = model_.scenario().parameters.max_coalition_size;
+  return !cap || merged_size(with) <= *cap;
+}
+
+// Whether adding `helper` to the helpers `joined` so far keeps the coalition within the cap.
+bool AsymtreDAgent::fits_cap(const std::set<RobotId>& joined, RobotId helper) const {
+  if (!model_.scenario().parameters.max_coalition_size || joined.count(helper)) return true;
+  std::set<RobotId> with = joined;
+  with.insert(helper);
+  return within_coalition_cap(with);
+}
+
+const std::optional<core::Service>& AsymtreDAgent::service(int item) const {
+  return model_.service(kMe, completed_ ? -1 : own_, item);
+}
 
 void AsymtreDAgent::start(Runtime& rt) {
   rt_ = &rt;
@@ -82,15 +99,27 @@ void AsymtreDAgent::on_revive(Runtime& rt) {
 
 void AsymtreDAgent::on_message(RobotId from, std::span<const std::uint8_t> bytes) {
   ++stats_.received;
-  if (phase_ == Phase::Requesting) ++stats_.rank_messages;
-  // Most traffic is broadcast replies meant for other robots; handle() ignores those, so they
+  if (phase_ == Phase::ComplexRequesting) ++stats_.rank_messages;
+  // Most traffic is broadcast replies meant for other robots; the handlers ignore those, so they
   // need no decoding (counted above all the same).
   if (const auto to = wire::peek_reply_addressee(bytes); to && *to != self_) return;
   const wire::DecodeResult r = wire::decode(bytes);
   const wire::Message* m = wire::message_if(r);
   if (!m) return;  // malformed bytes from the network are ignored, never trusted
   if (std::visit([&](const auto& msg) { return msg.from == from; }, *m)) observe(*m);
-  std::visit([&](const auto& msg) { handle(from, msg); }, *m);
+  std::visit(
+      [&](const auto& msg) {
+        using T = std::decay_t<decltype(msg)>;
+        if constexpr (std::is_same_v<T, wire::SimpleRequest>) serve_simple_request(from, msg);
+        else if constexpr (std::is_same_v<T, wire::ComplexRequest>) serve_complex_request(from, msg);
+        else if constexpr (std::is_same_v<T, wire::SimpleReply>) collect_pn(from, msg);
+        else if constexpr (std::is_same_v<T, wire::ComplexReply>) collect_offer(from, msg);
+        else if constexpr (std::is_same_v<T, wire::Confirmation>) on_confirmation(from, msg);
+        else if constexpr (std::is_same_v<T, wire::Cancellation>) on_cancellation(from, msg);
+        else if constexpr (std::is_same_v<T, wire::HelpEnded>) on_help_ended(from, msg);
+        else static_assert(sizeof(T) == 0, "message kind without a handler");
+      },
+      *m);
 }
 
 void AsymtreDAgent::reset() {
@@ -99,8 +128,10 @@ void AsymtreDAgent::reset() {
   completed_ = false;
   providers_.clear();
   receivers_.clear();
+  requests_.clear();
   view_.clear();
   holds_.clear();
+  helping_.clear();  // the runtime dropped their timers with the robot
   offers_.clear();
   responders_.clear();
   timer_ = kNoTimer;
@@ -122,19 +153,21 @@ void AsymtreDAgent::send(wire::Message m, std::optional<RobotId> to) {
 std::vector<wire::Item> AsymtreDAgent::request_items() const {
   std::vector<wire::Item> out;
   for (int i : wanted_) {
-    const core::ReceivedItem& it = p_.items()[static_cast<std::size_t>(i)];
+    const core::ReceivedItem& it = model_.items()[static_cast<std::size_t>(i)];
     out.push_back({static_cast<std::uint32_t>(it.info), static_cast<std::uint32_t>(it.sent),
                    static_cast<std::uint32_t>(it.via)});
   }
   return out;
 }
 
+// ---- Step 1: make request ---------------------------------------------------------------------
+
 void AsymtreDAgent::begin() {
   timer_ = kNoTimer;
-  if (p_.self_sufficient(self_)) {
+  if (model_.self_sufficient(kMe)) {
     // Non-super-additive setting: a robot that can do the task alone asks for nothing.
     ++stats_.operations;
-    settle_solved(p_.best_local(self_), {});
+    settle_solved(model_.best_local(kMe), {});
     return;
   }
   if (wanted_.empty()) {  // no potential solution at all
@@ -143,47 +176,59 @@ void AsymtreDAgent::begin() {
   }
   window_end_ = rt_->now() + window_;
   if (options_.simple_requests)
-    probe();
+    make_simple_request();
   else
-    request();
+    make_complex_request();
 }
 
-void AsymtreDAgent::probe() {
-  phase_ = Phase::Probing;
+void AsymtreDAgent::make_simple_request() {
+  phase_ = Phase::SimpleRequesting;
   responders_.clear();
   round_ = next_round_++;
   send(wire::SimpleRequest{self_, round_, request_items()});
-  timer_ = rt_->schedule(reply_, [this] { after_probe(); });
+  timer_ = rt_->schedule(reply_, [this] { after_simple_replies(); });
 }
 
-void AsymtreDAgent::after_probe() {
+void AsymtreDAgent::collect_pn(RobotId from, const wire::SimpleReply& m) {
+  if (m.to == self_ && m.from == from && phase_ == Phase::SimpleRequesting && m.request_id == round_)
+    responders_.insert(from);
+}
+
+void AsymtreDAgent::after_simple_replies() {
   timer_ = kNoTimer;
   const auto pn = static_cast<Time>(responders_.size());
   if (pn == 0) {
-    retry_or_fail([this] { probe(); });
+    repeat_or_fail([this] { make_simple_request(); });
     return;
   }
   // Robots with fewer potential helpers ask first: they have fewer chances.
-  phase_ = Phase::PnWait;
+  phase_ = Phase::PriorityWait;
   timer_ = rt_->schedule(pn * pn_wait_, [this] {
     timer_ = kNoTimer;
     // The request window (Table III: repeat requests, then report failure) counts from the
     // first complex request, so a long priority wait in a large team does not use it up.
     window_end_ = rt_->now() + window_;
-    request();
+    make_complex_request();
   });
 }
 
-void AsymtreDAgent::request() {
-  phase_ = Phase::Requesting;
+void AsymtreDAgent::make_complex_request() {
+  phase_ = Phase::ComplexRequesting;
   offers_.clear();
   round_ = next_round_++;
   ++stats_.rounds;
   send(wire::ComplexRequest{self_, round_, request_items()});
-  timer_ = rt_->schedule(reply_, [this] { rank(); });
+  timer_ = rt_->schedule(reply_, [this] { rank_and_confirm(); });
 }
 
-void AsymtreDAgent::retry_or_fail(const std::function<void()>& again) {
+void AsymtreDAgent::collect_offer(RobotId from, const wire::ComplexReply& m) {
+  if (m.to != self_ || m.from != from || phase_ != Phase::ComplexRequesting || m.request_id != round_) return;
+  if (m.item >= wanted_.size() || !std::isfinite(m.utility)) return;
+  ++stats_.replies;
+  offers_.push_back({from, wanted_[m.item], static_cast<double>(m.utility), arrivals_++});
+}
+
+void AsymtreDAgent::repeat_or_fail(const std::function<void()>& again) {
   if (rt_->now() + reply_ > window_end_) {
     settle_failed();
     return;
@@ -191,115 +236,18 @@ void AsymtreDAgent::retry_or_fail(const std::function<void()>& again) {
   again();
 }
 
-void AsymtreDAgent::rank() {
-  timer_ = kNoTimer;
-  const auto& sols = p_.potential(self_);
-  const auto& cap = p_.scenario().parameters.max_coalition_size;
-  int best = -1;
-  double best_u = 0.0;
-  std::uint64_t best_last = 0;
-  std::vector<const Offer*> best_pick;
-  for (std::size_t k = 0; k < sols.size(); ++k) {
-    const auto& s = sols[k];
-    if (s.local()) continue;
-    double u = p_.local_utility(self_, static_cast<int>(k));
-    ++stats_.operations;
-    std::uint64_t last = 0;
-    std::vector<const Offer*> pick;
-    std::set<RobotIdx> joined;  // helpers picked so far, for the coalition-size cap
-    for (int item : s.receive) {
-      const Offer* top = nullptr;
-      for (const Offer& o : offers_) {
-        if (o.item != item) continue;
-        ++stats_.operations;
-        if (top && o.utility <= top->utility + kTie) continue;  // earlier arrival wins ties
-        if (cap && !joined.count(o.from)) {
-          std::set<RobotIdx> with = joined;
-          with.insert(o.from);
-          if (merged_size(with) > *cap) continue;
-        }
-        top = &o;
-      }
-      if (!top) break;
-      pick.push_back(top);
-      joined.insert(top->from);
-      u += top->utility;
-      last = std::max(last, top->arrival);
-    }
-    if (pick.size() != s.receive.size()) continue;
-    if (best < 0 || u > best_u + kTie || (u > best_u - kTie && last < best_last)) {
-      best = static_cast<int>(k);
-      best_u = u;
-      best_last = last;
-      best_pick = std::move(pick);
-    }
-  }
-  std::set<RobotIdx> repliers;
-  for (const Offer& o : offers_) repliers.insert(o.from);
-  if (best < 0) {
-    for (RobotIdx h : repliers) send(wire::Cancellation{self_, h, round_, 0});
-    offers_.clear();
-    retry_or_fail([this] { request(); });
-    return;
-  }
-  std::vector<RobotIdx> prov;
-  std::set<RobotIdx> chosen;
-  for (const Offer* o : best_pick) {
-    prov.push_back(o->from);
-    chosen.insert(o->from);
-    send(wire::Confirmation{self_, o->from, round_, position_of(o->item)});
-  }
-  // Releases the others at once; the broadcast confirmations release them too (Sec. III.B).
-  for (RobotIdx h : repliers)
-    if (!chosen.count(h)) send(wire::Cancellation{self_, h, round_, 0});
-  offers_.clear();
-  settle_solved(best, std::move(prov));
-}
+// ---- Step 2: serve request and submit help ----------------------------------------------------
 
-std::uint32_t AsymtreDAgent::position_of(int item) const {
-  return static_cast<std::uint32_t>(std::find(wanted_.begin(), wanted_.end(), item) - wanted_.begin());
-}
-
-void AsymtreDAgent::settle_solved(int k, std::vector<RobotIdx> prov) {
-  phase_ = Phase::Solved;
-  own_ = k;
-  providers_ = std::move(prov);
-  stats_.solved_at = secs();
-}
-
-void AsymtreDAgent::settle_failed() {
-  phase_ = Phase::Failed;
-  own_ = -1;
-  providers_.clear();
-  stats_.failed_at = secs();
-}
-
-void AsymtreDAgent::lose_solution() {
-  for (RobotIdx h : providers_) send(wire::Cancellation{self_, h, round_, 0});
-  for (const auto& [r, _] : receivers_) send(wire::Cancellation{self_, r, 0, 0});
-  receivers_.clear();
-  for (const auto& [r, h] : holds_) {
-    rt_->cancel(h.expiry);
-    send(wire::Cancellation{self_, r, h.round, 0});
-  }
-  holds_.clear();
-  own_ = -1;
-  providers_.clear();
-  stats_.solved_at.reset();
-  window_end_ = rt_->now() + window_;
-  request();
-}
-
-bool AsymtreDAgent::has_capacity_for(RobotIdx r) const {
+bool AsymtreDAgent::has_capacity_for(RobotId r) const {
   if (receivers_.count(r) || holds_.count(r)) return true;
-  return static_cast<int>(receivers_.size() + holds_.size()) < p_.scenario().parameters.max_to_help;
+  return static_cast<int>(receivers_.size() + holds_.size()) < model_.scenario().parameters.max_to_help;
 }
 
 int AsymtreDAgent::item_index(const wire::Item& it) const {
-  return p_.find_item({static_cast<int>(it.info), static_cast<int>(it.sent), static_cast<int>(it.cs)});
+  return model_.find_item({static_cast<int>(it.info), static_cast<int>(it.sent), static_cast<int>(it.cs)});
 }
 
-void AsymtreDAgent::handle(RobotId from, const wire::SimpleRequest& m) {
+void AsymtreDAgent::serve_simple_request(RobotId from, const wire::SimpleRequest& m) {
   if (m.from != from || from == self_ || !serving() || !has_capacity_for(from)) return;
   for (std::uint32_t i = 0; i < m.items.size(); ++i) {
     const int item = item_index(m.items[i]);
@@ -310,11 +258,14 @@ void AsymtreDAgent::handle(RobotId from, const wire::SimpleRequest& m) {
   }
 }
 
-void AsymtreDAgent::handle(RobotId from, const wire::ComplexRequest& m) {
+void AsymtreDAgent::serve_complex_request(RobotId from, const wire::ComplexRequest& m) {
   if (m.from != from || from == self_ || !serving() || !has_capacity_for(from)) return;
+  Request& req = requests_[from];
+  req = {m.request_id, {}};
   Hold h{m.request_id, {}, kNoTimer};
   for (std::uint32_t i = 0; i < m.items.size(); ++i) {
     const int item = item_index(m.items[i]);
+    req.items.push_back(item >= 0 ? std::optional(model_.items()[static_cast<std::size_t>(item)]) : std::nullopt);
     if (item < 0) continue;
     ++stats_.operations;  // utility of the service (Eq. 2)
     const auto& sv = service(item);
@@ -328,18 +279,15 @@ void AsymtreDAgent::handle(RobotId from, const wire::ComplexRequest& m) {
   holds_[from] = std::move(h);
 }
 
-void AsymtreDAgent::handle(RobotId from, const wire::SimpleReply& m) {
-  if (m.to == self_ && m.from == from && phase_ == Phase::Probing && m.request_id == round_) responders_.insert(from);
+// What position `position` of `from`'s request `round` asked for; nullopt when it does not know.
+std::optional<core::ReceivedItem> AsymtreDAgent::requested_item(RobotId from, std::uint32_t round,
+                                                                std::uint32_t position) const {
+  const auto it = requests_.find(from);
+  if (it == requests_.end() || it->second.round != round || position >= it->second.items.size()) return std::nullopt;
+  return it->second.items[position];
 }
 
-void AsymtreDAgent::handle(RobotId from, const wire::ComplexReply& m) {
-  if (m.to != self_ || m.from != from || phase_ != Phase::Requesting || m.request_id != round_) return;
-  if (m.item >= wanted_.size() || !std::isfinite(m.utility)) return;
-  ++stats_.replies;
-  offers_.push_back({from, wanted_[m.item], static_cast<double>(m.utility), arrivals_++});
-}
-
-void AsymtreDAgent::handle(RobotId from, const wire::Confirmation& m) {
+void AsymtreDAgent::on_confirmation(RobotId from, const wire::Confirmation& m) {
   if (m.from != from) return;
   auto it = holds_.find(from);
   if (m.to != self_) {
@@ -351,49 +299,35 @@ void AsymtreDAgent::handle(RobotId from, const wire::Confirmation& m) {
     return;
   }
   const bool held = it != holds_.end() && it->second.round == m.request_id;
-  const auto& cap = p_.scenario().parameters.max_coalition_size;
-  const bool fits = !cap || merged_size({self_, from}) <= *cap;
-  if (fits && serving() && (held || has_capacity_for(from))) {
-    release(from);
-    receivers_[from].insert(m.item);
-    if (options_.sequential_help)
-      rt_->schedule(execution_, [this, from] { finish_helping(from); });
-  } else {
-    release(from);
+  const bool fits = within_coalition_cap({self_, from});
+  const auto item = requested_item(from, m.request_id, m.item);
+  const bool honour = fits && item && serving() && (held || has_capacity_for(from));  // before the release
+  release(from);
+  if (honour)
+    commit(from, m.request_id, *item);
+  else
     send(wire::Cancellation{self_, from, m.request_id, m.item});  // cannot honour it
-  }
 }
 
-void AsymtreDAgent::handle(RobotId from, const wire::Cancellation& m) {
-  if (m.from != from || m.to != self_) {
-    // Overheard release of a helper: a robot that failed may try again (sequential help).
-    if (options_.sequential_help && m.item == kHelpEnded && phase_ == Phase::Failed && receivers_.empty()) begin();
-    return;
-  }
-  if (m.item == kHelpEnded) {  // sequential help: the task is done, nothing was withdrawn
-    // What it had only through that help is gone: from now on it serves like a robot
-    // without a solution of its own.
-    if (phase_ == Phase::Solved && !stats_.completed_at) stats_.completed_at = secs();
-    completed_ = true;
-    return;
-  }
-  if (holds_.count(from)) release(from);
-  receivers_.erase(from);
-  if (phase_ == Phase::Requesting && m.request_id == round_)
-    std::erase_if(offers_, [from](const Offer& o) { return o.from == from; });
-  // A provider withdrew its help.
-  if (phase_ == Phase::Solved && std::find(providers_.begin(), providers_.end(), from) != providers_.end())
-    lose_solution();
+void AsymtreDAgent::commit(RobotId r, std::uint32_t round, const core::ReceivedItem& item) {
+  receivers_[r].insert(item);
+  if (!options_.sequential_help) return;
+  // One timer per receiver and help session: a receiver confirmed again in a new round (after
+  // a release) gets a fresh execution time, not the rest of the old one.
+  auto h = helping_.find(r);
+  if (h != helping_.end() && h->second.round == round) return;  // another item of the same session
+  if (h != helping_.end()) rt_->cancel(h->second.timer);
+  helping_[r] = {round, rt_->schedule(execution_, [this, r] { finish_helping(r); })};
 }
 
-void AsymtreDAgent::release(RobotIdx r) {
+void AsymtreDAgent::release(RobotId r) {
   auto it = holds_.find(r);
   if (it == holds_.end()) return;
   rt_->cancel(it->second.expiry);
   holds_.erase(it);
 }
 
-void AsymtreDAgent::expire(RobotIdx r) {
+void AsymtreDAgent::expire(RobotId r) {
   auto it = holds_.find(r);
   if (it == holds_.end()) return;
   const std::uint32_t round = it->second.round;
@@ -401,9 +335,163 @@ void AsymtreDAgent::expire(RobotIdx r) {
   send(wire::Cancellation{self_, r, round, 0});
 }
 
-void AsymtreDAgent::finish_helping(RobotIdx r) {
+// The receiver is no longer served (it released this helper, or this helper withdrew).
+void AsymtreDAgent::stop_helping(RobotId r) {
+  receivers_.erase(r);
+  if (auto h = helping_.find(r); h != helping_.end()) {
+    rt_->cancel(h->second.timer);
+    helping_.erase(h);
+  }
+}
+
+// Sequential help: the execution time is over; failed robots may try again.
+void AsymtreDAgent::finish_helping(RobotId r) {
+  const auto h = helping_.find(r);
+  if (h == helping_.end()) return;
+  const std::uint32_t round = h->second.round;
+  helping_.erase(h);
   if (!receivers_.erase(r)) return;
-  send(wire::Cancellation{self_, r, 0, kHelpEnded});  // failed robots may try again
+  send(wire::HelpEnded{self_, r, round});
+}
+
+// ---- Step 3: rank and confirm help ------------------------------------------------------------
+
+// Higher utility wins; offers are scanned in arrival order, so a tie keeps the earlier one.
+bool AsymtreDAgent::better_offer(const Offer& o, const Offer& top) { return o.utility > top.utility + kTie; }
+
+// Higher total utility wins; a tie goes to the solution whose picks all arrived earliest.
+bool AsymtreDAgent::better_candidate(const Candidate& c, const Candidate& best) {
+  return c.utility > best.utility + kTie || (c.utility > best.utility - kTie && c.last_arrival < best.last_arrival);
+}
+
+// The best offer for `item` whose helper keeps the coalition within the cap, given the helpers
+// `joined` so far for this solution.
+const AsymtreDAgent::Offer* AsymtreDAgent::best_offer(int item, const std::set<RobotId>& joined) const {
+  const Offer* top = nullptr;
+  for (const Offer& o : offers_) {
+    if (o.item != item) continue;
+    ++stats_.operations;
+    if (top && !better_offer(o, *top)) continue;
+    if (!fits_cap(joined, o.from)) continue;
+    top = &o;
+  }
+  return top;
+}
+
+// Ranking for one potential solution: the best offer per received item; nullopt when an item
+// has none.
+std::optional<AsymtreDAgent::Candidate> AsymtreDAgent::rank_solution(int solution) const {
+  const core::PotentialSolution& s = model_.potential(kMe)[static_cast<std::size_t>(solution)];
+  Candidate c{solution, model_.local_utility(kMe, solution), 0, {}};
+  ++stats_.operations;
+  std::set<RobotId> joined;  // helpers picked so far, for the coalition-size cap
+  for (int item : s.receive) {
+    const Offer* top = best_offer(item, joined);
+    if (!top) return std::nullopt;
+    c.picks.push_back(top);
+    joined.insert(top->from);
+    c.utility += top->utility;
+    c.last_arrival = std::max(c.last_arrival, top->arrival);
+  }
+  return c;
+}
+
+std::optional<AsymtreDAgent::Candidate> AsymtreDAgent::rank() const {
+  std::optional<Candidate> best;
+  const auto& sols = model_.potential(kMe);
+  for (std::size_t k = 0; k < sols.size(); ++k) {
+    if (sols[k].local()) continue;
+    std::optional<Candidate> c = rank_solution(static_cast<int>(k));
+    if (c && (!best || better_candidate(*c, *best))) best = std::move(c);
+  }
+  return best;
+}
+
+void AsymtreDAgent::rank_and_confirm() {
+  timer_ = kNoTimer;
+  const std::optional<Candidate> best = rank();
+  std::set<RobotId> repliers;
+  for (const Offer& o : offers_) repliers.insert(o.from);
+  if (!best) {
+    for (RobotId h : repliers) send(wire::Cancellation{self_, h, round_, 0});
+    offers_.clear();
+    repeat_or_fail([this] { make_complex_request(); });
+    return;
+  }
+  std::vector<RobotId> prov;
+  std::set<RobotId> chosen;
+  for (const Offer* o : best->picks) {
+    prov.push_back(o->from);
+    chosen.insert(o->from);
+    send(wire::Confirmation{self_, o->from, round_, position_of(o->item)});
+  }
+  // Releases the others at once; the broadcast confirmations release them too (Sec. III.B).
+  for (RobotId h : repliers)
+    if (!chosen.count(h)) send(wire::Cancellation{self_, h, round_, 0});
+  offers_.clear();
+  settle_solved(best->solution, std::move(prov));
+}
+
+std::uint32_t AsymtreDAgent::position_of(int item) const {
+  return static_cast<std::uint32_t>(std::find(wanted_.begin(), wanted_.end(), item) - wanted_.begin());
+}
+
+void AsymtreDAgent::settle_solved(int k, std::vector<RobotId> prov) {
+  phase_ = Phase::Solved;
+  own_ = k;
+  providers_ = std::move(prov);
+  stats_.solved_at = secs();
+}
+
+void AsymtreDAgent::settle_failed() {
+  phase_ = Phase::Failed;
+  own_ = -1;
+  providers_.clear();
+  stats_.failed_at = secs();
+}
+
+// ---- Withdrawals ------------------------------------------------------------------------------
+
+void AsymtreDAgent::on_cancellation(RobotId from, const wire::Cancellation& m) {
+  if (m.from != from || m.to != self_) return;
+  if (holds_.count(from)) release(from);
+  stop_helping(from);
+  if (phase_ == Phase::ComplexRequesting && m.request_id == round_)
+    std::erase_if(offers_, [from](const Offer& o) { return o.from == from; });
+  // A provider withdrew its help.
+  if (phase_ == Phase::Solved && std::find(providers_.begin(), providers_.end(), from) != providers_.end())
+    lose_solution();
+}
+
+void AsymtreDAgent::on_help_ended(RobotId from, const wire::HelpEnded& m) {
+  if (m.from != from) return;
+  if (m.to != self_) {
+    // Overheard: a helper is free again, so a robot that failed may try again.
+    if (options_.sequential_help && phase_ == Phase::Failed && receivers_.empty()) begin();
+    return;
+  }
+  // The task is done, nothing was withdrawn. What it had only through that help is gone: from
+  // now on it serves like a robot without a solution of its own.
+  if (phase_ == Phase::Solved && !stats_.completed_at) stats_.completed_at = secs();
+  completed_ = true;
+}
+
+void AsymtreDAgent::lose_solution() {
+  for (RobotId h : providers_) send(wire::Cancellation{self_, h, round_, 0});
+  for (const auto& [r, _] : receivers_) send(wire::Cancellation{self_, r, 0, 0});
+  receivers_.clear();
+  for (const auto& [r, h] : helping_) rt_->cancel(h.timer);
+  helping_.clear();
+  for (const auto& [r, h] : holds_) {
+    rt_->cancel(h.expiry);
+    send(wire::Cancellation{self_, r, h.round, 0});
+  }
+  holds_.clear();
+  own_ = -1;
+  providers_.clear();
+  stats_.solved_at.reset();
+  window_end_ = rt_->now() + window_;
+  make_complex_request();
 }
 
 }  // namespace asymtre::distributed

@@ -1,8 +1,14 @@
 // The ASyMTRe-D negotiation agent (paper Sec. III.B) as a state machine over the Runtime
-// interface: make request (simple requests to count potential helpers pn, a wait proportional
-// to pn, complex requests), serve request and submit help (first come first served, capacity
-// max_to_help held until confirmed, released or timed out), rank and confirm help (best utility,
-// ties first come first served; broadcast confirmations release the other helpers).
+// interface, in the paper's three steps:
+//  1. make request: simple requests to count potential helpers pn, a wait proportional to pn,
+//     then complex requests, repeated every t until the request window ends (report failure);
+//  2. serve request and submit help: first come first served, a capacity of max_to_help held
+//     per requester until it confirms, releases or the confirmation timeout runs out;
+//  3. rank and confirm help: the best offer per item, the coalition-size cap, then the best
+//     solution by utility with ties to the earliest arrival; confirmations are broadcast, so
+//     the helpers not chosen are released.
+// The agent is an actor (DESIGN §4a): it is built from its RobotKnowledge only and keeps its own
+// one-robot model (index 0 there is itself); on the wire it is knowledge.self.
 #pragma once
 
 #include <array>
@@ -16,6 +22,8 @@
 #include <vector>
 
 #include "asymtre/core/problem.hpp"
+#include "asymtre/distributed/belief.hpp"
+#include "asymtre/distributed/robot_knowledge.hpp"
 #include "asymtre/distributed/runtime.hpp"
 #include "asymtre/distributed/wire.hpp"
 
@@ -38,11 +46,10 @@ struct AsymtreDOptions {
   std::string validate() const;  // empty when valid, else "field: problem"
 };
 
-inline constexpr std::size_t kMessageKinds = 6;
-// Cancellation item marking "my help has ended" (sequential help), as opposed to a release.
-inline constexpr std::uint32_t kHelpEnded = 0xffff;
+// Every wire::MessageKind (the paper's six and HelpEnded), indexed by kind - 1.
+inline constexpr std::size_t kMessageKinds = 7;
 
-// Per-robot figures.
+// Per-robot figures: the agent's measurement sink. It only writes them; nothing reads them back.
 struct AgentStats {
   std::array<std::uint64_t, kMessageKinds> sent{};   // by wire::MessageKind - 1
   std::array<std::uint64_t, kMessageKinds> bytes{};  // bytes sent by kind
@@ -59,76 +66,118 @@ struct AgentStats {
 
 class AsymtreDAgent final : public Agent {
  public:
-  // Reads only robot `self`'s rows of the model. Starts negotiating `start_delay` after start.
-  AsymtreDAgent(const core::Problem& problem, const AsymtreDOptions& options, core::RobotIdx self,
-                Time start_delay, AgentStats& stats);
+  // Knows only what its robot is programmed with; max_to_help, the coalition cap and the
+  // default timeouts come from knowledge.library.parameters. Starts `start_delay` after start.
+  AsymtreDAgent(const RobotKnowledge& knowledge, const AsymtreDOptions& options, Time start_delay,
+                AgentStats& stats);
 
   void start(Runtime& rt) override;
   void on_revive(Runtime& rt) override;
   void on_message(RobotId from, std::span<const std::uint8_t> bytes) override;
 
   // Final state.
-  int own() const { return own_; }  // potential-solution index, -1 = none
-  const std::vector<core::RobotIdx>& providers() const { return providers_; }  // per item
-  bool serves(core::RobotIdx r) const { return receivers_.count(r) != 0; }
+  RobotId self() const { return self_; }
+  int own() const { return own_; }  // potential-solution index in its own model, -1 = none
+  const std::vector<RobotId>& providers() const { return providers_; }  // per item, team ids
+  bool serves(RobotId r) const { return receivers_.count(r) != 0; }
   bool failed() const { return phase_ == Phase::Failed; }
   // Items this robot asks for, in request order (wire item positions index this list).
   const std::vector<int>& wanted() const { return wanted_; }
+  // What it believes at this moment: its assignment (receipts name providers by team id) and
+  // every (receiver, item) it believes it provides.
+  Belief belief() const;
 
  private:
-  enum class Phase { Idle, Probing, PnWait, Requesting, Solved, Failed };
+  enum class Phase {
+    Idle,
+    SimpleRequesting,   // step 1: simple requests out, counting potential helpers pn
+    PriorityWait,       // step 1: waiting pn * pn_wait before the complex requests
+    ComplexRequesting,  // step 1: complex requests out; offers collected for step 3
+    Solved,
+    Failed,
+  };
   struct Offer {
-    core::RobotIdx from;
-    int item;  // scenario item index
+    RobotId from;
+    int item;  // index into the model's items()
     double utility;
     std::uint64_t arrival;  // FCFS order
+  };
+  // Step 3: the offers picked for one potential solution.
+  struct Candidate {
+    int solution = -1;
+    double utility = 0.0;
+    std::uint64_t last_arrival = 0;  // latest arrival among its picks (FCFS between solutions)
+    std::vector<const Offer*> picks;  // per received item
+  };
+  // Step 2: a requester's latest complex request, kept to know what a confirmation refers to.
+  struct Request {
+    std::uint32_t round = 0;
+    std::vector<std::optional<core::ReceivedItem>> items;  // by position; nullopt: not a model item
   };
   struct Hold {
     std::uint32_t round;
     std::set<std::uint32_t> offered;  // request item positions still open
     TimerId expiry;
   };
+  struct Help {  // sequential help: the timer that ends the help to one receiver
+    std::uint32_t round;
+    TimerId timer;
+  };
 
   void reset();
   void send(wire::Message m, std::optional<RobotId> to = std::nullopt);
   std::vector<wire::Item> request_items() const;
   double secs() const { return to_seconds(rt_->now()); }
-
-  // requester side
-  void begin();
-  void probe();
-  void after_probe();
-  void request();
-  void retry_or_fail(const std::function<void()>& again);
-  void rank();
-  std::uint32_t position_of(int item) const;
-  void settle_solved(int k, std::vector<core::RobotIdx> prov);
-  void settle_failed();
-  void lose_solution();
-
   void observe(const wire::Message& m);
-  int merged_size(const std::set<core::RobotIdx>& robots) const;  // with self
+  int merged_size(const std::set<RobotId>& robots) const;  // with self
+  bool within_coalition_cap(const std::set<RobotId>& with) const;
+  bool fits_cap(const std::set<RobotId>& joined, RobotId helper) const;
 
-  // helper side
+  // Step 1: make request (requester side).
+  void begin();
+  void make_simple_request();
+  void after_simple_replies();
+  void make_complex_request();
+  void repeat_or_fail(const std::function<void()>& again);
+  void collect_pn(RobotId from, const wire::SimpleReply& m);
+  void collect_offer(RobotId from, const wire::ComplexReply& m);
+
+  // Step 2: serve request and submit help (helper side).
   bool serving() const { return phase_ == Phase::Solved || phase_ == Phase::Failed; }
-  bool has_capacity_for(core::RobotIdx r) const;
+  bool has_capacity_for(RobotId r) const;
   int item_index(const wire::Item& it) const;
   const std::optional<core::Service>& service(int item) const;
-  void release(core::RobotIdx r);
-  void expire(core::RobotIdx r);
-  void finish_helping(core::RobotIdx r);
+  void serve_simple_request(RobotId from, const wire::SimpleRequest& m);
+  void serve_complex_request(RobotId from, const wire::ComplexRequest& m);
+  void on_confirmation(RobotId from, const wire::Confirmation& m);
+  std::optional<core::ReceivedItem> requested_item(RobotId from, std::uint32_t round, std::uint32_t position) const;
+  void commit(RobotId r, std::uint32_t round, const core::ReceivedItem& item);
+  void release(RobotId r);
+  void expire(RobotId r);
+  void stop_helping(RobotId r);
+  void finish_helping(RobotId r);
 
-  void handle(RobotId from, const wire::SimpleRequest& m);
-  void handle(RobotId from, const wire::ComplexRequest& m);
-  void handle(RobotId from, const wire::SimpleReply& m);
-  void handle(RobotId from, const wire::ComplexReply& m);
-  void handle(RobotId from, const wire::Confirmation& m);
-  void handle(RobotId from, const wire::Cancellation& m);
+  // Step 3: rank and confirm help (requester side).
+  void rank_and_confirm();
+  std::optional<Candidate> rank() const;
+  std::optional<Candidate> rank_solution(int solution) const;
+  const Offer* best_offer(int item, const std::set<RobotId>& joined) const;
+  static bool better_offer(const Offer& o, const Offer& top);
+  static bool better_candidate(const Candidate& c, const Candidate& best);
+  std::uint32_t position_of(int item) const;
+  void settle_solved(int k, std::vector<RobotId> prov);
+  void settle_failed();
 
-  const core::Problem& p_;
+  // Withdrawals.
+  void on_cancellation(RobotId from, const wire::Cancellation& m);
+  void on_help_ended(RobotId from, const wire::HelpEnded& m);
+  void lose_solution();
+
+  static constexpr core::RobotIdx kMe = 0;  // this robot in model_
+  const core::Problem model_;  // own_problem(knowledge): its parameters are the library's
   AsymtreDOptions options_;
   Time reply_, window_, confirmation_, pn_wait_, execution_;
-  core::RobotIdx self_;
+  RobotId self_;
   Time start_delay_;
   AgentStats& stats_;
   Runtime* rt_ = nullptr;
@@ -137,12 +186,14 @@ class AsymtreDAgent final : public Agent {
   Phase phase_ = Phase::Idle;
   int own_ = -1;
   bool completed_ = false;  // sequential help: its helpers have finished
-  std::vector<core::RobotIdx> providers_;
-  std::map<core::RobotIdx, std::set<std::uint32_t>> receivers_;
-  std::map<core::RobotIdx, Hold> holds_;
+  std::vector<RobotId> providers_;
+  std::map<RobotId, std::set<core::ReceivedItem>> receivers_;  // confirmed: what it provides to whom
+  std::map<RobotId, Request> requests_;
+  std::map<RobotId, Hold> holds_;
+  std::map<RobotId, Help> helping_;
   std::vector<Offer> offers_;
-  std::set<core::RobotIdx> responders_;
-  std::set<std::pair<core::RobotIdx, core::RobotIdx>> view_;  // (provider, receiver) heard of
+  std::set<RobotId> responders_;
+  std::set<std::pair<RobotId, RobotId>> view_;  // (provider, receiver) heard of
   std::uint32_t round_ = 0, next_round_ = 1;
   std::uint64_t arrivals_ = 0;
   Time window_end_ = 0;

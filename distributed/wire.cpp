@@ -100,6 +100,7 @@ MessageKind kind_of(const Message& message) {
         else if constexpr (std::is_same_v<T, ComplexReply>) return MessageKind::ComplexReply;
         else if constexpr (std::is_same_v<T, Confirmation>) return MessageKind::Confirmation;
         else if constexpr (std::is_same_v<T, Cancellation>) return MessageKind::Cancellation;
+        else if constexpr (std::is_same_v<T, HelpEnded>) return MessageKind::HelpEnded;
         else static_assert(kAlwaysFalse<T>, "message kind without a number");
       },
       message);
@@ -113,6 +114,7 @@ std::string_view kind_name(MessageKind kind) {
     case MessageKind::ComplexReply: return "ComplexReply";
     case MessageKind::Confirmation: return "Confirmation";
     case MessageKind::Cancellation: return "Cancellation";
+    case MessageKind::HelpEnded: return "HelpEnded";
   }
   return "unknown";
 }
@@ -125,6 +127,7 @@ std::string_view paper_tag(MessageKind kind) {
     case MessageKind::ComplexReply: return "H2";
     case MessageKind::Confirmation: return "C";
     case MessageKind::Cancellation: return "A";
+    case MessageKind::HelpEnded: return "E";
   }
   return "?";
 }
@@ -139,6 +142,10 @@ Bytes encode(const Message& message) {
         using T = std::decay_t<decltype(m)>;
         if constexpr (std::is_same_v<T, SimpleRequest> || std::is_same_v<T, ComplexRequest>) {
           put_request(out, m);
+        } else if constexpr (std::is_same_v<T, HelpEnded>) {
+          put_robot(out, m.from);
+          put_robot(out, m.to);
+          put_varint(out, m.request_id);
         } else {
           put_reply(out, m);
           if constexpr (std::is_same_v<T, ComplexReply>) {
@@ -173,6 +180,14 @@ DecodeResult decode(std::span<const std::uint8_t> bytes) {
     }
     case MessageKind::Confirmation: message = get_reply<Confirmation>(in); break;
     case MessageKind::Cancellation: message = get_reply<Cancellation>(in); break;
+    case MessageKind::HelpEnded: {
+      HelpEnded m;
+      m.from = in.robot("from");
+      m.to = in.robot("to");
+      m.request_id = in.u32("request_id");
+      message = m;
+      break;
+    }
     default: {
       char buf[48];
       std::snprintf(buf, sizeof buf, "unknown message kind 0x%02x", static_cast<unsigned>(bytes[1]));
@@ -212,6 +227,8 @@ std::string describe(const Message& message) {
                  std::to_string(m.items[i].cs) + ")";
           }
           s += "]";
+        } else if constexpr (std::is_same_v<T, HelpEnded>) {
+          s += ",to=" + std::to_string(m.to) + ",request=" + std::to_string(m.request_id);
         } else {
           s += ",to=" + std::to_string(m.to) + ",request=" + std::to_string(m.request_id) +
                ",item=" + std::to_string(m.item);

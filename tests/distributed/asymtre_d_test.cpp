@@ -92,7 +92,7 @@ class ProtocolStep : public ::testing::Test {
   }
   AsymtreDAgent& real(AsymtreDOptions o = {}) {
     stats_.emplace_back();
-    return sim_->emplace_agent<AsymtreDAgent>(*problem_, o, sim_->size(), 0, stats_.back());
+    return sim_->emplace_agent<AsymtreDAgent>(knowledge_of(*problem_, sim_->size()), o, 0, stats_.back());
   }
   ScriptedPeer& peer(std::vector<ScriptedPeer::Step> script = {}) {
     stats_.emplace_back();
@@ -529,6 +529,175 @@ TEST(SequentialHelp, FailedRobotsAreServedAfterAHelperIsReleased) {
   }
   EXPECT_EQ(failed_first, 21);  // the same 21 orders that fail without sequential help
   EXPECT_EQ(served_later, 21);
+}
+
+}  // namespace
+}  // namespace asymtre::distributed
+
+namespace asymtre::distributed {
+namespace {
+
+// ---- actors and their beliefs -------------------------------------------------------------------
+
+// Sequential help: a receiver released and confirmed again (or confirmed again in a new round
+// after a lost release) gets a full execution time from the new confirmation; the timer of the
+// first help must not cut it off.
+TEST_F(ProtocolStep, SequentialHelpTimerRestartsWhenTheReceiverIsConfirmedAgain) {
+  for (const bool released : {true, false}) {
+    team({"IV", "II"}, 1);
+    AsymtreDOptions o;
+    o.sequential_help = true;
+    o.execution_time = 30.0;
+    AsymtreDAgent& iv = real(o);
+    std::vector<ScriptedPeer::Step> script{{0, wire::ComplexRequest{1, 1, {item("F1", "F2")}}, std::nullopt},
+                                           {seconds(0.5), wire::Confirmation{1, 0, 1, 0}, std::nullopt},
+                                           {seconds(6.0), wire::ComplexRequest{1, 2, {item("F1", "F2")}}, std::nullopt},
+                                           {seconds(6.5), wire::Confirmation{1, 0, 2, 0}, std::nullopt}};
+    if (released) script.push_back({seconds(5.0), wire::Cancellation{1, 0, 1, 0}, std::nullopt});
+    ScriptedPeer& ii = peer(std::move(script));
+    sim_->run(RunLimits{seconds(35.0), UINT64_MAX, {}});
+    EXPECT_TRUE(iv.serves(1)) << "released " << released;  // the first help's end (30.5 s) is gone
+    EXPECT_TRUE(ii.got<wire::HelpEnded>().empty()) << "released " << released;
+    sim_->run();
+    const auto ended = ii.got<wire::HelpEnded>();
+    ASSERT_EQ(ended.size(), 1u) << "released " << released;
+    EXPECT_GE(ended[0].first, seconds(36.5));
+    EXPECT_LT(ended[0].first, seconds(36.6));
+    EXPECT_EQ(ended[0].second.request_id, 2u);
+    EXPECT_FALSE(iv.serves(1));
+    EXPECT_EQ(stats_[0].sent[static_cast<std::size_t>(wire::MessageKind::HelpEnded) - 1], 1u);
+  }
+}
+
+TEST_F(ProtocolStep, BeliefNamesTheItemsConfirmedNotTheirPositions) {
+  team({"II", "IV"}, 1);
+  const core::ReceivedItem f1_as_f2{problem_->scenario().find_information("F1"),
+                                    problem_->scenario().find_information("F2"),
+                                    problem_->scenario().find_schema("CS1")};
+  // Position 1 of the request is the one confirmed: the belief holds that item, not "1".
+  peer({{0, wire::ComplexRequest{0, 7, {item("F2", "F1"), item("F1", "F2")}}, std::nullopt},
+        {seconds(0.5), wire::Confirmation{0, 1, 7, 1}, std::nullopt}});
+  AsymtreDAgent& iv = real();
+  sim_->run();
+  const Belief b = iv.belief();
+  ASSERT_TRUE(b.own);
+  EXPECT_EQ(*b.own, core::make_assignment(*problem_, 1, problem_->best_local(1), {}));
+  EXPECT_EQ(b.provides, (std::vector<Provision>{{0, f1_as_f2}}));
+}
+
+// A robot without a solution of its own still provides what it derives locally (DESIGN §2).
+TEST(Beliefs, FailedRobotStillListsWhatItProvides) {
+  auto b = core::testing::transport_builder();
+  b.type("L", {"laser", "comm"}, {"PS1", "CS1"});  // no MS1: it can never solve the task
+  const core::Problem p(b.robot("l", "L").robot("c", "III").build());
+  const NegotiationResult r = run_asymtre_d(p, {}, SimulatorOptions{});
+  ASSERT_TRUE(r.evaluation.valid);
+  EXPECT_EQ(r.evaluation.solved, 1);
+  ASSERT_TRUE(r.solution.robots[1]);
+  EXPECT_EQ(r.solution.robots[1]->receive.at(0).from, 0);
+  EXPECT_EQ(r.believed_solved, std::vector<int>{1});
+  EXPECT_EQ(r.belief_mismatch, 0);
+}
+
+// The team placed on a simulator by hand, every agent built from knowledge_of() alone.
+struct Actors {
+  std::deque<AgentStats> stats;
+  std::unique_ptr<Simulator> sim;
+  std::vector<AsymtreDAgent*> agents;
+  std::vector<std::optional<Belief>> beliefs() const {
+    std::vector<std::optional<Belief>> out;
+    for (const AsymtreDAgent* a : agents) out.push_back(sim->alive(a->self()) ? std::optional(a->belief()) : std::nullopt);
+    return out;
+  }
+};
+
+std::unique_ptr<Actors> run_actors(const core::Problem& p, const SimulatorOptions& so, const StartOrder& order) {
+  auto out = std::make_unique<Actors>();
+  out->sim = std::make_unique<Simulator>(so);
+  std::vector<Time> delay(static_cast<std::size_t>(p.size()), 0);
+  for (std::size_t i = 0; i < order.order.size(); ++i)
+    delay[static_cast<std::size_t>(order.order[i])] = static_cast<Time>(i) * seconds(order.start_gap);
+  for (int r = 0; r < p.size(); ++r) {
+    const RobotKnowledge k = knowledge_of(p, r);
+    out->stats.emplace_back();
+    out->agents.push_back(&out->sim->emplace_agent<AsymtreDAgent>(k, AsymtreDOptions{}, delay[static_cast<std::size_t>(r)],
+                                                                  out->stats.back()));
+  }
+  out->sim->run();
+  out->sim->stop();
+  return out;
+}
+
+TEST(Beliefs, AgentsBuiltFromKnowledgeAloneGiveRunAsymtreDsResult) {
+  const core::Problem p = simple_case(2);
+  const auto orders = all_orders();
+  for (std::size_t i = 0; i < orders.size(); i += 7) {
+    for (const double loss : {0.0, 0.3}) {
+      SimulatorOptions so;
+      so.seed = 1000 + i;
+      so.network.jitter = Jitter::uniform(milliseconds(2));
+      so.network.loss_probability = loss;
+      const StartOrder order{orders[i], 0.1};
+      const auto actors = run_actors(p, so, order);
+      const NegotiationResult r = run_asymtre_d(p, {}, so, order);
+      const std::vector<std::optional<Belief>> beliefs = actors->beliefs();
+      const TeamAssembly a = assemble_team(p, beliefs);
+      EXPECT_EQ(a.solution, r.solution) << "order " << i << " loss " << loss;
+      EXPECT_EQ(a.mismatched, r.mismatched);
+      EXPECT_EQ(a.believed_solved, r.believed_solved);
+      for (int k = 0; k < p.size(); ++k) {
+        const auto& b = beliefs[static_cast<std::size_t>(k)];
+        ASSERT_TRUE(b);
+        EXPECT_EQ(b->solved(), actors->agents[static_cast<std::size_t>(k)]->own() >= 0);
+      }
+    }
+  }
+}
+
+TEST(Beliefs, NoMismatchWithoutFaults) {
+  for (int k : {1, 2}) {
+    const core::Problem p = simple_case(k);
+    const auto orders = all_orders();
+    for (std::size_t i = 0; i < orders.size(); ++i) {
+      SimulatorOptions so;
+      so.seed = 1000 + i;
+      so.network.jitter = Jitter::uniform(milliseconds(2));
+      const NegotiationResult r = run_asymtre_d(p, {}, so, StartOrder{orders[i], 0.1});
+      EXPECT_EQ(r.belief_mismatch, 0) << "k " << k << " order " << i;
+      EXPECT_EQ(static_cast<int>(r.believed_solved.size()), r.evaluation.solved);
+      const nlohmann::json s = r.stats();
+      EXPECT_EQ(s["belief_mismatch"], 0);
+      EXPECT_TRUE(s["mismatched"].empty());
+    }
+  }
+}
+
+// Lost confirmations and cancellations leave robots believing in help that never comes; the
+// assembly fails them (belief_mismatch) and what it returns still passes the validator.
+TEST(Beliefs, LossMakesMismatchesAndAssembledSolutionsStayValid) {
+  const core::Problem p = simple_case(2);
+  const auto orders = all_orders();
+  int with_mismatch = 0, success = 0, mismatched_robots = 0;
+  for (std::uint64_t seed = 1; seed <= 40; ++seed) {
+    SimulatorOptions so;
+    so.seed = seed;
+    so.network.jitter = Jitter::uniform(milliseconds(2));
+    so.network.loss_probability = 0.3;
+    const NegotiationResult r = run_asymtre_d(p, {}, so, StartOrder{orders[(seed * 37) % orders.size()], 0.1});
+    ASSERT_TRUE(r.evaluation.valid) << "seed " << seed << ": " << r.evaluation.violations.front().message;
+    EXPECT_EQ(r.belief_mismatch, static_cast<int>(r.mismatched.size()));
+    EXPECT_EQ(r.stats()["mismatched"], r.mismatched);
+    for (int m : r.mismatched) {
+      EXPECT_FALSE(r.solution.robots[static_cast<std::size_t>(m)]);
+      EXPECT_NE(std::find(r.believed_solved.begin(), r.believed_solved.end(), m), r.believed_solved.end());
+    }
+    with_mismatch += r.belief_mismatch > 0 ? 1 : 0;
+    mismatched_robots += r.belief_mismatch;
+    success += r.evaluation.success ? 1 : 0;
+  }
+  std::printf("loss 0.3, 40 seeds: %d with mismatch (%d robots), %d successful\n", with_mismatch, mismatched_robots,
+              success);
+  EXPECT_GT(with_mismatch, 0);
 }
 
 }  // namespace

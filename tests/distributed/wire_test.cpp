@@ -30,6 +30,27 @@ TEST(Wire, EveryKindRoundTripsWithExpectedSize) {
   EXPECT_EQ(roundtrip_ok(ComplexReply{.from = 1, .to = 3, .request_id = 8, .item = 0, .utility = 0.85F}).size(), 10u);
   EXPECT_EQ(roundtrip_ok(Confirmation{.from = 3, .to = 1, .request_id = 8, .item = 0}).size(), 6u);
   EXPECT_EQ(roundtrip_ok(Cancellation{.from = 1, .to = 3, .request_id = 8, .item = 0}).size(), 6u);
+  EXPECT_EQ(roundtrip_ok(HelpEnded{.from = 1, .to = 3, .request_id = 8}).size(), 5u);
+}
+
+// Not a Table II message: its own kind byte after the paper's six, so a cancellation never
+// needs a sentinel item to mean "help ended".
+TEST(Wire, HelpEndedIsItsOwnKind) {
+  const HelpEnded m{.from = 4, .to = 2, .request_id = 300};
+  EXPECT_EQ(kind_of(m), MessageKind::HelpEnded);
+  EXPECT_EQ(static_cast<int>(MessageKind::HelpEnded), 0x07);
+  EXPECT_EQ(kind_name(MessageKind::HelpEnded), "HelpEnded");
+  EXPECT_EQ(paper_tag(MessageKind::HelpEnded), "E");
+  EXPECT_EQ(encode(m), (Bytes{0x01, 0x07, 0x04, 0x02, 0xac, 0x02}));
+  EXPECT_EQ(roundtrip_ok(m).size(), 6u);
+  EXPECT_EQ(describe(m), "HelpEnded{from=4,to=2,request=300}");
+  EXPECT_FALSE(peek_reply_addressee(encode(m)));
+  const DecodeResult cut = decode(Bytes{0x01, 0x07, 0x04, 0x02});
+  ASSERT_NE(error_if(cut), nullptr);
+  EXPECT_EQ(error_if(cut)->reason, "truncated varint at byte 4 (request_id)");
+  const DecodeResult item = decode(Bytes{0x01, 0x07, 0x04, 0x02, 0x08, 0x00});  // a cancellation's item field
+  ASSERT_NE(error_if(item), nullptr);
+  EXPECT_EQ(error_if(item)->reason, "1 trailing bytes at byte 5");
 }
 
 TEST(Wire, ExtremeValuesRoundTrip) {
@@ -63,6 +84,7 @@ TEST(Wire, KindNamesKeepPaperTagsApartFromInformationTypes) {
   EXPECT_EQ(paper_tag(MessageKind::ComplexReply), "H2");
   EXPECT_EQ(paper_tag(MessageKind::Confirmation), "C");
   EXPECT_EQ(paper_tag(MessageKind::Cancellation), "A");
+  EXPECT_EQ(paper_tag(MessageKind::HelpEnded), "E");  // not in the paper
   EXPECT_EQ(describe(ComplexReply{.from = 3, .to = 1, .request_id = 7, .item = 0, .utility = 0.85F}),
             "ComplexReply{from=3,to=1,request=7,item=0,utility=0.85}");
   EXPECT_EQ(describe(ComplexRequest{.from = 2, .request_id = 5, .items = {{1, 2, 6}, {3, 3, 6}}}),

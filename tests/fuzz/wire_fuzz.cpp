@@ -36,7 +36,7 @@ wire::Message build(FuzzedDataProvider& in) {
   const int to = in.ConsumeIntegralInRange<int>(0, INT_MAX);
   const auto request = in.ConsumeIntegral<std::uint32_t>();
   const auto item = in.ConsumeIntegral<std::uint32_t>();
-  switch (in.ConsumeIntegralInRange<int>(0, 5)) {
+  switch (in.ConsumeIntegralInRange<int>(0, 6)) {
     case 0: return wire::SimpleRequest{from, request, items(in)};
     case 1: return wire::ComplexRequest{from, request, items(in)};
     case 2: return wire::SimpleReply{from, to, request, item};
@@ -46,7 +46,8 @@ wire::Message build(FuzzedDataProvider& in) {
       return wire::ComplexReply{from, to, request, item, u};
     }
     case 4: return wire::Confirmation{from, to, request, item};
-    default: return wire::Cancellation{from, to, request, item};
+    case 5: return wire::Cancellation{from, to, request, item};
+    default: return wire::HelpEnded{from, to, request};
   }
 }
 
