@@ -9,6 +9,9 @@
 #include <memory>
 #include <set>
 #include <stdexcept>
+#include <system_error>
+#include <exception>
+#include <mutex>
 #include <thread>
 
 #include "asymtre/centralized/exact.hpp"
@@ -233,17 +236,32 @@ HarnessResult run_harness(const HarnessSpec& spec) {
     out.rows[i] = run_trial(spec.scenarios[j.scenario], out.references[j.scenario], spec.methods[j.method], spec.faults[j.fault], j.seed);
     out.rows[i].index = i;
   };
-  if (spec.threads <= 1) {
-    for (std::size_t i = 0; i < jobs.size(); ++i) work(i);
-  } else {
-    std::atomic<std::size_t> next{0};
-    std::vector<std::thread> pool;
-    for (int t = 0; t < spec.threads; ++t)
-      pool.emplace_back([&] {
-        for (std::size_t i = next++; i < jobs.size(); i = next++) work(i);
-      });
-    for (auto& t : pool) t.join();
+  // Never more threads than trials; a thread that cannot be created leaves its share to the
+  // others (rows do not depend on which thread ran them).
+  const std::size_t threads = std::min<std::size_t>(static_cast<std::size_t>(spec.threads), jobs.size());
+  std::atomic<std::size_t> next{0};
+  std::exception_ptr failure;
+  std::mutex failure_mutex;
+  auto worker = [&] {
+    try {
+      for (std::size_t i = next++; i < jobs.size(); i = next++) work(i);
+    } catch (...) {
+      const std::lock_guard<std::mutex> lock(failure_mutex);
+      if (!failure) failure = std::current_exception();
+      next = jobs.size();  // the others stop too
+    }
+  };
+  std::vector<std::thread> pool;
+  for (std::size_t t = 1; t < threads; ++t) {
+    try {
+      pool.emplace_back(worker);
+    } catch (const std::system_error&) {
+      break;
+    }
   }
+  worker();
+  for (auto& t : pool) t.join();
+  if (failure) std::rethrow_exception(failure);
   out.aggregates = aggregate(out.rows);
   return out;
 }

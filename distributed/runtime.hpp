@@ -22,7 +22,14 @@ inline constexpr Time kTicksPerSecond = 1'000'000;
 inline constexpr Time kForever = std::numeric_limits<Time>::max();
 
 // Seconds -> ticks, rounded to the nearest tick (paper timeouts such as 0.75 s are exact).
-inline Time seconds(double s) { return static_cast<Time>(std::llround(s * kTicksPerSecond)); }
+// Saturates: anything at or beyond ~292 000 years is kForever (never a wrapped negative delay),
+// negative values and NaN are 0 (callers validate their inputs; this only keeps time sane).
+inline Time seconds(double s) {
+  const double ticks = s * static_cast<double>(kTicksPerSecond);
+  if (!(ticks > 0.0)) return 0;
+  if (ticks >= 9.2e18) return kForever;
+  return static_cast<Time>(std::llround(ticks));
+}
 inline constexpr Time microseconds(std::int64_t us) { return us; }
 inline constexpr Time milliseconds(std::int64_t ms) { return ms * 1000; }
 inline constexpr double to_seconds(Time t) {

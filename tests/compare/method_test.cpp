@@ -140,8 +140,9 @@ TEST(BuiltinMethods, EveryMethodOnRandomScenariosIsValidWithoutBeliefMismatch) {
       EXPECT_GE(core::compare(exact.evaluation, r.evaluation), 0) << id << " beats the proven optimum on scenario " << i;
       bool needs_help = false;
       for (int x = 0; x < p.size(); ++x) needs_help = needs_help || (!p.self_sufficient(x) && !p.potential(x).empty());
-      if (builtin_methods().find(id)->simulated() && (needs_help || id != std::string("asymtre-d")))
+      if (builtin_methods().find(id)->simulated() && (needs_help || id != std::string("asymtre-d"))) {
         EXPECT_GT(r.summary.figures.messages, 0u) << id << " scenario " << i;
+      }
     }
   }
 }

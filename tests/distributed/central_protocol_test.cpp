@@ -203,7 +203,9 @@ TEST(RobotKnowledge, OwnModelIsTheRobotsRowsOfTheTeamModel) {
         const auto& a = own.service(0, sol, item);
         const auto& b = team.service(r, sol, item);
         ASSERT_EQ(a.has_value(), b.has_value());
-        if (a) EXPECT_DOUBLE_EQ(a->utility, b->utility);
+        if (a) {
+          EXPECT_DOUBLE_EQ(a->utility, b->utility);
+        }
       }
     EXPECT_EQ(own_capability(k), capability_of(team.scenario(), r));
   }
