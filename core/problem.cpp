@@ -4,6 +4,7 @@
 #include <cassert>
 #include <cmath>
 #include <map>
+#include <string>
 #include <set>
 #include <stdexcept>
 #include <tuple>
@@ -54,7 +55,14 @@ void keep_minimal(std::vector<Option>& opts) {
   opts = std::move(kept);
 }
 
+// A product larger than this is not built: the enumeration stops with an error naming the robot
+// type (Problem's constructor throws std::invalid_argument), so no input exhausts the machine.
+constexpr std::size_t kMaxOptions = Problem::kMaxDerivations;
+
+struct TooManyDerivations {};
+
 std::vector<Option> product(const std::vector<Option>& a, const std::vector<Option>& b) {
+  if (a.size() * b.size() > kMaxOptions) throw TooManyDerivations{};
   std::vector<Option> out;
   out.reserve(a.size() * b.size());
   for (const Option& x : a)
@@ -67,28 +75,45 @@ std::uint64_t bit(InfoId i) { return std::uint64_t{1} << i; }
 
 // Derivation trees over one robot's schemas. `path` holds the information types being derived
 // on the way down, so no derivation depends on itself (acyclicity inside a robot).
+//
+// Memoised: the result for x depends on `path` only through path ∩ ({x} ∪ reach(x)), where
+// reach(x) is every type a derivation of x can ask for (closure over the usable PS inputs), so
+// shared sub-derivations (X_i ← X_{i+1}, X_{i+2}) are computed once: polynomial, not Fibonacci.
 class Deriver {
  public:
   Deriver(const Scenario& s, std::vector<char> usable, std::vector<std::vector<int>> receivable_by_info,
           std::uint64_t reusable)
-      : s_(s), usable_(std::move(usable)), receivable_(std::move(receivable_by_info)), reusable_(reusable) {}
-
-  std::vector<Option> info(InfoId x, std::uint64_t path) const {
-    std::vector<Option> res;
-    if (path & bit(x)) return res;
-    if (!s_.information[static_cast<std::size_t>(x)].relational && (reusable_ & bit(x))) return {Option{}};
-    for (int item : receivable_[static_cast<std::size_t>(x)]) res.push_back({{}, {item}});
+      : s_(s), usable_(std::move(usable)), receivable_(std::move(receivable_by_info)), reusable_(reusable),
+        reach_(s.information.size(), 0) {
+    // Direct inputs of the producers of each type, then the transitive closure.
     for (std::size_t si = 0; si < s_.schemas.size(); ++si) {
       const Schema& sc = s_.schemas[si];
       if (!usable_[si] || sc.kind != SchemaKind::PS) continue;
-      if (std::find(sc.outputs.begin(), sc.outputs.end(), x) == sc.outputs.end()) continue;
+      std::uint64_t in = 0;
       for (const auto& alt : sc.inputs)
-        for (Option o : all(alt, path | bit(x))) {
-          o.activate = set_union(o.activate, SchemaSet{static_cast<SchemaId>(si)});
-          res.push_back(std::move(o));
-        }
+        for (InfoId y : alt) in |= bit(y);
+      for (InfoId x : sc.outputs) reach_[static_cast<std::size_t>(x)] |= in;
     }
-    keep_minimal(res);
+    for (bool changed = true; changed;) {
+      changed = false;
+      for (std::size_t x = 0; x < reach_.size(); ++x) {
+        std::uint64_t r = reach_[x];
+        for (std::size_t y = 0; y < reach_.size(); ++y)
+          if (reach_[x] & bit(static_cast<InfoId>(y))) r |= reach_[y];
+        if (r != reach_[x]) {
+          reach_[x] = r;
+          changed = true;
+        }
+      }
+    }
+  }
+
+  std::vector<Option> info(InfoId x, std::uint64_t path) const {
+    if (path & bit(x)) return {};
+    const auto key = std::make_pair(x, path & reach_[static_cast<std::size_t>(x)]);
+    if (auto it = memo_.find(key); it != memo_.end()) return it->second;
+    std::vector<Option> res = derive(x, path);
+    memo_.emplace(key, res);
     return res;
   }
 
@@ -102,10 +127,31 @@ class Deriver {
   }
 
  private:
+  std::vector<Option> derive(InfoId x, std::uint64_t path) const {
+    std::vector<Option> res;
+    if (!s_.information[static_cast<std::size_t>(x)].relational && (reusable_ & bit(x))) return {Option{}};
+    for (int item : receivable_[static_cast<std::size_t>(x)]) res.push_back({{}, {item}});
+    for (std::size_t si = 0; si < s_.schemas.size(); ++si) {
+      const Schema& sc = s_.schemas[si];
+      if (!usable_[si] || sc.kind != SchemaKind::PS) continue;
+      if (std::find(sc.outputs.begin(), sc.outputs.end(), x) == sc.outputs.end()) continue;
+      for (const auto& alt : sc.inputs)
+        for (Option o : all(alt, path | bit(x))) {
+          o.activate = set_union(o.activate, SchemaSet{static_cast<SchemaId>(si)});
+          res.push_back(std::move(o));
+          if (res.size() > kMaxOptions) throw TooManyDerivations{};
+        }
+    }
+    keep_minimal(res);
+    return res;
+  }
+
   const Scenario& s_;
   std::vector<char> usable_;
   std::vector<std::vector<int>> receivable_;
   std::uint64_t reusable_;
+  std::vector<std::uint64_t> reach_;  // per information type
+  mutable std::map<std::pair<InfoId, std::uint64_t>, std::vector<Option>> memo_;
 };
 
 double sum_utility(const std::vector<double>& u, const SchemaSet& set) {
@@ -187,19 +233,32 @@ void Problem::build_potential() {
 
     // Every task MS must run; each takes one of its input alternatives.
     std::vector<Option> acc{Option{}};
-    for (SchemaId m : s.task) {
-      if (!usable[static_cast<std::size_t>(m)]) {
-        acc.clear();
-        break;
-      }
-      std::vector<Option> ways;
-      for (const auto& alt : s.schemas[static_cast<std::size_t>(m)].inputs)
-        for (Option o : d.all(alt, 0)) {
-          o.activate = set_union(o.activate, SchemaSet{m});
-          ways.push_back(std::move(o));
+    try {
+      for (SchemaId m : s.task) {
+        if (!usable[static_cast<std::size_t>(m)]) {
+          acc.clear();
+          break;
         }
-      keep_minimal(ways);
-      acc = product(acc, ways);
+        std::vector<Option> ways;
+        for (const auto& alt : s.schemas[static_cast<std::size_t>(m)].inputs)
+          for (Option o : d.all(alt, 0)) {
+            o.activate = set_union(o.activate, SchemaSet{m});
+            ways.push_back(std::move(o));
+            if (ways.size() > kMaxOptions) throw TooManyDerivations{};
+          }
+        keep_minimal(ways);
+        acc = product(acc, ways);
+      }
+    } catch (const TooManyDerivations&) {
+      std::string robot;
+      for (const Robot& r : s.team)
+        if (r.type == static_cast<TypeId>(t)) {
+          robot = " (robot " + r.id + ")";
+          break;
+        }
+      throw std::invalid_argument("robot_types." + type.name + robot + ": its " + std::to_string(type.schemas.size()) +
+                                  " schemas give more than " + std::to_string(kMaxOptions) +
+                                  " candidate derivations of the task (the enumeration limit, paper/MODEL.md)");
     }
 
     auto& out = potential_by_type_[t];
@@ -278,7 +337,16 @@ std::optional<Service> Problem::service_for(RobotIdx p, std::uint64_t reusable, 
   for (std::size_t sc = 0; sc < s.schemas.size(); ++sc) usable[sc] = can_run_[static_cast<std::size_t>(p)][sc];
   const Deriver d(s, std::move(usable), std::vector<std::vector<int>>(s.information.size()), reusable);
   std::optional<Service> best;
-  for (const Option& o : d.info(it.sent, 0)) {
+  std::vector<Option> ways;
+  try {
+    ways = d.info(it.sent, 0);
+  } catch (const TooManyDerivations&) {
+    throw std::invalid_argument("team: robot " + s.team[static_cast<std::size_t>(p)].id + ": more than " +
+                                std::to_string(kMaxOptions) + " candidate derivations of " +
+                                s.information[static_cast<std::size_t>(it.sent)].name +
+                                " to provide (the enumeration limit, paper/MODEL.md)");
+  }
+  for (const Option& o : ways) {
     Service cand{set_union(o.activate, SchemaSet{it.via}), 0.0};
     cand.utility = sum_utility(u, cand.dedicated);
     // Highest utility; ties: fewer activations, then lexicographically smaller set.

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <compare>
+#include <cstddef>
 #include <cstdint>
 #include <optional>
 #include <vector>
@@ -37,6 +38,10 @@ struct Service {
 
 class Problem {
  public:
+  // The enumeration stops (std::invalid_argument naming the robot type) rather than build more
+  // than this many candidate derivations for one information type or one robot type's task.
+  static constexpr std::size_t kMaxDerivations = 4096;
+
   // `c_max`: Eq. 2's normaliser when given (a robot that knows only itself is programmed with
   // the team's value); default: the largest cost of any schema on any robot of the scenario.
   explicit Problem(Scenario scenario, std::optional<double> c_max = std::nullopt);

@@ -3,8 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <set>
+#include <stdexcept>
 #include <string>
 
+#include "asymtre/core/builder.hpp"
 #include "tests/core/fixtures.hpp"
 
 namespace asymtre::core {
@@ -177,6 +179,69 @@ TEST(Classes, InterchangeableRobotsShareAClass) {
   EXPECT_EQ(p.class_size(p.robot_class(0)), 2);
   EXPECT_EQ(p.class_size(p.robot_class(2)), 1);
   EXPECT_EQ(p.class_representative(p.robot_class(3)), 3);
+}
+
+}  // namespace
+}  // namespace asymtre::core
+
+namespace asymtre::core {
+namespace {
+
+// X_i <- [X_{i+1}, X_{i+2}]: exactly one potential solution, found by memoised derivation
+// (without it the recursion is Fibonacci: 12 s at depth 34).
+Scenario chain(int depth) {
+  ScenarioBuilder b("chain");
+  for (int i = 0; i <= depth + 1; ++i) b.info("X" + std::to_string(i));
+  b.info("done");
+  std::vector<std::string> schemas;
+  for (int i = 0; i < depth; ++i) {
+    b.ps("P" + std::to_string(i), {}, {{"X" + std::to_string(i + 1), "X" + std::to_string(i + 2)}}, {"X" + std::to_string(i)}, 1, 0.9);
+    schemas.push_back("P" + std::to_string(i));
+  }
+  b.ps("L" + std::to_string(depth), {}, {{}}, {"X" + std::to_string(depth)}, 1, 0.9);
+  b.ps("L" + std::to_string(depth + 1), {}, {{}}, {"X" + std::to_string(depth + 1)}, 1, 0.9);
+  schemas.push_back("L" + std::to_string(depth));
+  schemas.push_back("L" + std::to_string(depth + 1));
+  b.ms("M", {}, {{"X0"}}, {"done"}, 0, 0.9);
+  schemas.push_back("M");
+  b.type("T", {}, schemas).robot("r1", "T").task({"M"});
+  return b.build();
+}
+
+TEST(PotentialSolutions, SharedSubDerivationsAreComputedOnce) {
+  const Problem p(chain(34));
+  ASSERT_EQ(p.potential(0).size(), 1u);
+  EXPECT_EQ(p.potential(0)[0].activate.size(), 34u + 2u + 1u);
+  EXPECT_TRUE(p.self_sufficient(0));
+}
+
+// Three producers for each of ten needed types: 3^10 = 59 049 derivations. The enumeration
+// stops at its documented limit with an error naming the robot type and its schema count.
+TEST(PotentialSolutions, CombinatorialTypesStopAtTheLimitWithANamedError) {
+  ScenarioBuilder b("wide");
+  std::vector<std::string> needed, schemas;
+  for (int i = 0; i < 10; ++i) {
+    const std::string x = "Y" + std::to_string(i);
+    b.info(x);
+    needed.push_back(x);
+    for (int k = 0; k < 3; ++k) {
+      const std::string name = "P" + std::to_string(i) + "_" + std::to_string(k);
+      b.ps(name, {}, {{}}, {x}, 1 + k, 0.9);
+      schemas.push_back(name);
+    }
+  }
+  b.info("done");
+  b.ms("M", {}, {needed}, {"done"}, 0, 0.9);
+  schemas.push_back("M");
+  b.type("Wide", {}, schemas).robot("w1", "Wide").task({"M"});
+  try {
+    const Problem p(b.build());
+    FAIL() << "expected the enumeration limit";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "robot_types.Wide (robot w1): its 31 schemas give more than 4096 candidate derivations of the task "
+              "(the enumeration limit, paper/MODEL.md)");
+  }
 }
 
 }  // namespace
