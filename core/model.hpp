@@ -5,8 +5,11 @@
 
 #include <cstdint>
 #include <map>
+#include <mutex>
 #include <optional>
 #include <string>
+#include <string_view>
+#include <unordered_map>
 #include <utility>
 #include <vector>
 
@@ -75,6 +78,40 @@ struct Robot {
   friend bool operator==(const Robot&, const Robot&) = default;
 };
 
+// Robot ids (paper/MODEL.md "Robot ids"): not empty, no leading or trailing whitespace, and no
+// control characters (U+0000-U+001F, U+007F-U+009F), line or paragraph separators (U+2028,
+// U+2029) or format characters (Unicode category Cf, e.g. U+200B zero-width space, U+FEFF)
+// anywhere; valid UTF-8. Returns what is wrong with `id` ("" when it is a valid id), e.g.
+// `robot id "r1\u200b" contains U+200B, a format character`.
+std::string robot_id_problem(std::string_view id);
+
+// Robot id -> index for Scenario::find_robot, built on first use. Not part of a scenario's
+// value: a copy starts empty and every cache compares equal. Thread-safe. A lookup is checked
+// against the team it is given, so a team changed after a lookup is still answered exactly
+// (ids present: O(1); an absent id costs a scan of the team).
+class RobotIdCache {
+ public:
+  RobotIdCache() = default;
+  RobotIdCache(const RobotIdCache&) noexcept {}
+  RobotIdCache(RobotIdCache&&) noexcept {}
+  RobotIdCache& operator=(const RobotIdCache& other) noexcept;
+  RobotIdCache& operator=(RobotIdCache&& other) noexcept;
+  ~RobotIdCache() = default;
+  friend bool operator==(const RobotIdCache&, const RobotIdCache&) { return true; }
+
+  // Index of the first robot of `team` with this id, or -1.
+  RobotIdx find(const std::vector<Robot>& team, const std::string& id) const;
+
+ private:
+  void clear() noexcept;
+  void rebuild(const std::vector<Robot>& team) const;  // with mutex_ held
+
+  mutable std::mutex mutex_;
+  mutable std::unordered_map<std::string, RobotIdx> index_;
+  mutable std::size_t built_for_ = 0;  // team size the index was built from
+  mutable bool built_ = false;
+};
+
 struct Timeouts {
   double reply = 0.75;           // Table III: finite waiting time t for replies
   double request_window = 10.0;  // Table III: repeat requests for this long, then report failure
@@ -109,13 +146,14 @@ struct Scenario {
   std::vector<Robot> team;
   std::vector<SchemaId> task;         // motor schemas every robot must run
   Parameters parameters;
+  RobotIdCache robot_ids;             // find_robot's index; not part of the value
 
   // Lookups by name; -1 when absent.
   InfoId find_information(const std::string& name) const;
   SensorId find_sensor(const std::string& name) const;
   SchemaId find_schema(const std::string& name) const;
   TypeId find_type(const std::string& name) const;
-  RobotIdx find_robot(const std::string& id) const;
+  RobotIdx find_robot(const std::string& id) const;  // hash lookup (robot_ids)
 
   // Effective cost / probability of schema s on robot r (per-robot overrides applied).
   double cost(RobotIdx r, SchemaId s) const;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <filesystem>
 #include <fstream>
 #include <initializer_list>
 #include <iterator>
@@ -11,6 +12,7 @@
 #include <set>
 #include <sstream>
 #include <string_view>
+#include <unordered_map>
 
 namespace asymtre::core {
 
@@ -177,7 +179,7 @@ class StrictSax {
   bool string(json::string_t& v) { return value() && dom_.string(v); }
   bool binary(json::binary_t& v) { return value() && dom_.binary(v); }
   bool start_object(std::size_t n) {
-    if (!value()) return false;
+    if (!value() || too_deep()) return false;
     frames_.push_back(Frame{});
     return dom_.start_object(n);
   }
@@ -195,7 +197,7 @@ class StrictSax {
     return dom_.end_object();
   }
   bool start_array(std::size_t n) {
-    if (!value()) return false;
+    if (!value() || too_deep()) return false;
     Frame f;
     f.array = true;
     frames_.push_back(std::move(f));
@@ -217,6 +219,7 @@ class StrictSax {
   std::size_t syntax_position() const { return syntax_position_; }
   const std::string& syntax_message() const { return syntax_message_; }
   const std::string& duplicate() const { return duplicate_; }
+  bool depth_exceeded() const { return depth_exceeded_; }
 
  private:
   struct Frame {
@@ -232,6 +235,14 @@ class StrictSax {
     return true;
   }
 
+  // A new array or object would be nested deeper than kMaxJsonDepth (nlohmann's parser is
+  // iterative, but copying, comparing and printing a json value recurse).
+  bool too_deep() {
+    if (frames_.size() < kMaxJsonDepth) return false;
+    depth_exceeded_ = true;
+    return true;
+  }
+
   std::string path() const {
     std::string p;
     for (const Frame& f : frames_) p = f.array ? at_index(p, f.current) : child(p, f.key);
@@ -244,6 +255,7 @@ class StrictSax {
   std::size_t syntax_position_ = 0;
   std::string syntax_message_;
   std::string duplicate_;
+  bool depth_exceeded_ = false;
 };
 
 // "[json.exception.parse_error.101] parse error at line 2, column 8: syntax error ..." -> the
@@ -550,6 +562,7 @@ class ScenarioReader {
       check_keys(e, p, {"id", "type", "start", "goal", "overrides"});
       Robot r;
       r.id = get_name(require(e, p, "id"), child(p, "id"));
+      if (const std::string why = robot_id_problem(r.id); !why.empty()) fail(child(p, "id"), why);
       if (!seen.insert(r.id).second) fail(child(p, "id"), "duplicate robot id " + quote(r.id));
       const std::string tp = child(p, "type");
       const std::string type = get_name(require(e, p, "type"), tp);
@@ -672,8 +685,18 @@ json parse_json_text(const std::string& text) {
   json root;
   StrictSax sax(root);
   const bool ok = json::sax_parse(text, &sax, json::input_format_t::json, true, false);
+  // nlohmann ends the input at a NUL byte; JSON allows none (not even inside strings), so one
+  // the parser reached is an error of its own, wherever it is.
+  const std::size_t nul = text.find('\0');
+  if (nul != std::string::npos && (ok || (sax.syntax_error() && sax.syntax_position() > nul))) {
+    const auto [line, column] = line_column(text, nul + 1);
+    throw InputError("line " + std::to_string(line) + ", column " + std::to_string(column) +
+                     ": NUL byte at byte offset " + std::to_string(nul) + " (JSON text cannot contain one)");
+  }
   if (ok) return root;
   if (!sax.duplicate().empty()) throw InputError(sax.duplicate());
+  if (sax.depth_exceeded())
+    throw InputError("nesting deeper than " + std::to_string(kMaxJsonDepth) + " levels");
   if (sax.syntax_error()) {
     const auto [line, column] = line_column(text, sax.syntax_position());
     throw InputError("line " + std::to_string(line) + ", column " + std::to_string(column) + ": " +
@@ -682,13 +705,46 @@ json parse_json_text(const std::string& text) {
   throw InputError("line 1, column 1: unreadable JSON");
 }
 
-std::string read_text_file(const std::string& path) {
+namespace {
+
+std::string size_limit_text(std::size_t max_bytes) {
+  constexpr std::size_t kMiB = std::size_t{1} << 20;
+  if (max_bytes >= kMiB && max_bytes % kMiB == 0) return std::to_string(max_bytes / kMiB) + " MiB";
+  return std::to_string(max_bytes) + " bytes";
+}
+
+[[noreturn]] void too_large(const std::string& name, std::size_t max_bytes) {
+  throw InputError(name + ": larger than " + size_limit_text(max_bytes) + " (the input size limit)");
+}
+
+}  // namespace
+
+std::string read_text_stream(std::istream& in, const std::string& name, std::size_t max_bytes) {
+  std::string text;
+  char buf[1 << 16];
+  while (in) {
+    in.read(buf, sizeof buf);
+    const auto got = static_cast<std::size_t>(in.gcount());
+    if (got > max_bytes - std::min(max_bytes, text.size())) too_large(name, max_bytes);
+    text.append(buf, got);
+  }
+  if (in.bad()) throw InputError(name + ": cannot read");
+  return text;
+}
+
+std::string read_text_file(const std::string& path, std::size_t max_bytes) {
+  if (path.empty()) throw InputError("empty file name");
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::file_status st = fs::status(path, ec);
+  if (!ec && fs::is_directory(st)) throw InputError(path + ": is a directory");
+  if (!ec && fs::is_regular_file(st)) {  // refuse a large file before reading it
+    const auto size = fs::file_size(path, ec);
+    if (!ec && size > max_bytes) too_large(path, max_bytes);
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path + ": cannot open");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  if (in.bad()) throw InputError(path + ": cannot read");
-  return ss.str();
+  return read_text_stream(in, path, max_bytes);
 }
 
 Scenario scenario_from_json(const nlohmann::json& j) { return ScenarioReader(j).read(); }
@@ -785,8 +841,16 @@ TeamSolution solution_from_json(const Scenario& s, const nlohmann::json& j) {
   expect_object(j, "");
   check_keys(j, "", {"robots"});
   const json& robots = expect_object(require(j, "", "robots"), "robots");
+  // One hash index for this call (s cannot change during it), so an unknown id costs O(1) too.
+  std::unordered_map<std::string_view, RobotIdx> robot_index;
+  robot_index.reserve(s.team.size());
+  for (std::size_t r = 0; r < s.team.size(); ++r) robot_index.try_emplace(s.team[r].id, static_cast<RobotIdx>(r));
+  auto find_robot = [&](const std::string& id) {
+    const auto it = robot_index.find(id);
+    return it == robot_index.end() ? kNoRobot : it->second;
+  };
   for (auto it = robots.begin(); it != robots.end(); ++it)
-    if (s.find_robot(it.key()) < 0) fail(child("robots", it.key()), "unknown robot " + quote(it.key()));
+    if (find_robot(it.key()) < 0) fail(child("robots", it.key()), "unknown robot " + quote(it.key()));
 
   auto info = [&](const json& v, const std::string& path) {
     const std::string n = get_name(v, path);
@@ -832,7 +896,11 @@ TeamSolution solution_from_json(const Scenario& s, const nlohmann::json& j) {
       rc.item.via = schema(require(rec[i], ip, "via"), child(ip, "via"));
       const json& from = require(rec[i], ip, "from");
       // An unknown provider is the validator's to report, not a format error.
-      if (!from.is_null()) rc.from = s.find_robot(get_name(from, child(ip, "from")));
+      if (!from.is_null()) {
+        std::string from_id = get_name(from, child(ip, "from"));
+        rc.from = find_robot(from_id);
+        if (rc.from < 0) out.unknown_providers[{static_cast<RobotIdx>(r), a.receive.size()}] = std::move(from_id);
+      }
       a.receive.push_back(rc);
     }
     out.robots[r] = std::move(a);

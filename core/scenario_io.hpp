@@ -1,6 +1,8 @@
 // Scenario and solution JSON (DESIGN §3) <-> model. Every rejection names the JSON path.
 #pragma once
 
+#include <cstddef>
+#include <iosfwd>
 #include <stdexcept>
 #include <string>
 
@@ -18,10 +20,22 @@ class InputError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// Strict JSON text parsing shared by every reader: syntax errors become "line L, column C: ..."
-// and duplicate object keys (which nlohmann would silently merge) "PATH: duplicate key".
+// Input limits (paper/MODEL.md "Loading scenarios"): every file or stream read is at most
+// kMaxInputBytes, and JSON nests at most kMaxJsonDepth arrays/objects deep, so no input can
+// exhaust memory or the stack.
+inline constexpr std::size_t kMaxInputBytes = std::size_t{64} << 20;  // 64 MiB
+inline constexpr std::size_t kMaxJsonDepth = 256;
+
+// Strict JSON text parsing shared by every reader: syntax errors become "line L, column C: ...",
+// duplicate object keys (which nlohmann would silently merge) "PATH: duplicate key", more than
+// kMaxJsonDepth levels "nesting deeper than 256 levels", and a NUL byte (which nlohmann would
+// take for the end of the input) "line L, column C: NUL byte at byte offset N".
 nlohmann::json parse_json_text(const std::string& text);   // throws InputError
-std::string read_text_file(const std::string& path);       // throws InputError "PATH: cannot open"
+// The whole file. InputError "PATH: problem": "empty file name" (no path), "is a directory",
+// "cannot open", "cannot read", "larger than 64 MiB (the input size limit)".
+std::string read_text_file(const std::string& path, std::size_t max_bytes = kMaxInputBytes);
+// The whole stream (e.g. std::cin), with the same size limit; `name` prefixes the errors.
+std::string read_text_stream(std::istream& in, const std::string& name, std::size_t max_bytes = kMaxInputBytes);
 
 Scenario scenario_from_json(const nlohmann::json& j);      // throws InputError
 Scenario parse_scenario(const std::string& text);          // throws InputError (incl. syntax)

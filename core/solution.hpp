@@ -2,7 +2,11 @@
 // received item its provider.
 #pragma once
 
+#include <cstddef>
+#include <map>
 #include <optional>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "asymtre/core/problem.hpp"
@@ -23,6 +27,9 @@ struct Assignment {
 
 struct TeamSolution {
   std::vector<std::optional<Assignment>> robots;  // nullopt = failed robot
+  // Provider ids as written for receipts whose provider is not a robot of the scenario, by
+  // (receiver, index in its receive list): solution files only, for the validator's message.
+  std::map<std::pair<RobotIdx, std::size_t>, std::string> unknown_providers = {};
   static TeamSolution all_failed(int n) { return TeamSolution{std::vector<std::optional<Assignment>>(static_cast<std::size_t>(n))}; }
   friend bool operator==(const TeamSolution&, const TeamSolution&) = default;
 };

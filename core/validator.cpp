@@ -5,6 +5,8 @@
 #include <set>
 #include <sstream>
 
+#include <nlohmann/json.hpp>
+
 #include "asymtre/core/coalition.hpp"
 
 namespace asymtre::core {
@@ -12,6 +14,14 @@ namespace asymtre::core {
 namespace {
 
 std::uint64_t bit(InfoId i) { return std::uint64_t{1} << i; }
+
+// An id as written in a solution file, for messages: JSON-quoted, cut when long.
+std::string shown_id(const std::string& id) {
+  constexpr std::size_t kMax = 64;
+  nlohmann::json j = id.size() > kMax ? id.substr(0, kMax) : id;
+  std::string q = j.dump(-1, ' ', true, nlohmann::json::error_handler_t::replace);
+  return id.size() > kMax ? q + "…" : q;
+}
 
 class Checker {
  public:
@@ -61,7 +71,7 @@ class Checker {
           ok = false;
         }
     }
-    std::uint64_t have = 0;
+    std::uint64_t have = 0;  // received, then everything the fixpoint below makes available
     for (const Receipt& rc : a.receive) {
       const Schema& cs = schema(rc.item.via);
       const auto tr = std::make_pair(rc.item.sent, rc.item.info);
@@ -96,8 +106,7 @@ class Checker {
         }
       }
     }
-    for (SchemaId c : pending)
-      add(violation::kMissingInput, r, schema(c).name + " has no input alternative satisfied without a cycle");
+    report_unsatisfied(r, pending, have);
     for (SchemaId m : s_.task)
       if (std::find(a.activate.begin(), a.activate.end(), m) == a.activate.end()) {
         add(violation::kTaskNotCovered, r, "task motor schema " + schema(m).name + " is not activated");
@@ -114,13 +123,72 @@ class Checker {
     return k;
   }
 
+  // Activated schemas the fixpoint could not satisfy (`have`: what it made available). One
+  // whose every alternative lacks an input no pending schema produces is missing that input;
+  // the others are left once those are removed repeatedly: they wait on each other (a cycle)
+  // or on a cycle.
+  void report_unsatisfied(RobotIdx r, const std::vector<SchemaId>& pending, std::uint64_t have) {
+    if (pending.empty()) return;
+    auto satisfiable = [&](SchemaId c, std::uint64_t avail) {
+      const auto& alts = schema(c).inputs;
+      return std::any_of(alts.begin(), alts.end(), [&](const std::vector<InfoId>& alt) {
+        return std::all_of(alt.begin(), alt.end(), [&](InfoId x) { return (avail & bit(x)) != 0; });
+      });
+    };
+    std::vector<SchemaId> waiting = pending;
+    for (bool changed = true; changed;) {
+      changed = false;
+      std::uint64_t avail = have;
+      for (SchemaId c : waiting)
+        for (InfoId x : schema(c).outputs) avail |= bit(x);
+      const auto end = std::remove_if(waiting.begin(), waiting.end(), [&](SchemaId c) { return !satisfiable(c, avail); });
+      changed = end != waiting.end();
+      waiting.erase(end, waiting.end());
+    }
+    for (SchemaId c : pending) {
+      const Schema& sc = schema(c);
+      if (std::find(waiting.begin(), waiting.end(), c) != waiting.end()) {
+        add(violation::kMissingInput, r, sc.name + " has no input alternative satisfied without a cycle");
+        continue;
+      }
+      // What each alternative lacks.
+      std::vector<std::string> lacks;
+      std::size_t missing_count = 0;
+      for (const auto& alt : sc.inputs) {
+        std::string l;
+        for (InfoId x : alt)
+          if ((have & bit(x)) == 0) {
+            l += (l.empty() ? "" : ", ") + info(x);
+            ++missing_count;
+          }
+        lacks.push_back(std::move(l));
+      }
+      std::string what;
+      if (lacks.size() == 1) {
+        what = (missing_count == 1 ? "input " : "inputs ") + lacks.front();
+      } else {
+        for (const auto& l : lacks) what += (what.empty() ? "{" : " or {") + l + "}";
+        what = "inputs " + what + " (one of its alternatives)";
+      }
+      add(violation::kMissingInput, r,
+          sc.name + " is missing " + what +
+              ": not received and not produced by an activated schema whose inputs are met");
+    }
+  }
+
   void check_providers(RobotIdx r, const Assignment& a) {
     const int n = p_.size();
-    for (const Receipt& rc : a.receive) {
+    for (std::size_t i = 0; i < a.receive.size(); ++i) {
+      const Receipt& rc = a.receive[i];
       const int item = p_.find_item(rc.item);
       if (item < 0) continue;  // already reported as bad_transfer
       if (rc.from < 0 || rc.from >= n) {
-        add(violation::kUnknownProvider, r, "receives " + info(rc.item.info) + " from an unknown robot");
+        std::string who = "no robot (no provider given)";
+        if (auto it = sol_.unknown_providers.find({r, i}); it != sol_.unknown_providers.end())
+          who = "an unknown robot " + shown_id(it->second);
+        else if (rc.from != kNoRobot)
+          who = "an unknown robot (index " + std::to_string(rc.from) + ")";
+        add(violation::kUnknownProvider, r, "receives " + info(rc.item.info) + " from " + who);
         continue;
       }
       if (rc.from == r) {
@@ -184,27 +252,52 @@ class Checker {
     }
   }
 
+  // Depth-first search for back edges, iterative (a relay chain of n robots is n deep). Visits
+  // robots and their receivers in the same order as the recursive search would.
   void check_cycles(const std::vector<std::vector<RobotIdx>>& out) {
-    const int n = p_.size();
-    std::vector<int> state(static_cast<std::size_t>(n), 0);  // 0 new, 1 on stack, 2 done
-    std::vector<RobotIdx> stack;
-    auto dfs = [&](auto&& self, RobotIdx v) -> void {
-      state[static_cast<std::size_t>(v)] = 1;
-      stack.push_back(v);
-      for (RobotIdx w : out[static_cast<std::size_t>(v)]) {
-        if (state[static_cast<std::size_t>(w)] == 1) {
-          std::string cyc;
-          for (auto it = std::find(stack.begin(), stack.end(), w); it != stack.end(); ++it) cyc += id(*it) + " -> ";
-          add(violation::kCycle, w, "depends on itself: " + cyc + id(w));
-        } else if (state[static_cast<std::size_t>(w)] == 0) {
-          self(self, w);
+    const std::size_t n = static_cast<std::size_t>(p_.size());
+    std::vector<int> state(n, 0);                       // 0 new, 1 on the path, 2 done
+    std::vector<std::size_t> depth(n, 0);               // position on the path while state 1
+    std::vector<std::pair<RobotIdx, std::size_t>> path;  // robot, index of its next receiver
+    for (RobotIdx root = 0; static_cast<std::size_t>(root) < n; ++root) {
+      if (state[static_cast<std::size_t>(root)] != 0) continue;
+      state[static_cast<std::size_t>(root)] = 1;
+      path.emplace_back(root, 0);
+      while (!path.empty()) {
+        auto& [v, next] = path.back();
+        const auto& receivers = out[static_cast<std::size_t>(v)];
+        if (next == receivers.size()) {
+          state[static_cast<std::size_t>(v)] = 2;
+          path.pop_back();
+          continue;
+        }
+        const RobotIdx w = receivers[next++];
+        const auto wi = static_cast<std::size_t>(w);
+        if (state[wi] == 1) {
+          report_cycle(path, depth[wi]);
+        } else if (state[wi] == 0) {
+          state[wi] = 1;
+          depth[wi] = path.size();
+          path.emplace_back(w, 0);  // invalidates v and next; the loop re-reads them
         }
       }
-      stack.pop_back();
-      state[static_cast<std::size_t>(v)] = 2;
-    };
-    for (RobotIdx v = 0; v < n; ++v)
-      if (state[static_cast<std::size_t>(v)] == 0) dfs(dfs, v);
+    }
+  }
+
+  // The cycle path[from..] -> path[from]; a long one is shown by its ends.
+  void report_cycle(const std::vector<std::pair<RobotIdx, std::size_t>>& path, std::size_t from) {
+    constexpr std::size_t kShown = 8;  // robots shown at each end of a long cycle
+    const std::size_t len = path.size() - from;
+    std::string cyc;
+    for (std::size_t k = from; k < path.size(); ++k) {
+      if (len > 2 * kShown + 1 && k == from + kShown) {
+        cyc += "… (" + std::to_string(len - 2 * kShown) + " more) … -> ";
+        k = path.size() - kShown - 1;
+        continue;
+      }
+      cyc += id(path[k].first) + " -> ";
+    }
+    add(violation::kCycle, path[from].first, "depends on itself: " + cyc + id(path[from].first));
   }
 
   const Problem& p_;

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <map>
+#include <string_view>
+#include <unordered_set>
 
 namespace asymtre::experiments {
 
@@ -104,9 +106,19 @@ json evaluation_json(const core::Problem& problem, const core::Evaluation& e) {
   json violations = json::array();
   for (const core::Violation& v : e.violations)
     violations.push_back({{"kind", v.kind}, {"robot", robot_id(v.robot)}, {"message", v.message}});
+  // Appended, not looked up: an ordered_json key lookup is linear, so operator[] per robot was
+  // quadratic in the team size (a repeated id, possible only in a scenario built in code, is
+  // still assigned in place).
   json robot_quality = json::object();
-  for (std::size_t r = 0; r < e.robot_quality.size() && r < s.team.size(); ++r)
-    robot_quality[s.team[r].id] = e.robot_quality[r];
+  auto& entries = static_cast<json::object_t::Container&>(robot_quality.get_ref<json::object_t&>());
+  entries.reserve(std::min(e.robot_quality.size(), s.team.size()));
+  std::unordered_set<std::string_view> seen;
+  for (std::size_t r = 0; r < e.robot_quality.size() && r < s.team.size(); ++r) {
+    if (seen.insert(s.team[r].id).second)
+      entries.emplace_back(s.team[r].id, e.robot_quality[r]);
+    else
+      robot_quality[s.team[r].id] = e.robot_quality[r];
+  }
   json groups = json::array();
   for (const auto& members : coalitions(e)) {
     json ids = json::array();

@@ -1,7 +1,6 @@
 #include "asymtre/experiments/scenario_arg.hpp"
 
 #include <iostream>
-#include <iterator>
 #include <string_view>
 #include <type_traits>
 
@@ -29,6 +28,12 @@ std::string join(const std::vector<std::string>& names) {
 
 }  // namespace
 
+std::string read_input_arg(const std::string& arg, const std::string& what) {
+  if (arg.empty()) throw core::InputError(what + ": empty file name");
+  if (arg == "-") return core::read_text_stream(std::cin, "<stdin>");
+  return core::read_text_file(arg);
+}
+
 std::vector<std::string> builtin_scenario_names() { return {"transport_simple"}; }
 
 std::string name_source(const std::string& source, const std::string& message) {
@@ -44,11 +49,7 @@ core::Scenario load_scenario_arg(const std::string& arg) {
       throw core::InputError("unknown builtin scenario \"" + name + "\" (known: " +
                              join(builtin_scenario_names()) + ")");
     }
-    if (arg == "-") {
-      const std::string text(std::istreambuf_iterator<char>(std::cin), std::istreambuf_iterator<char>{});
-      return core::parse_scenario(text);
-    }
-    return core::load_scenario(arg);
+    return core::parse_scenario(read_input_arg(arg, "scenario"));
   } catch (const core::InputError& e) {
     throw core::InputError(name_source(arg == "-" ? "<stdin>" : arg, e.what()));
   }

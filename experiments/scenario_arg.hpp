@@ -17,6 +17,11 @@ std::vector<std::string> builtin_scenario_names();
 // (the file or builtin name), then the loader's "PATH: problem".
 core::Scenario load_scenario_arg(const std::string& arg);
 
+// The text of a file argument: "-" reads stdin (as "<stdin>"), "" is "empty file name"; both
+// capped at core::kMaxInputBytes. Throws core::InputError naming the source; `what` names the
+// argument in the empty-name message ("scenario: empty file name").
+std::string read_input_arg(const std::string& arg, const std::string& what);
+
 // Prefixes `message` with `source + ": "` unless it already names the source.
 std::string name_source(const std::string& source, const std::string& message);
 

@@ -7,4 +7,5 @@ asymtre_test_suite(core
     malformed_test.cpp
     validator_test.cpp
     coalition_test.cpp
+    hostile_input_test.cpp
   DEPS asymtre::core)
