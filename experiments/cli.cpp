@@ -73,15 +73,9 @@ core::Problem load_problem(const std::string& source) {
 // A solution file, or a `solve` result (its "solution" member); "-" reads stdin.
 core::TeamSolution load_solution_arg(const core::Scenario& scenario, const std::string& path) {
   try {
-    std::string text;
-    if (path == "-") {
-      text.assign(std::istreambuf_iterator<char>(std::cin), std::istreambuf_iterator<char>());
-    } else {
-      text = core::read_text_file(path);
-    }
-    json j = core::parse_json_text(text);
+    json j = core::parse_json_text(read_input_arg(path, "solution"));
     if (j.is_object() && j.contains("solution") && !j.contains("robots")) {
-      json inner = j["solution"];
+      const json inner = std::move(j["solution"]);  // moved, not copied
       return core::solution_from_json(scenario, inner);
     }
     return core::solution_from_json(scenario, j);
@@ -115,6 +109,8 @@ int cmd_potential(const std::string& source, const std::vector<std::string>& rob
 }
 
 int cmd_check(const std::string& source, const std::string& solution_path, std::ostream& out) {
+  if (source == "-" && solution_path == "-")
+    throw UsageError("the scenario and the solution cannot both be - (stdin can be read only once)");
   const core::Problem problem = load_problem(source);
   const core::TeamSolution solution = load_solution_arg(problem.scenario(), solution_path);
   const core::Evaluation e = core::evaluate(problem, solution);
