@@ -433,7 +433,13 @@ TEST_F(Cli, BadMethodParametersNameTheKey) {
   const std::vector<std::pair<std::vector<std::string>, std::string>> cases{
       {{"--method", "asymtre-d", "--param", "loss=2"}, "--param loss: must be in [0.0, 1.0], got 2\n"},
       {{"--method", "asymtre-d", "--param", "simple_requests=1"}, "--param simple_requests: expected true or false, got 1\n"},
-      {{"--method", "asymtre-d", "--order", "r1,r1,r2,r3,r4"}, "--param order: robot \"r1\" listed twice\n"},
+      {{"--method", "asymtre-d", "--order", "r1,r1,r2,r3,r4"}, "--order: robot \"r1\" listed twice\n"},
+      {{"--method", "asymtre-d", "--param", "order=r1,r1,r2,r3,r4"}, "--param order: robot \"r1\" listed twice\n"},
+      {{"--method", "search", "--budget-ms", "-5"}, "--budget-ms: must be in [0.0, 1000000000.0], got -5\n"},
+      {{"--method", "search", "--budget-ms", "1e13"}, "--budget-ms: must be in [0.0, 1000000000.0], got 10000000000000.0\n"},
+      {{"--method", "search", "--max-orderings", "0"}, "--max-orderings: must be in [1, 2^63-1], got 0\n"},
+      {{"--method", "asymtre-d", "--param", "confirmation_timeout=1e13"},
+       "--param confirmation_timeout: must be in [0.001, 1000000.0], got 10000000000000.0\n"},
       {{"--method", "asymtre-d", "--param", "reply_timeout=0"}, "--param reply_timeout: must be in [0.001, 1000000.0], got 0\n"},
       {{"--method", "replicated", "--param", "jitter_us=-1"}, "--param jitter_us: must be in [0.0, 1000000000.0], got -1\n"},
       {{"--method", "replicated", "--param", "consistency_rounds=1.5"},
@@ -457,6 +463,165 @@ TEST_F(Cli, BadMethodParametersNameTheKey) {
     EXPECT_EQ(r.out, "");
     EXPECT_EQ(r.err, message);
   }
+}
+
+// --- hostile input (issue 9): exit 2 with an exact message, never a signal ---------------------
+
+TEST_F(Cli, DeeplyNestedFilesAreRejectedNotCrashedOn) {
+  const std::string deep = std::string(150000, '[') + std::string(150000, ']');
+  const std::string file = path("deep.json").string();
+  write_file(file, deep);
+  Result r = run({"check", "builtin:transport_simple", file});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.out, "");
+  EXPECT_EQ(r.err, file + ": nesting deeper than 256 levels\n");
+  const std::string wrapped = path("wrapped.json").string();  // a `solve` result whose solution is deep
+  write_file(wrapped, "{\"solution\": " + deep + "}");
+  r = run({"check", "builtin:transport_simple", wrapped});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err, wrapped + ": nesting deeper than 256 levels\n");
+  r = run({"validate", file});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err, file + ": nesting deeper than 256 levels\n");
+  r = run({"check", "builtin:transport_simple", "-"}, deep);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err, "<stdin>: nesting deeper than 256 levels\n");
+}
+
+TEST_F(Cli, UnreadableFileArgumentsSayWhy) {
+  Result r = run({"validate", "/dev/zero"});  // read until bad_alloc before
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.out, "");
+  EXPECT_EQ(r.err, "/dev/zero: larger than 64 MiB (the input size limit)\n");
+  r = run({"validate", dir_.string()});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err, dir_.string() + ": is a directory\n");
+  r = run({"check", "builtin:transport_simple", dir_.string()});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err, dir_.string() + ": is a directory\n");
+  r = run({"validate", ""});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err, "scenario: empty file name\n");
+  r = run({"check", "builtin:transport_simple", ""});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err, "solution: empty file name\n");
+}
+
+TEST_F(Cli, CheckRejectsStdinTwice) {
+  const Result r = run({"check", "-", "-"}, asymtre::core::transport_simple_json());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.out, "");
+  EXPECT_EQ(r.err, "asymtre check: the scenario and the solution cannot both be - (stdin can be read only once)\n");
+}
+
+TEST_F(Cli, TrailingNulByteIsRejectedWithItsOffset) {
+  const std::string text = kFig3Left;
+  const std::string file = path("nul.json").string();
+  write_file(file, text + std::string(1, '\0'));
+  Result r = run({"check", "builtin:transport_simple", file});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.out, "");
+  EXPECT_NE(r.err.find(file + ": line 6, column "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("NUL byte at byte offset " + std::to_string(text.size())), std::string::npos) << r.err;
+  write_file(file, text);
+  EXPECT_EQ(run({"check", "builtin:transport_simple", file}).code, 0);
+}
+
+TEST_F(Cli, LookAlikeRobotIdIsRejectedAtLoad) {
+  json j = json::parse(asymtre::core::transport_simple_json());
+  j["team"][1]["id"] = "r1\u200b";  // r1 + zero-width space
+  const std::string file = path("lookalike.json").string();
+  write_file(file, j.dump());
+  const Result r = run({"validate", file});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err, file + ": team[1].id: robot id \"r1\\u200b\" contains U+200B, an invisible format character\n");
+}
+
+TEST_F(Cli, CheckNamesTheUnknownProviderAndTheMissingInput) {
+  json j = json::parse(kFig3Left);
+  j["robots"]["r2"]["receive"][0]["from"] = "r9";
+  j["robots"]["r3"]["receive"] = json::array();  // F1 simply missing: no cycle anywhere
+  const std::string file = path("bad.json").string();
+  write_file(file, j.dump());
+  const Result r = run({"check", "builtin:transport_simple", file});
+  EXPECT_EQ(r.code, 1) << r.err;
+  const json out = json::parse(r.out);
+  std::set<std::string> messages;
+  for (const json& v : out["violations"]) messages.insert(v["message"].get<std::string>());
+  EXPECT_TRUE(messages.count("r2: receives F1 from an unknown robot \"r9\"")) << r.out;
+  EXPECT_TRUE(messages.count(
+      "r3: MS1 is missing input F1: not received and not produced by an activated schema whose inputs are met"))
+      << r.out;
+  EXPECT_EQ(r.out.find("without a cycle"), std::string::npos) << r.out;
+}
+
+// A relay chain r1 -> r2 -> ... -> rn: the recursive cycle check overflowed the stack at 100 000
+// robots and reading the solution was quadratic. Kept at 5000 robots for the sanitizer build;
+// 100 000 is measured with a release build (see the core test and the issue).
+TEST_F(Cli, CheckLongRelayChain) {
+  constexpr int kRobots = 5000;
+  json sc = json::parse(R"({"name": "relay_chain",
+    "information": {"L": {}, "M": {}},
+    "schemas": {
+      "PS_sense": {"kind": "PS", "sensors": ["laser"], "inputs": [[]], "outputs": ["L"], "cost": 1, "probability": 0.9},
+      "MS_go": {"kind": "MS", "sensors": [], "inputs": [["L"]], "outputs": ["M"], "cost": 0, "probability": 0.9},
+      "CS_share": {"kind": "CS", "sensors": ["radio"], "transfers": {"L": "L"}, "cost": 1, "probability": 0.9}},
+    "robot_types": {"source": {"sensors": ["laser", "radio"], "schemas": ["PS_sense", "MS_go", "CS_share"]},
+                    "relay": {"sensors": ["radio"], "schemas": ["MS_go", "CS_share"]}},
+    "team": [], "task": ["MS_go"], "parameters": {"w": 0.5, "max_to_help": 1}})");
+  json robots = json::object();
+  for (int i = 1; i <= kRobots; ++i) {
+    const std::string id = "r" + std::to_string(i);
+    sc["team"].push_back({{"id", id}, {"type", i == 1 ? "source" : "relay"}});
+    robots[id] = i == 1 ? json{{"activate", {"PS_sense", "MS_go"}}, {"receive", json::array()}}
+                        : json{{"activate", {"MS_go"}},
+                               {"receive", {{{"info", "L"}, {"sent", "L"}, {"via", "CS_share"}, {"from", "r" + std::to_string(i - 1)}}}}};
+  }
+  const std::string scenario = path("chain.json").string(), solution = path("chain_solution.json").string();
+  write_file(scenario, sc.dump());
+  write_file(solution, json{{"robots", robots}}.dump());
+  const Result r = run({"check", scenario, solution});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json out = json::parse(r.out);
+  EXPECT_EQ(out["valid"], true);
+  EXPECT_EQ(out["solved"], kRobots);
+  ASSERT_EQ(out["coalitions"].size(), 1u);
+  EXPECT_EQ(out["coalitions"][0].size(), static_cast<std::size_t>(kRobots));
+  EXPECT_EQ(out["robot_quality"].size(), static_cast<std::size_t>(kRobots));
+}
+
+}  // namespace
+
+namespace {
+
+// Numbers users type are checked as text: nothing wraps, truncates or becomes NaN (exit 2 naming the flag).
+TEST_F(Cli, NumericFlagsAreRangeCheckedNotWrapped) {
+  const std::vector<std::pair<std::vector<std::string>, std::string>> cases{
+      {{"solve", "builtin:transport_simple", "--method", "search", "--seed", "-1"},
+       "asymtre solve: --seed: a seed is an integer in [0, 18446744073709551615], got \"-1\""},
+      {{"solve", "builtin:transport_simple", "--method", "search", "--seed", "18446744073709551616"},
+       "asymtre solve: --seed: a seed is an integer in [0, 18446744073709551615], got \"18446744073709551616\""},
+      {{"reproduce", "--start-gap", "nan"}, "asymtre reproduce: --start-gap: must be a number in [0.0, 1000000.0], got \"nan\""},
+      {{"reproduce", "--jitter-us", "2147483648"}, "asymtre reproduce: --jitter-us: must be an integer in [0, 1000000000], got \"2147483648\""},
+      {{"generate", "--builtin", "transport_simple", "--copies", "0"},
+       "asymtre generate: --copies: must be an integer in [1, 20000], got \"0\""},
+      {{"generate", "--builtin", "transport_simple", "--copies", "2147483647"},
+       "asymtre generate: --copies: must be an integer in [1, 20000], got \"2147483647\""},
+      {{"generate", "--builtin", "transport_simple", "--random", "1000000000"},
+       "asymtre generate: --random: must be an integer in [1, 100000], got \"1000000000\""},
+      {{"table5", "--n-max", "100000"}, "asymtre table5: --n-max: must be an integer in [5, 1000], got \"100000\""},
+      {{"table5", "--threads", "1000"}, "asymtre table5: --threads: must be an integer in [1, 256], got \"1000\""},
+  };
+  for (const auto& [args, message] : cases) {
+    const Result r = run(args);
+    EXPECT_EQ(r.code, 2) << message;
+    EXPECT_EQ(r.out, "");
+    EXPECT_EQ(r.err.rfind(message, 0), 0u) << r.err;
+  }
+  // The largest seed is a seed, and the result carries it.
+  const Result r = run({"solve", "builtin:transport_simple", "--method", "search", "--seed", "18446744073709551615"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(json::parse(r.out)["seed"].get<std::uint64_t>(), 18446744073709551615ULL);
 }
 
 }  // namespace
