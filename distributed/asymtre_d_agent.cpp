@@ -20,7 +20,18 @@ std::string AsymtreDOptions::validate() const {
   if (!positive(confirmation_timeout)) return "confirmation_timeout: must be a positive number of seconds";
   if (!std::isfinite(pn_wait) || pn_wait < 0) return "pn_wait: must be >= 0 seconds";
   if (!std::isfinite(execution_time) || execution_time <= 0) return "execution_time: must be > 0 seconds";
+  if (!std::isfinite(reply_backoff) || reply_backoff < 0) return "reply_backoff: must be >= 0 seconds";
+  if (reply_backoff > 0 && reply_timeout && reply_backoff >= *reply_timeout)
+    return "reply_backoff: must be shorter than reply_timeout (replies would miss every round)";
   return {};
+}
+
+AsymtreDOptions AsymtreDOptions::at_scale() {
+  AsymtreDOptions o;
+  o.broadcast_replies = false;
+  o.reply_backoff = 0.2;
+  o.serve_while_negotiating = true;
+  return o;
 }
 
 AsymtreDAgent::AsymtreDAgent(const RobotKnowledge& knowledge, const AsymtreDOptions& options, Time start_delay,
@@ -33,6 +44,8 @@ AsymtreDAgent::AsymtreDAgent(const RobotKnowledge& knowledge, const AsymtreDOpti
   confirmation_ = seconds(options.confirmation_timeout.value_or(t.confirmation));
   pn_wait_ = seconds(options.pn_wait);
   execution_ = seconds(options.execution_time);
+  backoff_ = seconds(options.reply_backoff);
+  if (backoff_ >= reply_) throw std::invalid_argument("reply_backoff: must be shorter than the reply timeout");
   // Items this robot could ever ask for: the union over its potential solutions.
   std::set<int> items;
   for (const auto& sol : model_.potential(kMe)) items.insert(sol.receive.begin(), sol.receive.end());
@@ -50,21 +63,38 @@ Belief AsymtreDAgent::belief() const {
 // Every robot keeps the helps graph it has heard about: confirmations and cancellations are
 // broadcast, so on the shared medium all views agree up to messages in flight or lost.
 void AsymtreDAgent::observe(const wire::Message& m) {
+  // Only the coalition-size cap and serving while negotiating read the view.
+  if (!model_.scenario().parameters.max_coalition_size && !options_.serve_while_negotiating) return;
   if (const auto* c = std::get_if<wire::Confirmation>(&m)) {
-    view_.insert({c->to, c->from});  // provider, receiver
+    link(c->to, c->from);  // provider, receiver
   } else if (const auto* a = std::get_if<wire::Cancellation>(&m)) {
-    view_.erase({a->from, a->to});
-    view_.erase({a->to, a->from});
+    unlink(a->from, a->to);
+    unlink(a->to, a->from);
   } else if (const auto* e = std::get_if<wire::HelpEnded>(&m)) {
-    view_.erase({e->from, e->to});
-    view_.erase({e->to, e->from});
+    unlink(e->from, e->to);
+    unlink(e->to, e->from);
   }
+}
+
+void AsymtreDAgent::link(RobotId provider, RobotId receiver) {
+  std::vector<RobotId>& rs = view_[provider];
+  if (std::find(rs.begin(), rs.end(), receiver) == rs.end()) rs.push_back(receiver);
+}
+
+void AsymtreDAgent::unlink(RobotId provider, RobotId receiver) {
+  const auto it = view_.find(provider);
+  if (it == view_.end()) return;
+  std::erase(it->second, receiver);
+  if (it->second.empty()) view_.erase(it);
 }
 
 // Size of the coalition this robot and `robots` would form together (one weakly connected
 // component of the helps graph as this robot knows it).
 int AsymtreDAgent::merged_size(const std::set<RobotId>& robots) const {
-  return core::merged_coalition_size(view_, robots, self_);
+  std::set<std::pair<RobotId, RobotId>> edges;
+  for (const auto& [p, rs] : view_)
+    for (RobotId r : rs) edges.insert({p, r});
+  return core::merged_coalition_size(edges, robots, self_);
 }
 
 bool AsymtreDAgent::within_coalition_cap(const std::set<RobotId>& with) const {
@@ -111,7 +141,16 @@ void AsymtreDAgent::on_message(RobotId from, std::span<const std::uint8_t> bytes
       [&](const auto& msg) {
         using T = std::decay_t<decltype(msg)>;
         if constexpr (std::is_same_v<T, wire::SimpleRequest>) serve_simple_request(from, msg);
-        else if constexpr (std::is_same_v<T, wire::ComplexRequest>) serve_complex_request(from, msg);
+        else if constexpr (std::is_same_v<T, wire::ComplexRequest>) {
+          if (backoff_ > 0) {
+            if (!may_offer(from, msg)) return;
+            // First come first served on this helper's own randomised clock (option).
+            const auto delay = static_cast<Time>(rt_->rng().below(static_cast<std::uint64_t>(backoff_) + 1));
+            rt_->schedule(delay, [this, from, msg] { serve_complex_request(from, msg); });
+          } else {
+            serve_complex_request(from, msg);
+          }
+        }
         else if constexpr (std::is_same_v<T, wire::SimpleReply>) collect_pn(from, msg);
         else if constexpr (std::is_same_v<T, wire::ComplexReply>) collect_offer(from, msg);
         else if constexpr (std::is_same_v<T, wire::Confirmation>) on_confirmation(from, msg);
@@ -148,6 +187,29 @@ void AsymtreDAgent::send(wire::Message m, std::optional<RobotId> to) {
     rt_->send(*to, std::move(b));
   else
     rt_->broadcast(std::move(b));
+}
+
+// Replies, and cancellations that only release an offer (no helps edge to withdraw): to
+// everyone (the paper), or addressed when broadcast_replies is false.
+void AsymtreDAgent::send_addressed(wire::Message m, RobotId to) {
+  if (options_.broadcast_replies)
+    send(std::move(m));
+  else
+    send(std::move(m), to);
+}
+
+std::set<RobotId> AsymtreDAgent::downstream_of(RobotId from) const {
+  std::set<RobotId> seen;
+  std::vector<RobotId> stack{from};
+  while (!stack.empty()) {
+    const RobotId r = stack.back();
+    stack.pop_back();
+    const auto it = view_.find(r);
+    if (it == view_.end()) continue;
+    for (RobotId q : it->second)
+      if (seen.insert(q).second) stack.push_back(q);
+  }
+  return seen;
 }
 
 std::vector<wire::Item> AsymtreDAgent::request_items() const {
@@ -247,19 +309,46 @@ int AsymtreDAgent::item_index(const wire::Item& it) const {
   return model_.find_item({static_cast<int>(it.info), static_cast<int>(it.sent), static_cast<int>(it.cs)});
 }
 
+// Serving while negotiating: a robot that (indirectly) helps this one gets no offer from it.
+bool AsymtreDAgent::upstream(RobotId r) const {
+  if (!options_.serve_while_negotiating || view_.empty()) return false;
+  // Depth-first from r along provider -> receiver; the helps graph is small around a robot
+  // (out-degree <= k), so a vector is enough to remember what was visited.
+  std::vector<RobotId>& seen = scratch_;
+  seen.assign(1, r);
+  for (std::size_t i = 0; i < seen.size(); ++i) {
+    const auto it = view_.find(seen[i]);
+    if (it == view_.end()) continue;
+    for (RobotId q : it->second) {
+      if (q == self_) return true;
+      if (std::find(seen.begin(), seen.end(), q) == seen.end()) seen.push_back(q);
+    }
+  }
+  return false;
+}
+
 void AsymtreDAgent::serve_simple_request(RobotId from, const wire::SimpleRequest& m) {
-  if (m.from != from || from == self_ || !serving() || !has_capacity_for(from)) return;
+  if (m.from != from || from == self_ || !serving() || !has_capacity_for(from) || upstream(from)) return;
   for (std::uint32_t i = 0; i < m.items.size(); ++i) {
     const int item = item_index(m.items[i]);
     if (item >= 0 && service(item)) {
-      send(wire::SimpleReply{self_, from, m.request_id, i});
+      send_addressed(wire::SimpleReply{self_, from, m.request_id, i}, from);
       return;  // one reply per request: it only counts potential helpers
     }
   }
 }
 
+// Whether this robot would offer anything for request `m` now.
+bool AsymtreDAgent::may_offer(RobotId from, const wire::ComplexRequest& m) const {
+  if (m.from != from || from == self_ || !serving() || !has_capacity_for(from) || upstream(from)) return false;
+  return std::any_of(m.items.begin(), m.items.end(), [this](const wire::Item& it) {
+    const int item = item_index(it);
+    return item >= 0 && service(item).has_value();
+  });
+}
+
 void AsymtreDAgent::serve_complex_request(RobotId from, const wire::ComplexRequest& m) {
-  if (m.from != from || from == self_ || !serving() || !has_capacity_for(from)) return;
+  if (m.from != from || from == self_ || !serving() || !has_capacity_for(from) || upstream(from)) return;
   Request& req = requests_[from];
   req = {m.request_id, {}};
   Hold h{m.request_id, {}, kNoTimer};
@@ -271,7 +360,7 @@ void AsymtreDAgent::serve_complex_request(RobotId from, const wire::ComplexReque
     const auto& sv = service(item);
     if (!sv) continue;
     h.offered.insert(i);
-    send(wire::ComplexReply{self_, from, m.request_id, i, static_cast<float>(sv->utility)});
+    send_addressed(wire::ComplexReply{self_, from, m.request_id, i, static_cast<float>(sv->utility)}, from);
   }
   if (h.offered.empty() || receivers_.count(from)) return;
   release(from);
@@ -301,7 +390,9 @@ void AsymtreDAgent::on_confirmation(RobotId from, const wire::Confirmation& m) {
   const bool held = it != holds_.end() && it->second.round == m.request_id;
   const bool fits = within_coalition_cap({self_, from});
   const auto item = requested_item(from, m.request_id, m.item);
-  const bool honour = fits && item && serving() && (held || has_capacity_for(from));  // before the release
+  // Serving while negotiating: never help a robot that (indirectly) helps this one.
+  const bool acyclic = !upstream(from);
+  const bool honour = fits && acyclic && item && serving() && (held || has_capacity_for(from));  // before the release
   release(from);
   if (honour)
     commit(from, m.request_id, *item);
@@ -332,7 +423,7 @@ void AsymtreDAgent::expire(RobotId r) {
   if (it == holds_.end()) return;
   const std::uint32_t round = it->second.round;
   holds_.erase(it);
-  send(wire::Cancellation{self_, r, round, 0});
+  send_addressed(wire::Cancellation{self_, r, round, 0}, r);
 }
 
 // The receiver is no longer served (it released this helper, or this helper withdrew).
@@ -409,11 +500,16 @@ std::optional<AsymtreDAgent::Candidate> AsymtreDAgent::rank() const {
 
 void AsymtreDAgent::rank_and_confirm() {
   timer_ = kNoTimer;
-  const std::optional<Candidate> best = rank();
   std::set<RobotId> repliers;
   for (const Offer& o : offers_) repliers.insert(o.from);
+  if (options_.serve_while_negotiating) {
+    // Serving while negotiating: no help from a robot this one (indirectly) helps.
+    const std::set<RobotId> below = downstream_of(self_);
+    if (!below.empty()) std::erase_if(offers_, [&below](const Offer& o) { return below.count(o.from) != 0; });
+  }
+  const std::optional<Candidate> best = rank();
   if (!best) {
-    for (RobotId h : repliers) send(wire::Cancellation{self_, h, round_, 0});
+    for (RobotId h : repliers) send_addressed(wire::Cancellation{self_, h, round_, 0}, h);
     offers_.clear();
     repeat_or_fail([this] { make_complex_request(); });
     return;
@@ -427,7 +523,7 @@ void AsymtreDAgent::rank_and_confirm() {
   }
   // Releases the others at once; the broadcast confirmations release them too (Sec. III.B).
   for (RobotId h : repliers)
-    if (!chosen.count(h)) send(wire::Cancellation{self_, h, round_, 0});
+    if (!chosen.count(h)) send_addressed(wire::Cancellation{self_, h, round_, 0}, h);
   offers_.clear();
   settle_solved(best->solution, std::move(prov));
 }
@@ -484,7 +580,7 @@ void AsymtreDAgent::lose_solution() {
   helping_.clear();
   for (const auto& [r, h] : holds_) {
     rt_->cancel(h.expiry);
-    send(wire::Cancellation{self_, r, h.round, 0});
+    send_addressed(wire::Cancellation{self_, r, h.round, 0}, r);
   }
   holds_.clear();
   own_ = -1;

@@ -19,6 +19,7 @@
 #include <set>
 #include <span>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "asymtre/core/problem.hpp"
@@ -42,6 +43,30 @@ struct AsymtreDOptions {
   // (it broadcasts a cancellation); robots that reported failure then try again.
   bool sequential_help = false;
   double execution_time = 30.0;
+
+  // Options not in the paper (paper/asymtre_d.md "At scale"); the defaults are the paper's.
+  // Replies (H1, H2) go to every robot, as every message in the paper does. false: they are
+  // addressed to the requester only, and so are the cancellations that only release an offer
+  // (not taken, expired; no helps edge to withdraw). Same airtime on the shared medium; the
+  // robots not addressed ignore these messages anyway, so this changes what they receive, not
+  // what they decide (only the draws of the per-link jitter and loss streams move).
+  bool broadcast_replies = true;
+  // Serve step, first come first served on a randomised clock: a helper takes a complex request
+  // up `uniform(0, reply_backoff)` seconds after it arrives (its own random stream). 0 = in
+  // arrival order (the paper). On a shared medium every helper hears the requests in the same
+  // order, so with 0 all helpers hold their k offers for the same first requesters.
+  double reply_backoff = 0.0;
+  // A robot whose own negotiation is still open also serves what it can derive locally (DESIGN
+  // §2); false = it serves only once solved or failed (the paper). When true, a robot never
+  // takes help from a robot it (indirectly) helps, and refuses a confirmation from a robot
+  // that (indirectly) helps it, as far as it has heard: the helps graph stays acyclic.
+  bool serve_while_negotiating = false;
+
+  // The paper's protocol (the defaults).
+  static AsymtreDOptions paper() { return {}; }
+  // The options that make copies of the simple team negotiate at n = 1000 (addressed replies,
+  // a reply back-off of 0.2 s, serving while negotiating).
+  static AsymtreDOptions at_scale();
 
   std::string validate() const;  // empty when valid, else "field: problem"
 };
@@ -129,6 +154,9 @@ class AsymtreDAgent final : public Agent {
   std::vector<wire::Item> request_items() const;
   double secs() const { return to_seconds(rt_->now()); }
   void observe(const wire::Message& m);
+  void link(RobotId provider, RobotId receiver);
+  void unlink(RobotId provider, RobotId receiver);
+  bool may_offer(RobotId from, const wire::ComplexRequest& m) const;
   int merged_size(const std::set<RobotId>& robots) const;  // with self
   bool within_coalition_cap(const std::set<RobotId>& with) const;
   bool fits_cap(const std::set<RobotId>& joined, RobotId helper) const;
@@ -143,7 +171,13 @@ class AsymtreDAgent final : public Agent {
   void collect_offer(RobotId from, const wire::ComplexReply& m);
 
   // Step 2: serve request and submit help (helper side).
-  bool serving() const { return phase_ == Phase::Solved || phase_ == Phase::Failed; }
+  bool settled() const { return phase_ == Phase::Solved || phase_ == Phase::Failed; }
+  bool serving() const { return settled() || options_.serve_while_negotiating; }
+  void send_addressed(wire::Message m, RobotId to);
+  // The robots `from` helps directly or indirectly, in the helps graph as heard (view_, which
+  // holds this robot's own edges too).
+  std::set<RobotId> downstream_of(RobotId from) const;
+  bool upstream(RobotId r) const;  // r helps this robot, directly or not (serving while negotiating)
   bool has_capacity_for(RobotId r) const;
   int item_index(const wire::Item& it) const;
   const std::optional<core::Service>& service(int item) const;
@@ -176,7 +210,7 @@ class AsymtreDAgent final : public Agent {
   static constexpr core::RobotIdx kMe = 0;  // this robot in model_
   const core::Problem model_;  // own_problem(knowledge): its parameters are the library's
   AsymtreDOptions options_;
-  Time reply_, window_, confirmation_, pn_wait_, execution_;
+  Time reply_, window_, confirmation_, pn_wait_, execution_, backoff_;
   RobotId self_;
   Time start_delay_;
   AgentStats& stats_;
@@ -193,11 +227,12 @@ class AsymtreDAgent final : public Agent {
   std::map<RobotId, Help> helping_;
   std::vector<Offer> offers_;
   std::set<RobotId> responders_;
-  std::set<std::pair<RobotId, RobotId>> view_;  // (provider, receiver) heard of
+  std::unordered_map<RobotId, std::vector<RobotId>> view_;  // provider -> receivers heard of
   std::uint32_t round_ = 0, next_round_ = 1;
   std::uint64_t arrivals_ = 0;
   Time window_end_ = 0;
   TimerId timer_ = kNoTimer;
+  mutable std::vector<RobotId> scratch_;  // upstream()'s visit list
 };
 
 }  // namespace asymtre::distributed

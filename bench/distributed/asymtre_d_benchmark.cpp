@@ -1,6 +1,10 @@
 // One full ASyMTRe-D negotiation of N copies of the simple team (the paper's Fig. 4/5
 // enlargement) simulated end to end: wall time per negotiation, with the virtual time it
-// represents and the message count as counters.
+// represents, the message count and the robots solved as counters.
+//  BM_AsymtreDNegotiation:        the paper's protocol (AsymtreDOptions::paper()), 2 ms jitter.
+//  BM_AsymtreDNegotiationAtScale: AsymtreDOptions::at_scale() (addressed replies, reply
+//                                 back-off, serving while negotiating), no jitter as in the
+//                                 CLI's default; Arg(200) is the 1000-robot target (< 2 s, < 500 MB).
 #include <benchmark/benchmark.h>
 
 #include "asymtre/core/builtin_scenarios.hpp"
@@ -12,24 +16,34 @@ namespace {
 
 using namespace asymtre;
 
-void BM_AsymtreDNegotiation(benchmark::State& state) {
+void run(benchmark::State& state, const distributed::AsymtreDOptions& options, distributed::Jitter jitter) {
   const int copies = static_cast<int>(state.range(0));
   const core::Problem p(core::replicate_team(core::parse_scenario(core::transport_simple_json()), copies));
   distributed::SimulatorOptions so;
   so.seed = 7;
-  so.network.jitter = distributed::Jitter::uniform(2000);
+  so.network.jitter = jitter;
   distributed::NegotiationResult last;
   for (auto _ : state) {
-    last = distributed::run_asymtre_d(p, {}, so);
+    last = distributed::run_asymtre_d(p, options, so);
     benchmark::DoNotOptimize(last.evaluation.quality);
   }
   state.counters["n"] = p.size();
   state.counters["virtual_s"] = last.time_to_solution;
   state.counters["messages"] = static_cast<double>(last.network.messages_sent);
+  state.counters["deliveries"] = static_cast<double>(last.network.deliveries);
   state.counters["events"] = static_cast<double>(last.network.events_executed);
   state.counters["solved"] = last.evaluation.solved;
   state.counters["ops"] = static_cast<double>(last.operations);
 }
+
+void BM_AsymtreDNegotiation(benchmark::State& state) {
+  run(state, distributed::AsymtreDOptions::paper(), distributed::Jitter::uniform(2000));
+}
 BENCHMARK(BM_AsymtreDNegotiation)->Arg(2)->Arg(10)->Arg(20)->Arg(40)->Unit(benchmark::kMillisecond);
+
+void BM_AsymtreDNegotiationAtScale(benchmark::State& state) {
+  run(state, distributed::AsymtreDOptions::at_scale(), distributed::Jitter::none());
+}
+BENCHMARK(BM_AsymtreDNegotiationAtScale)->Arg(2)->Arg(10)->Arg(20)->Arg(40)->Arg(100)->Arg(200)->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "asymtre/core/builtin_scenarios.hpp"
+#include "asymtre/core/generator.hpp"
 #include "asymtre/core/scenario_io.hpp"
 #include "tests/centralized/random_scenario.hpp"
 #include "tests/core/fixtures.hpp"
@@ -698,6 +699,148 @@ TEST(Beliefs, LossMakesMismatchesAndAssembledSolutionsStayValid) {
   std::printf("loss 0.3, 40 seeds: %d with mismatch (%d robots), %d successful\n", with_mismatch, mismatched_robots,
               success);
   EXPECT_GT(with_mismatch, 0);
+}
+
+}  // namespace
+}  // namespace asymtre::distributed
+
+// ---- at scale (paper/asymtre_d.md "At scale") and serving while negotiating ---------------------
+
+namespace asymtre::distributed {
+namespace {
+
+// Copies of the simple team, everyone starting at once, no jitter: on the shared medium every
+// helper hears the complex requests in the same order, so with the paper's first come first
+// served each round all helpers hold their k offers for the same first requesters and about k
+// robots per type are served per round. The reply back-off spreads the offers.
+TEST(AtScale, ReplyBackoffServesCopiesThatFirstComeFirstServedStarves) {
+  const core::Problem p(core::replicate_team(core::parse_scenario(core::transport_simple_json()), 15));  // n = 75
+  const NegotiationResult paper = run_asymtre_d(p, AsymtreDOptions::paper(), SimulatorOptions{});
+  ASSERT_TRUE(paper.evaluation.valid);
+  EXPECT_LT(paper.evaluation.solved, 75);
+  AsymtreDOptions o;
+  o.reply_backoff = 0.2;
+  const NegotiationResult r = run_asymtre_d(p, o, SimulatorOptions{});
+  ASSERT_TRUE(r.evaluation.valid);
+  EXPECT_EQ(r.evaluation.solved, 75);
+  EXPECT_EQ(r.belief_mismatch, 0);
+  const NegotiationResult s = run_asymtre_d(p, AsymtreDOptions::at_scale(), SimulatorOptions{});
+  ASSERT_TRUE(s.evaluation.valid);
+  EXPECT_EQ(s.evaluation.solved, 75);
+  EXPECT_EQ(s.belief_mismatch, 0);
+}
+
+// Addressed replies: the same number of transmissions (the same airtime on the medium), but a
+// reply reaches only its requester. Without jitter or loss the link streams are never drawn
+// from, so the negotiation itself is the same.
+TEST(AtScale, AddressedRepliesChangeDeliveriesNotDecisions) {
+  const core::Problem p(core::replicate_team(core::parse_scenario(core::transport_simple_json()), 4));
+  const NegotiationResult b = run_asymtre_d(p, {}, SimulatorOptions{});
+  AsymtreDOptions o;
+  o.broadcast_replies = false;
+  const NegotiationResult a = run_asymtre_d(p, o, SimulatorOptions{});
+  EXPECT_EQ(a.network.messages_sent, b.network.messages_sent);
+  EXPECT_EQ(a.network.bytes_sent, b.network.bytes_sent);
+  EXPECT_LT(a.network.deliveries, b.network.deliveries);
+  EXPECT_EQ(a.solution, b.solution);
+  EXPECT_EQ(a.time_to_solution, b.time_to_solution);
+}
+
+TEST(AtScale, BadOptionsAreRejected) {
+  AsymtreDOptions o;
+  o.reply_backoff = -1;
+  EXPECT_NE(o.validate(), "");
+  o.reply_backoff = 0.8;
+  o.reply_timeout = 0.75;
+  EXPECT_NE(o.validate().find("reply_backoff"), std::string::npos);
+  o.reply_timeout.reset();  // the scenario's 0.75 s: the agent rejects it
+  EXPECT_EQ(o.validate(), "");
+  EXPECT_THROW(run_asymtre_d(simple_case(2), o, SimulatorOptions{}), std::invalid_argument);
+}
+
+// Robot x (type V: laser, comm, CS2, no goal schema PS2) can only receive its goal F4 through
+// CS2, which no other robot has: it can only be helped by itself. It can give both type III
+// robots their F2 (its own F1, derived locally with PS1). The model allows 2/3.
+core::Problem self_only_helper() {
+  auto b = core::testing::transport_builder();
+  b.cs("CS2", {"comm"}, {{"F4", "F4"}}, 1, 0.9)
+      .type("V", {"laser", "comm"}, {"PS1", "CS1", "CS2", "MS1"})
+      .robot("x", "V")
+      .robot("a", "III")
+      .robot("b", "III");
+  return core::Problem(b.build());
+}
+
+TEST(ServeWhileNegotiating, ARobotWhoseNegotiationIsOpenServesWhatItDerivesLocally) {
+  const core::Problem p = self_only_helper();
+  ASSERT_FALSE(p.self_sufficient(0));
+  // The paper: x serves only once it has reported failure (after its 10 s window), and by then
+  // a and b have reported failure too.
+  const NegotiationResult paper = run_asymtre_d(p, AsymtreDOptions::paper(), SimulatorOptions{});
+  ASSERT_TRUE(paper.evaluation.valid);
+  EXPECT_EQ(paper.evaluation.solved, 0);
+  ASSERT_TRUE(paper.robots[0].failed_at);
+  EXPECT_DOUBLE_EQ(*paper.robots[0].failed_at, 9.75);
+
+  AsymtreDOptions o;
+  o.serve_while_negotiating = true;
+  const NegotiationResult r = run_asymtre_d(p, o, SimulatorOptions{});
+  ASSERT_TRUE(r.evaluation.valid);
+  EXPECT_EQ(r.evaluation.solved, 2);
+  EXPECT_EQ(r.belief_mismatch, 0);
+  EXPECT_FALSE(r.solution.robots[0]);  // x itself still fails: nobody has CS2
+  for (std::size_t i : {1u, 2u}) {
+    ASSERT_TRUE(r.solution.robots[i]);
+    ASSERT_EQ(r.solution.robots[i]->receive.size(), 1u);
+    EXPECT_EQ(r.solution.robots[i]->receive[0].from, 0);
+  }
+  ASSERT_TRUE(r.robots[1].solved_at);
+  EXPECT_LT(*r.robots[1].solved_at, *r.robots[0].failed_at);  // served while x still negotiated
+  EXPECT_EQ(structure(p, r.solution), "x:x a<x b<x");
+}
+
+// A robot that serves while it negotiates never takes help from a robot it (indirectly) helps:
+// with loss, jitter, caps and random libraries every assembled solution is valid (acyclic).
+TEST(ServeWhileNegotiating, HelpsGraphStaysAcyclicOnRandomScenarios) {
+  int success = 0;
+  for (std::uint64_t seed = 1; seed <= 80; ++seed) {
+    core::Scenario s = centralized::testing::random_scenario(seed);
+    core::Rng rng(core::derive_seed(seed, {78}));
+    s.parameters.max_to_help = static_cast<int>(1 + rng.below(3));
+    if (rng.below(3) == 0) s.parameters.max_coalition_size = 3;
+    const core::Problem p(s);
+    SimulatorOptions so;
+    so.seed = seed;
+    so.network.jitter = Jitter::uniform(milliseconds(2));
+    if (seed % 3 == 0) so.network.loss_probability = 0.1;
+    AsymtreDOptions o = AsymtreDOptions::at_scale();
+    o.simple_requests = seed % 2 == 0;
+    if (seed % 4 == 0) o.broadcast_replies = true;
+    const NegotiationResult r = run_asymtre_d(p, o, so);
+    ASSERT_TRUE(r.evaluation.valid) << "seed " << seed << ": " << r.evaluation.violations.front().kind << " "
+                                    << r.evaluation.violations.front().message;
+    if (so.network.loss_probability == 0) {
+      EXPECT_EQ(r.belief_mismatch, 0) << "seed " << seed;
+    }
+    success += r.evaluation.success ? 1 : 0;
+  }
+  EXPECT_GT(success, 0);
+}
+
+// The simple case is unchanged by the at-scale options in what it solves.
+TEST(ServeWhileNegotiating, SimpleCaseAllOrdersStillSucceedWithKTwo) {
+  const core::Problem p = simple_case(2);
+  int ok = 0;
+  std::uint64_t seed = 1000;
+  for (const auto& order : all_orders()) {
+    SimulatorOptions so;
+    so.seed = seed++;
+    so.network.jitter = Jitter::uniform(milliseconds(2));
+    const NegotiationResult r = run_asymtre_d(p, AsymtreDOptions::at_scale(), so, StartOrder{order, 0.1});
+    ASSERT_TRUE(r.evaluation.valid);
+    ok += r.evaluation.success ? 1 : 0;
+  }
+  EXPECT_EQ(ok, 120);
 }
 
 }  // namespace
