@@ -13,6 +13,7 @@
 #include <sstream>
 #include <string_view>
 #include <unordered_map>
+#include <unordered_set>
 
 namespace asymtre::core {
 
@@ -164,48 +165,54 @@ std::vector<std::string> get_name_list(const json& j, const std::string& path, c
 }
 
 // ---------------------------------------------------------------------------------------------
-// Strict text parsing: nlohmann's DOM builder wrapped to reject duplicate keys (with their path)
-// and to keep the byte offset of syntax errors.
+// Strict text parsing: a DOM builder for nlohmann's (iterative) SAX parser that rejects duplicate
+// keys (with their path) as it inserts them, limits the nesting depth and keeps the byte offset
+// of syntax errors.
 
 class StrictSax {
  public:
-  explicit StrictSax(json& root) : dom_(root, false) {}
+  explicit StrictSax(json& root) : root_(root) {}
 
-  bool null() { return value() && dom_.null(); }
-  bool boolean(bool v) { return value() && dom_.boolean(v); }
-  bool number_integer(json::number_integer_t v) { return value() && dom_.number_integer(v); }
-  bool number_unsigned(json::number_unsigned_t v) { return value() && dom_.number_unsigned(v); }
-  bool number_float(json::number_float_t v, const json::string_t& s) { return value() && dom_.number_float(v, s); }
-  bool string(json::string_t& v) { return value() && dom_.string(v); }
-  bool binary(json::binary_t& v) { return value() && dom_.binary(v); }
-  bool start_object(std::size_t n) {
-    if (!value() || too_deep()) return false;
-    frames_.push_back(Frame{});
-    return dom_.start_object(n);
+  bool null() { return place(json(nullptr)) != nullptr; }
+  bool boolean(bool v) { return place(json(v)) != nullptr; }
+  bool number_integer(json::number_integer_t v) { return place(json(v)) != nullptr; }
+  bool number_unsigned(json::number_unsigned_t v) { return place(json(v)) != nullptr; }
+  bool number_float(json::number_float_t v, const json::string_t& /*text*/) { return place(json(v)) != nullptr; }
+  bool string(json::string_t& v) { return place(json(std::move(v))) != nullptr; }
+  bool binary(json::binary_t& v) { return place(json::binary(std::move(v))) != nullptr; }
+  bool start_object(std::size_t /*size*/) {
+    if (too_deep()) return false;
+    json* j = place(json::object());
+    frames_.push_back(Frame{j});
+    return true;
   }
   bool key(json::string_t& k) {
     Frame& f = frames_.back();
-    f.key = k;
-    if (!f.keys.insert(k).second) {
+    auto& obj = *f.value->get_ptr<json::object_t*>();
+    auto [it, inserted] = obj.try_emplace(k);
+    f.key = &it->first;
+    if (!inserted) {
       duplicate_ = path() + ": duplicate key";
       return false;
     }
-    return dom_.key(k);
+    f.element = &it->second;
+    return true;
   }
   bool end_object() {
     frames_.pop_back();
-    return dom_.end_object();
+    return true;
   }
-  bool start_array(std::size_t n) {
-    if (!value() || too_deep()) return false;
-    Frame f;
+  bool start_array(std::size_t /*size*/) {
+    if (too_deep()) return false;
+    json* j = place(json::array());
+    Frame f{j};
     f.array = true;
-    frames_.push_back(std::move(f));
-    return dom_.start_array(n);
+    frames_.push_back(f);
+    return true;
   }
   bool end_array() {
     frames_.pop_back();
-    return dom_.end_array();
+    return true;
   }
   template <class Exception>
   bool parse_error(std::size_t position, const std::string& /*last_token*/, const Exception& ex) {
@@ -222,17 +229,32 @@ class StrictSax {
   bool depth_exceeded() const { return depth_exceeded_; }
 
  private:
+  // An open array or object. Pointers stay valid: a container does not grow while a child of
+  // it is open, and object elements do not move.
   struct Frame {
+    json* value = nullptr;
     bool array = false;
-    std::size_t next = 0;     // arrays: index of the next element
-    std::size_t current = 0;  // arrays: index of the element being read
-    std::string key;          // objects: key being read
-    std::set<std::string> keys;
+    std::size_t next = 0;                // arrays: index of the next element
+    std::size_t current = 0;             // arrays: index of the element being read
+    const std::string* key = nullptr;    // objects: key being read
+    json* element = nullptr;             // objects: its value
   };
 
-  bool value() {
-    if (!frames_.empty() && frames_.back().array) frames_.back().current = frames_.back().next++;
-    return true;
+  // Stores a value where the parser is; returns it.
+  json* place(json&& v) {
+    if (frames_.empty()) {
+      root_ = std::move(v);
+      return &root_;
+    }
+    Frame& f = frames_.back();
+    if (f.array) {
+      f.current = f.next++;
+      auto& a = *f.value->get_ptr<json::array_t*>();
+      a.push_back(std::move(v));
+      return &a.back();
+    }
+    *f.element = std::move(v);
+    return f.element;
   }
 
   // A new array or object would be nested deeper than kMaxJsonDepth (nlohmann's parser is
@@ -245,11 +267,11 @@ class StrictSax {
 
   std::string path() const {
     std::string p;
-    for (const Frame& f : frames_) p = f.array ? at_index(p, f.current) : child(p, f.key);
+    for (const Frame& f : frames_) p = f.array ? at_index(p, f.current) : child(p, *f.key);
     return p;
   }
 
-  nlohmann::detail::json_sax_dom_parser<json> dom_;
+  json& root_;
   std::vector<Frame> frames_;
   bool syntax_error_ = false;
   std::size_t syntax_position_ = 0;
@@ -555,15 +577,19 @@ class ScenarioReader {
   void read_team(const json& j) {
     expect_array(j, "team");
     if (j.empty()) fail("team", "must not be empty");
-    std::set<std::string> seen;
+    std::unordered_set<std::string_view> seen;  // views of the ids in `j`
+    seen.reserve(j.size());
+    s_.team.reserve(j.size());
     for (std::size_t i = 0; i < j.size(); ++i) {
       const std::string p = at_index("team", i);
       const json& e = expect_object(j[i], p);
       check_keys(e, p, {"id", "type", "start", "goal", "overrides"});
       Robot r;
-      r.id = get_name(require(e, p, "id"), child(p, "id"));
+      const json& id = require(e, p, "id");
+      r.id = get_name(id, child(p, "id"));
       if (const std::string why = robot_id_problem(r.id); !why.empty()) fail(child(p, "id"), why);
-      if (!seen.insert(r.id).second) fail(child(p, "id"), "duplicate robot id " + quote(r.id));
+      if (!seen.insert(id.get_ref<const std::string&>()).second)
+        fail(child(p, "id"), "duplicate robot id " + quote(r.id));
       const std::string tp = child(p, "type");
       const std::string type = get_name(require(e, p, "type"), tp);
       auto t = type_ids_.find(type);
@@ -719,8 +745,11 @@ std::string size_limit_text(std::size_t max_bytes) {
 
 }  // namespace
 
-std::string read_text_stream(std::istream& in, const std::string& name, std::size_t max_bytes) {
+namespace {
+
+std::string read_stream(std::istream& in, const std::string& name, std::size_t max_bytes, std::size_t expected) {
   std::string text;
+  text.reserve(std::min(expected, max_bytes));
   char buf[1 << 16];
   while (in) {
     in.read(buf, sizeof buf);
@@ -732,19 +761,27 @@ std::string read_text_stream(std::istream& in, const std::string& name, std::siz
   return text;
 }
 
+}  // namespace
+
+std::string read_text_stream(std::istream& in, const std::string& name, std::size_t max_bytes) {
+  return read_stream(in, name, max_bytes, 0);
+}
+
 std::string read_text_file(const std::string& path, std::size_t max_bytes) {
   if (path.empty()) throw InputError("empty file name");
   namespace fs = std::filesystem;
   std::error_code ec;
   const fs::file_status st = fs::status(path, ec);
   if (!ec && fs::is_directory(st)) throw InputError(path + ": is a directory");
+  std::size_t expected = 0;
   if (!ec && fs::is_regular_file(st)) {  // refuse a large file before reading it
     const auto size = fs::file_size(path, ec);
     if (!ec && size > max_bytes) too_large(path, max_bytes);
+    if (!ec) expected = static_cast<std::size_t>(size) + 1;  // + 1: the read that finds the end
   }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path + ": cannot open");
-  return read_text_stream(in, path, max_bytes);
+  return read_stream(in, path, max_bytes, expected);
 }
 
 Scenario scenario_from_json(const nlohmann::json& j) { return ScenarioReader(j).read(); }
@@ -849,8 +886,12 @@ TeamSolution solution_from_json(const Scenario& s, const nlohmann::json& j) {
     const auto it = robot_index.find(id);
     return it == robot_index.end() ? kNoRobot : it->second;
   };
-  for (auto it = robots.begin(); it != robots.end(); ++it)
-    if (find_robot(it.key()) < 0) fail(child("robots", it.key()), "unknown robot " + quote(it.key()));
+  std::vector<const json*> entry(s.team.size(), nullptr);  // robots[id] by robot index
+  for (auto it = robots.begin(); it != robots.end(); ++it) {
+    const RobotIdx r = find_robot(it.key());
+    if (r < 0) fail(child("robots", it.key()), "unknown robot " + quote(it.key()));
+    if (entry[static_cast<std::size_t>(r)] == nullptr) entry[static_cast<std::size_t>(r)] = &it.value();
+  }
 
   auto info = [&](const json& v, const std::string& path) {
     const std::string n = get_name(v, path);
@@ -868,7 +909,7 @@ TeamSolution solution_from_json(const Scenario& s, const nlohmann::json& j) {
   TeamSolution out = TeamSolution::all_failed(static_cast<int>(s.team.size()));
   for (std::size_t r = 0; r < s.team.size(); ++r) {
     const std::string& id = s.team[r].id;
-    const json* v = find_key(robots, id);
+    const json* v = entry[r];
     if (v == nullptr) fail("robots", "missing robot " + quote(id));
     if (v->is_null()) continue;  // failed robot
     const std::string p = child("robots", id);
