@@ -2,10 +2,13 @@
 
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <fstream>
 #include <iostream>
 #include <iterator>
+#include <map>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -86,6 +89,55 @@ core::TeamSolution load_solution_arg(const core::Scenario& scenario, const std::
 
 void write_json(std::ostream& out, const Json& j) { out << j.dump(2) << "\n"; }
 
+// Flag values are checked as text before CLI11 converts them, so nothing wraps ("-1" as an
+// unsigned seed), truncates or turns NaN into a number.
+CLI::Validator seed_text() {
+  return CLI::Validator(
+      [](std::string& v) -> std::string {
+        static const std::string kMax = "18446744073709551615";
+        const bool digits = !v.empty() && v.find_first_not_of("0123456789") == std::string::npos;
+        std::string t = v.substr(std::min(v.find_first_not_of('0'), v.size() - (v.empty() ? 0 : 1)));
+        if (!digits || t.size() > kMax.size() || (t.size() == kMax.size() && t > kMax))
+          return "a seed is an integer in [0, 18446744073709551615], got \"" + v.substr(0, 40) + "\"";
+        return "";
+      },
+      "SEED");
+}
+
+CLI::Validator integer_in(std::int64_t lo, std::int64_t hi) {
+  return CLI::Validator(
+      [lo, hi](std::string& v) -> std::string {
+        const std::string range = "[" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+        std::size_t used = 0;
+        long long x = 0;
+        try {
+          x = std::stoll(v, &used);
+        } catch (const std::exception&) {
+          used = 0;
+        }
+        if (v.empty() || used != v.size() || x < lo || x > hi) return "must be an integer in " + range + ", got \"" + v.substr(0, 40) + "\"";
+        return "";
+      },
+      "INT");
+}
+
+CLI::Validator finite_in(double lo, double hi) {
+  return CLI::Validator(
+      [lo, hi](std::string& v) -> std::string {
+        std::size_t used = 0;
+        double x = 0;
+        try {
+          x = std::stod(v, &used);
+        } catch (const std::exception&) {
+          used = 0;
+        }
+        if (v.empty() || used != v.size() || !std::isfinite(x) || x < lo || x > hi)
+          return "must be a number in [" + json(lo).dump() + ", " + json(hi).dump() + "], got \"" + v.substr(0, 40) + "\"";
+        return "";
+      },
+      "NUMBER");
+}
+
 // --- commands ---------------------------------------------------------------------------------
 
 int cmd_validate(const std::string& source, std::ostream& err) {
@@ -137,8 +189,26 @@ std::string unknown_method(const std::string& name) {
          compare::builtin_methods().describe();
 }
 
+// `flags`: parameter key -> the flag that set it (--order sets "order"), so an error about the
+// value names what the user typed.
+int cmd_solve_impl(const std::string& source, const std::string& method_name, std::uint64_t seed,
+                   const std::vector<std::string>& param_items, const std::string& trace_path, std::ostream& out);
+
 int cmd_solve(const std::string& source, const std::string& method_name, std::uint64_t seed,
-              const std::vector<std::string>& param_items, const std::string& trace_path, std::ostream& out) {
+              const std::vector<std::string>& param_items, const std::string& trace_path,
+              const std::map<std::string, std::string>& flags, std::ostream& out) {
+  try {
+    return cmd_solve_impl(source, method_name, seed, param_items, trace_path, out);
+  } catch (const core::InputError& e) {
+    const std::string what = e.what();
+    for (const auto& [key, flag] : flags)
+      if (what.rfind("--param " + key + ":", 0) == 0) throw core::InputError(flag + what.substr(8 + key.size()));
+    throw;
+  }
+}
+
+int cmd_solve_impl(const std::string& source, const std::string& method_name, std::uint64_t seed,
+                   const std::vector<std::string>& param_items, const std::string& trace_path, std::ostream& out) {
   const compare::Method* method = compare::builtin_methods().find(method_name);
   if (!method) throw UsageError(unknown_method(method_name));
   const json params = parse_params(param_items);
@@ -239,13 +309,13 @@ int run_cli(int argc, const char* const* argv, std::ostream& out, std::ostream& 
   auto* base_opt = generate->add_option("--base", gen.base, "Base scenario JSON file (or builtin:NAME)");
   auto* builtin_opt = generate->add_option("--builtin", gen.builtin, "Base builtin scenario (" + join(builtin_scenario_names()) + ")");
   base_opt->excludes(builtin_opt);
-  auto* copies_opt = generate->add_option("--copies", gen.copies, "Replicate the base team N times")->check(CLI::PositiveNumber);
-  auto* random_opt = generate->add_option("--random", gen.random, "A random team of N robots of the base types")->check(CLI::PositiveNumber);
+  auto* copies_opt = generate->add_option("--copies", gen.copies, "Replicate the base team N times, N in [1, 20000]")->check(integer_in(1, 20'000));
+  auto* random_opt = generate->add_option("--random", gen.random, "A random team of N robots of the base types, N in [1, 100000]")->check(integer_in(1, 100'000));
   copies_opt->excludes(random_opt);
-  auto* seed_opt = generate->add_option("--seed", gen.seed, "Seed of the random team (default 1)");
+  auto* seed_opt = generate->add_option("--seed", gen.seed, "Seed of the random team, in [0, 2^64-1] (default 1)")->check(seed_text());
   auto* mix_opt = generate->add_option("--mix", gen.mix, "Type weights of the random team, e.g. I=1,II=2 (default: equal)");
-  auto* cost_opt = generate->add_option("--cost-jitter", gen.cost_jitter, "Relative jitter of schema costs per robot (random team)")->check(CLI::NonNegativeNumber);
-  auto* prob_opt = generate->add_option("--probability-jitter", gen.probability_jitter, "Jitter of schema probabilities per robot (random team)")->check(CLI::NonNegativeNumber);
+  auto* cost_opt = generate->add_option("--cost-jitter", gen.cost_jitter, "Relative jitter of schema costs per robot (random team), in [0, 1]")->check(finite_in(0, 1));
+  auto* prob_opt = generate->add_option("--probability-jitter", gen.probability_jitter, "Jitter of schema probabilities per robot (random team), in [0, 1]")->check(finite_in(0, 1));
   for (auto* opt : {seed_opt, mix_opt, cost_opt, prob_opt}) opt->needs(random_opt);
   generate->add_option("-o,--output", output, "Output file (default: stdout)");
 
@@ -254,7 +324,7 @@ int run_cli(int argc, const char* const* argv, std::ostream& out, std::ostream& 
                 "search and exact stop after budget_ms (default 10 s) and report status budget_exhausted then.");
   solve->add_option("scenario", scenario, scenario_help())->required();
   solve->add_option("--method", method_name, "Method id (known: " + join(compare::builtin_methods().ids()) + "; see below)")->required();
-  solve->add_option("--seed", seed, "Master seed of the trial (default 1)");
+  solve->add_option("--seed", seed, "Master seed of the trial, in [0, 2^64-1] (default 1)")->check(seed_text());
   solve->add_option("--param", params, "Method parameter KEY=VALUE (repeatable; VALUE as JSON when it parses)");
   std::string order, trace;
   solve->add_option("--order", order, "asymtre-d: start order of the robots, e.g. r3,r1,r2,r5,r4 (= --param order=...)");
@@ -266,11 +336,11 @@ int run_cli(int argc, const char* const* argv, std::ostream& out, std::ostream& 
   auto* reproduce = app.add_subcommand("reproduce", "ASyMTRe-D, Sec. IV.B/IV.C: the simple case over all 120 start orders (k = 1, 2) and Eq. 3");
   ReproduceOptions repro;
   bool repro_json = false;
-  reproduce->add_option("--jitter-us", repro.jitter_us, "Uniform latency jitter bound, microseconds (default 2000)")->check(CLI::NonNegativeNumber);
-  reproduce->add_option("--start-gap", repro.start_gap, "Seconds between robots starting (default 0.1)")->check(CLI::NonNegativeNumber);
-  reproduce->add_option("--eq3-copies", repro.eq3_team_copies, "Eq. 3 team: copies of the simple team (default 2, n = 10)")->check(CLI::PositiveNumber);
-  reproduce->add_option("--eq3-trials", repro.eq3_trials, "Eq. 3: random start orders (default 100)")->check(CLI::PositiveNumber);
-  reproduce->add_option("--seed", repro.seed, "Trial i uses seed + i (default 1000)");
+  reproduce->add_option("--jitter-us", repro.jitter_us, "Uniform latency jitter bound, microseconds, in [0, 1e9] (default 2000)")->check(integer_in(0, 1'000'000'000));
+  reproduce->add_option("--start-gap", repro.start_gap, "Seconds between robots starting, in [0, 1e6] (default 0.1)")->check(finite_in(0, 1e6));
+  reproduce->add_option("--eq3-copies", repro.eq3_team_copies, "Eq. 3 team: copies of the simple team, in [1, 200] (default 2, n = 10)")->check(integer_in(1, 200));
+  reproduce->add_option("--eq3-trials", repro.eq3_trials, "Eq. 3: random start orders, in [1, 100000] (default 100)")->check(integer_in(1, 100'000));
+  reproduce->add_option("--seed", repro.seed, "Trial i uses seed + i, in [0, 2^64-1] (default 1000)")->check(seed_text());
   reproduce->add_flag("--json", repro_json, "Print the JSON report instead of Markdown");
 
   auto* demo = app.add_subcommand("demo", "The paper's simple case: potential solutions and the two coalitions of Fig. 3");
@@ -278,12 +348,12 @@ int run_cli(int argc, const char* const* argv, std::ostream& out, std::ostream& 
 
   Table5CommandOptions t5;
   auto* table5 = app.add_subcommand("table5", "Measure the paper's Table V on N copies of the simple case; Markdown on stdout, JSON report to --output");
-  table5->add_option("--n-min", t5.n_min, "Smallest team (multiple of 5, default 5)");
-  table5->add_option("--n-max", t5.n_max, "Largest team (multiple of 5, default 50)");
-  table5->add_option("--n-step", t5.n_step, "Team-size step (multiple of 5, default 5)");
-  table5->add_option("--seeds", t5.seeds, "Master seeds of the trials (default 1 2 3)");
-  table5->add_option("--threads", t5.threads, "Trials run in parallel (results do not depend on it; default 2)");
-  table5->add_option("--exact-budget", t5.exact_budget, "Node budget of the exact optimum per scenario (default 2000000)");
+  table5->add_option("--n-min", t5.n_min, "Smallest team (multiple of 5, in [5, 1000], default 5)")->check(integer_in(5, 1000));
+  table5->add_option("--n-max", t5.n_max, "Largest team (multiple of 5, in [5, 1000], default 50)")->check(integer_in(5, 1000));
+  table5->add_option("--n-step", t5.n_step, "Team-size step (multiple of 5, in [5, 1000], default 5)")->check(integer_in(5, 1000));
+  table5->add_option("--seeds", t5.seeds, "Master seeds of the trials, each in [0, 2^64-1] (default 1 2 3)")->check(seed_text());
+  table5->add_option("--threads", t5.threads, "Trials run in parallel, in [1, 256] (results do not depend on it; capped at the trials; default 2)")->check(integer_in(1, 256));
+  table5->add_option("--exact-budget", t5.exact_budget, "Node budget of the exact optimum per scenario, in [1, 1e10] (default 2000000)")->check(integer_in(1, 10'000'000'000));
   table5->add_option("-o,--output", t5.output, "JSON report file (default results/table5.json; - for none)");
   table5->add_flag("--json", t5.json, "Print the JSON report instead of the Markdown table");
 
@@ -320,10 +390,16 @@ int run_cli(int argc, const char* const* argv, std::ostream& out, std::ostream& 
       return cmd_generate(gen, output, out);
     }
     if (solve->parsed()) {
-      if (!order.empty()) params.push_back("order=" + order);
-      if (!budget_ms.empty()) params.push_back("budget_ms=" + budget_ms);
-      if (!max_orderings.empty()) params.push_back("max_orderings=" + max_orderings);
-      return cmd_solve(scenario, method_name, seed, params, trace, out);
+      std::map<std::string, std::string> flags;
+      auto flag = [&](const std::string& value, const char* key, const char* name) {
+        if (value.empty()) return;
+        params.push_back(std::string(key) + "=" + value);
+        flags[key] = name;
+      };
+      flag(order, "order", "--order");
+      flag(budget_ms, "budget_ms", "--budget-ms");
+      flag(max_orderings, "max_orderings", "--max-orderings");
+      return cmd_solve(scenario, method_name, seed, params, trace, flags, out);
     }
     if (demo->parsed()) return run_demo(out, demo_json);
     if (reproduce->parsed()) {
