@@ -167,6 +167,11 @@ class AsymtreDMethod final : public Method {
         .number("reply_timeout", nullptr, 1e-3, kMaxSeconds, "Table III t: wait for replies (default: the scenario's)")
         .number("request_window", nullptr, 1e-3, kMaxSeconds, "repeat requests this long, then fail (default: the scenario's)")
         .number("confirmation_timeout", nullptr, 1e-3, kMaxSeconds, "a helper holds its offer this long (default: the scenario's)")
+        .boolean("broadcast_replies", true, "not in the paper when false: replies and offer releases go to their one robot")
+        .number("reply_backoff", 0.0, 0, kMaxSeconds,
+                "not in the paper when > 0: a helper takes a complex request up to this many seconds late (random), so helpers spread their offers")
+        .boolean("serve_while_negotiating", false,
+                 "not in the paper when true: a robot still negotiating serves what it derives locally (paper/asymtre_d.md, At scale)")
         .add(network_params());
   }
   std::string id() const override { return "asymtre-d"; }
@@ -185,6 +190,9 @@ class AsymtreDMethod final : public Method {
     o.reply_timeout = opt_number(p, "reply_timeout");
     o.request_window = opt_number(p, "request_window");
     o.confirmation_timeout = opt_number(p, "confirmation_timeout");
+    o.broadcast_replies = p.boolean("broadcast_replies");
+    o.reply_backoff = p.number("reply_backoff");
+    o.serve_while_negotiating = p.boolean("serve_while_negotiating");
     dist::StartOrder order;
     if (p.has("order")) order.order = parse_order(problem.scenario(), p.string("order"));
     order.start_gap = p.number("start_gap");
