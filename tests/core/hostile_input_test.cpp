@@ -213,7 +213,12 @@ TEST(HostileInput, LongRelayChainReadsAndChecksQuickly) {
   constexpr int kRobots = 20000;
   const Chain c = relay_chain(kRobots);
   const Problem problem(c.scenario);
-  const std::string text = to_json(c.scenario, c.solution).dump();
+  // The file text, written directly (to_json of 20 000 robots costs as much as reading it).
+  std::string text = R"({"robots": {"r1": {"activate": ["MS_go", "PS_sense"], "receive": []})";
+  for (int i = 2; i <= kRobots; ++i)
+    text += ", \"r" + std::to_string(i) + R"(": {"activate": ["MS_go"], "receive": [{"info": "L", "sent": "L", )" +
+            R"("via": "CS_share", "from": "r)" + std::to_string(i - 1) + "\"}]}";
+  text += "}}";
   const auto t0 = std::chrono::steady_clock::now();
   const TeamSolution read = parse_solution(c.scenario, text);
   ASSERT_EQ(read, c.solution);
