@@ -119,7 +119,9 @@ ParamSet network_params() {
   ParamSet s;
   s.number("loss", nullptr, 0, 1, "per-receiver message loss probability (default: the trial's, 0)")
       .number("jitter_us", nullptr, 0, 1e9, "uniform latency jitter bound in microseconds (default: the trial's, none)")
-      .number("bandwidth_bps", nullptr, 1, 1e12, "medium bandwidth in bit/s (default: the trial's, 11e6)");
+      .number("bandwidth_bps", nullptr, 1, 1e12, "medium bandwidth in bit/s (default: the trial's, 11e6)")
+      .integer("max_events", static_cast<std::int64_t>(dist::SimulatorOptions::kDefaultMaxEvents), 1, 1'000'000'000'000,
+               "simulation events at most; the run stops there (status budget_exhausted)");
   return s;
 }
 
@@ -130,7 +132,15 @@ dist::SimulatorOptions simulator(const Trial& trial, const Params& p) {
   if (p.has("loss")) sim.network.loss_probability = p.number("loss");
   if (p.has("jitter_us")) sim.network.jitter = dist::Jitter::uniform(static_cast<dist::Time>(p.number("jitter_us")));
   if (p.has("bandwidth_bps")) sim.network.bandwidth_bps = p.number("bandwidth_bps");
+  sim.max_events = static_cast<std::uint64_t>(p.integer("max_events"));
   return sim;
+}
+
+// A run the simulator stopped at its event budget is the method's budget running out.
+void event_budget(Summary& s, const dist::SimulationSummary& network) {
+  if (network.reason != dist::StopReason::EventLimit) return;
+  s.stopped_by_budget = true;
+  s.reason = "stopped by its event budget (max_events) after " + std::to_string(network.events_executed) + " events";
 }
 
 std::optional<double> opt_number(const Params& p, const char* key) {
@@ -197,7 +207,12 @@ class AsymtreDMethod final : public Method {
     if (p.has("order")) order.order = parse_order(problem.scenario(), p.string("order"));
     order.start_gap = p.number("start_gap");
     const dist::SimulatorOptions sim = simulator(trial, p);
-    if (!trial.change) return summary(dist::run_asymtre_d(problem, o, sim, order, dist::typed_trace(trial.trace)));
+    if (!trial.change) {
+      const auto r = dist::run_asymtre_d(problem, o, sim, order, dist::typed_trace(trial.trace));
+      Summary out = summary(r);
+      event_budget(out, r.network);
+      return out;
+    }
     return with_change(problem, o, sim, order, trial);
   }
 
@@ -352,6 +367,7 @@ Summary planning_summary(const dist::PlanningResult& r) {
                         "consistency", "network"})
     if (st.contains(k)) out.details[k] = st[k];
   out.details["maintenance_replans"] = r.maintenance_replans;
+  event_budget(out, r.network);
   return out;
 }
 

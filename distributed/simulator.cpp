@@ -137,7 +137,10 @@ void Simulator::begin() {
 
 SimulationSummary Simulator::run(const RunLimits& limits) {
   if (!begun_) begin();
-  totals_.reason = queue_.run(limits).reason;
+  RunLimits bounded = limits;
+  const std::uint64_t done = queue_.executed();
+  bounded.max_events = std::min(bounded.max_events, options_.max_events > done ? options_.max_events - done : 0);
+  totals_.reason = queue_.run(bounded).reason;
   return summary();
 }
 

@@ -38,6 +38,10 @@ struct SimulatorOptions {
   // Start time of each robot (the protocol's robot ordering can be staggered here); empty =
   // every robot starts at 0. Robots starting at the same time start in id order.
   std::vector<Time> start_times;
+  // Events over the simulator's lifetime at most: a run stops there with StopReason::EventLimit
+  // (an event storm from hostile timeouts cannot exhaust the machine).
+  std::uint64_t max_events = kDefaultMaxEvents;
+  static constexpr std::uint64_t kDefaultMaxEvents = 100'000'000;
 
   std::string validate() const;               // field-independent checks
   std::string validate(int team_size) const;  // plus ids and sizes against the team

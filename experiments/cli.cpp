@@ -176,9 +176,11 @@ json parse_params(const std::vector<std::string>& items) {
   for (const auto& item : items) {
     const auto eq = item.find('=');
     if (eq == std::string::npos || eq == 0)
-      throw UsageError("--param: expected KEY=VALUE, got \"" + item + "\"");
+      throw UsageError("--param: expected KEY=VALUE, got \"" + (item.size() > 60 ? item.substr(0, 60) + "…" : item) + "\"");
     const std::string key = item.substr(0, eq), value = item.substr(eq + 1);
-    json v = json::parse(value, nullptr, /*allow_exceptions=*/false);
+    // Parameters are scalars: only a scalar is parsed as JSON (no nested input to recurse on).
+    const bool scalar = !value.empty() && value.front() != '[' && value.front() != '{';
+    json v = scalar ? json::parse(value, nullptr, /*allow_exceptions=*/false) : json(json::value_t::discarded);
     params[key] = v.is_discarded() ? json(value) : v;
   }
   return params;
@@ -321,7 +323,8 @@ int run_cli(int argc, const char* const* argv, std::ostream& out, std::ostream& 
 
   auto* solve = app.add_subcommand("solve", "Form coalitions with a method; prints {method, status, success, quality, belief_mismatch, solution, stats}");
   solve->footer("Methods (--method ID) and their parameters (--param KEY=VALUE):\n" + compare::builtin_methods().describe() +
-                "search and exact stop after budget_ms (default 10 s) and report status budget_exhausted then.");
+                "search and exact stop after budget_ms (default 10 s), simulated methods after max_events (default 1e8),\n"
+                "and report status budget_exhausted then.");
   solve->add_option("scenario", scenario, scenario_help())->required();
   solve->add_option("--method", method_name, "Method id (known: " + join(compare::builtin_methods().ids()) + "; see below)")->required();
   solve->add_option("--seed", seed, "Master seed of the trial, in [0, 2^64-1] (default 1)")->check(seed_text());

@@ -193,5 +193,19 @@ TEST(BuiltinMethods, SimulatedMethodsShareTheTrialsNetworkAndTrace) {
   }
 }
 
+// A simulation has an event budget: hostile timeouts cannot make an event storm run forever.
+TEST(BuiltinMethods, SimulationsStopAtTheirEventBudget) {
+  const core::Problem p = simple();
+  const Result r = run_method(*builtin_methods().find("asymtre-d"), p, json{{"max_events", 50}}, {});
+  EXPECT_EQ(r.status, Status::kBudgetExhausted);
+  EXPECT_EQ(r.summary.reason, "stopped by its event budget (max_events) after 50 events");
+  EXPECT_EQ(r.summary.details["network"]["events"], 50);
+  for (const char* id : {"central", "replicated"}) {
+    const Result c = run_method(*builtin_methods().find(id), core::Problem(core::replicate_team(p.scenario(), 4)),
+                                json{{"max_events", 10}}, {});
+    EXPECT_EQ(c.status, Status::kBudgetExhausted) << id;
+  }
+}
+
 }  // namespace
 }  // namespace asymtre::compare

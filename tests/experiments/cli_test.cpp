@@ -448,7 +448,7 @@ TEST_F(Cli, BadMethodParametersNameTheKey) {
        "--param consistency_rounds: must be in [0, 100], got 4294967296\n"},
       {{"--method", "central", "--param", "order=r1"},
        "--param order: unknown parameter for central (known: operations, seconds_per_operation, collect_window, loss, jitter_us, "
-       "bandwidth_bps, station_node, retransmit_timeout, ack_timeout, max_retransmits)\n"},
+       "bandwidth_bps, max_events, station_node, retransmit_timeout, ack_timeout, max_retransmits)\n"},
       {{"--method", "search", "--param", "symmetry=3"}, "--param symmetry: expected true or false, got 3\n"},
       {{"--method", "exact", "--param", "nodes=0"}, "--param nodes: must be in [1, 2^63-1], got 0\n"},
       {{"--method", "exact", "--param", "nodes=18446744073709551615"},
