@@ -41,7 +41,12 @@ std::string ParamSpec::range() const {
     if (type != ParamType::Integer) return num(x);
     return x >= 9.2e18 ? std::string("2^63-1") : std::to_string(static_cast<std::int64_t>(x));
   };
-  return "[" + bound(min) + ", " + bound(max) + "]";
+  std::string out = "[";
+  out += bound(min);
+  out += ", ";
+  out += bound(max);
+  out += "]";
+  return out;
 }
 
 std::string ParamSpec::describe() const {
