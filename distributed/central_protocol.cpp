@@ -212,6 +212,17 @@ void send_counted(Runtime& rt, RobotId to, const capwire::Message& m, NodeStats&
   else rt.send(to, std::move(b));
 }
 
+Time charge(NodeStats& stats, const PlanOutcome& outcome, Time now, Time change_at, double seconds_per_operation) {
+  ++stats.plans;
+  stats.operations += static_cast<std::uint64_t>(outcome.operations);
+  stats.cpu_seconds += outcome.cpu_seconds;
+  if (now >= change_at) {
+    stats.maintenance_operations += static_cast<std::uint64_t>(outcome.operations);
+    ++stats.maintenance_plans;
+  }
+  return seconds(static_cast<double>(outcome.operations) * seconds_per_operation);
+}
+
 Belief belief_from_plan(const core::TeamSolution& plan, RobotId self) {
   Belief b;
   if (self >= 0 && static_cast<std::size_t>(self) < plan.robots.size()) b.own = plan.robots[static_cast<std::size_t>(self)];
@@ -447,14 +458,7 @@ class CentralBase final : public PlanningAgent {
     computing_ = true;
     dirty_ = false;
     const PlanOutcome out = plan_from_knowledge(library_, kb_, team_size_, c_max_, options_.search);
-    ++stats_.plans;
-    stats_.operations += static_cast<std::uint64_t>(out.operations);
-    stats_.cpu_seconds += out.cpu_seconds;
-    if (rt_->now() >= change_at_) {
-      stats_.maintenance_operations += static_cast<std::uint64_t>(out.operations);
-      ++stats_.maintenance_plans;
-    }
-    const Time delay = seconds(static_cast<double>(out.operations) * options_.seconds_per_operation);
+    const Time delay = planning::charge(stats_, out, rt_->now(), change_at_, options_.seconds_per_operation);
     rt_->schedule(delay, [this, sol = out.solution] { publish(sol); });
   }
 

@@ -19,10 +19,13 @@ std::uint64_t fnv1a(std::uint64_t h, std::span<const std::uint8_t> bytes) {
 }  // namespace
 
 capwire::Capability capability_of(const core::Scenario& scenario, core::RobotIdx r, std::uint32_t epoch) {
-  const core::Robot& robot = scenario.team.at(static_cast<std::size_t>(r));
-  const core::RobotType& type = scenario.robot_types.at(static_cast<std::size_t>(robot.type));
+  return capability_of(scenario, scenario.team.at(static_cast<std::size_t>(r)), r, epoch);
+}
+
+capwire::Capability capability_of(const core::Scenario& library, const core::Robot& robot, RobotId id, std::uint32_t epoch) {
+  const core::RobotType& type = library.robot_types.at(static_cast<std::size_t>(robot.type));
   capwire::Capability c;
-  c.robot = r;
+  c.robot = id;
   c.epoch = epoch;
   for (auto s : type.sensors) c.sensors.push_back(static_cast<std::uint32_t>(s));
   for (auto s : type.schemas) c.schemas.push_back(static_cast<std::uint32_t>(s));

@@ -18,6 +18,8 @@ namespace asymtre::distributed {
 
 // Robot r's capability as it would announce it: its type's sensors and schemas, its overrides.
 capwire::Capability capability_of(const core::Scenario& scenario, core::RobotIdx r, std::uint32_t epoch = 0);
+// The same for `robot` of `library`'s types, announced as node `id`.
+capwire::Capability capability_of(const core::Scenario& library, const core::Robot& robot, RobotId id, std::uint32_t epoch);
 
 class KnowledgeBase {
  public:

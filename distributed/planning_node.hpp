@@ -16,6 +16,10 @@ namespace asymtre::distributed::planning {
 void send_counted(Runtime& rt, RobotId to, const capwire::Message& m, NodeStats& stats, Time change_at);
 Time change_time(const std::optional<TeamChange>& change);
 
+// Charges one search to the node's figures (maintenance when it started at or after the change)
+// and returns the virtual time it takes.
+Time charge(NodeStats& stats, const PlanOutcome& outcome, Time now, Time change_at, double seconds_per_operation);
+
 // What robot `self` believes when it holds team plan `plan` (team indices).
 Belief belief_from_plan(const core::TeamSolution& plan, RobotId self);
 

@@ -136,14 +136,7 @@ class ReplicatedRobot final : public PlanningAgent {
     computing_ = true;
     dirty_ = false;
     const PlanOutcome out = plan_from_knowledge(library_, kb_, team_size_, c_max_, options_.search, &cache_);
-    ++stats_.plans;
-    stats_.operations += static_cast<std::uint64_t>(out.operations);
-    stats_.cpu_seconds += out.cpu_seconds;
-    if (rt_->now() >= change_at_) {
-      stats_.maintenance_operations += static_cast<std::uint64_t>(out.operations);
-      ++stats_.maintenance_plans;
-    }
-    const Time delay = seconds(static_cast<double>(out.operations) * options_.seconds_per_operation);
+    const Time delay = planning::charge(stats_, out, rt_->now(), change_at_, options_.seconds_per_operation);
     rt_->schedule(delay, [this, sol = out.solution] {
       computing_ = false;
       if (!cap_.departed) held_ = sol;

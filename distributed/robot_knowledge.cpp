@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "asymtre/distributed/knowledge_base.hpp"
+
 namespace asymtre::distributed {
 
 std::string RobotKnowledge::validate() const {
@@ -25,22 +27,7 @@ RobotKnowledge knowledge_of(const core::Problem& team, core::RobotIdx r) {
 core::Problem own_problem(const RobotKnowledge& knowledge) { return core::Problem(knowledge.library, knowledge.c_max); }
 
 capwire::Capability own_capability(const RobotKnowledge& knowledge, std::uint32_t epoch) {
-  const core::Robot& robot = knowledge.robot();
-  const core::RobotType& type = knowledge.library.robot_types.at(static_cast<std::size_t>(robot.type));
-  capwire::Capability c;
-  c.robot = knowledge.self;
-  c.epoch = epoch;
-  for (auto s : type.sensors) c.sensors.push_back(static_cast<std::uint32_t>(s));
-  for (auto s : type.schemas) c.schemas.push_back(static_cast<std::uint32_t>(s));
-  for (const auto& [schema, o] : robot.overrides) {
-    if (!o.cost && !o.probability) continue;
-    capwire::Override w;
-    w.schema = static_cast<std::uint32_t>(schema);
-    if (o.cost) w.cost = o.cost->value;
-    if (o.probability) w.probability = o.probability->value;
-    c.overrides.push_back(w);
-  }
-  return c;
+  return capability_of(knowledge.library, knowledge.robot(), knowledge.self, epoch);
 }
 
 }  // namespace asymtre::distributed

@@ -12,38 +12,6 @@
 namespace asymtre::compare {
 namespace {
 
-TEST(Stats, StudentTQuantilesMatchTables) {
-  EXPECT_NEAR(student_t_quantile(0.975, 1), 12.706204736, 1e-6);
-  EXPECT_NEAR(student_t_quantile(0.975, 4), 2.776445105, 1e-8);
-  EXPECT_NEAR(student_t_quantile(0.975, 9), 2.262157163, 1e-8);
-  EXPECT_NEAR(student_t_quantile(0.975, 30), 2.042272456, 1e-8);
-  EXPECT_NEAR(student_t_quantile(0.025, 4), -2.776445105, 1e-8);
-  EXPECT_THROW(student_t_quantile(1.0, 4), std::invalid_argument);
-  EXPECT_THROW(student_t_quantile(0.5, 0), std::invalid_argument);
-}
-
-TEST(Stats, SummaryOfAHandMadeSample) {
-  const std::vector<double> v{1, 2, 3, 4, 5};
-  const SampleSummary s = summarize(v);
-  EXPECT_EQ(s.count, 5U);
-  EXPECT_DOUBLE_EQ(s.mean, 3.0);
-  EXPECT_NEAR(s.stddev, std::sqrt(2.5), 1e-12);
-  EXPECT_NEAR(s.ci95_half, 2.776445105 * std::sqrt(2.5) / std::sqrt(5.0), 1e-8);  // 1.963243
-  EXPECT_EQ(summarize(std::vector<double>{7}).ci95_half, 0.0);
-  EXPECT_EQ(summarize(std::vector<double>{}).count, 0U);
-}
-
-TEST(Stats, PowerLawFit) {
-  std::vector<double> x{5, 10, 20, 40}, y;
-  for (double v : x) y.push_back(3.0 * v * v);
-  const auto fit = fit_power_law(x, y);
-  ASSERT_TRUE(fit);
-  EXPECT_NEAR(fit->exponent, 2.0, 1e-12);
-  EXPECT_NEAR(fit->coefficient, 3.0, 1e-9);
-  EXPECT_NEAR(fit->r_squared, 1.0, 1e-12);
-  EXPECT_FALSE(fit_power_law(std::vector<double>{1, 1}, std::vector<double>{2, 3}));
-}
-
 TEST(Aggregate, HandMadeRows) {
   std::vector<TrialRow> rows;
   const double q[] = {1.0, 0.8, 0.6};

@@ -53,5 +53,27 @@ TEST(StudentT, ConfidenceIntervalOfASample) {
   EXPECT_NEAR(s.ci95_half, 2.262157163 * std::sqrt(55.0 / 6.0) / std::sqrt(10.0), 1e-8);
 }
 
+TEST(Stats, SummaryOfAHandMadeSample) {
+  const std::vector<double> v{1, 2, 3, 4, 5};
+  const SampleSummary s = summarize(v);
+  EXPECT_EQ(s.count, 5U);
+  EXPECT_DOUBLE_EQ(s.mean, 3.0);
+  EXPECT_NEAR(s.stddev, std::sqrt(2.5), 1e-12);
+  EXPECT_NEAR(s.ci95_half, 2.776445105 * std::sqrt(2.5) / std::sqrt(5.0), 1e-8);  // 1.963243
+  EXPECT_EQ(summarize(std::vector<double>{7}).ci95_half, 0.0);
+  EXPECT_EQ(summarize(std::vector<double>{}).count, 0U);
+}
+
+TEST(Stats, PowerLawFit) {
+  std::vector<double> x{5, 10, 20, 40}, y;
+  for (double v : x) y.push_back(3.0 * v * v);
+  const auto fit = fit_power_law(x, y);
+  ASSERT_TRUE(fit);
+  EXPECT_NEAR(fit->exponent, 2.0, 1e-12);
+  EXPECT_NEAR(fit->coefficient, 3.0, 1e-9);
+  EXPECT_NEAR(fit->r_squared, 1.0, 1e-12);
+  EXPECT_FALSE(fit_power_law(std::vector<double>{1, 1}, std::vector<double>{2, 3}));
+}
+
 }  // namespace
 }  // namespace asymtre::compare
