@@ -7,3 +7,7 @@ target_link_options(asymtre_scenario_fuzz PRIVATE -fsanitize=fuzzer)
 add_executable(asymtre_wire_fuzz wire_fuzz.cpp)
 target_link_libraries(asymtre_wire_fuzz PRIVATE asymtre::distributed)
 target_link_options(asymtre_wire_fuzz PRIVATE -fsanitize=fuzzer)
+
+add_executable(asymtre_cli_fuzz cli_fuzz.cpp)
+target_link_libraries(asymtre_cli_fuzz PRIVATE asymtre::experiments)
+target_link_options(asymtre_cli_fuzz PRIVATE -fsanitize=fuzzer)
