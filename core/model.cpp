@@ -194,6 +194,11 @@ std::string robot_id_problem(std::string_view id) {
     last = c;
     if (is_control(c)) return shown + " contains " + u_plus(c) + ", a control character";
     if (is_format(c)) return shown + " contains " + u_plus(c) + ", an invisible format character";
+    // Ids are compared as written (no NFC normalisation), so a decomposed "e" + U+0301 and a
+    // precomposed U+00E9 would be two robots: combining marks are rejected.
+    if ((c >= 0x0300 && c <= 0x036F) || (c >= 0x1AB0 && c <= 0x1AFF) || (c >= 0x1DC0 && c <= 0x1DFF) ||
+        (c >= 0x20D0 && c <= 0x20FF) || (c >= 0xFE20 && c <= 0xFE2F))
+      return shown + " contains " + u_plus(c) + ", a combining mark (write the precomposed character)";
   }
   if (is_space(first)) return shown + " begins with whitespace (" + u_plus(first) + ")";
   if (is_space(last)) return shown + " ends with whitespace (" + u_plus(last) + ")";

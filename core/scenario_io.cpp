@@ -77,7 +77,7 @@ const json& expect_array(const json& j, const std::string& path) {
 void check_keys(const json& obj, const std::string& path, std::initializer_list<std::string_view> allowed) {
   for (auto it = obj.begin(); it != obj.end(); ++it)
     if (std::find(allowed.begin(), allowed.end(), std::string_view(it.key())) == allowed.end())
-      fail(child(path, it.key()), "unknown key");
+      fail(child(path, it.key().size() > 60 ? it.key().substr(0, 60) + "…" : it.key()), "unknown key");
 }
 
 const json* find_key(const json& obj, const std::string& key) {
@@ -579,6 +579,8 @@ class ScenarioReader {
     if (j.empty()) fail("team", "must not be empty");
     std::unordered_set<std::string_view> seen;  // views of the ids in `j`
     seen.reserve(j.size());
+    std::unordered_map<std::string, std::size_t> folded_ids;  // lower-cased id -> team index
+    folded_ids.reserve(j.size());
     s_.team.reserve(j.size());
     for (std::size_t i = 0; i < j.size(); ++i) {
       const std::string p = at_index("team", i);
@@ -590,6 +592,13 @@ class ScenarioReader {
       if (const std::string why = robot_id_problem(r.id); !why.empty()) fail(child(p, "id"), why);
       if (!seen.insert(id.get_ref<const std::string&>()).second)
         fail(child(p, "id"), "duplicate robot id " + quote(r.id));
+      // Look-alikes: ids equal up to ASCII letter case are rejected, naming the first one.
+      std::string folded = r.id;
+      for (char& c : folded)
+        if (c >= 'A' && c <= 'Z') c = static_cast<char>(c - 'A' + 'a');
+      if (auto [f, fresh] = folded_ids.emplace(std::move(folded), i); !fresh)
+        fail(child(p, "id"), "robot id " + quote(r.id) + " differs from " + at_index("team", f->second) + ".id " +
+                                 quote(s_.team[f->second].id) + " only in letter case (look-alike ids are rejected)");
       const std::string tp = child(p, "type");
       const std::string type = get_name(require(e, p, "type"), tp);
       auto t = type_ids_.find(type);

@@ -152,7 +152,12 @@ TEST(HostileInput, LookAlikeRobotIdsAreRejectedAtLoad) {
   EXPECT_EQ(error_of([] { parse_scenario(scenario_with_id("r\U000E0041")); }),
             "team[1].id: robot id \"r\\udb40\\udc41\" contains U+E0041, an invisible format character");
   // Visible characters, inner spaces and other scripts are ids like any other.
-  for (const char* ok : {"robot 2", "R2", "r\u00e9", "re\u0301", "\u30ed\u30dc\u30c3\u30c8"})
+  // Ids are compared as written: a decomposed accent and a letter-case twin are rejected.
+  EXPECT_EQ(error_of([] { parse_scenario(scenario_with_id("re\u0301")); }),
+            "team[1].id: robot id \"re\\u0301\" contains U+0301, a combining mark (write the precomposed character)");
+  EXPECT_EQ(error_of([] { parse_scenario(scenario_with_id("R1")); }),
+            "team[1].id: robot id \"R1\" differs from team[0].id \"r1\" only in letter case (look-alike ids are rejected)");
+  for (const char* ok : {"robot 2", "R2", "r\u00e9", "\u30ed\u30dc\u30c3\u30c8"})
     EXPECT_EQ(parse_scenario(scenario_with_id(ok)).team[1].id, ok);
   EXPECT_EQ(robot_id_problem(""), "robot id must not be empty");
   EXPECT_EQ(robot_id_problem("r\xff"), "robot id \"r\\xFF\" is not valid UTF-8");
@@ -352,6 +357,14 @@ TEST(HostileInput, MissingInputIsNotCalledACycle) {
                 "r1: MS is missing inputs X, Y: not received and not produced by an activated schema whose inputs are met"}));
   // With Z, the fixpoint satisfies everything.
   EXPECT_TRUE(missing_input_messages(problem, {"PS_a", "PS_b", "PS_z", "MS"}).empty());
+}
+
+TEST(HostileInput, LongUnknownKeysAreCutInTheMessage) {
+  nlohmann::json j = to_json(parse_scenario(transport_simple_json()));
+  j[std::string(100'000, 'k')] = 1;
+  const std::string why = error_of([&] { parse_scenario(j.dump()); });
+  EXPECT_LT(why.size(), 120u) << why.substr(0, 200);
+  EXPECT_NE(why.find("\u2026: unknown key"), std::string::npos) << why.substr(0, 200);
 }
 
 }  // namespace
