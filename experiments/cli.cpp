@@ -288,6 +288,9 @@ int run_cli(int argc, const char* const* argv, std::ostream& out, std::ostream& 
                "asymtre"};
   app.set_version_flag("--version", std::string("asymtre ") + ASYMTRE_VERSION);
   app.require_subcommand(1);
+  std::string max_input_mib;
+  app.add_option("--max-input-mib", max_input_mib, "Largest input file or stdin read, in MiB, in [1, 4096] (default 64)")
+      ->check(integer_in(1, 4096));
 
   std::string scenario, solution_path, method_name, output;
   std::vector<std::string> robot_ids, params;
@@ -383,6 +386,7 @@ int run_cli(int argc, const char* const* argv, std::ostream& out, std::ostream& 
     return print_parse_error(e, command, err);
   }
 
+  set_input_limit(max_input_mib.empty() ? core::kMaxInputBytes : std::stoull(max_input_mib) << 20);
   try {
     if (validate->parsed()) return cmd_validate(scenario, err);
     if (potential->parsed()) return cmd_potential(scenario, robot_ids, out);

@@ -28,10 +28,25 @@ std::string join(const std::vector<std::string>& names) {
 
 }  // namespace
 
+namespace {
+std::size_t g_input_limit = core::kMaxInputBytes;  // one CLI process, one limit
+}  // namespace
+
+void set_input_limit(std::size_t bytes) { g_input_limit = bytes; }
+std::size_t input_limit() { return g_input_limit; }
+
 std::string read_input_arg(const std::string& arg, const std::string& what) {
   if (arg.empty()) throw core::InputError(what + ": empty file name");
-  if (arg == "-") return core::read_text_stream(std::cin, "<stdin>");
-  return core::read_text_file(arg);
+  try {
+    if (arg == "-") return core::read_text_stream(std::cin, "<stdin>", g_input_limit);
+    return core::read_text_file(arg, g_input_limit);
+  } catch (const core::InputError& e) {
+    const std::string m = e.what();
+    const std::string tail = "(the input size limit)";
+    if (m.size() >= tail.size() && m.compare(m.size() - tail.size(), tail.size(), tail) == 0)
+      throw core::InputError(m.substr(0, m.size() - 1) + "; asymtre --max-input-mib N raises it)");
+    throw;
+  }
 }
 
 std::vector<std::string> builtin_scenario_names() { return {"transport_simple"}; }

@@ -2,6 +2,7 @@
 // embedded in core.
 #pragma once
 
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -21,6 +22,10 @@ core::Scenario load_scenario_arg(const std::string& arg);
 // capped at core::kMaxInputBytes. Throws core::InputError naming the source; `what` names the
 // argument in the empty-name message ("scenario: empty file name").
 std::string read_input_arg(const std::string& arg, const std::string& what);
+
+// The cap read_input_arg applies (default core::kMaxInputBytes; the CLI's --max-input-mib).
+void set_input_limit(std::size_t bytes);
+std::size_t input_limit();
 
 // Prefixes `message` with `source + ": "` unless it already names the source.
 std::string name_source(const std::string& source, const std::string& message);

@@ -492,7 +492,7 @@ TEST_F(Cli, UnreadableFileArgumentsSayWhy) {
   Result r = run({"validate", "/dev/zero"});  // read until bad_alloc before
   EXPECT_EQ(r.code, 2);
   EXPECT_EQ(r.out, "");
-  EXPECT_EQ(r.err, "/dev/zero: larger than 64 MiB (the input size limit)\n");
+  EXPECT_EQ(r.err, "/dev/zero: larger than 64 MiB (the input size limit; asymtre --max-input-mib N raises it)\n");
   r = run({"validate", dir_.string()});
   EXPECT_EQ(r.code, 2);
   EXPECT_EQ(r.err, dir_.string() + ": is a directory\n");
@@ -622,6 +622,21 @@ TEST_F(Cli, NumericFlagsAreRangeCheckedNotWrapped) {
   const Result r = run({"solve", "builtin:transport_simple", "--method", "search", "--seed", "18446744073709551615"});
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(json::parse(r.out)["seed"].get<std::uint64_t>(), 18446744073709551615ULL);
+}
+
+}  // namespace
+
+namespace {
+
+TEST_F(Cli, TheInputLimitIsAFlag) {
+  Result r = run({"--max-input-mib", "1", "validate", "/dev/zero"});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err, "/dev/zero: larger than 1 MiB (the input size limit; asymtre --max-input-mib N raises it)\n");
+  r = run({"--max-input-mib", "0", "validate", "builtin:transport_simple"});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err.rfind("asymtre: --max-input-mib: must be an integer in [1, 4096], got \"0\"", 0), 0u) << r.err;
+  r = run({"--max-input-mib", "128", "validate", "builtin:transport_simple"});
+  EXPECT_EQ(r.code, 0) << r.err;
 }
 
 }  // namespace
