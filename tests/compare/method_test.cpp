@@ -63,11 +63,17 @@ class Fake final : public Method {
   ParamSet params_;
 };
 
+Summary with(core::TeamSolution t) {
+  Summary s;
+  s.solution = std::move(t);
+  return s;
+}
+
 core::Problem simple() { return core::Problem(core::parse_scenario(core::transport_simple_json())); }
 
 TEST(MethodRegistry, OneRegistrationPerMethod) {
   MethodRegistry r;
-  auto failed = [](const core::Problem& p) { return Summary{core::TeamSolution::all_failed(p.size())}; };
+  auto failed = [](const core::Problem& p) { return with(core::TeamSolution::all_failed(p.size())); };
   r.add(std::make_unique<Fake>("zeta", failed));
   r.add(std::make_unique<Fake>("alpha", failed));
   EXPECT_EQ(r.ids(), (std::vector<std::string>{"zeta", "alpha"}));  // registration order
@@ -81,10 +87,10 @@ TEST(MethodRegistry, OneRegistrationPerMethod) {
 
 TEST(RunMethod, StatusComesFromCoresJudgement) {
   const core::Problem p = simple();
-  const Fake failed("f", [](const core::Problem& q) { return Summary{core::TeamSolution::all_failed(q.size())}; });
+  const Fake failed("f", [](const core::Problem& q) { return with(core::TeamSolution::all_failed(q.size())); });
   EXPECT_EQ(run_method(failed, p, json::object(), {}).status, Status::kFailed);
   const Fake budget("b", [](const core::Problem& q) {
-    Summary s{core::TeamSolution::all_failed(q.size())};
+    Summary s = with(core::TeamSolution::all_failed(q.size()));
     s.stopped_by_budget = true;
     return s;
   });
@@ -93,7 +99,7 @@ TEST(RunMethod, StatusComesFromCoresJudgement) {
   const Fake liar("l", [](const core::Problem& q) {
     core::TeamSolution t = core::TeamSolution::all_failed(q.size());
     t.robots[1] = core::Assignment{{q.scenario().find_schema("PS1"), q.scenario().find_schema("PS2"), q.scenario().find_schema("MS1")}, {}};
-    return Summary{t};
+    return with(t);
   });
   const Result r = run_method(liar, p, json::object(), {});
   EXPECT_EQ(r.status, Status::kInvalid);
