@@ -121,7 +121,9 @@ ParamSet network_params() {
       .number("jitter_us", nullptr, 0, 1e9, "uniform latency jitter bound in microseconds (default: the trial's, none)")
       .number("bandwidth_bps", nullptr, 1, 1e12, "medium bandwidth in bit/s (default: the trial's, 11e6)")
       .integer("max_events", static_cast<std::int64_t>(dist::SimulatorOptions::kDefaultMaxEvents), 1, 1'000'000'000'000,
-               "simulation events at most; the run stops there (status budget_exhausted)");
+               "simulation events at most; the run stops there (status budget_exhausted)")
+      .integer("max_in_flight", static_cast<std::int64_t>(dist::SimulatorOptions::kDefaultMaxInFlight), 1, 10'000'000'000,
+               "receiver copies of messages in flight at most (~16 bytes each); the run stops there (status budget_exhausted)");
   return s;
 }
 
@@ -133,11 +135,18 @@ dist::SimulatorOptions simulator(const Trial& trial, const Params& p) {
   if (p.has("jitter_us")) sim.network.jitter = dist::Jitter::uniform(static_cast<dist::Time>(p.number("jitter_us")));
   if (p.has("bandwidth_bps")) sim.network.bandwidth_bps = p.number("bandwidth_bps");
   sim.max_events = static_cast<std::uint64_t>(p.integer("max_events"));
+  sim.max_in_flight = static_cast<std::uint64_t>(p.integer("max_in_flight"));
   return sim;
 }
 
 // A run the simulator stopped at its event budget is the method's budget running out.
 void event_budget(Summary& s, const dist::SimulationSummary& network) {
+  if (network.reason == dist::StopReason::MemoryLimit) {
+    s.stopped_by_budget = true;
+    s.reason = "stopped by its memory budget (max_in_flight messages in flight) after " + std::to_string(network.events_executed) +
+               " events";
+    return;
+  }
   if (network.reason != dist::StopReason::EventLimit) return;
   s.stopped_by_budget = true;
   s.reason = "stopped by its event budget (max_events) after " + std::to_string(network.events_executed) + " events";

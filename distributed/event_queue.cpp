@@ -40,6 +40,7 @@ std::string_view to_string(StopReason reason) {
     case StopReason::EventLimit: return "event_limit";
     case StopReason::Predicate: return "predicate";
     case StopReason::Requested: return "requested";
+    case StopReason::MemoryLimit: return "memory_limit";
   }
   return "unknown";
 }

@@ -49,7 +49,8 @@ struct RunLimits {
   std::function<bool()> stop_when = nullptr;
 };
 
-enum class StopReason { Quiet, TimeLimit, EventLimit, Predicate, Requested };
+// MemoryLimit: set by the simulator (not the queue) when its messages in flight exceed its budget.
+enum class StopReason { Quiet, TimeLimit, EventLimit, Predicate, Requested, MemoryLimit };
 std::string_view to_string(StopReason reason);
 
 struct RunSummary {

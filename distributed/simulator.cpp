@@ -140,7 +140,12 @@ SimulationSummary Simulator::run(const RunLimits& limits) {
   RunLimits bounded = limits;
   const std::uint64_t done = queue_.executed();
   bounded.max_events = std::min(bounded.max_events, options_.max_events > done ? options_.max_events - done : 0);
+  if (over_memory_) {
+    totals_.reason = StopReason::MemoryLimit;
+    return summary();
+  }
   totals_.reason = queue_.run(bounded).reason;
+  if (over_memory_) totals_.reason = StopReason::MemoryLimit;
   return summary();
 }
 
@@ -213,10 +218,16 @@ void Simulator::transmit(RobotId from, RobotId to, Bytes bytes) {
     group_times_.push_back(d.at);
     fanout->receivers.push_back({d.to, d.life});
   }
+  in_flight_ += pending_.size();
+  if (in_flight_ > options_.max_in_flight && !over_memory_) {
+    over_memory_ = true;
+    queue_.request_stop();
+  }
   queue_.schedule_group(group_times_, [this, fanout = std::move(fanout)](std::uint32_t i) { deliver(*fanout, i); });
 }
 
 void Simulator::deliver(const Fanout& fanout, std::uint32_t i) {
+  --in_flight_;
   RobotRuntime& receiver = *robots_[static_cast<std::size_t>(fanout.receivers[i].id)];
   const std::span<const std::uint8_t> payload = fanout.payload;
   const Time now = queue_.now();

@@ -42,6 +42,10 @@ struct SimulatorOptions {
   // (an event storm from hostile timeouts cannot exhaust the machine).
   std::uint64_t max_events = kDefaultMaxEvents;
   static constexpr std::uint64_t kDefaultMaxEvents = 100'000'000;
+  // Receiver copies of messages in flight (scheduled, not yet delivered) at most, ~16 bytes
+  // each: beyond, the run stops with StopReason::MemoryLimit instead of exhausting memory.
+  std::uint64_t max_in_flight = kDefaultMaxInFlight;
+  static constexpr std::uint64_t kDefaultMaxInFlight = 30'000'000;
 
   std::string validate() const;               // field-independent checks
   std::string validate(int team_size) const;  // plus ids and sizes against the team
@@ -170,6 +174,8 @@ class Simulator {
   SimulationSummary totals_;
   bool begun_ = false;
   bool stopped_ = false;
+  std::uint64_t in_flight_ = 0;  // receiver copies scheduled and not yet delivered
+  bool over_memory_ = false;
 };
 
 }  // namespace asymtre::distributed

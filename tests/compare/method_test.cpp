@@ -211,6 +211,13 @@ TEST(BuiltinMethods, SimulationsStopAtTheirEventBudget) {
                                 json{{"max_events", 10}}, {});
     EXPECT_EQ(c.status, Status::kBudgetExhausted) << id;
   }
+  // And a memory budget: messages in flight (receiver copies) at most.
+  for (const auto& id : {"asymtre-d", "central", "replicated"}) {
+    const Result m = run_method(*builtin_methods().find(id), core::Problem(core::replicate_team(p.scenario(), 4)),
+                                json{{"max_in_flight", 10}}, {});
+    EXPECT_EQ(m.status, Status::kBudgetExhausted) << id;
+    EXPECT_EQ(m.summary.reason.rfind("stopped by its memory budget (max_in_flight messages in flight)", 0), 0u) << m.summary.reason;
+  }
 }
 
 }  // namespace
