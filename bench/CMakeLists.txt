@@ -8,5 +8,6 @@ function(asymtre_benchmark name)
   target_include_directories(asymtre_${name}_benchmarks PRIVATE ${PROJECT_SOURCE_DIR})  # tests/... fixtures
 endfunction()
 
+add_subdirectory(core)
 add_subdirectory(centralized)
 add_subdirectory(distributed)

@@ -17,6 +17,7 @@
 #include "asymtre/core/builtin_scenarios.hpp"
 #include "asymtre/core/scenario_io.hpp"
 #include "asymtre/core/validator.hpp"
+#include "tests/core/large_scenarios.hpp"
 
 namespace asymtre::core {
 namespace {
@@ -170,42 +171,8 @@ TEST(HostileInput, LookAlikeRobotIdsAreRejectedAtLoad) {
 
 // --- large and deep teams -------------------------------------------------------------------
 
-// r1 (a source) helps r2 helps r3 ... helps rn: a legal solution whose helps graph is a path
-// n robots deep.
-struct Chain {
-  Scenario scenario;
-  TeamSolution solution;
-};
-
-Chain relay_chain(int n, bool closed = false) {
-  ScenarioBuilder b("relay_chain");
-  b.info("L").info("M")
-      .ps("PS_sense", {"laser"}, {{}}, {"L"}, 1, 0.9)
-      .ms("MS_go", {}, {{"L"}}, {"M"}, 0, 0.9)
-      .cs("CS_share", {"radio"}, {{"L", "L"}}, 1, 0.9)
-      .type("source", {"laser", "radio"}, {"PS_sense", "MS_go", "CS_share"})
-      .type("relay", {"radio"}, {"MS_go", "CS_share"})
-      .task({"MS_go"});
-  Parameters p;
-  p.max_to_help = 1;
-  b.parameters(p);
-  for (int i = 0; i < n; ++i) b.robot("r" + std::to_string(i + 1), i == 0 && !closed ? "source" : "relay");
-  Chain c{b.build(), {}};
-  const Scenario& s = c.scenario;
-  const ReceivedItem item{s.find_information("L"), s.find_information("L"), s.find_schema("CS_share")};
-  c.solution = TeamSolution::all_failed(n);
-  for (int i = 0; i < n; ++i) {
-    Assignment a;
-    a.activate = {s.find_schema("MS_go")};
-    if (i == 0 && !closed)
-      a.activate.push_back(s.find_schema("PS_sense"));
-    else
-      a.receive.push_back({item, i == 0 ? n - 1 : i - 1});
-    std::sort(a.activate.begin(), a.activate.end());
-    c.solution.robots[static_cast<std::size_t>(i)] = std::move(a);
-  }
-  return c;
-}
+using testing::Chain;
+using testing::relay_chain;
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -218,12 +185,7 @@ TEST(HostileInput, LongRelayChainReadsAndChecksQuickly) {
   constexpr int kRobots = 20000;
   const Chain c = relay_chain(kRobots);
   const Problem problem(c.scenario);
-  // The file text, written directly (to_json of 20 000 robots costs as much as reading it).
-  std::string text = R"({"robots": {"r1": {"activate": ["MS_go", "PS_sense"], "receive": []})";
-  for (int i = 2; i <= kRobots; ++i)
-    text += ", \"r" + std::to_string(i) + R"(": {"activate": ["MS_go"], "receive": [{"info": "L", "sent": "L", )" +
-            R"("via": "CS_share", "from": "r)" + std::to_string(i - 1) + "\"}]}";
-  text += "}}";
+  const std::string text = testing::relay_chain_solution_text(kRobots);
   const auto t0 = std::chrono::steady_clock::now();
   const TeamSolution read = parse_solution(c.scenario, text);
   ASSERT_EQ(read, c.solution);

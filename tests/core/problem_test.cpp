@@ -8,6 +8,7 @@
 
 #include "asymtre/core/builder.hpp"
 #include "tests/core/fixtures.hpp"
+#include "tests/core/large_scenarios.hpp"
 
 namespace asymtre::core {
 namespace {
@@ -187,29 +188,10 @@ TEST(Classes, InterchangeableRobotsShareAClass) {
 namespace asymtre::core {
 namespace {
 
-// X_i <- [X_{i+1}, X_{i+2}]: exactly one potential solution, found by memoised derivation
-// (without it the recursion is Fibonacci: 12 s at depth 34).
-Scenario chain(int depth) {
-  ScenarioBuilder b("chain");
-  for (int i = 0; i <= depth + 1; ++i) b.info("X" + std::to_string(i));
-  b.info("done");
-  std::vector<std::string> schemas;
-  for (int i = 0; i < depth; ++i) {
-    b.ps("P" + std::to_string(i), {}, {{"X" + std::to_string(i + 1), "X" + std::to_string(i + 2)}}, {"X" + std::to_string(i)}, 1, 0.9);
-    schemas.push_back("P" + std::to_string(i));
-  }
-  b.ps("L" + std::to_string(depth), {}, {{}}, {"X" + std::to_string(depth)}, 1, 0.9);
-  b.ps("L" + std::to_string(depth + 1), {}, {{}}, {"X" + std::to_string(depth + 1)}, 1, 0.9);
-  schemas.push_back("L" + std::to_string(depth));
-  schemas.push_back("L" + std::to_string(depth + 1));
-  b.ms("M", {}, {{"X0"}}, {"done"}, 0, 0.9);
-  schemas.push_back("M");
-  b.type("T", {}, schemas).robot("r1", "T").task({"M"});
-  return b.build();
-}
-
+// The depth-34 chain: one potential solution, found by memoised derivation (without it the
+// recursion is Fibonacci: 12 s at depth 34).
 TEST(PotentialSolutions, SharedSubDerivationsAreComputedOnce) {
-  const Problem p(chain(34));
+  const Problem p(testing::schema_chain(34));
   ASSERT_EQ(p.potential(0).size(), 1u);
   EXPECT_EQ(p.potential(0)[0].activate.size(), 34u + 2u + 1u);
   EXPECT_TRUE(p.self_sufficient(0));

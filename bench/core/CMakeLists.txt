@@ -1,0 +1,4 @@
+asymtre_benchmark(core
+  SOURCES
+    hostile_input_benchmark.cpp
+  DEPS asymtre::core)
