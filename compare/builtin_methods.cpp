@@ -123,7 +123,9 @@ ParamSet network_params() {
       .integer("max_events", static_cast<std::int64_t>(dist::SimulatorOptions::kDefaultMaxEvents), 1, 1'000'000'000'000,
                "simulation events at most; the run stops there (status budget_exhausted)")
       .integer("max_in_flight", static_cast<std::int64_t>(dist::SimulatorOptions::kDefaultMaxInFlight), 1, 10'000'000'000,
-               "receiver copies of messages in flight at most (~16 bytes each); the run stops there (status budget_exhausted)");
+               "receiver copies of messages in flight at most (~16 bytes each); the run stops there (status budget_exhausted)")
+      .number("budget_ms", 60'000.0, 1, 1e9,
+              "real milliseconds the simulation may run; the run stops there (status budget_exhausted; the only machine-dependent limit)");
   return s;
 }
 
@@ -136,6 +138,7 @@ dist::SimulatorOptions simulator(const Trial& trial, const Params& p) {
   if (p.has("bandwidth_bps")) sim.network.bandwidth_bps = p.number("bandwidth_bps");
   sim.max_events = static_cast<std::uint64_t>(p.integer("max_events"));
   sim.max_in_flight = static_cast<std::uint64_t>(p.integer("max_in_flight"));
+  sim.max_wall_seconds = p.number("budget_ms") / 1000.0;
   return sim;
 }
 
@@ -145,6 +148,11 @@ void event_budget(Summary& s, const dist::SimulationSummary& network) {
     s.stopped_by_budget = true;
     s.reason = "stopped by its memory budget (max_in_flight messages in flight) after " + std::to_string(network.events_executed) +
                " events";
+    return;
+  }
+  if (network.reason == dist::StopReason::WallLimit) {
+    s.stopped_by_budget = true;
+    s.reason = "stopped by its wall-clock budget (budget_ms) after " + std::to_string(network.events_executed) + " events";
     return;
   }
   if (network.reason != dist::StopReason::EventLimit) return;

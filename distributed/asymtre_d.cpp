@@ -131,7 +131,7 @@ NegotiationResult run_asymtre_d(const core::Problem& problem, const AsymtreDOpti
         if (k > 1) seq.solved_later.emplace_back(r, res.robots[static_cast<std::size_t>(r)].solved_at.value_or(0.0));
       }
       seq.waves.push_back(std::move(w));
-      if (part.reason == StopReason::Quiet || part.reason == StopReason::EventLimit || part.reason == StopReason::MemoryLimit ||
+      if (part.reason == StopReason::Quiet || part.reason == StopReason::EventLimit || part.reason == StopReason::MemoryLimit || part.reason == StopReason::WallLimit ||
           k >= 10000)
         break;
     }

@@ -41,6 +41,7 @@ std::string_view to_string(StopReason reason) {
     case StopReason::Predicate: return "predicate";
     case StopReason::Requested: return "requested";
     case StopReason::MemoryLimit: return "memory_limit";
+    case StopReason::WallLimit: return "wall_limit";
   }
   return "unknown";
 }

@@ -49,8 +49,9 @@ struct RunLimits {
   std::function<bool()> stop_when = nullptr;
 };
 
-// MemoryLimit: set by the simulator (not the queue) when its messages in flight exceed its budget.
-enum class StopReason { Quiet, TimeLimit, EventLimit, Predicate, Requested, MemoryLimit };
+// MemoryLimit, WallLimit: set by the simulator (not the queue) when its messages in flight or its
+// real running time exceed their budgets.
+enum class StopReason { Quiet, TimeLimit, EventLimit, Predicate, Requested, MemoryLimit, WallLimit };
 std::string_view to_string(StopReason reason);
 
 struct RunSummary {

@@ -136,16 +136,31 @@ void Simulator::begin() {
 }
 
 SimulationSummary Simulator::run(const RunLimits& limits) {
-  if (!begun_) begin();
+  if (!begun_) {
+    if (options_.max_wall_seconds > 0.0)
+      deadline_ = std::chrono::steady_clock::now() +
+                  std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(options_.max_wall_seconds));
+    begin();
+  }
   RunLimits bounded = limits;
+  if (options_.max_wall_seconds > 0.0) {
+    // Checked every 16 events: a clock read per event would cost more than most events.
+    bounded.stop_when = [this, outer = limits.stop_when, count = std::uint32_t{0}]() mutable {
+      if (outer && outer()) return true;
+      if ((++count & 15u) != 0) return false;
+      over_time_ = over_time_ || std::chrono::steady_clock::now() >= deadline_;
+      return over_time_;
+    };
+  }
   const std::uint64_t done = queue_.executed();
   bounded.max_events = std::min(bounded.max_events, options_.max_events > done ? options_.max_events - done : 0);
-  if (over_memory_) {
-    totals_.reason = StopReason::MemoryLimit;
+  if (over_memory_ || over_time_) {
+    totals_.reason = over_memory_ ? StopReason::MemoryLimit : StopReason::WallLimit;
     return summary();
   }
   totals_.reason = queue_.run(bounded).reason;
   if (over_memory_) totals_.reason = StopReason::MemoryLimit;
+  else if (over_time_) totals_.reason = StopReason::WallLimit;
   return summary();
 }
 

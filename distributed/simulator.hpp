@@ -14,6 +14,7 @@
 // first comes back.
 #pragma once
 
+#include <chrono>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -46,6 +47,9 @@ struct SimulatorOptions {
   // each: beyond, the run stops with StopReason::MemoryLimit instead of exhausting memory.
   std::uint64_t max_in_flight = kDefaultMaxInFlight;
   static constexpr std::uint64_t kDefaultMaxInFlight = 30'000'000;
+  // Real seconds the run may take (measured from the first run() call), 0 = unbounded. The only
+  // limit that depends on the machine: a run it stops says so (StopReason::WallLimit).
+  double max_wall_seconds = 0.0;
 
   std::string validate() const;               // field-independent checks
   std::string validate(int team_size) const;  // plus ids and sizes against the team
@@ -176,6 +180,8 @@ class Simulator {
   bool stopped_ = false;
   std::uint64_t in_flight_ = 0;  // receiver copies scheduled and not yet delivered
   bool over_memory_ = false;
+  bool over_time_ = false;
+  std::chrono::steady_clock::time_point deadline_{};
 };
 
 }  // namespace asymtre::distributed

@@ -326,8 +326,8 @@ int run_cli(int argc, const char* const* argv, std::ostream& out, std::ostream& 
 
   auto* solve = app.add_subcommand("solve", "Form coalitions with a method; prints {method, status, success, quality, belief_mismatch, solution, stats}");
   solve->footer("Methods (--method ID) and their parameters (--param KEY=VALUE):\n" + compare::builtin_methods().describe() +
-                "search and exact stop after budget_ms (default 10 s), simulated methods after max_events (default 1e8),\n"
-                "and report status budget_exhausted then.");
+                "search and exact stop after budget_ms (default 10 s), simulated methods after budget_ms (default 60 s),\n"
+                "max_events (default 1e8) or max_in_flight (default 3e7), and report status budget_exhausted then.");
   solve->add_option("scenario", scenario, scenario_help())->required();
   solve->add_option("--method", method_name, "Method id (known: " + join(compare::builtin_methods().ids()) + "; see below)")->required();
   solve->add_option("--seed", seed, "Master seed of the trial, in [0, 2^64-1] (default 1)")->check(seed_text());
@@ -336,7 +336,7 @@ int run_cli(int argc, const char* const* argv, std::ostream& out, std::ostream& 
   solve->add_option("--order", order, "asymtre-d: start order of the robots, e.g. r3,r1,r2,r5,r4 (= --param order=...)");
   solve->add_option("--trace", trace, "Simulated methods: write the JSONL message trace to FILE");
   std::string budget_ms, max_orderings;
-  solve->add_option("--budget-ms", budget_ms, "search, exact: wall-clock budget in ms (= --param budget_ms=...)");
+  solve->add_option("--budget-ms", budget_ms, "Wall-clock budget in ms, every method (= --param budget_ms=...)");
   solve->add_option("--max-orderings", max_orderings, "search: orderings to try at most (= --param max_orderings=...)");
 
   auto* reproduce = app.add_subcommand("reproduce", "ASyMTRe-D, Sec. IV.B/IV.C: the simple case over all 120 start orders (k = 1, 2) and Eq. 3");

@@ -211,6 +211,11 @@ TEST(BuiltinMethods, SimulationsStopAtTheirEventBudget) {
                                 json{{"max_events", 10}}, {});
     EXPECT_EQ(c.status, Status::kBudgetExhausted) << id;
   }
+  // A wall-clock budget too (the one machine-dependent limit, said in the reason).
+  const Result w = run_method(*builtin_methods().find("replicated"), core::Problem(core::replicate_team(p.scenario(), 40)),
+                              json{{"budget_ms", 1}}, {});
+  EXPECT_EQ(w.status, Status::kBudgetExhausted);
+  EXPECT_EQ(w.summary.reason.rfind("stopped by its wall-clock budget (budget_ms)", 0), 0u) << w.summary.reason;
   // And a memory budget: messages in flight (receiver copies) at most.
   for (const auto& id : {"asymtre-d", "central", "replicated"}) {
     const Result m = run_method(*builtin_methods().find(id), core::Problem(core::replicate_team(p.scenario(), 4)),
