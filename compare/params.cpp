@@ -18,7 +18,8 @@ std::string num(double x) { return json(x).dump(); }
 
 // Long values are cut in messages (a 10 MB value must not be echoed whole).
 std::string shown(const json& v) {
-  std::string s = v.dump();
+  // Replace invalid UTF-8 (a value typed on a command line may hold any bytes).
+  std::string s = v.dump(-1, ' ', false, json::error_handler_t::replace);
   constexpr std::size_t kMax = 60;
   if (s.size() > kMax) s = s.substr(0, kMax) + "…";
   return s;

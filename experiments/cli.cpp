@@ -87,7 +87,7 @@ core::TeamSolution load_solution_arg(const core::Scenario& scenario, const std::
   }
 }
 
-void write_json(std::ostream& out, const Json& j) { out << j.dump(2) << "\n"; }
+void write_json(std::ostream& out, const Json& j) { out << j.dump(2, ' ', false, Json::error_handler_t::replace) << "\n"; }
 
 // Flag values are checked as text before CLI11 converts them, so nothing wraps ("-1" as an
 // unsigned seed), truncates or turns NaN into a number.

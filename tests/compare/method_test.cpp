@@ -44,6 +44,8 @@ TEST(ParamSet, FillsDefaultsAndRejectsWhatIsNotDeclared) {
   const std::string long_msg = input_error(s, {{"x", std::string(1'000'000, 'q')}});
   EXPECT_LT(long_msg.size(), 120u);
   EXPECT_NE(long_msg.find("…"), std::string::npos);
+  // Bytes that are not UTF-8 (found by the CLI fuzzer: the message itself threw) are shown replaced.
+  EXPECT_EQ(input_error(s, {{"x", std::string("\xb0.5")}}), "--param x: expected a number, got \"\xef\xbf\xbd.5\"");
   EXPECT_THROW(s.number("x", 0, 0, 1, "again"), std::logic_error);
 }
 
