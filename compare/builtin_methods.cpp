@@ -114,6 +114,31 @@ class ExactMethod final : public Method {
 
 // --- the simulated protocols ----------------------------------------------------------------------
 
+// Per-robot figures from either protocol's per-node counters (sent/bytes by kind, received,
+// operations) and the robots that believe they are solved.
+template <class Stats, class SolvedAt>
+std::vector<RobotFigures> robot_figures(const std::vector<Stats>& nodes, const std::vector<int>& believed, SolvedAt solved_at) {
+  std::vector<char> believes(nodes.size(), 0);
+  for (int b : believed)
+    if (b >= 0 && static_cast<std::size_t>(b) < believes.size()) believes[static_cast<std::size_t>(b)] = 1;
+  std::vector<RobotFigures> out;
+  out.reserve(nodes.size());
+  for (std::size_t i = 0; i < nodes.size(); ++i) {
+    const Stats& s = nodes[i];
+    RobotFigures x;
+    for (std::size_t k = 0; k < s.sent.size(); ++k) {
+      x.messages += s.sent[k];
+      x.bytes += s.bytes[k];
+    }
+    x.received = s.received;
+    x.operations = s.operations;
+    x.solved_at = solved_at(s);
+    x.believes_solved = believes[i] != 0;
+    out.push_back(x);
+  }
+  return out;
+}
+
 // Network keys every simulated method takes; given, they override the trial's network.
 ParamSet network_params() {
   ParamSet s;
@@ -264,19 +289,7 @@ class AsymtreDMethod final : public Method {
     f.bytes = st["bytes"].get<std::uint64_t>();
     f.operations = r.operations;
     f.by_type = st["by_type"];
-    for (std::size_t i = 0; i < r.robots.size(); ++i) {
-      const dist::AgentStats& a = r.robots[i];
-      RobotFigures x;
-      for (std::size_t k = 0; k < a.sent.size(); ++k) {
-        x.messages += a.sent[k];
-        x.bytes += a.bytes[k];
-      }
-      x.received = a.received;
-      x.operations = a.operations;
-      x.solved_at = a.solved_at;
-      x.believes_solved = std::find(r.believed_solved.begin(), r.believed_solved.end(), static_cast<int>(i)) != r.believed_solved.end();
-      f.robots.push_back(x);
-    }
+    f.robots = robot_figures(r.robots, r.believed_solved, [](const dist::AgentStats& x) { return x.solved_at; });
     for (const char* k : {"rank_messages_per_round", "size_distribution", "network", "sequential"})
       if (st.contains(k)) out.details[k] = st[k];
     return out;
@@ -367,19 +380,10 @@ Summary planning_summary(const dist::PlanningResult& r) {
   f.maintenance_messages = r.maintenance_messages;
   f.maintenance_bytes = r.maintenance_bytes;
   f.maintenance_operations = r.maintenance_operations;
-  for (std::size_t i = 0; i < r.nodes.size() && i < r.solution.robots.size(); ++i) {
-    const dist::NodeStats& s = r.nodes[i];
-    RobotFigures x;
-    for (std::size_t k = 0; k < s.sent.size(); ++k) {
-      x.messages += s.sent[k];
-      x.bytes += s.bytes[k];
-    }
-    x.received = s.received;
-    x.operations = s.operations;
-    x.solved_at = s.plan_at;
-    x.believes_solved = std::find(r.believed_solved.begin(), r.believed_solved.end(), static_cast<int>(i)) != r.believed_solved.end();
-    f.robots.push_back(x);
-  }
+  // Robots only: a station node is not part of the team.
+  const std::vector<dist::NodeStats> robots(r.nodes.begin(), r.nodes.begin() + static_cast<std::ptrdiff_t>(
+                                                                  std::min(r.nodes.size(), r.solution.robots.size())));
+  f.robots = robot_figures(robots, r.believed_solved, [](const dist::NodeStats& x) { return x.plan_at; });
   for (const char* k : {"retransmissions", "malformed", "without_plan", "agreement", "distinct_solutions", "disagreeing_robots",
                         "consistency", "network"})
     if (st.contains(k)) out.details[k] = st[k];

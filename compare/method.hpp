@@ -34,7 +34,9 @@ struct Trial {
   std::uint64_t seed = 1;                        // master seed; every stream derives from it
   distributed::NetworkOptions network;           // medium, loss, jitter, robot outages
   std::optional<distributed::TeamChange> change; // a team change during the run (maintenance)
-  centralized::TerminationCondition termination; // the caller's budget (default: never)
+  // The caller's budget (default: never), honoured by search and exact; simulated methods stop
+  // on their own declared budgets (budget_ms, max_events, max_in_flight) instead.
+  centralized::TerminationCondition termination;
   distributed::TraceEventHook trace;             // every message event, typed (simulated methods)
 };
 

@@ -211,50 +211,46 @@ TEST(RobotKnowledge, OwnModelIsTheRobotsRowsOfTheTeamModel) {
   }
 }
 
+// Runs agents made by `make(robot, stats)` on a simulator of their own; their beliefs assembled.
+template <class Make>
+TeamAssembly run_by_hand(const core::Problem& p, std::vector<NodeStats>& stats, Make make) {
+  Simulator sim(SimulatorOptions{});
+  stats.assign(static_cast<std::size_t>(p.size()), {});
+  std::vector<PlanningAgent*> agents;
+  for (int r = 0; r < p.size(); ++r) {
+    auto a = make(r, stats[static_cast<std::size_t>(r)]);
+    agents.push_back(a.get());
+    sim.add_agent(std::move(a));
+  }
+  sim.run();
+  std::vector<std::optional<Belief>> beliefs;
+  for (auto* a : agents) beliefs.push_back(a->belief());
+  return assemble_team(p, beliefs);
+}
+
 // Agents put on a simulator by hand, built only from what their robots know, give what the
 // runner gives: nothing else reaches them.
 TEST(Actors, CentralAndReplicatedNodesBuiltFromTheirOwnKnowledgeOnly) {
   const core::Problem p = simple(2);
   const int n = p.size();
-  {
-    CentralOptions o;
-    Simulator sim(SimulatorOptions{});
-    std::vector<NodeStats> stats(static_cast<std::size_t>(n));
-    std::vector<PlanningAgent*> agents;
-    for (int r = 0; r < n; ++r) {
-      auto a = r == 0 ? make_central_base(knowledge_of(p, r), true, o, n, kForever, stats[0])
-                      : make_central_robot(knowledge_of(p, r), o, 0, kForever, stats[static_cast<std::size_t>(r)]);
-      agents.push_back(a.get());
-      sim.add_agent(std::move(a));
-    }
-    sim.run();
-    std::vector<std::optional<Belief>> beliefs;
-    for (auto* a : agents) beliefs.push_back(a->belief());
-    const TeamAssembly assembled = assemble_team(p, beliefs);
-    const PlanningResult r = run_central(p, o, SimulatorOptions{});
-    EXPECT_EQ(assembled.solution, r.solution);
-    EXPECT_TRUE(assembled.evaluation.success);
-    EXPECT_EQ(assembled.belief_mismatch(), 0);
-  }
-  {
-    ReplicatedOptions o;
-    Simulator sim(SimulatorOptions{});
-    std::vector<NodeStats> stats(static_cast<std::size_t>(n));
-    std::vector<PlanningAgent*> agents;
-    for (int r = 0; r < n; ++r) {
-      auto a = make_replicated_robot(knowledge_of(p, r), o, n, false, kForever, stats[static_cast<std::size_t>(r)]);
-      agents.push_back(a.get());
-      sim.add_agent(std::move(a));
-    }
-    sim.run();
-    std::vector<std::optional<Belief>> beliefs;
-    for (auto* a : agents) beliefs.push_back(a->belief());
-    const TeamAssembly assembled = assemble_team(p, beliefs);
-    EXPECT_EQ(assembled.solution, run_replicated(p, o, SimulatorOptions{}).solution);
-    EXPECT_TRUE(assembled.evaluation.success);
-    // Every robot searched on its own (no shared cache): each paid for a search.
-    for (const auto& s : stats) EXPECT_GT(s.operations, 0u);
-  }
+  std::vector<NodeStats> stats;
+  const CentralOptions co;
+  const TeamAssembly central = run_by_hand(p, stats, [&](int r, NodeStats& st) {
+    return r == 0 ? make_central_base(knowledge_of(p, r), true, co, n, kForever, st)
+                  : make_central_robot(knowledge_of(p, r), co, 0, kForever, st);
+  });
+  EXPECT_EQ(central.solution, run_central(p, co, SimulatorOptions{}).solution);
+  EXPECT_TRUE(central.evaluation.success);
+  EXPECT_EQ(central.belief_mismatch(), 0);
+
+  const ReplicatedOptions ro;
+  const TeamAssembly replicated = run_by_hand(p, stats, [&](int r, NodeStats& st) {
+    return make_replicated_robot(knowledge_of(p, r), ro, n, false, kForever, st);
+  });
+  EXPECT_EQ(replicated.solution, run_replicated(p, ro, SimulatorOptions{}).solution);
+  EXPECT_TRUE(replicated.evaluation.success);
+  // Every robot searched on its own (no shared cache): each paid for a search.
+  for (const auto& s : stats) EXPECT_GT(s.operations, 0u);
 }
 
 // assemble_team: a receipt counts only when the provider believes it provides; failures
