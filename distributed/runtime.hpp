@@ -46,6 +46,21 @@ inline constexpr TimerId kNoTimer = 0;
 
 using Bytes = std::vector<std::uint8_t>;
 
+// Protocol moments an agent announces with Runtime::mark(), so that a fault schedule can strike
+// at the moment that matters (DESIGN §4a) whatever the method. Each agent maps its own protocol
+// steps onto these; the runtime only forwards them (to faults, traces and figures).
+enum class Moment : std::uint8_t {
+  kStart,        // the robot begins taking part (marked by the runtime itself, before start())
+  kFirstReply,   // mid-negotiation: right after the robot first answers another robot
+                 // (ASyMTRe-D: its first H1/H2; central/replicated: its first capability sent)
+  kConfirmed,    // right after the robot's help is settled (ASyMTRe-D: it sent or received a
+                 // confirmation naming it; central/replicated: it holds its first plan)
+  kExecuting,    // the execution phase began for it (its first stream message or, with
+                 // nothing to stream, the moment it starts executing its own schemas)
+};
+inline constexpr int kMoments = 4;
+const char* to_string(Moment moment);
+
 // What an agent may do. All calls are made from inside an agent callback (start, on_message,
 // a timer, on_revive); the runtime is single-threaded from the agent's point of view, so agents
 // need no locking.
@@ -76,6 +91,10 @@ class Runtime {
   // This robot's own random stream, derived from the trial's master seed and the robot id, so
   // an agent's random choices (back-off, tie breaks) are reproducible and independent of others.
   virtual core::Rng& rng() = 0;
+
+  // Announces a protocol moment (see Moment). Never changes what the agent may do; marking the
+  // same moment again is harmless (faults strike at the first mark).
+  virtual void mark(Moment /*moment*/) {}
 };
 
 // A protocol participant. The runtime owns the event loop and calls these; an agent acts only
@@ -95,6 +114,10 @@ class Agent {
   // dead were lost. The default calls start() again (the agent should reset its negotiation
   // state there); override to model a robot that resumes with its memory.
   virtual void on_revive(Runtime& runtime) { start(runtime); }
+  // The world takes sensor `sensor` (scenario sensor id) from this robot, which is alive: what it
+  // can produce changes. The default ignores it (an agent that does not model its sensors);
+  // protocol agents re-announce, withdraw help or re-negotiate.
+  virtual void on_sensor_failure(int /*sensor*/) {}
   // Called once when the runtime shuts down (end of a simulation), for final bookkeeping.
   // Messages sent and timers scheduled from here are ignored.
   virtual void on_stop() {}

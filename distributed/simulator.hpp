@@ -8,8 +8,9 @@
 //
 // Robot death (NetworkOptions::outages): a dead robot does not send (its calls are ignored),
 // receive (messages in flight to it are dropped, even if it revives before they arrive), or
-// fire timers (timers it scheduled before dying are dropped for good). A message it handed to
-// the medium before dying is already committed and still goes out. On revival the agent gets
+// fire timers (timers it scheduled before dying are dropped for good). Copies of a message it
+// handed to the medium before dying that have not arrived yet are dropped too (SenderDead), so
+// nothing from a dead robot is ever delivered after its death. On revival the agent gets
 // Agent::on_revive (default: start() again); a robot dead at its start time is started when it
 // first comes back.
 #pragma once
@@ -24,6 +25,7 @@
 #include <vector>
 
 #include "asymtre/distributed/event_queue.hpp"
+#include "asymtre/distributed/faults.hpp"
 #include "asymtre/distributed/network.hpp"
 #include "asymtre/distributed/runtime.hpp"
 
@@ -50,13 +52,17 @@ struct SimulatorOptions {
   // Real seconds the run may take (measured from the first run() call), 0 = unbounded. The only
   // limit that depends on the machine: a run it stops says so (StopReason::WallLimit).
   double max_wall_seconds = 0.0;
+  // Faults beyond NetworkOptions' uniform loss and outages (faults.hpp). `base` names the node
+  // a base_death strikes (kBroadcast: the method has no base station; recorded as such).
+  FaultSchedule faults;
+  RobotId base = kBroadcast;
 
   std::string validate() const;               // field-independent checks
   std::string validate(int team_size) const;  // plus ids and sizes against the team
 };
 
 enum class TraceKind { Send, Deliver, Drop, Die, Revive };
-enum class DropReason { None, Loss, ReceiverDead, BadDestination };
+enum class DropReason { None, Loss, ReceiverDead, BadDestination, Partition, SenderDead };
 std::string_view to_string(TraceKind kind);
 std::string_view to_string(DropReason reason);
 
@@ -64,7 +70,9 @@ std::string_view to_string(DropReason reason);
 //  Send:    `from` handed `size` bytes to the medium at `time`; `to` = destination or kBroadcast.
 //  Deliver: `to` received it from `from` (Agent::on_message runs right after the hook).
 //  Drop:    the copy for `to` was lost (reason Loss, recorded at send time), `to` was dead
-//           (ReceiverDead, at send or arrival time) or `to` was not a valid destination.
+//           (ReceiverDead, at send or arrival time), `to` was not a valid destination, a
+//           partition separated the two (Partition, at send time) or the sender died before the
+//           copy arrived (SenderDead, at arrival time: nothing from a dead robot is delivered).
 //  Die / Revive: robot `from` died / came back (to = kBroadcast, no bytes).
 struct TraceRecord {
   Time time = 0;
@@ -97,6 +105,10 @@ struct SimulationSummary {
   std::uint64_t losses = 0;               // dropped by loss_probability
   std::uint64_t dead_drops = 0;           // dropped because the receiver was dead
   Time medium_busy = 0;                   // total airtime
+  std::uint64_t partition_drops = 0;      // copies a partition stopped
+  std::uint64_t sender_dead_drops = 0;    // copies whose sender died before they arrived
+  std::vector<AppliedFault> faults;       // what the fault schedule did, in time order
+  std::vector<std::string> faults_not_applied;  // e.g. "kill r5@after_confirm: moment never came"
   std::vector<RobotStats> robots;
 };
 
@@ -120,6 +132,8 @@ class Simulator {
   }
   int size() const { return static_cast<int>(robots_.size()); }
   Agent& agent(RobotId id);
+  // The moments robot `id` marked, with the virtual time of the first mark (kForever: never).
+  Time marked_at(RobotId id, Moment moment) const;
   Runtime& runtime(RobotId id);
   bool alive(RobotId id) const;
 
