@@ -7,6 +7,7 @@ asymtre_library(distributed
     capability_wire.cpp
     central_protocol.cpp
     event_queue.cpp
+    execution.cpp
     knowledge_base.cpp
     network.cpp
     replicated_protocol.cpp

@@ -1,0 +1,95 @@
+// The execution phase every protocol can share (issue 10 part 2): after the negotiation, a helper
+// streams the information it provides to each of its receivers every `period`; a receiver that
+// hears nothing from a provider for `detection_timeout` gives it up (the protocol then
+// re-negotiates: the paper's "activation of the negotiation process among a coalition or the
+// whole team"). The mission ends at virtual time `duration` on the team clock: streams and
+// monitors stop there, so a run with the execution phase on stays bounded.
+//
+// The component knows nothing about message formats: StreamSender calls the protocol back to
+// send one stream message to one receiver, and the protocol calls StreamMonitor::heard() when
+// one arrives. Both run on the Runtime's timers only (no clock of their own), so they are as
+// deterministic as the agent that owns them. Timers die with the robot: call attach() again from
+// start()/on_revive() (it forgets everything).
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <optional>
+#include <string>
+
+#include "asymtre/distributed/runtime.hpp"
+
+namespace asymtre::distributed {
+
+struct ExecutionOptions {
+  bool enabled = false;            // false: negotiation only (the paper's experiments)
+  double period = 0.5;             // seconds between two stream messages to one receiver
+  double detection_timeout = 1.5;  // seconds of silence before a receiver gives its provider up
+  double duration = 20.0;          // the mission ends at this virtual time (seconds, team clock)
+
+  std::string validate() const;  // empty when valid, else "execution.field: problem"
+  Time end() const { return seconds(duration); }
+};
+
+// Helper side: one timer for all receivers; a receiver added gets its first message at once
+// (the stream is the acknowledgement of its confirmation), then one every period.
+class StreamSender {
+ public:
+  using Emit = std::function<void(RobotId receiver)>;  // send one stream message to `receiver`
+  StreamSender(const ExecutionOptions& options, Emit emit);
+
+  void attach(Runtime& rt);        // forgets every receiver (after start or revival)
+  void add(RobotId receiver);      // starts (or keeps) streaming to it; nothing after the mission end
+  void remove(RobotId receiver);
+  void clear();
+  bool streams_to(RobotId receiver) const { return receivers_.count(receiver) != 0; }
+  std::size_t size() const { return receivers_.size(); }
+  std::uint64_t sent() const { return sent_; }  // stream messages emitted over its lifetime
+
+ private:
+  void tick();
+  void arm();
+
+  ExecutionOptions options_;
+  Time period_ = 0;
+  Emit emit_;
+  Runtime* rt_ = nullptr;
+  std::map<RobotId, char> receivers_;
+  TimerId timer_ = kNoTimer;
+  std::uint64_t sent_ = 0;
+};
+
+// Receiver side: per expected provider, the time it was last heard; silence for the detection
+// timeout calls `on_silent(provider)` once (the provider is forgotten first, so the callback may
+// expect it again). Checked lazily: one timer per provider, re-armed when it fires early.
+class StreamMonitor {
+ public:
+  using Silent = std::function<void(RobotId provider)>;
+  StreamMonitor(const ExecutionOptions& options, Silent on_silent);
+
+  void attach(Runtime& rt);          // forgets every provider
+  void expect(RobotId provider);     // the clock starts now (kept if already expected)
+  bool heard(RobotId provider);      // resets its clock; false when it is not expected
+  void forget(RobotId provider);
+  void clear();
+  bool expecting(RobotId provider) const { return watched_.count(provider) != 0; }
+  std::optional<Time> last_heard(RobotId provider) const;
+  std::uint64_t detections() const { return detections_; }  // silences reported over its lifetime
+
+ private:
+  struct Watch {
+    Time last = 0;
+    TimerId timer = kNoTimer;
+  };
+  void check(RobotId provider);
+
+  ExecutionOptions options_;
+  Time timeout_ = 0;
+  Silent on_silent_;
+  Runtime* rt_ = nullptr;
+  std::map<RobotId, Watch> watched_;
+  std::uint64_t detections_ = 0;
+};
+
+}  // namespace asymtre::distributed
