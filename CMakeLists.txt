@@ -28,6 +28,10 @@ asymtre_find_dependency(nlohmann_json 3.10 CONFIG REQUIRED)
 # Only the CLI uses CLI11; it is not part of the installed package.
 find_package(CLI11 CONFIG REQUIRED)
 find_package(Boost 1.74 REQUIRED)  # Boost.Math (header-only) for compare/stats.cpp
+# The execution check (compare/world, compare/execution): Eigen in compare's headers, OMPL
+# (and the Boost libraries it needs) linked privately.
+asymtre_find_dependency(Eigen3 3.3 CONFIG REQUIRED)
+find_package(ompl 1.5 REQUIRED)
 
 # One include root: sources and users both write #include <asymtre/core/problem.hpp>. In the
 # build tree build/include/asymtre/<folder> links to the source folder.

@@ -2,12 +2,17 @@
 asymtre_library(compare
   SOURCES
     builtin_methods.cpp
+    execution.cpp
     harness.cpp
     method.cpp
     params.cpp
     stats.cpp
     table5.cpp
-  PUBLIC_DEPS asymtre::distributed asymtre::centralized asymtre::core)
+    world.cpp
+  PUBLIC_DEPS asymtre::distributed asymtre::centralized asymtre::core Eigen3::Eigen
+  PRIVATE_DEPS ${OMPL_LIBRARIES})
+# OMPL is used by execution.cpp alone (not in any installed header).
+target_include_directories(asymtre_compare SYSTEM PRIVATE ${OMPL_INCLUDE_DIR})
 # Provenance: the commit at configure time (the harness falls back to `git rev-parse HEAD`).
 execute_process(COMMAND git rev-parse HEAD WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
   OUTPUT_VARIABLE ASYMTRE_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)

@@ -13,6 +13,8 @@
 #include <utility>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 namespace asymtre::core {
 
 using InfoId = int;
@@ -146,6 +148,9 @@ struct Scenario {
   std::vector<Robot> team;
   std::vector<SchemaId> task;         // motor schemas every robot must run
   Parameters parameters;
+  // The optional "world" section (map, motion and sensing options) kept as written: core checks
+  // only that it is an object; compare/world.cpp reads and validates it (execution check).
+  std::optional<nlohmann::json> world;
   RobotIdCache robot_ids;             // find_robot's index; not part of the value
 
   // Lookups by name; -1 when absent.

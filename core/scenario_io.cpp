@@ -320,7 +320,7 @@ class ScenarioReader {
   Scenario read() {
     expect_object(root_, "");
     check_keys(root_, "", {"name", "levels", "information", "schemas", "robot_types", "team", "task",
-                           "parameters"});
+                           "parameters", "world"});
     s_.name = get_name(require(root_, "", "name"), "name");
     if (const json* l = find_key(root_, "levels")) read_levels(*l);
     read_information(require(root_, "", "information"));
@@ -331,6 +331,7 @@ class ScenarioReader {
     read_team(require(root_, "", "team"));
     read_task(require(root_, "", "task"));
     read_parameters(require(root_, "", "parameters"));
+    if (const json* w = find_key(root_, "world")) s_.world = expect_object(*w, "world");  // read by compare
     return std::move(s_);
   }
 
@@ -877,6 +878,7 @@ nlohmann::json to_json(const Scenario& s) {
       {"timeouts",
        {{"reply", p.timeouts.reply}, {"request_window", p.timeouts.request_window},
         {"confirmation", p.timeouts.confirmation}}}};
+  if (s.world) j["world"] = *s.world;
   return j;
 }
 
