@@ -8,6 +8,7 @@ ASYMTRE_PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   nlohmann-json3-dev libcli11-dev libboost-math-dev
   libclang-rt-14-dev
+  libompl-dev libboost-serialization-dev libboost-filesystem-dev libeigen3-dev gnuplot-nox
 )
 
 # Prints the packages of ASYMTRE_PACKAGES that are not installed, one per line.
