@@ -13,6 +13,7 @@ asymtre_library(distributed
     replicated_protocol.cpp
     robot_knowledge.cpp
     simulator.cpp
+    faults.cpp
     trace.cpp
     wire.cpp
   PUBLIC_DEPS asymtre::core asymtre::centralized

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cassert>
+#include <limits>
 #include <stdexcept>
 
 namespace asymtre::distributed {
@@ -23,12 +24,15 @@ std::string_view to_string(DropReason reason) {
     case DropReason::Loss: return "loss";
     case DropReason::ReceiverDead: return "receiver_dead";
     case DropReason::BadDestination: return "bad_destination";
+    case DropReason::Partition: return "partition";
+    case DropReason::SenderDead: return "sender_dead";
   }
   return "unknown";
 }
 
 std::string SimulatorOptions::validate() const {
   if (std::string e = network.validate(); !e.empty()) return e;
+  if (std::string e = faults.validate(std::numeric_limits<int>::max()); !e.empty()) return e;
   for (std::size_t i = 0; i < start_times.size(); ++i) {
     if (start_times[i] < 0)
       return "start_times[" + std::to_string(i) + "]: " + std::to_string(start_times[i]) + " must be >= 0";
@@ -39,6 +43,9 @@ std::string SimulatorOptions::validate() const {
 std::string SimulatorOptions::validate(int team_size) const {
   if (std::string e = validate(); !e.empty()) return e;
   if (std::string e = network.validate(team_size); !e.empty()) return e;
+  if (std::string e = faults.validate(team_size); !e.empty()) return e;
+  if (base != kBroadcast && (base < 0 || base >= team_size))
+    return "base: node " + std::to_string(base) + " is not in the team of " + std::to_string(team_size);
   if (!start_times.empty() && start_times.size() != static_cast<std::size_t>(team_size))
     return "start_times: " + std::to_string(start_times.size()) + " entries for a team of " +
            std::to_string(team_size);
@@ -76,6 +83,9 @@ class Simulator::RobotRuntime final : public Runtime {
     return timer != kNoTimer && sim_.queue_.cancel(EventId::from_raw(timer));
   }
   core::Rng& rng() override { return rng_; }
+  void mark(Moment moment) override {
+    if (active()) sim_.on_mark(id_, moment);
+  }
 
   bool active() const { return alive_ && !sim_.stopped_; }
 
@@ -87,6 +97,7 @@ class Simulator::RobotRuntime final : public Runtime {
   bool started_ = false;
   std::uint32_t incarnation_ = 0;  // bumped on death and revival
   RobotStats stats_;
+  std::array<Time, kMoments> marked_{kForever, kForever, kForever, kForever};
 };
 
 Simulator::Simulator(SimulatorOptions options) : options_(std::move(options)), medium_(options_.network) {
@@ -124,15 +135,122 @@ void Simulator::begin() {
     queue_.schedule_at(o.die_at, [this, r] { die(r); });
     if (o.revive_at) queue_.schedule_at(*o.revive_at, [this, r] { revive(r); });
   }
+  schedule_faults();
   for (std::size_t i = 0; i < n; ++i) {
     RobotRuntime* rt = robots_[i].get();
     const Time at = options_.start_times.empty() ? 0 : options_.start_times[i];
     queue_.schedule_at(at, [this, rt] {
       if (!rt->alive_ || rt->started_ || stopped_) return;  // a dead robot starts on revival
       rt->started_ = true;
+      on_mark(rt->id_, Moment::kStart);
+      if (!rt->alive_) return;  // killed before its negotiation
       rt->agent_->start(*rt);
     });
   }
+}
+
+void Simulator::record(AppliedFault::Kind kind, RobotId robot, core::SensorId sensor, const When* when) {
+  totals_.faults.push_back({kind, to_seconds(queue_.now()), robot, sensor, when ? when->to_string() : std::string()});
+}
+
+void Simulator::at_when(RobotId robot, const When& when, std::function<void()> fire) {
+  if (when.moment) {
+    triggers_[static_cast<std::size_t>(robot)].push_back({*when.moment, when.seconds, std::move(fire)});
+  } else {
+    queue_.schedule_at(seconds(when.seconds), std::move(fire));
+  }
+}
+
+void Simulator::kill(RobotId robot, const When& when, std::optional<double> revive_after) {
+  at_when(robot, when, [this, robot, when, revive_after] {
+    if (!robots_[static_cast<std::size_t>(robot)]->alive_) return;
+    die(robot);
+    record(AppliedFault::Kind::Death, robot, -1, &when);
+    if (revive_after)
+      queue_.schedule_in(seconds(*revive_after), [this, robot] {
+        if (robots_[static_cast<std::size_t>(robot)]->alive_ || stopped_) return;
+        revive(robot);
+        record(AppliedFault::Kind::Revival, robot, -1, nullptr);
+      });
+  });
+}
+
+void Simulator::schedule_faults() {
+  const FaultSchedule& f = options_.faults;
+  const std::size_t n = robots_.size();
+  triggers_.assign(n, {});
+  if (f.burst) burst_bad_.assign(n * n, 0);
+  for (const RobotDeath& d : f.deaths) kill(d.robot, d.when, d.revive_after);
+  if (f.base_death) {
+    if (options_.base == kBroadcast) totals_.faults_not_applied.push_back("base_death: the method has no base station");
+    else kill(options_.base, *f.base_death, std::nullopt);
+  }
+  for (const SensorFailure& sf : f.sensor_failures) {
+    const RobotId r = sf.robot;
+    const core::SensorId sensor = sf.sensor;
+    const When when = sf.when;
+    at_when(r, when, [this, r, sensor, when] {
+      RobotRuntime& rt = *robots_[static_cast<std::size_t>(r)];
+      record(AppliedFault::Kind::SensorFailure, r, sensor, &when);
+      if (rt.alive_ && rt.started_ && !stopped_) rt.agent_->on_sensor_failure(sensor);
+    });
+  }
+  partition_sides_.assign(f.partitions.size(), std::vector<char>(n, 0));
+  partition_active_.assign(f.partitions.size(), 0);
+  for (std::size_t i = 0; i < f.partitions.size(); ++i) {
+    const Partition& p = f.partitions[i];
+    for (RobotId r : p.robots) partition_sides_[i][static_cast<std::size_t>(r)] = 1;
+    queue_.schedule_at(seconds(p.at), [this, i] {
+      partition_active_[i] = 1;
+      record(AppliedFault::Kind::PartitionStart, kBroadcast, -1, nullptr);
+    });
+    if (p.heal_at)
+      queue_.schedule_at(seconds(*p.heal_at), [this, i] {
+        partition_active_[i] = 0;
+        record(AppliedFault::Kind::PartitionHeal, kBroadcast, -1, nullptr);
+      });
+  }
+  for (const LatencySpike& sp : f.spikes) {
+    const Time extra = seconds(sp.extra);
+    queue_.schedule_at(seconds(sp.at), [this, extra] {
+      spike_extra_ += extra;
+      record(AppliedFault::Kind::SpikeStart, kBroadcast, -1, nullptr);
+    });
+    queue_.schedule_at(seconds(sp.at) + seconds(sp.duration), [this, extra] {
+      spike_extra_ -= extra;
+      record(AppliedFault::Kind::SpikeEnd, kBroadcast, -1, nullptr);
+    });
+  }
+}
+
+void Simulator::on_mark(RobotId id, Moment moment) {
+  RobotRuntime& rt = *robots_[static_cast<std::size_t>(id)];
+  Time& first = rt.marked_[static_cast<std::size_t>(moment)];
+  if (first != kForever) return;
+  first = queue_.now();
+  auto& list = triggers_[static_cast<std::size_t>(id)];
+  for (auto it = list.begin(); it != list.end();) {
+    if (it->moment != moment) {
+      ++it;
+      continue;
+    }
+    // A zero delay strikes right away: the robot dies (or loses the sensor) right after the
+    // step it marked, before anything else happens.
+    if (it->delay == 0.0) it->fire();
+    else queue_.schedule_in(seconds(it->delay), std::move(it->fire));
+    it = list.erase(it);
+  }
+}
+
+Time Simulator::marked_at(RobotId id, Moment moment) const {
+  return robots_.at(static_cast<std::size_t>(id))->marked_[static_cast<std::size_t>(moment)];
+}
+
+bool Simulator::partitioned(RobotId a, RobotId b) const {
+  for (std::size_t i = 0; i < partition_sides_.size(); ++i)
+    if (partition_active_[i] && partition_sides_[i][static_cast<std::size_t>(a)] != partition_sides_[i][static_cast<std::size_t>(b)])
+      return true;
+  return false;
 }
 
 SimulationSummary Simulator::run(const RunLimits& limits) {
@@ -177,6 +295,10 @@ SimulationSummary Simulator::summary() const {
   s.medium_busy = medium_.busy_time();
   s.robots.reserve(robots_.size());
   for (const auto& rt : robots_) s.robots.push_back(rt->stats_);
+  for (std::size_t r = 0; r < triggers_.size(); ++r)
+    for (const Trigger& t : triggers_[r])
+      s.faults_not_applied.push_back("robot " + std::to_string(r) + ": fault at " + std::string(moment_name(t.moment)) +
+                                     " not applied: the robot never reached that moment");
   return s;
 }
 
@@ -199,6 +321,7 @@ void Simulator::transmit(RobotId from, RobotId to, Bytes bytes) {
   // fan-out is one event group (one heap entry, one callable).
   auto fanout = std::make_shared<Fanout>();
   fanout->from = from;
+  fanout->from_life = sender.incarnation_;
   fanout->payload = std::move(bytes);
   const std::span<const std::uint8_t> payload = fanout->payload;
   const NetworkOptions& net = options_.network;
@@ -210,15 +333,27 @@ void Simulator::transmit(RobotId from, RobotId to, Bytes bytes) {
     RobotRuntime& receiver = *robots_[static_cast<std::size_t>(r)];
     // Always draw loss then jitter, so changing one parameter leaves the other's draws intact.
     core::Rng& link = link_rng(from, r);
-    const bool lost = link.bernoulli(net.loss_probability);
+    bool lost = link.bernoulli(net.loss_probability);
     const Time jitter = net.jitter.draw(link);
+    if (const auto& burst = options_.faults.burst) {
+      // Gilbert–Elliott: the link's state moves first, then this copy's loss in that state. Drawn
+      // after the uniform loss and jitter so adding bursts leaves their draws intact.
+      char& bad = burst_bad_[static_cast<std::size_t>(from) * robots_.size() + static_cast<std::size_t>(r)];
+      bad = bad ? !link.bernoulli(burst->p_leave_bad) : link.bernoulli(burst->p_enter_bad);
+      lost = link.bernoulli(bad ? burst->loss_bad : burst->loss_good) || lost;
+    }
+    if (!partition_sides_.empty() && partitioned(from, r)) {
+      ++totals_.partition_drops;
+      emit({t, TraceKind::Drop, from, r, n_bytes, payload, DropReason::Partition});
+      continue;
+    }
     if (lost || !receiver.alive_) {
       ++(lost ? totals_.losses : totals_.dead_drops);
       if (lost) ++receiver.stats_.messages_lost;
       emit({t, TraceKind::Drop, from, r, n_bytes, payload, lost ? DropReason::Loss : DropReason::ReceiverDead});
       continue;
     }
-    pending_.push_back({tx.end + jitter + net.processing_delay, r, receiver.incarnation_});
+    pending_.push_back({tx.end + jitter + spike_extra_ + net.processing_delay, r, receiver.incarnation_});
   }
   if (pending_.empty()) return;
   // In delivery order (ties by receiver id = the order they were drawn in), so each delivery
@@ -249,6 +384,12 @@ void Simulator::deliver(const Fanout& fanout, std::uint32_t i) {
   if (!receiver.alive_ || receiver.incarnation_ != fanout.receivers[i].life) {
     ++totals_.dead_drops;
     emit({now, TraceKind::Drop, fanout.from, receiver.id_, payload.size(), payload, DropReason::ReceiverDead});
+    return;
+  }
+  const RobotRuntime& sender = *robots_[static_cast<std::size_t>(fanout.from)];
+  if (!sender.alive_ || sender.incarnation_ != fanout.from_life) {
+    ++totals_.sender_dead_drops;
+    emit({now, TraceKind::Drop, fanout.from, receiver.id_, payload.size(), payload, DropReason::SenderDead});
     return;
   }
   if (stopped_) return;

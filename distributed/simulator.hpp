@@ -15,6 +15,7 @@
 // first comes back.
 #pragma once
 
+#include <array>
 #include <chrono>
 #include <cstdint>
 #include <functional>
@@ -162,6 +163,7 @@ class Simulator {
       std::uint32_t life;  // receiver's incarnation at send time
     };
     RobotId from = kBroadcast;
+    std::uint32_t from_life = 0;  // sender's incarnation at send time
     Bytes payload;
     std::vector<Receiver> receivers;  // in delivery order; index = member of the event group
   };
@@ -176,6 +178,23 @@ class Simulator {
   void deliver(const Fanout& fanout, std::uint32_t i);
   void die(RobotId id);
   void revive(RobotId id);
+  // Fault schedule (faults.hpp): events at times, triggers at moments.
+  struct Trigger {
+    Moment moment;
+    double delay;
+    std::function<void()> fire;
+  };
+  void schedule_faults();
+  void at_when(RobotId robot, const When& when, std::function<void()> fire);
+  void kill(RobotId robot, const When& when, std::optional<double> revive_after);
+  void on_mark(RobotId id, Moment moment);
+  void record(AppliedFault::Kind kind, RobotId robot, core::SensorId sensor, const When* when);
+  bool partitioned(RobotId a, RobotId b) const;
+  std::vector<std::vector<Trigger>> triggers_;   // per robot, struck at its first mark
+  std::vector<std::vector<char>> partition_sides_;  // per partition: robot -> on the listed side
+  std::vector<char> partition_active_;
+  std::vector<char> burst_bad_;                   // per directed link: Gilbert–Elliott state
+  Time spike_extra_ = 0;                          // active spikes, summed
   void emit(const TraceRecord& record) {
     if (trace_) trace_(record);
   }

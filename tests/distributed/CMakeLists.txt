@@ -2,6 +2,7 @@ asymtre_test_suite(distributed
   SOURCES
     asymtre_d_test.cpp
     event_queue_test.cpp
+    faults_test.cpp
     simulator_test.cpp
     wire_test.cpp
   DEPS asymtre::distributed)

@@ -1,0 +1,279 @@
+#include "asymtre/distributed/faults.hpp"
+
+#include <gtest/gtest.h>
+
+#include <functional>
+#include <vector>
+
+#include "asymtre/core/scenario_io.hpp"
+#include "asymtre/distributed/simulator.hpp"
+#include "tests/core/fixtures.hpp"
+
+namespace asymtre::distributed {
+namespace {
+
+using core::InputError;
+using nlohmann::json;
+
+// r1 (I), r2, r3 (II), r4 (III), r5 (IV).
+const core::Scenario& team() {
+  static const core::Scenario s = core::testing::transport_simple();
+  return s;
+}
+
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+TEST(FaultSchedule, ParsesEveryKindByName) {
+  const json j = json::parse(R"({
+    "burst": {"p_enter_bad": 0.1, "p_leave_bad": 0.5, "loss_bad": 0.9},
+    "latency_spikes": [{"at": 1, "duration": 0.5, "extra": 0.2}],
+    "partitions": [{"robots": ["r1", "r2"], "at": 2, "heal_at": 4}],
+    "deaths": [{"robot": "r5", "at": 3, "revive_after": 2}, {"robot": "r4", "at": "after_confirm", "delay": 0.5}],
+    "sensor_failures": [{"robot": "r5", "sensor": "camera", "at": "during_execution"}],
+    "base_death": {"at": "mid_negotiation"}})");
+  const FaultSchedule f = parse_fault_schedule(j, team(), "faults");
+  ASSERT_TRUE(f.burst);
+  EXPECT_DOUBLE_EQ(f.burst->loss_bad, 0.9);
+  EXPECT_DOUBLE_EQ(f.burst->loss_good, 0.0);
+  EXPECT_DOUBLE_EQ(f.burst->mean_burst(), 2.0);
+  EXPECT_DOUBLE_EQ(f.burst->stationary_loss(), 0.9 * 0.1 / 0.6);
+  ASSERT_EQ(f.partitions.size(), 1u);
+  EXPECT_EQ(f.partitions[0].robots, (std::vector<RobotId>{0, 1}));
+  ASSERT_EQ(f.deaths.size(), 2u);
+  EXPECT_EQ(f.deaths[0].robot, 4);
+  EXPECT_FALSE(f.deaths[0].when.moment);
+  EXPECT_EQ(f.deaths[1].when.to_string(), "after_confirm+0.5");
+  ASSERT_EQ(f.sensor_failures.size(), 1u);
+  EXPECT_EQ(team().sensors[static_cast<std::size_t>(f.sensor_failures[0].sensor)], "camera");
+  EXPECT_EQ(f.base_death->to_string(), "mid_negotiation");
+  // Round trip through the named form.
+  EXPECT_EQ(parse_fault_schedule(f.to_json(team()), team(), "faults").to_json(team()), f.to_json(team()));
+}
+
+TEST(FaultSchedule, RejectsWithPaths) {
+  auto err = [](const char* text) { return error_of([&] { parse_fault_schedule(json::parse(text), team(), "faults"); }); };
+  EXPECT_EQ(err(R"({"deaths": [{"robot": "r9", "at": 1}]})"), "faults.deaths[0].robot: unknown robot 'r9'");
+  EXPECT_EQ(err(R"({"deaths": [{"robot": "r1", "at": "later"}]})"),
+            "faults.deaths[0].at: 'later' is neither seconds nor a moment (before_negotiation, mid_negotiation, after_confirm, during_execution)");
+  EXPECT_EQ(err(R"({"deaths": [{"robot": "r1", "at": -1}]})"), "faults.deaths[0].at: -1.0 is not in [0, 1e6] seconds");
+  EXPECT_EQ(err(R"({"deaths": [{"robot": "r1", "at": 1, "delay": 2}]})"), "faults.deaths[0].delay: only with a moment in at");
+  EXPECT_EQ(err(R"({"deaths": [{"robot": "r1", "at": 1, "revive_after": 0}]})"),
+            "faults.deaths[0].revive_after: 0.0 is not in (0, 1e6] seconds");
+  EXPECT_EQ(err(R"({"sensor_failures": [{"robot": "r2", "sensor": "camera", "at": 1}]})"),
+            "faults.sensor_failures[0].sensor: robot 'r2' has no sensor 'camera'");
+  EXPECT_EQ(err(R"({"partitions": [{"robots": ["r1", "r1"], "at": 1}]})"), "faults.partitions[0].robots[1]: robot named twice");
+  EXPECT_EQ(err(R"({"partitions": [{"robots": ["r1"], "at": 3, "heal_at": 2}]})"),
+            "faults.partitions[0].heal_at: 2.0 must be after at (3.0)");
+  EXPECT_EQ(err(R"({"burst": {"p_enter_bad": 1.5, "p_leave_bad": 0.5}})"), "faults.burst.p_enter_bad: 1.5 is not in [0, 1]");
+  EXPECT_EQ(err(R"({"burst": {"p_leave_bad": 0.5}})"), "faults.burst.p_enter_bad: missing");
+  EXPECT_EQ(err(R"({"latency_spikes": [{"at": 1, "duration": 0, "extra": 1}]})"),
+            "faults.latency_spikes[0].duration: 0.0 is not in (0, 1e6] seconds");
+  EXPECT_EQ(err(R"({"deaths": {}})"), "faults.deaths: must be an array");
+  EXPECT_EQ(err(R"({"death": []})"), "faults: unknown key 'death'");
+  EXPECT_EQ(err(R"([])"), "faults: must be an object");
+}
+
+TEST(FaultSchedule, CliForms) {
+  const RobotDeath k = parse_kill("r5@after_confirm+0.25~3", team(), "--kill");
+  EXPECT_EQ(k.robot, 4);
+  EXPECT_EQ(k.when.to_string(), "after_confirm+0.25");
+  EXPECT_EQ(k.revive_after, 3.0);
+  EXPECT_EQ(parse_kill("r1@3", team(), "--kill").when.seconds, 3.0);
+  EXPECT_EQ(parse_when("executing", "--kill-base").moment, Moment::kExecuting);
+  const SensorFailure s = parse_sensor_fail("r4:camera@2.5", team(), "--sensor-fail");
+  EXPECT_EQ(s.robot, 3);
+  EXPECT_EQ(s.when.seconds, 2.5);
+  const Partition p = parse_partition("r1,r4@1-2", team(), "--partition");
+  EXPECT_EQ(p.robots, (std::vector<RobotId>{0, 3}));
+  EXPECT_EQ(p.heal_at, 2.0);
+  const LatencySpike sp = parse_spike("1+0.5:0.2", "--spike");
+  EXPECT_EQ(sp.duration, 0.5);
+  EXPECT_EQ(parse_burst("0.05,0.25,0.8", "--burst").loss_bad, 0.8);
+
+  EXPECT_EQ(error_of([] { parse_kill("r5", team(), "--kill"); }), "--kill: 'r5' is not ROBOT@WHEN[~REVIVE_AFTER]");
+  EXPECT_EQ(error_of([] { parse_kill("x@1", team(), "--kill"); }), "--kill: unknown robot 'x'");
+  EXPECT_EQ(error_of([] { parse_kill("r1@soon", team(), "--kill"); }),
+            "--kill: 'soon' is neither seconds nor MOMENT[+SECONDS] (before_negotiation, mid_negotiation, after_confirm, during_execution)");
+  EXPECT_EQ(error_of([] { parse_kill("r1@nan", team(), "--kill"); }),
+            "--kill: 'nan' is neither seconds nor MOMENT[+SECONDS] (before_negotiation, mid_negotiation, after_confirm, during_execution)");
+  EXPECT_EQ(error_of([] { parse_kill("r1@1e7", team(), "--kill"); }), "--kill: 10000000.0 is not in [0, 1e6] seconds");
+  EXPECT_EQ(error_of([] { parse_sensor_fail("r2:laser@1", team(), "--sensor-fail"); }), "--sensor-fail: robot 'r2' has no sensor 'laser'");
+  EXPECT_EQ(error_of([] { parse_partition("r1@2-1", team(), "--partition"); }), "--partition: heal_at: 1.0 must be after at (2.0)");
+  EXPECT_EQ(error_of([] { parse_burst("0.1", "--burst"); }), "--burst: '0.1' is not P_ENTER_BAD,P_LEAVE_BAD[,LOSS_BAD[,LOSS_GOOD]]");
+  EXPECT_EQ(error_of([] { parse_burst("0.1,2", "--burst"); }), "--burst: p_leave_bad: 2.0 is not in [0, 1]");
+  EXPECT_EQ(error_of([] { parse_spike("1:2", "--spike"); }), "--spike: '1:2' is not AT+DURATION:EXTRA (seconds)");
+}
+
+// A robot that broadcasts one byte every `period` and marks moments on a script.
+class Beacon : public Agent {
+ public:
+  explicit Beacon(Time period) : period_(period) {}
+  void start(Runtime& rt) override {
+    rt_ = &rt;
+    tick();
+  }
+  void on_message(RobotId from, std::span<const std::uint8_t>) override { heard.push_back({rt_->now(), from}); }
+  void on_sensor_failure(int sensor) override { lost.push_back({rt_->now(), sensor}); }
+  std::vector<std::pair<Time, RobotId>> heard;
+  std::vector<std::pair<Time, int>> lost;
+  std::function<void(Runtime&, int)> on_tick;
+
+ private:
+  void tick() {
+    if (on_tick) on_tick(*rt_, ticks_);
+    ++ticks_;
+    rt_->broadcast(Bytes{1});
+    rt_->schedule(period_, [this] { tick(); });
+  }
+  Runtime* rt_ = nullptr;
+  Time period_;
+  int ticks_ = 0;
+};
+
+struct Beacons {
+  Beacons(SimulatorOptions o, int n) : sim(std::move(o)) {
+    for (int i = 0; i < n; ++i) robots.push_back(&sim.emplace_agent<Beacon>(milliseconds(100)));
+  }
+  int heard(int r, RobotId from, Time lo, Time hi) const {
+    int c = 0;
+    for (const auto& [t, f] : robots[static_cast<std::size_t>(r)]->heard) c += f == from && t >= lo && t < hi;
+    return c;
+  }
+  Simulator sim;
+  std::vector<Beacon*> robots;
+};
+
+TEST(FaultSimulation, PartitionCutsAndHeals) {
+  SimulatorOptions o;
+  o.faults.partitions.push_back({{0}, 0.35, 0.75});
+  Beacons b(o, 3);
+  b.sim.run({seconds(1.0), UINT64_MAX, {}});
+  // Robot 0 is cut off from 1 and 2 for broadcasts sent in [0.35, 0.75): ticks at 0.4 .. 0.7.
+  EXPECT_EQ(b.heard(1, 0, seconds(0.35), seconds(0.75)), 0);
+  EXPECT_EQ(b.heard(0, 2, seconds(0.35), seconds(0.75)), 0);
+  EXPECT_EQ(b.heard(1, 2, seconds(0.35), seconds(0.75)), 4);  // same side
+  EXPECT_EQ(b.heard(1, 0, seconds(0.75), seconds(1.0)), 2);   // healed: sent at 0.8 and 0.9
+  const SimulationSummary s = b.sim.summary();
+  EXPECT_EQ(s.partition_drops, 4u * 4u);  // 4 ticks x (0->1, 0->2, 1->0, 2->0)
+  ASSERT_EQ(s.faults.size(), 2u);
+  EXPECT_EQ(s.faults[0].kind, AppliedFault::Kind::PartitionStart);
+  EXPECT_DOUBLE_EQ(s.faults[1].at, 0.75);
+}
+
+TEST(FaultSimulation, LatencySpikeDelaysCopiesSentDuringIt) {
+  SimulatorOptions o;
+  o.faults.spikes.push_back({0.25, 0.2, 0.03});  // sends at 0.3 and 0.4 are delayed 30 ms
+  Beacons b(o, 2);
+  b.sim.run({seconds(0.6), UINT64_MAX, {}});
+  std::vector<Time> at;
+  for (const auto& [t, f] : b.robots[1]->heard) at.push_back(t);
+  const Time base = o.network.airtime(1) + o.network.processing_delay;
+  ASSERT_GE(at.size(), 6u);
+  EXPECT_EQ(at[2], milliseconds(200) + base);
+  EXPECT_EQ(at[3], milliseconds(330) + base);
+  EXPECT_EQ(at[4], milliseconds(430) + base);
+  EXPECT_EQ(at[5], milliseconds(500) + base);
+}
+
+TEST(FaultSimulation, BurstLossMatchesGilbertElliott) {
+  SimulatorOptions o;
+  o.seed = 7;
+  o.faults.burst = BurstLoss{0.1, 0.4, 0.0, 1.0};  // stationary loss 0.2, mean burst 2.5
+  Beacons b(o, 2);
+  b.sim.run({seconds(500.0), UINT64_MAX, {}});
+  const SimulationSummary s = b.sim.summary();
+  const double rate = static_cast<double>(s.losses) / static_cast<double>(s.losses + s.deliveries);
+  EXPECT_NEAR(rate, 0.2, 0.02);  // 10 000 copies: sd of the estimate ~0.009 with bursts
+  // Losses come in runs: mean run length on 1 -> 0 near 2.5.
+  int runs = 0, lost = 0;
+  Time expect = o.network.airtime(1) + o.network.processing_delay;
+  for (const auto& [t, f] : b.robots[0]->heard) {
+    const bool gap = t != expect;
+    const int missing = static_cast<int>((t - expect) / milliseconds(100));
+    if (gap) {
+      ++runs;
+      lost += missing;
+    }
+    expect = t + milliseconds(100);
+  }
+  ASSERT_GT(runs, 0);
+  EXPECT_NEAR(static_cast<double>(lost) / runs, 2.5, 0.4);
+}
+
+TEST(FaultSimulation, KillAtAMomentAndSenderDeadDrops) {
+  SimulatorOptions o;
+  o.faults.deaths.push_back({1, When{Moment::kFirstReply, 0.0}, 0.5});
+  Beacons b(o, 3);
+  b.robots[1]->on_tick = [](Runtime& rt, int tick) {
+    if (tick == 2) rt.mark(Moment::kFirstReply);  // at 0.2 s, before its broadcast
+  };
+  b.sim.run({seconds(1.0), UINT64_MAX, {}});
+  EXPECT_EQ(b.heard(0, 1, 0, seconds(0.2)), 2);
+  EXPECT_EQ(b.heard(0, 1, seconds(0.2), seconds(0.7)), 0);
+  EXPECT_EQ(b.sim.marked_at(1, Moment::kFirstReply), milliseconds(200));
+  EXPECT_EQ(b.sim.marked_at(1, Moment::kExecuting), kForever);
+  const SimulationSummary s = b.sim.summary();
+  ASSERT_EQ(s.faults.size(), 2u);
+  EXPECT_EQ(s.faults[0].kind, AppliedFault::Kind::Death);
+  EXPECT_EQ(s.faults[0].when, "mid_negotiation");
+  EXPECT_DOUBLE_EQ(s.faults[0].at, 0.2);
+  EXPECT_EQ(s.faults[1].kind, AppliedFault::Kind::Revival);
+  EXPECT_DOUBLE_EQ(s.faults[1].at, 0.7);
+  EXPECT_TRUE(s.faults_not_applied.empty());
+}
+
+TEST(FaultSimulation, NothingFromADeadRobotArrives) {
+  SimulatorOptions o;
+  o.network.processing_delay = milliseconds(50);  // copies sent at 0.1 arrive at 0.15
+  o.network.outages.push_back({1, milliseconds(120), std::nullopt});
+  Beacons b(o, 2);
+  b.sim.run({seconds(0.5), UINT64_MAX, {}});
+  EXPECT_EQ(b.heard(0, 1, 0, seconds(0.5)), 1);  // only the copy of t = 0
+  EXPECT_EQ(b.sim.summary().sender_dead_drops, 1u);
+}
+
+TEST(FaultSimulation, SensorFailureAndMomentsThatNeverCome) {
+  SimulatorOptions o;
+  o.faults.sensor_failures.push_back({2, 0, When{std::nullopt, 0.25}});
+  o.faults.deaths.push_back({0, When{Moment::kConfirmed, 0.0}, std::nullopt});
+  o.faults.base_death = When{std::nullopt, 0.1};
+  Beacons b(o, 3);
+  b.sim.run({seconds(0.5), UINT64_MAX, {}});
+  ASSERT_EQ(b.robots[2]->lost.size(), 1u);
+  EXPECT_EQ(b.robots[2]->lost[0], (std::pair<Time, int>{milliseconds(250), 0}));
+  const SimulationSummary s = b.sim.summary();
+  ASSERT_EQ(s.faults_not_applied.size(), 2u);
+  EXPECT_EQ(s.faults_not_applied[0], "base_death: the method has no base station");
+  EXPECT_EQ(s.faults_not_applied[1], "robot 0: fault at after_confirm not applied: the robot never reached that moment");
+}
+
+TEST(FaultSimulation, KilledBeforeNegotiationNeverStarts) {
+  SimulatorOptions o;
+  o.faults.deaths.push_back({1, When{Moment::kStart, 0.0}, std::nullopt});
+  Beacons b(o, 2);
+  b.sim.run({seconds(0.5), UINT64_MAX, {}});
+  EXPECT_EQ(b.heard(0, 1, 0, seconds(1.0)), 0);
+  EXPECT_FALSE(b.sim.alive(1));
+}
+
+TEST(FaultSimulation, ScheduleValidatedAgainstTheTeam) {
+  SimulatorOptions o;
+  o.faults.deaths.push_back({5, When{}, std::nullopt});
+  Beacons b(o, 2);
+  try {
+    b.sim.run();
+    FAIL() << "no error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "faults.deaths[0].robot: robot 5 is not in the team of 2");
+  }
+}
+
+}  // namespace
+}  // namespace asymtre::distributed
