@@ -1,8 +1,11 @@
 #include "asymtre/distributed/asymtre_d.hpp"
 
+#include "asymtre/distributed/knowledge_base.hpp"
+
 #include <algorithm>
 #include <map>
 #include <numeric>
+#include <set>
 #include <stdexcept>
 
 namespace asymtre::distributed {
@@ -11,11 +14,68 @@ namespace {
 
 using core::RobotIdx;
 
-// The robots' final reports: a dead robot reports nothing.
+// The robots' final reports: a dead or departed robot reports nothing.
 std::vector<std::optional<Belief>> beliefs_of(const std::vector<AsymtreDAgent*>& agents, const Simulator& sim) {
   std::vector<std::optional<Belief>> out(agents.size());
   for (std::size_t r = 0; r < agents.size(); ++r)
-    if (sim.alive(static_cast<RobotId>(r))) out[r] = agents[r]->belief();
+    if (sim.alive(static_cast<RobotId>(r)) && !agents[r]->departed()) out[r] = agents[r]->belief();
+  return out;
+}
+
+// A belief in the sub-problem's indices (robots absent from it dropped).
+Belief restrict_to(const std::map<RobotId, int>& sub, const Belief& b) {
+  auto map = [&sub](RobotId r) {
+    const auto it = sub.find(r);
+    return it == sub.end() ? core::kNoRobot : it->second;
+  };
+  Belief out;
+  if (b.own) {
+    out.own = b.own;
+    for (auto& rc : out.own->receive) rc.from = map(rc.from);
+  }
+  for (const auto& p : b.provides)
+    if (map(p.to) != core::kNoRobot) out.provides.push_back({map(p.to), p.item});
+  return out;
+}
+
+// The assembly judged on the true team at the end: lost sensors gone (the team change's and the
+// fault schedule's), a leaver removed. Without either, the problem itself (same result, cheaper).
+TeamAssembly judge(const core::Problem& problem, const std::vector<std::optional<Belief>>& beliefs,
+                   const std::optional<TeamChange>& change, const std::vector<AppliedFault>& faults) {
+  const core::Scenario& sc = problem.scenario();
+  const int n = problem.size();
+  std::map<RobotId, std::set<std::uint32_t>> lost;
+  if (change && change->kind == TeamChangeKind::SensorLoss) lost[change->robot].insert(static_cast<std::uint32_t>(change->sensor));
+  for (const AppliedFault& f : faults)
+    if (f.kind == AppliedFault::Kind::SensorFailure && f.sensor >= 0) lost[f.robot].insert(static_cast<std::uint32_t>(f.sensor));
+  const bool leave = change && change->kind == TeamChangeKind::Leave;
+  if (lost.empty() && !leave) return assemble_team(problem, beliefs);
+  KnowledgeBase kb;
+  for (int r = 0; r < n; ++r) {
+    capwire::Capability c = capability_of(sc, r);
+    if (const auto it = lost.find(r); it != lost.end())
+      std::erase_if(c.sensors, [&](std::uint32_t x) { return it->second.count(x) != 0; });
+    if (leave && change->robot == r) c.departed = true;
+    kb.update(c);
+  }
+  const KnownProblem after = pose_problem(sc, kb, problem.c_max());
+  TeamAssembly out;
+  if (!after.problem) {
+    out.solution = core::TeamSolution::all_failed(n);
+    out.evaluation = core::evaluate(problem, out.solution);
+    return out;
+  }
+  std::map<RobotId, int> sub;
+  for (std::size_t i = 0; i < after.robots.size(); ++i) sub[after.robots[i]] = static_cast<int>(i);
+  std::vector<std::optional<Belief>> sub_beliefs;
+  for (RobotId r : after.robots) {
+    const auto& b = beliefs[static_cast<std::size_t>(r)];
+    sub_beliefs.push_back(b ? std::optional<Belief>(restrict_to(sub, *b)) : std::nullopt);
+  }
+  out = assemble_team(*after.problem, sub_beliefs);
+  out.solution = lift(after, out.solution, n);
+  for (auto& r : out.believed_solved) r = after.robots[static_cast<std::size_t>(r)];
+  for (auto& r : out.mismatched) r = after.robots[static_cast<std::size_t>(r)];
   return out;
 }
 
@@ -70,6 +130,13 @@ nlohmann::json NegotiationResult::stats() const {
                   {"dead_drops", network.dead_drops}, {"events", network.events_executed},
                   {"final_time", to_seconds(network.final_time)}};
   j["robots"] = std::move(per);
+  j["execution"] = {{"streams", streams}, {"detections", detections}, {"withdrawals", withdrawals},
+                    {"renegotiations", renegotiations}, {"stale_streams", stale_streams}};
+  if (fault_at)
+    j["recovery"] = {{"fault_at", *fault_at}, {"survivors", survivors}, {"survivors_solved", survivors_solved},
+                     {"recovery_time", recovery_time ? nlohmann::json(*recovery_time) : nlohmann::json(nullptr)}};
+  if (team_changed)
+    j["maintenance"] = {{"messages", maintenance_messages}, {"bytes", maintenance_bytes}, {"operations", maintenance_operations}};
   if (sequential) {
     nlohmann::json later = nlohmann::json::array();
     for (const auto& [r, t] : sequential->solved_later) later.push_back({{"robot", r}, {"at", t}});
@@ -90,7 +157,20 @@ NegotiationResult run_asymtre_d(const core::Problem& problem, const AsymtreDOpti
 
 NegotiationResult run_asymtre_d(const core::Problem& problem, const AsymtreDOptions& options,
                                 const SimulatorOptions& sim_options, const StartOrder& order, const TraceHook& trace) {
+  return run_asymtre_d(problem, options, sim_options, order, std::nullopt, trace);
+}
+
+NegotiationResult run_asymtre_d(const core::Problem& problem, const AsymtreDOptions& options,
+                                const SimulatorOptions& sim_options_in, const StartOrder& order,
+                                const std::optional<TeamChange>& change, const TraceHook& trace) {
   if (const std::string e = options.validate(); !e.empty()) throw std::invalid_argument(e);
+  if (change) {
+    if (const std::string e = change->validate(problem.scenario()); !e.empty()) throw std::invalid_argument(e);
+    if (options.sequential_help) throw std::invalid_argument("change: not supported with sequential_help");
+  }
+  SimulatorOptions sim_options = sim_options_in;
+  const Time change_at = change ? seconds(change->at) : kForever;
+  if (change && change->kind == TeamChangeKind::Join) sim_options.network.outages.push_back({change->robot, 0, change_at});
   const int n = problem.size();
   std::vector<Time> delay(static_cast<std::size_t>(n), 0);
   if (!order.order.empty()) {
@@ -113,7 +193,27 @@ NegotiationResult run_asymtre_d(const core::Problem& problem, const AsymtreDOpti
     agents.push_back(&sim.emplace_agent<AsymtreDAgent>(knowledge_of(problem, r), options,
                                                       delay[static_cast<std::size_t>(r)],
                                                       res.robots[static_cast<std::size_t>(r)]));
-  if (trace) sim.set_trace(trace);
+  NegotiationResult res_m;  // maintenance counters
+  if (change) {
+    // Negotiation traffic from the change on (the execution phase's streams are not maintenance).
+    sim.set_trace([&res_m, change_at, trace](const TraceRecord& rec) {
+      if (rec.kind == TraceKind::Send && rec.time >= change_at &&
+          !(rec.bytes.size() > 1 && rec.bytes[1] == static_cast<std::uint8_t>(wire::MessageKind::Stream))) {
+        ++res_m.maintenance_messages;
+        res_m.maintenance_bytes += rec.size;
+      }
+      if (trace) trace(rec);
+    });
+    const TeamChange c = *change;
+    sim.events().schedule_at(change_at, [&sim, &agents, &res, &res_m, c] {
+      for (const AgentStats& a : res.robots) res_m.maintenance_operations += a.operations;  // before the change
+      if (!sim.alive(c.robot)) return;
+      if (c.kind == TeamChangeKind::Leave) agents[static_cast<std::size_t>(c.robot)]->leave();
+      if (c.kind == TeamChangeKind::SensorLoss) agents[static_cast<std::size_t>(c.robot)]->on_sensor_failure(c.sensor);
+    });
+  } else if (trace) {
+    sim.set_trace(trace);
+  }
   if (options.sequential_help) {
     NegotiationResult::Sequential seq;
     std::vector<char> served(static_cast<std::size_t>(n), 0);
@@ -144,7 +244,7 @@ NegotiationResult run_asymtre_d(const core::Problem& problem, const AsymtreDOpti
   }
   sim.stop();
   res.network = sim.summary();
-  TeamAssembly team = assemble_team(problem, beliefs_of(agents, sim));
+  TeamAssembly team = judge(problem, beliefs_of(agents, sim), change, res.network.faults);
   res.believed_solved = team.believed_solved;
   if (!res.sequential) {
     res.solution = std::move(team.solution);
@@ -155,6 +255,39 @@ NegotiationResult run_asymtre_d(const core::Problem& problem, const AsymtreDOpti
   for (const AgentStats& a : res.robots) {
     res.operations += a.operations;
     res.time_to_solution = std::max({res.time_to_solution, a.solved_at.value_or(0.0), a.failed_at.value_or(0.0)});
+    res.streams += a.sent[static_cast<std::size_t>(wire::MessageKind::Stream) - 1];
+    res.detections += a.detections;
+    res.withdrawals += a.withdrawals;
+    res.renegotiations += a.renegotiations;
+    res.stale_streams += a.stale_streams;
+  }
+  if (change) {
+    res.team_changed = true;
+    res.maintenance_messages = res_m.maintenance_messages;
+    res.maintenance_bytes = res_m.maintenance_bytes;
+    res.maintenance_operations = res.operations - std::min(res.operations, res_m.maintenance_operations);
+  }
+  // Recovery: from the first fault to the last survivor solved again.
+  std::optional<double> first;
+  auto earliest = [&first](double t) { first = first ? std::min(*first, t) : t; };
+  const double end = to_seconds(res.network.final_time);
+  for (const Outage& o : sim_options_in.network.outages)
+    if (to_seconds(o.die_at) <= end) earliest(to_seconds(o.die_at));
+  for (const AppliedFault& f : res.network.faults)
+    if (f.kind == AppliedFault::Kind::Death || f.kind == AppliedFault::Kind::SensorFailure) earliest(f.at);
+  if (change) earliest(change->at);
+  res.fault_at = first;
+  for (int r = 0; r < n; ++r) {
+    if (!sim.alive(r) || agents[static_cast<std::size_t>(r)]->departed()) continue;
+    ++res.survivors;
+    if (res.solution.robots[static_cast<std::size_t>(r)]) ++res.survivors_solved;
+  }
+  if (first && res.survivors_solved == res.survivors) {
+    double last = *first;
+    for (int r = 0; r < n; ++r)
+      if (sim.alive(r) && !agents[static_cast<std::size_t>(r)]->departed())
+        last = std::max(last, res.robots[static_cast<std::size_t>(r)].solved_at.value_or(*first));
+    res.recovery_time = last - *first;
   }
   return res;
 }

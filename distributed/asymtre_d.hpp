@@ -18,6 +18,7 @@
 #include "asymtre/core/validator.hpp"
 #include "asymtre/distributed/asymtre_d_agent.hpp"
 #include "asymtre/distributed/belief.hpp"
+#include "asymtre/distributed/central_protocol.hpp"
 #include "asymtre/distributed/runtime.hpp"
 #include "asymtre/distributed/simulator.hpp"
 #include "asymtre/distributed/trace.hpp"
@@ -59,13 +60,31 @@ struct NegotiationResult {
     bool all_valid = false;   // every wave passes the validator
   };
   std::optional<Sequential> sequential;
+  // Execution phase and recovery (zeros when it is off).
+  std::uint64_t streams = 0;         // stream messages sent
+  std::uint64_t detections = 0;      // providers given up after the detection timeout
+  std::uint64_t withdrawals = 0;     // receivers withdrawn from after a sensor failure
+  std::uint64_t renegotiations = 0;  // solutions lost and negotiated again
+  std::uint64_t stale_streams = 0;   // streams answered with a cancellation
+  // First fault that struck (death, sensor failure, team change), virtual seconds; the survivors
+  // (alive, not departed at the end) and how many are solved in `solution`; recovery_time: from
+  // the fault to the last survivor's (re)solution when every survivor is solved, else nullopt.
+  std::optional<double> fault_at;
+  int survivors = 0;
+  int survivors_solved = 0;
+  std::optional<double> recovery_time;
+  // Team change (maintenance, from TeamChange::at on): negotiation messages (streams excluded),
+  // their bytes and the operations of every robot from then on.
+  bool team_changed = false;
+  std::uint64_t maintenance_messages = 0, maintenance_bytes = 0, maintenance_operations = 0;
   std::uint64_t seed = 0;
   nlohmann::json stats() const;      // DESIGN §3 "stats" object
 };
 
 
-// Runs one negotiation of the whole team on the simulator. Robots dead at the end report no
-// belief and count as failed, and so does any robot whose provider does not believe it provides
+// Runs one negotiation of the whole team on the simulator (and, with options.execution on, the
+// execution phase until the mission end). Robots dead at the end report no belief and count as
+// failed, and so does any robot whose provider does not believe it provides
 // the item, ended dead, or can no longer produce it (assemble_team's rules).
 // `trace` sees every network event (trace.hpp: typed_trace() decodes them).
 NegotiationResult run_asymtre_d(const core::Problem& problem, const AsymtreDOptions& options,
@@ -74,5 +93,12 @@ NegotiationResult run_asymtre_d(const core::Problem& problem, const AsymtreDOpti
 // The same, recording the trace as JSONL lines (trace.hpp to_jsonl()).
 NegotiationResult run_asymtre_d(const core::Problem& problem, const AsymtreDOptions& options,
                                 const SimulatorOptions& sim, const StartOrder& order, TraceSink* trace);
+// With a team change during the run (maintenance): Join = the robot is absent until change.at,
+// then starts; Leave = it announces its departure at change.at and takes no further part;
+// SensorLoss = Agent::on_sensor_failure at change.at. The result is judged on the true team at
+// the end (the leaver removed, lost sensors gone; the fault schedule's sensor failures too).
+NegotiationResult run_asymtre_d(const core::Problem& problem, const AsymtreDOptions& options,
+                                const SimulatorOptions& sim, const StartOrder& order,
+                                const std::optional<TeamChange>& change, const TraceHook& trace);
 
 }  // namespace asymtre::distributed

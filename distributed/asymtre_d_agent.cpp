@@ -23,6 +23,7 @@ std::string AsymtreDOptions::validate() const {
   if (!std::isfinite(reply_backoff) || reply_backoff < 0) return "reply_backoff: must be >= 0 seconds";
   if (reply_backoff > 0 && reply_timeout && reply_backoff >= *reply_timeout)
     return "reply_backoff: must be shorter than reply_timeout (replies would miss every round)";
+  if (execution.enabled) return execution.validate();
   return {};
 }
 
@@ -36,9 +37,14 @@ AsymtreDOptions AsymtreDOptions::at_scale() {
 
 AsymtreDAgent::AsymtreDAgent(const RobotKnowledge& knowledge, const AsymtreDOptions& options, Time start_delay,
                              AgentStats& stats)
-    : model_(own_problem(knowledge)), options_(options), self_(knowledge.self), start_delay_(start_delay), stats_(stats) {
+    : knowledge_(knowledge), model_(std::make_unique<core::Problem>(own_problem(knowledge))), options_(options),
+      self_(knowledge.self), start_delay_(start_delay), stats_(stats),
+      streams_(options.execution, [this](RobotId r) { emit_stream(r); }),
+      monitor_(options.execution, [this](RobotId p) { on_silent(p); }) {
   if (const std::string e = knowledge.validate(); !e.empty()) throw std::invalid_argument("knowledge." + e);
-  const core::Timeouts& t = model_.scenario().parameters.timeouts;
+  if (options.execution.enabled)
+    if (const std::string e = options.execution.validate(); !e.empty()) throw std::invalid_argument(e);
+  const core::Timeouts& t = model_->scenario().parameters.timeouts;
   reply_ = seconds(options.reply_timeout.value_or(t.reply));
   window_ = seconds(options.request_window.value_or(t.request_window));
   confirmation_ = seconds(options.confirmation_timeout.value_or(t.confirmation));
@@ -46,15 +52,20 @@ AsymtreDAgent::AsymtreDAgent(const RobotKnowledge& knowledge, const AsymtreDOpti
   execution_ = seconds(options.execution_time);
   backoff_ = seconds(options.reply_backoff);
   if (backoff_ >= reply_) throw std::invalid_argument("reply_backoff: must be shorter than the reply timeout");
-  // Items this robot could ever ask for: the union over its potential solutions.
+  compute_wanted();
+}
+
+// Items this robot could ever ask for: the union over its potential solutions.
+void AsymtreDAgent::compute_wanted() {
   std::set<int> items;
-  for (const auto& sol : model_.potential(kMe)) items.insert(sol.receive.begin(), sol.receive.end());
+  for (const auto& sol : model_->potential(kMe)) items.insert(sol.receive.begin(), sol.receive.end());
   wanted_.assign(items.begin(), items.end());
 }
 
 Belief AsymtreDAgent::belief() const {
   Belief b;
-  if (own_ >= 0) b.own = core::make_assignment(model_, kMe, own_, providers_);  // providers_: team ids
+  if (departed_) return b;
+  if (own_ >= 0) b.own = core::make_assignment(*model_, kMe, own_, providers_);  // providers_: team ids
   for (const auto& [r, items] : receivers_)
     for (const core::ReceivedItem& it : items) b.provides.push_back({r, it});
   return b;
@@ -64,7 +75,7 @@ Belief AsymtreDAgent::belief() const {
 // broadcast, so on the shared medium all views agree up to messages in flight or lost.
 void AsymtreDAgent::observe(const wire::Message& m) {
   // Only the coalition-size cap and serving while negotiating read the view.
-  if (!model_.scenario().parameters.max_coalition_size && !options_.serve_while_negotiating) return;
+  if (!model_->scenario().parameters.max_coalition_size && !options_.serve_while_negotiating) return;
   if (const auto* c = std::get_if<wire::Confirmation>(&m)) {
     link(c->to, c->from);  // provider, receiver
   } else if (const auto* a = std::get_if<wire::Cancellation>(&m)) {
@@ -98,20 +109,20 @@ int AsymtreDAgent::merged_size(const std::set<RobotId>& robots) const {
 }
 
 bool AsymtreDAgent::within_coalition_cap(const std::set<RobotId>& with) const {
-  const auto& cap = model_.scenario().parameters.max_coalition_size;
+  const auto& cap = model_->scenario().parameters.max_coalition_size;
   return !cap || merged_size(with) <= *cap;
 }
 
 // Whether adding `helper` to the helpers `joined` so far keeps the coalition within the cap.
 bool AsymtreDAgent::fits_cap(const std::set<RobotId>& joined, RobotId helper) const {
-  if (!model_.scenario().parameters.max_coalition_size || joined.count(helper)) return true;
+  if (!model_->scenario().parameters.max_coalition_size || joined.count(helper)) return true;
   std::set<RobotId> with = joined;
   with.insert(helper);
   return within_coalition_cap(with);
 }
 
 const std::optional<core::Service>& AsymtreDAgent::service(int item) const {
-  return model_.service(kMe, completed_ ? -1 : own_, item);
+  return model_->service(kMe, completed_ ? -1 : own_, item);
 }
 
 void AsymtreDAgent::start(Runtime& rt) {
@@ -127,7 +138,13 @@ void AsymtreDAgent::on_revive(Runtime& rt) {
   begin();
 }
 
+void AsymtreDAgent::mark(Moment m) {
+  if (m == Moment::kExecuting && !stats_.executing_at) stats_.executing_at = secs();
+  rt_->mark(m);
+}
+
 void AsymtreDAgent::on_message(RobotId from, std::span<const std::uint8_t> bytes) {
+  if (departed_) return;
   ++stats_.received;
   if (phase_ == Phase::ComplexRequesting) ++stats_.rank_messages;
   // Most traffic is broadcast replies meant for other robots; the handlers ignore those, so they
@@ -156,6 +173,7 @@ void AsymtreDAgent::on_message(RobotId from, std::span<const std::uint8_t> bytes
         else if constexpr (std::is_same_v<T, wire::Confirmation>) on_confirmation(from, msg);
         else if constexpr (std::is_same_v<T, wire::Cancellation>) on_cancellation(from, msg);
         else if constexpr (std::is_same_v<T, wire::HelpEnded>) on_help_ended(from, msg);
+        else if constexpr (std::is_same_v<T, wire::Stream>) on_stream(from, msg);
         else static_assert(sizeof(T) == 0, "message kind without a handler");
       },
       *m);
@@ -174,12 +192,25 @@ void AsymtreDAgent::reset() {
   offers_.clear();
   responders_.clear();
   timer_ = kNoTimer;
+  serving_round_.clear();
+  unheard_.clear();
+  alone_timer_ = kNoTimer;
+  mission_over_ = false;
+  if (!options_.execution.enabled) return;
+  streams_.attach(*rt_);
+  monitor_.attach(*rt_);
+  const Time end = options_.execution.end();
+  if (rt_->now() < end)
+    rt_->schedule(end - rt_->now(), [this] { end_mission(); });
+  else
+    mission_over_ = true;
 }
 
 void AsymtreDAgent::send(wire::Message m, std::optional<RobotId> to) {
   observe(m);
   Bytes b = wire::encode(m);
-  const std::size_t k = kind_index(wire::kind_of(m));
+  const wire::MessageKind kind = wire::kind_of(m);
+  const std::size_t k = kind_index(kind);
   ++stats_.sent[k];
   stats_.bytes[k] += b.size();
   ++stats_.sizes[b.size()];
@@ -187,6 +218,9 @@ void AsymtreDAgent::send(wire::Message m, std::optional<RobotId> to) {
     rt_->send(*to, std::move(b));
   else
     rt_->broadcast(std::move(b));
+  if (kind == wire::MessageKind::SimpleReply || kind == wire::MessageKind::ComplexReply) mark(Moment::kFirstReply);
+  else if (kind == wire::MessageKind::Confirmation) mark(Moment::kConfirmed);
+  else if (kind == wire::MessageKind::Stream) mark(Moment::kExecuting);
 }
 
 // Replies, and cancellations that only release an offer (no helps edge to withdraw): to
@@ -215,7 +249,7 @@ std::set<RobotId> AsymtreDAgent::downstream_of(RobotId from) const {
 std::vector<wire::Item> AsymtreDAgent::request_items() const {
   std::vector<wire::Item> out;
   for (int i : wanted_) {
-    const core::ReceivedItem& it = model_.items()[static_cast<std::size_t>(i)];
+    const core::ReceivedItem& it = model_->items()[static_cast<std::size_t>(i)];
     out.push_back({static_cast<std::uint32_t>(it.info), static_cast<std::uint32_t>(it.sent),
                    static_cast<std::uint32_t>(it.via)});
   }
@@ -226,10 +260,10 @@ std::vector<wire::Item> AsymtreDAgent::request_items() const {
 
 void AsymtreDAgent::begin() {
   timer_ = kNoTimer;
-  if (model_.self_sufficient(kMe)) {
+  if (model_->self_sufficient(kMe)) {
     // Non-super-additive setting: a robot that can do the task alone asks for nothing.
     ++stats_.operations;
-    settle_solved(model_.best_local(kMe), {});
+    settle_solved(model_->best_local(kMe), {});
     return;
   }
   if (wanted_.empty()) {  // no potential solution at all
@@ -302,11 +336,11 @@ void AsymtreDAgent::repeat_or_fail(const std::function<void()>& again) {
 
 bool AsymtreDAgent::has_capacity_for(RobotId r) const {
   if (receivers_.count(r) || holds_.count(r)) return true;
-  return static_cast<int>(receivers_.size() + holds_.size()) < model_.scenario().parameters.max_to_help;
+  return static_cast<int>(receivers_.size() + holds_.size()) < model_->scenario().parameters.max_to_help;
 }
 
 int AsymtreDAgent::item_index(const wire::Item& it) const {
-  return model_.find_item({static_cast<int>(it.info), static_cast<int>(it.sent), static_cast<int>(it.cs)});
+  return model_->find_item({static_cast<int>(it.info), static_cast<int>(it.sent), static_cast<int>(it.cs)});
 }
 
 // Serving while negotiating: a robot that (indirectly) helps this one gets no offer from it.
@@ -354,7 +388,7 @@ void AsymtreDAgent::serve_complex_request(RobotId from, const wire::ComplexReque
   Hold h{m.request_id, {}, kNoTimer};
   for (std::uint32_t i = 0; i < m.items.size(); ++i) {
     const int item = item_index(m.items[i]);
-    req.items.push_back(item >= 0 ? std::optional(model_.items()[static_cast<std::size_t>(item)]) : std::nullopt);
+    req.items.push_back(item >= 0 ? std::optional(model_->items()[static_cast<std::size_t>(item)]) : std::nullopt);
     if (item < 0) continue;
     ++stats_.operations;  // utility of the service (Eq. 2)
     const auto& sv = service(item);
@@ -387,9 +421,11 @@ void AsymtreDAgent::on_confirmation(RobotId from, const wire::Confirmation& m) {
     }
     return;
   }
+  mark(Moment::kConfirmed);
   const bool held = it != holds_.end() && it->second.round == m.request_id;
   const bool fits = within_coalition_cap({self_, from});
-  const auto item = requested_item(from, m.request_id, m.item);
+  auto item = requested_item(from, m.request_id, m.item);
+  if (item && !can_provide(*item)) item.reset();  // it lost what it offered (a sensor failed)
   // Serving while negotiating: never help a robot that (indirectly) helps this one.
   const bool acyclic = !upstream(from);
   const bool honour = fits && acyclic && item && serving() && (held || has_capacity_for(from));  // before the release
@@ -401,7 +437,15 @@ void AsymtreDAgent::on_confirmation(RobotId from, const wire::Confirmation& m) {
 }
 
 void AsymtreDAgent::commit(RobotId r, std::uint32_t round, const core::ReceivedItem& item) {
+  // A confirmation of a newer round replaces what an older one asked (its cancellation was lost).
+  auto sr = serving_round_.find(r);
+  if (sr != serving_round_.end() && sr->second != round) {
+    receivers_.erase(r);
+    streams_.remove(r);  // so the new round's first stream goes out at once
+  }
+  serving_round_[r] = round;
   receivers_[r].insert(item);
+  if (executing()) streams_.add(r);  // the first stream acknowledges the confirmation
   if (!options_.sequential_help) return;
   // One timer per receiver and help session: a receiver confirmed again in a new round (after
   // a release) gets a fresh execution time, not the rest of the old one.
@@ -429,6 +473,8 @@ void AsymtreDAgent::expire(RobotId r) {
 // The receiver is no longer served (it released this helper, or this helper withdrew).
 void AsymtreDAgent::stop_helping(RobotId r) {
   receivers_.erase(r);
+  serving_round_.erase(r);
+  streams_.remove(r);
   if (auto h = helping_.find(r); h != helping_.end()) {
     rt_->cancel(h->second.timer);
     helping_.erase(h);
@@ -442,6 +488,8 @@ void AsymtreDAgent::finish_helping(RobotId r) {
   const std::uint32_t round = h->second.round;
   helping_.erase(h);
   if (!receivers_.erase(r)) return;
+  serving_round_.erase(r);
+  streams_.remove(r);
   send(wire::HelpEnded{self_, r, round});
 }
 
@@ -472,8 +520,8 @@ const AsymtreDAgent::Offer* AsymtreDAgent::best_offer(int item, const std::set<R
 // Ranking for one potential solution: the best offer per received item; nullopt when an item
 // has none.
 std::optional<AsymtreDAgent::Candidate> AsymtreDAgent::rank_solution(int solution) const {
-  const core::PotentialSolution& s = model_.potential(kMe)[static_cast<std::size_t>(solution)];
-  Candidate c{solution, model_.local_utility(kMe, solution), 0, {}};
+  const core::PotentialSolution& s = model_->potential(kMe)[static_cast<std::size_t>(solution)];
+  Candidate c{solution, model_->local_utility(kMe, solution), 0, {}};
   ++stats_.operations;
   std::set<RobotId> joined;  // helpers picked so far, for the coalition-size cap
   for (int item : s.receive) {
@@ -489,7 +537,7 @@ std::optional<AsymtreDAgent::Candidate> AsymtreDAgent::rank_solution(int solutio
 
 std::optional<AsymtreDAgent::Candidate> AsymtreDAgent::rank() const {
   std::optional<Candidate> best;
-  const auto& sols = model_.potential(kMe);
+  const auto& sols = model_->potential(kMe);
   for (std::size_t k = 0; k < sols.size(); ++k) {
     if (sols[k].local()) continue;
     std::optional<Candidate> c = rank_solution(static_cast<int>(k));
@@ -537,6 +585,7 @@ void AsymtreDAgent::settle_solved(int k, std::vector<RobotId> prov) {
   own_ = k;
   providers_ = std::move(prov);
   stats_.solved_at = secs();
+  if (executing()) after_settle_solved();
 }
 
 void AsymtreDAgent::settle_failed() {
@@ -544,6 +593,7 @@ void AsymtreDAgent::settle_failed() {
   own_ = -1;
   providers_.clear();
   stats_.failed_at = secs();
+  if (options_.execution.enabled) monitor_.clear();
 }
 
 // ---- Withdrawals ------------------------------------------------------------------------------
@@ -551,11 +601,15 @@ void AsymtreDAgent::settle_failed() {
 void AsymtreDAgent::on_cancellation(RobotId from, const wire::Cancellation& m) {
   if (m.from != from || m.to != self_) return;
   if (holds_.count(from)) release(from);
-  stop_helping(from);
+  // A cancellation of an older round than the one it serves is stale (the receiver confirmed
+  // it again since); 0 = withdraw everything.
+  const auto sr = serving_round_.find(from);
+  if (m.request_id == 0 || sr == serving_round_.end() || m.request_id >= sr->second) stop_helping(from);
   if (phase_ == Phase::ComplexRequesting && m.request_id == round_)
     std::erase_if(offers_, [from](const Offer& o) { return o.from == from; });
-  // A provider withdrew its help.
-  if (phase_ == Phase::Solved && std::find(providers_.begin(), providers_.end(), from) != providers_.end())
+  // A provider withdrew its help (0), or its offer for the round it was confirmed in ended.
+  if (phase_ == Phase::Solved && (m.request_id == 0 || m.request_id == round_) &&
+      std::find(providers_.begin(), providers_.end(), from) != providers_.end())
     lose_solution();
 }
 
@@ -573,9 +627,16 @@ void AsymtreDAgent::on_help_ended(RobotId from, const wire::HelpEnded& m) {
 }
 
 void AsymtreDAgent::lose_solution() {
+  ++stats_.renegotiations;
   for (RobotId h : providers_) send(wire::Cancellation{self_, h, round_, 0});
   for (const auto& [r, _] : receivers_) send(wire::Cancellation{self_, r, 0, 0});
   receivers_.clear();
+  serving_round_.clear();
+  if (options_.execution.enabled) {
+    streams_.clear();
+    monitor_.clear();
+    unheard_.clear();
+  }
   for (const auto& [r, h] : helping_) rt_->cancel(h.timer);
   helping_.clear();
   for (const auto& [r, h] : holds_) {
@@ -586,8 +647,180 @@ void AsymtreDAgent::lose_solution() {
   own_ = -1;
   providers_.clear();
   stats_.solved_at.reset();
+  renegotiate();
+}
+
+// Negotiates again for itself (complex requests at once: it knows it needs help), or settles
+// when its model says so; after the mission end it reports failure instead.
+void AsymtreDAgent::renegotiate() {
+  if (timer_ != kNoTimer) rt_->cancel(timer_);
+  timer_ = kNoTimer;
+  offers_.clear();
+  if (options_.execution.enabled && mission_over_) {
+    settle_failed();
+    return;
+  }
+  if (model_->self_sufficient(kMe)) {
+    ++stats_.operations;
+    settle_solved(model_->best_local(kMe), {});
+    return;
+  }
+  if (wanted_.empty()) {
+    settle_failed();
+    return;
+  }
   window_end_ = rt_->now() + window_;
   make_complex_request();
+}
+
+// ---- Execution phase --------------------------------------------------------------------------
+
+bool AsymtreDAgent::can_provide(const core::ReceivedItem& item) const {
+  const int i = model_->find_item(item);
+  return i >= 0 && service(i).has_value();
+}
+
+void AsymtreDAgent::emit_stream(RobotId receiver) {
+  const auto sr = serving_round_.find(receiver);
+  if (sr == serving_round_.end()) return;
+  send(wire::Stream{self_, receiver, sr->second}, receiver);
+}
+
+// Solved: expect every provider's stream; a robot that needs nobody starts executing now, unless
+// it may yet help someone (then at its first stream, or alone after a confirmation timeout).
+void AsymtreDAgent::after_settle_solved() {
+  monitor_.clear();
+  unheard_.clear();
+  for (RobotId p : providers_) {
+    monitor_.expect(p);
+    unheard_.insert(p);
+  }
+  if (!unheard_.empty()) return;
+  if (!receivers_.empty()) return;  // it streams (or will at once)
+  if (alone_timer_ != kNoTimer) rt_->cancel(alone_timer_);
+  alone_timer_ = rt_->schedule(confirmation_, [this] {
+    alone_timer_ = kNoTimer;
+    if (phase_ == Phase::Solved) mark(Moment::kExecuting);
+  });
+}
+
+void AsymtreDAgent::on_stream(RobotId from, const wire::Stream& m) {
+  if (m.from != from || m.to != self_ || !options_.execution.enabled) return;
+  const bool mine = phase_ == Phase::Solved && m.request_id == round_ &&
+                    std::find(providers_.begin(), providers_.end(), from) != providers_.end();
+  if (!mine) {
+    // A helper serving a confirmation this robot no longer holds (its cancellation was lost,
+    // or this robot re-negotiated since): tell it again.
+    ++stats_.stale_streams;
+    send_addressed(wire::Cancellation{self_, from, m.request_id, 0}, from);
+    return;
+  }
+  ++stats_.streams_received;
+  monitor_.heard(from);
+  if (unheard_.erase(from) && unheard_.empty()) mark(Moment::kExecuting);  // everything it needs arrives
+}
+
+// A provider fell silent (dead, out of range, or it never got the confirmation): negotiate again.
+void AsymtreDAgent::on_silent(RobotId provider) {
+  if (phase_ != Phase::Solved || std::find(providers_.begin(), providers_.end(), provider) == providers_.end()) return;
+  ++stats_.detections;
+  lose_solution();
+}
+
+// The mission is over: streams and monitors stop; a robot still negotiating reports failure.
+void AsymtreDAgent::end_mission() {
+  mission_over_ = true;
+  streams_.clear();
+  monitor_.clear();
+  if (phase_ == Phase::SimpleRequesting || phase_ == Phase::PriorityWait || phase_ == Phase::ComplexRequesting) {
+    if (timer_ != kNoTimer) rt_->cancel(timer_);
+    timer_ = kNoTimer;
+    offers_.clear();
+    settle_failed();
+  }
+}
+
+// The receivers it can no longer serve (its model changed) are told so and dropped.
+void AsymtreDAgent::withdraw_unservable() {
+  std::vector<RobotId> gone;
+  for (const auto& [r, items] : receivers_)
+    if (!std::all_of(items.begin(), items.end(), [this](const core::ReceivedItem& it) { return can_provide(it); }))
+      gone.push_back(r);
+  for (RobotId r : gone) {
+    ++stats_.withdrawals;
+    stop_helping(r);
+    send(wire::Cancellation{self_, r, 0, 0});
+  }
+  std::vector<RobotId> unheld;
+  for (const auto& [r, h] : holds_) {
+    const bool any = std::any_of(h.offered.begin(), h.offered.end(), [&](std::uint32_t pos) {
+      const auto it = requested_item(r, h.round, pos);
+      return it && can_provide(*it);
+    });
+    if (!any) unheld.push_back(r);
+  }
+  for (RobotId r : unheld) {
+    const std::uint32_t round = holds_[r].round;
+    release(r);
+    send_addressed(wire::Cancellation{self_, r, round, 0}, r);
+  }
+}
+
+void AsymtreDAgent::on_sensor_failure(int sensor) {
+  if (!rt_ || departed_) return;
+  core::RobotType& type = knowledge_.library.robot_types[static_cast<std::size_t>(knowledge_.robot().type)];
+  const auto at = std::find(type.sensors.begin(), type.sensors.end(), sensor);
+  if (at == type.sensors.end()) return;  // it has no such sensor: nothing changes
+  ++stats_.sensor_failures;
+  std::optional<core::Assignment> mine;
+  if (own_ >= 0) mine = core::make_assignment(*model_, kMe, own_, providers_);
+  type.sensors.erase(at);
+  model_ = std::make_unique<core::Problem>(own_problem(knowledge_));
+  compute_wanted();
+  const int still = mine ? core::find_potential(*model_, kMe, *mine) : -1;
+  switch (phase_) {
+    case Phase::Idle: return;  // it begins with what it has
+    case Phase::Solved:
+      if (still >= 0) {
+        own_ = still;
+        withdraw_unservable();
+        return;
+      }
+      lose_solution();  // withdraws from its receivers and providers, then negotiates again
+      return;
+    case Phase::Failed:
+      withdraw_unservable();
+      return;
+    case Phase::SimpleRequesting:
+    case Phase::PriorityWait:
+    case Phase::ComplexRequesting:
+      // Its request lists items of its old model: ask again with the new one.
+      withdraw_unservable();
+      ++stats_.renegotiations;
+      renegotiate();
+      return;
+  }
+}
+
+void AsymtreDAgent::leave() {
+  if (!rt_ || departed_) return;
+  for (RobotId h : providers_) send(wire::Cancellation{self_, h, round_, 0});
+  for (const auto& [r, _] : receivers_) send(wire::Cancellation{self_, r, 0, 0});
+  for (const auto& [r, h] : holds_) {
+    rt_->cancel(h.expiry);
+    send_addressed(wire::Cancellation{self_, r, h.round, 0}, r);
+  }
+  holds_.clear();
+  for (const auto& [r, h] : helping_) rt_->cancel(h.timer);
+  helping_.clear();
+  if (timer_ != kNoTimer) rt_->cancel(timer_);
+  if (alone_timer_ != kNoTimer) rt_->cancel(alone_timer_);
+  if (options_.execution.enabled) {
+    streams_.clear();
+    monitor_.clear();
+  }
+  reset();
+  departed_ = true;
 }
 
 }  // namespace asymtre::distributed

@@ -15,6 +15,7 @@
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <memory>
 #include <optional>
 #include <set>
 #include <span>
@@ -24,6 +25,7 @@
 
 #include "asymtre/core/problem.hpp"
 #include "asymtre/distributed/belief.hpp"
+#include "asymtre/distributed/execution.hpp"
 #include "asymtre/distributed/robot_knowledge.hpp"
 #include "asymtre/distributed/runtime.hpp"
 #include "asymtre/distributed/wire.hpp"
@@ -62,6 +64,14 @@ struct AsymtreDOptions {
   // that (indirectly) helps it, as far as it has heard: the helps graph stays acyclic.
   bool serve_while_negotiating = false;
 
+  // Execution phase (not in the paper's experiments; issue 10, paper/asymtre_d.md "Execution
+  // phase"): after the negotiation every helper streams what it provides to each receiver
+  // (wire::Stream, every execution.period); a receiver that hears nothing from a provider for
+  // execution.detection_timeout, or hears it withdraw, re-negotiates; a helper that loses a
+  // sensor withdraws from what it can no longer produce. The mission ends at execution.duration
+  // (team clock): a robot still negotiating then reports failure. Off: the paper's protocol.
+  ExecutionOptions execution;
+
   // The paper's protocol (the defaults).
   static AsymtreDOptions paper() { return {}; }
   // The options that make copies of the simple team negotiate at n = 1000 (addressed replies,
@@ -71,8 +81,8 @@ struct AsymtreDOptions {
   std::string validate() const;  // empty when valid, else "field: problem"
 };
 
-// Every wire::MessageKind (the paper's six and HelpEnded), indexed by kind - 1.
-inline constexpr std::size_t kMessageKinds = 7;
+// Every wire::MessageKind (the paper's six, HelpEnded and Stream), indexed by kind - 1.
+inline constexpr std::size_t kMessageKinds = 8;
 
 // Per-robot figures: the agent's measurement sink. It only writes them; nothing reads them back.
 struct AgentStats {
@@ -87,6 +97,14 @@ struct AgentStats {
   std::optional<double> solved_at;  // virtual seconds when it last obtained a solution
   std::optional<double> failed_at;  // virtual seconds when it reported failure
   std::optional<double> completed_at;  // sequential help: when its helpers finished
+  // Execution phase and recovery.
+  std::uint64_t streams_received = 0;  // stream messages from its providers for its round
+  std::uint64_t detections = 0;        // providers given up after the detection timeout
+  std::uint64_t withdrawals = 0;       // receivers it withdrew from (a sensor failed)
+  std::uint64_t renegotiations = 0;    // times it lost its solution and negotiated again
+  std::uint64_t stale_streams = 0;     // streams it answered with a cancellation (not its provider)
+  std::uint64_t sensor_failures = 0;
+  std::optional<double> executing_at;  // first Moment::kExecuting
 };
 
 class AsymtreDAgent final : public Agent {
@@ -99,9 +117,17 @@ class AsymtreDAgent final : public Agent {
   void start(Runtime& rt) override;
   void on_revive(Runtime& rt) override;
   void on_message(RobotId from, std::span<const std::uint8_t> bytes) override;
+  // Its sensor `sensor` fails: its own model changes; it withdraws from the receivers it can no
+  // longer serve and, when its own solution needs the sensor, negotiates again for itself.
+  void on_sensor_failure(int sensor) override;
+  // The robot leaves the team (TeamChange Leave): it withdraws from every partner, then takes
+  // no further part and reports no belief.
+  void leave();
+  bool departed() const { return departed_; }
 
   // Final state.
   RobotId self() const { return self_; }
+  const core::Problem& model() const { return *model_; }  // its own model (changes with a sensor failure)
   int own() const { return own_; }  // potential-solution index in its own model, -1 = none
   const std::vector<RobotId>& providers() const { return providers_; }  // per item, team ids
   bool serves(RobotId r) const { return receivers_.count(r) != 0; }
@@ -150,6 +176,7 @@ class AsymtreDAgent final : public Agent {
   };
 
   void reset();
+  void mark(Moment m);
   void send(wire::Message m, std::optional<RobotId> to = std::nullopt);
   std::vector<wire::Item> request_items() const;
   double secs() const { return to_seconds(rt_->now()); }
@@ -206,9 +233,22 @@ class AsymtreDAgent final : public Agent {
   void on_cancellation(RobotId from, const wire::Cancellation& m);
   void on_help_ended(RobotId from, const wire::HelpEnded& m);
   void lose_solution();
+  void renegotiate();
+
+  // Execution phase.
+  bool executing() const { return options_.execution.enabled && !mission_over_; }
+  void emit_stream(RobotId receiver);
+  void on_stream(RobotId from, const wire::Stream& m);
+  void on_silent(RobotId provider);
+  void end_mission();
+  void after_settle_solved();
+  bool can_provide(const core::ReceivedItem& item) const;
+  void withdraw_unservable();
+  void compute_wanted();
 
   static constexpr core::RobotIdx kMe = 0;  // this robot in model_
-  const core::Problem model_;  // own_problem(knowledge): its parameters are the library's
+  RobotKnowledge knowledge_;  // what it is programmed with (a sensor failure edits its own type)
+  std::unique_ptr<core::Problem> model_;  // own_problem(knowledge_): its parameters are the library's
   AsymtreDOptions options_;
   Time reply_, window_, confirmation_, pn_wait_, execution_, backoff_;
   RobotId self_;
@@ -222,6 +262,7 @@ class AsymtreDAgent final : public Agent {
   bool completed_ = false;  // sequential help: its helpers have finished
   std::vector<RobotId> providers_;
   std::map<RobotId, std::set<core::ReceivedItem>> receivers_;  // confirmed: what it provides to whom
+  std::map<RobotId, std::uint32_t> serving_round_;  // the receiver's round those items were confirmed in
   std::map<RobotId, Request> requests_;
   std::map<RobotId, Hold> holds_;
   std::map<RobotId, Help> helping_;
@@ -233,6 +274,13 @@ class AsymtreDAgent final : public Agent {
   Time window_end_ = 0;
   TimerId timer_ = kNoTimer;
   mutable std::vector<RobotId> scratch_;  // upstream()'s visit list
+
+  StreamSender streams_;
+  StreamMonitor monitor_;
+  std::set<RobotId> unheard_;  // providers not heard yet since it settled (kExecuting)
+  TimerId alone_timer_ = kNoTimer;  // a solved robot nobody confirmed starts executing alone
+  bool mission_over_ = false;
+  bool departed_ = false;
 };
 
 }  // namespace asymtre::distributed

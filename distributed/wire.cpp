@@ -82,6 +82,15 @@ Reply get_reply(Reader& in) {
   return m;
 }
 
+template <class Session>
+Session get_session(Reader& in) {
+  Session m;
+  m.from = in.robot("from");
+  m.to = in.robot("to");
+  m.request_id = in.u32("request_id");
+  return m;
+}
+
 std::string fmt_float(float f) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.7g", static_cast<double>(f));
@@ -101,6 +110,7 @@ MessageKind kind_of(const Message& message) {
         else if constexpr (std::is_same_v<T, Confirmation>) return MessageKind::Confirmation;
         else if constexpr (std::is_same_v<T, Cancellation>) return MessageKind::Cancellation;
         else if constexpr (std::is_same_v<T, HelpEnded>) return MessageKind::HelpEnded;
+        else if constexpr (std::is_same_v<T, Stream>) return MessageKind::Stream;
         else static_assert(kAlwaysFalse<T>, "message kind without a number");
       },
       message);
@@ -115,6 +125,7 @@ std::string_view kind_name(MessageKind kind) {
     case MessageKind::Confirmation: return "Confirmation";
     case MessageKind::Cancellation: return "Cancellation";
     case MessageKind::HelpEnded: return "HelpEnded";
+    case MessageKind::Stream: return "Stream";
   }
   return "unknown";
 }
@@ -128,6 +139,7 @@ std::string_view paper_tag(MessageKind kind) {
     case MessageKind::Confirmation: return "C";
     case MessageKind::Cancellation: return "A";
     case MessageKind::HelpEnded: return "E";
+    case MessageKind::Stream: return "S";
   }
   return "?";
 }
@@ -142,7 +154,7 @@ Bytes encode(const Message& message) {
         using T = std::decay_t<decltype(m)>;
         if constexpr (std::is_same_v<T, SimpleRequest> || std::is_same_v<T, ComplexRequest>) {
           put_request(out, m);
-        } else if constexpr (std::is_same_v<T, HelpEnded>) {
+        } else if constexpr (std::is_same_v<T, HelpEnded> || std::is_same_v<T, Stream>) {
           put_robot(out, m.from);
           put_robot(out, m.to);
           put_varint(out, m.request_id);
@@ -180,14 +192,8 @@ DecodeResult decode(std::span<const std::uint8_t> bytes) {
     }
     case MessageKind::Confirmation: message = get_reply<Confirmation>(in); break;
     case MessageKind::Cancellation: message = get_reply<Cancellation>(in); break;
-    case MessageKind::HelpEnded: {
-      HelpEnded m;
-      m.from = in.robot("from");
-      m.to = in.robot("to");
-      m.request_id = in.u32("request_id");
-      message = m;
-      break;
-    }
+    case MessageKind::HelpEnded: message = get_session<HelpEnded>(in); break;
+    case MessageKind::Stream: message = get_session<Stream>(in); break;
     default: {
       char buf[48];
       std::snprintf(buf, sizeof buf, "unknown message kind 0x%02x", static_cast<unsigned>(bytes[1]));
@@ -227,7 +233,7 @@ std::string describe(const Message& message) {
                  std::to_string(m.items[i].cs) + ")";
           }
           s += "]";
-        } else if constexpr (std::is_same_v<T, HelpEnded>) {
+        } else if constexpr (std::is_same_v<T, HelpEnded> || std::is_same_v<T, Stream>) {
           s += ",to=" + std::to_string(m.to) + ",request=" + std::to_string(m.request_id);
         } else {
           s += ",to=" + std::to_string(m.to) + ",request=" + std::to_string(m.request_id) +

@@ -1,8 +1,9 @@
 // Binary wire format of the ASyMTRe-D negotiation messages (paper Table II). The paper's tags
 // ('F1', 'F2', 'H1', 'H2', 'C', 'A') clash with information-type names (F1 = own global
 // position), so in code the kinds are named for what they are; paper_tag() gives the paper's tag.
-// One kind is not in the paper: HelpEnded (tag "E"), sent only by sequential help (a helper has
-// finished helping a receiver; robots that reported failure may try again).
+// Two kinds are not in the paper: HelpEnded (tag "E"), sent only by sequential help (a helper has
+// finished helping a receiver; robots that reported failure may try again), and Stream (tag "S"),
+// the execution phase's periodic message from a helper to a receiver (execution.hpp).
 //
 // Layout (all integers are unsigned LEB128 varints, canonical — shortest form — only):
 //   byte 0   version (kWireVersion = 1)
@@ -11,9 +12,10 @@
 //                                   count x (info, sent, cs)
 //   SimpleReply / Confirmation / Cancellation: from, to, request_id, item
 //   HelpEnded: from, to, request_id (the round whose confirmation started the help)
+//   Stream: from, to, request_id (the receiver's round the helper serves)
 //   ComplexReply: from, to, request_id, item, utility (IEEE-754 float32, little-endian, 4 bytes)
 // Typical sizes with ids < 128: request 5 + 3 per item bytes (2 items: 11, the paper's ~11),
-// replies/confirmations/cancellations 6, complex reply 10, help ended 5.
+// replies/confirmations/cancellations 6, complex reply 10, help ended and stream 5.
 //
 // Utility precision: float32 keeps ~7 significant decimal digits (relative error <= 2^-24);
 // the protocol ranks replies by utility and breaks ties first-come-first-served, so values that
@@ -49,6 +51,7 @@ enum class MessageKind : std::uint8_t {
   Confirmation = 0x05,    // paper 'C'
   Cancellation = 0x06,    // paper 'A'
   HelpEnded = 0x07,       // not in the paper ("E"): sequential help only
+  Stream = 0x08,          // not in the paper ("S"): execution phase, helper -> receiver
 };
 
 // One requested piece of information: the information type wanted at the requester, the type
@@ -115,8 +118,18 @@ struct HelpEnded {
   friend bool operator==(const HelpEnded&, const HelpEnded&) = default;
 };
 
+// Not in the paper: the execution phase. Every period a helper sends what it provides to the
+// receiver that confirmed it in round `request_id`; the first one acknowledges the confirmation,
+// silence tells the receiver its provider is gone.
+struct Stream {
+  RobotId from = 0;
+  RobotId to = 0;
+  std::uint32_t request_id = 0;
+  friend bool operator==(const Stream&, const Stream&) = default;
+};
+
 using Message = std::variant<SimpleRequest, ComplexRequest, SimpleReply, ComplexReply,
-                             Confirmation, Cancellation, HelpEnded>;
+                             Confirmation, Cancellation, HelpEnded, Stream>;
 
 struct DecodeError {
   std::string reason;       // e.g. "truncated varint at byte 5 (request_id)"
@@ -127,7 +140,7 @@ using DecodeResult = std::variant<Message, DecodeError>;
 
 MessageKind kind_of(const Message& message);
 std::string_view kind_name(MessageKind kind);  // "SimpleRequest", ...
-std::string_view paper_tag(MessageKind kind);  // "F1", "F2", "H1", "H2", "C", "A"; "E" (not in the paper)
+std::string_view paper_tag(MessageKind kind);  // "F1", "F2", "H1", "H2", "C", "A"; "E", "S" (not in the paper)
 
 // Encodes a well-formed message (robot ids >= 0, 1..kMaxItems items, utility finite and >= 0;
 // violations are caller bugs, asserted in debug builds).
