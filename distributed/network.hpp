@@ -9,6 +9,18 @@
 //                    unless lost (probability loss_probability, drawn on the s->r link stream).
 // Example: 11 bytes at 11 Mb/s = 88 bits = 8 us airtime; with the default 100 us processing a
 // lone broadcast at t = 0 arrives at t = 108.
+//
+// That is the default ("ideal") model. The "paper" timing model (timing_model() below, selected
+// per trial) adds the two mechanisms the paper's Sec. IV.C appeals to:
+//  - an 802.11b-like shared medium (Medium with MediumModel::Dcf80211b): every frame pays the
+//    PLCP preamble and header, DIFS, a contention back-off when it found the medium busy, MAC/LLC
+//    header bytes, and (unicast) SIFS + ACK; two frames that contend for the same idle period and
+//    draw the same back-off slot collide: a collided broadcast is lost for every receiver (802.11
+//    does not retransmit broadcasts), a collided unicast is retransmitted with a doubled window;
+//  - per-robot serial processing (CpuModel::serial): each received message waits in its robot's
+//    receive queue and costs per_message CPU time plus per_utility for each utility computation
+//    it causes (one per item of a complex request, one per complex reply to rank); the agent sees
+//    it when that processing ends.
 #pragma once
 
 #include <cstdint>
@@ -44,8 +56,37 @@ struct Outage {
   std::optional<Time> revive_at = std::nullopt;
 };
 
+enum class MediumModel { Ideal, Dcf80211b };
+const char* to_string(MediumModel model);
+
+// IEEE 802.11b-1999 DSSS PHY, DCF basic access (Clause 15 PHY characteristics, Clause 9 MAC):
+// aSlotTime 20 us, SIFS 10 us, DIFS = SIFS + 2 slots = 50 us, aCWmin 31, aCWmax 1023, long PLCP
+// preamble + header 192 us (sent at 1 Mb/s), MAC header 24 + FCS 4 bytes plus 8 bytes LLC/SNAP,
+// ACK = 192 us PLCP + 14 bytes at 2 Mb/s (56 us), retry limit 7 (dot11ShortRetryLimit).
+struct Dcf {
+  Time slot = 20, sifs = 10, difs = 50, plcp = 192, ack = 248;
+  int cw_min = 31, cw_max = 1023, retry_limit = 7;
+  std::size_t mac_overhead_bytes = 36;
+};
+
+// Per-robot serial processing of received messages. Not from the paper (it gives no figures):
+// 1 ms per message is the order of a user-space UDP receive, decode and dispatch on the
+// paper's 2005-era robot computers, 0.2 ms per utility evaluation (Eq. 2 over a handful of
+// schemas plus bookkeeping); both are parameters (cpu_message_us, cpu_utility_us).
+struct CpuModel {
+  bool serial = false;  // false: no receive queue (the ideal model's processing_delay applies)
+  Time per_message = 1000;
+  Time per_utility = 200;
+};
+
 struct NetworkOptions {
   double bandwidth_bps = 11e6;        // paper: 11 Mb/s wireless (Eq. 3)
+  MediumModel medium = MediumModel::Ideal;
+  Dcf dcf;
+  CpuModel cpu;
+  // Each robot starts up to this many ticks late, drawn per robot from the trial seed (clocks
+  // and boot times differ, so a seed changes the run); 0 = every robot on time.
+  Time start_offset_max = 0;
   // Bytes added to every message for airtime only (e.g. 0 = count just our encoding, as the
   // paper's ~11 bytes/message does; ~60 would model UDP/IP + 802.11 MAC headers). Not counted in
   // bytes_sent statistics, which are payload bytes.
@@ -63,26 +104,47 @@ struct NetworkOptions {
   std::string validate(int team_size) const;
 
   // Ticks the medium is occupied by a message of `payload_bytes` (ceil, so never optimistic).
+  // Under Dcf80211b: PLCP + (payload + header_bytes + MAC overhead) at bandwidth_bps.
   Time airtime(std::size_t payload_bytes) const;
 };
 
-// The shared medium's occupancy. Reservations are made in call order; a message that finds the
-// medium busy waits for it (a perfect MAC: no collisions, no back-off).
+// The "paper" timing model: 802.11b DCF medium and serial per-robot processing, no fixed
+// processing delay (the receive queue replaces it), 11 Mb/s.
+NetworkOptions timing_model(const std::string& name);  // "ideal" | "paper"; throws std::invalid_argument
+
+// The shared medium's occupancy. Reservations are made in call order. Ideal: a message that
+// finds the medium busy waits for it (a perfect MAC: no collisions, no back-off). Dcf80211b:
+// see the top of this file; frames keep the order they were handed over (the deliveries of
+// earlier frames are already scheduled), back-off adds idle slots, and a frame that contends
+// with the previous one (handed over before that one started) and draws the same slot
+// collides with it.
 class Medium {
  public:
-  explicit Medium(const NetworkOptions& options) : options_(&options) {}
+  explicit Medium(const NetworkOptions& options, std::uint64_t seed = 0) : options_(&options), rng_(seed) {}
   struct Transmission {
     Time start;
     Time end;
+    bool collided = false;           // this frame collided (a broadcast is then lost)
+    bool previous_collided = false;  // ... and destroyed the previous frame (a broadcast)
+    int attempts = 1;
   };
-  Transmission reserve(Time now, std::size_t payload_bytes);
+  Transmission reserve(Time now, std::size_t payload_bytes, bool unicast = false);
   Time free_at() const { return free_at_; }
   Time busy_time() const { return busy_; }  // total airtime so far
+  std::uint64_t collisions() const { return collisions_; }
 
  private:
+  Transmission reserve_dcf(Time now, std::size_t payload_bytes, bool unicast);
   const NetworkOptions* options_;
+  core::Rng rng_;
   Time free_at_ = 0;
   Time busy_ = 0;
+  // The previous frame, for collisions: its start, its back-off slot (-1: sent without
+  // contention) and whether it was a broadcast.
+  Time last_start_ = -1;
+  int last_slot_ = -1;
+  bool last_broadcast_ = false;
+  std::uint64_t collisions_ = 0;
 };
 
 }  // namespace asymtre::distributed

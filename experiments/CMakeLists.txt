@@ -3,7 +3,14 @@ asymtre_library(experiments INTERNAL
   SOURCES
     cli.cpp
     demo.cpp
+    fault_args.cpp
+    experiment_command.cpp
+    experiment_paper.cpp
+    experiment_report.cpp
+    experiment_runner.cpp
+    experiment_spec.cpp
     generate.cpp
+    render_command.cpp
     report.cpp
     reproduce.cpp
     scenario_arg.cpp

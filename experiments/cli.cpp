@@ -9,6 +9,7 @@
 #include <iostream>
 #include <iterator>
 #include <map>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -21,7 +22,10 @@
 #include "asymtre/compare/method.hpp"
 #include "asymtre/distributed/trace.hpp"
 #include "asymtre/experiments/demo.hpp"
+#include "asymtre/experiments/fault_args.hpp"
+#include "asymtre/experiments/experiment_command.hpp"
 #include "asymtre/experiments/generate.hpp"
+#include "asymtre/experiments/render_command.hpp"
 #include "asymtre/experiments/reproduce.hpp"
 #include "asymtre/experiments/report.hpp"
 #include "asymtre/experiments/scenario_arg.hpp"
@@ -52,7 +56,11 @@ std::string join(const std::vector<std::string>& names, const char* none = "none
 }
 
 const std::vector<std::string>& command_names() {
-  static const std::vector<std::string> names{"check", "demo", "generate", "potential", "reproduce", "solve", "table5", "validate"};
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> n{"check", "demo", "generate", "potential", "render", "reproduce", "solve", "table5", "validate"};
+    for (const auto& e : experiment_command_names()) n.push_back(e);
+    return n;
+  }();
   return names;
 }
 
@@ -143,8 +151,9 @@ CLI::Validator finite_in(double lo, double hi) {
 int cmd_validate(const std::string& source, std::ostream& err) {
   const core::Problem problem = load_problem(source);
   const core::Scenario& s = problem.scenario();
+  if (s.world) (void)load_world_arg(source, s, 1);  // the world section is read by compare
   err << source << ": valid (" << s.team.size() << " robots, " << s.robot_types.size() << " robot types, "
-      << s.schemas.size() << " schemas)\n";
+      << s.schemas.size() << " schemas" << (s.world ? ", a world" : "") << ")\n";
   return kExitOk;
 }
 
@@ -194,13 +203,14 @@ std::string unknown_method(const std::string& name) {
 // `flags`: parameter key -> the flag that set it (--order sets "order"), so an error about the
 // value names what the user typed.
 int cmd_solve_impl(const std::string& source, const std::string& method_name, std::uint64_t seed,
-                   const std::vector<std::string>& param_items, const std::string& trace_path, std::ostream& out);
+                   std::vector<std::string> param_items, const std::string& trace_path, bool execute, const FaultArgs& faults,
+                   std::ostream& out);
 
 int cmd_solve(const std::string& source, const std::string& method_name, std::uint64_t seed,
               const std::vector<std::string>& param_items, const std::string& trace_path,
-              const std::map<std::string, std::string>& flags, std::ostream& out) {
+              const std::map<std::string, std::string>& flags, bool execute, const FaultArgs& faults, std::ostream& out) {
   try {
-    return cmd_solve_impl(source, method_name, seed, param_items, trace_path, out);
+    return cmd_solve_impl(source, method_name, seed, param_items, trace_path, execute, faults, out);
   } catch (const core::InputError& e) {
     const std::string what = e.what();
     for (const auto& [key, flag] : flags)
@@ -210,14 +220,20 @@ int cmd_solve(const std::string& source, const std::string& method_name, std::ui
 }
 
 int cmd_solve_impl(const std::string& source, const std::string& method_name, std::uint64_t seed,
-                   const std::vector<std::string>& param_items, const std::string& trace_path, std::ostream& out) {
+                   std::vector<std::string> param_items, const std::string& trace_path, bool execute, const FaultArgs& faults,
+                   std::ostream& out) {
   const compare::Method* method = compare::builtin_methods().find(method_name);
   if (!method) throw UsageError(unknown_method(method_name));
+  const core::Problem problem = load_problem(source);
+  compare::Trial trial;
+  faults.apply(problem.scenario(), trial, param_items);
   const json params = parse_params(param_items);
   (void)method->params().validate(params, method->id());  // bad flags before any work
-  const core::Problem problem = load_problem(source);
+  // The execution check runs when asked or when the scenario has a world; a bad world is exit 2
+  // before the method runs.
+  std::optional<compare::World> world;
+  if (execute || problem.scenario().world) world = load_world_arg(source, problem.scenario(), seed);
 
-  compare::Trial trial;
   trial.seed = seed;
   std::ofstream trace_file;
   if (!trace_path.empty()) {
@@ -235,7 +251,7 @@ int cmd_solve_impl(const std::string& source, const std::string& method_name, st
   const core::Evaluation& e = result.evaluation;
   const Json report = evaluation_json(problem, e);
   const json r = result.to_json(problem);
-  write_json(out, Json{{"method", method->id()},
+  Json report_out = Json{{"method", method->id()},
                        {"scenario", problem.scenario().name},
                        {"seed", seed},
                        {"status", r["status"]},
@@ -251,8 +267,18 @@ int cmd_solve_impl(const std::string& source, const std::string& method_name, st
                        {"coalitions", report["coalitions"]},
                        {"solution", core::to_json(problem.scenario(), result.summary.solution)},
                        {"params", r["params"]},
-                       {"stats", r["stats"]}});
-  return e.valid ? kExitOk : kExitInvalid;
+                       {"stats", r["stats"]}};
+  if (!result.invariant_violations.empty()) {
+    // Loud (issue 10): what broke, with what reproduces it.
+    report_out["invariant_violations"] = result.invariant_violations;
+    std::cerr << "asymtre solve: INVARIANT VIOLATED (seed " << seed << ", faults " << trial.faults.to_json(problem.scenario()).dump()
+              << "):\n";
+    for (const auto& v : result.invariant_violations) std::cerr << "  " << v << "\n";
+  }
+  if (world)
+    report_out["execution"] = compare::check_execution(problem, result.summary.solution, *world, seed).to_json(problem.scenario(), *world);
+  write_json(out, report_out);
+  return e.valid && result.invariant_violations.empty() ? kExitOk : kExitInvalid;
 }
 
 int cmd_generate(const GenerateOptions& options, const std::string& output, std::ostream& out) {
@@ -334,10 +360,25 @@ int run_cli(int argc, const char* const* argv, std::ostream& out, std::ostream& 
   solve->add_option("--param", params, "Method parameter KEY=VALUE (repeatable; VALUE as JSON when it parses)");
   std::string order, trace;
   solve->add_option("--order", order, "asymtre-d: start order of the robots, e.g. r3,r1,r2,r5,r4 (= --param order=...)");
+  FaultArgs fault_args;
+  fault_args.add_to(*solve);
   solve->add_option("--trace", trace, "Simulated methods: write the JSONL message trace to FILE");
   std::string budget_ms, max_orderings;
   solve->add_option("--budget-ms", budget_ms, "Wall-clock budget in ms, every method (= --param budget_ms=...)");
   solve->add_option("--max-orderings", max_orderings, "search: orderings to try at most (= --param max_orderings=...)");
+  bool execute = false;
+  solve->add_flag("--execute", execute,
+                  "Check that the solution can be executed (OMPL paths, camera constraints; default when the scenario has a "
+                  "\"world\"; else the default map): adds \"execution\" to the result. Each planning query stops after "
+                  "world.planning_seconds (default 1 s)");
+
+  RenderOptions render_opts;
+  auto* render = app.add_subcommand("render", "Draw a solution's execution (map, paths, who guides whom, camera breaks) as SVG or PNG");
+  render->add_option("scenario", render_opts.scenario, scenario_help())->required();
+  render->add_option("solution", render_opts.solution, "Solution JSON or a `solve` result (its seed is used); - reads stdin")->required();
+  render->add_option("--out", render_opts.out, "Output FILE.svg (written directly) or FILE.png (through gnuplot)")->required();
+  auto* render_seed = render->add_option("--seed", render_opts.seed, "Trial seed for generated poses and planning, in [0, 2^64-1] (default: the solve result's, else 1)")->check(seed_text());
+  render->add_option("--width", render_opts.width, "Width of the map in pixels, in [200, 4000] (default 900)")->check(integer_in(200, 4000));
 
   auto* reproduce = app.add_subcommand("reproduce", "ASyMTRe-D, Sec. IV.B/IV.C: the simple case over all 120 start orders (k = 1, 2) and Eq. 3");
   ReproduceOptions repro;
@@ -362,6 +403,7 @@ int run_cli(int argc, const char* const* argv, std::ostream& out, std::ostream& 
   table5->add_option("--exact-budget", t5.exact_budget, "Node budget of the exact optimum per scenario, in [1, 1e10] (default 2000000)")->check(integer_in(1, 10'000'000'000));
   table5->add_option("-o,--output", t5.output, "JSON report file (default results/table5.json; - for none)");
   table5->add_flag("--json", t5.json, "Print the JSON report instead of the Markdown table");
+  const auto experiment_commands = add_experiment_commands(app);
 
   // The command named on the line, for error messages; unknown commands get a clear message.
   std::string command;
@@ -406,7 +448,12 @@ int run_cli(int argc, const char* const* argv, std::ostream& out, std::ostream& 
       flag(order, "order", "--order");
       flag(budget_ms, "budget_ms", "--budget-ms");
       flag(max_orderings, "max_orderings", "--max-orderings");
-      return cmd_solve(scenario, method_name, seed, params, trace, flags, out);
+      flags["loss"] = "--loss";
+      return cmd_solve(scenario, method_name, seed, params, trace, flags, execute, fault_args, out);
+    }
+    if (render->parsed()) {
+      render_opts.seed_given = render_seed->count() > 0;
+      return run_render_command(render_opts, out, err);
     }
     if (demo->parsed()) return run_demo(out, demo_json);
     if (reproduce->parsed()) {
@@ -420,6 +467,11 @@ int run_cli(int argc, const char* const* argv, std::ostream& out, std::ostream& 
     if (table5->parsed()) {
       for (int i = 0; i < argc; ++i) t5.command_line += (i ? " " : "") + std::string(argv[i]);
       return run_table5_command(t5, out, err);
+    }
+    {
+      std::string line;
+      for (int i = 0; i < argc; ++i) line += (i ? " " : "") + std::string(argv[i]);
+      if (const int rc = run_experiment_commands(*experiment_commands, line, out, err); rc >= 0) return rc;
     }
   } catch (const core::InputError& e) {
     err << e.what() << "\n";

@@ -1,0 +1,107 @@
+#include "asymtre/experiments/experiment_command.hpp"
+
+#include <CLI/CLI.hpp>
+
+#include <filesystem>
+
+#include "asymtre/core/scenario_io.hpp"
+#include "asymtre/experiments/experiment_report.hpp"
+#include "asymtre/experiments/experiment_runner.hpp"
+#include "asymtre/experiments/experiment_spec.hpp"
+
+namespace asymtre::experiments {
+
+struct ExperimentCommands {
+  CLI::App* experiment = nullptr;
+  CLI::App* merge = nullptr;
+  CLI::App* report = nullptr;
+  std::string spec, out, shard;
+  int threads = 0;
+  std::vector<std::string> dirs;
+  std::string merge_out, report_out = "paper/REPORT.md";
+};
+
+const std::vector<std::string>& experiment_command_names() {
+  static const std::vector<std::string> names{"experiment", "merge", "report"};
+  return names;
+}
+
+std::shared_ptr<ExperimentCommands> add_experiment_commands(CLI::App& app) {
+  auto c = std::make_shared<ExperimentCommands>();
+  c->experiment = app.add_subcommand(
+      "experiment",
+      "Run an experiment spec (experiments/*.json; a suite such as experiments/reproduce_all.json runs each member into DIR/NAME): "
+      "trials in parallel, resumable, results and report in DIR");
+  c->experiment->add_option("spec", c->spec, "Experiment spec JSON file")->required();
+  c->experiment->add_option("--out", c->out, "Result directory (created; a rerun resumes the trials found there)")->required();
+  c->experiment->add_option("--threads", c->threads, "Trials in parallel, in [1, 256] (default: every core; results do not depend on it)")
+      ->check(CLI::Range(1, 256));
+  c->experiment->add_option("--shard", c->shard, "Run only shard I of N (trials with index % N == I), written to DIR/trials.I-of-N.jsonl");
+  c->experiment->footer(
+      "Every trial is bounded by its method's budgets (simulations: budget_ms 60 s, max_events 1e8; search/exact: budget_ms 10 s).\n"
+      "Files in DIR: spec.json, trials.jsonl (one row per finished trial), report.json, trials.csv, aggregates.csv, figures/.");
+  c->merge = app.add_subcommand("merge", "Combine the shard directories of one spec into one result directory and write its report");
+  c->merge->add_option("dirs", c->dirs, "Shard result directories")->required();
+  c->merge->add_option("--out", c->merge_out, "Merged result directory")->required();
+  c->report = app.add_subcommand("report", "Write the reproduction report (Markdown with figures) from result directories");
+  c->report->add_option("dirs", c->dirs, "Result directories (an experiment's DIR, or a suite's DIR holding several)")->required();
+  c->report->add_option("-o,--output", c->report_out, "Markdown file (default paper/REPORT.md; figures are copied to its folder's figures/)");
+  return c;
+}
+
+namespace {
+
+std::pair<int, int> parse_shard(const std::string& s) {
+  const auto slash = s.find('/');
+  auto bad = [&] { throw core::InputError("--shard: \"" + s + "\" must be I/N with 0 <= I < N <= 100000"); };
+  if (slash == std::string::npos || slash == 0 || slash + 1 == s.size()) bad();
+  const std::string a = s.substr(0, slash), b = s.substr(slash + 1);
+  if (a.size() > 6 || b.size() > 6 || a.find_first_not_of("0123456789") != std::string::npos ||
+      b.find_first_not_of("0123456789") != std::string::npos)
+    bad();
+  const int i = std::stoi(a), n = std::stoi(b);
+  if (n < 1 || n > 100000 || i >= n) bad();
+  return {i, n};
+}
+
+}  // namespace
+
+int run_experiment_commands(const ExperimentCommands& c, const std::string& command_line, std::ostream& out, std::ostream& err) {
+  if (c.experiment->parsed()) {
+    RunOptions o;
+    o.out_dir = c.out;
+    o.threads = c.threads;
+    o.command_line = command_line;
+    if (!c.shard.empty()) std::tie(o.shard, o.shards) = parse_shard(c.shard);
+    const nlohmann::json j = load_spec_json(c.spec);
+    std::vector<std::string> specs{c.spec};
+    const bool suite = is_suite(j);
+    if (suite) specs = suite_members(j, c.spec);
+    std::vector<ExperimentSpec> parsed;
+    for (const auto& s : specs) parsed.push_back(load_experiment_spec(s));  // every member checked before any runs
+    double total = 0;
+    for (const auto& s : parsed) {
+      RunOptions so = o;
+      if (suite) so.out_dir = (std::filesystem::path(c.out) / s.name).string();
+      const RunOutcome r = run_experiment(s, so, err);
+      total += r.seconds;
+      out << s.name << ": " << r.total << " trials (" << r.resumed << " resumed, " << r.ran << " run) in " << r.seconds << " s -> "
+          << so.out_dir << "\n";
+    }
+    if (suite) out << "suite: " << parsed.size() << " experiments in " << total << " s\n";
+    return 0;
+  }
+  if (c.merge->parsed()) {
+    merge_results(c.dirs, c.merge_out, command_line, err);
+    out << "merged " << c.dirs.size() << " directories -> " << c.merge_out << "\n";
+    return 0;
+  }
+  if (c.report->parsed()) {
+    write_paper_report(c.dirs, c.report_out, err);
+    out << "report -> " << c.report_out << "\n";
+    return 0;
+  }
+  return -1;
+}
+
+}  // namespace asymtre::experiments

@@ -1,0 +1,253 @@
+// paper/REPORT.md: every experiment's figures and tables beside the paper's, with the figures
+// the paper states (Sec. IV) and a discussion computed from the measured aggregates.
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <map>
+#include <sstream>
+
+#include "asymtre/core/scenario_io.hpp"
+#include "asymtre/experiments/experiment_report.hpp"
+
+namespace asymtre::experiments {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+std::string fmt(double v, int digits = 3) {
+  std::ostringstream s;
+  s << std::setprecision(digits) << std::defaultfloat << v;
+  return s.str();
+}
+std::string vtext(const json& v) { return v.is_string() ? v.get<std::string>() : v.dump(); }
+
+const json* metric(const json& agg, const std::string& m) {
+  if (!agg["metrics"].contains(m)) return nullptr;
+  return &agg["metrics"][m];
+}
+std::string mean_ci(const json& agg, const std::string& m, int digits = 3) {
+  const json* s = metric(agg, m);
+  if (!s) return "–";
+  std::string out = fmt((*s)["mean"].get<double>(), digits);
+  if ((*s)["n"].get<std::size_t>() > 1) out += " ± " + fmt((*s)["ci95"].get<double>(), 2);
+  return out;
+}
+double mean(const json& agg, const std::string& m) {
+  const json* s = metric(agg, m);
+  return s ? (*s)["mean"].get<double>() : std::nan("");
+}
+
+
+// The aggregates table: one row per point and method.
+std::string table(const json& rep, const std::vector<std::string>& metrics) {
+  std::vector<std::string> axes;
+  for (const auto& a : rep["spec"].value("sweep", json::array())) axes.push_back(a["axis"].get<std::string>());
+  std::ostringstream o;
+  o << "|";
+  for (const auto& a : axes) o << " " << a << " |";
+  o << " method | trials |";
+  for (const auto& m : metrics) o << " " << m << " |";
+  o << "\n|";
+  for (std::size_t i = 0; i < axes.size() + 2 + metrics.size(); ++i) o << "---|";
+  o << "\n";
+  for (const auto& a : rep["aggregates"]) {
+    o << "|";
+    for (const auto& ax : axes) o << " " << vtext(a["point"][ax]) << " |";
+    o << " " << a["method"].get<std::string>() << " | " << a["trials"] << " |";
+    for (const auto& m : metrics) o << " " << mean_ci(a, m) << " |";
+    o << "\n";
+  }
+  return o.str();
+}
+
+std::string figures(const json& rep, const fs::path& figdir_rel) {
+  std::ostringstream o;
+  for (const auto& f : rep["spec"].value("figures", json::array())) {
+    const std::string name = f["name"].get<std::string>();
+    const std::string base = (figdir_rel / (rep["experiment"].get<std::string>() + "-" + name)).string();
+    o << "![" << f.value("title", name) << "](" << base << ".png)\n\n[SVG](" << base << ".svg) · data: `figures/"
+      << rep["experiment"].get<std::string>() << "-" << name << ".dat`\n\n";
+  }
+  return o.str();
+}
+
+// Where the paper states a figure, ours beside it, and a discussion from the data.
+std::string discussion(const json& rep) {
+  const std::string name = rep["experiment"].get<std::string>();
+  const json& aggs = rep["aggregates"];
+  std::ostringstream o;
+  if (name == "simple_case") {
+    o << "| k | network | paper success | ours (120 orders) |\n|---|---|---|---|\n";
+    for (const auto& a : aggs) {
+      const int k = a["point"]["k"].get<int>();
+      o << "| " << k << " | " << vtext(a["point"].value("model", json("ideal"))) << ", jitter "
+        << vtext(a["point"].value("jitter_us", json(0))) << " us | " << (k == 2 ? "100 %" : "50 %") << " | "
+        << fmt(100 * mean(a, "success"), 3) << " % |\n";
+    }
+    o << "\nWith k = 2 every start order succeeds in every network model, as in the paper. With k = 1 the outcome "
+         "depends on which robot's requests the two capable helpers (types I and IV) serve first: with no jitter and "
+         "the ideal model ties are broken by robot id, so the same robots win every time; jitter, the 802.11b "
+         "back-off and the serial receive queues reorder the replies and move the success rate. The paper's 50 % "
+         "needs the two type II robots to compete with the type III robot for the helpers in about half the orders; "
+         "the heat map below shows for which request windows and start gaps that happens.\n\n";
+  } else if (name == "heatmap_k1") {
+    int near = 0, cells = 0;
+    std::string where;
+    for (const auto& a : aggs) {
+      ++cells;
+      const double s = mean(a, "success");
+      if (s >= 0.4 && s <= 0.6) {
+        ++near;
+        if (where.size() < 400)
+          where += (where.empty() ? "" : "; ") + std::string("window ") + vtext(a["point"]["request_window"]) + " s, gap " +
+                   vtext(a["point"]["start_gap"]) + " s: " + fmt(100 * s, 3) + " %";
+      }
+    }
+    o << "Cells with k = 1 success between 40 % and 60 % (the paper's 50 %): " << near << " of " << cells << "."
+      << (near ? " They are: " + where + "." : "") << "\n\nSuccess with k = 1 is a step in the request window: a robot "
+      << "whose helpers are all held by earlier requesters keeps repeating its request; it succeeds only if a helper is "
+      << "released (a confirmation to another robot, or a confirmation timeout) before its window closes. The start gap "
+      << "decides whether the competing robots' requests overlap at all. The paper's pair (k = 2: 100 %, k = 1: 50 %) "
+      << "arises only in the cells listed above.\n\n";
+  } else if (name == "fig4_fig5") {
+    o << "The paper (Fig. 4) reports that time to solution grows linearly with n \"because more messages need to be "
+         "processed\", and (Fig. 5) that quality degrades as n grows because each robot is greedy. Ours, per method, "
+         "smallest and largest team:\n\n| method | model | time at smallest n (s) | time at largest n (s) | quality at smallest n | quality at largest n |\n|---|---|---|---|---|---|\n";
+    std::map<std::string, std::pair<const json*, const json*>> ends;
+    for (const auto& a : aggs) {
+      const std::string key = a["method"].get<std::string>() + "|" + vtext(a["point"].value("model", json("paper")));
+      auto& e = ends[key];
+      if (!e.first || a["point"]["n"].get<int>() < (*e.first)["point"]["n"].get<int>()) e.first = &a;
+      if (!e.second || a["point"]["n"].get<int>() > (*e.second)["point"]["n"].get<int>()) e.second = &a;
+    }
+    for (const auto& [key, e] : ends)
+      o << "| " << key.substr(0, key.find('|')) << " | " << key.substr(key.find('|') + 1) << " | " << mean_ci(*e.first, "time_to_solution")
+        << " | " << mean_ci(*e.second, "time_to_solution") << " | " << mean_ci(*e.first, "quality") << " | "
+        << mean_ci(*e.second, "quality") << " |\n";
+    o << "\nUnder the paper timing model every received message costs its robot CPU time in a serial queue, and every "
+         "broadcast occupies the one 802.11b channel for its preamble, DIFS and back-off, so the n-fold growth in "
+         "messages each robot receives makes asymtre-d's time grow with n (the paper's mechanism). Under the ideal "
+         "model the time is dominated by the fixed pn·pn_wait priority wait and barely grows.\n\n";
+  } else if (name == "fig6_fig7") {
+    // Plateau: mean quality for t >= 1 s; threshold: smallest t from which quality stays within 2 % of it.
+    std::map<std::string, std::vector<const json*>> by;
+    for (const auto& a : aggs) by[vtext(a["point"].value("model", json("paper")))].push_back(&a);
+    o << "| model | plateau quality (t ≥ 1 s) | threshold t read from the data | e (messages per rank step) | s (bytes) | v observed (s) | t_min = n e s / r + v (s) |\n|---|---|---|---|---|---|---|\n";
+    for (auto& [model, list] : by) {
+      std::sort(list.begin(), list.end(), [](const json* a, const json* b) {
+        return (*a)["point"]["reply_timeout"].get<double>() < (*b)["point"]["reply_timeout"].get<double>();
+      });
+      double plateau = 0;
+      int k = 0;
+      for (const json* a : list)
+        if ((*a)["point"]["reply_timeout"].get<double>() >= 1.0) {
+          plateau += mean(*a, "quality");
+          ++k;
+        }
+      plateau = k ? plateau / k : std::nan("");
+      double threshold = std::nan("");
+      for (std::size_t i = list.size(); i-- > 0;) {
+        if (mean(*list[i], "quality") < 0.98 * plateau) break;
+        threshold = (*list[i])["point"]["reply_timeout"].get<double>();
+      }
+      // Eq. 3 at the paper's t = 0.75 s (or the nearest swept value).
+      const json* at = list.front();
+      for (const json* a : list)
+        if (std::abs((*a)["point"]["reply_timeout"].get<double>() - 0.75) < std::abs((*at)["point"]["reply_timeout"].get<double>() - 0.75)) at = a;
+      const double n = 10, e = mean(*at, "rank_messages"), s = mean(*at, "mean_message_size"), v = mean(*at, "reply_spread");
+      o << "| " << model << " | " << fmt(plateau) << " | " << fmt(threshold) << " | " << fmt(e) << " | " << fmt(s) << " | " << fmt(v, 4)
+        << " | " << fmt(n * e * s * 8 / 11e6 + v, 5) << " |\n";
+    }
+    o << "\nPaper: e ≈ 8, s = 11 bytes, v = 0.5 s (set, not measured), t_min = 0.50064 s, quality flat above about "
+         "0.5 s, 0.75 s recommended. Here e, s and v are measured at t = 0.75 s: v is the mean time from a complex "
+         "request to the last complex reply its requester received, so t_min is the reply collection time the "
+         "network model actually produces. The threshold column is read from the quality curve: the smallest t from "
+         "which the mean quality stays within 2 % of its plateau.\n\n";
+  } else if (name == "table5_copies" || name == "table5_random") {
+    o << "Quality by method and λ (mean ± 95 % CI over seeds at each n):\n\n"
+      << "Where λ = 0 and the team is copies of the simple case, every complete coalition structure scores the same, so "
+         "any quality difference comes from λ; random teams with cost and probability jitter give robots different "
+         "utilities, so the methods' choices matter too.\n\n";
+  }
+  return o.str();
+}
+
+std::vector<fs::path> experiment_dirs(const std::string& d) {
+  std::vector<fs::path> out;
+  if (fs::exists(fs::path(d) / "report.json")) return {fs::path(d)};
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(d, ec))
+    if (e.is_directory() && fs::exists(e.path() / "report.json")) out.push_back(e.path());
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+}  // namespace
+
+void write_paper_report(const std::vector<std::string>& dirs, const std::string& output, std::ostream& err) {
+  std::vector<fs::path> exps;
+  for (const auto& d : dirs) {
+    auto found = experiment_dirs(d);
+    if (found.empty()) throw core::InputError(d + ": no report.json here or in its subdirectories (run `asymtre experiment` first)");
+    exps.insert(exps.end(), found.begin(), found.end());
+  }
+  const fs::path out(output);
+  const fs::path figdir = (out.has_parent_path() ? out.parent_path() : fs::path(".")) / "figures";
+  std::error_code ec;
+  fs::create_directories(figdir, ec);
+  if (ec) throw core::InputError("--output: " + figdir.string() + ": cannot create");
+  // Paper order.
+  const std::vector<std::string> order{"simple_case", "heatmap_k1", "fig4_fig5", "fig6_fig7", "table5_copies", "table5_random"};
+  std::vector<json> reps;
+  for (const auto& d : exps) {
+    std::ifstream in(d / "report.json");
+    json r = json::parse(in, nullptr, false);
+    if (r.is_discarded() || !r.contains("experiment")) throw core::InputError((d / "report.json").string() + ": not a readable report");
+    r["dir"] = d.string();
+    reps.push_back(std::move(r));
+  }
+  std::stable_sort(reps.begin(), reps.end(), [&](const json& a, const json& b) {
+    auto rank = [&](const json& r) {
+      const auto it = std::find(order.begin(), order.end(), r["experiment"].get<std::string>());
+      return it - order.begin();
+    };
+    return rank(a) < rank(b);
+  });
+  std::ostringstream md;
+  md << "# Reproduction report: Tang & Parker, ASyMTRe-D (Sec. IV)\n\n"
+     << "Generated by `asymtre report " << dirs.front() << (dirs.size() > 1 ? " ..." : "") << "` from `asymtre experiment "
+        "experiments/reproduce_all.json --out " << dirs.front() << "`; every number below is a mean over the seeds (or start "
+        "orders) of one point, ± the 95 % Student-t confidence half-width over those seeds, never pooled across a swept axis. "
+        "Timing models: `ideal` (the simulator's default: FIFO medium, 100 µs fixed processing) and `paper` (802.11b DCF "
+        "medium and per-robot serial processing; paper/MODEL.md, \"Timing models\").\n\n";
+  for (const json& r : reps) {
+    const json& p = r["provenance"];
+    md << "## " << (r["title"].get<std::string>().empty() ? r["experiment"].get<std::string>() : r["title"].get<std::string>()) << "\n\n"
+       << "Spec `" << p.value("spec_source", std::string("?")) << "`, " << r["trials"] << " trials, commit `"
+       << p.value("commit", std::string("unknown")).substr(0, 12) << "`, " << p.value("threads", 0) << " threads, "
+       << fmt(p.value("run_seconds", 0.0), 3) << " s.\n\n";
+    md << discussion(r);
+    for (const auto& f : r["spec"].value("figures", json::array())) {
+      const std::string name = f["name"].get<std::string>();
+      for (const char* ext : {".png", ".svg", ".dat"}) {
+        const fs::path src = fs::path(r["dir"].get<std::string>()) / "figures" / (name + ext);
+        if (fs::exists(src)) fs::copy_file(src, figdir / (r["experiment"].get<std::string>() + "-" + name + ext), fs::copy_options::overwrite_existing, ec);
+      }
+    }
+    md << figures(r, "figures");
+    md << "<details><summary>All points</summary>\n\n"
+       << table(r, {"success", "quality", "time_to_solution", "messages", "mean_message_size", "rank_messages", "reply_spread"})
+       << "\n</details>\n\n";
+  }
+  std::ofstream f(out, std::ios::binary);
+  f << md.str();
+  f.close();
+  if (!f) throw core::InputError("--output: " + output + ": write failed");
+  err << "report: " << reps.size() << " experiments -> " << output << "\n";
+}
+
+}  // namespace asymtre::experiments

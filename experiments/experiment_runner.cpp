@@ -1,0 +1,463 @@
+#include "asymtre/experiments/experiment_runner.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <exception>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <numeric>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "asymtre/compare/harness.hpp"
+#include "asymtre/compare/method.hpp"
+#include "asymtre/core/generator.hpp"
+#include "asymtre/core/random.hpp"
+#include "asymtre/core/scenario_io.hpp"
+#include "asymtre/distributed/network.hpp"
+#include "asymtre/distributed/trace.hpp"
+#include "asymtre/experiments/experiment_report.hpp"
+
+#ifndef ASYMTRE_VERSION
+#define ASYMTRE_VERSION "unknown"
+#endif
+#ifndef ASYMTRE_SOURCE_DIR
+#define ASYMTRE_SOURCE_DIR ""
+#endif
+
+namespace asymtre::experiments {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+// Stream ids of the draws a spec adds to a trial (core::derive_seed's first path element).
+constexpr std::uint64_t kTeamStream = 0x7465616d;    // "team": a random team per seed
+constexpr std::uint64_t kOrderStream = 0x6f726472;   // "ordr": the asymtre-d start order
+
+std::uint64_t fnv1a(const std::string& s, std::uint64_t h = 1469598103934665603ULL) {
+  for (unsigned char c : s) {
+    h ^= c;
+    h *= 1099511628211ULL;
+  }
+  return h;
+}
+
+// The k-th permutation of 0..n-1 in lexicographic order (the order std::next_permutation walks).
+std::vector<core::RobotIdx> kth_permutation(std::size_t n, std::size_t k) {
+  std::vector<core::RobotIdx> pool(n);
+  std::iota(pool.begin(), pool.end(), 0);
+  std::vector<std::size_t> fact(n + 1, 1);
+  for (std::size_t i = 1; i <= n; ++i) fact[i] = fact[i - 1] * i;
+  std::vector<core::RobotIdx> out;
+  for (std::size_t i = n; i > 0; --i) {
+    const std::size_t q = k / fact[i - 1];
+    k %= fact[i - 1];
+    out.push_back(pool[q]);
+    pool.erase(pool.begin() + static_cast<std::ptrdiff_t>(q));
+  }
+  return out;
+}
+
+// Rank-step figures of asymtre-d from the typed trace: for every complex request round, the
+// time from the request's send to the last complex reply addressed to the requester that the
+// requester received (the observed delay spread v of Eq. 3).
+struct ReplySpread {
+  std::map<std::pair<int, std::uint32_t>, std::pair<distributed::Time, distributed::Time>> rounds;  // (robot, request) -> (sent, last reply)
+  void operator()(const distributed::TraceEvent& e) {
+    const auto* m = std::get_if<distributed::wire::Message>(&e.message);
+    if (!m) return;
+    if (e.event == distributed::TraceKind::Send) {
+      if (const auto* rq = std::get_if<distributed::wire::ComplexRequest>(m)) rounds[{e.from, rq->request_id}] = {e.time, -1};
+    } else if (e.event == distributed::TraceKind::Deliver) {
+      if (const auto* rp = std::get_if<distributed::wire::ComplexReply>(m)) {
+        if (rp->to != e.to) return;
+        auto it = rounds.find({rp->to, rp->request_id});
+        if (it != rounds.end()) it->second.second = std::max(it->second.second, e.time);
+      }
+    }
+  }
+  // Mean over rounds that got a reply, seconds; -1 when none.
+  std::pair<double, std::size_t> mean() const {
+    double sum = 0;
+    std::size_t k = 0;
+    for (const auto& [key, v] : rounds)
+      if (v.second >= 0) {
+        sum += distributed::to_seconds(v.second - v.first);
+        ++k;
+      }
+    return {k ? sum / static_cast<double>(k) : -1.0, k};
+  }
+};
+
+const json* axis_value(const ExperimentSpec& spec, const std::vector<json>& point, const std::string& name) {
+  for (std::size_t i = 0; i < spec.sweep.size(); ++i)
+    if (spec.sweep[i].name == name) return &point[i];
+  return nullptr;
+}
+
+// The value of a team/scenario/network key at a point: the swept value, else the fixed one.
+const json* setting(const ExperimentSpec& spec, const std::vector<json>& point, const std::string& name, const json& fixed) {
+  if (const json* v = axis_value(spec, point, name)) return v;
+  return fixed.contains(name) ? &fixed[name] : nullptr;
+}
+
+core::Scenario make_scenario(const ExperimentSpec& spec, const std::vector<json>& point, std::uint64_t seed) {
+  core::Scenario s = spec.base;
+  const json* nv = axis_value(spec, point, "n");
+  const int n = nv ? static_cast<int>(nv->get<std::int64_t>()) : spec.n;
+  const int base_n = static_cast<int>(spec.base.team.size());
+  if (spec.team_kind == "copies") {
+    s = core::replicate_team(spec.base, n / base_n);
+  } else if (spec.team_kind == "random") {
+    core::RandomTeamOptions o;
+    o.n = n;
+    for (const auto& [type, w] : spec.mix.items()) o.type_weights[type] = w.get<double>();
+    o.seed = core::derive_seed(seed, {kTeamStream});
+    const json* cj = axis_value(spec, point, "cost_jitter");
+    const json* pj = axis_value(spec, point, "probability_jitter");
+    o.cost_jitter = cj ? cj->get<double>() : spec.cost_jitter;
+    o.probability_jitter = pj ? pj->get<double>() : spec.probability_jitter;
+    s = core::random_team(spec.base, o);
+  }
+  core::Parameters& p = s.parameters;
+  for (const std::string key : {"k", "w", "lambda", "max_coalition_size", "reply_timeout", "request_window", "confirmation_timeout"}) {
+    const json* v = setting(spec, point, key, spec.parameters);
+    if (!v) continue;
+    if (key == "k") p.max_to_help = static_cast<int>(v->get<std::int64_t>());
+    else if (key == "w") p.w = v->get<double>();
+    else if (key == "lambda") p.coalition_penalty = v->get<double>();
+    else if (key == "max_coalition_size") p.max_coalition_size = v->is_null() ? std::nullopt : std::optional<int>(v->get<int>());
+    else if (key == "reply_timeout") p.timeouts.reply = v->get<double>();
+    else if (key == "request_window") p.timeouts.request_window = v->get<double>();
+    else p.timeouts.confirmation = v->get<double>();
+  }
+  return s;
+}
+
+distributed::NetworkOptions make_network(const ExperimentSpec& spec, const std::vector<json>& point) {
+  const json* model = setting(spec, point, "model", spec.network);
+  distributed::NetworkOptions net = distributed::timing_model(model ? model->get<std::string>() : "ideal");
+  auto num = [&](const char* key) -> std::optional<double> {
+    const json* v = setting(spec, point, key, spec.network);
+    return v ? std::optional<double>(v->get<double>()) : std::nullopt;
+  };
+  if (auto v = num("jitter_us"); v && *v > 0) net.jitter = distributed::Jitter::uniform(static_cast<distributed::Time>(std::llround(*v)));
+  if (auto v = num("loss")) net.loss_probability = *v;
+  if (auto v = num("bandwidth_bps")) net.bandwidth_bps = *v;
+  if (auto v = num("processing_us")) net.processing_delay = static_cast<distributed::Time>(std::llround(*v));
+  return net;
+}
+
+json number_or_null(double v, bool ok) { return ok ? json(v) : json(nullptr); }
+
+}  // namespace
+
+std::string spec_hash(const ExperimentSpec& spec) {
+  const std::uint64_t h = fnv1a(core::to_json(spec.base).dump(), fnv1a(spec.raw.dump()));
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+
+json run_trial_row(const ExperimentSpec& spec, std::size_t index) {
+  const std::size_t S = spec.seed_slots(), M = spec.methods.size();
+  const std::size_t slot = index % S, m = (index / S) % M, p = index / S / M;
+  const std::vector<json> point = spec.point(p);
+  const std::uint64_t seed = spec.order == "permutations" ? spec.seeds.front() + slot : spec.seeds[slot];
+  const SpecMethod& sm = spec.methods[m];
+  const compare::Method& method = *compare::builtin_methods().find(sm.method);
+
+  const core::Problem problem(make_scenario(spec, point, seed));
+  compare::Trial trial;
+  trial.seed = seed;
+  trial.network = make_network(spec, point);
+
+  json params = sm.params;
+  json axes = json::object();
+  for (std::size_t i = 0; i < spec.sweep.size(); ++i) {
+    axes[spec.sweep[i].name] = point[i];
+    if (spec.sweep[i].target == AxisTarget::Method && method.params().find(spec.sweep[i].name)) params[spec.sweep[i].name] = point[i];
+  }
+  // The start order (asymtre-d's robot priority), drawn per seed.
+  if (method.params().find("order") && !params.contains("order") && spec.order != "identity") {
+    std::vector<core::RobotIdx> order;
+    const std::size_t n = static_cast<std::size_t>(problem.size());
+    if (spec.order == "permutations") {
+      order = kth_permutation(n, slot);
+    } else {
+      order.resize(n);
+      std::iota(order.begin(), order.end(), 0);
+      core::Rng rng(core::derive_seed(seed, {kOrderStream}));
+      for (std::size_t i = n; i > 1; --i) std::swap(order[i - 1], order[rng.below(i)]);
+    }
+    std::string text;
+    for (core::RobotIdx r : order) text += (text.empty() ? "" : ",") + problem.scenario().team[static_cast<std::size_t>(r)].id;
+    params["order"] = text;
+  }
+  if (method.params().find("start_gap") && !params.contains("start_gap")) params["start_gap"] = spec.start_gap;
+
+  auto spread = std::make_shared<ReplySpread>();
+  if (sm.method == "asymtre-d") trial.trace = [spread](const distributed::TraceEvent& e) { (*spread)(e); };
+
+  const auto t0 = std::chrono::steady_clock::now();
+  const compare::Result r = compare::run_method(method, problem, params, trial);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const compare::Figures& f = r.summary.figures;
+  const auto [v, rounds] = spread->mean();
+  const bool has_rank = r.summary.details.contains("rank_messages_per_round");
+  json row;
+  row["index"] = index;
+  row["point"] = axes;
+  row["method"] = sm.label;
+  row["seed"] = seed;
+  row["n"] = problem.size();
+  row["status"] = compare::to_string(r.status);
+  row["valid"] = r.evaluation.valid ? 1 : 0;
+  row["success"] = r.evaluation.success ? 1 : 0;
+  row["solved"] = r.evaluation.solved;
+  row["solved_fraction"] = static_cast<double>(r.evaluation.solved) / std::max(1, problem.size());
+  row["quality"] = r.evaluation.quality;
+  row["belief_mismatch"] = r.belief_mismatch();
+  row["time_to_solution"] = f.time_to_solution;
+  row["messages"] = f.messages;
+  row["bytes"] = f.bytes;
+  row["operations"] = f.operations;
+  row["mean_message_size"] = number_or_null(f.messages ? static_cast<double>(f.bytes) / static_cast<double>(f.messages) : 0.0, f.messages > 0);
+  row["rank_messages"] = number_or_null(has_rank ? r.summary.details["rank_messages_per_round"].get<double>() : 0.0, has_rank);
+  row["reply_spread"] = number_or_null(v, rounds > 0);
+  row["reply_rounds"] = rounds;
+  if (params.contains("order")) row["order"] = params["order"];
+  row["timing"] = {{"wall_seconds", wall}, {"cpu_seconds", f.cpu_seconds}};
+  row["spec_hash"] = spec_hash(spec);
+  return row;
+}
+
+std::vector<json> read_rows(const std::string& dir, const std::string& hash) {
+  std::map<std::size_t, json> by_index;
+  std::error_code ec;
+  std::vector<fs::path> files;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind("trials", 0) == 0 && e.path().extension() == ".jsonl") files.push_back(e.path());
+  }
+  std::sort(files.begin(), files.end());
+  for (const auto& f : files) {
+    std::ifstream in(f);
+    std::string line;
+    std::size_t lineno = 0;
+    while (std::getline(in, line)) {
+      ++lineno;
+      if (line.empty()) continue;
+      json row = json::parse(line, nullptr, false);
+      if (row.is_discarded() || !row.is_object() || !row.contains("index")) continue;  // an interrupted write
+      if (!row.contains("spec_hash") || row["spec_hash"] != hash)
+        throw core::InputError(f.string() + ": line " + std::to_string(lineno) + ": a trial of another spec (spec_hash " +
+                               (row.contains("spec_hash") ? row["spec_hash"].dump() : "none") + ", this spec " + hash +
+                               "); use another --out directory");
+      by_index.emplace(row["index"].get<std::size_t>(), std::move(row));
+    }
+  }
+  std::vector<json> out;
+  for (auto& [i, r] : by_index) out.push_back(std::move(r));
+  return out;
+}
+
+namespace {
+
+class Progress {
+ public:
+  Progress(std::ostream& err, std::string name, std::size_t total, std::size_t done)
+      : err_(err), name_(std::move(name)), total_(total), done_(done), start_done_(done), tty_(isatty(STDERR_FILENO) == 1),
+        start_(std::chrono::steady_clock::now()), last_(start_) {}
+  void tick() {
+    ++done_;
+    const auto now = std::chrono::steady_clock::now();
+    const double since = std::chrono::duration<double>(now - last_).count();
+    const bool last = done_ == total_;
+    if (!last && since < (tty_ ? 0.2 : 10.0)) return;
+    last_ = now;
+    const double el = std::chrono::duration<double>(now - start_).count();
+    const double rate = el > 0 ? static_cast<double>(done_ - start_done_) / el : 0.0;
+    const double eta = rate > 0 ? static_cast<double>(total_ - done_) / rate : 0.0;
+    char buf[160];
+    if (tty_) {
+      const int width = 30;
+      const int fill = total_ ? static_cast<int>(width * done_ / total_) : width;
+      std::string bar(static_cast<std::size_t>(fill), '#');
+      bar.resize(width, '.');
+      std::snprintf(buf, sizeof buf, "\r%s [%s] %zu/%zu %.1f trials/s ETA %.0f s  ", name_.c_str(), bar.c_str(), done_, total_, rate, eta);
+      err_ << buf << (last ? "\n" : "") << std::flush;
+    } else {
+      std::snprintf(buf, sizeof buf, "%s: %zu/%zu trials (%.1f/s, ETA %.0f s)", name_.c_str(), done_, total_, rate, eta);
+      err_ << buf << "\n" << std::flush;
+    }
+  }
+
+ private:
+  std::ostream& err_;
+  std::string name_;
+  std::size_t total_, done_, start_done_;
+  bool tty_;
+  std::chrono::steady_clock::time_point start_, last_;
+};
+
+void write_text(const fs::path& path, const std::string& text) {
+  std::ofstream f(path, std::ios::binary);
+  f << text;
+  f.close();
+  if (!f) throw core::InputError(path.string() + ": write failed");
+}
+
+void prepare_dir(const std::string& dir, const std::string& what) {
+  if (dir.empty()) throw core::InputError(what + ": empty directory name");
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec || !fs::is_directory(dir)) throw core::InputError(what + ": " + dir + ": cannot create the directory");
+}
+
+json spec_record(const ExperimentSpec& spec) {
+  return {{"schema", kExperimentSchema}, {"spec_hash", spec_hash(spec)}, {"source", spec.source}, {"spec", spec.raw}};
+}
+
+}  // namespace
+
+RunOutcome run_experiment(const ExperimentSpec& spec, const RunOptions& o, std::ostream& err) {
+  prepare_dir(o.out_dir, "--out");
+  const std::string hash = spec_hash(spec);
+  const fs::path dir(o.out_dir);
+  const fs::path spec_file = dir / "spec.json";
+  if (fs::exists(spec_file)) {
+    const json old = json::parse(std::ifstream(spec_file), nullptr, false);
+    if (old.is_discarded() || !old.contains("spec_hash") || old["spec_hash"] != hash)
+      throw core::InputError("--out: " + o.out_dir + " holds results of another spec (" + spec_file.string() +
+                             "); use another directory or remove it");
+  } else {
+    write_text(spec_file, spec_record(spec).dump(2) + "\n");
+  }
+  const std::string file = o.shards == 1 ? "trials.jsonl" : "trials." + std::to_string(o.shard) + "-of-" + std::to_string(o.shards) + ".jsonl";
+  std::set<std::size_t> done;
+  for (const json& r : read_rows(o.out_dir, hash)) done.insert(r["index"].get<std::size_t>());
+
+  std::vector<std::size_t> todo;
+  RunOutcome out;
+  for (std::size_t i = 0; i < spec.trials(); ++i) {
+    if (i % static_cast<std::size_t>(o.shards) != static_cast<std::size_t>(o.shard)) continue;
+    ++out.total;
+    if (done.count(i)) ++out.resumed;
+    else todo.push_back(i);
+  }
+  if (out.resumed) err << spec.name << ": " << out.resumed << " of " << out.total << " trials already in " << o.out_dir << ", resuming\n";
+
+  // A line cut by an interruption must not swallow the next row.
+  {
+    std::ifstream tail(dir / file, std::ios::binary | std::ios::ate);
+    if (tail && tail.tellg() > 0) {
+      tail.seekg(-1, std::ios::end);
+      if (tail.get() != '\n') std::ofstream(dir / file, std::ios::app) << "\n";
+    }
+  }
+  std::ofstream sink(dir / file, std::ios::app | std::ios::binary);
+  if (!sink) throw core::InputError("--out: " + (dir / file).string() + ": cannot open for writing");
+
+  const auto t0 = std::chrono::steady_clock::now();
+  int threads = o.threads > 0 ? o.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  threads = static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(threads), std::max<std::size_t>(1, todo.size())));
+  std::atomic<std::size_t> next{0};
+  std::atomic<bool> failed{false};
+  std::exception_ptr error;
+  std::mutex mu;
+  Progress progress(err, spec.name, out.total, out.resumed);
+  auto work = [&] {
+    for (;;) {
+      const std::size_t k = next.fetch_add(1);
+      if (k >= todo.size() || failed) return;
+      try {
+        const std::string line = run_trial_row(spec, todo[k]).dump() + "\n";
+        std::lock_guard<std::mutex> lock(mu);
+        sink << line << std::flush;
+        progress.tick();
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(mu);
+        if (!failed) error = std::current_exception();
+        failed = true;
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t) pool.emplace_back(work);
+  work();
+  for (auto& t : pool) t.join();
+  sink.close();
+  out.ran = todo.size();
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (error) {
+    try {
+      std::rethrow_exception(error);
+    } catch (const std::exception& e) {
+      throw std::runtime_error(spec.name + ": a trial failed: " + e.what());
+    }
+  }
+  if (!sink) throw core::InputError("--out: " + (dir / file).string() + ": write failed");
+  if (o.shards > 1) {
+    err << spec.name << ": shard " << o.shard << "/" << o.shards << " done (" << out.total << " trials in " << (dir / file).string()
+        << "); combine the shards with `asymtre merge --out DIR SHARD_DIR...`\n";
+    return out;
+  }
+  const std::vector<json> rows = read_rows(o.out_dir, hash);
+  json prov = provenance(spec, o.command_line);
+  prov["threads"] = threads;
+  prov["run_seconds"] = out.seconds;
+  write_report(spec, rows, o.out_dir, prov, err);
+  out.report_written = true;
+  return out;
+}
+
+void merge_results(const std::vector<std::string>& dirs, const std::string& out, const std::string& command_line, std::ostream& err) {
+  if (dirs.empty()) throw core::InputError("merge: no shard directories given");
+  json record;
+  std::map<std::size_t, json> rows;
+  for (const std::string& d : dirs) {
+    const fs::path spec_file = fs::path(d) / "spec.json";
+    const json r = json::parse(std::ifstream(spec_file), nullptr, false);
+    if (r.is_discarded() || !r.contains("spec_hash") || !r.contains("spec"))
+      throw core::InputError(d + ": no readable spec.json (not an experiment directory)");
+    if (record.is_null()) record = r;
+    else if (r["spec_hash"] != record["spec_hash"])
+      throw core::InputError(d + ": results of another spec (spec_hash " + r["spec_hash"].dump() + ", " + dirs.front() + " has " +
+                             record["spec_hash"].dump() + ")");
+    for (json& row : read_rows(d, r["spec_hash"].get<std::string>())) rows.emplace(row["index"].get<std::size_t>(), std::move(row));
+  }
+  const ExperimentSpec spec = parse_experiment_spec(record["spec"], record["source"].get<std::string>());
+  if (spec_hash(spec) != record["spec_hash"])
+    throw core::InputError(dirs.front() + ": spec.json does not match this build's reading of the spec (spec_hash differs)");
+  std::size_t missing = 0, first_missing = 0;
+  for (std::size_t i = 0; i < spec.trials(); ++i)
+    if (!rows.count(i) && missing++ == 0) first_missing = i;
+  if (missing)
+    throw core::InputError("merge: " + std::to_string(missing) + " of " + std::to_string(spec.trials()) +
+                           " trials missing (first: index " + std::to_string(first_missing) + "); run the missing shards first");
+  prepare_dir(out, "--out");
+  write_text(fs::path(out) / "spec.json", record.dump(2) + "\n");
+  std::string lines;
+  std::vector<json> all;
+  for (auto& [i, r] : rows) {
+    lines += r.dump() + "\n";
+    all.push_back(r);
+  }
+  write_text(fs::path(out) / "trials.jsonl", lines);
+  json prov = provenance(spec, command_line);
+  prov["merged_from"] = dirs;
+  write_report(spec, all, out, prov, err);
+}
+
+}  // namespace asymtre::experiments

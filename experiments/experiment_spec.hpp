@@ -1,0 +1,101 @@
+// Experiment specs (experiments/*.json): what to run — a scenario or a team generator, the
+// methods (registered method ids with their declared parameters), sweep axes, seeds and the
+// figures to draw. Parsed once and checked with errors that name the JSON path
+// ("fig4.json: sweep[0].values[2]: 7 is not a multiple of the base team size 5").
+//
+// Spec format (schema 1; every key but name, methods and seeds is optional):
+//   {"name": "fig4", "title": "...",
+//    "scenario": "builtin:transport_simple",          // or a scenario file (relative to the spec)
+//    "team": {"kind": "copies" | "random" | "base", "n": 10, "mix": {"I": 1},
+//             "cost_jitter": 0.1, "probability_jitter": 0.05},   // random: a new team per seed
+//    "parameters": {"k": 2, "w": 0.5, "lambda": 0.05, "max_coalition_size": null,
+//                   "reply_timeout": 0.75, "request_window": 10, "confirmation_timeout": 4},
+//    "network": {"model": "ideal" | "paper", "jitter_us": 2000, "loss": 0, "bandwidth_bps": 11e6,
+//                "processing_us": 100},
+//    "start": {"order": "random" | "identity" | "permutations", "gap": 0.1},
+//    "methods": ["asymtre-d", {"label": "central", "method": "central", "params": {...}}],
+//    "sweep": [{"axis": "n", "values": [5, 10]}, {"axis": "reply_timeout", "range": [0, 2, 0.25]}],
+//    "seeds": {"first": 1, "count": 10} | [1, 2, 3],
+//    "figures": [{"name": "fig4", "x": "n", "y": "time_to_solution", "title": "...",
+//                 "xlabel": "team size n", "ylabel": "time to solution (s)",
+//                 "paper": {"vline": 0.5, "label": "paper threshold"} | {"points": [[x, y], ...]},
+//                 "kind": "lines" | "heatmap", "z": "success", "where": {"method": "asymtre-d"}}]}
+// An axis is a team axis (n, cost_jitter, probability_jitter), a scenario parameter (k, w,
+// lambda, max_coalition_size, reply_timeout, request_window, confirmation_timeout), a network
+// key (as under "network" but model), or a parameter a listed method declares (it then applies
+// to the methods that declare it). "permutations" runs every start order of the base team as
+// its own trial (seed = seeds.first + order index), for the paper's 120-order simple case.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "asymtre/core/model.hpp"
+
+namespace asymtre::experiments {
+
+inline constexpr int kExperimentSchema = 1;
+
+struct SpecMethod {
+  std::string label, method;
+  nlohmann::json params = nlohmann::json::object();
+};
+
+enum class AxisTarget { Team, Scenario, Network, Method };
+
+struct SweepAxis {
+  std::string name;
+  AxisTarget target = AxisTarget::Method;
+  std::vector<nlohmann::json> values;
+};
+
+struct FigureSpec {
+  std::string name, title, x, y, z, xlabel, ylabel, kind = "lines";
+  nlohmann::json paper;                                // null, {vline|hline, label}, {points, label}
+  nlohmann::json where = nlohmann::json::object();     // axis/method -> value: rows drawn
+};
+
+struct ExperimentSpec {
+  std::string name, title, source;  // source: the spec file (for messages and relative paths)
+  std::string scenario = "builtin:transport_simple";
+  core::Scenario base;              // loaded
+  std::string team_kind = "base";   // base | copies | random
+  int n = 0;                        // 0: the base team's size
+  nlohmann::json mix = nlohmann::json::object();
+  double cost_jitter = 0.0, probability_jitter = 0.0;
+  nlohmann::json parameters = nlohmann::json::object();  // fixed scenario parameter values
+  nlohmann::json network = nlohmann::json::object();     // fixed network values (model included)
+  std::string order = "random";
+  double start_gap = 0.1;
+  std::vector<SpecMethod> methods;
+  std::vector<SweepAxis> sweep;
+  std::vector<std::uint64_t> seeds;
+  std::vector<FigureSpec> figures;
+  nlohmann::json raw;               // the spec as written (provenance, resume check)
+
+  std::size_t points() const;       // product of the axes' sizes (1 without axes)
+  std::size_t seed_slots() const;   // seeds, or the base team's start orders
+  std::size_t trials() const { return points() * methods.size() * seed_slots(); }
+  // The axis values of point p (first axis outermost).
+  std::vector<nlohmann::json> point(std::size_t p) const;
+};
+
+// A suite (experiments/reproduce_all.json): {"name", "suite": ["simple_case.json", ...]}.
+bool is_suite(const nlohmann::json& j);
+std::vector<std::string> suite_members(const nlohmann::json& j, const std::string& source);
+
+// Throws core::InputError "SOURCE: PATH: problem".
+ExperimentSpec parse_experiment_spec(const nlohmann::json& j, const std::string& source);
+ExperimentSpec load_experiment_spec(const std::string& path);
+nlohmann::json load_spec_json(const std::string& path);  // the file's JSON (InputError)
+
+// The names every spec may sweep besides method parameters, for --help and messages.
+std::vector<std::string> builtin_axes();
+// The per-trial figures a report aggregates and a figure may draw.
+const std::vector<std::string>& metric_names();
+
+}  // namespace asymtre::experiments
