@@ -9,6 +9,7 @@ ASYMTRE_PACKAGES=(
   nlohmann-json3-dev libcli11-dev libboost-math-dev
   libclang-rt-14-dev
   libompl-dev libboost-serialization-dev libboost-filesystem-dev libeigen3-dev gnuplot-nox
+  coinor-libcbc-dev
 )
 
 # Prints the packages of ASYMTRE_PACKAGES that are not installed, one per line.

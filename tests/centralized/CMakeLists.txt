@@ -4,6 +4,7 @@ asymtre_test_suite(centralized
     bound_test.cpp
     exact_property_test.cpp
     exact_test.cpp
+    solver_exact_test.cpp
     paper_claim_test.cpp
     termination_test.cpp
   DEPS asymtre::centralized)

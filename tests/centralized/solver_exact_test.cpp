@@ -1,0 +1,109 @@
+// The MIP certified optimum (CBC) against brute force and against the branch and bound: both
+// exact methods must agree (solved count, and quality to 1e-9) on every random instance.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <stdexcept>
+
+#include "asymtre/centralized/brute_force.hpp"
+#include "asymtre/centralized/exact.hpp"
+#include "asymtre/centralized/solver_exact.hpp"
+#include "asymtre/core/generator.hpp"
+#include "asymtre/core/random.hpp"
+#include "tests/centralized/random_scenario.hpp"
+#include "tests/core/fixtures.hpp"
+
+namespace asymtre::centralized {
+namespace {
+
+constexpr std::uint64_t kMaster = 20261216;
+
+TEST(MipExact, SimpleTeamIsProvenAndMatchesTheBranchAndBound) {
+  const core::Problem p(core::testing::transport_simple());
+  const MipExact::Summary mip = MipExact::solve(p, {});
+  ASSERT_TRUE(mip.evaluation.valid);
+  EXPECT_EQ(mip.status, MipExact::Status::kProvenOptimal);
+  EXPECT_EQ(mip.status_name, "proven_optimal");
+  const ExactSearch::Summary bb = ExactSearch::solve(p, {});
+  EXPECT_EQ(mip.evaluation.solved, bb.evaluation.solved);
+  EXPECT_NEAR(mip.evaluation.quality, bb.evaluation.quality, 1e-9);
+  EXPECT_EQ(mip.bound_solved, mip.evaluation.solved);
+  EXPECT_NEAR(mip.bound_quality, mip.evaluation.quality, 1e-12);
+  ASSERT_TRUE(mip.gap.has_value());
+  EXPECT_EQ(*mip.gap, 0.0);
+  EXPECT_GT(mip.columns, 0);
+  EXPECT_GT(mip.rows, 0);
+}
+
+TEST(MipExact, RejectsABadBudget) {
+  const core::Problem p(core::testing::transport_simple());
+  MipExact::Options o;
+  o.max_seconds = 0.0;
+  EXPECT_THROW(MipExact::solve(p, o), std::invalid_argument);
+  o.max_seconds = std::nan("");
+  EXPECT_FALSE(o.validate().empty());
+  EXPECT_EQ(o.validate(), "max_seconds: must be > 0 and finite");
+}
+
+TEST(MipExact, CertifiedGap) {
+  EXPECT_FALSE(certified_gap(3, 1.0, 4, 1.0).has_value());
+  EXPECT_DOUBLE_EQ(*certified_gap(4, 0.9, 4, 1.0), 0.1 / 1.0);
+  EXPECT_EQ(*certified_gap(4, 0.0, 4, 0.0), 0.0);
+  EXPECT_EQ(*certified_gap(4, 1.0, 4, 1.0), 0.0);
+}
+
+// Random type libraries (any k, caps 2/3, penalties 0/0.05/0.2) and the paper's types with
+// jitter: brute force, the branch and bound and the MIP on the same instance.
+TEST(MipExact, AgreesWithBruteForceAndTheBranchAndBoundOnRandomInstances) {
+  constexpr int kInstances = 60;
+  testing::RandomScenarioOptions small;
+  small.max_robots = 5;  // brute force stays fast under ASan
+  int accepted = 0;
+  for (std::uint64_t attempt = 0; accepted < kInstances; ++attempt) {
+    const std::uint64_t seed = core::derive_seed(kMaster, {attempt});
+    const core::Problem p(testing::random_scenario(seed, small));
+    if (testing::choice_space(p) > 2000.0) continue;
+    ++accepted;
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    const BruteForceResult bf = brute_force(p);
+    const ExactSearch::Summary bb = ExactSearch::solve(p, {});
+    const MipExact::Summary mip = MipExact::solve(p, {});
+    ASSERT_TRUE(mip.evaluation.valid);
+    EXPECT_EQ(mip.status, MipExact::Status::kProvenOptimal);
+    EXPECT_EQ(mip.evaluation.solved, bf.evaluation.solved);
+    EXPECT_NEAR(mip.evaluation.quality, bf.evaluation.quality, 1e-9);
+    EXPECT_EQ(mip.evaluation.solved, bb.evaluation.solved);
+    EXPECT_NEAR(mip.evaluation.quality, bb.evaluation.quality, 1e-9);
+  }
+}
+
+TEST(MipExact, AgreesWithTheBranchAndBoundOnJitteredTransportTeams) {
+  constexpr int kTeams = 40;
+  const core::Scenario base = core::testing::transport_simple();
+  for (int i = 0; i < kTeams; ++i) {
+    const std::uint64_t seed = core::derive_seed(kMaster, {0x7472616e, static_cast<std::uint64_t>(i)});
+    core::Rng rng(seed);
+    core::RandomTeamOptions o;
+    o.n = 3 + static_cast<int>(rng.below(8));  // 3..10
+    o.seed = seed;
+    o.cost_jitter = o.probability_jitter = 0.3;
+    core::Scenario s = core::random_team(base, o);
+    const int ks[] = {0, 1, 2, 2, 3};
+    s.parameters.max_to_help = ks[rng.below(5)];
+    const std::uint64_t cap = rng.below(3);
+    if (cap > 0) s.parameters.max_coalition_size = static_cast<int>(cap) + 1;
+    const double penalties[] = {0.0, 0.05, 0.2};
+    s.parameters.coalition_penalty = penalties[rng.below(3)];
+    const core::Problem p(std::move(s));
+    SCOPED_TRACE("transport team " + std::to_string(i) + " n " + std::to_string(o.n));
+    const ExactSearch::Summary bb = ExactSearch::solve(p, {});
+    const MipExact::Summary mip = MipExact::solve(p, {});
+    ASSERT_EQ(bb.status, ExactSearch::Status::kProvenOptimal);
+    ASSERT_EQ(mip.status, MipExact::Status::kProvenOptimal);
+    EXPECT_EQ(mip.evaluation.solved, bb.evaluation.solved);
+    EXPECT_NEAR(mip.evaluation.quality, bb.evaluation.quality, 1e-9);
+  }
+}
+
+}  // namespace
+}  // namespace asymtre::centralized
