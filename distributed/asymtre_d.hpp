@@ -41,6 +41,7 @@ struct NegotiationResult {
   double time_to_solution = 0.0;     // virtual seconds until the last robot settled
   std::uint64_t operations = 0;
   std::vector<int> believed_solved;  // robots that ended believing they had a solution
+  std::vector<int> waiting;          // robots still negotiating at the end (Belief::waiting)
   // Robots that believe they are solved but are failed in `solution` (DESIGN §4a), from the
   // same assembly as `solution` (sequential help: the first wave).
   int belief_mismatch = 0;

@@ -194,6 +194,7 @@ void AsymtreDAgent::reset() {
   timer_ = kNoTimer;
   serving_round_.clear();
   unheard_.clear();
+  probed_.clear();
   alone_timer_ = kNoTimer;
   mission_over_ = false;
   if (!options_.execution.enabled) return;
@@ -361,8 +362,16 @@ bool AsymtreDAgent::upstream(RobotId r) const {
   return false;
 }
 
+// Never help a robot this one's own solution takes information from (the helps graph stays
+// acyclic: a provider that re-negotiates while its withdrawal is lost would otherwise be offered
+// what it itself sends), nor, serving while negotiating, one upstream of it as far as heard.
+bool AsymtreDAgent::relies_on(RobotId r) const {
+  if (own_ >= 0 && !completed_ && std::find(providers_.begin(), providers_.end(), r) != providers_.end()) return true;
+  return upstream(r);
+}
+
 void AsymtreDAgent::serve_simple_request(RobotId from, const wire::SimpleRequest& m) {
-  if (m.from != from || from == self_ || !serving() || !has_capacity_for(from) || upstream(from)) return;
+  if (m.from != from || from == self_ || !serving() || !has_capacity_for(from) || relies_on(from)) return;
   for (std::uint32_t i = 0; i < m.items.size(); ++i) {
     const int item = item_index(m.items[i]);
     if (item >= 0 && service(item)) {
@@ -374,7 +383,7 @@ void AsymtreDAgent::serve_simple_request(RobotId from, const wire::SimpleRequest
 
 // Whether this robot would offer anything for request `m` now.
 bool AsymtreDAgent::may_offer(RobotId from, const wire::ComplexRequest& m) const {
-  if (m.from != from || from == self_ || !serving() || !has_capacity_for(from) || upstream(from)) return false;
+  if (m.from != from || from == self_ || !serving() || !has_capacity_for(from) || relies_on(from)) return false;
   return std::any_of(m.items.begin(), m.items.end(), [this](const wire::Item& it) {
     const int item = item_index(it);
     return item >= 0 && service(item).has_value();
@@ -382,7 +391,7 @@ bool AsymtreDAgent::may_offer(RobotId from, const wire::ComplexRequest& m) const
 }
 
 void AsymtreDAgent::serve_complex_request(RobotId from, const wire::ComplexRequest& m) {
-  if (m.from != from || from == self_ || !serving() || !has_capacity_for(from) || upstream(from)) return;
+  if (m.from != from || from == self_ || !serving() || !has_capacity_for(from) || relies_on(from)) return;
   Request& req = requests_[from];
   req = {m.request_id, {}};
   Hold h{m.request_id, {}, kNoTimer};
@@ -427,7 +436,7 @@ void AsymtreDAgent::on_confirmation(RobotId from, const wire::Confirmation& m) {
   auto item = requested_item(from, m.request_id, m.item);
   if (item && !can_provide(*item)) item.reset();  // it lost what it offered (a sensor failed)
   // Serving while negotiating: never help a robot that (indirectly) helps this one.
-  const bool acyclic = !upstream(from);
+  const bool acyclic = !relies_on(from);
   const bool honour = fits && acyclic && item && serving() && (held || has_capacity_for(from));  // before the release
   release(from);
   if (honour)
@@ -444,8 +453,14 @@ void AsymtreDAgent::commit(RobotId r, std::uint32_t round, const core::ReceivedI
     streams_.remove(r);  // so the new round's first stream goes out at once
   }
   serving_round_[r] = round;
+  const bool streaming = streams_.streams_to(r);
   receivers_[r].insert(item);
-  if (executing()) streams_.add(r);  // the first stream acknowledges the confirmation
+  if (executing()) {
+    if (streaming)
+      streams_.ack(r);  // confirmed again (it heard nothing): answer at once
+    else
+      streams_.add(r);  // the first stream acknowledges the confirmation
+  }
   if (!options_.sequential_help) return;
   // One timer per receiver and help session: a receiver confirmed again in a new round (after
   // a release) gets a fresh execution time, not the rest of the old one.
@@ -691,6 +706,7 @@ void AsymtreDAgent::emit_stream(RobotId receiver) {
 void AsymtreDAgent::after_settle_solved() {
   monitor_.clear();
   unheard_.clear();
+  probed_.clear();
   for (RobotId p : providers_) {
     monitor_.expect(p);
     unheard_.insert(p);
@@ -717,17 +733,30 @@ void AsymtreDAgent::on_stream(RobotId from, const wire::Stream& m) {
   }
   ++stats_.streams_received;
   monitor_.heard(from);
+  probed_.erase(from);
   if (unheard_.erase(from) && unheard_.empty()) mark(Moment::kExecuting);  // everything it needs arrives
 }
 
-// A provider fell silent (dead, out of range, or it never got the confirmation): negotiate again.
+// A provider fell silent (dead, out of range, or it never got the confirmation). First it
+// confirms again what that provider gives it (a lost confirmation is repaired there, and a
+// stream lost by bad luck costs no negotiation); silent once more, it negotiates again.
 void AsymtreDAgent::on_silent(RobotId provider) {
   if (phase_ != Phase::Solved || std::find(providers_.begin(), providers_.end(), provider) == providers_.end()) return;
   ++stats_.detections;
+  if (probed_.insert(provider).second) {
+    const auto& sol = model_->potential(kMe)[static_cast<std::size_t>(own_)];
+    for (std::size_t i = 0; i < providers_.size() && i < sol.receive.size(); ++i)
+      if (providers_[i] == provider) send(wire::Confirmation{self_, provider, round_, position_of(sol.receive[i])});
+    monitor_.expect(provider);  // a second detection timeout
+    return;
+  }
   lose_solution();
 }
 
 // The mission is over: streams and monitors stop; a robot still negotiating reports failure.
+// A solved robot whose information never arrived from some provider since it confirmed it does
+// not have a solution that works: it reports failure. (One that heard its providers and then a
+// silence shorter than the detection timeout keeps its solution: it cannot tell.)
 void AsymtreDAgent::end_mission() {
   mission_over_ = true;
   streams_.clear();
@@ -737,6 +766,8 @@ void AsymtreDAgent::end_mission() {
     timer_ = kNoTimer;
     offers_.clear();
     settle_failed();
+  } else if (phase_ == Phase::Solved && !unheard_.empty()) {
+    lose_solution();  // mission over: it cancels its partners and reports failure
   }
 }
 

@@ -204,7 +204,8 @@ class AsymtreDAgent final : public Agent {
   // The robots `from` helps directly or indirectly, in the helps graph as heard (view_, which
   // holds this robot's own edges too).
   std::set<RobotId> downstream_of(RobotId from) const;
-  bool upstream(RobotId r) const;  // r helps this robot, directly or not (serving while negotiating)
+  bool upstream(RobotId r) const;
+  bool relies_on(RobotId r) const;  // its own solution takes information from r (or upstream(r))  // r helps this robot, directly or not (serving while negotiating)
   bool has_capacity_for(RobotId r) const;
   int item_index(const wire::Item& it) const;
   const std::optional<core::Service>& service(int item) const;
@@ -278,6 +279,7 @@ class AsymtreDAgent final : public Agent {
   StreamSender streams_;
   StreamMonitor monitor_;
   std::set<RobotId> unheard_;  // providers not heard yet since it settled (kExecuting)
+  std::set<RobotId> probed_;   // silent providers sent the confirmation again, once
   TimerId alone_timer_ = kNoTimer;  // a solved robot nobody confirmed starts executing alone
   bool mission_over_ = false;
   bool departed_ = false;

@@ -40,6 +40,12 @@ void StreamSender::remove(RobotId receiver) {
   }
 }
 
+void StreamSender::ack(RobotId receiver) {
+  if (!rt_ || !receivers_.count(receiver) || rt_->now() >= options_.end()) return;
+  ++sent_;
+  emit_(receiver);
+}
+
 void StreamSender::clear() {
   receivers_.clear();
   if (rt_ && timer_ != kNoTimer) rt_->cancel(timer_);
@@ -72,17 +78,21 @@ void StreamMonitor::attach(Runtime& rt) {
   watched_.clear();
 }
 
-void StreamMonitor::expect(RobotId provider) {
+void StreamMonitor::expect(RobotId provider) { expect(provider, timeout_); }
+
+void StreamMonitor::expect(RobotId provider, Time timeout) {
   if (!rt_ || rt_->now() >= options_.end() || watched_.count(provider)) return;
   Watch& w = watched_[provider];
   w.last = rt_->now();
-  w.timer = rt_->schedule(timeout_, [this, provider] { check(provider); });
+  w.timeout = timeout;
+  w.timer = rt_->schedule(timeout, [this, provider] { check(provider); });
 }
 
 bool StreamMonitor::heard(RobotId provider) {
   const auto it = watched_.find(provider);
   if (it == watched_.end()) return false;
   it->second.last = rt_->now();
+  it->second.timeout = timeout_;
   return true;
 }
 
@@ -114,7 +124,7 @@ void StreamMonitor::check(RobotId provider) {
     watched_.erase(it);
     return;
   }
-  const Time due = it->second.last + timeout_;
+  const Time due = it->second.last + it->second.timeout;
   if (due > now) {
     it->second.timer = rt_->schedule(due - now, [this, provider] { check(provider); });
     return;

@@ -43,6 +43,8 @@ class StreamSender {
   void add(RobotId receiver);      // starts (or keeps) streaming to it; nothing after the mission end
   void remove(RobotId receiver);
   void clear();
+  // One message to `receiver` now, out of period (it confirmed again: the answer is the stream).
+  void ack(RobotId receiver);
   bool streams_to(RobotId receiver) const { return receivers_.count(receiver) != 0; }
   std::size_t size() const { return receivers_.size(); }
   std::uint64_t sent() const { return sent_; }  // stream messages emitted over its lifetime
@@ -70,6 +72,8 @@ class StreamMonitor {
 
   void attach(Runtime& rt);          // forgets every provider
   void expect(RobotId provider);     // the clock starts now (kept if already expected)
+  // The same with its own timeout for this watch (e.g. a shorter second chance after a probe).
+  void expect(RobotId provider, Time timeout);
   bool heard(RobotId provider);      // resets its clock; false when it is not expected
   void forget(RobotId provider);
   void clear();
@@ -80,6 +84,7 @@ class StreamMonitor {
  private:
   struct Watch {
     Time last = 0;
+    Time timeout = 0;
     TimerId timer = kNoTimer;
   };
   void check(RobotId provider);
