@@ -5,3 +5,9 @@ asymtre_test_suite(experiments
 # The CLI tests run the real binary, as scripts and users do.
 add_dependencies(asymtre_experiments_tests asymtre)
 target_compile_definitions(asymtre_experiments_tests PRIVATE ASYMTRE_CLI="$<TARGET_FILE:asymtre>")
+
+# Experiment specs, runner and reports (library level).
+asymtre_test_suite(experiment_runs
+  SOURCES
+    experiment_test.cpp
+  DEPS asymtre::experiments)
