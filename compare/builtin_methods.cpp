@@ -164,7 +164,34 @@ dist::SimulatorOptions simulator(const Trial& trial, const Params& p) {
   sim.max_events = static_cast<std::uint64_t>(p.integer("max_events"));
   sim.max_in_flight = static_cast<std::uint64_t>(p.integer("max_in_flight"));
   sim.max_wall_seconds = p.number("budget_ms") / 1000.0;
+  sim.faults = trial.faults;
   return sim;
+}
+
+// What the world did to the run, the same for every simulated method: core's judgement on the
+// true team at the end, who is alive, who was left waiting, and the faults applied.
+void world_outcome(Summary& out, const core::Problem& problem, const core::Evaluation& truth, const dist::SimulationSummary& net,
+                   const std::vector<int>& waiting, const Trial& trial) {
+  out.evaluation = truth;
+  out.alive.clear();
+  for (std::size_t r = 0; r < net.robots.size() && r < static_cast<std::size_t>(problem.size()); ++r) out.alive.push_back(net.robots[r].alive ? 1 : 0);
+  out.waiting.assign(waiting.begin(), waiting.end());
+  json applied = json::array();
+  for (const dist::AppliedFault& f : net.faults) {
+    json x{{"kind", dist::to_string(f.kind)}, {"at", f.at}};
+    if (f.robot >= 0 && f.robot < problem.size()) x["robot"] = problem.scenario().team[static_cast<std::size_t>(f.robot)].id;
+    else if (f.robot >= 0) x["robot"] = "#" + std::to_string(f.robot);
+    if (f.sensor >= 0 && f.sensor < static_cast<int>(problem.scenario().sensors.size()))
+      x["sensor"] = problem.scenario().sensors[static_cast<std::size_t>(f.sensor)];
+    if (!f.when.empty()) x["when"] = f.when;
+    applied.push_back(std::move(x));
+  }
+  out.details["faults"] = {{"schedule", trial.faults.to_json(problem.scenario())},
+                           {"loss", net.losses},
+                           {"partition_drops", net.partition_drops},
+                           {"sender_dead_drops", net.sender_dead_drops},
+                           {"applied", std::move(applied)},
+                           {"not_applied", net.faults_not_applied}};
 }
 
 // A run the simulator stopped at its event budget is the method's budget running out.
@@ -189,24 +216,6 @@ std::optional<double> opt_number(const Params& p, const char* key) {
   return p.has(key) ? std::optional<double>(p.number(key)) : std::nullopt;
 }
 
-// Messages of a run, by sender / addressee, from the typed trace.
-struct SendLog {
-  struct Send {
-    dist::RobotId from, to;  // to: the message's addressee when it names one, else kBroadcast
-    std::size_t size;
-  };
-  std::vector<Send> sends;
-  void operator()(const dist::TraceEvent& e) {
-    if (e.event != dist::TraceKind::Send) return;
-    dist::RobotId to = e.to;
-    if (const auto* m = std::get_if<dist::wire::Message>(&e.message))
-      std::visit([&](const auto& msg) {
-        if constexpr (requires { msg.to; }) to = static_cast<dist::RobotId>(msg.to);
-      }, *m);
-    sends.push_back({e.from, to, e.size});
-  }
-};
-
 class AsymtreDMethod final : public Method {
  public:
   AsymtreDMethod() {
@@ -224,6 +233,11 @@ class AsymtreDMethod final : public Method {
                 "not in the paper when > 0: a helper takes a complex request up to this many seconds late (random), so helpers spread their offers")
         .boolean("serve_while_negotiating", false,
                  "not in the paper when true: a robot still negotiating serves what it derives locally (paper/asymtre_d.md, At scale)")
+        .boolean("execution", true,
+                 "execution phase after the negotiation: helpers stream to their receivers, silent or withdrawn providers are re-negotiated (false: the paper's negotiation only)")
+        .number("period", 0.5, 1e-3, kMaxSeconds, "seconds between two stream messages of a helper to a receiver (execution phase)")
+        .number("detection_timeout", 1.5, 1e-3, kMaxSeconds, "seconds of silence before a receiver gives its provider up (> period)")
+        .number("mission_time", 20.0, 0, kMaxSeconds, "the mission (execution phase) ends at this virtual time, seconds; bounds the run")
         .add(network_params());
   }
   std::string id() const override { return "asymtre-d"; }
@@ -245,6 +259,13 @@ class AsymtreDMethod final : public Method {
     o.broadcast_replies = p.boolean("broadcast_replies");
     o.reply_backoff = p.number("reply_backoff");
     o.serve_while_negotiating = p.boolean("serve_while_negotiating");
+    o.execution.enabled = p.boolean("execution");
+    o.execution.period = p.number("period");
+    o.execution.detection_timeout = p.number("detection_timeout");
+    o.execution.duration = p.number("mission_time");
+    if (o.execution.enabled && o.execution.detection_timeout <= o.execution.period)
+      throw core::InputError("--param detection_timeout: must be longer than period (" + json(o.execution.period).dump() + " s), got " +
+                             json(o.execution.detection_timeout).dump());
     dist::StartOrder order;
     if (p.has("order")) order.order = parse_order(problem.scenario(), p.string("order"));
     order.start_gap = p.number("start_gap");
@@ -252,6 +273,8 @@ class AsymtreDMethod final : public Method {
     if (!trial.change) {
       const auto r = dist::run_asymtre_d(problem, o, sim, order, dist::typed_trace(trial.trace));
       Summary out = summary(r);
+      world_outcome(out, problem, r.evaluation, r.network, r.waiting, trial);
+      out.open_holds = r.open_holds;
       event_budget(out, r.network);
       return out;
     }
@@ -290,62 +313,27 @@ class AsymtreDMethod final : public Method {
     f.operations = r.operations;
     f.by_type = st["by_type"];
     f.robots = robot_figures(r.robots, r.believed_solved, [](const dist::AgentStats& x) { return x.solved_at; });
-    for (const char* k : {"rank_messages_per_round", "size_distribution", "network", "sequential"})
+    for (const char* k : {"rank_messages_per_round", "size_distribution", "network", "sequential", "execution", "recovery", "maintenance"})
       if (st.contains(k)) out.details[k] = st[k];
     return out;
   }
 
-  // Maintenance is EMULATED (DESIGN §4a: said so in the result): the agent has no
-  // re-negotiation yet, so the changed team negotiates again from scratch and the messages sent
-  // by or addressed to the robots the change affects (the changed robot, the robots it provided
-  // for, a joiner) are counted as the maintenance cost.
+  // Maintenance is a real run: the change happens mid-run (SensorLoss: the robot's sensor fails
+  // and it withdraws / re-negotiates; Leave: it announces and stops; Join: it starts late), and
+  // the negotiation messages sent from the change on (streams excluded) are the maintenance cost.
   static Summary with_change(const core::Problem& problem, const dist::AsymtreDOptions& o, const dist::SimulatorOptions& sim,
                              const dist::StartOrder& order, const Trial& trial) {
-    const dist::TeamChange& change = *trial.change;
-    const int n = problem.size();
-    const auto before = dist::run_asymtre_d(problem, o, sim, order, dist::typed_trace(trial.trace));
-    Summary out = summary(before);
-    std::set<int> affected;
-    if (change.kind != dist::TeamChangeKind::Leave) affected.insert(change.robot);
-    if (change.kind != dist::TeamChangeKind::Join)
-      for (int r = 0; r < n; ++r)
-        if (const auto& a = before.solution.robots[static_cast<std::size_t>(r)])
-          for (const auto& rc : a->receive)
-            if (rc.from == change.robot) affected.insert(r);
-    const auto truth = dist::team_truth(problem.scenario(), change);
-    const auto after = dist::pose_problem(problem.scenario(), truth.after);
+    const auto r = dist::run_asymtre_d(problem, o, sim, order, trial.change, dist::typed_trace(trial.trace));
+    Summary out = summary(r);
     Figures& f = out.figures;
-    f.maintenance_emulated = true;
-    out.reason = "negotiation, then the changed team re-negotiated from scratch (maintenance emulated)";
-    if (!after.problem) {
-      out.solution = core::TeamSolution::all_failed(n);
-      return out;
-    }
-    std::map<int, int> sub;
-    for (std::size_t i = 0; i < after.robots.size(); ++i) sub[after.robots[i]] = static_cast<int>(i);
-    std::set<int> affected_sub;
-    for (int r : affected)
-      if (sub.count(r)) affected_sub.insert(sub[r]);
-    dist::SimulatorOptions sim2 = sim;
-    sim2.network.outages.clear();
-    for (const auto& out_at : sim.network.outages)
-      if (sub.count(out_at.robot)) sim2.network.outages.push_back({sub[out_at.robot], 0, std::nullopt});
-    auto log = std::make_shared<SendLog>();
-    const auto r = dist::run_asymtre_d(*after.problem, o, sim2, {}, dist::typed_trace([log](const dist::TraceEvent& e) { (*log)(e); }));
-    for (const auto& s : log->sends)
-      if (affected_sub.count(s.from) || affected_sub.count(s.to)) {
-        ++f.maintenance_messages;
-        f.maintenance_bytes += s.size;
-      }
-    for (int a : affected_sub) f.maintenance_operations += r.robots[static_cast<std::size_t>(a)].operations;
-    f.messages += f.maintenance_messages;
-    f.bytes += f.maintenance_bytes;
-    f.operations += f.maintenance_operations;
-    out.solution = dist::lift(after, r.solution, n);
-    out.believed_solved.clear();
-    out.mismatched.clear();
-    for (int x : r.believed_solved) out.believed_solved.push_back(after.robots[static_cast<std::size_t>(x)]);
-    for (int x : r.mismatched) out.mismatched.push_back(after.robots[static_cast<std::size_t>(x)]);
+    f.maintenance_emulated = false;
+    f.maintenance_messages = r.maintenance_messages;
+    f.maintenance_bytes = r.maintenance_bytes;
+    f.maintenance_operations = r.maintenance_operations;
+    out.reason = std::string("negotiation; the team changed (") + dist::to_string(trial.change->kind) + ") mid-run and re-negotiated";
+    world_outcome(out, problem, r.evaluation, r.network, r.waiting, trial);
+    out.open_holds = r.open_holds;
+    event_budget(out, r.network);
     return out;
   }
 
@@ -353,17 +341,46 @@ class AsymtreDMethod final : public Method {
 };
 
 // Shared by central and replicated: the search budget inside the planning node(s), its CPU
-// model, and the network.
+// model, the network, the retransmission policy and the execution phase.
 ParamSet planning_params() {
   ParamSet s;
   s.integer("operations", dist::kDefaultOperationBudget, 1, 1'000'000'000'000, "search budget of each plan, in utility evaluations")
       .number("seconds_per_operation", dist::kDefaultSecondsPerOperation, 0, 1, "virtual CPU seconds per search operation")
       .number("collect_window", 1.0, 0, kMaxSeconds, "plan with what is known this long after the start")
-      .add(network_params());
+      .add(network_params())
+      .integer("retransmit_count", nullptr, 0, dist::RetransmissionPolicy::kMaxCount,
+               "resends of a capability or plan at most (default: the trial's policy, else the method's)")
+      .number("retransmit_interval", nullptr, dist::RetransmissionPolicy::kMinInterval, dist::RetransmissionPolicy::kMaxInterval,
+              "seconds between resends (default: the trial's policy, else the method's)")
+      .boolean("acknowledged", nullptr, "receivers acknowledge and acknowledged messages are not resent (default: the trial's policy, else the method's)")
+      .boolean("execution", true, "execution phase after planning: heartbeats every period, silent nodes detected and planned without")
+      .number("period", 0.5, 1e-3, kMaxSeconds, "seconds between heartbeats (execution phase)")
+      .number("detection_timeout", 1.5, 1e-3, kMaxSeconds, "seconds of silence before a node is presumed dead (> period)")
+      .number("mission_time", 20.0, 0, kMaxSeconds, "the mission (execution phase) ends at this virtual time, seconds");
   return s;
 }
 
-Summary planning_summary(const dist::PlanningResult& r) {
+// The trial's policy (or the method's default), with the method's params on top.
+dist::RetransmissionPolicy retransmission(const Trial& trial, const Params& p, const dist::RetransmissionPolicy& method_default) {
+  dist::RetransmissionPolicy r = trial.retransmission.value_or(method_default);
+  if (p.has("retransmit_count")) r.count = static_cast<int>(p.integer("retransmit_count"));
+  if (p.has("retransmit_interval")) r.interval = p.number("retransmit_interval");
+  if (p.has("acknowledged")) r.acknowledged = p.boolean("acknowledged");
+  if (auto e = r.validate("trial.retransmission"); !e.empty()) throw core::InputError(e);
+  return r;
+}
+
+dist::ExecutionOptions execution(const Params& p) {
+  dist::ExecutionOptions e;
+  e.enabled = p.boolean("execution");
+  e.period = p.number("period");
+  e.detection_timeout = p.number("detection_timeout");
+  e.duration = p.number("mission_time");
+  if (auto err = e.validate(); !err.empty()) throw core::InputError("--param " + err.substr(std::string("execution.").size()));
+  return e;
+}
+
+Summary planning_summary(const core::Problem& problem, const dist::PlanningResult& r, const Trial& trial) {
   Summary out;
   out.solution = r.solution;
   out.reason = r.team_changed ? "plans distributed; the team changed and was re-planned" : "plans distributed (network quiet)";
@@ -385,9 +402,15 @@ Summary planning_summary(const dist::PlanningResult& r) {
                                                                   std::min(r.nodes.size(), r.solution.robots.size())));
   f.robots = robot_figures(robots, r.believed_solved, [](const dist::NodeStats& x) { return x.plan_at; });
   for (const char* k : {"retransmissions", "malformed", "without_plan", "agreement", "distinct_solutions", "disagreeing_robots",
-                        "consistency", "network"})
+                        "consistency", "network", "retransmission", "execution", "failed_explicitly", "failure_reasons",
+                        "waiting", "detections", "elections", "replans_on_detection"})
     if (st.contains(k)) out.details[k] = st[k];
   out.details["maintenance_replans"] = r.maintenance_replans;
+  // A live robot that holds no plan at the end is left waiting (it never reported failure).
+  std::vector<int> waiting = r.waiting;
+  for (int x : r.without_plan)
+    if (std::find(waiting.begin(), waiting.end(), x) == waiting.end()) waiting.push_back(x);
+  world_outcome(out, problem, r.evaluation, r.network, waiting, trial);
   event_budget(out, r.network);
   return out;
 }
@@ -400,16 +423,15 @@ centralized::AnytimeSearch::Options plan_search(const Params& p) {
 
 class CentralMethod final : public Method {
  public:
-  CentralMethod() {
-    params_.add(planning_params())
-        .boolean("station_node", false, "the base station is an extra node, not robot 0")
-        .number("retransmit_timeout", 0.05, 1e-3, kMaxSeconds, "resend an unacknowledged capability after this long")
-        .number("ack_timeout", 0.05, 1e-3, kMaxSeconds, "rebroadcast a plan not acknowledged by every known robot")
-        .integer("max_retransmits", 20, 0, 1000, "resends of a capability or plan at most");
+  // fallback: robots elect a new base when the base falls silent ("central-fallback").
+  explicit CentralMethod(bool fallback) : fallback_(fallback) {
+    params_.add(planning_params()).boolean("station_node", false, "the base station is an extra node, not robot 0");
   }
-  std::string id() const override { return "central"; }
+  std::string id() const override { return fallback_ ? "central-fallback" : "central"; }
   std::string description() const override {
-    return "base station collects every robot's capability, runs the anytime search, broadcasts the plan (Table V row 2; simulated network)";
+    return fallback_ ? "central with a fallback election: when the base falls silent the lowest live robot becomes the base, "
+                       "collects the capabilities again and re-plans (simulated network)"
+                     : "base station collects every robot's capability, runs the anytime search, broadcasts the plan (Table V row 2; simulated network)";
   }
   const ParamSet& params() const override { return params_; }
   bool simulated() const override { return true; }
@@ -419,14 +441,19 @@ class CentralMethod final : public Method {
     o.seconds_per_operation = p.number("seconds_per_operation");
     o.collect_window = p.number("collect_window");
     o.station_node = p.boolean("station_node");
-    o.retransmit_timeout = p.number("retransmit_timeout");
-    o.ack_timeout = p.number("ack_timeout");
-    o.max_retransmits = static_cast<int>(p.integer("max_retransmits"));
+    o.retransmission = retransmission(trial, p, dist::RetransmissionPolicy::central_default());
+    o.execution = execution(p);
+    o.fallback = fallback_;
+    if (fallback_ && !o.execution.enabled)
+      throw core::InputError("--param execution: central-fallback needs the execution phase to detect a silent base");
     o.change = trial.change;
-    return planning_summary(dist::run_central(problem, o, simulator(trial, p), dist::typed_trace(trial.trace)));
+    dist::SimulatorOptions sim = simulator(trial, p);
+    sim.base = o.station_node ? problem.size() : o.base;  // where a base_death strikes
+    return planning_summary(problem, dist::run_central(problem, o, sim, dist::typed_trace(trial.trace)), trial);
   }
 
  private:
+  bool fallback_;
   ParamSet params_;
 };
 
@@ -434,8 +461,6 @@ class ReplicatedMethod final : public Method {
  public:
   ReplicatedMethod() {
     params_.add(planning_params())
-        .integer("announce_repeats", 1, 1, 1000, "broadcasts of each capability")
-        .number("announce_gap", 0.05, 1e-3, kMaxSeconds, "seconds between repeats")
         .integer("consistency_rounds", 0, 0, 100, "digest rounds before planning (0: none)")
         .number("digest_interval", 0.05, 1e-3, kMaxSeconds, "seconds between digest rounds");
   }
@@ -450,12 +475,12 @@ class ReplicatedMethod final : public Method {
     o.search = plan_search(p);
     o.seconds_per_operation = p.number("seconds_per_operation");
     o.collect_window = p.number("collect_window");
-    o.announce_repeats = static_cast<int>(p.integer("announce_repeats"));
-    o.announce_gap = p.number("announce_gap");
+    o.retransmission = retransmission(trial, p, dist::RetransmissionPolicy::replicated_default());
+    o.execution = execution(p);
     o.consistency_rounds = static_cast<int>(p.integer("consistency_rounds"));
     o.digest_interval = p.number("digest_interval");
     o.change = trial.change;
-    return planning_summary(dist::run_replicated(problem, o, simulator(trial, p), dist::typed_trace(trial.trace)));
+    return planning_summary(problem, dist::run_replicated(problem, o, simulator(trial, p), dist::typed_trace(trial.trace)), trial);
   }
 
  private:
@@ -468,8 +493,9 @@ const MethodRegistry& builtin_methods() {
   static const MethodRegistry registry = [] {
     MethodRegistry r;
     r.add(std::make_unique<AsymtreDMethod>());
-    r.add(std::make_unique<CentralMethod>());
+    r.add(std::make_unique<CentralMethod>(false));
     r.add(std::make_unique<ReplicatedMethod>());
+    r.add(std::make_unique<CentralMethod>(true));
     r.add(std::make_unique<ExactMethod>());
     r.add(std::make_unique<SearchMethod>());
     return r;

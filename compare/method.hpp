@@ -24,7 +24,9 @@
 #include "asymtre/core/solution.hpp"
 #include "asymtre/core/validator.hpp"
 #include "asymtre/distributed/central_protocol.hpp"
+#include "asymtre/distributed/faults.hpp"
 #include "asymtre/distributed/network.hpp"
+#include "asymtre/distributed/retransmission.hpp"
 #include "asymtre/distributed/trace.hpp"
 
 namespace asymtre::compare {
@@ -34,10 +36,16 @@ struct Trial {
   std::uint64_t seed = 1;                        // master seed; every stream derives from it
   distributed::NetworkOptions network;           // medium, loss, jitter, robot outages
   std::optional<distributed::TeamChange> change; // a team change during the run (maintenance)
+  distributed::FaultSchedule faults;             // faults beyond the network's uniform loss
   // The caller's budget (default: never), honoured by search and exact; simulated methods stop
   // on their own declared budgets (budget_ms, max_events, max_in_flight) instead.
   centralized::TerminationCondition termination;
   distributed::TraceEventHook trace;             // every message event, typed (simulated methods)
+  // The reliability budget every protocol gets alike (capabilities, plans, requests); nullopt:
+  // each method's historical default (central 20 x 50 ms acknowledged, replicated one
+  // unacknowledged broadcast). A method's retransmit_* / acknowledged params override it; the
+  // policy used is printed in stats.retransmission.
+  std::optional<distributed::RetransmissionPolicy> retransmission;
 };
 
 enum class Status {
@@ -72,6 +80,15 @@ struct Summary {
   bool stopped_by_budget = false;     // set by the method
   std::string reason;                 // why it stopped / what happened, one line
   std::vector<core::RobotIdx> believed_solved, mismatched;  // from the robots' beliefs
+  // Simulated methods: core's judgement on the true team at the end of the run (sensors that
+  // failed are gone, a robot that left is out), which run_method then uses instead of judging
+  // `solution` on the problem as it was at the start.
+  std::optional<core::Evaluation> evaluation;
+  // Robots alive at the end (simulated methods; empty = all), and those still waiting: alive,
+  // neither believing they are solved nor having reported failure (the "nothing lost" invariant).
+  std::vector<char> alive;
+  std::vector<core::RobotIdx> waiting;
+  std::uint64_t open_holds = 0;  // capacity held for a requester at the end (ASyMTRe-D)
   Figures figures;
   nlohmann::json details = nlohmann::json::object();  // the method's own extra figures
 };
@@ -112,13 +129,17 @@ struct Result {
   Summary summary;
   core::Evaluation evaluation;
   nlohmann::json params;  // the validated parameters, defaults filled in
+  // "Nothing lost" (paper/MODEL.md "Invariants"), checked after every simulated run; each entry
+  // says what broke. A trial with any is reported loudly with its seed and fault schedule.
+  std::vector<std::string> invariant_violations;
   int belief_mismatch() const { return static_cast<int>(summary.mismatched.size()); }
   // {method, seed, status, reason, valid, success, solved, quality, belief_mismatch, mismatched,
   //  stats: {figures..., details...}, params}
   nlohmann::json to_json(const core::Problem& problem) const;
 };
 
-// Validates `params` (throws core::InputError naming the key), solves, judges with core.
+// Validates `params` (throws core::InputError naming the key), solves, judges with core, and
+// checks the invariants of a simulated run (Result::invariant_violations).
 Result run_method(const Method& method, const core::Problem& problem, const nlohmann::json& params, const Trial& trial);
 
 }  // namespace asymtre::compare

@@ -11,6 +11,7 @@ asymtre_library(distributed
     knowledge_base.cpp
     network.cpp
     replicated_protocol.cpp
+    retransmission.cpp
     robot_knowledge.cpp
     simulator.cpp
     faults.cpp

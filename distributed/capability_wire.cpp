@@ -101,6 +101,12 @@ void put(Bytes& out, const CapabilityRequest& m) {
   for (RobotId r : m.robots) put_robot(out, r);
 }
 
+void put(Bytes& out, const Heartbeat& m) {
+  put_varint(out, m.term);
+  put_varint(out, m.plan);
+  put_varint(out, m.base ? 1 : 0);
+}
+
 Capability get_capability(Reader& in) {
   Capability m;
   m.robot = in.robot("robot");
@@ -200,6 +206,7 @@ Kind kind_of(const Message& message) {
         else if constexpr (std::is_same_v<T, SolutionAck>) return Kind::SolutionAck;
         else if constexpr (std::is_same_v<T, Digest>) return Kind::Digest;
         else if constexpr (std::is_same_v<T, CapabilityRequest>) return Kind::CapabilityRequest;
+        else if constexpr (std::is_same_v<T, Heartbeat>) return Kind::Heartbeat;
         else static_assert(kAlwaysFalse<T>, "message kind without a number");
       },
       message);
@@ -213,6 +220,7 @@ std::string_view kind_name(Kind kind) {
     case Kind::SolutionAck: return "SolutionAck";
     case Kind::Digest: return "Digest";
     case Kind::CapabilityRequest: return "CapabilityRequest";
+    case Kind::Heartbeat: return "Heartbeat";
   }
   return "unknown";
 }
@@ -245,6 +253,17 @@ DecodeResult decode(std::span<const std::uint8_t> bytes) {
     case Kind::SolutionAck: message = SolutionAck{in.u32("plan")}; break;
     case Kind::Digest: message = get_digest(in); break;
     case Kind::CapabilityRequest: message = get_request(in); break;
+    case Kind::Heartbeat: {
+      Heartbeat m;
+      m.term = in.u32("term");
+      m.plan = in.u32("plan");
+      const std::size_t at = in.pos();
+      const auto flags = in.varint("flags", kMaxU32);
+      if (!in.failed() && flags > 1) in.fail(at, "flags " + std::to_string(flags) + " has unknown bits");
+      m.base = flags == 1;
+      message = m;
+      break;
+    }
     default: {
       char buf[64];
       std::snprintf(buf, sizeof buf, "unknown capability message kind 0x%02x", static_cast<unsigned>(bytes[1]));

@@ -15,6 +15,7 @@
 //   SolutionAck       plan
 //   Digest            entry count, entry x (robot, epoch), hash (8 bytes little-endian)
 //   CapabilityRequest robot count, robots...
+//   Heartbeat         term, plan, flags (bit 0: sent by a base station)
 // A capability carries what the search needs of a robot: its sensors, the schemas
 // pre-programmed on it and its per-robot cost/probability overrides (schema definitions are
 // the shared catalogue every robot is programmed with). The simple case's type-I robot: 13 bytes.
@@ -40,8 +41,9 @@ enum class Kind : std::uint8_t {
   SolutionAck = 0x13,
   Digest = 0x14,
   CapabilityRequest = 0x15,
+  Heartbeat = 0x16,
 };
-inline constexpr std::size_t kKinds = 6;
+inline constexpr std::size_t kKinds = 7;
 inline constexpr std::size_t kind_index(Kind k) { return static_cast<std::size_t>(k) - 0x10; }
 
 inline constexpr std::size_t kMaxList = 1024;     // sensors, schemas, overrides, digest entries
@@ -113,7 +115,18 @@ struct CapabilityRequest {
   friend bool operator==(const CapabilityRequest&, const CapabilityRequest&) = default;
 };
 
-using Message = std::variant<Capability, CapabilityAck, SolutionPlan, SolutionAck, Digest, CapabilityRequest>;
+// Liveness during execution (issue 10): robots tell their base (central) or everyone
+// (replicated) that they are alive and which plan they run; a base station broadcasts its own,
+// with the election term it was elected in (0: the deployed base; a fallback base claims the
+// role with term + 1, and the lowest id wins a term).
+struct Heartbeat {
+  std::uint32_t term = 0;
+  std::uint32_t plan = 0;   // plan number the sender holds (0: none)
+  bool base = false;        // the sender acts as the base station
+  friend bool operator==(const Heartbeat&, const Heartbeat&) = default;
+};
+
+using Message = std::variant<Capability, CapabilityAck, SolutionPlan, SolutionAck, Digest, CapabilityRequest, Heartbeat>;
 
 Kind kind_of(const Message& message);
 std::string_view kind_name(Kind kind);

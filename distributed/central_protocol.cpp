@@ -32,6 +32,15 @@ std::string check_seconds(const char* field, double v, bool allow_zero) {
 
 }  // namespace
 
+const char* to_string(NodeOutcome outcome) {
+  switch (outcome) {
+    case NodeOutcome::kSolved: return "solved";
+    case NodeOutcome::kFailed: return "failed";
+    case NodeOutcome::kWaiting: return "waiting";
+  }
+  return "unknown";
+}
+
 const char* to_string(TeamChangeKind kind) {
   switch (kind) {
     case TeamChangeKind::Join: return "join";
@@ -134,6 +143,15 @@ nlohmann::json PlanningResult::stats() const {
   j["belief_mismatch"] = mismatched.size();
   j["mismatched"] = mismatched;
   j["without_plan"] = without_plan;
+  j["failed_explicitly"] = failed_explicitly;
+  j["failure_reasons"] = failure_reasons;
+  j["waiting"] = waiting;
+  j["retransmission"] = retransmission.to_json();
+  j["execution"] = {{"enabled", execution.enabled}, {"period", execution.period},
+                    {"detection_timeout", execution.detection_timeout}, {"duration", execution.duration}};
+  j["detections"] = detections;
+  j["elections"] = elections;
+  j["replans_on_detection"] = replans_on_detection;
   j["agreement"] = agreement;
   j["distinct_solutions"] = distinct_solutions;
   j["disagreeing_robots"] = disagreeing_robots;
@@ -155,11 +173,11 @@ std::string CentralOptions::validate(int team_size) const {
   if (!station_node && (base < 0 || base >= team_size))
     return "base: " + std::to_string(base) + " is not a robot of the team (0.." + std::to_string(team_size - 1) + ")";
   for (auto e : {check_seconds("seconds_per_operation", seconds_per_operation, true),
-                 check_seconds("collect_window", collect_window, true),
-                 check_seconds("retransmit_timeout", retransmit_timeout, false),
-                 check_seconds("ack_timeout", ack_timeout, false)})
+                 check_seconds("collect_window", collect_window, true)})
     if (!e.empty()) return e;
-  if (max_retransmits < 0) return "max_retransmits: " + std::to_string(max_retransmits) + " must be >= 0";
+  if (auto e = retransmission.validate("retransmission"); !e.empty()) return e;
+  if (auto e = execution.validate(); !e.empty()) return e;
+  if (fallback && !execution.enabled) return "fallback: needs the execution phase (execution.enabled) to detect a silent base";
   if (auto e = search.validate(); !e.empty()) return "search: " + e;
   return "";
 }
@@ -241,6 +259,53 @@ capwire::Capability changed_capability(const capwire::Capability& c, const TeamC
   return out;
 }
 
+RobotId relies_on(const core::TeamSolution& plan, RobotId self, const std::set<RobotId>& silent) {
+  if (silent.empty()) return kBroadcast;
+  std::vector<char> seen(plan.robots.size(), 0);
+  std::vector<RobotId> todo{self};
+  while (!todo.empty()) {
+    const RobotId r = todo.back();
+    todo.pop_back();
+    if (r < 0 || static_cast<std::size_t>(r) >= plan.robots.size() || seen[static_cast<std::size_t>(r)]) continue;
+    seen[static_cast<std::size_t>(r)] = 1;
+    if (const auto& a = plan.robots[static_cast<std::size_t>(r)])
+      for (const auto& rc : a->receive) {
+        if (silent.count(rc.from)) return rc.from;
+        todo.push_back(rc.from);
+      }
+  }
+  return kBroadcast;
+}
+
+KnowledgeBase without(const KnowledgeBase& kb, const std::set<RobotId>& silent) {
+  if (silent.empty()) return kb;
+  KnowledgeBase out;
+  for (const auto& [robot, c] : kb.entries())
+    if (!silent.count(robot)) out.update(c);
+  return out;
+}
+
+void outcomes(PlanningResult& result, const std::vector<PlanningAgent*>& robots, const Simulator& sim,
+              const std::optional<TeamChange>& change) {
+  for (std::size_t r = 0; r < robots.size(); ++r) {
+    const auto id = static_cast<RobotId>(r);
+    if (!sim.alive(id) || (change && change->kind == TeamChangeKind::Leave && change->robot == id)) continue;
+    switch (robots[r]->outcome()) {
+      case NodeOutcome::kSolved: break;
+      case NodeOutcome::kFailed:
+        result.failed_explicitly.push_back(id);
+        result.failure_reasons.push_back(robots[r]->failure_reason());
+        break;
+      case NodeOutcome::kWaiting: break;  // reported through Belief::waiting (finish())
+    }
+  }
+  for (const auto& n : result.nodes) {
+    result.detections += n.detections;
+    result.elections += n.elections;
+    result.replans_on_detection += n.replans_on_detection;
+  }
+}
+
 int roster_size(int n, const std::optional<TeamChange>& change) {
   return n - (change && change->kind == TeamChangeKind::Join ? 1 : 0);
 }
@@ -253,6 +318,7 @@ Belief restrict_to(const std::map<RobotId, int>& sub, const Belief& b) {
     return it == sub.end() ? core::kNoRobot : it->second;
   };
   Belief out;
+  out.waiting = b.waiting;
   if (b.own) {
     out.own = b.own;
     for (auto& rc : out.own->receive) rc.from = map(rc.from);
@@ -287,6 +353,7 @@ void finish(PlanningResult& result, const core::Problem& problem, const std::opt
       result.solution = lift(after, a.solution, n);
       for (auto& r : a.believed_solved) r = after.robots[static_cast<std::size_t>(r)];
       for (auto& r : a.mismatched) r = after.robots[static_cast<std::size_t>(r)];
+      for (auto& r : a.waiting) r = after.robots[static_cast<std::size_t>(r)];
     } else {
       result.solution = core::TeamSolution::all_failed(n);
       a.evaluation = core::evaluate(problem, result.solution);
@@ -294,6 +361,7 @@ void finish(PlanningResult& result, const core::Problem& problem, const std::opt
   }
   result.evaluation = a.evaluation;
   result.believed_solved = a.believed_solved;
+  result.waiting = a.waiting;
   result.mismatched = a.mismatched;
   const bool leaver_known = change && change->kind == TeamChangeKind::Leave;
   for (int r = 0; r < n; ++r) {
@@ -317,138 +385,266 @@ void finish(PlanningResult& result, const core::Problem& problem, const std::opt
 
 namespace {
 
-// A robot that is not the base station. Knows its own capability, the base's id and the
-// protocol options; learns its plan from the base.
-class CentralRobot final : public PlanningAgent {
+// One node of the central protocol: a robot, the base station, or both in turn (central-fallback
+// elects a robot to the role). Knows its own capability (robots), the base it was deployed with,
+// the library, C_max, the roster size and the protocol options; learns the rest from messages.
+class CentralNode final : public PlanningAgent {
  public:
-  CentralRobot(const RobotKnowledge& knowledge, const CentralOptions& options, RobotId base, Time change_at, NodeStats& stats)
-      : options_(options), self_(knowledge.self), base_(base), change_at_(change_at), stats_(stats),
-        cap_(own_capability(knowledge)), team_size_(knowledge.team_size) {}
+  CentralNode(const RobotKnowledge& knowledge, bool is_robot, RobotId base, const CentralOptions& options, int roster,
+              Time change_at, NodeStats& stats)
+      : options_(options), self_(knowledge.self), deployed_base_(base), roster_(roster), team_size_(knowledge.team_size),
+        c_max_(knowledge.c_max), change_at_(change_at), stats_(stats), library_(knowledge.library),
+        beat_(options.execution, [this](RobotId) { heartbeat(); }),
+        monitor_(options.execution, [this](RobotId r) { silent(r); }) {
+    if (is_robot) cap_ = own_capability(knowledge);
+  }
 
   void start(Runtime& rt) override {
     rt_ = &rt;
-    announce();
+    base_ = deployed_base_;
+    term_ = 0;
+    suspected_.clear();
+    base_silent_ = false;
+    attach();
+    if (is_base()) begin_base(roster_);
+    else announce();
   }
-  void on_revive(Runtime& rt) override { start(rt); }  // resumes with its memory (plan kept)
+  // A revived base has lost its knowledge and collects again; a revived robot keeps its plan and
+  // its base, and re-announces.
+  void on_revive(Runtime& rt) override {
+    rt_ = &rt;
+    suspected_.clear();
+    base_silent_ = false;
+    attach();
+    if (is_base()) begin_base(roster_);
+    else announce();
+  }
 
   void on_message(RobotId from, std::span<const std::uint8_t> bytes) override {
     const std::optional<capwire::Message> msg = receive_capability(bytes, stats_);
     if (!msg) return;
-    if (const auto* ack = std::get_if<capwire::CapabilityAck>(&*msg)) {
-      if (ack->robot == self_ && ack->epoch == cap_.epoch) acked_ = true;
-    } else if (const auto* plan = std::get_if<capwire::SolutionPlan>(&*msg)) {
-      if (from != base_) return;
-      if (!held_ || plan->plan > held_plan_) {
-        held_ = cap_.departed ? std::nullopt : std::optional(from_plan(*plan, team_size_));
-        held_plan_ = plan->plan;
-        stats_.plan_at = to_seconds(rt_->now());
+    heard(from);
+    if (const auto* c = std::get_if<capwire::Capability>(&*msg)) {
+      // Only a robot speaks for itself here (no forwarding in this protocol).
+      if (!is_base() || c->robot != from) return;
+      const bool changed = kb_.update(*c);
+      if (options_.retransmission.acknowledged) {
+        send(from, capwire::CapabilityAck{c->robot, c->epoch});
+        rt_->mark(Moment::kFirstReply);  // the base's first answer to a robot
       }
-      planning::send_counted(*rt_, base_, capwire::SolutionAck{plan->plan}, stats_, change_at_);
+      if (!changed) return;
+      if (plans_started_ > 0 || ready()) plan();
+    } else if (const auto* ack = std::get_if<capwire::CapabilityAck>(&*msg)) {
+      if (from == base_ && cap_ && ack->robot == self_ && ack->epoch == cap_->epoch) cap_acked_ = true;
+    } else if (const auto* plan = std::get_if<capwire::SolutionPlan>(&*msg)) {
+      if (is_base() || from != base_) return;
+      if (!held_ || from != plan_base_ || plan->plan > held_plan_) {
+        held_plan_ = plan->plan;
+        plan_base_ = from;
+        hold(from_plan(*plan, team_size_));
+      }
+      if (options_.retransmission.acknowledged) send(base_, capwire::SolutionAck{plan->plan});
+    } else if (const auto* ack2 = std::get_if<capwire::SolutionAck>(&*msg)) {
+      if (is_base() && ack2->plan == plan_no_) acked_.insert(from);
+    } else if (const auto* hb = std::get_if<capwire::Heartbeat>(&*msg)) {
+      if (hb->base && from != base_ && options_.fallback) claim_heard(from, hb->term);
     }
   }
 
-  // The robot itself changes (its sensor fails, it leaves): it re-announces.
+  void on_sensor_failure(int sensor) override {
+    if (!rt_ || !cap_) return;
+    change(TeamChange{TeamChangeKind::SensorLoss, self_, sensor, to_seconds(rt_->now())});
+  }
+
+  // The robot itself changes (its sensor fails, it leaves): it re-announces (the base robot
+  // knows at once and re-plans).
   void change(const TeamChange& c) override {
-    if (!rt_) return;
-    cap_ = planning::changed_capability(cap_, c);
-    if (cap_.departed) held_.reset();
-    announce();
+    if (!rt_ || !cap_) return;
+    cap_ = planning::changed_capability(*cap_, c);
+    if (cap_->departed) held_.reset();
+    if (is_base()) {
+      if (kb_.update(*cap_)) plan();
+    } else {
+      announce();
+    }
   }
 
   std::optional<Belief> belief() const override {
-    if (!held_ || cap_.departed) return std::nullopt;
-    return planning::belief_from_plan(*held_, self_);
+    if (!cap_ || cap_->departed) return std::nullopt;
+    if (!held_) {
+      if (!failure_.empty()) return std::nullopt;  // an explicit failure: believes nothing
+      Belief w;
+      w.waiting = true;
+      return w;
+    }
+    Belief b = planning::belief_from_plan(*held_, self_);
+    if (planning::relies_on(*held_, self_, suspected_) != kBroadcast) b.own.reset();
+    return b;
   }
   const std::optional<core::TeamSolution>& held() const override { return held_; }
 
+  NodeOutcome outcome() const override {
+    if (const auto b = belief(); b && b->own) return NodeOutcome::kSolved;
+    if (held_ || !failure_.empty() || !cap_ || cap_->departed) return NodeOutcome::kFailed;
+    return NodeOutcome::kWaiting;
+  }
+  std::string failure_reason() const override {
+    if (held_) {
+      const RobotId dead = planning::relies_on(*held_, self_, suspected_);
+      if (dead != kBroadcast) return "relies on robot " + std::to_string(dead) + ", which fell silent";
+      if (!belief() || !belief()->own) return "the plan leaves it unsolved";
+      return "";
+    }
+    return failure_;
+  }
+
+  void on_stop() override { stats_.retransmissions = cap_tx_.retransmissions() + plan_tx_.retransmissions(); }
+
  private:
+  bool is_base() const { return base_ == self_; }
+  bool executing() const { return options_.execution.enabled && rt_->now() < options_.execution.end(); }
+
+  void send(RobotId to, const capwire::Message& m) { planning::send_counted(*rt_, to, m, stats_, change_at_); }
+
+  void attach() {
+    beat_.attach(*rt_);
+    monitor_.attach(*rt_);
+    if (!options_.execution.enabled) return;
+    beat_.add(kBroadcast);
+    if (!is_base()) monitor_.expect(base_);
+    const Time end = options_.execution.end();
+    if (rt_->now() < end)
+      rt_->schedule(end - rt_->now(), [this] {
+        if (!is_base() && !held_ && failure_.empty()) failure_ = "no plan from the base station by the end of the mission";
+      });
+  }
+
+  void heartbeat() {
+    send(kBroadcast, capwire::Heartbeat{term_, is_base() ? plan_no_ : held_plan_, is_base()});
+  }
+
+  // Any message is a sign of life.
+  void heard(RobotId from) {
+    if (!options_.execution.enabled || !executing()) return;
+    if (!monitor_.heard(from)) monitor_.expect(from);
+    if (suspected_.erase(from) == 0) return;
+    if (from == base_ && base_silent_) {
+      // The base is back (revived, or a partition healed): tell it who we are again.
+      base_silent_ = false;
+      rt_->cancel(election_);
+      announce();
+      return;
+    }
+    membership_changed();
+  }
+
+  void silent(RobotId r) {
+    ++stats_.detections;
+    suspected_.insert(r);
+    if (r == base_ && !is_base()) {
+      base_silent_ = true;
+      if (!options_.fallback) {
+        if (!held_ && failure_.empty()) failure_ = "the base station fell silent before sending a plan";
+        return;
+      }
+      // Lowest live id first: wait one period per lower id not known to be dead.
+      int rank = 0;
+      for (RobotId i = 0; i < self_ && i < roster_; ++i)
+        if (i != base_ && !suspected_.count(i)) ++rank;
+      const std::uint32_t term = term_;
+      rt_->cancel(election_);
+      election_ = rt_->schedule(seconds(options_.execution.period * rank), [this, term] {
+        if (term_ == term && base_silent_) claim();
+      });
+      return;
+    }
+    membership_changed();
+  }
+
+  // A node fell silent or came back: the base plans without (with) it.
+  void membership_changed() {
+    if (!is_base() || plans_started_ == 0) return;
+    ++stats_.replans_on_detection;
+    plan();
+  }
+
+  // central-fallback: this robot takes the base role for term + 1.
+  void claim() {
+    ++term_;
+    ++stats_.elections;
+    base_ = self_;
+    base_silent_ = false;
+    cap_tx_.stop();
+    plan_no_ = std::max(plan_no_, held_plan_);
+    int expected = 0;
+    for (RobotId i = 0; i < roster_; ++i)
+      if (!suspected_.count(i)) ++expected;
+    begin_base(expected);
+    heartbeat();  // the claim
+  }
+
+  void claim_heard(RobotId from, std::uint32_t term) {
+    if (term < term_ || (term == term_ && from > base_)) return;
+    const bool was_base = is_base();
+    base_ = from;
+    term_ = term;
+    base_silent_ = false;
+    suspected_.erase(from);
+    rt_->cancel(election_);
+    if (was_base) {
+      plan_tx_.stop();
+      rt_->cancel(collect_);
+    }
+    if (executing()) monitor_.expect(from);
+    announce();
+  }
+
+  // --- robot side ---
   void announce() {
-    acked_ = false;
-    retries_ = 0;
-    rt_->cancel(timer_);
-    send_capability();
-  }
-  void send_capability() {
-    planning::send_counted(*rt_, base_, cap_, stats_, change_at_);
-    timer_ = rt_->schedule(seconds(options_.retransmit_timeout), [this] {
-      if (acked_ || retries_ >= options_.max_retransmits) return;
-      ++retries_;
-      ++stats_.retransmissions;
-      send_capability();
-    });
+    if (!cap_) return;
+    cap_acked_ = false;
+    const bool first = !announced_;
+    announced_ = true;
+    cap_tx_.start(
+        *rt_, options_.retransmission, [this](int) { send(base_, *cap_); }, [this] { return cap_acked_; });
+    if (first) rt_->mark(Moment::kFirstReply);
   }
 
-  const CentralOptions& options_;
-  RobotId self_, base_;
-  Time change_at_;
-  NodeStats& stats_;
-  capwire::Capability cap_;
-  int team_size_;
-  Runtime* rt_ = nullptr;
-  std::optional<core::TeamSolution> held_;
-  std::uint32_t held_plan_ = 0;
-  bool acked_ = false;
-  int retries_ = 0;
-  TimerId timer_ = kNoTimer;
-};
-
-// The base station: a robot of the team (it knows its own capability) or a station node with
-// none. Knows the library, C_max and the roster size it was deployed with.
-class CentralBase final : public PlanningAgent {
- public:
-  CentralBase(const RobotKnowledge& knowledge, bool is_robot, const CentralOptions& options, int roster, Time change_at,
-              NodeStats& stats)
-      : options_(options), self_(knowledge.self), is_robot_(is_robot), roster_(roster), team_size_(knowledge.team_size),
-        c_max_(knowledge.c_max), change_at_(change_at), stats_(stats), library_(knowledge.library) {
-    if (is_robot_) own_ = own_capability(knowledge);
+  void hold(std::optional<core::TeamSolution> plan) {
+    const bool first = !held_;
+    held_ = cap_ && cap_->departed ? std::nullopt : std::move(plan);
+    stats_.plan_at = to_seconds(rt_->now());
+    failure_.clear();
+    if (first && held_) {
+      rt_->mark(Moment::kConfirmed);
+      rt_->mark(Moment::kExecuting);
+    }
   }
 
-  void start(Runtime& rt) override {
-    rt_ = &rt;
-    if (own_) kb_.update(*own_);
-    rt_->schedule(seconds(options_.collect_window), [this] {
-      if (plans_started_ == 0) plan();
-    });
-    if (static_cast<int>(kb_.present()) >= roster_) plan();
-  }
-  // A revived base has lost its knowledge: it collects again (robots resend only on change).
-  void on_revive(Runtime& rt) override {
+  // --- base side ---
+  void begin_base(int expected) {
     kb_ = {};
     plans_started_ = 0;
     computing_ = false;
-    start(rt);
+    dirty_ = false;
+    acked_.clear();
+    expected_ = expected;
+    if (cap_) kb_.update(*cap_);
+    rt_->cancel(collect_);
+    collect_ = rt_->schedule(seconds(options_.collect_window), [this] {
+      if (plans_started_ == 0) plan();
+    });
+    if (ready()) plan();
   }
 
-  void on_message(RobotId from, std::span<const std::uint8_t> bytes) override {
-    const std::optional<capwire::Message> msg = receive_capability(bytes, stats_);
-    if (!msg) return;
-    if (const auto* c = std::get_if<capwire::Capability>(&*msg)) {
-      // Only a robot speaks for itself here (no forwarding in this protocol).
-      if (c->robot != from) return;
-      const bool changed = kb_.update(*c);
-      planning::send_counted(*rt_, from, capwire::CapabilityAck{c->robot, c->epoch}, stats_, change_at_);
-      if (!changed) return;
-      if (plans_started_ > 0 || static_cast<int>(kb_.present()) >= roster_) plan();
-    } else if (const auto* ack = std::get_if<capwire::SolutionAck>(&*msg)) {
-      if (ack->plan == plan_no_) acked_.insert(from);
-    }
+  int known_present() const {
+    int n = 0;
+    for (const auto& [robot, c] : kb_.entries())
+      if (!c.departed && !suspected_.count(robot)) ++n;
+    return n;
   }
+  bool ready() const { return known_present() >= expected_; }
 
-  // The base robot itself changes: it knows at once and re-plans.
-  void change(const TeamChange& c) override {
-    if (!rt_ || !own_) return;
-    own_ = planning::changed_capability(*own_, c);
-    if (own_->departed) held_.reset();
-    if (kb_.update(*own_)) plan();
-  }
-
-  std::optional<Belief> belief() const override {
-    if (!is_robot_ || !held_ || (own_ && own_->departed)) return std::nullopt;
-    return planning::belief_from_plan(*held_, self_);
-  }
-  const std::optional<core::TeamSolution>& held() const override { return held_; }
-
- private:
   void plan() {
     ++plans_started_;
     if (computing_) {
@@ -457,70 +653,84 @@ class CentralBase final : public PlanningAgent {
     }
     computing_ = true;
     dirty_ = false;
-    const PlanOutcome out = plan_from_knowledge(library_, kb_, team_size_, c_max_, options_.search);
+    const PlanOutcome out =
+        plan_from_knowledge(library_, planning::without(kb_, suspected_), team_size_, c_max_, options_.search);
     const Time delay = planning::charge(stats_, out, rt_->now(), change_at_, options_.seconds_per_operation);
-    rt_->schedule(delay, [this, sol = out.solution] { publish(sol); });
-  }
-
-  void publish(const core::TeamSolution& solution) {
-    computing_ = false;
-    ++plan_no_;
-    plan_ = to_plan(solution, plan_no_);
-    if (is_robot_ && !(own_ && own_->departed)) {
-      held_ = solution;
-      stats_.plan_at = to_seconds(rt_->now());
-    }
-    acked_.clear();
-    retries_ = 0;
-    rt_->cancel(ack_timer_);
-    broadcast_plan();
-    if (dirty_) plan();
-  }
-
-  void broadcast_plan() {
-    planning::send_counted(*rt_, kBroadcast, plan_, stats_, change_at_);
-    ack_timer_ = rt_->schedule(seconds(options_.ack_timeout), [this] {
-      bool missing = false;
-      for (const auto& [robot, c] : kb_.entries())
-        if (robot != self_ && !c.departed && !acked_.count(robot)) missing = true;
-      if (!missing || retries_ >= options_.max_retransmits) return;
-      ++retries_;
-      ++stats_.retransmissions;
-      broadcast_plan();
+    const std::uint32_t term = term_;
+    rt_->schedule(delay, [this, term, sol = out.solution] {
+      computing_ = false;
+      if (is_base() && term == term_) publish(sol);
     });
   }
 
+  void publish(const core::TeamSolution& solution) {
+    ++plan_no_;
+    plan_ = to_plan(solution, plan_no_);
+    if (cap_) {
+      held_plan_ = plan_no_;
+      plan_base_ = self_;
+      hold(solution);
+    } else {
+      // A station node's moments: its plan is out, the team executes.
+      rt_->mark(Moment::kConfirmed);
+      rt_->mark(Moment::kExecuting);
+    }
+    acked_.clear();
+    plan_tx_.start(
+        *rt_, options_.retransmission, [this](int) { send(kBroadcast, plan_); },
+        [this] {
+          for (const auto& [robot, c] : kb_.entries())
+            if (robot != self_ && !c.departed && !suspected_.count(robot) && !acked_.count(robot)) return false;
+          return true;
+        });
+    if (dirty_) plan();
+  }
+
   const CentralOptions& options_;
-  RobotId self_;
-  bool is_robot_;
+  RobotId self_, deployed_base_;
   int roster_, team_size_;
   double c_max_;
   Time change_at_;
   NodeStats& stats_;
   core::Scenario library_;
-  std::optional<capwire::Capability> own_;
+  std::optional<capwire::Capability> cap_;  // nullopt: a station node
   Runtime* rt_ = nullptr;
+  // Roles and liveness.
+  RobotId base_ = 0;
+  std::uint32_t term_ = 0;
+  std::set<RobotId> suspected_;
+  bool base_silent_ = false;
+  TimerId election_ = kNoTimer;
+  StreamSender beat_;
+  StreamMonitor monitor_;
+  // Robot side.
+  Retransmitter cap_tx_;
+  bool cap_acked_ = false, announced_ = false;
+  std::optional<core::TeamSolution> held_;
+  std::uint32_t held_plan_ = 0;
+  RobotId plan_base_ = kBroadcast;
+  std::string failure_;
+  // Base side.
   KnowledgeBase kb_;
-  int plans_started_ = 0;
+  int plans_started_ = 0, expected_ = 0;
   bool computing_ = false, dirty_ = false;
   std::uint32_t plan_no_ = 0;
   capwire::SolutionPlan plan_;
-  std::optional<core::TeamSolution> held_;
   std::set<RobotId> acked_;
-  int retries_ = 0;
-  TimerId ack_timer_ = kNoTimer;
+  Retransmitter plan_tx_;
+  TimerId collect_ = kNoTimer;
 };
 
 }  // namespace
 
 std::unique_ptr<PlanningAgent> make_central_robot(const RobotKnowledge& knowledge, const CentralOptions& options, RobotId base,
                                                   Time change_at, NodeStats& stats) {
-  return std::make_unique<CentralRobot>(knowledge, options, base, change_at, stats);
+  return std::make_unique<CentralNode>(knowledge, true, base, options, knowledge.team_size, change_at, stats);
 }
 
 std::unique_ptr<PlanningAgent> make_central_base(const RobotKnowledge& knowledge, bool is_robot, const CentralOptions& options,
                                                  int roster, Time change_at, NodeStats& stats) {
-  return std::make_unique<CentralBase>(knowledge, is_robot, options, roster, change_at, stats);
+  return std::make_unique<CentralNode>(knowledge, is_robot, knowledge.self, options, roster, change_at, stats);
 }
 
 PlanningResult run_central(const core::Problem& problem, const CentralOptions& options, const SimulatorOptions& sim_options,
@@ -539,6 +749,7 @@ PlanningResult run_central(const core::Problem& problem, const CentralOptions& o
   SimulatorOptions so = sim_options;
   if (options.change && options.change->kind == TeamChangeKind::Join)
     so.network.outages.push_back({options.change->robot, 0, change_at});
+  so.base = base_id;
   Simulator sim(so);
   if (trace) sim.set_trace(trace);
   // Each node is built from what its robot knows (deployment), nothing else.
@@ -569,10 +780,13 @@ PlanningResult run_central(const core::Problem& problem, const CentralOptions& o
     if (sim.alive(r)) beliefs[static_cast<std::size_t>(r)] = agents[static_cast<std::size_t>(r)]->belief();
   }
   PlanningResult result;
-  result.method = "central";
+  result.method = options.fallback ? "central-fallback" : "central";
   result.seed = sim_options.seed;
   result.nodes = stats;
+  result.retransmission = options.retransmission;
+  result.execution = options.execution;
   planning::finish(result, problem, options.change, beliefs, holds, sim);
+  planning::outcomes(result, std::vector<PlanningAgent*>(agents.begin(), agents.begin() + n), sim, options.change);
   return result;
 }
 

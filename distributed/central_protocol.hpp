@@ -1,15 +1,30 @@
 // Table V row 2, "centralized ASyMTRe on one robot (base station)", as agents on the same
 // Runtime as ASyMTRe-D:
-//   1. every robot sends its capability (capability_wire.hpp) to the base station and resends
-//      it every `retransmit_timeout` until acknowledged (at most `max_retransmits` times);
+//   1. every robot sends its capability (capability_wire.hpp) to the base station under the
+//      retransmission policy (retransmission.hpp; default 20 resends 50 ms apart until
+//      acknowledged);
 //   2. the base plans when it knows every robot of the roster or `collect_window` after its
 //      start, whichever comes first: it poses the problem of what it knows and runs the anytime
 //      search (centralized/anytime_search.hpp) with `search`'s budget. The search takes virtual
 //      time: operations x `seconds_per_operation`; the real CPU time is recorded too;
-//   3. the base broadcasts the solution plan and rebroadcasts it every `ack_timeout` while a
-//      known robot has not acknowledged it (at most `max_retransmits` times);
-//   4. a capability that changes the base's knowledge later (a late robot, a team change)
-//      makes it re-plan and broadcast plan number + 1.
+//   3. the base broadcasts the solution plan under the same policy (resent while a known robot
+//      has not acknowledged it);
+//   4. a capability that changes the base's knowledge later (a late robot, a team change, a
+//      sensor failure: Agent::on_sensor_failure re-announces) makes it re-plan and broadcast
+//      plan number + 1.
+// Execution phase (`execution.enabled`, execution.hpp; issue 10): every node broadcasts a
+// Heartbeat every `execution.period` until the mission ends, and watches every node it has
+// heard from. A node silent for `execution.detection_timeout` is presumed dead: the base drops
+// it from what it plans with and re-plans (plan number + 1); a robot stops relying on it (a robot
+// whose plan makes it depend, directly or through a relay, on a silent robot reports an explicit
+// failure until a new plan comes). A node heard again is taken back. Base-station silence: with
+// `fallback` off, robots keep what does not depend on the base and a robot without a plan fails
+// explicitly ("left without a solution"); with `fallback` on ("central-fallback"), the robots
+// elect a new base — a robot claims the role after rank x period (rank = live lower ids it
+// knows of) by broadcasting a base Heartbeat with term + 1; a higher term, or the same term from
+// a lower id, wins — which collects the capabilities again and re-plans.
+// Moments (Runtime::mark): kFirstReply when a robot first sends its capability (the base: its
+// first acknowledgement), kConfirmed when it first holds a plan, kExecuting right after.
 // Every node is an actor (robot_knowledge.hpp): it starts from its own robot, the library and
 // the roster size, and learns the rest from messages. The team solution is assembled from what
 // each robot ends up believing (belief.hpp assemble_team()); robots that never received a plan
@@ -35,7 +50,9 @@
 #include "asymtre/core/validator.hpp"
 #include "asymtre/distributed/capability_wire.hpp"
 #include "asymtre/distributed/belief.hpp"
+#include "asymtre/distributed/execution.hpp"
 #include "asymtre/distributed/knowledge_base.hpp"
+#include "asymtre/distributed/retransmission.hpp"
 #include "asymtre/distributed/robot_knowledge.hpp"
 #include "asymtre/distributed/simulator.hpp"
 
@@ -84,6 +101,9 @@ struct NodeStats {
   std::uint64_t maintenance_messages = 0, maintenance_bytes = 0, maintenance_operations = 0;
   std::uint64_t maintenance_plans = 0;  // searches started at or after the change
   std::uint64_t consistency_messages = 0, consistency_bytes = 0;  // replicated: digests, requests, forwarded
+  std::uint64_t detections = 0;         // nodes it presumed dead (silent for the detection timeout)
+  std::uint64_t elections = 0;          // times it claimed the base-station role (central-fallback)
+  std::uint64_t replans_on_detection = 0;  // searches started because a node fell silent or came back
 };
 
 // Counts a received message and decodes it when it is a capability-protocol message: nullopt
@@ -101,8 +121,17 @@ struct PlanningResult {
   std::uint64_t operations = 0;         // summed over every node
   double cpu_seconds = 0.0;
   std::vector<int> believed_solved;     // robots whose held plan gives them a solution
+  std::vector<int> waiting;             // robots still waiting for a plan at the end (Belief::waiting)
   std::vector<int> mismatched;          // ... that are failed in the assembled solution
   std::vector<int> without_plan;        // robots (alive at the end) that hold no plan
+  // Robots alive at the end that report an explicit failure (their plan leaves them unsolved,
+  // they rely on a silent robot, or no plan can come), with the reason. (With the execution
+  // phase on, `waiting` stays empty: the mission end turns every wait into a failure.)
+  std::vector<int> failed_explicitly;
+  std::vector<std::string> failure_reasons;  // parallel to failed_explicitly
+  RetransmissionPolicy retransmission;  // the policy the run used
+  ExecutionOptions execution;
+  std::uint64_t detections = 0, elections = 0, replans_on_detection = 0;
   // Replicated: whether every alive robot computed the same team solution.
   bool agreement = true;
   int distinct_solutions = 1;
@@ -129,18 +158,27 @@ struct CentralOptions {
   // kDefaultOperationBudget (stops earlier when the incumbent is proven optimal).
   centralized::AnytimeSearch::Options search = default_search();
   double collect_window = 1.0;      // s: plan with what is known by then
-  double retransmit_timeout = 0.05; // s: resend an unacknowledged capability
-  double ack_timeout = 0.05;        // s: rebroadcast a plan not acknowledged by every known robot
-  int max_retransmits = 20;
+  // Capabilities and plans; off: no acknowledgements, 1 + count blind copies.
+  RetransmissionPolicy retransmission = RetransmissionPolicy::central_default();
+  ExecutionOptions execution;       // heartbeats, detection and the mission end (off by default)
+  bool fallback = false;            // elect a new base when the base falls silent
   std::optional<TeamChange> change;
 
   static centralized::AnytimeSearch::Options default_search();
   std::string validate(int team_size) const;  // empty when valid, else "field: problem"
 };
 
+// What a robot reports about itself at the end (issue 10: none left waiting).
+enum class NodeOutcome { kSolved, kFailed, kWaiting };
+const char* to_string(NodeOutcome outcome);
+
 // A node of the central or replicated protocol as the runner sees it after a run.
 class PlanningAgent : public Agent {
  public:
+  // Solved: its belief gives it a solution; failed: it says so (failure_reason()); waiting:
+  // it still expects a plan.
+  virtual NodeOutcome outcome() const = 0;
+  virtual std::string failure_reason() const = 0;
   // The robot's final report (nullopt: holds no plan, departed, or is a station node).
   virtual std::optional<Belief> belief() const = 0;
   // The team plan it holds (team indices), if any.

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <optional>
+#include <set>
 #include <vector>
 
 #include "asymtre/distributed/belief.hpp"
@@ -25,6 +26,16 @@ Belief belief_from_plan(const core::TeamSolution& plan, RobotId self);
 
 // The capability after a change the robot itself experiences (its sensor fails, it leaves).
 capwire::Capability changed_capability(const capwire::Capability& c, const TeamChange& change);
+
+// The first robot of `silent` that `self` depends on in `plan`, directly or through a relay
+// (kBroadcast: none).
+RobotId relies_on(const core::TeamSolution& plan, RobotId self, const std::set<RobotId>& silent);
+// `kb` without the capabilities of `silent` robots (what a node plans with after a detection).
+KnowledgeBase without(const KnowledgeBase& kb, const std::set<RobotId>& silent);
+// Fills the result's explicit failures, waiting robots and liveness totals from the robots'
+// own reports (alive robots still in the team only).
+void outcomes(PlanningResult& result, const std::vector<PlanningAgent*>& robots, const Simulator& sim,
+              const std::optional<TeamChange>& change);
 
 // The deploy-time roster size (a robot that joins later is not on it).
 int roster_size(int n, const std::optional<TeamChange>& change);

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <set>
 #include <stdexcept>
 
 namespace asymtre::distributed {
@@ -17,9 +18,10 @@ std::string ReplicatedOptions::validate() const {
                : std::string();
   };
   for (auto e : {bad("seconds_per_operation", seconds_per_operation, true), bad("collect_window", collect_window, true),
-                 bad("announce_gap", announce_gap, false), bad("digest_interval", digest_interval, false)})
+                 bad("digest_interval", digest_interval, false)})
     if (!e.empty()) return e;
-  if (announce_repeats < 1) return "announce_repeats: " + std::to_string(announce_repeats) + " must be >= 1";
+  if (auto e = retransmission.validate("retransmission"); !e.empty()) return e;
+  if (auto e = execution.validate(); !e.empty()) return e;
   if (consistency_rounds < 0) return "consistency_rounds: " + std::to_string(consistency_rounds) + " must be >= 0";
   if (auto e = search.validate(); !e.empty()) return "search: " + e;
   return "";
@@ -35,10 +37,12 @@ class ReplicatedRobot final : public PlanningAgent {
                   NodeStats& stats)
       : options_(options), self_(knowledge.self), roster_(roster), team_size_(knowledge.team_size), c_max_(knowledge.c_max),
         joins_late_(joins_late), change_at_(change_at), stats_(stats), library_(knowledge.library),
-        cap_(own_capability(knowledge)) {}
+        cap_(own_capability(knowledge)), beat_(options.execution, [this](RobotId) { heartbeat(); }),
+        monitor_(options.execution, [this](RobotId r) { silent(r); }) {}
 
   void start(Runtime& rt) override {
     rt_ = &rt;
+    attach();
     kb_.update(cap_);
     announce(cap_);
     if (joiner()) return;  // a joiner plans when the team answers
@@ -54,13 +58,16 @@ class ReplicatedRobot final : public PlanningAgent {
   void on_revive(Runtime& rt) override {
     if (!rt_) return start(rt);  // a late joiner's first start
     rt_ = &rt;  // keeps its knowledge and plan; re-announces itself
+    attach();
     announce(cap_);
   }
 
   void on_message(RobotId from, std::span<const std::uint8_t> bytes) override {
     const std::optional<capwire::Message> msg = receive_capability(bytes, stats_);
     if (!msg) return;
+    heard(from);
     if (const auto* c = std::get_if<capwire::Capability>(&*msg)) {
+      if (options_.retransmission.acknowledged && c->robot == from) send(from, capwire::CapabilityAck{c->robot, c->epoch}, false);
       const bool was_known = kb_.find(c->robot) != nullptr;
       if (!kb_.update(*c)) return;
       // A robot we never heard of announcing itself after we planned: a joiner. Tell it who we are.
@@ -72,8 +79,27 @@ class ReplicatedRobot final : public PlanningAgent {
     } else if (const auto* q = std::get_if<capwire::CapabilityRequest>(&*msg)) {
       for (RobotId who : q->robots)
         if (const auto* held = kb_.find(who)) send(from, *held, true);
+    } else if (const auto* ack = std::get_if<capwire::CapabilityAck>(&*msg)) {
+      if (ack->robot == self_ && ack->epoch == cap_.epoch) acks_.insert(from);
     }
   }
+
+  void on_sensor_failure(int sensor) override {
+    if (!rt_) return;
+    change(TeamChange{TeamChangeKind::SensorLoss, self_, sensor, to_seconds(rt_->now())});
+  }
+
+  NodeOutcome outcome() const override {
+    if (const auto b = belief(); b && b->own) return NodeOutcome::kSolved;
+    return held_ ? NodeOutcome::kFailed : NodeOutcome::kWaiting;
+  }
+  std::string failure_reason() const override {
+    if (!held_) return "";
+    const RobotId dead = planning::relies_on(*held_, self_, suspected_);
+    if (dead != kBroadcast) return "relies on robot " + std::to_string(dead) + ", which fell silent";
+    return outcome() == NodeOutcome::kFailed ? "the plan leaves it unsolved" : "";
+  }
+  void on_stop() override { stats_.retransmissions = tx_.retransmissions(); }
 
   // The robot itself changes (its sensor fails, it leaves): it re-announces and re-plans.
   void change(const TeamChange& c) override {
@@ -89,8 +115,15 @@ class ReplicatedRobot final : public PlanningAgent {
   }
 
   std::optional<Belief> belief() const override {
-    if (!held_ || cap_.departed) return std::nullopt;
-    return planning::belief_from_plan(*held_, self_);
+    if (cap_.departed) return std::nullopt;
+    if (!held_) {
+      Belief w;
+      w.waiting = true;  // it plans at the end of its collect window at the latest
+      return w;
+    }
+    Belief b = planning::belief_from_plan(*held_, self_);
+    if (planning::relies_on(*held_, self_, suspected_) != kBroadcast) b.own.reset();
+    return b;
   }
   const std::optional<core::TeamSolution>& held() const override { return held_; }
 
@@ -109,9 +142,40 @@ class ReplicatedRobot final : public PlanningAgent {
   }
 
   void announce(const capwire::Capability& c) {
-    send(kBroadcast, c, false);
-    for (int i = 1; i < options_.announce_repeats; ++i)
-      rt_->schedule(seconds(options_.announce_gap * i), [this, c] { send(kBroadcast, c, false); });
+    acks_.clear();
+    tx_.start(
+        *rt_, options_.retransmission, [this, c](int) { send(kBroadcast, c, false); },
+        [this] {
+          for (RobotId r = 0; r < roster_; ++r)
+            if (r != self_ && !acks_.count(r) && !suspected_.count(r)) return false;
+          return true;
+        });
+    rt_->mark(Moment::kFirstReply);
+  }
+
+  void attach() {
+    beat_.attach(*rt_);
+    monitor_.attach(*rt_);
+    suspected_.clear();
+    if (options_.execution.enabled) beat_.add(kBroadcast);
+  }
+  void heartbeat() { send(kBroadcast, capwire::Heartbeat{0, static_cast<std::uint32_t>(plans_), false}, false); }
+
+  // Any message is a sign of life; a robot heard again is planned with again.
+  void heard(RobotId from) {
+    if (!options_.execution.enabled || rt_->now() >= options_.execution.end()) return;
+    if (!monitor_.heard(from)) monitor_.expect(from);
+    if (suspected_.erase(from) != 0) replan_on_detection();
+  }
+  void silent(RobotId r) {
+    ++stats_.detections;
+    suspected_.insert(r);
+    replan_on_detection();
+  }
+  void replan_on_detection() {
+    if (plans_ == 0) return;  // the first plan will use what is known then
+    ++stats_.replans_on_detection;
+    plan();
   }
 
   void digest_round(int round) {
@@ -135,12 +199,18 @@ class ReplicatedRobot final : public PlanningAgent {
     }
     computing_ = true;
     dirty_ = false;
-    const PlanOutcome out = plan_from_knowledge(library_, kb_, team_size_, c_max_, options_.search, &cache_);
+    const PlanOutcome out =
+        plan_from_knowledge(library_, planning::without(kb_, suspected_), team_size_, c_max_, options_.search, &cache_);
     const Time delay = planning::charge(stats_, out, rt_->now(), change_at_, options_.seconds_per_operation);
     rt_->schedule(delay, [this, sol = out.solution] {
       computing_ = false;
+      const bool first = !held_;
       if (!cap_.departed) held_ = sol;
       stats_.plan_at = to_seconds(rt_->now());
+      if (first && held_) {
+        rt_->mark(Moment::kConfirmed);
+        rt_->mark(Moment::kExecuting);
+      }
       if (dirty_) plan();
     });
   }
@@ -160,6 +230,11 @@ class ReplicatedRobot final : public PlanningAgent {
   std::optional<core::TeamSolution> held_;
   int plans_ = 0;
   bool computing_ = false, dirty_ = false, rounds_finished_ = false;
+  Retransmitter tx_;
+  std::set<RobotId> acks_;  // robots that acknowledged the current capability
+  StreamSender beat_;
+  StreamMonitor monitor_;
+  std::set<RobotId> suspected_;
 };
 
 }  // namespace
@@ -212,11 +287,14 @@ PlanningResult run_replicated(const core::Problem& problem, const ReplicatedOpti
   result.method = "replicated";
   result.seed = sim_options.seed;
   result.nodes = stats;
+  result.retransmission = options.retransmission;
+  result.execution = options.execution;
   for (const auto& s : stats) {
     result.consistency_messages += s.consistency_messages;
     result.consistency_bytes += s.consistency_bytes;
   }
   planning::finish(result, problem, options.change, beliefs, holds, sim);
+  planning::outcomes(result, robots, sim, options.change);
 
   // Disagreement among the robots that are alive and still in the team.
   std::vector<std::pair<core::TeamSolution, int>> groups;

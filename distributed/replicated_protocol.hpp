@@ -1,6 +1,7 @@
 // Table V row 3, "centralized ASyMTRe on every robot": every robot broadcasts its capability
-// (`announce_repeats` times, `announce_gap` apart; no acknowledgements, so under loss views can
-// differ) and plans on what it knows — as soon as it knows the whole roster, or
+// under the retransmission policy (retransmission.hpp; default: once, unacknowledged, so under
+// loss views can differ; acknowledged: every robot of the roster answers with a CapabilityAck
+// and the broadcast is resent until all have, or the count runs out) and plans on what it knows — as soon as it knows the whole roster, or
 // `collect_window` after its start — with the same anytime search as `central`, each robot
 // paying the search's operations in virtual time. A capability that changes a robot's
 // knowledge after it planned makes it re-plan.
@@ -17,6 +18,15 @@
 // capabilities (forwarded). Robots plan after the last round; messages of the round are counted
 // as consistency cost.
 //
+// Execution phase (`execution.enabled`, execution.hpp; issue 10): every robot broadcasts a
+// Heartbeat every `execution.period` until the mission ends and watches every robot it has
+// heard from; one silent for `execution.detection_timeout` is removed from what it plans with
+// and the robot re-plans locally (deterministic in what it knows, so survivors that detected the
+// same deaths agree); a robot heard again is taken back. Until its new plan is ready, a robot
+// that depends on a silent robot reports an explicit failure. Sensor failures
+// (Agent::on_sensor_failure) re-broadcast the capability. Moments: kFirstReply when it first
+// broadcasts its capability, kConfirmed when it first holds a plan, kExecuting right after.
+//
 // Team changes: the changed robot broadcasts its new capability; a robot receiving a
 // capability of a robot it did not know (a joiner) answers with its own, so the joiner learns
 // the team; every robot re-plans.
@@ -32,8 +42,8 @@ struct ReplicatedOptions {
   double seconds_per_operation = kDefaultSecondsPerOperation;
   centralized::AnytimeSearch::Options search = CentralOptions::default_search();
   double collect_window = 1.0;   // s
-  int announce_repeats = 1;      // broadcasts of each capability (>= 1)
-  double announce_gap = 0.05;    // s between repeats
+  RetransmissionPolicy retransmission = RetransmissionPolicy::replicated_default();  // capability broadcasts
+  ExecutionOptions execution;    // heartbeats, detection and the mission end (off by default)
   int consistency_rounds = 0;    // 0 = no consistency round
   double digest_interval = 0.05; // s
   std::optional<TeamChange> change;

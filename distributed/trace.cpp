@@ -61,6 +61,9 @@ std::string describe(const capwire::Message& message) {
     std::string operator()(const capwire::CapabilityRequest& q) const {
       return "CapabilityRequest{robots=" + std::to_string(q.robots.size()) + "}";
     }
+    std::string operator()(const capwire::Heartbeat& h) const {
+      return "Heartbeat{term=" + std::to_string(h.term) + ",plan=" + std::to_string(h.plan) + (h.base ? ",base" : "") + "}";
+    }
   };
   return std::visit(V{}, message);
 }

@@ -111,7 +111,7 @@ TEST(RunMethod, StatusComesFromCoresJudgement) {
 }
 
 TEST(BuiltinMethods, TheIdsOfDesignSectionOneAndTheSearch) {
-  EXPECT_EQ(builtin_methods().ids(), (std::vector<std::string>{"asymtre-d", "central", "replicated", "exact", "search"}));
+  EXPECT_EQ(builtin_methods().ids(), (std::vector<std::string>{"asymtre-d", "central", "replicated", "central-fallback", "exact", "search"}));
   for (const auto& id : builtin_methods().ids()) {
     const Method* m = builtin_methods().find(id);
     EXPECT_EQ(m->simulated(), id != "exact" && id != "search") << id;

@@ -2,6 +2,7 @@ asymtre_test_suite(distributed
   SOURCES
     asymtre_d_test.cpp
     event_queue_test.cpp
+    execution_test.cpp
     faults_test.cpp
     simulator_test.cpp
     wire_test.cpp
@@ -12,4 +13,5 @@ asymtre_test_suite(protocols
   SOURCES
     capability_wire_test.cpp
     central_protocol_test.cpp
+    retransmission_test.cpp
   DEPS asymtre::distributed)

@@ -14,7 +14,7 @@ std::vector<Message> samples() {
   Capability gone{7, 1, true, {}, {}, {}};
   SolutionPlan plan{4, {PlanEntry{true, {1, 4}, {{0, 1, 3, 2}}}, PlanEntry{}, PlanEntry{true, {2}, {}}}};
   return {c, gone, CapabilityAck{3, 2}, plan, SolutionAck{4}, Digest{{{0, 0}, {3, 2}}, 0x0123456789abcdefULL},
-          CapabilityRequest{{1, 300}}};
+          CapabilityRequest{{1, 300}}, Heartbeat{2, 7, true}, Heartbeat{0, 0, false}};
 }
 
 TEST(CapabilityWire, RoundTripsEveryKind) {
@@ -70,6 +70,8 @@ TEST(CapabilityWire, RejectsMalformedFields) {
   EXPECT_NE(reason({1, 0x12, 0, 1, 2}).find("status 2"), std::string::npos);
   // An empty capability request.
   EXPECT_NE(reason({1, 0x15, 0}).find("at least 1"), std::string::npos);
+  // A heartbeat with an unknown flag bit.
+  EXPECT_NE(reason({1, 0x16, 0, 0, 2}).find("flags 2 has unknown bits"), std::string::npos);
   // A non-finite override cost (NaN bits).
   Bytes nan{1, 0x10, 1, 0, 0, 0, 0, 1, 4, 1, 0, 0, 0, 0, 0, 0, 0xf8, 0x7f};
   EXPECT_NE(reason(nan).find("not finite"), std::string::npos);

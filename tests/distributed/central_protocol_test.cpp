@@ -107,8 +107,14 @@ TEST(CentralProtocol, RejectsBadOptions) {
   o.base = 9;
   EXPECT_THROW(run_central(p, o, SimulatorOptions{}), std::invalid_argument);
   o.base = 0;
-  o.ack_timeout = 0.0;
-  EXPECT_NE(o.validate(5).find("ack_timeout"), std::string::npos);
+  o.retransmission.interval = 0.0;
+  EXPECT_EQ(o.validate(5), "retransmission.interval: must be in [0.001, 1e6] seconds, got 0.0");
+  o.retransmission.interval = 0.05;
+  o.fallback = true;
+  EXPECT_EQ(o.validate(5), "fallback: needs the execution phase (execution.enabled) to detect a silent base");
+  o.execution.enabled = true;
+  o.execution.detection_timeout = 0.1;
+  EXPECT_EQ(o.validate(5), "execution.detection_timeout: must be longer than the period (every stream message would be late)");
 }
 
 TEST(ReplicatedProtocol, LosslessAllAgreeOnTheOptimum) {
@@ -173,6 +179,163 @@ TEST(ReplicatedProtocol, RandomScenariosGiveValidSolutions) {
     const PlanningResult cen = run_central(p, CentralOptions{}, sim);
     EXPECT_TRUE(cen.evaluation.valid) << seed;
   }
+}
+
+
+// --- issue 10: detection and recovery -------------------------------------------------------------
+
+ExecutionOptions short_mission() {
+  ExecutionOptions e;
+  e.enabled = true;  // heartbeats every 0.5 s, silent after 1.5 s
+  e.duration = 10.0;
+  return e;
+}
+
+// A robot that provides information to another in the fault-free plan of `r`.
+RobotId some_helper(const core::TeamSolution& plan, RobotId other_than) {
+  for (const auto& a : plan.robots)
+    if (a)
+      for (const auto& rc : a->receive)
+        if (rc.from != other_than) return rc.from;
+  return kBroadcast;
+}
+
+// How many robots of `p` without robot `dead` can be solved (the optimum of the survivors).
+int solvable_without(const core::Problem& p, RobotId dead) {
+  KnowledgeBase kb;
+  for (int r = 0; r < p.size(); ++r)
+    if (r != dead) kb.update(capability_of(p.scenario(), r));
+  const KnownProblem known = pose_problem(p.scenario(), kb, p.c_max());
+  return centralized::ExactSearch::solve(*known.problem, {}).evaluation.solved;
+}
+
+// Survivors that still rely on `dead` in the assembled solution.
+int relying_on(const core::TeamSolution& s, RobotId dead) {
+  int n = 0;
+  for (const auto& a : s.robots)
+    if (a)
+      for (const auto& rc : a->receive) n += rc.from == dead ? 1 : 0;
+  return n;
+}
+
+TEST(CentralRecovery, HelperDeathDuringExecutionIsDetectedAndReplannedWithoutIt) {
+  const core::Problem p = simple();
+  CentralOptions o = unlimited_central();
+  o.execution = short_mission();
+  const PlanningResult before = run_central(p, o, SimulatorOptions{});
+  ASSERT_TRUE(before.evaluation.success);
+  EXPECT_EQ(before.detections, 0U);
+  EXPECT_TRUE(before.failed_explicitly.empty());
+  const RobotId helper = some_helper(before.solution, 0);
+  ASSERT_NE(helper, kBroadcast);
+
+  SimulatorOptions sim;
+  sim.faults.deaths.push_back({helper, When{Moment::kExecuting, 2.0}, std::nullopt});
+  const PlanningResult r = run_central(p, o, sim);
+  ASSERT_EQ(r.network.faults.size(), 1U);
+  const double died = r.network.faults[0].at;
+  EXPECT_GT(died, 2.0);
+  EXPECT_EQ(r.nodes[0].replans_on_detection, 1U);  // the base dropped it once
+  EXPECT_EQ(r.nodes[0].plans, 2U);
+  EXPECT_EQ(r.evaluation.solved, solvable_without(p, helper));
+  EXPECT_TRUE(r.evaluation.valid);
+  EXPECT_EQ(relying_on(r.solution, helper), 0);
+  EXPECT_TRUE(r.mismatched.empty());
+  EXPECT_TRUE(r.waiting.empty());
+  // Detected 1.0-1.5 s after the death (its last heartbeat was at most a period earlier),
+  // then one search and one delivery.
+  EXPECT_GT(r.time_to_solution, died + 1.0);
+  EXPECT_LT(r.time_to_solution, died + 1.5 + 0.1);
+}
+
+TEST(CentralRecovery, BaseDeathLeavesCentralWithoutAPlanAndTheFallbackElectsANewBase) {
+  const core::Problem p = simple();
+  CentralOptions o = unlimited_central();
+  o.execution = short_mission();
+  SimulatorOptions sim;
+  sim.base = 0;
+  sim.faults.base_death = When{std::nullopt, 0.0001};  // before it plans
+  const PlanningResult plain = run_central(p, o, sim);
+  EXPECT_EQ(plain.evaluation.solved, 0);
+  EXPECT_TRUE(plain.waiting.empty());  // nobody is left waiting: each says why it failed
+  ASSERT_EQ(plain.failed_explicitly, (std::vector<int>{1, 2, 3, 4}));
+  for (const auto& why : plain.failure_reasons) EXPECT_EQ(why, "the base station fell silent before sending a plan");
+  EXPECT_EQ(plain.elections, 0U);
+
+  o.fallback = true;
+  const PlanningResult fb = run_central(p, o, sim);
+  EXPECT_EQ(fb.method, "central-fallback");
+  EXPECT_EQ(fb.nodes[1].elections, 1U);  // the lowest live id claims the role
+  EXPECT_EQ(fb.elections, 1U);
+  EXPECT_EQ(fb.evaluation.solved, solvable_without(p, 0));
+  EXPECT_TRUE(fb.evaluation.valid);
+  EXPECT_TRUE(fb.mismatched.empty());
+  EXPECT_TRUE(fb.waiting.empty());
+  EXPECT_EQ(relying_on(fb.solution, 0), 0);
+}
+
+TEST(CentralRecovery, BaseDeathDuringExecutionWithAndWithoutFallback) {
+  const core::Problem p = simple();
+  CentralOptions o = unlimited_central();
+  o.execution = short_mission();
+  o.station_node = true;  // the base is not a robot: its death takes no information away
+  SimulatorOptions sim;
+  sim.base = 5;
+  sim.faults.base_death = When{Moment::kExecuting, 1.0};
+  sim.faults.deaths.push_back({3, When{std::nullopt, 4.0}, std::nullopt});  // and later a robot
+  const PlanningResult plain = run_central(p, o, sim);
+  // Nobody re-plans: robot 3's receivers (if any) give it up and say so.
+  EXPECT_EQ(plain.nodes[5].plans, 1U);
+  EXPECT_EQ(relying_on(plain.solution, 3), 0);
+  EXPECT_TRUE(plain.mismatched.empty());
+  EXPECT_TRUE(plain.waiting.empty());
+  o.fallback = true;
+  const PlanningResult fb = run_central(p, o, sim);
+  EXPECT_EQ(fb.elections, 1U);
+  EXPECT_EQ(fb.nodes[0].elections, 1U);
+  EXPECT_EQ(fb.evaluation.solved, solvable_without(p, 3));
+  EXPECT_GE(fb.evaluation.solved, plain.evaluation.solved);
+  EXPECT_TRUE(fb.mismatched.empty());
+  EXPECT_EQ(relying_on(fb.solution, 3), 0);
+}
+
+TEST(CentralRecovery, SensorFailureReannouncesAndReplans) {
+  const core::Problem p = simple();
+  CentralOptions o = unlimited_central();
+  o.execution = short_mission();
+  SimulatorOptions sim;
+  sim.faults.sensor_failures.push_back({4, p.scenario().find_sensor("camera"), When{std::nullopt, 3.0}});
+  const PlanningResult r = run_central(p, o, sim);
+  EXPECT_EQ(r.nodes[4].sent[capwire::kind_index(capwire::Kind::Capability)], 2U);  // first, then after the failure
+  EXPECT_EQ(r.nodes[0].plans, 2U);
+  EXPECT_TRUE(r.mismatched.empty());
+}
+
+TEST(ReplicatedRecovery, SurvivorsReplanAfterADeathAndAgree) {
+  const core::Problem p = simple();
+  ReplicatedOptions o;
+  o.search = centralized::AnytimeSearch::Options{};
+  o.execution = short_mission();
+  const PlanningResult before = run_replicated(p, o, SimulatorOptions{});
+  ASSERT_TRUE(before.evaluation.success);
+  const RobotId helper = some_helper(before.solution, kBroadcast);
+  ASSERT_NE(helper, kBroadcast);
+  SimulatorOptions sim;
+  sim.faults.deaths.push_back({helper, When{Moment::kExecuting, 2.0}, std::nullopt});
+  const PlanningResult r = run_replicated(p, o, sim);
+  EXPECT_TRUE(r.agreement);
+  EXPECT_EQ(r.detections, 4U);  // every survivor noticed once
+  EXPECT_EQ(r.replans_on_detection, 4U);
+  EXPECT_EQ(r.evaluation.solved, solvable_without(p, helper));
+  EXPECT_EQ(relying_on(r.solution, helper), 0);
+  EXPECT_TRUE(r.mismatched.empty());
+  EXPECT_TRUE(r.waiting.empty());
+  // A robot that comes back is heard again and planned with again.
+  SimulatorOptions back = sim;
+  back.faults.deaths[0].revive_after = 3.0;
+  const PlanningResult rv = run_replicated(p, o, back);
+  EXPECT_TRUE(rv.agreement);
+  EXPECT_TRUE(rv.evaluation.success);
 }
 
 }  // namespace
