@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <memory>
 #include <mutex>
@@ -29,11 +30,15 @@ namespace ob = ompl::base;
 namespace og = ompl::geometric;
 using json = nlohmann::json;
 
-std::string pt(const Vec2& p) {
-  auto r = [](double v) { return json(std::round(v * 100.0) / 100.0).dump(); };
-  return "(" + r(p.x()) + ", " + r(p.y()) + ")";
+// v rounded to 1 / unit (kept as is when that would show a non-zero number as 0).
+std::string num(double v, double unit = 100.0) {
+  double r = std::round(v * unit) / unit;
+  if (r == 0.0 && v != 0.0) r = v;
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.10g", r);
+  return buf;
 }
-std::string num(double v, double unit = 100.0) { return json(std::round(v * unit) / unit).dump(); }
+std::string pt(const Vec2& p) { return "(" + num(p.x()) + ", " + num(p.y()) + ")"; }
 
 Vec2 position(const ob::State* s) {
   const auto* v = s->as<ob::RealVectorStateSpace::StateType>();
@@ -52,21 +57,23 @@ class SeededSampler : public ob::RealVectorStateSampler {
 
 class DiscValidity : public ob::StateValidityChecker {
  public:
-  DiscValidity(const ob::SpaceInformationPtr& si, const World& world) : ob::StateValidityChecker(si), world_(world) {
+  DiscValidity(const ob::SpaceInformationPtr& si, const World& world, double margin)
+      : ob::StateValidityChecker(si), world_(world), margin_(margin) {
     specs_.clearanceComputationType = ob::StateValidityCheckerSpecs::EXACT;
   }
-  bool isValid(const ob::State* s) const override { return world_.free(position(s)); }
-  double clearance(const ob::State* s) const override { return world_.clearance(position(s)) - world_.robot_radius; }
+  bool isValid(const ob::State* s) const override { return world_.free(position(s), margin_); }
+  double clearance(const ob::State* s) const override { return world_.clearance(position(s)) - margin_; }
 
  private:
   const World& world_;
+  double margin_;
 };
 
-bool segment_free(const World& world, const Vec2& a, const Vec2& b) {
+bool segment_free(const World& world, const Vec2& a, const Vec2& b, double margin) {
   const double len = (b - a).norm();
   const int steps = std::max(1, static_cast<int>(std::ceil(len / world.resolution)));
   for (int k = 0; k <= steps; ++k)
-    if (!world.free(a + (b - a) * (static_cast<double>(k) / steps))) return false;
+    if (!world.free(a + (b - a) * (static_cast<double>(k) / steps), margin)) return false;
   return true;
 }
 
@@ -77,17 +84,39 @@ double length_of(const std::vector<Vec2>& path) {
 }
 
 // Greedy shortcut: from each kept point, jump to the farthest later point in free straight line.
-// Deterministic, unlike OMPL's PathSimplifier (whose generator cannot be seeded).
-std::vector<Vec2> shortcut(const World& world, const std::vector<Vec2>& pts) {
+std::vector<Vec2> greedy(const World& world, const std::vector<Vec2>& pts, double margin) {
   std::vector<Vec2> out{pts.front()};
   std::size_t i = 0;
   while (i + 1 < pts.size()) {
     std::size_t j = pts.size() - 1;
-    while (j > i + 1 && !segment_free(world, pts[i], pts[j])) --j;
+    while (j > i + 1 && !segment_free(world, pts[i], pts[j], margin)) --j;
     out.push_back(pts[j]);
     i = j;
   }
   return out;
+}
+
+// Points every `step` m along the path (its vertices kept), so shortcuts can leave a segment
+// part-way.
+std::vector<Vec2> densify(const std::vector<Vec2>& pts, double step) {
+  std::vector<Vec2> out{pts.front()};
+  for (std::size_t i = 1; i < pts.size(); ++i) {
+    const int k = std::max(1, static_cast<int>(std::ceil((pts[i] - pts[i - 1]).norm() / step)));
+    for (int j = 1; j <= k; ++j) out.push_back(pts[i - 1] + (pts[i] - pts[i - 1]) * (static_cast<double>(j) / k));
+  }
+  return out;
+}
+
+// Deterministic simplification (OMPL's PathSimplifier draws from a generator we cannot seed):
+// greedy shortcuts forward over the densified path, then backward over the result densified again.
+std::vector<Vec2> shortcut(const World& world, const std::vector<Vec2>& pts, double margin) {
+  const double step = std::max(world.resolution * 5.0, world.robot_radius);
+  std::vector<Vec2> fwd = greedy(world, densify(pts, step), margin);
+  std::vector<Vec2> back = densify(fwd, step);
+  std::reverse(back.begin(), back.end());
+  back = greedy(world, back, margin);
+  std::reverse(back.begin(), back.end());
+  return back;
 }
 
 void quiet_ompl() {
@@ -120,11 +149,12 @@ const char* to_string(PlanStatus status) {
   return "?";
 }
 
-bool path_free(const World& world, const std::vector<Vec2>& path) {
+bool path_free(const World& world, const std::vector<Vec2>& path, double clearance) {
+  const double margin = clearance < 0.0 ? world.robot_radius : clearance;
   if (path.empty()) return false;
-  if (path.size() == 1) return world.free(path[0]);
+  if (path.size() == 1) return world.free(path[0], margin);
   for (std::size_t i = 1; i < path.size(); ++i)
-    if (!segment_free(world, path[i - 1], path[i])) return false;
+    if (!segment_free(world, path[i - 1], path[i], margin)) return false;
   return true;
 }
 
@@ -138,8 +168,9 @@ PlannedPath plan_path(const World& world, const FreeSpaceGrid& grid, const Vec2&
     out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return out;
   };
-  if (!world.free(from) || !world.free(to) || !grid.connected(from, to)) return done(PlanStatus::NoPath);
-  if (segment_free(world, from, to)) {
+  const double margin = grid.clearance();
+  if (!world.free(from, margin) || !world.free(to, margin) || !grid.connected(from, to)) return done(PlanStatus::NoPath);
+  if (segment_free(world, from, to, margin)) {
     out.points = {from, to};
     return done(PlanStatus::Ok);
   }
@@ -156,7 +187,7 @@ PlannedPath plan_path(const World& world, const FreeSpaceGrid& grid, const Vec2&
     return std::make_shared<SeededSampler>(s, local_seed);
   });
   auto si = std::make_shared<ob::SpaceInformation>(space);
-  si->setStateValidityChecker(std::make_shared<DiscValidity>(si, world));
+  si->setStateValidityChecker(std::make_shared<DiscValidity>(si, world, margin));
   si->setStateValidityCheckingResolution(world.resolution / space->getMaximumExtent());
   si->setup();
   ob::ScopedState<ob::RealVectorStateSpace> start(space), goal(space);
@@ -178,7 +209,7 @@ PlannedPath plan_path(const World& world, const FreeSpaceGrid& grid, const Vec2&
   for (const ob::State* s : path->getStates()) pts.push_back(position(s));
   pts.front() = from;
   pts.back() = to;
-  out.points = shortcut(world, pts);
+  out.points = shortcut(world, pts, margin);
   return done(PlanStatus::Ok);
 }
 
@@ -241,7 +272,6 @@ ConvoyCheck check_convoy(const World& world, const std::vector<Vec2>& path, doub
   std::vector<double> cum{0.0};
   for (std::size_t i = 1; i < path.size(); ++i) cum.push_back(cum.back() + (path[i] - path[i - 1]).norm());
   const double total = cum.back();
-  const double min_gap = 2.0 * world.robot_radius;
   const int steps = std::max(1, static_cast<int>(std::ceil(total / world.resolution)));
   double sum = 0.0;
   for (int k = 0; k <= steps; ++k) {
@@ -249,31 +279,17 @@ ConvoyCheck check_convoy(const World& world, const std::vector<Vec2>& path, doub
     const Pose robot = pose_at(path, cum, s);
     const Vec2 rp = robot.head<2>();
     ++out.samples;
-    bool seen = false;
-    std::string why;
-    Pose guide = Pose::Zero();
-    // The nominal gap first, then closing up one resolution step at a time.
-    for (double gap = world.follow_gap;; gap = std::max(min_gap, gap - world.resolution)) {
-      guide = pose_at(path, cum, s + gap);
-      const Vec2 gp = guide.head<2>();
-      const double d = (gp - rp).norm();
-      const int blocked = world.blocking_obstacle(gp, rp);
-      if (d <= camera_range && blocked < 0) {
-        seen = true;
-        break;
-      }
-      if (gap == world.follow_gap || why.empty()) {
-        why = blocked >= 0 ? "line of sight blocked by " + world.obstacles[static_cast<std::size_t>(blocked)].path
-                           : "distance " + num(d) + " m > camera range " + num(camera_range) + " m";
-      }
-      if (gap <= min_gap) break;
-    }
-    if (!seen) {
+    const Pose guide = pose_at(path, cum, s + world.follow_gap);
+    const Vec2 gp = guide.head<2>();
+    const double d = (gp - rp).norm();
+    const int blocked = world.blocking_obstacle(gp, rp);
+    if (d > camera_range || blocked >= 0) {
       out.ok = false;
       out.at_length = s;
       out.at = rp;
-      out.guide_at = pose_at(path, cum, s + world.follow_gap).head<2>();
-      out.why = why;
+      out.guide_at = gp;
+      out.why = blocked >= 0 ? "line of sight blocked by " + world.obstacles[static_cast<std::size_t>(blocked)].path
+                             : "distance " + num(d) + " m > camera range " + num(camera_range) + " m";
       break;
     }
     const double e = guided_position_error(guide, robot, guide_observes, world.noise);
@@ -364,11 +380,19 @@ Execution check_execution(const core::Problem& problem, const core::TeamSolution
   }
 
   const FreeSpaceGrid grid(world);
-  auto plan = [&](core::RobotIdx who, int query, const Vec2& from, const Vec2& to) {
-    PlannedPath p = plan_path(world, grid, from, to, core::derive_seed(seed, {kPlanStream, static_cast<std::uint64_t>(who), static_cast<std::uint64_t>(query)}));
+  const FreeSpaceGrid convoy_grid(world, world.convoy_clearance());
+  auto plan_on = [&](const FreeSpaceGrid& g, core::RobotIdx who, int query, const Vec2& from, const Vec2& to) {
+    PlannedPath p = plan_path(world, g, from, to, core::derive_seed(seed, {kPlanStream, static_cast<std::uint64_t>(who), static_cast<std::uint64_t>(query)}));
     ex.planning_seconds += p.seconds;
     ++ex.queries;
     return p;
+  };
+  auto plan = [&](core::RobotIdx who, int query, const Vec2& from, const Vec2& to) { return plan_on(grid, who, query, from, to); };
+  // A guided route keeps the convoy clearance where the map allows it, else the robot radius
+  // (and the convoy check below finds where the guide is lost).
+  auto plan_route = [&](core::RobotIdx who, const Vec2& from, const Vec2& to) {
+    PlannedPath p = plan_on(convoy_grid, who, 0, from, to);
+    return p.status == PlanStatus::Ok ? p : plan_on(grid, who, 0, from, to);
   };
   auto plan_problem = [&](const PlannedPath& p, core::RobotIdx who, core::RobotIdx partner, const Vec2& from, const Vec2& to,
                           double t, const std::string& what) {
@@ -380,8 +404,9 @@ Execution check_execution(const core::Problem& problem, const core::TeamSolution
            " s (world.planning_seconds)";
     add_problem({to_string(p.status), who, partner, from, t, m});
   };
-  auto append = [](RobotExecution& re, const std::vector<Vec2>& pts) {
+  auto append = [](RobotExecution& re, const std::vector<Vec2>& pts, const char* kind) {
     re.legs.push_back(static_cast<int>(re.path.size()) - 1);
+    re.leg_kinds.emplace_back(kind);
     re.path.insert(re.path.end(), pts.begin() + 1, pts.end());
     re.path_length += length_of(pts);
   };
@@ -394,7 +419,7 @@ Execution check_execution(const core::Problem& problem, const core::TeamSolution
     if (re.role == "guided") continue;  // driven by its guide's loop
     if (re.localization.empty()) re.localization = "own sensors";
     if (!guided[r].empty()) {
-      re.role = "guide";
+      if (solution.robots[r]) re.role = "guide";
       if (!solution.robots[r]) {
         add_problem({"unsupported", guided[r].front(), ri, world.start[r], 0.0,
                      id(ri) + " has no solution of its own (no motor schema runs) and cannot drive to guide " + id(guided[r].front())});
@@ -427,19 +452,19 @@ Execution check_execution(const core::Problem& problem, const core::TeamSolution
         plan_problem(approach, ri, g, pos, world.start[gi], t, id(ri) + " cannot reach " + id(g));
         continue;
       }
-      append(re, approach.points);
+      append(re, approach.points, "approach");
       const double meet = t + approach.length / v;
       pos = world.start[gi];
       t = meet;
-      const PlannedPath route = plan(g, 0, world.start[gi], world.goal[gi]);
+      const PlannedPath route = plan_route(g, world.start[gi], world.goal[gi]);
       if (route.status != PlanStatus::Ok) {
         plan_problem(route, g, ri, world.start[gi], world.goal[gi], meet, id(g) + " (guided by " + id(ri) + ")");
         continue;
       }
       const double range = world.camera_ranges[guide_observes[gi] ? r : gi];
       const ConvoyCheck cc = check_convoy(world, route.points, range, guide_observes[gi]);
-      append(ge, route.points);
-      append(re, route.points);
+      append(ge, route.points, "convoy");
+      append(re, route.points, "convoy");
       const double end = meet + (route.length + world.follow_gap) / v;
       ex.guidance.push_back({ri, g, guide_observes[gi], range, meet, end});
       pos = world.goal[gi];
@@ -461,7 +486,7 @@ Execution check_execution(const core::Problem& problem, const core::TeamSolution
       plan_problem(home, ri, core::kNoRobot, pos, world.goal[r], t, id(ri));
       continue;
     }
-    append(re, home.points);
+    append(re, home.points, "goal");
     re.arrival = t + home.length / v;
   }
   if (ex.executable) {
@@ -517,6 +542,7 @@ json Execution::to_json(const core::Scenario& scenario, const World& world, bool
       for (const Vec2& p : re.path) pts.push_back(xy(p));
       e["path"] = std::move(pts);
       e["legs"] = re.legs;
+      e["leg_kinds"] = re.leg_kinds;
     }
     robot_list.push_back(std::move(e));
   }

@@ -34,14 +34,15 @@ struct PlannedPath {
   double seconds = 0.0;      // wall clock of the query
 };
 
-// One query from -> to: NoPath when the free-space grid does not connect them (a sampling
-// planner cannot prove that), else RRT-Connect seeded with `seed` under world.planning_seconds,
-// then shortcut deterministically. Both ends must be free. Thread-safe; the result depends only
+// One query from -> to with the grid's clearance: NoPath when the grid does not connect them (a
+// sampling planner cannot prove that), else RRT-Connect seeded with `seed` under
+// world.planning_seconds, then shortcut deterministically. Thread-safe; the result depends only
 // on the arguments (unless the time limit cuts the search: Timeout).
 PlannedPath plan_path(const World& world, const FreeSpaceGrid& grid, const Vec2& from, const Vec2& to, std::uint64_t seed);
 
-// Every path in the checks is free at world.resolution: each segment is sampled at that step.
-bool path_free(const World& world, const std::vector<Vec2>& path);
+// Every path in the checks is free at world.resolution: each segment is sampled at that step,
+// every sample with `clearance` (default: the robot radius).
+bool path_free(const World& world, const std::vector<Vec2>& path, double clearance = -1.0);
 
 // --- SE(2) pose composition and the noise model (PS4, PS5) --------------------------------------
 
@@ -67,16 +68,16 @@ double guided_position_error(const Pose& guide, const Pose& robot, bool guide_ob
 struct ConvoyCheck {
   bool ok = true;
   int samples = 0;            // positions checked (every world.resolution of the guided path)
-  // First position where no gap in [2 * radius, follow_gap] keeps the guide seen:
+  // First position where the guide is not seen:
   double at_length = 0.0;     // arc length along the path
   Vec2 at = Vec2::Zero();     // the guided robot's position there
-  Vec2 guide_at = Vec2::Zero();  // the guide at the nominal gap there
+  Vec2 guide_at = Vec2::Zero();  // the guide there
   std::string why;            // "line of sight blocked by world.map.obstacles[3]" / "distance ... > camera range ..."
   double mean_error = 0.0, max_error = 0.0, final_error = 0.0;  // expected position error, m
 };
 
-// The guided robot moves along `path`; its guide leads by follow_gap of path (closing up to the
-// robot diameter where a bend would hide it). Checked every world.resolution of path.
+// The guided robot moves along `path`; its guide leads by follow_gap of path (at the goal it
+// waits). Checked every world.resolution of path: distance <= camera_range and line of sight.
 ConvoyCheck check_convoy(const World& world, const std::vector<Vec2>& path, double camera_range, bool guide_observes);
 
 // --- the whole team ---------------------------------------------------------------------------------
@@ -105,6 +106,7 @@ struct RobotExecution {
   Vec2 start = Vec2::Zero(), goal = Vec2::Zero();
   std::vector<Vec2> path;      // everything it drives, in order
   std::vector<int> legs;       // index in `path` where each leg starts
+  std::vector<std::string> leg_kinds;  // per leg: approach (to a robot it guides) | convoy | goal
   double path_length = 0.0;
   std::optional<double> arrival;  // s; none when it cannot reach its goal
   std::optional<double> mean_error, max_error, final_error;  // guided robots: expected position error

@@ -15,6 +15,7 @@
 #include <thread>
 
 #include "asymtre/centralized/exact.hpp"
+#include "asymtre/compare/execution.hpp"
 #include "asymtre/core/random.hpp"
 #include "asymtre/core/validator.hpp"
 
@@ -155,7 +156,7 @@ Reference compute_reference(const core::Problem& problem, std::int64_t node_budg
 }
 
 TrialRow run_trial(const ScenarioCase& sc, const Reference& ref, const MethodRun& run, const FaultSchedule& fault,
-                   std::uint64_t seed) {
+                   std::uint64_t seed, bool execute) {
   const core::Problem problem(sc.scenario);
   const int n = problem.size();
   TrialRow row;
@@ -212,6 +213,14 @@ TrialRow run_trial(const ScenarioCase& sc, const Reference& ref, const MethodRun
   const nlohmann::json& d = r.summary.details;
   if (d.contains("agreement")) row.agreement = d["agreement"].get<bool>();
   if (d.contains("consistency")) row.consistency_messages = d["consistency"]["messages"].get<std::uint64_t>();
+  if (execute || sc.scenario.world) {
+    const World world = read_world(sc.scenario, seed);
+    const Execution ex = check_execution(problem, r.summary.solution, world, seed);
+    row.executable = ex.executable;
+    row.makespan = ex.makespan;
+    row.execution_reason = ex.reason();
+    row.planning_seconds = ex.planning_seconds;
+  }
   return row;
 }
 
@@ -233,7 +242,8 @@ HarnessResult run_harness(const HarnessSpec& spec) {
   out.rows.resize(jobs.size());
   auto work = [&](std::size_t i) {
     const Job& j = jobs[i];
-    out.rows[i] = run_trial(spec.scenarios[j.scenario], out.references[j.scenario], spec.methods[j.method], spec.faults[j.fault], j.seed);
+    out.rows[i] = run_trial(spec.scenarios[j.scenario], out.references[j.scenario], spec.methods[j.method], spec.faults[j.fault], j.seed,
+                            spec.execute);
     out.rows[i].index = i;
   };
   // Never more threads than trials; a thread that cannot be created leaves its share to the
@@ -309,6 +319,14 @@ std::vector<Aggregate> aggregate(const std::vector<TrialRow>& rows) {
     a.cpu_seconds = col([](const TrialRow& r) { return O(r.cpu_seconds); });
     a.maintenance_messages = col([](const TrialRow& r) { return O(static_cast<double>(r.maintenance_messages)); });
     a.maintenance_operations = col([](const TrialRow& r) { return O(static_cast<double>(r.maintenance_operations)); });
+    std::size_t executable = 0;
+    for (const TrialRow* r : groups[g])
+      if (r->executable) {
+        ++a.executed;
+        executable += *r->executable ? 1 : 0;
+      }
+    a.executable_rate = a.executed > 0 ? static_cast<double>(executable) / static_cast<double>(a.executed) : 0.0;
+    a.makespan = col([](const TrialRow& r) { return r.makespan; });
   }
   return out;
 }
@@ -344,6 +362,10 @@ nlohmann::json TrialRow::to_json() const {
                    {"maintenance_operations", maintenance_operations},
                    {"consistency_messages", consistency_messages}};
   j["agreement"] = agreement ? nlohmann::json(*agreement) : nlohmann::json(nullptr);
+  j["executable"] = executable ? nlohmann::json(*executable) : nlohmann::json(nullptr);
+  j["makespan"] = makespan ? nlohmann::json(*makespan) : nlohmann::json(nullptr);
+  j["execution_reason"] = execution_reason;
+  j["planning_seconds"] = planning_seconds;
   return j;
 }
 
@@ -367,7 +389,10 @@ nlohmann::json Aggregate::to_json() const {
           {"operations", to_json(operations)},
           {"cpu_seconds", to_json(cpu_seconds)},
           {"maintenance_messages", to_json(maintenance_messages)},
-          {"maintenance_operations", to_json(maintenance_operations)}};
+          {"maintenance_operations", to_json(maintenance_operations)},
+          {"executed", executed},
+          {"executable_rate", executed > 0 ? nlohmann::json(executable_rate) : nlohmann::json(nullptr)},
+          {"makespan", to_json(makespan)}};
 }
 
 std::string git_commit(const std::string& source_dir) {

@@ -65,6 +65,9 @@ struct HarnessSpec {
   // the optimum is proven within it).
   std::int64_t exact_node_budget = 2'000'000;
   int threads = 1;
+  // The execution check (compare/execution.hpp) of every solution: always for a scenario with a
+  // "world"; with this set also for the others (in the default map, poses from the trial seed).
+  bool execute = false;
   std::string validate() const;  // empty when valid (method ids and their parameters included)
 };
 
@@ -102,6 +105,11 @@ struct TrialRow {
   std::uint64_t maintenance_messages = 0, maintenance_bytes = 0, maintenance_operations = 0;
   std::optional<bool> agreement;    // methods that report whether the robots' views agree
   std::uint64_t consistency_messages = 0;  // replicated: digests, requests, forwarded capabilities
+  // The execution check, when it ran (nullopt / "" otherwise).
+  std::optional<bool> executable;
+  std::optional<double> makespan;   // s, when executable
+  std::string execution_reason;     // why not executable
+  double planning_seconds = 0.0;    // wall clock of the path planning
   nlohmann::json to_json() const;
 };
 
@@ -112,6 +120,9 @@ struct Aggregate {
   double valid_rate = 0.0;
   SampleSummary belief_mismatch, success, solved_fraction, survivor_solved_fraction, quality, gap, time_to_solution, messages, bytes,
       operations, cpu_seconds, maintenance_messages, maintenance_operations;
+  std::size_t executed = 0;         // trials with an execution check
+  double executable_rate = 0.0;     // of those
+  SampleSummary makespan;           // over the executable ones
   nlohmann::json to_json() const;
 };
 
@@ -125,7 +136,7 @@ struct HarnessResult {
 HarnessResult run_harness(const HarnessSpec& spec);
 // One trial (exposed for tests).
 TrialRow run_trial(const ScenarioCase& scenario, const Reference& reference, const MethodRun& method,
-                   const FaultSchedule& fault, std::uint64_t seed);
+                   const FaultSchedule& fault, std::uint64_t seed, bool execute = false);
 Reference compute_reference(const core::Problem& problem, std::int64_t node_budget);
 
 // Groups rows by (method, scenario, n, fault), in first-appearance order.

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <deque>
 #include <initializer_list>
 #include <limits>
@@ -34,7 +35,11 @@ std::string shown(const json& j) {
   return s.size() > 60 ? s.substr(0, 60) + "…" : s;
 }
 
-std::string number_text(double v) { return json(v).dump(); }
+std::string number_text(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.15g", v);
+  return buf;
+}
 
 const json& object_at(const json& j, const std::string& path) {
   if (!j.is_object()) fail(path, std::string("expected an object, got ") + j.type_name());
@@ -90,11 +95,14 @@ std::string pt(const Vec2& p) { return "(" + number_text(p.x()) + ", " + number_
 
 double cross(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
 
-double segment_distance(const Vec2& p, const Vec2& a, const Vec2& b) {
-  const Vec2 ab = b - a;
-  const double len2 = ab.squaredNorm();
-  const double t = len2 > 0.0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
-  return (a + t * ab - p).norm();
+// Squared distance from p to segment a-b; scalar code: it is the inner loop of every check.
+double segment_distance2(double px, double py, const Vec2& a, const Vec2& b) {
+  const double abx = b.x() - a.x(), aby = b.y() - a.y();
+  const double len2 = abx * abx + aby * aby;
+  double t = len2 > 0.0 ? ((px - a.x()) * abx + (py - a.y()) * aby) / len2 : 0.0;
+  t = std::clamp(t, 0.0, 1.0);
+  const double dx = a.x() + t * abx - px, dy = a.y() + t * aby - py;
+  return dx * dx + dy * dy;
 }
 
 int orientation(const Vec2& a, const Vec2& b, const Vec2& c) {
@@ -115,16 +123,15 @@ bool segments_intersect(const Vec2& a, const Vec2& b, const Vec2& c, const Vec2&
          (o4 == 0 && on_segment(c, d, b));
 }
 
-bool inside_polygon(const Vec2& p, const std::vector<Vec2>& poly) {
+bool inside_polygon(double px, double py, const std::vector<Vec2>& poly) {
   bool in = false;
   for (std::size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++) {
-    const Vec2& a = poly[i];
-    const Vec2& b = poly[j];
-    if ((a.y() > p.y()) != (b.y() > p.y()) && p.x() < (b.x() - a.x()) * (p.y() - a.y()) / (b.y() - a.y()) + a.x())
-      in = !in;
+    const double ax = poly[i].x(), ay = poly[i].y(), bx = poly[j].x(), by = poly[j].y();
+    if ((ay > py) != (by > py) && px < (bx - ax) * (py - ay) / (by - ay) + ax) in = !in;
   }
   return in;
 }
+bool inside_polygon(const Vec2& p, const std::vector<Vec2>& poly) { return inside_polygon(p.x(), p.y(), poly); }
 
 void set_box(Obstacle& o) {
   o.lo = o.hi = o.points.front();
@@ -164,7 +171,6 @@ Obstacle read_obstacle(const json& j, const std::string& path) {
       if (a == b) fail(at(pp, (i + 1) % n), "repeats the point before it " + pt(a));
       area2 += cross(a, b);
     }
-    if (std::fabs(area2) < 1e-12) fail(pp, "has zero area");
     // Simple polygon: no two non-adjacent edges meet (O(n^2), n is small for maps).
     for (std::size_t i = 0; i < n; ++i)
       for (std::size_t k = i + 1; k < n; ++k) {
@@ -183,6 +189,7 @@ Obstacle read_obstacle(const json& j, const std::string& path) {
           fail(pp, "self-intersecting: edges " + std::to_string(i) + " (" + pt(a) + "-" + pt(b) + ") and " +
                        std::to_string(k) + " (" + pt(c) + "-" + pt(d) + ") cross");
       }
+    if (std::fabs(area2) < 1e-12) fail(pp, "has zero area");
   }
   set_box(o);
   return o;
@@ -238,30 +245,33 @@ const nlohmann::json& default_map_json() {
   static const json map = json::parse(R"json({
     "bounds": [[0, 0], [20, 20]],
     "obstacles": [
-      {"rectangle": [[4, 4], [6, 9]]},
-      {"rectangle": [[9, 2], [11, 7]]},
-      {"rectangle": [[14, 4], [16, 10]]},
-      {"rectangle": [[4, 13], [9, 15]]},
-      {"rectangle": [[12, 13], [17, 15]]},
-      {"polygon": [[8, 10], [11, 9], [10, 12]]},
-      {"polygon": [[1, 17], [3, 16], [3, 19]]},
-      {"rectangle": [[17, 17], [18, 19]]}
+      {"rectangle": [[6.5, 2], [8, 6]]},
+      {"rectangle": [[2, 6], [4, 8]]},
+      {"rectangle": [[10.5, 3], [12, 12]]},
+      {"rectangle": [[4, 11], [9, 13]]},
+      {"rectangle": [[13, 14], [18, 15.5]]},
+      {"polygon": [[14, 4], [17, 5], [15, 8]]},
+      {"polygon": [[1.5, 15], [4, 14], [3, 18]]},
+      {"rectangle": [[7.5, 16], [9, 19]]}
     ]
   })json");
   return map;
 }
 
 double World::clearance(const Vec2& p) const {
-  double d = std::min({p.x() - lo.x(), p.y() - lo.y(), hi.x() - p.x(), hi.y() - p.y()});
+  const double px = p.x(), py = p.y();
+  const double edge = std::min({px - lo.x(), py - lo.y(), hi.x() - px, hi.y() - py});
+  if (edge <= 0.0) return edge;
+  double d2 = edge * edge;
   for (const Obstacle& o : obstacles) {
-    // Boxes farther than d cannot be nearer.
-    const Vec2 outside = (o.lo - p).cwiseMax(p - o.hi).cwiseMax(0.0);
-    if (outside.norm() >= d) continue;
-    if (inside_polygon(p, o.points)) return 0.0;
-    for (std::size_t i = 0; i < o.points.size(); ++i)
-      d = std::min(d, segment_distance(p, o.points[i], o.points[(i + 1) % o.points.size()]));
+    // Boxes farther than the nearest so far cannot be nearer.
+    const double bx = std::max({o.lo.x() - px, px - o.hi.x(), 0.0}), by = std::max({o.lo.y() - py, py - o.hi.y(), 0.0});
+    if (bx * bx + by * by >= d2) continue;
+    if (bx == 0.0 && by == 0.0 && inside_polygon(px, py, o.points)) return 0.0;
+    const std::size_t n = o.points.size();
+    for (std::size_t i = 0; i < n; ++i) d2 = std::min(d2, segment_distance2(px, py, o.points[i], o.points[i + 1 == n ? 0 : i + 1]));
   }
-  return d;
+  return std::sqrt(d2);
 }
 
 int World::obstacle_at(const Vec2& p) const {
@@ -331,7 +341,12 @@ World read_world(const core::Scenario& scenario, std::uint64_t seed) {
                                      number_text(w.follow_gap));
   if ((w.hi - w.lo).minCoeff() < 2.0 * w.robot_radius) fail(child(p, "robot_radius"), "robots do not fit in the map");
 
-  const FreeSpaceGrid grid(w);
+  // The grid is built only when a point has to be drawn.
+  std::optional<FreeSpaceGrid> grid_store;
+  auto grid_of = [&]() -> const FreeSpaceGrid& {
+    if (!grid_store) grid_store.emplace(w);
+    return *grid_store;
+  };
   w.start.assign(n, Vec2::Zero());
   w.goal.assign(n, Vec2::Zero());
   w.generated_start.assign(n, false);
@@ -341,7 +356,7 @@ World read_world(const core::Scenario& scenario, std::uint64_t seed) {
     core::Rng rng(core::derive_seed(seed, {kWorldStream, r, static_cast<std::uint64_t>(which)}));
     for (int attempt = 0; attempt < 10000; ++attempt) {
       const Vec2 q{rng.uniform(w.lo.x(), w.hi.x()), rng.uniform(w.lo.y(), w.hi.y())};
-      if (w.free(q) && grid.component(q) >= 0 && (from == nullptr || grid.connected(*from, q))) return q;
+      if (w.free(q) && grid_of().component(q) >= 0 && (from == nullptr || grid_of().connected(*from, q))) return q;
     }
     fail(at("team", r) + (which == 0 ? ".start" : ".goal"), "no free point found in 10000 draws (the map has too little free space)");
   };
@@ -366,16 +381,17 @@ World read_world(const core::Scenario& scenario, std::uint64_t seed) {
   return w;
 }
 
-FreeSpaceGrid::FreeSpaceGrid(const World& world) : world_(&world) {
+FreeSpaceGrid::FreeSpaceGrid(const World& world, double clearance)
+    : world_(&world), clearance_(clearance < 0.0 ? world.robot_radius : clearance) {
   const Vec2 extent = world.hi - world.lo;
-  cell_ = std::max({world.resolution * 2.0, extent.maxCoeff() / 1000.0, world.robot_radius / 4.0});
+  cell_ = std::max({world.resolution * 2.0, extent.maxCoeff() / 500.0, world.robot_radius / 2.0});
   nx_ = std::max(1, static_cast<int>(std::ceil(extent.x() / cell_)));
   ny_ = std::max(1, static_cast<int>(std::ceil(extent.y() / cell_)));
   const std::size_t cells = static_cast<std::size_t>(nx_) * static_cast<std::size_t>(ny_);
   std::vector<char> free(cells, 0);
   auto centre = [&](int x, int y) { return Vec2{world.lo.x() + (x + 0.5) * cell_, world.lo.y() + (y + 0.5) * cell_}; };
   for (int y = 0; y < ny_; ++y)
-    for (int x = 0; x < nx_; ++x) free[static_cast<std::size_t>(y) * static_cast<std::size_t>(nx_) + static_cast<std::size_t>(x)] = world.free(centre(x, y));
+    for (int x = 0; x < nx_; ++x) free[static_cast<std::size_t>(y) * static_cast<std::size_t>(nx_) + static_cast<std::size_t>(x)] = world.free(centre(x, y), clearance_);
   label_.assign(cells, -1);
   int next = 0;
   std::deque<int> queue;

@@ -3,6 +3,7 @@
 // from a scenario's optional "world" section. Geometry with Eigen.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -52,8 +53,13 @@ struct World {
   // Distance from p to the nearest obstacle boundary or map edge; <= 0 inside an obstacle or
   // outside the bounds.
   double clearance(const Vec2& p) const;
-  // p can hold a robot: clearance >= robot_radius.
+  // p can hold a robot: clearance >= robot_radius (or >= `margin`).
   bool free(const Vec2& p) const { return clearance(p) >= robot_radius; }
+  bool free(const Vec2& p, double margin) const { return clearance(p) >= margin; }
+  // Clearance of the routes guided robots are led along: half the follow gap (at least the
+  // radius), so that the guide, follow_gap ahead on the route, is always in line of sight (every
+  // point of a chord of length <= follow_gap is within follow_gap / 2 of one of its ends).
+  double convoy_clearance() const { return std::max(robot_radius, follow_gap / 2.0); }
   // Index of the first obstacle containing p, or -1.
   int obstacle_at(const Vec2& p) const;
   // No obstacle crosses the segment a-b (a camera looks along it). -1 when clear, else the index
@@ -64,7 +70,8 @@ struct World {
 
 inline constexpr std::uint64_t kWorldStream = 0x776f726c64;  // "world": generated poses
 
-// The embedded default map (20 m x 20 m, eight obstacles) as its JSON "map" value.
+// The embedded default map (20 m x 20 m, eight obstacles; the transport team's points are free in
+// it) as its JSON "map" value.
 const nlohmann::json& default_map_json();
 
 // Reads scenario.world (or, when it has none, the default map with default options) and the
@@ -74,12 +81,13 @@ const nlohmann::json& default_map_json();
 // team[2].goal: ...).
 World read_world(const core::Scenario& scenario, std::uint64_t seed);
 
-// Free-space connectivity on a grid of cells (side max(resolution, extent / 1000)) whose centres
-// can hold a robot, 8-connected through free segments: what "no path" means (a planner cannot
-// prove it).
+// Free-space connectivity on a grid of cells (side max(2 * resolution, extent / 500, radius / 2))
+// whose centres have `clearance` (default: the robot radius), 8-connected without cutting
+// corners: what "no path" means (a sampling planner cannot prove it).
 class FreeSpaceGrid {
  public:
-  explicit FreeSpaceGrid(const World& world);
+  explicit FreeSpaceGrid(const World& world, double clearance = -1.0);
+  double clearance() const { return clearance_; }
   // Component label of the free cell nearest p (within one cell), or -1.
   int component(const Vec2& p) const;
   bool connected(const Vec2& a, const Vec2& b) const {
@@ -90,6 +98,7 @@ class FreeSpaceGrid {
 
  private:
   const World* world_;
+  double clearance_ = 0.0;
   double cell_ = 0.0;
   int nx_ = 0, ny_ = 0;
   std::vector<int> label_;  // -1: blocked

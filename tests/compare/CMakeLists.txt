@@ -3,4 +3,6 @@ asymtre_test_suite(compare
     harness_test.cpp
     method_test.cpp
     stats_test.cpp
+    execution_test.cpp
+    world_test.cpp
   DEPS asymtre::compare)

@@ -121,8 +121,15 @@ TEST(ScenarioIo, TransportLoadsWithExpectedIdsAndContents) {
 }
 
 TEST(ScenarioIo, EmbeddedTransportEqualsFile) {
-  EXPECT_TRUE(test_support::same_scenario(parse_scenario(transport_simple_json()), load_scenario(kTransportPath)));
-  EXPECT_EQ(read_text_file(kTransportPath), transport_simple_json());
+  // The file adds a "world" (map and motion options of the execution check, compare/world.hpp);
+  // the builtin is the paper's model only, so teams generated from it carry no map.
+  Scenario file = load_scenario(kTransportPath);
+  ASSERT_TRUE(file.world.has_value());
+  file.world.reset();
+  EXPECT_TRUE(test_support::same_scenario(parse_scenario(transport_simple_json()), file));
+  nlohmann::json text = parse_json_text(read_text_file(kTransportPath));
+  text.erase("world");
+  EXPECT_EQ(text, parse_json_text(transport_simple_json()));
 }
 
 // ---------------------------------------------------------------------------------------------

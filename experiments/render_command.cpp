@@ -1,0 +1,493 @@
+#include "asymtre/experiments/render_command.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <vector>
+
+#include "asymtre/core/scenario_io.hpp"
+#include "asymtre/core/validator.hpp"
+#include "asymtre/experiments/scenario_arg.hpp"
+
+namespace asymtre::experiments {
+
+namespace {
+
+using json = nlohmann::json;
+using compare::Vec2;
+
+// --- one drawing, two writers -------------------------------------------------------------------
+
+struct Stroke {
+  std::string color = "#000000";
+  double width = 1.0;  // px
+  bool dashed = false;
+  double opacity = 1.0;
+};
+
+enum class Kind { Polygon, Line, Circle, Square, Arrow, Text, Cross };
+
+struct Item {
+  Kind kind = Kind::Line;
+  std::vector<Vec2> pts;
+  std::string fill;    // "" = none
+  Stroke stroke;
+  double size = 0.0;   // circle/square: radius / half side, text: font size, cross: half size; all px
+  std::string text;
+};
+
+struct LegendEntry {
+  std::string color;
+  Stroke stroke;
+  std::string text;
+};
+
+struct Drawing {
+  Vec2 lo, hi;
+  std::string title, subtitle;
+  std::vector<Item> items;
+  std::vector<LegendEntry> legend;
+};
+
+const char* kPalette[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd", "#8c564b", "#e377c2", "#17becf", "#bcbd22"};
+constexpr const char* kBreak = "#d62728";
+constexpr const char* kFailed = "#7f7f7f";
+
+// A colour seen through `opacity` on white, so no renderer needs transparency.
+std::string on_white(const std::string& hex, double opacity) {
+  if (opacity >= 1.0 || hex.size() != 7) return hex;
+  std::string out = "#";
+  for (int i = 0; i < 3; ++i) {
+    const int c = std::stoi(hex.substr(1 + 2 * static_cast<std::size_t>(i), 2), nullptr, 16);
+    const int m = static_cast<int>(std::lround(c * opacity + 255.0 * (1.0 - opacity)));
+    char buf[3];
+    std::snprintf(buf, sizeof buf, "%02x", std::clamp(m, 0, 255));
+    out += buf;
+  }
+  return out;
+}
+
+std::string fmt(double v, int decimals = 2) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
+  return buf;
+}
+
+// Along-path point at the middle of a polyline's length.
+Vec2 midpoint(const std::vector<Vec2>& path) {
+  double total = 0.0;
+  for (std::size_t i = 1; i < path.size(); ++i) total += (path[i] - path[i - 1]).norm();
+  double left = total / 2.0;
+  for (std::size_t i = 1; i < path.size(); ++i) {
+    const double seg = (path[i] - path[i - 1]).norm();
+    if (seg >= left && seg > 0.0) return path[i - 1] + (path[i] - path[i - 1]) * (left / seg);
+    left -= seg;
+  }
+  return path.front();
+}
+
+Drawing build(const core::Problem& problem, const core::TeamSolution& solution, const compare::World& world,
+              const compare::Execution& ex, const std::string& title, int width) {
+  const double px = (world.hi - world.lo).maxCoeff() / width;  // metres per pixel
+  const core::Scenario& sc = problem.scenario();
+  const core::Evaluation eval = core::evaluate(problem, solution);
+  Drawing d;
+  d.lo = world.lo;
+  d.hi = world.hi;
+  d.title = title;
+  d.subtitle = ex.executable ? "executable, makespan " + fmt(*ex.makespan, 1) + " s"
+                             : "NOT executable: " + ex.reason();
+  auto id = [&](core::RobotIdx r) { return sc.team[static_cast<std::size_t>(r)].id; };
+  const std::size_t n = sc.team.size();
+  // Coalitions with more than one robot get colours in order; singletons share the first unused.
+  std::map<int, std::string> colour_of_coalition;
+  std::vector<std::string> colour(n, kFailed);
+  for (std::size_t r = 0; r < n; ++r) {
+    if (!solution.robots[r] || r >= eval.coalition.size()) continue;
+    const int c = eval.coalition[r];
+    auto it = colour_of_coalition.find(c);
+    if (it == colour_of_coalition.end())
+      it = colour_of_coalition.emplace(c, kPalette[colour_of_coalition.size() % std::size(kPalette)]).first;
+    colour[r] = it->second;
+  }
+
+  Item frame{Kind::Polygon, {world.lo, {world.hi.x(), world.lo.y()}, world.hi, {world.lo.x(), world.hi.y()}}, "#fcfcfc",
+             Stroke{"#000000", 1.5, false, 1.0}, 0.0, ""};
+  d.items.push_back(frame);
+  for (const compare::Obstacle& o : world.obstacles)
+    d.items.push_back({Kind::Polygon, o.points, "#a0a0a0", Stroke{"#5a5a5a", 1.0, false, 1.0}, 0.0, ""});
+
+  // Guided paths first, as wide pale bands under the guide's line.
+  for (std::size_t r = 0; r < n; ++r) {
+    const compare::RobotExecution& re = ex.robots[r];
+    if (re.role == "guided" && re.path.size() > 1)
+      d.items.push_back({Kind::Line, re.path, "", Stroke{colour[r], 11.0, false, 0.28}, 0.0, ""});
+  }
+  for (std::size_t r = 0; r < n; ++r) {
+    const compare::RobotExecution& re = ex.robots[r];
+    for (std::size_t k = 0; k < re.legs.size(); ++k) {
+      const auto from = static_cast<std::size_t>(re.legs[k]);
+      const std::size_t to = k + 1 < re.legs.size() ? static_cast<std::size_t>(re.legs[k + 1]) : re.path.size() - 1;
+      std::vector<Vec2> leg(re.path.begin() + static_cast<std::ptrdiff_t>(from), re.path.begin() + static_cast<std::ptrdiff_t>(to) + 1);
+      const std::string& kind = re.leg_kinds[k];
+      if (re.role == "guided") {
+        d.items.push_back({Kind::Line, leg, "", Stroke{colour[r], 1.2, true, 1.0}, 0.0, ""});
+        continue;
+      }
+      Stroke s{colour[r], kind == "convoy" ? 3.0 : 2.2, kind == "approach", 1.0};
+      d.items.push_back({Kind::Line, leg, "", s, 0.0, ""});
+    }
+  }
+  // Who guides whom: an arrow from the guide's start to the robot it meets.
+  for (const compare::Guidance& g : ex.guidance) {
+    const Vec2 a = world.start[static_cast<std::size_t>(g.guide)];
+    const Vec2 b = world.start[static_cast<std::size_t>(g.robot)];
+    const Vec2 dir = (b - a).norm() > 1e-9 ? Vec2((b - a).normalized()) : Vec2(1.0, 0.0);
+    const double gap = world.robot_radius * 1.6;
+    if ((b - a).norm() > 3 * gap)
+      d.items.push_back({Kind::Arrow, {a + dir * gap, b - dir * gap}, "", Stroke{colour[static_cast<std::size_t>(g.guide)], 2.0, false, 1.0}, 0.0, ""});
+  }
+  // "r5 -> r2" at the middle of each guided route, with the times of the convoy.
+  for (const compare::Guidance& g : ex.guidance) {
+    const compare::RobotExecution& re = ex.robots[static_cast<std::size_t>(g.robot)];
+    if (re.path.size() < 2) continue;
+    d.items.push_back({Kind::Text, {midpoint(re.path) + Vec2(8 * px, 4 * px)}, "", Stroke{colour[static_cast<std::size_t>(g.guide)], 1.0, false, 1.0}, 12.0,
+                       id(g.guide) + " -> " + id(g.robot) + " (" + fmt(g.meet, 0) + "-" + fmt(g.end, 0) + " s)"});
+  }
+  for (std::size_t r = 0; r < n; ++r) {
+    const compare::RobotExecution& re = ex.robots[r];
+    d.items.push_back({Kind::Square, {re.goal}, "#ffffff", Stroke{colour[r], 2.0, false, 1.0}, 6.0, ""});
+    d.items.push_back({Kind::Text, {re.goal + Vec2(9 * px, -14 * px)}, "", Stroke{colour[r], 1.0, false, 1.0}, 11.0, id(static_cast<core::RobotIdx>(r)) + " goal"});
+    d.items.push_back({Kind::Circle, {re.start}, colour[r], Stroke{"#000000", 1.0, false, 1.0}, 8.0, ""});
+    d.items.push_back({Kind::Text, {re.start + Vec2(10 * px, 8 * px)}, "", Stroke{"#000000", 1.0, false, 1.0}, 14.0, id(static_cast<core::RobotIdx>(r))});
+  }
+  for (const compare::ExecutionProblem& p : ex.problems) {
+    if (!p.at) continue;
+    const bool camera = p.kind == "camera_constraint";
+    d.items.push_back({Kind::Cross, {*p.at}, "", Stroke{kBreak, 3.0, false, 1.0}, 9.0, ""});
+    d.items.push_back({Kind::Text, {*p.at + Vec2(12 * px, -18 * px)}, "",
+                       Stroke{kBreak, 1.0, false, 1.0}, 12.0, camera ? "camera constraint broken" : p.kind});
+  }
+
+  // Legend: coalitions, then what the line styles mean, then who guides whom.
+  std::map<int, std::vector<std::string>> members;
+  for (std::size_t r = 0; r < n; ++r)
+    if (solution.robots[r] && r < eval.coalition.size()) members[eval.coalition[r]].push_back(id(static_cast<core::RobotIdx>(r)));
+  int k = 0;
+  for (const auto& [c, ids] : members) {
+    std::string t = "coalition " + std::to_string(++k) + ": ";
+    for (std::size_t i = 0; i < ids.size(); ++i) t += (i ? ", " : "") + ids[i];
+    d.legend.push_back({colour_of_coalition[c], Stroke{colour_of_coalition[c], 3.0, false, 1.0}, t});
+  }
+  for (std::size_t r = 0; r < n; ++r)
+    if (!solution.robots[r]) d.legend.push_back({kFailed, Stroke{kFailed, 3.0, false, 1.0}, id(static_cast<core::RobotIdx>(r)) + ": no solution"});
+  d.legend.push_back({"#444444", Stroke{"#444444", 3.0, false, 1.0}, "solid: drives (thick: leads a convoy)"});
+  d.legend.push_back({"#444444", Stroke{"#444444", 2.2, true, 1.0}, "dashed: guide drives to the robot it guides"});
+  d.legend.push_back({"#444444", Stroke{"#444444", 11.0, false, 0.28}, "pale band: guided robot's path"});
+  d.legend.push_back({"#444444", Stroke{"#444444", 2.0, false, 1.0}, "arrow: guide -> guided robot (label: convoy times)"});
+  d.legend.push_back({kBreak, Stroke{kBreak, 3.0, false, 1.0}, "x: camera constraint broken"});
+  for (std::size_t r = 0; r < n; ++r) {
+    const compare::RobotExecution& re = ex.robots[r];
+    if (re.guides.empty()) continue;
+    std::string t = id(static_cast<core::RobotIdx>(r)) + " guides ";
+    for (std::size_t i = 0; i < re.guides.size(); ++i) t += (i ? ", " : "") + id(re.guides[i]);
+    d.legend.push_back({colour[r], Stroke{colour[r], 0.0, false, 1.0}, t});
+  }
+  for (const compare::Guidance& g : ex.guidance) {
+    const auto gr = static_cast<std::size_t>(g.robot);
+    std::string t = "  " + id(g.robot) + ": seen by " + (g.guide_observes ? id(g.guide) : id(g.robot)) + "'s camera";
+    if (ex.robots[gr].max_error) t += ", error <= " + fmt(*ex.robots[gr].max_error * 100.0, 1) + " cm";
+    d.legend.push_back({colour[gr], Stroke{colour[gr], 0.0, false, 1.0}, t});
+  }
+  return d;
+}
+
+std::string xml(const std::string& s) {
+  std::string o;
+  for (char c : s) {
+    switch (c) {
+      case '&': o += "&amp;"; break;
+      case '<': o += "&lt;"; break;
+      case '>': o += "&gt;"; break;
+      case '"': o += "&quot;"; break;
+      default: o += c;
+    }
+  }
+  return o;
+}
+
+std::string svg_of(const Drawing& d, int width) {
+  const double margin = 20.0, top = 56.0, legend_w = 330.0;
+  const Vec2 ext = d.hi - d.lo;
+  const double scale = width / ext.maxCoeff();
+  const double map_w = ext.x() * scale, map_h = ext.y() * scale;
+  const double legend_h = 30.0 + 20.0 * static_cast<double>(d.legend.size());
+  const double W = margin * 2 + map_w + legend_w, H = std::max(top + map_h + margin, top + legend_h + margin);
+  auto X = [&](double x) { return fmt(margin + (x - d.lo.x()) * scale, 1); };
+  auto Y = [&](double y) { return fmt(top + (d.hi.y() - y) * scale, 1); };
+  auto stroke = [](const Stroke& s) {
+    std::string o = " stroke=\"" + on_white(s.color, s.opacity) + "\" stroke-width=\"" + fmt(s.width, 1) + "\" stroke-linecap=\"round\" stroke-linejoin=\"round\"";
+    if (s.dashed) o += " stroke-dasharray=\"8 5\"";
+    return o;
+  };
+  std::ostringstream o;
+  o << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << fmt(W, 0) << "\" height=\"" << fmt(H, 0) << "\" viewBox=\"0 0 "
+    << fmt(W, 0) << " " << fmt(H, 0) << "\" font-family=\"DejaVu Sans, Arial, sans-serif\">\n";
+  o << "<rect x=\"0\" y=\"0\" width=\"" << fmt(W, 0) << "\" height=\"" << fmt(H, 0) << "\" fill=\"#ffffff\"/>\n";
+  o << "<text x=\"" << margin << "\" y=\"24\" font-size=\"18\" font-weight=\"bold\">" << xml(d.title) << "</text>\n";
+  o << "<text x=\"" << margin << "\" y=\"44\" font-size=\"14\" fill=\"" << (d.subtitle.rfind("NOT", 0) == 0 ? kBreak : "#222222")
+    << "\">" << xml(d.subtitle) << "</text>\n";
+  for (const Item& it : d.items) {
+    switch (it.kind) {
+      case Kind::Polygon: {
+        o << "<polygon points=\"";
+        for (const Vec2& p : it.pts) o << X(p.x()) << "," << Y(p.y()) << " ";
+        o << "\" fill=\"" << (it.fill.empty() ? "none" : it.fill) << "\"" << stroke(it.stroke) << "/>\n";
+        break;
+      }
+      case Kind::Line: {
+        o << "<polyline points=\"";
+        for (const Vec2& p : it.pts) o << X(p.x()) << "," << Y(p.y()) << " ";
+        o << "\" fill=\"none\"" << stroke(it.stroke) << "/>\n";
+        break;
+      }
+      case Kind::Arrow: {
+        // The head as a triangle of its own (markers are not drawn by every renderer).
+        const double ax = std::stod(X(it.pts[0].x())), ay = std::stod(Y(it.pts[0].y()));
+        const double bx = std::stod(X(it.pts[1].x())), by = std::stod(Y(it.pts[1].y()));
+        const double len = std::max(1e-9, std::hypot(bx - ax, by - ay)), ux = (bx - ax) / len, uy = (by - ay) / len;
+        const double hl = 13.0, hw = 5.5;
+        o << "<line x1=\"" << fmt(ax, 1) << "\" y1=\"" << fmt(ay, 1) << "\" x2=\"" << fmt(bx - ux * hl, 1) << "\" y2=\"" << fmt(by - uy * hl, 1)
+          << "\"" << stroke(it.stroke) << "/>\n";
+        o << "<polygon points=\"" << fmt(bx, 1) << "," << fmt(by, 1) << " " << fmt(bx - ux * hl - uy * hw, 1) << "," << fmt(by - uy * hl + ux * hw, 1)
+          << " " << fmt(bx - ux * hl + uy * hw, 1) << "," << fmt(by - uy * hl - ux * hw, 1) << "\" fill=\"" << it.stroke.color << "\"/>\n";
+        break;
+      }
+      case Kind::Circle:
+        o << "<circle cx=\"" << X(it.pts[0].x()) << "\" cy=\"" << Y(it.pts[0].y()) << "\" r=\"" << fmt(it.size, 1)
+          << "\" fill=\"" << it.fill << "\"" << stroke(it.stroke) << "/>\n";
+        break;
+      case Kind::Square: {
+        const double h = it.size;
+        o << "<rect x=\"" << fmt(std::stod(X(it.pts[0].x())) - h, 1) << "\" y=\"" << fmt(std::stod(Y(it.pts[0].y())) - h, 1) << "\" width=\""
+          << fmt(2 * h, 1) << "\" height=\"" << fmt(2 * h, 1) << "\" fill=\"" << it.fill << "\"" << stroke(it.stroke) << "/>\n";
+        break;
+      }
+      case Kind::Text:
+        // A white halo under the text (drawn first: paint-order is not understood everywhere).
+        for (int halo = 1; halo >= 0; --halo)
+          o << "<text x=\"" << X(it.pts[0].x()) << "\" y=\"" << Y(it.pts[0].y()) << "\" font-size=\"" << fmt(it.size, 0) << "\" fill=\""
+            << (halo ? "#ffffff" : it.stroke.color) << "\""
+            << (halo ? " stroke=\"#ffffff\" stroke-width=\"3\" stroke-linejoin=\"round\"" : "") << ">" << xml(it.text) << "</text>\n";
+        break;
+      case Kind::Cross: {
+        const double cx = std::stod(X(it.pts[0].x())), cy = std::stod(Y(it.pts[0].y())), h = it.size;
+        o << "<path d=\"M " << fmt(cx - h, 1) << " " << fmt(cy - h, 1) << " L " << fmt(cx + h, 1) << " " << fmt(cy + h, 1) << " M "
+          << fmt(cx - h, 1) << " " << fmt(cy + h, 1) << " L " << fmt(cx + h, 1) << " " << fmt(cy - h, 1) << "\" fill=\"none\""
+          << stroke(it.stroke) << "/>\n";
+        break;
+      }
+    }
+  }
+  const double lx = margin * 2 + map_w;
+  double ly = top + 10.0;
+  o << "<text x=\"" << fmt(lx, 1) << "\" y=\"" << fmt(ly, 1) << "\" font-size=\"14\" font-weight=\"bold\">Legend</text>\n";
+  for (const LegendEntry& e : d.legend) {
+    ly += 20.0;
+    if (e.stroke.width > 0.0)
+      o << "<line x1=\"" << fmt(lx, 1) << "\" y1=\"" << fmt(ly - 4, 1) << "\" x2=\"" << fmt(lx + 30, 1) << "\" y2=\"" << fmt(ly - 4, 1) << "\""
+        << stroke(e.stroke) << "/>\n";
+    o << "<text x=\"" << fmt(lx + 38, 1) << "\" y=\"" << fmt(ly, 1) << "\" font-size=\"12\" fill=\"" << (e.stroke.width > 0.0 ? "#222222" : e.color)
+      << "\">" << xml(e.text) << "</text>\n";
+  }
+  o << "</svg>\n";
+  return o.str();
+}
+
+// A gnuplot string literal: double-quoted with backslashes and quotes escaped, and every label
+// set `noenhanced` so ids are shown as written.
+std::string gq(const std::string& s) {
+  std::string o = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') o += '\\';
+    if (c == '\n') {
+      o += "\\n";
+      continue;
+    }
+    o += c;
+  }
+  return o + "\"";
+}
+
+std::string gcolour(const Stroke& s) { return gq(on_white(s.color, s.opacity)); }
+
+std::string gnuplot_of(const Drawing& d, int width, const std::string& png) {
+  const Vec2 ext = d.hi - d.lo;
+  const double scale = width / ext.maxCoeff();
+  const int W = static_cast<int>(width + 480), H = static_cast<int>(ext.y() * scale + 110);
+  // Line widths: gnuplot's lw 1 is about 1 px on pngcairo at this size.
+  std::ostringstream o;
+  o << "set terminal pngcairo size " << W << "," << H << " font \"DejaVu Sans,10\" noenhanced\n";
+  o << "set output " << gq(png) << "\n";
+  o << "set title " << gq(d.title + "\n" + d.subtitle) << " font \",13\"" << (d.subtitle.rfind("NOT", 0) == 0 ? " tc rgb \"#d62728\"" : "") << "\n";
+  o << "set size ratio -1\nset xrange [" << d.lo.x() << ":" << d.hi.x() << "]\nset yrange [" << d.lo.y() << ":" << d.hi.y() << "]\n";
+  o << "set lmargin at screen " << fmt(50.0 / W, 4) << "\nset rmargin at screen " << fmt((50.0 + width) / W, 4) << "\n";
+  o << "set tmargin at screen " << fmt(1.0 - 70.0 / H, 4) << "\nset bmargin at screen " << fmt(40.0 / H, 4) << "\n";
+  o << "set key at screen " << fmt((80.0 + width) / W, 4) << "," << fmt(1.0 - 70.0 / H, 4)
+    << " left top Left reverse samplen 3 spacing 1.3 font \",10\"\nset border lw 1.5\nset grid lc rgb \"#eeeeee\"\n";
+  int obj = 0;
+  std::vector<std::string> plots;
+  int block = 0;
+  auto data = [&](const std::vector<Vec2>& pts) {
+    const std::string name = "$D" + std::to_string(++block);
+    o << name << " << EOD\n";
+    for (const Vec2& p : pts) o << fmt(p.x(), 4) << " " << fmt(p.y(), 4) << "\n";
+    o << "EOD\n";
+    return name;
+  };
+  auto line_style = [](const Stroke& s) {
+    return "lc rgb " + gcolour(s) + " lw " + fmt(std::max(0.5, s.width), 1) + (s.dashed ? " dt (6,4)" : " dt solid");
+  };
+  for (const Item& it : d.items) {
+    switch (it.kind) {
+      case Kind::Polygon: {
+        if (it.fill == "#fcfcfc") break;  // the frame: gnuplot's border
+        o << "set object " << ++obj << " polygon from ";
+        for (std::size_t i = 0; i <= it.pts.size(); ++i)
+          o << (i ? " to " : "") << fmt(it.pts[i % it.pts.size()].x(), 4) << "," << fmt(it.pts[i % it.pts.size()].y(), 4);
+        o << " fc rgb " << gq(it.fill) << " fillstyle solid 1.0 border lc rgb " << gq(it.stroke.color) << " back\n";
+        break;
+      }
+      case Kind::Line:
+        plots.push_back(data(it.pts) + " with lines " + line_style(it.stroke) + " notitle");
+        break;
+      case Kind::Arrow:
+        o << "set arrow from " << fmt(it.pts[0].x(), 4) << "," << fmt(it.pts[0].y(), 4) << " to " << fmt(it.pts[1].x(), 4) << ","
+          << fmt(it.pts[1].y(), 4) << " lc rgb " << gq(it.stroke.color) << " lw 2 head filled size screen 0.012,25 front\n";
+        break;
+      case Kind::Circle:
+        o << "set object " << ++obj << " circle at " << fmt(it.pts[0].x(), 4) << "," << fmt(it.pts[0].y(), 4) << " size "
+          << fmt(it.size / scale, 4) << " fc rgb " << gq(it.fill) << " fillstyle solid 1.0 border lc rgb \"#000000\" front\n";
+        break;
+      case Kind::Square: {
+        const double h = it.size / scale;
+        o << "set object " << ++obj << " rect center " << fmt(it.pts[0].x(), 4) << "," << fmt(it.pts[0].y(), 4) << " size "
+          << fmt(2 * h, 4) << "," << fmt(2 * h, 4) << " fc rgb \"#ffffff\" fillstyle solid 1.0 border lc rgb " << gq(it.stroke.color)
+          << " lw 2 front\n";
+        break;
+      }
+      case Kind::Text:
+        o << "set label " << gq(it.text) << " at " << fmt(it.pts[0].x(), 4) << "," << fmt(it.pts[0].y(), 4) << " font \","
+          << fmt(it.size * 0.8, 0) << "\" tc rgb " << gq(it.stroke.color) << " front\n";
+        break;
+      case Kind::Cross:
+        plots.push_back(data(it.pts) + " with points pt 2 ps 3 lw 3 lc rgb " + gq(it.stroke.color) + " notitle");
+        break;
+    }
+  }
+  for (const LegendEntry& e : d.legend) {
+    if (e.stroke.width > 0.0)
+      plots.push_back("NaN with lines " + line_style(e.stroke) + " title " + gq(e.text));
+    else
+      plots.push_back("NaN with lines lc rgb \"#ffffff\" lw 0 title " + gq(e.text));
+  }
+  o << "plot ";
+  for (std::size_t i = 0; i < plots.size(); ++i) o << (i ? ", \\\n     " : "") << plots[i];
+  o << "\n";
+  return o.str();
+}
+
+// A solution file or a `solve` result (its "solution"; its "seed" when --seed is not given).
+core::TeamSolution load_solution_and_seed(const core::Scenario& scenario, const std::string& path, std::uint64_t& seed, bool seed_given) {
+  try {
+    json j = core::parse_json_text(read_input_arg(path, "solution"));
+    if (j.is_object() && j.contains("solution") && !j.contains("robots")) {
+      if (!seed_given && j.contains("seed") && j["seed"].is_number_unsigned()) seed = j["seed"].get<std::uint64_t>();
+      const json inner = std::move(j["solution"]);
+      return core::solution_from_json(scenario, inner);
+    }
+    return core::solution_from_json(scenario, j);
+  } catch (const core::InputError& e) {
+    throw core::InputError(name_source(path == "-" ? "<stdin>" : path, e.what()));
+  }
+}
+
+bool ends_with(const std::string& s, const std::string& tail) {
+  return s.size() >= tail.size() && std::equal(tail.rbegin(), tail.rend(), s.rbegin(),
+                                               [](char a, char b) { return std::tolower(static_cast<unsigned char>(a)) == b; });
+}
+
+void write_file(const std::string& path, const std::string& text) {
+  std::ofstream f(path, std::ios::binary);
+  if (!f) throw core::InputError("--out: " + path + ": cannot open for writing");
+  f << text;
+  f.close();
+  if (!f) throw core::InputError("--out: " + path + ": write failed");
+}
+
+}  // namespace
+
+compare::World load_world_arg(const std::string& source, const core::Scenario& scenario, std::uint64_t seed) {
+  try {
+    return compare::read_world(scenario, seed);
+  } catch (const core::InputError& e) {
+    throw core::InputError(name_source(source == "-" ? "<stdin>" : source, e.what()));
+  }
+}
+
+std::string render_svg(const core::Problem& problem, const core::TeamSolution& solution, const compare::World& world,
+                       const compare::Execution& execution, const std::string& title, int width) {
+  return svg_of(build(problem, solution, world, execution, title, width), width);
+}
+
+std::string render_gnuplot(const core::Problem& problem, const core::TeamSolution& solution, const compare::World& world,
+                           const compare::Execution& execution, const std::string& title, int width, const std::string& png_path) {
+  return gnuplot_of(build(problem, solution, world, execution, title, width), width, png_path);
+}
+
+int run_render_command(const RenderOptions& o, std::ostream& /*out*/, std::ostream& err) {
+  if (o.scenario == "-" && o.solution == "-")
+    throw core::InputError("render: the scenario and the solution cannot both be - (stdin can be read only once)");
+  const bool png = ends_with(o.out, ".png");
+  if (!png && !ends_with(o.out, ".svg")) throw core::InputError("--out: expected a file name ending in .svg or .png, got \"" + o.out.substr(0, 60) + "\"");
+  if (o.width < 200 || o.width > 4000) throw core::InputError("--width: must be in [200, 4000], got " + std::to_string(o.width));
+  core::Scenario scenario = load_scenario_arg(o.scenario);
+  core::Problem problem = [&] {
+    try {
+      return core::Problem(std::move(scenario));
+    } catch (const std::invalid_argument& e) {
+      throw core::InputError(name_source(o.scenario, e.what()));
+    }
+  }();
+  std::uint64_t seed = o.seed;
+  const core::TeamSolution solution = load_solution_and_seed(problem.scenario(), o.solution, seed, o.seed_given);
+  const compare::World world = load_world_arg(o.scenario, problem.scenario(), seed);
+  const compare::Execution ex = compare::check_execution(problem, solution, world, seed);
+  const std::string title = problem.scenario().name + " (seed " + std::to_string(seed) + ")";
+  if (!png) {
+    write_file(o.out, render_svg(problem, solution, world, ex, title, o.width));
+  } else {
+    if (std::system("command -v gnuplot >/dev/null 2>&1") != 0)
+      throw core::InputError("--out: a .png needs gnuplot (Debian package gnuplot-nox); write a .svg instead");
+    const std::string script = o.out + ".gp";
+    write_file(script, render_gnuplot(problem, solution, world, ex, title, o.width, o.out));
+    std::string quoted = "'";
+    for (char c : script) quoted += (c == '\'') ? std::string("'\\''") : std::string(1, c);
+    quoted += "'";
+    const int rc = std::system(("gnuplot " + quoted + " 1>&2").c_str());  // stdout stays the command's
+    std::error_code ec;
+    std::filesystem::remove(script, ec);
+    if (rc != 0) throw std::runtime_error("gnuplot failed (exit " + std::to_string(rc) + ") writing " + o.out);
+  }
+  err << "render: " << o.out << ": " << (ex.executable ? "executable, makespan " + fmt(*ex.makespan, 1) + " s" : "not executable: " + ex.reason())
+      << "\n";
+  // Exit 1 only for an invalid solution (as `check`); a drawn non-executable one is a result.
+  return !ex.problems.empty() && ex.problems.front().kind == "invalid_solution" ? 1 : 0;
+}
+
+}  // namespace asymtre::experiments

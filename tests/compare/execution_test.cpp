@@ -1,0 +1,364 @@
+#include "asymtre/compare/execution.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+#include <string>
+#include <thread>
+
+#include "asymtre/compare/harness.hpp"
+#include "asymtre/compare/method.hpp"
+#include "asymtre/core/builtin_scenarios.hpp"
+#include "asymtre/core/scenario_io.hpp"
+
+namespace asymtre::compare {
+namespace {
+
+using nlohmann::json;
+
+const std::string kTransport = std::string(ASYMTRE_SOURCE_DIR) + "/experiments/scenarios/transport_simple.json";
+
+// A 10 x 10 world with these obstacles for the transport team (poses drawn from seed 1).
+World world_of(const json& obstacles, const json& options = json::object()) {
+  core::Scenario s = core::parse_scenario(core::transport_simple_json());
+  for (core::Robot& r : s.team) r.start = r.goal = std::nullopt;
+  json w = options;
+  w["map"] = {{"bounds", {{0, 0}, {10, 10}}}, {"obstacles", obstacles}};
+  s.world = w;
+  return read_world(s, 1);
+}
+
+// A wall at x = 5 with a 1 m gap at y in (4, 5).
+const json kGapWall = json::array({json{{"rectangle", {{4.5, -1}, {5.5, 4}}}}, json{{"rectangle", {{4.5, 5}, {5.5, 11}}}}});
+
+TEST(PlanPath, FindsThePathThroughTheGapOfAKnownMap) {
+  const World w = world_of(kGapWall);
+  const FreeSpaceGrid grid(w);
+  const PlannedPath p = plan_path(w, grid, {1, 1}, {9, 1}, 42);
+  ASSERT_EQ(p.status, PlanStatus::Ok);
+  EXPECT_EQ(p.points.front(), Vec2(1, 1));
+  EXPECT_EQ(p.points.back(), Vec2(9, 1));
+  EXPECT_TRUE(path_free(w, p.points));
+  // It crosses x = 5 inside the gap, where a robot fits: y in [4.25, 4.75].
+  int crossings = 0;
+  for (std::size_t i = 1; i < p.points.size(); ++i) {
+    const Vec2 a = p.points[i - 1], b = p.points[i];
+    if ((a.x() - 5) * (b.x() - 5) > 0) continue;
+    const double y = a.y() + (b.y() - a.y()) * (5 - a.x()) / (b.x() - a.x());
+    EXPECT_GE(y, 4.25);
+    EXPECT_LE(y, 4.75);
+    ++crossings;
+  }
+  EXPECT_EQ(crossings, 1);
+  // Shortcut: not longer than going through the gap's end points by a wide margin.
+  EXPECT_GT(p.length, 2 * std::hypot(4.0, 3.25));
+  EXPECT_LT(p.length, 12.0);
+}
+
+TEST(PlanPath, StraightLineWhenNothingIsInTheWay) {
+  const World w = world_of(json::array());
+  const PlannedPath p = plan_path(w, FreeSpaceGrid(w), {1, 1}, {4, 5}, 1);
+  ASSERT_EQ(p.status, PlanStatus::Ok);
+  EXPECT_EQ(p.points.size(), 2u);
+  EXPECT_DOUBLE_EQ(p.length, 5.0);
+}
+
+TEST(PlanPath, NoPathWhenTheFreeSpaceIsSplit) {
+  const World w = world_of(json::array({json{{"rectangle", {{4.5, -1}, {5.5, 11}}}}}));
+  const PlannedPath p = plan_path(w, FreeSpaceGrid(w), {1, 1}, {9, 1}, 1);
+  EXPECT_EQ(p.status, PlanStatus::NoPath);
+  EXPECT_TRUE(p.points.empty());
+}
+
+TEST(PlanPath, TimeoutWhenTheLimitCutsTheSearch) {
+  World w = world_of(kGapWall);
+  w.planning_seconds = 1e-9;
+  const PlannedPath p = plan_path(w, FreeSpaceGrid(w), {1, 1}, {9, 1}, 1);
+  EXPECT_EQ(p.status, PlanStatus::Timeout);
+}
+
+TEST(PlanPath, SameSeedSamePathWhateverRanBeforeOrBeside) {
+  const World w = world_of(kGapWall);
+  const FreeSpaceGrid grid(w);
+  const PlannedPath first = plan_path(w, grid, {1, 1}, {9, 9}, 5);
+  ASSERT_EQ(first.status, PlanStatus::Ok);
+  (void)plan_path(w, grid, {1, 9}, {9, 1}, 6);
+  (void)plan_path(w, grid, {1, 2}, {9, 3}, 7);
+  EXPECT_EQ(plan_path(w, grid, {1, 1}, {9, 9}, 5).points, first.points);
+  std::vector<Vec2> a, b;
+  std::thread t1([&] { a = plan_path(w, grid, {1, 1}, {9, 9}, 5).points; });
+  std::thread t2([&] { b = plan_path(w, grid, {1, 1}, {9, 9}, 5).points; });
+  t1.join();
+  t2.join();
+  EXPECT_EQ(a, first.points);
+  EXPECT_EQ(b, first.points);
+}
+
+// --- convoy -----------------------------------------------------------------------------------------
+
+// A block filling x >= 5, y <= 5; the path hugs its corner at 0.3 m.
+const json kCorner = json::array({json{{"rectangle", {{5, -1}, {11, 5}}}}});
+const std::vector<Vec2> kAroundTheCorner{{4.7, 1}, {4.7, 5.3}, {9, 5.3}};
+
+TEST(Convoy, LineOfSightBlockedAtACornerIsFoundAtThePlannersResolution) {
+  const World w = world_of(kCorner, {{"follow_gap", 2.0}, {"camera_range", 5.0}});
+  ASSERT_TRUE(path_free(w, kAroundTheCorner));
+  const ConvoyCheck c = check_convoy(w, kAroundTheCorner, 5.0, true);
+  ASSERT_FALSE(c.ok);
+  EXPECT_EQ(c.why, "line of sight blocked by world.map.obstacles[0]");
+  // With the guide b m past the corner and the robot a = 2 - b m before it, the chord dips into
+  // the block when b^2 - 2b + 0.6 < 0: first at b = 1 - sqrt(0.4), robot at s = 4.3 - (1 + sqrt(0.4)).
+  const double first = 4.3 - (1 + std::sqrt(0.4));
+  const double step = 8.6 / std::ceil(8.6 / 0.05);
+  EXPECT_GE(c.at_length, first);
+  EXPECT_LT(c.at_length, first + step);
+  EXPECT_NEAR(c.at.x(), 4.7, 1e-12);
+  EXPECT_NEAR(c.at.y(), 1 + c.at_length, 1e-12);
+  EXPECT_EQ(c.samples, static_cast<int>(std::lround(c.at_length / step)) + 1);
+  EXPECT_FALSE(w.line_of_sight(c.guide_at, c.at));
+  // The sample before it still sees the guide.
+  EXPECT_TRUE(w.line_of_sight({4.7, 1 + c.at_length - step}, {4.7 + (2 - (4.3 - (c.at_length - step))), 5.3}));
+}
+
+TEST(Convoy, ACloseGuideKeepsSightAroundTheSameCorner) {
+  const World w = world_of(kCorner, {{"follow_gap", 0.6}});
+  const ConvoyCheck c = check_convoy(w, kAroundTheCorner, 3.0, true);
+  EXPECT_TRUE(c.ok);
+  EXPECT_EQ(c.samples, static_cast<int>(std::ceil(8.6 / 0.05)) + 1);
+  EXPECT_GT(c.mean_error, 0.0);
+  EXPECT_GE(c.max_error, c.mean_error);
+}
+
+TEST(Convoy, DistanceBeyondTheCameraRange) {
+  const World w = world_of(json::array());
+  const ConvoyCheck c = check_convoy(w, {{1, 1}, {8, 1}}, 0.5, false);
+  ASSERT_FALSE(c.ok);
+  EXPECT_EQ(c.samples, 1);
+  EXPECT_EQ(c.at, Vec2(1, 1));
+  EXPECT_EQ(c.guide_at, Vec2(2, 1));
+  EXPECT_EQ(c.why, "distance 1 m > camera range 0.5 m");
+}
+
+// --- SE(2) and the noise model -------------------------------------------------------------------
+
+TEST(PoseError, ComposeAndInverse) {
+  const Pose a(1, 2, 0.7), b(-0.5, 3, -1.2);
+  const Pose id = compose(a, inverse(a));
+  EXPECT_NEAR(id.norm(), 0.0, 1e-12);
+  const Pose ab = compose(a, b);
+  EXPECT_NEAR(ab.z(), -0.5, 1e-12);
+  EXPECT_NEAR(ab.x(), 1 + std::cos(0.7) * -0.5 - std::sin(0.7) * 3, 1e-12);
+}
+
+TEST(PoseError, MatchesTheHandPropagatedCovariance) {
+  const NoiseModel n;  // laser 0.05 m / 0.01 rad; camera 0.02 m + 0.02 m/m, 0.01 rad bearing, 0.03 rad heading
+  const Pose guide(0, 0, 0), robot(2, 0, 0);
+  // PS5 on the guide: var x = 0.05^2 + 0.06^2, var y = 0.05^2 + (2 * 0.01)^2 + (2 * 0.01)^2.
+  EXPECT_NEAR(guided_position_error(guide, robot, true, n), std::sqrt(0.0094), 1e-12);
+  // PS4 on the robot: its own heading comes from the guide's and the relative heading, so the
+  // 0.03 rad relative-heading noise adds (2 * 0.03)^2 across the 2 m lever.
+  EXPECT_NEAR(guided_position_error(guide, robot, false, n), std::sqrt(0.013), 1e-12);
+}
+
+// --- the whole team ------------------------------------------------------------------------------------
+
+struct Case {
+  core::Problem problem;
+  core::TeamSolution solution;
+};
+
+Case transport(const std::function<void(json&)>& edit_world = {}) {
+  json j = core::parse_json_text(core::read_text_file(kTransport));
+  if (edit_world) edit_world(j["world"]);
+  core::Problem p(core::scenario_from_json(j));
+  const Method* exact = builtin_methods().find("exact");
+  core::TeamSolution s = run_method(*exact, p, json::object(), Trial{}).summary.solution;
+  return {std::move(p), std::move(s)};
+}
+
+core::RobotIdx idx(const core::Problem& p, const char* id) { return p.scenario().find_robot(id); }
+
+TEST(Execution, TheTransportCoalitionsAreExecutableInTheirMap) {
+  const Case c = transport();
+  const World w = read_world(c.problem.scenario(), 1);
+  EXPECT_EQ(w.map, "inline");
+  const Execution ex = check_execution(c.problem, c.solution, w, 1);
+  ASSERT_TRUE(ex.executable) << ex.reason();
+  ASSERT_EQ(ex.guidance.size(), 3u);
+  const auto r1 = idx(c.problem, "r1"), r2 = idx(c.problem, "r2"), r3 = idx(c.problem, "r3"), r4 = idx(c.problem, "r4"),
+             r5 = idx(c.problem, "r5");
+  // r5 (type IV) guides the type II robots r2 then r3 (nearest first) with its camera; r1 (type I)
+  // guides r4 (type III), whose own camera sees it.
+  EXPECT_EQ(ex.robots[static_cast<std::size_t>(r5)].guides, (std::vector<core::RobotIdx>{r2, r3}));
+  EXPECT_EQ(ex.robots[static_cast<std::size_t>(r1)].guides, (std::vector<core::RobotIdx>{r4}));
+  EXPECT_EQ(ex.robots[static_cast<std::size_t>(r2)].localization, "guide's camera");
+  EXPECT_EQ(ex.robots[static_cast<std::size_t>(r4)].localization, "own camera");
+  EXPECT_EQ(ex.robots[static_cast<std::size_t>(r4)].guided_by, r1);
+  double latest = 0.0;
+  for (std::size_t r = 0; r < ex.robots.size(); ++r) {
+    const RobotExecution& re = ex.robots[r];
+    ASSERT_TRUE(re.arrival.has_value()) << r;
+    latest = std::max(latest, *re.arrival);
+    EXPECT_TRUE(path_free(w, re.path)) << r;
+    EXPECT_EQ(re.path.front(), w.start[r]);
+    EXPECT_EQ(re.path.back(), w.goal[r]);
+    EXPECT_GE(re.path_length, (w.goal[r] - w.start[r]).norm() - 1e-12);
+  }
+  EXPECT_DOUBLE_EQ(*ex.makespan, latest);
+  for (const Guidance& g : ex.guidance) {
+    const RobotExecution& re = ex.robots[static_cast<std::size_t>(g.robot)];
+    EXPECT_DOUBLE_EQ(*re.arrival, g.end);
+    EXPECT_NEAR(g.end - g.meet, (re.path_length + w.follow_gap) / w.speed, 1e-9);
+    ASSERT_TRUE(re.max_error.has_value());
+    EXPECT_GT(*re.mean_error, 0.0);
+    EXPECT_GE(*re.max_error, *re.mean_error);
+  }
+  // Guides in robot order (r1, then r5); r3 waits for r5 to finish with r2.
+  ASSERT_EQ(ex.guidance[1].robot, r2);
+  ASSERT_EQ(ex.guidance[2].robot, r3);
+  EXPECT_GE(ex.guidance[2].meet, ex.guidance[1].end);
+}
+
+TEST(Execution, IdenticalForAFixedSeed) {
+  const Case c = transport();
+  const World w = read_world(c.problem.scenario(), 3);
+  json a = check_execution(c.problem, c.solution, w, 3).to_json(c.problem.scenario(), w);
+  (void)check_execution(c.problem, c.solution, w, 4);
+  json b = check_execution(c.problem, c.solution, w, 3).to_json(c.problem.scenario(), w);
+  a.erase("planning_seconds");
+  b.erase("planning_seconds");
+  EXPECT_EQ(a, b);
+}
+
+const ExecutionProblem* find_kind(const Execution& ex, const std::string& kind) {
+  for (const ExecutionProblem& p : ex.problems)
+    if (p.kind == kind) return &p;
+  return nullptr;
+}
+
+TEST(Execution, NoPathIsReportedWithItsRobotAndPoints) {
+  // r2's goal (9, 5) walled in.
+  const Case c = transport([](json& w) {
+    w["map"]["obstacles"] = json::array({json{{"rectangle", {{8, 3.8}, {10.5, 4.2}}}}, json{{"rectangle", {{8, 5.8}, {10.5, 6.2}}}},
+                                         json{{"rectangle", {{7.8, 3.8}, {8.2, 6.2}}}}});
+  });
+  const World w = read_world(c.problem.scenario(), 1);
+  const Execution ex = check_execution(c.problem, c.solution, w, 1);
+  EXPECT_FALSE(ex.executable);
+  EXPECT_FALSE(ex.makespan.has_value());
+  const ExecutionProblem* p = find_kind(ex, "no_path");
+  ASSERT_NE(p, nullptr);
+  EXPECT_EQ(p->robot, idx(c.problem, "r2"));
+  EXPECT_EQ(p->partner, idx(c.problem, "r5"));
+  EXPECT_EQ(p->message, "r2 (guided by r5): no path from (1, 5) to (9, 5) (not connected in the free space, grid cell 0.125 m)");
+  EXPECT_FALSE(ex.robots[static_cast<std::size_t>(idx(c.problem, "r2"))].arrival.has_value());
+  // The others still got their paths.
+  EXPECT_TRUE(ex.robots[static_cast<std::size_t>(idx(c.problem, "r4"))].arrival.has_value());
+}
+
+TEST(Execution, PlanningTimeoutIsReported) {
+  const Case c = transport([](json& w) { w["planning_seconds"] = 1e-9; });
+  const World w = read_world(c.problem.scenario(), 1);
+  const Execution ex = check_execution(c.problem, c.solution, w, 1);
+  EXPECT_FALSE(ex.executable);
+  const ExecutionProblem* p = find_kind(ex, "planning_timeout");
+  ASSERT_NE(p, nullptr);
+  EXPECT_NE(p->message.find("within the planning limit of 1e-09 s (world.planning_seconds)"), std::string::npos) << p->message;
+}
+
+TEST(Execution, ShortCameraOfTheObserverBreaksTheConvoy) {
+  // r5's camera sees r2 and r3 (type II): too short. r1's camera is short too, but r4 (type III)
+  // looks with its own, so that convoy holds.
+  const Case c = transport([](json& w) { w["camera_ranges"] = {{"r5", 0.5}, {"r1", 0.5}}; });
+  const World w = read_world(c.problem.scenario(), 1);
+  const Execution ex = check_execution(c.problem, c.solution, w, 1);
+  EXPECT_FALSE(ex.executable);
+  int broken = 0;
+  for (const ExecutionProblem& p : ex.problems) {
+    ASSERT_EQ(p.kind, "camera_constraint");
+    EXPECT_EQ(p.partner, idx(c.problem, "r5"));
+    EXPECT_EQ(p.at, w.start[static_cast<std::size_t>(p.robot)]);
+    EXPECT_NE(p.message.find("distance 1 m > camera range 0.5 m (observer: r5)"), std::string::npos) << p.message;
+    ++broken;
+  }
+  EXPECT_EQ(broken, 2);
+  EXPECT_TRUE(ex.robots[static_cast<std::size_t>(idx(c.problem, "r4"))].arrival.has_value());
+}
+
+TEST(Execution, InvalidAndUnsupportedSolutionsSaySo) {
+  Case c = transport();
+  const World w = read_world(c.problem.scenario(), 1);
+  // r5 failed: it still provides (a failed type IV derives afresh), but cannot drive.
+  core::TeamSolution failed_guide = c.solution;
+  failed_guide.robots[static_cast<std::size_t>(idx(c.problem, "r5"))] = std::nullopt;
+  ASSERT_TRUE(core::evaluate(c.problem, failed_guide).valid);
+  const Execution ex = check_execution(c.problem, failed_guide, w, 1);
+  EXPECT_FALSE(ex.executable);
+  ASSERT_NE(find_kind(ex, "unsupported"), nullptr);
+  EXPECT_EQ(find_kind(ex, "unsupported")->message, "r5 has no solution of its own (no motor schema runs) and cannot drive to guide r2");
+  EXPECT_EQ(ex.robots[static_cast<std::size_t>(idx(c.problem, "r5"))].role, "failed");
+  // r4 (type III, guided by r1) can compute r2's position with its camera: valid, but relayed
+  // guidance is not modelled.
+  core::TeamSolution relay = c.solution;
+  relay.robots[static_cast<std::size_t>(idx(c.problem, "r2"))]->receive[0].from = idx(c.problem, "r4");
+  ASSERT_TRUE(core::evaluate(c.problem, relay).valid);
+  const Execution rx = check_execution(c.problem, relay, w, 1);
+  EXPECT_FALSE(rx.executable);
+  ASSERT_NE(find_kind(rx, "unsupported"), nullptr);
+  EXPECT_EQ(find_kind(rx, "unsupported")->message, "r4 is guided by r1 and guides others itself (relayed guidance is not modelled)");
+  // r2 says it receives from r3 (type II, no camera), which cannot produce the item.
+  core::TeamSolution wrong = c.solution;
+  wrong.robots[static_cast<std::size_t>(idx(c.problem, "r2"))]->receive[0].from = idx(c.problem, "r3");
+  ASSERT_FALSE(core::evaluate(c.problem, wrong).valid);
+  const Execution bad = check_execution(c.problem, wrong, w, 1);
+  EXPECT_FALSE(bad.executable);
+  ASSERT_EQ(bad.problems.size(), 1u);
+  EXPECT_EQ(bad.problems[0].kind, "invalid_solution");
+}
+
+// --- the harness ----------------------------------------------------------------------------------
+
+TEST(Execution, TheHarnessChecksEveryMethodsSolutionWhenTheScenarioHasAWorld) {
+  HarnessSpec spec;
+  spec.methods = {{"asymtre-d", "asymtre-d", json::object()}, {"central", "central", json::object()}, {"exact", "exact", json::object()}};
+  spec.scenarios.push_back({"with-world", core::load_scenario(kTransport)});
+  spec.scenarios.push_back({"no-world", core::parse_scenario(core::transport_simple_json())});
+  spec.seeds = {1, 2};
+  const HarnessResult r = run_harness(spec);
+  ASSERT_EQ(r.rows.size(), 12u);
+  for (const TrialRow& row : r.rows) {
+    if (row.scenario == "no-world") {
+      EXPECT_FALSE(row.executable.has_value());
+      EXPECT_TRUE(row.to_json()["executable"].is_null());
+      continue;
+    }
+    ASSERT_TRUE(row.executable.has_value()) << row.method;
+    EXPECT_TRUE(*row.executable) << row.method << ": " << row.execution_reason;
+    ASSERT_TRUE(row.makespan.has_value());
+    EXPECT_GT(*row.makespan, 0.0);
+    EXPECT_EQ(row.to_json()["makespan"], *row.makespan);
+  }
+  ASSERT_EQ(r.aggregates.size(), 6u);
+  for (const Aggregate& a : r.aggregates) {
+    if (a.scenario == "no-world") {
+      EXPECT_EQ(a.executed, 0u);
+      EXPECT_TRUE(a.to_json()["executable_rate"].is_null());
+      continue;
+    }
+    EXPECT_EQ(a.executed, 2u);
+    EXPECT_DOUBLE_EQ(a.executable_rate, 1.0);
+    EXPECT_EQ(a.makespan.count, 2u);
+  }
+  // The option checks scenarios without a world too (in the default map).
+  spec.execute = true;
+  spec.scenarios.erase(spec.scenarios.begin());
+  spec.methods.resize(1);
+  spec.seeds = {1};
+  const HarnessResult d = run_harness(spec);
+  ASSERT_TRUE(d.rows[0].executable.has_value());
+  EXPECT_TRUE(*d.rows[0].executable) << d.rows[0].execution_reason;
+}
+
+}  // namespace
+}  // namespace asymtre::compare
