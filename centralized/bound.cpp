@@ -25,6 +25,7 @@ TeamBound optimistic_bound(const core::Problem& problem) {
   }
   std::vector<std::vector<std::optional<double>>> best_service(
       static_cast<std::size_t>(classes), std::vector<std::optional<double>>(static_cast<std::size_t>(items)));
+  auto worst_service = best_service;
   for (int c = 0; c < classes; ++c) {
     const RobotIdx p = rep[static_cast<std::size_t>(c)];
     const int m = static_cast<int>(problem.potential(p).size());
@@ -36,6 +37,8 @@ TeamBound optimistic_bound(const core::Problem& problem) {
         if (const auto& sv = problem.service(p, own, i)) {
           auto& b = best_service[static_cast<std::size_t>(c)][static_cast<std::size_t>(i)];
           b = std::max(b.value_or(0.0), sv->utility);
+          auto& w = worst_service[static_cast<std::size_t>(c)][static_cast<std::size_t>(i)];
+          w = std::min(w.value_or(sv->utility), sv->utility);
         }
     }
   }
@@ -50,23 +53,29 @@ TeamBound optimistic_bound(const core::Problem& problem) {
     for (int k = 0; k < static_cast<int>(sols.size()); ++k) {
       const auto& sol = sols[static_cast<std::size_t>(k)];
       if (problem.self_sufficient(r) && !sol.local()) continue;
-      double q = problem.local_utility(r, k);
+      double q = problem.local_utility(r, k), low = q;
       bool ok = true;
       for (int item : sol.receive) {
-        std::optional<double> best;
+        std::optional<double> best, worst;
         for (int c = 0; c < classes && can_help; ++c) {
           // r itself cannot provide: its class needs another member.
           if (c == own_class && count[static_cast<std::size_t>(c)] < 2) continue;
           const auto& b = best_service[static_cast<std::size_t>(c)][static_cast<std::size_t>(item)];
           if (b) best = std::max(best.value_or(0.0), *b);
+          const auto& w = worst_service[static_cast<std::size_t>(c)][static_cast<std::size_t>(item)];
+          if (w) worst = std::min(worst.value_or(*w), *w);
         }
         if (!best) {
           ok = false;
           break;
         }
         q += *best;
+        low += worst.value_or(0.0);
       }
       if (!ok) continue;
+      rb.option_raw.push_back(q);
+      rb.option_low.push_back(low);
+      rb.best_raw = std::max(rb.best_raw, q);
       if (!sol.local()) q -= lambda;
       rb.options.push_back(k);
       rb.option_ub.push_back(std::max(0.0, q));
@@ -136,7 +145,7 @@ double coalition_penalty_lower_bound(const core::Problem& problem, const std::ve
       receiver_index[static_cast<std::size_t>(r)] = static_cast<int>(receivers.size());
       receivers.push_back(r);
     } else {
-      (c >= 0 ? solved_sources : failed_sources).push_back(r);
+      (c >= 0 || c == kUndecidedSolved ? solved_sources : failed_sources).push_back(r);
     }
   }
   const int R = static_cast<int>(receivers.size());
@@ -145,6 +154,16 @@ double coalition_penalty_lower_bound(const core::Problem& problem, const std::ve
   if (params.max_to_help <= 0 || x_max < 1) return kInf;
 
   // Candidate edges source -> receiver: the source offers some item the receiver needs.
+  // An undecided source may take any own choice (a self-sufficient one only local ones).
+  const auto serves = [&](RobotIdx q, int item) {
+    const int own = choice[static_cast<std::size_t>(q)];
+    if (own != kUndecided && own != kUndecidedSolved) return problem.service(q, own, item).has_value();
+    if (own == kUndecided && problem.service(q, -1, item)) return true;
+    const auto& sols = problem.potential(q);
+    for (int c = 0; c < static_cast<int>(sols.size()); ++c)
+      if ((!problem.self_sufficient(q) || sols[static_cast<std::size_t>(c)].local()) && problem.service(q, c, item)) return true;
+    return false;
+  };
   const auto edges = [&](const std::vector<RobotIdx>& sources) {
     std::vector<std::vector<int>> adj(sources.size());
     for (std::size_t i = 0; i < sources.size(); ++i) {
@@ -152,7 +171,7 @@ double coalition_penalty_lower_bound(const core::Problem& problem, const std::ve
       for (RobotIdx r : receivers) {
         const auto& recv = problem.potential(r)[static_cast<std::size_t>(choice[static_cast<std::size_t>(r)])].receive;
         for (int item : recv)
-          if (problem.service(q, choice[static_cast<std::size_t>(q)], item)) {
+          if (serves(q, item)) {
             adj[i].push_back(receiver_index[static_cast<std::size_t>(r)]);
             break;
           }

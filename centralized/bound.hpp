@@ -13,7 +13,10 @@ namespace asymtre::centralized {
 struct RobotBound {
   std::vector<int> options;        // potential-solution indices that are not hopeless
   std::vector<double> option_ub;   // upper bound on Q_r for each of `options`
+  std::vector<double> option_raw;  // the same before the coalition penalty
+  std::vector<double> option_low;  // lower bound on Q_r before the penalty (worst provider per item)
   double best_ub = 0.0;            // max of option_ub (0 when none)
+  double best_raw = 0.0;           // max of option_raw (0 when none)
   bool solvable() const { return !options.empty(); }
 };
 
@@ -43,6 +46,15 @@ TeamBound optimistic_bound(const core::Problem& problem);
 // total over splits of the receivers into at most ν such coalitions is a small DP. Example: 12
 // type II and 6 type III receivers in 6 copies of the simple team, 12 sources (I, IV): ≥ 6
 // coalitions of 3 and 6 of 2, exactly the optimum's penalty.
+//   choice[r] may be kUndecided (the exact search's level 1, robots not yet fixed): such a robot
+// is counted as no receiver and as a possible source with any own choice that pays nothing
+// (as if failed), so the bound holds for every completion of the decided part: in a completion,
+// walking back from a decided receiver along its providers reaches a robot that is no decided
+// receiver and serves one directly, so one such robot per coalition is still a matching.
+// kUndecidedSolved: the same for a robot that will be solved (with some own potential
+// solution) in every completion that matters, e.g. when no robot may fail any more; it pays.
+inline constexpr int kUndecided = -2;
+inline constexpr int kUndecidedSolved = -3;
 double coalition_penalty_lower_bound(const core::Problem& problem, const std::vector<int>& choice,
                                      double floor_at);
 

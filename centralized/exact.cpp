@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "asymtre/centralized/bound.hpp"
+#include "asymtre/centralized/solver_exact.hpp"
 #include "asymtre/core/coalition.hpp"
 
 namespace asymtre::centralized {
@@ -53,6 +54,18 @@ class Solver {
       best_ = std::move(c.solution);
       best_solved_ = c.solved;
       best_quality_ = c.quality;
+      if (opt_.seed_orderings > 0) {
+        AnytimeSearch::Options a;
+        a.max_orderings = opt_.seed_orderings;
+        a.termination = opt_.termination;
+        const AnytimeSearch::Summary any = AnytimeSearch::solve(p_, a);
+        if (any.evaluation.valid && (any.evaluation.solved > best_solved_ ||
+                                     (any.evaluation.solved == best_solved_ && any.evaluation.quality > best_quality_))) {
+          best_ = any.best;
+          best_solved_ = any.evaluation.solved;
+          best_quality_ = any.evaluation.quality;
+        }
+      }
     }
     ++progress_.solutions;
     record_trace();
@@ -69,17 +82,29 @@ class Solver {
       for (std::size_t i = 0; i < rb.options.size(); ++i) sorted.emplace_back(-rb.option_ub[i], rb.options[i]);
       std::sort(sorted.begin(), sorted.end());
       auto& o = options_[static_cast<std::size_t>(r)];
-      for (const auto& [neg_ub, k] : sorted) o.push_back({k, -neg_ub});
-      o.push_back({-1, 0.0});
+      for (const auto& [neg_ub, k] : sorted) {
+        const auto at = std::find(rb.options.begin(), rb.options.end(), k) - rb.options.begin();
+        o.push_back({k, -neg_ub, rb.option_raw[static_cast<std::size_t>(at)]});
+      }
+      o.push_back({-1, 0.0, 0.0});
     }
     suffix_solvable_.assign(static_cast<std::size_t>(n_) + 1, 0);
     suffix_ub_.assign(static_cast<std::size_t>(n_) + 1, 0.0);
+    suffix_raw_.assign(static_cast<std::size_t>(n_) + 1, 0.0);
     for (int d = n_ - 1; d >= 0; --d) {
       const RobotBound& rb = bound_.robots[static_cast<std::size_t>(order_[static_cast<std::size_t>(d)])];
       suffix_solvable_[static_cast<std::size_t>(d)] = suffix_solvable_[static_cast<std::size_t>(d) + 1] + (rb.solvable() ? 1 : 0);
       suffix_ub_[static_cast<std::size_t>(d)] = suffix_ub_[static_cast<std::size_t>(d) + 1] + rb.best_ub;
+      suffix_raw_[static_cast<std::size_t>(d)] = suffix_raw_[static_cast<std::size_t>(d) + 1] + rb.best_raw;
     }
-    level1(0, 0, 0.0);
+    // The level-1 penalty bound: floored at the least Q_r before the penalty of any option.
+    partial_.assign(static_cast<std::size_t>(n_), kUndecided);
+    level1_penalty_ = lambda_ > 0.0 && opt_.use_level1_penalty_bound;
+    double least = std::numeric_limits<double>::infinity();
+    for (const RobotBound& rb : bound_.robots)
+      for (double low : rb.option_low) least = std::min(least, low);
+    level1_floor_ = lambda_ > 0.0 ? least / lambda_ : 0.0;
+    level1(0, 0, 0.0, 0.0, 0);
   }
 
   bool aborted() const { return aborted_; }
@@ -97,6 +122,7 @@ class Solver {
   struct Option {
     int solution;  // -1: failed
     double ub;
+    double raw = 0.0;  // ub before the coalition penalty
   };
 
   bool improves(int solved, double quality_sum) const {
@@ -128,14 +154,30 @@ class Solver {
     sum_.trace.push_back({progress_.iterations, progress_.elapsed_seconds(), best_quality_, best_solved_});
   }
 
-  void level1(int depth, int solved, double ub_sum) {
+  // raw_sum: the prefix's option bounds before the penalty; receivers: non-local prefix choices.
+  void level1(int depth, int solved, double ub_sum, double raw_sum, int receivers) {
     const int solved_ub = solved + suffix_solvable_[static_cast<std::size_t>(depth)];
-    const double quality_ub = ub_sum + suffix_ub_[static_cast<std::size_t>(depth)];
+    double quality_ub = ub_sum + suffix_ub_[static_cast<std::size_t>(depth)];
     if (poll()) {
       note_open(solved_ub, quality_ub);
       return;
     }
     if (!improves(solved_ub, quality_ub)) return;
+    // Receivers share coalitions with their sources: one matching + split DP (bound.hpp), only
+    // when the receivers fixed so far changed (a local or failed choice leaves it as it was).
+    if (level1_penalty_ && receivers > 0 && depth < n_) {
+      // No solved slack left: every robot below that can be solved must be, so it pays.
+      const bool must_solve = solved_ub == best_solved_;
+      for (int d = depth; d < n_; ++d) {
+        const RobotIdx q = order_[static_cast<std::size_t>(d)];
+        partial_[static_cast<std::size_t>(q)] =
+            must_solve && bound_.robots[static_cast<std::size_t>(q)].solvable() ? kUndecidedSolved : kUndecided;
+      }
+      const double lb = coalition_penalty_lower_bound(p_, partial_, level1_floor_);
+      if (!(lb < std::numeric_limits<double>::infinity())) return;  // no valid completion
+      quality_ub = std::min(quality_ub, raw_sum + suffix_raw_[static_cast<std::size_t>(depth)] - lambda_ * lb);
+      if (!improves(solved_ub, quality_ub)) return;
+    }
     if (depth == n_) {
       level2_start();
       return;
@@ -150,8 +192,10 @@ class Solver {
     for (int i = first; i < static_cast<int>(opts.size()) && !aborted_; ++i) {
       const Option& o = opts[static_cast<std::size_t>(i)];
       choice_[static_cast<std::size_t>(r)] = o.solution;
+      partial_[static_cast<std::size_t>(r)] = o.solution;
       position_[static_cast<std::size_t>(r)] = i;
-      level1(depth + 1, solved + (o.solution >= 0 ? 1 : 0), ub_sum + o.ub);
+      const bool receives = o.solution >= 0 && !p_.potential(r)[static_cast<std::size_t>(o.solution)].local();
+      level1(depth + 1, solved + (o.solution >= 0 ? 1 : 0), ub_sum + o.ub, raw_sum + o.raw, receivers + (receives ? 1 : 0));
       if (aborted_)  // the child noted its own open part; the untried siblings are open too
         for (int j = i + 1; j < static_cast<int>(opts.size()); ++j)
           note_open(solved + (opts[static_cast<std::size_t>(j)].solution >= 0 ? 1 : 0) +
@@ -159,6 +203,7 @@ class Solver {
                     ub_sum + opts[static_cast<std::size_t>(j)].ub + suffix_ub_[static_cast<std::size_t>(depth) + 1]);
     }
     choice_[static_cast<std::size_t>(r)] = -1;
+    partial_[static_cast<std::size_t>(r)] = kUndecided;
   }
 
   void level2_start() {
@@ -221,13 +266,55 @@ class Solver {
     double per_robot = 0.0;
     double team = 0.0;  // ≤ per_robot
   };
-  Level2Bound level2_bound() const {
+  // With the capacity-aware part (Options::use_level2_capacity_bound), each open item counts
+  // only the providers that can still take it (k receivers, the coalition cap) and the receiver's
+  // coalition is at least as large as the smallest one such a provider would make with it;
+  // -infinity when some open item has no such provider.
+  Level2Bound level2_bound(std::size_t idx) {
+    const bool capacity = opt_.use_level2_capacity_bound && idx < slots_.size();
+    if (capacity) {
+      drop_.assign(static_cast<std::size_t>(n_), 0.0);
+      need_.assign(static_cast<std::size_t>(n_), 0);
+      for (std::size_t j = idx; j < slots_.size(); ++j) {
+        const Slot& s = slots_[j];
+        const RobotIdx r = s.receiver, rr = coalitions_.root(r);
+        const int sr = coalitions_.root_size(rr);
+        double best = -1.0;
+        int least = std::numeric_limits<int>::max();
+        for (const Candidate& c : s.candidates) {
+          const RobotIdx q = c.provider;
+          int merged = sr;
+          if (edge(q, r) == 0) {
+            if (receivers_[static_cast<std::size_t>(q)] >= k_) continue;
+            const RobotIdx rq = coalitions_.root(q);
+            if (rq != rr) {
+              merged = sr + coalitions_.root_size(rq);
+              if (cap_ && merged > *cap_) continue;
+            }
+          }
+          if (best < 0.0) best = c.utility;  // candidates are sorted, best first
+          least = std::min(least, merged);
+          if (least == sr) break;
+        }
+        if (best < 0.0) {
+          constexpr double kNone = -std::numeric_limits<double>::infinity();
+          return {kNone, kNone};
+        }
+        drop_[static_cast<std::size_t>(r)] += s.candidates.front().utility - best;
+        need_[static_cast<std::size_t>(r)] = std::max(need_[static_cast<std::size_t>(r)], least);
+      }
+    }
     double total = 0.0, unpenalized = 0.0;
     for (RobotIdx r = 0; r < n_; ++r) {
       if (choice_[static_cast<std::size_t>(r)] < 0) continue;
-      const int members = std::max(coalitions_.size(r), 1 + receives_[static_cast<std::size_t>(r)]);
-      total += core::penalized_quality(cur_[static_cast<std::size_t>(r)], members, lambda_);
-      unpenalized += cur_[static_cast<std::size_t>(r)];
+      int members = std::max(coalitions_.size(r), 1 + receives_[static_cast<std::size_t>(r)]);
+      double base = cur_[static_cast<std::size_t>(r)];
+      if (capacity) {
+        members = std::max(members, need_[static_cast<std::size_t>(r)]);
+        base -= drop_[static_cast<std::size_t>(r)];
+      }
+      total += core::penalized_quality(base, members, lambda_);
+      unpenalized += base;
     }
     return {total, std::min(total, unpenalized - penalty_lb_)};
   }
@@ -256,7 +343,7 @@ class Solver {
 
   void level2(std::size_t idx) {
     const bool stop = poll();
-    const Level2Bound ub = level2_bound();
+    const Level2Bound ub = level2_bound(idx);
     if (stop) {
       note_open(solved_now_, idx == slots_.size() ? ub.per_robot : ub.team);
       return;
@@ -363,6 +450,12 @@ class Solver {
   std::vector<std::vector<Option>> options_;
   std::vector<int> suffix_solvable_;
   std::vector<double> suffix_ub_;
+  std::vector<double> suffix_raw_;
+  std::vector<int> partial_;  // choice_ with kUndecided for the robots below the current depth
+  bool level1_penalty_ = false;
+  double level1_floor_ = 0.0;
+  std::vector<double> drop_;  // level2_bound scratch
+  std::vector<int> need_;
   std::vector<int> choice_;
   std::vector<int> position_;
 
@@ -392,7 +485,10 @@ const char* to_string(ExactSearch::Status status) {
   return "?";
 }
 
-std::string ExactSearch::Options::validate() const { return {}; }
+std::string ExactSearch::Options::validate() const {
+  if (seed_orderings < 0) return "seed_orderings: must be >= 0";
+  return {};
+}
 
 ExactSearch::Summary ExactSearch::solve(const Problem& problem, const Options& options) {
   if (const std::string err = options.validate(); !err.empty())
@@ -425,6 +521,8 @@ ExactSearch::Summary ExactSearch::solve(const Problem& problem, const Options& o
     summary.bound_quality = summary.evaluation.quality;
     summary.message = "search tree closed";
   }
+  summary.gap = certified_gap(summary.evaluation.solved, summary.evaluation.quality, summary.bound_solved,
+                              summary.bound_quality);
   summary.status_name = to_string(summary.status);
   summary.termination_name = to_string(summary.termination);
   return summary;

@@ -19,6 +19,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -37,7 +38,24 @@ class ExactSearch {
     bool use_symmetry = true;
     bool seed_with_greedy = true;
     bool use_penalty_bound = true;     // level 2: coalition_penalty_lower_bound (bound.hpp)
+    // Level 1 too: the penalty bound with the robots not yet fixed as free sources (kUndecided).
+    bool use_level1_penalty_bound = true;
+    // Level 2: open items only count providers that can still take them (k, cap), and coalition
+    // sizes those providers force (see exact.cpp level2_bound).
+    bool use_level2_capacity_bound = true;
+    // Orderings of the anytime search (anytime_search.hpp) tried for the incumbent before
+    // branching, after the greedy heuristic ordering; 0: the greedy solution only.
+    std::int64_t seed_orderings = 256;
     std::string validate() const;      // empty when valid
+    // The configuration before issue 13 (greedy seed, level-2 penalty bound only), kept so that
+    // the benchmark can still measure it.
+    static Options legacy() {
+      Options o;
+      o.use_level1_penalty_bound = false;
+      o.use_level2_capacity_bound = false;
+      o.seed_orderings = 0;
+      return o;
+    }
   };
 
   enum class Status { kProvenOptimal, kBudgetExhausted };
@@ -53,6 +71,8 @@ class ExactSearch {
     int bound_solved = 0;                  // no solution solves more robots
     double bound_quality = 0.0;            // no solution with bound_solved robots has higher Q
                                            // (budget_exhausted: best over the unexplored branches)
+    std::optional<double> gap;             // certified: (bound_quality − Q) / bound_quality, 0 when
+                                           // proven; none when bound_solved > evaluation.solved
     std::int64_t nodes = 0;                // level-1 plus level-2 nodes (also the operation count)
     double seconds = 0.0;
     std::vector<AnytimeSearch::TracePoint> trace;  // incumbent improvements (operations = nodes)

@@ -1,5 +1,7 @@
 #include "asymtre/centralized/solver_exact.hpp"
 
+#include "asymtre/centralized/anytime_search.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -355,7 +357,7 @@ PhaseResult run_phase(OsiClpSolverInterface& base, const std::vector<double>& we
   CbcMain0(model, data);
   data.noPrinting_ = true;
   const std::string sec = std::to_string(std::max(seconds, 0.01));
-  const char* argv[] = {"asymtre", "-logLevel", "0", "-slogLevel", "0", "-seconds", sec.c_str(), "-ratioGap", "0", "-allowableGap", "1e-10",
+  const char* argv[] = {"asymtre", "-logLevel", "0", "-slogLevel", "0", "-timeMode", "elapsed", "-seconds", sec.c_str(), "-ratioGap", "0", "-allowableGap", "1e-10",
                         "-integerTolerance", "1e-9",
                         "-solve", "-quit"};
   CbcMain1(static_cast<int>(sizeof(argv) / sizeof(argv[0])), argv, model, [](CbcModel*, int) { return 0; }, data);
@@ -460,6 +462,15 @@ MipExact::Summary MipExact::solve(const Problem& problem, const Options& options
     out.best = m.read(p1.solution.data());
   }
   out.evaluation = core::evaluate(problem, out.best);
+  if (!p2.has_solution) {
+    // CBC found nothing in time: the greedy configuration is the incumbent (the bound stays CBC's).
+    core::TeamSolution greedy = configure(problem, heuristic_order(problem)).solution;
+    core::Evaluation ge = core::evaluate(problem, greedy);
+    if (ge.valid && (!out.evaluation.valid || core::better(ge, out.evaluation))) {
+      out.best = std::move(greedy);
+      out.evaluation = std::move(ge);
+    }
+  }
   if (!out.evaluation.valid) {
     // A model error, never expected: report it rather than a wrong optimum.
     throw std::logic_error("MipExact: CBC's solution is not a valid team solution (" +

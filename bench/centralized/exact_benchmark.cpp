@@ -1,8 +1,13 @@
-// The exact search: time to a proven optimum on N copies of the paper's simple team, and on
-// small random teams of the transport types with per-robot jitter (little symmetry).
+// The exact methods: time to a proven optimum on N copies of the paper's simple team, and side
+// by side on random teams of the transport types with per-robot jitter (little symmetry):
+// brute force (n <= 7), the branch and bound as before issue 13 (ExactSearch::Options::legacy),
+// the improved one, and the MIP on CBC. 10 s budget each; nodes, seconds, proven and the
+// certified gap as counters (gap -1: the bound still solves more robots than the incumbent).
 #include <benchmark/benchmark.h>
 
+#include "asymtre/centralized/brute_force.hpp"
 #include "asymtre/centralized/exact.hpp"
+#include "asymtre/centralized/solver_exact.hpp"
 #include "asymtre/core/generator.hpp"
 #include "asymtre/core/problem.hpp"
 #include "tests/core/fixtures.hpp"
@@ -10,37 +15,99 @@
 namespace asymtre::centralized {
 namespace {
 
+constexpr double kBudgetSeconds = 10.0;
+
 void report(benchmark::State& state, const ExactSearch::Summary& s, int n) {
   state.counters["n"] = n;
   state.counters["nodes"] = static_cast<double>(s.nodes);
+  state.counters["seconds"] = s.seconds;
   state.counters["proven"] = s.status == ExactSearch::Status::kProvenOptimal ? 1 : 0;
   state.counters["solved"] = s.evaluation.solved;
   state.counters["quality"] = s.evaluation.quality;
+  state.counters["bound"] = s.bound_quality;
+  state.counters["gap"] = s.gap.value_or(-1.0);
 }
 
 void BM_ExactProof_Copies(benchmark::State& state) {
   const core::Problem p(core::replicate_team(core::testing::transport_simple(2), static_cast<int>(state.range(0)) / 5));
   ExactSearch::Options o;
-  o.termination = wall_time(10.0);
+  o.termination = wall_time(kBudgetSeconds);
   ExactSearch::Summary s;
   for (auto _ : state) s = ExactSearch::solve(p, o);
   report(state, s, p.size());
 }
 BENCHMARK(BM_ExactProof_Copies)->DenseRange(5, 30, 5)->Arg(50)->Arg(100)->Unit(benchmark::kMillisecond);
 
-void BM_ExactProof_RandomTeam(benchmark::State& state) {
+// The random team of the issue: paper types, seed 7, cost and probability jitter 0.3.
+core::Problem random_team(int n) {
   core::RandomTeamOptions r;
-  r.n = static_cast<int>(state.range(0));
+  r.n = n;
   r.seed = 7;
   r.cost_jitter = r.probability_jitter = 0.3;
-  const core::Problem p(core::random_team(core::testing::transport_simple(2), r));
+  return core::Problem(core::random_team(core::testing::transport_simple(2), r));
+}
+
+void BM_ExactProof_RandomTeam(benchmark::State& state) {
+  const core::Problem p = random_team(static_cast<int>(state.range(0)));
   ExactSearch::Options o;
-  o.termination = wall_time(10.0);
+  o.termination = wall_time(kBudgetSeconds);
   ExactSearch::Summary s;
   for (auto _ : state) s = ExactSearch::solve(p, o);
   report(state, s, p.size());
 }
 BENCHMARK(BM_ExactProof_RandomTeam)->Arg(5)->Arg(8)->Arg(10)->Arg(12)->Arg(15)->Arg(20)->Unit(benchmark::kMillisecond);
+
+// Side by side (one iteration each: the budgeted runs are long).
+void BM_Exact_BruteForce(benchmark::State& state) {
+  const core::Problem p = random_team(static_cast<int>(state.range(0)));
+  BruteForceResult r;
+  for (auto _ : state) r = brute_force(p);
+  state.counters["n"] = p.size();
+  state.counters["solutions"] = static_cast<double>(r.solutions);
+  state.counters["quality"] = r.evaluation.quality;
+}
+BENCHMARK(BM_Exact_BruteForce)->Arg(5)->Arg(7)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+void BM_Exact_LegacyBranchAndBound(benchmark::State& state) {
+  const core::Problem p = random_team(static_cast<int>(state.range(0)));
+  ExactSearch::Options o = ExactSearch::Options::legacy();
+  o.termination = wall_time(kBudgetSeconds);
+  ExactSearch::Summary s;
+  for (auto _ : state) s = ExactSearch::solve(p, o);
+  report(state, s, p.size());
+}
+
+void BM_Exact_BranchAndBound(benchmark::State& state) {
+  const core::Problem p = random_team(static_cast<int>(state.range(0)));
+  ExactSearch::Options o;
+  o.termination = wall_time(kBudgetSeconds);
+  ExactSearch::Summary s;
+  for (auto _ : state) s = ExactSearch::solve(p, o);
+  report(state, s, p.size());
+}
+
+void BM_Exact_Mip(benchmark::State& state) {
+  const core::Problem p = random_team(static_cast<int>(state.range(0)));
+  MipExact::Options o;
+  o.max_seconds = kBudgetSeconds;
+  MipExact::Summary s;
+  for (auto _ : state) s = MipExact::solve(p, o);
+  state.counters["n"] = p.size();
+  state.counters["nodes"] = static_cast<double>(s.nodes);
+  state.counters["seconds"] = s.seconds;
+  state.counters["proven"] = s.status == MipExact::Status::kProvenOptimal ? 1 : 0;
+  state.counters["solved"] = s.evaluation.solved;
+  state.counters["quality"] = s.evaluation.quality;
+  state.counters["bound"] = s.bound_quality;
+  state.counters["gap"] = s.gap.value_or(-1.0);
+  state.counters["rows"] = s.rows;
+}
+
+#define ASYMTRE_SIDE_BY_SIDE(bm) \
+  BENCHMARK(bm)->Arg(10)->Arg(15)->Arg(20)->Arg(25)->Arg(30)->Arg(40)->Arg(50)->Unit(benchmark::kMillisecond)->Iterations(1)
+ASYMTRE_SIDE_BY_SIDE(BM_Exact_LegacyBranchAndBound);
+ASYMTRE_SIDE_BY_SIDE(BM_Exact_BranchAndBound);
+ASYMTRE_SIDE_BY_SIDE(BM_Exact_Mip);
 
 }  // namespace
 }  // namespace asymtre::centralized

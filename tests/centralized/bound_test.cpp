@@ -119,6 +119,62 @@ TEST(PenaltyBound, NeverAboveTheActualPenaltyOfAValidSolution) {
   EXPECT_GT(positive, checked / 10);  // the bound is not trivially 0
 }
 
+// The level-1 form: robots not yet fixed are kUndecided (or kUndecidedSolved when the solution
+// solves them). For every valid solution, any such masking of its choices must still bound its
+// actual penalty from below.
+TEST(PenaltyBound, PartialChoicesNeverAboveAnyCompletion) {
+  int checked = 0, positive = 0;
+  const std::vector<Instance>& ps = instances();
+  for (std::size_t i = 0; i < ps.size(); ++i) {
+    const core::Problem& p = ps[i].problem;
+    SCOPED_TRACE("instance " + std::to_string(i));
+    core::Rng rng(core::derive_seed(kMaster, {0x706172, i}));
+    for (const core::TeamSolution& sol : solutions(ps[i], i)) {
+      const core::Evaluation ev = core::evaluate(p, sol);
+      ASSERT_TRUE(ev.valid);
+      const std::vector<int> full = choices(p, sol);
+      for (int t = 0; t < 4; ++t) {
+        std::vector<int> c = full;
+        const bool solved_marker = t % 2 == 1;
+        for (std::size_t r = 0; r < c.size(); ++r)
+          if (rng.bernoulli(0.5)) c[r] = solved_marker && full[r] >= 0 ? kUndecidedSolved : kUndecided;
+        for (double floor_at : {kInf, 1.0, 2.5}) {
+          const double lb = coalition_penalty_lower_bound(p, c, floor_at);
+          EXPECT_LE(lb, actual(sol, ev, floor_at) + 1e-9) << "floor " << floor_at << " mask " << t;
+          ++checked;
+          positive += lb > 0.0 ? 1 : 0;
+        }
+      }
+    }
+  }
+  std::printf("[ bound    ] %d partial checks, %d with a positive penalty bound\n", checked, positive);
+  EXPECT_GT(positive, checked / 20);
+}
+
+// Every switch of the branch and bound (legacy configuration included) reaches the brute-force
+// optimum.
+TEST(ExactSearch, EveryConfigurationEqualsBruteForce) {
+  const std::vector<Instance>& ps = instances();
+  for (std::size_t i = 0; i < ps.size(); ++i) {
+    const core::Problem& p = ps[i].problem;
+    SCOPED_TRACE("instance " + std::to_string(i));
+    ExactSearch::Options no_l1, no_l2, no_seed;
+    no_l1.use_level1_penalty_bound = false;
+    no_l2.use_level2_capacity_bound = false;
+    no_seed.seed_orderings = 0;
+    for (const ExactSearch::Options& o : {ExactSearch::Options{}, ExactSearch::Options::legacy(), no_l1, no_l2, no_seed}) {
+      const ExactSearch::Summary ex = ExactSearch::solve(p, o);
+      ASSERT_EQ(ex.status, ExactSearch::Status::kProvenOptimal);
+      EXPECT_EQ(core::compare(ex.evaluation, ps[i].optimum.evaluation), 0);
+      ASSERT_TRUE(ex.gap.has_value());
+      EXPECT_EQ(*ex.gap, 0.0);
+    }
+  }
+  ExactSearch::Options bad;
+  bad.seed_orderings = -1;
+  EXPECT_EQ(bad.validate(), "seed_orderings: must be >= 0");
+}
+
 // The team bound the exact search prunes with, for the optimum's own choices: per robot the
 // best service per item, minus λ times the penalty bound with the floor at the least Q_r before
 // the penalty. It must not be below the brute-force optimum.
@@ -230,7 +286,8 @@ TEST(ExactSearch, BudgetExhaustedReportsTheBestOpenBound) {
 TEST(ExactSearch, BudgetExhaustedOnCopiesBoundsTheKnownOptimum) {
   // 4 copies without the penalty bound: the proof takes many nodes; the optimum is 1.06.
   const core::Problem p(core::replicate_team(core::testing::transport_simple(2), 4));
-  ExactSearch::Options o;
+  // The legacy configuration: the level-1 and capacity bounds prove 4 copies within the budget.
+  ExactSearch::Options o = ExactSearch::Options::legacy();
   o.use_penalty_bound = false;
   o.termination = iteration_budget(2000);
   const ExactSearch::Summary ex = ExactSearch::solve(p, o);

@@ -45,7 +45,8 @@ TEST(ExactSearch, ProvesCopiesOfTheSimpleTeam) {
 
 TEST(ExactSearch, BudgetExhaustedKeepsAValidIncumbentAndABound) {
   const core::Problem p(core::replicate_team(core::testing::transport_simple(2), 4));
-  ExactSearch::Options o;
+  // The legacy configuration: the level-1 and capacity bounds prove 4 copies within the budget.
+  ExactSearch::Options o = ExactSearch::Options::legacy();
   o.use_penalty_bound = false;  // with it, 4 copies are proven within 100 nodes
   o.termination = iteration_budget(100);
   const ExactSearch::Summary ex = ExactSearch::solve(p, o);
