@@ -845,3 +845,201 @@ TEST(ServeWhileNegotiating, SimpleCaseAllOrdersStillSucceedWithKTwo) {
 
 }  // namespace
 }  // namespace asymtre::distributed
+
+// ---- Execution phase and recovery (issue 10) ----------------------------------------------------
+
+namespace asymtre::distributed {
+namespace {
+
+AsymtreDOptions executing() {
+  AsymtreDOptions o;
+  o.execution.enabled = true;  // period 0.5 s, detection 1.5 s, mission end 20 s
+  return o;
+}
+
+core::Problem simple_team() {
+  core::Scenario s = core::parse_scenario(core::transport_simple_json());
+  return core::Problem(std::move(s));
+}
+
+// Providers per robot, e.g. "r2<r5 r3<r5 r4<r1" (failed: "r2:x").
+std::string providers_of(const core::Problem& p, const core::TeamSolution& t) {
+  std::string out;
+  for (std::size_t r = 0; r < t.robots.size(); ++r) {
+    const auto& a = t.robots[r];
+    const std::string& id = p.scenario().team[r].id;
+    if (!a) {
+      out += (out.empty() ? "" : " ") + id + ":x";
+      continue;
+    }
+    if (a->receive.empty()) continue;
+    out += (out.empty() ? "" : " ") + id + "<";
+    for (const auto& rc : a->receive) out += p.scenario().team[static_cast<std::size_t>(rc.from)].id;
+  }
+  return out;
+}
+
+TEST(Execution, OffLeavesTheNegotiationAsItWasAndOnStreamsUntilTheMissionEnd) {
+  const core::Problem p = simple_team();
+  const NegotiationResult off = run_asymtre_d(p, {}, SimulatorOptions{});
+  const NegotiationResult on = run_asymtre_d(p, executing(), SimulatorOptions{});
+  EXPECT_EQ(off.streams, 0u);
+  EXPECT_EQ(providers_of(p, off.solution), "r2<r5 r3<r5 r4<r1");
+  EXPECT_EQ(providers_of(p, on.solution), "r2<r5 r3<r5 r4<r1");  // the same negotiation
+  EXPECT_EQ(on.time_to_solution, off.time_to_solution);
+  // Three receivers, each streamed to every 0.5 s from its confirmation until 20 s.
+  EXPECT_GT(on.streams, 3u * 35u);
+  EXPECT_LT(on.streams, 3u * 41u);
+  EXPECT_EQ(on.detections, 0u);
+  EXPECT_EQ(on.renegotiations, 0u);
+  EXPECT_GE(to_seconds(on.network.final_time), 19.5);
+  EXPECT_LE(to_seconds(on.network.final_time), 20.0);
+  EXPECT_EQ(on.stats()["by_type"]["S"]["messages"].get<std::uint64_t>(), on.streams);
+}
+
+// The type IV robot dies while it guides both type II robots: they hear nothing, confirm again,
+// hear nothing again and re-negotiate; r4 (helped by r1) then guides them. Without the
+// execution phase nobody notices (Results.RobotDeadAtTheEndFailsWithItsReceivers).
+TEST(Execution, HelperDeathDuringExecutionSurvivorsAreSolvedAgain) {
+  const core::Problem p = simple_team();
+  SimulatorOptions so;
+  so.network.outages = {{4, seconds(3.0), std::nullopt}};
+  const NegotiationResult r = run_asymtre_d(p, executing(), so);
+  ASSERT_TRUE(r.evaluation.valid);
+  EXPECT_EQ(providers_of(p, r.solution), "r2<r4 r3<r4 r4<r1 r5:x");
+  EXPECT_EQ(r.survivors, 4);
+  EXPECT_EQ(r.survivors_solved, 4);
+  EXPECT_EQ(r.belief_mismatch, 0);
+  EXPECT_EQ(r.detections, 4u);      // r2 and r3: silent, confirmed again, silent again
+  EXPECT_EQ(r.renegotiations, 2u);
+  ASSERT_TRUE(r.fault_at && r.recovery_time);
+  EXPECT_EQ(*r.fault_at, 3.0);
+  // Target: under 3 reply timeouts (0.75 s) after the detection timeout (two of them: the
+  // second chance after confirming again).
+  EXPECT_LT(*r.recovery_time, 2 * 1.5 + 3 * 0.75);
+}
+
+// r5 loses its camera: it still localises itself (laser) but can no longer see the type II
+// robots, so it withdraws from both; they re-negotiate and r4 guides them. Judged on the team
+// without that camera, everyone is solved.
+TEST(Execution, HelperSensorFailureWithdrawsAndItsReceiversRenegotiate) {
+  const core::Problem p = simple_team();
+  const TeamChange loss{TeamChangeKind::SensorLoss, 4, p.scenario().find_sensor("camera"), 3.0};
+  const NegotiationResult r = run_asymtre_d(p, executing(), SimulatorOptions{}, {}, loss, nullptr);
+  ASSERT_TRUE(r.evaluation.valid);
+  EXPECT_TRUE(r.evaluation.success);
+  EXPECT_EQ(providers_of(p, r.solution), "r2<r4 r3<r4 r4<r1");
+  EXPECT_EQ(r.withdrawals, 2u);
+  EXPECT_EQ(r.renegotiations, 2u);
+  EXPECT_EQ(r.detections, 0u);  // told, not detected
+  EXPECT_EQ(r.belief_mismatch, 0);
+  EXPECT_TRUE(r.team_changed);
+  EXPECT_GT(r.maintenance_messages, 0u);
+  EXPECT_GT(r.maintenance_operations, 0u);
+  // Without the execution phase the withdrawal works the same (it is a cancellation).
+  const NegotiationResult paper = run_asymtre_d(p, {}, SimulatorOptions{}, {}, loss, nullptr);
+  EXPECT_EQ(providers_of(p, paper.solution), "r2<r4 r3<r4 r4<r1");
+}
+
+// A robot whose own sensor fails re-negotiates for itself: r4 loses its camera, so it can no
+// longer use r1's help (PS4 needs the camera); it cancels r1 and asks again with what is left.
+TEST(Execution, OwnSensorFailureRenegotiatesForItself) {
+  const core::Problem p = simple_team();
+  const TeamChange loss{TeamChangeKind::SensorLoss, 3, p.scenario().find_sensor("camera"), 3.0};
+  const NegotiationResult r = run_asymtre_d(p, executing(), SimulatorOptions{}, {}, loss, nullptr);
+  ASSERT_TRUE(r.evaluation.valid);
+  EXPECT_EQ(providers_of(p, r.solution), "r2<r5 r3<r5 r4:x");
+  EXPECT_EQ(r.belief_mismatch, 0);
+  // It asks again with what it has left, for one request window, then reports failure.
+  ASSERT_TRUE(r.robots[3].failed_at);
+  EXPECT_GT(*r.robots[3].failed_at, 3.0 + 9.0);
+  EXPECT_LE(*r.robots[3].failed_at, 3.0 + 10.0);
+  EXPECT_EQ(r.robots[3].sensor_failures, 1u);
+}
+
+TEST(Execution, LeaveAndJoinAreRealTeamChanges) {
+  const core::Problem p = simple_team();
+  // r5 leaves at 3 s: r2 and r3 are told (cancellations) and re-negotiate with r4.
+  const NegotiationResult leave = run_asymtre_d(p, executing(), SimulatorOptions{}, {},
+                                                TeamChange{TeamChangeKind::Leave, 4, -1, 3.0}, nullptr);
+  ASSERT_TRUE(leave.evaluation.valid);
+  EXPECT_TRUE(leave.evaluation.success);  // judged on the team without r5
+  EXPECT_EQ(providers_of(p, leave.solution), "r2<r4 r3<r4 r4<r1 r5:x");
+  EXPECT_EQ(leave.survivors, 4);
+  EXPECT_EQ(leave.belief_mismatch, 0);
+  EXPECT_EQ(leave.detections, 0u);
+  // r5 joins at 3 s: until then r2 and r3 take r4 (k = 2); nothing forces a change after.
+  const NegotiationResult join = run_asymtre_d(p, executing(), SimulatorOptions{}, {},
+                                               TeamChange{TeamChangeKind::Join, 4, -1, 3.0}, nullptr);
+  ASSERT_TRUE(join.evaluation.valid);
+  EXPECT_TRUE(join.evaluation.success);
+  EXPECT_EQ(providers_of(p, join.solution), "r2<r4 r3<r4 r4<r1");
+  EXPECT_GT(join.maintenance_messages, 0u);  // r5 settles alone; others see nothing to change
+}
+
+// Under 30 % loss every lost confirmation is repaired (the helper's first stream is the
+// acknowledgement; a receiver that hears nothing confirms again, then re-requests): no robot
+// ends believing it is solved when it is not, and the repair is exercised.
+TEST(Execution, NoBeliefMismatchUnderLossAndLostConfirmationsAreRepaired) {
+  const core::Problem p = simple_team();
+  int success = 0, lost_confirmations = 0, paper_mismatches = 0;
+  for (std::uint64_t seed = 0; seed < 20; ++seed) {
+    SimulatorOptions so;
+    so.seed = seed;
+    so.network.loss_probability = 0.3;
+    int lost = 0;
+    const NegotiationResult r = run_asymtre_d(p, executing(), so, {}, typed_trace([&lost](const TraceEvent& e) {
+      if (e.event != TraceKind::Drop) return;
+      if (const auto* m = std::get_if<wire::Message>(&e.message))
+        if (const auto* c = std::get_if<wire::Confirmation>(m); c && c->to == e.to) ++lost;
+    }));
+    EXPECT_TRUE(r.evaluation.valid) << "seed " << seed;
+    EXPECT_EQ(r.belief_mismatch, 0) << "seed " << seed;
+    success += r.evaluation.success ? 1 : 0;
+    lost_confirmations += lost;
+    paper_mismatches += run_asymtre_d(p, {}, so).belief_mismatch > 0 ? 1 : 0;
+  }
+  EXPECT_GT(lost_confirmations, 5);
+  EXPECT_GT(paper_mismatches, 0);  // the same seeds without the execution phase
+  EXPECT_GE(success, 19);
+}
+
+// A helper that never streams (its confirmation was lost, or it is gone): the receiver confirms
+// again after the detection timeout, then re-requests after a second one.
+TEST_F(ProtocolStep, SilentHelperIsConfirmedAgainThenReRequested) {
+  team({"II", "IV"});
+  AsymtreDOptions o;
+  o.simple_requests = false;
+  o.execution.enabled = true;
+  AsymtreDAgent& ii = real(o);
+  ScriptedPeer& h = peer({{milliseconds(10), wire::ComplexReply{1, 0, 1, 0, 0.5F}, std::nullopt}});
+  sim_->run(RunLimits{seconds(4.0), UINT64_MAX, {}});
+  const auto confirmations = h.got<wire::Confirmation>();
+  ASSERT_EQ(confirmations.size(), 2u);
+  const Time confirmed = confirmations[0].first;
+  EXPECT_NEAR(at_s(confirmations[1].first - confirmed), 1.5, 1e-3);  // the second chance
+  const auto requests = h.got<wire::ComplexRequest>();
+  ASSERT_EQ(requests.size(), 2u);  // the first round, then the re-request
+  EXPECT_NEAR(at_s(requests[1].first - confirmed), 3.0, 1e-3);
+  EXPECT_EQ(stats_[0].detections, 2u);
+  EXPECT_EQ(stats_[0].renegotiations, 1u);
+  EXPECT_FALSE(ii.belief().solved());
+}
+
+// A stream from a helper this robot does not rely on (it re-negotiated and that cancellation was
+// lost) is answered with a cancellation, so the helper stops believing it provides.
+TEST_F(ProtocolStep, StaleStreamIsAnsweredWithACancellation) {
+  team({"II", "IV"});
+  AsymtreDOptions o;
+  o.execution.enabled = true;
+  real(o);
+  ScriptedPeer& h = peer({{milliseconds(10), wire::Stream{1, 0, 7}, 0}});
+  sim_->run(RunLimits{seconds(0.2), UINT64_MAX, {}});
+  const auto cancels = h.got<wire::Cancellation>();
+  ASSERT_EQ(cancels.size(), 1u);
+  EXPECT_EQ(cancels[0].second.request_id, 7u);
+  EXPECT_EQ(stats_[0].stale_streams, 1u);
+}
+
+}  // namespace
+}  // namespace asymtre::distributed
