@@ -1,5 +1,7 @@
 #include "asymtre/distributed/simulator.hpp"
 
+#include "asymtre/distributed/wire.hpp"
+
 #include <algorithm>
 #include <cassert>
 #include <limits>
@@ -26,6 +28,7 @@ std::string_view to_string(DropReason reason) {
     case DropReason::BadDestination: return "bad_destination";
     case DropReason::Partition: return "partition";
     case DropReason::SenderDead: return "sender_dead";
+    case DropReason::Collision: return "collision";
   }
   return "unknown";
 }
@@ -100,7 +103,8 @@ class Simulator::RobotRuntime final : public Runtime {
   std::array<Time, kMoments> marked_{kForever, kForever, kForever, kForever};
 };
 
-Simulator::Simulator(SimulatorOptions options) : options_(std::move(options)), medium_(options_.network) {
+Simulator::Simulator(SimulatorOptions options)
+    : options_(std::move(options)), medium_(options_.network, core::derive_seed(options_.seed, {kMediumStream})) {
   if (std::string e = options_.validate(); !e.empty()) throw std::invalid_argument(e);
 }
 
@@ -127,6 +131,7 @@ void Simulator::begin() {
   begun_ = true;
   const std::size_t n = robots_.size();
   links_.reserve(n * n);
+  cpu_free_.assign(n, 0);
   for (std::size_t from = 0; from < n; ++from)
     for (std::size_t to = 0; to < n; ++to) links_.emplace_back(core::derive_seed(options_.seed, {kLinkStream, from, to}));
   // Outages first, so a robot dying at its start time is dead before it would start.
@@ -138,7 +143,11 @@ void Simulator::begin() {
   schedule_faults();
   for (std::size_t i = 0; i < n; ++i) {
     RobotRuntime* rt = robots_[i].get();
-    const Time at = options_.start_times.empty() ? 0 : options_.start_times[i];
+    Time at = options_.start_times.empty() ? 0 : options_.start_times[i];
+    if (options_.network.start_offset_max > 0) {
+      core::Rng offset(core::derive_seed(options_.seed, {kStartStream, i}));
+      at += static_cast<Time>(offset.below(static_cast<std::uint64_t>(options_.network.start_offset_max) + 1));
+    }
     queue_.schedule_at(at, [this, rt] {
       if (!rt->alive_ || rt->started_ || stopped_) return;  // a dead robot starts on revival
       rt->started_ = true;
@@ -294,7 +303,10 @@ SimulationSummary Simulator::summary() const {
   s.events_executed = queue_.executed();
   s.medium_busy = medium_.busy_time();
   s.robots.reserve(robots_.size());
-  for (const auto& rt : robots_) s.robots.push_back(rt->stats_);
+  for (const auto& rt : robots_) {
+    s.robots.push_back(rt->stats_);
+    s.robots.back().alive = rt->alive_;
+  }
   for (std::size_t r = 0; r < triggers_.size(); ++r)
     for (const Trigger& t : triggers_[r])
       s.faults_not_applied.push_back("robot " + std::to_string(r) + ": fault at " + std::string(moment_name(t.moment)) +
@@ -316,10 +328,13 @@ void Simulator::transmit(RobotId from, RobotId to, Bytes bytes) {
   totals_.bytes_sent += n_bytes;
   emit({t, TraceKind::Send, from, to, n_bytes, bytes, DropReason::None});
 
-  const Medium::Transmission tx = medium_.reserve(t, n_bytes);
+  const Medium::Transmission tx = medium_.reserve(t, n_bytes, to != kBroadcast);
+  if (tx.previous_collided)
+    if (auto previous = last_fanout_.lock()) previous->collided = true;
   // One shared record per transmission: the payload is not copied per receiver, and the whole
   // fan-out is one event group (one heap entry, one callable).
   auto fanout = std::make_shared<Fanout>();
+  last_fanout_ = fanout;
   fanout->from = from;
   fanout->from_life = sender.incarnation_;
   fanout->payload = std::move(bytes);
@@ -345,6 +360,11 @@ void Simulator::transmit(RobotId from, RobotId to, Bytes bytes) {
     if (!partition_sides_.empty() && partitioned(from, r)) {
       ++totals_.partition_drops;
       emit({t, TraceKind::Drop, from, r, n_bytes, payload, DropReason::Partition});
+      continue;
+    }
+    if (tx.collided) {  // after the loss and jitter draws, so they stay as without collisions
+      ++totals_.collision_drops;
+      emit({t, TraceKind::Drop, from, r, n_bytes, payload, DropReason::Collision});
       continue;
     }
     if (lost || !receiver.alive_) {
@@ -373,10 +393,42 @@ void Simulator::transmit(RobotId from, RobotId to, Bytes bytes) {
     over_memory_ = true;
     queue_.request_stop();
   }
-  queue_.schedule_group(group_times_, [this, fanout = std::move(fanout)](std::uint32_t i) { deliver(*fanout, i); });
+  queue_.schedule_group(group_times_, [this, fanout = std::move(fanout)](std::uint32_t i) { deliver(fanout, i); });
 }
 
-void Simulator::deliver(const Fanout& fanout, std::uint32_t i) {
+// Receive processing cost (CpuModel): per message, plus per utility computation the message
+// causes at its receiver — one per item of a complex request (the helper's Eq. 2 for the
+// service), one per complex reply (ranked by the requester).
+Time Simulator::cpu_cost(const Fanout& fanout) const {
+  const CpuModel& cpu = options_.network.cpu;
+  Time utilities = 0;
+  const wire::DecodeResult d = wire::decode(fanout.payload);
+  if (const auto* m = std::get_if<wire::Message>(&d)) {
+    if (const auto* rq = std::get_if<wire::ComplexRequest>(m)) utilities = static_cast<Time>(rq->items.size());
+    else if (std::holds_alternative<wire::ComplexReply>(*m)) utilities = 1;
+  }
+  return cpu.per_message + utilities * cpu.per_utility;
+}
+
+void Simulator::deliver(const std::shared_ptr<Fanout>& shared, std::uint32_t i) {
+  const Fanout& fanout = *shared;
+  if (fanout.collided) {
+    --in_flight_;
+    ++totals_.collision_drops;
+    emit({queue_.now(), TraceKind::Drop, fanout.from, fanout.receivers[i].id, fanout.payload.size(), fanout.payload, DropReason::Collision});
+    return;
+  }
+  if (options_.network.cpu.serial) {
+    // FIFO receive queue: processing starts when the robot's previous message is done.
+    Time& free = cpu_free_[static_cast<std::size_t>(fanout.receivers[i].id)];
+    free = std::max(free, queue_.now()) + cpu_cost(fanout);
+    queue_.schedule_at(free, [this, shared, i] { handle(*shared, i); });
+    return;
+  }
+  handle(fanout, i);
+}
+
+void Simulator::handle(const Fanout& fanout, std::uint32_t i) {
   --in_flight_;
   RobotRuntime& receiver = *robots_[static_cast<std::size_t>(fanout.receivers[i].id)];
   const std::span<const std::uint8_t> payload = fanout.payload;

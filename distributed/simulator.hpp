@@ -35,6 +35,8 @@ namespace asymtre::distributed {
 // Stream ids for core::derive_seed (first path element).
 inline constexpr std::uint64_t kRobotStream = 1;
 inline constexpr std::uint64_t kLinkStream = 2;
+inline constexpr std::uint64_t kMediumStream = 3;  // 802.11b back-off draws
+inline constexpr std::uint64_t kStartStream = 4;   // per-robot start offsets
 
 struct SimulatorOptions {
   std::uint64_t seed = 0;     // the trial's master seed
@@ -63,7 +65,7 @@ struct SimulatorOptions {
 };
 
 enum class TraceKind { Send, Deliver, Drop, Die, Revive };
-enum class DropReason { None, Loss, ReceiverDead, BadDestination, Partition, SenderDead };
+enum class DropReason { None, Loss, ReceiverDead, BadDestination, Partition, SenderDead, Collision };
 std::string_view to_string(TraceKind kind);
 std::string_view to_string(DropReason reason);
 
@@ -94,6 +96,7 @@ struct RobotStats {
   std::uint64_t messages_lost = 0;      // copies addressed to this robot that were lost
   std::uint64_t timers_fired = 0;
   std::uint64_t deaths = 0;
+  bool alive = true;                    // at the time of the summary
 };
 
 struct SimulationSummary {
@@ -108,6 +111,7 @@ struct SimulationSummary {
   Time medium_busy = 0;                   // total airtime
   std::uint64_t partition_drops = 0;      // copies a partition stopped
   std::uint64_t sender_dead_drops = 0;    // copies whose sender died before they arrived
+  std::uint64_t collision_drops = 0;      // copies of broadcasts lost in an 802.11b collision
   std::vector<AppliedFault> faults;       // what the fault schedule did, in time order
   std::vector<std::string> faults_not_applied;  // e.g. "kill r5@after_confirm: moment never came"
   std::vector<RobotStats> robots;
@@ -166,6 +170,7 @@ class Simulator {
     std::uint32_t from_life = 0;  // sender's incarnation at send time
     Bytes payload;
     std::vector<Receiver> receivers;  // in delivery order; index = member of the event group
+    bool collided = false;            // destroyed by a later frame's collision (802.11b)
   };
   struct PendingDelivery {
     Time at;
@@ -175,7 +180,11 @@ class Simulator {
 
   void begin();
   void transmit(RobotId from, RobotId to, Bytes bytes);
-  void deliver(const Fanout& fanout, std::uint32_t i);
+  void deliver(const std::shared_ptr<Fanout>& fanout, std::uint32_t i);  // arrival (queues under CpuModel::serial)
+  void handle(const Fanout& fanout, std::uint32_t i);                     // the agent takes it in
+  Time cpu_cost(const Fanout& fanout) const;
+  std::weak_ptr<Fanout> last_fanout_;  // the previous frame, for 802.11b collisions
+  std::vector<Time> cpu_free_;         // per robot: when its receive processing is idle
   void die(RobotId id);
   void revive(RobotId id);
   // Fault schedule (faults.hpp): events at times, triggers at moments.

@@ -154,6 +154,9 @@ distributed::NetworkOptions make_network(const ExperimentSpec& spec, const std::
   if (auto v = num("jitter_us"); v && *v > 0) net.jitter = distributed::Jitter::uniform(static_cast<distributed::Time>(std::llround(*v)));
   if (auto v = num("loss")) net.loss_probability = *v;
   if (auto v = num("bandwidth_bps")) net.bandwidth_bps = *v;
+  if (auto v = num("start_offset_max")) net.start_offset_max = distributed::seconds(*v);
+  if (auto v = num("cpu_message_us")) net.cpu.per_message = static_cast<distributed::Time>(std::llround(*v));
+  if (auto v = num("cpu_utility_us")) net.cpu.per_utility = static_cast<distributed::Time>(std::llround(*v));
   if (auto v = num("processing_us")) net.processing_delay = static_cast<distributed::Time>(std::llround(*v));
   return net;
 }

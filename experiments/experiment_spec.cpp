@@ -63,7 +63,8 @@ std::string text(const Ctx& c, const json& v, const std::string& path) {
 const std::vector<std::string> kTeamAxes{"n", "cost_jitter", "probability_jitter"};
 const std::vector<std::string> kScenarioAxes{"k", "w", "lambda", "max_coalition_size", "reply_timeout", "request_window",
                                              "confirmation_timeout"};
-const std::vector<std::string> kNetworkAxes{"model", "jitter_us", "loss", "bandwidth_bps", "processing_us"};
+const std::vector<std::string> kNetworkAxes{"model", "jitter_us", "loss", "bandwidth_bps", "processing_us", "start_offset_max",
+                                            "cpu_message_us", "cpu_utility_us"};
 
 }  // namespace
 
@@ -243,7 +244,7 @@ ExperimentSpec parse_experiment_spec(const json& j, const std::string& source) {
     const json& p = j["network"];
     if (!p.is_object()) c.fail("network", "must be an object");
     for (const auto& [k, v] : p.items()) {
-      if (!in(kNetworkAxes, k)) c.fail("network." + k, "unknown network key (known: model, jitter_us, loss, bandwidth_bps, processing_us)");
+      if (!in(kNetworkAxes, k)) c.fail("network." + k, "unknown network key (known: model, jitter_us, loss, bandwidth_bps, processing_us, start_offset_max, cpu_message_us, cpu_utility_us)");
       check_value(c, s, k, v, "network." + k);
     }
     s.network = p;

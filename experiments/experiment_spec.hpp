@@ -11,7 +11,7 @@
 //    "parameters": {"k": 2, "w": 0.5, "lambda": 0.05, "max_coalition_size": null,
 //                   "reply_timeout": 0.75, "request_window": 10, "confirmation_timeout": 4},
 //    "network": {"model": "ideal" | "paper", "jitter_us": 2000, "loss": 0, "bandwidth_bps": 11e6,
-//                "processing_us": 100},
+//                "processing_us": 100, "start_offset_max": 0.01, "cpu_message_us": 1000, "cpu_utility_us": 200},
 //    "start": {"order": "random" | "identity" | "permutations", "gap": 0.1},
 //    "methods": ["asymtre-d", {"label": "central", "method": "central", "params": {...}}],
 //    "sweep": [{"axis": "n", "values": [5, 10]}, {"axis": "reply_timeout", "range": [0, 2, 0.25]}],
