@@ -15,3 +15,9 @@ asymtre_test_suite(protocols
     central_protocol_test.cpp
     retransmission_test.cpp
   DEPS asymtre::distributed)
+
+# Timing models of the network (ideal and the paper's 802.11b medium).
+asymtre_test_suite(network
+  SOURCES
+    network_test.cpp
+  DEPS asymtre::distributed)
