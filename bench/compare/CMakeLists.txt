@@ -1,0 +1,4 @@
+asymtre_benchmark(compare
+  SOURCES
+    execution_benchmark.cpp
+  DEPS asymtre::compare)
