@@ -207,6 +207,18 @@ Drawing build(const core::Problem& problem, const core::TeamSolution& solution, 
   return d;
 }
 
+// Lines of at most about `width` characters, broken at spaces.
+std::vector<std::string> wrap(const std::string& text, std::size_t width) {
+  std::vector<std::string> lines{""};
+  std::istringstream words(text);
+  std::string w;
+  while (words >> w) {
+    if (!lines.back().empty() && lines.back().size() + 1 + w.size() > width) lines.emplace_back();
+    lines.back() += (lines.back().empty() ? "" : " ") + w;
+  }
+  return lines;
+}
+
 std::string xml(const std::string& s) {
   std::string o;
   for (char c : s) {
@@ -222,7 +234,8 @@ std::string xml(const std::string& s) {
 }
 
 std::string svg_of(const Drawing& d, int width) {
-  const double margin = 20.0, top = 56.0, legend_w = 330.0;
+  const std::vector<std::string> sub = wrap(d.subtitle, static_cast<std::size_t>(std::max(40, width / 8)));
+  const double margin = 20.0, top = 40.0 + 18.0 * static_cast<double>(sub.size()), legend_w = 330.0;
   const Vec2 ext = d.hi - d.lo;
   const double scale = width / ext.maxCoeff();
   const double map_w = ext.x() * scale, map_h = ext.y() * scale;
@@ -240,8 +253,9 @@ std::string svg_of(const Drawing& d, int width) {
     << fmt(W, 0) << " " << fmt(H, 0) << "\" font-family=\"DejaVu Sans, Arial, sans-serif\">\n";
   o << "<rect x=\"0\" y=\"0\" width=\"" << fmt(W, 0) << "\" height=\"" << fmt(H, 0) << "\" fill=\"#ffffff\"/>\n";
   o << "<text x=\"" << margin << "\" y=\"24\" font-size=\"18\" font-weight=\"bold\">" << xml(d.title) << "</text>\n";
-  o << "<text x=\"" << margin << "\" y=\"44\" font-size=\"14\" fill=\"" << (d.subtitle.rfind("NOT", 0) == 0 ? kBreak : "#222222")
-    << "\">" << xml(d.subtitle) << "</text>\n";
+  for (std::size_t i = 0; i < sub.size(); ++i)
+    o << "<text x=\"" << margin << "\" y=\"" << fmt(44.0 + 18.0 * static_cast<double>(i), 0) << "\" font-size=\"14\" fill=\""
+      << (d.subtitle.rfind("NOT", 0) == 0 ? kBreak : "#222222") << "\">" << xml(sub[i]) << "</text>\n";
   for (const Item& it : d.items) {
     switch (it.kind) {
       case Kind::Polygon: {
@@ -329,16 +343,20 @@ std::string gcolour(const Stroke& s) { return gq(on_white(s.color, s.opacity)); 
 std::string gnuplot_of(const Drawing& d, int width, const std::string& png) {
   const Vec2 ext = d.hi - d.lo;
   const double scale = width / ext.maxCoeff();
-  const int W = static_cast<int>(width + 480), H = static_cast<int>(ext.y() * scale + 110);
+  const std::vector<std::string> sub = wrap(d.subtitle, static_cast<std::size_t>(std::max(40, width / 8)));
+  const double top = 52.0 + 16.0 * static_cast<double>(sub.size());
+  const int W = static_cast<int>(width + 480), H = static_cast<int>(ext.y() * scale + top + 40);
   // Line widths: gnuplot's lw 1 is about 1 px on pngcairo at this size.
   std::ostringstream o;
   o << "set terminal pngcairo size " << W << "," << H << " font \"DejaVu Sans,10\" noenhanced\n";
   o << "set output " << gq(png) << "\n";
-  o << "set title " << gq(d.title + "\n" + d.subtitle) << " font \",13\"" << (d.subtitle.rfind("NOT", 0) == 0 ? " tc rgb \"#d62728\"" : "") << "\n";
+  std::string title = d.title;
+  for (const std::string& line : sub) title += "\n" + line;
+  o << "set title " << gq(title) << " font \",13\"" << (d.subtitle.rfind("NOT", 0) == 0 ? " tc rgb \"#d62728\"" : "") << "\n";
   o << "set size ratio -1\nset xrange [" << d.lo.x() << ":" << d.hi.x() << "]\nset yrange [" << d.lo.y() << ":" << d.hi.y() << "]\n";
   o << "set lmargin at screen " << fmt(50.0 / W, 4) << "\nset rmargin at screen " << fmt((50.0 + width) / W, 4) << "\n";
-  o << "set tmargin at screen " << fmt(1.0 - 70.0 / H, 4) << "\nset bmargin at screen " << fmt(40.0 / H, 4) << "\n";
-  o << "set key at screen " << fmt((80.0 + width) / W, 4) << "," << fmt(1.0 - 70.0 / H, 4)
+  o << "set tmargin at screen " << fmt(1.0 - top / H, 4) << "\nset bmargin at screen " << fmt(40.0 / H, 4) << "\n";
+  o << "set key at screen " << fmt((80.0 + width) / W, 4) << "," << fmt(1.0 - top / H, 4)
     << " left top Left reverse samplen 3 spacing 1.3 font \",10\"\nset border lw 1.5\nset grid lc rgb \"#eeeeee\"\n";
   int obj = 0;
   std::vector<std::string> plots;
@@ -385,8 +403,9 @@ std::string gnuplot_of(const Drawing& d, int width, const std::string& png) {
         o << "set label " << gq(it.text) << " at " << fmt(it.pts[0].x(), 4) << "," << fmt(it.pts[0].y(), 4) << " font \","
           << fmt(it.size * 0.8, 0) << "\" tc rgb " << gq(it.stroke.color) << " front\n";
         break;
-      case Kind::Cross:
-        plots.push_back(data(it.pts) + " with points pt 2 ps 3 lw 3 lc rgb " + gq(it.stroke.color) + " notitle");
+      case Kind::Cross:  // a label's point: drawn in front of the robot markers
+        o << "set label \"\" at " << fmt(it.pts[0].x(), 4) << "," << fmt(it.pts[0].y(), 4) << " point pt 2 ps 3 lw 3 lc rgb "
+          << gq(it.stroke.color) << " front\n";
         break;
     }
   }

@@ -11,3 +11,9 @@ asymtre_test_suite(experiment_runs
   SOURCES
     experiment_test.cpp
   DEPS asymtre::experiments)
+
+# `asymtre render` and the execution parts of solve / validate (in process).
+asymtre_test_suite(render
+  SOURCES
+    render_command_test.cpp
+  DEPS asymtre::experiments)
