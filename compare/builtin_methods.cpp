@@ -6,6 +6,7 @@
 
 #include "asymtre/centralized/anytime_search.hpp"
 #include "asymtre/centralized/exact.hpp"
+#include "asymtre/centralized/solver_exact.hpp"
 #include "asymtre/compare/method.hpp"
 #include "asymtre/core/scenario_io.hpp"
 #include "asymtre/distributed/asymtre_d.hpp"
@@ -104,7 +105,44 @@ class ExactMethod final : public Method {
     out.figures.cpu_seconds = s.seconds;
     out.figures.operations = static_cast<std::uint64_t>(s.nodes);
     out.details = {{"proof", s.status_name}, {"termination", s.termination_name}, {"nodes", s.nodes},
-                   {"bound", {{"solved", s.bound_solved}, {"quality", s.bound_quality}}}, {"trace", trace_json(s.trace)}};
+                   {"bound", {{"solved", s.bound_solved}, {"quality", s.bound_quality}}},
+                   {"incumbent", {{"solved", s.evaluation.solved}, {"quality", s.evaluation.quality}}},
+                   {"gap", s.gap ? json(*s.gap) : json(nullptr)}, {"trace", trace_json(s.trace)}};
+    return out;
+  }
+
+ private:
+  ParamSet params_;
+};
+
+// --- exact-mip: the second certified optimum (MIP on COIN-OR CBC) -------------------------------
+class ExactMipMethod final : public Method {
+ public:
+  ExactMipMethod() {
+    params_.number("budget_ms", kDefaultBudgetMs, 1, 1e9,
+                   "wall-clock budget in milliseconds (then: incumbent, CBC's best bound and the gap)");
+  }
+  std::string id() const override { return "exact-mip"; }
+  std::string description() const override {
+    return "certified optimum of the model as a MIP solved by COIN-OR CBC; a reference, not a robot protocol";
+  }
+  const ParamSet& params() const override { return params_; }
+  bool simulated() const override { return false; }
+  Summary solve(const core::Problem& problem, const Params& p, const Trial&) const override {
+    centralized::MipExact::Options o;
+    o.max_seconds = p.number("budget_ms") / 1000.0;
+    const auto s = centralized::MipExact::solve(problem, o);
+    Summary out;
+    out.solution = s.best;
+    out.stopped_by_budget = s.status == centralized::MipExact::Status::kBudgetExhausted;
+    out.reason = s.message;
+    out.figures.time_to_solution = s.seconds;
+    out.figures.cpu_seconds = s.seconds;
+    out.figures.operations = static_cast<std::uint64_t>(s.nodes);
+    out.details = {{"proof", s.status_name}, {"nodes", s.nodes}, {"columns", s.columns}, {"rows", s.rows},
+                   {"bound", {{"solved", s.bound_solved}, {"quality", s.bound_quality}}},
+                   {"incumbent", {{"solved", s.evaluation.solved}, {"quality", s.evaluation.quality}}},
+                   {"gap", s.gap ? json(*s.gap) : json(nullptr)}};
     return out;
   }
 
@@ -409,7 +447,9 @@ Summary planning_summary(const core::Problem& problem, const dist::PlanningResul
   // A live robot that holds no plan at the end is left waiting (it never reported failure).
   std::vector<int> waiting = r.waiting;
   for (int x : r.without_plan)
-    if (std::find(waiting.begin(), waiting.end(), x) == waiting.end()) waiting.push_back(x);
+    if (std::find(waiting.begin(), waiting.end(), x) == waiting.end() &&
+        std::find(r.failed_explicitly.begin(), r.failed_explicitly.end(), x) == r.failed_explicitly.end())
+      waiting.push_back(x);
   world_outcome(out, problem, r.evaluation, r.network, waiting, trial);
   event_budget(out, r.network);
   return out;
@@ -498,6 +538,7 @@ const MethodRegistry& builtin_methods() {
     r.add(std::make_unique<CentralMethod>(true));
     r.add(std::make_unique<ExactMethod>());
     r.add(std::make_unique<SearchMethod>());
+    r.add(std::make_unique<ExactMipMethod>());
     return r;
   }();
   return registry;

@@ -60,6 +60,11 @@ class ReplicatedRobot final : public PlanningAgent {
     rt_ = &rt;  // keeps its knowledge and plan; re-announces itself
     attach();
     announce(cap_);
+    if (plans_ == 0 || !options_.execution.enabled) return;
+    // It was away: watch everyone it knew (the dead fall silent again) and plan afresh now.
+    for (const auto& [robot, c] : kb_.entries())
+      if (robot != self_ && !c.departed) monitor_.expect(robot);
+    plan();
   }
 
   void on_message(RobotId from, std::span<const std::uint8_t> bytes) override {
@@ -81,6 +86,8 @@ class ReplicatedRobot final : public PlanningAgent {
         if (const auto* held = kb_.find(who)) send(from, *held, true);
     } else if (const auto* ack = std::get_if<capwire::CapabilityAck>(&*msg)) {
       if (ack->robot == self_ && ack->epoch == cap_.epoch) acks_.insert(from);
+    } else if (const auto* hb = std::get_if<capwire::Heartbeat>(&*msg)) {
+      if (!hb->base && hb->plan != view() && rounds_done()) send(from, kb_.digest(), true);
     }
   }
 
@@ -159,7 +166,12 @@ class ReplicatedRobot final : public PlanningAgent {
     suspected_.clear();
     if (options_.execution.enabled) beat_.add(kBroadcast);
   }
-  void heartbeat() { send(kBroadcast, capwire::Heartbeat{0, static_cast<std::uint32_t>(plans_), false}, false); }
+  // The heartbeat carries a 32-bit digest of what the robot knows: a robot that hears a
+  // different one answers with its full digest, and the existing digest/request exchange brings
+  // the two views together (anti-entropy during execution: a capability lost at deployment is
+  // repaired, so views and plans agree again).
+  std::uint32_t view() const { return static_cast<std::uint32_t>(kb_.digest().hash & 0xffffffffU); }
+  void heartbeat() { send(kBroadcast, capwire::Heartbeat{0, view(), false}, false); }
 
   // Any message is a sign of life; a robot heard again is planned with again.
   void heard(RobotId from) {

@@ -24,7 +24,9 @@
 // and the robot re-plans locally (deterministic in what it knows, so survivors that detected the
 // same deaths agree); a robot heard again is taken back. Until its new plan is ready, a robot
 // that depends on a silent robot reports an explicit failure. Sensor failures
-// (Agent::on_sensor_failure) re-broadcast the capability. Moments: kFirstReply when it first
+// (Agent::on_sensor_failure) re-broadcast the capability. The heartbeat carries a digest of the
+// robot's knowledge; a robot hearing a different one sends its Digest and the consistency
+// exchange below repairs the views (counted as consistency traffic). Moments: kFirstReply when it first
 // broadcasts its capability, kConfirmed when it first holds a plan, kExecuting right after.
 //
 // Team changes: the changed robot broadcasts its new capability; a robot receiving a
