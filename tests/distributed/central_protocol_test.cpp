@@ -338,6 +338,29 @@ TEST(ReplicatedRecovery, SurvivorsReplanAfterADeathAndAgree) {
   EXPECT_TRUE(rv.evaluation.success);
 }
 
+
+// Views that differ after a lost capability copy are repaired during execution: heartbeats carry
+// a digest of what each robot knows, and a differing one starts the digest/request exchange.
+TEST(ReplicatedRecovery, LostCapabilitiesAreRepairedDuringExecution) {
+  const core::Problem p = simple();
+  int disagreed_without = 0, disagreed_with = 0;
+  for (std::uint64_t seed = 1; seed <= 10; ++seed) {
+    SimulatorOptions sim;
+    sim.seed = seed;
+    sim.network.loss_probability = 0.15;
+    ReplicatedOptions o;
+    disagreed_without += run_replicated(p, o, sim).agreement ? 0 : 1;
+    o.execution = short_mission();
+    const PlanningResult r = run_replicated(p, o, sim);
+    disagreed_with += r.agreement ? 0 : 1;
+    EXPECT_TRUE(r.mismatched.empty()) << seed;
+  }
+  // (A robot falsely presumed dead less than a detection timeout before the mission end is not
+  // taken back: the one remaining disagreement here, with no robot misled.)
+  EXPECT_GE(disagreed_without, 3);
+  EXPECT_LE(disagreed_with, 1);
+}
+
 }  // namespace
 }  // namespace asymtre::distributed
 
