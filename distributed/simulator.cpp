@@ -433,7 +433,8 @@ void Simulator::handle(const Fanout& fanout, std::uint32_t i) {
   RobotRuntime& receiver = *robots_[static_cast<std::size_t>(fanout.receivers[i].id)];
   const std::span<const std::uint8_t> payload = fanout.payload;
   const Time now = queue_.now();
-  if (!receiver.alive_ || receiver.incarnation_ != fanout.receivers[i].life) {
+  // A robot that has not started yet (start offsets, staggered starts) is not listening either.
+  if (!receiver.alive_ || receiver.incarnation_ != fanout.receivers[i].life || !receiver.started_) {
     ++totals_.dead_drops;
     emit({now, TraceKind::Drop, fanout.from, receiver.id_, payload.size(), payload, DropReason::ReceiverDead});
     return;

@@ -22,6 +22,7 @@
 #include "asymtre/core/generator.hpp"
 #include "asymtre/core/random.hpp"
 #include "asymtre/core/scenario_io.hpp"
+#include "asymtre/distributed/faults.hpp"
 #include "asymtre/distributed/network.hpp"
 #include "asymtre/distributed/trace.hpp"
 #include "asymtre/experiments/experiment_report.hpp"
@@ -187,7 +188,13 @@ json run_trial_row(const ExperimentSpec& spec, std::size_t index) {
 
   json params = sm.params;
   json axes = json::object();
+  if (!spec.faults.is_null()) trial.faults = distributed::parse_fault_schedule(spec.faults, problem.scenario(), "faults");
   for (std::size_t i = 0; i < spec.sweep.size(); ++i) {
+    if (spec.sweep[i].target == AxisTarget::Faults) {
+      trial.faults = distributed::parse_fault_schedule(point[i]["faults"], problem.scenario(), "faults");
+      axes["faults"] = point[i]["name"];
+      continue;
+    }
     axes[spec.sweep[i].name] = point[i];
     if (spec.sweep[i].target == AxisTarget::Method && method.params().find(spec.sweep[i].name)) params[spec.sweep[i].name] = point[i];
   }

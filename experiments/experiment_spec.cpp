@@ -6,6 +6,7 @@
 
 #include "asymtre/compare/method.hpp"
 #include "asymtre/core/scenario_io.hpp"
+#include "asymtre/distributed/faults.hpp"
 #include "asymtre/experiments/scenario_arg.hpp"
 
 namespace asymtre::experiments {
@@ -177,7 +178,7 @@ ExperimentSpec load_experiment_spec(const std::string& path) { return parse_expe
 ExperimentSpec parse_experiment_spec(const json& j, const std::string& source) {
   const Ctx c{source};
   only_keys(c, j, "", {"name", "title", "description", "scenario", "team", "parameters", "network", "start", "methods", "sweep",
-                       "seeds", "figures", "schema"});
+                       "seeds", "figures", "schema", "faults"});
   ExperimentSpec s;
   s.source = source;
   s.raw = j;
@@ -248,6 +249,19 @@ ExperimentSpec parse_experiment_spec(const json& j, const std::string& source) {
       check_value(c, s, k, v, "network." + k);
     }
     s.network = p;
+  }
+  // Fault schedules (distributed/faults.hpp), robots and sensors named as in the base team: one
+  // schedule for every trial, or {"faults": {...}} values of a "faults" axis.
+  auto check_faults = [&](const json& f, const std::string& path) {
+    try {
+      (void)distributed::parse_fault_schedule(f, s.base, path);
+    } catch (const core::InputError& e) {
+      throw core::InputError(source + ": " + e.what());
+    }
+  };
+  if (j.contains("faults")) {
+    check_faults(j["faults"], "faults");
+    s.faults = j["faults"];
   }
   if (j.contains("start")) {
     const json& st = j["start"];
@@ -333,6 +347,18 @@ ExperimentSpec parse_experiment_spec(const json& j, const std::string& source) {
       else if (in(kScenarioAxes, ax.name)) ax.target = AxisTarget::Scenario;
       else if (in(kNetworkAxes, ax.name)) ax.target = AxisTarget::Network;
       else ax.target = AxisTarget::Method;
+      if (ax.name == "faults") {
+        ax.target = AxisTarget::Faults;
+        for (std::size_t v = 0; v < ax.values.size(); ++v) {
+          const std::string vp = at + ".values[" + std::to_string(v) + "]";
+          const json& fv = ax.values[v];
+          if (!fv.is_object() || !fv.contains("name") || !fv["name"].is_string() || !fv.contains("faults"))
+            c.fail(vp, "must be {\"name\": \"...\", \"faults\": {...}}");
+          check_faults(fv["faults"], vp + ".faults");
+        }
+        s.sweep.push_back(std::move(ax));
+        continue;
+      }
       if (ax.name == "n" && s.order == "permutations") c.fail(at + ".axis", "n cannot be swept with start.order permutations");
       for (std::size_t v = 0; v < ax.values.size(); ++v) {
         const std::string vp = at + ".values[" + std::to_string(v) + "]";

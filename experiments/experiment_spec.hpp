@@ -16,6 +16,8 @@
 //    "methods": ["asymtre-d", {"label": "central", "method": "central", "params": {...}}],
 //    "sweep": [{"axis": "n", "values": [5, 10]}, {"axis": "reply_timeout", "range": [0, 2, 0.25]}],
 //    "seeds": {"first": 1, "count": 10} | [1, 2, 3],
+//    "faults": {...},   // one fault schedule (distributed::parse_fault_schedule) for every trial;
+//                       // or an axis {"axis": "faults", "values": [{"name": "none", "faults": {}}, ...]}
 //    "figures": [{"name": "fig4", "x": "n", "y": "time_to_solution", "title": "...",
 //                 "xlabel": "team size n", "ylabel": "time to solution (s)",
 //                 "paper": {"vline": 0.5, "label": "paper threshold"} | {"points": [[x, y], ...]},
@@ -45,7 +47,7 @@ struct SpecMethod {
   nlohmann::json params = nlohmann::json::object();
 };
 
-enum class AxisTarget { Team, Scenario, Network, Method };
+enum class AxisTarget { Team, Scenario, Network, Method, Faults };
 
 struct SweepAxis {
   std::string name;
@@ -69,6 +71,7 @@ struct ExperimentSpec {
   double cost_jitter = 0.0, probability_jitter = 0.0;
   nlohmann::json parameters = nlohmann::json::object();  // fixed scenario parameter values
   nlohmann::json network = nlohmann::json::object();     // fixed network values (model included)
+  nlohmann::json faults;            // null, or one fault schedule (distributed/faults.hpp JSON) for every trial
   std::string order = "random";
   double start_gap = 0.1;
   std::vector<SpecMethod> methods;

@@ -77,6 +77,12 @@ TEST(ExperimentSpec, ErrorsNameTheJsonPath) {
   j["figures"][0]["y"] = "speed";
   EXPECT_NE(error_of(j).find("s.json: figures[0].y: \"speed\" is not a metric"), std::string::npos);
   j = small_spec();
+  j["sweep"][1] = {{"axis", "faults"}, {"values", {{{"name", "none"}}}}};
+  EXPECT_EQ(error_of(j), "s.json: sweep[1].values[0]: must be {\"name\": \"...\", \"faults\": {...}}");
+  j = small_spec();
+  j["sweep"][1] = {{"axis", "faults"}, {"values", {{{"name", "none"}, {"faults", json::object()}}}}};
+  EXPECT_EQ(parse_experiment_spec(j, "s.json").sweep[1].target, AxisTarget::Faults);
+  j = small_spec();
   j["extra"] = 1;
   EXPECT_NE(error_of(j).find("s.json: extra: unknown key"), std::string::npos);
   j = small_spec();
