@@ -7,6 +7,7 @@
 #include "asymtre/centralized/anytime_search.hpp"
 #include "asymtre/centralized/exact.hpp"
 #include "asymtre/centralized/solver_exact.hpp"
+#include "asymtre/centralized/solver_exact.hpp"
 #include "asymtre/compare/method.hpp"
 #include "asymtre/core/scenario_io.hpp"
 #include "asymtre/distributed/asymtre_d.hpp"
@@ -538,6 +539,7 @@ const MethodRegistry& builtin_methods() {
     r.add(std::make_unique<CentralMethod>(true));
     r.add(std::make_unique<ExactMethod>());
     r.add(std::make_unique<SearchMethod>());
+    r.add(std::make_unique<ExactMipMethod>());
     r.add(std::make_unique<ExactMipMethod>());
     return r;
   }();

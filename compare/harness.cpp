@@ -150,6 +150,8 @@ Reference compute_reference(const core::Problem& problem, std::int64_t node_budg
   r.proven = s.status == centralized::ExactSearch::Status::kProvenOptimal;
   r.quality = s.evaluation.quality;
   r.solved = s.evaluation.solved;
+  r.bound_solved = s.bound_solved;
+  r.bound_quality = s.bound_quality;
   r.nodes = s.nodes;
   r.seconds = s.seconds;
   return r;
@@ -199,6 +201,12 @@ TrialRow run_trial(const ScenarioCase& sc, const Reference& ref, const MethodRun
   row.belief_mismatch = r.belief_mismatch();
   if (ref.proven && !trial.change && fault.kill == Kill::None)
     row.gap = ref.quality > 0.0 ? (ref.quality - eval.quality) / ref.quality : 0.0;
+  if (!ref.proven && ref.bound_solved == ref.solved && !trial.change && fault.kill == Kill::None && eval.solved == ref.solved) {
+    // (Q* - Q) / Q* grows with Q*, and Q* >= max(incumbent, Q).
+    const auto gap_at = [&](double q_star) { return q_star > 0.0 ? std::max(0.0, (q_star - eval.quality) / q_star) : 0.0; };
+    row.gap_low = gap_at(std::max(ref.quality, eval.quality));
+    row.gap_high = gap_at(std::max(ref.bound_quality, eval.quality));
+  }
   row.time_to_solution = f.time_to_solution;
   row.messages = f.messages;
   row.bytes = f.bytes;
@@ -349,6 +357,7 @@ nlohmann::json TrialRow::to_json() const {
                    {"quality", quality},
                    {"belief_mismatch", belief_mismatch},
                    {"gap", gap ? nlohmann::json(*gap) : nlohmann::json(nullptr)},
+                   {"gap_interval", gap_low ? nlohmann::json::array({*gap_low, *gap_high}) : nlohmann::json(nullptr)},
                    {"time_to_solution", time_to_solution},
                    {"messages", messages},
                    {"bytes", bytes},
@@ -426,6 +435,7 @@ nlohmann::json report_json(const HarnessSpec& spec, const HarnessResult& result,
     const auto& r = result.references[i];
     scenarios.push_back({{"name", spec.scenarios[i].name}, {"n", spec.scenarios[i].scenario.team.size()},
                          {"optimum", {{"proven", r.proven}, {"quality", r.quality}, {"solved", r.solved},
+                                      {"bound", {{"solved", r.bound_solved}, {"quality", r.bound_quality}}},
                                       {"nodes", r.nodes}, {"seconds", r.seconds}}}});
   }
   nlohmann::json rows = nlohmann::json::array(), aggs = nlohmann::json::array();

@@ -75,6 +75,10 @@ struct Reference {
   bool proven = false;
   double quality = 0.0;
   int solved = 0;
+  // The certified interval when unproven: no solution solves more than bound_solved robots, none
+  // with that many has Q above bound_quality (both equal the optimum's when proven).
+  int bound_solved = 0;
+  double bound_quality = 0.0;
   std::int64_t nodes = 0;
   double seconds = 0.0;
 };
@@ -95,6 +99,9 @@ struct TrialRow {
   double quality = 0.0;             // core's team quality Q
   int belief_mismatch = 0;          // robots believing they are solved that are not
   std::optional<double> gap;        // (Q* - Q) / Q* when the optimum is proven (0 when Q* = 0)
+  // Unproven reference with bound_solved = solved: the gap's certified interval, from Q* in
+  // [incumbent, bound] (each end (Q* - Q) / Q*, floored at 0).
+  std::optional<double> gap_low, gap_high;
   double time_to_solution = 0.0;    // virtual seconds
   std::uint64_t messages = 0, bytes = 0;
   nlohmann::json by_type = nlohmann::json::object();  // kind -> {messages, bytes}

@@ -58,8 +58,18 @@ Table5Result run_table5(const Table5Options& options, const Provenance& provenan
   spec.faults = standard_faults();
   for (const auto& f : maintenance_faults()) spec.faults.push_back(f);
   for (int n = options.n_min; n <= options.n_max; n += options.n_step) {
-    core::Scenario s = core::replicate_team(base, n / 5);
-    s.name = "simple-x" + std::to_string(n / 5);
+    core::Scenario s;
+    if (options.heterogeneous) {
+      core::RandomTeamOptions r;
+      r.n = n;
+      r.seed = options.team_seed;
+      r.cost_jitter = r.probability_jitter = 0.3;
+      s = core::random_team(base, r);
+      s.name = "random-" + std::to_string(n);
+    } else {
+      s = core::replicate_team(base, n / 5);
+      s.name = "simple-x" + std::to_string(n / 5);
+    }
     spec.scenarios.push_back({s.name, s});
   }
   out.harness = run_harness(spec);
@@ -111,6 +121,8 @@ Table5Result run_table5(const Table5Options& options, const Provenance& provenan
     auto& p = pool[{r.method, r.fault}];
     p["quality"].v.push_back(r.quality);
     if (r.gap) p["gap"].v.push_back(*r.gap);
+    if (r.gap_low) p["gap_low"].v.push_back(*r.gap_low);
+    if (r.gap_high) p["gap_high"].v.push_back(*r.gap_high);
     p["survivors"].v.push_back(r.survivor_solved_fraction);
     p["success"].v.push_back(r.success ? 1.0 : 0.0);
     p["valid"].v.push_back(r.valid ? 1.0 : 0.0);
@@ -144,6 +156,9 @@ Table5Result run_table5(const Table5Options& options, const Provenance& provenan
     }
     const auto q = get(m, "none", "quality"), gap = get(m, "none", "gap");
     std::string ql = "Q " + mean_ci(q) + "; gap to optimum " + (gap.count ? pct(gap.mean) + " ± " + pct(gap.ci95_half) : std::string("n/a"));
+    // Trials whose reference optimum is not proven: the certified interval of their gap.
+    if (const auto lo = get(m, "none", "gap_low"), hi = get(m, "none", "gap_high"); lo.count)
+      ql += "; unproven n: gap in [" + pct(lo.mean) + ", " + pct(hi.mean) + "] (" + std::to_string(lo.count) + " trials)";
     std::string rb = "survivors solved: 10% loss " + pct(get(m, "loss10", "survivors").mean) + ", robot death " +
                      pct(get(m, "robot_death", "survivors").mean) + ", base death " + pct(get(m, "base_death", "survivors").mean) +
                      "; all solved under loss " + pct(get(m, "loss10", "success").mean) + "; robots believing they are solved but not, under loss: " +

@@ -23,6 +23,11 @@ struct Table5Options {
   std::vector<std::uint64_t> seeds{1, 2, 3};
   int threads = 2;
   std::int64_t exact_node_budget = 2'000'000;
+  // Random teams of the paper's types (core::random_team, seed team_seed, cost and probability
+  // jitter 0.3) instead of copies of the simple case; gaps as certified intervals where the
+  // optimum is not proven.
+  bool heterogeneous = false;
+  std::uint64_t team_seed = 7;
   std::string validate() const;  // empty when valid; names the flag
 };
 

@@ -400,6 +400,7 @@ int run_cli(int argc, const char* const* argv, std::ostream& out, std::ostream& 
   table5->add_option("--n-step", t5.n_step, "Team-size step (multiple of 5, in [5, 1000], default 5)")->check(integer_in(5, 1000));
   table5->add_option("--seeds", t5.seeds, "Master seeds of the trials, each in [0, 2^64-1] (default 1 2 3)")->check(seed_text());
   table5->add_option("--threads", t5.threads, "Trials run in parallel, in [1, 256] (results do not depend on it; capped at the trials; default 2)")->check(integer_in(1, 256));
+  table5->add_flag("--heterogeneous", t5.heterogeneous, "Random teams of the paper's types (seed 7, cost and probability jitter 0.3) instead of copies; unproven optima give gap intervals");
   table5->add_option("--exact-budget", t5.exact_budget, "Node budget of the exact optimum per scenario, in [1, 1e10] (default 2000000)")->check(integer_in(1, 10'000'000'000));
   table5->add_option("-o,--output", t5.output, "JSON report file (default results/table5.json; - for none)");
   table5->add_flag("--json", t5.json, "Print the JSON report instead of the Markdown table");

@@ -20,6 +20,7 @@ int run_table5_command(const Table5CommandOptions& o, std::ostream& out, std::os
   t.seeds = o.seeds;
   t.threads = o.threads;
   t.exact_node_budget = o.exact_budget;
+  t.heterogeneous = o.heterogeneous;
   if (auto e = t.validate(); !e.empty()) throw core::InputError(e);
   compare::Provenance prov;
   prov.git_commit = compare::git_commit(ASYMTRE_SOURCE_DIR);

@@ -14,6 +14,7 @@ struct Table5CommandOptions {
   std::vector<std::uint64_t> seeds{1, 2, 3};
   int threads = 2;
   std::int64_t exact_budget = 2'000'000;
+  bool heterogeneous = false;  // random teams of the paper's types with jitter (compare/table5.hpp)
   std::string output = "results/table5.json";  // "-" = no file
   bool json = false;                           // print the report instead of the Markdown table
   std::string command_line;

@@ -111,10 +111,10 @@ TEST(RunMethod, StatusComesFromCoresJudgement) {
 }
 
 TEST(BuiltinMethods, TheIdsOfDesignSectionOneAndTheSearch) {
-  EXPECT_EQ(builtin_methods().ids(), (std::vector<std::string>{"asymtre-d", "central", "replicated", "central-fallback", "exact", "search"}));
+  EXPECT_EQ(builtin_methods().ids(), (std::vector<std::string>{"asymtre-d", "central", "replicated", "central-fallback", "exact", "search", "exact-mip"}));
   for (const auto& id : builtin_methods().ids()) {
     const Method* m = builtin_methods().find(id);
-    EXPECT_EQ(m->simulated(), id != "exact" && id != "search") << id;
+    EXPECT_EQ(m->simulated(), id != "exact" && id != "search" && id != "exact-mip") << id;
     for (const auto& spec : m->params().specs()) EXPECT_FALSE(spec.doc.empty()) << id << " " << spec.name;
   }
 }

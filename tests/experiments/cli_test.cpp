@@ -187,7 +187,7 @@ TEST_F(Cli, SolveUnknownMethodListsEveryMethodWithItsParameters) {
   EXPECT_EQ(r.err.rfind("asymtre solve: --method: unknown method \"foo\"; the methods and their parameters", 0), 0u) << r.err;
   // DESIGN §1's ids and the search alone, each with its description and its parameters.
   const auto ids = asymtre::compare::builtin_methods().ids();
-  EXPECT_EQ(ids, (std::vector<std::string>{"asymtre-d", "central", "replicated", "central-fallback", "exact", "search"}));
+  EXPECT_EQ(ids, (std::vector<std::string>{"asymtre-d", "central", "replicated", "central-fallback", "exact", "search", "exact-mip"}));
   for (const auto& id : ids) {
     const auto* m = asymtre::compare::builtin_methods().find(id);
     EXPECT_NE(r.err.find("  " + id + ": " + m->description() + "\n"), std::string::npos) << id;
