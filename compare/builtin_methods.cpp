@@ -540,7 +540,6 @@ const MethodRegistry& builtin_methods() {
     r.add(std::make_unique<ExactMethod>());
     r.add(std::make_unique<SearchMethod>());
     r.add(std::make_unique<ExactMipMethod>());
-    r.add(std::make_unique<ExactMipMethod>());
     return r;
   }();
   return registry;
