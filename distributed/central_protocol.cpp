@@ -394,7 +394,7 @@ class CentralNode final : public PlanningAgent {
               Time change_at, NodeStats& stats)
       : options_(options), self_(knowledge.self), deployed_base_(base), roster_(roster), team_size_(knowledge.team_size),
         c_max_(knowledge.c_max), change_at_(change_at), stats_(stats), library_(knowledge.library),
-        beat_(options.execution, [this](RobotId) { heartbeat(); }),
+        beat_(planning::heartbeat_options(options.execution), [this](RobotId) { heartbeat(); }),
         monitor_(options.execution, [this](RobotId r) { silent(r); }) {
     if (is_robot) cap_ = own_capability(knowledge);
   }
@@ -525,8 +525,8 @@ class CentralNode final : public PlanningAgent {
 
   // Any message is a sign of life.
   void heard(RobotId from) {
-    if (!options_.execution.enabled || !executing()) return;
-    if (!monitor_.heard(from)) monitor_.expect(from);
+    if (!options_.execution.enabled) return;
+    if (executing() && !monitor_.heard(from)) monitor_.expect(from);
     if (suspected_.erase(from) == 0) return;
     if (from == base_ && base_silent_) {
       // The base is back (revived, or a partition healed): tell it who we are again.

@@ -37,6 +37,13 @@ KnowledgeBase without(const KnowledgeBase& kb, const std::set<RobotId>& silent);
 void outcomes(PlanningResult& result, const std::vector<PlanningAgent*>& robots, const Simulator& sim,
               const std::optional<TeamChange>& change);
 
+// Heartbeats run one detection timeout past the mission end (no new suspicion is raised then),
+// so a robot presumed dead just before the end can still be heard and taken back.
+inline ExecutionOptions heartbeat_options(ExecutionOptions e) {
+  e.duration += e.detection_timeout;
+  return e;
+}
+
 // The deploy-time roster size (a robot that joins later is not on it).
 int roster_size(int n, const std::optional<TeamChange>& change);
 

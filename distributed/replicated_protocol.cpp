@@ -37,7 +37,7 @@ class ReplicatedRobot final : public PlanningAgent {
                   NodeStats& stats)
       : options_(options), self_(knowledge.self), roster_(roster), team_size_(knowledge.team_size), c_max_(knowledge.c_max),
         joins_late_(joins_late), change_at_(change_at), stats_(stats), library_(knowledge.library),
-        cap_(own_capability(knowledge)), beat_(options.execution, [this](RobotId) { heartbeat(); }),
+        cap_(own_capability(knowledge)), beat_(planning::heartbeat_options(options.execution), [this](RobotId) { heartbeat(); }),
         monitor_(options.execution, [this](RobotId r) { silent(r); }) {}
 
   void start(Runtime& rt) override {
@@ -175,8 +175,8 @@ class ReplicatedRobot final : public PlanningAgent {
 
   // Any message is a sign of life; a robot heard again is planned with again.
   void heard(RobotId from) {
-    if (!options_.execution.enabled || rt_->now() >= options_.execution.end()) return;
-    if (!monitor_.heard(from)) monitor_.expect(from);
+    if (!options_.execution.enabled) return;
+    if (rt_->now() < options_.execution.end() && !monitor_.heard(from)) monitor_.expect(from);
     if (suspected_.erase(from) != 0) replan_on_detection();
   }
   void silent(RobotId r) {

@@ -355,8 +355,6 @@ TEST(ReplicatedRecovery, LostCapabilitiesAreRepairedDuringExecution) {
     disagreed_with += r.agreement ? 0 : 1;
     EXPECT_TRUE(r.mismatched.empty()) << seed;
   }
-  // (A robot falsely presumed dead less than a detection timeout before the mission end is not
-  // taken back: the one remaining disagreement here, with no robot misled.)
   EXPECT_GE(disagreed_without, 3);
   EXPECT_LE(disagreed_with, 1);
 }
