@@ -54,10 +54,14 @@ class Solver {
       best_ = std::move(c.solution);
       best_solved_ = c.solved;
       best_quality_ = c.quality;
-      if (opt_.seed_orderings > 0) {
+      // Only on teams of mostly distinct robots: with few classes (copies) the proof closes at
+      // once and 256 orderings cost more than it (copies, n = 100: 37.6 ms CPU instead of 2.6 ms).
+      if (opt_.seed_orderings > 0 && 2 * p_.class_count() > n_) {
         AnytimeSearch::Options a;
         a.max_orderings = opt_.seed_orderings;
-        a.termination = opt_.termination;
+        // Capped in utility evaluations too, so that on large teams the seed stays a small part of
+        // the budget (about 0.1 s).
+        a.termination = opt_.termination || operation_budget(20'000'000);
         const AnytimeSearch::Summary any = AnytimeSearch::solve(p_, a);
         if (any.evaluation.valid && (any.evaluation.solved > best_solved_ ||
                                      (any.evaluation.solved == best_solved_ && any.evaluation.quality > best_quality_))) {

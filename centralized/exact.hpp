@@ -39,12 +39,15 @@ class ExactSearch {
     bool seed_with_greedy = true;
     bool use_penalty_bound = true;     // level 2: coalition_penalty_lower_bound (bound.hpp)
     // Level 1 too: the penalty bound with the robots not yet fixed as free sources (kUndecided).
-    bool use_level1_penalty_bound = true;
+    // Off by default: measured, it does not pay (copies n = 100: 435 nodes instead of more, but
+    // 17.7 ms CPU instead of 2.6 ms; jittered teams: no node saved, paper/centralized.md).
+    bool use_level1_penalty_bound = false;
     // Level 2: open items only count providers that can still take them (k, cap), and coalition
     // sizes those providers force (see exact.cpp level2_bound).
     bool use_level2_capacity_bound = true;
     // Orderings of the anytime search (anytime_search.hpp) tried for the incumbent before
-    // branching, after the greedy heuristic ordering; 0: the greedy solution only.
+    // branching, after the greedy heuristic ordering, on teams with more classes than n / 2 (at
+    // most 2e7 utility evaluations); 0: the greedy solution only.
     std::int64_t seed_orderings = 256;
     std::string validate() const;      // empty when valid
     // The configuration before issue 13 (greedy seed, level-2 penalty bound only), kept so that

@@ -159,7 +159,7 @@ TEST(ExactSearch, EveryConfigurationEqualsBruteForce) {
     const core::Problem& p = ps[i].problem;
     SCOPED_TRACE("instance " + std::to_string(i));
     ExactSearch::Options no_l1, no_l2, no_seed;
-    no_l1.use_level1_penalty_bound = false;
+    no_l1.use_level1_penalty_bound = true;  // the switch that is off by default, on
     no_l2.use_level2_capacity_bound = false;
     no_seed.seed_orderings = 0;
     for (const ExactSearch::Options& o : {ExactSearch::Options{}, ExactSearch::Options::legacy(), no_l1, no_l2, no_seed}) {
