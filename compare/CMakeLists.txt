@@ -4,6 +4,8 @@ asymtre_library(compare
     builtin_methods.cpp
     execution.cpp
     harness.cpp
+    invariants.cpp
+    soak.cpp
     method.cpp
     params.cpp
     stats.cpp

@@ -84,14 +84,34 @@ std::string FaultSchedule::validate() const {
 }
 
 std::vector<FaultSchedule> standard_faults() {
-  FaultSchedule none, loss, robot, base;
+  FaultSchedule none, loss, robot, robot_mid, robot_exec, base, base_exec;
   loss.name = "loss10";
   loss.loss = 0.10;
+  // Deaths at the protocol moments that matter (DESIGN §4a), of a robot drawn per seed: right
+  // after its help is settled (the column Table V reports), mid-negotiation, and 2 s into its
+  // execution.
   robot.name = "robot_death";
   robot.kill = Kill::RandomRobot;
+  robot.kill_moment = distributed::Moment::kConfirmed;
+  robot.kill_at = 0.0;
+  robot_mid = robot;
+  robot_mid.name = "robot_death_mid_negotiation";
+  robot_mid.kill_moment = distributed::Moment::kFirstReply;
+  robot_exec = robot;
+  robot_exec.name = "robot_death_during_execution";
+  robot_exec.kill_moment = distributed::Moment::kExecuting;
+  robot_exec.kill_at = 2.0;
+  // The base station (central's) dies while it collects capabilities, before any plan (0.5 s,
+  // inside the 1 s collection window), or 2 s into execution; methods without one have nothing
+  // to lose (recorded as not applicable).
   base.name = "base_death";
   base.kill = Kill::BaseStation;
-  return {none, loss, robot, base};
+  base.kill_at = 0.5;
+  base_exec = base;
+  base_exec.name = "base_death_during_execution";
+  base_exec.kill_moment = distributed::Moment::kExecuting;
+  base_exec.kill_at = 2.0;
+  return {none, loss, robot, robot_mid, robot_exec, base, base_exec};
 }
 
 std::vector<FaultSchedule> maintenance_faults() {
@@ -173,7 +193,9 @@ TrialRow run_trial(const ScenarioCase& sc, const Reference& ref, const MethodRun
   trial.seed = seed;
   trial.network.loss_probability = fault.loss;
   const int victim = draw_victim(fault, n, seed);
-  if (victim >= 0) trial.network.outages.push_back({victim, distributed::seconds(fault.kill_at), std::nullopt});
+  const distributed::When when{fault.kill_moment, fault.kill_at};
+  if (fault.kill == Kill::BaseStation) trial.faults.base_death = when;
+  else if (victim >= 0) trial.faults.deaths.push_back({victim, when, std::nullopt});
   trial.change = draw_change(fault, sc.scenario, seed);
 
   const Method* method = builtin_methods().find(run.method);
@@ -182,8 +204,9 @@ TrialRow run_trial(const ScenarioCase& sc, const Reference& ref, const MethodRun
   const core::Evaluation& eval = r.evaluation;
   const Figures& f = r.summary.figures;
 
+  // Who is gone is what happened in the run (a death at a moment that never came did not).
   std::vector<bool> gone(static_cast<std::size_t>(n), false);
-  if (victim >= 0) gone[static_cast<std::size_t>(victim)] = true;
+  for (std::size_t i = 0; i < r.summary.alive.size() && i < gone.size(); ++i) gone[i] = !r.summary.alive[i];
   const bool leave = trial.change && trial.change->kind == TeamChangeKind::Leave;
   if (leave) gone[static_cast<std::size_t>(trial.change->robot)] = true;
 
@@ -199,6 +222,7 @@ TrialRow run_trial(const ScenarioCase& sc, const Reference& ref, const MethodRun
   row.survivor_solved_fraction = row.alive > 0 ? std::min(1.0, static_cast<double>(eval.solved) / row.alive) : 0.0;
   row.quality = eval.quality;
   row.belief_mismatch = r.belief_mismatch();
+  row.invariant_violations = r.invariant_violations;
   if (ref.proven && !trial.change && fault.kill == Kill::None)
     row.gap = ref.quality > 0.0 ? (ref.quality - eval.quality) / ref.quality : 0.0;
   if (!ref.proven && ref.bound_solved == ref.solved && !trial.change && fault.kill == Kill::None && eval.solved == ref.solved) {
@@ -356,6 +380,7 @@ nlohmann::json TrialRow::to_json() const {
                    {"survivor_solved_fraction", survivor_solved_fraction},
                    {"quality", quality},
                    {"belief_mismatch", belief_mismatch},
+                   {"invariant_violations", invariant_violations},
                    {"gap", gap ? nlohmann::json(*gap) : nlohmann::json(nullptr)},
                    {"gap_interval", gap_low ? nlohmann::json::array({*gap_low, *gap_high}) : nlohmann::json(nullptr)},
                    {"time_to_solution", time_to_solution},
@@ -423,6 +448,7 @@ nlohmann::json report_json(const HarnessSpec& spec, const HarnessResult& result,
   nlohmann::json faults = nlohmann::json::array();
   for (const auto& f : spec.faults)
     faults.push_back({{"name", f.name}, {"loss", f.loss}, {"kill", kill_name(f.kill)}, {"kill_at", f.kill_at},
+                      {"kill_moment", f.kill_moment ? nlohmann::json(distributed::moment_name(*f.kill_moment)) : nlohmann::json(nullptr)},
                       {"change", f.change ? nlohmann::json(distributed::to_string(*f.change)) : nlohmann::json(nullptr)},
                       {"change_at", f.change_at}});
   // Every method with the parameters it ran with, defaults filled in.

@@ -43,6 +43,10 @@ struct FaultSchedule {
   double loss = 0.0;               // message loss probability per receiver
   Kill kill = Kill::None;          // who dies (for good) at kill_at
   double kill_at = 0.001;          // s: during the negotiation / capability collection
+  // When set, the death strikes at this protocol moment of the victim (+ kill_at seconds)
+  // instead of at the time kill_at (distributed/faults.hpp). Base-station deaths go through
+  // the schedule's base_death: the method names its base (none: not applicable).
+  std::optional<distributed::Moment> kill_moment;
   std::optional<distributed::TeamChangeKind> change;  // a team change at change_at
   double change_at = 30.0;         // s: after every method has settled
   std::string validate() const;
@@ -98,6 +102,7 @@ struct TrialRow {
   double survivor_solved_fraction = 0.0;  // solved / alive
   double quality = 0.0;             // core's team quality Q
   int belief_mismatch = 0;          // robots believing they are solved that are not
+  std::vector<std::string> invariant_violations;  // compare/invariants.hpp; must stay empty
   std::optional<double> gap;        // (Q* - Q) / Q* when the optimum is proven (0 when Q* = 0)
   // Unproven reference with bound_solved = solved: the gap's certified interval, from Q* in
   // [incumbent, bound] (each end (Q* - Q) / Q*, floored at 0).

@@ -3,6 +3,8 @@
 #include <chrono>
 #include <stdexcept>
 
+#include "asymtre/compare/invariants.hpp"
+
 namespace asymtre::compare {
 
 const char* to_string(Status status) {
@@ -97,6 +99,7 @@ nlohmann::json Result::to_json(const core::Problem& problem) const {
           {"belief_mismatch", belief_mismatch()},
           {"mismatched", robot_ids(problem, summary.mismatched)},
           {"params", params},
+          {"invariant_violations", invariant_violations},
           {"stats", std::move(stats)}};
 }
 
@@ -107,10 +110,25 @@ Result run_method(const Method& method, const core::Problem& problem, const nloh
   r.seed = trial.seed;
   r.params = p.json();
   const auto t0 = std::chrono::steady_clock::now();
-  r.summary = method.solve(problem, p, trial);
+  DeathWatch watch(problem.size());
+  if (method.simulated()) {
+    Trial watched = trial;
+    watched.trace = [&watch, user = trial.trace](const distributed::TraceEvent& e) {
+      watch.observe(e);
+      if (user) user(e);
+    };
+    r.summary = method.solve(problem, p, watched);
+  } else {
+    r.summary = method.solve(problem, p, trial);
+  }
   r.summary.figures.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  // The method never scores itself.
-  r.evaluation = core::evaluate(problem, r.summary.solution);
+  // The method never scores itself: core judges, on the true team at the end when the run
+  // changed it (Summary::evaluation), else on the problem.
+  r.evaluation = r.summary.evaluation ? *r.summary.evaluation : core::evaluate(problem, r.summary.solution);
+  if (method.simulated()) {
+    r.invariant_violations = check_invariants(problem, r.summary, r.evaluation);
+    for (const std::string& v : watch.violations()) r.invariant_violations.push_back(v);
+  }
   if (!r.evaluation.valid) r.status = Status::kInvalid;
   else if (r.summary.stopped_by_budget) r.status = Status::kBudgetExhausted;
   else if (r.evaluation.success) r.status = Status::kSolved;

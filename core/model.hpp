@@ -151,6 +151,9 @@ struct Scenario {
   // The optional "world" section (map, motion and sensing options) kept as written: core checks
   // only that it is an object; compare/world.cpp reads and validates it (execution check).
   std::optional<nlohmann::json> world;
+  // The optional "faults" section (a fault schedule, distributed/faults.hpp), kept as written
+  // like "world": core checks that it is an object; distributed::parse_fault_schedule reads it.
+  std::optional<nlohmann::json> faults;
   RobotIdCache robot_ids;             // find_robot's index; not part of the value
 
   // Lookups by name; -1 when absent.

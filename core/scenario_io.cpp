@@ -320,7 +320,7 @@ class ScenarioReader {
   Scenario read() {
     expect_object(root_, "");
     check_keys(root_, "", {"name", "levels", "information", "schemas", "robot_types", "team", "task",
-                           "parameters", "world"});
+                           "parameters", "world", "faults"});
     s_.name = get_name(require(root_, "", "name"), "name");
     if (const json* l = find_key(root_, "levels")) read_levels(*l);
     read_information(require(root_, "", "information"));
@@ -332,6 +332,7 @@ class ScenarioReader {
     read_task(require(root_, "", "task"));
     read_parameters(require(root_, "", "parameters"));
     if (const json* w = find_key(root_, "world")) s_.world = expect_object(*w, "world");  // read by compare
+    if (const json* f = find_key(root_, "faults")) s_.faults = expect_object(*f, "faults");  // read by distributed
     return std::move(s_);
   }
 
@@ -879,6 +880,7 @@ nlohmann::json to_json(const Scenario& s) {
        {{"reply", p.timeouts.reply}, {"request_window", p.timeouts.request_window},
         {"confirmation", p.timeouts.confirmation}}}};
   if (s.world) j["world"] = *s.world;
+  if (s.faults) j["faults"] = *s.faults;
   return j;
 }
 

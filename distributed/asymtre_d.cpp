@@ -76,6 +76,7 @@ TeamAssembly judge(const core::Problem& problem, const std::vector<std::optional
   out.solution = lift(after, out.solution, n);
   for (auto& r : out.believed_solved) r = after.robots[static_cast<std::size_t>(r)];
   for (auto& r : out.mismatched) r = after.robots[static_cast<std::size_t>(r)];
+  for (auto& r : out.waiting) r = after.robots[static_cast<std::size_t>(r)];
   return out;
 }
 
@@ -246,6 +247,9 @@ NegotiationResult run_asymtre_d(const core::Problem& problem, const AsymtreDOpti
   res.network = sim.summary();
   TeamAssembly team = judge(problem, beliefs_of(agents, sim), change, res.network.faults);
   res.believed_solved = team.believed_solved;
+  res.waiting = team.waiting;
+  for (std::size_t r = 0; r < agents.size(); ++r)
+    if (sim.alive(static_cast<RobotId>(r))) res.open_holds += agents[r]->open_holds();
   if (!res.sequential) {
     res.solution = std::move(team.solution);
     res.evaluation = std::move(team.evaluation);

@@ -42,6 +42,7 @@ struct NegotiationResult {
   std::uint64_t operations = 0;
   std::vector<int> believed_solved;  // robots that ended believing they had a solution
   std::vector<int> waiting;          // robots still negotiating at the end (Belief::waiting)
+  std::uint64_t open_holds = 0;      // offers live robots still hold for a requester at the end
   // Robots that believe they are solved but are failed in `solution` (DESIGN §4a), from the
   // same assembly as `solution` (sequential help: the first wave).
   int belief_mismatch = 0;

@@ -65,6 +65,7 @@ void AsymtreDAgent::compute_wanted() {
 Belief AsymtreDAgent::belief() const {
   Belief b;
   if (departed_) return b;
+  b.waiting = !settled();
   if (own_ >= 0) b.own = core::make_assignment(*model_, kMe, own_, providers_);  // providers_: team ids
   for (const auto& [r, items] : receivers_)
     for (const core::ReceivedItem& it : items) b.provides.push_back({r, it});

@@ -132,6 +132,7 @@ class AsymtreDAgent final : public Agent {
   const std::vector<RobotId>& providers() const { return providers_; }  // per item, team ids
   bool serves(RobotId r) const { return receivers_.count(r) != 0; }
   bool failed() const { return phase_ == Phase::Failed; }
+  std::size_t open_holds() const { return holds_.size(); }  // offers still held for requesters
   // Items this robot asks for, in request order (wire item positions index this list).
   const std::vector<int>& wanted() const { return wanted_; }
   // What it believes at this moment: its assignment (receipts name providers by team id) and

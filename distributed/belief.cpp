@@ -15,6 +15,7 @@ TeamAssembly assemble_team(const core::Problem& truth, const std::vector<std::op
   std::vector<int> choice(static_cast<std::size_t>(n), -1);  // potential-solution index in the assembly
   for (int r = 0; r < n; ++r) {
     const Belief* b = belief(r);
+    if (b && b->waiting) out.waiting.push_back(r);
     if (!b || !b->own) continue;
     out.believed_solved.push_back(r);
     out.solution.robots[static_cast<std::size_t>(r)] = b->own;

@@ -31,6 +31,9 @@ struct Provision {
 struct Belief {
   std::optional<core::Assignment> own;  // what it runs; receipts name their providers (team ids)
   std::vector<Provision> provides;      // what it believes it sends, to whom
+  // Still negotiating at the end: neither solved nor having reported failure (a robot left
+  // waiting breaks the "nothing lost" invariant, compare/invariants.hpp).
+  bool waiting = false;
   bool solved() const { return own.has_value(); }
   friend bool operator==(const Belief&, const Belief&) = default;
 };
@@ -40,6 +43,7 @@ struct TeamAssembly {
   core::Evaluation evaluation;            // core::evaluate(truth, solution)
   std::vector<core::RobotIdx> believed_solved;  // robots reporting a solution
   std::vector<core::RobotIdx> mismatched;       // believed solved, failed in the assembly
+  std::vector<core::RobotIdx> waiting;          // reported waiting (Belief::waiting)
   int belief_mismatch() const { return static_cast<int>(mismatched.size()); }
 };
 

@@ -162,9 +162,9 @@ void Simulator::record(AppliedFault::Kind kind, RobotId robot, core::SensorId se
   totals_.faults.push_back({kind, to_seconds(queue_.now()), robot, sensor, when ? when->to_string() : std::string()});
 }
 
-void Simulator::at_when(RobotId robot, const When& when, std::function<void()> fire) {
+void Simulator::at_when(RobotId robot, const When& when, std::function<void()> fire, bool immediate) {
   if (when.moment) {
-    triggers_[static_cast<std::size_t>(robot)].push_back({*when.moment, when.seconds, std::move(fire)});
+    triggers_[static_cast<std::size_t>(robot)].push_back({*when.moment, when.seconds, std::move(fire), immediate});
   } else {
     queue_.schedule_at(seconds(when.seconds), std::move(fire));
   }
@@ -181,7 +181,7 @@ void Simulator::kill(RobotId robot, const When& when, std::optional<double> revi
         revive(robot);
         record(AppliedFault::Kind::Revival, robot, -1, nullptr);
       });
-  });
+  }, true);
 }
 
 void Simulator::schedule_faults() {
@@ -202,7 +202,7 @@ void Simulator::schedule_faults() {
       RobotRuntime& rt = *robots_[static_cast<std::size_t>(r)];
       record(AppliedFault::Kind::SensorFailure, r, sensor, &when);
       if (rt.alive_ && rt.started_ && !stopped_) rt.agent_->on_sensor_failure(sensor);
-    });
+    }, false);
   }
   partition_sides_.assign(f.partitions.size(), std::vector<char>(n, 0));
   partition_active_.assign(f.partitions.size(), 0);
@@ -243,9 +243,12 @@ void Simulator::on_mark(RobotId id, Moment moment) {
       ++it;
       continue;
     }
-    // A zero delay strikes right away: the robot dies (or loses the sensor) right after the
-    // step it marked, before anything else happens.
-    if (it->delay == 0.0) it->fire();
+    // A zero-delay death strikes right away: the robot dies right after the step it marked
+    // (what it sends later in the same callback is not sent). Anything that calls back into an
+    // agent (a sensor failure) waits for the current event to end instead: an agent is never
+    // re-entered from inside its own callback (the soak found a confirmation step overtaken
+    // by a sensor failure that struck from within it).
+    if (it->delay == 0.0 && it->immediate) it->fire();
     else queue_.schedule_in(seconds(it->delay), std::move(it->fire));
     it = list.erase(it);
   }

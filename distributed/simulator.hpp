@@ -192,9 +192,10 @@ class Simulator {
     Moment moment;
     double delay;
     std::function<void()> fire;
+    bool immediate;  // may run inside the marking agent's callback (calls no agent code)
   };
   void schedule_faults();
-  void at_when(RobotId robot, const When& when, std::function<void()> fire);
+  void at_when(RobotId robot, const When& when, std::function<void()> fire, bool immediate);
   void kill(RobotId robot, const When& when, std::optional<double> revive_after);
   void on_mark(RobotId id, Moment moment);
   void record(AppliedFault::Kind kind, RobotId robot, core::SensorId sensor, const When* when);

@@ -20,6 +20,7 @@
 #include "asymtre/core/scenario_io.hpp"
 #include "asymtre/core/validator.hpp"
 #include "asymtre/compare/method.hpp"
+#include "asymtre/compare/soak.hpp"
 #include "asymtre/distributed/trace.hpp"
 #include "asymtre/experiments/demo.hpp"
 #include "asymtre/experiments/fault_args.hpp"
@@ -57,7 +58,7 @@ std::string join(const std::vector<std::string>& names, const char* none = "none
 
 const std::vector<std::string>& command_names() {
   static const std::vector<std::string> names = [] {
-    std::vector<std::string> n{"check", "demo", "generate", "potential", "render", "reproduce", "solve", "table5", "validate"};
+    std::vector<std::string> n{"check", "demo", "generate", "potential", "render", "reproduce", "soak", "solve", "table5", "validate"};
     for (const auto& e : experiment_command_names()) n.push_back(e);
     return n;
   }();
@@ -404,6 +405,17 @@ int run_cli(int argc, const char* const* argv, std::ostream& out, std::ostream& 
   table5->add_option("--exact-budget", t5.exact_budget, "Node budget of the exact optimum per scenario, in [1, 1e10] (default 2000000)")->check(integer_in(1, 10'000'000'000));
   table5->add_option("-o,--output", t5.output, "JSON report file (default results/table5.json; - for none)");
   table5->add_flag("--json", t5.json, "Print the JSON report instead of the Markdown table");
+
+  compare::SoakOptions soak_opts;
+  std::string soak_output;
+  auto* soak = app.add_subcommand("soak", "Random fault schedules over random scenarios, every simulated method; the invariants of "
+                                          "every run checked (exit 1 naming the trials that break one). Bounded: --count trials x 3 methods");
+  soak->add_option("--count", soak_opts.count, "Trials, in [1, 1000000] (default 100; the full soak is 1000)")->check(integer_in(1, 1'000'000));
+  soak->add_option("--first", soak_opts.first, "Index of the first trial, in [0, 1e9] (a failure's trial alone: --first I --count 1)")->check(integer_in(0, 1'000'000'000));
+  soak->add_option("--seed", soak_opts.seed, "Master seed, in [0, 2^64-1] (default 1)")->check(seed_text());
+  soak->add_option("--threads", soak_opts.threads, "Trials in parallel, in [1, 1024] (results do not depend on it; default 1)")->check(integer_in(1, 1024));
+  soak->add_option("--method", soak_opts.methods, "Simulated methods to run (repeatable; default asymtre-d central replicated)");
+  soak->add_option("-o,--output", soak_output, "JSON report file (default: stdout)");
   const auto experiment_commands = add_experiment_commands(app);
 
   // The command named on the line, for error messages; unknown commands get a clear message.
@@ -451,6 +463,21 @@ int run_cli(int argc, const char* const* argv, std::ostream& out, std::ostream& 
       flag(max_orderings, "max_orderings", "--max-orderings");
       flags["loss"] = "--loss";
       return cmd_solve(scenario, method_name, seed, params, trace, flags, execute, fault_args, out);
+    }
+    if (soak->parsed()) {
+      const compare::SoakSummary s = compare::run_soak(soak_opts);
+      const std::string text = s.to_json().dump(2) + "\n";
+      if (soak_output.empty() || soak_output == "-") {
+        out << text;
+      } else {
+        std::ofstream file(soak_output, std::ios::binary);
+        if (!file) throw core::InputError("-o: " + soak_output + ": cannot open for writing");
+        file << text;
+      }
+      for (const auto& f : s.failures)
+        err << "asymtre soak: trial " << f.trial << " (" << f.method << ", seed " << f.seed << ") "
+            << (f.error.empty() ? "broke: " + f.violations.front() : "threw: " + f.error) << "\n";
+      return s.failures.empty() ? kExitOk : kExitInvalid;
     }
     if (render->parsed()) {
       render_opts.seed_given = render_seed->count() > 0;

@@ -1,8 +1,8 @@
 asymtre_test_suite(compare
   SOURCES
     harness_test.cpp
+    invariants_test.cpp
     method_test.cpp
+    soak_test.cpp
     stats_test.cpp
-    execution_test.cpp
-    world_test.cpp
   DEPS asymtre::compare)

@@ -1,0 +1,93 @@
+#include "asymtre/compare/invariants.hpp"
+
+#include <gtest/gtest.h>
+
+#include "asymtre/core/builtin_scenarios.hpp"
+#include "asymtre/core/scenario_io.hpp"
+
+namespace asymtre::compare {
+namespace {
+
+const core::Problem& simple() {
+  static const core::Problem p(core::parse_scenario(core::transport_simple_json()));
+  return p;
+}
+
+// r5 (IV) alone, every other robot failed: valid, nobody relies on anybody.
+Summary one_solved() {
+  Summary s;
+  s.solution = core::TeamSolution::all_failed(simple().size());
+  for (int k = 0; k < static_cast<int>(simple().potential(4).size()); ++k)
+    if (simple().potential(4)[static_cast<std::size_t>(k)].local()) {
+      s.solution.robots[4] = core::make_assignment(simple(), 4, k, {});
+      break;
+    }
+  return s;
+}
+
+TEST(Invariants, AHealthyRunBreaksNone) {
+  const Summary s = one_solved();
+  EXPECT_TRUE(check_invariants(simple(), s, core::evaluate(simple(), s.solution)).empty());
+}
+
+TEST(Invariants, EachBrokenOneIsNamed) {
+  Summary s = one_solved();
+  s.waiting = {0, 1};
+  s.mismatched = {2};
+  s.open_holds = 3;
+  const auto v = check_invariants(simple(), s, core::evaluate(simple(), s.solution));
+  ASSERT_EQ(v.size(), 3u);
+  EXPECT_EQ(v[0], "robots left waiting (neither solved nor failed): r1, r2");
+  EXPECT_EQ(v[1], "belief_mismatch 1: r3");
+  EXPECT_EQ(v[2], "3 capacity holds outlive the run");
+}
+
+TEST(Invariants, ReliesOnADeadRobot) {
+  const core::Problem& p = simple();
+  // r2 (II) helped by r5 (IV), which is dead at the end.
+  Summary s;
+  s.solution = core::TeamSolution::all_failed(p.size());
+  bool placed = false;
+  for (int k = 0; k < static_cast<int>(p.potential(1).size()) && !placed; ++k) {
+    const auto& need = p.potential(1)[static_cast<std::size_t>(k)].receive;
+    if (need.empty()) continue;
+    s.solution.robots[1] = core::make_assignment(p, 1, k, std::vector<core::RobotIdx>(need.size(), 4));
+    placed = true;
+  }
+  ASSERT_TRUE(placed);
+  s.alive = {1, 1, 1, 1, 0};
+  const auto v = check_invariants(p, s, core::evaluate(p, s.solution));
+  ASSERT_GE(v.size(), 1u);
+  EXPECT_EQ(v[0], "live robots rely on a dead one: r2");
+}
+
+TEST(Invariants, AnInvalidSolutionIsOne) {
+  Summary s = one_solved();
+  s.solution.robots[1] = s.solution.robots[4];  // r2 (II) has no laser for what IV runs
+  const auto v = check_invariants(simple(), s, core::evaluate(simple(), s.solution));
+  ASSERT_EQ(v.size(), 1u);
+  EXPECT_EQ(v[0].rfind("the team solution is invalid: ", 0), 0u) << v[0];
+}
+
+TEST(Invariants, DeathWatchSeesDeliveriesFromTheDead) {
+  DeathWatch w(3);
+  distributed::TraceEvent die;
+  die.event = distributed::TraceKind::Die;
+  die.from = 1;
+  w.observe(die);
+  distributed::TraceEvent d;
+  d.event = distributed::TraceKind::Deliver;
+  d.from = 1;
+  d.to = 2;
+  d.time = 1'500'000;
+  w.observe(d);
+  distributed::TraceEvent rev = die;
+  rev.event = distributed::TraceKind::Revive;
+  w.observe(rev);
+  w.observe(d);  // alive again: fine
+  ASSERT_EQ(w.violations().size(), 1u);
+  EXPECT_EQ(w.violations()[0], "a message from dead robot #1 was delivered to #2 at 1.500000 s");
+}
+
+}  // namespace
+}  // namespace asymtre::compare
