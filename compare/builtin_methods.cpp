@@ -7,7 +7,6 @@
 #include "asymtre/centralized/anytime_search.hpp"
 #include "asymtre/centralized/exact.hpp"
 #include "asymtre/centralized/solver_exact.hpp"
-#include "asymtre/centralized/solver_exact.hpp"
 #include "asymtre/compare/method.hpp"
 #include "asymtre/core/scenario_io.hpp"
 #include "asymtre/distributed/asymtre_d.hpp"

@@ -22,64 +22,6 @@ std::vector<std::optional<Belief>> beliefs_of(const std::vector<AsymtreDAgent*>&
   return out;
 }
 
-// A belief in the sub-problem's indices (robots absent from it dropped).
-Belief restrict_to(const std::map<RobotId, int>& sub, const Belief& b) {
-  auto map = [&sub](RobotId r) {
-    const auto it = sub.find(r);
-    return it == sub.end() ? core::kNoRobot : it->second;
-  };
-  Belief out;
-  if (b.own) {
-    out.own = b.own;
-    for (auto& rc : out.own->receive) rc.from = map(rc.from);
-  }
-  for (const auto& p : b.provides)
-    if (map(p.to) != core::kNoRobot) out.provides.push_back({map(p.to), p.item});
-  return out;
-}
-
-// The assembly judged on the true team at the end: lost sensors gone (the team change's and the
-// fault schedule's), a leaver removed. Without either, the problem itself (same result, cheaper).
-TeamAssembly judge(const core::Problem& problem, const std::vector<std::optional<Belief>>& beliefs,
-                   const std::optional<TeamChange>& change, const std::vector<AppliedFault>& faults) {
-  const core::Scenario& sc = problem.scenario();
-  const int n = problem.size();
-  std::map<RobotId, std::set<std::uint32_t>> lost;
-  if (change && change->kind == TeamChangeKind::SensorLoss) lost[change->robot].insert(static_cast<std::uint32_t>(change->sensor));
-  for (const AppliedFault& f : faults)
-    if (f.kind == AppliedFault::Kind::SensorFailure && f.sensor >= 0) lost[f.robot].insert(static_cast<std::uint32_t>(f.sensor));
-  const bool leave = change && change->kind == TeamChangeKind::Leave;
-  if (lost.empty() && !leave) return assemble_team(problem, beliefs);
-  KnowledgeBase kb;
-  for (int r = 0; r < n; ++r) {
-    capwire::Capability c = capability_of(sc, r);
-    if (const auto it = lost.find(r); it != lost.end())
-      std::erase_if(c.sensors, [&](std::uint32_t x) { return it->second.count(x) != 0; });
-    if (leave && change->robot == r) c.departed = true;
-    kb.update(c);
-  }
-  const KnownProblem after = pose_problem(sc, kb, problem.c_max());
-  TeamAssembly out;
-  if (!after.problem) {
-    out.solution = core::TeamSolution::all_failed(n);
-    out.evaluation = core::evaluate(problem, out.solution);
-    return out;
-  }
-  std::map<RobotId, int> sub;
-  for (std::size_t i = 0; i < after.robots.size(); ++i) sub[after.robots[i]] = static_cast<int>(i);
-  std::vector<std::optional<Belief>> sub_beliefs;
-  for (RobotId r : after.robots) {
-    const auto& b = beliefs[static_cast<std::size_t>(r)];
-    sub_beliefs.push_back(b ? std::optional<Belief>(restrict_to(sub, *b)) : std::nullopt);
-  }
-  out = assemble_team(*after.problem, sub_beliefs);
-  out.solution = lift(after, out.solution, n);
-  for (auto& r : out.believed_solved) r = after.robots[static_cast<std::size_t>(r)];
-  for (auto& r : out.mismatched) r = after.robots[static_cast<std::size_t>(r)];
-  for (auto& r : out.waiting) r = after.robots[static_cast<std::size_t>(r)];
-  return out;
-}
-
 }  // namespace
 
 nlohmann::json NegotiationResult::stats() const {
@@ -245,7 +187,7 @@ NegotiationResult run_asymtre_d(const core::Problem& problem, const AsymtreDOpti
   }
   sim.stop();
   res.network = sim.summary();
-  TeamAssembly team = judge(problem, beliefs_of(agents, sim), change, res.network.faults);
+  TeamAssembly team = judge_team(problem, beliefs_of(agents, sim), change, res.network.faults);
   res.believed_solved = team.believed_solved;
   res.waiting = team.waiting;
   for (std::size_t r = 0; r < agents.size(); ++r)

@@ -18,8 +18,12 @@ TeamAssembly assemble_team(const core::Problem& truth, const std::vector<std::op
     if (b && b->waiting) out.waiting.push_back(r);
     if (!b || !b->own) continue;
     out.believed_solved.push_back(r);
+    // What it believes it runs must be something it can run now (a sensor it lost, a schema it
+    // no longer has): else it is failed, and a mismatch.
+    const int k = core::find_potential(truth, r, *b->own);
+    if (k < 0) continue;
     out.solution.robots[static_cast<std::size_t>(r)] = b->own;
-    choice[static_cast<std::size_t>(r)] = core::find_potential(truth, r, *b->own);
+    choice[static_cast<std::size_t>(r)] = k;
   }
   // Information flows only from providers that send it and can make it: drop receivers whose
   // items do not arrive until nothing changes (at most n rounds: every round fails a robot).

@@ -10,6 +10,8 @@
 //    (a provider whose own solution did not come together provides only what it derives
 //    locally, DESIGN §2). A receiver whose items do not all arrive is failed; this propagates
 //    down relay chains (information physically stops flowing), not by asking the validator;
+//  - a robot whose own assignment is not one of its potential solutions on the true team (it
+//    lost a sensor it relies on) is failed;
 //  - belief_mismatch: robots that believe they are solved but are failed in the assembly.
 #pragma once
 

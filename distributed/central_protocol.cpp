@@ -310,6 +310,8 @@ int roster_size(int n, const std::optional<TeamChange>& change) {
   return n - (change && change->kind == TeamChangeKind::Join ? 1 : 0);
 }
 
+}  // namespace planning
+
 namespace {
 // A belief in team indices -> the sub-problem's indices (robots outside it dropped).
 Belief restrict_to(const std::map<RobotId, int>& sub, const Belief& b) {
@@ -329,36 +331,56 @@ Belief restrict_to(const std::map<RobotId, int>& sub, const Belief& b) {
 }
 }  // namespace
 
+TeamAssembly judge_team(const core::Problem& problem, const std::vector<std::optional<Belief>>& beliefs,
+                        const std::optional<TeamChange>& change, const std::vector<AppliedFault>& faults) {
+  const core::Scenario& sc = problem.scenario();
+  const int n = problem.size();
+  std::map<RobotId, std::set<std::uint32_t>> lost;
+  if (change && change->kind == TeamChangeKind::SensorLoss) lost[change->robot].insert(static_cast<std::uint32_t>(change->sensor));
+  for (const AppliedFault& f : faults)
+    if (f.kind == AppliedFault::Kind::SensorFailure && f.sensor >= 0 && f.robot >= 0 && f.robot < n)
+      lost[f.robot].insert(static_cast<std::uint32_t>(f.sensor));
+  const bool leave = change && change->kind == TeamChangeKind::Leave;
+  if (lost.empty() && !leave) return assemble_team(problem, beliefs);
+  KnowledgeBase kb;
+  for (int r = 0; r < n; ++r) {
+    capwire::Capability c = capability_of(sc, r);
+    if (const auto it = lost.find(r); it != lost.end())
+      std::erase_if(c.sensors, [&](std::uint32_t x) { return it->second.count(x) != 0; });
+    if (leave && change->robot == r) c.departed = true;
+    kb.update(c);
+  }
+  const KnownProblem after = pose_problem(sc, kb, problem.c_max());
+  TeamAssembly out;
+  if (!after.problem) {
+    out.solution = core::TeamSolution::all_failed(n);
+    out.evaluation = core::evaluate(problem, out.solution);
+    return out;
+  }
+  std::map<RobotId, int> sub;
+  for (std::size_t i = 0; i < after.robots.size(); ++i) sub[after.robots[i]] = static_cast<int>(i);
+  std::vector<std::optional<Belief>> sub_beliefs;
+  for (RobotId r : after.robots) {
+    const auto& b = beliefs[static_cast<std::size_t>(r)];
+    sub_beliefs.push_back(b ? std::optional<Belief>(restrict_to(sub, *b)) : std::nullopt);
+  }
+  out = assemble_team(*after.problem, sub_beliefs);
+  out.solution = lift(after, out.solution, n);
+  for (auto& r : out.believed_solved) r = after.robots[static_cast<std::size_t>(r)];
+  for (auto& r : out.mismatched) r = after.robots[static_cast<std::size_t>(r)];
+  for (auto& r : out.waiting) r = after.robots[static_cast<std::size_t>(r)];
+  return out;
+}
+
+namespace planning {
+
 void finish(PlanningResult& result, const core::Problem& problem, const std::optional<TeamChange>& change,
             const std::vector<std::optional<Belief>>& beliefs, const std::vector<bool>& holds_plan, const Simulator& sim) {
   const int n = problem.size();
   result.team_changed = change.has_value();
-  TeamAssembly a;
-  if (!change) {
-    a = assemble_team(problem, beliefs);
-    result.solution = a.solution;
-  } else {
-    // Judged on the true team after the change (a leaver is no longer part of it).
-    const TeamTruth truth = team_truth(problem.scenario(), change);
-    const KnownProblem after = pose_problem(problem.scenario(), truth.after, problem.c_max());
-    std::map<RobotId, int> sub;
-    for (std::size_t i = 0; i < after.robots.size(); ++i) sub[after.robots[i]] = static_cast<int>(i);
-    std::vector<std::optional<Belief>> sub_beliefs;
-    for (RobotId r : after.robots) {
-      const auto& b = beliefs[static_cast<std::size_t>(r)];
-      sub_beliefs.push_back(b ? std::optional<Belief>(restrict_to(sub, *b)) : std::nullopt);
-    }
-    if (after.problem) {
-      a = assemble_team(*after.problem, sub_beliefs);
-      result.solution = lift(after, a.solution, n);
-      for (auto& r : a.believed_solved) r = after.robots[static_cast<std::size_t>(r)];
-      for (auto& r : a.mismatched) r = after.robots[static_cast<std::size_t>(r)];
-      for (auto& r : a.waiting) r = after.robots[static_cast<std::size_t>(r)];
-    } else {
-      result.solution = core::TeamSolution::all_failed(n);
-      a.evaluation = core::evaluate(problem, result.solution);
-    }
-  }
+  // Judged on the true team at the end (a leaver is no longer part of it, lost sensors gone).
+  const TeamAssembly a = judge_team(problem, beliefs, change, sim.summary().faults);
+  result.solution = a.solution;
   result.evaluation = a.evaluation;
   result.believed_solved = a.believed_solved;
   result.waiting = a.waiting;

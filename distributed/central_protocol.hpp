@@ -86,6 +86,12 @@ struct TeamTruth {
 };
 TeamTruth team_truth(const core::Scenario& scenario, const std::optional<TeamChange>& change);
 
+// The robots' beliefs assembled (belief.hpp) and judged on the true team at the end of a run:
+// the sensors lost (the team change's and the fault schedule's) gone, a robot that left out;
+// indices stay the team's. Without either, assemble_team(problem, beliefs) itself.
+TeamAssembly judge_team(const core::Problem& problem, const std::vector<std::optional<Belief>>& beliefs,
+                        const std::optional<TeamChange>& change, const std::vector<AppliedFault>& faults);
+
 // Per-node figures.
 struct NodeStats {
   std::array<std::uint64_t, capwire::kKinds> sent{};   // by capwire::kind_index
