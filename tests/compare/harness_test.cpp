@@ -60,7 +60,7 @@ TEST(Harness, EverySolutionValidAndLosslessCentralIsOptimal) {
   for (auto& m : spec.methods)
     if (m.method != "asymtre-d") m.params["operations"] = 1'000'000'000'000;  // run to proof
   const HarnessResult r = run_harness(spec);
-  ASSERT_EQ(r.rows.size(), 1U * 4 * 4 * 2);
+  ASSERT_EQ(r.rows.size(), 1U * 4 * standard_faults().size() * 2);
   ASSERT_TRUE(r.references[0].proven);
   for (const auto& row : r.rows) {
     EXPECT_TRUE(row.valid) << row.method << " " << row.fault << " " << row.seed;
