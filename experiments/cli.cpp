@@ -461,7 +461,7 @@ int run_cli(int argc, const char* const* argv, std::ostream& out, std::ostream& 
       flag(order, "order", "--order");
       flag(budget_ms, "budget_ms", "--budget-ms");
       flag(max_orderings, "max_orderings", "--max-orderings");
-      flags["loss"] = "--loss";
+      if (!fault_args.loss.empty()) flags["loss"] = "--loss";
       return cmd_solve(scenario, method_name, seed, params, trace, flags, execute, fault_args, out);
     }
     if (soak->parsed()) {

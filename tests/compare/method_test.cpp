@@ -159,12 +159,15 @@ TEST(BuiltinMethods, EveryMethodOnRandomScenariosIsValidWithoutBeliefMismatch) {
 // must show it (fixing it is the faults issue's job).
 TEST(BuiltinMethods, BeliefMismatchUnderLossIsCounted) {
   const core::Problem p = simple();
-  int mismatched_runs = 0, successes = 0;
+  int mismatched_runs = 0, successes = 0, repaired_mismatches = 0;
   for (std::uint64_t seed = 1; seed <= 40; ++seed) {
     Trial t;
     t.seed = seed;
     t.network.loss_probability = 0.3;
-    const Result r = run_method(*builtin_methods().find("asymtre-d"), p, json::object(), t);
+    // With the execution phase (the default) lost confirmations are repaired: no mismatch.
+    repaired_mismatches += run_method(*builtin_methods().find("asymtre-d"), p, json::object(), t).belief_mismatch();
+    // The paper's protocol (negotiation only) leaves them.
+    const Result r = run_method(*builtin_methods().find("asymtre-d"), p, json{{"execution", false}}, t);
     EXPECT_TRUE(r.evaluation.valid) << seed;
     const json j = r.to_json(p);
     EXPECT_EQ(j["belief_mismatch"], j["mismatched"].size()) << seed;
@@ -179,6 +182,7 @@ TEST(BuiltinMethods, BeliefMismatchUnderLossIsCounted) {
   EXPECT_GT(mismatched_runs, 0);
   EXPECT_LT(successes, 40);
   EXPECT_GE(successes + mismatched_runs, 40) << "every failed run here is a lost-message mismatch";
+  EXPECT_EQ(repaired_mismatches, 0);
 }
 
 TEST(BuiltinMethods, SimulatedMethodsShareTheTrialsNetworkAndTrace) {
