@@ -784,9 +784,12 @@ void AsymtreDAgent::withdraw_unservable() {
     send(wire::Cancellation{self_, r, 0, 0});
   }
   std::vector<RobotId> unheld;
-  for (const auto& [r, h] : holds_) {
-    const bool any = std::any_of(h.offered.begin(), h.offered.end(), [&](std::uint32_t pos) {
-      const auto it = requested_item(r, h.round, pos);
+  for (const auto& entry : holds_) {
+    // Named copies: clang 14 cannot capture structured bindings in a lambda.
+    const RobotId r = entry.first;
+    const std::uint32_t round = entry.second.round;
+    const bool any = std::any_of(entry.second.offered.begin(), entry.second.offered.end(), [&](std::uint32_t pos) {
+      const auto it = requested_item(r, round, pos);
       return it && can_provide(*it);
     });
     if (!any) unheld.push_back(r);

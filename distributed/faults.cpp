@@ -94,7 +94,8 @@ double number_at(const json& j, const std::string& path) {
 
 void known_keys(const json& j, std::initializer_list<const char*> keys, const std::string& path) {
   if (!j.is_object()) throw InputError(path + ": must be an object");
-  for (const auto& [k, v] : j.items()) {
+  for (const auto& item : j.items()) {
+    const std::string& k = item.key();
     if (std::none_of(keys.begin(), keys.end(), [&](const char* x) { return k == x; }))
       throw InputError(path + ": unknown key '" + k.substr(0, 60) + (k.size() > 60 ? "…" : "") + "'");
   }
