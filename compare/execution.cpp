@@ -303,6 +303,16 @@ ConvoyCheck check_convoy(const World& world, const std::vector<Vec2>& path, doub
 
 // --- team ---------------------------------------------------------------------------------------------
 
+Vec2 position_at(const RobotExecution& re, double t) {
+  if (re.path.empty()) return re.start;
+  if (re.times.size() != re.path.size() || t <= re.times.front()) return re.path.front();
+  if (t >= re.times.back()) return re.path.back();
+  const auto k = static_cast<std::size_t>(std::upper_bound(re.times.begin(), re.times.end(), t) - re.times.begin());
+  const double dt = re.times[k] - re.times[k - 1];
+  const double f = dt > 0.0 ? (t - re.times[k - 1]) / dt : 1.0;
+  return re.path[k - 1] + f * (re.path[k] - re.path[k - 1]);
+}
+
 std::string Execution::reason() const { return problems.empty() ? "" : problems.front().message; }
 
 Execution check_execution(const core::Problem& problem, const core::TeamSolution& solution, const World& world,
@@ -316,6 +326,7 @@ Execution check_execution(const core::Problem& problem, const core::TeamSolution
     ex.robots[r].start = world.start[r];
     ex.robots[r].goal = world.goal[r];
     ex.robots[r].path = {world.start[r]};
+    ex.robots[r].times = {0.0};
   }
   auto add_problem = [&](ExecutionProblem p) {
     ex.executable = false;
@@ -404,13 +415,26 @@ Execution check_execution(const core::Problem& problem, const core::TeamSolution
            " s (world.planning_seconds)";
     add_problem({to_string(p.status), who, partner, from, t, m});
   };
-  auto append = [](RobotExecution& re, const std::vector<Vec2>& pts, const char* kind) {
+  const double v = world.speed;
+  // The robot stays where it is until t.
+  auto wait_until = [](RobotExecution& re, double t) {
+    if (t <= re.times.back()) return;
+    re.path.push_back(re.path.back());
+    re.times.push_back(t);
+  };
+  // A leg driven at speed from time t0.
+  auto append = [&](RobotExecution& re, const std::vector<Vec2>& pts, const char* kind, double t0) {
+    wait_until(re, t0);
     re.legs.push_back(static_cast<int>(re.path.size()) - 1);
     re.leg_kinds.emplace_back(kind);
-    re.path.insert(re.path.end(), pts.begin() + 1, pts.end());
-    re.path_length += length_of(pts);
+    double s = 0.0;
+    for (std::size_t i = 1; i < pts.size(); ++i) {
+      s += (pts[i] - pts[i - 1]).norm();
+      re.path.push_back(pts[i]);
+      re.times.push_back(t0 + s / v);
+    }
+    re.path_length += s;
   };
-  const double v = world.speed;
 
   for (std::size_t r = 0; r < un; ++r) {
     RobotExecution& re = ex.robots[r];
@@ -452,7 +476,7 @@ Execution check_execution(const core::Problem& problem, const core::TeamSolution
         plan_problem(approach, ri, g, pos, world.start[gi], t, id(ri) + " cannot reach " + id(g));
         continue;
       }
-      append(re, approach.points, "approach");
+      append(re, approach.points, "approach", t);
       const double meet = t + approach.length / v;
       pos = world.start[gi];
       t = meet;
@@ -463,9 +487,10 @@ Execution check_execution(const core::Problem& problem, const core::TeamSolution
       }
       const double range = world.camera_ranges[guide_observes[gi] ? r : gi];
       const ConvoyCheck cc = check_convoy(world, route.points, range, guide_observes[gi]);
-      append(ge, route.points, "convoy");
-      append(re, route.points, "convoy");
+      append(ge, route.points, "convoy", meet + world.follow_gap / v);
+      append(re, route.points, "convoy", meet);
       const double end = meet + (route.length + world.follow_gap) / v;
+      wait_until(re, end);  // at the goal until its robot arrives
       ex.guidance.push_back({ri, g, guide_observes[gi], range, meet, end});
       pos = world.goal[gi];
       t = end;
@@ -486,7 +511,7 @@ Execution check_execution(const core::Problem& problem, const core::TeamSolution
       plan_problem(home, ri, core::kNoRobot, pos, world.goal[r], t, id(ri));
       continue;
     }
-    append(re, home.points, "goal");
+    append(re, home.points, "goal", t);
     re.arrival = t + home.length / v;
   }
   if (ex.executable) {
@@ -541,6 +566,7 @@ json Execution::to_json(const core::Scenario& scenario, const World& world, bool
       json pts = json::array();
       for (const Vec2& p : re.path) pts.push_back(xy(p));
       e["path"] = std::move(pts);
+      e["times"] = re.times;
       e["legs"] = re.legs;
       e["leg_kinds"] = re.leg_kinds;
     }

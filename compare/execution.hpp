@@ -105,12 +105,17 @@ struct RobotExecution {
   std::vector<core::RobotIdx> guides;  // in the order served
   Vec2 start = Vec2::Zero(), goal = Vec2::Zero();
   std::vector<Vec2> path;      // everything it drives, in order
+  std::vector<double> times;   // s, when it is at each point of `path` (a repeated point: it waits there)
   std::vector<int> legs;       // index in `path` where each leg starts
   std::vector<std::string> leg_kinds;  // per leg: approach (to a robot it guides) | convoy | goal
   double path_length = 0.0;
   std::optional<double> arrival;  // s; none when it cannot reach its goal
   std::optional<double> mean_error, max_error, final_error;  // guided robots: expected position error
 };
+
+// Where the robot is at time t (s) on its planned motion: its start before it moves, its last
+// point after (where it arrives, or where its plan stops).
+Vec2 position_at(const RobotExecution& robot, double t);
 
 struct Execution {
   bool executable = true;

@@ -380,6 +380,9 @@ int run_cli(int argc, const char* const* argv, std::ostream& out, std::ostream& 
   render->add_option("--out", render_opts.out, "Output FILE.svg (written directly) or FILE.png (through gnuplot)")->required();
   auto* render_seed = render->add_option("--seed", render_opts.seed, "Trial seed for generated poses and planning, in [0, 2^64-1] (default: the solve result's, else 1)")->check(seed_text());
   render->add_option("--width", render_opts.width, "Width of the map in pixels, in [200, 4000] (default 900)")->check(integer_in(200, 4000));
+  double render_at_value = 0.0;
+  auto* render_at = render->add_option("--at", render_at_value, "Draw the team at this moment, seconds in [0, 1e6] (the execution starts at 0; the trace's clock)");
+  render->add_option("--trace", render_opts.trace, "A `solve --trace` JSONL file: robots dead at --at are drawn dead (needs --at)");
 
   auto* reproduce = app.add_subcommand("reproduce", "ASyMTRe-D, Sec. IV.B/IV.C: the simple case over all 120 start orders (k = 1, 2) and Eq. 3");
   ReproduceOptions repro;
@@ -481,6 +484,7 @@ int run_cli(int argc, const char* const* argv, std::ostream& out, std::ostream& 
     }
     if (render->parsed()) {
       render_opts.seed_given = render_seed->count() > 0;
+      if (render_at->count() > 0) render_opts.at = render_at_value;
       return run_render_command(render_opts, out, err);
     }
     if (demo->parsed()) return run_demo(out, demo_json);

@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <sstream>
 #include <vector>
@@ -89,6 +90,163 @@ Vec2 midpoint(const std::vector<Vec2>& path) {
     left -= seg;
   }
   return path.front();
+}
+
+// Coalitions with more than one robot get colours in order; singletons share the first unused.
+struct Colours {
+  std::map<int, std::string> of_coalition;
+  std::vector<std::string> of_robot;
+};
+Colours coalition_colours(const core::TeamSolution& solution, const core::Evaluation& eval, std::size_t n) {
+  Colours c;
+  c.of_robot.assign(n, kFailed);
+  for (std::size_t r = 0; r < n; ++r) {
+    if (!solution.robots[r] || r >= eval.coalition.size()) continue;
+    const int k = eval.coalition[r];
+    auto it = c.of_coalition.find(k);
+    if (it == c.of_coalition.end()) it = c.of_coalition.emplace(k, kPalette[c.of_coalition.size() % std::size(kPalette)]).first;
+    c.of_robot[r] = it->second;
+  }
+  return c;
+}
+
+// The team at one moment: where each robot is on its planned motion, the convoys under way
+// (a line guide - guided robot, red where the camera constraint does not hold at that moment),
+// robots dead by then (they stop where they died; a robot whose guide died during its convoy
+// stops too), what each one is doing.
+Drawing build_moment(const core::Problem& problem, const core::TeamSolution& solution, const compare::World& world,
+                     const compare::Execution& ex, const std::string& title, int width, const Moment& m) {
+  const double px = (world.hi - world.lo).maxCoeff() / width;
+  const core::Scenario& sc = problem.scenario();
+  const core::Evaluation eval = core::evaluate(problem, solution);
+  const std::size_t n = sc.team.size();
+  const Colours col = coalition_colours(solution, eval, n);
+  auto id = [&](std::size_t r) { return sc.team[r].id; };
+  const double t = m.t;
+  Drawing d;
+  d.lo = world.lo;
+  d.hi = world.hi;
+  d.title = title;
+
+  // The guidance each guided robot is in, and when its motion stops (its death, or its guide's
+  // death during the convoy).
+  std::vector<const compare::Guidance*> led(n, nullptr);
+  for (const compare::Guidance& g : ex.guidance) led[static_cast<std::size_t>(g.robot)] = &g;
+  auto dead = [&](std::size_t r) { return r < m.dead_since.size() && m.dead_since[r].has_value(); };
+  std::vector<double> stop(n, std::numeric_limits<double>::infinity());
+  std::vector<std::string> stopped_by(n);
+  for (std::size_t r = 0; r < n; ++r) {
+    if (dead(r)) stop[r] = *m.dead_since[r];
+    if (const compare::Guidance* g = led[r]) {
+      const auto gi = static_cast<std::size_t>(g->guide);
+      if (dead(gi) && *m.dead_since[gi] < g->end && *m.dead_since[gi] < stop[r]) {
+        stop[r] = std::max(*m.dead_since[gi], 0.0);
+        stopped_by[r] = id(gi);
+      }
+    }
+  }
+  std::vector<Vec2> pos(n);
+  for (std::size_t r = 0; r < n; ++r) pos[r] = compare::position_at(ex.robots[r], std::min(t, stop[r]));
+
+  d.items.push_back({Kind::Polygon, {world.lo, {world.hi.x(), world.lo.y()}, world.hi, {world.lo.x(), world.hi.y()}}, "#fcfcfc",
+                     Stroke{"#000000", 1.5, false, 1.0}, 0.0, ""});
+  for (const compare::Obstacle& o : world.obstacles)
+    d.items.push_back({Kind::Polygon, o.points, "#a0a0a0", Stroke{"#5a5a5a", 1.0, false, 1.0}, 0.0, ""});
+  // The whole plan pale and thin, the part driven by t solid.
+  for (std::size_t r = 0; r < n; ++r) {
+    const compare::RobotExecution& re = ex.robots[r];
+    if (re.path.size() < 2) continue;
+    d.items.push_back({Kind::Line, re.path, "", Stroke{col.of_robot[r], 1.5, true, 0.4}, 0.0, ""});
+    std::vector<Vec2> done;
+    const double until = std::min(t, stop[r]);
+    for (std::size_t i = 0; i < re.path.size() && re.times[i] <= until; ++i) done.push_back(re.path[i]);
+    done.push_back(pos[r]);
+    if (done.size() > 1) d.items.push_back({Kind::Line, done, "", Stroke{col.of_robot[r], 3.0, false, 1.0}, 0.0, ""});
+  }
+  for (std::size_t r = 0; r < n; ++r)
+    d.items.push_back({Kind::Square, {ex.robots[r].goal}, "#ffffff", Stroke{col.of_robot[r], 2.0, false, 1.0}, 6.0, ""});
+
+  // Convoys under way at t.
+  std::vector<std::vector<std::string>> leads(n);
+  std::vector<std::string> status(n);
+  int broken = 0;
+  for (const compare::Guidance& g : ex.guidance) {
+    const auto gi = static_cast<std::size_t>(g.guide), ri = static_cast<std::size_t>(g.robot);
+    if (t < g.meet || t >= g.end || dead(gi) || dead(ri)) continue;
+    leads[gi].push_back(id(ri));
+    const Vec2 a = pos[gi], b = pos[ri];
+    const bool holds = (a - b).norm() <= g.camera_range && world.line_of_sight(a, b);
+    broken += holds ? 0 : 1;
+    d.items.push_back({Kind::Line, {a, b}, "", Stroke{holds ? col.of_robot[gi] : kBreak, holds ? 2.5 : 3.0, !holds, 1.0}, 0.0, ""});
+    status[ri] = "led by " + id(gi) + " (" + (g.guide_observes ? id(gi) : id(ri)) + "'s camera; convoy " + fmt(g.meet, 1) + "-" +
+                 fmt(g.end, 1) + " s)" + (holds ? "" : ": camera constraint broken now");
+  }
+  std::vector<std::string> dead_ids;
+  for (std::size_t r = 0; r < n; ++r) {
+    const compare::RobotExecution& re = ex.robots[r];
+    if (!solution.robots[r]) status[r] = "no solution: does not move";
+    if (dead(r)) {
+      status[r] = "dead since " + fmt(*m.dead_since[r], 1) + " s";
+      dead_ids.push_back(id(r));
+    } else if (!stopped_by[r].empty() && t >= stop[r]) {
+      status[r] = stop[r] < led[r]->meet ? "waits: its guide " + stopped_by[r] + " died at " + fmt(stop[r], 1) + " s, before they met"
+                                         : "stopped at " + fmt(stop[r], 1) + " s: its guide " + stopped_by[r] + " died during the convoy";
+    } else if (!status[r].empty()) {
+    } else if (re.arrival && t >= *re.arrival) {
+      status[r] = "at its goal (" + fmt(*re.arrival, 1) + " s)";
+    } else if (!leads[r].empty()) {
+      status[r] = "leads ";
+      for (std::size_t i = 0; i < leads[r].size(); ++i) status[r] += (i ? ", " : "") + leads[r][i];
+    } else if (led[r]) {
+      status[r] = t < led[r]->meet ? "waits for its guide " + id(static_cast<std::size_t>(led[r]->guide)) + " (meets at " + fmt(led[r]->meet, 1) + " s)"
+                                   : "led by " + id(static_cast<std::size_t>(led[r]->guide));
+    } else if (re.times.size() > 1 && t < re.times.back()) {
+      // The leg it is on.
+      std::string kind = "goal";
+      for (std::size_t k = 0; k < re.legs.size(); ++k)
+        if (re.times[static_cast<std::size_t>(re.legs[k])] <= t) kind = re.leg_kinds[k];
+      status[r] = kind == "approach" ? "drives to the robot it guides next" : "drives to its goal";
+    } else {
+      status[r] = re.arrival ? "at its goal" : "stays (its plan stops here)";
+    }
+  }
+  for (std::size_t r = 0; r < n; ++r) {
+    const bool gone = dead(r) || !solution.robots[r];
+    d.items.push_back({Kind::Circle, {pos[r]}, gone ? kFailed : col.of_robot[r], Stroke{"#000000", 1.0, false, 1.0}, 8.0, ""});
+    if (dead(r)) d.items.push_back({Kind::Cross, {pos[r]}, "", Stroke{kBreak, 3.0, false, 1.0}, 9.0, ""});
+    d.items.push_back({Kind::Text, {pos[r] + Vec2(10 * px, 8 * px)}, "", Stroke{"#000000", 1.0, false, 1.0}, 14.0,
+                       id(r) + (dead(r) ? " (dead)" : "")});
+  }
+
+  d.subtitle = "t = " + fmt(t, 1) + " s";
+  std::string convoys;
+  for (std::size_t r = 0; r < n; ++r) {
+    if (leads[r].empty()) continue;
+    convoys += (convoys.empty() ? "" : "; ") + id(r) + " leads ";
+    for (std::size_t i = 0; i < leads[r].size(); ++i) convoys += (i ? ", " : "") + leads[r][i];
+  }
+  d.subtitle += convoys.empty() ? ": no convoy under way" : ": " + convoys;
+  if (!dead_ids.empty()) {
+    d.subtitle += "; dead:";
+    for (const std::string& r : dead_ids) d.subtitle += " " + r;
+  }
+  if (broken > 0) d.subtitle += "; camera constraint broken now";
+  d.subtitle += ex.executable ? " (plan: makespan " + fmt(*ex.makespan, 1) + " s)" : " (plan NOT executable: " + ex.reason() + ")";
+
+  std::map<int, std::vector<std::string>> members;
+  for (std::size_t r = 0; r < n; ++r)
+    if (solution.robots[r] && r < eval.coalition.size()) members[eval.coalition[r]].push_back(id(r));
+  int k = 0;
+  for (const auto& [c, ids] : members) {
+    std::string txt = "coalition " + std::to_string(++k) + ": ";
+    for (std::size_t i = 0; i < ids.size(); ++i) txt += (i ? ", " : "") + ids[i];
+    d.legend.push_back({col.of_coalition.at(c), Stroke{col.of_coalition.at(c), 3.0, false, 1.0}, txt});
+  }
+  d.legend.push_back({"#444444", Stroke{"#444444", 3.0, false, 1.0}, "solid: driven by t; dashed: the rest of the plan"});
+  d.legend.push_back({"#444444", Stroke{"#444444", 2.5, false, 1.0}, "line between robots: a convoy under way"});
+  d.legend.push_back({kBreak, Stroke{kBreak, 3.0, true, 1.0}, "red: camera constraint broken at t; x: dead"});
+  for (std::size_t r = 0; r < n; ++r) d.legend.push_back({col.of_robot[r], Stroke{col.of_robot[r], 0.0, false, 1.0}, id(r) + ": " + status[r]});
+  return d;
 }
 
 Drawing build(const core::Problem& problem, const core::TeamSolution& solution, const compare::World& world,
@@ -451,6 +609,62 @@ void write_file(const std::string& path, const std::string& text) {
 
 }  // namespace
 
+Moment read_moment(const std::string& trace_path, const core::Scenario& scenario, double t) {
+  std::ifstream in(trace_path, std::ios::binary);
+  if (!in) throw core::InputError(trace_path + ": cannot open");
+  const std::size_t n = scenario.team.size();
+  Moment m;
+  m.t = t;
+  m.dead_since.assign(n, std::nullopt);
+  m.deaths.assign(n, 0);
+  std::string line;
+  std::size_t number = 0, events = 0;
+  while (std::getline(in, line)) {
+    ++number;
+    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    auto bad = [&](const std::string& what) -> void {
+      throw core::InputError(trace_path + ": line " + std::to_string(number) + ": " + what);
+    };
+    json e;
+    try {
+      e = json::parse(line);
+    } catch (const json::parse_error&) {
+      bad("not JSON (expected one `solve --trace` event per line)");
+    }
+    if (!e.is_object()) bad("expected a JSON object (one `solve --trace` event per line)");
+    if (!e.contains("t") || !e["t"].is_number_integer() || e["t"].get<std::int64_t>() < 0)
+      bad("t: expected an integer >= 0 (microseconds of the run)");
+    if (!e.contains("event") || !e["event"].is_string()) bad("event: expected a string");
+    const std::string kind = e["event"].get<std::string>();
+    if (kind != "send" && kind != "deliver" && kind != "drop" && kind != "die" && kind != "revive")
+      bad("event: unknown \"" + kind.substr(0, 40) + "\" (expected send, deliver, drop, die or revive)");
+    // Robots are the team's indices; -1 is a broadcast.
+    auto robot = [&](const char* key, bool broadcast_ok) {
+      if (!e.contains(key) || !e[key].is_number_integer()) bad(std::string(key) + ": expected a robot index");
+      const std::int64_t r = e[key].get<std::int64_t>();
+      if ((r == -1 && broadcast_ok) || (r >= 0 && static_cast<std::size_t>(r) < n)) return r;
+      bad(std::string(key) + ": robot " + std::to_string(r) + " is not in the scenario's team of " + std::to_string(n) +
+          " (the trace is of another scenario)");
+      return r;
+    };
+    const bool message = kind != "die" && kind != "revive";
+    const std::int64_t from = robot("from", false);
+    if (message) robot("to", true);
+    ++events;
+    const double at = static_cast<double>(e["t"].get<std::int64_t>()) / 1e6;
+    if (message || at > t) continue;
+    const auto r = static_cast<std::size_t>(from);
+    if (kind == "die") {
+      if (!m.dead_since[r]) m.dead_since[r] = at;
+      ++m.deaths[r];
+    } else {
+      m.dead_since[r] = std::nullopt;
+    }
+  }
+  if (events == 0) throw core::InputError(trace_path + ": no trace events (expected the JSONL of `solve --trace`)");
+  return m;
+}
+
 compare::World load_world_arg(const std::string& source, const core::Scenario& scenario, std::uint64_t seed) {
   try {
     return compare::read_world(scenario, seed);
@@ -460,13 +674,18 @@ compare::World load_world_arg(const std::string& source, const core::Scenario& s
 }
 
 std::string render_svg(const core::Problem& problem, const core::TeamSolution& solution, const compare::World& world,
-                       const compare::Execution& execution, const std::string& title, int width) {
-  return svg_of(build(problem, solution, world, execution, title, width), width);
+                       const compare::Execution& execution, const std::string& title, int width, const std::optional<Moment>& moment) {
+  return svg_of(moment ? build_moment(problem, solution, world, execution, title, width, *moment)
+                       : build(problem, solution, world, execution, title, width),
+                width);
 }
 
 std::string render_gnuplot(const core::Problem& problem, const core::TeamSolution& solution, const compare::World& world,
-                           const compare::Execution& execution, const std::string& title, int width, const std::string& png_path) {
-  return gnuplot_of(build(problem, solution, world, execution, title, width), width, png_path);
+                           const compare::Execution& execution, const std::string& title, int width, const std::string& png_path,
+                           const std::optional<Moment>& moment) {
+  return gnuplot_of(moment ? build_moment(problem, solution, world, execution, title, width, *moment)
+                           : build(problem, solution, world, execution, title, width),
+                    width, png_path);
 }
 
 int run_render_command(const RenderOptions& o, std::ostream& /*out*/, std::ostream& err) {
@@ -475,6 +694,9 @@ int run_render_command(const RenderOptions& o, std::ostream& /*out*/, std::ostre
   const bool png = ends_with(o.out, ".png");
   if (!png && !ends_with(o.out, ".svg")) throw core::InputError("--out: expected a file name ending in .svg or .png, got \"" + o.out.substr(0, 60) + "\"");
   if (o.width < 200 || o.width > 4000) throw core::InputError("--width: must be in [200, 4000], got " + std::to_string(o.width));
+  if (o.at && (!std::isfinite(*o.at) || *o.at < 0.0 || *o.at > 1e6))
+    throw core::InputError("--at: must be a finite number of seconds in [0, 1e6], got " + (std::isnan(*o.at) ? std::string("nan") : json(*o.at).dump()));
+  if (!o.trace.empty() && !o.at) throw core::InputError("--trace: needs --at SECONDS (the moment of the run to draw)");
   core::Scenario scenario = load_scenario_arg(o.scenario);
   core::Problem problem = [&] {
     try {
@@ -487,14 +709,22 @@ int run_render_command(const RenderOptions& o, std::ostream& /*out*/, std::ostre
   const core::TeamSolution solution = load_solution_and_seed(problem.scenario(), o.solution, seed, o.seed_given);
   const compare::World world = load_world_arg(o.scenario, problem.scenario(), seed);
   const compare::Execution ex = compare::check_execution(problem, solution, world, seed);
+  std::optional<Moment> moment;
+  if (o.at) {
+    if (o.trace.empty()) {
+      moment = Moment{*o.at, std::vector<std::optional<double>>(problem.scenario().team.size()), std::vector<int>(problem.scenario().team.size(), 0)};
+    } else {
+      moment = read_moment(o.trace, problem.scenario(), *o.at);
+    }
+  }
   const std::string title = problem.scenario().name + " (seed " + std::to_string(seed) + ")";
   if (!png) {
-    write_file(o.out, render_svg(problem, solution, world, ex, title, o.width));
+    write_file(o.out, render_svg(problem, solution, world, ex, title, o.width, moment));
   } else {
     if (std::system("command -v gnuplot >/dev/null 2>&1") != 0)
       throw core::InputError("--out: a .png needs gnuplot (Debian package gnuplot-nox); write a .svg instead");
     const std::string script = o.out + ".gp";
-    write_file(script, render_gnuplot(problem, solution, world, ex, title, o.width, o.out));
+    write_file(script, render_gnuplot(problem, solution, world, ex, title, o.width, o.out, moment));
     std::string quoted = "'";
     for (char c : script) quoted += (c == '\'') ? std::string("'\\''") : std::string(1, c);
     quoted += "'";

@@ -5,4 +5,6 @@ asymtre_test_suite(compare
     method_test.cpp
     soak_test.cpp
     stats_test.cpp
+    execution_test.cpp
+    world_test.cpp
   DEPS asymtre::compare)

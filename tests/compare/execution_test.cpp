@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <string>
@@ -206,6 +207,33 @@ TEST(Execution, TheTransportCoalitionsAreExecutableInTheirMap) {
     EXPECT_GE(re.path_length, (w.goal[r] - w.start[r]).norm() - 1e-12);
   }
   EXPECT_DOUBLE_EQ(*ex.makespan, latest);
+  // The timed motion: one time per point, never decreasing, from the start at 0 to the goal at
+  // the arrival.
+  for (std::size_t r = 0; r < ex.robots.size(); ++r) {
+    const RobotExecution& re = ex.robots[r];
+    ASSERT_EQ(re.times.size(), re.path.size()) << r;
+    EXPECT_EQ(re.times.front(), 0.0);
+    EXPECT_TRUE(std::is_sorted(re.times.begin(), re.times.end())) << r;
+    EXPECT_DOUBLE_EQ(re.times.back(), *re.arrival) << r;
+    EXPECT_EQ(position_at(re, 0.0), w.start[r]);
+    EXPECT_EQ(position_at(re, *re.arrival + 1.0), w.goal[r]);
+    for (std::size_t i = 1; i < re.path.size(); ++i) {  // at speed, or waiting in place
+      const double moved = (re.path[i] - re.path[i - 1]).norm();
+      if (moved > 0.0) {
+        EXPECT_NEAR(moved, (re.times[i] - re.times[i - 1]) * w.speed, 1e-9) << r << " " << i;
+      }
+    }
+  }
+  for (const Guidance& g : ex.guidance) {
+    const RobotExecution& guide = ex.robots[static_cast<std::size_t>(g.guide)];
+    const RobotExecution& led = ex.robots[static_cast<std::size_t>(g.robot)];
+    // The guided robot waits at its start until its guide is follow_gap ahead, then keeps that gap.
+    const double go = g.meet + w.follow_gap / w.speed;
+    EXPECT_EQ(position_at(led, go), w.start[static_cast<std::size_t>(g.robot)]);
+    EXPECT_NEAR((position_at(guide, g.meet) - w.start[static_cast<std::size_t>(g.robot)]).norm(), 0.0, 1e-9);
+    EXPECT_LE((position_at(guide, go + 1.0) - position_at(led, go + 1.0)).norm(), w.follow_gap + 1e-9);
+    EXPECT_EQ(position_at(guide, g.end), w.goal[static_cast<std::size_t>(g.robot)]);
+  }
   for (const Guidance& g : ex.guidance) {
     const RobotExecution& re = ex.robots[static_cast<std::size_t>(g.robot)];
     EXPECT_DOUBLE_EQ(*re.arrival, g.end);

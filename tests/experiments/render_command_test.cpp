@@ -12,6 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "asymtre/core/scenario_io.hpp"
 #include "asymtre/experiments/cli.hpp"
 
 namespace {
@@ -159,6 +160,103 @@ TEST_F(Render, BadInputExitsTwoNamingWhatAndWhere) {
   const CliRun unwritable = cli({"render", kTransport, solution, "--out", path("no/such/dir/x.svg")});
   EXPECT_EQ(unwritable.code, 2);
   EXPECT_EQ(unwritable.err, "--out: " + path("no/such/dir/x.svg") + ": cannot open for writing\n");
+  EXPECT_FALSE(fs::exists(path("x.svg")));
+}
+
+}  // namespace
+
+namespace {
+
+// The transport scenario solved by `exact`, and a trace of a run in which r5 dies at 6 s.
+struct MomentCase {
+  std::string solution, trace;
+};
+
+class RenderAt : public Render {
+ protected:
+  MomentCase prepare(bool with_trace = true) {
+    MomentCase c{path("solution.json"), path("trace.jsonl")};
+    const CliRun s = cli({"solve", kTransport, "--method", "exact"});
+    EXPECT_EQ(s.code, 0) << s.err;
+    std::ofstream(c.solution) << s.out;
+    if (!with_trace) {
+      std::ofstream(c.trace) << "{\"event\":\"die\",\"from\":4,\"t\":6000000}\n";
+      return c;
+    }
+    const CliRun k = cli({"solve", kTransport, "--method", "asymtre-d", "--kill", "r5@6", "--trace", c.trace});
+    EXPECT_NE(k.code, 2) << k.err;
+    return c;
+  }
+};
+
+TEST_F(RenderAt, TheTeamAtAMomentWithTheDeadFromTheTrace) {
+  const MomentCase c = prepare();
+  const asymtre::core::Scenario sc = asymtre::core::load_scenario(kTransport);
+  EXPECT_FALSE(asymtre::experiments::read_moment(c.trace, sc, 5.9).dead_since[4].has_value());
+  const auto m = asymtre::experiments::read_moment(c.trace, sc, 6.0);
+  ASSERT_TRUE(m.dead_since[4].has_value());
+  EXPECT_DOUBLE_EQ(*m.dead_since[4], 6.0);
+  EXPECT_EQ(m.deaths[4], 1);
+  for (std::size_t r = 0; r < 4; ++r) EXPECT_FALSE(m.dead_since[r].has_value()) << r;
+
+  ASSERT_EQ(cli({"render", kTransport, c.solution, "--at", "12", "--trace", c.trace, "--out", path("m.svg")}).code, 0);
+  const std::string svg = slurp(path("m.svg"));
+  // r1 leads r4 from 8 s; r5 met r2 at 5.7 s and died before r2 set off (7.7 s), and never got to r3.
+  EXPECT_NE(svg.find("t = 12.0 s: r1 leads r4; dead: r5"), std::string::npos);
+  EXPECT_NE(svg.find("r5: dead since 6.0 s"), std::string::npos);
+  EXPECT_NE(svg.find("r2: stopped at 6.0 s: its guide r5 died during the convoy"), std::string::npos);
+  EXPECT_NE(svg.find("r3: waits: its guide r5 died at 6.0 s, before they met"), std::string::npos);
+  EXPECT_NE(svg.find("r4: led by r1 (r4's camera; convoy 8.0-"), std::string::npos);
+  EXPECT_NE(svg.find("r5 (dead)"), std::string::npos);
+  // Without the trace nobody is dead: r5 leads r2 at 12 s.
+  ASSERT_EQ(cli({"render", kTransport, c.solution, "--at", "12", "--out", path("n.svg")}).code, 0);
+  EXPECT_NE(slurp(path("n.svg")).find("t = 12.0 s: r1 leads r4; r5 leads r2 (plan: makespan"), std::string::npos);
+  // At the end everybody is at its goal.
+  ASSERT_EQ(cli({"render", kTransport, c.solution, "--at", "1000", "--out", path("e.svg")}).code, 0);
+  const std::string end = slurp(path("e.svg"));
+  EXPECT_NE(end.find("t = 1000.0 s: no convoy under way"), std::string::npos);
+  for (const char* r : {"r1", "r2", "r3", "r4", "r5"}) EXPECT_NE(end.find(std::string(r) + ": at its goal ("), std::string::npos) << r;
+  // The same inputs, the same bytes.
+  ASSERT_EQ(cli({"render", kTransport, c.solution, "--at", "12", "--trace", c.trace, "--out", path("m2.svg")}).code, 0);
+  EXPECT_EQ(slurp(path("m2.svg")), svg);
+}
+
+TEST_F(RenderAt, BadMomentsAndTracesExitTwoNamingWhat) {
+  const MomentCase c = prepare(false);
+  for (const char* at : {"nan", "-1", "inf", "2e6"}) {
+    const CliRun r = cli({"render", kTransport, c.solution, "--at", at, "--out", path("x.svg")});
+    EXPECT_EQ(r.code, 2) << at;
+    EXPECT_EQ(r.err.rfind("--at: must be a finite number of seconds in [0, 1e6], got ", 0), 0u) << r.err;
+  }
+  const CliRun notrace = cli({"render", kTransport, c.solution, "--trace", c.trace, "--out", path("x.svg")});
+  EXPECT_EQ(notrace.code, 2);
+  EXPECT_EQ(notrace.err, "--trace: needs --at SECONDS (the moment of the run to draw)\n");
+  // A trace of a larger team: robot 7 is not in the transport team.
+  const std::string other = path("other.jsonl");
+  std::ofstream(other) << "{\"event\":\"send\",\"from\":1,\"size\":3,\"t\":5,\"to\":-1}\n\n{\"event\":\"die\",\"from\":7,\"t\":100}\n";
+  const CliRun o = cli({"render", kTransport, c.solution, "--at", "1", "--trace", other, "--out", path("x.svg")});
+  EXPECT_EQ(o.code, 2);
+  EXPECT_EQ(o.err, other + ": line 3: from: robot 7 is not in the scenario's team of 5 (the trace is of another scenario)\n");
+  const std::string text = path("text.jsonl");
+  std::ofstream(text) << "{\"event\":\"send\",\"from\":1,\"size\":3,\"t\":5,\"to\":-1}\nhello\n";
+  const CliRun t = cli({"render", kTransport, c.solution, "--at", "1", "--trace", text, "--out", path("x.svg")});
+  EXPECT_EQ(t.code, 2);
+  EXPECT_EQ(t.err, text + ": line 2: not JSON (expected one `solve --trace` event per line)\n");
+  const std::string neg = path("neg.jsonl");
+  std::ofstream(neg) << "{\"event\":\"die\",\"from\":1,\"t\":-5}\n";
+  const CliRun n = cli({"render", kTransport, c.solution, "--at", "1", "--trace", neg, "--out", path("x.svg")});
+  EXPECT_EQ(n.err, neg + ": line 1: t: expected an integer >= 0 (microseconds of the run)\n");
+  const std::string kind = path("kind.jsonl");
+  std::ofstream(kind) << "{\"event\":\"explode\",\"from\":1,\"t\":5}\n";
+  EXPECT_EQ(cli({"render", kTransport, c.solution, "--at", "1", "--trace", kind, "--out", path("x.svg")}).err,
+            kind + ": line 1: event: unknown \"explode\" (expected send, deliver, drop, die or revive)\n");
+  const std::string empty = path("empty.jsonl");
+  std::ofstream(empty) << "\n";
+  EXPECT_EQ(cli({"render", kTransport, c.solution, "--at", "1", "--trace", empty, "--out", path("x.svg")}).err,
+            empty + ": no trace events (expected the JSONL of `solve --trace`)\n");
+  const CliRun missing = cli({"render", kTransport, c.solution, "--at", "1", "--trace", path("none.jsonl"), "--out", path("x.svg")});
+  EXPECT_EQ(missing.code, 2);
+  EXPECT_EQ(missing.err, path("none.jsonl") + ": cannot open\n");
   EXPECT_FALSE(fs::exists(path("x.svg")));
 }
 
