@@ -351,7 +351,7 @@ class AsymtreDMethod final : public Method {
     f.operations = r.operations;
     f.by_type = st["by_type"];
     f.robots = robot_figures(r.robots, r.believed_solved, [](const dist::AgentStats& x) { return x.solved_at; });
-    for (const char* k : {"rank_messages_per_round", "size_distribution", "network", "sequential", "execution", "recovery", "maintenance"})
+    for (const char* k : {"rank_messages_per_round", "size_distribution", "network", "sequential", "execution", "recovery", "maintenance", "rejected_messages"})
       if (st.contains(k)) out.details[k] = st[k];
     return out;
   }
@@ -441,7 +441,7 @@ Summary planning_summary(const core::Problem& problem, const dist::PlanningResul
   f.robots = robot_figures(robots, r.believed_solved, [](const dist::NodeStats& x) { return x.plan_at; });
   for (const char* k : {"retransmissions", "malformed", "without_plan", "agreement", "distinct_solutions", "disagreeing_robots",
                         "consistency", "network", "retransmission", "execution", "failed_explicitly", "failure_reasons",
-                        "waiting", "detections", "elections", "replans_on_detection"})
+                        "waiting", "detections", "elections", "replans_on_detection", "rejected_messages"})
     if (st.contains(k)) out.details[k] = st[k];
   out.details["maintenance_replans"] = r.maintenance_replans;
   // A live robot that holds no plan at the end is left waiting (it never reported failure).

@@ -72,6 +72,11 @@ nlohmann::json NegotiationResult::stats() const {
   j["network"] = {{"deliveries", network.deliveries}, {"losses", network.losses},
                   {"dead_drops", network.dead_drops}, {"events", network.events_executed},
                   {"final_time", to_seconds(network.final_time)}};
+  // Hostile or inconsistent messages rejected by the robots (runtime.hpp Rejection), by reason.
+  nlohmann::json rejected = nlohmann::json::object();
+  for (int k = 0; k < kRejections; ++k)
+    rejected[to_string(static_cast<Rejection>(k))] = network.rejected[static_cast<std::size_t>(k)];
+  j["rejected_messages"] = std::move(rejected);
   j["robots"] = std::move(per);
   j["execution"] = {{"streams", streams}, {"detections", detections}, {"withdrawals", withdrawals},
                     {"renegotiations", renegotiations}, {"stale_streams", stale_streams}};

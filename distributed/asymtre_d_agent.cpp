@@ -153,13 +153,18 @@ void AsymtreDAgent::on_message(RobotId from, std::span<const std::uint8_t> bytes
   if (const auto to = wire::peek_reply_addressee(bytes); to && *to != self_) return;
   const wire::DecodeResult r = wire::decode(bytes);
   const wire::Message* m = wire::message_if(r);
-  if (!m) return;  // malformed bytes from the network are ignored, never trusted
+  if (!m) {  // malformed bytes from the network are rejected, never trusted
+    rt_->reject(Rejection::kMalformed);
+    return;
+  }
   if (std::visit([&](const auto& msg) { return msg.from == from; }, *m)) observe(*m);
   std::visit(
       [&](const auto& msg) {
         using T = std::decay_t<decltype(msg)>;
-        if constexpr (std::is_same_v<T, wire::SimpleRequest>) serve_simple_request(from, msg);
-        else if constexpr (std::is_same_v<T, wire::ComplexRequest>) {
+        if constexpr (std::is_same_v<T, wire::SimpleRequest>) {
+          if (fresh_request(from, msg.request_id)) serve_simple_request(from, msg);
+        } else if constexpr (std::is_same_v<T, wire::ComplexRequest>) {
+          if (!fresh_request(from, msg.request_id)) return;
           if (backoff_ > 0) {
             if (!may_offer(from, msg)) return;
             // First come first served on this helper's own randomised clock (option).
@@ -178,6 +183,19 @@ void AsymtreDAgent::on_message(RobotId from, std::span<const std::uint8_t> bytes
         else static_assert(sizeof(T) == 0, "message kind without a handler");
       },
       *m);
+}
+
+// A requester numbers its rounds upwards over its whole life (they survive its death), so a
+// round heard from it before is a replay: rejected before it can renew a hold or draw replies.
+bool AsymtreDAgent::fresh_request(RobotId from, std::uint32_t round) {
+  const auto [it, first] = last_request_.try_emplace(from, round);
+  if (first) return true;
+  if (round <= it->second) {
+    rt_->reject(Rejection::kDuplicate);
+    return false;
+  }
+  it->second = round;
+  return true;
 }
 
 void AsymtreDAgent::reset() {
@@ -288,8 +306,9 @@ void AsymtreDAgent::make_simple_request() {
 }
 
 void AsymtreDAgent::collect_pn(RobotId from, const wire::SimpleReply& m) {
-  if (m.to == self_ && m.from == from && phase_ == Phase::SimpleRequesting && m.request_id == round_)
-    responders_.insert(from);
+  if (m.to != self_ || m.from != from) return;
+  if (phase_ != Phase::SimpleRequesting || m.request_id != round_) rt_->reject(Rejection::kUnsolicited);
+  else if (!responders_.insert(from).second) rt_->reject(Rejection::kDuplicate);
 }
 
 void AsymtreDAgent::after_simple_replies() {
@@ -320,10 +339,19 @@ void AsymtreDAgent::make_complex_request() {
 }
 
 void AsymtreDAgent::collect_offer(RobotId from, const wire::ComplexReply& m) {
-  if (m.to != self_ || m.from != from || phase_ != Phase::ComplexRequesting || m.request_id != round_) return;
-  if (m.item >= wanted_.size() || !std::isfinite(m.utility)) return;
+  if (m.to != self_ || m.from != from) return;
+  // An offer for a round that is not open, or for an item it did not ask for.
+  if (phase_ != Phase::ComplexRequesting || m.request_id != round_ || m.item >= wanted_.size() || !std::isfinite(m.utility)) {
+    rt_->reject(Rejection::kUnsolicited);
+    return;
+  }
+  const int item = wanted_[m.item];
+  if (std::any_of(offers_.begin(), offers_.end(), [&](const Offer& o) { return o.from == from && o.item == item; })) {
+    rt_->reject(Rejection::kDuplicate);  // a helper offers an item once per round
+    return;
+  }
   ++stats_.replies;
-  offers_.push_back({from, wanted_[m.item], static_cast<double>(m.utility), arrivals_++});
+  offers_.push_back({from, item, static_cast<double>(m.utility), arrivals_++});
 }
 
 void AsymtreDAgent::repeat_or_fail(const std::function<void()>& again) {
@@ -429,6 +457,17 @@ void AsymtreDAgent::on_confirmation(RobotId from, const wire::Confirmation& m) {
       it->second.offered.erase(m.item);
       if (it->second.offered.empty()) release(from);
     }
+    return;
+  }
+  const auto req = requests_.find(from);
+  if (req == requests_.end() || req->second.round != m.request_id || m.item >= req->second.items.size()) {
+    // A confirmation of a request it does not hold (never made, superseded, or forgotten when
+    // this robot died): rejected, no hold or help changes. A round the requester did send gets
+    // the usual refusal, so a requester this robot forgot re-negotiates.
+    rt_->reject(Rejection::kUnsolicited);
+    const auto heard = last_request_.find(from);
+    if (heard != last_request_.end() && m.request_id <= heard->second)
+      send(wire::Cancellation{self_, from, m.request_id, m.item});
     return;
   }
   mark(Moment::kConfirmed);
@@ -722,13 +761,22 @@ void AsymtreDAgent::after_settle_solved() {
 }
 
 void AsymtreDAgent::on_stream(RobotId from, const wire::Stream& m) {
-  if (m.from != from || m.to != self_ || !options_.execution.enabled) return;
+  if (m.from != from) return;
+  if (!options_.execution.enabled) {
+    rt_->reject(Rejection::kUnsolicited);  // nobody streams without an execution phase
+    return;
+  }
+  if (m.to != self_) {
+    rt_->reject(Rejection::kMisaddressed);  // streams are unicast: never overheard
+    return;
+  }
   const bool mine = phase_ == Phase::Solved && m.request_id == round_ &&
                     std::find(providers_.begin(), providers_.end(), from) != providers_.end();
   if (!mine) {
     // A helper serving a confirmation this robot no longer holds (its cancellation was lost,
     // or this robot re-negotiated since): tell it again.
     ++stats_.stale_streams;
+    rt_->reject(Rejection::kNotOurHelper);
     send_addressed(wire::Cancellation{self_, from, m.request_id, 0}, from);
     return;
   }

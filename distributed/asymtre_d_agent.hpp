@@ -210,6 +210,7 @@ class AsymtreDAgent final : public Agent {
   bool has_capacity_for(RobotId r) const;
   int item_index(const wire::Item& it) const;
   const std::optional<core::Service>& service(int item) const;
+  bool fresh_request(RobotId from, std::uint32_t round);
   void serve_simple_request(RobotId from, const wire::SimpleRequest& m);
   void serve_complex_request(RobotId from, const wire::ComplexRequest& m);
   void on_confirmation(RobotId from, const wire::Confirmation& m);
@@ -266,6 +267,7 @@ class AsymtreDAgent final : public Agent {
   std::map<RobotId, std::set<core::ReceivedItem>> receivers_;  // confirmed: what it provides to whom
   std::map<RobotId, std::uint32_t> serving_round_;  // the receiver's round those items were confirmed in
   std::map<RobotId, Request> requests_;
+  std::map<RobotId, std::uint32_t> last_request_;  // newest round heard per requester; kept across reset()
   std::map<RobotId, Hold> holds_;
   std::map<RobotId, Help> helping_;
   std::vector<Offer> offers_;

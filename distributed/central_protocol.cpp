@@ -12,12 +12,16 @@
 
 namespace asymtre::distributed {
 
-std::optional<capwire::Message> receive_capability(std::span<const std::uint8_t> bytes, NodeStats& stats) {
+std::optional<capwire::Message> receive_capability(std::span<const std::uint8_t> bytes, NodeStats& stats, Runtime& rt) {
   ++stats.received;
-  if (!capwire::is_capability_kind(bytes)) return std::nullopt;
+  if (!capwire::is_capability_kind(bytes)) {
+    rt.reject(Rejection::kMalformed);
+    return std::nullopt;
+  }
   capwire::DecodeResult r = capwire::decode(bytes);
   if (auto* m = std::get_if<capwire::Message>(&r)) return std::move(*m);
   ++stats.malformed;
+  rt.reject(Rejection::kMalformed);
   return std::nullopt;
 }
 
@@ -160,6 +164,11 @@ nlohmann::json PlanningResult::stats() const {
                       {"operations", maintenance_operations}, {"replans", maintenance_replans}};
   j["network"] = {{"deliveries", network.deliveries}, {"losses", network.losses}, {"dead_drops", network.dead_drops},
                   {"events", network.events_executed}, {"final_time", to_seconds(network.final_time)}};
+  // Hostile or inconsistent messages rejected by the robots (runtime.hpp Rejection), by reason.
+  nlohmann::json rejected = nlohmann::json::object();
+  for (int k = 0; k < kRejections; ++k)
+    rejected[to_string(static_cast<Rejection>(k))] = network.rejected[static_cast<std::size_t>(k)];
+  j["rejected_messages"] = std::move(rejected);
   return j;
 }
 
@@ -443,33 +452,43 @@ class CentralNode final : public PlanningAgent {
   }
 
   void on_message(RobotId from, std::span<const std::uint8_t> bytes) override {
-    const std::optional<capwire::Message> msg = receive_capability(bytes, stats_);
+    const std::optional<capwire::Message> msg = receive_capability(bytes, stats_, *rt_);
     if (!msg) return;
     heard(from);
     if (const auto* c = std::get_if<capwire::Capability>(&*msg)) {
-      // Only a robot speaks for itself here (no forwarding in this protocol).
-      if (!is_base() || c->robot != from) return;
+      // Only a robot speaks for itself here (no forwarding in this protocol), to the base.
+      if (c->robot != from) return rt_->reject(Rejection::kSpoofedSender);
+      if (c->robot >= team_size_) return rt_->reject(Rejection::kUnknownSender);  // a station node has no capability
+      if (!is_base()) return rt_->reject(Rejection::kUnsolicited);
       const bool changed = kb_.update(*c);
       if (options_.retransmission.acknowledged) {
         send(from, capwire::CapabilityAck{c->robot, c->epoch});
         rt_->mark(Moment::kFirstReply);  // the base's first answer to a robot
       }
-      if (!changed) return;
+      if (!changed) return rt_->reject(Rejection::kDuplicate);  // acknowledged again, not applied again
       if (plans_started_ > 0 || ready()) plan();
     } else if (const auto* ack = std::get_if<capwire::CapabilityAck>(&*msg)) {
-      if (from == base_ && cap_ && ack->robot == self_ && ack->epoch == cap_->epoch) cap_acked_ = true;
+      if (ack->robot != self_) return rt_->reject(Rejection::kMisaddressed);
+      if (from != base_ || !cap_ || ack->epoch != cap_->epoch) return rt_->reject(Rejection::kUnsolicited);
+      if (cap_acked_) return rt_->reject(Rejection::kDuplicate);
+      cap_acked_ = true;
     } else if (const auto* plan = std::get_if<capwire::SolutionPlan>(&*msg)) {
-      if (is_base() || from != base_) return;
+      if (is_base() || from != base_) return rt_->reject(Rejection::kUnsolicited);
       if (!held_ || from != plan_base_ || plan->plan > held_plan_) {
         held_plan_ = plan->plan;
         plan_base_ = from;
         hold(from_plan(*plan, team_size_));
+      } else {
+        rt_->reject(Rejection::kDuplicate);  // not newer than the plan it holds; acknowledged again
       }
       if (options_.retransmission.acknowledged) send(base_, capwire::SolutionAck{plan->plan});
     } else if (const auto* ack2 = std::get_if<capwire::SolutionAck>(&*msg)) {
-      if (is_base() && ack2->plan == plan_no_) acked_.insert(from);
+      if (!is_base() || ack2->plan != plan_no_) return rt_->reject(Rejection::kUnsolicited);
+      if (!acked_.insert(from).second) rt_->reject(Rejection::kDuplicate);
     } else if (const auto* hb = std::get_if<capwire::Heartbeat>(&*msg)) {
       if (hb->base && from != base_ && options_.fallback) claim_heard(from, hb->term);
+    } else {
+      rt_->reject(Rejection::kUnsolicited);  // digests and capability requests are replicated's
     }
   }
 

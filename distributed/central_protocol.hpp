@@ -113,8 +113,9 @@ struct NodeStats {
 };
 
 // Counts a received message and decodes it when it is a capability-protocol message: nullopt
-// for other kinds (ignored) and for malformed bytes (counted in `malformed`, never trusted).
-std::optional<capwire::Message> receive_capability(std::span<const std::uint8_t> bytes, NodeStats& stats);
+// for other kinds and for malformed bytes (counted in `malformed`, never trusted); both are
+// reported to `rt` as Rejection::kMalformed (no message this protocol speaks).
+std::optional<capwire::Message> receive_capability(std::span<const std::uint8_t> bytes, NodeStats& stats, Runtime& rt);
 
 struct PlanningResult {
   std::string method;                   // "central" | "replicated"

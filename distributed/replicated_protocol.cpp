@@ -68,26 +68,41 @@ class ReplicatedRobot final : public PlanningAgent {
   }
 
   void on_message(RobotId from, std::span<const std::uint8_t> bytes) override {
-    const std::optional<capwire::Message> msg = receive_capability(bytes, stats_);
+    const std::optional<capwire::Message> msg = receive_capability(bytes, stats_, *rt_);
     if (!msg) return;
     heard(from);
     if (const auto* c = std::get_if<capwire::Capability>(&*msg)) {
+      if (c->robot < 0 || c->robot >= team_size_) return rt_->reject(Rejection::kUnknownSender);
+      if (c->robot != from) {
+        // Another robot's capability comes only as the answer to a request this robot made.
+        const auto asked = asked_.find({from, c->robot});
+        if (asked == asked_.end()) return rt_->reject(Rejection::kUnsolicited);
+        asked_.erase(asked);
+      }
       if (options_.retransmission.acknowledged && c->robot == from) send(from, capwire::CapabilityAck{c->robot, c->epoch}, false);
       const bool was_known = kb_.find(c->robot) != nullptr;
-      if (!kb_.update(*c)) return;
+      if (!kb_.update(*c)) return rt_->reject(Rejection::kDuplicate);  // not newer than what it holds
       // A robot we never heard of announcing itself after we planned: a joiner. Tell it who we are.
       if (!was_known && c->robot == from && plans_ > 0 && !joins_late_) send(from, cap_, false);
       if (plans_ > 0 || (rounds_done() && static_cast<int>(kb_.present()) >= roster_) || joiner()) plan();
     } else if (const auto* d = std::get_if<capwire::Digest>(&*msg)) {
+      for (const capwire::DigestEntry& e : d->entries)
+        if (e.robot < 0 || e.robot >= team_size_) return rt_->reject(Rejection::kUnknownSender);
       const auto wanted = kb_.newer_in(*d);
+      for (RobotId w : wanted) asked_.insert({from, w});
       if (!wanted.empty()) send(from, capwire::CapabilityRequest{wanted}, true);
     } else if (const auto* q = std::get_if<capwire::CapabilityRequest>(&*msg)) {
       for (RobotId who : q->robots)
         if (const auto* held = kb_.find(who)) send(from, *held, true);
     } else if (const auto* ack = std::get_if<capwire::CapabilityAck>(&*msg)) {
-      if (ack->robot == self_ && ack->epoch == cap_.epoch) acks_.insert(from);
+      if (ack->robot != self_) return rt_->reject(Rejection::kMisaddressed);
+      if (ack->epoch != cap_.epoch || !options_.retransmission.acknowledged) return rt_->reject(Rejection::kUnsolicited);
+      if (!acks_.insert(from).second) rt_->reject(Rejection::kDuplicate);
     } else if (const auto* hb = std::get_if<capwire::Heartbeat>(&*msg)) {
-      if (!hb->base && hb->plan != view() && rounds_done()) send(from, kb_.digest(), true);
+      if (hb->base) return rt_->reject(Rejection::kUnsolicited);  // no base station in this protocol
+      if (hb->plan != view() && rounds_done()) send(from, kb_.digest(), true);
+    } else {
+      rt_->reject(Rejection::kUnsolicited);  // plans and their acks are central's
     }
   }
 
@@ -243,6 +258,7 @@ class ReplicatedRobot final : public PlanningAgent {
   int plans_ = 0;
   bool computing_ = false, dirty_ = false, rounds_finished_ = false;
   Retransmitter tx_;
+  std::multiset<std::pair<RobotId, RobotId>> asked_;  // (robot asked, capability) requests not answered yet
   std::set<RobotId> acks_;  // robots that acknowledged the current capability
   StreamSender beat_;
   StreamMonitor monitor_;

@@ -61,6 +61,23 @@ enum class Moment : std::uint8_t {
 inline constexpr int kMoments = 4;
 const char* to_string(Moment moment);
 
+// Why a received message was rejected (issue 10: hostile or inconsistent messages). A rejected
+// message changes nothing the robot has committed to (holds, confirmations, plans, beliefs); the
+// runtime counts it per reason (RobotStats::rejected). The runtime itself screens the link
+// level (the first three); agents report the rest through Runtime::reject().
+enum class Rejection : std::uint8_t {
+  kUnknownSender,   // the link source, or a robot the message speaks for, is not a team node
+  kSpoofedSender,   // the message names a sender other than the link it came over
+  kMisaddressed,    // a unicast naming another addressee, or an addressee not in the team
+  kMalformed,       // the payload does not decode
+  kUnsolicited,     // an answer (reply, confirmation, ack, plan, forwarded capability) to
+                    // nothing this robot asked for or has outstanding, or sent to the wrong role
+  kDuplicate,       // a message the protocol sends once, or state already held, seen again
+  kNotOurHelper,    // an execution stream from a robot that is not (or no longer) its provider
+};
+inline constexpr int kRejections = 7;
+const char* to_string(Rejection reason);  // "unknown_sender", "spoofed_sender", ...
+
 // What an agent may do. All calls are made from inside an agent callback (start, on_message,
 // a timer, on_revive); the runtime is single-threaded from the agent's point of view, so agents
 // need no locking.
@@ -95,6 +112,9 @@ class Runtime {
   // Announces a protocol moment (see Moment). Never changes what the agent may do; marking the
   // same moment again is harmless (faults strike at the first mark).
   virtual void mark(Moment /*moment*/) {}
+  // Reports that the agent rejected the message it is handling (counted per reason; never
+  // changes what the agent may do).
+  virtual void reject(Rejection /*reason*/) {}
 };
 
 // A protocol participant. The runtime owns the event loop and calls these; an agent acts only

@@ -29,6 +29,20 @@ std::string_view to_string(DropReason reason) {
     case DropReason::Partition: return "partition";
     case DropReason::SenderDead: return "sender_dead";
     case DropReason::Collision: return "collision";
+    case DropReason::Rejected: return "rejected";
+  }
+  return "unknown";
+}
+
+const char* to_string(Rejection reason) {
+  switch (reason) {
+    case Rejection::kUnknownSender: return "unknown_sender";
+    case Rejection::kSpoofedSender: return "spoofed_sender";
+    case Rejection::kMisaddressed: return "misaddressed";
+    case Rejection::kMalformed: return "malformed";
+    case Rejection::kUnsolicited: return "unsolicited";
+    case Rejection::kDuplicate: return "duplicate";
+    case Rejection::kNotOurHelper: return "not_our_helper";
   }
   return "unknown";
 }
@@ -47,6 +61,13 @@ std::string SimulatorOptions::validate(int team_size) const {
   if (std::string e = validate(); !e.empty()) return e;
   if (std::string e = network.validate(team_size); !e.empty()) return e;
   if (std::string e = faults.validate(team_size); !e.empty()) return e;
+  for (std::size_t i = 0; i < injections.size(); ++i) {
+    const Injection& in = injections[i];
+    if (in.to < 0 || in.to >= team_size)
+      return "injections[" + std::to_string(i) + "].to: node " + std::to_string(in.to) + " is not in the team of " +
+             std::to_string(team_size);
+    if (in.at < 0) return "injections[" + std::to_string(i) + "].at: " + std::to_string(in.at) + " must be >= 0";
+  }
   if (base != kBroadcast && (base < 0 || base >= team_size))
     return "base: node " + std::to_string(base) + " is not in the team of " + std::to_string(team_size);
   if (!start_times.empty() && start_times.size() != static_cast<std::size_t>(team_size))
@@ -88,6 +109,9 @@ class Simulator::RobotRuntime final : public Runtime {
   core::Rng& rng() override { return rng_; }
   void mark(Moment moment) override {
     if (active()) sim_.on_mark(id_, moment);
+  }
+  void reject(Rejection reason) override {
+    if (active()) sim_.count_rejection(*this, reason);
   }
 
   bool active() const { return alive_ && !sim_.stopped_; }
@@ -141,6 +165,7 @@ void Simulator::begin() {
     if (o.revive_at) queue_.schedule_at(*o.revive_at, [this, r] { revive(r); });
   }
   schedule_faults();
+  for (const Injection& in : options_.injections) inject(in.at, in.source, in.to, in.bytes, in.unicast);
   for (std::size_t i = 0; i < n; ++i) {
     RobotRuntime* rt = robots_[i].get();
     Time at = options_.start_times.empty() ? 0 : options_.start_times[i];
@@ -340,6 +365,7 @@ void Simulator::transmit(RobotId from, RobotId to, Bytes bytes) {
   last_fanout_ = fanout;
   fanout->from = from;
   fanout->from_life = sender.incarnation_;
+  fanout->unicast = to != kBroadcast;
   fanout->payload = std::move(bytes);
   const std::span<const std::uint8_t> payload = fanout->payload;
   const NetworkOptions& net = options_.network;
@@ -449,11 +475,65 @@ void Simulator::handle(const Fanout& fanout, std::uint32_t i) {
     return;
   }
   if (stopped_) return;
+  receive(receiver, fanout.from, fanout.unicast, payload);
+}
+
+// Link-level screening, before any agent logic: the runtime knows which link a frame came over,
+// so a source outside the team, a negotiation message whose sender field names another robot,
+// and an addressee outside the team (or, on a unicast, other than the receiver) never reach the
+// agent. Capability messages carry no sender field (a forwarded capability names its subject):
+// their agents check what they claim.
+std::optional<Rejection> Simulator::screen(RobotId source, RobotId receiver, bool unicast,
+                                           std::span<const std::uint8_t> payload) const {
+  if (source < 0 || source >= size()) return Rejection::kUnknownSender;
+  const std::optional<wire::Parties> p = wire::peek_parties(payload);
+  if (!p) return std::nullopt;
+  if (p->from != source) return Rejection::kSpoofedSender;
+  if (p->to && (*p->to >= size() || (unicast && *p->to != receiver))) return Rejection::kMisaddressed;
+  return std::nullopt;
+}
+
+void Simulator::count_rejection(RobotRuntime& receiver, Rejection reason) {
+  ++receiver.stats_.rejected[static_cast<std::size_t>(reason)];
+  ++totals_.rejected[static_cast<std::size_t>(reason)];
+}
+
+void Simulator::receive(RobotRuntime& receiver, RobotId source, bool unicast, std::span<const std::uint8_t> payload) {
+  const Time now = queue_.now();
+  if (const std::optional<Rejection> why = screen(source, receiver.id_, unicast, payload)) {
+    count_rejection(receiver, *why);
+    emit({now, TraceKind::Drop, source, receiver.id_, payload.size(), payload, DropReason::Rejected});
+    return;
+  }
   ++receiver.stats_.messages_received;
   receiver.stats_.bytes_received += payload.size();
   ++totals_.deliveries;
-  emit({now, TraceKind::Deliver, fanout.from, receiver.id_, payload.size(), payload, DropReason::None});
-  receiver.agent_->on_message(fanout.from, payload);
+  emit({now, TraceKind::Deliver, source, receiver.id_, payload.size(), payload, DropReason::None});
+  receiver.agent_->on_message(source, payload);
+}
+
+void Simulator::inject(Time at, RobotId source, RobotId to, Bytes bytes, bool unicast) {
+  if (to < 0 || to >= size())
+    throw std::invalid_argument("inject: receiver " + std::to_string(to) + " is not a node of the team of " + std::to_string(size()));
+  if (at < queue_.now())
+    throw std::invalid_argument("inject: time " + std::to_string(at) + " is before now (" + std::to_string(queue_.now()) + ")");
+  queue_.schedule_at(at, [this, source, to, unicast, payload = std::move(bytes)] {
+    RobotRuntime& receiver = *robots_[static_cast<std::size_t>(to)];
+    const Time now = queue_.now();
+    if (!receiver.alive_ || !receiver.started_) {
+      ++totals_.dead_drops;
+      emit({now, TraceKind::Drop, source, to, payload.size(), payload, DropReason::ReceiverDead});
+      return;
+    }
+    // Nothing from a dead node is delivered after its death, forged or not (issue 10 invariant).
+    if (source >= 0 && source < size() && !robots_[static_cast<std::size_t>(source)]->alive_) {
+      ++totals_.sender_dead_drops;
+      emit({now, TraceKind::Drop, source, to, payload.size(), payload, DropReason::SenderDead});
+      return;
+    }
+    if (stopped_) return;
+    receive(receiver, source, unicast, payload);
+  });
 }
 
 void Simulator::die(RobotId id) {

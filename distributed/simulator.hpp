@@ -20,6 +20,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -37,6 +38,15 @@ inline constexpr std::uint64_t kRobotStream = 1;
 inline constexpr std::uint64_t kLinkStream = 2;
 inline constexpr std::uint64_t kMediumStream = 3;  // 802.11b back-off draws
 inline constexpr std::uint64_t kStartStream = 4;   // per-robot start offsets
+
+// A hostile or forged message delivered during a run (Simulator::inject; tests, experiments).
+struct Injection {
+  Time at = 0;
+  RobotId source = 0;  // the true link source: any id, a team node or not
+  RobotId to = 0;      // the receiver
+  Bytes bytes;
+  bool unicast = false;  // addressed to `to` alone, else a broadcast copy
+};
 
 struct SimulatorOptions {
   std::uint64_t seed = 0;     // the trial's master seed
@@ -59,13 +69,15 @@ struct SimulatorOptions {
   // a base_death strikes (kBroadcast: the method has no base station; recorded as such).
   FaultSchedule faults;
   RobotId base = kBroadcast;
+  // Delivered at their times through Simulator::inject (receivers checked against the team).
+  std::vector<Injection> injections;
 
   std::string validate() const;               // field-independent checks
   std::string validate(int team_size) const;  // plus ids and sizes against the team
 };
 
 enum class TraceKind { Send, Deliver, Drop, Die, Revive };
-enum class DropReason { None, Loss, ReceiverDead, BadDestination, Partition, SenderDead, Collision };
+enum class DropReason { None, Loss, ReceiverDead, BadDestination, Partition, SenderDead, Collision, Rejected };
 std::string_view to_string(TraceKind kind);
 std::string_view to_string(DropReason reason);
 
@@ -75,7 +87,9 @@ std::string_view to_string(DropReason reason);
 //  Drop:    the copy for `to` was lost (reason Loss, recorded at send time), `to` was dead
 //           (ReceiverDead, at send or arrival time), `to` was not a valid destination, a
 //           partition separated the two (Partition, at send time) or the sender died before the
-//           copy arrived (SenderDead, at arrival time: nothing from a dead robot is delivered).
+//           copy arrived (SenderDead, at arrival time: nothing from a dead robot is delivered),
+//           or the receiver's runtime rejected it at the link level (Rejected, at arrival time:
+//           an unknown link source, a spoofed sender or a wrong addressee; see Rejection).
 //  Die / Revive: robot `from` died / came back (to = kBroadcast, no bytes).
 struct TraceRecord {
   Time time = 0;
@@ -96,6 +110,9 @@ struct RobotStats {
   std::uint64_t messages_lost = 0;      // copies addressed to this robot that were lost
   std::uint64_t timers_fired = 0;
   std::uint64_t deaths = 0;
+  // Messages rejected at this robot, by Rejection: by its runtime at the link level, or by
+  // its agent (Runtime::reject). Rejected messages change none of its commitments.
+  std::array<std::uint64_t, kRejections> rejected{};
   bool alive = true;                    // at the time of the summary
 };
 
@@ -114,6 +131,7 @@ struct SimulationSummary {
   std::uint64_t collision_drops = 0;      // copies of broadcasts lost in an 802.11b collision
   std::vector<AppliedFault> faults;       // what the fault schedule did, in time order
   std::vector<std::string> faults_not_applied;  // e.g. "kill r5@after_confirm: moment never came"
+  std::array<std::uint64_t, kRejections> rejected{};  // summed over the robots, by Rejection
   std::vector<RobotStats> robots;
 };
 
@@ -156,6 +174,15 @@ class Simulator {
   // For harness-level events (e.g. injecting a sensor failure at a given time).
   EventQueue& events() { return queue_; }
 
+  // Hostile-message injection (tests, experiments): at virtual time `at` (>= now), robot `to`
+  // receives `bytes` over a link whose true source is `source`, any id, a team node or not (a
+  // forger's radio); `unicast`: the frame was addressed to `to` alone, else a broadcast copy.
+  // It takes the receive path of a real delivery, CPU model aside: dropped when `to` is dead or
+  // not started or `source` is a dead node, screened at the link level (an unknown source, a
+  // sender field other than `source`, a wrong addressee: Rejected), then handed to the agent.
+  // Throws std::invalid_argument for a receiver outside the team or a time in the past.
+  void inject(Time at, RobotId source, RobotId to, Bytes bytes, bool unicast = false);
+
  private:
   class RobotRuntime;
   friend class RobotRuntime;
@@ -171,6 +198,7 @@ class Simulator {
     Bytes payload;
     std::vector<Receiver> receivers;  // in delivery order; index = member of the event group
     bool collided = false;            // destroyed by a later frame's collision (802.11b)
+    bool unicast = false;             // addressed to one robot (send), not broadcast
   };
   struct PendingDelivery {
     Time at;
@@ -182,6 +210,9 @@ class Simulator {
   void transmit(RobotId from, RobotId to, Bytes bytes);
   void deliver(const std::shared_ptr<Fanout>& fanout, std::uint32_t i);  // arrival (queues under CpuModel::serial)
   void handle(const Fanout& fanout, std::uint32_t i);                     // the agent takes it in
+  void receive(RobotRuntime& receiver, RobotId source, bool unicast, std::span<const std::uint8_t> payload);
+  std::optional<Rejection> screen(RobotId source, RobotId receiver, bool unicast, std::span<const std::uint8_t> payload) const;
+  void count_rejection(RobotRuntime& receiver, Rejection reason);
   Time cpu_cost(const Fanout& fanout) const;
   std::weak_ptr<Fanout> last_fanout_;  // the previous frame, for 802.11b collisions
   std::vector<Time> cpu_free_;         // per robot: when its receive processing is idle

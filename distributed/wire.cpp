@@ -219,6 +219,18 @@ std::optional<RobotId> peek_reply_addressee(std::span<const std::uint8_t> bytes)
   return to;
 }
 
+std::optional<Parties> peek_parties(std::span<const std::uint8_t> bytes) {
+  if (bytes.size() < 2 || bytes[0] != kWireVersion) return std::nullopt;
+  const auto kind = static_cast<MessageKind>(bytes[1]);
+  if (kind < MessageKind::SimpleRequest || kind > MessageKind::Stream) return std::nullopt;
+  Reader in(bytes, 2);
+  Parties p;
+  p.from = in.robot("from");
+  if (kind != MessageKind::SimpleRequest && kind != MessageKind::ComplexRequest) p.to = in.robot("to");
+  if (in.failed()) return std::nullopt;
+  return p;
+}
+
 std::string describe(const Message& message) {
   return std::visit(
       [](const auto& m) {

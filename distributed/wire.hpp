@@ -156,6 +156,16 @@ DecodeResult decode(std::span<const std::uint8_t> bytes);
 // whether a message is valid.
 std::optional<RobotId> peek_reply_addressee(std::span<const std::uint8_t> bytes);
 
+// Who a negotiation message (any kind above) says it is from and, for the kinds that have one,
+// whom it is addressed to, read from its first fields without decoding the rest; nullopt for
+// other kinds (capability messages) or when those fields are malformed. The runtime checks them
+// against the link (Rejection::kSpoofedSender, kMisaddressed) before any agent sees the message.
+struct Parties {
+  RobotId from = 0;
+  std::optional<RobotId> to;
+};
+std::optional<Parties> peek_parties(std::span<const std::uint8_t> bytes);
+
 // Convenience accessors for DecodeResult (nullptr when it holds the other alternative). Not
 // callable on temporaries: the pointer would dangle (`message_if(decode(b))` does not compile).
 inline const Message* message_if(const DecodeResult& r) { return std::get_if<Message>(&r); }

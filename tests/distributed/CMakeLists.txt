@@ -16,6 +16,12 @@ asymtre_test_suite(protocols
     retransmission_test.cpp
   DEPS asymtre::distributed)
 
+# Issue 10 item 5: forged and inconsistent messages injected through the runtime.
+asymtre_test_suite(hostile
+  SOURCES
+    hostile_messages_test.cpp
+  DEPS asymtre::distributed)
+
 # Timing models of the network (ideal and the paper's 802.11b medium).
 asymtre_test_suite(network
   SOURCES
