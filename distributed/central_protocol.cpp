@@ -486,7 +486,10 @@ class CentralNode final : public PlanningAgent {
       if (!is_base() || ack2->plan != plan_no_) return rt_->reject(Rejection::kUnsolicited);
       if (!acked_.insert(from).second) rt_->reject(Rejection::kDuplicate);
     } else if (const auto* hb = std::get_if<capwire::Heartbeat>(&*msg)) {
-      if (hb->base && from != base_ && options_.fallback) claim_heard(from, hb->term);
+      if (hb->base && from != base_) {
+        if (options_.fallback) claim_heard(from, hb->term);
+        else rt_->reject(Rejection::kUnsolicited);  // no elections in plain central: not our base
+      }
     } else {
       rt_->reject(Rejection::kUnsolicited);  // digests and capability requests are replicated's
     }

@@ -309,7 +309,14 @@ TEST(HostileMessages, CentralAndCentralFallbackRejectForgedMessagesAndKeepTheirP
     const PlanningResult base = run_central(p, o, sim, rec.hook());
     ASSERT_TRUE(base.evaluation.success);
     ASSERT_EQ(base.nodes[0].plans, 1u);
-    run_planning_cases([&](const SimulatorOptions& s) { return run_central(p, o, s); }, sim, base, central_cases(p, rec));
+    std::vector<Case> cases = central_cases(p, rec);
+    // Plain central holds no elections: a base-station heartbeat from another robot is not its base's.
+    // (central-fallback takes it as an election claim: a team member's claim is trusted.)
+    if (!fallback)
+      cases.push_back(hostile("a base heartbeat from a robot that is not the base",
+                              {seconds(5.0), r3, r2, capwire::encode(capwire::Heartbeat{1, 0, true}), false},
+                              Rejection::kUnsolicited));
+    run_planning_cases([&](const SimulatorOptions& s) { return run_central(p, o, s); }, sim, base, cases);
   }
 }
 
