@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <set>
@@ -267,19 +268,24 @@ double guided_position_error(const Pose& guide, const Pose& robot, bool guide_ob
 // --- convoy ----------------------------------------------------------------------------------------
 
 ConvoyCheck check_convoy(const World& world, const std::vector<Vec2>& path, double camera_range, bool guide_observes) {
+  return check_follower(world, path, 0.0, length_of(path), world.follow_gap, camera_range, guide_observes);
+}
+
+ConvoyCheck check_follower(const World& world, const std::vector<Vec2>& path, double from, double to, double lag, double camera_range,
+                           bool guide_observes) {
   ConvoyCheck out;
   if (path.empty()) return out;
   std::vector<double> cum{0.0};
   for (std::size_t i = 1; i < path.size(); ++i) cum.push_back(cum.back() + (path[i] - path[i - 1]).norm());
-  const double total = cum.back();
+  const double total = to - from;
   const int steps = std::max(1, static_cast<int>(std::ceil(total / world.resolution)));
   double sum = 0.0;
   for (int k = 0; k <= steps; ++k) {
     const double s = total * static_cast<double>(k) / steps;
-    const Pose robot = pose_at(path, cum, s);
+    const Pose robot = pose_at(path, cum, from + s);
     const Vec2 rp = robot.head<2>();
     ++out.samples;
-    const Pose guide = pose_at(path, cum, s + world.follow_gap);
+    const Pose guide = pose_at(path, cum, from + s + lag);
     const Vec2 gp = guide.head<2>();
     const double d = (gp - rp).norm();
     const int blocked = world.blocking_obstacle(gp, rp);
@@ -391,7 +397,6 @@ Execution check_execution(const core::Problem& problem, const core::TeamSolution
   }
 
   const FreeSpaceGrid grid(world);
-  const FreeSpaceGrid convoy_grid(world, world.convoy_clearance());
   auto plan_on = [&](const FreeSpaceGrid& g, core::RobotIdx who, int query, const Vec2& from, const Vec2& to) {
     PlannedPath p = plan_path(world, g, from, to, core::derive_seed(seed, {kPlanStream, static_cast<std::uint64_t>(who), static_cast<std::uint64_t>(query)}));
     ex.planning_seconds += p.seconds;
@@ -399,12 +404,18 @@ Execution check_execution(const core::Problem& problem, const core::TeamSolution
     return p;
   };
   auto plan = [&](core::RobotIdx who, int query, const Vec2& from, const Vec2& to) { return plan_on(grid, who, query, from, to); };
-  // A guided route keeps the convoy clearance where the map allows it, else the robot radius
-  // (and the convoy check below finds where the guide is lost).
-  auto plan_route = [&](core::RobotIdx who, const Vec2& from, const Vec2& to) {
-    PlannedPath p = plan_on(convoy_grid, who, 0, from, to);
-    return p.status == PlanStatus::Ok ? p : plan_on(grid, who, 0, from, to);
+  // A convoy leg keeps half the longest lag in the line as clearance where the map allows it (the
+  // line of sight then holds, as for one robot at follow_gap), else the robot radius (and the
+  // convoy check finds where the guide is lost).
+  std::map<double, FreeSpaceGrid> convoy_grids;
+  auto plan_convoy = [&](core::RobotIdx who, int query, double lag, const Vec2& from, const Vec2& to) {
+    const double clearance = std::max(world.robot_radius, lag / 2.0);
+    auto it = convoy_grids.find(clearance);
+    if (it == convoy_grids.end()) it = convoy_grids.emplace(clearance, FreeSpaceGrid(world, clearance)).first;
+    PlannedPath p = plan_on(it->second, who, query, from, to);
+    return p.status == PlanStatus::Ok || clearance <= world.robot_radius ? p : plan_on(grid, who, query, from, to);
   };
+  const int capacity = world.help == "sequential" ? 1 : std::max(1, sc.parameters.max_to_help);
   auto plan_problem = [&](const PlannedPath& p, core::RobotIdx who, core::RobotIdx partner, const Vec2& from, const Vec2& to,
                           double t, const std::string& what) {
     std::string m = what + ": ";
@@ -450,61 +461,120 @@ Execution check_execution(const core::Problem& problem, const core::TeamSolution
         continue;
       }
     }
-    // A guide serves the nearest waiting robot first.
+    // Batches of up to `capacity` robots, picked nearest first; a batch is one convoy: the guide
+    // picks its robots up in turn (each falls in at the back of the line, slot i at i * follow_gap
+    // behind the guide on its path), then drops them at their goals, nearest goal first, and
+    // waits at the last one until every robot of the batch has arrived.
     std::vector<core::RobotIdx> todo = guided[r];
     Vec2 pos = world.start[r];
     double t = 0.0;
     int query = 1;
     while (!todo.empty()) {
-      auto next = std::min_element(todo.begin(), todo.end(), [&](core::RobotIdx a, core::RobotIdx b) {
-        const double da = (world.start[static_cast<std::size_t>(a)] - pos).norm();
-        const double db = (world.start[static_cast<std::size_t>(b)] - pos).norm();
-        return da < db || (da == db && a < b);
-      });
-      const core::RobotIdx g = *next;
-      todo.erase(next);
-      const auto gi = static_cast<std::size_t>(g);
-      RobotExecution& ge = ex.robots[gi];
-      re.guides.push_back(g);
-      if (!ex.robots[gi].guides.empty() || !guided[gi].empty()) {
-        add_problem({"unsupported", g, ri, world.start[gi], t,
-                     id(g) + " is guided by " + id(ri) + " and guides others itself (relayed guidance is not modelled)"});
-        continue;
+      std::vector<core::RobotIdx> batch;
+      Vec2 from = pos;
+      while (static_cast<int>(batch.size()) < capacity && !todo.empty()) {
+        auto next = std::min_element(todo.begin(), todo.end(), [&](core::RobotIdx a, core::RobotIdx b) {
+          const double da = (world.start[static_cast<std::size_t>(a)] - from).norm();
+          const double db = (world.start[static_cast<std::size_t>(b)] - from).norm();
+          return da < db || (da == db && a < b);
+        });
+        const core::RobotIdx g = *next;
+        todo.erase(next);
+        const auto gi = static_cast<std::size_t>(g);
+        re.guides.push_back(g);
+        if (!ex.robots[gi].guides.empty() || !guided[gi].empty()) {
+          add_problem({"unsupported", g, ri, world.start[gi], t,
+                       id(g) + " is guided by " + id(ri) + " and guides others itself (relayed guidance is not modelled)"});
+          continue;
+        }
+        batch.push_back(g);
+        from = world.start[gi];
       }
-      const PlannedPath approach = plan(ri, query++, pos, world.start[gi]);
-      if (approach.status != PlanStatus::Ok) {
-        plan_problem(approach, ri, g, pos, world.start[gi], t, id(ri) + " cannot reach " + id(g));
-        continue;
+      if (batch.empty()) continue;
+      // The guide's path in this batch, with arc lengths; it drives without stopping until the
+      // last drop, so it is at arc a at t + a / v.
+      std::vector<Vec2> tour{pos};
+      std::vector<double> cum{0.0};
+      struct Follower {
+        core::RobotIdx robot;
+        double lag;               // m of the guide's path behind it
+        std::size_t join = 0;     // index in `tour` of its start
+        std::optional<std::size_t> drop;  // index in `tour` of its goal, once delivered
+      };
+      std::vector<Follower> line;
+      double lag_max = 0.0;  // the longest lag in the line now
+      auto drive = [&](const std::vector<Vec2>& pts) {
+        for (std::size_t i = 1; i < pts.size(); ++i) {
+          cum.push_back(cum.back() + (pts[i] - pts[i - 1]).norm());
+          tour.push_back(pts[i]);
+        }
+      };
+      for (const core::RobotIdx g : batch) {
+        const auto gi = static_cast<std::size_t>(g);
+        const bool towing = !line.empty();
+        const PlannedPath leg = towing ? plan_convoy(ri, query++, lag_max, tour.back(), world.start[gi]) : plan(ri, query++, tour.back(), world.start[gi]);
+        if (leg.status != PlanStatus::Ok) {
+          plan_problem(leg, ri, g, tour.back(), world.start[gi], t + cum.back() / v, id(ri) + " cannot reach " + id(g));
+          continue;
+        }
+        append(re, leg.points, towing ? "convoy" : "approach", t + cum.back() / v);
+        drive(leg.points);
+        const double lag = world.follow_gap * static_cast<double>(line.size() + 1);
+        line.push_back({g, lag, tour.size() - 1, std::nullopt});
+        lag_max = std::max(lag_max, lag);
       }
-      append(re, approach.points, "approach", t);
-      const double meet = t + approach.length / v;
-      pos = world.start[gi];
-      t = meet;
-      const PlannedPath route = plan_route(g, world.start[gi], world.goal[gi]);
-      if (route.status != PlanStatus::Ok) {
-        plan_problem(route, g, ri, world.start[gi], world.goal[gi], meet, id(g) + " (guided by " + id(ri) + ")");
-        continue;
+      std::vector<std::size_t> aboard;
+      for (std::size_t f = 0; f < line.size(); ++f) aboard.push_back(f);
+      while (!aboard.empty()) {
+        auto next = std::min_element(aboard.begin(), aboard.end(), [&](std::size_t a, std::size_t b) {
+          const double da = (world.goal[static_cast<std::size_t>(line[a].robot)] - tour.back()).norm();
+          const double db = (world.goal[static_cast<std::size_t>(line[b].robot)] - tour.back()).norm();
+          return da < db || (da == db && line[a].robot < line[b].robot);
+        });
+        Follower& f = line[*next];
+        aboard.erase(next);
+        const auto gi = static_cast<std::size_t>(f.robot);
+        const PlannedPath leg = plan_convoy(f.robot, 0, lag_max, tour.back(), world.goal[gi]);
+        if (leg.status != PlanStatus::Ok) {
+          plan_problem(leg, f.robot, ri, tour.back(), world.goal[gi], t + cum.back() / v, id(f.robot) + " (guided by " + id(ri) + ")");
+        } else {
+          append(re, leg.points, "convoy", t + cum.back() / v);
+          drive(leg.points);
+          f.drop = tour.size() - 1;
+        }
+        lag_max = 0.0;
+        for (std::size_t k : aboard) lag_max = std::max(lag_max, line[k].lag);
       }
-      const double range = world.camera_ranges[guide_observes[gi] ? r : gi];
-      const ConvoyCheck cc = check_convoy(world, route.points, range, guide_observes[gi]);
-      append(ge, route.points, "convoy", meet + world.follow_gap / v);
-      append(re, route.points, "convoy", meet);
-      const double end = meet + (route.length + world.follow_gap) / v;
-      wait_until(re, end);  // at the goal until its robot arrives
-      ex.guidance.push_back({ri, g, guide_observes[gi], range, meet, end});
-      pos = world.goal[gi];
-      t = end;
-      if (!cc.ok) {
-        const double when = meet + (cc.at_length + world.follow_gap) / v;
-        add_problem({"camera_constraint", g, ri, cc.at, when,
-                     id(g) + " loses sight of its guide " + id(ri) + " at " + pt(cc.at) + ", " + num(cc.at_length) + " m along its path, t = " +
-                         num(when) + " s: " + cc.why + " (observer: " + (guide_observes[gi] ? id(ri) : id(g)) + ")"});
-        continue;
+      // Each delivered robot replays the guide's motion `lag / v` later, from its start to its goal.
+      double batch_end = t + cum.back() / v;
+      for (const Follower& f : line) {
+        if (!f.drop) continue;
+        const auto gi = static_cast<std::size_t>(f.robot);
+        RobotExecution& ge = ex.robots[gi];
+        const double delay = f.lag / v;
+        const double meet = t + cum[f.join] / v;
+        const std::vector<Vec2> own(tour.begin() + static_cast<std::ptrdiff_t>(f.join), tour.begin() + static_cast<std::ptrdiff_t>(*f.drop) + 1);
+        append(ge, own, "convoy", meet + delay);
+        const double end = t + cum[*f.drop] / v + delay;
+        batch_end = std::max(batch_end, end);
+        const double range = world.camera_ranges[guide_observes[gi] ? r : gi];
+        const ConvoyCheck cc = check_follower(world, tour, cum[f.join], cum[*f.drop], f.lag, range, guide_observes[gi]);
+        ex.guidance.push_back({ri, f.robot, guide_observes[gi], range, meet, end, f.lag});
+        if (!cc.ok) {
+          const double when = meet + delay + cc.at_length / v;
+          add_problem({"camera_constraint", f.robot, ri, cc.at, when,
+                       id(f.robot) + " loses sight of its guide " + id(ri) + " at " + pt(cc.at) + ", " + num(cc.at_length) +
+                           " m along its path, t = " + num(when) + " s: " + cc.why + " (observer: " + (guide_observes[gi] ? id(ri) : id(f.robot)) + ")"});
+          continue;
+        }
+        ge.arrival = end;
+        ge.mean_error = cc.mean_error;
+        ge.max_error = cc.max_error;
+        ge.final_error = cc.final_error;
       }
-      ge.arrival = end;
-      ge.mean_error = cc.mean_error;
-      ge.max_error = cc.max_error;
-      ge.final_error = cc.final_error;
+      wait_until(re, batch_end);  // at the last drop until its robots have arrived
+      pos = tour.back();
+      t = batch_end;
     }
     const PlannedPath home = plan(ri, 0, pos, world.goal[r]);
     if (home.status != PlanStatus::Ok) {
@@ -541,7 +611,7 @@ json Execution::to_json(const core::Scenario& scenario, const World& world, bool
   json guid = json::array();
   for (const Guidance& g : guidance)
     guid.push_back({{"guide", id(g.guide)}, {"robot", id(g.robot)}, {"observer", g.guide_observes ? "guide" : "robot"},
-                    {"camera_range", g.camera_range}, {"meet", g.meet}, {"end", g.end}});
+                    {"camera_range", g.camera_range}, {"meet", g.meet}, {"end", g.end}, {"lag", g.lag}});
   json robot_list = json::array();
   for (std::size_t r = 0; r < robots.size(); ++r) {
     const RobotExecution& re = robots[r];

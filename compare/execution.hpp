@@ -79,6 +79,11 @@ struct ConvoyCheck {
 // The guided robot moves along `path`; its guide leads by follow_gap of path (at the goal it
 // waits). Checked every world.resolution of path: distance <= camera_range and line of sight.
 ConvoyCheck check_convoy(const World& world, const std::vector<Vec2>& path, double camera_range, bool guide_observes);
+// One robot of a line behind its guide: the guide drives `path` (arc lengths from its first
+// point); the robot goes from arc `from` to arc `to` of it, `lag` m of path behind the guide (the
+// guide waits at the end of `path`). at_length is measured from `from`.
+ConvoyCheck check_follower(const World& world, const std::vector<Vec2>& path, double from, double to, double lag, double camera_range,
+                           bool guide_observes);
 
 // --- the whole team ---------------------------------------------------------------------------------
 
@@ -96,6 +101,7 @@ struct Guidance {
   bool guide_observes = true;  // the guide's camera sees the robot (else the robot's camera sees the guide)
   double camera_range = 0.0;
   double meet = 0.0, end = 0.0;  // s: the guide reaches the robot's start; the robot reaches its goal
+  double lag = 0.0;             // m of the guide's path the robot keeps behind it (i * follow_gap, i its place in the line)
 };
 
 struct RobotExecution {

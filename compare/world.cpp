@@ -302,7 +302,7 @@ World read_world(const core::Scenario& scenario, std::uint64_t seed) {
   const json& j = scenario.world ? object_at(*scenario.world, "world") : empty;
   const std::string p = "world";
   check_keys(j, p, {"map", "robot_radius", "speed", "camera_range", "camera_ranges", "follow_gap", "resolution",
-                    "planning_seconds", "camera_sensor", "noise"});
+                    "planning_seconds", "camera_sensor", "help", "noise"});
   const json* m = find_key(j, "map");
   if (m == nullptr || (m->is_string() && m->get<std::string>() == "default")) {
     read_map(default_map_json(), "(default map)", w);
@@ -323,6 +323,12 @@ World read_world(const core::Scenario& scenario, std::uint64_t seed) {
   if (const json* v = find_key(j, "camera_sensor")) {
     if (!v->is_string() || v->get<std::string>().empty()) fail(child(p, "camera_sensor"), "expected a sensor name");
     w.camera_sensor = v->get<std::string>();
+  }
+  if (const json* v = find_key(j, "help")) {
+    if (!v->is_string() || (v->get<std::string>() != "simultaneous" && v->get<std::string>() != "sequential"))
+      fail(child(p, "help"), "expected \"simultaneous\" (a guide leads up to k robots at once) or \"sequential\" (one after another), got " +
+                                 shown(*v));
+    w.help = v->get<std::string>();
   }
   if (const json* v = find_key(j, "noise")) read_noise(*v, child(p, "noise"), w.noise);
   const std::size_t n = scenario.team.size();

@@ -46,6 +46,9 @@ struct World {
   double resolution = 0.05;        // m: collision and convoy checks along a path
   double planning_seconds = 1.0;   // wall-clock limit of one planning query
   std::string camera_sensor = "camera";  // the sensor whose schemas make a guidance relation
+  // "simultaneous": a guide leads up to k (parameters.max_to_help) robots at once in one convoy;
+  // "sequential": one after another.
+  std::string help = "simultaneous";
   NoiseModel noise;
   std::vector<Vec2> start, goal;   // per robot, given or generated
   std::vector<bool> generated_start, generated_goal;

@@ -141,6 +141,27 @@ TEST(Convoy, DistanceBeyondTheCameraRange) {
   EXPECT_EQ(c.why, "distance 1 m > camera range 0.5 m");
 }
 
+TEST(Convoy, TheSecondInLineLosesSightAtTheCornerWhereTheFirstKeepsIt) {
+  // The same corner at 0.3 m: a chord of length L behind the guide dips into the block when
+  // b^2 - L b + 0.3 L < 0 for some b, that is for L > 1.2 m. First in line (1 m): never.
+  const World w = world_of(kCorner, {{"follow_gap", 1.0}, {"camera_range", 5.0}});
+  const double total = 8.6;
+  const ConvoyCheck first = check_follower(w, kAroundTheCorner, 0.0, total, 1.0, 5.0, true);
+  EXPECT_TRUE(first.ok) << first.why;
+  const ConvoyCheck second = check_follower(w, kAroundTheCorner, 0.0, total, 2.0, 5.0, true);
+  ASSERT_FALSE(second.ok);
+  EXPECT_EQ(second.why, "line of sight blocked by world.map.obstacles[0]");
+  const double step = total / std::ceil(total / 0.05);
+  const double at = 4.3 - (1 + std::sqrt(0.4));
+  EXPECT_GE(second.at_length, at);
+  EXPECT_LT(second.at_length, at + step);
+  // Joining 1 m along the guide's path: the same point, 1 m earlier along its own path.
+  const ConvoyCheck joined = check_follower(w, kAroundTheCorner, 1.0, total, 2.0, 5.0, true);
+  ASSERT_FALSE(joined.ok);
+  EXPECT_NEAR(joined.at.y(), second.at.y(), step + 1e-12);
+  EXPECT_NEAR(joined.at_length, second.at_length - 1.0, step + 1e-12);
+}
+
 // --- SE(2) and the noise model -------------------------------------------------------------------
 
 TEST(PoseError, ComposeAndInverse) {
@@ -228,24 +249,97 @@ TEST(Execution, TheTransportCoalitionsAreExecutableInTheirMap) {
     const RobotExecution& guide = ex.robots[static_cast<std::size_t>(g.guide)];
     const RobotExecution& led = ex.robots[static_cast<std::size_t>(g.robot)];
     // The guided robot waits at its start until its guide is follow_gap ahead, then keeps that gap.
-    const double go = g.meet + w.follow_gap / w.speed;
+    const double go = g.meet + g.lag / w.speed;
     EXPECT_EQ(position_at(led, go), w.start[static_cast<std::size_t>(g.robot)]);
     EXPECT_NEAR((position_at(guide, g.meet) - w.start[static_cast<std::size_t>(g.robot)]).norm(), 0.0, 1e-9);
-    EXPECT_LE((position_at(guide, go + 1.0) - position_at(led, go + 1.0)).norm(), w.follow_gap + 1e-9);
-    EXPECT_EQ(position_at(guide, g.end), w.goal[static_cast<std::size_t>(g.robot)]);
+    EXPECT_LE((position_at(guide, go + 1.0) - position_at(led, go + 1.0)).norm(), g.lag + 1e-9);
+    EXPECT_NEAR((position_at(guide, g.end - g.lag / w.speed) - w.goal[static_cast<std::size_t>(g.robot)]).norm(), 0.0, 1e-9);
   }
   for (const Guidance& g : ex.guidance) {
     const RobotExecution& re = ex.robots[static_cast<std::size_t>(g.robot)];
     EXPECT_DOUBLE_EQ(*re.arrival, g.end);
-    EXPECT_NEAR(g.end - g.meet, (re.path_length + w.follow_gap) / w.speed, 1e-9);
+    EXPECT_NEAR(g.end - g.meet, (re.path_length + g.lag) / w.speed, 1e-9);
     ASSERT_TRUE(re.max_error.has_value());
     EXPECT_GT(*re.mean_error, 0.0);
     EXPECT_GE(*re.max_error, *re.mean_error);
   }
-  // Guides in robot order (r1, then r5); r3 waits for r5 to finish with r2.
+  // Guides in robot order (r1, then r5); k = 2: r5 leads r2 and r3 in one convoy, r2 first in
+  // line (1 m behind r5), r3 second (2 m).
   ASSERT_EQ(ex.guidance[1].robot, r2);
   ASSERT_EQ(ex.guidance[2].robot, r3);
-  EXPECT_GE(ex.guidance[2].meet, ex.guidance[1].end);
+  EXPECT_EQ(ex.guidance[0].lag, 1.0);
+  EXPECT_EQ(ex.guidance[1].lag, 1.0);
+  EXPECT_EQ(ex.guidance[2].lag, 2.0);
+  EXPECT_LT(ex.guidance[2].meet, ex.guidance[1].end);
+  // Sequential help: r3 waits for r5 to finish with r2, and everything takes longer.
+  const Case seq = transport([](json& world) { world["help"] = "sequential"; });
+  const Execution sx = check_execution(seq.problem, seq.solution, read_world(seq.problem.scenario(), 1), 1);
+  ASSERT_TRUE(sx.executable) << sx.reason();
+  ASSERT_EQ(sx.guidance[2].robot, r3);
+  EXPECT_EQ(sx.guidance[2].lag, 1.0);
+  EXPECT_GE(sx.guidance[2].meet, sx.guidance[1].end);
+  EXPECT_GT(*sx.makespan, *ex.makespan);
+}
+
+// The transport team in an open 20 m x 20 m map with points on a grid, so every path is straight
+// and every time exact (speed 0.5 m/s, follow_gap 1 m).
+Case open_map(const std::string& help) {
+  json j = core::parse_json_text(core::read_text_file(kTransport));
+  const json points = {{"r1", {{1, 9}, {9, 9}}}, {"r2", {{3, 1}, {9, 3}}}, {"r3", {{5, 1}, {9, 1}}}, {"r4", {{3, 9}, {7, 9}}},
+                       {"r5", {{1, 1}, {9, 5}}}};
+  for (json& r : j["team"]) {
+    r["start"] = points[r["id"].get<std::string>()][0];
+    r["goal"] = points[r["id"].get<std::string>()][1];
+  }
+  j["world"] = {{"map", {{"bounds", {{-5, -5}, {15, 15}}}, {"obstacles", json::array()}}}, {"help", help}};
+  core::Problem p(core::scenario_from_json(j));
+  core::TeamSolution s = run_method(*builtin_methods().find("exact"), p, json::object(), Trial{}).summary.solution;
+  return {std::move(p), std::move(s)};
+}
+
+TEST(Execution, AGuideLeadsUpToKRobotsAtOnceWithExactTimes) {
+  const Case c = open_map("simultaneous");
+  ASSERT_EQ(c.problem.scenario().parameters.max_to_help, 2);
+  const World w = read_world(c.problem.scenario(), 1);
+  const Execution ex = check_execution(c.problem, c.solution, w, 1);
+  ASSERT_TRUE(ex.executable) << ex.reason();
+  auto robot = [&](const char* id) -> const RobotExecution& { return ex.robots[static_cast<std::size_t>(idx(c.problem, id))]; };
+  // r5 picks up r2 (2 m) and r3 (2 m more), drops r3 at (9, 1) (nearest goal, 4 m on) and r2 at
+  // (9, 3) (2 m on). r2 is 1 m behind r5, r3 2 m: each arrives lag / v after r5 passes its goal.
+  ASSERT_EQ(ex.guidance.size(), 3u);
+  const Guidance& g2 = ex.guidance[1];
+  const Guidance& g3 = ex.guidance[2];
+  EXPECT_EQ(g2.robot, idx(c.problem, "r2"));
+  EXPECT_DOUBLE_EQ(g2.meet, 4.0);
+  EXPECT_DOUBLE_EQ(g3.meet, 8.0);
+  EXPECT_DOUBLE_EQ(g3.end, 8.0 / 0.5 + 2.0 / 0.5);   // 20 s
+  EXPECT_DOUBLE_EQ(g2.end, 10.0 / 0.5 + 1.0 / 0.5);  // 22 s
+  EXPECT_DOUBLE_EQ(*robot("r2").arrival, 22.0);
+  EXPECT_DOUBLE_EQ(*robot("r3").arrival, 20.0);
+  EXPECT_DOUBLE_EQ(robot("r2").path_length, 8.0);
+  EXPECT_DOUBLE_EQ(robot("r3").path_length, 4.0);
+  EXPECT_EQ(robot("r5").path, (std::vector<Vec2>{{1, 1}, {3, 1}, {5, 1}, {9, 1}, {9, 3}, {9, 3}, {9, 5}}));
+  EXPECT_EQ(robot("r5").leg_kinds, (std::vector<std::string>{"approach", "convoy", "convoy", "convoy", "goal"}));
+  EXPECT_DOUBLE_EQ(*robot("r5").arrival, 22.0 + 2.0 / 0.5);  // waits at (9, 3) for r2, then 2 m home
+  // r1 leads r4 alone: meets it at 4 s, 4 m with r4 1 m behind, 2 m home.
+  EXPECT_DOUBLE_EQ(*robot("r4").arrival, 4.0 + 5.0 / 0.5);
+  EXPECT_DOUBLE_EQ(*robot("r1").arrival, 14.0 + 2.0 / 0.5);
+  EXPECT_DOUBLE_EQ(*ex.makespan, 26.0);
+  // At 12 s r5 is at (7, 1), r2 1 m behind it on its path; r3, 2 m behind, sets off.
+  EXPECT_EQ(position_at(robot("r5"), 12.0), Vec2(7, 1));
+  EXPECT_EQ(position_at(robot("r2"), 12.0), Vec2(6, 1));
+  EXPECT_EQ(position_at(robot("r3"), 12.0), Vec2(5, 1));
+
+  // Sequential: r2 is taken to its goal first (sqrt(40) m), then r5 drives sqrt(20) m back to r3.
+  const Case s = open_map("sequential");
+  const Execution sx = check_execution(s.problem, s.solution, read_world(s.problem.scenario(), 1), 1);
+  ASSERT_TRUE(sx.executable) << sx.reason();
+  const double end2 = 4.0 + (std::sqrt(40.0) + 1.0) / 0.5;
+  EXPECT_NEAR(sx.guidance[1].end, end2, 1e-12);
+  EXPECT_NEAR(sx.guidance[2].meet, end2 + std::sqrt(20.0) / 0.5, 1e-12);
+  EXPECT_NEAR(sx.guidance[2].end, end2 + std::sqrt(20.0) / 0.5 + 5.0 / 0.5, 1e-12);
+  EXPECT_EQ(sx.guidance[2].lag, 1.0);
+  EXPECT_NEAR(*sx.makespan, end2 + std::sqrt(20.0) / 0.5 + 10.0 + 4.0 / 0.5, 1e-12);  // 45.59 s
 }
 
 TEST(Execution, IdenticalForAFixedSeed) {
@@ -266,7 +360,7 @@ const ExecutionProblem* find_kind(const Execution& ex, const std::string& kind) 
 }
 
 TEST(Execution, NoPathIsReportedWithItsRobotAndPoints) {
-  // r2's goal (9, 5) walled in.
+  // r2's goal (9, 5) walled in: r5, with r2 and r3 in its line, cannot take r2 there from r3's start.
   const Case c = transport([](json& w) {
     w["map"]["obstacles"] = json::array({json{{"rectangle", {{8, 3.8}, {10.5, 4.2}}}}, json{{"rectangle", {{8, 5.8}, {10.5, 6.2}}}},
                                          json{{"rectangle", {{7.8, 3.8}, {8.2, 6.2}}}}});
@@ -279,7 +373,7 @@ TEST(Execution, NoPathIsReportedWithItsRobotAndPoints) {
   ASSERT_NE(p, nullptr);
   EXPECT_EQ(p->robot, idx(c.problem, "r2"));
   EXPECT_EQ(p->partner, idx(c.problem, "r5"));
-  EXPECT_EQ(p->message, "r2 (guided by r5): no path from (1, 5) to (9, 5) (not connected in the free space, grid cell 0.125 m)");
+  EXPECT_EQ(p->message, "r2 (guided by r5): no path from (1, 9) to (9, 5) (not connected in the free space, grid cell 0.125 m)");
   EXPECT_FALSE(ex.robots[static_cast<std::size_t>(idx(c.problem, "r2"))].arrival.has_value());
   // The others still got their paths.
   EXPECT_TRUE(ex.robots[static_cast<std::size_t>(idx(c.problem, "r4"))].arrival.has_value());
@@ -307,7 +401,9 @@ TEST(Execution, ShortCameraOfTheObserverBreaksTheConvoy) {
     ASSERT_EQ(p.kind, "camera_constraint");
     EXPECT_EQ(p.partner, idx(c.problem, "r5"));
     EXPECT_EQ(p.at, w.start[static_cast<std::size_t>(p.robot)]);
-    EXPECT_NE(p.message.find("distance 1 m > camera range 0.5 m (observer: r5)"), std::string::npos) << p.message;
+    // r2 first in r5's line (1 m behind), r3 second (2 m).
+    const std::string d = p.robot == idx(c.problem, "r2") ? "distance 1 m" : "distance 2 m";
+    EXPECT_NE(p.message.find(d + " > camera range 0.5 m (observer: r5)"), std::string::npos) << p.message;
     ++broken;
   }
   EXPECT_EQ(broken, 2);

@@ -194,6 +194,11 @@ TEST(World, MalformedWorldsAreRejectedWithTheirPaths) {
   }
   {
     core::Scenario s = with_map(wall);
+    (*s.world)["help"] = "parallel";
+    add(s, "world.help: expected \"simultaneous\" (a guide leads up to k robots at once) or \"sequential\" (one after another), got \"parallel\"");
+  }
+  {
+    core::Scenario s = with_map(wall);
     (*s.world)["planning_time"] = 1;
     add(s, "world.planning_time: unknown key");
   }
