@@ -10,7 +10,9 @@
 
 #include <gtest/gtest.h>
 
+#include <deque>
 #include <functional>
+#include <memory>
 #include <numeric>
 #include <optional>
 #include <stdexcept>
@@ -79,6 +81,103 @@ Case hostile(std::string name, Injection injection, Rejection expect, bool scree
 }
 Case lost(std::string name, Injection injection) { return Case{std::move(name), std::move(injection), std::nullopt, false}; }
 
+// Every robot's commitments at a moment: what it believes (its assignment, what it provides to
+// whom, whether it still waits), the offers it holds (ASyMTRe-D) and the plan it holds
+// (central, replicated). The dead report nothing.
+struct Commitments {
+  std::vector<std::optional<Belief>> beliefs;
+  std::vector<std::size_t> holds;
+  std::vector<std::optional<core::TeamSolution>> plans;
+  friend bool operator==(const Commitments&, const Commitments&) = default;
+};
+using Reader = std::function<Commitments(const Simulator&)>;
+using Maker = std::function<Reader(Simulator&)>;  // adds the team's agents; how to read them
+
+// Runs a team to `at` and on to the end: its commitments at both moments.
+std::pair<Commitments, Commitments> observe(const SimulatorOptions& so, const Maker& make, Time at) {
+  Simulator sim(so);
+  const Reader read = make(sim);
+  RunLimits to;
+  to.until = at;
+  sim.run(to);
+  Commitments after = read(sim);
+  sim.run();
+  Commitments end = read(sim);
+  sim.stop();
+  return {std::move(after), std::move(end)};
+}
+
+// The run with the injection keeps every commitment of the run without it, 100 ms after the
+// injection (what it would have changed at once) and at the end.
+void expect_same_commitments(const SimulatorOptions& sim, const Maker& make, const Injection& injection) {
+  const Time at = injection.at + milliseconds(100);
+  SimulatorOptions with = sim;
+  with.injections.push_back(injection);
+  const auto [base_after, base_end] = observe(sim, make, at);
+  const auto [after, end] = observe(with, make, at);
+  EXPECT_TRUE(after == base_after) << "commitments changed right after the injection";
+  EXPECT_TRUE(end == base_end) << "commitments changed by the end";
+}
+
+Maker asymtre_d_team(const core::Problem& p, const AsymtreDOptions& o) {
+  return [&p, o](Simulator& sim) {
+    auto stats = std::make_shared<std::deque<AgentStats>>(static_cast<std::size_t>(p.size()));
+    std::vector<AsymtreDAgent*> agents;
+    for (int r = 0; r < p.size(); ++r)
+      agents.push_back(&sim.emplace_agent<AsymtreDAgent>(knowledge_of(p, r), o, Time{0}, (*stats)[static_cast<std::size_t>(r)]));
+    return Reader([stats, agents](const Simulator& s) {
+      Commitments c;
+      for (std::size_t r = 0; r < agents.size(); ++r) {
+        c.beliefs.push_back(s.alive(static_cast<RobotId>(r)) ? std::optional(agents[r]->belief()) : std::nullopt);
+        c.holds.push_back(agents[r]->open_holds());
+      }
+      return c;
+    });
+  };
+}
+
+Reader planning_reader(std::shared_ptr<void> keep, std::vector<PlanningAgent*> agents) {
+  return [keep = std::move(keep), agents = std::move(agents)](const Simulator& s) {
+    Commitments c;
+    for (std::size_t r = 0; r < agents.size(); ++r) {
+      c.beliefs.push_back(s.alive(static_cast<RobotId>(r)) ? agents[r]->belief() : std::nullopt);
+      c.plans.push_back(agents[r]->held());
+    }
+    return c;
+  };
+}
+
+// As run_central with the base on robot 0 and no team change.
+Maker central_team(const core::Problem& p, const CentralOptions& o) {
+  return [&p, o](Simulator& sim) {
+    auto opts = std::make_shared<CentralOptions>(o);  // the nodes keep a reference
+    auto stats = std::make_shared<std::deque<NodeStats>>(static_cast<std::size_t>(p.size()));
+    std::vector<PlanningAgent*> agents;
+    for (int r = 0; r < p.size(); ++r) {
+      NodeStats& st = (*stats)[static_cast<std::size_t>(r)];
+      auto agent = r == 0 ? make_central_base(knowledge_of(p, r), true, *opts, p.size(), kForever, st)
+                          : make_central_robot(knowledge_of(p, r), *opts, 0, kForever, st);
+      agents.push_back(agent.get());
+      sim.add_agent(std::move(agent));
+    }
+    return planning_reader(std::make_shared<std::pair<decltype(opts), decltype(stats)>>(opts, stats), agents);
+  };
+}
+
+Maker replicated_team(const core::Problem& p, const ReplicatedOptions& o) {
+  return [&p, o](Simulator& sim) {
+    auto opts = std::make_shared<ReplicatedOptions>(o);
+    auto stats = std::make_shared<std::deque<NodeStats>>(static_cast<std::size_t>(p.size()));
+    std::vector<PlanningAgent*> agents;
+    for (int r = 0; r < p.size(); ++r) {
+      auto agent = make_replicated_robot(knowledge_of(p, r), *opts, p.size(), false, kForever, (*stats)[static_cast<std::size_t>(r)]);
+      agents.push_back(agent.get());
+      sim.add_agent(std::move(agent));
+    }
+    return planning_reader(std::make_shared<std::pair<decltype(opts), decltype(stats)>>(opts, stats), agents);
+  };
+}
+
 // ---- ASyMTRe-D --------------------------------------------------------------------------------
 
 AsymtreDOptions executing() {
@@ -124,6 +223,7 @@ void run_cases(const core::Problem& p, const AsymtreDOptions& o, const Simulator
     else
       EXPECT_EQ(r.robots[static_cast<std::size_t>(to)].received, base.robots[static_cast<std::size_t>(to)].received + 1);
     expect_same_end(base, r);
+    expect_same_commitments(sim, asymtre_d_team(p, o), c.injection);
   }
 }
 
@@ -154,6 +254,10 @@ TEST(HostileMessages, AsymtreDRejectsForgedAndInconsistentMessagesAndKeepsItsCom
   const Seen& offer = rec.first(r5, r2, is_wire<wire::ComplexReply>);
   const wire::DecodeResult decoded = wire::decode(request.bytes);
   const std::uint32_t round = std::get<wire::ComplexRequest>(*wire::message_if(decoded)).request_id;
+  const Seen& simple = rec.first(r2, r5, is_wire<wire::SimpleRequest>);
+  const wire::DecodeResult sd = wire::decode(simple.bytes);
+  const std::uint32_t simple_round = std::get<wire::SimpleRequest>(*wire::message_if(sd)).request_id;
+  ASSERT_LT(simple_round, round);
   const Time during = seconds(5.0);  // execution phase: every robot settled, streams flowing
 
   const std::vector<Case> cases = {
@@ -172,6 +276,11 @@ TEST(HostileMessages, AsymtreDRejectsForgedAndInconsistentMessagesAndKeepsItsCom
        {during, r2, r5, wire::encode(wire::Confirmation{r2, r5, round + 7, 0}), true}, Rejection::kUnsolicited),
       hostile("an offer to r2 after its round closed",
        {during, r5, r2, wire::encode(wire::ComplexReply{r5, r2, round, 0, 0.9F}), false}, Rejection::kUnsolicited),
+      // r5 holds its offer for r2 until r2 confirms (0.75 s later): a confirmation of another
+      // round must not release it.
+      hostile("a confirmation of r2's earlier round while r5 holds its offer",
+              {offer.time + 1, r2, r5, wire::encode(wire::Confirmation{r2, r5, simple_round, 0}), true},
+              Rejection::kUnsolicited),
       hostile("a replayed complex request of r2 at r5",
        {request.time + 1, r2, r5, request.bytes, false}, Rejection::kDuplicate),
       hostile("a replayed offer of r5 while r2 ranks", {offer.time + 1, r5, r2, offer.bytes, false}, Rejection::kDuplicate),
@@ -233,8 +342,8 @@ void expect_same_end(const PlanningResult& base, const PlanningResult& r) {
   EXPECT_EQ(r.evaluation.solved, base.evaluation.solved);
 }
 
-void run_planning_cases(const std::function<PlanningResult(const SimulatorOptions&)>& run, const SimulatorOptions& sim,
-                        const PlanningResult& base, const std::vector<Case>& cases) {
+void run_planning_cases(const std::function<PlanningResult(const SimulatorOptions&)>& run, const Maker& team,
+                        const SimulatorOptions& sim, const PlanningResult& base, const std::vector<Case>& cases) {
   for (const Case& c : cases) {
     SCOPED_TRACE(c.name);
     SimulatorOptions with = sim;
@@ -255,6 +364,7 @@ void run_planning_cases(const std::function<PlanningResult(const SimulatorOption
     const auto& had = base.nodes[static_cast<std::size_t>(to)];
     EXPECT_EQ(got.received, had.received + ((c.screened || !c.expect) ? 0 : 1));
     expect_same_end(base, r);
+    expect_same_commitments(sim, team, c.injection);
   }
 }
 
@@ -316,7 +426,7 @@ TEST(HostileMessages, CentralAndCentralFallbackRejectForgedMessagesAndKeepTheirP
       cases.push_back(hostile("a base heartbeat from a robot that is not the base",
                               {seconds(5.0), r3, r2, capwire::encode(capwire::Heartbeat{1, 0, true}), false},
                               Rejection::kUnsolicited));
-    run_planning_cases([&](const SimulatorOptions& s) { return run_central(p, o, s); }, sim, base, cases);
+    run_planning_cases([&](const SimulatorOptions& s) { return run_central(p, o, s); }, central_team(p, o), sim, base, cases);
   }
 }
 
@@ -360,7 +470,7 @@ TEST(HostileMessages, ReplicatedRejectsForgedMessagesAndKeepsItsView) {
       hostile("malformed bytes", {during, r3, r2, Bytes{wire::kWireVersion, 0x10}, false}, Rejection::kMalformed),
       lost("a capability to r4 while it is dead", {seconds(3.5), r3, r4, announced.bytes, false}),
   };
-  run_planning_cases([&](const SimulatorOptions& s) { return run_replicated(p, o, s); }, sim, base, cases);
+  run_planning_cases([&](const SimulatorOptions& s) { return run_replicated(p, o, s); }, replicated_team(p, o), sim, base, cases);
 }
 
 // ---- the injection path itself ----------------------------------------------------------------
