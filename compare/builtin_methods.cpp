@@ -1,13 +1,16 @@
 // The methods the framework ships with, each one registration of the method interface.
 #include <chrono>
 #include <map>
+#include <memory>
 #include <set>
 #include <sstream>
 
 #include "asymtre/centralized/anytime_search.hpp"
 #include "asymtre/centralized/exact.hpp"
 #include "asymtre/centralized/solver_exact.hpp"
+#include "asymtre/compare/execution.hpp"
 #include "asymtre/compare/method.hpp"
+#include "asymtre/compare/world.hpp"
 #include "asymtre/core/scenario_io.hpp"
 #include "asymtre/distributed/asymtre_d.hpp"
 #include "asymtre/distributed/central_protocol.hpp"
@@ -263,6 +266,8 @@ class AsymtreDMethod final : public Method {
         .number("pn_wait", 0.25, 0, kMaxSeconds, "seconds of priority wait per potential helper")
         .boolean("sequential_help", false, "a helper is released after execution_time and helps the next robot")
         .number("execution_time", 30.0, 1e-3, kMaxSeconds, "seconds a helper helps one robot (sequential help)")
+        .boolean("world_durations", true,
+                 "sequential help in a scenario with a world: a helper is freed when its guidance ends (planned as the execution check plans it) instead of after execution_time")
         .number("reply_timeout", nullptr, 1e-3, kMaxSeconds, "Table III t: wait for replies (default: the scenario's)")
         .number("request_window", nullptr, 1e-3, kMaxSeconds, "repeat requests this long, then fail (default: the scenario's)")
         .number("confirmation_timeout", nullptr, 1e-3, kMaxSeconds, "a helper holds its offer this long (default: the scenario's)")
@@ -308,9 +313,18 @@ class AsymtreDMethod final : public Method {
     if (p.has("order")) order.order = parse_order(problem.scenario(), p.string("order"));
     order.start_gap = p.number("start_gap");
     const dist::SimulatorOptions sim = simulator(trial, p);
+    std::shared_ptr<GuidanceTimes> times;
+    if (o.sequential_help && p.boolean("world_durations") && problem.scenario().world) {
+      times = std::make_shared<GuidanceTimes>(read_world(problem.scenario(), trial.seed), trial.seed);
+      o.help_duration = [times](dist::RobotId helper, dist::RobotId previous, dist::RobotId receiver) {
+        return times->seconds(helper, previous, receiver);
+      };
+    }
     if (!trial.change) {
       const auto r = dist::run_asymtre_d(problem, o, sim, order, dist::typed_trace(trial.trace));
       Summary out = summary(r);
+      if (out.details.contains("sequential"))
+        out.details["sequential"]["help_durations"] = times ? times->to_json() : json{{"source", "fixed"}, {"seconds", o.execution_time}};
       world_outcome(out, problem, r.evaluation, r.network, r.waiting, trial);
       out.open_holds = r.open_holds;
       event_budget(out, r.network);

@@ -593,6 +593,49 @@ Execution check_execution(const core::Problem& problem, const core::TeamSolution
   return ex;
 }
 
+GuidanceTimes::GuidanceTimes(World world, std::uint64_t seed)
+    : world_(std::move(world)), seed_(seed), grid_(world_), convoy_grid_(world_, world_.convoy_clearance()) {}
+
+std::optional<double> GuidanceTimes::seconds(core::RobotIdx guide, core::RobotIdx previous, core::RobotIdx robot) {
+  ++asked_;
+  const auto n = static_cast<core::RobotIdx>(world_.start.size());
+  if (guide < 0 || guide >= n || robot < 0 || robot >= n || previous >= n) return std::nullopt;
+  if (previous < 0) previous = core::kNoRobot;
+  const auto key = std::make_tuple(guide, previous, robot);
+  auto it = cache_.find(key);
+  if (it == cache_.end()) {
+    ++planned_;
+    const Vec2 at = previous == core::kNoRobot ? world_.start[static_cast<std::size_t>(guide)] : world_.goal[static_cast<std::size_t>(previous)];
+    const auto r = static_cast<std::size_t>(robot);
+    auto stream = [&](std::uint64_t leg) {
+      return core::derive_seed(seed_, {kHelpStream, static_cast<std::uint64_t>(guide), static_cast<std::uint64_t>(previous + 1),
+                                       static_cast<std::uint64_t>(robot), leg});
+    };
+    std::optional<double> out;
+    const PlannedPath approach = plan_path(world_, grid_, at, world_.start[r], stream(0));
+    if (approach.status == PlanStatus::Ok) {
+      PlannedPath route = plan_path(world_, convoy_grid_, world_.start[r], world_.goal[r], stream(1));
+      if (route.status != PlanStatus::Ok) route = plan_path(world_, grid_, world_.start[r], world_.goal[r], stream(1));
+      if (route.status == PlanStatus::Ok) out = (approach.length + route.length + world_.follow_gap) / world_.speed;
+    }
+    if (!out) ++unplanned_;
+    it = cache_.emplace(key, out).first;
+  }
+  if (it->second) {
+    ++answered_;
+    answered_seconds_ += *it->second;
+  }
+  return it->second;
+}
+
+json GuidanceTimes::to_json() const {
+  return {{"source", "world"},
+          {"asked", asked_},
+          {"planned", planned_},
+          {"unplanned", unplanned_},
+          {"mean_seconds", answered_ > 0 ? json(answered_seconds_ / answered_) : json(nullptr)}};
+}
+
 json Execution::to_json(const core::Scenario& scenario, const World& world, bool with_paths) const {
   auto id = [&](core::RobotIdx r) -> json {
     if (r < 0 || static_cast<std::size_t>(r) >= scenario.team.size()) return nullptr;

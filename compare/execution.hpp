@@ -7,8 +7,10 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include <Eigen/Core>
@@ -141,5 +143,37 @@ struct Execution {
 // result is the same for a seed whatever runs before or beside it.
 Execution check_execution(const core::Problem& problem, const core::TeamSolution& solution, const World& world,
                           std::uint64_t seed);
+
+// --- sequential help in a world ----------------------------------------------------------------
+
+inline constexpr std::uint64_t kHelpStream = 0x68656c70;  // "help": the planning of GuidanceTimes
+
+// How long a guide needs to help one robot, planned as the execution check plans a one-robot
+// convoy: from where the guide is to the robot's start, then the robot's route at the convoy
+// clearance (else the robot radius), (approach + route + follow_gap) / speed. ASyMTRe-D's
+// sequential help frees a helper after this instead of a fixed execution_time. Memoised; one per
+// trial (not thread-safe); must not be moved (its grids point into its world).
+class GuidanceTimes {
+ public:
+  GuidanceTimes(World world, std::uint64_t seed);
+  GuidanceTimes(const GuidanceTimes&) = delete;
+  GuidanceTimes& operator=(const GuidanceTimes&) = delete;
+  // `previous`: the robot the guide helped last (it is at that robot's goal), or kNoRobot (at its
+  // start). nullopt when a leg has no path (or none within the planning limit).
+  std::optional<double> seconds(core::RobotIdx guide, core::RobotIdx previous, core::RobotIdx robot);
+  int asked() const { return asked_; }       // calls
+  int planned() const { return planned_; }   // distinct (guide, previous, robot) planned
+  int unplanned() const { return unplanned_; }  // of those, without a path
+  // {source: "world", asked, planned, unplanned, mean_seconds (over the calls answered)}.
+  nlohmann::json to_json() const;
+
+ private:
+  World world_;
+  std::uint64_t seed_;
+  FreeSpaceGrid grid_, convoy_grid_;
+  std::map<std::tuple<core::RobotIdx, core::RobotIdx, core::RobotIdx>, std::optional<double>> cache_;
+  int asked_ = 0, planned_ = 0, unplanned_ = 0, answered_ = 0;
+  double answered_seconds_ = 0.0;
+};
 
 }  // namespace asymtre::compare

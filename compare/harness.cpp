@@ -245,6 +245,12 @@ TrialRow run_trial(const ScenarioCase& sc, const Reference& ref, const MethodRun
   const nlohmann::json& d = r.summary.details;
   if (d.contains("agreement")) row.agreement = d["agreement"].get<bool>();
   if (d.contains("consistency")) row.consistency_messages = d["consistency"]["messages"].get<std::uint64_t>();
+  if (d.contains("sequential") && d["sequential"].contains("help_durations")) {
+    const nlohmann::json& h = d["sequential"]["help_durations"];
+    row.help_durations = h["source"].get<std::string>();
+    const nlohmann::json& v = row.help_durations == "world" ? h["mean_seconds"] : h["seconds"];
+    if (v.is_number()) row.help_seconds = v.get<double>();
+  }
   if (execute || sc.scenario.world) {
     const World world = read_world(sc.scenario, seed);
     const Execution ex = check_execution(problem, r.summary.solution, world, seed);
@@ -400,6 +406,8 @@ nlohmann::json TrialRow::to_json() const {
   j["makespan"] = makespan ? nlohmann::json(*makespan) : nlohmann::json(nullptr);
   j["execution_reason"] = execution_reason;
   j["planning_seconds"] = planning_seconds;
+  j["help_durations"] = help_durations.empty() ? nlohmann::json(nullptr) : nlohmann::json(help_durations);
+  j["help_seconds"] = help_seconds ? nlohmann::json(*help_seconds) : nlohmann::json(nullptr);
   return j;
 }
 

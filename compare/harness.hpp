@@ -122,6 +122,10 @@ struct TrialRow {
   std::optional<double> makespan;   // s, when executable
   std::string execution_reason;     // why not executable
   double planning_seconds = 0.0;    // wall clock of the path planning
+  // Sequential help (asymtre-d's sequential_help): "world" when a helper was freed when its
+  // guidance ended (compare::GuidanceTimes), "fixed" after execution_time; "" without it.
+  std::string help_durations;
+  std::optional<double> help_seconds;  // mean seconds per help (world) or execution_time (fixed)
   nlohmann::json to_json() const;
 };
 

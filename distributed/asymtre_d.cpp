@@ -167,21 +167,40 @@ NegotiationResult run_asymtre_d(const core::Problem& problem, const AsymtreDOpti
     std::vector<char> served(static_cast<std::size_t>(n), 0);
     const Time exec = seconds(options.execution_time);
     seq.all_valid = true;
+    // Helps of their own durations (help_duration): a snapshot just before the earliest release,
+    // which moves earlier when a shorter help starts meanwhile.
+    const bool timed = static_cast<bool>(options.help_duration);
+    auto earliest_release = [&] {
+      Time t = kForever;
+      for (std::size_t r = 0; r < agents.size(); ++r)
+        if (sim.alive(static_cast<RobotId>(r)) && agents[r]->next_help_end() > sim.now()) t = std::min(t, agents[r]->next_help_end());
+      return t;
+    };
     for (Time k = 1;; ++k) {
-      const SimulationSummary part = sim.run(RunLimits{k * exec - 1, UINT64_MAX, {}});
+      Time release = kForever;
+      SimulationSummary part;
+      if (timed) {
+        release = earliest_release();
+        part = sim.run(RunLimits{release == kForever ? kForever : release - 1, UINT64_MAX, [&] { return earliest_release() < release; }});
+        if (part.reason == StopReason::Predicate && k < 10000) continue;
+      } else {
+        part = sim.run(RunLimits{k * exec - 1, UINT64_MAX, {}});
+      }
       TeamAssembly team = assemble_team(problem, beliefs_of(agents, sim));
-      if (k == 1) res.mismatched = team.mismatched;
+      const bool first = seq.waves.empty();
+      if (first) res.mismatched = team.mismatched;
       NegotiationResult::Wave w{to_seconds(sim.now()), std::move(team.solution), std::move(team.evaluation)};
       seq.all_valid = seq.all_valid && w.evaluation.valid;
       for (int r = 0; r < n; ++r) {
         if (!w.solution.robots[static_cast<std::size_t>(r)] || served[static_cast<std::size_t>(r)]) continue;
         served[static_cast<std::size_t>(r)] = 1;
-        if (k > 1) seq.solved_later.emplace_back(r, res.robots[static_cast<std::size_t>(r)].solved_at.value_or(0.0));
+        if (!first) seq.solved_later.emplace_back(r, res.robots[static_cast<std::size_t>(r)].solved_at.value_or(0.0));
       }
       seq.waves.push_back(std::move(w));
       if (part.reason == StopReason::Quiet || part.reason == StopReason::EventLimit || part.reason == StopReason::MemoryLimit || part.reason == StopReason::WallLimit ||
           k >= 10000)
         break;
+      if (release != kForever) sim.run(RunLimits{release, UINT64_MAX, {}});  // the releases
     }
     seq.all_served = std::all_of(served.begin(), served.end(), [](char c) { return c != 0; });
     res.solution = seq.waves.front().solution;

@@ -48,7 +48,9 @@ struct NegotiationResult {
   int belief_mismatch = 0;
   std::vector<int> mismatched;
   // Sequential help only: the configuration just before each round of releases (at multiples
-  // of execution_time; a robot served in one round is still helped at the next snapshot).
+  // of execution_time, or just before the earliest release when helps have their own durations,
+  // AsymtreDOptions::help_duration; a robot served in one round is still helped at the next
+  // snapshot).
   // `solution` is the first; robots first served in a later wave are listed with the time.
   struct Wave {
     double time = 0.0;

@@ -507,7 +507,17 @@ void AsymtreDAgent::commit(RobotId r, std::uint32_t round, const core::ReceivedI
   auto h = helping_.find(r);
   if (h != helping_.end() && h->second.round == round) return;  // another item of the same session
   if (h != helping_.end()) rt_->cancel(h->second.timer);
-  helping_[r] = {round, rt_->schedule(execution_, [this, r] { finish_helping(r); })};
+  Time duration = execution_;
+  if (options_.help_duration)
+    if (const std::optional<double> s = options_.help_duration(self_, last_helped_, r); s && std::isfinite(*s) && *s > 0.0)
+      duration = seconds(*s);
+  helping_[r] = {round, rt_->schedule(duration, [this, r] { finish_helping(r); }), rt_->now() + duration};
+}
+
+Time AsymtreDAgent::next_help_end() const {
+  Time t = kForever;
+  for (const auto& [r, h] : helping_) t = std::min(t, h.due);
+  return t;
 }
 
 void AsymtreDAgent::release(RobotId r) {
@@ -545,6 +555,7 @@ void AsymtreDAgent::finish_helping(RobotId r) {
   if (!receivers_.erase(r)) return;
   serving_round_.erase(r);
   streams_.remove(r);
+  last_helped_ = r;
   send(wire::HelpEnded{self_, r, round});
 }
 

@@ -45,6 +45,10 @@ struct AsymtreDOptions {
   // (it broadcasts a cancellation); robots that reported failure then try again.
   bool sequential_help = false;
   double execution_time = 30.0;
+  // Sequential help with a motion model (issue 12, compare::GuidanceTimes): the seconds `helper`
+  // needs to help `receiver` when it was last freed from helping `previous` (-1: nobody yet, it is
+  // at its start); nullopt (or unset): execution_time. Asked when a help session starts.
+  std::function<std::optional<double>(RobotId helper, RobotId previous, RobotId receiver)> help_duration;
 
   // Options not in the paper (paper/asymtre_d.md "At scale"); the defaults are the paper's.
   // Replies (H1, H2) go to every robot, as every message in the paper does. false: they are
@@ -132,6 +136,8 @@ class AsymtreDAgent final : public Agent {
   const std::vector<RobotId>& providers() const { return providers_; }  // per item, team ids
   bool serves(RobotId r) const { return receivers_.count(r) != 0; }
   bool failed() const { return phase_ == Phase::Failed; }
+  // Sequential help: when the earliest help session still running ends (kForever: none).
+  Time next_help_end() const;
   std::size_t open_holds() const { return holds_.size(); }  // offers still held for requesters
   // Items this robot asks for, in request order (wire item positions index this list).
   const std::vector<int>& wanted() const { return wanted_; }
@@ -174,6 +180,7 @@ class AsymtreDAgent final : public Agent {
   struct Help {  // sequential help: the timer that ends the help to one receiver
     std::uint32_t round;
     TimerId timer;
+    Time due;
   };
 
   void reset();
@@ -263,6 +270,7 @@ class AsymtreDAgent final : public Agent {
   Phase phase_ = Phase::Idle;
   int own_ = -1;
   bool completed_ = false;  // sequential help: its helpers have finished
+  RobotId last_helped_ = -1;  // sequential help: the receiver whose help ended last (where it is)
   std::vector<RobotId> providers_;
   std::map<RobotId, std::set<core::ReceivedItem>> receivers_;  // confirmed: what it provides to whom
   std::map<RobotId, std::uint32_t> serving_round_;  // the receiver's round those items were confirmed in

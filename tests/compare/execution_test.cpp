@@ -7,11 +7,14 @@
 #include <functional>
 #include <string>
 #include <thread>
+#include <utility>
+#include <variant>
 
 #include "asymtre/compare/harness.hpp"
 #include "asymtre/compare/method.hpp"
 #include "asymtre/core/builtin_scenarios.hpp"
 #include "asymtre/core/scenario_io.hpp"
+#include "asymtre/distributed/trace.hpp"
 
 namespace asymtre::compare {
 namespace {
@@ -439,6 +442,95 @@ TEST(Execution, InvalidAndUnsupportedSolutionsSaySo) {
   EXPECT_FALSE(bad.executable);
   ASSERT_EQ(bad.problems.size(), 1u);
   EXPECT_EQ(bad.problems[0].kind, "invalid_solution");
+}
+
+// --- sequential help in a world ---------------------------------------------------------------------
+
+// k = 1 in the open map; start order r1..r5 with 2 ms jitter, seed 1: r5 guides r4, r4 (its own
+// camera on r5) relays to r2, r3 fails first and is served by r5 once r5 is free.
+TEST(SequentialHelp, AHelperIsFreedWhenItsGuidanceEnds) {
+  json j = core::parse_json_text(core::read_text_file(kTransport));
+  const json points = {{"r1", {{1, 9}, {9, 9}}}, {"r2", {{3, 1}, {9, 3}}}, {"r3", {{5, 1}, {9, 1}}}, {"r4", {{3, 9}, {7, 9}}},
+                       {"r5", {{1, 1}, {9, 5}}}};
+  for (json& r : j["team"]) {
+    r["start"] = points[r["id"].get<std::string>()][0];
+    r["goal"] = points[r["id"].get<std::string>()][1];
+  }
+  j["parameters"]["max_to_help"] = 1;
+  j["world"] = {{"map", {{"bounds", {{-5, -5}, {15, 15}}}, {"obstacles", json::array()}}}};
+  const core::Problem p(core::scenario_from_json(j));
+  const Method& d = *builtin_methods().find("asymtre-d");
+  const json params = {{"sequential_help", true}, {"execution", false}, {"jitter_us", 2000}, {"order", "r1,r2,r3,r4,r5"}};
+  struct Ended {
+    int from, to;
+    double at;
+  };
+  auto run = [&](bool world) {
+    std::vector<Ended> ended;
+    Trial t;
+    t.seed = 1;
+    t.trace = [&ended](const distributed::TraceEvent& e) {
+      if (e.event != distributed::TraceKind::Send) return;
+      if (const auto* m = std::get_if<distributed::wire::Message>(&e.message))
+        if (const auto* h = std::get_if<distributed::wire::HelpEnded>(m))
+          ended.push_back({h->from, h->to, distributed::to_seconds(e.time)});
+    };
+    json q = params;
+    q["world_durations"] = world;
+    const Result r = run_method(d, p, q, t);
+    return std::make_pair(r, ended);
+  };
+  const auto [world_run, world_ended] = run(true);
+  const auto [fixed_run, fixed_ended] = run(false);
+  const auto& fig = world_run.summary.figures.robots;
+  ASSERT_EQ(fig.size(), 5u);
+  // Helpers are freed (approach + route + follow_gap) / speed after their receiver is solved.
+  const double r5_r4 = (std::sqrt(68.0) + 4.0 + 1.0) / 0.5;  // from r5's start (1, 1) to r4's (3, 9)
+  const double r4_r2 = (8.0 + std::sqrt(40.0) + 1.0) / 0.5;   // r4's start (3, 9) to r2's (3, 1)
+  const double r5_r3 = (std::sqrt(68.0) + 4.0 + 1.0) / 0.5;  // from r4's goal (7, 9), where r5 is then
+  ASSERT_EQ(world_ended.size(), 3u);
+  auto solved_at = [&](int r) { return *fig[static_cast<std::size_t>(r)].solved_at; };
+  EXPECT_EQ(world_ended[0].from, 4);
+  EXPECT_EQ(world_ended[0].to, 3);
+  EXPECT_NEAR(world_ended[0].at - solved_at(3), r5_r4, 0.05);
+  EXPECT_EQ(world_ended[1].from, 3);
+  EXPECT_EQ(world_ended[1].to, 1);
+  EXPECT_NEAR(world_ended[1].at - solved_at(1), r4_r2, 0.05);
+  EXPECT_EQ(world_ended[2].from, 4);
+  EXPECT_EQ(world_ended[2].to, 2);
+  EXPECT_NEAR(world_ended[2].at - solved_at(2), r5_r3, 0.05);
+  // r3 is served once r5 is free: about 28.5 s with the world's durations, 33.8 s with 30 s each.
+  const json& seq = world_run.summary.details["sequential"];
+  ASSERT_EQ(seq["solved_later"].size(), 1u);
+  EXPECT_EQ(seq["solved_later"][0]["robot"], 2);
+  EXPECT_GT(solved_at(2), world_ended[0].at);
+  EXPECT_LT(solved_at(2), world_ended[0].at + 3.0);
+  EXPECT_EQ(seq["help_durations"]["source"], "world");
+  EXPECT_EQ(seq["help_durations"]["planned"], 3);
+  EXPECT_NEAR(seq["help_durations"]["mean_seconds"].get<double>(), (r5_r4 + r4_r2 + r5_r3) / 3.0, 1e-9);
+  // The first wave is the configuration before the first release.
+  EXPECT_LT(seq["waves"][0]["time"].get<double>(), world_ended[0].at);
+  EXPECT_EQ(seq["waves"][0]["solved"], 4);
+  ASSERT_EQ(fixed_ended.size(), 3u);
+  EXPECT_NEAR(fixed_ended[0].at - *fixed_run.summary.figures.robots[3].solved_at, 30.0, 0.05);
+  EXPECT_EQ(fixed_run.summary.details["sequential"]["help_durations"], (json{{"source", "fixed"}, {"seconds", 30.0}}));
+  EXPECT_GT(*fixed_run.summary.figures.robots[2].solved_at, 30.0);
+  EXPECT_LT(solved_at(2), *fixed_run.summary.figures.robots[2].solved_at);
+
+  // The harness columns say which durations were used.
+  HarnessSpec spec;
+  spec.methods = {{"seq", "asymtre-d", params}};
+  spec.scenarios.push_back({"open", p.scenario()});
+  spec.scenarios.push_back({"no-world", core::parse_scenario(core::transport_simple_json())});
+  const HarnessResult h = run_harness(spec);
+  ASSERT_EQ(h.rows.size(), 2u);
+  EXPECT_EQ(h.rows[0].help_durations, "world");
+  ASSERT_TRUE(h.rows[0].help_seconds.has_value());
+  EXPECT_NEAR(*h.rows[0].help_seconds, (r5_r4 + r4_r2 + r5_r3) / 3.0, 1e-9);
+  EXPECT_EQ(h.rows[0].to_json()["help_durations"], "world");
+  EXPECT_EQ(h.rows[1].help_durations, "fixed");
+  EXPECT_EQ(h.rows[1].help_seconds, 30.0);
+  EXPECT_TRUE(h.rows[1].to_json()["executable"].is_null());
 }
 
 // --- the harness ----------------------------------------------------------------------------------
