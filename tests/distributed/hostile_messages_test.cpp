@@ -231,8 +231,9 @@ TEST(HostileMessages, FaultFreeRunsRejectNothing) {
   const core::Problem p = simple_team();
   const NegotiationResult a = run_asymtre_d(p, executing(), SimulatorOptions{});
   EXPECT_EQ(total(a.network), 0u);
-  for (const auto& [reason, n] : a.stats()["rejected_messages"].items()) EXPECT_EQ(n.get<std::uint64_t>(), 0u) << reason;
-  EXPECT_EQ(a.stats()["rejected_messages"].size(), static_cast<std::size_t>(kRejections));
+  const nlohmann::json rejected = a.stats()["rejected_messages"];  // a copy: the stats object is a temporary
+  for (const auto& [reason, n] : rejected.items()) EXPECT_EQ(n.get<std::uint64_t>(), 0u) << reason;
+  EXPECT_EQ(rejected.size(), static_cast<std::size_t>(kRejections));
   CentralOptions co;
   co.execution = executing().execution;
   EXPECT_EQ(total(run_central(p, co, SimulatorOptions{}).network), 0u);
