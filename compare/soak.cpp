@@ -121,6 +121,7 @@ SoakSummary run_soak(const SoakOptions& o) {
       Trial trial;
       trial.seed = d.seed;
       trial.faults = d.faults;
+      trial.trace = o.trace;
       SoakFailure fail{o.first + i, id, d.seed, d.scenario, d.faults.to_json(d.problem.scenario()), {}, {}};
       try {
         Result r = run_method(*builtin_methods().find(id), d.problem, json{{"loss", d.loss}}, trial);

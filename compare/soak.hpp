@@ -10,6 +10,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "asymtre/distributed/trace.hpp"
+
 namespace asymtre::compare {
 
 struct SoakOptions {
@@ -18,6 +20,7 @@ struct SoakOptions {
   std::uint64_t seed = 1;
   int threads = 1;                 // capped at count and the hardware
   std::vector<std::string> methods{"asymtre-d", "central", "replicated"};
+  distributed::TraceEventHook trace;  // every message event of every run (one trial, one method: a readable trace)
   std::string validate() const;    // empty when valid, else "--flag: problem"
 };
 

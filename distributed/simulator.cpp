@@ -179,6 +179,7 @@ void Simulator::begin() {
       on_mark(rt->id_, Moment::kStart);
       if (!rt->alive_) return;  // killed before its negotiation
       rt->agent_->start(*rt);
+      tell_lost_sensors(rt->id_);
     });
   }
 }
@@ -213,6 +214,7 @@ void Simulator::schedule_faults() {
   const FaultSchedule& f = options_.faults;
   const std::size_t n = robots_.size();
   triggers_.assign(n, {});
+  lost_while_down_.assign(n, {});
   if (f.burst) burst_bad_.assign(n * n, 0);
   for (const RobotDeath& d : f.deaths) kill(d.robot, d.when, d.revive_after);
   if (f.base_death) {
@@ -227,6 +229,7 @@ void Simulator::schedule_faults() {
       RobotRuntime& rt = *robots_[static_cast<std::size_t>(r)];
       record(AppliedFault::Kind::SensorFailure, r, sensor, &when);
       if (rt.alive_ && rt.started_ && !stopped_) rt.agent_->on_sensor_failure(sensor);
+      else lost_while_down_[static_cast<std::size_t>(r)].push_back(sensor);
     }, false);
   }
   partition_sides_.assign(f.partitions.size(), std::vector<char>(n, 0));
@@ -558,6 +561,24 @@ void Simulator::revive(RobotId id) {
     rt.started_ = true;
     rt.agent_->start(rt);
   }
+  if (rt.started_) tell_lost_sensors(id);
+}
+
+// In an event of its own, as any sensor failure: the agent is not re-entered from its start.
+void Simulator::tell_lost_sensors(RobotId id) {
+  auto& lost = lost_while_down_[static_cast<std::size_t>(id)];
+  if (lost.empty()) return;
+  const std::uint32_t incarnation = robots_[static_cast<std::size_t>(id)]->incarnation_;
+  queue_.schedule_in(0, [this, id, incarnation, sensors = std::move(lost)] {
+    RobotRuntime& rt = *robots_[static_cast<std::size_t>(id)];
+    if (!rt.alive_ || rt.incarnation_ != incarnation || stopped_) {
+      auto& again = lost_while_down_[static_cast<std::size_t>(id)];
+      again.insert(again.end(), sensors.begin(), sensors.end());  // down again: at the next start
+      return;
+    }
+    for (core::SensorId s : sensors) rt.agent_->on_sensor_failure(s);
+  });
+  lost.clear();
 }
 
 }  // namespace asymtre::distributed

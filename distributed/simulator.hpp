@@ -232,6 +232,10 @@ class Simulator {
   void record(AppliedFault::Kind kind, RobotId robot, core::SensorId sensor, const When* when);
   bool partitioned(RobotId a, RobotId b) const;
   std::vector<std::vector<Trigger>> triggers_;   // per robot, struck at its first mark
+  // Per robot: sensors that failed while it was dead or not started; its agent learns of them
+  // when it (re)starts (the hardware stayed broken while it was down).
+  std::vector<std::vector<core::SensorId>> lost_while_down_;
+  void tell_lost_sensors(RobotId robot);
   std::vector<std::vector<char>> partition_sides_;  // per partition: robot -> on the listed side
   std::vector<char> partition_active_;
   std::vector<char> burst_bad_;                   // per directed link: Gilbert–Elliott state

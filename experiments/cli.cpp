@@ -410,7 +410,7 @@ int run_cli(int argc, const char* const* argv, std::ostream& out, std::ostream& 
   table5->add_flag("--json", t5.json, "Print the JSON report instead of the Markdown table");
 
   compare::SoakOptions soak_opts;
-  std::string soak_output;
+  std::string soak_output, soak_trace;
   auto* soak = app.add_subcommand("soak", "Random fault schedules over random scenarios, every simulated method; the invariants of "
                                           "every run checked (exit 1 naming the trials that break one). Bounded: --count trials x 3 methods");
   soak->add_option("--count", soak_opts.count, "Trials, in [1, 1000000] (default 100; the full soak is 1000)")->check(integer_in(1, 1'000'000));
@@ -419,6 +419,7 @@ int run_cli(int argc, const char* const* argv, std::ostream& out, std::ostream& 
   soak->add_option("--threads", soak_opts.threads, "Trials in parallel, in [1, 1024] (results do not depend on it; default 1)")->check(integer_in(1, 1024));
   soak->add_option("--method", soak_opts.methods, "Simulated methods to run (repeatable; default asymtre-d central replicated)");
   soak->add_option("-o,--output", soak_output, "JSON report file (default: stdout)");
+  soak->add_option("--trace", soak_trace, "Write the JSONL message trace to FILE (needs --count 1 and one --method)");
   const auto experiment_commands = add_experiment_commands(app);
 
   // The command named on the line, for error messages; unknown commands get a clear message.
@@ -468,6 +469,13 @@ int run_cli(int argc, const char* const* argv, std::ostream& out, std::ostream& 
       return cmd_solve(scenario, method_name, seed, params, trace, flags, execute, fault_args, out);
     }
     if (soak->parsed()) {
+      std::ofstream trace_file;
+      if (!soak_trace.empty()) {
+        if (soak_opts.count != 1 || soak_opts.methods.size() != 1) throw UsageError("--trace: needs --count 1 and one --method");
+        trace_file.open(soak_trace, std::ios::binary);
+        if (!trace_file) throw UsageError("--trace: " + soak_trace + ": cannot open for writing");
+        soak_opts.trace = [&trace_file](const distributed::TraceEvent& e) { trace_file << distributed::to_jsonl(e) << "\n"; };
+      }
       const compare::SoakSummary s = compare::run_soak(soak_opts);
       const std::string text = s.to_json().dump(2) + "\n";
       if (soak_output.empty() || soak_output == "-") {

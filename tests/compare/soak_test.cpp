@@ -4,7 +4,10 @@
 
 #include <iostream>
 
+#include "asymtre/compare/method.hpp"
+#include "asymtre/core/builtin_scenarios.hpp"
 #include "asymtre/core/scenario_io.hpp"
+#include "asymtre/distributed/faults.hpp"
 
 namespace asymtre::compare {
 namespace {
@@ -33,6 +36,34 @@ TEST(Soak, HundredRandomFaultSchedules) {
   // (an ASyMTRe-D coalition over the cap after re-negotiation, a central and a replicated
   // belief_mismatch under loss with deaths); this bound only keeps it from getting worse.
   EXPECT_LE(s.failures.size(), 3u);
+}
+
+// --- Regressions: the smallest case of each root cause the soak found (paper simple case) -------
+
+const core::Problem& simple() {
+  static const core::Problem p(core::parse_scenario(core::transport_simple_json()));
+  return p;
+}
+
+// Runs `method` on the simple case under `faults` (JSON as in a scenario's "faults") and returns
+// the invariants it broke.
+std::vector<std::string> broken(const std::string& method, const char* faults, nlohmann::json params = nlohmann::json::object(),
+                                std::uint64_t seed = 1) {
+  Trial t;
+  t.seed = seed;
+  t.faults = distributed::parse_fault_schedule(nlohmann::json::parse(faults), simple().scenario(), "faults");
+  const Result r = run_method(*builtin_methods().find(method), simple(), params, t);
+  return r.invariant_violations;
+}
+
+// A sensor that fails while its robot is dead stays broken: the revived robot must know it (the
+// runtime told nobody, so every method's revived r1 believed in a plan using its laser).
+TEST(SoakRegression, SensorLostWhileDeadIsKnownOnRevival) {
+  for (const char* m : {"asymtre-d", "central", "replicated"})
+    EXPECT_EQ(broken(m, R"({"deaths": [{"robot": "r1", "at": 0.5, "revive_after": 2}],
+                            "sensor_failures": [{"robot": "r1", "sensor": "laser", "at": 1}]})"),
+              std::vector<std::string>{})
+        << m;
 }
 
 TEST(Soak, SameReportWhateverTheThreads) {
