@@ -46,21 +46,23 @@ class ReplicatedRobot final : public PlanningAgent {
     kb_.update(cap_);
     announce(cap_);
     if (joiner()) return;  // a joiner plans when the team answers
-    if (options_.consistency_rounds > 0) {
-      rt_->schedule(seconds(options_.collect_window), [this] { digest_round(0); });
-    } else {
-      rt_->schedule(seconds(options_.collect_window), [this] {
-        if (plans_ == 0) plan();
-      });
-      if (static_cast<int>(kb_.present()) >= roster_) plan();
-    }
+    collect();
   }
   void on_revive(Runtime& rt) override {
     if (!rt_) return start(rt);  // a late joiner's first start
     rt_ = &rt;  // keeps its knowledge and plan; re-announces itself
+    computing_ = false;  // a search under way died with the robot (its timer is gone)
     attach();
     announce(cap_);
-    if (plans_ == 0 || !options_.execution.enabled) return;
+    if (plans_ == 0) {
+      // Died before its first plan: its collect window (or digest rounds) died with it.
+      if (!joiner()) collect();
+      return;
+    }
+    if (!options_.execution.enabled) {
+      if (!held_) plan();  // its first search died with it
+      return;
+    }
     // It was away: watch everyone it knew (the dead fall silent again) and plan afresh now.
     for (const auto& [robot, c] : kb_.entries())
       if (robot != self_ && !c.departed) monitor_.expect(robot);
@@ -203,6 +205,18 @@ class ReplicatedRobot final : public PlanningAgent {
     if (plans_ == 0) return;  // the first plan will use what is known then
     ++stats_.replans_on_detection;
     plan();
+  }
+
+  // Collects for a window (after digest rounds, if any), then plans its first plan.
+  void collect() {
+    if (options_.consistency_rounds > 0) {
+      rt_->schedule(seconds(options_.collect_window), [this] { digest_round(0); });
+    } else {
+      rt_->schedule(seconds(options_.collect_window), [this] {
+        if (plans_ == 0) plan();
+      });
+      if (static_cast<int>(kb_.present()) >= roster_) plan();
+    }
   }
 
   void digest_round(int round) {

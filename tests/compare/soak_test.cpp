@@ -66,6 +66,14 @@ TEST(SoakRegression, SensorLostWhileDeadIsKnownOnRevival) {
         << m;
 }
 
+// Replicated: a robot revived before its first plan lost its collect-window timer with its
+// death, and with a dead team-mate it never learned the whole roster: it waited for ever.
+TEST(SoakRegression, ReplicatedRevivedBeforeItsFirstPlanPlans) {
+  EXPECT_EQ(broken("replicated", R"({"deaths": [{"robot": "r1", "at": "before_negotiation"},
+                                               {"robot": "r2", "at": "mid_negotiation", "revive_after": 3}]})"),
+            std::vector<std::string>{});
+}
+
 TEST(Soak, SameReportWhateverTheThreads) {
   SoakOptions o;
   o.count = 6;
