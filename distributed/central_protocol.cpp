@@ -286,6 +286,16 @@ RobotId relies_on(const core::TeamSolution& plan, RobotId self, const std::set<R
   return kBroadcast;
 }
 
+RobotId unconfirmed(const core::TeamSolution& plan, RobotId self, std::uint32_t key, const std::map<RobotId, Announced>& heard,
+                    Time since) {
+  if (self < 0 || static_cast<std::size_t>(self) >= plan.robots.size() || !plan.robots[static_cast<std::size_t>(self)]) return kBroadcast;
+  for (const auto& rc : plan.robots[static_cast<std::size_t>(self)]->receive) {
+    const auto it = heard.find(rc.from);
+    if (it == heard.end() || it->second.key != (key | kConfirmedBit) || it->second.at < since) return rc.from;
+  }
+  return kBroadcast;
+}
+
 KnowledgeBase without(const KnowledgeBase& kb, const std::set<RobotId>& silent) {
   if (silent.empty()) return kb;
   KnowledgeBase out;
@@ -474,6 +484,7 @@ class CentralNode final : public PlanningAgent {
       cap_acked_ = true;
     } else if (const auto* plan = std::get_if<capwire::SolutionPlan>(&*msg)) {
       if (is_base() || from != base_) return rt_->reject(Rejection::kUnsolicited);
+      if (confirmed_) return;  // its dependents may have heard it confirmed: it keeps that plan
       if (!held_ || from != plan_base_ || plan->plan > held_plan_) {
         held_plan_ = plan->plan;
         plan_base_ = from;
@@ -486,10 +497,13 @@ class CentralNode final : public PlanningAgent {
       if (!is_base() || ack2->plan != plan_no_) return rt_->reject(Rejection::kUnsolicited);
       if (!acked_.insert(from).second) rt_->reject(Rejection::kDuplicate);
     } else if (const auto* hb = std::get_if<capwire::Heartbeat>(&*msg)) {
-      if (hb->base && from != base_) {
-        if (options_.fallback) claim_heard(from, hb->term);
-        else rt_->reject(Rejection::kUnsolicited);  // no elections in plain central: not our base
-      }
+      if (hb->base && from != base_ && !options_.fallback)
+        return rt_->reject(Rejection::kUnsolicited);  // no elections in plain central: not our base
+      peer_plan_[from] = {hb->plan, rt_->now()};
+      // A robot announcing an older plan missed the newer one (every copy lost): send it again.
+      if (is_base() && !hb->base && plan_no_ > 0 && (hb->plan & ~planning::kConfirmedBit) < plan_no_) send(from, plan_);
+      confirm();
+      if (hb->base && from != base_) claim_heard(from, hb->term);
     } else {
       rt_->reject(Rejection::kUnsolicited);  // digests and capability requests are replicated's
     }
@@ -506,6 +520,8 @@ class CentralNode final : public PlanningAgent {
     if (!rt_ || !cap_) return;
     cap_ = planning::changed_capability(*cap_, c);
     if (cap_->departed) held_.reset();
+    // What it runs or provides may need what it lost: its plan is void until a new one comes.
+    if (held_ && !is_base()) void_ = true;
     if (is_base()) {
       if (kb_.update(*cap_)) plan();
     } else {
@@ -522,7 +538,7 @@ class CentralNode final : public PlanningAgent {
       return w;
     }
     Belief b = planning::belief_from_plan(*held_, self_);
-    if (planning::relies_on(*held_, self_, suspected_) != kBroadcast) b.own.reset();
+    if (planning::relies_on(*held_, self_, suspected_) != kBroadcast || void_ || (frozen() && !confirmed_)) b.own.reset();
     return b;
   }
   const std::optional<core::TeamSolution>& held() const override { return held_; }
@@ -536,6 +552,9 @@ class CentralNode final : public PlanningAgent {
     if (held_) {
       const RobotId dead = planning::relies_on(*held_, self_, suspected_);
       if (dead != kBroadcast) return "relies on robot " + std::to_string(dead) + ", which fell silent";
+      if (void_) return "it lost a sensor and no new plan came";
+      if (frozen() && !confirmed_)
+        return "robot " + std::to_string(unconfirmed()) + " did not confirm plan " + std::to_string(held_plan_) + " at the end";
       if (!belief() || !belief()->own) return "the plan leaves it unsolved";
       return "";
     }
@@ -547,6 +566,16 @@ class CentralNode final : public PlanningAgent {
  private:
   bool is_base() const { return base_ == self_; }
   bool executing() const { return options_.execution.enabled && rt_->now() < options_.execution.end(); }
+  // Plans no longer change (the base publishes none): heartbeats now announce final plans.
+  bool frozen() const { return options_.execution.enabled && rt_->now() >= planning::freeze_time(options_.execution); }
+  // After the freeze: the first provider that did not announce the plan it holds, confirmed.
+  RobotId unconfirmed() const {
+    if (!held_) return kBroadcast;
+    return planning::unconfirmed(*held_, self_, held_plan_, peer_plan_, planning::freeze_time(options_.execution));
+  }
+  void confirm() {
+    if (!confirmed_ && held_ && !void_ && frozen() && unconfirmed() == kBroadcast) confirmed_ = true;
+  }
 
   void send(RobotId to, const capwire::Message& m) { planning::send_counted(*rt_, to, m, stats_, change_at_); }
 
@@ -564,7 +593,9 @@ class CentralNode final : public PlanningAgent {
   }
 
   void heartbeat() {
-    send(kBroadcast, capwire::Heartbeat{term_, is_base() ? plan_no_ : held_plan_, is_base()});
+    confirm();
+    const std::uint32_t plan = is_base() && !cap_ ? plan_no_ : held_plan_;
+    send(kBroadcast, capwire::Heartbeat{term_, void_ ? 0 : plan | (confirmed_ ? planning::kConfirmedBit : 0), is_base()});
   }
 
   // Any message is a sign of life.
@@ -657,6 +688,7 @@ class CentralNode final : public PlanningAgent {
   void hold(std::optional<core::TeamSolution> plan) {
     const bool first = !held_;
     held_ = cap_ && cap_->departed ? std::nullopt : std::move(plan);
+    void_ = false;
     stats_.plan_at = to_seconds(rt_->now());
     failure_.clear();
     if (first && held_) {
@@ -690,6 +722,7 @@ class CentralNode final : public PlanningAgent {
   bool ready() const { return known_present() >= expected_; }
 
   void plan() {
+    if (frozen() && plan_no_ > 0) return;  // the final plan is out
     ++plans_started_;
     if (computing_) {
       dirty_ = true;
@@ -703,7 +736,7 @@ class CentralNode final : public PlanningAgent {
     const std::uint32_t term = term_;
     rt_->schedule(delay, [this, term, sol = out.solution] {
       computing_ = false;
-      if (is_base() && term == term_) publish(sol);
+      if (is_base() && term == term_ && !(frozen() && plan_no_ > 0)) publish(sol);
     });
   }
 
@@ -754,6 +787,9 @@ class CentralNode final : public PlanningAgent {
   std::uint32_t held_plan_ = 0;
   RobotId plan_base_ = kBroadcast;
   std::string failure_;
+  std::map<RobotId, planning::Announced> peer_plan_;  // the plan each node last announced
+  bool void_ = false;       // it lost a sensor since its plan came
+  bool confirmed_ = false;  // after the freeze: its providers confirmed the plan it holds
   // Base side.
   KnowledgeBase kb_;
   int plans_started_ = 0, expected_ = 0;

@@ -3,6 +3,7 @@
 // assembly from the robots' beliefs.
 #pragma once
 
+#include <map>
 #include <optional>
 #include <set>
 #include <vector>
@@ -37,12 +38,28 @@ KnowledgeBase without(const KnowledgeBase& kb, const std::set<RobotId>& silent);
 void outcomes(PlanningResult& result, const std::vector<PlanningAgent*>& robots, const Simulator& sim,
               const std::optional<TeamChange>& change);
 
-// Heartbeats run one detection timeout past the mission end (no new suspicion is raised then),
-// so a robot presumed dead just before the end can still be heard and taken back.
+// After the mission end (no new suspicion is raised then) heartbeats run one detection timeout,
+// so a robot presumed dead just before the end can still be heard and taken back; then plans are
+// frozen (freeze_time) and heartbeats run two more detection timeouts, announcing each robot's
+// final plan and whether it is confirmed: a robot is confirmed once each of its providers
+// announced the same plan, confirmed, after the freeze (robots that receive nothing are confirmed
+// at once); it believes it is solved only when confirmed (paper/MODEL.md, "Plans confirmed at
+// the end"). A confirmed robot keeps its plan, so confirmation spreads from the leaves up.
+inline Time freeze_time(const ExecutionOptions& e) { return seconds(e.duration + e.detection_timeout); }
 inline ExecutionOptions heartbeat_options(ExecutionOptions e) {
-  e.duration += e.detection_timeout;
+  e.duration += 3 * e.detection_timeout;
   return e;
 }
+inline constexpr std::uint32_t kConfirmedBit = 0x80000000U;  // in an announced plan key
+// What a node last heard another announce in a heartbeat (plan key | kConfirmedBit) and when.
+struct Announced {
+  std::uint32_t key = 0;
+  Time at = 0;
+};
+// The first direct provider of `self` in `plan` that did not announce `key`, confirmed, at or
+// after `since` (kBroadcast: every one did).
+RobotId unconfirmed(const core::TeamSolution& plan, RobotId self, std::uint32_t key, const std::map<RobotId, Announced>& heard,
+                    Time since);
 
 // The deploy-time roster size (a robot that joins later is not on it).
 int roster_size(int n, const std::optional<TeamChange>& change);

@@ -1,5 +1,6 @@
 #include "asymtre/distributed/replicated_protocol.hpp"
 
+#include "asymtre/distributed/knowledge_base.hpp"
 #include "asymtre/distributed/planning_node.hpp"
 #include "asymtre/distributed/robot_knowledge.hpp"
 
@@ -102,6 +103,8 @@ class ReplicatedRobot final : public PlanningAgent {
       if (!acks_.insert(from).second) rt_->reject(Rejection::kDuplicate);
     } else if (const auto* hb = std::get_if<capwire::Heartbeat>(&*msg)) {
       if (hb->base) return rt_->reject(Rejection::kUnsolicited);  // no base station in this protocol
+      announced_[from] = {hb->term, rt_->now()};
+      confirm();
       if (hb->plan != view() && rounds_done()) send(from, kb_.digest(), true);
     } else {
       rt_->reject(Rejection::kUnsolicited);  // plans and their acks are central's
@@ -121,6 +124,7 @@ class ReplicatedRobot final : public PlanningAgent {
     if (!held_) return "";
     const RobotId dead = planning::relies_on(*held_, self_, suspected_);
     if (dead != kBroadcast) return "relies on robot " + std::to_string(dead) + ", which fell silent";
+    if (frozen() && !confirmed_) return "robot " + std::to_string(unconfirmed()) + " did not confirm its plan at the end";
     return outcome() == NodeOutcome::kFailed ? "the plan leaves it unsolved" : "";
   }
   void on_stop() override { stats_.retransmissions = tx_.retransmissions(); }
@@ -133,6 +137,7 @@ class ReplicatedRobot final : public PlanningAgent {
     announce(cap_);
     if (cap_.departed) {
       held_.reset();
+      held_key_ = 0;
       return;
     }
     plan();
@@ -146,13 +151,29 @@ class ReplicatedRobot final : public PlanningAgent {
       return w;
     }
     Belief b = planning::belief_from_plan(*held_, self_);
-    if (planning::relies_on(*held_, self_, suspected_) != kBroadcast) b.own.reset();
+    if (planning::relies_on(*held_, self_, suspected_) != kBroadcast || (frozen() && !confirmed_)) b.own.reset();
     return b;
   }
   const std::optional<core::TeamSolution>& held() const override { return held_; }
 
  private:
   bool joiner() const { return joins_late_ && plans_ == 0 && kb_.size() <= 1; }
+  // Plans no longer change: heartbeats now announce final plans (their term field carries the
+  // held plan's key in this protocol, which has no elections).
+  bool frozen() const { return options_.execution.enabled && rt_->now() >= planning::freeze_time(options_.execution); }
+  RobotId unconfirmed() const {
+    if (!held_) return kBroadcast;
+    return planning::unconfirmed(*held_, self_, held_key_, announced_, planning::freeze_time(options_.execution));
+  }
+  void confirm() {
+    if (!confirmed_ && held_ && frozen() && unconfirmed() == kBroadcast) confirmed_ = true;
+  }
+  static std::uint32_t key_of(const core::TeamSolution& plan) {
+    std::uint32_t h = 2166136261U;  // FNV-1a over the encoded plan
+    for (std::uint8_t b : capwire::encode(capwire::Message{to_plan(plan, 0)})) h = (h ^ b) * 16777619U;
+    h &= ~planning::kConfirmedBit;
+    return h == 0 ? 1 : h;  // 0: no plan
+  }
   bool rounds_done() const { return options_.consistency_rounds == 0 || rounds_finished_; }
 
   void send(RobotId to, const capwire::Message& m, bool consistency) {
@@ -188,7 +209,10 @@ class ReplicatedRobot final : public PlanningAgent {
   // the two views together (anti-entropy during execution: a capability lost at deployment is
   // repaired, so views and plans agree again).
   std::uint32_t view() const { return static_cast<std::uint32_t>(kb_.digest().hash & 0xffffffffU); }
-  void heartbeat() { send(kBroadcast, capwire::Heartbeat{0, view(), false}, false); }
+  void heartbeat() {
+    confirm();
+    send(kBroadcast, capwire::Heartbeat{held_key_ | (confirmed_ ? planning::kConfirmedBit : 0), view(), false}, false);
+  }
 
   // Any message is a sign of life; a robot heard again is planned with again.
   void heard(RobotId from) {
@@ -233,6 +257,7 @@ class ReplicatedRobot final : public PlanningAgent {
   }
 
   void plan() {
+    if (frozen() && held_) return;  // its final plan is announced
     ++plans_;
     if (computing_) {
       dirty_ = true;
@@ -245,8 +270,12 @@ class ReplicatedRobot final : public PlanningAgent {
     const Time delay = planning::charge(stats_, out, rt_->now(), change_at_, options_.seconds_per_operation);
     rt_->schedule(delay, [this, sol = out.solution] {
       computing_ = false;
+      if (frozen() && held_) return;  // started before the freeze: too late to change
       const bool first = !held_;
-      if (!cap_.departed) held_ = sol;
+      if (!cap_.departed) {
+        held_ = sol;
+        held_key_ = key_of(sol);
+      }
       stats_.plan_at = to_seconds(rt_->now());
       if (first && held_) {
         rt_->mark(Moment::kConfirmed);
@@ -269,6 +298,9 @@ class ReplicatedRobot final : public PlanningAgent {
   KnowledgeBase kb_;
   PlanCache cache_;  // private: a robot re-planning on a knowledge base it has seen before
   std::optional<core::TeamSolution> held_;
+  std::uint32_t held_key_ = 0;  // key_of(*held_), 0: none
+  bool confirmed_ = false;      // after the freeze: its providers confirmed the plan it holds
+  std::map<RobotId, planning::Announced> announced_;  // the plan key each robot last announced
   int plans_ = 0;
   bool computing_ = false, dirty_ = false, rounds_finished_ = false;
   Retransmitter tx_;

@@ -32,10 +32,15 @@ TEST(Soak, HundredRandomFaultSchedules) {
               << f.faults.dump() << ": " << (f.error.empty() ? f.violations.front() : f.error) << "\n";
   }
   EXPECT_EQ(errors, 0);  // every run ends with a result
-  // OPEN DEFECT (issue 10): the target is zero violations. Measured at this seed: 3 of 300 runs
-  // (an ASyMTRe-D coalition over the cap after re-negotiation, a central and a replicated
-  // belief_mismatch under loss with deaths); this bound only keeps it from getting worse.
-  EXPECT_LE(s.failures.size(), 3u);
+  int asymtre_d = 0;
+  for (const SoakFailure& f : s.failures) {
+    EXPECT_EQ(f.method, "asymtre-d") << "trial " << f.trial;  // central and replicated: none
+    asymtre_d += f.method == "asymtre-d";
+  }
+  // OPEN DEFECT (issue 10): the target is zero. Left at this seed: trial 28, an ASyMTRe-D
+  // coalition over max_coalition_size after re-negotiation under loss (views of the helps graph
+  // miss a lost confirmation); this bound only keeps it from getting worse.
+  EXPECT_LE(asymtre_d, 1);
 }
 
 // --- Regressions: the smallest case of each root cause the soak found (paper simple case) -------
@@ -71,6 +76,24 @@ TEST(SoakRegression, SensorLostWhileDeadIsKnownOnRevival) {
 TEST(SoakRegression, ReplicatedRevivedBeforeItsFirstPlanPlans) {
   EXPECT_EQ(broken("replicated", R"({"deaths": [{"robot": "r1", "at": "before_negotiation"},
                                                {"robot": "r2", "at": "mid_negotiation", "revive_after": 3}]})"),
+            std::vector<std::string>{});
+}
+
+// Central and replicated: plans that differ at the end (a plan's every copy lost, suspicions
+// that differ between robots) left receivers believing in help their providers did not plan.
+// Plans now freeze one detection timeout after the mission end and a robot believes it is solved
+// only once its providers announced the same plan, confirmed (planning_node.hpp).
+TEST(SoakRegression, ReplicatedPlansConfirmedAtTheEnd) {
+  // Seed 8: r2 believed in a plan its provider no longer held (30 % loss, bursts).
+  EXPECT_EQ(broken("replicated", R"({"burst": {"p_enter_bad": 0.05, "p_leave_bad": 0.3, "loss_bad": 0.9}})", {{"loss", 0.3}}, 8),
+            std::vector<std::string>{});
+}
+
+// Central with its base dead: a robot that loses a sensor gets no new plan; it kept believing in
+// the old one (which needed the sensor). Its plan is void until a new one comes.
+TEST(SoakRegression, CentralPlanVoidAfterASensorLossWithoutBase) {
+  EXPECT_EQ(broken("central", R"({"base_death": {"at": "after_confirm", "delay": 0.5},
+                                  "sensor_failures": [{"robot": "r5", "sensor": "camera", "at": 3}]})"),
             std::vector<std::string>{});
 }
 
