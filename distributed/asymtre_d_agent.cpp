@@ -205,6 +205,7 @@ void AsymtreDAgent::reset() {
   providers_.clear();
   receivers_.clear();
   requests_.clear();
+  voided_.clear();
   view_.clear();
   holds_.clear();
   helping_.clear();  // the runtime dropped their timers with the robot
@@ -477,7 +478,9 @@ void AsymtreDAgent::on_confirmation(RobotId from, const wire::Confirmation& m) {
   if (item && !can_provide(*item)) item.reset();  // it lost what it offered (a sensor failed)
   // Serving while negotiating: never help a robot that (indirectly) helps this one.
   const bool acyclic = !relies_on(from);
-  const bool honour = fits && acyclic && item && serving() && (held || has_capacity_for(from));  // before the release
+  const auto v = voided_.find(from);
+  const bool void_offer = v != voided_.end() && m.request_id <= v->second;  // offered before it re-negotiated
+  const bool honour = fits && acyclic && !void_offer && item && serving() && (held || has_capacity_for(from));  // before the release
   release(from);
   if (honour)
     commit(from, m.request_id, *item);
@@ -710,6 +713,10 @@ void AsymtreDAgent::lose_solution() {
     send_addressed(wire::Cancellation{self_, r, h.round, 0}, r);
   }
   holds_.clear();
+  // Offers made before are void: a confirmation of one of them that comes now (a receiver that
+  // missed the cancellations above re-confirms) is refused, not honoured — honouring it could
+  // close a cycle of help through the providers it is about to take.
+  for (const auto& [r, req] : requests_) voided_[r] = req.round;
   own_ = -1;
   providers_.clear();
   stats_.solved_at.reset();

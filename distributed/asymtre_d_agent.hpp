@@ -275,6 +275,7 @@ class AsymtreDAgent final : public Agent {
   std::map<RobotId, std::set<core::ReceivedItem>> receivers_;  // confirmed: what it provides to whom
   std::map<RobotId, std::uint32_t> serving_round_;  // the receiver's round those items were confirmed in
   std::map<RobotId, Request> requests_;
+  std::map<RobotId, std::uint32_t> voided_;  // requester -> last round offered before it re-negotiated
   std::map<RobotId, std::uint32_t> last_request_;  // newest round heard per requester; kept across reset()
   std::map<RobotId, Hold> holds_;
   std::map<RobotId, Help> helping_;
