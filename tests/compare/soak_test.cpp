@@ -97,6 +97,21 @@ TEST(SoakRegression, CentralPlanVoidAfterASensorLossWithoutBase) {
             std::vector<std::string>{});
 }
 
+// ASyMTRe-D: a helper re-negotiated (cancelling its receivers; one cancellation lost), and that
+// receiver's re-sent confirmation of the old offer was honoured once the helper was solved again
+// through other robots: a cycle of help (r3 -> r4 -> r6 -> r3). Soak trial 998 at master seed 1
+// (7 robots, k = 1, 30 % loss, r1 dies after confirming).
+TEST(SoakRegression, AsymtreDRefusesOffersMadeBeforeItRenegotiated) {
+  SoakOptions o;
+  o.first = 998;
+  o.count = 1;
+  o.seed = 1;
+  o.methods = {"asymtre-d"};
+  const SoakSummary s = run_soak(o);
+  EXPECT_EQ(s.runs, 1);
+  EXPECT_TRUE(s.failures.empty()) << (s.failures.empty() ? "" : s.failures.front().violations.front());
+}
+
 TEST(Soak, SameReportWhateverTheThreads) {
   SoakOptions o;
   o.count = 6;
