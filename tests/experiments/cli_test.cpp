@@ -165,6 +165,23 @@ TEST_F(Cli, NoSubcommandAndBadFlagsExitTwoNamingTheFlag) {
   EXPECT_NE(r.err.find("--seed"), std::string::npos) << r.err;
 }
 
+// soak --trace: one trial of one method only (a readable trace); it writes the JSONL trace.
+TEST_F(Cli, SoakTraceNeedsOneTrialAndOneMethod) {
+  Result r = run({"soak", "--count", "2", "--method", "central", "--trace", "t.jsonl"});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--trace: needs --count 1 and one --method"), std::string::npos) << r.err;
+  r = run({"soak", "--count", "1", "--trace", "t.jsonl"});  // three methods by default
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--trace: needs --count 1 and one --method"), std::string::npos) << r.err;
+  const std::string file = ::testing::TempDir() + "soak_trace.jsonl";
+  r = run({"soak", "--count", "1", "--method", "central", "--trace", file, "-o", ::testing::TempDir() + "soak.json"});
+  EXPECT_EQ(r.code, 0) << r.err;
+  std::ifstream in(file);
+  std::string first;
+  ASSERT_TRUE(std::getline(in, first));
+  EXPECT_EQ(first.rfind("{\"event\":", 0), 0U) << first;
+}
+
 TEST_F(Cli, HelpAndVersionExitZeroOnStdout) {
   Result r = run({"--help"});
   EXPECT_EQ(r.code, 0);
