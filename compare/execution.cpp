@@ -465,117 +465,137 @@ Execution check_execution(const core::Problem& problem, const core::TeamSolution
     // picks its robots up in turn (each falls in at the back of the line, slot i at i * follow_gap
     // behind the guide on its path), then drops them at their goals, nearest goal first, and
     // waits at the last one until every robot of the batch has arrived.
-    std::vector<core::RobotIdx> todo = guided[r];
+    // At most k at once: when a robot of a line would lose sight of its guide, this guide's robots
+    // are taken one after another instead (the same legs and seeds as sequential help).
     Vec2 pos = world.start[r];
     double t = 0.0;
-    int query = 1;
-    while (!todo.empty()) {
-      std::vector<core::RobotIdx> batch;
-      Vec2 from = pos;
-      while (static_cast<int>(batch.size()) < capacity && !todo.empty()) {
-        auto next = std::min_element(todo.begin(), todo.end(), [&](core::RobotIdx a, core::RobotIdx b) {
-          const double da = (world.start[static_cast<std::size_t>(a)] - from).norm();
-          const double db = (world.start[static_cast<std::size_t>(b)] - from).norm();
-          return da < db || (da == db && a < b);
-        });
-        const core::RobotIdx g = *next;
-        todo.erase(next);
-        const auto gi = static_cast<std::size_t>(g);
-        re.guides.push_back(g);
-        if (!ex.robots[gi].guides.empty() || !guided[gi].empty()) {
-          add_problem({"unsupported", g, ri, world.start[gi], t,
-                       id(g) + " is guided by " + id(ri) + " and guides others itself (relayed guidance is not modelled)"});
-          continue;
+    auto serve = [&](int cap) {
+      pos = world.start[r];
+      t = 0.0;
+      std::vector<core::RobotIdx> todo = guided[r];
+      int query = 1;
+      while (!todo.empty()) {
+        std::vector<core::RobotIdx> batch;
+        Vec2 from = pos;
+        while (static_cast<int>(batch.size()) < cap && !todo.empty()) {
+          auto next = std::min_element(todo.begin(), todo.end(), [&](core::RobotIdx a, core::RobotIdx b) {
+            const double da = (world.start[static_cast<std::size_t>(a)] - from).norm();
+            const double db = (world.start[static_cast<std::size_t>(b)] - from).norm();
+            return da < db || (da == db && a < b);
+          });
+          const core::RobotIdx g = *next;
+          todo.erase(next);
+          const auto gi = static_cast<std::size_t>(g);
+          re.guides.push_back(g);
+          if (!ex.robots[gi].guides.empty() || !guided[gi].empty()) {
+            add_problem({"unsupported", g, ri, world.start[gi], t,
+                         id(g) + " is guided by " + id(ri) + " and guides others itself (relayed guidance is not modelled)"});
+            continue;
+          }
+          batch.push_back(g);
+          from = world.start[gi];
         }
-        batch.push_back(g);
-        from = world.start[gi];
-      }
-      if (batch.empty()) continue;
-      // The guide's path in this batch, with arc lengths; it drives without stopping until the
-      // last drop, so it is at arc a at t + a / v.
-      std::vector<Vec2> tour{pos};
-      std::vector<double> cum{0.0};
-      struct Follower {
-        core::RobotIdx robot;
-        double lag;               // m of the guide's path behind it
-        std::size_t join = 0;     // index in `tour` of its start
-        std::optional<std::size_t> drop;  // index in `tour` of its goal, once delivered
-      };
-      std::vector<Follower> line;
-      double lag_max = 0.0;  // the longest lag in the line now
-      auto drive = [&](const std::vector<Vec2>& pts) {
-        for (std::size_t i = 1; i < pts.size(); ++i) {
-          cum.push_back(cum.back() + (pts[i] - pts[i - 1]).norm());
-          tour.push_back(pts[i]);
-        }
-      };
-      for (const core::RobotIdx g : batch) {
-        const auto gi = static_cast<std::size_t>(g);
-        const bool towing = !line.empty();
-        const PlannedPath leg = towing ? plan_convoy(ri, query++, lag_max, tour.back(), world.start[gi]) : plan(ri, query++, tour.back(), world.start[gi]);
-        if (leg.status != PlanStatus::Ok) {
-          plan_problem(leg, ri, g, tour.back(), world.start[gi], t + cum.back() / v, id(ri) + " cannot reach " + id(g));
-          continue;
-        }
-        append(re, leg.points, towing ? "convoy" : "approach", t + cum.back() / v);
-        drive(leg.points);
-        const double lag = world.follow_gap * static_cast<double>(line.size() + 1);
-        line.push_back({g, lag, tour.size() - 1, std::nullopt});
-        lag_max = std::max(lag_max, lag);
-      }
-      std::vector<std::size_t> aboard;
-      for (std::size_t f = 0; f < line.size(); ++f) aboard.push_back(f);
-      while (!aboard.empty()) {
-        auto next = std::min_element(aboard.begin(), aboard.end(), [&](std::size_t a, std::size_t b) {
-          const double da = (world.goal[static_cast<std::size_t>(line[a].robot)] - tour.back()).norm();
-          const double db = (world.goal[static_cast<std::size_t>(line[b].robot)] - tour.back()).norm();
-          return da < db || (da == db && line[a].robot < line[b].robot);
-        });
-        Follower& f = line[*next];
-        aboard.erase(next);
-        const auto gi = static_cast<std::size_t>(f.robot);
-        const PlannedPath leg = plan_convoy(f.robot, 0, lag_max, tour.back(), world.goal[gi]);
-        if (leg.status != PlanStatus::Ok) {
-          plan_problem(leg, f.robot, ri, tour.back(), world.goal[gi], t + cum.back() / v, id(f.robot) + " (guided by " + id(ri) + ")");
-        } else {
-          append(re, leg.points, "convoy", t + cum.back() / v);
+        if (batch.empty()) continue;
+        // The guide's path in this batch, with arc lengths; it drives without stopping until the
+        // last drop, so it is at arc a at t + a / v.
+        std::vector<Vec2> tour{pos};
+        std::vector<double> cum{0.0};
+        struct Follower {
+          core::RobotIdx robot;
+          double lag;               // m of the guide's path behind it
+          std::size_t join = 0;     // index in `tour` of its start
+          std::optional<std::size_t> drop;  // index in `tour` of its goal, once delivered
+        };
+        std::vector<Follower> line;
+        double lag_max = 0.0;  // the longest lag in the line now
+        auto drive = [&](const std::vector<Vec2>& pts) {
+          for (std::size_t i = 1; i < pts.size(); ++i) {
+            cum.push_back(cum.back() + (pts[i] - pts[i - 1]).norm());
+            tour.push_back(pts[i]);
+          }
+        };
+        for (const core::RobotIdx g : batch) {
+          const auto gi = static_cast<std::size_t>(g);
+          const bool towing = !line.empty();
+          const PlannedPath leg = towing ? plan_convoy(ri, query++, lag_max, tour.back(), world.start[gi]) : plan(ri, query++, tour.back(), world.start[gi]);
+          if (leg.status != PlanStatus::Ok) {
+            plan_problem(leg, ri, g, tour.back(), world.start[gi], t + cum.back() / v, id(ri) + " cannot reach " + id(g));
+            continue;
+          }
+          append(re, leg.points, towing ? "convoy" : "approach", t + cum.back() / v);
           drive(leg.points);
-          f.drop = tour.size() - 1;
+          const double lag = world.follow_gap * static_cast<double>(line.size() + 1);
+          line.push_back({g, lag, tour.size() - 1, std::nullopt});
+          lag_max = std::max(lag_max, lag);
         }
-        lag_max = 0.0;
-        for (std::size_t k : aboard) lag_max = std::max(lag_max, line[k].lag);
-      }
-      // Each delivered robot replays the guide's motion `lag / v` later, from its start to its goal.
-      double batch_end = t + cum.back() / v;
-      for (const Follower& f : line) {
-        if (!f.drop) continue;
-        const auto gi = static_cast<std::size_t>(f.robot);
-        RobotExecution& ge = ex.robots[gi];
-        const double delay = f.lag / v;
-        const double meet = t + cum[f.join] / v;
-        const std::vector<Vec2> own(tour.begin() + static_cast<std::ptrdiff_t>(f.join), tour.begin() + static_cast<std::ptrdiff_t>(*f.drop) + 1);
-        append(ge, own, "convoy", meet + delay);
-        const double end = t + cum[*f.drop] / v + delay;
-        batch_end = std::max(batch_end, end);
-        const double range = world.camera_ranges[guide_observes[gi] ? r : gi];
-        const ConvoyCheck cc = check_follower(world, tour, cum[f.join], cum[*f.drop], f.lag, range, guide_observes[gi]);
-        ex.guidance.push_back({ri, f.robot, guide_observes[gi], range, meet, end, f.lag});
-        if (!cc.ok) {
-          const double when = meet + delay + cc.at_length / v;
-          add_problem({"camera_constraint", f.robot, ri, cc.at, when,
-                       id(f.robot) + " loses sight of its guide " + id(ri) + " at " + pt(cc.at) + ", " + num(cc.at_length) +
-                           " m along its path, t = " + num(when) + " s: " + cc.why + " (observer: " + (guide_observes[gi] ? id(ri) : id(f.robot)) + ")"});
-          continue;
+        std::vector<std::size_t> aboard;
+        for (std::size_t f = 0; f < line.size(); ++f) aboard.push_back(f);
+        while (!aboard.empty()) {
+          auto next = std::min_element(aboard.begin(), aboard.end(), [&](std::size_t a, std::size_t b) {
+            const double da = (world.goal[static_cast<std::size_t>(line[a].robot)] - tour.back()).norm();
+            const double db = (world.goal[static_cast<std::size_t>(line[b].robot)] - tour.back()).norm();
+            return da < db || (da == db && line[a].robot < line[b].robot);
+          });
+          Follower& f = line[*next];
+          aboard.erase(next);
+          const auto gi = static_cast<std::size_t>(f.robot);
+          const PlannedPath leg = plan_convoy(f.robot, 0, lag_max, tour.back(), world.goal[gi]);
+          if (leg.status != PlanStatus::Ok) {
+            plan_problem(leg, f.robot, ri, tour.back(), world.goal[gi], t + cum.back() / v, id(f.robot) + " (guided by " + id(ri) + ")");
+          } else {
+            append(re, leg.points, "convoy", t + cum.back() / v);
+            drive(leg.points);
+            f.drop = tour.size() - 1;
+          }
+          lag_max = 0.0;
+          for (std::size_t k : aboard) lag_max = std::max(lag_max, line[k].lag);
         }
-        ge.arrival = end;
-        ge.mean_error = cc.mean_error;
-        ge.max_error = cc.max_error;
-        ge.final_error = cc.final_error;
+        // Each delivered robot replays the guide's motion `lag / v` later, from its start to its goal.
+        double batch_end = t + cum.back() / v;
+        for (const Follower& f : line) {
+          if (!f.drop) continue;
+          const auto gi = static_cast<std::size_t>(f.robot);
+          RobotExecution& ge = ex.robots[gi];
+          const double delay = f.lag / v;
+          const double meet = t + cum[f.join] / v;
+          const std::vector<Vec2> own(tour.begin() + static_cast<std::ptrdiff_t>(f.join), tour.begin() + static_cast<std::ptrdiff_t>(*f.drop) + 1);
+          append(ge, own, "convoy", meet + delay);
+          const double end = t + cum[*f.drop] / v + delay;
+          batch_end = std::max(batch_end, end);
+          const double range = world.camera_ranges[guide_observes[gi] ? r : gi];
+          const ConvoyCheck cc = check_follower(world, tour, cum[f.join], cum[*f.drop], f.lag, range, guide_observes[gi]);
+          ex.guidance.push_back({ri, f.robot, guide_observes[gi], range, meet, end, f.lag});
+          if (!cc.ok) {
+            const double when = meet + delay + cc.at_length / v;
+            add_problem({"camera_constraint", f.robot, ri, cc.at, when,
+                         id(f.robot) + " loses sight of its guide " + id(ri) + " at " + pt(cc.at) + ", " + num(cc.at_length) +
+                             " m along its path, t = " + num(when) + " s: " + cc.why + " (observer: " + (guide_observes[gi] ? id(ri) : id(f.robot)) + ")"});
+            continue;
+          }
+          ge.arrival = end;
+          ge.mean_error = cc.mean_error;
+          ge.max_error = cc.max_error;
+          ge.final_error = cc.final_error;
+        }
+        wait_until(re, batch_end);  // at the last drop until its robots have arrived
+        pos = tour.back();
+        t = batch_end;
       }
-      wait_until(re, batch_end);  // at the last drop until its robots have arrived
-      pos = tour.back();
-      t = batch_end;
+    };
+    const Execution before = ex;
+    const std::size_t known = ex.problems.size();
+    serve(capacity);
+    const bool lost = std::any_of(ex.problems.begin() + static_cast<std::ptrdiff_t>(known), ex.problems.end(),
+                                  [](const ExecutionProblem& p) { return p.kind == "camera_constraint"; });
+    if (capacity > 1 && lost) {
+      const int queries = ex.queries;
+      const double seconds = ex.planning_seconds;
+      ex = before;
+      ex.queries = queries;
+      ex.planning_seconds = seconds;
+      serve(1);
     }
+    // (`re` still names ex.robots[r]: assigning a vector of the same size keeps its storage.)
     const PlannedPath home = plan(ri, 0, pos, world.goal[r]);
     if (home.status != PlanStatus::Ok) {
       plan_problem(home, ri, core::kNoRobot, pos, world.goal[r], t, id(ri));

@@ -345,6 +345,25 @@ TEST(Execution, AGuideLeadsUpToKRobotsAtOnceWithExactTimes) {
   EXPECT_NEAR(*sx.makespan, end2 + std::sqrt(20.0) / 0.5 + 10.0 + 4.0 / 0.5, 1e-12);  // 45.59 s
 }
 
+TEST(Execution, AGuideWhoseLineLosesSightTakesItsRobotsOneAfterAnother) {
+  // The transport team with every point drawn in the default map (seed 1): in one line, r2 (second,
+  // 2 m behind r5) loses sight of r5 behind an obstacle; one at a time it does not.
+  core::Scenario sc = core::parse_scenario(core::transport_simple_json());
+  for (core::Robot& r : sc.team) r.start = r.goal = std::nullopt;
+  const core::Problem p(sc);
+  const core::TeamSolution sol = run_method(*builtin_methods().find("search"), p, json::object(), Trial{}).summary.solution;
+  const World w = read_world(p.scenario(), 1);
+  const Execution ex = check_execution(p, sol, w, 1);
+  ASSERT_TRUE(ex.executable) << ex.reason();
+  for (const Guidance& g : ex.guidance) EXPECT_EQ(g.lag, 1.0) << g.robot;
+  World seq = w;
+  seq.help = "sequential";
+  const Execution sx = check_execution(p, sol, seq, 1);
+  ASSERT_TRUE(sx.executable);
+  EXPECT_EQ(*ex.makespan, *sx.makespan);
+  EXPECT_GT(ex.queries, sx.queries);  // the line was planned first
+}
+
 TEST(Execution, IdenticalForAFixedSeed) {
   const Case c = transport();
   const World w = read_world(c.problem.scenario(), 3);
@@ -404,9 +423,8 @@ TEST(Execution, ShortCameraOfTheObserverBreaksTheConvoy) {
     ASSERT_EQ(p.kind, "camera_constraint");
     EXPECT_EQ(p.partner, idx(c.problem, "r5"));
     EXPECT_EQ(p.at, w.start[static_cast<std::size_t>(p.robot)]);
-    // r2 first in r5's line (1 m behind), r3 second (2 m).
-    const std::string d = p.robot == idx(c.problem, "r2") ? "distance 1 m" : "distance 2 m";
-    EXPECT_NE(p.message.find(d + " > camera range 0.5 m (observer: r5)"), std::string::npos) << p.message;
+    // r5's line breaks, so it takes r2 and r3 one after another: each 1 m behind it.
+    EXPECT_NE(p.message.find("distance 1 m > camera range 0.5 m (observer: r5)"), std::string::npos) << p.message;
     ++broken;
   }
   EXPECT_EQ(broken, 2);
