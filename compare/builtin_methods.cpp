@@ -206,6 +206,7 @@ dist::SimulatorOptions simulator(const Trial& trial, const Params& p) {
   sim.max_in_flight = static_cast<std::uint64_t>(p.integer("max_in_flight"));
   sim.max_wall_seconds = p.number("budget_ms") / 1000.0;
   sim.faults = trial.faults;
+  sim.timeline_period = trial.timeline_period;
   return sim;
 }
 
@@ -227,6 +228,12 @@ void world_outcome(Summary& out, const core::Problem& problem, const core::Evalu
     if (!f.when.empty()) x["when"] = f.when;
     applied.push_back(std::move(x));
   }
+  out.fault_at.reset();
+  for (const dist::AppliedFault& f : net.faults)
+    if (f.kind == dist::AppliedFault::Kind::Death || f.kind == dist::AppliedFault::Kind::SensorFailure)
+      out.fault_at = out.fault_at ? std::min(*out.fault_at, f.at) : f.at;
+  if (trial.change && trial.change->at <= dist::to_seconds(net.final_time))
+    out.fault_at = out.fault_at ? std::min(*out.fault_at, trial.change->at) : trial.change->at;
   out.details["faults"] = {{"schedule", trial.faults.to_json(problem.scenario())},
                            {"loss", net.losses},
                            {"partition_drops", net.partition_drops},
@@ -306,6 +313,7 @@ class AsymtreDMethod final : public Method {
     o.execution.period = p.number("period");
     o.execution.detection_timeout = p.number("detection_timeout");
     o.execution.duration = p.number("mission_time");
+    o.confirmations = trial.retransmission;  // the trial's policy: confirmations (requests repeat every t anyway)
     if (o.execution.enabled && o.execution.detection_timeout <= o.execution.period)
       throw core::InputError("--param detection_timeout: must be longer than period (" + json(o.execution.period).dump() + " s), got " +
                              json(o.execution.detection_timeout).dump());
@@ -325,6 +333,8 @@ class AsymtreDMethod final : public Method {
       Summary out = summary(r);
       if (out.details.contains("sequential"))
         out.details["sequential"]["help_durations"] = times ? times->to_json() : json{{"source", "fixed"}, {"seconds", o.execution_time}};
+      out.timeline = r.timeline;
+      out.details["retransmission"] = o.confirmations ? o.confirmations->to_json() : json(nullptr);
       world_outcome(out, problem, r.evaluation, r.network, r.waiting, trial);
       out.open_holds = r.open_holds;
       event_budget(out, r.network);
@@ -377,6 +387,8 @@ class AsymtreDMethod final : public Method {
                              const dist::StartOrder& order, const Trial& trial) {
     const auto r = dist::run_asymtre_d(problem, o, sim, order, trial.change, dist::typed_trace(trial.trace));
     Summary out = summary(r);
+    out.timeline = r.timeline;
+    out.details["retransmission"] = o.confirmations ? o.confirmations->to_json() : json(nullptr);
     Figures& f = out.figures;
     f.maintenance_emulated = false;
     f.maintenance_messages = r.maintenance_messages;
@@ -464,6 +476,7 @@ Summary planning_summary(const core::Problem& problem, const dist::PlanningResul
     if (std::find(waiting.begin(), waiting.end(), x) == waiting.end() &&
         std::find(r.failed_explicitly.begin(), r.failed_explicitly.end(), x) == r.failed_explicitly.end())
       waiting.push_back(x);
+  out.timeline = r.timeline;
   world_outcome(out, problem, r.evaluation, r.network, waiting, trial);
   event_budget(out, r.network);
   return out;

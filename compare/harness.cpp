@@ -115,13 +115,17 @@ std::vector<FaultSchedule> standard_faults() {
 }
 
 std::vector<FaultSchedule> maintenance_faults() {
+  // Mid-run, at two moments of the 20 s mission: 2 s (ASyMTRe-D still negotiating beyond the
+  // smallest teams; central and replicated have planned) and 12 s (every method executing).
   std::vector<FaultSchedule> out;
-  for (auto k : {TeamChangeKind::SensorLoss, TeamChangeKind::Join, TeamChangeKind::Leave}) {
-    FaultSchedule f;
-    f.name = std::string("change_") + distributed::to_string(k);
-    f.change = k;
-    out.push_back(f);
-  }
+  for (const double at : {12.0, 2.0})
+    for (auto k : {TeamChangeKind::SensorLoss, TeamChangeKind::Join, TeamChangeKind::Leave}) {
+      FaultSchedule f;
+      f.name = std::string("change_") + distributed::to_string(k) + (at == 12.0 ? "" : "_at2");
+      f.change = k;
+      f.change_at = at;
+      out.push_back(f);
+    }
   return out;
 }
 
@@ -178,7 +182,7 @@ Reference compute_reference(const core::Problem& problem, std::int64_t node_budg
 }
 
 TrialRow run_trial(const ScenarioCase& sc, const Reference& ref, const MethodRun& run, const FaultSchedule& fault,
-                   std::uint64_t seed, bool execute) {
+                   std::uint64_t seed, bool execute, const std::optional<distributed::RetransmissionPolicy>& retransmission) {
   const core::Problem problem(sc.scenario);
   const int n = problem.size();
   TrialRow row;
@@ -192,6 +196,7 @@ TrialRow run_trial(const ScenarioCase& sc, const Reference& ref, const MethodRun
   Trial trial;
   trial.seed = seed;
   trial.network.loss_probability = fault.loss;
+  trial.retransmission = retransmission;
   const int victim = draw_victim(fault, n, seed);
   const distributed::When when{fault.kill_moment, fault.kill_at};
   if (fault.kill == Kill::BaseStation) trial.faults.base_death = when;
@@ -281,7 +286,7 @@ HarnessResult run_harness(const HarnessSpec& spec) {
   auto work = [&](std::size_t i) {
     const Job& j = jobs[i];
     out.rows[i] = run_trial(spec.scenarios[j.scenario], out.references[j.scenario], spec.methods[j.method], spec.faults[j.fault], j.seed,
-                            spec.execute);
+                            spec.execute, spec.retransmission);
     out.rows[i].index = i;
   };
   // Never more threads than trials; a thread that cannot be created leaves its share to the
@@ -479,7 +484,8 @@ nlohmann::json report_json(const HarnessSpec& spec, const HarnessResult& result,
           {"version", kReportVersion},
           {"provenance", {{"git_commit", prov.git_commit}, {"asymtre_version", prov.version}, {"command", prov.command}}},
           {"parameters",
-           {{"methods", methods}, {"seeds", spec.seeds}, {"faults", faults}, {"exact_node_budget", spec.exact_node_budget}}},
+           {{"methods", methods}, {"seeds", spec.seeds}, {"faults", faults}, {"exact_node_budget", spec.exact_node_budget},
+            {"retransmission", spec.retransmission ? spec.retransmission->to_json() : nlohmann::json("each method's own default")}}},
           {"scenarios", scenarios},
           {"trials", rows},
           {"aggregates", aggs}};

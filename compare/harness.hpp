@@ -48,7 +48,7 @@ struct FaultSchedule {
   // the schedule's base_death: the method names its base (none: not applicable).
   std::optional<distributed::Moment> kill_moment;
   std::optional<distributed::TeamChangeKind> change;  // a team change at change_at
-  double change_at = 30.0;         // s: after every method has settled
+  double change_at = 12.0;         // s: inside the 20 s mission (maintenance_faults: 12 s and 2 s)
   std::string validate() const;
 };
 // The standard fault set of Table V's robustness column, plus the maintenance changes.
@@ -72,6 +72,9 @@ struct HarnessSpec {
   // The execution check (compare/execution.hpp) of every solution: always for a scenario with a
   // "world"; with this set also for the others (in the default map, poses from the trial seed).
   bool execute = false;
+  // The one retransmission policy every method of every trial gets (compare::Trial); nullopt:
+  // each method's own default.
+  std::optional<distributed::RetransmissionPolicy> retransmission;
   std::string validate() const;  // empty when valid (method ids and their parameters included)
 };
 
@@ -152,7 +155,8 @@ struct HarnessResult {
 HarnessResult run_harness(const HarnessSpec& spec);
 // One trial (exposed for tests).
 TrialRow run_trial(const ScenarioCase& scenario, const Reference& reference, const MethodRun& method,
-                   const FaultSchedule& fault, std::uint64_t seed, bool execute = false);
+                   const FaultSchedule& fault, std::uint64_t seed, bool execute = false,
+                   const std::optional<distributed::RetransmissionPolicy>& retransmission = std::nullopt);
 Reference compute_reference(const core::Problem& problem, std::int64_t node_budget);
 
 // Groups rows by (method, scenario, n, fault), in first-appearance order.

@@ -27,6 +27,7 @@
 #include "asymtre/distributed/faults.hpp"
 #include "asymtre/distributed/network.hpp"
 #include "asymtre/distributed/retransmission.hpp"
+#include "asymtre/distributed/timeline.hpp"
 #include "asymtre/distributed/trace.hpp"
 
 namespace asymtre::compare {
@@ -46,6 +47,9 @@ struct Trial {
   // unacknowledged broadcast). A method's retransmit_* / acknowledged params override it; the
   // policy used is printed in stats.retransmission.
   std::optional<distributed::RetransmissionPolicy> retransmission;
+  // Seconds between two samples of the robots' beliefs (distributed/timeline.hpp; simulated
+  // methods fill Summary::timeline); 0: not sampled.
+  double timeline_period = 0.0;
 };
 
 enum class Status {
@@ -89,6 +93,10 @@ struct Summary {
   std::vector<char> alive;
   std::vector<core::RobotIdx> waiting;
   std::uint64_t open_holds = 0;  // capacity held for a requester at the end (ASyMTRe-D)
+  // Simulated methods: the first fault that struck (a death, a sensor failure, the team
+  // change), virtual seconds; and the belief timeline when Trial::timeline_period > 0.
+  std::optional<double> fault_at;
+  distributed::BeliefTimeline timeline;
   Figures figures;
   nlohmann::json details = nlohmann::json::object();  // the method's own extra figures
 };

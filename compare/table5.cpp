@@ -57,6 +57,11 @@ Table5Result run_table5(const Table5Options& options, const Provenance& provenan
   spec.exact_node_budget = options.exact_node_budget;
   spec.faults = standard_faults();
   for (const auto& f : maintenance_faults()) spec.faults.push_back(f);
+  // DESIGN §4a: one reliability budget for every method (central's historical policy: 20
+  // resends 50 ms apart, acknowledged; ASyMTRe-D applies it to its confirmations).
+  spec.retransmission = distributed::RetransmissionPolicy::central_default();
+  // The base-death cells also show the variant that elects a new base.
+  spec.methods.push_back({"central-fallback", "central-fallback", nlohmann::json::object()});
   for (int n = options.n_min; n <= options.n_max; n += options.n_step) {
     core::Scenario s;
     if (options.heterogeneous) {
@@ -159,19 +164,34 @@ Table5Result run_table5(const Table5Options& options, const Provenance& provenan
     // Trials whose reference optimum is not proven: the certified interval of their gap.
     if (const auto lo = get(m, "none", "gap_low"), hi = get(m, "none", "gap_high"); lo.count)
       ql += "; unproven n: gap in [" + pct(lo.mean) + ", " + pct(hi.mean) + "] (" + std::to_string(lo.count) + " trials)";
-    std::string rb = "survivors solved: 10% loss " + pct(get(m, "loss10", "survivors").mean) + ", robot death " +
-                     pct(get(m, "robot_death", "survivors").mean) + ", base death " + pct(get(m, "base_death", "survivors").mean) +
-                     "; all solved under loss " + pct(get(m, "loss10", "success").mean) + "; robots believing they are solved but not, under loss: " +
-                     fmt("%.2f", get(m, "loss10", "mismatch").mean) + " per trial";
+    // Survivors solved at the end of the 20 s mission, per fault line of standard_faults().
+    auto surv = [&](const std::string& method, const std::string& fault) { return pct(get(method, fault, "survivors").mean); };
+    std::string rb = "survivors solved: 10% loss " + surv(m, "loss10") + "; a robot dies mid-negotiation " +
+                     surv(m, "robot_death_mid_negotiation") + ", right after confirming " + surv(m, "robot_death") +
+                     ", 2 s into execution " + surv(m, "robot_death_during_execution") + "; base station dies collecting (0.5 s) " +
+                     surv(m, "base_death") + ", 2 s into execution " + surv(m, "base_death_during_execution");
+    if (m == "central")
+      rb += " (central-fallback: " + surv("central-fallback", "base_death") + ", " + surv("central-fallback", "base_death_during_execution") + ")";
+    rb += "; all solved under loss " + pct(get(m, "loss10", "success").mean) + "; robots believing they are solved but not, under loss: " +
+          fmt("%.2f", get(m, "loss10", "mismatch").mean) + " per trial, after deaths: " +
+          fmt("%.2f", (get(m, "robot_death", "mismatch").mean + get(m, "robot_death_mid_negotiation", "mismatch").mean +
+                       get(m, "robot_death_during_execution", "mismatch").mean) / 3.0) + " per trial";
     if (m == "replicated") {
       const std::string c = "replicated+consistency";
       rb += "; views agree under loss " + pct(get(m, "loss10", "agree").mean) + "; with a consistency round (2 digest rounds): survivors solved " +
             pct(get(c, "loss10", "survivors").mean) + ", views agree " + pct(get(c, "loss10", "agree").mean) + ", at " +
             fmt("%.1f", get(c, "loss10", "consistency").mean) + " extra msgs";
     }
-    std::string mt = "msgs/change: sensor loss " + mean_ci(get(m, "change_sensor_loss", "maint_msgs"), "%.1f") + ", join " +
-                     mean_ci(get(m, "change_join", "maint_msgs"), "%.1f") + ", leave " + mean_ci(get(m, "change_leave", "maint_msgs"), "%.1f") +
-                     "; re-plan ops (sensor loss) " + fmt("%.0f", get(m, "change_sensor_loss", "maint_ops").mean);
+    // Negotiation/planning messages sent from the change on (streams and heartbeats excluded).
+    auto msgs = [&](const std::string& suffix) {
+      return "sensor loss " + mean_ci(get(m, "change_sensor_loss" + suffix, "maint_msgs"), "%.1f") + ", join " +
+             mean_ci(get(m, "change_join" + suffix, "maint_msgs"), "%.1f") + ", leave " +
+             mean_ci(get(m, "change_leave" + suffix, "maint_msgs"), "%.1f");
+    };
+    std::string mt = "msgs/change at 12 s (executing): " + msgs("") + "; at 2 s: " + msgs("_at2") +
+                     "; survivors solved after it (12 s) " + pct(get(m, "change_sensor_loss", "survivors").mean) + " / " +
+                     pct(get(m, "change_join", "survivors").mean) + " / " + pct(get(m, "change_leave", "survivors").mean) +
+                     "; re-plan ops (sensor loss, 12 s) " + fmt("%.0f", get(m, "change_sensor_loss", "maint_ops").mean);
     if (get(m, "change_sensor_loss", "emulated").mean > 0)
       mt += " (EMULATED: the changed team re-negotiates from scratch; messages of the affected robots counted)";
     md << "| " << title << " | " << cx << " | " << ql << " | " << rb << " | " << mt << " |\n";

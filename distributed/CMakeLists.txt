@@ -15,6 +15,7 @@ asymtre_library(distributed
     robot_knowledge.cpp
     simulator.cpp
     faults.cpp
+    timeline.cpp
     trace.cpp
     wire.cpp
   PUBLIC_DEPS asymtre::core asymtre::centralized

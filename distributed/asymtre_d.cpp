@@ -162,6 +162,14 @@ NegotiationResult run_asymtre_d(const core::Problem& problem, const AsymtreDOpti
   } else if (trace) {
     sim.set_trace(trace);
   }
+  sample_timeline(
+      sim, problem, sim_options.timeline_period,
+      [&agents, &sim] {
+        TeamView v{beliefs_of(agents, sim), std::vector<char>(agents.size(), 0)};
+        for (std::size_t r = 0; r < agents.size(); ++r) v.live[r] = sim.alive(static_cast<RobotId>(r)) && !agents[r]->departed();
+        return v;
+      },
+      change, res.timeline);
   if (options.sequential_help) {
     NegotiationResult::Sequential seq;
     std::vector<char> served(static_cast<std::size_t>(n), 0);

@@ -82,6 +82,7 @@ struct NegotiationResult {
   bool team_changed = false;
   std::uint64_t maintenance_messages = 0, maintenance_bytes = 0, maintenance_operations = 0;
   std::uint64_t seed = 0;
+  BeliefTimeline timeline;  // sampled when SimulatorOptions::timeline_period > 0
   nlohmann::json stats() const;      // DESIGN §3 "stats" object
 };
 

@@ -23,6 +23,8 @@ std::string AsymtreDOptions::validate() const {
   if (!std::isfinite(reply_backoff) || reply_backoff < 0) return "reply_backoff: must be >= 0 seconds";
   if (reply_backoff > 0 && reply_timeout && reply_backoff >= *reply_timeout)
     return "reply_backoff: must be shorter than reply_timeout (replies would miss every round)";
+  if (confirmations)
+    if (std::string e = confirmations->validate("confirmations"); !e.empty()) return e;
   if (execution.enabled) return execution.validate();
   return {};
 }
@@ -636,7 +638,21 @@ void AsymtreDAgent::rank_and_confirm() {
   for (const Offer* o : best->picks) {
     prov.push_back(o->from);
     chosen.insert(o->from);
-    send(wire::Confirmation{self_, o->from, round_, position_of(o->item)});
+    const wire::Confirmation c{self_, o->from, round_, position_of(o->item)};
+    if (!options_.confirmations) {
+      send(c);
+      continue;
+    }
+    // Resent while it still stands (same round, still solved) and, acknowledged, until the
+    // provider's first stream is heard.
+    const RobotId to = o->from;
+    const std::uint32_t round = round_;
+    confirm_tx_[to].start(
+        *rt_, *options_.confirmations,
+        [this, c, round](int attempt) {
+          if (attempt == 0 || (round_ == round && phase_ == Phase::Solved)) send(c);
+        },
+        [this, to, round] { return round_ != round || phase_ != Phase::Solved || !unheard_.count(to); });
   }
   // Releases the others at once; the broadcast confirmations release them too (Sec. III.B).
   for (RobotId h : repliers)

@@ -26,6 +26,7 @@
 #include "asymtre/core/problem.hpp"
 #include "asymtre/distributed/belief.hpp"
 #include "asymtre/distributed/execution.hpp"
+#include "asymtre/distributed/retransmission.hpp"
 #include "asymtre/distributed/robot_knowledge.hpp"
 #include "asymtre/distributed/runtime.hpp"
 #include "asymtre/distributed/wire.hpp"
@@ -75,6 +76,11 @@ struct AsymtreDOptions {
   // sensor withdraws from what it can no longer produce. The mission ends at execution.duration
   // (team clock): a robot still negotiating then reports failure. Off: the paper's protocol.
   ExecutionOptions execution;
+  // The trial's retransmission policy (retransmission.hpp, the same budget every protocol gets):
+  // each confirmation is resent up to count times, interval apart; acknowledged: until the
+  // provider's first stream arrives (the stream is the acknowledgement; without the execution
+  // phase there is none, so nothing is resent). nullopt: one confirmation (the paper).
+  std::optional<RetransmissionPolicy> confirmations;
 
   // The paper's protocol (the defaults).
   static AsymtreDOptions paper() { return {}; }
@@ -290,6 +296,7 @@ class AsymtreDAgent final : public Agent {
 
   StreamSender streams_;
   StreamMonitor monitor_;
+  std::map<RobotId, Retransmitter> confirm_tx_;  // per provider, under options_.confirmations
   std::set<RobotId> unheard_;  // providers not heard yet since it settled (kExecuting)
   std::set<RobotId> probed_;   // silent providers sent the confirmation again, once
   TimerId alone_timer_ = kNoTimer;  // a solved robot nobody confirmed starts executing alone

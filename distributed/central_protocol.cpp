@@ -231,7 +231,8 @@ void send_counted(Runtime& rt, RobotId to, const capwire::Message& m, NodeStats&
   const std::size_t k = capwire::kind_index(capwire::kind_of(m));
   ++stats.sent[k];
   stats.bytes[k] += b.size();
-  if (rt.now() >= change_at) {
+  // Heartbeats are execution traffic, not maintenance (as ASyMTRe-D's streams are not).
+  if (rt.now() >= change_at && !std::holds_alternative<capwire::Heartbeat>(m)) {
     ++stats.maintenance_messages;
     stats.maintenance_bytes += b.size();
   }
@@ -323,6 +324,17 @@ void outcomes(PlanningResult& result, const std::vector<PlanningAgent*>& robots,
     result.elections += n.elections;
     result.replans_on_detection += n.replans_on_detection;
   }
+}
+
+TeamView team_view(const std::vector<PlanningAgent*>& agents, int n, const Simulator& sim, const std::optional<TeamChange>& change) {
+  TeamView v{std::vector<std::optional<Belief>>(static_cast<std::size_t>(n)), std::vector<char>(static_cast<std::size_t>(n), 0)};
+  const bool left = change && change->kind == TeamChangeKind::Leave && sim.now() >= seconds(change->at);
+  for (int r = 0; r < n; ++r) {
+    if (!sim.alive(r) || (left && change->robot == r)) continue;
+    v.live[static_cast<std::size_t>(r)] = 1;
+    v.beliefs[static_cast<std::size_t>(r)] = agents[static_cast<std::size_t>(r)]->belief();
+  }
+  return v;
 }
 
 int roster_size(int n, const std::optional<TeamChange>& change) {
@@ -849,6 +861,9 @@ PlanningResult run_central(const core::Problem& problem, const CentralOptions& o
       if (sim.alive(c.robot)) agents[static_cast<std::size_t>(c.robot)]->change(c);
     });
   }
+  BeliefTimeline timeline;
+  sample_timeline(sim, problem, so.timeline_period, [&] { return planning::team_view(agents, n, sim, options.change); }, options.change,
+                  timeline);
   sim.run();
   sim.stop();
 
@@ -861,6 +876,7 @@ PlanningResult run_central(const core::Problem& problem, const CentralOptions& o
   }
   PlanningResult result;
   result.method = options.fallback ? "central-fallback" : "central";
+  result.timeline = std::move(timeline);
   result.seed = sim_options.seed;
   result.nodes = stats;
   result.retransmission = options.retransmission;

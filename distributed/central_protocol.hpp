@@ -36,6 +36,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
@@ -55,6 +56,7 @@
 #include "asymtre/distributed/retransmission.hpp"
 #include "asymtre/distributed/robot_knowledge.hpp"
 #include "asymtre/distributed/simulator.hpp"
+#include "asymtre/distributed/timeline.hpp"
 
 namespace asymtre::distributed {
 
@@ -91,6 +93,12 @@ TeamTruth team_truth(const core::Scenario& scenario, const std::optional<TeamCha
 // indices stay the team's. Without either, assemble_team(problem, beliefs) itself.
 TeamAssembly judge_team(const core::Problem& problem, const std::vector<std::optional<Belief>>& beliefs,
                         const std::optional<TeamChange>& change, const std::vector<AppliedFault>& faults);
+
+// Samples `view()` on `sim` every `period` seconds from time 0 into `out` (timeline.hpp; `out`
+// must outlive the run), judged with judge_team() on the true team at each sample (`change`
+// from its time on). Call before the first run(); period <= 0 does nothing.
+void sample_timeline(Simulator& sim, const core::Problem& problem, double period, std::function<TeamView()> view,
+                     const std::optional<TeamChange>& change, BeliefTimeline& out);
 
 // Per-node figures.
 struct NodeStats {
@@ -149,6 +157,7 @@ struct PlanningResult {
   std::uint64_t maintenance_messages = 0, maintenance_bytes = 0, maintenance_operations = 0;
   std::uint64_t maintenance_replans = 0;
   std::uint64_t seed = 0;
+  BeliefTimeline timeline;  // sampled when SimulatorOptions::timeline_period > 0
 
   std::uint64_t messages() const;
   std::uint64_t bytes() const;

@@ -61,6 +61,10 @@ struct Announced {
 RobotId unconfirmed(const core::TeamSolution& plan, RobotId self, std::uint32_t key, const std::map<RobotId, Announced>& heard,
                     Time since);
 
+// What robots 0..n-1 report now (the belief timeline, timeline.hpp): the beliefs of the live
+// robots still in the team (a leaver is out from the change's time on).
+TeamView team_view(const std::vector<PlanningAgent*>& agents, int n, const Simulator& sim, const std::optional<TeamChange>& change);
+
 // The deploy-time roster size (a robot that joins later is not on it).
 int roster_size(int n, const std::optional<TeamChange>& change);
 

@@ -348,6 +348,9 @@ PlanningResult run_replicated(const core::Problem& problem, const ReplicatedOpti
       if (sim.alive(c.robot)) robots[static_cast<std::size_t>(c.robot)]->change(c);
     });
   }
+  BeliefTimeline timeline;
+  sample_timeline(sim, problem, so.timeline_period, [&] { return planning::team_view(robots, n, sim, options.change); }, options.change,
+                  timeline);
   sim.run();
   sim.stop();
 
@@ -359,6 +362,7 @@ PlanningResult run_replicated(const core::Problem& problem, const ReplicatedOpti
   }
   PlanningResult result;
   result.method = "replicated";
+  result.timeline = std::move(timeline);
   result.seed = sim_options.seed;
   result.nodes = stats;
   result.retransmission = options.retransmission;

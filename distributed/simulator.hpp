@@ -71,6 +71,9 @@ struct SimulatorOptions {
   RobotId base = kBroadcast;
   // Delivered at their times through Simulator::inject (receivers checked against the team).
   std::vector<Injection> injections;
+  // Seconds between two samples of the robots' beliefs (timeline.hpp), taken by the protocol
+  // runners (run_asymtre_d, run_central, run_replicated); 0: none. The simulator ignores it.
+  double timeline_period = 0.0;
 
   std::string validate() const;               // field-independent checks
   std::string validate(int team_size) const;  // plus ids and sizes against the team

@@ -133,6 +133,13 @@ void draw_figure(const ExperimentSpec& spec, const FigureSpec& f, const json& ag
     // One series per method (and per combination of the other swept axes not fixed by `where`).
     std::map<std::string, std::vector<std::tuple<double, double, double>>> series;
     std::vector<std::string> order;
+    const SweepAxis* xaxis = nullptr;
+    for (const auto& a : spec.sweep)
+      if (a.name == f.x) xaxis = &a;
+    // A faults axis is drawn by its values' names; any axis with a value that is not a number
+    // is drawn as categories.
+    auto categorical_key = [&](const json& v) { return xaxis->target == AxisTarget::Faults && v.is_object() ? v["name"] : v; };
+    const bool categorical = std::any_of(xaxis->values.begin(), xaxis->values.end(), [&](const json& v) { return !categorical_key(v).is_number(); });
     for (const auto& a : aggs) {
       if (!matches(a, f.where) || !a["metrics"].contains(metric) || a["metrics"][metric]["n"] == 0) continue;
       std::string label = a["method"].get<std::string>();
@@ -141,7 +148,20 @@ void draw_figure(const ExperimentSpec& spec, const FigureSpec& f, const json& ag
       if (!series.count(label)) order.push_back(label);
       const json& m = a["metrics"][metric];
       const json& xv = a["point"][f.x];
-      series[label].emplace_back(xv.is_number() ? xv.get<double>() : 0.0, m["mean"].get<double>(), m["ci95"].get<double>());
+      double x = 0.0;
+      if (!categorical) {
+        x = xv.get<double>();
+      } else {
+        while (x < static_cast<double>(xaxis->values.size()) && categorical_key(xaxis->values[static_cast<std::size_t>(x)]) != xv) x += 1.0;
+      }
+      series[label].emplace_back(x, m["mean"].get<double>(), m["ci95"].get<double>());
+    }
+    if (categorical) {
+      // Named values (a faults axis): one tic per value, in the spec's order.
+      gp << "set xtics (";
+      for (std::size_t i = 0; i < xaxis->values.size(); ++i)
+        gp << (i ? ", " : "") << "\"" << gq(value_text(categorical_key(xaxis->values[i]))) << "\" " << i;
+      gp << ")\nset xrange [-0.3:" << xaxis->values.size() << "-0.7]\n";
     }
     for (std::size_t i = 0; i < order.size(); ++i) {
       dat << (i ? "\n\n" : "") << "# " << order[i] << ": " << f.x << " mean ci95_half\n";
@@ -192,6 +212,8 @@ json provenance(const ExperimentSpec& spec, const std::string& command_line) {
           {"spec_hash", spec_hash(spec)},
           {"spec_source", spec.source},
           {"seeds", spec.seeds},
+          {"retransmission", spec.retransmission ? spec.retransmission->to_json() : json("each method's own default")},
+          {"timeline_period", spec.timeline_period},
           {"machine", {{"hostname", host}, {"cores", std::thread::hardware_concurrency()}, {"os", std::string(u.sysname) + " " + u.release},
                        {"arch", u.machine}}}};
 }

@@ -164,6 +164,68 @@ distributed::NetworkOptions make_network(const ExperimentSpec& spec, const std::
 
 json number_or_null(double v, bool ok) { return ok ? json(v) : json(nullptr); }
 
+json optional_number(const std::optional<double>& v) { return v ? json(*v) : json(nullptr); }
+
+// The resilience figures of a row (experiment_spec.hpp): survivors, quality against the trial's
+// fault-free twin, recovery read from the belief timeline, and the retransmission policy used.
+void resilience(json& row, const compare::Method& method, const core::Problem& problem, const json& params, const compare::Trial& trial,
+                const compare::Result& r) {
+  const std::vector<char>& alive = r.summary.alive;
+  const int survivors = alive.empty() ? problem.size() : static_cast<int>(std::count(alive.begin(), alive.end(), 1));
+  row["survivors"] = survivors;
+  row["survivors_solved_fraction"] = survivors > 0 ? static_cast<double>(r.evaluation.solved) / survivors : 0.0;
+  row["survivors_success"] = survivors > 0 && r.evaluation.solved == survivors ? 1 : 0;
+  const double loss = params.contains("loss") ? params["loss"].get<double>() : trial.network.loss_probability;
+  const bool faulted = !trial.faults.empty() || loss > 0.0;
+  json retained = nullptr;
+  if (faulted) {
+    compare::Trial twin = trial;
+    twin.faults = {};
+    twin.network.loss_probability = 0.0;
+    twin.trace = nullptr;
+    twin.timeline_period = 0.0;
+    json p = params;
+    p.erase("loss");
+    // The twin is the same for every fault value of a point: run once per (spec, method, seed,
+    // other axes). Deterministic, so which thread fills the cache does not matter.
+    json key = row["point"];
+    key.erase("faults");
+    key.erase("loss");
+    const std::string id = row["spec_hash"].dump() + "|" + row["method"].dump() + "|" + row["seed"].dump() + "|" + key.dump();
+    static std::mutex mu;
+    static std::map<std::string, double> cache;
+    std::optional<double> q0;
+    {
+      std::lock_guard<std::mutex> lock(mu);
+      if (auto it = cache.find(id); it != cache.end()) q0 = it->second;
+    }
+    if (!q0) {
+      q0 = compare::run_method(method, problem, p, twin).evaluation.quality;
+      std::lock_guard<std::mutex> lock(mu);
+      cache.emplace(id, *q0);
+    }
+    row["quality_fault_free"] = *q0;
+    if (*q0 > 0.0) retained = r.evaluation.quality / *q0;
+  }
+  row["quality_retained"] = retained;
+  const distributed::BeliefTimeline& t = r.summary.timeline;
+  const std::optional<double> fault = r.summary.fault_at;
+  row["fault_at"] = optional_number(fault);
+  row["all_solved_at"] = t.empty() ? json(nullptr) : optional_number(t.all_solved_from(0.0));
+  json recovery = nullptr, recovered = nullptr, settle = nullptr;
+  if (fault && !t.empty()) {
+    const auto back = t.all_solved_from(*fault);
+    recovered = back ? 1 : 0;
+    if (back) recovery = *back - *fault;
+    if (const auto st = t.settled_after(*fault)) settle = *st - *fault;
+  }
+  row["recovery_time"] = recovery;
+  row["recovered"] = recovered;
+  row["settle_time"] = settle;
+  const json& d = r.summary.details;
+  row["retransmission"] = d.contains("retransmission") ? d["retransmission"] : json(nullptr);
+}
+
 }  // namespace
 
 std::string spec_hash(const ExperimentSpec& spec) {
@@ -185,6 +247,8 @@ json run_trial_row(const ExperimentSpec& spec, std::size_t index) {
   compare::Trial trial;
   trial.seed = seed;
   trial.network = make_network(spec, point);
+  trial.retransmission = spec.retransmission;
+  trial.timeline_period = spec.timeline_period;
 
   json params = sm.params;
   json axes = json::object();
@@ -247,6 +311,8 @@ json run_trial_row(const ExperimentSpec& spec, std::size_t index) {
   row["reply_spread"] = number_or_null(v, rounds > 0);
   row["reply_rounds"] = rounds;
   if (params.contains("order")) row["order"] = params["order"];
+  row["spec_hash"] = spec_hash(spec);
+  resilience(row, method, problem, params, trial, r);
   row["timing"] = {{"wall_seconds", wall}, {"cpu_seconds", f.cpu_seconds}};
   row["spec_hash"] = spec_hash(spec);
   return row;

@@ -72,7 +72,9 @@ const std::vector<std::string> kNetworkAxes{"model", "jitter_us", "loss", "bandw
 const std::vector<std::string>& metric_names() {
   static const std::vector<std::string> m{"success", "solved_fraction", "quality", "time_to_solution", "messages", "bytes",
                                           "operations", "belief_mismatch", "valid", "mean_message_size", "rank_messages",
-                                          "reply_spread", "collisions"};
+                                          "reply_spread", "collisions", "survivors", "survivors_solved_fraction",
+                                          "survivors_success", "quality_retained", "recovery_time", "recovered", "settle_time",
+                                          "all_solved_at"};
   return m;
 }
 
@@ -178,7 +180,7 @@ ExperimentSpec load_experiment_spec(const std::string& path) { return parse_expe
 ExperimentSpec parse_experiment_spec(const json& j, const std::string& source) {
   const Ctx c{source};
   only_keys(c, j, "", {"name", "title", "description", "scenario", "team", "parameters", "network", "start", "methods", "sweep",
-                       "seeds", "figures", "schema", "faults"});
+                       "seeds", "figures", "schema", "faults", "retransmission", "timeline_period"});
   ExperimentSpec s;
   s.source = source;
   s.raw = j;
@@ -263,6 +265,14 @@ ExperimentSpec parse_experiment_spec(const json& j, const std::string& source) {
     check_faults(j["faults"], "faults");
     s.faults = j["faults"];
   }
+  if (j.contains("retransmission")) {
+    try {
+      s.retransmission = distributed::parse_retransmission(j["retransmission"], "retransmission");
+    } catch (const core::InputError& e) {
+      throw core::InputError(source + ": " + e.what());
+    }
+  }
+  if (j.contains("timeline_period")) s.timeline_period = number_in(c, j["timeline_period"], "timeline_period", 1e-3, 1e3);
   if (j.contains("start")) {
     const json& st = j["start"];
     only_keys(c, st, "start", {"order", "gap"});

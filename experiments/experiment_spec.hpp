@@ -18,10 +18,20 @@
 //    "seeds": {"first": 1, "count": 10} | [1, 2, 3],
 //    "faults": {...},   // one fault schedule (distributed::parse_fault_schedule) for every trial;
 //                       // or an axis {"axis": "faults", "values": [{"name": "none", "faults": {}}, ...]}
+//    "retransmission": {"count": 5, "interval": 0.1, "acknowledged": true},  // one policy for
+//                       // every method of every trial (compare::Trial::retransmission); printed
+//                       // in every row and in the report; absent: each method's own default
+//    "timeline_period": 0.05,  // s: sample the robots' beliefs (distributed/timeline.hpp), for
+//                       // recovery_time, recovered and settle_time; absent/0: not sampled
 //    "figures": [{"name": "fig4", "x": "n", "y": "time_to_solution", "title": "...",
 //                 "xlabel": "team size n", "ylabel": "time to solution (s)",
 //                 "paper": {"vline": 0.5, "label": "paper threshold"} | {"points": [[x, y], ...]},
 //                 "kind": "lines" | "heatmap", "z": "success", "where": {"method": "asymtre-d"}}]}
+// Resilience metrics (issue 10): a trial with faults (a schedule, or loss > 0) also runs its
+// fault-free twin (same seed, method, parameters and point, no schedule, no loss) for
+// quality_retained = quality / fault-free quality. survivors_* count the robots alive (and in the
+// team) at the end; recovery_time = first fault -> first timeline sample at which every live
+// robot is solved; settle_time = first fault -> last change of the live/solved counts.
 // An axis is a team axis (n, cost_jitter, probability_jitter), a scenario parameter (k, w,
 // lambda, max_coalition_size, reply_timeout, request_window, confirmation_timeout), a network
 // key (as under "network" but model), or a parameter a listed method declares (it then applies
@@ -37,6 +47,7 @@
 #include <nlohmann/json.hpp>
 
 #include "asymtre/core/model.hpp"
+#include "asymtre/distributed/retransmission.hpp"
 
 namespace asymtre::experiments {
 
@@ -72,6 +83,8 @@ struct ExperimentSpec {
   nlohmann::json parameters = nlohmann::json::object();  // fixed scenario parameter values
   nlohmann::json network = nlohmann::json::object();     // fixed network values (model included)
   nlohmann::json faults;            // null, or one fault schedule (distributed/faults.hpp JSON) for every trial
+  std::optional<distributed::RetransmissionPolicy> retransmission;  // for every method alike
+  double timeline_period = 0.0;     // s; 0: no belief timeline
   std::string order = "random";
   double start_gap = 0.1;
   std::vector<SpecMethod> methods;

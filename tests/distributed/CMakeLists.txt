@@ -5,6 +5,7 @@ asymtre_test_suite(distributed
     execution_test.cpp
     faults_test.cpp
     simulator_test.cpp
+    timeline_test.cpp
     wire_test.cpp
   DEPS asymtre::distributed)
 

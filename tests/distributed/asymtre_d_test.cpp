@@ -1043,3 +1043,40 @@ TEST_F(ProtocolStep, StaleStreamIsAnsweredWithACancellation) {
 
 }  // namespace
 }  // namespace asymtre::distributed
+
+namespace asymtre::distributed {
+namespace {
+
+std::uint64_t confirmations_sent(const NegotiationResult& r) {
+  std::uint64_t c = 0;
+  for (const AgentStats& a : r.robots) c += a.sent[static_cast<std::size_t>(wire::MessageKind::Confirmation) - 1];
+  return c;
+}
+
+// The trial's retransmission policy applies to confirmations: blind (unacknowledged) copies go
+// out 1 + count times; acknowledged ones stop at the provider's first stream.
+TEST(Execution, ConfirmationsFollowTheRetransmissionPolicy) {
+  const core::Problem p = simple_team();
+  const NegotiationResult once = run_asymtre_d(p, executing(), SimulatorOptions{});
+  ASSERT_TRUE(once.evaluation.success);
+  const std::uint64_t base = confirmations_sent(once);
+  ASSERT_GT(base, 0u);
+  AsymtreDOptions blind = executing();
+  blind.confirmations = RetransmissionPolicy{3, 0.1, false};
+  const NegotiationResult b = run_asymtre_d(p, blind, SimulatorOptions{});
+  EXPECT_EQ(confirmations_sent(b), 4 * base);
+  EXPECT_EQ(providers_of(p, b.solution), providers_of(p, once.solution));
+  EXPECT_EQ(b.belief_mismatch, 0);
+  AsymtreDOptions acked = executing();
+  acked.confirmations = RetransmissionPolicy{3, 0.1, true};
+  const NegotiationResult a = run_asymtre_d(p, acked, SimulatorOptions{});
+  EXPECT_GE(confirmations_sent(a), base);
+  EXPECT_LT(confirmations_sent(a), 4 * base);
+  EXPECT_EQ(providers_of(p, a.solution), providers_of(p, once.solution));
+  AsymtreDOptions bad = executing();
+  bad.confirmations = RetransmissionPolicy{-1, 0.1, true};
+  EXPECT_EQ(bad.validate(), "confirmations.count: must be in [0, 1000], got -1");
+}
+
+}  // namespace
+}  // namespace asymtre::distributed

@@ -141,3 +141,99 @@ TEST(ExperimentRunner, SeedsChangeTheStartOrder) {
 
 }  // namespace
 }  // namespace asymtre::experiments
+
+namespace asymtre::experiments {
+namespace {
+
+json resilience_spec() {
+  return json::parse(R"({"name": "r", "network": {"jitter_us": 2000},
+    "methods": ["asymtre-d", "central"],
+    "retransmission": {"count": 5, "interval": 0.1, "acknowledged": true},
+    "timeline_period": 0.05,
+    "sweep": [{"axis": "faults", "values": [{"name": "none", "faults": {}},
+              {"name": "r5", "faults": {"deaths": [{"robot": "r5", "at": "during_execution", "delay": 2}]}}]}],
+    "seeds": [1],
+    "figures": [{"name": "rec", "x": "faults", "y": "recovery_time"}]})");
+}
+
+TEST(ExperimentSpec, ResilienceKeysAreCheckedWithTheirPath) {
+  const ExperimentSpec ok = parse_experiment_spec(resilience_spec(), "s.json");
+  ASSERT_TRUE(ok.retransmission);
+  EXPECT_EQ(*ok.retransmission, (distributed::RetransmissionPolicy{5, 0.1, true}));
+  EXPECT_EQ(ok.timeline_period, 0.05);
+  json j = resilience_spec();
+  j["retransmission"]["count"] = -1;
+  EXPECT_EQ(error_of(j), "s.json: retransmission.count: must be in [0, 1000], got -1");
+  j = resilience_spec();
+  j["retransmission"]["interval"] = 0;
+  EXPECT_EQ(error_of(j), "s.json: retransmission.interval: must be in [0.001, 1e6] seconds, got 0.0");
+  j = resilience_spec();
+  j["retransmission"]["acknowledged"] = "yes";
+  EXPECT_EQ(error_of(j), "s.json: retransmission.acknowledged: must be true or false");
+  j = resilience_spec();
+  j["retransmission"]["tries"] = 3;
+  EXPECT_EQ(error_of(j), "s.json: retransmission: unknown key \"tries\" (count, interval, acknowledged)");
+  j = resilience_spec();
+  j["retransmission"] = 5;
+  EXPECT_EQ(error_of(j), "s.json: retransmission: must be an object {count, interval, acknowledged}");
+  j = resilience_spec();
+  j["timeline_period"] = 0;
+  EXPECT_EQ(error_of(j), "s.json: timeline_period: 0 is not in [0.001, 1000.0]");
+  j = resilience_spec();
+  j["timeline_period"] = "fast";
+  EXPECT_EQ(error_of(j), "s.json: timeline_period: must be a number, got \"fast\"");
+  // Fault schedules: a fixed one and an axis value, each error at its own path.
+  j = resilience_spec();
+  j["faults"] = {{"deaths", {{{"robot", "r9"}, {"at", 3}}}}};
+  EXPECT_EQ(error_of(j), "s.json: faults.deaths[0].robot: unknown robot 'r9'");
+  j = resilience_spec();
+  j["sweep"][0]["values"][1]["faults"]["deaths"][0]["at"] = "lunch";
+  EXPECT_EQ(error_of(j).rfind("s.json: sweep[0].values[1].faults.deaths[0].at: 'lunch'", 0), 0u) << error_of(j);
+  j = resilience_spec();
+  j["sweep"][0]["values"][1]["faults"]["sensor_failures"] = {{{"robot", "r2"}, {"sensor", "camera"}, {"at", 1}}};
+  EXPECT_EQ(error_of(j).rfind("s.json: sweep[0].values[1].faults.sensor_failures[0].sensor: robot 'r2' has no sensor 'camera'", 0), 0u)
+      << error_of(j);
+  j = resilience_spec();
+  j["sweep"][0]["values"][1]["faults"]["burst"] = {{"p_enter_bad", 2}, {"p_leave_bad", 0.5}};
+  EXPECT_EQ(error_of(j).rfind("s.json: sweep[0].values[1].faults.burst.p_enter_bad", 0), 0u) << error_of(j);
+  j = resilience_spec();
+  j["figures"][0]["y"] = "recovery";
+  EXPECT_NE(error_of(j).find("s.json: figures[0].y: \"recovery\" is not a metric"), std::string::npos);
+}
+
+// A helper death 2 s into its execution: every method gets the spec's policy (printed in each
+// row), the survivors are solved again, recovery is read from the belief timeline, and quality
+// is compared with the fault-free twin of the same seed.
+TEST(ExperimentRunner, ResilienceRowsReadRecoveryFromTheTimeline) {
+  const ExperimentSpec s = parse_experiment_spec(resilience_spec(), "s.json");
+  ASSERT_EQ(s.trials(), 4u);  // points x methods x seeds: index = (point * 2 + method)
+  const json policy = {{"count", 5}, {"interval", 0.1}, {"acknowledged", true}};
+  for (std::size_t m = 0; m < 2; ++m) {
+    const json none = run_trial_row(s, m);
+    const json hit = run_trial_row(s, 2 + m);
+    SCOPED_TRACE(hit["method"].get<std::string>());
+    EXPECT_EQ(none["retransmission"], policy);
+    EXPECT_EQ(hit["retransmission"], policy);
+    EXPECT_TRUE(none["fault_at"].is_null());
+    EXPECT_TRUE(none["recovery_time"].is_null());
+    EXPECT_TRUE(none["quality_retained"].is_null());
+    EXPECT_EQ(none["survivors"], 5);
+    EXPECT_EQ(none["survivors_success"], 1);
+    EXPECT_GT(none["all_solved_at"].get<double>(), 0.0);
+    EXPECT_EQ(hit["survivors"], 4);
+    EXPECT_EQ(hit["survivors_success"], 1);
+    EXPECT_EQ(hit["survivors_solved_fraction"], 1.0);
+    EXPECT_EQ(hit["recovered"], 1);
+    EXPECT_GT(hit["fault_at"].get<double>(), 2.0);
+    // Detection timeout 1.5 s (ASyMTRe-D: then a second chance and one re-negotiation).
+    EXPECT_GT(hit["recovery_time"].get<double>(), 0.9);
+    EXPECT_LT(hit["recovery_time"].get<double>(), 2 * 1.5 + 3 * 0.75);
+    EXPECT_GE(hit["settle_time"].get<double>(), hit["recovery_time"].get<double>());
+    EXPECT_EQ(hit["quality_fault_free"], none["quality"]);
+    EXPECT_EQ(hit["quality_retained"], hit["quality"].get<double>() / none["quality"].get<double>());
+    EXPECT_LT(hit["quality_retained"].get<double>(), 1.0);
+  }
+}
+
+}  // namespace
+}  // namespace asymtre::experiments
