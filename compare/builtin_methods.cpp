@@ -229,11 +229,14 @@ void world_outcome(Summary& out, const core::Problem& problem, const core::Evalu
     applied.push_back(std::move(x));
   }
   out.fault_at.reset();
+  out.last_fault_at.reset();
+  auto struck = [&out](double at) {
+    out.fault_at = out.fault_at ? std::min(*out.fault_at, at) : at;
+    out.last_fault_at = out.last_fault_at ? std::max(*out.last_fault_at, at) : at;
+  };
   for (const dist::AppliedFault& f : net.faults)
-    if (f.kind == dist::AppliedFault::Kind::Death || f.kind == dist::AppliedFault::Kind::SensorFailure)
-      out.fault_at = out.fault_at ? std::min(*out.fault_at, f.at) : f.at;
-  if (trial.change && trial.change->at <= dist::to_seconds(net.final_time))
-    out.fault_at = out.fault_at ? std::min(*out.fault_at, trial.change->at) : trial.change->at;
+    if (f.kind == dist::AppliedFault::Kind::Death || f.kind == dist::AppliedFault::Kind::SensorFailure) struck(f.at);
+  if (trial.change && trial.change->at <= dist::to_seconds(net.final_time)) struck(trial.change->at);
   out.details["faults"] = {{"schedule", trial.faults.to_json(problem.scenario())},
                            {"loss", net.losses},
                            {"partition_drops", net.partition_drops},

@@ -95,7 +95,7 @@ struct Summary {
   std::uint64_t open_holds = 0;  // capacity held for a requester at the end (ASyMTRe-D)
   // Simulated methods: the first fault that struck (a death, a sensor failure, the team
   // change), virtual seconds; and the belief timeline when Trial::timeline_period > 0.
-  std::optional<double> fault_at;
+  std::optional<double> fault_at, last_fault_at;  // the first and the last to strike
   distributed::BeliefTimeline timeline;
   Figures figures;
   nlohmann::json details = nlohmann::json::object();  // the method's own extra figures

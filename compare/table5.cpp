@@ -168,10 +168,14 @@ Table5Result run_table5(const Table5Options& options, const Provenance& provenan
     auto surv = [&](const std::string& method, const std::string& fault) { return pct(get(method, fault, "survivors").mean); };
     std::string rb = "survivors solved: 10% loss " + surv(m, "loss10") + "; a robot dies mid-negotiation " +
                      surv(m, "robot_death_mid_negotiation") + ", right after confirming " + surv(m, "robot_death") +
-                     ", 2 s into execution " + surv(m, "robot_death_during_execution") + "; base station dies collecting (0.5 s) " +
-                     surv(m, "base_death") + ", 2 s into execution " + surv(m, "base_death_during_execution");
+                     ", 2 s into execution " + surv(m, "robot_death_during_execution");
+    // Only central has a base station; for the others the base-death lines strike nobody.
     if (m == "central")
-      rb += " (central-fallback: " + surv("central-fallback", "base_death") + ", " + surv("central-fallback", "base_death_during_execution") + ")";
+      rb += "; base station dies collecting (0.5 s) " + surv(m, "base_death") + ", 2 s into execution " +
+            surv(m, "base_death_during_execution") + " (central-fallback: " + surv("central-fallback", "base_death") + ", " +
+            surv("central-fallback", "base_death_during_execution") + ")";
+    else
+      rb += "; base station dies: n/a (no base station)";
     rb += "; all solved under loss " + pct(get(m, "loss10", "success").mean) + "; robots believing they are solved but not, under loss: " +
           fmt("%.2f", get(m, "loss10", "mismatch").mean) + " per trial, after deaths: " +
           fmt("%.2f", (get(m, "robot_death", "mismatch").mean + get(m, "robot_death_mid_negotiation", "mismatch").mean +

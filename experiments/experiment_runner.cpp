@@ -209,8 +209,11 @@ void resilience(json& row, const compare::Method& method, const core::Problem& p
   }
   row["quality_retained"] = retained;
   const distributed::BeliefTimeline& t = r.summary.timeline;
-  const std::optional<double> fault = r.summary.fault_at;
-  row["fault_at"] = optional_number(fault);
+  // Recovery counts from the last fault of the schedule (several deaths or sensor failures
+  // strike at their own moments; in between the team may be whole for a while).
+  const std::optional<double> fault = r.summary.last_fault_at;
+  row["fault_at"] = optional_number(r.summary.fault_at);
+  row["last_fault_at"] = optional_number(fault);
   row["all_solved_at"] = t.empty() ? json(nullptr) : optional_number(t.all_solved_from(0.0));
   json recovery = nullptr, recovered = nullptr, settle = nullptr;
   if (fault && !t.empty()) {
@@ -302,6 +305,7 @@ json run_trial_row(const ExperimentSpec& spec, std::size_t index) {
   row["solved_fraction"] = static_cast<double>(r.evaluation.solved) / std::max(1, problem.size());
   row["quality"] = r.evaluation.quality;
   row["belief_mismatch"] = r.belief_mismatch();
+  row["invariant_violations"] = r.invariant_violations.size();  // "nothing lost" (compare/invariants.hpp)
   row["time_to_solution"] = f.time_to_solution;
   row["messages"] = f.messages;
   row["bytes"] = f.bytes;

@@ -74,7 +74,7 @@ const std::vector<std::string>& metric_names() {
                                           "operations", "belief_mismatch", "valid", "mean_message_size", "rank_messages",
                                           "reply_spread", "collisions", "survivors", "survivors_solved_fraction",
                                           "survivors_success", "quality_retained", "recovery_time", "recovered", "settle_time",
-                                          "all_solved_at"};
+                                          "all_solved_at", "invariant_violations"};
   return m;
 }
 

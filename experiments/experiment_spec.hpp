@@ -30,8 +30,8 @@
 // Resilience metrics (issue 10): a trial with faults (a schedule, or loss > 0) also runs its
 // fault-free twin (same seed, method, parameters and point, no schedule, no loss) for
 // quality_retained = quality / fault-free quality. survivors_* count the robots alive (and in the
-// team) at the end; recovery_time = first fault -> first timeline sample at which every live
-// robot is solved; settle_time = first fault -> last change of the live/solved counts.
+// team) at the end; recovery_time = last fault of the schedule -> first timeline sample at which
+// every live robot is solved; settle_time = last fault -> last change of the live/solved counts.
 // An axis is a team axis (n, cost_jitter, probability_jitter), a scenario parameter (k, w,
 // lambda, max_coalition_size, reply_timeout, request_window, confirmation_timeout), a network
 // key (as under "network" but model), or a parameter a listed method declares (it then applies

@@ -225,6 +225,8 @@ TEST(ExperimentRunner, ResilienceRowsReadRecoveryFromTheTimeline) {
     EXPECT_EQ(hit["survivors_solved_fraction"], 1.0);
     EXPECT_EQ(hit["recovered"], 1);
     EXPECT_GT(hit["fault_at"].get<double>(), 2.0);
+    EXPECT_EQ(hit["last_fault_at"], hit["fault_at"]);  // one fault
+    EXPECT_EQ(hit["invariant_violations"], 0);
     // Detection timeout 1.5 s (ASyMTRe-D: then a second chance and one re-negotiation).
     EXPECT_GT(hit["recovery_time"].get<double>(), 0.9);
     EXPECT_LT(hit["recovery_time"].get<double>(), 2 * 1.5 + 3 * 0.75);
