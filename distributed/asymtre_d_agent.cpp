@@ -91,23 +91,34 @@ void AsymtreDAgent::observe(const wire::Message& m) {
 }
 
 void AsymtreDAgent::link(RobotId provider, RobotId receiver) {
-  std::vector<RobotId>& rs = view_[provider];
-  if (std::find(rs.begin(), rs.end(), receiver) == rs.end()) rs.push_back(receiver);
+  if (provider < 0 || receiver < 0) return;
+  const auto at = static_cast<std::size_t>(provider);
+  if (at >= view_.size()) view_.resize(std::max(at + 1, static_cast<std::size_t>(knowledge_.team_size)));
+  std::vector<RobotId>& rs = view_[at];
+  if (std::find(rs.begin(), rs.end(), receiver) != rs.end()) return;
+  if (rs.empty()) ++view_edges_from_;
+  rs.push_back(receiver);
+}
+
+const std::vector<RobotId>* AsymtreDAgent::heard_receivers(RobotId provider) const {
+  if (provider < 0 || static_cast<std::size_t>(provider) >= view_.size()) return nullptr;
+  return &view_[static_cast<std::size_t>(provider)];
 }
 
 void AsymtreDAgent::unlink(RobotId provider, RobotId receiver) {
-  const auto it = view_.find(provider);
-  if (it == view_.end()) return;
-  std::erase(it->second, receiver);
-  if (it->second.empty()) view_.erase(it);
+  if (provider < 0 || static_cast<std::size_t>(provider) >= view_.size()) return;
+  std::vector<RobotId>& rs = view_[static_cast<std::size_t>(provider)];
+  if (rs.empty()) return;
+  std::erase(rs, receiver);
+  if (rs.empty()) --view_edges_from_;
 }
 
 // Size of the coalition this robot and `robots` would form together (one weakly connected
 // component of the helps graph as this robot knows it).
 int AsymtreDAgent::merged_size(const std::set<RobotId>& robots) const {
   std::set<std::pair<RobotId, RobotId>> edges;
-  for (const auto& [p, rs] : view_)
-    for (RobotId r : rs) edges.insert({p, r});
+  for (std::size_t p = 0; p < view_.size(); ++p)
+    for (RobotId r : view_[p]) edges.insert({static_cast<RobotId>(p), r});
   return core::merged_coalition_size(edges, robots, self_);
 }
 
@@ -209,6 +220,7 @@ void AsymtreDAgent::reset() {
   requests_.clear();
   voided_.clear();
   view_.clear();
+  view_edges_from_ = 0;
   holds_.clear();
   helping_.clear();  // the runtime dropped their timers with the robot
   offers_.clear();
@@ -261,10 +273,9 @@ std::set<RobotId> AsymtreDAgent::downstream_of(RobotId from) const {
   while (!stack.empty()) {
     const RobotId r = stack.back();
     stack.pop_back();
-    const auto it = view_.find(r);
-    if (it == view_.end()) continue;
-    for (RobotId q : it->second)
-      if (seen.insert(q).second) stack.push_back(q);
+    if (const std::vector<RobotId>* rs = heard_receivers(r))
+      for (RobotId q : *rs)
+        if (seen.insert(q).second) stack.push_back(q);
   }
   return seen;
 }
@@ -378,15 +389,15 @@ int AsymtreDAgent::item_index(const wire::Item& it) const {
 
 // Serving while negotiating: a robot that (indirectly) helps this one gets no offer from it.
 bool AsymtreDAgent::upstream(RobotId r) const {
-  if (!options_.serve_while_negotiating || view_.empty()) return false;
+  if (!options_.serve_while_negotiating || view_edges_from_ == 0) return false;
   // Depth-first from r along provider -> receiver; the helps graph is small around a robot
   // (out-degree <= k), so a vector is enough to remember what was visited.
   std::vector<RobotId>& seen = scratch_;
   seen.assign(1, r);
   for (std::size_t i = 0; i < seen.size(); ++i) {
-    const auto it = view_.find(seen[i]);
-    if (it == view_.end()) continue;
-    for (RobotId q : it->second) {
+    const std::vector<RobotId>* const rs = heard_receivers(seen[i]);
+    if (rs == nullptr) continue;
+    for (RobotId q : *rs) {
       if (q == self_) return true;
       if (std::find(seen.begin(), seen.end(), q) == seen.end()) seen.push_back(q);
     }

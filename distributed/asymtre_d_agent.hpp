@@ -287,7 +287,11 @@ class AsymtreDAgent final : public Agent {
   std::map<RobotId, Help> helping_;
   std::vector<Offer> offers_;
   std::set<RobotId> responders_;
-  std::unordered_map<RobotId, std::vector<RobotId>> view_;  // provider -> receivers heard of
+  // provider -> receivers heard of, indexed by the provider's id (every robot hears every
+  // confirmation on the shared medium, so a hash map per robot was n^2 nodes at scale).
+  std::vector<std::vector<RobotId>> view_;
+  int view_edges_from_ = 0;  // providers with at least one receiver heard of
+  const std::vector<RobotId>* heard_receivers(RobotId provider) const;  // nullptr when none heard
   std::uint32_t round_ = 0, next_round_ = 1;
   std::uint64_t arrivals_ = 0;
   Time window_end_ = 0;
