@@ -332,7 +332,7 @@ class AsymtreDMethod final : public Method {
       };
     }
     if (!trial.change) {
-      const auto r = dist::run_asymtre_d(problem, o, sim, order, dist::typed_trace(trial.trace));
+      const auto r = dist::run_asymtre_d(problem, o, sim, order, trace_hook(trial));
       Summary out = summary(r);
       if (out.details.contains("sequential"))
         out.details["sequential"]["help_durations"] = times ? times->to_json() : json{{"source", "fixed"}, {"seconds", o.execution_time}};
@@ -388,7 +388,7 @@ class AsymtreDMethod final : public Method {
   // the negotiation messages sent from the change on (streams excluded) are the maintenance cost.
   static Summary with_change(const core::Problem& problem, const dist::AsymtreDOptions& o, const dist::SimulatorOptions& sim,
                              const dist::StartOrder& order, const Trial& trial) {
-    const auto r = dist::run_asymtre_d(problem, o, sim, order, trial.change, dist::typed_trace(trial.trace));
+    const auto r = dist::run_asymtre_d(problem, o, sim, order, trial.change, trace_hook(trial));
     Summary out = summary(r);
     out.timeline = r.timeline;
     out.details["retransmission"] = o.confirmations ? o.confirmations->to_json() : json(nullptr);
@@ -519,7 +519,7 @@ class CentralMethod final : public Method {
     o.change = trial.change;
     dist::SimulatorOptions sim = simulator(trial, p);
     sim.base = o.station_node ? problem.size() : o.base;  // where a base_death strikes
-    return planning_summary(problem, dist::run_central(problem, o, sim, dist::typed_trace(trial.trace)), trial);
+    return planning_summary(problem, dist::run_central(problem, o, sim, trace_hook(trial)), trial);
   }
 
  private:
@@ -550,7 +550,7 @@ class ReplicatedMethod final : public Method {
     o.consistency_rounds = static_cast<int>(p.integer("consistency_rounds"));
     o.digest_interval = p.number("digest_interval");
     o.change = trial.change;
-    return planning_summary(problem, dist::run_replicated(problem, o, simulator(trial, p), dist::typed_trace(trial.trace)), trial);
+    return planning_summary(problem, dist::run_replicated(problem, o, simulator(trial, p), trace_hook(trial)), trial);
   }
 
  private:

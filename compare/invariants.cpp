@@ -16,13 +16,13 @@ std::string listed(const core::Problem& p, const std::vector<core::RobotIdx>& ro
 }
 }  // namespace
 
-void DeathWatch::observe(const distributed::TraceEvent& e) {
+void DeathWatch::observe(const distributed::TraceRecord& e) {
   using distributed::TraceKind;
   const auto in_team = [&](distributed::RobotId r) { return r >= 0 && static_cast<std::size_t>(r) < dead_.size(); };
   if (!in_team(e.from)) return;
-  if (e.event == TraceKind::Die) dead_[static_cast<std::size_t>(e.from)] = 1;
-  else if (e.event == TraceKind::Revive) dead_[static_cast<std::size_t>(e.from)] = 0;
-  else if (e.event == TraceKind::Deliver && dead_[static_cast<std::size_t>(e.from)] && violations_.size() < kListed)
+  if (e.kind == TraceKind::Die) dead_[static_cast<std::size_t>(e.from)] = 1;
+  else if (e.kind == TraceKind::Revive) dead_[static_cast<std::size_t>(e.from)] = 0;
+  else if (e.kind == TraceKind::Deliver && dead_[static_cast<std::size_t>(e.from)] && violations_.size() < kListed)
     violations_.push_back("a message from dead robot #" + std::to_string(e.from) + " was delivered to #" + std::to_string(e.to) + " at " +
                           std::to_string(distributed::to_seconds(e.time)) + " s");
 }

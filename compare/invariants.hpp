@@ -23,7 +23,9 @@ namespace asymtre::compare {
 class DeathWatch {
  public:
   explicit DeathWatch(int team_size) : dead_(static_cast<std::size_t>(team_size), 0) {}
-  void observe(const distributed::TraceEvent& e);
+  // Raw records: only the kind, the ends and the time are read (no payload decode, so watching
+  // every run costs a compare per event).
+  void observe(const distributed::TraceRecord& e);
   const std::vector<std::string>& violations() const { return violations_; }
 
  private:

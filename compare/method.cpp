@@ -103,6 +103,15 @@ nlohmann::json Result::to_json(const core::Problem& problem) const {
           {"stats", std::move(stats)}};
 }
 
+distributed::TraceHook trace_hook(const Trial& trial) {
+  if (!trial.records) return distributed::typed_trace(trial.trace);
+  if (!trial.trace) return trial.records;
+  return [records = trial.records, typed = distributed::typed_trace(trial.trace)](const distributed::TraceRecord& r) {
+    records(r);
+    typed(r);
+  };
+}
+
 Result run_method(const Method& method, const core::Problem& problem, const nlohmann::json& params, const Trial& trial) {
   const Params p = method.params().validate(params, method.id());
   Result r;
@@ -113,7 +122,7 @@ Result run_method(const Method& method, const core::Problem& problem, const nloh
   DeathWatch watch(problem.size());
   if (method.simulated()) {
     Trial watched = trial;
-    watched.trace = [&watch, user = trial.trace](const distributed::TraceEvent& e) {
+    watched.records = [&watch, user = trial.records](const distributed::TraceRecord& e) {
       watch.observe(e);
       if (user) user(e);
     };

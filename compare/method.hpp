@@ -42,6 +42,7 @@ struct Trial {
   // on their own declared budgets (budget_ms, max_events, max_in_flight) instead.
   centralized::TerminationCondition termination;
   distributed::TraceEventHook trace;             // every message event, typed (simulated methods)
+  distributed::TraceHook records;                // the same events undecoded (cheap; run_method's death watch)
   // The reliability budget every protocol gets alike (capabilities, plans, requests); nullopt:
   // each method's historical default (central 20 x 50 ms acknowledged, replicated one
   // unacknowledged broadcast). A method's retransmit_* / acknowledged params override it; the
@@ -51,6 +52,10 @@ struct Trial {
   // methods fill Summary::timeline); 0: not sampled.
   double timeline_period = 0.0;
 };
+
+// The simulator hook a simulated method passes on: `records` then, decoded, `trace` (nullptr
+// when neither is set).
+distributed::TraceHook trace_hook(const Trial& trial);
 
 enum class Status {
   kSolved,           // valid, every robot solved

@@ -43,7 +43,15 @@ capwire::Capability capability_of(const core::Scenario& library, const core::Rob
 bool KnowledgeBase::update(const capwire::Capability& c) {
   auto it = entries_.find(c.robot);
   if (it != entries_.end() && it->second.epoch >= c.epoch) return false;
-  entries_[c.robot] = c;
+  if (it == entries_.end()) {
+    present_ += c.departed ? 0 : 1;
+    entries_.emplace(c.robot, c);
+  } else {
+    if (it->second.departed && !c.departed) ++present_;
+    if (!it->second.departed && c.departed) --present_;
+    it->second = c;
+  }
+  digest_.reset();
   return true;
 }
 
@@ -52,13 +60,9 @@ const capwire::Capability* KnowledgeBase::find(RobotId robot) const {
   return it == entries_.end() ? nullptr : &it->second;
 }
 
-std::size_t KnowledgeBase::present() const {
-  return static_cast<std::size_t>(
-      std::count_if(entries_.begin(), entries_.end(), [](const auto& e) { return !e.second.departed; }));
-}
-
-capwire::Digest KnowledgeBase::digest() const {
-  capwire::Digest d;
+const capwire::Digest& KnowledgeBase::digest() const {
+  if (digest_) return *digest_;
+  capwire::Digest& d = digest_.emplace();
   std::uint64_t h = 0xcbf29ce484222325ULL;
   for (const auto& [robot, c] : entries_) {
     d.entries.push_back({robot, c.epoch});

@@ -27,16 +27,20 @@ class KnowledgeBase {
   bool update(const capwire::Capability& c);
   const capwire::Capability* find(RobotId robot) const;
   std::size_t size() const { return entries_.size(); }
-  // Robots present (not departed).
-  std::size_t present() const;
-  capwire::Digest digest() const;
+  // Robots present (not departed); counted as capabilities arrive (read on every arrival).
+  std::size_t present() const { return present_; }
+  // Cached until the next change: every heartbeat heard reads it, and encoding the whole
+  // knowledge base each time made replicated O(n^2) per heartbeat period.
+  const capwire::Digest& digest() const;
   // Robots whose capability `theirs` holds newer than we do (what to request from its sender).
   std::vector<RobotId> newer_in(const capwire::Digest& theirs) const;
   const std::map<RobotId, capwire::Capability>& entries() const { return entries_; }
-  friend bool operator==(const KnowledgeBase&, const KnowledgeBase&) = default;
+  friend bool operator==(const KnowledgeBase& a, const KnowledgeBase& b) { return a.entries_ == b.entries_; }
 
  private:
   std::map<RobotId, capwire::Capability> entries_;
+  mutable std::optional<capwire::Digest> digest_;
+  std::size_t present_ = 0;
 };
 
 // The problem a node can pose from its knowledge: the catalogue's information types, schemas,

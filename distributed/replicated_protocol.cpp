@@ -35,11 +35,13 @@ namespace {
 class ReplicatedRobot final : public PlanningAgent {
  public:
   ReplicatedRobot(const RobotKnowledge& knowledge, const ReplicatedOptions& options, int roster, bool joins_late, Time change_at,
-                  NodeStats& stats)
+                  NodeStats& stats, PlanCache* memo)
       : options_(options), self_(knowledge.self), roster_(roster), team_size_(knowledge.team_size), c_max_(knowledge.c_max),
         joins_late_(joins_late), change_at_(change_at), stats_(stats), library_(knowledge.library),
         cap_(own_capability(knowledge)), beat_(planning::heartbeat_options(options.execution), [this](RobotId) { heartbeat(); }),
-        monitor_(options.execution, [this](RobotId r) { silent(r); }) {}
+        monitor_(options.execution, [this](RobotId r) { silent(r); }) {
+    memo_ = memo ? memo : &cache_;
+  }
 
   void start(Runtime& rt) override {
     rt_ = &rt;
@@ -85,6 +87,7 @@ class ReplicatedRobot final : public PlanningAgent {
       if (options_.retransmission.acknowledged && c->robot == from) send(from, capwire::CapabilityAck{c->robot, c->epoch}, false);
       const bool was_known = kb_.find(c->robot) != nullptr;
       if (!kb_.update(*c)) return rt_->reject(Rejection::kDuplicate);  // not newer than what it holds
+      kb_changed_at_ = rt_->now();
       // A robot we never heard of announcing itself after we planned: a joiner. Tell it who we are.
       if (!was_known && c->robot == from && plans_ > 0 && !joins_late_) send(from, cap_, false);
       if (plans_ > 0 || (rounds_done() && static_cast<int>(kb_.present()) >= roster_) || joiner()) plan();
@@ -105,7 +108,7 @@ class ReplicatedRobot final : public PlanningAgent {
       if (hb->base) return rt_->reject(Rejection::kUnsolicited);  // no base station in this protocol
       announced_[from] = {hb->term, rt_->now()};
       confirm();
-      if (hb->plan != view() && rounds_done()) send(from, kb_.digest(), true);
+      if (rounds_done()) answer_view(from, hb->plan);
     } else {
       rt_->reject(Rejection::kUnsolicited);  // plans and their acks are central's
     }
@@ -213,6 +216,14 @@ class ReplicatedRobot final : public PlanningAgent {
     confirm();
     send(kBroadcast, capwire::Heartbeat{held_key_ | (confirmed_ ? planning::kConfirmedBit : 0), view(), false}, false);
   }
+  // A different view is answered with the full digest (n entries; at most once per heartbeat
+  // period per robot, as heartbeats come), but not while this robot's own knowledge is still
+  // arriving: at deployment every first heartbeat carries a partial view, and answering each
+  // was n(n-1) digests of n entries (and the view compared first cost a digest per heartbeat).
+  void answer_view(RobotId from, std::uint32_t theirs) {
+    if (rt_->now() - kb_changed_at_ < seconds(options_.execution.period) || theirs == view()) return;
+    send(from, kb_.digest(), true);
+  }
 
   // Any message is a sign of life; a robot heard again is planned with again.
   void heard(RobotId from) {
@@ -266,7 +277,7 @@ class ReplicatedRobot final : public PlanningAgent {
     computing_ = true;
     dirty_ = false;
     const PlanOutcome out =
-        plan_from_knowledge(library_, planning::without(kb_, suspected_), team_size_, c_max_, options_.search, &cache_);
+        plan_from_knowledge(library_, planning::without(kb_, suspected_), team_size_, c_max_, options_.search, memo_);
     const Time delay = planning::charge(stats_, out, rt_->now(), change_at_, options_.seconds_per_operation);
     rt_->schedule(delay, [this, sol = out.solution] {
       computing_ = false;
@@ -297,6 +308,7 @@ class ReplicatedRobot final : public PlanningAgent {
   Runtime* rt_ = nullptr;
   KnowledgeBase kb_;
   PlanCache cache_;  // private: a robot re-planning on a knowledge base it has seen before
+  PlanCache* memo_ = nullptr;  // &cache_, or the simulation's shared memo
   std::optional<core::TeamSolution> held_;
   std::uint32_t held_key_ = 0;  // key_of(*held_), 0: none
   bool confirmed_ = false;      // after the freeze: its providers confirmed the plan it holds
@@ -309,13 +321,14 @@ class ReplicatedRobot final : public PlanningAgent {
   StreamSender beat_;
   StreamMonitor monitor_;
   std::set<RobotId> suspected_;
+  Time kb_changed_at_ = 0;  // when a capability last changed what it knows
 };
 
 }  // namespace
 
 std::unique_ptr<PlanningAgent> make_replicated_robot(const RobotKnowledge& knowledge, const ReplicatedOptions& options, int roster,
-                                                     bool joins_late, Time change_at, NodeStats& stats) {
-  return std::make_unique<ReplicatedRobot>(knowledge, options, roster, joins_late, change_at, stats);
+                                                     bool joins_late, Time change_at, NodeStats& stats, PlanCache* memo) {
+  return std::make_unique<ReplicatedRobot>(knowledge, options, roster, joins_late, change_at, stats, memo);
 }
 
 PlanningResult run_replicated(const core::Problem& problem, const ReplicatedOptions& options,
@@ -336,9 +349,10 @@ PlanningResult run_replicated(const core::Problem& problem, const ReplicatedOpti
   Simulator sim(so);
   if (trace) sim.set_trace(trace);
   std::vector<PlanningAgent*> robots;
+  PlanCache memo;
   for (int r = 0; r < n; ++r) {
     auto agent = make_replicated_robot(knowledge_of(problem, r), options, roster, join && options.change->robot == r, change_at,
-                                       stats[static_cast<std::size_t>(r)]);
+                                       stats[static_cast<std::size_t>(r)], &memo);
     robots.push_back(agent.get());
     sim.add_agent(std::move(agent));
   }

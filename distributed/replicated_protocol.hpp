@@ -55,8 +55,14 @@ struct ReplicatedOptions {
 
 // One robot of the protocol, built only from what it knows (see make_central_robot).
 // `joins_late`: it is deployed after the others (a joiner waits for the team to answer).
+// `memo` (optional, must outlive the agent): a plan cache shared by the robots of one
+// simulation. The search is a pure function of the knowledge base, so a robot that finds the
+// plan another robot already computed for the same knowledge gets the same plan and is charged
+// the same operations in virtual time: only the simulator's own CPU is saved (n robots
+// searching the same view cost one search, not n). nullptr: a private cache.
 std::unique_ptr<PlanningAgent> make_replicated_robot(const RobotKnowledge& knowledge, const ReplicatedOptions& options, int roster,
-                                                     bool joins_late, Time change_at, NodeStats& stats);
+                                                     bool joins_late, Time change_at, NodeStats& stats,
+                                                     PlanCache* memo = nullptr);
 
 // Throws std::invalid_argument for invalid options.
 PlanningResult run_replicated(const core::Problem& problem, const ReplicatedOptions& options,

@@ -71,18 +71,18 @@ TEST(Invariants, AnInvalidSolutionIsOne) {
 
 TEST(Invariants, DeathWatchSeesDeliveriesFromTheDead) {
   DeathWatch w(3);
-  distributed::TraceEvent die;
-  die.event = distributed::TraceKind::Die;
+  distributed::TraceRecord die;
+  die.kind = distributed::TraceKind::Die;
   die.from = 1;
   w.observe(die);
-  distributed::TraceEvent d;
-  d.event = distributed::TraceKind::Deliver;
+  distributed::TraceRecord d;
+  d.kind = distributed::TraceKind::Deliver;
   d.from = 1;
   d.to = 2;
   d.time = 1'500'000;
   w.observe(d);
-  distributed::TraceEvent rev = die;
-  rev.event = distributed::TraceKind::Revive;
+  distributed::TraceRecord rev = die;
+  rev.kind = distributed::TraceKind::Revive;
   w.observe(rev);
   w.observe(d);  // alive again: fine
   ASSERT_EQ(w.violations().size(), 1u);
