@@ -201,13 +201,15 @@ void AsymtreDAgent::on_message(RobotId from, std::span<const std::uint8_t> bytes
 // A requester numbers its rounds upwards over its whole life (they survive its death), so a
 // round heard from it before is a replay: rejected before it can renew a hold or draw replies.
 bool AsymtreDAgent::fresh_request(RobotId from, std::uint32_t round) {
-  const auto [it, first] = last_request_.try_emplace(from, round);
-  if (first) return true;
-  if (round <= it->second) {
+  if (from < 0) return false;  // the runtime screens senders; never an index
+  const auto at = static_cast<std::size_t>(from);
+  if (at >= last_request_.size()) last_request_.resize(std::max(at + 1, static_cast<std::size_t>(knowledge_.team_size)), kNoRound);
+  std::int64_t& last = last_request_[at];
+  if (last != kNoRound && round <= last) {
     rt_->reject(Rejection::kDuplicate);
     return false;
   }
-  it->second = round;
+  last = round;
   return true;
 }
 
@@ -479,8 +481,8 @@ void AsymtreDAgent::on_confirmation(RobotId from, const wire::Confirmation& m) {
     // this robot died): rejected, no hold or help changes. A round the requester did send gets
     // the usual refusal, so a requester this robot forgot re-negotiates.
     rt_->reject(Rejection::kUnsolicited);
-    const auto heard = last_request_.find(from);
-    if (heard != last_request_.end() && m.request_id <= heard->second)
+    const auto at = static_cast<std::size_t>(from);
+    if (from >= 0 && at < last_request_.size() && last_request_[at] != kNoRound && m.request_id <= last_request_[at])
       send(wire::Cancellation{self_, from, m.request_id, m.item});
     return;
   }

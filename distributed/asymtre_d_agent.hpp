@@ -282,7 +282,10 @@ class AsymtreDAgent final : public Agent {
   std::map<RobotId, std::uint32_t> serving_round_;  // the receiver's round those items were confirmed in
   std::map<RobotId, Request> requests_;
   std::map<RobotId, std::uint32_t> voided_;  // requester -> last round offered before it re-negotiated
-  std::map<RobotId, std::uint32_t> last_request_;  // newest round heard per requester; kept across reset()
+  // Newest round heard per requester (by id; kNoRound: none), kept across reset(). A vector, as
+  // every robot hears every request on the shared medium (a map was n^2 nodes at scale).
+  static constexpr std::int64_t kNoRound = -1;
+  std::vector<std::int64_t> last_request_;
   std::map<RobotId, Hold> holds_;
   std::map<RobotId, Help> helping_;
   std::vector<Offer> offers_;

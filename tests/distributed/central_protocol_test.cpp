@@ -38,6 +38,33 @@ TEST(KnowledgeBase, FullKnowledgePosesTheSameModel) {
   }
 }
 
+// Read on every capability and heartbeat: kept as capabilities arrive, not recounted.
+TEST(KnowledgeBase, PresentCountAndDigestFollowEveryUpdate) {
+  const core::Problem p = simple();
+  KnowledgeBase kb;
+  EXPECT_EQ(kb.present(), 0u);
+  for (int r = 0; r < p.size(); ++r) kb.update(capability_of(p.scenario(), r));
+  EXPECT_EQ(kb.present(), 5u);
+  const std::uint64_t full = kb.digest().hash;
+  capwire::Capability gone = *kb.find(2);
+  gone.departed = true;
+  EXPECT_FALSE(kb.update(gone)) << "same epoch: not newer";
+  ++gone.epoch;
+  ASSERT_TRUE(kb.update(gone));
+  EXPECT_EQ(kb.present(), 4u);
+  EXPECT_NE(kb.digest().hash, full) << "the cached digest was dropped by the update";
+  EXPECT_EQ(kb.digest().entries.at(2).epoch, 1u);
+  capwire::Capability back = gone;
+  back.departed = false;
+  ++back.epoch;
+  ASSERT_TRUE(kb.update(back));
+  EXPECT_EQ(kb.present(), 5u);
+  KnowledgeBase fresh;  // the digest is a function of the entries alone
+  for (const auto& [robot, c] : kb.entries()) fresh.update(c);
+  EXPECT_EQ(fresh.digest().hash, kb.digest().hash);
+  EXPECT_TRUE(fresh == kb);
+}
+
 TEST(CentralProtocol, LosslessSimpleCaseMatchesExact) {
   const core::Problem p = simple();
   const PlanningResult r = run_central(p, unlimited_central(), SimulatorOptions{});
@@ -341,6 +368,18 @@ TEST(ReplicatedRecovery, SurvivorsReplanAfterADeathAndAgree) {
 
 // Views that differ after a lost capability copy are repaired during execution: heartbeats carry
 // a digest of what each robot knows, and a differing one starts the digest/request exchange.
+// Heartbeats sent while capabilities are still arriving carry partial views; answering each
+// with a full digest was n(n-1) digests of n entries on a lossless deployment (2450 at n = 50).
+TEST(ReplicatedRecovery, NoDigestStormAtDeployment) {
+  ReplicatedOptions o;
+  o.execution = short_mission();
+  const PlanningResult r = run_replicated(simple(10), o, SimulatorOptions{});
+  EXPECT_TRUE(r.evaluation.success);
+  EXPECT_TRUE(r.agreement);
+  EXPECT_EQ(r.stats()["by_type"]["Digest"]["messages"], 0);
+  EXPECT_GT(r.stats()["by_type"]["Heartbeat"]["messages"], 0);
+}
+
 TEST(ReplicatedRecovery, LostCapabilitiesAreRepairedDuringExecution) {
   const core::Problem p = simple();
   int disagreed_without = 0, disagreed_with = 0;
