@@ -30,7 +30,9 @@ void DeathWatch::observe(const distributed::TraceRecord& e) {
 std::vector<std::string> check_invariants(const core::Problem& problem, const Summary& s, const core::Evaluation& e) {
   std::vector<std::string> out;
   const auto alive = [&](core::RobotIdx r) { return s.alive.empty() || (static_cast<std::size_t>(r) < s.alive.size() && s.alive[static_cast<std::size_t>(r)]); };
-  if (!s.waiting.empty()) out.push_back("robots left waiting (neither solved nor failed): " + listed(problem, s.waiting));
+  // A run its budget cut short has no end state: its robots are mid-negotiation, which its
+  // status (budget_exhausted) already says; the other invariants still hold at any moment.
+  if (!s.waiting.empty() && !s.stopped_by_budget) out.push_back("robots left waiting (neither solved nor failed): " + listed(problem, s.waiting));
   if (!s.mismatched.empty()) out.push_back("belief_mismatch " + std::to_string(s.mismatched.size()) + ": " + listed(problem, s.mismatched));
   std::vector<core::RobotIdx> relying;
   for (std::size_t r = 0; r < s.solution.robots.size(); ++r) {

@@ -20,6 +20,8 @@ import tempfile
 import time
 
 CAP_BYTES = 4_000_000 * 1024  # ulimit -v counts KiB
+PARAMETERS = {"w": 0.5, "max_to_help": 2, "max_coalition_size": None, "coalition_penalty": 0.05,
+              "timeouts": {"reply": 0.75, "request_window": 10.0, "confirmation": 4.0}}
 
 
 def limit():
@@ -75,7 +77,7 @@ def relay_chain_files(d, n):
         },
         "team": [{"id": "r%d" % (i + 1), "type": "source" if i == 0 else "relay"} for i in range(n)],
         "task": ["MS_go"],
-        "parameters": {"max_to_help": 1},
+        "parameters": dict(PARAMETERS, max_to_help=1),
     }
     robots = {"r1": {"activate": ["MS_go", "PS_sense"], "receive": []}}
     for i in range(2, n + 1):
@@ -102,7 +104,8 @@ def producers_scenario(d, name, needed, producers, task_ms=1):
         names.append(s)
     scenario = {"name": name, "information": info, "schemas": schemas,
                 "robot_types": {"Wide": {"sensors": [], "schemas": names}},
-                "team": [{"id": "w1", "type": "Wide"}], "task": ["M%d" % m for m in range(task_ms)]}
+                "team": [{"id": "w1", "type": "Wide"}], "task": ["M%d" % m for m in range(task_ms)],
+                "parameters": PARAMETERS}
     return write(os.path.join(d, name + ".json"), json.dumps(scenario))
 
 
@@ -121,7 +124,7 @@ def schema_chain(d, depth):
     names.append("M")
     scenario = {"name": "chain", "information": info, "schemas": schemas,
                 "robot_types": {"T": {"sensors": [], "schemas": names}},
-                "team": [{"id": "r1", "type": "T"}], "task": ["M"]}
+                "team": [{"id": "r1", "type": "T"}], "task": ["M"], "parameters": PARAMETERS}
     return write(os.path.join(d, "schema_chain.json"), json.dumps(scenario))
 
 
@@ -161,11 +164,14 @@ def main():
                                          capture_output=True).stdout)
         base["team"][1]["id"] = "r1\u200b"
         write(lookalike, json.dumps(base))
-        missing_input = os.path.join(d, "missing_input.json")
-        write(missing_input, json.dumps({"robots": {"r2": {"activate": ["MS1", "PS2"], "receive": []}}}))
-        unknown_from = os.path.join(d, "unknown_from.json")
-        write(unknown_from, json.dumps({"robots": {"r2": {"activate": ["MS1", "PS2"], "receive": [
-            {"info": "F1", "sent": "F2", "via": "CS1", "from": "r9"}]}}}))
+        with open(ok_sol) as f:
+            solved = json.load(f)["solution"]
+        missing = json.loads(json.dumps(solved))
+        missing["robots"]["r2"]["receive"] = []  # r2 (type II) has no F1 at all
+        missing_input = write(os.path.join(d, "missing_input.json"), json.dumps(missing))
+        unknown = json.loads(json.dumps(solved))
+        unknown["robots"]["r2"]["receive"][0]["from"] = "r9"
+        unknown_from = write(os.path.join(d, "unknown_from.json"), json.dumps(unknown))
 
         cases = [
             # name, args, expected exit, stdin
@@ -182,6 +188,8 @@ def main():
             ("solve replicated, 1000 robots, execution=false", ["solve", c200, "--method", "replicated", "--param", "execution=false"], 0, None),
             ("solve asymtre-d, 1000 robots (paper's protocol)", ["solve", c200, "--method", "asymtre-d"], 0, None),
             ("solve asymtre-d, 2000 robots (paper's protocol)", ["solve", c400, "--method", "asymtre-d"], 0, None),
+            ("solve asymtre-d, 1000 robots (the three at-scale options)", ["solve", c200, "--method", "asymtre-d", "--param",
+             "broadcast_replies=false", "--param", "reply_backoff=0.2", "--param", "serve_while_negotiating=true"], 0, None),
             ("validate /dev/zero", ["validate", "/dev/zero"], 2, None),
             ("validate - < /dev/zero", ["validate", "-"], 2, "/dev/zero"),
             ("--param reply_timeout=0", ["solve", S, "--method", "asymtre-d", "--param", "reply_timeout=0"], 2, None),
@@ -208,7 +216,7 @@ def main():
             ("--trace into a missing directory", ["solve", S, "--method", "asymtre-d", "--trace", os.path.join(d, "no", "t.jsonl")], 2, None),
             ("check - - (stdin twice)", ["check", "-", "-"], 2, None),
             ("check with an empty file name", ["check", S, ""], 2, None),
-            ("check: receives from an unknown robot", ["check", S, unknown_from], 2, None),
+            ("check: receives from an unknown robot", ["check", S, unknown_from], 1, None),
             ("check: an input simply missing (no cycle)", ["check", S, missing_input], 1, None),
             ("validate: look-alike ids (r1 and r1 + U+200B)", ["validate", lookalike], 2, None),
         ]
