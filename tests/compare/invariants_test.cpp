@@ -42,6 +42,18 @@ TEST(Invariants, EachBrokenOneIsNamed) {
   EXPECT_EQ(v[2], "3 capacity holds outlive the run");
 }
 
+// A run its budget cut short has robots mid-negotiation: that is its status, not a broken
+// invariant; what must hold at any moment still does.
+TEST(Invariants, ABudgetStopIsNotLeftWaiting) {
+  Summary s = one_solved();
+  s.waiting = {0, 1};
+  s.mismatched = {2};
+  s.stopped_by_budget = true;
+  const auto v = check_invariants(simple(), s, core::evaluate(simple(), s.solution));
+  ASSERT_EQ(v.size(), 1u);
+  EXPECT_EQ(v[0], "belief_mismatch 1: r3");
+}
+
 TEST(Invariants, ReliesOnADeadRobot) {
   const core::Problem& p = simple();
   // r2 (II) helped by r5 (IV), which is dead at the end.
