@@ -149,7 +149,9 @@ Table5Result run_table5(const Table5Options& options, const Provenance& provenan
   const std::vector<std::pair<std::string, std::string>> rows{
       {"asymtre-d", "1. ASyMTRe-D"}, {"central", "2. Centralized ASyMTRe on one robot (base station)"},
       {"replicated", "3. Centralized ASyMTRe on every robot"}};
-  for (const auto& [m, title] : rows) {
+  for (const auto& row : rows) {
+    const std::string& m = row.first;  // not a structured binding: clang 14 cannot capture those
+    const std::string& title = row.second;
     std::string cx;
     if (m == "asymtre-d") {
       cx = "paper O(mn). ops/robot ∝ n^" + exponent(out.fit_asymtre_d_per_robot) + "; team total ∝ n^" +
