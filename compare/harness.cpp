@@ -101,12 +101,14 @@ std::vector<FaultSchedule> standard_faults() {
   robot_exec.name = "robot_death_during_execution";
   robot_exec.kill_moment = distributed::Moment::kExecuting;
   robot_exec.kill_at = 2.0;
-  // The base station (central's) dies while it collects capabilities, before any plan (0.5 s,
-  // inside the 1 s collection window), or 2 s into execution; methods without one have nothing
-  // to lose (recorded as not applicable).
+  // The base station (central's) dies while it collects capabilities, before any plan: as it
+  // acknowledges its first capability (a time would miss it: with every robot known it plans
+  // within a millisecond), or 2 s into execution; methods without one have nothing to lose
+  // (recorded as not applicable).
   base.name = "base_death";
   base.kill = Kill::BaseStation;
-  base.kill_at = 0.5;
+  base.kill_moment = distributed::Moment::kFirstReply;
+  base.kill_at = 0.0;
   base_exec = base;
   base_exec.name = "base_death_during_execution";
   base_exec.kill_moment = distributed::Moment::kExecuting;

@@ -173,7 +173,7 @@ Table5Result run_table5(const Table5Options& options, const Provenance& provenan
                      ", 2 s into execution " + surv(m, "robot_death_during_execution");
     // Only central has a base station; for the others the base-death lines strike nobody.
     if (m == "central")
-      rb += "; base station dies collecting (0.5 s) " + surv(m, "base_death") + ", 2 s into execution " +
+      rb += "; base station dies collecting (its first acknowledgement) " + surv(m, "base_death") + ", 2 s into execution " +
             surv(m, "base_death_during_execution") + " (central-fallback: " + surv("central-fallback", "base_death") + ", " +
             surv("central-fallback", "base_death_during_execution") + ")";
     else

@@ -1,5 +1,6 @@
 #include "asymtre/compare/harness.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include <gtest/gtest.h>
@@ -8,6 +9,8 @@
 #include "asymtre/core/builtin_scenarios.hpp"
 #include "asymtre/core/generator.hpp"
 #include "asymtre/core/scenario_io.hpp"
+#include "asymtre/distributed/capability_wire.hpp"
+#include "asymtre/distributed/trace.hpp"
 
 namespace asymtre::compare {
 namespace {
@@ -109,6 +112,40 @@ TEST(Harness, ResultsDoNotDependOnThreadCount) {
   const auto rep = report_json(spec, one, Provenance{});
   EXPECT_EQ(rep["version"], kReportVersion);
   EXPECT_EQ(rep["trials"].size(), one.rows.size());
+}
+
+// Table V's "base station dies collecting" line strikes before central's base has planned (at
+// 0.5 s it struck after the plan was out: with every robot known the base plans within 1 ms).
+TEST(Harness, BaseDeathCollectingStrikesBeforeThePlan) {
+  const auto faults = standard_faults();
+  const auto f = std::find_if(faults.begin(), faults.end(), [](const FaultSchedule& x) { return x.name == "base_death"; });
+  ASSERT_NE(f, faults.end());
+  const core::Problem problem(core::parse_scenario(core::transport_simple_json()));
+  const ScenarioCase sc{"simple", problem.scenario()};
+  const Reference ref = compute_reference(problem, 100000);
+  const auto policy = distributed::RetransmissionPolicy::central_default();  // Table V's
+  for (std::uint64_t seed : {1, 2, 3}) {
+    Trial t;
+    t.seed = seed;
+    t.retransmission = policy;
+    t.faults.base_death = distributed::When{f->kill_moment, f->kill_at};
+    std::optional<double> died, planned;
+    t.trace = [&](const distributed::TraceEvent& e) {
+      if (e.event == distributed::TraceKind::Die && !died) died = distributed::to_seconds(e.time);
+      if (e.event == distributed::TraceKind::Send && !planned)
+        if (const auto* m = std::get_if<distributed::capwire::Message>(&e.message))
+          if (std::holds_alternative<distributed::capwire::SolutionPlan>(*m)) planned = distributed::to_seconds(e.time);
+    };
+    (void)run_method(*builtin_methods().find("central"), problem, nlohmann::json::object(), t);
+    ASSERT_TRUE(died) << seed;
+    EXPECT_FALSE(planned) << seed << ": the base planned at " << *planned << " s, died at " << *died << " s";
+    // Plain central is then left without a plan; the fallback elects a new base.
+    const TrialRow plain = run_trial(sc, ref, {"central", "central", nlohmann::json::object()}, *f, seed, false, policy);
+    EXPECT_EQ(plain.solved, 0) << seed;
+    EXPECT_TRUE(plain.invariant_violations.empty()) << seed;
+    const TrialRow fallback = run_trial(sc, ref, {"central-fallback", "central-fallback", nlohmann::json::object()}, *f, seed, false, policy);
+    EXPECT_EQ(fallback.solved, fallback.alive) << seed;
+  }
 }
 
 TEST(Harness, BadSpecsAreRejected) {
