@@ -11,6 +11,11 @@ namespace asymtre::distributed {
 namespace {
 constexpr double kTie = 1e-9;  // utilities closer than this are equal (ties go FCFS)
 std::size_t kind_index(wire::MessageKind k) { return static_cast<std::size_t>(k) - 1; }
+// Streams run two detection timeouts past the mission end: the confirmation (end_confirmation).
+ExecutionOptions confirming(ExecutionOptions e) {
+  e.duration += 2 * e.detection_timeout;
+  return e;
+}
 }  // namespace
 
 std::string AsymtreDOptions::validate() const {
@@ -41,7 +46,7 @@ AsymtreDAgent::AsymtreDAgent(const RobotKnowledge& knowledge, const AsymtreDOpti
                              AgentStats& stats)
     : knowledge_(knowledge), model_(std::make_unique<core::Problem>(own_problem(knowledge))), options_(options),
       self_(knowledge.self), start_delay_(start_delay), stats_(stats),
-      streams_(options.execution, [this](RobotId r) { emit_stream(r); }),
+      streams_(confirming(options.execution), [this](RobotId r) { emit_stream(r); }),
       monitor_(options.execution, [this](RobotId p) { on_silent(p); }) {
   if (const std::string e = knowledge.validate(); !e.empty()) throw std::invalid_argument("knowledge." + e);
   if (options.execution.enabled)
@@ -68,7 +73,8 @@ Belief AsymtreDAgent::belief() const {
   Belief b;
   if (departed_) return b;
   b.waiting = !settled();
-  if (own_ >= 0) b.own = core::make_assignment(*model_, kMe, own_, providers_);  // providers_: team ids
+  const bool unconfirmed = options_.execution.enabled && mission_over_ && !confirmed_;  // not yet, or never
+  if (own_ >= 0 && !unconfirmed) b.own = core::make_assignment(*model_, kMe, own_, providers_);  // providers_: team ids
   for (const auto& [r, items] : receivers_)
     for (const core::ReceivedItem& it : items) b.provides.push_back({r, it});
   return b;
@@ -87,6 +93,8 @@ void AsymtreDAgent::observe(const wire::Message& m) {
   } else if (const auto* e = std::get_if<wire::HelpEnded>(&m)) {
     unlink(e->from, e->to);
     unlink(e->to, e->from);
+  } else if (const auto* st = std::get_if<wire::Stream>(&m)) {
+    link(st->from, st->to);  // an edge whose confirmation this robot missed (or forgot, dead)
   }
 }
 
@@ -233,14 +241,17 @@ void AsymtreDAgent::reset() {
   probed_.clear();
   alone_timer_ = kNoTimer;
   mission_over_ = false;
+  confirmed_ = false;
+  confirmed_by_.clear();
   if (!options_.execution.enabled) return;
   streams_.attach(*rt_);
   monitor_.attach(*rt_);
-  const Time end = options_.execution.end();
+  const Time end = options_.execution.end(), last = confirming(options_.execution).end();
   if (rt_->now() < end)
     rt_->schedule(end - rt_->now(), [this] { end_mission(); });
   else
     mission_over_ = true;
+  if (rt_->now() < last) rt_->schedule(last - rt_->now(), [this] { end_confirmation(); });
 }
 
 void AsymtreDAgent::send(wire::Message m, std::optional<RobotId> to) {
@@ -302,7 +313,7 @@ void AsymtreDAgent::begin() {
     settle_solved(model_->best_local(kMe), {});
     return;
   }
-  if (wanted_.empty()) {  // no potential solution at all
+  if (wanted_.empty() || (options_.execution.enabled && mission_over_)) {  // no potential solution, or no time left
     settle_failed();
     return;
   }
@@ -684,6 +695,7 @@ void AsymtreDAgent::settle_solved(int k, std::vector<RobotId> prov) {
   providers_ = std::move(prov);
   stats_.solved_at = secs();
   if (executing()) after_settle_solved();
+  else if (options_.execution.enabled && mission_over_ && providers_.empty()) become_confirmed();
 }
 
 void AsymtreDAgent::settle_failed() {
@@ -785,7 +797,18 @@ bool AsymtreDAgent::can_provide(const core::ReceivedItem& item) const {
 void AsymtreDAgent::emit_stream(RobotId receiver) {
   const auto sr = serving_round_.find(receiver);
   if (sr == serving_round_.end()) return;
-  send(wire::Stream{self_, receiver, sr->second}, receiver);
+  std::uint32_t id = sr->second;
+  const auto items = receivers_.find(receiver);
+  if (confirmed_ && items != receivers_.end() &&
+      std::all_of(items->second.begin(), items->second.end(), [this](const core::ReceivedItem& it) { return can_provide(it); }))
+    id |= wire::kStreamConfirmed;
+  // Under a coalition-size cap streams go to everyone (same airtime on the shared medium): every
+  // robot's helps graph, which the cap is checked against, then learns each edge whose broadcast
+  // confirmation it missed within a period (soak trial 470). Else to the receiver only.
+  if (model_->scenario().parameters.max_coalition_size)
+    send(wire::Stream{self_, receiver, id});
+  else
+    send(wire::Stream{self_, receiver, id}, receiver);
 }
 
 // Solved: expect every provider's stream; a robot that needs nobody starts executing now, unless
@@ -814,23 +837,31 @@ void AsymtreDAgent::on_stream(RobotId from, const wire::Stream& m) {
     return;
   }
   if (m.to != self_) {
-    rt_->reject(Rejection::kMisaddressed);  // streams are unicast: never overheard
+    // Overheard only under a coalition cap (emit_stream; observe() took its edge); else a
+    // stream is unicast and never overheard.
+    if (!model_->scenario().parameters.max_coalition_size) rt_->reject(Rejection::kMisaddressed);
     return;
   }
-  const bool mine = phase_ == Phase::Solved && m.request_id == round_ &&
+  const std::uint32_t round = m.request_id & ~wire::kStreamConfirmed;
+  const bool mine = phase_ == Phase::Solved && round == round_ &&
                     std::find(providers_.begin(), providers_.end(), from) != providers_.end();
   if (!mine) {
     // A helper serving a confirmation this robot no longer holds (its cancellation was lost,
     // or this robot re-negotiated since): tell it again.
     ++stats_.stale_streams;
     rt_->reject(Rejection::kNotOurHelper);
-    send_addressed(wire::Cancellation{self_, from, m.request_id, 0}, from);
+    send_addressed(wire::Cancellation{self_, from, round, 0}, from);
     return;
   }
   ++stats_.streams_received;
   monitor_.heard(from);
   probed_.erase(from);
   if (unheard_.erase(from) && unheard_.empty()) mark(Moment::kExecuting);  // everything it needs arrives
+  if (mission_over_ && (m.request_id & wire::kStreamConfirmed) && !confirmed_) {
+    confirmed_by_.insert(from);
+    if (std::all_of(providers_.begin(), providers_.end(), [this](RobotId p) { return confirmed_by_.count(p) != 0; }))
+      become_confirmed();
+  }
 }
 
 // A provider fell silent (dead, out of range, or it never got the confirmation). First it
@@ -849,22 +880,38 @@ void AsymtreDAgent::on_silent(RobotId provider) {
   lose_solution();
 }
 
-// The mission is over: streams and monitors stop; a robot still negotiating reports failure.
-// A solved robot whose information never arrived from some provider since it confirmed it does
-// not have a solution that works: it reports failure. (One that heard its providers and then a
-// silence shorter than the detection timeout keeps its solution: it cannot tell.)
+// The mission is over (the freeze): monitors stop, nothing is negotiated any more; a robot still
+// negotiating reports failure. Streams go on, now telling whether the helper is confirmed
+// (end_confirmation); a robot that takes nothing from anyone is confirmed at once.
 void AsymtreDAgent::end_mission() {
   mission_over_ = true;
-  streams_.clear();
   monitor_.clear();
   if (phase_ == Phase::SimpleRequesting || phase_ == Phase::PriorityWait || phase_ == Phase::ComplexRequesting) {
     if (timer_ != kNoTimer) rt_->cancel(timer_);
     timer_ = kNoTimer;
     offers_.clear();
     settle_failed();
-  } else if (phase_ == Phase::Solved && !unheard_.empty()) {
-    lose_solution();  // mission over: it cancels its partners and reports failure
   }
+  if (providers_.empty()) become_confirmed();
+}
+
+// Confirmed: its receivers hear so at once, not a period later (confirmation climbs the chains).
+void AsymtreDAgent::become_confirmed() {
+  if (confirmed_) return;
+  confirmed_ = true;
+  for (const auto& [r, _] : receivers_) streams_.ack(r);
+}
+
+// The confirmation is over: streams stop. A solved robot some provider never confirmed to since
+// the freeze (its withdrawal lost, its confirmed streams lost, or it was itself unconfirmed)
+// does not know its solution works: it reports failure. No message goes out any more.
+void AsymtreDAgent::end_confirmation() {
+  streams_.clear();
+  if (phase_ != Phase::Solved || confirmed_) return;
+  stats_.unconfirmed = true;
+  receivers_.clear();  // they were not confirmed either: nothing went out confirmed from here
+  serving_round_.clear();
+  settle_failed();
 }
 
 // The receivers it can no longer serve (its model changed) are told so and dropped.

@@ -115,6 +115,7 @@ struct AgentStats {
   std::uint64_t stale_streams = 0;     // streams it answered with a cancellation (not its provider)
   std::uint64_t sensor_failures = 0;
   std::optional<double> executing_at;  // first Moment::kExecuting
+  bool unconfirmed = false;  // solved at the mission end, never confirmed: it reported failure
 };
 
 class AsymtreDAgent final : public Agent {
@@ -257,6 +258,8 @@ class AsymtreDAgent final : public Agent {
   void on_stream(RobotId from, const wire::Stream& m);
   void on_silent(RobotId provider);
   void end_mission();
+  void become_confirmed();
+  void end_confirmation();
   void after_settle_solved();
   bool can_provide(const core::ReceivedItem& item) const;
   void withdraw_unservable();
@@ -308,6 +311,13 @@ class AsymtreDAgent final : public Agent {
   std::set<RobotId> probed_;   // silent providers sent the confirmation again, once
   TimerId alone_timer_ = kNoTimer;  // a solved robot nobody confirmed starts executing alone
   bool mission_over_ = false;
+  // Confirmed at the end (as central/replicated, paper/MODEL.md "Plans confirmed at the end"):
+  // from the mission end (the freeze: nothing is negotiated any more) streams run two more
+  // detection timeouts with kStreamConfirmed once the helper is confirmed; a robot is confirmed
+  // when every provider streamed confirmed since the freeze (one with no provider at once). It
+  // believes it is solved then only when confirmed; unconfirmed at the end it reports failure.
+  bool confirmed_ = false;
+  std::set<RobotId> confirmed_by_;  // providers heard streaming confirmed since the freeze
   bool departed_ = false;
 };
 

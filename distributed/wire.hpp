@@ -121,12 +121,15 @@ struct HelpEnded {
 // Not in the paper: the execution phase. Every period a helper sends what it provides to the
 // receiver that confirmed it in round `request_id`; the first one acknowledges the confirmation,
 // silence tells the receiver its provider is gone.
+// After the mission end its request_id also carries kStreamConfirmed: the helper's own solution
+// is confirmed (asymtre_d_agent.hpp, "confirmed at the end"); rounds never reach that bit.
 struct Stream {
   RobotId from = 0;
   RobotId to = 0;
   std::uint32_t request_id = 0;
   friend bool operator==(const Stream&, const Stream&) = default;
 };
+inline constexpr std::uint32_t kStreamConfirmed = 0x80000000U;
 
 using Message = std::variant<SimpleRequest, ComplexRequest, SimpleReply, ComplexReply,
                              Confirmation, Cancellation, HelpEnded, Stream>;

@@ -32,15 +32,7 @@ TEST(Soak, HundredRandomFaultSchedules) {
               << f.faults.dump() << ": " << (f.error.empty() ? f.violations.front() : f.error) << "\n";
   }
   EXPECT_EQ(errors, 0);  // every run ends with a result
-  int asymtre_d = 0;
-  for (const SoakFailure& f : s.failures) {
-    EXPECT_EQ(f.method, "asymtre-d") << "trial " << f.trial;  // central and replicated: none
-    asymtre_d += f.method == "asymtre-d";
-  }
-  // OPEN DEFECT (issue 10): the target is zero. Left at this seed: trial 28, an ASyMTRe-D
-  // coalition over max_coalition_size after re-negotiation under loss (views of the helps graph
-  // miss a lost confirmation); this bound only keeps it from getting worse.
-  EXPECT_LE(asymtre_d, 1);
+  EXPECT_EQ(s.failures.size(), 0u);  // no method breaks an invariant (listed above if one does)
 }
 
 // --- Regressions: the smallest case of each root cause the soak found (paper simple case) -------
@@ -110,6 +102,37 @@ TEST(SoakRegression, AsymtreDRefusesOffersMadeBeforeItRenegotiated) {
   const SoakSummary s = run_soak(o);
   EXPECT_EQ(s.runs, 1);
   EXPECT_TRUE(s.failures.empty()) << (s.failures.empty() ? "" : s.failures.front().violations.front());
+}
+
+// One asymtre-d run of the soak: trial `trial` at master seed `seed`; the invariants it broke.
+std::vector<std::string> soak_broken(int trial, std::uint64_t seed) {
+  SoakOptions o;
+  o.first = trial;
+  o.count = 1;
+  o.seed = seed;
+  o.methods = {"asymtre-d"};
+  const SoakSummary s = run_soak(o);
+  EXPECT_EQ(s.runs, 1);
+  return s.failures.empty() ? std::vector<std::string>{} : s.failures.front().violations;
+}
+
+// ASyMTRe-D: a provider's withdrawal lost near the mission end left its receiver believing in
+// help nobody gave (its second detection would have come after the end): belief_mismatch.
+// Streams now run two detection timeouts past the end with a confirmed bit; a robot believes it
+// is solved only once every provider streamed confirmed (soak trials 242 and 905, master seed 1).
+TEST(SoakRegression, AsymtreDUnconfirmedAtTheEndReportsFailure) {
+  EXPECT_EQ(soak_broken(242, 1), std::vector<std::string>{});
+  EXPECT_EQ(soak_broken(905, 1), std::vector<std::string>{});
+}
+
+// ASyMTRe-D under a coalition cap: the cap is checked against each robot's overheard helps graph;
+// a confirmation lost to the two robots that later joined (trial 470: r1's confirmation of r7,
+// lost to r4 and r5; r5 then helped r4: a coalition of 4 over a cap of 3), or forgotten by a
+// revived robot (test-seed trial 28), was never learned. Streams now go to everyone under a cap,
+// so every view learns each standing edge within a period.
+TEST(SoakRegression, AsymtreDStreamsRepairTheHelpsGraphUnderACap) {
+  EXPECT_EQ(soak_broken(470, 1), std::vector<std::string>{});
+  EXPECT_EQ(soak_broken(28, 20261216), std::vector<std::string>{});
 }
 
 TEST(Soak, SameReportWhateverTheThreads) {

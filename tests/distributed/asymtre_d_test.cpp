@@ -879,7 +879,7 @@ std::string providers_of(const core::Problem& p, const core::TeamSolution& t) {
   return out;
 }
 
-TEST(Execution, OffLeavesTheNegotiationAsItWasAndOnStreamsUntilTheMissionEnd) {
+TEST(Execution, OffLeavesTheNegotiationAsItWasAndOnStreamsUntilTheConfirmationEnd) {
   const core::Problem p = simple_team();
   const NegotiationResult off = run_asymtre_d(p, {}, SimulatorOptions{});
   const NegotiationResult on = run_asymtre_d(p, executing(), SimulatorOptions{});
@@ -887,13 +887,17 @@ TEST(Execution, OffLeavesTheNegotiationAsItWasAndOnStreamsUntilTheMissionEnd) {
   EXPECT_EQ(providers_of(p, off.solution), "r2<r5 r3<r5 r4<r1");
   EXPECT_EQ(providers_of(p, on.solution), "r2<r5 r3<r5 r4<r1");  // the same negotiation
   EXPECT_EQ(on.time_to_solution, off.time_to_solution);
-  // Three receivers, each streamed to every 0.5 s from its confirmation until 20 s.
-  EXPECT_GT(on.streams, 3u * 35u);
-  EXPECT_LT(on.streams, 3u * 41u);
+  // Three receivers, each streamed to every 0.5 s from its confirmation until 20 s, then two
+  // detection timeouts more (to 23 s) with the confirmed bit, each robot once more as it is
+  // confirmed: 6-7 more each.
+  EXPECT_GT(on.streams, 3u * (35u + 6u));
+  EXPECT_LT(on.streams, 3u * (41u + 8u));
   EXPECT_EQ(on.detections, 0u);
   EXPECT_EQ(on.renegotiations, 0u);
-  EXPECT_GE(to_seconds(on.network.final_time), 19.5);
-  EXPECT_LE(to_seconds(on.network.final_time), 20.0);
+  EXPECT_GE(to_seconds(on.network.final_time), 22.5);
+  EXPECT_LE(to_seconds(on.network.final_time), 23.0);
+  EXPECT_EQ(on.belief_mismatch, 0);
+  EXPECT_EQ(on.survivors_solved, 5);  // every robot confirmed
   EXPECT_EQ(on.stats()["by_type"]["S"]["messages"].get<std::uint64_t>(), on.streams);
 }
 
