@@ -88,6 +88,11 @@ class ReplicatedRobot final : public PlanningAgent {
       const bool was_known = kb_.find(c->robot) != nullptr;
       if (!kb_.update(*c)) return rt_->reject(Rejection::kDuplicate);  // not newer than what it holds
       kb_changed_at_ = rt_->now();
+      // Planned with, so watched, even when known only second-hand: a robot that died with its
+      // capability in flight reached some robots only, the others learned it forwarded and,
+      // never hearing it, never suspected it (it planned with a dead robot to the end).
+      if (options_.execution.enabled && c->robot != self_ && !c->departed && rt_->now() < options_.execution.end())
+        monitor_.expect(c->robot);
       // A robot we never heard of announcing itself after we planned: a joiner. Tell it who we are.
       if (!was_known && c->robot == from && plans_ > 0 && !joins_late_) send(from, cap_, false);
       if (plans_ > 0 || (rounds_done() && static_cast<int>(kb_.present()) >= roster_) || joiner()) plan();

@@ -104,6 +104,21 @@ TEST(SoakRegression, AsymtreDRefusesOffersMadeBeforeItRenegotiated) {
   EXPECT_TRUE(s.failures.empty()) << (s.failures.empty() ? "" : s.failures.front().violations.front());
 }
 
+// Replicated (resilience_moment, r5 killed as it holds its first plan, 1.6 ms in): r5 died with
+// its capability in flight, which reached r3 and r4 only; r2 learned it forwarded, never heard
+// r5, so never watched it, and planned with the dead r5 to the end (failing unconfirmed). A
+// robot known second-hand is now watched like one heard directly: every survivor is solved.
+TEST(SoakRegression, ReplicatedWatchesARobotKnownOnlySecondHand) {
+  Trial t;
+  t.seed = 11;
+  t.faults = distributed::parse_fault_schedule(nlohmann::json::parse(R"({"deaths": [{"robot": "r5", "at": "after_confirm"}]})"),
+                                               simple().scenario(), "faults");
+  const Result r = run_method(*builtin_methods().find("replicated"), simple(), {{"jitter_us", 2000}}, t);
+  EXPECT_EQ(r.invariant_violations, std::vector<std::string>{});
+  ASSERT_EQ(r.summary.solution.robots.size(), 5u);
+  for (std::size_t i = 0; i < 4; ++i) EXPECT_TRUE(r.summary.solution.robots[i].has_value()) << "r" << i + 1;
+}
+
 // One asymtre-d run of the soak: trial `trial` at master seed `seed`; the invariants it broke.
 std::vector<std::string> soak_broken(int trial, std::uint64_t seed) {
   SoakOptions o;
