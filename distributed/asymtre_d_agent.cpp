@@ -73,8 +73,10 @@ Belief AsymtreDAgent::belief() const {
   Belief b;
   if (departed_) return b;
   b.waiting = !settled();
-  const bool unconfirmed = options_.execution.enabled && mission_over_ && !confirmed_;  // not yet, or never
-  if (own_ >= 0 && !unconfirmed) b.own = core::make_assignment(*model_, kMe, own_, providers_);  // providers_: team ids
+  // While the confirmation runs (after the mission end) it still believes its solution; one
+  // still unconfirmed at its end reports failure (end_confirmation), so no final belief is
+  // unconfirmed.
+  if (own_ >= 0) b.own = core::make_assignment(*model_, kMe, own_, providers_);  // providers_: team ids
   for (const auto& [r, items] : receivers_)
     for (const core::ReceivedItem& it : items) b.provides.push_back({r, it});
   return b;

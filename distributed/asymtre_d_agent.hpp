@@ -314,8 +314,8 @@ class AsymtreDAgent final : public Agent {
   // Confirmed at the end (as central/replicated, paper/MODEL.md "Plans confirmed at the end"):
   // from the mission end (the freeze: nothing is negotiated any more) streams run two more
   // detection timeouts with kStreamConfirmed once the helper is confirmed; a robot is confirmed
-  // when every provider streamed confirmed since the freeze (one with no provider at once). It
-  // believes it is solved then only when confirmed; unconfirmed at the end it reports failure.
+  // when every provider streamed confirmed since the freeze (one with no provider at once);
+  // unconfirmed at the end it reports failure.
   bool confirmed_ = false;
   std::set<RobotId> confirmed_by_;  // providers heard streaming confirmed since the freeze
   bool departed_ = false;
