@@ -124,7 +124,7 @@ TEST(Harness, BaseDeathCollectingStrikesBeforeThePlan) {
   const ScenarioCase sc{"simple", problem.scenario()};
   const Reference ref = compute_reference(problem, 100000);
   const auto policy = distributed::RetransmissionPolicy::central_default();  // Table V's
-  for (std::uint64_t seed : {1, 2, 3}) {
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
     Trial t;
     t.seed = seed;
     t.retransmission = policy;
