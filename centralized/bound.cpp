@@ -202,4 +202,115 @@ double coalition_penalty_lower_bound(const core::Problem& problem, const std::ve
   return best;
 }
 
+double pair_relaxation_bound(const PairRelaxation& x, std::vector<double>* row_cost) {
+  constexpr double kNone = -std::numeric_limits<double>::infinity();
+  const int rows = static_cast<int>(x.rows.size());
+  if (rows == 0) return 0.0;
+  const int n = static_cast<int>(x.capacity.size());
+  // Columns: one per provider unit (a provider takes at most `rows` of them).
+  // Scratch reused across calls (the exact search calls this at every node).
+  thread_local std::vector<int> col_robot, col_unit, p, way;
+  thread_local std::vector<double> weight, u, v, minv;
+  thread_local std::vector<char> used;
+  col_robot.clear();
+  col_unit.clear();
+  for (int q = 0; q < n; ++q)
+    for (int t = 0; t < std::min(x.capacity[static_cast<std::size_t>(q)], rows); ++t) {
+      col_robot.push_back(q);
+      col_unit.push_back(t);
+    }
+  const int cols = static_cast<int>(col_robot.size());
+  if (cols < rows) return kNone;
+  // Cost = −weight; a forbidden pair costs kBig (a result using one means infeasible).
+  constexpr double kBig = 1e5;
+  weight.assign(static_cast<std::size_t>(rows) * static_cast<std::size_t>(n), kNone);
+  for (int i = 0; i < rows; ++i) {
+    const PairRelaxation::Row& row = x.rows[static_cast<std::size_t>(i)];
+    const PairRelaxation::Comp& a = x.comps[static_cast<std::size_t>(row.comp)];
+    for (const PairRelaxation::Candidate& c : row.candidates) {
+      const int bc = x.comp[static_cast<std::size_t>(c.provider)];
+      if (bc == row.comp) continue;  // its own coalition: a cycle
+      const PairRelaxation::Comp& b = x.comps[static_cast<std::size_t>(bc)];
+      if (x.cap && a.size + b.size > *x.cap) continue;
+      double w = c.utility - x.lambda * (a.solved * b.size + b.solved * a.size);
+      if (b.open) w -= x.lambda * (a.solved + (b.root_candidates_solved ? a.size : 0));
+      double& slot = weight[static_cast<std::size_t>(i) * static_cast<std::size_t>(n) + static_cast<std::size_t>(c.provider)];
+      slot = std::max(slot, w);
+    }
+  }
+  // Hungarian method (rows <= cols), potentials u, v; 1-based as in the classic formulation.
+  const auto cost = [&](int i, int j) {
+    const double w = weight[static_cast<std::size_t>(i) * static_cast<std::size_t>(n) + static_cast<std::size_t>(col_robot[static_cast<std::size_t>(j)])];
+    if (w == kNone) return kBig;
+    return -(w - 2.0 * x.lambda * col_unit[static_cast<std::size_t>(j)]);
+  };
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  u.assign(static_cast<std::size_t>(rows) + 1, 0.0);
+  v.assign(static_cast<std::size_t>(cols) + 1, 0.0);
+  p.assign(static_cast<std::size_t>(cols) + 1, 0);
+  way.assign(static_cast<std::size_t>(cols) + 1, 0);
+  minv.assign(static_cast<std::size_t>(cols) + 1, 0.0);
+  used.assign(static_cast<std::size_t>(cols) + 1, 0);
+  for (int i = 1; i <= rows; ++i) {
+    p[0] = i;
+    int j0 = 0;
+    std::fill(minv.begin(), minv.end(), kInf);
+    std::fill(used.begin(), used.end(), 0);
+    do {
+      used[static_cast<std::size_t>(j0)] = 1;
+      const int i0 = p[static_cast<std::size_t>(j0)];
+      double delta = kInf;
+      int j1 = 0;
+      for (int j = 1; j <= cols; ++j) {
+        if (used[static_cast<std::size_t>(j)]) continue;
+        const double cur = cost(i0 - 1, j - 1) - u[static_cast<std::size_t>(i0)] - v[static_cast<std::size_t>(j)];
+        if (cur < minv[static_cast<std::size_t>(j)]) {
+          minv[static_cast<std::size_t>(j)] = cur;
+          way[static_cast<std::size_t>(j)] = j0;
+        }
+        if (minv[static_cast<std::size_t>(j)] < delta) {
+          delta = minv[static_cast<std::size_t>(j)];
+          j1 = j;
+        }
+      }
+      for (int j = 0; j <= cols; ++j) {
+        if (used[static_cast<std::size_t>(j)]) {
+          u[static_cast<std::size_t>(p[static_cast<std::size_t>(j)])] += delta;
+          v[static_cast<std::size_t>(j)] -= delta;
+        } else {
+          minv[static_cast<std::size_t>(j)] -= delta;
+        }
+      }
+      j0 = j1;
+    } while (p[static_cast<std::size_t>(j0)] != 0);
+    do {
+      const int j1 = way[static_cast<std::size_t>(j0)];
+      p[static_cast<std::size_t>(j0)] = p[static_cast<std::size_t>(j1)];
+      j0 = j1;
+    } while (j0 != 0);
+  }
+  double total = 0.0;
+  for (int j = 1; j <= cols; ++j) {
+    const int i = p[static_cast<std::size_t>(j)];
+    if (i == 0) continue;
+    const double c = cost(i - 1, j - 1);
+    if (c >= kBig) return kNone;
+    total -= c;
+  }
+  if (row_cost) {
+    // Reduced costs c − u − v ≥ 0 (v ≤ 0, unmatched columns at 0): any assignment costs at least
+    // the optimum plus the reduced costs of its pairs.
+    row_cost->assign(static_cast<std::size_t>(rows) * static_cast<std::size_t>(n), kInf);
+    for (int i = 0; i < rows; ++i)
+      for (int j = 1; j <= cols; ++j) {
+        const double c = cost(i, j - 1);
+        if (c >= kBig) continue;
+        double& out = (*row_cost)[static_cast<std::size_t>(i) * static_cast<std::size_t>(n) +
+                                  static_cast<std::size_t>(col_robot[static_cast<std::size_t>(j) - 1])];
+        out = std::min(out, std::max(0.0, c - u[static_cast<std::size_t>(i) + 1] - v[static_cast<std::size_t>(j)] - 1e-11));
+      }
+  }
+  return total + 1e-10;  // round-off: stay on the optimistic side
+}
+
 }  // namespace asymtre::centralized

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <limits>
+#include <optional>
 #include <vector>
 
 #include "asymtre/core/problem.hpp"
@@ -57,5 +58,51 @@ inline constexpr int kUndecided = -2;
 inline constexpr int kUndecidedSolved = -3;
 double coalition_penalty_lower_bound(const core::Problem& problem, const std::vector<int>& choice,
                                      double floor_at);
+
+// Pair relaxation of the provider assignment (issue 13), for choice vectors in which every
+// receiver has exactly one open item. Σ_r λ·(|coalition(r)| − 1) over the solved robots is λ times
+// the ordered pairs of solved robots sharing a coalition; the relaxation counts a subset of those
+// pairs that only depends on who provides to whom, so that the rest is an assignment problem
+// (max-weight, providers with k − used receivers, solved exactly by the Hungarian method):
+//   - the current coalitions' own pairs (the caller's fixed part);
+//   - open receiver r (root of its coalition A, a robots, sa solved) taking provider q (in B):
+//     all a·b pairs A × B, charged λ·(sa·b + sb·a);
+//   - when B is still open (its root receives later from some g in C): the pairs A × {g},
+//     charged λ·sa, plus λ·a when every candidate of that root is solved;
+//   - the t-th new receiver of one provider (t = 0, 1, ...): a pair with each earlier one's root,
+//     2λ·t.
+// In a valid completion the coalitions of the current ones form a forest, and these are pairs
+// of parent/child, grandparent/grandchild and siblings: distinct, and none inside a current
+// coalition. So the penalty is at least the charge, provided no robot's Q_r is floored at 0
+// (the caller checks that coalitions where it could be cannot beat the incumbent).
+struct PairRelaxation {
+  struct Comp {
+    int size = 1;
+    int solved = 0;
+    bool open = false;                    // its root still receives
+    bool root_candidates_solved = false;  // open: every candidate provider of the root is solved
+  };
+  struct Candidate {
+    core::RobotIdx provider = core::kNoRobot;
+    double utility = 0.0;  // what the row's robot gains with this provider (before pairs)
+  };
+  struct Row {
+    int comp = -1;  // the open coalition this row's receiver roots
+    std::vector<Candidate> candidates;
+  };
+  double lambda = 0.0;
+  std::optional<int> cap;
+  std::vector<int> capacity;  // per robot: receivers it may still take
+  std::vector<int> comp;      // per robot: index into comps
+  std::vector<char> solved;   // per robot
+  std::vector<Comp> comps;
+  std::vector<Row> rows;
+};
+// max Σ_rows (utility − charges) over assignments of every row to a distinct provider unit;
+// −infinity when some row cannot be assigned. `row_cost`, when given, receives for row i and
+// robot q (at i·n + q, n robots) how much less the relaxation can reach when row i must take q:
+// its least reduced cost from the assignment's dual (+infinity for no candidate), so that
+// bound − cost bounds that branch.
+double pair_relaxation_bound(const PairRelaxation& relaxation, std::vector<double>* row_cost = nullptr);
 
 }  // namespace asymtre::centralized

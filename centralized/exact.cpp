@@ -18,7 +18,10 @@ using core::RobotIdx;
 
 namespace {
 
-constexpr double kPruneEps = 1e-11;  // a branch must beat the incumbent by more than this
+// A branch must beat the incumbent's mean Q by more than this (below core::kQualityTolerance, so
+// nothing core would call better is cut). Larger than the pair relaxation's round-off slack
+// (1e-10 on the sum), so that the many ties (receivers of one item swapping providers) are cut.
+constexpr double kPruneEps = 1e-10;
 constexpr std::int64_t kPollEvery = 64;
 
 struct Candidate {
@@ -108,6 +111,7 @@ class Solver {
     for (const RobotBound& rb : bound_.robots)
       for (double low : rb.option_low) least = std::min(least, low);
     level1_floor_ = lambda_ > 0.0 ? least / lambda_ : 0.0;
+    prepare_pair_floor(least);
     level1(0, 0, 0.0, 0.0, 0);
   }
 
@@ -186,6 +190,10 @@ class Solver {
       level2_start();
       return;
     }
+    if (opt_.use_pair_bound && solved_ub == best_solved_) {
+      quality_ub = std::min(quality_ub, level1_pair_bound(depth));
+      if (!improves(solved_ub, quality_ub)) return;
+    }
     const RobotIdx r = order_[static_cast<std::size_t>(depth)];
     int first = 0;
     if (opt_.use_symmetry && depth > 0) {
@@ -204,7 +212,7 @@ class Solver {
         for (int j = i + 1; j < static_cast<int>(opts.size()); ++j)
           note_open(solved + (opts[static_cast<std::size_t>(j)].solution >= 0 ? 1 : 0) +
                         suffix_solvable_[static_cast<std::size_t>(depth) + 1],
-                    ub_sum + opts[static_cast<std::size_t>(j)].ub + suffix_ub_[static_cast<std::size_t>(depth) + 1]);
+                    std::min(quality_ub, ub_sum + opts[static_cast<std::size_t>(j)].ub + suffix_ub_[static_cast<std::size_t>(depth) + 1]));
     }
     choice_[static_cast<std::size_t>(r)] = -1;
     partial_[static_cast<std::size_t>(r)] = kUndecided;
@@ -260,7 +268,180 @@ class Solver {
       penalty_lb_ = lambda_ * coalition_penalty_lower_bound(p_, choice_, least / lambda_);
       if (!(penalty_lb_ < std::numeric_limits<double>::infinity())) return;  // no valid completion
     }
+    rc_stack_.resize(slots_.size() + 1);  // sized once: a deeper node must not move a shallower one's
+    order_stack_.resize(slots_.size() + 1);
+    note_bound_stack_.resize(slots_.size() + 1);
+    pair_ok_ = opt_.use_pair_bound && k_ > 0;
+    slot_of_.assign(static_cast<std::size_t>(n_), -1);
+    slot_candidates_solved_.assign(slots_.size(), 1);
+    for (std::size_t j = 0; j < slots_.size() && pair_ok_; ++j) {
+      const RobotIdx r = slots_[j].receiver;
+      if (slot_of_[static_cast<std::size_t>(r)] >= 0) pair_ok_ = false;  // two items: not a tree
+      slot_of_[static_cast<std::size_t>(r)] = static_cast<int>(j);
+      for (const Candidate& c : slots_[j].candidates)
+        if (choice_[static_cast<std::size_t>(c.provider)] < 0) slot_candidates_solved_[j] = 0;
+    }
     level2(0);
+  }
+
+  // Q_r is floored at 0, so the pair charges hold only where no Q_r is floored: below T + 1 other
+  // members, T the least Q_r before the penalty over λ. A coalition of s0 = ⌊T⌋ + 2 or more
+  // makes each of its solved members lose at least best_ub − max(0, best_raw − λ(s0 − 1)); the
+  // smallest such losses, summed, bound what any solution with such a coalition can reach.
+  void prepare_pair_floor(double least) {
+    pair_floor_always_ = true;
+    if (!(lambda_ > 0.0)) return;
+    const double t = least / lambda_;
+    const int most = cap_ ? std::min(*cap_, n_) : n_;
+    if (most - 1 <= t) return;
+    pair_floor_always_ = false;
+    pair_s0_ = static_cast<int>(std::floor(t)) + 2;
+    std::vector<double> losses;
+    pair_best_sum_ = 0.0;
+    for (const RobotBound& rb : bound_.robots) {
+      pair_best_sum_ += rb.best_ub;
+      if (rb.solvable()) losses.push_back(rb.best_ub - std::max(0.0, rb.best_raw - lambda_ * (pair_s0_ - 1)));
+    }
+    std::sort(losses.begin(), losses.end());
+    pair_loss_prefix_.assign(1, 0.0);
+    for (double l : losses) pair_loss_prefix_.push_back(pair_loss_prefix_.back() + l);
+  }
+  // Whether no solution with a floored robot (and `failed` failed robots) can beat the incumbent.
+  bool pair_floor_ok(int failed) const {
+    if (pair_floor_always_) return true;
+    const int m = std::max(0, pair_s0_ - failed);
+    if (m >= static_cast<int>(pair_loss_prefix_.size())) return true;  // no coalition that large
+    return !improves(best_solved_, pair_best_sum_ - pair_loss_prefix_[static_cast<std::size_t>(m)]);
+  }
+
+  // Level 1, no solved slack (every robot that can be solved is): the pair relaxation with the
+  // robots below `depth` at their best option; +infinity when it does not apply.
+  double level1_pair_bound(int depth) {
+    constexpr double kSkip = std::numeric_limits<double>::infinity();
+    const std::size_t n = static_cast<std::size_t>(n_);
+    decided_.assign(n, 0);
+    for (int d = 0; d < depth; ++d) decided_[static_cast<std::size_t>(order_[static_cast<std::size_t>(d)])] = 1;
+    PairRelaxation& x = relax_;
+    x.lambda = lambda_;
+    x.cap = cap_;
+    x.capacity.assign(n, k_);
+    x.comp.resize(n);
+    x.solved.assign(n, 0);
+    x.comps.assign(n, {});
+    x.rows.clear();
+    int failed = 0;
+    double fixed = 0.0;
+    recv_opts_.assign(n, {});
+    for (RobotIdx r = 0; r < n_; ++r) {
+      const std::size_t i = static_cast<std::size_t>(r);
+      const RobotBound& rb = bound_.robots[i];
+      x.comp[i] = r;
+      if (decided_[i]) {
+        const int c = choice_[i];
+        x.solved[i] = c >= 0 ? 1 : 0;
+        if (c < 0) {
+          ++failed;
+        } else if (p_.potential(r)[static_cast<std::size_t>(c)].local()) {
+          fixed += p_.local_utility(r, c);
+        } else {
+          recv_opts_[i].push_back(c);
+        }
+      } else if (!rb.solvable()) {
+        ++failed;
+      } else {
+        x.solved[i] = 1;
+        if (p_.self_sufficient(r)) fixed += rb.best_raw;  // local options only
+        else recv_opts_[i] = rb.options;
+      }
+      x.comps[i].solved = x.solved[i];
+      for (int o : recv_opts_[i])
+        if (p_.potential(r)[static_cast<std::size_t>(o)].receive.size() != 1) return kSkip;
+    }
+    if (!pair_floor_ok(failed)) return kSkip;
+    // A provider's best service per item over what it may run.
+    const auto service = [&](RobotIdx q, int item) {
+      const std::size_t i = static_cast<std::size_t>(q);
+      double best = -1.0;
+      const auto consider = [&](int own) {
+        if (const auto& sv = p_.service(q, own, item)) best = std::max(best, sv->utility);
+      };
+      if (decided_[i]) consider(choice_[i]);
+      else if (!x.solved[i]) consider(-1);
+      else for (int o : bound_.robots[i].options) consider(o);
+      return best;
+    };
+    for (RobotIdx r = 0; r < n_; ++r) {
+      const std::size_t i = static_cast<std::size_t>(r);
+      if (recv_opts_[i].empty()) continue;
+      PairRelaxation::Row row;
+      row.comp = r;
+      bool all_solved = true;
+      for (RobotIdx q = 0; q < n_; ++q) {
+        if (q == r) continue;
+        double best = -1.0;
+        for (int o : recv_opts_[i]) {
+          const double sv = service(q, p_.potential(r)[static_cast<std::size_t>(o)].receive.front());
+          if (sv >= 0.0) best = std::max(best, p_.local_utility(r, o) + sv);
+        }
+        if (best < 0.0) continue;
+        row.candidates.push_back({q, best});
+        if (!x.solved[static_cast<std::size_t>(q)]) all_solved = false;
+      }
+      if (row.candidates.empty()) return -std::numeric_limits<double>::infinity();
+      x.comps[i].open = true;
+      x.comps[i].root_candidates_solved = all_solved;
+      x.rows.push_back(std::move(row));
+    }
+    return fixed + pair_relaxation_bound(x);
+  }
+
+  // Level 2: the pair relaxation of the open items idx.. (+infinity when it does not apply).
+  double level2_pair_bound(std::size_t idx) {
+    constexpr double kSkip = std::numeric_limits<double>::infinity();
+    rc_valid_ = false;
+    if (!pair_ok_ || idx >= slots_.size() || !pair_floor_ok(n_ - solved_now_)) return kSkip;
+    const std::size_t n = static_cast<std::size_t>(n_);
+    PairRelaxation& x = relax_;
+    x.lambda = lambda_;
+    x.cap = cap_;
+    x.capacity.resize(n);
+    x.comp.resize(n);
+    x.solved.resize(n);
+    x.comps.clear();
+    x.rows.resize(slots_.size() - idx);  // reused: keeps the candidates' storage
+    comp_of_root_.assign(n, -1);
+    double fixed = 0.0;
+    for (RobotIdx r = 0; r < n_; ++r) {
+      const std::size_t i = static_cast<std::size_t>(r);
+      x.capacity[i] = std::max(0, k_ - receivers_[i]);
+      x.solved[i] = choice_[i] >= 0 ? 1 : 0;
+      const RobotIdx root = coalitions_.root(r);
+      int& c = comp_of_root_[static_cast<std::size_t>(root)];
+      if (c < 0) {
+        c = static_cast<int>(x.comps.size());
+        x.comps.push_back({coalitions_.root_size(root), 0, false, false});
+      }
+      x.comp[i] = c;
+      if (x.solved[i]) {
+        ++x.comps[static_cast<std::size_t>(c)].solved;
+        fixed += cur_[i] - lambda_ * (coalitions_.root_size(root) - 1);
+      }
+    }
+    for (std::size_t j = idx; j < slots_.size(); ++j) {
+      const Slot& s = slots_[j];
+      fixed -= s.candidates.front().utility;  // cur_ counts the top candidate of an open item
+      PairRelaxation::Comp& c = x.comps[static_cast<std::size_t>(x.comp[static_cast<std::size_t>(s.receiver)])];
+      c.open = true;
+      c.root_candidates_solved = slot_candidates_solved_[j] != 0;
+      PairRelaxation::Row& row = x.rows[j - idx];
+      row.comp = x.comp[static_cast<std::size_t>(s.receiver)];
+      row.candidates.clear();
+      for (const Candidate& cand : s.candidates) row.candidates.push_back({cand.provider, cand.utility});
+    }
+    const double value = fixed + pair_relaxation_bound(x, &rc_stack_[idx]);
+    rc_valid_ = std::isfinite(value);
+    rc_value_ = value;
+    return value;
   }
 
   // Optimistic team quality sum for the current partial provider assignment: per robot, and for
@@ -275,6 +456,7 @@ class Solver {
   // coalition is at least as large as the smallest one such a provider would make with it;
   // -infinity when some open item has no such provider.
   Level2Bound level2_bound(std::size_t idx) {
+    rc_valid_ = false;
     const bool capacity = opt_.use_level2_capacity_bound && idx < slots_.size();
     if (capacity) {
       drop_.assign(static_cast<std::size_t>(n_), 0.0);
@@ -320,7 +502,7 @@ class Solver {
       total += core::penalized_quality(base, members, lambda_);
       unpenalized += base;
     }
-    return {total, std::min(total, unpenalized - penalty_lb_)};
+    return {total, std::min({total, unpenalized - penalty_lb_, level2_pair_bound(idx)})};
   }
 
   bool reaches(RobotIdx from, RobotIdx to) {
@@ -357,12 +539,59 @@ class Solver {
       if (improves(solved_now_, ub.per_robot)) leaf(ub.per_robot);
       return;
     }
-    if (!improves(solved_now_, ub.team)) return;
+    // −infinity: some open item has no provider left (a relaxation found no completion).
+    if (ub.team == -std::numeric_limits<double>::infinity() || !improves(solved_now_, ub.team)) return;
+    note_bound_stack_[idx] = ub.team;
+    // With the pair relaxation: the open item with the fewest providers whose reduced cost does
+    // not close the gap is branched on (it is swapped to position idx, and back afterwards);
+    // the others are skipped, the rest tried in the order of the relaxation (its choice first).
+    const bool rc = rc_valid_;
+    const double rc_value = rc_value_;
+    std::size_t pick = idx;
+    if (rc) {
+      std::size_t fewest = std::numeric_limits<std::size_t>::max();
+      for (std::size_t j = idx; j < slots_.size(); ++j) {
+        std::size_t alive = 0;
+        const double* row = rc_stack_[idx].data() + (j - idx) * static_cast<std::size_t>(n_);
+        for (const Candidate& c : slots_[j].candidates)
+          if (improves(solved_now_, rc_value - row[static_cast<std::size_t>(c.provider)])) ++alive;
+        if (alive < fewest) {
+          fewest = alive;
+          pick = j;
+        }
+      }
+      if (pick != idx) {
+        std::swap(slots_[idx], slots_[pick]);
+        std::swap(slot_candidates_solved_[idx], slot_candidates_solved_[pick]);
+      }
+    }
+    const double* cost_row = rc ? rc_stack_[idx].data() + (pick - idx) * static_cast<std::size_t>(n_) : nullptr;
     const Slot& s = slots_[idx];
     const RobotIdx r = s.receiver;
     const double top = s.candidates.front().utility;
+    std::vector<int>& order = order_stack_[idx];
+    order.clear();
+    for (int i = 0; i < static_cast<int>(s.candidates.size()); ++i) {
+      if (rc && !improves(solved_now_, rc_value - cost_row[static_cast<std::size_t>(s.candidates[static_cast<std::size_t>(i)].provider)])) continue;
+      order.push_back(i);
+    }
+    if (rc)
+      std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+        return cost_row[static_cast<std::size_t>(s.candidates[static_cast<std::size_t>(a)].provider)] <
+               cost_row[static_cast<std::size_t>(s.candidates[static_cast<std::size_t>(b)].provider)];
+      });
+    level2_branch(idx, s, r, top, order);
+    if (pick != idx) {
+      std::swap(slots_[idx], slots_[pick]);
+      std::swap(slot_candidates_solved_[idx], slot_candidates_solved_[pick]);
+    }
+  }
+
+  void level2_branch(std::size_t idx, const Slot& s, RobotIdx r, double top, const std::vector<int>& order) {
+    const Level2Bound ub{0.0, note_bound_stack_[idx]};
     std::vector<std::pair<int, int>> tried;  // (class, choice) of untouched providers tried
-    for (const Candidate& c : s.candidates) {
+    for (const int ci : order) {
+      const Candidate& c = s.candidates[static_cast<std::size_t>(ci)];
       const RobotIdx q = c.provider;
       if (opt_.use_symmetry && touched_[static_cast<std::size_t>(q)] == 0) {
         const std::pair<int, int> key{p_.robot_class(q), choice_[static_cast<std::size_t>(q)]};
@@ -475,6 +704,23 @@ class Solver {
   std::vector<RobotIdx> assigned_;
   core::CoalitionTracker coalitions_;
   double penalty_lb_ = 0.0;  // λ · coalition_penalty_lower_bound for the current choice vector
+  // The pair relaxation (bound.hpp): scratch, and when it is admissible.
+  PairRelaxation relax_;
+  bool pair_ok_ = false;
+  std::vector<int> slot_of_;
+  std::vector<char> slot_candidates_solved_;
+  std::vector<int> comp_of_root_;
+  std::vector<char> decided_;
+  std::vector<std::vector<int>> recv_opts_;
+  bool pair_floor_always_ = true;
+  int pair_s0_ = 0;
+  double pair_best_sum_ = 0.0;
+  std::vector<double> pair_loss_prefix_;
+  std::vector<std::vector<double>> rc_stack_;  // per level-2 depth: first_row_cost of its relaxation
+  std::vector<std::vector<int>> order_stack_;  // per level-2 depth: candidates in the order tried
+  std::vector<double> note_bound_stack_;       // per level-2 depth: its bound, for note_open
+  bool rc_valid_ = false;
+  double rc_value_ = 0.0;
   std::vector<RobotIdx> stack_;
   std::vector<char> seen_;
 };

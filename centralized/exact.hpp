@@ -45,6 +45,9 @@ class ExactSearch {
     // Level 2: open items only count providers that can still take them (k, cap), and coalition
     // sizes those providers force (see exact.cpp level2_bound).
     bool use_level2_capacity_bound = true;
+    // Levels 1 and 2: the pair relaxation (bound.hpp pair_relaxation_bound), when every receiver
+    // has one item and no robot's Q_r can be floored at 0 in a solution that beats the incumbent.
+    bool use_pair_bound = true;
     // Orderings of the anytime search (anytime_search.hpp) tried for the incumbent before
     // branching, after the greedy heuristic ordering, on teams with more classes than n / 2 (at
     // most 2e7 utility evaluations); 0: the greedy solution only.
@@ -57,6 +60,7 @@ class ExactSearch {
       o.use_level1_penalty_bound = false;
       o.use_level2_capacity_bound = false;
       o.seed_orderings = 0;
+      o.use_pair_bound = false;
       return o;
     }
   };

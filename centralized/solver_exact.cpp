@@ -1,6 +1,7 @@
 #include "asymtre/centralized/solver_exact.hpp"
 
 #include "asymtre/centralized/anytime_search.hpp"
+#include "asymtre/centralized/bound.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -414,15 +415,22 @@ MipExact::Summary MipExact::solve(const Problem& problem, const Options& options
     return out;
   }
 
-  // Columns and rows into Osi (row-ordered matrix).
-  CoinPackedMatrix matrix(false, 0, 0);
-  matrix.setDimensions(0, static_cast<int>(m.cols.size()));
-  std::vector<double> row_lo, row_hi;
+  // Columns and rows into Osi (row-ordered matrix), built in one go: appending row by row
+  // reallocates, and at n = 40 (34 k rows) that alone took 12.6 s of the budget.
+  std::vector<double> row_lo, row_hi, element;
+  std::vector<int> index, length;
+  std::vector<CoinBigIndex> begin;
   for (const Row& r : m.rows) {
-    matrix.appendRow(static_cast<int>(r.index.size()), r.index.data(), r.value.data());
+    begin.push_back(static_cast<CoinBigIndex>(element.size()));
+    length.push_back(static_cast<int>(r.index.size()));
+    index.insert(index.end(), r.index.begin(), r.index.end());
+    element.insert(element.end(), r.value.begin(), r.value.end());
     row_lo.push_back(r.lo);
     row_hi.push_back(r.hi);
   }
+  const CoinPackedMatrix matrix(false, static_cast<int>(m.cols.size()), static_cast<int>(m.rows.size()),
+                                static_cast<CoinBigIndex>(element.size()), element.data(), index.data(), begin.data(),
+                                length.data());
   std::vector<double> col_lo, col_hi, zero(m.cols.size(), 0.0), w1, w2;
   for (const Column& c : m.cols) {
     col_lo.push_back(c.lo);
@@ -438,17 +446,32 @@ MipExact::Summary MipExact::solve(const Problem& problem, const Options& options
   out.columns = base.getNumCols();
   out.rows = base.getNumRows();
 
-  // Phase 1: most robots solved.
-  const PhaseResult p1 = run_phase(base, w1, options.max_seconds - elapsed());
-  out.nodes += p1.nodes;
-  int solved_target = 0;
-  if (p1.has_solution) solved_target = static_cast<int>(std::lround(p1.objective));
-  out.bound_solved = std::max(solved_target, static_cast<int>(std::floor(p1.bound + 1e-6)));
-  out.bound_solved = std::min(out.bound_solved, n);
+  // The greedy configuration first: when it solves as many robots as the optimistic bound allows,
+  // phase 1 is proven without CBC (at n = 50 CBC's root alone took 15 s of a 10 s budget there).
+  core::TeamSolution greedy = configure(problem, heuristic_order(problem)).solution;
+  core::Evaluation ge = core::evaluate(problem, greedy);
+  const int solved_ub = optimistic_bound(problem).solved_ub;
 
-  bool proven = p1.proven;
+  // Phase 1: most robots solved.
+  PhaseResult p1;
+  int solved_target = 0;
+  bool proven = false;
+  if (ge.valid && ge.solved >= solved_ub) {
+    solved_target = ge.solved;
+    out.bound_solved = ge.solved;
+    proven = true;
+  } else {
+    p1 = run_phase(base, w1, options.max_seconds - elapsed());
+    out.nodes += p1.nodes;
+    if (p1.has_solution) solved_target = static_cast<int>(std::lround(p1.objective));
+    if (ge.valid) solved_target = std::max(solved_target, ge.solved);
+    out.bound_solved = std::max(solved_target, static_cast<int>(std::floor(p1.bound + 1e-6)));
+    out.bound_solved = std::min({out.bound_solved, n, solved_ub});
+    proven = p1.proven || out.bound_solved == solved_target;
+  }
+
   PhaseResult p2;
-  if (p1.has_solution) {
+  if (p1.has_solution || proven || ge.valid) {
     base.setRowLower(m.solved_row, solved_target);
     const double left = options.max_seconds - elapsed();
     if (left > 0.0) {
@@ -462,14 +485,10 @@ MipExact::Summary MipExact::solve(const Problem& problem, const Options& options
     out.best = m.read(p1.solution.data());
   }
   out.evaluation = core::evaluate(problem, out.best);
-  if (!p2.has_solution) {
-    // CBC found nothing in time: the greedy configuration is the incumbent (the bound stays CBC's).
-    core::TeamSolution greedy = configure(problem, heuristic_order(problem)).solution;
-    core::Evaluation ge = core::evaluate(problem, greedy);
-    if (ge.valid && (!out.evaluation.valid || core::better(ge, out.evaluation))) {
-      out.best = std::move(greedy);
-      out.evaluation = std::move(ge);
-    }
+  // CBC found nothing better in time: the greedy configuration is the incumbent (the bound stays CBC's).
+  if (ge.valid && (!out.evaluation.valid || core::better(ge, out.evaluation))) {
+    out.best = std::move(greedy);
+    out.evaluation = std::move(ge);
   }
   if (!out.evaluation.valid) {
     // A model error, never expected: report it rather than a wrong optimum.

@@ -151,6 +151,120 @@ TEST(PenaltyBound, PartialChoicesNeverAboveAnyCompletion) {
   EXPECT_GT(positive, checked / 20);
 }
 
+// The pair relaxation (bound.hpp) never below a valid solution's Σ Q_r: for the optimum and greedy
+// solutions in which every receiver has one item and no Q_r is floored, with a random part of
+// the solution's own edges already assigned (coalitions of several robots, open and closed).
+TEST(PairBound, NeverBelowAValidSolution) {
+  int checked = 0, tight = 0;
+  const std::vector<Instance>& ps = instances();
+  for (std::size_t i = 0; i < ps.size(); ++i) {
+    const core::Problem& p = ps[i].problem;
+    const int n = p.size();
+    const std::size_t nn = static_cast<std::size_t>(n);
+    const auto& params = p.scenario().parameters;
+    const double lambda = params.coalition_penalty;
+    std::uint64_t t = 0;
+    for (const core::TeamSolution& sol : solutions(ps[i], core::derive_seed(kMaster, {0x70616972, i}))) {
+      const core::Evaluation ev = core::evaluate(p, sol);
+      ASSERT_TRUE(ev.valid);
+      const std::vector<int> c = choices(p, sol);
+      // Receivers with one item; provider per receiver; no Q_r floored.
+      std::vector<core::RobotIdx> parent(nn, core::kNoRobot);
+      std::vector<double> pre(nn, 0.0);
+      bool applies = true;
+      for (core::RobotIdx r = 0; r < n && applies; ++r) {
+        const auto& a = sol.robots[static_cast<std::size_t>(r)];
+        if (!a) continue;
+        pre[static_cast<std::size_t>(r)] = p.local_utility(r, c[static_cast<std::size_t>(r)]);
+        if (a->receive.size() > 1) applies = false;
+        for (const core::Receipt& rc : a->receive) {
+          parent[static_cast<std::size_t>(r)] = rc.from;
+          pre[static_cast<std::size_t>(r)] += p.service(rc.from, c[static_cast<std::size_t>(rc.from)], p.find_item(rc.item))->utility;
+        }
+        const int size = ev.coalition_size[static_cast<std::size_t>(ev.coalition[static_cast<std::size_t>(r)])];
+        if (pre[static_cast<std::size_t>(r)] < lambda * (size - 1)) applies = false;
+      }
+      if (!applies) continue;
+      const double value = ev.quality * n;
+      for (int mask = 0; mask < 6; ++mask, ++t) {
+        core::Rng rng(core::derive_seed(kMaster, {0x6d61736b, i, t}));
+        // Assigned edges: none (mask 0) or each with probability 1/2; coalitions by union-find.
+        std::vector<char> assigned(nn, 0);
+        std::vector<int> comp(nn), used(nn, 0);
+        std::iota(comp.begin(), comp.end(), 0);
+        const auto find = [&](int x) {
+          while (comp[static_cast<std::size_t>(x)] != x) x = comp[static_cast<std::size_t>(x)];
+          return x;
+        };
+        for (core::RobotIdx r = 0; r < n; ++r)
+          if (parent[static_cast<std::size_t>(r)] != core::kNoRobot && mask > 0 && rng.bernoulli(0.5)) {
+            assigned[static_cast<std::size_t>(r)] = 1;
+            ++used[static_cast<std::size_t>(parent[static_cast<std::size_t>(r)])];
+            comp[static_cast<std::size_t>(find(r))] = find(parent[static_cast<std::size_t>(r)]);
+          }
+        PairRelaxation x;
+        x.lambda = lambda;
+        x.cap = params.max_coalition_size;
+        std::vector<int> index(nn, -1);
+        x.comp.resize(nn);
+        x.solved.resize(nn);
+        x.capacity.resize(nn);
+        for (core::RobotIdx r = 0; r < n; ++r) {
+          const int root = find(r);
+          if (index[static_cast<std::size_t>(root)] < 0) {
+            index[static_cast<std::size_t>(root)] = static_cast<int>(x.comps.size());
+            x.comps.push_back({0, 0, false, false});
+          }
+          x.comp[static_cast<std::size_t>(r)] = index[static_cast<std::size_t>(root)];
+          x.solved[static_cast<std::size_t>(r)] = c[static_cast<std::size_t>(r)] >= 0 ? 1 : 0;
+          x.capacity[static_cast<std::size_t>(r)] = params.max_to_help - used[static_cast<std::size_t>(r)];
+          ++x.comps[static_cast<std::size_t>(x.comp[static_cast<std::size_t>(r)])].size;
+          x.comps[static_cast<std::size_t>(x.comp[static_cast<std::size_t>(r)])].solved += x.solved[static_cast<std::size_t>(r)];
+        }
+        double fixed = 0.0;
+        for (core::RobotIdx r = 0; r < n; ++r) {
+          if (c[static_cast<std::size_t>(r)] < 0) continue;
+          const int size = x.comps[static_cast<std::size_t>(x.comp[static_cast<std::size_t>(r)])].size;
+          fixed -= lambda * (size - 1);
+          if (parent[static_cast<std::size_t>(r)] == core::kNoRobot || assigned[static_cast<std::size_t>(r)]) {
+            fixed += pre[static_cast<std::size_t>(r)];
+            continue;
+          }
+          fixed += p.local_utility(r, c[static_cast<std::size_t>(r)]);
+          const int item = p.potential(r)[static_cast<std::size_t>(c[static_cast<std::size_t>(r)])].receive.front();
+          PairRelaxation::Row row;
+          row.comp = x.comp[static_cast<std::size_t>(r)];
+          bool all_solved = true;
+          for (core::RobotIdx q = 0; q < n; ++q)
+            if (const auto& sv = p.service(q, c[static_cast<std::size_t>(q)], item); sv && q != r) {
+              row.candidates.push_back({q, sv->utility});
+              all_solved = all_solved && c[static_cast<std::size_t>(q)] >= 0;
+            }
+          x.comps[static_cast<std::size_t>(row.comp)].open = true;
+          x.comps[static_cast<std::size_t>(row.comp)].root_candidates_solved = all_solved;
+          x.rows.push_back(std::move(row));
+        }
+        std::vector<double> cost;
+        const double ub = fixed + pair_relaxation_bound(x, &cost);
+        EXPECT_GE(ub + 1e-9, value) << "instance " << i << " mask " << mask;
+        // Forcing a row onto its own provider in the solution: the reduced cost keeps it admissible.
+        std::size_t row_index = 0;
+        for (core::RobotIdx r = 0; r < n; ++r) {
+          if (c[static_cast<std::size_t>(r)] < 0 || parent[static_cast<std::size_t>(r)] == core::kNoRobot || assigned[static_cast<std::size_t>(r)]) continue;
+          EXPECT_GE(ub - cost[row_index * nn + static_cast<std::size_t>(parent[static_cast<std::size_t>(r)])] + 1e-9, value)
+              << "instance " << i << " mask " << mask << " robot " << r;
+          ++row_index;
+        }
+        ++checked;
+        tight += std::fabs(ub - value) < 1e-6 ? 1 : 0;
+      }
+    }
+  }
+  std::printf("[ bound    ] pair relaxation: %d checks, %d tight\n", checked, tight);
+  EXPECT_GT(checked, 500);
+  EXPECT_GT(tight, checked / 10);
+}
+
 // Every switch of the branch and bound (legacy configuration included) reaches the brute-force
 // optimum.
 TEST(ExactSearch, EveryConfigurationEqualsBruteForce) {
@@ -158,11 +272,12 @@ TEST(ExactSearch, EveryConfigurationEqualsBruteForce) {
   for (std::size_t i = 0; i < ps.size(); ++i) {
     const core::Problem& p = ps[i].problem;
     SCOPED_TRACE("instance " + std::to_string(i));
-    ExactSearch::Options no_l1, no_l2, no_seed;
+    ExactSearch::Options no_l1, no_l2, no_seed, no_pair;
+    no_pair.use_pair_bound = false;
     no_l1.use_level1_penalty_bound = true;  // the switch that is off by default, on
     no_l2.use_level2_capacity_bound = false;
     no_seed.seed_orderings = 0;
-    for (const ExactSearch::Options& o : {ExactSearch::Options{}, ExactSearch::Options::legacy(), no_l1, no_l2, no_seed}) {
+    for (const ExactSearch::Options& o : {ExactSearch::Options{}, ExactSearch::Options::legacy(), no_l1, no_l2, no_seed, no_pair}) {
       const ExactSearch::Summary ex = ExactSearch::solve(p, o);
       ASSERT_EQ(ex.status, ExactSearch::Status::kProvenOptimal);
       EXPECT_EQ(core::compare(ex.evaluation, ps[i].optimum.evaluation), 0);
