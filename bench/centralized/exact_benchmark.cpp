@@ -55,7 +55,7 @@ void BM_ExactProof_RandomTeam(benchmark::State& state) {
   for (auto _ : state) s = ExactSearch::solve(p, o);
   report(state, s, p.size());
 }
-BENCHMARK(BM_ExactProof_RandomTeam)->Arg(5)->Arg(8)->Arg(10)->Arg(12)->Arg(15)->Arg(20)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ExactProof_RandomTeam)->Arg(5)->Arg(8)->Arg(10)->Arg(12)->Arg(15)->Arg(20)->Arg(30)->Arg(50)->Unit(benchmark::kMillisecond);
 
 // Side by side (one iteration each: the budgeted runs are long).
 void BM_Exact_BruteForce(benchmark::State& state) {
