@@ -446,7 +446,7 @@ class CentralNode final : public PlanningAgent {
   CentralNode(const RobotKnowledge& knowledge, bool is_robot, RobotId base, const CentralOptions& options, int roster,
               Time change_at, NodeStats& stats)
       : options_(options), self_(knowledge.self), deployed_base_(base), roster_(roster), team_size_(knowledge.team_size),
-        c_max_(knowledge.c_max), change_at_(change_at), stats_(stats), library_(knowledge.library),
+        c_max_(knowledge.c_max), change_at_(change_at), stats_(stats), library_(knowledge.library), knowledge_(knowledge),
         beat_(planning::heartbeat_options(options.execution), [this](RobotId) { heartbeat(); }),
         monitor_(options.execution, [this](RobotId r) { silent(r); }) {
     if (is_robot) cap_ = own_capability(knowledge);
@@ -700,7 +700,10 @@ class CentralNode final : public PlanningAgent {
   void hold(std::optional<core::TeamSolution> plan) {
     const bool first = !held_;
     held_ = cap_ && cap_->departed ? std::nullopt : std::move(plan);
-    void_ = false;
+    // A plan the base computed before it knew this robot's sensor loss may need the lost sensor
+    // (soak seed 3 trial 624: the loss at the start, the plan from the first capability, the
+    // newer plan lost while the robot was dead, then the base died): void as well.
+    void_ = held_ && cap_ && cap_->epoch > 0 && !is_base() && !own_part_possible(*held_);
     stats_.plan_at = to_seconds(rt_->now());
     failure_.clear();
     if (first && held_) {
@@ -782,6 +785,30 @@ class CentralNode final : public PlanningAgent {
   Time change_at_;
   NodeStats& stats_;
   core::Scenario library_;
+  RobotKnowledge knowledge_;  // as deployed; own_part_possible() applies its sensor losses
+
+  // Its own part of `plan` (what it runs and what it provides) is possible with the sensors it
+  // has now (its capability).
+  bool own_part_possible(const core::TeamSolution& plan) const {
+    if (!cap_ || self_ < 0 || static_cast<std::size_t>(self_) >= plan.robots.size()) return true;
+    RobotKnowledge k = knowledge_;
+    std::vector<core::SensorId>& sensors = k.library.robot_types[static_cast<std::size_t>(k.robot().type)].sensors;
+    std::erase_if(sensors, [this](core::SensorId x) {
+      return !std::binary_search(cap_->sensors.begin(), cap_->sensors.end(), static_cast<std::uint32_t>(x));
+    });
+    const core::Problem model = own_problem(k);
+    const std::optional<core::Assignment>& mine = plan.robots[static_cast<std::size_t>(self_)];
+    const int own = mine ? core::find_potential(model, 0, *mine) : -1;
+    if (mine && own < 0) return false;
+    for (const std::optional<core::Assignment>& a : plan.robots)
+      if (a)
+        for (const core::Receipt& rc : a->receive)
+          if (rc.from == self_) {
+            const int i = model.find_item(rc.item);
+            if (i < 0 || !model.service(0, own, i)) return false;
+          }
+    return true;
+  }
   std::optional<capwire::Capability> cap_;  // nullopt: a station node
   Runtime* rt_ = nullptr;
   // Roles and liveness.

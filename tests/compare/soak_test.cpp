@@ -119,13 +119,14 @@ TEST(SoakRegression, ReplicatedWatchesARobotKnownOnlySecondHand) {
   for (std::size_t i = 0; i < 4; ++i) EXPECT_TRUE(r.summary.solution.robots[i].has_value()) << "r" << i + 1;
 }
 
-// One asymtre-d run of the soak: trial `trial` at master seed `seed`; the invariants it broke.
-std::vector<std::string> soak_broken(int trial, std::uint64_t seed) {
+// One run of the soak (asymtre-d unless told): trial `trial` at master seed `seed`; the
+// invariants it broke.
+std::vector<std::string> soak_broken(int trial, std::uint64_t seed, const std::string& method = "asymtre-d") {
   SoakOptions o;
   o.first = trial;
   o.count = 1;
   o.seed = seed;
-  o.methods = {"asymtre-d"};
+  o.methods = {method};
   const SoakSummary s = run_soak(o);
   EXPECT_EQ(s.runs, 1);
   return s.failures.empty() ? std::vector<std::string>{} : s.failures.front().violations;
@@ -148,6 +149,14 @@ TEST(SoakRegression, AsymtreDUnconfirmedAtTheEndReportsFailure) {
 TEST(SoakRegression, AsymtreDStreamsRepairTheHelpsGraphUnderACap) {
   EXPECT_EQ(soak_broken(470, 1), std::vector<std::string>{});
   EXPECT_EQ(soak_broken(28, 20261216), std::vector<std::string>{});
+}
+
+// Central: r4 lost its laser at the start, the base's first plan (from r4's first capability)
+// reached it as it died, the newer plan was lost while it was dead and the base died before it
+// came back: the revived r4 believed in a plan that needs the laser. A plan whose own part the
+// robot's current sensors cannot run is void (soak master seed 3, trial 624).
+TEST(SoakRegression, CentralPlanFromBeforeASensorLossIsVoid) {
+  EXPECT_EQ(soak_broken(624, 3, "central"), std::vector<std::string>{});
 }
 
 TEST(Soak, SameReportWhateverTheThreads) {
