@@ -357,9 +357,12 @@ PhaseResult run_phase(OsiClpSolverInterface& base, const std::vector<double>& we
   CbcSolverUsefulData data;
   CbcMain0(model, data);
   data.noPrinting_ = true;
-  const std::string sec = std::to_string(std::max(seconds, 0.01));
+  // CBC checks its time limit between steps, not inside its root (preprocessing, the root LP and
+  // cut passes): 15 % of the phase's time is kept for those, and the feasibility pump, whose LP
+  // solves ran 7 s past a 10 s budget at n = 40, is off.
+  const std::string sec = std::to_string(std::max(0.85 * seconds, 0.01));
   const char* argv[] = {"asymtre", "-logLevel", "0", "-slogLevel", "0", "-timeMode", "elapsed", "-seconds", sec.c_str(), "-ratioGap", "0", "-allowableGap", "1e-10",
-                        "-integerTolerance", "1e-9",
+                        "-integerTolerance", "1e-9", "-feas", "off",
                         "-solve", "-quit"};
   CbcMain1(static_cast<int>(sizeof(argv) / sizeof(argv[0])), argv, model, [](CbcModel*, int) { return 0; }, data);
   PhaseResult out;
