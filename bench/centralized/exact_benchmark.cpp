@@ -57,6 +57,25 @@ void BM_ExactProof_RandomTeam(benchmark::State& state) {
 }
 BENCHMARK(BM_ExactProof_RandomTeam)->Arg(5)->Arg(8)->Arg(10)->Arg(12)->Arg(15)->Arg(20)->Arg(30)->Arg(50)->Unit(benchmark::kMillisecond);
 
+// Other seeds of the same generator (the target is about random teams, not one of them):
+// (n, seed), one 10 s run each.
+void BM_ExactProof_Seeds(benchmark::State& state) {
+  core::RandomTeamOptions r;
+  r.n = static_cast<int>(state.range(0));
+  r.seed = static_cast<std::uint64_t>(state.range(1));
+  r.cost_jitter = r.probability_jitter = 0.3;
+  const core::Problem p(core::random_team(core::testing::transport_simple(2), r));
+  ExactSearch::Options o;
+  o.termination = wall_time(kBudgetSeconds);
+  ExactSearch::Summary s;
+  for (auto _ : state) s = ExactSearch::solve(p, o);
+  report(state, s, p.size());
+}
+BENCHMARK(BM_ExactProof_Seeds)
+    ->ArgsProduct({{20, 30, 50}, {1, 2, 3, 4, 5, 6, 7, 8}})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
+
 // Side by side (one iteration each: the budgeted runs are long).
 void BM_Exact_BruteForce(benchmark::State& state) {
   const core::Problem p = random_team(static_cast<int>(state.range(0)));
