@@ -16,6 +16,18 @@ ExecutionOptions confirming(ExecutionOptions e) {
   e.duration += 2 * e.detection_timeout;
   return e;
 }
+// Robot `id`'s entry of a per-robot table, nullptr when `id` is negative or beyond the table.
+template <class Table>
+auto* entry(Table& table, RobotId id) {
+  return id < 0 || static_cast<std::size_t>(id) >= table.size() ? nullptr : &table[static_cast<std::size_t>(id)];
+}
+// Robot `id`'s entry (id >= 0), the table grown first to at least the team size if needed.
+template <class T>
+T& grown_entry(std::vector<T>& table, RobotId id, int team_size, const T& fill) {
+  const auto at = static_cast<std::size_t>(id);
+  if (at >= table.size()) table.resize(std::max(at + 1, static_cast<std::size_t>(team_size)), fill);
+  return table[at];
+}
 }  // namespace
 
 std::string AsymtreDOptions::validate() const {
@@ -102,25 +114,21 @@ void AsymtreDAgent::observe(const wire::Message& m) {
 
 void AsymtreDAgent::link(RobotId provider, RobotId receiver) {
   if (provider < 0 || receiver < 0) return;
-  const auto at = static_cast<std::size_t>(provider);
-  if (at >= view_.size()) view_.resize(std::max(at + 1, static_cast<std::size_t>(knowledge_.team_size)));
-  std::vector<RobotId>& rs = view_[at];
+  std::vector<RobotId>& rs = grown_entry(view_, provider, knowledge_.team_size, {});
   if (std::find(rs.begin(), rs.end(), receiver) != rs.end()) return;
   if (rs.empty()) ++view_edges_from_;
   rs.push_back(receiver);
 }
 
 const std::vector<RobotId>* AsymtreDAgent::heard_receivers(RobotId provider) const {
-  if (provider < 0 || static_cast<std::size_t>(provider) >= view_.size()) return nullptr;
-  return &view_[static_cast<std::size_t>(provider)];
+  return entry(view_, provider);
 }
 
 void AsymtreDAgent::unlink(RobotId provider, RobotId receiver) {
-  if (provider < 0 || static_cast<std::size_t>(provider) >= view_.size()) return;
-  std::vector<RobotId>& rs = view_[static_cast<std::size_t>(provider)];
-  if (rs.empty()) return;
-  std::erase(rs, receiver);
-  if (rs.empty()) --view_edges_from_;
+  std::vector<RobotId>* rs = entry(view_, provider);
+  if (!rs || rs->empty()) return;
+  std::erase(*rs, receiver);
+  if (rs->empty()) --view_edges_from_;
 }
 
 // Size of the coalition this robot and `robots` would form together (one weakly connected
@@ -212,9 +220,7 @@ void AsymtreDAgent::on_message(RobotId from, std::span<const std::uint8_t> bytes
 // round heard from it before is a replay: rejected before it can renew a hold or draw replies.
 bool AsymtreDAgent::fresh_request(RobotId from, std::uint32_t round) {
   if (from < 0) return false;  // the runtime screens senders; never an index
-  const auto at = static_cast<std::size_t>(from);
-  if (at >= last_request_.size()) last_request_.resize(std::max(at + 1, static_cast<std::size_t>(knowledge_.team_size)), kNoRound);
-  std::int64_t& last = last_request_[at];
+  std::int64_t& last = grown_entry(last_request_, from, knowledge_.team_size, kNoRound);
   if (last != kNoRound && round <= last) {
     rt_->reject(Rejection::kDuplicate);
     return false;
@@ -494,8 +500,8 @@ void AsymtreDAgent::on_confirmation(RobotId from, const wire::Confirmation& m) {
     // this robot died): rejected, no hold or help changes. A round the requester did send gets
     // the usual refusal, so a requester this robot forgot re-negotiates.
     rt_->reject(Rejection::kUnsolicited);
-    const auto at = static_cast<std::size_t>(from);
-    if (from >= 0 && at < last_request_.size() && last_request_[at] != kNoRound && m.request_id <= last_request_[at])
+    const std::int64_t* last = entry(last_request_, from);
+    if (last && *last != kNoRound && m.request_id <= *last)
       send(wire::Cancellation{self_, from, m.request_id, m.item});
     return;
   }

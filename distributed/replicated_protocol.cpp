@@ -38,10 +38,9 @@ class ReplicatedRobot final : public PlanningAgent {
                   NodeStats& stats, PlanCache* memo)
       : options_(options), self_(knowledge.self), roster_(roster), team_size_(knowledge.team_size), c_max_(knowledge.c_max),
         joins_late_(joins_late), change_at_(change_at), stats_(stats), library_(knowledge.library),
-        cap_(own_capability(knowledge)), beat_(planning::heartbeat_options(options.execution), [this](RobotId) { heartbeat(); }),
-        monitor_(options.execution, [this](RobotId r) { silent(r); }) {
-    memo_ = memo ? memo : &cache_;
-  }
+        cap_(own_capability(knowledge)), memo_(memo),
+        beat_(planning::heartbeat_options(options.execution), [this](RobotId) { heartbeat(); }),
+        monitor_(options.execution, [this](RobotId r) { silent(r); }) {}
 
   void start(Runtime& rt) override {
     rt_ = &rt;
@@ -312,8 +311,7 @@ class ReplicatedRobot final : public PlanningAgent {
   capwire::Capability cap_;
   Runtime* rt_ = nullptr;
   KnowledgeBase kb_;
-  PlanCache cache_;  // private: a robot re-planning on a knowledge base it has seen before
-  PlanCache* memo_ = nullptr;  // &cache_, or the simulation's shared memo
+  PlanCache* memo_ = nullptr;  // the simulation's shared memo, or none
   std::optional<core::TeamSolution> held_;
   std::uint32_t held_key_ = 0;  // key_of(*held_), 0: none
   bool confirmed_ = false;      // after the freeze: its providers confirmed the plan it holds

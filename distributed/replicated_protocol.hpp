@@ -59,7 +59,8 @@ struct ReplicatedOptions {
 // simulation. The search is a pure function of the knowledge base, so a robot that finds the
 // plan another robot already computed for the same knowledge gets the same plan and is charged
 // the same operations in virtual time: only the simulator's own CPU is saved (n robots
-// searching the same view cost one search, not n). nullptr: a private cache.
+// searching the same view cost one search, not n). nullptr: none, every plan is searched again
+// (same plans and charges; run_replicated always gives one).
 std::unique_ptr<PlanningAgent> make_replicated_robot(const RobotKnowledge& knowledge, const ReplicatedOptions& options, int roster,
                                                      bool joins_late, Time change_at, NodeStats& stats,
                                                      PlanCache* memo = nullptr);

@@ -286,7 +286,7 @@ TEST(Execution, TheTransportCoalitionsAreExecutableInTheirMap) {
 
 // The transport team in an open 20 m x 20 m map with points on a grid, so every path is straight
 // and every time exact (speed 0.5 m/s, follow_gap 1 m).
-Case open_map(const std::string& help) {
+json open_map_scenario() {
   json j = core::parse_json_text(core::read_text_file(kTransport));
   const json points = {{"r1", {{1, 9}, {9, 9}}}, {"r2", {{3, 1}, {9, 3}}}, {"r3", {{5, 1}, {9, 1}}}, {"r4", {{3, 9}, {7, 9}}},
                        {"r5", {{1, 1}, {9, 5}}}};
@@ -294,7 +294,12 @@ Case open_map(const std::string& help) {
     r["start"] = points[r["id"].get<std::string>()][0];
     r["goal"] = points[r["id"].get<std::string>()][1];
   }
-  j["world"] = {{"map", {{"bounds", {{-5, -5}, {15, 15}}}, {"obstacles", json::array()}}}, {"help", help}};
+  j["world"] = {{"map", {{"bounds", {{-5, -5}, {15, 15}}}, {"obstacles", json::array()}}}};
+  return j;
+}
+Case open_map(const std::string& help) {
+  json j = open_map_scenario();
+  j["world"]["help"] = help;
   core::Problem p(core::scenario_from_json(j));
   core::TeamSolution s = run_method(*builtin_methods().find("exact"), p, json::object(), Trial{}).summary.solution;
   return {std::move(p), std::move(s)};
@@ -467,15 +472,8 @@ TEST(Execution, InvalidAndUnsupportedSolutionsSaySo) {
 // k = 1 in the open map; start order r1..r5 with 2 ms jitter, seed 1: r5 guides r4, r4 (its own
 // camera on r5) relays to r2, r3 fails first and is served by r5 once r5 is free.
 TEST(SequentialHelp, AHelperIsFreedWhenItsGuidanceEnds) {
-  json j = core::parse_json_text(core::read_text_file(kTransport));
-  const json points = {{"r1", {{1, 9}, {9, 9}}}, {"r2", {{3, 1}, {9, 3}}}, {"r3", {{5, 1}, {9, 1}}}, {"r4", {{3, 9}, {7, 9}}},
-                       {"r5", {{1, 1}, {9, 5}}}};
-  for (json& r : j["team"]) {
-    r["start"] = points[r["id"].get<std::string>()][0];
-    r["goal"] = points[r["id"].get<std::string>()][1];
-  }
+  json j = open_map_scenario();
   j["parameters"]["max_to_help"] = 1;
-  j["world"] = {{"map", {{"bounds", {{-5, -5}, {15, 15}}}, {"obstacles", json::array()}}}};
   const core::Problem p(core::scenario_from_json(j));
   const Method& d = *builtin_methods().find("asymtre-d");
   const json params = {{"sequential_help", true}, {"execution", false}, {"jitter_us", 2000}, {"order", "r1,r2,r3,r4,r5"}};

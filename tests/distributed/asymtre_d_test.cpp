@@ -862,30 +862,13 @@ core::Problem simple_team() {
   return core::Problem(std::move(s));
 }
 
-// Providers per robot, e.g. "r2<r5 r3<r5 r4<r1" (failed: "r2:x").
-std::string providers_of(const core::Problem& p, const core::TeamSolution& t) {
-  std::string out;
-  for (std::size_t r = 0; r < t.robots.size(); ++r) {
-    const auto& a = t.robots[r];
-    const std::string& id = p.scenario().team[r].id;
-    if (!a) {
-      out += (out.empty() ? "" : " ") + id + ":x";
-      continue;
-    }
-    if (a->receive.empty()) continue;
-    out += (out.empty() ? "" : " ") + id + "<";
-    for (const auto& rc : a->receive) out += p.scenario().team[static_cast<std::size_t>(rc.from)].id;
-  }
-  return out;
-}
-
 TEST(Execution, OffLeavesTheNegotiationAsItWasAndOnStreamsUntilTheConfirmationEnd) {
   const core::Problem p = simple_team();
   const NegotiationResult off = run_asymtre_d(p, {}, SimulatorOptions{});
   const NegotiationResult on = run_asymtre_d(p, executing(), SimulatorOptions{});
   EXPECT_EQ(off.streams, 0u);
-  EXPECT_EQ(providers_of(p, off.solution), "r2<r5 r3<r5 r4<r1");
-  EXPECT_EQ(providers_of(p, on.solution), "r2<r5 r3<r5 r4<r1");  // the same negotiation
+  EXPECT_EQ(structure(p, off.solution), "r2<r5 r3<r5 r4<r1");
+  EXPECT_EQ(structure(p, on.solution), "r2<r5 r3<r5 r4<r1");  // the same negotiation
   EXPECT_EQ(on.time_to_solution, off.time_to_solution);
   // Three receivers, each streamed to every 0.5 s from its confirmation until 20 s, then two
   // detection timeouts more (to 23 s) with the confirmed bit, each robot once more as it is
@@ -910,7 +893,7 @@ TEST(Execution, HelperDeathDuringExecutionSurvivorsAreSolvedAgain) {
   so.network.outages = {{4, seconds(3.0), std::nullopt}};
   const NegotiationResult r = run_asymtre_d(p, executing(), so);
   ASSERT_TRUE(r.evaluation.valid);
-  EXPECT_EQ(providers_of(p, r.solution), "r2<r4 r3<r4 r4<r1 r5:x");
+  EXPECT_EQ(structure(p, r.solution), "r2<r4 r3<r4 r4<r1 r5:x");
   EXPECT_EQ(r.survivors, 4);
   EXPECT_EQ(r.survivors_solved, 4);
   EXPECT_EQ(r.belief_mismatch, 0);
@@ -932,7 +915,7 @@ TEST(Execution, HelperSensorFailureWithdrawsAndItsReceiversRenegotiate) {
   const NegotiationResult r = run_asymtre_d(p, executing(), SimulatorOptions{}, {}, loss, nullptr);
   ASSERT_TRUE(r.evaluation.valid);
   EXPECT_TRUE(r.evaluation.success);
-  EXPECT_EQ(providers_of(p, r.solution), "r2<r4 r3<r4 r4<r1");
+  EXPECT_EQ(structure(p, r.solution), "r2<r4 r3<r4 r4<r1");
   EXPECT_EQ(r.withdrawals, 2u);
   EXPECT_EQ(r.renegotiations, 2u);
   EXPECT_EQ(r.detections, 0u);  // told, not detected
@@ -942,7 +925,7 @@ TEST(Execution, HelperSensorFailureWithdrawsAndItsReceiversRenegotiate) {
   EXPECT_GT(r.maintenance_operations, 0u);
   // Without the execution phase the withdrawal works the same (it is a cancellation).
   const NegotiationResult paper = run_asymtre_d(p, {}, SimulatorOptions{}, {}, loss, nullptr);
-  EXPECT_EQ(providers_of(p, paper.solution), "r2<r4 r3<r4 r4<r1");
+  EXPECT_EQ(structure(p, paper.solution), "r2<r4 r3<r4 r4<r1");
 }
 
 // A robot whose own sensor fails re-negotiates for itself: r4 loses its camera, so it can no
@@ -952,7 +935,7 @@ TEST(Execution, OwnSensorFailureRenegotiatesForItself) {
   const TeamChange loss{TeamChangeKind::SensorLoss, 3, p.scenario().find_sensor("camera"), 3.0};
   const NegotiationResult r = run_asymtre_d(p, executing(), SimulatorOptions{}, {}, loss, nullptr);
   ASSERT_TRUE(r.evaluation.valid);
-  EXPECT_EQ(providers_of(p, r.solution), "r2<r5 r3<r5 r4:x");
+  EXPECT_EQ(structure(p, r.solution), "r2<r5 r3<r5 r4:x");
   EXPECT_EQ(r.belief_mismatch, 0);
   // It asks again with what it has left, for one request window, then reports failure.
   ASSERT_TRUE(r.robots[3].failed_at);
@@ -968,7 +951,7 @@ TEST(Execution, LeaveAndJoinAreRealTeamChanges) {
                                                 TeamChange{TeamChangeKind::Leave, 4, -1, 3.0}, nullptr);
   ASSERT_TRUE(leave.evaluation.valid);
   EXPECT_TRUE(leave.evaluation.success);  // judged on the team without r5
-  EXPECT_EQ(providers_of(p, leave.solution), "r2<r4 r3<r4 r4<r1 r5:x");
+  EXPECT_EQ(structure(p, leave.solution), "r2<r4 r3<r4 r4<r1 r5:x");
   EXPECT_EQ(leave.survivors, 4);
   EXPECT_EQ(leave.belief_mismatch, 0);
   EXPECT_EQ(leave.detections, 0u);
@@ -977,7 +960,7 @@ TEST(Execution, LeaveAndJoinAreRealTeamChanges) {
                                                TeamChange{TeamChangeKind::Join, 4, -1, 3.0}, nullptr);
   ASSERT_TRUE(join.evaluation.valid);
   EXPECT_TRUE(join.evaluation.success);
-  EXPECT_EQ(providers_of(p, join.solution), "r2<r4 r3<r4 r4<r1");
+  EXPECT_EQ(structure(p, join.solution), "r2<r4 r3<r4 r4<r1");
   EXPECT_GT(join.maintenance_messages, 0u);  // r5 settles alone; others see nothing to change
 }
 
@@ -1069,14 +1052,14 @@ TEST(Execution, ConfirmationsFollowTheRetransmissionPolicy) {
   blind.confirmations = RetransmissionPolicy{3, 0.1, false};
   const NegotiationResult b = run_asymtre_d(p, blind, SimulatorOptions{});
   EXPECT_EQ(confirmations_sent(b), 4 * base);
-  EXPECT_EQ(providers_of(p, b.solution), providers_of(p, once.solution));
+  EXPECT_EQ(structure(p, b.solution), structure(p, once.solution));
   EXPECT_EQ(b.belief_mismatch, 0);
   AsymtreDOptions acked = executing();
   acked.confirmations = RetransmissionPolicy{3, 0.1, true};
   const NegotiationResult a = run_asymtre_d(p, acked, SimulatorOptions{});
   EXPECT_GE(confirmations_sent(a), base);
   EXPECT_LT(confirmations_sent(a), 4 * base);
-  EXPECT_EQ(providers_of(p, a.solution), providers_of(p, once.solution));
+  EXPECT_EQ(structure(p, a.solution), structure(p, once.solution));
   AsymtreDOptions bad = executing();
   bad.confirmations = RetransmissionPolicy{-1, 0.1, true};
   EXPECT_EQ(bad.validate(), "confirmations.count: must be in [0, 1000], got -1");

@@ -79,6 +79,19 @@ struct Case {
 Case hostile(std::string name, Injection injection, Rejection expect, bool screened = false) {
   return Case{std::move(name), std::move(injection), expect, screened};
 }
+
+// The network counters a case moves: one more rejection of its reason at its addressee, or (no
+// reason: it reached a dead robot) one more dead drop and no rejection at all.
+void expect_counted(const SimulationSummary& base, const SimulationSummary& r, const Case& c) {
+  if (c.expect) {
+    EXPECT_EQ(rejected_at(r, c.injection.to, *c.expect), rejected_at(base, c.injection.to, *c.expect) + 1);
+  } else {
+    EXPECT_EQ(total(r), total(base));
+    EXPECT_EQ(r.dead_drops + r.sender_dead_drops, base.dead_drops + base.sender_dead_drops + 1);
+  }
+}
+// What the addressee's agent took in: one more, unless the link screened it or it was dropped.
+std::uint64_t received_with(std::uint64_t had, const Case& c) { return had + ((c.screened || !c.expect) ? 0 : 1); }
 Case lost(std::string name, Injection injection) { return Case{std::move(name), std::move(injection), std::nullopt, false}; }
 
 // Every robot's commitments at a moment: what it believes (its assignment, what it provides to
@@ -206,22 +219,14 @@ void run_cases(const core::Problem& p, const AsymtreDOptions& o, const Simulator
     SimulatorOptions with = sim;
     with.injections.push_back(c.injection);
     const NegotiationResult r = run_asymtre_d(p, o, with);
-    const RobotId to = c.injection.to;
+    const auto to = static_cast<std::size_t>(c.injection.to);
+    expect_counted(base.network, r.network, c);
     if (c.expect) {
-      EXPECT_EQ(rejected_at(r.network, to, *c.expect), rejected_at(base.network, to, *c.expect) + 1);
       EXPECT_EQ(total(r.network), total(base.network) + 1);
       EXPECT_EQ(r.stats()["rejected_messages"][to_string(*c.expect)].get<std::uint64_t>(),
                 base.network.rejected[static_cast<std::size_t>(*c.expect)] + 1);
-    } else {
-      EXPECT_EQ(total(r.network), total(base.network));
-      EXPECT_EQ(r.network.dead_drops + r.network.sender_dead_drops,
-                base.network.dead_drops + base.network.sender_dead_drops + 1);
     }
-    // Screened at the link: the agent never took it in.
-    if (c.screened || !c.expect)
-      EXPECT_EQ(r.robots[static_cast<std::size_t>(to)].received, base.robots[static_cast<std::size_t>(to)].received);
-    else
-      EXPECT_EQ(r.robots[static_cast<std::size_t>(to)].received, base.robots[static_cast<std::size_t>(to)].received + 1);
+    EXPECT_EQ(r.robots[to].received, received_with(base.robots[to].received, c));
     expect_same_end(base, r);
     expect_same_commitments(sim, asymtre_d_team(p, o), c.injection);
   }
@@ -350,20 +355,14 @@ void run_planning_cases(const std::function<PlanningResult(const SimulatorOption
     SimulatorOptions with = sim;
     with.injections.push_back(c.injection);
     const PlanningResult r = run(with);
-    const RobotId to = c.injection.to;
+    const auto to = static_cast<std::size_t>(c.injection.to);
+    expect_counted(base.network, r.network, c);
+    // (A duplicate plan is acknowledged again, and the base counts that duplicate too.)
     if (c.expect) {
-      EXPECT_EQ(rejected_at(r.network, to, *c.expect), rejected_at(base.network, to, *c.expect) + 1);
-      // (A duplicate plan is acknowledged again, and the base counts that duplicate too.)
       EXPECT_EQ(r.stats()["rejected_messages"][to_string(*c.expect)].get<std::uint64_t>(),
                 r.network.rejected[static_cast<std::size_t>(*c.expect)]);
-    } else {
-      EXPECT_EQ(total(r.network), total(base.network));
-      EXPECT_EQ(r.network.dead_drops + r.network.sender_dead_drops,
-                base.network.dead_drops + base.network.sender_dead_drops + 1);
     }
-    const auto& got = r.nodes[static_cast<std::size_t>(to)];
-    const auto& had = base.nodes[static_cast<std::size_t>(to)];
-    EXPECT_EQ(got.received, had.received + ((c.screened || !c.expect) ? 0 : 1));
+    EXPECT_EQ(r.nodes[to].received, received_with(base.nodes[to].received, c));
     expect_same_end(base, r);
     expect_same_commitments(sim, team, c.injection);
   }
