@@ -70,8 +70,8 @@ nlohmann::json NegotiationResult::stats() const {
   j["belief_mismatch"] = belief_mismatch;
   j["mismatched"] = mismatched;
   j["network"] = {{"deliveries", network.deliveries}, {"losses", network.losses},
-                  {"dead_drops", network.dead_drops}, {"events", network.events_executed},
-                  {"final_time", to_seconds(network.final_time)}};
+                  {"dead_drops", network.dead_drops}, {"collision_drops", network.collision_drops},
+                  {"events", network.events_executed}, {"final_time", to_seconds(network.final_time)}};
   // Hostile or inconsistent messages rejected by the robots (runtime.hpp Rejection), by reason.
   nlohmann::json rejected = nlohmann::json::object();
   for (int k = 0; k < kRejections; ++k)

@@ -163,7 +163,7 @@ nlohmann::json PlanningResult::stats() const {
   j["maintenance"] = {{"team_changed", team_changed}, {"messages", maintenance_messages}, {"bytes", maintenance_bytes},
                       {"operations", maintenance_operations}, {"replans", maintenance_replans}};
   j["network"] = {{"deliveries", network.deliveries}, {"losses", network.losses}, {"dead_drops", network.dead_drops},
-                  {"events", network.events_executed}, {"final_time", to_seconds(network.final_time)}};
+                  {"collision_drops", network.collision_drops}, {"events", network.events_executed}, {"final_time", to_seconds(network.final_time)}};
   // Hostile or inconsistent messages rejected by the robots (runtime.hpp Rejection), by reason.
   nlohmann::json rejected = nlohmann::json::object();
   for (int k = 0; k < kRejections; ++k)

@@ -2,6 +2,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <chrono>
 #include <filesystem>
 
 #include "asymtre/core/scenario_io.hpp"
@@ -79,15 +80,20 @@ int run_experiment_commands(const ExperimentCommands& c, const std::string& comm
     if (suite) specs = suite_members(j, c.spec);
     std::vector<ExperimentSpec> parsed;
     for (const auto& s : specs) parsed.push_back(load_experiment_spec(s));  // every member checked before any runs
-    double total = 0;
+    std::vector<const ExperimentSpec*> members;
+    std::vector<RunOptions> options;
     for (const auto& s : parsed) {
-      RunOptions so = o;
-      if (suite) so.out_dir = (std::filesystem::path(c.out) / s.name).string();
-      const RunOutcome r = run_experiment(s, so, err);
-      total += r.seconds;
-      out << s.name << ": " << r.total << " trials (" << r.resumed << " resumed, " << r.ran << " run) in " << r.seconds << " s -> "
-          << so.out_dir << "\n";
+      members.push_back(&s);
+      options.push_back(o);
+      if (suite) options.back().out_dir = (std::filesystem::path(c.out) / s.name).string();
     }
+    // A suite's members share one pool, so one member's tail overlaps the next one's trials.
+    const auto t0 = std::chrono::steady_clock::now();
+    const std::vector<RunOutcome> done = run_experiments(members, options, suite ? j.value("name", std::string("suite")) : parsed.front().name, err);
+    const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    for (std::size_t k = 0; k < parsed.size(); ++k)
+      out << parsed[k].name << ": " << done[k].total << " trials (" << done[k].resumed << " resumed, " << done[k].ran << " run), done at "
+          << done[k].seconds << " s -> " << options[k].out_dir << "\n";
     if (suite) out << "suite: " << parsed.size() << " experiments in " << total << " s\n";
     return 0;
   }

@@ -128,15 +128,50 @@ std::string discussion(const json& rep) {
       o << "| " << key.substr(0, key.find('|')) << " | " << key.substr(key.find('|') + 1) << " | " << mean_ci(*e.first, "time_to_solution")
         << " | " << mean_ci(*e.second, "time_to_solution") << " | " << mean_ci(*e.first, "quality") << " | "
         << mean_ci(*e.second, "quality") << " |\n";
-    o << "\nasymtre-d's time grows about linearly with n under both timing models, but mostly not through the "
-         "paper's mechanism: robots start in a random order 0.1 s apart (start.gap), so the last robot starts at "
-         "0.1·(n − 1) s and then waits pn·pn_wait before its complex request. Its messages are few and small, so the "
-         "802.11b overhead and the 1 ms receive queue add only milliseconds (the ideal and paper rows differ little). "
-         "The mechanism does dominate the base-station and replicated protocols: every capability message passes "
-         "through a serial receive queue (and, replicated, every robot receives all n − 1 of them and searches), so "
-         "their time grows steeply with n under the paper model and stays near-flat under the ideal one. Quality "
-         "falls slowly with n for asymtre-d (greedy choices, Fig. 5's trend) and stays at the optimum for the "
-         "planners on copies of the simple team.\n\n";
+    o << "\nConditions, alike for the three methods: copies of the simple team, 10 ms random start offsets, 2 ms "
+         "jitter, robots of asymtre-d starting 0.1 s apart in a random order per seed, and the negotiation only "
+         "(`execution: false`: the paper's Figs. 4–5 time the negotiation; with the execution phase on, asymtre-d's "
+         "staggered start runs into the 20 s mission end at n ≥ 75, and replicated's repair traffic saturates the "
+         "medium, next section). Both planners use central's retransmission policy (20 resends 50 ms apart, "
+         "acknowledged): with replicated's default single unacknowledged broadcast a robot that has not started yet "
+         "(start offsets) or loses a broadcast in an 802.11b collision plans without that capability, and quality "
+         "fell to about 0.5 (ideal) and 0.75 (paper) at every n (fig4_fig5.json with replicated's retransmit_* "
+         "params removed).\n\n"
+         "Why the curves look as they do. asymtre-d's time grows about linearly with n under both timing models, "
+         "but mostly not through the paper's mechanism: the last robot starts at 0.1·(n − 1) s and then waits "
+         "pn·pn_wait before its complex request; its messages are few and small, so the 802.11b overhead and the 1 ms "
+         "receive queue add little (the ideal and paper rows differ little). central's time is bounded by its anytime "
+         "search (from n = 30 on it uses its whole budget of 200 000 operations at 1 µs of virtual time each) plus, under the paper "
+         "model, the base station's serial receive queue (n capability messages at 1 ms each) and one 802.11b frame "
+         "per plan. replicated is where the paper's mechanism shows: every capability broadcast is acknowledged by "
+         "each of the n − 1 other robots, each acknowledgement is a unicast 802.11b frame of about 0.9 ms (DIFS, mean "
+         "back-off, PLCP preamble, SIFS and ACK), so the team's one medium carries about 1 100 frames a second; the "
+         "acknowledgements arrive later than the 50 ms resend interval, every resend is acknowledged again, and the "
+         "messages grow as 20·n·(n − 1) (see the messages column) while the time to the last plan grows steeply with n "
+         "under the paper model and stays flat under the ideal one. The frames still queued drain long after every "
+         "robot has planned (final_time, the time of the last delivery). Quality falls slowly with n for asymtre-d "
+         "(greedy choices, Fig. 5's trend) and stays at the optimum for the planners on copies of the simple team.\n\n";
+  } else if (name == "fig5_replicated_execution") {
+    o << "replicated with its own defaults, as Table V runs it: one unacknowledged capability broadcast, then the "
+         "execution phase until the 20 s mission end — a heartbeat from every robot every 0.5 s carrying a digest of "
+         "what it knows, and a robot that hears a different view answers with its full digest (unicast), so views "
+         "missed at deployment are repaired. Per point:\n\n| n | model | success | quality | time to solution (s) | "
+         "messages | collisions | last delivery (s) | robots presumed silent | distinct team solutions |\n|---|---|---|---|---|---|---|---|---|---|\n";
+    for (const auto& a : aggs)
+      o << "| " << vtext(a["point"]["n"]) << " | " << vtext(a["point"].value("model", json("ideal"))) << " | " << mean_ci(a, "success") << " | "
+        << mean_ci(a, "quality") << " | " << mean_ci(a, "time_to_solution") << " | " << mean_ci(a, "messages") << " | "
+        << mean_ci(a, "collisions") << " | " << mean_ci(a, "final_time") << " | " << mean_ci(a, "detections") << " | "
+        << mean_ci(a, "distinct_solutions") << " |\n";
+    o << "\nUnder the ideal model the repair converges within about a second and every robot holds the same plan. "
+         "Under the paper model it does not at n = 50: the repair sends up to n(n − 1) unicast digests per heartbeat "
+         "period, and at about 0.9 ms per 802.11b unicast frame the team's medium carries about 1 100 frames a "
+         "second, so the heartbeats and digests queue at the medium for seconds — the last delivery comes well after "
+         "the mission end (last delivery), late heartbeats exceed the 1.5 s detection timeout so robots presume "
+         "live robots silent (no robot dies in these runs) and re-plan without them, and at the end of the run the robots hold several different team "
+         "solutions; a robot whose provider holds another plan is not served, and quality falls. This was the "
+         "0.69 ± 0.28 of an earlier run of Fig. 5; it is a saturation of the medium by the repair traffic, not the "
+         "collection window closing early (the robots' first plans are made after the window, and views are "
+         "repaired afterwards). Figs. 4–5 above therefore time the negotiation only.\n\n";
   } else if (name == "fig6_fig7") {
     // Plateau: mean quality for t >= 1 s; threshold: smallest t from which quality stays within 2 % of it.
     std::map<std::string, std::vector<const json*>> by;
@@ -210,7 +245,7 @@ void write_paper_report(const std::vector<std::string>& dirs, const std::string&
   fs::create_directories(figdir, ec);
   if (ec) throw core::InputError("--output: " + figdir.string() + ": cannot create");
   // Paper order.
-  const std::vector<std::string> order{"simple_case", "heatmap_k1", "fig4_fig5", "fig6_fig7", "table5_copies", "table5_random"};
+  const std::vector<std::string> order{"simple_case", "heatmap_k1", "fig4_fig5", "fig5_replicated_execution", "fig6_fig7", "table5_copies", "table5_random"};
   std::vector<json> reps;
   for (const auto& d : exps) {
     std::ifstream in(d / "report.json");
@@ -229,7 +264,7 @@ void write_paper_report(const std::vector<std::string>& dirs, const std::string&
   std::ostringstream md;
   md << "# Reproduction report: Tang & Parker, ASyMTRe-D (Sec. IV)\n\n"
      << "Generated by `asymtre report " << dirs.front() << (dirs.size() > 1 ? " ..." : "") << "` from `asymtre experiment "
-        "experiments/reproduce_all.json --out " << dirs.front() << "` (Figs. 4–5 up to n = 50: the n = 75 and 100 points did not fit the time of this run); every number below is a mean over the seeds (or start "
+        "experiments/reproduce_all.json --out " << dirs.front() << "`; every number below is a mean over the seeds (or start "
         "orders) of one point, ± the 95 % Student-t confidence half-width over those seeds, never pooled across a swept axis. "
         "Timing models: `ideal` (the simulator's default: FIFO medium, 100 µs fixed processing) and `paper` (802.11b DCF "
         "medium and per-robot serial processing; paper/MODEL.md, \"Timing models\").\n\n";

@@ -9,8 +9,10 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iomanip>
 #include <map>
+#include <memory>
 #include <sstream>
 #include <thread>
 
@@ -116,7 +118,10 @@ void draw_figure(const ExperimentSpec& spec, const FigureSpec& f, const json& ag
     for (std::size_t i = 0; i < ax->values.size(); ++i) gp << (i ? ", " : "") << "\"" << gq(value_text(ax->values[i])) << "\" " << i;
     gp << ")\nset ytics (";
     for (std::size_t i = 0; i < ay->values.size(); ++i) gp << (i ? ", " : "") << "\"" << gq(value_text(ay->values[i])) << "\" " << i;
-    gp << ")\nset cblabel \"" << gq(metric + unit_of(metric)) << "\"\nset palette defined (0 \"#b2182b\", 0.5 \"#f7f7f7\", 1 \"#2166ac\")\n"
+    // A fraction is drawn on [0, 1] whatever the data, so two heat maps' colours compare.
+    gp << ")\n";
+    if (std::string(unit_of(metric)) == " (fraction of trials)" || metric.find("fraction") != std::string::npos) gp << "set cbrange [0:1]\n";
+    gp << "set cblabel \"" << gq(metric + unit_of(metric)) << "\"\nset palette defined (0 \"#b2182b\", 0.5 \"#f7f7f7\", 1 \"#2166ac\")\n"
        << "set xrange [-0.5:" << ax->values.size() << "-0.5]\nset yrange [-0.5:" << ay->values.size() << "-0.5]\nunset grid\n";
     dat << "# x_index y_index " << metric << "_mean " << f.x << " " << f.y << "\n";
     for (const auto& a : aggs) {
@@ -245,9 +250,10 @@ json aggregate_rows(const ExperimentSpec& spec, const std::vector<json>& rows) {
   return out;
 }
 
-void write_report(const ExperimentSpec& spec, const std::vector<json>& rows, const std::string& dir, const json& prov, std::ostream& err) {
+std::vector<std::function<void()>> write_report_data(const ExperimentSpec& spec, const std::vector<json>& rows, const std::string& dir,
+                                                    const json& prov, std::ostream& err) {
   const fs::path d(dir);
-  const json aggs = aggregate_rows(spec, rows);
+  json aggs = aggregate_rows(spec, rows);
   json report = {{"schema", kExperimentReportSchema},
                  {"experiment", spec.name},
                  {"title", spec.title},
@@ -292,12 +298,19 @@ void write_report(const ExperimentSpec& spec, const std::vector<json>& rows, con
     g << "\n";
   }
   write_text(d / "aggregates.csv", g.str());
-  if (spec.figures.empty()) return;
+  std::vector<std::function<void()>> jobs;
+  if (spec.figures.empty()) return jobs;
   const fs::path figdir = d / "figures";
   fs::create_directories(figdir);
   const bool gp = gnuplot_available();
   if (!gp) err << spec.name << ": gnuplot not found: figure data and scripts written to " << figdir.string() << ", no SVG/PNG\n";
-  for (const auto& f : spec.figures) draw_figure(spec, f, aggs, figdir, gp);
+  auto shared = std::make_shared<const json>(std::move(aggs));
+  for (const auto& f : spec.figures) jobs.emplace_back([&spec, &f, shared, figdir, gp] { draw_figure(spec, f, *shared, figdir, gp); });
+  return jobs;
+}
+
+void write_report(const ExperimentSpec& spec, const std::vector<json>& rows, const std::string& dir, const json& prov, std::ostream& err) {
+  for (const auto& job : write_report_data(spec, rows, dir, prov, err)) job();
 }
 
 }  // namespace asymtre::experiments

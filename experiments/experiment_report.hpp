@@ -4,6 +4,7 @@
 // gnuplot figures (SVG and PNG), and paper/REPORT.md from one or more result directories.
 #pragma once
 
+#include <functional>
 #include <ostream>
 #include <string>
 #include <vector>
@@ -27,6 +28,12 @@ nlohmann::json aggregate_rows(const ExperimentSpec& spec, const std::vector<nloh
 // (figures only when gnuplot is on PATH; said on `err` otherwise).
 void write_report(const ExperimentSpec& spec, const std::vector<nlohmann::json>& rows, const std::string& dir,
                   const nlohmann::json& provenance, std::ostream& err);
+
+// write_report in two steps, for a pool of threads: writes report.json and the CSVs now and
+// returns one job per figure (its .dat/.gp files and gnuplot runs), which may run on any thread
+// while `spec` lives.
+std::vector<std::function<void()>> write_report_data(const ExperimentSpec& spec, const std::vector<nlohmann::json>& rows,
+                                                    const std::string& dir, const nlohmann::json& provenance, std::ostream& err);
 
 // paper/REPORT.md from result directories (each an experiment directory with report.json, or a
 // directory of them); figures are copied next to the Markdown file (FIGDIR = OUTPUT's folder /

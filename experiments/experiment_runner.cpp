@@ -4,6 +4,10 @@
 
 #include <algorithm>
 #include <atomic>
+#include <condition_variable>
+#include <deque>
+#include <functional>
+#include <memory>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -314,6 +318,16 @@ json run_trial_row(const ExperimentSpec& spec, std::size_t index) {
   row["rank_messages"] = number_or_null(has_rank ? r.summary.details["rank_messages_per_round"].get<double>() : 0.0, has_rank);
   row["reply_spread"] = number_or_null(v, rounds > 0);
   row["reply_rounds"] = rounds;
+  // Network figures of the simulated methods (null for the others): broadcast copies lost in
+  // 802.11b collisions, the virtual time of the last event (receive and medium queues drain
+  // after the last send), how many different team solutions the replicated robots hold, and how
+// often a planner's node presumed another silent (execution phase).
+  const json& d = r.summary.details;
+  const json* net = d.contains("network") && d["network"].is_object() ? &d["network"] : nullptr;
+  row["collisions"] = net && net->contains("collision_drops") ? (*net)["collision_drops"] : json(nullptr);
+  row["final_time"] = net && net->contains("final_time") ? (*net)["final_time"] : json(nullptr);
+  row["distinct_solutions"] = d.contains("distinct_solutions") ? d["distinct_solutions"] : json(nullptr);
+  row["detections"] = d.contains("detections") ? d["detections"] : json(nullptr);  // planners: robots presumed silent
   if (params.contains("order")) row["order"] = params["order"];
   row["spec_hash"] = spec_hash(spec);
   resilience(row, method, problem, params, trial, r);
@@ -411,95 +425,203 @@ json spec_record(const ExperimentSpec& spec) {
 
 }  // namespace
 
-RunOutcome run_experiment(const ExperimentSpec& spec, const RunOptions& o, std::ostream& err) {
+namespace {
+
+// Relative cost of a trial, for the order trials are handed out in: the largest teams first
+// (a simulated negotiation grows at least with n^2 messages), so the last trials of a run are
+// small ones and the threads finish together instead of one waiting on a long tail.
+std::size_t trial_size(const ExperimentSpec& spec, std::size_t index) {
+  const std::size_t p = index / spec.seed_slots() / spec.methods.size();
+  const std::vector<json> point = spec.point(p);
+  if (const json* nv = axis_value(spec, point, "n")) return static_cast<std::size_t>(nv->get<std::int64_t>());
+  return spec.n > 0 ? static_cast<std::size_t>(spec.n) : spec.base.team.size();
+}
+
+// One member of a pooled run: its directory, trials to run, sink and what is left of it.
+struct Member {
+  const ExperimentSpec* spec = nullptr;
+  RunOptions options;
+  std::string hash, file;
+  std::ofstream sink;
+  std::mutex sink_mu;
+  std::size_t left = 0;  // trials still running or queued (guarded by the pool's mutex)
+  RunOutcome outcome;
+};
+
+void open_member(Member& m, std::vector<std::pair<std::size_t, std::size_t>>& todo, std::size_t member, std::ostream& err) {
+  const ExperimentSpec& spec = *m.spec;
+  const RunOptions& o = m.options;
   prepare_dir(o.out_dir, "--out");
-  const std::string hash = spec_hash(spec);
+  m.hash = spec_hash(spec);
   const fs::path dir(o.out_dir);
   const fs::path spec_file = dir / "spec.json";
   if (fs::exists(spec_file)) {
     const json old = json::parse(std::ifstream(spec_file), nullptr, false);
-    if (old.is_discarded() || !old.contains("spec_hash") || old["spec_hash"] != hash)
+    if (old.is_discarded() || !old.contains("spec_hash") || old["spec_hash"] != m.hash)
       throw core::InputError("--out: " + o.out_dir + " holds results of another spec (" + spec_file.string() +
                              "); use another directory or remove it");
   } else {
     write_text(spec_file, spec_record(spec).dump(2) + "\n");
   }
-  const std::string file = o.shards == 1 ? "trials.jsonl" : "trials." + std::to_string(o.shard) + "-of-" + std::to_string(o.shards) + ".jsonl";
+  m.file = o.shards == 1 ? "trials.jsonl" : "trials." + std::to_string(o.shard) + "-of-" + std::to_string(o.shards) + ".jsonl";
   std::set<std::size_t> done;
-  for (const json& r : read_rows(o.out_dir, hash)) done.insert(r["index"].get<std::size_t>());
-
-  std::vector<std::size_t> todo;
-  RunOutcome out;
+  for (const json& r : read_rows(o.out_dir, m.hash)) done.insert(r["index"].get<std::size_t>());
   for (std::size_t i = 0; i < spec.trials(); ++i) {
     if (i % static_cast<std::size_t>(o.shards) != static_cast<std::size_t>(o.shard)) continue;
-    ++out.total;
-    if (done.count(i)) ++out.resumed;
-    else todo.push_back(i);
-  }
-  if (out.resumed) err << spec.name << ": " << out.resumed << " of " << out.total << " trials already in " << o.out_dir << ", resuming\n";
-
-  // A line cut by an interruption must not swallow the next row.
-  {
-    std::ifstream tail(dir / file, std::ios::binary | std::ios::ate);
-    if (tail && tail.tellg() > 0) {
-      tail.seekg(-1, std::ios::end);
-      if (tail.get() != '\n') std::ofstream(dir / file, std::ios::app) << "\n";
+    ++m.outcome.total;
+    if (done.count(i)) {
+      ++m.outcome.resumed;
+    } else {
+      todo.emplace_back(member, i);
+      ++m.left;
     }
   }
-  std::ofstream sink(dir / file, std::ios::app | std::ios::binary);
-  if (!sink) throw core::InputError("--out: " + (dir / file).string() + ": cannot open for writing");
+  if (m.outcome.resumed)
+    err << spec.name << ": " << m.outcome.resumed << " of " << m.outcome.total << " trials already in " << o.out_dir << ", resuming\n";
+  // A line cut by an interruption must not swallow the next row.
+  {
+    std::ifstream tail(dir / m.file, std::ios::binary | std::ios::ate);
+    if (tail && tail.tellg() > 0) {
+      tail.seekg(-1, std::ios::end);
+      if (tail.get() != '\n') std::ofstream(dir / m.file, std::ios::app) << "\n";
+    }
+  }
+  m.sink.open(dir / m.file, std::ios::app | std::ios::binary);
+  if (!m.sink) throw core::InputError("--out: " + (dir / m.file).string() + ": cannot open for writing");
+}
 
+}  // namespace
+
+std::vector<RunOutcome> run_experiments(const std::vector<const ExperimentSpec*>& specs, const std::vector<RunOptions>& options,
+                                        const std::string& name, std::ostream& err) {
+  if (specs.size() != options.size()) throw std::invalid_argument("run_experiments: one RunOptions per spec");
+  std::vector<std::unique_ptr<Member>> members;
+  std::vector<std::pair<std::size_t, std::size_t>> todo;  // (member, trial index)
+  for (std::size_t k = 0; k < specs.size(); ++k) {
+    members.push_back(std::make_unique<Member>());
+    members.back()->spec = specs[k];
+    members.back()->options = options[k];
+    open_member(*members.back(), todo, k, err);
+  }
+  // Largest first; ties in (member, index) order. The order trials run in changes no row.
+  std::vector<std::size_t> size(todo.size());
+  for (std::size_t k = 0; k < todo.size(); ++k) size[k] = trial_size(*specs[todo[k].first], todo[k].second);
+  std::vector<std::size_t> order(todo.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return size[a] > size[b]; });
+
+  std::size_t total = 0, resumed = 0;
+  for (const auto& m : members) {
+    total += m->outcome.total;
+    resumed += m->outcome.resumed;
+  }
+  const int requested = options.empty() ? 0 : options.front().threads;
+  int threads = requested > 0 ? requested : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   const auto t0 = std::chrono::steady_clock::now();
-  int threads = o.threads > 0 ? o.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  threads = static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(threads), std::max<std::size_t>(1, todo.size())));
-  std::atomic<std::size_t> next{0};
-  std::atomic<bool> failed{false};
+  std::size_t next = 0;      // next entry of `order` (guarded by mu)
+  std::size_t running = 0;   // trials and report jobs being run (guarded by mu)
+  std::deque<std::function<void()>> jobs;  // report work, taken before trials (guarded by mu)
+  bool failed = false;
   std::exception_ptr error;
   std::mutex mu;
-  Progress progress(err, spec.name, out.total, out.resumed);
+  std::condition_variable wake;
+  Progress progress(err, name, total, resumed);
+
+  // The finisher of a member's last trial writes its report data and queues its figures, which
+  // any thread then draws while the others go on with trials.
+  auto finish = [&](Member& m) {
+    m.sink.close();
+    m.outcome.ran = m.outcome.total - m.outcome.resumed;
+    m.outcome.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (!m.sink) throw core::InputError("--out: " + (fs::path(m.options.out_dir) / m.file).string() + ": write failed");
+    if (m.options.shards > 1) {
+      std::lock_guard<std::mutex> lock(mu);
+      err << m.spec->name << ": shard " << m.options.shard << "/" << m.options.shards << " done (" << m.outcome.total << " trials in "
+          << (fs::path(m.options.out_dir) / m.file).string() << "); combine the shards with `asymtre merge --out DIR SHARD_DIR...`\n";
+      return;
+    }
+    const std::vector<json> rows = read_rows(m.options.out_dir, m.hash);
+    json prov = provenance(*m.spec, m.options.command_line);
+    prov["threads"] = threads;
+    prov["run_seconds"] = m.outcome.seconds;
+    std::ostringstream notes;
+    std::vector<std::function<void()>> figures = write_report_data(*m.spec, rows, m.options.out_dir, prov, notes);
+    m.outcome.report_written = true;
+    std::lock_guard<std::mutex> lock(mu);
+    err << notes.str();
+    for (auto& f : figures) jobs.push_back(std::move(f));
+    wake.notify_all();
+  };
+
   auto work = [&] {
+    std::unique_lock<std::mutex> lock(mu);
     for (;;) {
-      const std::size_t k = next.fetch_add(1);
-      if (k >= todo.size() || failed) return;
+      if (failed) return;
+      std::function<void()> job;
+      std::size_t k = 0;
+      if (!jobs.empty()) {
+        job = std::move(jobs.front());
+        jobs.pop_front();
+      } else if (next < order.size()) {
+        k = order[next++];
+      } else if (running == 0) {
+        wake.notify_all();
+        return;  // no trial left, no report work queued and none on its way
+      } else {
+        wake.wait(lock);
+        continue;
+      }
+      ++running;
+      lock.unlock();
       try {
-        const std::string line = run_trial_row(spec, todo[k]).dump() + "\n";
-        std::lock_guard<std::mutex> lock(mu);
-        sink << line << std::flush;
-        progress.tick();
+        if (job) {
+          job();
+          lock.lock();
+        } else {
+          Member& m = *members[todo[k].first];
+          const std::string line = run_trial_row(*m.spec, todo[k].second).dump() + "\n";
+          {
+            std::lock_guard<std::mutex> sl(m.sink_mu);
+            m.sink << line << std::flush;
+          }
+          lock.lock();
+          progress.tick();
+          if (--m.left == 0) {
+            lock.unlock();
+            finish(m);
+            lock.lock();
+          }
+        }
       } catch (...) {
-        std::lock_guard<std::mutex> lock(mu);
+        if (!lock.owns_lock()) lock.lock();
         if (!failed) error = std::current_exception();
         failed = true;
       }
+      --running;
+      wake.notify_all();
     }
   };
+  // Members with nothing left to run (all resumed) are reported first, on this thread.
+  for (auto& m : members)
+    if (m->left == 0) finish(*m);
   std::vector<std::thread> pool;
   for (int t = 1; t < threads; ++t) pool.emplace_back(work);
   work();
   for (auto& t : pool) t.join();
-  sink.close();
-  out.ran = todo.size();
-  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (error) {
     try {
       std::rethrow_exception(error);
     } catch (const std::exception& e) {
-      throw std::runtime_error(spec.name + ": a trial failed: " + e.what());
+      throw std::runtime_error(name + ": a trial failed: " + e.what());
     }
   }
-  if (!sink) throw core::InputError("--out: " + (dir / file).string() + ": write failed");
-  if (o.shards > 1) {
-    err << spec.name << ": shard " << o.shard << "/" << o.shards << " done (" << out.total << " trials in " << (dir / file).string()
-        << "); combine the shards with `asymtre merge --out DIR SHARD_DIR...`\n";
-    return out;
-  }
-  const std::vector<json> rows = read_rows(o.out_dir, hash);
-  json prov = provenance(spec, o.command_line);
-  prov["threads"] = threads;
-  prov["run_seconds"] = out.seconds;
-  write_report(spec, rows, o.out_dir, prov, err);
-  out.report_written = true;
+  std::vector<RunOutcome> out;
+  for (const auto& m : members) out.push_back(m->outcome);
   return out;
+}
+
+RunOutcome run_experiment(const ExperimentSpec& spec, const RunOptions& o, std::ostream& err) {
+  return run_experiments({&spec}, {o}, spec.name, err).front();
 }
 
 void merge_results(const std::vector<std::string>& dirs, const std::string& out, const std::string& command_line, std::ostream& err) {

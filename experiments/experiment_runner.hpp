@@ -34,7 +34,7 @@ struct RunOutcome {
   std::size_t total = 0;       // trials of this shard
   std::size_t resumed = 0;     // found finished in DIR
   std::size_t ran = 0;
-  double seconds = 0.0;        // wall time of this run
+  double seconds = 0.0;        // wall time of this run (pooled: from the pool's start to the member's last trial)
   bool report_written = false;
 };
 
@@ -47,6 +47,14 @@ nlohmann::json run_trial_row(const ExperimentSpec& spec, std::size_t index);
 
 // Throws core::InputError for an unusable DIR or a DIR of another spec.
 RunOutcome run_experiment(const ExperimentSpec& spec, const RunOptions& options, std::ostream& err);
+
+// Several specs (a suite's members) as one pool of `options.front().threads` threads: every
+// trial of every member in one queue, largest teams first, and a member's report written (its
+// figures drawn in parallel) as soon as its last trial is in, while the other threads run
+// trials. One RunOptions per spec (its DIR and shard); rows as with run_experiment. `name` labels
+// the progress line.
+std::vector<RunOutcome> run_experiments(const std::vector<const ExperimentSpec*>& specs, const std::vector<RunOptions>& options,
+                                        const std::string& name, std::ostream& err);
 
 // Every row found in DIR's trials*.jsonl files (a truncated last line is skipped), by index.
 std::vector<nlohmann::json> read_rows(const std::string& dir, const std::string& hash);

@@ -72,7 +72,7 @@ const std::vector<std::string> kNetworkAxes{"model", "jitter_us", "loss", "bandw
 const std::vector<std::string>& metric_names() {
   static const std::vector<std::string> m{"success", "solved_fraction", "quality", "time_to_solution", "messages", "bytes",
                                           "operations", "belief_mismatch", "valid", "mean_message_size", "rank_messages",
-                                          "reply_spread", "collisions", "survivors", "survivors_solved_fraction",
+                                          "reply_spread", "collisions", "final_time", "distinct_solutions", "detections", "survivors", "survivors_solved_fraction",
                                           "survivors_success", "quality_retained", "recovery_time", "recovered", "settle_time",
                                           "all_solved_at", "invariant_violations"};
   return m;

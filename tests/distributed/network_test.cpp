@@ -2,7 +2,13 @@
 // medium of the paper model (preamble, DIFS, back-off, SIFS + ACK, collisions).
 #include <gtest/gtest.h>
 
+#include <functional>
+#include <utility>
+#include <vector>
+
 #include "asymtre/distributed/network.hpp"
+#include "asymtre/distributed/simulator.hpp"
+#include "asymtre/distributed/wire.hpp"
 
 namespace asymtre::distributed {
 namespace {
@@ -77,6 +83,50 @@ TEST(TimingModel, ValidationNamesTheField) {
   o = timing_model("paper");
   o.dcf.cw_max = 1;
   EXPECT_EQ(o.validate(), "network.dcf.cw_max: 1 must be in [cw_min, 65535] with cw_min >= 0");
+}
+
+// Records when each message is handed to it (after its receive queue) and from whom.
+class Recorder : public Agent {
+ public:
+  std::function<void(Runtime&)> script;
+  std::vector<std::pair<Time, RobotId>> received;
+  Runtime* rt = nullptr;
+  void start(Runtime& runtime) override {
+    rt = &runtime;
+    if (script) script(runtime);
+  }
+  void on_message(RobotId from, std::span<const std::uint8_t>) override { received.emplace_back(rt->now(), from); }
+};
+
+TEST(ReceiveQueue, EachRobotProcessesItsMessagesOneAtATimeInArrivalOrder) {
+  // The ideal medium (airtime only) with the paper model's serial receive processing, so the
+  // queue is the only thing between arrival and handling: 1 ms per message, 0.2 ms per utility
+  // computation a complex request asks for (one per item).
+  SimulatorOptions o;
+  o.network.processing_delay = 0;
+  o.network.cpu.serial = true;
+  Simulator sim(o);
+  std::vector<Recorder*> r;
+  for (int i = 0; i < 3; ++i) r.push_back(&sim.emplace_agent<Recorder>());
+  const Bytes request = wire::encode(wire::Message{wire::ComplexRequest{1, 1, {{0, 1, 0}, {1, 2, 0}, {2, 3, 0}}}});
+  r[0]->script = [](Runtime& rt) {
+    rt.broadcast(Bytes(11, 0xab));                                // not a wire message: 1 ms
+    rt.schedule(5000, [&rt] { rt.broadcast(Bytes(11, 0xab)); });  // after robot 2's queue drained
+  };
+  r[1]->script = [request](Runtime& rt) { rt.broadcast(request); };  // 1 ms + 3 x 0.2 ms
+  sim.run();
+  const Time first = o.network.airtime(11), second = first + o.network.airtime(request.size());  // arrivals
+  ASSERT_LT(second, first + 1000);  // the request arrives while robot 2 is still busy
+  // Robot 2 hears both: the request waits for the first message to be processed.
+  ASSERT_EQ(r[2]->received.size(), 3u);
+  EXPECT_EQ(r[2]->received[0], (std::pair<Time, RobotId>{first + 1000, 0}));
+  EXPECT_EQ(r[2]->received[1], (std::pair<Time, RobotId>{first + 1000 + 1600, 1}));
+  EXPECT_EQ(r[2]->received[2], (std::pair<Time, RobotId>{5000 + first + 1000, 0})) << "an idle queue adds only the message's own cost";
+  // Each robot has its own queue: robots 0 and 1 each process one message of the other at once.
+  ASSERT_EQ(r[1]->received.size(), 2u);
+  EXPECT_EQ(r[1]->received[0].first, first + 1000);
+  ASSERT_EQ(r[0]->received.size(), 1u);
+  EXPECT_EQ(r[0]->received[0], (std::pair<Time, RobotId>{second + 1600, 1}));
 }
 
 }  // namespace

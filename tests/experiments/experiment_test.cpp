@@ -2,6 +2,7 @@
 // and merge) and the report files.
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 
 #include <gtest/gtest.h>
@@ -131,6 +132,39 @@ TEST(ExperimentRunner, SameResultsOnOneAndTwoThreadsAndResumes) {
   json other = j;
   other["seeds"]["count"] = 3;
   EXPECT_THROW(run_experiment(parse_experiment_spec(other, "s.json"), one, err), core::InputError);
+  fs::remove_all(base);
+}
+
+TEST(ExperimentRunner, OnePoolForASuiteGivesEachMembersOwnReport) {
+  // Two members in one pool of 2 threads (largest teams first, reports while trials run) give
+  // the rows and aggregates each member gets alone on 1 thread; a heat map of a fraction is
+  // coloured on [0, 1].
+  json a = small_spec();
+  a["sweep"][0]["values"] = {5, 10};
+  a["sweep"][1]["values"] = {1};
+  a["methods"] = {"asymtre-d"};
+  json b = a;
+  b["name"] = "u";
+  b["sweep"][1]["values"] = {1, 2};
+  b["figures"] = json::parse(R"([{"name": "h", "kind": "heatmap", "x": "n", "y": "k", "z": "success"}])");
+  const ExperimentSpec sa = parse_experiment_spec(a, "a.json"), sb = parse_experiment_spec(b, "b.json");
+  const fs::path base = fs::temp_directory_path() / ("asymtre_pool_" + std::to_string(::getpid()));
+  fs::remove_all(base);
+  std::ostringstream err;
+  run_experiment(sa, RunOptions{(base / "a1").string(), 1, 0, 1, "test"}, err);
+  run_experiment(sb, RunOptions{(base / "b1").string(), 1, 0, 1, "test"}, err);
+  const std::vector<RunOutcome> pooled = run_experiments(
+      {&sa, &sb}, {RunOptions{(base / "a2").string(), 2, 0, 1, "test"}, RunOptions{(base / "b2").string(), 2, 0, 1, "test"}}, "suite", err);
+  ASSERT_EQ(pooled.size(), 2u);
+  EXPECT_EQ(pooled[0].ran, 4u);
+  EXPECT_EQ(pooled[1].ran, 8u);
+  EXPECT_TRUE(pooled[0].report_written && pooled[1].report_written);
+  EXPECT_EQ(strip_timing(base / "a2"), strip_timing(base / "a1"));
+  EXPECT_EQ(strip_timing(base / "b2"), strip_timing(base / "b1"));
+  std::ifstream gp(base / "b2" / "figures" / "h.gp");
+  const std::string script((std::istreambuf_iterator<char>(gp)), std::istreambuf_iterator<char>());
+  EXPECT_NE(script.find("set cbrange [0:1]\n"), std::string::npos) << script;
+  EXPECT_THROW(run_experiments({&sa}, {}, "suite", err), std::invalid_argument);
   fs::remove_all(base);
 }
 
