@@ -146,10 +146,11 @@ std::string discussion(const json& rep) {
          "per plan. replicated is where the paper's mechanism shows: every capability broadcast is acknowledged by "
          "each of the n − 1 other robots, each acknowledgement is a unicast 802.11b frame of about 0.9 ms (DIFS, mean "
          "back-off, PLCP preamble, SIFS and ACK), so the team's one medium carries about 1 100 frames a second; the "
-         "acknowledgements arrive later than the 50 ms resend interval, every resend is acknowledged again, and the "
-         "messages grow as 20·n·(n − 1) (see the messages column) while the time to the last plan grows steeply with n "
+         "acknowledgements arrive later than the 50 ms resend interval, every resend is acknowledged again, and at "
+         "large n nearly every capability is resent all 20 times, so the messages approach 20·n·(n − 1) (messages "
+         "column), while the time to the last plan grows steeply with n "
          "under the paper model and stays flat under the ideal one. The frames still queued drain long after every "
-         "robot has planned (final_time, the time of the last delivery). Quality falls slowly with n for asymtre-d "
+         "robot has planned (final_time: the virtual time of the last delivery). Quality falls slowly with n for asymtre-d "
          "(greedy choices, Fig. 5's trend) and stays at the optimum for the planners on copies of the simple team.\n\n";
   } else if (name == "fig5_replicated_execution") {
     o << "replicated with its own defaults, as Table V runs it: one unacknowledged capability broadcast, then the "
@@ -165,13 +166,14 @@ std::string discussion(const json& rep) {
     o << "\nUnder the ideal model the repair converges within about a second and every robot holds the same plan. "
          "Under the paper model it does not at n = 50: the repair sends up to n(n − 1) unicast digests per heartbeat "
          "period, and at about 0.9 ms per 802.11b unicast frame the team's medium carries about 1 100 frames a "
-         "second, so the heartbeats and digests queue at the medium for seconds — the last delivery comes well after "
-         "the mission end (last delivery), late heartbeats exceed the 1.5 s detection timeout so robots presume "
+         "second, so the heartbeats and digests queue at the medium for seconds — the last delivery comes seconds "
+         "later than under the ideal model — late heartbeats exceed the 1.5 s detection timeout so robots presume "
          "live robots silent (no robot dies in these runs) and re-plan without them, and at the end of the run the robots hold several different team "
-         "solutions; a robot whose provider holds another plan is not served, and quality falls. This was the "
-         "0.69 ± 0.28 of an earlier run of Fig. 5; it is a saturation of the medium by the repair traffic, not the "
-         "collection window closing early (the robots' first plans are made after the window, and views are "
-         "repaired afterwards). Figs. 4–5 above therefore time the negotiation only.\n\n";
+         "solutions; a robot whose provider holds another plan is not served, and quality falls. This is the drop an "
+         "earlier run of Fig. 5 showed (0.69 ± 0.28 at n = 50 under the paper model, before later fixes to "
+         "replicated): a saturation of the medium by the repair traffic, not the 1 s collection window closing on "
+         "partial knowledge — the same window gives every robot the same plan under the ideal model, and the "
+         "views are repaired after it. Figs. 4–5 above therefore time the negotiation only.\n\n";
   } else if (name == "fig6_fig7") {
     // Plateau: mean quality for t >= 1 s; threshold: smallest t from which quality stays within 2 % of it.
     std::map<std::string, std::vector<const json*>> by;
@@ -273,7 +275,9 @@ void write_paper_report(const std::vector<std::string>& dirs, const std::string&
     md << "## " << (r["title"].get<std::string>().empty() ? r["experiment"].get<std::string>() : r["title"].get<std::string>()) << "\n\n"
        << "Spec `" << p.value("spec_source", std::string("?")) << "`, " << r["trials"] << " trials, commit `"
        << p.value("commit", std::string("unknown")).substr(0, 12) << "`, " << p.value("threads", 0) << " threads, "
-       << fmt(p.value("run_seconds", 0.0), 3) << " s.\n\n";
+       << (p.contains("pool") ? "finished " + fmt(p.value("run_seconds", 0.0), 3) + " s into the `" + p["pool"].get<std::string>() + "` run (one pool for the suite)"
+                                 : fmt(p.value("run_seconds", 0.0), 3) + " s")
+       << ".\n\n";
     md << discussion(r);
     for (const auto& f : r["spec"].value("figures", json::array())) {
       const std::string name = f["name"].get<std::string>();
@@ -284,7 +288,7 @@ void write_paper_report(const std::vector<std::string>& dirs, const std::string&
     }
     md << figures(r, "figures");
     md << "<details><summary>All points</summary>\n\n"
-       << table(r, {"success", "quality", "time_to_solution", "messages", "mean_message_size", "rank_messages", "reply_spread"})
+       << table(r, {"success", "quality", "time_to_solution", "messages", "mean_message_size", "rank_messages", "reply_spread", "final_time"})
        << "\n</details>\n\n";
   }
   std::ofstream f(out, std::ios::binary);

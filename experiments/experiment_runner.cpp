@@ -503,12 +503,17 @@ std::vector<RunOutcome> run_experiments(const std::vector<const ExperimentSpec*>
     members.back()->options = options[k];
     open_member(*members.back(), todo, k, err);
   }
-  // Largest first; ties in (member, index) order. The order trials run in changes no row.
+  // Largest first; among equal sizes the members with more trials first (their reports, the
+  // largest, are then written while the others' trials run), then (member, index) order. The
+  // order trials run in changes no row.
   std::vector<std::size_t> size(todo.size());
   for (std::size_t k = 0; k < todo.size(); ++k) size[k] = trial_size(*specs[todo[k].first], todo[k].second);
   std::vector<std::size_t> order(todo.size());
   std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return size[a] > size[b]; });
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    if (size[a] != size[b]) return size[a] > size[b];
+    return specs[todo[a].first]->trials() > specs[todo[b].first]->trials();
+  });
 
   std::size_t total = 0, resumed = 0;
   for (const auto& m : members) {
@@ -544,6 +549,7 @@ std::vector<RunOutcome> run_experiments(const std::vector<const ExperimentSpec*>
     json prov = provenance(*m.spec, m.options.command_line);
     prov["threads"] = threads;
     prov["run_seconds"] = m.outcome.seconds;
+    if (members.size() > 1) prov["pool"] = name;  // run_seconds: from the pool's start to this member's last trial
     std::ostringstream notes;
     std::vector<std::function<void()>> figures = write_report_data(*m.spec, rows, m.options.out_dir, prov, notes);
     m.outcome.report_written = true;
