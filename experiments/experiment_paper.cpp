@@ -214,10 +214,33 @@ std::string discussion(const json& rep) {
          "threshold in milliseconds; above it quality is flat, as in Fig. 6, and time grows with t, as in Fig. 7, "
          "because every robot waits t per request round.\n\n";
   } else if (name == "table5_copies" || name == "table5_random") {
-    o << "Quality by method and λ (mean ± 95 % CI over seeds at each n):\n\n"
-      << "Where λ = 0 and the team is copies of the simple case, every complete coalition structure scores the same, so "
+    // One row per (n, λ): each method's quality, and asymtre-d's gap to the certified optimum.
+    std::map<std::pair<int, std::string>, std::map<std::string, const json*>> cells;
+    std::vector<std::string> methods;
+    for (const auto& a : aggs) {
+      const std::string m = a["method"].get<std::string>();
+      if (std::find(methods.begin(), methods.end(), m) == methods.end()) methods.push_back(m);
+      cells[{a["point"]["n"].get<int>(), vtext(a["point"].value("lambda", json(0)))}][m] = &a;
+    }
+    o << "Quality by method and λ (mean ± 95 % CI over the seeds of each point):\n\n| n | λ |";
+    for (const auto& m : methods) o << " " << m << " |";
+    o << " asymtre-d − exact |\n|---|---|";
+    for (std::size_t i = 0; i <= methods.size(); ++i) o << "---|";
+    o << "\n";
+    for (const auto& [key, by] : cells) {
+      o << "| " << key.first << " | " << key.second << " |";
+      for (const auto& m : methods) o << " " << (by.count(m) ? mean_ci(*by.at(m), "quality") : "–") << " |";
+      const bool both = by.count("asymtre-d") && by.count("exact");
+      o << " " << (both ? fmt(mean(*by.at("asymtre-d"), "quality") - mean(*by.at("exact"), "quality")) : "–") << " |\n";
+    }
+    o << "\nWhere λ = 0 and the team is copies of the simple case, every complete coalition structure scores the same, so "
          "any quality difference comes from λ; random teams with cost and probability jitter give robots different "
-         "utilities, so the methods' choices matter too.\n\n";
+         "utilities, so the methods' choices matter too. asymtre-d does not use λ in its negotiation: its runs at "
+         "λ = 0 and λ = 0.05 are the same runs (same messages and time in the table below), so its drop from λ = 0 to "
+         "0.05 is the coalition-size penalty on the structure it formed anyway, while the planners and exact choose "
+         "smaller coalitions once λ > 0 — the paper's own explanation of ASyMTRe-D's lower quality (Sec. V.1: no "
+         "coalition-size limit in ASyMTRe-D, so chains form). The planners' anytime search reaches the optimum here "
+         "(their quality equals exact's).\n\n";
   }
   return o.str();
 }
