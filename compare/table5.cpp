@@ -202,7 +202,11 @@ Table5Result run_table5(const Table5Options& options, const Provenance& provenan
       mt += " (EMULATED: the changed team re-negotiates from scratch; messages of the affected robots counted)";
     md << "| " << title << " | " << cx << " | " << ql << " | " << rb << " | " << mt << " |\n";
   }
-  md << "\nn = " << options.n_min << ".." << options.n_max << " step " << options.n_step << " (copies of the simple case), seeds";
+  md << "\nn = " << options.n_min << ".." << options.n_max << " step " << options.n_step
+     << (options.heterogeneous ? " (random teams of the paper's types, team seed " + std::to_string(options.team_seed) +
+                                     ", cost and probability jitter 0.3)"
+                               : std::string(" (copies of the simple case)"))
+     << ", seeds";
   for (auto s : options.seeds) md << " " << s;
   md << "; " << out.harness.rows.size() << " trials, every solution validated by core (valid in "
      << pct([&] {
