@@ -318,8 +318,8 @@ class AsymtreDMethod final : public Method {
     o.execution.duration = p.number("mission_time");
     o.confirmations = trial.retransmission;  // the trial's policy: confirmations (requests repeat every t anyway)
     if (o.execution.enabled && o.execution.detection_timeout <= o.execution.period)
-      throw core::InputError("--param detection_timeout: must be longer than period (" + json(o.execution.period).dump() + " s), got " +
-                             json(o.execution.detection_timeout).dump());
+      throw ParamError("detection_timeout", "must be longer than period (" + json(o.execution.period).dump() + " s), got " +
+                                                json(o.execution.detection_timeout).dump());
     dist::StartOrder order;
     if (p.has("order")) order.order = parse_order(problem.scenario(), p.string("order"));
     order.start_gap = p.number("start_gap");
@@ -348,7 +348,7 @@ class AsymtreDMethod final : public Method {
 
  private:
   static std::vector<core::RobotIdx> parse_order(const core::Scenario& s, const std::string& text) {
-    auto bad = [](const std::string& what) -> void { throw core::InputError("--param order: " + what); };
+    auto bad = [](const std::string& what) -> void { throw ParamError("order", what); };
     std::vector<core::RobotIdx> out;
     std::stringstream in(text);
     std::string id;
@@ -443,7 +443,11 @@ dist::ExecutionOptions execution(const Params& p) {
   e.period = p.number("period");
   e.detection_timeout = p.number("detection_timeout");
   e.duration = p.number("mission_time");
-  if (auto err = e.validate(); !err.empty()) throw core::InputError("--param " + err.substr(std::string("execution.").size()));
+  if (auto err = e.validate(); !err.empty()) {
+    // "execution.FIELD: DETAIL"; the param keys are the fields (mission_time: duration).
+    const std::string field = err.substr(std::string("execution.").size(), err.find(": ") - std::string("execution.").size());
+    throw ParamError(field == "duration" ? "mission_time" : field, err.substr(err.find(": ") + 2));
+  }
   return e;
 }
 
@@ -515,7 +519,7 @@ class CentralMethod final : public Method {
     o.execution = execution(p);
     o.fallback = fallback_;
     if (fallback_ && !o.execution.enabled)
-      throw core::InputError("--param execution: central-fallback needs the execution phase to detect a silent base");
+      throw ParamError("execution", "central-fallback needs the execution phase to detect a silent base");
     o.change = trial.change;
     dist::SimulatorOptions sim = simulator(trial, p);
     sim.base = o.station_node ? problem.size() : o.base;  // where a base_death strikes

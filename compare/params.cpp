@@ -12,7 +12,7 @@ namespace {
 
 using nlohmann::json;
 
-[[noreturn]] void bad(const std::string& key, const std::string& what) { throw core::InputError("--param " + key + ": " + what); }
+[[noreturn]] void bad(const std::string& key, const std::string& what) { throw ParamError(key, what); }
 
 std::string num(double x) { return json(x).dump(); }
 

@@ -7,9 +7,12 @@
 
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
+
+#include "asymtre/core/scenario_io.hpp"
 
 namespace asymtre::compare {
 
@@ -43,6 +46,20 @@ class Params {
   nlohmann::json values_ = nlohmann::json::object();
 };
 
+// A bad method parameter. what() is "--param KEY: DETAIL"; key() and detail() let a caller that
+// set KEY from a flag of its own (the CLI's --order sets "order") name that flag instead, without
+// parsing the message.
+class ParamError : public core::InputError {
+ public:
+  ParamError(std::string key, std::string detail)
+      : core::InputError("--param " + key + ": " + detail), key_(std::move(key)), detail_(std::move(detail)) {}
+  const std::string& key() const { return key_; }
+  const std::string& detail() const { return detail_; }
+
+ private:
+  std::string key_, detail_;
+};
+
 class ParamSet {
  public:
   ParamSet& number(std::string name, nlohmann::json default_value, double min, double max, std::string doc);
@@ -51,7 +68,7 @@ class ParamSet {
   ParamSet& string(std::string name, nlohmann::json default_value, std::string doc);
   ParamSet& add(const ParamSet& other);  // appends other's declarations (shared groups)
 
-  // Throws core::InputError "--param KEY: ..." for an unknown key (naming `method`), a wrong
+  // Throws ParamError "--param KEY: ..." for an unknown key (naming `method`), a wrong
   // type or a value out of range. Integers must be exact (no 1.5, no 2^32 wrap).
   Params validate(const nlohmann::json& given, const std::string& method) const;
   const std::vector<ParamSpec>& specs() const { return specs_; }

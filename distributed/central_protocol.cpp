@@ -297,6 +297,17 @@ RobotId unconfirmed(const core::TeamSolution& plan, RobotId self, std::uint32_t 
   return kBroadcast;
 }
 
+RobotId unconfirmed(const core::TeamSolution& plan, RobotId self, std::uint32_t key, const std::vector<Announced>& heard,
+                    Time since) {
+  if (self < 0 || static_cast<std::size_t>(self) >= plan.robots.size() || !plan.robots[static_cast<std::size_t>(self)]) return kBroadcast;
+  for (const auto& rc : plan.robots[static_cast<std::size_t>(self)]->receive) {
+    if (rc.from < 0 || static_cast<std::size_t>(rc.from) >= heard.size()) return rc.from;
+    const Announced& a = heard[static_cast<std::size_t>(rc.from)];
+    if (a.key != (key | kConfirmedBit) || a.at < since) return rc.from;
+  }
+  return kBroadcast;
+}
+
 KnowledgeBase without(const KnowledgeBase& kb, const std::set<RobotId>& silent) {
   if (silent.empty()) return kb;
   KnowledgeBase out;

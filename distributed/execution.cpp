@@ -1,5 +1,6 @@
 #include "asymtre/distributed/execution.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace asymtre::distributed {
@@ -73,65 +74,115 @@ void StreamSender::tick() {
 StreamMonitor::StreamMonitor(const ExecutionOptions& options, Silent on_silent)
     : options_(options), timeout_(seconds(options.detection_timeout)), on_silent_(std::move(on_silent)) {}
 
+const StreamMonitor::Watch* StreamMonitor::watch(RobotId provider) const {
+  if (provider < 0 || static_cast<std::size_t>(provider) >= watched_.size()) return nullptr;
+  const Watch& w = watched_[static_cast<std::size_t>(provider)];
+  return w.last >= 0 ? &w : nullptr;
+}
+
+void StreamMonitor::drop_all() {
+  if (active_ != 0) std::fill(watched_.begin(), watched_.end(), Watch{});
+  active_ = 0;
+}
+
 void StreamMonitor::attach(Runtime& rt) {
+  // A timer of a previous life was dropped with the robot (cancelling it is a no-op then); one of
+  // this life must not fire on the new watches' behalf.
+  if (rt_ == &rt && timer_ != kNoTimer) rt_->cancel(timer_);
   rt_ = &rt;
-  watched_.clear();
+  timer_ = kNoTimer;
+  drop_all();
 }
 
 void StreamMonitor::expect(RobotId provider) { expect(provider, timeout_); }
 
 void StreamMonitor::expect(RobotId provider, Time timeout) {
-  if (!rt_ || rt_->now() >= options_.end() || watched_.count(provider)) return;
-  Watch& w = watched_[provider];
+  if (!rt_ || provider < 0 || rt_->now() >= options_.end() || expecting(provider)) return;
+  if (static_cast<std::size_t>(provider) >= watched_.size()) watched_.resize(static_cast<std::size_t>(provider) + 1);
+  Watch& w = watched_[static_cast<std::size_t>(provider)];
   w.last = rt_->now();
-  w.timeout = timeout;
-  w.timer = rt_->schedule(timeout, [this, provider] { check(provider); });
+  w.due = w.last + timeout;
+  ++active_;
+  arm(w.due);
 }
 
 bool StreamMonitor::heard(RobotId provider) {
-  const auto it = watched_.find(provider);
-  if (it == watched_.end()) return false;
-  it->second.last = rt_->now();
-  it->second.timeout = timeout_;
+  if (provider < 0 || static_cast<std::size_t>(provider) >= watched_.size()) return false;
+  if (watched_[static_cast<std::size_t>(provider)].last < 0) return false;
+  // A deadline falling on this very tick: the silence is reported first (a message arriving
+  // exactly at last heard + timeout is late), whichever of the timer and this message the
+  // queue holds first; a timer per watch, armed long before the message was sent, always ran
+  // first.
+  if (timer_ != kNoTimer && armed_at_ <= rt_->now()) {
+    rt_->cancel(timer_);
+    fire();
+  }
+  Watch& w = watched_[static_cast<std::size_t>(provider)];
+  if (w.last < 0) return false;
+  w.last = rt_->now();
+  w.due = w.last + timeout_;  // later than before: the armed timer fires early and re-arms
   return true;
 }
 
 void StreamMonitor::forget(RobotId provider) {
-  const auto it = watched_.find(provider);
-  if (it == watched_.end()) return;
-  rt_->cancel(it->second.timer);
-  watched_.erase(it);
+  if (!expecting(provider)) return;
+  watched_[static_cast<std::size_t>(provider)] = Watch{};
+  if (--active_ == 0 && timer_ != kNoTimer) {
+    rt_->cancel(timer_);
+    timer_ = kNoTimer;
+  }
 }
 
 void StreamMonitor::clear() {
-  if (rt_)
-    for (const auto& [p, w] : watched_) rt_->cancel(w.timer);
-  watched_.clear();
+  if (rt_ && timer_ != kNoTimer) rt_->cancel(timer_);
+  timer_ = kNoTimer;
+  drop_all();
 }
 
 std::optional<Time> StreamMonitor::last_heard(RobotId provider) const {
-  const auto it = watched_.find(provider);
-  if (it == watched_.end()) return std::nullopt;
-  return it->second.last;
+  const Watch* w = watch(provider);
+  if (!w) return std::nullopt;
+  return w->last;
 }
 
-void StreamMonitor::check(RobotId provider) {
-  const auto it = watched_.find(provider);
-  if (it == watched_.end()) return;
-  it->second.timer = kNoTimer;
+void StreamMonitor::arm(Time due) {
+  const Time now = rt_->now();
+  if (due < now) due = now;
+  if (timer_ != kNoTimer) {
+    if (armed_at_ <= due) return;  // fires first and re-arms then
+    rt_->cancel(timer_);
+  }
+  armed_at_ = due;
+  timer_ = rt_->schedule(due - now, [this] { fire(); });
+}
+
+void StreamMonitor::fire() {
+  timer_ = kNoTimer;
   const Time now = rt_->now();
   if (now >= options_.end()) {  // the mission is over: silence is expected now
-    watched_.erase(it);
+    drop_all();
     return;
   }
-  const Time due = it->second.last + it->second.timeout;
-  if (due > now) {
-    it->second.timer = rt_->schedule(due - now, [this, provider] { check(provider); });
-    return;
+  // Due watches in deadline order (ties by id), each reported once.
+  std::vector<std::pair<Time, RobotId>> due;
+  for (std::size_t p = 0; p < watched_.size(); ++p) {
+    const Watch& w = watched_[p];
+    if (w.last >= 0 && w.due <= now) due.emplace_back(w.due, static_cast<RobotId>(p));
   }
-  watched_.erase(it);
-  ++detections_;
-  on_silent_(provider);
+  std::sort(due.begin(), due.end());
+  for (const auto& [at, p] : due) {
+    Watch& w = watched_[static_cast<std::size_t>(p)];
+    if (w.last < 0 || w.due > now) continue;  // an earlier callback forgot or renewed it
+    w = Watch{};
+    --active_;
+    ++detections_;
+    on_silent_(p);  // may expect, hear or forget others (or p again)
+  }
+  if (active_ == 0) return;
+  Time next = kForever;
+  for (const Watch& w : watched_)
+    if (w.last >= 0) next = std::min(next, w.due);
+  arm(next);
 }
 
 }  // namespace asymtre::distributed

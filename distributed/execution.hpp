@@ -17,6 +17,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "asymtre/distributed/runtime.hpp"
 
@@ -64,7 +65,12 @@ class StreamSender {
 
 // Receiver side: per expected provider, the time it was last heard; silence for the detection
 // timeout calls `on_silent(provider)` once (the provider is forgotten first, so the callback may
-// expect it again). Checked lazily: one timer per provider, re-armed when it fires early.
+// expect it again), at exactly last heard + timeout. One timer for all providers, armed at the
+// earliest deadline and re-armed when it fires early; heard() is one store into a table indexed
+// by provider id (robot ids, >= 0). Each firing scans the table: O(n), about once per
+// (timeout - period) per robot when everyone streams. (One timer per provider, re-armed every
+// timeout, and a map lookup per message were n^2 timer events per timeout and most of the time
+// of replicated at 1000 robots, where every robot watches every other.)
 class StreamMonitor {
  public:
   using Silent = std::function<void(RobotId provider)>;
@@ -72,28 +78,34 @@ class StreamMonitor {
 
   void attach(Runtime& rt);          // forgets every provider
   void expect(RobotId provider);     // the clock starts now (kept if already expected)
-  // The same with its own timeout for this watch (e.g. a shorter second chance after a probe).
+  // The same with its own timeout for this watch (e.g. a shorter second chance after a probe);
+  // the next heard() brings it back to the default timeout.
   void expect(RobotId provider, Time timeout);
   bool heard(RobotId provider);      // resets its clock; false when it is not expected
   void forget(RobotId provider);
   void clear();
-  bool expecting(RobotId provider) const { return watched_.count(provider) != 0; }
+  bool expecting(RobotId provider) const { return watch(provider) != nullptr; }
   std::optional<Time> last_heard(RobotId provider) const;
   std::uint64_t detections() const { return detections_; }  // silences reported over its lifetime
 
  private:
   struct Watch {
-    Time last = 0;
-    Time timeout = 0;
-    TimerId timer = kNoTimer;
+    Time last = -1;  // < 0: not expected
+    Time due = 0;    // last + its timeout
   };
-  void check(RobotId provider);
+  const Watch* watch(RobotId provider) const;
+  void drop_all();
+  void arm(Time due);
+  void fire();
 
   ExecutionOptions options_;
   Time timeout_ = 0;
   Silent on_silent_;
   Runtime* rt_ = nullptr;
-  std::map<RobotId, Watch> watched_;
+  std::vector<Watch> watched_;  // by provider id
+  std::size_t active_ = 0;      // watches in use
+  TimerId timer_ = kNoTimer;
+  Time armed_at_ = 0;
   std::uint64_t detections_ = 0;
 };
 

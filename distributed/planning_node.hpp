@@ -60,6 +60,10 @@ struct Announced {
 // after `since` (kBroadcast: every one did).
 RobotId unconfirmed(const core::TeamSolution& plan, RobotId self, std::uint32_t key, const std::map<RobotId, Announced>& heard,
                     Time since);
+// The same with what each robot announced indexed by robot id (key 0: nothing heard), for a robot
+// that hears every robot's heartbeat: a map insert per heartbeat was most of its cost at n = 1000.
+RobotId unconfirmed(const core::TeamSolution& plan, RobotId self, std::uint32_t key, const std::vector<Announced>& heard,
+                    Time since);
 
 // What robots 0..n-1 report now (the belief timeline, timeline.hpp): the beliefs of the live
 // robots still in the team (a leaver is out from the change's time on).

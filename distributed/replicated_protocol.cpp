@@ -110,7 +110,10 @@ class ReplicatedRobot final : public PlanningAgent {
       if (!acks_.insert(from).second) rt_->reject(Rejection::kDuplicate);
     } else if (const auto* hb = std::get_if<capwire::Heartbeat>(&*msg)) {
       if (hb->base) return rt_->reject(Rejection::kUnsolicited);  // no base station in this protocol
-      announced_[from] = {hb->term, rt_->now()};
+      if (from >= 0 && from < team_size_) {  // link sources are team nodes (screened)
+        if (announced_.empty()) announced_.resize(static_cast<std::size_t>(team_size_));
+        announced_[static_cast<std::size_t>(from)] = {hb->term, rt_->now()};
+      }
       confirm();
       if (rounds_done()) answer_view(from, hb->plan);
     } else {
@@ -280,8 +283,11 @@ class ReplicatedRobot final : public PlanningAgent {
     }
     computing_ = true;
     dirty_ = false;
-    const PlanOutcome out =
-        plan_from_knowledge(library_, planning::without(kb_, suspected_), team_size_, c_max_, options_.search, memo_);
+    // Without a suspect the knowledge base itself (a copy per plan was n^2 capability copies).
+    const PlanOutcome out = suspected_.empty()
+                                ? plan_from_knowledge(library_, kb_, team_size_, c_max_, options_.search, memo_)
+                                : plan_from_knowledge(library_, planning::without(kb_, suspected_), team_size_, c_max_,
+                                                      options_.search, memo_);
     const Time delay = planning::charge(stats_, out, rt_->now(), change_at_, options_.seconds_per_operation);
     rt_->schedule(delay, [this, sol = out.solution] {
       computing_ = false;
@@ -315,7 +321,7 @@ class ReplicatedRobot final : public PlanningAgent {
   std::optional<core::TeamSolution> held_;
   std::uint32_t held_key_ = 0;  // key_of(*held_), 0: none
   bool confirmed_ = false;      // after the freeze: its providers confirmed the plan it holds
-  std::map<RobotId, planning::Announced> announced_;  // the plan key each robot last announced
+  std::vector<planning::Announced> announced_;  // by robot: the plan key it last announced (empty: none heard)
   int plans_ = 0;
   bool computing_ = false, dirty_ = false, rounds_finished_ = false;
   Retransmitter tx_;

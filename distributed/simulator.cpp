@@ -374,20 +374,27 @@ void Simulator::transmit(RobotId from, RobotId to, Bytes bytes) {
   const NetworkOptions& net = options_.network;
   const RobotId first = to == kBroadcast ? 0 : to;
   const RobotId last = to == kBroadcast ? size() - 1 : to;
+  // Without loss, jitter or bursts the link streams decide nothing: not touching them leaves
+  // every outcome as it was, and spares a cache miss per receiver (n^2 streams).
+  const bool draws = net.loss_probability > 0.0 || net.jitter.kind != JitterKind::None || options_.faults.burst;
   pending_.clear();
   for (RobotId r = first; r <= last; ++r) {
     if (r == from) continue;
     RobotRuntime& receiver = *robots_[static_cast<std::size_t>(r)];
-    // Always draw loss then jitter, so changing one parameter leaves the other's draws intact.
-    core::Rng& link = link_rng(from, r);
-    bool lost = link.bernoulli(net.loss_probability);
-    const Time jitter = net.jitter.draw(link);
-    if (const auto& burst = options_.faults.burst) {
-      // Gilbert–Elliott: the link's state moves first, then this copy's loss in that state. Drawn
-      // after the uniform loss and jitter so adding bursts leaves their draws intact.
-      char& bad = burst_bad_[static_cast<std::size_t>(from) * robots_.size() + static_cast<std::size_t>(r)];
-      bad = bad ? !link.bernoulli(burst->p_leave_bad) : link.bernoulli(burst->p_enter_bad);
-      lost = link.bernoulli(bad ? burst->loss_bad : burst->loss_good) || lost;
+    bool lost = false;
+    Time jitter = 0;
+    if (draws) {
+      // Always draw loss then jitter, so changing one parameter leaves the other's draws intact.
+      core::Rng& link = link_rng(from, r);
+      lost = link.bernoulli(net.loss_probability);
+      jitter = net.jitter.draw(link);
+      if (const auto& burst = options_.faults.burst) {
+        // Gilbert–Elliott: the link's state moves first, then this copy's loss in that state. Drawn
+        // after the uniform loss and jitter so adding bursts leaves their draws intact.
+        char& bad = burst_bad_[static_cast<std::size_t>(from) * robots_.size() + static_cast<std::size_t>(r)];
+        bad = bad ? !link.bernoulli(burst->p_leave_bad) : link.bernoulli(burst->p_enter_bad);
+        lost = link.bernoulli(bad ? burst->loss_bad : burst->loss_good) || lost;
+      }
     }
     if (!partition_sides_.empty() && partitioned(from, r)) {
       ++totals_.partition_drops;
@@ -411,9 +418,10 @@ void Simulator::transmit(RobotId from, RobotId to, Bytes bytes) {
   // In delivery order (ties by receiver id = the order they were drawn in), so each delivery
   // reads the entry next to the previous one. The group's events keep the (time, draw order)
   // order that one schedule_at per receiver had.
-  std::sort(pending_.begin(), pending_.end(), [](const PendingDelivery& a, const PendingDelivery& b) {
+  const auto before = [](const PendingDelivery& a, const PendingDelivery& b) {
     return a.at != b.at ? a.at < b.at : a.to < b.to;
-  });
+  };
+  if (!std::is_sorted(pending_.begin(), pending_.end(), before)) std::sort(pending_.begin(), pending_.end(), before);
   group_times_.clear();
   fanout->receivers.reserve(pending_.size());
   for (const PendingDelivery& d : pending_) {

@@ -20,6 +20,7 @@
 #include "asymtre/core/scenario_io.hpp"
 #include "asymtre/core/validator.hpp"
 #include "asymtre/compare/method.hpp"
+#include "asymtre/compare/params.hpp"
 #include "asymtre/compare/soak.hpp"
 #include "asymtre/distributed/trace.hpp"
 #include "asymtre/experiments/demo.hpp"
@@ -212,10 +213,8 @@ int cmd_solve(const std::string& source, const std::string& method_name, std::ui
               const std::map<std::string, std::string>& flags, bool execute, const FaultArgs& faults, std::ostream& out) {
   try {
     return cmd_solve_impl(source, method_name, seed, param_items, trace_path, execute, faults, out);
-  } catch (const core::InputError& e) {
-    const std::string what = e.what();
-    for (const auto& [key, flag] : flags)
-      if (what.rfind("--param " + key + ":", 0) == 0) throw core::InputError(flag + what.substr(8 + key.size()));
+  } catch (const compare::ParamError& e) {
+    if (const auto f = flags.find(e.key()); f != flags.end()) throw core::InputError(f->second + ": " + e.detail());
     throw;
   }
 }

@@ -112,6 +112,44 @@ TEST(Execution, ASilentProviderExpectedAgainGetsItsOwnTimeout) {
   EXPECT_EQ(w.silent[1].first, seconds(2.25) + 1);
 }
 
+TEST(Execution, AMessageArrivingExactlyAtTheDeadlineIsLate) {
+  Simulator sim(SimulatorOptions{});
+  const ExecutionOptions o = opts(0.5, 1.5, 20.0);
+  sim.emplace_agent<Streamer>(o, seconds(30.0), kForever);  // never streams within the mission
+  Watcher& w = sim.emplace_agent<Watcher>(o);
+  // Queued before the monitor's timer for the same tick: the silence is still reported first.
+  sim.events().schedule_at(seconds(1.5), [&w] { w.heard.push_back(w.monitor_.heard(0)); });
+  sim.events().schedule_at(seconds(1.5) + 1, [&w] { w.heard.push_back(w.monitor_.heard(0)); });
+  sim.run();
+  ASSERT_EQ(w.silent.size(), 1u);
+  EXPECT_EQ(w.silent[0].first, seconds(1.5));
+  EXPECT_EQ(w.heard, (std::vector<bool>{false, false}));
+  EXPECT_EQ(w.monitor_.detections(), 1u);
+}
+
+TEST(Execution, OneTimerWatchesManyProvidersEachReportedAtItsOwnDeadline) {
+  Simulator sim(SimulatorOptions{});
+  const ExecutionOptions o = opts(0.5, 1.5, 20.0);
+  sim.emplace_agent<Streamer>(o, seconds(30.0), kForever);
+  Watcher& w = sim.emplace_agent<Watcher>(o);  // expects 0 from its start
+  for (RobotId p = 2; p < 6; ++p) sim.emplace_agent<Streamer>(o, seconds(30.0), kForever);
+  // Providers 2..5 expected 0.1 s apart, 3 heard once at 1.0 s, 4 forgotten at 0.5 s.
+  sim.events().schedule_at(seconds(0.1), [&w] { w.monitor_.expect(2); });
+  sim.events().schedule_at(seconds(0.2), [&w] { w.monitor_.expect(3); });
+  sim.events().schedule_at(seconds(0.3), [&w] { w.monitor_.expect(4); });
+  sim.events().schedule_at(seconds(0.4), [&w] { w.monitor_.expect(5); });
+  sim.events().schedule_at(seconds(0.5), [&w] { w.monitor_.forget(4); });
+  sim.events().schedule_at(seconds(1.0), [&w] { w.heard.push_back(w.monitor_.heard(3)); });
+  sim.run();
+  EXPECT_EQ(w.silent, (std::vector<std::pair<Time, RobotId>>{
+                          {seconds(1.5), 0}, {seconds(1.6), 2}, {seconds(1.9), 5}, {seconds(2.5), 3}}));
+  EXPECT_EQ(w.heard, std::vector<bool>{true});
+  EXPECT_EQ(w.monitor_.detections(), 4u);
+  // One timer for the five watches, armed at the earliest deadline: it fired at 1.5, 1.6, 1.9 and
+  // 2.5 only (3's first deadline, 1.7, had moved to 2.5 before the timer got there; 4's went).
+  EXPECT_EQ(sim.summary().robots[1].timers_fired, 4u);
+}
+
 TEST(Execution, UnexpectedProvidersAreNotHeardAndNothingStartsAfterTheEnd) {
   Simulator sim(SimulatorOptions{});
   const ExecutionOptions o = opts(0.5, 1.5, 1.0);
