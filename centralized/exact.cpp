@@ -112,7 +112,27 @@ class Solver {
       for (double low : rb.option_low) least = std::min(least, low);
     level1_floor_ = lambda_ > 0.0 ? least / lambda_ : 0.0;
     prepare_pair_floor(least);
-    level1(0, 0, 0.0, 0.0, 0);
+    // Each pass is a full traversal whose open notes bound what it did not close; the last
+    // completed pass's bound stays valid when a later one is stopped.
+    l2_budget_ = opt_.level2_node_budget;
+    for (;;) {
+      incomplete_ = false;
+      open_solved_ = -1;
+      open_sum_ = 0.0;
+      level1(0, 0, 0.0, 0.0, 0);
+      if (aborted_ || !incomplete_) break;
+      if (!have_pass_ || open_solved_ < pass_solved_ || (open_solved_ == pass_solved_ && open_sum_ < pass_sum_)) {
+        have_pass_ = true;
+        pass_solved_ = open_solved_;
+        pass_sum_ = open_sum_;
+      }
+      l2_budget_ = l2_budget_ > std::numeric_limits<std::int64_t>::max() / 8 ? 0 : l2_budget_ * 8;
+    }
+    if (aborted_ && have_pass_ &&
+        (pass_solved_ < open_solved_ || (pass_solved_ == open_solved_ && pass_sum_ < open_sum_))) {
+      open_solved_ = pass_solved_;
+      open_sum_ = pass_sum_;
+    }
   }
 
   bool aborted() const { return aborted_; }
@@ -144,6 +164,10 @@ class Solver {
     if (progress_.iterations % kPollEvery == 0) {
       why_ = opt_.termination.check(progress_);
       if (why_ != TerminationKind::kNone) aborted_ = true;
+    }
+    if (!aborted_ && l2_budget_ > 0 && in_level2_ && progress_.iterations - l2_start_ > l2_budget_) {
+      aborted_ = true;
+      soft_ = true;
     }
     return aborted_;
   }
@@ -281,7 +305,15 @@ class Solver {
       for (const Candidate& c : slots_[j].candidates)
         if (choice_[static_cast<std::size_t>(c.provider)] < 0) slot_candidates_solved_[j] = 0;
     }
+    l2_start_ = progress_.iterations;
+    in_level2_ = true;
     level2(0);
+    in_level2_ = false;
+    if (soft_) {  // this choice vector is left open for the next pass
+      soft_ = false;
+      aborted_ = false;
+      incomplete_ = true;
+    }
   }
 
   // Q_r is floored at 0, so the pair charges hold only where no Q_r is floored: below T + 1 other
@@ -671,6 +703,15 @@ class Solver {
   const TeamBound bound_;
   Progress progress_;
   bool aborted_ = false;
+  // Iterative widening (Options::level2_node_budget): soft_ is an abort of one level-2 search.
+  std::int64_t l2_budget_ = 0;
+  std::int64_t l2_start_ = 0;
+  bool in_level2_ = false;
+  bool soft_ = false;
+  bool incomplete_ = false;
+  bool have_pass_ = false;
+  int pass_solved_ = -1;
+  double pass_sum_ = 0.0;
   int open_solved_ = -1;
   double open_sum_ = 0.0;
   TerminationKind why_ = TerminationKind::kNone;

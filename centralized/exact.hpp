@@ -52,6 +52,12 @@ class ExactSearch {
     // branching, after the greedy heuristic ordering, on teams with more classes than n / 2 (at
     // most 2e7 utility evaluations); 0: the greedy solution only.
     std::int64_t seed_orderings = 256;
+    // Iterative widening: a level-2 search (one level-1 choice vector) that exceeds this many
+    // nodes is left open (its bound noted) and the level-1 tree is walked again with the budget
+    // x8, so that the other choice vectors are closed and the reported bound is over all of them;
+    // 0: one depth-first pass. Measured at n = 30 (paper/centralized.md): 7 of 8 seeds proven in
+    // 10 s with 10 000 instead of 4 of 8 with 0.
+    std::int64_t level2_node_budget = 10'000;
     std::string validate() const;      // empty when valid
     // The configuration before issue 13 (greedy seed, level-2 penalty bound only), kept so that
     // the benchmark can still measure it.
@@ -61,6 +67,7 @@ class ExactSearch {
       o.use_level2_capacity_bound = false;
       o.seed_orderings = 0;
       o.use_pair_bound = false;
+      o.level2_node_budget = 0;
       return o;
     }
   };

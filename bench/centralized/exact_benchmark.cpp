@@ -76,6 +76,26 @@ BENCHMARK(BM_ExactProof_Seeds)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1);
 
+// Iterative widening (Options::level2_node_budget; Seeds runs the default 10 000): (n, seed,
+// first budget; 0 = off), one 10 s run each.
+void BM_ExactProof_Widening(benchmark::State& state) {
+  core::RandomTeamOptions r;
+  r.n = static_cast<int>(state.range(0));
+  r.seed = static_cast<std::uint64_t>(state.range(1));
+  r.cost_jitter = r.probability_jitter = 0.3;
+  const core::Problem p(core::random_team(core::testing::transport_simple(2), r));
+  ExactSearch::Options o;
+  o.termination = wall_time(kBudgetSeconds);
+  o.level2_node_budget = state.range(2);
+  ExactSearch::Summary s;
+  for (auto _ : state) s = ExactSearch::solve(p, o);
+  report(state, s, p.size());
+}
+BENCHMARK(BM_ExactProof_Widening)
+    ->ArgsProduct({{30}, {1, 2, 3, 4, 5, 6, 7, 8}, {0, 1'000, 100'000}})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
+
 // Side by side (one iteration each: the budgeted runs are long).
 void BM_Exact_BruteForce(benchmark::State& state) {
   const core::Problem p = random_team(static_cast<int>(state.range(0)));

@@ -272,12 +272,15 @@ TEST(ExactSearch, EveryConfigurationEqualsBruteForce) {
   for (std::size_t i = 0; i < ps.size(); ++i) {
     const core::Problem& p = ps[i].problem;
     SCOPED_TRACE("instance " + std::to_string(i));
-    ExactSearch::Options no_l1, no_l2, no_seed, no_pair;
+    ExactSearch::Options no_l1, no_l2, no_seed, no_pair, widen1, widen3;
     no_pair.use_pair_bound = false;
+    widen1.level2_node_budget = 1;  // every level-2 search left open in the first passes
+    widen3.level2_node_budget = 3;
+    widen3.seed_orderings = 0;
     no_l1.use_level1_penalty_bound = true;  // the switch that is off by default, on
     no_l2.use_level2_capacity_bound = false;
     no_seed.seed_orderings = 0;
-    for (const ExactSearch::Options& o : {ExactSearch::Options{}, ExactSearch::Options::legacy(), no_l1, no_l2, no_seed, no_pair}) {
+    for (const ExactSearch::Options& o : {ExactSearch::Options{}, ExactSearch::Options::legacy(), no_l1, no_l2, no_seed, no_pair, widen1, widen3}) {
       const ExactSearch::Summary ex = ExactSearch::solve(p, o);
       ASSERT_EQ(ex.status, ExactSearch::Status::kProvenOptimal);
       EXPECT_EQ(core::compare(ex.evaluation, ps[i].optimum.evaluation), 0);
@@ -374,6 +377,7 @@ TEST(ExactSearch, BudgetExhaustedReportsTheBestOpenBound) {
         o.termination = iteration_budget(budget);
         o.use_penalty_bound = penalty;
         o.seed_with_greedy = budget != 128;
+        o.level2_node_budget = budget >= 256 ? 2 : 0;  // a stop inside a later widening pass
         const ExactSearch::Summary ex = ExactSearch::solve(p, o);
         ASSERT_TRUE(ex.evaluation.valid);
         if (ex.status == ExactSearch::Status::kProvenOptimal) {
