@@ -17,6 +17,9 @@ namespace asymtre::centralized {
 namespace {
 
 constexpr std::uint64_t kMaster = 20261216;
+// The agreement checks are about proofs, not speed: a wall-clock budget far above what these
+// small instances need, so a sanitizer build on a busy machine cannot stop CBC early.
+const MipExact::Options kAgreementBudget{120.0};
 
 TEST(MipExact, SimpleTeamIsProvenAndMatchesTheBranchAndBound) {
   const core::Problem p(core::testing::transport_simple());
@@ -67,7 +70,7 @@ TEST(MipExact, AgreesWithBruteForceAndTheBranchAndBoundOnRandomInstances) {
     SCOPED_TRACE("seed " + std::to_string(seed));
     const BruteForceResult bf = brute_force(p);
     const ExactSearch::Summary bb = ExactSearch::solve(p, {});
-    const MipExact::Summary mip = MipExact::solve(p, {});
+    const MipExact::Summary mip = MipExact::solve(p, kAgreementBudget);
     ASSERT_TRUE(mip.evaluation.valid);
     EXPECT_EQ(mip.status, MipExact::Status::kProvenOptimal);
     EXPECT_EQ(mip.evaluation.solved, bf.evaluation.solved);
@@ -98,7 +101,7 @@ TEST(MipExact, AgreesWithTheBranchAndBoundOnJitteredTransportTeams) {
     const core::Problem p(std::move(s));
     SCOPED_TRACE("transport team " + std::to_string(i) + " n " + std::to_string(o.n));
     const ExactSearch::Summary bb = ExactSearch::solve(p, {});
-    const MipExact::Summary mip = MipExact::solve(p, {});
+    const MipExact::Summary mip = MipExact::solve(p, kAgreementBudget);
     ASSERT_EQ(bb.status, ExactSearch::Status::kProvenOptimal);
     ASSERT_EQ(mip.status, MipExact::Status::kProvenOptimal);
     EXPECT_EQ(mip.evaluation.solved, bb.evaluation.solved);
