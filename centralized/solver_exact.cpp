@@ -1,11 +1,12 @@
 #include "asymtre/centralized/solver_exact.hpp"
 
 #include "asymtre/centralized/anytime_search.hpp"
-#include "asymtre/centralized/bound.hpp"
+#include "asymtre/centralized/termination.hpp"
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <map>
 #include <optional>
@@ -14,7 +15,10 @@
 #include <tuple>
 #include <vector>
 
+#include <CbcEventHandler.hpp>
 #include <CbcModel.hpp>
+#include <ClpEventHandler.hpp>
+#include <ClpSimplex.hpp>
 #include <CbcSolver.hpp>
 #include <CoinPackedMatrix.hpp>
 #include <CoinPackedVector.hpp>
@@ -59,7 +63,7 @@ struct Slot {
 
 class Model {
  public:
-  explicit Model(const Problem& p) : p_(p), n_(p.size()) { build(); }
+  Model(const Problem& p, bool strong) : p_(p), n_(p.size()), strong_(strong) { build(); }
 
   std::vector<Column> cols;
   std::vector<Row> rows;
@@ -69,6 +73,12 @@ class Model {
   std::vector<std::vector<int>> options;
   std::vector<std::vector<int>> x;  // column of x[r][o]
   std::vector<Slot> slots;
+  std::vector<std::vector<int>> edge, same, pay;  // e[q][r], s[a][b], t[r][q] (-1: none)
+  std::vector<int> order_col, q_col, floor_col;    // u[r], Q_r, h_r (-1: none)
+
+  // The full column vector of a valid team solution (a MIP start): what `read` would turn back
+  // into it. Empty when the solution uses something the model left out.
+  std::vector<double> columns_of(const core::TeamSolution& sol, const core::Evaluation& ev) const;
 
   core::TeamSolution read(const double* v) const {
     core::TeamSolution sol = core::TeamSolution::all_failed(n_);
@@ -129,7 +139,7 @@ class Model {
     }
 
     // Received items and their offers.
-    std::vector<std::vector<int>> edge(n, std::vector<int>(n, -1));
+    edge.assign(n, std::vector<int>(n, -1));
     std::vector<double> base_max(n, 0.0), base_min(n, std::numeric_limits<double>::infinity());
     for (RobotIdx r = 0; r < n_; ++r) {
       const auto& opts = options[static_cast<std::size_t>(r)];
@@ -212,6 +222,29 @@ class Model {
       }
     }
 
+    // q helps r in at most one way: r runs one option, and one slot of it (the first where q
+    // offers) takes one of q's groups. So those y sum to at most e[q][r]; the rows y ≤ e alone
+    // let the relaxation spread r over options to use a fraction of q's k.
+    if (strong_) {
+      std::map<std::pair<RobotIdx, RobotIdx>, std::vector<int>> ways;  // (q, r) -> y columns
+      std::map<std::tuple<RobotIdx, RobotIdx, int>, int> first;        // (q, r, option) -> position
+      for (const Slot& sl : slots)
+        for (const Offer& f : sl.offers) {
+          if (f.column < 0) continue;
+          const auto key = std::tuple{f.provider, sl.receiver, sl.option};
+          const auto [it, fresh] = first.emplace(key, sl.position);
+          if (fresh || it->second == sl.position) ways[{f.provider, sl.receiver}].push_back(f.column);
+        }
+      for (const auto& [qr, ys] : ways) {
+        if (ys.size() < 2) continue;
+        Row& row = add_row(-kInf, 0.0);
+        const std::size_t ri = rows.size() - 1;
+        for (int y : ys) term(rows[ri], y, 1.0);
+        term(rows[ri], edge[static_cast<std::size_t>(qr.first)][static_cast<std::size_t>(qr.second)], -1.0);
+        (void)row;
+      }
+    }
+
     // k distinct receivers per provider.
     for (RobotIdx q = 0; q < n_; ++q) {
       Row& row = add_row(-kInf, static_cast<double>(k));
@@ -220,7 +253,8 @@ class Model {
       if (row.index.size() <= static_cast<std::size_t>(k)) rows.pop_back();
     }
     // Acyclicity (MTZ).
-    std::vector<int> u(n, -1);
+    std::vector<int>& u = order_col;
+    u.assign(n, -1);
     const auto order = [&](RobotIdx r) {
       if (u[static_cast<std::size_t>(r)] < 0) {
         Column c;
@@ -244,9 +278,24 @@ class Model {
         term(rows.back(), e, -static_cast<double>(n_));
       }
 
+    // No 2-cycles: MTZ with a fractional e is void (at n = 15 the relaxation had two robots help
+    // each other at 0.67 each).
+    if (strong_)
+      for (RobotIdx q = 0; q < n_; ++q)
+        for (RobotIdx r = q + 1; r < n_; ++r) {
+          const int qr = edge[static_cast<std::size_t>(q)][static_cast<std::size_t>(r)], rq = edge[static_cast<std::size_t>(r)][static_cast<std::size_t>(q)];
+          if (qr < 0 || rq < 0) continue;
+          Row& row = add_row(-kInf, 1.0);
+          term(row, qr, 1.0);
+          term(rows.back(), rq, 1.0);
+        }
+
     // Coalitions.
     const bool need_coalitions = lambda > 0.0 || cap.has_value();
-    std::vector<std::vector<int>> same(n, std::vector<int>(n, -1));
+    same.assign(n, std::vector<int>(n, -1));
+    pay.assign(n, std::vector<int>(n, -1));
+    q_col.assign(n, -1);
+    floor_col.assign(n, -1);
     if (need_coalitions) {
       for (RobotIdx a = 0; a < n_; ++a)
         for (RobotIdx b = a + 1; b < n_; ++b) {
@@ -280,6 +329,31 @@ class Model {
             if (b != a) term(row, same[static_cast<std::size_t>(a)][static_cast<std::size_t>(b)], 1.0);
         }
       }
+      // Valid inequalities for the relaxation (exact on integer points anyway): every neighbour of a
+      // (a provider or a receiver of a) shares a's coalition, so among d neighbours at least
+      // C(d, 2) pairs do, and C(d, 2) ≥ j·d − j(j+1)/2 for every integer j. The LP otherwise charges
+      // no pair of siblings or of a provider and a grandchild.
+      if (strong_) {
+        int most_items = 0;
+        for (const Slot& sl : slots) most_items = std::max(most_items, sl.position + 1);
+        for (RobotIdx a = 0; a < n_; ++a) {
+          std::vector<RobotIdx> near;
+          for (RobotIdx b = 0; b < n_; ++b)
+            if (edge[static_cast<std::size_t>(a)][static_cast<std::size_t>(b)] >= 0 || edge[static_cast<std::size_t>(b)][static_cast<std::size_t>(a)] >= 0) near.push_back(b);
+          const int most_degree = std::min(static_cast<int>(near.size()), k + most_items);
+          for (int j = 1; j < most_degree; ++j) {
+            Row& row = add_row(-0.5 * j * (j + 1), kInf);  // Σ s_bc − j·Σ e ≥ −j(j+1)/2
+            const std::size_t ri = rows.size() - 1;
+            for (std::size_t i = 0; i < near.size(); ++i) {
+              const auto b = static_cast<std::size_t>(near[i]);
+              for (std::size_t l = i + 1; l < near.size(); ++l) term(rows[ri], same[b][static_cast<std::size_t>(near[l])], 1.0);
+              if (const int e = edge[static_cast<std::size_t>(a)][b]; e >= 0) term(rows[ri], e, -j);
+              if (const int e = edge[b][static_cast<std::size_t>(a)]; e >= 0) term(rows[ri], e, -j);
+            }
+            (void)row;
+          }
+        }
+      }
     }
 
     // Q_r.
@@ -291,6 +365,7 @@ class Model {
       qc.hi = base_max[static_cast<std::size_t>(r)];
       qc.quality_weight = 1.0;
       const int q = add_col(qc);
+      q_col[static_cast<std::size_t>(r)] = q;
       Row& value = add_row(-kInf, 0.0);  // Q_r − U_r + λΣt − λ(n−1)h ≤ 0
       const std::size_t value_row = rows.size() - 1;
       term(value, q, 1.0);
@@ -305,6 +380,7 @@ class Model {
           if (o == r) continue;
           Column tc;
           const int t = add_col(tc);
+          pay[static_cast<std::size_t>(r)][static_cast<std::size_t>(o)] = t;
           term(rows[value_row], t, lambda);
           Row& link = add_row(-1.0, kInf);  // t − s − solved_r ≥ −1
           term(link, t, 1.0);
@@ -316,10 +392,25 @@ class Model {
           Column hc;
           hc.integer = true;
           const int h = add_col(hc);
-          term(rows[value_row], h, -lambda * (n_ - 1));
+          floor_col[static_cast<std::size_t>(r)] = h;
+          // Where the floor bites, Q_r = 0 ≤ U_r − λ·pairs + M·h needs M ≥ λ·pairs − U_r, at most
+          // λ(most − 1) − the least U_r of a solved r (λ(n − 1) before: at n = 30 a fractional h
+          // of 0.05 bought 0.07 of Q in the relaxation).
+          const double big_m = strong_ ? lambda * (most - 1) - base_min[static_cast<std::size_t>(r)] : lambda * (n_ - 1);
+          term(rows[value_row], h, -big_m);
           Row& off = add_row(-kInf, base_max[static_cast<std::size_t>(r)]);  // Q_r + U_max·h ≤ U_max
           term(off, q, 1.0);
           term(rows.back(), h, base_max[static_cast<std::size_t>(r)]);
+          // And it bites only with more than U_r/λ ≥ least U_r/λ coalition partners.
+          const double partners = std::floor(base_min[static_cast<std::size_t>(r)] / lambda);
+          if (strong_ && partners >= 1.0) {
+            Row& many = add_row(0.0, kInf);  // Σ_b s_rb − T·h ≥ 0
+            const std::size_t mi = rows.size() - 1;
+            for (RobotIdx b = 0; b < n_; ++b)
+              if (b != r) term(rows[mi], same[static_cast<std::size_t>(r)][static_cast<std::size_t>(b)], 1.0);
+            term(rows[mi], h, -partners);
+            (void)many;
+          }
         }
       }
     }
@@ -332,49 +423,187 @@ class Model {
 
   const Problem& p_;
   const int n_;
+  const bool strong_;  // the valid inequalities (Options::strong_rows)
 };
+
+std::vector<double> Model::columns_of(const core::TeamSolution& sol, const core::Evaluation& ev) const {
+  const std::size_t n = static_cast<std::size_t>(n_);
+  std::vector<double> v(cols.size(), 0.0);
+  std::vector<int> choice(n, -1);  // index in options[r], -1 failed
+  for (RobotIdx r = 0; r < n_; ++r) {
+    const auto& a = sol.robots[static_cast<std::size_t>(r)];
+    if (!a) continue;
+    const int ps = core::find_potential(p_, r, *a);
+    const auto& opts = options[static_cast<std::size_t>(r)];
+    const auto it = std::find(opts.begin(), opts.end(), ps);
+    if (ps < 0 || it == opts.end()) return {};
+    choice[static_cast<std::size_t>(r)] = static_cast<int>(it - opts.begin());
+    v[static_cast<std::size_t>(x[static_cast<std::size_t>(r)][static_cast<std::size_t>(choice[static_cast<std::size_t>(r)])])] = 1.0;
+  }
+  const auto own = [&](RobotIdx q) { const int c = choice[static_cast<std::size_t>(q)]; return c < 0 ? -1 : options[static_cast<std::size_t>(q)][static_cast<std::size_t>(c)]; };
+  std::vector<std::vector<RobotIdx>> children(n);
+  std::vector<double> raw(n, 0.0);  // U_r: local plus service utilities
+  for (RobotIdx r = 0; r < n_; ++r)
+    if (const int c = choice[static_cast<std::size_t>(r)]; c >= 0) raw[static_cast<std::size_t>(r)] = p_.local_utility(r, options[static_cast<std::size_t>(r)][static_cast<std::size_t>(c)]);
+  for (const Slot& s : slots) {
+    if (choice[static_cast<std::size_t>(s.receiver)] != s.option) continue;
+    const RobotIdx from = sol.robots[static_cast<std::size_t>(s.receiver)]->receive[static_cast<std::size_t>(s.position)].from;
+    bool found = false;
+    for (const Offer& f : s.offers)
+      if (f.provider == from && f.column >= 0 && std::find(f.group.begin(), f.group.end(), own(from)) != f.group.end()) {
+        v[static_cast<std::size_t>(f.column)] = 1.0;
+        raw[static_cast<std::size_t>(s.receiver)] += f.utility;
+        v[static_cast<std::size_t>(edge[static_cast<std::size_t>(from)][static_cast<std::size_t>(s.receiver)])] = 1.0;
+        children[static_cast<std::size_t>(from)].push_back(s.receiver);
+        found = true;
+      }
+    if (!found) return {};
+  }
+  // MTZ order: depth in the (acyclic) helps graph.
+  std::vector<int> depth(n, 0);
+  for (std::size_t pass = 0; pass < n; ++pass)
+    for (std::size_t q = 0; q < n; ++q)
+      for (RobotIdx r : children[q]) depth[static_cast<std::size_t>(r)] = std::max(depth[static_cast<std::size_t>(r)], depth[q] + 1);
+  for (std::size_t r = 0; r < n; ++r)
+    if (order_col[r] >= 0) v[static_cast<std::size_t>(order_col[r])] = depth[r];
+  const double lambda = p_.scenario().parameters.coalition_penalty;
+  for (std::size_t a = 0; a < n; ++a) {
+    int mates = 0;
+    for (std::size_t b = 0; b < n; ++b) {
+      if (a == b || ev.coalition[a] != ev.coalition[b]) continue;
+      ++mates;
+      if (same[a][b] >= 0) v[static_cast<std::size_t>(same[a][b])] = 1.0;
+      if (pay[a][b] >= 0 && choice[a] >= 0) v[static_cast<std::size_t>(pay[a][b])] = 1.0;
+    }
+    if (q_col[a] >= 0) v[static_cast<std::size_t>(q_col[a])] = ev.robot_quality[a];
+    // The floor bites when U_r − λ·partners < 0.
+    if (floor_col[a] >= 0 && choice[a] >= 0 && raw[a] - lambda * mates < 0.0) v[static_cast<std::size_t>(floor_col[a])] = 1.0;
+  }
+  return v;
+}
 
 struct PhaseResult {
   bool ran = false;
   bool proven = false;
   bool has_solution = false;
+  bool stopped_hard = false;  // the deadline stopped an LP: CBC's own end bound is not trusted
   std::vector<double> solution;
   double objective = 0.0;  // maximised
-  double bound = 0.0;      // maximised
+  double bound = 0.0;      // maximised; +inf when nothing is known
   std::int64_t nodes = 0;
 };
 
-// Solves max Σ weight·x; CBC minimises, so the objective is negated.
-PhaseResult run_phase(OsiClpSolverInterface& base, const std::vector<double>& weight, double seconds) {
+// The wall-clock deadline of one phase, shared by the LP and the MIP event handlers (their clones
+// share it through the pointer). CBC checks its own time limit only between steps; its root
+// (the root LP, preprocessing, cut passes, heuristics' sub-MIPs) ran 7 s past a 10 s budget at
+// n = 40. So every simplex iteration anywhere in CBC checks this deadline, and every CBC event.
+struct Deadline {
+  std::chrono::steady_clock::time_point start, at;
+  bool fired = false;       // an LP was stopped: bounds from then on are not trusted
+  bool disarmed = false;    // branch and bound is over: postprocessing's LP must run to its end
+  double safe_bound = -kInf;  // best lower bound (CBC minimises) CBC reported before `fired`
+  bool passed() const { return std::chrono::steady_clock::now() >= at; }
+  void note(double lower) {
+    if (!fired && lower < kInf / 2) safe_bound = std::max(safe_bound, lower);
+  }
+};
+
+// CbcMain1's step callback is a plain function: the deadline of the phase running in this thread.
+thread_local Deadline* tl_deadline = nullptr;
+
+// After CbcMain1's first LP solve (1), preprocessing (2) and before branch and bound (3): the LP
+// bound is noted, and past the deadline CBC stops there. Preprocessing checks no clock and its
+// LP work is not all simplex iterations (0.26 s past the deadline at n = 40 under load), so
+// with less time left than the first LP took, CBC stops after that LP.
+int on_step(CbcModel* model, int where) {
+  Deadline* d = tl_deadline;
+  if (d == nullptr) return 0;
+  if (where == 1 && model != nullptr && model->solver()->isProvenOptimal()) d->note(model->solver()->getObjValue());
+  // Postprocessing maps CBC's solution back to our columns with one LP (integers fixed); stopped,
+  // it loses the solution.
+  if (where >= 4) d->disarmed = true;
+  const auto now = std::chrono::steady_clock::now();
+  if (where == 1 && d->at - now < now - d->start) return 1;
+  return where <= 3 && d->passed() ? 1 : 0;
+}
+
+class LpDeadline final : public ClpEventHandler {
+ public:
+  explicit LpDeadline(Deadline* d) : d_(d) {}
+  int event(Event which) override {
+    if (which != endOfIteration || d_->disarmed || !d_->passed()) return -1;
+    d_->fired = true;
+    return 0;  // ClpModel status 5: stopped by event
+  }
+  ClpEventHandler* clone() const override { return new LpDeadline(*this); }
+
+ private:
+  Deadline* d_;
+};
+
+class MipDeadline final : public CbcEventHandler {
+ public:
+  explicit MipDeadline(Deadline* d) : d_(d) {}
+  CbcAction event(CbcEvent) override {
+    // Before the deadline stopped an LP, every LP ran to its end, so CBC's best possible value
+    // (from the root LP on) is a bound.
+    if (model_ != nullptr) d_->note(model_->getBestPossibleObjValue());
+    return d_->passed() ? stop : noAction;
+  }
+  CbcEventHandler* clone() const override { return new MipDeadline(*this); }
+
+ private:
+  Deadline* d_;
+};
+
+// Solves max Σ weight·x; CBC minimises, so the objective is negated. `start`: a full column
+// vector of a feasible solution (CBC's MIP start), or empty.
+PhaseResult run_phase(OsiClpSolverInterface& base, const std::vector<double>& weight, double seconds,
+                      const std::vector<double>& start) {
+  if (seconds < 0.005) return {};  // not even CBC's set-up fits
+  const auto now = std::chrono::steady_clock::now();
+  Deadline deadline{now, now + std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(seconds))};
   OsiClpSolverInterface solver(base);
   std::vector<double> obj(weight.size());
   for (std::size_t i = 0; i < weight.size(); ++i) obj[i] = -weight[i];
   solver.setObjective(obj.data());
   solver.messageHandler()->setLogLevel(0);
+  const LpDeadline lp_stop(&deadline);
+  solver.getModelPtr()->passInEventHandler(&lp_stop);
   CbcModel model(solver);
   model.setLogLevel(0);
   model.messageHandler()->setLogLevel(0);
+  const MipDeadline mip_stop(&deadline);
+  model.passInEventHandler(&mip_stop);
+  std::vector<std::pair<std::string, double>> mip_start;
+  for (std::size_t i = 0; i < start.size(); ++i)
+    if (solver.isInteger(static_cast<int>(i))) mip_start.emplace_back(solver.getColName(static_cast<int>(i)), start[i]);
+  // CBC matches a MIP start by column name; the generated names (no names set: setting them
+  // made CglPreProcess::postProcess crash in CBC 2.10.8) are what getColName returns.
+  if (!mip_start.empty()) model.setMIPStart(mip_start);
   CbcSolverUsefulData data;
   CbcMain0(model, data);
   data.noPrinting_ = true;
-  // CBC checks its time limit between steps, not inside its root (preprocessing, the root LP and
-  // cut passes): 15 % of the phase's time is kept for those, and the feasibility pump, whose LP
-  // solves ran 7 s past a 10 s budget at n = 40, is off.
-  const std::string sec = std::to_string(std::max(0.85 * seconds, 0.01));
+  const std::string sec = std::to_string(std::max(seconds, 0.01));
   const char* argv[] = {"asymtre", "-logLevel", "0", "-slogLevel", "0", "-timeMode", "elapsed", "-seconds", sec.c_str(), "-ratioGap", "0", "-allowableGap", "1e-10",
                         "-integerTolerance", "1e-9", "-feas", "off",
                         "-solve", "-quit"};
-  CbcMain1(static_cast<int>(sizeof(argv) / sizeof(argv[0])), argv, model, [](CbcModel*, int) { return 0; }, data);
+  tl_deadline = &deadline;
+  CbcMain1(static_cast<int>(sizeof(argv) / sizeof(argv[0])), argv, model, on_step, data);
+  tl_deadline = nullptr;
   PhaseResult out;
   out.ran = true;
   out.nodes = model.getNodeCount();
-  out.proven = model.isProvenOptimal() && !model.isProvenInfeasible();
+  out.stopped_hard = deadline.fired;
+  out.proven = !deadline.fired && model.isProvenOptimal() && !model.isProvenInfeasible();
   if (model.bestSolution() != nullptr) {
     out.has_solution = true;
     out.solution.assign(model.bestSolution(), model.bestSolution() + model.getNumCols());
     out.objective = -model.getObjValue();
   }
-  out.bound = -model.getBestPossibleObjValue();
+  // Stopped inside an LP: only a bound CBC reported before that counts (none: nothing known).
+  if (!deadline.fired) deadline.note(model.getBestPossibleObjValue());
+  out.bound = deadline.safe_bound > -kInf / 2 ? -deadline.safe_bound : kInf;
   if (out.proven && out.has_solution) out.bound = out.objective;
   return out;
 }
@@ -397,6 +626,7 @@ std::optional<double> certified_gap(int solved, double quality, int bound_solved
 
 std::string MipExact::Options::validate() const {
   if (!(max_seconds > 0.0) || !std::isfinite(max_seconds)) return "max_seconds: must be > 0 and finite";
+  if (start_orderings < 1) return "start_orderings: must be >= 1";
   return {};
 }
 
@@ -407,7 +637,7 @@ MipExact::Summary MipExact::solve(const Problem& problem, const Options& options
   const int n = problem.size();
   Summary out;
   out.best = core::TeamSolution::all_failed(n);
-  Model m(problem);
+  Model m(problem, options.strong_rows);
   if (m.cols.empty()) {  // no robot has a potential solution: all failed is the only team solution
     out.evaluation = core::evaluate(problem, out.best);
     out.status = Status::kProvenOptimal;
@@ -449,11 +679,47 @@ MipExact::Summary MipExact::solve(const Problem& problem, const Options& options
   out.columns = base.getNumCols();
   out.rows = base.getNumRows();
 
-  // The greedy configuration first: when it solves as many robots as the optimistic bound allows,
-  // phase 1 is proven without CBC (at n = 50 CBC's root alone took 15 s of a 10 s budget there).
-  core::TeamSolution greedy = configure(problem, heuristic_order(problem)).solution;
-  core::Evaluation ge = core::evaluate(problem, greedy);
-  const int solved_ub = optimistic_bound(problem).solved_ub;
+  // An incumbent before CBC, from the anytime search (the greedy of the heuristic ordering, then
+  // up to 256 class orderings, capped at 5 % of the budget): CBC's MIP start, and the answer when
+  // CBC finds nothing better in time. When it solves every robot the model allows, phase 1 is
+  // proven without CBC.
+  AnytimeSearch::Options ao;
+  ao.max_orderings = options.start_orderings;
+  ao.termination = wall_time(0.05 * options.max_seconds) || operation_budget(20'000'000);
+  const AnytimeSearch::Summary any = AnytimeSearch::solve(problem, ao);
+  core::TeamSolution greedy = any.best;
+  core::Evaluation ge = any.evaluation;
+  int solved_ub = 0;  // robots with an option the model allows
+  for (RobotIdx r = 0; r < n; ++r)
+    for (int c : m.x[static_cast<std::size_t>(r)])
+      if (m.cols[static_cast<std::size_t>(c)].hi > 0.0) {
+        ++solved_ub;
+        break;
+      }
+  std::vector<double> mip_start = ge.valid && options.use_start ? m.columns_of(greedy, ge) : std::vector<double>{};
+  // CBC drops an infeasible start without a word: check it here, so a model/start mismatch shows.
+  if (!mip_start.empty()) {
+    bool fits = true;
+    for (std::size_t c = 0; c < m.cols.size() && fits; ++c)
+      fits = mip_start[c] >= m.cols[c].lo - 1e-9 && mip_start[c] <= m.cols[c].hi + 1e-9;
+    for (const Row& r : m.rows) {
+      if (!fits) break;
+      double a = 0.0;
+      for (std::size_t i = 0; i < r.index.size(); ++i) a += r.value[i] * mip_start[static_cast<std::size_t>(r.index[i])];
+      fits = a >= r.lo - 1e-7 && a <= r.hi + 1e-7;
+    }
+    if (fits) out.start_quality = ge.quality;
+    else mip_start.clear();
+  }
+
+  // What CBC may use of the time left: after its deadline it still unwinds (stopped LPs, copies of
+  // the model, postprocessing), measured at 0.13-0.3 s wall at n = 50 (66 k rows) on a loaded
+  // machine, so that is kept back in proportion to the model.
+  const double unwind = 0.01 + 2e-6 * static_cast<double>(m.rows.size());
+  const auto cbc_seconds = [&] {
+    const double left = options.max_seconds - elapsed();
+    return left - std::min(unwind, 0.25 * left);
+  };
 
   // Phase 1: most robots solved.
   PhaseResult p1;
@@ -464,11 +730,11 @@ MipExact::Summary MipExact::solve(const Problem& problem, const Options& options
     out.bound_solved = ge.solved;
     proven = true;
   } else {
-    p1 = run_phase(base, w1, options.max_seconds - elapsed());
+    p1 = run_phase(base, w1, cbc_seconds(), mip_start);
     out.nodes += p1.nodes;
     if (p1.has_solution) solved_target = static_cast<int>(std::lround(p1.objective));
     if (ge.valid) solved_target = std::max(solved_target, ge.solved);
-    out.bound_solved = std::max(solved_target, static_cast<int>(std::floor(p1.bound + 1e-6)));
+    out.bound_solved = p1.bound >= n ? n : std::max(solved_target, static_cast<int>(std::floor(p1.bound + 1e-6)));
     out.bound_solved = std::min({out.bound_solved, n, solved_ub});
     proven = p1.proven || out.bound_solved == solved_target;
   }
@@ -476,9 +742,11 @@ MipExact::Summary MipExact::solve(const Problem& problem, const Options& options
   PhaseResult p2;
   if (p1.has_solution || proven || ge.valid) {
     base.setRowLower(m.solved_row, solved_target);
-    const double left = options.max_seconds - elapsed();
+    const double left = cbc_seconds();
+    // The start is a phase-2 start only when it solves the target.
+    const bool start_fits = ge.valid && ge.solved >= solved_target;
     if (left > 0.0) {
-      p2 = run_phase(base, w2, left);
+      p2 = run_phase(base, w2, left, start_fits ? mip_start : std::vector<double>{});
       out.nodes += p2.nodes;
     }
   }
@@ -512,9 +780,16 @@ MipExact::Summary MipExact::solve(const Problem& problem, const Options& options
     double ub = 0.0;
     for (const Column& c : m.cols) ub += c.quality_weight * c.hi;
     ub /= std::max(n, 1);
-    if (p2.ran && std::isfinite(p2.bound)) ub = std::min(ub, q_bound);
+    const bool cbc_bound = p2.ran && p2.bound < kInf / 2;
+    if (cbc_bound) ub = std::min(ub, q_bound);
     out.bound_quality = std::max(ub, out.evaluation.quality);
-    out.message = "stopped by the time budget (" + std::to_string(options.max_seconds) + " s); bound is CBC's best possible";
+    char figures[160];
+    std::snprintf(figures, sizeof figures, "incumbent %d solved, Q %.6g; bound %d solved, Q %.6g", out.evaluation.solved,
+                  out.evaluation.quality, out.bound_solved, out.bound_quality);
+    out.message = "stopped by the time budget (" + std::to_string(options.max_seconds) + " s): " + figures + "; bound " +
+                  (!cbc_bound ? "without CBC (every Q_r at its maximum in the model: CBC's root LP did not finish)"
+                   : p2.stopped_hard ? "is CBC's best possible before the deadline stopped an LP"
+                                     : "is CBC's best possible");
   }
   out.gap = certified_gap(out.evaluation.solved, out.evaluation.quality, out.bound_solved, out.bound_quality);
   out.status_name = to_string(out.status);

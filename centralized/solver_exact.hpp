@@ -19,7 +19,13 @@
 //                Q_r ≤ U_max(1 − h_r), Q_r ≥ 0.
 // Lexicographic objective (DESIGN §2) in two solves: maximise Σ solved_r; then, with
 // Σ solved_r ≥ that, maximise Σ Q_r. The solution read back is judged by core::evaluate.
-// Under a time budget the bound is CBC's best possible objective of the phase it stopped in.
+// CBC starts from the anytime search's incumbent (a MIP start; that search is not the branch and
+// bound, so the two certified methods share no bound code).
+// Budget: one wall-clock deadline for everything. CBC's own time limit is checked only between
+// its steps, so every simplex iteration (root LP, cuts, strong branching, heuristics) and every
+// CBC event checks the deadline too. Stopped early, the bound is CBC's best possible objective of
+// the phase it stopped in, as CBC reported it before an LP was cut short (its first LP's optimum
+// at least); with none, every Q_r at its maximum in the model.
 #pragma once
 
 #include <cstdint>
@@ -35,7 +41,10 @@ namespace asymtre::centralized {
 class MipExact {
  public:
   struct Options {
-    double max_seconds = 10.0;  // wall-clock budget of both phases together, > 0
+    double max_seconds = 10.0;  // wall-clock budget of everything, > 0; honoured inside CBC's root too
+    bool use_start = true;       // CBC starts from the anytime search's incumbent (a MIP start)
+    std::int64_t start_orderings = 256;  // orderings of that search, >= 1
+    bool strong_rows = true;     // valid inequalities that tighten the relaxation (see the .cpp)
     std::string validate() const;  // empty when valid
   };
 
@@ -51,6 +60,7 @@ class MipExact {
     double bound_quality = 0.0;   // no solution with bound_solved robots has higher Q
     std::optional<double> gap;    // (bound_quality − Q) / bound_quality (0 when both are 0);
                                   // none when bound_solved > evaluation.solved
+    std::optional<double> start_quality;  // Q of CBC's MIP start (checked against every row), if given
     std::int64_t nodes = 0;       // CBC branch-and-bound nodes, both phases
     double seconds = 0.0;
     int columns = 0, rows = 0;    // size of the phase-2 model

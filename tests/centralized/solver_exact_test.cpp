@@ -2,7 +2,9 @@
 // exact methods must agree (solved count, and quality to 1e-9) on every random instance.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
+#include <string>
 #include <stdexcept>
 
 #include "asymtre/centralized/brute_force.hpp"
@@ -46,6 +48,9 @@ TEST(MipExact, RejectsABadBudget) {
   o.max_seconds = std::nan("");
   EXPECT_FALSE(o.validate().empty());
   EXPECT_EQ(o.validate(), "max_seconds: must be > 0 and finite");
+  o.max_seconds = 1.0;
+  o.start_orderings = 0;
+  EXPECT_EQ(o.validate(), "start_orderings: must be >= 1");
 }
 
 TEST(MipExact, CertifiedGap) {
@@ -107,6 +112,91 @@ TEST(MipExact, AgreesWithTheBranchAndBoundOnJitteredTransportTeams) {
     EXPECT_EQ(mip.evaluation.solved, bb.evaluation.solved);
     EXPECT_NEAR(mip.evaluation.quality, bb.evaluation.quality, 1e-9);
   }
+}
+
+// The benchmark's random team (paper types, seed 7, cost and probability jitter 0.3).
+core::Problem benchmark_team(int n) {
+  core::RandomTeamOptions r;
+  r.n = n;
+  r.seed = 7;
+  r.cost_jitter = r.probability_jitter = 0.3;
+  return core::Problem(core::random_team(core::testing::transport_simple(2), r));
+}
+
+// lower = the incumbent, upper = the bound: the optimum (the branch and bound's proof) lies between.
+void expect_interval_holds(const MipExact::Summary& mip, const ExactSearch::Summary& bb) {
+  ASSERT_EQ(bb.status, ExactSearch::Status::kProvenOptimal);
+  ASSERT_TRUE(mip.evaluation.valid);
+  EXPECT_LE(mip.evaluation.solved, bb.evaluation.solved);
+  EXPECT_GE(mip.bound_solved, bb.evaluation.solved);
+  if (mip.evaluation.solved == bb.evaluation.solved) {
+    EXPECT_LE(mip.evaluation.quality, bb.evaluation.quality + 1e-9);
+  }
+  if (mip.bound_solved == bb.evaluation.solved) {
+    EXPECT_GE(mip.bound_quality, bb.evaluation.quality - 1e-9);
+  }
+  if (mip.gap) {
+    EXPECT_GE(*mip.gap, 0.0);
+  }
+  if (mip.status == MipExact::Status::kProvenOptimal) {
+    EXPECT_EQ(mip.evaluation.solved, bb.evaluation.solved);
+    EXPECT_NEAR(mip.evaluation.quality, bb.evaluation.quality, 1e-9);
+  }
+}
+
+// CBC's root at n = 30 (root LP, preprocessing, cut passes, strong branching) takes seconds; a
+// 200 ms budget stops inside it and still returns a certified interval.
+TEST(MipExact, ATightBudgetStopsInsideTheRootWithAValidInterval) {
+  const core::Problem p = benchmark_team(30);
+  const ExactSearch::Summary bb = ExactSearch::solve(p, {});
+  MipExact::Options o;
+  o.max_seconds = 0.2;
+  const auto t0 = std::chrono::steady_clock::now();
+  const MipExact::Summary mip = MipExact::solve(p, o);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  // Tolerance: the model is built before any deadline can act (about 50 ms at n = 30 in release,
+  // several times that under sanitizers), and CBC unwinds after it.
+  EXPECT_LT(wall, o.max_seconds + 0.3);
+  EXPECT_EQ(mip.status, MipExact::Status::kBudgetExhausted);
+  EXPECT_EQ(mip.status_name, "budget_exhausted");
+  EXPECT_NE(mip.message.find("stopped by the time budget"), std::string::npos) << mip.message;
+  ASSERT_TRUE(mip.gap.has_value());
+  EXPECT_GT(*mip.gap, 0.0);
+  EXPECT_TRUE(mip.start_quality.has_value());
+  expect_interval_holds(mip, bb);
+}
+
+// Budgets from far too short to enough, on small jittered teams with λ up to 0.2: whatever the
+// stop, incumbent ≤ optimum ≤ bound, and the run ends near its budget.
+TEST(MipExact, EveryBudgetGivesAValidInterval) {
+  const core::Scenario base = core::testing::transport_simple();
+  const double budgets[] = {0.01, 0.03, 0.1, 0.3};
+  int stopped = 0;
+  for (int i = 0; i < 16; ++i) {
+    const std::uint64_t seed = core::derive_seed(kMaster, {0x62756467, static_cast<std::uint64_t>(i)});
+    core::Rng rng(seed);
+    core::RandomTeamOptions o;
+    o.n = 6 + static_cast<int>(rng.below(7));  // 6..12
+    o.seed = seed;
+    o.cost_jitter = o.probability_jitter = 0.3;
+    core::Scenario s = core::random_team(base, o);
+    s.parameters.max_to_help = 1 + static_cast<int>(rng.below(3));
+    if (rng.bernoulli(0.3)) s.parameters.max_coalition_size = 3;
+    s.parameters.coalition_penalty = rng.bernoulli(0.5) ? 0.2 : 0.05;
+    const core::Problem p(std::move(s));
+    const ExactSearch::Summary bb = ExactSearch::solve(p, {});
+    for (double b : budgets) {
+      SCOPED_TRACE("team " + std::to_string(i) + " n " + std::to_string(o.n) + " budget " + std::to_string(b));
+      MipExact::Options mo;
+      mo.max_seconds = b;
+      const MipExact::Summary mip = MipExact::solve(p, mo);
+      if (mip.status == MipExact::Status::kBudgetExhausted) ++stopped;
+      EXPECT_LT(mip.seconds, b + 0.3);
+      EXPECT_TRUE(mip.start_quality.has_value());
+      expect_interval_holds(mip, bb);
+    }
+  }
+  EXPECT_GT(stopped, 0);  // the short budgets do stop CBC
 }
 
 }  // namespace
