@@ -585,8 +585,11 @@ PhaseResult run_phase(OsiClpSolverInterface& base, const std::vector<double>& we
   CbcMain0(model, data);
   data.noPrinting_ = true;
   const std::string sec = std::to_string(std::max(seconds, 0.01));
+  // The feasibility pump is off (its LP solves ran 7 s past a 10 s budget at n = 40 before the
+  // deadline handlers). At most 20 root cut passes: small models took 100, which doubled the CPU
+  // of the agreement tests (2.7 -> 1.35 s) and changed no gap at n = 15-30.
   const char* argv[] = {"asymtre", "-logLevel", "0", "-slogLevel", "0", "-timeMode", "elapsed", "-seconds", sec.c_str(), "-ratioGap", "0", "-allowableGap", "1e-10",
-                        "-integerTolerance", "1e-9", "-feas", "off",
+                        "-integerTolerance", "1e-9", "-feas", "off", "-passCuts", "20",
                         "-solve", "-quit"};
   tl_deadline = &deadline;
   CbcMain1(static_cast<int>(sizeof(argv) / sizeof(argv[0])), argv, model, on_step, data);

@@ -19,9 +19,11 @@ namespace asymtre::centralized {
 namespace {
 
 constexpr std::uint64_t kMaster = 20261216;
-// The agreement checks are about proofs, not speed: a wall-clock budget far above what these
-// small instances need, so a sanitizer build on a busy machine cannot stop CBC early.
-const MipExact::Options kAgreementBudget{120.0};
+// The agreement checks are about proofs, not speed. The slowest instance (transport team 17,
+// n = 7, k = 2, no cap) takes 1.8 s CPU under ASan, 6 s wall with the machine's load at 5 on 2
+// cores, and needed about twice that before root cut passes were limited (the flaky failure
+// with 10 s). 30 s keeps a sanitizer build on a busy machine from stopping CBC.
+const MipExact::Options kAgreementBudget{30.0};
 
 TEST(MipExact, SimpleTeamIsProvenAndMatchesTheBranchAndBound) {
   const core::Problem p(core::testing::transport_simple());
