@@ -1,6 +1,8 @@
 #include "asymtre/centralized/bound.hpp"
 
 #include <algorithm>
+#include <cassert>
+#include <functional>
 #include <limits>
 #include <optional>
 
@@ -202,10 +204,257 @@ double coalition_penalty_lower_bound(const core::Problem& problem, const std::ve
   return best;
 }
 
+namespace {
+
+// Ancestors of an open coalition B: its root takes a provider g outside B, so the final coalition
+// holds comp(g), and above it (comp(g) open) the ancestors of comp(g). size / solved: the least
+// total size / solved count over those chains (shortest paths over the coalitions, iterated from
+// the trivial floor; a walk through a cycle only lowers it, so it stays a lower bound).
+void ancestor_floors(const PairRelaxation& x, std::vector<int>& size, std::vector<int>& solved) {
+  const std::size_t ncomps = x.comps.size();
+  thread_local std::vector<int> row_of;
+  row_of.assign(ncomps, -1);
+  for (std::size_t i = 0; i < x.rows.size(); ++i) {
+    int& r = row_of[static_cast<std::size_t>(x.rows[i].comp)];
+    r = r == -1 ? static_cast<int>(i) : -2;  // -2: two open items in one coalition: no chain
+  }
+  size.assign(ncomps, 0);
+  solved.assign(ncomps, 0);
+  for (std::size_t b = 0; b < ncomps; ++b)
+    if (x.comps[b].open) {
+      size[b] = 1;  // the provider itself
+      solved[b] = x.comps[b].root_candidates_solved ? 1 : 0;
+    }
+  for (std::size_t pass = 0; pass < ncomps; ++pass) {
+    bool changed = false;
+    for (std::size_t b = 0; b < ncomps; ++b) {
+      if (!x.comps[b].open || row_of[b] < 0) continue;
+      const PairRelaxation::Comp& cb = x.comps[b];
+      int least_size = std::numeric_limits<int>::max(), least_solved = std::numeric_limits<int>::max();
+      for (const PairRelaxation::Candidate& c : x.rows[static_cast<std::size_t>(row_of[b])].candidates) {
+        const std::size_t g = static_cast<std::size_t>(x.comp[static_cast<std::size_t>(c.provider)]);
+        if (g == b || x.capacity[static_cast<std::size_t>(c.provider)] <= 0) continue;
+        const PairRelaxation::Comp& cg = x.comps[g];
+        if (x.cap && cb.size + cg.size > *x.cap) continue;
+        const bool up = cg.open && row_of[g] >= 0;
+        least_size = std::min(least_size, cg.size + (up ? size[g] : 0));
+        least_solved = std::min(least_solved, cg.solved + (up ? solved[g] : 0));
+      }
+      if (least_size == std::numeric_limits<int>::max()) continue;  // no provider: infeasible anyway
+      if (least_size > size[b]) size[b] = least_size, changed = true;
+      if (least_solved > solved[b]) solved[b] = least_solved, changed = true;
+    }
+    if (!changed) break;
+  }
+}
+
+// The pair relaxation with siblings per coalition: rows -> providers (k − used each) ->
+// coalitions -> sink, the f-th unit into a coalition costing 2λ·f; max-weight flow of one unit
+// per row by successive shortest paths (Dijkstra on reduced costs, dense: the graph is small).
+double pair_relaxation_flow(const PairRelaxation& x, std::vector<double>* row_cost) {
+  constexpr double kNone = -std::numeric_limits<double>::infinity();
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  const int rows = static_cast<int>(x.rows.size());
+  const int n = static_cast<int>(x.capacity.size());
+  const int ncomps = static_cast<int>(x.comps.size());
+  thread_local std::vector<double> weight;
+  thread_local std::vector<int> prov_node, prov_robot, comp_node, node_comp, row_flow, prov_flow, comp_flow, comp_cap;
+  thread_local std::vector<std::vector<int>> row_cands;  // per row: candidate providers (robots)
+  thread_local std::vector<double> pot, dist;
+  thread_local std::vector<int> prev;
+  thread_local std::vector<char> done;
+  thread_local std::vector<std::vector<int>> comp_provs;  // per coalition node: its provider nodes
+  thread_local std::vector<std::pair<double, int>> heap;
+  thread_local std::vector<int> prov_rows, touched;
+  thread_local std::vector<int> anc_size, anc_solved;
+  ancestor_floors(x, anc_size, anc_solved);
+  bool any_ancestor = false;
+  for (std::size_t b = 0; b < x.comps.size(); ++b)
+    if (x.comps[b].open && (anc_size[b] > 1 || anc_solved[b] > (x.comps[b].root_candidates_solved ? 1 : 0))) any_ancestor = true;
+  weight.assign(static_cast<std::size_t>(rows) * static_cast<std::size_t>(n), kNone);
+  if (static_cast<int>(row_cands.size()) < rows) row_cands.resize(static_cast<std::size_t>(rows));
+  prov_node.assign(static_cast<std::size_t>(n), -1);
+  comp_node.assign(static_cast<std::size_t>(ncomps), -1);
+  prov_robot.clear();
+  node_comp.clear();
+  for (int i = 0; i < rows; ++i) {
+    const PairRelaxation::Row& row = x.rows[static_cast<std::size_t>(i)];
+    const PairRelaxation::Comp& a = x.comps[static_cast<std::size_t>(row.comp)];
+    std::vector<int>& cands = row_cands[static_cast<std::size_t>(i)];
+    cands.clear();
+    for (const PairRelaxation::Candidate& c : row.candidates) {
+      const int q = c.provider;
+      if (x.capacity[static_cast<std::size_t>(q)] <= 0) continue;
+      const int bc = x.comp[static_cast<std::size_t>(q)];
+      if (bc == row.comp) continue;  // its own coalition: a cycle
+      const PairRelaxation::Comp& b = x.comps[static_cast<std::size_t>(bc)];
+      if (x.cap && a.size + b.size > *x.cap) continue;
+      double w = c.utility - x.lambda * (a.solved * b.size + b.solved * a.size);
+      if (b.open)
+        w -= x.lambda * (a.solved * anc_size[static_cast<std::size_t>(bc)] + a.size * anc_solved[static_cast<std::size_t>(bc)]);
+      double& slot = weight[static_cast<std::size_t>(i) * static_cast<std::size_t>(n) + static_cast<std::size_t>(q)];
+      if (slot == kNone) cands.push_back(q);
+      slot = std::max(slot, w);
+      if (prov_node[static_cast<std::size_t>(q)] < 0) {
+        prov_node[static_cast<std::size_t>(q)] = static_cast<int>(prov_robot.size());
+        prov_robot.push_back(q);
+        if (comp_node[static_cast<std::size_t>(bc)] < 0) {
+          comp_node[static_cast<std::size_t>(bc)] = static_cast<int>(node_comp.size());
+          node_comp.push_back(bc);
+        }
+      }
+    }
+    if (cands.empty()) return kNone;
+  }
+  const int P = static_cast<int>(prov_robot.size()), C = static_cast<int>(node_comp.size());
+  if (P == C && !any_ancestor) return kInf;  // one provider per coalition: the assignment's bound
+  // Nodes: 0 source, 1..rows, then providers, then coalitions, then the sink.
+  const int p0 = 1 + rows, c0 = p0 + P, sink = c0 + C, V = sink + 1;
+  prov_flow.assign(static_cast<std::size_t>(P), 0);
+  comp_flow.assign(static_cast<std::size_t>(C), 0);
+  comp_cap.assign(static_cast<std::size_t>(C), 0);
+  for (int j = 0; j < P; ++j) {
+    const int q = prov_robot[static_cast<std::size_t>(j)];
+    comp_cap[static_cast<std::size_t>(comp_node[static_cast<std::size_t>(x.comp[static_cast<std::size_t>(q)])])] +=
+        std::min(x.capacity[static_cast<std::size_t>(q)], rows);
+  }
+  if (static_cast<int>(comp_provs.size()) < C) comp_provs.resize(static_cast<std::size_t>(C));
+  for (int c = 0; c < C; ++c) comp_provs[static_cast<std::size_t>(c)].clear();
+  for (int j = 0; j < P; ++j)
+    comp_provs[static_cast<std::size_t>(comp_node[static_cast<std::size_t>(x.comp[static_cast<std::size_t>(prov_robot[static_cast<std::size_t>(j)])])])].push_back(j);
+  row_flow.assign(static_cast<std::size_t>(rows), -1);  // provider node index
+  prov_rows.resize(static_cast<std::size_t>(P) * static_cast<std::size_t>(rows));  // rows of each provider
+  touched.clear();
+  const auto w_of = [&](int i, int j) {
+    return weight[static_cast<std::size_t>(i) * static_cast<std::size_t>(n) + static_cast<std::size_t>(prov_robot[static_cast<std::size_t>(j)])];
+  };
+  const auto cap_of = [&](int j) { return std::min(x.capacity[static_cast<std::size_t>(prov_robot[static_cast<std::size_t>(j)])], rows); };
+  const auto comp_of = [&](int j) { return comp_node[static_cast<std::size_t>(x.comp[static_cast<std::size_t>(prov_robot[static_cast<std::size_t>(j)])])]; };
+  const double two_lambda = 2.0 * x.lambda;
+  // Initial potentials: shortest distances in the acyclic network without flow.
+  pot.assign(static_cast<std::size_t>(V), 0.0);
+  for (int j = 0; j < P; ++j) pot[static_cast<std::size_t>(p0 + j)] = kInf;
+  for (int i = 0; i < rows; ++i)
+    for (int q : row_cands[static_cast<std::size_t>(i)]) {
+      const int j = prov_node[static_cast<std::size_t>(q)];
+      pot[static_cast<std::size_t>(p0 + j)] = std::min(pot[static_cast<std::size_t>(p0 + j)], -w_of(i, j));
+    }
+  for (int c = 0; c < C; ++c) pot[static_cast<std::size_t>(c0 + c)] = kInf;
+  for (int j = 0; j < P; ++j) {
+    double& pc = pot[static_cast<std::size_t>(c0 + comp_of(j))];
+    pc = std::min(pc, pot[static_cast<std::size_t>(p0 + j)]);
+  }
+  pot[static_cast<std::size_t>(sink)] = kInf;
+  for (int c = 0; c < C; ++c) pot[static_cast<std::size_t>(sink)] = std::min(pot[static_cast<std::size_t>(sink)], pot[static_cast<std::size_t>(c0 + c)]);
+  dist.resize(static_cast<std::size_t>(V));
+  prev.resize(static_cast<std::size_t>(V));
+  done.resize(static_cast<std::size_t>(V));
+  double cost = 0.0;
+  // Rows join one at a time (as in the Hungarian method): a shortest path from the new row.
+  for (int unit = 0; unit < rows; ++unit) {
+    std::fill(dist.begin(), dist.end(), kInf);
+    std::fill(done.begin(), done.end(), 0);
+    dist[static_cast<std::size_t>(1 + unit)] = 0.0;
+    prev[static_cast<std::size_t>(1 + unit)] = 0;
+    const auto relax = [&](int u, int v, double c) {
+      if (done[static_cast<std::size_t>(v)]) return;
+      const double d = dist[static_cast<std::size_t>(u)] + c + pot[static_cast<std::size_t>(u)] - pot[static_cast<std::size_t>(v)];
+      if (d < dist[static_cast<std::size_t>(v)]) {
+        dist[static_cast<std::size_t>(v)] = d;
+        prev[static_cast<std::size_t>(v)] = u;
+        heap.push_back({d, v});
+        std::push_heap(heap.begin(), heap.end(), std::greater<>());
+      }
+    };
+    heap.clear();
+    heap.push_back({0.0, 1 + unit});
+    while (!heap.empty()) {
+      std::pop_heap(heap.begin(), heap.end(), std::greater<>());
+      const auto [du, u] = heap.back();
+      heap.pop_back();
+      if (done[static_cast<std::size_t>(u)] || du > dist[static_cast<std::size_t>(u)]) continue;
+      if (u == sink) break;
+      done[static_cast<std::size_t>(u)] = 1;
+      if (u < p0) {
+        const int i = u - 1;
+        for (int q : row_cands[static_cast<std::size_t>(i)]) {
+          const int j = prov_node[static_cast<std::size_t>(q)];
+          if (j != row_flow[static_cast<std::size_t>(i)]) relax(u, p0 + j, -w_of(i, j));
+        }
+      } else if (u < c0) {
+        const int j = u - p0;
+        for (int t = 0; t < prov_flow[static_cast<std::size_t>(j)]; ++t) {
+          const int i = prov_rows[static_cast<std::size_t>(j) * static_cast<std::size_t>(rows) + static_cast<std::size_t>(t)];
+          relax(u, 1 + i, w_of(i, j));
+        }
+        if (prov_flow[static_cast<std::size_t>(j)] < cap_of(j)) relax(u, c0 + comp_of(j), 0.0);
+      } else {
+        const int c = u - c0;
+        for (int j : comp_provs[static_cast<std::size_t>(c)])
+          if (prov_flow[static_cast<std::size_t>(j)] > 0) relax(u, p0 + j, 0.0);
+        if (comp_flow[static_cast<std::size_t>(c)] < comp_cap[static_cast<std::size_t>(c)])
+          relax(u, sink, two_lambda * comp_flow[static_cast<std::size_t>(c)]);
+      }
+      // The sink's reverse arcs (sink -> coalition) are never used: a shortest path ends there.
+    }
+    const double d_sink = dist[static_cast<std::size_t>(sink)];
+    if (!(d_sink < kInf)) return kNone;
+    for (int v = 0; v < V; ++v)
+      pot[static_cast<std::size_t>(v)] += std::min(dist[static_cast<std::size_t>(v)], d_sink);
+    // Augment one unit along the path.
+    // Along the path only arc flows change; then the per-provider row lists are rebuilt from
+    // row_flow for the providers touched.
+    for (int v = sink; v != 1 + unit;) {
+      const int u = prev[static_cast<std::size_t>(v)];
+      if (u < p0 && v >= p0 && v < c0) {  // row -> provider
+        row_flow[static_cast<std::size_t>(u - 1)] = v - p0;
+        cost -= w_of(u - 1, v - p0);
+      } else if (u >= p0 && u < c0 && v < p0) {  // provider -> row: undone
+        cost += w_of(v - 1, u - p0);
+      } else if (u >= p0 && u < c0 && v >= c0) {  // provider -> coalition
+        ++prov_flow[static_cast<std::size_t>(u - p0)];
+      } else if (u >= c0 && u < sink && v >= p0 && v < c0) {  // coalition -> provider: undone
+        --prov_flow[static_cast<std::size_t>(v - p0)];
+      } else if (v == sink) {
+        cost += two_lambda * comp_flow[static_cast<std::size_t>(u - c0)];
+        ++comp_flow[static_cast<std::size_t>(u - c0)];
+      }
+      if (u >= p0 && u < c0) touched.push_back(u - p0);
+      if (v >= p0 && v < c0) touched.push_back(v - p0);
+      v = u;
+    }
+    for (int j : touched) {
+      int t = 0;
+      for (int i = 0; i <= unit; ++i)
+        if (row_flow[static_cast<std::size_t>(i)] == j)
+          prov_rows[static_cast<std::size_t>(j) * static_cast<std::size_t>(rows) + static_cast<std::size_t>(t++)] = i;
+      assert(t == prov_flow[static_cast<std::size_t>(j)]);
+    }
+    touched.clear();
+  }
+  if (row_cost) {
+    // Reduced costs c + π(row) − π(provider) ≥ 0 on every residual arc (optimal duals): a flow
+    // through row i -> q costs at least the optimum plus that arc's reduced cost.
+    row_cost->assign(static_cast<std::size_t>(rows) * static_cast<std::size_t>(n), kInf);
+    for (int i = 0; i < rows; ++i)
+      for (int q : row_cands[static_cast<std::size_t>(i)]) {
+        const int j = prov_node[static_cast<std::size_t>(q)];
+        double rc = 0.0;
+        if (j != row_flow[static_cast<std::size_t>(i)])
+          rc = std::max(0.0, -w_of(i, j) + pot[static_cast<std::size_t>(1 + i)] - pot[static_cast<std::size_t>(p0 + j)] - 1e-11);
+        (*row_cost)[static_cast<std::size_t>(i) * static_cast<std::size_t>(n) + static_cast<std::size_t>(q)] = rc;
+      }
+  }
+  return -cost + 1e-10;  // round-off: stay on the optimistic side
+}
+
+}  // namespace
+
 double pair_relaxation_bound(const PairRelaxation& x, std::vector<double>* row_cost) {
   constexpr double kNone = -std::numeric_limits<double>::infinity();
   const int rows = static_cast<int>(x.rows.size());
   if (rows == 0) return 0.0;
+  if (x.coalition_siblings) return pair_relaxation_flow(x, row_cost);
   const int n = static_cast<int>(x.capacity.size());
   // Columns: one per provider unit (a provider takes at most `rows` of them).
   // Scratch reused across calls (the exact search calls this at every node).

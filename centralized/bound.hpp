@@ -97,6 +97,9 @@ struct PairRelaxation {
   std::vector<char> solved;   // per robot
   std::vector<Comp> comps;
   std::vector<Row> rows;
+  // Siblings counted per coalition (receivers of any of its providers, a min-cost flow) instead
+  // of per provider (an assignment, the Hungarian method).
+  bool coalition_siblings = true;
 };
 // max Σ_rows (utility − charges) over assignments of every row to a distinct provider unit;
 // −infinity when some row cannot be assigned. `row_cost`, when given, receives for row i and

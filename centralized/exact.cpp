@@ -293,6 +293,7 @@ class Solver {
       if (!(penalty_lb_ < std::numeric_limits<double>::infinity())) return;  // no valid completion
     }
     rc_stack_.resize(slots_.size() + 1);  // sized once: a deeper node must not move a shallower one's
+    rc2_stack_.resize(slots_.size() + 1);
     order_stack_.resize(slots_.size() + 1);
     note_bound_stack_.resize(slots_.size() + 1);
     pair_ok_ = opt_.use_pair_bound && k_ > 0;
@@ -356,6 +357,7 @@ class Solver {
     PairRelaxation& x = relax_;
     x.lambda = lambda_;
     x.cap = cap_;
+    x.coalition_siblings = false;  // singletons: the same charge, and the assignment is faster
     x.capacity.assign(n, k_);
     x.comp.resize(n);
     x.solved.assign(n, 0);
@@ -470,9 +472,21 @@ class Solver {
       row.candidates.clear();
       for (const Candidate& cand : s.candidates) row.candidates.push_back({cand.provider, cand.utility});
     }
-    const double value = fixed + pair_relaxation_bound(x, &rc_stack_[idx]);
+    // The assignment (siblings per provider) first: its reduced costs order and fix the branches.
+    // Where it does not prune, the flow (siblings per coalition) is tighter; its own reduced
+    // costs only remove branches, so the search visits a subset of the same tree.
+    x.coalition_siblings = false;
+    double value = fixed + pair_relaxation_bound(x, &rc_stack_[idx]);
     rc_valid_ = std::isfinite(value);
     rc_value_ = value;
+    rc2_valid_ = false;
+    if (rc_valid_ && opt_.use_coalition_siblings && improves(solved_now_, value)) {
+      x.coalition_siblings = true;
+      const double flow = fixed + pair_relaxation_bound(x, &rc2_stack_[idx]);
+      rc2_valid_ = std::isfinite(flow);
+      rc2_value_ = flow;
+      value = std::min(value, flow);
+    }
     return value;
   }
 
@@ -489,6 +503,7 @@ class Solver {
   // -infinity when some open item has no such provider.
   Level2Bound level2_bound(std::size_t idx) {
     rc_valid_ = false;
+    rc2_valid_ = false;
     const bool capacity = opt_.use_level2_capacity_bound && idx < slots_.size();
     if (capacity) {
       drop_.assign(static_cast<std::size_t>(n_), 0.0);
@@ -579,6 +594,8 @@ class Solver {
     // the others are skipped, the rest tried in the order of the relaxation (its choice first).
     const bool rc = rc_valid_;
     const double rc_value = rc_value_;
+    const bool rc2 = rc && rc2_valid_;
+    const double rc2_value = rc2_value_;
     std::size_t pick = idx;
     if (rc) {
       std::size_t fewest = std::numeric_limits<std::size_t>::max();
@@ -598,13 +615,16 @@ class Solver {
       }
     }
     const double* cost_row = rc ? rc_stack_[idx].data() + (pick - idx) * static_cast<std::size_t>(n_) : nullptr;
+    const double* cost2_row = rc2 ? rc2_stack_[idx].data() + (pick - idx) * static_cast<std::size_t>(n_) : nullptr;
     const Slot& s = slots_[idx];
     const RobotIdx r = s.receiver;
     const double top = s.candidates.front().utility;
     std::vector<int>& order = order_stack_[idx];
     order.clear();
     for (int i = 0; i < static_cast<int>(s.candidates.size()); ++i) {
-      if (rc && !improves(solved_now_, rc_value - cost_row[static_cast<std::size_t>(s.candidates[static_cast<std::size_t>(i)].provider)])) continue;
+      const std::size_t q = static_cast<std::size_t>(s.candidates[static_cast<std::size_t>(i)].provider);
+      if (rc && !improves(solved_now_, rc_value - cost_row[q])) continue;
+      if (rc2 && !improves(solved_now_, rc2_value - cost2_row[q])) continue;
       order.push_back(i);
     }
     if (rc)
@@ -762,6 +782,9 @@ class Solver {
   std::vector<double> note_bound_stack_;       // per level-2 depth: its bound, for note_open
   bool rc_valid_ = false;
   double rc_value_ = 0.0;
+  std::vector<std::vector<double>> rc2_stack_;  // the same for the flow (siblings per coalition)
+  bool rc2_valid_ = false;
+  double rc2_value_ = 0.0;
   std::vector<RobotIdx> stack_;
   std::vector<char> seen_;
 };

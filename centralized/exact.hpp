@@ -48,6 +48,9 @@ class ExactSearch {
     // Levels 1 and 2: the pair relaxation (bound.hpp pair_relaxation_bound), when every receiver
     // has one item and no robot's Q_r can be floored at 0 in a solution that beats the incumbent.
     bool use_pair_bound = true;
+    // Level 2: the pair relaxation counts siblings per coalition (a min-cost flow) rather than per
+    // provider (an assignment): receivers of different providers of one coalition share theirs.
+    bool use_coalition_siblings = true;
     // Orderings of the anytime search (anytime_search.hpp) tried for the incumbent before
     // branching, after the greedy heuristic ordering, on teams with more classes than n / 2 (at
     // most 2e7 utility evaluations); 0: the greedy solution only.
@@ -67,6 +70,7 @@ class ExactSearch {
       o.use_level2_capacity_bound = false;
       o.seed_orderings = 0;
       o.use_pair_bound = false;
+      o.use_coalition_siblings = false;
       o.level2_node_budget = 0;
       return o;
     }

@@ -38,14 +38,18 @@ void BM_ExactProof_Copies(benchmark::State& state) {
 }
 BENCHMARK(BM_ExactProof_Copies)->DenseRange(5, 30, 5)->Arg(50)->Arg(100)->Unit(benchmark::kMillisecond);
 
-// The random team of the issue: paper types, seed 7, cost and probability jitter 0.3.
-core::Problem random_team(int n) {
+// A random team of the paper's types with cost and probability jitter 0.3 (the target is about
+// random teams, so the benchmarks below take several seeds).
+core::Problem seeded_random_team(int n, std::uint64_t seed) {
   core::RandomTeamOptions r;
   r.n = n;
-  r.seed = 7;
+  r.seed = seed;
   r.cost_jitter = r.probability_jitter = 0.3;
   return core::Problem(core::random_team(core::testing::transport_simple(2), r));
 }
+
+// The random team of the issue: seed 7.
+core::Problem random_team(int n) { return seeded_random_team(n, 7); }
 
 void BM_ExactProof_RandomTeam(benchmark::State& state) {
   const core::Problem p = random_team(static_cast<int>(state.range(0)));
@@ -57,14 +61,9 @@ void BM_ExactProof_RandomTeam(benchmark::State& state) {
 }
 BENCHMARK(BM_ExactProof_RandomTeam)->Arg(5)->Arg(8)->Arg(10)->Arg(12)->Arg(15)->Arg(20)->Arg(30)->Arg(50)->Unit(benchmark::kMillisecond);
 
-// Other seeds of the same generator (the target is about random teams, not one of them):
 // (n, seed), one 10 s run each.
 void BM_ExactProof_Seeds(benchmark::State& state) {
-  core::RandomTeamOptions r;
-  r.n = static_cast<int>(state.range(0));
-  r.seed = static_cast<std::uint64_t>(state.range(1));
-  r.cost_jitter = r.probability_jitter = 0.3;
-  const core::Problem p(core::random_team(core::testing::transport_simple(2), r));
+  const core::Problem p = seeded_random_team(static_cast<int>(state.range(0)), static_cast<std::uint64_t>(state.range(1)));
   ExactSearch::Options o;
   o.termination = wall_time(kBudgetSeconds);
   ExactSearch::Summary s;
@@ -76,14 +75,26 @@ BENCHMARK(BM_ExactProof_Seeds)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1);
 
+// The pair relaxation with siblings per provider only (Options::use_coalition_siblings = false,
+// the configuration before): (n, seed), one 10 s run each; compare with Seeds.
+void BM_ExactProof_ProviderSiblings(benchmark::State& state) {
+  const core::Problem p = seeded_random_team(static_cast<int>(state.range(0)), static_cast<std::uint64_t>(state.range(1)));
+  ExactSearch::Options o;
+  o.termination = wall_time(kBudgetSeconds);
+  o.use_coalition_siblings = false;
+  ExactSearch::Summary s;
+  for (auto _ : state) s = ExactSearch::solve(p, o);
+  report(state, s, p.size());
+}
+BENCHMARK(BM_ExactProof_ProviderSiblings)
+    ->ArgsProduct({{20, 30, 50}, {1, 2, 3, 4, 5, 6, 7, 8}})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
+
 // Iterative widening (Options::level2_node_budget; Seeds runs the default 10 000): (n, seed,
 // first budget; 0 = off), one 10 s run each.
 void BM_ExactProof_Widening(benchmark::State& state) {
-  core::RandomTeamOptions r;
-  r.n = static_cast<int>(state.range(0));
-  r.seed = static_cast<std::uint64_t>(state.range(1));
-  r.cost_jitter = r.probability_jitter = 0.3;
-  const core::Problem p(core::random_team(core::testing::transport_simple(2), r));
+  const core::Problem p = seeded_random_team(static_cast<int>(state.range(0)), static_cast<std::uint64_t>(state.range(1)));
   ExactSearch::Options o;
   o.termination = wall_time(kBudgetSeconds);
   o.level2_node_budget = state.range(2);

@@ -154,115 +154,200 @@ TEST(PenaltyBound, PartialChoicesNeverAboveAnyCompletion) {
 // The pair relaxation (bound.hpp) never below a valid solution's Σ Q_r: for the optimum and greedy
 // solutions in which every receiver has one item and no Q_r is floored, with a random part of
 // the solution's own edges already assigned (coalitions of several robots, open and closed).
-TEST(PairBound, NeverBelowAValidSolution) {
-  int checked = 0, tight = 0;
-  const std::vector<Instance>& ps = instances();
-  for (std::size_t i = 0; i < ps.size(); ++i) {
-    const core::Problem& p = ps[i].problem;
-    const int n = p.size();
-    const std::size_t nn = static_cast<std::size_t>(n);
-    const auto& params = p.scenario().parameters;
-    const double lambda = params.coalition_penalty;
-    std::uint64_t t = 0;
-    for (const core::TeamSolution& sol : solutions(ps[i], core::derive_seed(kMaster, {0x70616972, i}))) {
-      const core::Evaluation ev = core::evaluate(p, sol);
-      ASSERT_TRUE(ev.valid);
-      const std::vector<int> c = choices(p, sol);
-      // Receivers with one item; provider per receiver; no Q_r floored.
-      std::vector<core::RobotIdx> parent(nn, core::kNoRobot);
-      std::vector<double> pre(nn, 0.0);
-      bool applies = true;
-      for (core::RobotIdx r = 0; r < n && applies; ++r) {
-        const auto& a = sol.robots[static_cast<std::size_t>(r)];
-        if (!a) continue;
-        pre[static_cast<std::size_t>(r)] = p.local_utility(r, c[static_cast<std::size_t>(r)]);
-        if (a->receive.size() > 1) applies = false;
-        for (const core::Receipt& rc : a->receive) {
-          parent[static_cast<std::size_t>(r)] = rc.from;
-          pre[static_cast<std::size_t>(r)] += p.service(rc.from, c[static_cast<std::size_t>(rc.from)], p.find_item(rc.item))->utility;
-        }
-        const int size = ev.coalition_size[static_cast<std::size_t>(ev.coalition[static_cast<std::size_t>(r)])];
-        if (pre[static_cast<std::size_t>(r)] < lambda * (size - 1)) applies = false;
+struct PairCounts {
+  int checked = 0, tight = 0, tighter = 0;  // tighter: the flow (siblings per coalition) below the assignment
+  int large = 0;                            // checks of solutions with a coalition of 4 or more
+};
+
+// The check of PairBound.NeverBelowAValidSolution for one instance: both forms of the
+// relaxation (siblings per provider, the assignment; per coalition, the flow), and every
+// reduced-cost-forced bound of each.
+void check_pair_bound(const Instance& in, std::uint64_t seed, PairCounts& counts) {
+  const core::Problem& p = in.problem;
+  const int n = p.size();
+  const std::size_t nn = static_cast<std::size_t>(n);
+  const auto& params = p.scenario().parameters;
+  const double lambda = params.coalition_penalty;
+  std::uint64_t t = 0;
+  for (const core::TeamSolution& sol : solutions(in, core::derive_seed(kMaster, {0x70616972, seed}))) {
+    const core::Evaluation ev = core::evaluate(p, sol);
+    ASSERT_TRUE(ev.valid);
+    const std::vector<int> c = choices(p, sol);
+    // Receivers with one item; provider per receiver; no Q_r floored.
+    std::vector<core::RobotIdx> parent(nn, core::kNoRobot);
+    std::vector<double> pre(nn, 0.0);
+    bool applies = true;
+    for (core::RobotIdx r = 0; r < n && applies; ++r) {
+      const auto& a = sol.robots[static_cast<std::size_t>(r)];
+      if (!a) continue;
+      pre[static_cast<std::size_t>(r)] = p.local_utility(r, c[static_cast<std::size_t>(r)]);
+      if (a->receive.size() > 1) applies = false;
+      for (const core::Receipt& rc : a->receive) {
+        parent[static_cast<std::size_t>(r)] = rc.from;
+        pre[static_cast<std::size_t>(r)] += p.service(rc.from, c[static_cast<std::size_t>(rc.from)], p.find_item(rc.item))->utility;
       }
-      if (!applies) continue;
-      const double value = ev.quality * n;
-      for (int mask = 0; mask < 6; ++mask, ++t) {
-        core::Rng rng(core::derive_seed(kMaster, {0x6d61736b, i, t}));
-        // Assigned edges: none (mask 0) or each with probability 1/2; coalitions by union-find.
-        std::vector<char> assigned(nn, 0);
-        std::vector<int> comp(nn), used(nn, 0);
-        std::iota(comp.begin(), comp.end(), 0);
-        const auto find = [&](int x) {
-          while (comp[static_cast<std::size_t>(x)] != x) x = comp[static_cast<std::size_t>(x)];
-          return x;
-        };
-        for (core::RobotIdx r = 0; r < n; ++r)
-          if (parent[static_cast<std::size_t>(r)] != core::kNoRobot && mask > 0 && rng.bernoulli(0.5)) {
-            assigned[static_cast<std::size_t>(r)] = 1;
-            ++used[static_cast<std::size_t>(parent[static_cast<std::size_t>(r)])];
-            comp[static_cast<std::size_t>(find(r))] = find(parent[static_cast<std::size_t>(r)]);
-          }
-        PairRelaxation x;
-        x.lambda = lambda;
-        x.cap = params.max_coalition_size;
-        std::vector<int> index(nn, -1);
-        x.comp.resize(nn);
-        x.solved.resize(nn);
-        x.capacity.resize(nn);
-        for (core::RobotIdx r = 0; r < n; ++r) {
-          const int root = find(r);
-          if (index[static_cast<std::size_t>(root)] < 0) {
-            index[static_cast<std::size_t>(root)] = static_cast<int>(x.comps.size());
-            x.comps.push_back({0, 0, false, false});
-          }
-          x.comp[static_cast<std::size_t>(r)] = index[static_cast<std::size_t>(root)];
-          x.solved[static_cast<std::size_t>(r)] = c[static_cast<std::size_t>(r)] >= 0 ? 1 : 0;
-          x.capacity[static_cast<std::size_t>(r)] = params.max_to_help - used[static_cast<std::size_t>(r)];
-          ++x.comps[static_cast<std::size_t>(x.comp[static_cast<std::size_t>(r)])].size;
-          x.comps[static_cast<std::size_t>(x.comp[static_cast<std::size_t>(r)])].solved += x.solved[static_cast<std::size_t>(r)];
+      const int size = ev.coalition_size[static_cast<std::size_t>(ev.coalition[static_cast<std::size_t>(r)])];
+      if (pre[static_cast<std::size_t>(r)] < lambda * (size - 1)) applies = false;
+    }
+    if (!applies) continue;
+    const bool large = std::any_of(ev.coalition_size.begin(), ev.coalition_size.end(), [](int s) { return s >= 4; });
+    const double value = ev.quality * n;
+    for (int mask = 0; mask < 6; ++mask, ++t) {
+      core::Rng rng(core::derive_seed(kMaster, {0x6d61736b, seed, t}));
+      // Assigned edges: none (mask 0) or each with probability 1/2; coalitions by union-find.
+      std::vector<char> assigned(nn, 0);
+      std::vector<int> comp(nn), used(nn, 0);
+      std::iota(comp.begin(), comp.end(), 0);
+      const auto find = [&](int x) {
+        while (comp[static_cast<std::size_t>(x)] != x) x = comp[static_cast<std::size_t>(x)];
+        return x;
+      };
+      for (core::RobotIdx r = 0; r < n; ++r)
+        if (parent[static_cast<std::size_t>(r)] != core::kNoRobot && mask > 0 && rng.bernoulli(0.5)) {
+          assigned[static_cast<std::size_t>(r)] = 1;
+          ++used[static_cast<std::size_t>(parent[static_cast<std::size_t>(r)])];
+          comp[static_cast<std::size_t>(find(r))] = find(parent[static_cast<std::size_t>(r)]);
         }
-        double fixed = 0.0;
-        for (core::RobotIdx r = 0; r < n; ++r) {
-          if (c[static_cast<std::size_t>(r)] < 0) continue;
-          const int size = x.comps[static_cast<std::size_t>(x.comp[static_cast<std::size_t>(r)])].size;
-          fixed -= lambda * (size - 1);
-          if (parent[static_cast<std::size_t>(r)] == core::kNoRobot || assigned[static_cast<std::size_t>(r)]) {
-            fixed += pre[static_cast<std::size_t>(r)];
-            continue;
-          }
-          fixed += p.local_utility(r, c[static_cast<std::size_t>(r)]);
-          const int item = p.potential(r)[static_cast<std::size_t>(c[static_cast<std::size_t>(r)])].receive.front();
-          PairRelaxation::Row row;
-          row.comp = x.comp[static_cast<std::size_t>(r)];
-          bool all_solved = true;
-          for (core::RobotIdx q = 0; q < n; ++q)
-            if (const auto& sv = p.service(q, c[static_cast<std::size_t>(q)], item); sv && q != r) {
-              row.candidates.push_back({q, sv->utility});
-              all_solved = all_solved && c[static_cast<std::size_t>(q)] >= 0;
-            }
-          x.comps[static_cast<std::size_t>(row.comp)].open = true;
-          x.comps[static_cast<std::size_t>(row.comp)].root_candidates_solved = all_solved;
-          x.rows.push_back(std::move(row));
+      PairRelaxation x;
+      x.lambda = lambda;
+      x.cap = params.max_coalition_size;
+      std::vector<int> index(nn, -1);
+      x.comp.resize(nn);
+      x.solved.resize(nn);
+      x.capacity.resize(nn);
+      for (core::RobotIdx r = 0; r < n; ++r) {
+        const int root = find(r);
+        if (index[static_cast<std::size_t>(root)] < 0) {
+          index[static_cast<std::size_t>(root)] = static_cast<int>(x.comps.size());
+          x.comps.push_back({0, 0, false, false});
         }
+        x.comp[static_cast<std::size_t>(r)] = index[static_cast<std::size_t>(root)];
+        x.solved[static_cast<std::size_t>(r)] = c[static_cast<std::size_t>(r)] >= 0 ? 1 : 0;
+        x.capacity[static_cast<std::size_t>(r)] = params.max_to_help - used[static_cast<std::size_t>(r)];
+        ++x.comps[static_cast<std::size_t>(x.comp[static_cast<std::size_t>(r)])].size;
+        x.comps[static_cast<std::size_t>(x.comp[static_cast<std::size_t>(r)])].solved += x.solved[static_cast<std::size_t>(r)];
+      }
+      double fixed = 0.0;
+      for (core::RobotIdx r = 0; r < n; ++r) {
+        if (c[static_cast<std::size_t>(r)] < 0) continue;
+        const int size = x.comps[static_cast<std::size_t>(x.comp[static_cast<std::size_t>(r)])].size;
+        fixed -= lambda * (size - 1);
+        if (parent[static_cast<std::size_t>(r)] == core::kNoRobot || assigned[static_cast<std::size_t>(r)]) {
+          fixed += pre[static_cast<std::size_t>(r)];
+          continue;
+        }
+        fixed += p.local_utility(r, c[static_cast<std::size_t>(r)]);
+        const int item = p.potential(r)[static_cast<std::size_t>(c[static_cast<std::size_t>(r)])].receive.front();
+        PairRelaxation::Row row;
+        row.comp = x.comp[static_cast<std::size_t>(r)];
+        bool all_solved = true;
+        for (core::RobotIdx q = 0; q < n; ++q)
+          if (const auto& sv = p.service(q, c[static_cast<std::size_t>(q)], item); sv && q != r) {
+            row.candidates.push_back({q, sv->utility});
+            all_solved = all_solved && c[static_cast<std::size_t>(q)] >= 0;
+          }
+        x.comps[static_cast<std::size_t>(row.comp)].open = true;
+        x.comps[static_cast<std::size_t>(row.comp)].root_candidates_solved = all_solved;
+        x.rows.push_back(std::move(row));
+      }
+      double bounds[2] = {0.0, 0.0};
+      for (const bool per_coalition : {false, true}) {
+        x.coalition_siblings = per_coalition;
         std::vector<double> cost;
-        const double ub = fixed + pair_relaxation_bound(x, &cost);
-        EXPECT_GE(ub + 1e-9, value) << "instance " << i << " mask " << mask;
+        double ub = fixed + pair_relaxation_bound(x, &cost);
+        // The flow says +infinity when it adds nothing to the assignment (one provider per coalition).
+        if (per_coalition && ub == kInf) {
+          bounds[1] = bounds[0];
+          continue;
+        }
+        bounds[per_coalition ? 1 : 0] = ub;
+        EXPECT_GE(ub + 1e-9, value) << "per coalition " << per_coalition << " mask " << mask;
         // Forcing a row onto its own provider in the solution: the reduced cost keeps it admissible.
         std::size_t row_index = 0;
         for (core::RobotIdx r = 0; r < n; ++r) {
           if (c[static_cast<std::size_t>(r)] < 0 || parent[static_cast<std::size_t>(r)] == core::kNoRobot || assigned[static_cast<std::size_t>(r)]) continue;
           EXPECT_GE(ub - cost[row_index * nn + static_cast<std::size_t>(parent[static_cast<std::size_t>(r)])] + 1e-9, value)
-              << "instance " << i << " mask " << mask << " robot " << r;
+              << "per coalition " << per_coalition << " mask " << mask << " robot " << r;
           ++row_index;
         }
-        ++checked;
-        tight += std::fabs(ub - value) < 1e-6 ? 1 : 0;
       }
+      ++counts.checked;
+      counts.large += large ? 1 : 0;
+      counts.tight += std::fabs(bounds[1] - value) < 1e-6 ? 1 : 0;
+      counts.tighter += bounds[1] < bounds[0] - 1e-9 ? 1 : 0;
     }
   }
-  std::printf("[ bound    ] pair relaxation: %d checks, %d tight\n", checked, tight);
-  EXPECT_GT(checked, 500);
-  EXPECT_GT(tight, checked / 10);
+}
+
+TEST(PairBound, NeverBelowAValidSolution) {
+  PairCounts counts;
+  const std::vector<Instance>& ps = instances();
+  for (std::size_t i = 0; i < ps.size(); ++i) {
+    SCOPED_TRACE("instance " + std::to_string(i));
+    check_pair_bound(ps[i], i, counts);
+  }
+  std::printf("[ bound    ] pair relaxation: %d checks, %d tight, flow below the assignment on %d\n", counts.checked,
+              counts.tight, counts.tighter);
+  EXPECT_GT(counts.checked, 500);
+  EXPECT_GT(counts.tight, counts.checked / 10);
+}
+
+// Instances whose brute-force optimum has a coalition of 4 or more robots, where the relaxation
+// is not exact (uncles, great-grandparents, siblings under different providers of one coalition):
+// jittered transport teams of 6 and 7 with k = 2 or 3, no cap, small penalties.
+const std::vector<Instance>& large_coalition_instances() {
+  static const std::vector<Instance> all = [] {
+    std::vector<Instance> out;
+    const core::Scenario base = core::testing::transport_simple();
+    for (std::uint64_t i = 0; i < 400 && out.size() < 24; ++i) {
+      const std::uint64_t seed = core::derive_seed(kMaster, {0x6c61726765, i});
+      core::Rng rng(seed);
+      core::RandomTeamOptions o;
+      o.n = 6 + static_cast<int>(rng.below(2));
+      o.seed = seed;
+      o.cost_jitter = o.probability_jitter = 0.3;
+      core::Scenario s = core::random_team(base, o);
+      s.parameters.max_to_help = 2 + static_cast<int>(rng.below(2));
+      s.parameters.max_coalition_size = std::nullopt;
+      const double penalties[] = {0.0, 0.01, 0.02, 0.05};
+      s.parameters.coalition_penalty = penalties[rng.below(4)];
+      core::Problem p(std::move(s));
+      BruteForceResult bf = brute_force(p);
+      const auto& sizes = bf.evaluation.coalition_size;
+      if (std::any_of(sizes.begin(), sizes.end(), [](int z) { return z >= 4; })) out.push_back({std::move(p), std::move(bf)});
+    }
+    return out;
+  }();
+  return all;
+}
+
+TEST(PairBound, NeverBelowAValidSolutionWithCoalitionsOfFourOrMore) {
+  const std::vector<Instance>& ps = large_coalition_instances();
+  ASSERT_GE(ps.size(), 12u);
+  PairCounts counts;
+  for (std::size_t i = 0; i < ps.size(); ++i) {
+    SCOPED_TRACE("large-coalition instance " + std::to_string(i));
+    check_pair_bound(ps[i], 0x4000 + i, counts);
+  }
+  std::printf("[ bound    ] coalitions of 4+: %zu instances, %d checks (%d of solutions with a 4+ coalition), "
+              "flow below the assignment on %d\n", ps.size(), counts.checked, counts.large, counts.tighter);
+  EXPECT_GT(counts.large, 50);
+}
+
+TEST(ExactSearch, EqualsBruteForceWhereTheOptimumHasCoalitionsOfFourOrMore) {
+  const std::vector<Instance>& ps = large_coalition_instances();
+  ASSERT_GE(ps.size(), 12u);
+  for (std::size_t i = 0; i < ps.size(); ++i) {
+    SCOPED_TRACE("large-coalition instance " + std::to_string(i));
+    ExactSearch::Options per_provider, widen1;
+    per_provider.use_coalition_siblings = false;
+    widen1.level2_node_budget = 1;
+    for (const ExactSearch::Options& o : {ExactSearch::Options{}, per_provider, widen1}) {
+      const ExactSearch::Summary ex = ExactSearch::solve(ps[i].problem, o);
+      ASSERT_EQ(ex.status, ExactSearch::Status::kProvenOptimal);
+      EXPECT_EQ(core::compare(ex.evaluation, ps[i].optimum.evaluation), 0);
+    }
+  }
 }
 
 // Every switch of the branch and bound (legacy configuration included) reaches the brute-force
@@ -272,15 +357,16 @@ TEST(ExactSearch, EveryConfigurationEqualsBruteForce) {
   for (std::size_t i = 0; i < ps.size(); ++i) {
     const core::Problem& p = ps[i].problem;
     SCOPED_TRACE("instance " + std::to_string(i));
-    ExactSearch::Options no_l1, no_l2, no_seed, no_pair, widen1, widen3;
+    ExactSearch::Options no_l1, no_l2, no_seed, no_pair, per_provider, widen1, widen3;
     no_pair.use_pair_bound = false;
+    per_provider.use_coalition_siblings = false;
     widen1.level2_node_budget = 1;  // every level-2 search left open in the first passes
     widen3.level2_node_budget = 3;
     widen3.seed_orderings = 0;
     no_l1.use_level1_penalty_bound = true;  // the switch that is off by default, on
     no_l2.use_level2_capacity_bound = false;
     no_seed.seed_orderings = 0;
-    for (const ExactSearch::Options& o : {ExactSearch::Options{}, ExactSearch::Options::legacy(), no_l1, no_l2, no_seed, no_pair, widen1, widen3}) {
+    for (const ExactSearch::Options& o : {ExactSearch::Options{}, ExactSearch::Options::legacy(), no_l1, no_l2, no_seed, no_pair, per_provider, widen1, widen3}) {
       const ExactSearch::Summary ex = ExactSearch::solve(p, o);
       ASSERT_EQ(ex.status, ExactSearch::Status::kProvenOptimal);
       EXPECT_EQ(core::compare(ex.evaluation, ps[i].optimum.evaluation), 0);
