@@ -97,8 +97,15 @@ struct PairRelaxation {
   std::vector<char> solved;   // per robot
   std::vector<Comp> comps;
   std::vector<Row> rows;
-  // Siblings counted per coalition (receivers of any of its providers, a min-cost flow) instead
-  // of per provider (an assignment, the Hungarian method).
+  // Siblings counted per coalition instead of per provider: the f-th new receiver of any
+  // provider of coalition B shares its coalition with the f earlier ones (2λ·f), which makes the
+  // relaxation a min-cost flow (rows -> providers -> coalitions) instead of an assignment. It
+  // also charges, for an open B, the least size (solved count) of the coalitions its root's
+  // candidates are in and, above those, of their own ancestors, instead of the provider alone.
+  // Both are pairs between distinct coalitions of the completed forest that no other charge
+  // counts (siblings, and ancestors other than the parent), so it stays admissible; it sees the
+  // uncle pairs of a 4-tree once the parent edge is fixed. Returns +infinity when it cannot add
+  // to the assignment (one provider per coalition, no ancestor floor above 1).
   bool coalition_siblings = true;
 };
 // max Σ_rows (utility − charges) over assignments of every row to a distinct provider unit;
