@@ -401,13 +401,15 @@ class Model {
           Row& off = add_row(-kInf, base_max[static_cast<std::size_t>(r)]);  // Q_r + U_max·h ≤ U_max
           term(off, q, 1.0);
           term(rows.back(), h, base_max[static_cast<std::size_t>(r)]);
-          // And it bites only with more than U_r/λ ≥ least U_r/λ coalition partners.
+          // And it bites only with more than U_r/λ ≥ least U_r/λ paid partners (t, not s: with s
+          // the first LP at n = 40 did not finish in 10 s; with t it takes about 5 s, same bound
+          // at n = 30 and 50).
           const double partners = std::floor(base_min[static_cast<std::size_t>(r)] / lambda);
           if (strong_ && partners >= 1.0) {
-            Row& many = add_row(0.0, kInf);  // Σ_b s_rb − T·h ≥ 0
+            Row& many = add_row(0.0, kInf);  // Σ_b t_rb − T·h ≥ 0
             const std::size_t mi = rows.size() - 1;
             for (RobotIdx b = 0; b < n_; ++b)
-              if (b != r) term(rows[mi], same[static_cast<std::size_t>(r)][static_cast<std::size_t>(b)], 1.0);
+              if (const int t = pay[static_cast<std::size_t>(r)][static_cast<std::size_t>(b)]; t >= 0) term(rows[mi], t, 1.0);
             term(rows[mi], h, -partners);
             (void)many;
           }
