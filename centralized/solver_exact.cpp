@@ -515,8 +515,8 @@ thread_local Deadline* tl_deadline = nullptr;
 
 // After CbcMain1's first LP solve (1), preprocessing (2) and before branch and bound (3): the LP
 // bound is noted, and past the deadline CBC stops there. Preprocessing checks no clock and its
-// LP work is not all simplex iterations (0.26 s past the deadline at n = 40 under load), so
-// with less time left than the first LP took, CBC stops after that LP.
+// work is not all simplex iterations: it took more than 3x the first LP at n = 50 (2 s past a
+// 10 s deadline). So with less than 4x the time the first LP took left, CBC stops after it.
 int on_step(CbcModel* model, int where) {
   Deadline* d = tl_deadline;
   if (d == nullptr) return 0;
@@ -525,7 +525,8 @@ int on_step(CbcModel* model, int where) {
   // it loses the solution.
   if (where >= 4) d->disarmed = true;
   const auto now = std::chrono::steady_clock::now();
-  if (where == 1 && d->at - now < now - d->start) return 1;
+  // (CbcMain1 ignores this callback's answer after its first LP, so the deadline moves instead.)
+  if (where == 1 && d->at - now < 4 * (now - d->start)) d->at = now;
   return where <= 3 && d->passed() ? 1 : 0;
 }
 
