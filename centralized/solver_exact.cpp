@@ -491,7 +491,7 @@ struct PhaseResult {
   bool stopped_hard = false;  // the deadline stopped an LP: CBC's own end bound is not trusted
   std::vector<double> solution;
   double objective = 0.0;  // maximised
-  double bound = 0.0;      // maximised; +inf when nothing is known
+  double bound = kInf;     // maximised; kInf when nothing is known (also when the phase did not run)
   std::int64_t nodes = 0;
 };
 

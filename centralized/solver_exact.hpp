@@ -17,6 +17,8 @@
 //   Q_r          ≤ U_r − λ·Σ_q t[r][q] (U_r: local utility plus service utilities), and where
 //                the floor at 0 can bite, a binary h_r: Q_r ≤ U_r − λΣt + λ(n−1)h_r,
 //                Q_r ≤ U_max(1 − h_r), Q_r ≥ 0.
+// Options::strong_rows adds valid inequalities for the relaxation (pairs around every robot, one
+// way per helps edge, no 2-cycles, a tighter floor; solver_exact.cpp, paper/centralized.md).
 // Lexicographic objective (DESIGN §2) in two solves: maximise Σ solved_r; then, with
 // Σ solved_r ≥ that, maximise Σ Q_r. The solution read back is judged by core::evaluate.
 // CBC starts from the anytime search's incumbent (a MIP start; that search is not the branch and

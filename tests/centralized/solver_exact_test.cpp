@@ -169,7 +169,8 @@ TEST(MipExact, ATightBudgetStopsInsideTheRootWithAValidInterval) {
 }
 
 // Budgets from far too short to enough, on small jittered teams with λ up to 0.2: whatever the
-// stop, incumbent ≤ optimum ≤ bound, and the run ends near its budget.
+// stop, incumbent ≤ optimum ≤ bound, and the run ends near its budget. (The 10 ms budgets do
+// not reach CBC at all on some teams: then the bound must still hold, found under ASan.)
 TEST(MipExact, EveryBudgetGivesAValidInterval) {
   const core::Scenario base = core::testing::transport_simple();
   const double budgets[] = {0.01, 0.03, 0.1, 0.3};
@@ -193,7 +194,7 @@ TEST(MipExact, EveryBudgetGivesAValidInterval) {
       mo.max_seconds = b;
       const MipExact::Summary mip = MipExact::solve(p, mo);
       if (mip.status == MipExact::Status::kBudgetExhausted) ++stopped;
-      EXPECT_LT(mip.seconds, b + 0.3);
+      EXPECT_LT(mip.seconds, b + 0.5);  // the tolerance is for sanitizer builds on a busy machine
       EXPECT_TRUE(mip.start_quality.has_value());
       expect_interval_holds(mip, bb);
     }
