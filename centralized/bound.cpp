@@ -450,7 +450,7 @@ double pair_relaxation_flow(const PairRelaxation& x, std::vector<double>* row_co
 
 }  // namespace
 
-double pair_relaxation_bound(const PairRelaxation& x, std::vector<double>* row_cost) {
+double pair_relaxation_bound(const PairRelaxation& x, std::vector<double>* row_cost, bool* shared) {
   constexpr double kNone = -std::numeric_limits<double>::infinity();
   const int rows = static_cast<int>(x.rows.size());
   if (rows == 0) return 0.0;
@@ -545,6 +545,18 @@ double pair_relaxation_bound(const PairRelaxation& x, std::vector<double>* row_c
     const double c = cost(i - 1, j - 1);
     if (c >= kBig) return kNone;
     total -= c;
+  }
+  if (shared) {
+    *shared = false;
+    thread_local std::vector<int> comp_provider;
+    comp_provider.assign(x.comps.size(), -1);
+    for (int j = 1; j <= cols && !*shared; ++j) {
+      if (p[static_cast<std::size_t>(j)] == 0) continue;
+      const int q = col_robot[static_cast<std::size_t>(j) - 1];
+      int& seen = comp_provider[static_cast<std::size_t>(x.comp[static_cast<std::size_t>(q)])];
+      if (seen >= 0 && seen != q) *shared = true;
+      seen = q;
+    }
   }
   if (row_cost) {
     // Reduced costs c − u − v ≥ 0 (v ≤ 0, unmatched columns at 0): any assignment costs at least

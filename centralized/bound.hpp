@@ -113,6 +113,9 @@ struct PairRelaxation {
 // robot q (at i·n + q, n robots) how much less the relaxation can reach when row i must take q:
 // its least reduced cost from the assignment's dual (+infinity for no candidate), so that
 // bound − cost bounds that branch.
-double pair_relaxation_bound(const PairRelaxation& relaxation, std::vector<double>* row_cost = nullptr);
+// `shared`, when given (the assignment form only), is set when the optimal assignment sends two
+// rows to different providers of one coalition: only then can the per-coalition form be lower.
+double pair_relaxation_bound(const PairRelaxation& relaxation, std::vector<double>* row_cost = nullptr,
+                             bool* shared = nullptr);
 
 }  // namespace asymtre::centralized

@@ -475,12 +475,16 @@ class Solver {
     // The assignment (siblings per provider) first: its reduced costs order and fix the branches.
     // Where it does not prune, the flow (siblings per coalition) is tighter; its own reduced
     // costs only remove branches, so the search visits a subset of the same tree.
+    // The flow is skipped where the assignment's own optimum has no two rows under different
+    // providers of one coalition: that optimum then costs the same in the flow, which can only be
+    // lower through the ancestor floors (measured to matter little).
     x.coalition_siblings = false;
-    double value = fixed + pair_relaxation_bound(x, &rc_stack_[idx]);
+    bool shared = false;
+    double value = fixed + pair_relaxation_bound(x, &rc_stack_[idx], &shared);
     rc_valid_ = std::isfinite(value);
     rc_value_ = value;
     rc2_valid_ = false;
-    if (rc_valid_ && opt_.use_coalition_siblings && improves(solved_now_, value)) {
+    if (rc_valid_ && opt_.use_coalition_siblings && shared && improves(solved_now_, value)) {
       x.coalition_siblings = true;
       const double flow = fixed + pair_relaxation_bound(x, &rc2_stack_[idx]);
       rc2_valid_ = std::isfinite(flow);
