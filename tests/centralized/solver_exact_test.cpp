@@ -25,6 +25,18 @@ constexpr std::uint64_t kMaster = 20261216;
 // with 10 s). 30 s keeps a sanitizer build on a busy machine from stopping CBC.
 const MipExact::Options kAgreementBudget{30.0};
 
+// Team `i` of a family (`tag`) of jittered transport teams of n_min .. n_min + n_span - 1 robots;
+// `rng` is left on the team's stream for the caller's further draws (k, cap, lambda).
+core::Scenario jittered_team(std::uint64_t tag, int i, int n_min, int n_span, core::Rng& rng) {
+  const std::uint64_t seed = core::derive_seed(kMaster, {tag, static_cast<std::uint64_t>(i)});
+  rng = core::Rng(seed);
+  core::RandomTeamOptions o;
+  o.n = n_min + static_cast<int>(rng.below(static_cast<std::uint64_t>(n_span)));
+  o.seed = seed;
+  o.cost_jitter = o.probability_jitter = 0.3;
+  return core::random_team(core::testing::transport_simple(), o);
+}
+
 TEST(MipExact, SimpleTeamIsProvenAndMatchesTheBranchAndBound) {
   const core::Problem p(core::testing::transport_simple());
   const MipExact::Summary mip = MipExact::solve(p, {});
@@ -89,15 +101,9 @@ TEST(MipExact, AgreesWithBruteForceAndTheBranchAndBoundOnRandomInstances) {
 
 TEST(MipExact, AgreesWithTheBranchAndBoundOnJitteredTransportTeams) {
   constexpr int kTeams = 30;
-  const core::Scenario base = core::testing::transport_simple();
   for (int i = 0; i < kTeams; ++i) {
-    const std::uint64_t seed = core::derive_seed(kMaster, {0x7472616e, static_cast<std::uint64_t>(i)});
-    core::Rng rng(seed);
-    core::RandomTeamOptions o;
-    o.n = 3 + static_cast<int>(rng.below(6));  // 3..8
-    o.seed = seed;
-    o.cost_jitter = o.probability_jitter = 0.3;
-    core::Scenario s = core::random_team(base, o);
+    core::Rng rng(0);
+    core::Scenario s = jittered_team(0x7472616e, i, 3, 6, rng);  // 3..8 robots
     const int ks[] = {0, 1, 2, 2, 3};
     s.parameters.max_to_help = ks[rng.below(5)];
     const std::uint64_t cap = rng.below(3);
@@ -106,7 +112,7 @@ TEST(MipExact, AgreesWithTheBranchAndBoundOnJitteredTransportTeams) {
     // (paper/centralized.md); the random-library test above covers λ = 0.2 on small teams.
     s.parameters.coalition_penalty = rng.bernoulli(0.5) ? 0.05 : 0.0;
     const core::Problem p(std::move(s));
-    SCOPED_TRACE("transport team " + std::to_string(i) + " n " + std::to_string(o.n));
+    SCOPED_TRACE("transport team " + std::to_string(i) + " n " + std::to_string(p.size()));
     const ExactSearch::Summary bb = ExactSearch::solve(p, {});
     const MipExact::Summary mip = MipExact::solve(p, kAgreementBudget);
     ASSERT_EQ(bb.status, ExactSearch::Status::kProvenOptimal);
@@ -172,24 +178,18 @@ TEST(MipExact, ATightBudgetStopsInsideTheRootWithAValidInterval) {
 // stop, incumbent ≤ optimum ≤ bound, and the run ends near its budget. (The 10 ms budgets do
 // not reach CBC at all on some teams: then the bound must still hold, found under ASan.)
 TEST(MipExact, EveryBudgetGivesAValidInterval) {
-  const core::Scenario base = core::testing::transport_simple();
   const double budgets[] = {0.01, 0.03, 0.1, 0.3};
   int stopped = 0;
   for (int i = 0; i < 16; ++i) {
-    const std::uint64_t seed = core::derive_seed(kMaster, {0x62756467, static_cast<std::uint64_t>(i)});
-    core::Rng rng(seed);
-    core::RandomTeamOptions o;
-    o.n = 6 + static_cast<int>(rng.below(7));  // 6..12
-    o.seed = seed;
-    o.cost_jitter = o.probability_jitter = 0.3;
-    core::Scenario s = core::random_team(base, o);
+    core::Rng rng(0);
+    core::Scenario s = jittered_team(0x62756467, i, 6, 7, rng);  // 6..12 robots
     s.parameters.max_to_help = 1 + static_cast<int>(rng.below(3));
     if (rng.bernoulli(0.3)) s.parameters.max_coalition_size = 3;
     s.parameters.coalition_penalty = rng.bernoulli(0.5) ? 0.2 : 0.05;
     const core::Problem p(std::move(s));
     const ExactSearch::Summary bb = ExactSearch::solve(p, {});
     for (double b : budgets) {
-      SCOPED_TRACE("team " + std::to_string(i) + " n " + std::to_string(o.n) + " budget " + std::to_string(b));
+      SCOPED_TRACE("team " + std::to_string(i) + " n " + std::to_string(p.size()) + " budget " + std::to_string(b));
       MipExact::Options mo;
       mo.max_seconds = b;
       const MipExact::Summary mip = MipExact::solve(p, mo);
