@@ -234,7 +234,39 @@ Bytes encode(const Message& message) {
   return out;
 }
 
+namespace {
+// Heartbeats are most of the traffic at scale (every robot hears every other's, ~50 M receptions
+// at n = 1000): a well-formed one is read here without the general Reader and its error strings.
+// Anything this does not accept takes the general path, so results and errors are unchanged: a
+// canonical varint of at most 2^32 - 1 has at most 5 bytes; a longer one is rejected there.
+std::optional<Heartbeat> fast_heartbeat(std::span<const std::uint8_t> bytes) {
+  if (bytes.size() < 5 || bytes[0] != wire::kWireVersion || bytes[1] != static_cast<std::uint8_t>(Kind::Heartbeat))
+    return std::nullopt;
+  std::size_t pos = 2;
+  auto u32 = [&bytes, &pos](std::uint32_t& out) {
+    std::uint64_t v = 0;
+    for (int shift = 0; shift < 35; shift += 7) {
+      if (pos >= bytes.size()) return false;
+      const std::uint8_t b = bytes[pos++];
+      v |= std::uint64_t{b & 0x7fU} << shift;
+      if ((b & 0x80) == 0) {
+        if ((b == 0 && shift > 0) || v > kMaxU32) return false;
+        out = static_cast<std::uint32_t>(v);
+        return true;
+      }
+    }
+    return false;
+  };
+  Heartbeat m;
+  std::uint32_t flags = 0;
+  if (!u32(m.term) || !u32(m.plan) || !u32(flags) || flags > 1 || pos != bytes.size()) return std::nullopt;
+  m.base = flags == 1;
+  return m;
+}
+}  // namespace
+
 DecodeResult decode(std::span<const std::uint8_t> bytes) {
+  if (const std::optional<Heartbeat> hb = fast_heartbeat(bytes)) return Message{*hb};
   if (bytes.empty()) return DecodeError{"empty message", 0};
   if (bytes[0] != wire::kWireVersion) return DecodeError{"unsupported version " + std::to_string(bytes[0]), 0};
   if (bytes.size() < 2) return DecodeError{"truncated header: missing kind byte", 1};

@@ -181,7 +181,9 @@ void EventQueue::execute_group_member(const Entry& e) {
   if (g.next < g.times.size()) {
     // The group's next member takes its heap entry; the group stays alive while fn runs.
     heap_.front() = Entry{g.times[g.next], g.base_seq + g.index(g.next), e.slot, kGroup};
-    sift_down_front(heap_);
+    // A member due at the same tick stays on top (sequence numbers within a group are
+    // consecutive, so nothing else sorts between): a broadcast's same-time fan-out needs no sift.
+    if (g.times[g.next] != e.time || !g.order.empty()) sift_down_front(heap_);
     g.fn(index);
     return;
   }
