@@ -484,6 +484,11 @@ class CentralNode final : public PlanningAgent {
     else announce();
   }
 
+  void prefetch(RobotId from) const override {
+    monitor_.prefetch(from);
+    if (from >= 0 && static_cast<std::size_t>(from) < peer_plan_.size()) __builtin_prefetch(&peer_plan_[static_cast<std::size_t>(from)]);
+    __builtin_prefetch(&stats_);
+  }
   void on_message(RobotId from, std::span<const std::uint8_t> bytes) override {
     const std::optional<capwire::Message> msg = receive_capability(bytes, stats_, *rt_);
     if (!msg) return;
@@ -522,7 +527,10 @@ class CentralNode final : public PlanningAgent {
     } else if (const auto* hb = std::get_if<capwire::Heartbeat>(&*msg)) {
       if (hb->base && from != base_ && !options_.fallback)
         return rt_->reject(Rejection::kUnsolicited);  // no elections in plain central: not our base
-      peer_plan_[from] = {hb->plan, rt_->now()};
+      if (from >= 0) {  // link sources are nodes (screened)
+        if (static_cast<std::size_t>(from) >= peer_plan_.size()) peer_plan_.resize(static_cast<std::size_t>(from) + 1);
+        peer_plan_[static_cast<std::size_t>(from)] = {hb->plan, rt_->now()};
+      }
       // A robot announcing an older plan missed the newer one (every copy lost): send it again.
       if (is_base() && !hb->base && plan_no_ > 0 && (hb->plan & ~planning::kConfirmedBit) < plan_no_) send(from, plan_);
       confirm();
@@ -837,7 +845,9 @@ class CentralNode final : public PlanningAgent {
   std::uint32_t held_plan_ = 0;
   RobotId plan_base_ = kBroadcast;
   std::string failure_;
-  std::map<RobotId, planning::Announced> peer_plan_;  // the plan each node last announced
+  // The plan each node last announced, by node id (key 0: nothing heard): a map insert per
+  // heartbeat was most of central's cost at n = 1000.
+  std::vector<planning::Announced> peer_plan_;
   bool void_ = false;       // it lost a sensor since its plan came
   bool confirmed_ = false;  // after the freeze: its providers confirmed the plan it holds
   // Base side.

@@ -77,6 +77,11 @@ class StreamMonitor {
   StreamMonitor(const ExecutionOptions& options, Silent on_silent);
 
   void attach(Runtime& rt);          // forgets every provider
+  // Brings the provider's watch into the cache ahead of heard() (changes nothing).
+  void prefetch(RobotId provider) const {
+    if (provider >= 0 && static_cast<std::size_t>(provider) < watched_.size())
+      __builtin_prefetch(&watched_[static_cast<std::size_t>(provider)]);
+  }
   void expect(RobotId provider);     // the clock starts now (kept if already expected)
   // The same with its own timeout for this watch (e.g. a shorter second chance after a probe);
   // the next heard() brings it back to the default timeout.

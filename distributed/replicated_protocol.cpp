@@ -71,6 +71,11 @@ class ReplicatedRobot final : public PlanningAgent {
     plan();
   }
 
+  void prefetch(RobotId from) const override {
+    monitor_.prefetch(from);
+    if (from >= 0 && static_cast<std::size_t>(from) < announced_.size()) __builtin_prefetch(&announced_[static_cast<std::size_t>(from)]);
+    __builtin_prefetch(&stats_);
+  }
   void on_message(RobotId from, std::span<const std::uint8_t> bytes) override {
     const std::optional<capwire::Message> msg = receive_capability(bytes, stats_, *rt_);
     if (!msg) return;

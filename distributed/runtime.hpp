@@ -141,6 +141,9 @@ class Agent {
   // Called once when the runtime shuts down (end of a simulation), for final bookkeeping.
   // Messages sent and timers scheduled from here are ignored.
   virtual void on_stop() {}
+  // A message from `from` is due soon (the simulator calls this a few receivers ahead in a
+  // broadcast's fan-out): the agent may prefetch what on_message will read. Changes nothing.
+  virtual void prefetch(RobotId /*from*/) const {}
 };
 
 }  // namespace asymtre::distributed

@@ -433,7 +433,10 @@ void Simulator::transmit(RobotId from, RobotId to, Bytes bytes) {
     over_memory_ = true;
     queue_.request_stop();
   }
-  queue_.schedule_group(group_times_, [this, fanout = std::move(fanout)](std::uint32_t i) { deliver(fanout, i); });
+  queue_.schedule_group(group_times_, [this, fanout = std::move(fanout)](std::uint32_t i) {
+    prefetch_ahead(*fanout, i);
+    deliver(fanout, i);
+  });
 }
 
 // Receive processing cost (CpuModel): per message, plus per utility computation the message
@@ -448,6 +451,22 @@ Time Simulator::cpu_cost(const Fanout& fanout) const {
     else if (std::holds_alternative<wire::ComplexReply>(*m)) utilities = 1;
   }
   return cpu.per_message + utilities * cpu.per_utility;
+}
+
+// A fan-out's receivers are each a different robot's memory (runtime, agent, its tables): one
+// cache miss after another, ~50 M at n = 1000. Hinting a few receivers ahead, in stages (the
+// runtime, then the agent it points to, then what the agent reads), overlaps them. No state
+// changes: the simulated outcome is the same.
+void Simulator::prefetch_ahead(const Fanout& fanout, std::uint32_t i) const {
+  const std::size_t n = fanout.receivers.size();
+  if (i + 12 < n) {
+    const RobotRuntime* rt = robots_[static_cast<std::size_t>(fanout.receivers[i + 12].id)].get();
+    __builtin_prefetch(rt);
+    __builtin_prefetch(&rt->alive_);
+    __builtin_prefetch(&rt->stats_);
+  }
+  if (i + 8 < n) __builtin_prefetch(robots_[static_cast<std::size_t>(fanout.receivers[i + 8].id)]->agent_.get());
+  if (i + 4 < n) robots_[static_cast<std::size_t>(fanout.receivers[i + 4].id)]->agent_->prefetch(fanout.from);
 }
 
 void Simulator::deliver(const std::shared_ptr<Fanout>& shared, std::uint32_t i) {

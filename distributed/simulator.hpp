@@ -212,6 +212,7 @@ class Simulator {
   void begin();
   void transmit(RobotId from, RobotId to, Bytes bytes);
   void deliver(const std::shared_ptr<Fanout>& fanout, std::uint32_t i);  // arrival (queues under CpuModel::serial)
+  void prefetch_ahead(const Fanout& fanout, std::uint32_t i) const;      // cache hints only
   void handle(const Fanout& fanout, std::uint32_t i);                     // the agent takes it in
   void receive(RobotRuntime& receiver, RobotId source, bool unicast, std::span<const std::uint8_t> payload);
   std::optional<Rejection> screen(RobotId source, RobotId receiver, bool unicast, std::span<const std::uint8_t> payload) const;
