@@ -287,16 +287,6 @@ RobotId relies_on(const core::TeamSolution& plan, RobotId self, const std::set<R
   return kBroadcast;
 }
 
-RobotId unconfirmed(const core::TeamSolution& plan, RobotId self, std::uint32_t key, const std::map<RobotId, Announced>& heard,
-                    Time since) {
-  if (self < 0 || static_cast<std::size_t>(self) >= plan.robots.size() || !plan.robots[static_cast<std::size_t>(self)]) return kBroadcast;
-  for (const auto& rc : plan.robots[static_cast<std::size_t>(self)]->receive) {
-    const auto it = heard.find(rc.from);
-    if (it == heard.end() || it->second.key != (key | kConfirmedBit) || it->second.at < since) return rc.from;
-  }
-  return kBroadcast;
-}
-
 RobotId unconfirmed(const core::TeamSolution& plan, RobotId self, std::uint32_t key, const std::vector<Announced>& heard,
                     Time since) {
   if (self < 0 || static_cast<std::size_t>(self) >= plan.robots.size() || !plan.robots[static_cast<std::size_t>(self)]) return kBroadcast;

@@ -3,7 +3,6 @@
 // assembly from the robots' beliefs.
 #pragma once
 
-#include <map>
 #include <optional>
 #include <set>
 #include <vector>
@@ -57,11 +56,9 @@ struct Announced {
   Time at = 0;
 };
 // The first direct provider of `self` in `plan` that did not announce `key`, confirmed, at or
-// after `since` (kBroadcast: every one did).
-RobotId unconfirmed(const core::TeamSolution& plan, RobotId self, std::uint32_t key, const std::map<RobotId, Announced>& heard,
-                    Time since);
-// The same with what each robot announced indexed by robot id (key 0: nothing heard), for a robot
-// that hears every robot's heartbeat: a map insert per heartbeat was most of its cost at n = 1000.
+// after `since` (kBroadcast: every one did). `heard` is indexed by node id; an entry never
+// written (key 0) or beyond its end is a node not heard from: a map insert per heartbeat was
+// most of the cost of a node that hears every other at n = 1000.
 RobotId unconfirmed(const core::TeamSolution& plan, RobotId self, std::uint32_t key, const std::vector<Announced>& heard,
                     Time since);
 

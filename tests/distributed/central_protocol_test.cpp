@@ -8,6 +8,7 @@
 #include "asymtre/core/builtin_scenarios.hpp"
 #include "asymtre/core/generator.hpp"
 #include "asymtre/core/scenario_io.hpp"
+#include "asymtre/distributed/planning_node.hpp"
 #include "asymtre/distributed/replicated_protocol.hpp"
 
 namespace asymtre::distributed {
@@ -474,6 +475,77 @@ TEST(Actors, CentralAndReplicatedNodesBuiltFromTheirOwnKnowledgeOnly) {
   EXPECT_TRUE(replicated.evaluation.success);
   // Every robot searched on its own (no shared cache): each paid for a search.
   for (const auto& s : stats) EXPECT_GT(s.operations, 0u);
+}
+
+// What both protocols keep of heartbeats is a vector by node id: a node never heard (an entry
+// never written, or beyond the end of a vector sized on demand) is unconfirmed, exactly as a
+// node absent from a map was; a confirmation counts only with the held key, at or after `since`.
+TEST(Planning, UnconfirmedTreatsUnheardProvidersAsUnconfirmed) {
+  core::TeamSolution plan;
+  plan.robots.resize(4);
+  plan.robots[1] = core::Assignment{{}, {core::Receipt{{}, 0}, core::Receipt{{}, 2}}};
+  plan.robots[0] = core::Assignment{};
+  const std::uint32_t key = 7, ok = key | planning::kConfirmedBit;
+  const Time since = 100;
+  using A = planning::Announced;
+  EXPECT_EQ(planning::unconfirmed(plan, 1, key, {}, since), 0);                       // nothing heard
+  EXPECT_EQ(planning::unconfirmed(plan, 1, key, std::vector<A>(4), since), 0);        // sized, never written
+  EXPECT_EQ(planning::unconfirmed(plan, 1, key, {A{ok, since}}, since), 2);           // 2 beyond the end
+  EXPECT_EQ(planning::unconfirmed(plan, 1, key, {A{ok, since}, {}, A{ok, since}}, since), kBroadcast);
+  EXPECT_EQ(planning::unconfirmed(plan, 1, key, {A{ok, since}, {}, A{ok, since - 1}}, since), 2);  // before the freeze
+  EXPECT_EQ(planning::unconfirmed(plan, 1, key, {A{key, since}, {}, A{ok, since}}, since), 0);     // not confirmed
+  EXPECT_EQ(planning::unconfirmed(plan, 1, key, {A{ok + 1, since}, {}, A{ok, since}}, since), 0);  // another plan
+  EXPECT_EQ(planning::unconfirmed(plan, 0, key, {}, since), kBroadcast);              // receives nothing
+  EXPECT_EQ(planning::unconfirmed(plan, 3, key, {}, since), kBroadcast);              // holds no assignment
+  EXPECT_EQ(planning::unconfirmed(plan, 9, key, {}, since), kBroadcast);              // not in the plan
+}
+
+// Hand-built nodes match the runner under faults too (loss, a death mid-mission, several seeds):
+// what a node keeps of heartbeats (vectors sized on demand) starts the same however it is built.
+TEST(Actors, HandBuiltNodesMatchTheRunnerUnderFaults) {
+  const core::Problem p = simple(3);
+  const int n = p.size();
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    SimulatorOptions so;
+    so.seed = seed;
+    so.network.loss_probability = 0.1;
+    so.faults.deaths.push_back({4, When{std::nullopt, 6.0}, std::nullopt});
+    std::vector<NodeStats> stats;
+    CentralOptions co;
+    co.execution = short_mission();
+    ReplicatedOptions ro;
+    ro.execution = short_mission();
+    const auto by_hand = [&](auto make) {
+      Simulator sim(so);
+      stats.assign(static_cast<std::size_t>(n), {});
+      std::vector<PlanningAgent*> agents;
+      for (int r = 0; r < n; ++r) {
+        auto a = make(r, stats[static_cast<std::size_t>(r)]);
+        agents.push_back(a.get());
+        sim.add_agent(std::move(a));
+      }
+      sim.run();
+      sim.stop();
+      std::vector<std::optional<Belief>> beliefs;
+      for (int r = 0; r < n; ++r) beliefs.push_back(sim.alive(r) ? agents[static_cast<std::size_t>(r)]->belief() : std::nullopt);
+      return assemble_team(p, beliefs);
+    };
+    const TeamAssembly central = by_hand([&](int r, NodeStats& st) {
+      return r == 0 ? make_central_base(knowledge_of(p, r), true, co, n, kForever, st)
+                    : make_central_robot(knowledge_of(p, r), co, 0, kForever, st);
+    });
+    SimulatorOptions cso = so;
+    cso.base = 0;
+    const PlanningResult rc = run_central(p, co, cso);
+    EXPECT_EQ(central.solution, rc.solution) << "central, seed " << seed;
+    EXPECT_EQ(central.mismatched, rc.mismatched) << seed;
+    const TeamAssembly replicated = by_hand([&](int r, NodeStats& st) {
+      return make_replicated_robot(knowledge_of(p, r), ro, n, false, kForever, st);
+    });
+    const PlanningResult rr = run_replicated(p, ro, so);
+    EXPECT_EQ(replicated.solution, rr.solution) << "replicated, seed " << seed;
+    EXPECT_EQ(replicated.mismatched, rr.mismatched) << seed;
+  }
 }
 
 // assemble_team: a receipt counts only when the provider believes it provides; failures
