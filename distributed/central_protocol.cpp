@@ -449,7 +449,8 @@ class CentralNode final : public PlanningAgent {
       : options_(options), self_(knowledge.self), deployed_base_(base), roster_(roster), team_size_(knowledge.team_size),
         c_max_(knowledge.c_max), change_at_(change_at), stats_(stats), library_(knowledge.library), knowledge_(knowledge),
         beat_(planning::heartbeat_options(options.execution), [this](RobotId) { heartbeat(); }),
-        monitor_(options.execution, [this](RobotId r) { silent(r); }) {
+        monitor_(options.execution, [this](RobotId r) { silent(r); }),
+        end_(options.execution.end()), freeze_(planning::freeze_time(options.execution)) {
     if (is_robot) cap_ = own_capability(knowledge);
   }
 
@@ -586,9 +587,9 @@ class CentralNode final : public PlanningAgent {
 
  private:
   bool is_base() const { return base_ == self_; }
-  bool executing() const { return options_.execution.enabled && rt_->now() < options_.execution.end(); }
+  bool executing() const { return options_.execution.enabled && rt_->now() < end_; }
   // Plans no longer change (the base publishes none): heartbeats now announce final plans.
-  bool frozen() const { return options_.execution.enabled && rt_->now() >= planning::freeze_time(options_.execution); }
+  bool frozen() const { return options_.execution.enabled && rt_->now() >= freeze_; }
   // After the freeze: the first provider that did not announce the plan it holds, confirmed.
   RobotId unconfirmed() const {
     if (!held_) return kBroadcast;
@@ -623,7 +624,7 @@ class CentralNode final : public PlanningAgent {
   void heard(RobotId from) {
     if (!options_.execution.enabled) return;
     if (executing() && !monitor_.heard(from)) monitor_.expect(from);
-    if (suspected_.erase(from) == 0) return;
+    if (suspected_.empty() || suspected_.erase(from) == 0) return;
     if (from == base_ && base_silent_) {
       // The base is back (revived, or a partition healed): tell it who we are again.
       base_silent_ = false;
@@ -828,6 +829,7 @@ class CentralNode final : public PlanningAgent {
   TimerId election_ = kNoTimer;
   StreamSender beat_;
   StreamMonitor monitor_;
+  Time end_, freeze_;  // the mission end and the freeze in ticks, converted once (read per heartbeat)
   // Robot side.
   Retransmitter cap_tx_;
   bool cap_acked_ = false, announced_ = false;

@@ -40,25 +40,56 @@ capwire::Capability capability_of(const core::Scenario& library, const core::Rob
   return c;
 }
 
+KnowledgeBase::KnowledgeBase(const KnowledgeBase& other)
+    : entries_(other.entries_), digest_(other.digest_), present_(other.present_) {
+  reindex();
+}
+
+KnowledgeBase& KnowledgeBase::operator=(const KnowledgeBase& other) {
+  if (this == &other) return *this;
+  entries_ = other.entries_;
+  digest_ = other.digest_;
+  present_ = other.present_;
+  reindex();
+  return *this;
+}
+
+void KnowledgeBase::reindex() {
+  index_.clear();
+  for (auto& [robot, c] : entries_)
+    if (robot >= 0 && robot < kIndexed) {
+      if (index_.size() <= static_cast<std::size_t>(robot)) index_.resize(static_cast<std::size_t>(robot) + 1, nullptr);
+      index_[static_cast<std::size_t>(robot)] = &c;
+    }
+}
+
+capwire::Capability* KnowledgeBase::slot(RobotId robot) const {
+  if (robot >= 0 && robot < kIndexed)
+    return static_cast<std::size_t>(robot) < index_.size() ? index_[static_cast<std::size_t>(robot)] : nullptr;
+  auto it = entries_.find(robot);
+  return it == entries_.end() ? nullptr : const_cast<capwire::Capability*>(&it->second);
+}
+
 bool KnowledgeBase::update(const capwire::Capability& c) {
-  auto it = entries_.find(c.robot);
-  if (it != entries_.end() && it->second.epoch >= c.epoch) return false;
-  if (it == entries_.end()) {
+  capwire::Capability* held = slot(c.robot);
+  if (held && held->epoch >= c.epoch) return false;
+  if (!held) {
     present_ += c.departed ? 0 : 1;
-    entries_.emplace(c.robot, c);
+    capwire::Capability& added = entries_.emplace(c.robot, c).first->second;
+    if (c.robot >= 0 && c.robot < kIndexed) {
+      if (index_.size() <= static_cast<std::size_t>(c.robot)) index_.resize(static_cast<std::size_t>(c.robot) + 1, nullptr);
+      index_[static_cast<std::size_t>(c.robot)] = &added;
+    }
   } else {
-    if (it->second.departed && !c.departed) ++present_;
-    if (!it->second.departed && c.departed) --present_;
-    it->second = c;
+    if (held->departed && !c.departed) ++present_;
+    if (!held->departed && c.departed) --present_;
+    *held = c;
   }
   digest_.reset();
   return true;
 }
 
-const capwire::Capability* KnowledgeBase::find(RobotId robot) const {
-  auto it = entries_.find(robot);
-  return it == entries_.end() ? nullptr : &it->second;
-}
+const capwire::Capability* KnowledgeBase::find(RobotId robot) const { return slot(robot); }
 
 const capwire::Digest& KnowledgeBase::digest() const {
   if (digest_) return *digest_;

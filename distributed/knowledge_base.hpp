@@ -23,6 +23,12 @@ capwire::Capability capability_of(const core::Scenario& library, const core::Rob
 
 class KnowledgeBase {
  public:
+  KnowledgeBase() = default;
+  KnowledgeBase(const KnowledgeBase& other);  // the copy's index points into its own entries
+  KnowledgeBase& operator=(const KnowledgeBase& other);
+  KnowledgeBase(KnowledgeBase&&) = default;  // map nodes move with the map: the index stays valid
+  KnowledgeBase& operator=(KnowledgeBase&&) = default;
+
   // Stores `c` when it is new or has a higher epoch than what is held; true when it changed.
   bool update(const capwire::Capability& c);
   const capwire::Capability* find(RobotId robot) const;
@@ -38,7 +44,14 @@ class KnowledgeBase {
   friend bool operator==(const KnowledgeBase& a, const KnowledgeBase& b) { return a.entries_ == b.entries_; }
 
  private:
+  capwire::Capability* slot(RobotId robot) const;  // held capability or nullptr
+  void reindex();
+
   std::map<RobotId, capwire::Capability> entries_;
+  // The entries by robot id, for ids in [0, kIndexed): every capability heard is looked up
+  // (n^2 look-ups at deployment), and a walk down a map of 1000 robots was most of that.
+  static constexpr RobotId kIndexed = 1 << 16;
+  std::vector<capwire::Capability*> index_;
   mutable std::optional<capwire::Digest> digest_;
   std::size_t present_ = 0;
 };

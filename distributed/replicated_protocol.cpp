@@ -40,7 +40,9 @@ class ReplicatedRobot final : public PlanningAgent {
         joins_late_(joins_late), change_at_(change_at), stats_(stats), library_(knowledge.library),
         cap_(own_capability(knowledge)), memo_(memo),
         beat_(planning::heartbeat_options(options.execution), [this](RobotId) { heartbeat(); }),
-        monitor_(options.execution, [this](RobotId r) { silent(r); }) {}
+        monitor_(options.execution, [this](RobotId r) { silent(r); }),
+        end_(options.execution.end()), freeze_(planning::freeze_time(options.execution)),
+        period_(seconds(options.execution.period)) {}
 
   void start(Runtime& rt) override {
     rt_ = &rt;
@@ -95,7 +97,7 @@ class ReplicatedRobot final : public PlanningAgent {
       // Planned with, so watched, even when known only second-hand: a robot that died with its
       // capability in flight reached some robots only, the others learned it forwarded and,
       // never hearing it, never suspected it (it planned with a dead robot to the end).
-      if (options_.execution.enabled && c->robot != self_ && !c->departed && rt_->now() < options_.execution.end())
+      if (options_.execution.enabled && c->robot != self_ && !c->departed && rt_->now() < end_)
         monitor_.expect(c->robot);
       // A robot we never heard of announcing itself after we planned: a joiner. Tell it who we are.
       if (!was_known && c->robot == from && plans_ > 0 && !joins_late_) send(from, cap_, false);
@@ -175,7 +177,7 @@ class ReplicatedRobot final : public PlanningAgent {
   bool joiner() const { return joins_late_ && plans_ == 0 && kb_.size() <= 1; }
   // Plans no longer change: heartbeats now announce final plans (their term field carries the
   // held plan's key in this protocol, which has no elections).
-  bool frozen() const { return options_.execution.enabled && rt_->now() >= planning::freeze_time(options_.execution); }
+  bool frozen() const { return options_.execution.enabled && rt_->now() >= freeze_; }
   RobotId unconfirmed() const {
     if (!held_) return kBroadcast;
     return planning::unconfirmed(*held_, self_, held_key_, announced_, planning::freeze_time(options_.execution));
@@ -233,15 +235,15 @@ class ReplicatedRobot final : public PlanningAgent {
   // arriving: at deployment every first heartbeat carries a partial view, and answering each
   // was n(n-1) digests of n entries (and the view compared first cost a digest per heartbeat).
   void answer_view(RobotId from, std::uint32_t theirs) {
-    if (rt_->now() - kb_changed_at_ < seconds(options_.execution.period) || theirs == view()) return;
+    if (rt_->now() - kb_changed_at_ < period_ || theirs == view()) return;
     send(from, kb_.digest(), true);
   }
 
   // Any message is a sign of life; a robot heard again is planned with again.
   void heard(RobotId from) {
     if (!options_.execution.enabled) return;
-    if (rt_->now() < options_.execution.end() && !monitor_.heard(from)) monitor_.expect(from);
-    if (suspected_.erase(from) != 0) replan_on_detection();
+    if (rt_->now() < end_ && !monitor_.heard(from)) monitor_.expect(from);
+    if (!suspected_.empty() && suspected_.erase(from) != 0) replan_on_detection();
   }
   void silent(RobotId r) {
     ++stats_.detections;
@@ -336,6 +338,8 @@ class ReplicatedRobot final : public PlanningAgent {
   StreamMonitor monitor_;
   std::set<RobotId> suspected_;
   Time kb_changed_at_ = 0;  // when a capability last changed what it knows
+  // The execution phase's instants in ticks, converted once: every heartbeat heard reads them.
+  Time end_, freeze_, period_;
 };
 
 }  // namespace

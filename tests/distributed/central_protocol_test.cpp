@@ -39,6 +39,49 @@ TEST(KnowledgeBase, FullKnowledgePosesTheSameModel) {
   }
 }
 
+// find() reads an index by robot id for ids in [0, 2^16), the map otherwise; a copy or an
+// assignment indexes its own entries (the original may change or die), a move keeps them.
+TEST(KnowledgeBase, LookupsByIdSurviveCopiesAndUpdates) {
+  const core::Problem p = simple();
+  KnowledgeBase kb;
+  const capwire::Capability c3 = capability_of(p.scenario(), 3);
+  EXPECT_EQ(kb.find(3), nullptr);
+  EXPECT_TRUE(kb.update(c3));
+  capwire::Capability far = capability_of(p.scenario(), 1);
+  far.robot = 1 << 20;
+  capwire::Capability negative = capability_of(p.scenario(), 2);
+  negative.robot = -5;
+  EXPECT_TRUE(kb.update(far));
+  EXPECT_TRUE(kb.update(negative));
+  ASSERT_NE(kb.find(3), nullptr);
+  EXPECT_EQ(*kb.find(3), c3);
+  ASSERT_NE(kb.find(1 << 20), nullptr);
+  EXPECT_EQ(*kb.find(1 << 20), far);
+  ASSERT_NE(kb.find(-5), nullptr);
+  EXPECT_EQ(*kb.find(-5), negative);
+  EXPECT_EQ(kb.find(2), nullptr);
+  EXPECT_EQ(kb.find(70000), nullptr);
+  KnowledgeBase copy = kb;
+  {
+    const KnowledgeBase gone = kb;
+    copy = gone;  // assigned from one that dies
+  }
+  capwire::Capability newer = c3;
+  ++newer.epoch;
+  newer.departed = true;
+  EXPECT_TRUE(kb.update(newer));
+  EXPECT_FALSE(kb.update(c3)) << "older than what is held";
+  EXPECT_EQ(kb.find(3)->epoch, 1u);
+  EXPECT_EQ(kb.present(), 2u);
+  ASSERT_NE(copy.find(3), nullptr);
+  EXPECT_EQ(*copy.find(3), c3) << "the copy is its own";
+  EXPECT_EQ(copy.present(), 3u);
+  const KnowledgeBase moved = std::move(copy);
+  ASSERT_NE(moved.find(3), nullptr);
+  EXPECT_EQ(*moved.find(3), c3);
+  EXPECT_EQ(*moved.find(-5), negative);
+}
+
 // Read on every capability and heartbeat: kept as capabilities arrive, not recounted.
 TEST(KnowledgeBase, PresentCountAndDigestFollowEveryUpdate) {
   const core::Problem p = simple();
