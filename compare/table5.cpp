@@ -1,5 +1,6 @@
 #include "asymtre/compare/table5.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -143,6 +144,16 @@ Table5Result run_table5(const Table5Options& options, const Provenance& provenan
   auto get = [&](const std::string& m, const std::string& f, const std::string& col) { return pool[{m, f}][col].summary(); };
 
   const ComplexityPoint& last = out.complexity.back();
+  // On copies the bound closes every choice vector at the root: one node at every n, where a
+  // fitted exponent (0, R² 1 by convention) would read as a measured growth.
+  std::string exact_growth = "∝ n^" + exponent(out.fit_exact);
+  {
+    std::vector<double> proven;
+    for (const auto& c : out.complexity)
+      if (c.exact_proven) proven.push_back(c.exact_nodes);
+    if (proven.size() >= 2 && std::all_of(proven.begin(), proven.end(), [&](double v) { return v == proven.front(); }))
+      exact_growth = fmt("%.0f", proven.front()) + " at every n (each proven)";
+  }
   std::ostringstream md;
   md << "| Method | Computational Complexity | Solution Quality | Robustness | Maintenance of Knowledge Base |\n"
      << "|---|---|---|---|---|\n";
@@ -158,7 +169,7 @@ Table5Result run_table5(const Table5Options& options, const Provenance& provenan
            exponent(out.fit_asymtre_d_total) + "; n=" + std::to_string(last.n) + ": " + fmt("%.0f", last.asymtre_d_ops_per_robot) + " ops/robot";
     } else {
       cx = "paper first O(mn²), optimum O(mn!). first solution ∝ n^" + exponent(m == "central" ? out.fit_central_first : out.fit_replicated) +
-           (m == "replicated" ? " (all robots)" : "") + "; optimum: B&B nodes ∝ n^" + exponent(out.fit_exact) +
+           (m == "replicated" ? " (all robots)" : "") + "; optimum: B&B nodes " + exact_growth +
            ", exhaustive orderings 10^" + fmt("%.0f", last.naive_optimum_log10_ops) + " ops at n=" + std::to_string(last.n);
     }
     const auto q = get(m, "none", "quality"), gap = get(m, "none", "gap");

@@ -439,6 +439,8 @@ TEST_F(Cli, Table5PrintsThePaperLayoutAndWritesTheReport) {
   EXPECT_FALSE(j.dump().empty());
   EXPECT_NE(j.dump().find("\"seed\""), std::string::npos);
   EXPECT_NE(r.out.find("n = 5..10 step 5 (copies of the simple case), seeds 1;"), std::string::npos) << r.out;
+  // Copies close at the root (paper/centralized.md): a constant node count, not a fitted exponent.
+  EXPECT_NE(r.out.find("optimum: B&B nodes 1 at every n (each proven), exhaustive orderings"), std::string::npos) << r.out;
   const Result het = run({"table5", "--heterogeneous", "--n-min", "5", "--n-max", "5", "--seeds", "1", "-o", "-"});
   ASSERT_EQ(het.code, 0) << het.err;
   EXPECT_NE(het.out.find("n = 5..5 step 5 (random teams of the paper's types, team seed 7, cost and probability jitter 0.3), seeds 1;"),
