@@ -593,7 +593,7 @@ class CentralNode final : public PlanningAgent {
   // After the freeze: the first provider that did not announce the plan it holds, confirmed.
   RobotId unconfirmed() const {
     if (!held_) return kBroadcast;
-    return planning::unconfirmed(*held_, self_, held_plan_, peer_plan_, planning::freeze_time(options_.execution));
+    return planning::unconfirmed(*held_, self_, held_plan_, peer_plan_, freeze_);
   }
   void confirm() {
     if (!confirmed_ && held_ && !void_ && frozen() && unconfirmed() == kBroadcast) confirmed_ = true;
@@ -607,9 +607,8 @@ class CentralNode final : public PlanningAgent {
     if (!options_.execution.enabled) return;
     beat_.add(kBroadcast);
     if (!is_base()) monitor_.expect(base_);
-    const Time end = options_.execution.end();
-    if (rt_->now() < end)
-      rt_->schedule(end - rt_->now(), [this] {
+    if (rt_->now() < end_)
+      rt_->schedule(end_ - rt_->now(), [this] {
         if (!is_base() && !held_ && failure_.empty()) failure_ = "no plan from the base station by the end of the mission";
       });
   }

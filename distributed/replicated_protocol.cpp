@@ -180,7 +180,7 @@ class ReplicatedRobot final : public PlanningAgent {
   bool frozen() const { return options_.execution.enabled && rt_->now() >= freeze_; }
   RobotId unconfirmed() const {
     if (!held_) return kBroadcast;
-    return planning::unconfirmed(*held_, self_, held_key_, announced_, planning::freeze_time(options_.execution));
+    return planning::unconfirmed(*held_, self_, held_key_, announced_, freeze_);
   }
   void confirm() {
     if (!confirmed_ && held_ && frozen() && unconfirmed() == kBroadcast) confirmed_ = true;
