@@ -478,10 +478,12 @@ TEST(RobotKnowledge, OwnModelIsTheRobotsRowsOfTheTeamModel) {
   }
 }
 
-// Runs agents made by `make(robot, stats)` on a simulator of their own; their beliefs assembled.
+// Runs agents made by `make(robot, stats)` on a simulator of their own; the beliefs of the robots
+// alive at the end, assembled.
 template <class Make>
-TeamAssembly run_by_hand(const core::Problem& p, std::vector<NodeStats>& stats, Make make) {
-  Simulator sim(SimulatorOptions{});
+TeamAssembly run_by_hand(const core::Problem& p, std::vector<NodeStats>& stats, Make make,
+                         const SimulatorOptions& so = SimulatorOptions{}) {
+  Simulator sim(so);
   stats.assign(static_cast<std::size_t>(p.size()), {});
   std::vector<PlanningAgent*> agents;
   for (int r = 0; r < p.size(); ++r) {
@@ -490,8 +492,9 @@ TeamAssembly run_by_hand(const core::Problem& p, std::vector<NodeStats>& stats, 
     sim.add_agent(std::move(a));
   }
   sim.run();
+  sim.stop();
   std::vector<std::optional<Belief>> beliefs;
-  for (auto* a : agents) beliefs.push_back(a->belief());
+  for (int r = 0; r < p.size(); ++r) beliefs.push_back(sim.alive(r) ? agents[static_cast<std::size_t>(r)]->belief() : std::nullopt);
   return assemble_team(p, beliefs);
 }
 
@@ -558,33 +561,18 @@ TEST(Actors, HandBuiltNodesMatchTheRunnerUnderFaults) {
     co.execution = short_mission();
     ReplicatedOptions ro;
     ro.execution = short_mission();
-    const auto by_hand = [&](auto make) {
-      Simulator sim(so);
-      stats.assign(static_cast<std::size_t>(n), {});
-      std::vector<PlanningAgent*> agents;
-      for (int r = 0; r < n; ++r) {
-        auto a = make(r, stats[static_cast<std::size_t>(r)]);
-        agents.push_back(a.get());
-        sim.add_agent(std::move(a));
-      }
-      sim.run();
-      sim.stop();
-      std::vector<std::optional<Belief>> beliefs;
-      for (int r = 0; r < n; ++r) beliefs.push_back(sim.alive(r) ? agents[static_cast<std::size_t>(r)]->belief() : std::nullopt);
-      return assemble_team(p, beliefs);
-    };
-    const TeamAssembly central = by_hand([&](int r, NodeStats& st) {
+    const TeamAssembly central = run_by_hand(p, stats, [&](int r, NodeStats& st) {
       return r == 0 ? make_central_base(knowledge_of(p, r), true, co, n, kForever, st)
                     : make_central_robot(knowledge_of(p, r), co, 0, kForever, st);
-    });
+    }, so);
     SimulatorOptions cso = so;
     cso.base = 0;
     const PlanningResult rc = run_central(p, co, cso);
     EXPECT_EQ(central.solution, rc.solution) << "central, seed " << seed;
     EXPECT_EQ(central.mismatched, rc.mismatched) << seed;
-    const TeamAssembly replicated = by_hand([&](int r, NodeStats& st) {
+    const TeamAssembly replicated = run_by_hand(p, stats, [&](int r, NodeStats& st) {
       return make_replicated_robot(knowledge_of(p, r), ro, n, false, kForever, st);
-    });
+    }, so);
     const PlanningResult rr = run_replicated(p, ro, so);
     EXPECT_EQ(replicated.solution, rr.solution) << "replicated, seed " << seed;
     EXPECT_EQ(replicated.mismatched, rr.mismatched) << seed;
