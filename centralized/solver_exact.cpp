@@ -238,10 +238,8 @@ class Model {
       for (const auto& [qr, ys] : ways) {
         if (ys.size() < 2) continue;
         Row& row = add_row(-kInf, 0.0);
-        const std::size_t ri = rows.size() - 1;
-        for (int y : ys) term(rows[ri], y, 1.0);
-        term(rows[ri], edge[static_cast<std::size_t>(qr.first)][static_cast<std::size_t>(qr.second)], -1.0);
-        (void)row;
+        for (int y : ys) term(row, y, 1.0);
+        term(row, edge[static_cast<std::size_t>(qr.first)][static_cast<std::size_t>(qr.second)], -1.0);
       }
     }
 
@@ -287,7 +285,7 @@ class Model {
           if (qr < 0 || rq < 0) continue;
           Row& row = add_row(-kInf, 1.0);
           term(row, qr, 1.0);
-          term(rows.back(), rq, 1.0);
+          term(row, rq, 1.0);
         }
 
     // Coalitions.
@@ -343,14 +341,12 @@ class Model {
           const int most_degree = std::min(static_cast<int>(near.size()), k + most_items);
           for (int j = 1; j < most_degree; ++j) {
             Row& row = add_row(-0.5 * j * (j + 1), kInf);  // Σ s_bc − j·Σ e ≥ −j(j+1)/2
-            const std::size_t ri = rows.size() - 1;
             for (std::size_t i = 0; i < near.size(); ++i) {
               const auto b = static_cast<std::size_t>(near[i]);
-              for (std::size_t l = i + 1; l < near.size(); ++l) term(rows[ri], same[b][static_cast<std::size_t>(near[l])], 1.0);
-              if (const int e = edge[static_cast<std::size_t>(a)][b]; e >= 0) term(rows[ri], e, -j);
-              if (const int e = edge[b][static_cast<std::size_t>(a)]; e >= 0) term(rows[ri], e, -j);
+              for (std::size_t l = i + 1; l < near.size(); ++l) term(row, same[b][static_cast<std::size_t>(near[l])], 1.0);
+              if (const int e = edge[static_cast<std::size_t>(a)][b]; e >= 0) term(row, e, -j);
+              if (const int e = edge[b][static_cast<std::size_t>(a)]; e >= 0) term(row, e, -j);
             }
-            (void)row;
           }
         }
       }
