@@ -23,6 +23,8 @@ namespace {
 // (1e-10 on the sum), so that the many ties (receivers of one item swapping providers) are cut.
 constexpr double kPruneEps = 1e-10;
 constexpr std::int64_t kPollEvery = 64;
+// Sums of the same terms in another order differ by round-off only; far below kPruneEps · n.
+constexpr double kMemoEps = 1e-11;
 
 struct Candidate {
   RobotIdx provider;
@@ -145,6 +147,7 @@ class Solver {
   const core::TeamSolution& best() const { return best_; }
   const Progress& progress() const { return progress_; }
   const TeamBound& bound() const { return bound_; }
+  std::int64_t memo_hits() const { return memo_hits_; }
 
  private:
   struct Option {
@@ -305,6 +308,11 @@ class Solver {
       slot_of_[static_cast<std::size_t>(r)] = static_cast<int>(j);
       for (const Candidate& c : slots_[j].candidates)
         if (choice_[static_cast<std::size_t>(c.provider)] < 0) slot_candidates_solved_[j] = 0;
+    }
+    memo_on_ = opt_.use_level2_memo && pair_ok_ && (!(lambda_ > 0.0) || pair_floor_ok(n_ - solved_now_));
+    if (memo_on_) {
+      if (memo_.empty()) memo_.resize(kMemoMinEntries);
+      ++memo_generation_;  // empties the table
     }
     l2_start_ = progress_.iterations;
     in_level2_ = true;
@@ -578,6 +586,86 @@ class Solver {
     return edges_[static_cast<std::size_t>(a) * static_cast<std::size_t>(n_) + static_cast<std::size_t>(b)];
   }
 
+  // The memo (Options::use_level2_memo). After the first `idx` slots are assigned, what the rest
+  // of the search can add to the quality sum depends only on: which slots are open; for each
+  // robot that still matters (it has an open slot, or is a provider of one that the relaxation's
+  // reduced costs still allow and has capacity left) its receivers so far and which of those
+  // robots share a coalition; and the size and solved count of each such coalition. Every other
+  // robot only counts in those sizes: nothing can change it any more. Two nodes with the same
+  // key admit the same completions, and each completion changes both quality sums by the same
+  // amount (where no Q_r is floored, which pair_floor_ok guarantees for anything that beats the
+  // incumbent). So when a node searched to the end had a sum `base` at least this node's, this
+  // node holds nothing better than what that search found or cut. The key is two 64-bit hashes
+  // (a false match of both: about 2^-128 per lookup pair).
+  struct MemoEntry {
+    std::uint64_t h1 = 0, h2 = 0;
+    double base = 0.0;
+    std::uint32_t generation = 0;
+  };
+  static constexpr std::size_t kMemoMinEntries = std::size_t{1} << 12;
+  static constexpr std::size_t kMemoMaxEntries = std::size_t{1} << 20;
+
+  static std::uint64_t mix(std::uint64_t h, std::uint64_t v) {  // splitmix64 finaliser
+    std::uint64_t z = h ^ (v + 0x9e3779b97f4a7c15ULL + (h << 6) + (h >> 2));
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+    return z ^ (z >> 31);
+  }
+
+  // Needs the relaxation of this node (rc_stack_[idx], and rc2_stack_[idx] when rc2_valid_).
+  MemoEntry memo_key(std::size_t idx) {
+    const std::size_t n = static_cast<std::size_t>(n_);
+    memo_live_.assign(n, 0);  // 2: has an open slot; 1: a usable provider of one
+    for (std::size_t j = idx; j < slots_.size(); ++j) {
+      memo_live_[static_cast<std::size_t>(slots_[j].receiver)] = 2;
+      const double* row = rc_stack_[idx].data() + (j - idx) * n;
+      const double* row2 = rc2_valid_ ? rc2_stack_[idx].data() + (j - idx) * n : nullptr;
+      for (const Candidate& c : slots_[j].candidates) {
+        const std::size_t q = static_cast<std::size_t>(c.provider);
+        if (memo_live_[q] == 0 && receivers_[q] < k_ && improves(solved_now_, rc_value_ - row[q]) &&
+            (!row2 || improves(solved_now_, rc2_value_ - row2[q])))
+          memo_live_[q] = 1;
+      }
+    }
+    MemoEntry key{0x243f6a8885a308d3ULL, 0x13198a2e03707344ULL, 0.0, memo_generation_};
+    memo_solved_.assign(n, 0);
+    for (RobotIdx r = 0; r < n_; ++r)
+      if (choice_[static_cast<std::size_t>(r)] >= 0) {
+        ++memo_solved_[static_cast<std::size_t>(coalitions_.root(r))];
+        key.base += cur_[static_cast<std::size_t>(r)] - lambda_ * (coalitions_.size(r) - 1);
+      }
+    memo_label_.assign(n, -1);
+    std::uint64_t labels = 0;
+    for (RobotIdx r = 0; r < n_; ++r) {
+      const std::uint64_t live = static_cast<std::uint64_t>(memo_live_[static_cast<std::size_t>(r)]);
+      if (live == 0) continue;
+      const RobotIdx root = coalitions_.root(r);
+      int& label = memo_label_[static_cast<std::size_t>(root)];
+      std::uint64_t v = static_cast<std::uint64_t>(r) | live << 20 |
+                        static_cast<std::uint64_t>(receivers_[static_cast<std::size_t>(r)]) << 22;
+      if (label < 0) {  // a coalition's sizes go with its first robot that matters
+        label = static_cast<int>(labels++);
+        key.h1 = mix(key.h1, static_cast<std::uint64_t>(coalitions_.root_size(root)) |
+                                 static_cast<std::uint64_t>(memo_solved_[static_cast<std::size_t>(root)]) << 32);
+      }
+      v |= static_cast<std::uint64_t>(label) << 40;
+      key.h1 = mix(key.h1, v);
+      key.h2 = mix(key.h2 ^ 0x5bd1e995ULL, v * 0x2545f4914f6cdd1dULL + key.h1);
+    }
+    return key;
+  }
+
+  MemoEntry& memo_slot(const MemoEntry& key) { return memo_[key.h1 & (memo_.size() - 1)]; }
+
+  void memo_store(const MemoEntry& key) {
+    memo_slot(key) = key;
+    // Grown (and emptied) as it fills, so that small searches stay cheap.
+    if (++memo_stored_ > 4 * memo_.size() && memo_.size() < kMemoMaxEntries) {
+      memo_.assign(memo_.size() * 4, MemoEntry{});
+      memo_stored_ = 0;
+    }
+  }
+
   void level2(std::size_t idx) {
     const bool stop = poll();
     const Level2Bound ub = level2_bound(idx);
@@ -593,6 +681,17 @@ class Solver {
     // −infinity: some open item has no provider left (a relaxation found no completion).
     if (ub.team == -std::numeric_limits<double>::infinity() || !improves(solved_now_, ub.team)) return;
     note_bound_stack_[idx] = ub.team;
+    MemoEntry key;
+    const bool memo = memo_on_ && rc_valid_;
+    if (memo) {
+      key = memo_key(idx);
+      const MemoEntry& seen = memo_slot(key);
+      if (seen.generation == memo_generation_ && seen.h1 == key.h1 && seen.h2 == key.h2 &&
+          key.base <= seen.base + kMemoEps) {
+        ++memo_hits_;
+        return;
+      }
+    }
     // With the pair relaxation: the open item with the fewest providers whose reduced cost does
     // not close the gap is branched on (it is swapped to position idx, and back afterwards);
     // the others are skipped, the rest tried in the order of the relaxation (its choice first).
@@ -641,6 +740,7 @@ class Solver {
       std::swap(slots_[idx], slots_[pick]);
       std::swap(slot_candidates_solved_[idx], slot_candidates_solved_[pick]);
     }
+    if (memo && !aborted_) memo_store(key);  // an aborted subtree was not searched to the end
   }
 
   void level2_branch(std::size_t idx, const Slot& s, RobotIdx r, double top, const std::vector<int>& order) {
@@ -791,6 +891,12 @@ class Solver {
   double rc2_value_ = 0.0;
   std::vector<RobotIdx> stack_;
   std::vector<char> seen_;
+  bool memo_on_ = false;
+  std::vector<MemoEntry> memo_;
+  std::uint32_t memo_generation_ = 0;
+  std::size_t memo_stored_ = 0;
+  std::int64_t memo_hits_ = 0;
+  std::vector<int> memo_live_, memo_solved_, memo_label_;
 };
 
 }  // namespace
@@ -817,6 +923,7 @@ ExactSearch::Summary ExactSearch::solve(const Problem& problem, const Options& o
   summary.best = solver.best();
   summary.evaluation = core::evaluate(problem, summary.best);
   summary.nodes = solver.progress().iterations;
+  summary.memo_hits = solver.memo_hits();
   summary.seconds = solver.progress().elapsed_seconds();
   if (solver.aborted()) {
     summary.status = Status::kBudgetExhausted;

@@ -51,6 +51,12 @@ class ExactSearch {
     // Level 2: the pair relaxation counts siblings per coalition (a min-cost flow) rather than per
     // provider (an assignment): receivers of different providers of one coalition share theirs.
     bool use_coalition_siblings = true;
+    // Level 2: a node whose remaining problem (exact.cpp memo_key) equals that of a node already
+    // searched to the end, from no better a start, is not searched again (a table of at most
+    // 2^20 entries, 32 MiB). Receivers of one item that no open item can use any more are
+    // interchangeable there, so permutations of them are searched once. Needs the pair
+    // relaxation (its reduced costs tell which providers are still usable).
+    bool use_level2_memo = true;
     // Orderings of the anytime search (anytime_search.hpp) tried for the incumbent before
     // branching, after the greedy heuristic ordering, on teams with more classes than n / 2 (at
     // most 2e7 utility evaluations); 0: the greedy solution only.
@@ -71,6 +77,7 @@ class ExactSearch {
       o.seed_orderings = 0;
       o.use_pair_bound = false;
       o.use_coalition_siblings = false;
+      o.use_level2_memo = false;
       o.level2_node_budget = 0;
       return o;
     }
@@ -92,6 +99,7 @@ class ExactSearch {
     std::optional<double> gap;             // certified: (bound_quality − Q) / bound_quality, 0 when
                                            // proven; none when bound_solved > evaluation.solved
     std::int64_t nodes = 0;                // level-1 plus level-2 nodes (also the operation count)
+    std::int64_t memo_hits = 0;            // level-2 nodes closed by Options::use_level2_memo
     double seconds = 0.0;
     std::vector<AnytimeSearch::TracePoint> trace;  // incumbent improvements (operations = nodes)
   };

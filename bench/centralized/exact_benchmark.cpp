@@ -26,6 +26,7 @@ void report(benchmark::State& state, const ExactSearch::Summary& s, int n) {
   state.counters["quality"] = s.evaluation.quality;
   state.counters["bound"] = s.bound_quality;
   state.counters["gap"] = s.gap.value_or(-1.0);
+  state.counters["memo_hits"] = static_cast<double>(s.memo_hits);
 }
 
 void BM_ExactProof_Copies(benchmark::State& state) {
@@ -61,14 +62,19 @@ void BM_ExactProof_RandomTeam(benchmark::State& state) {
 }
 BENCHMARK(BM_ExactProof_RandomTeam)->Arg(5)->Arg(8)->Arg(10)->Arg(12)->Arg(15)->Arg(20)->Arg(30)->Arg(50)->Unit(benchmark::kMillisecond);
 
-// (n, seed), one 10 s run each.
-void BM_ExactProof_Seeds(benchmark::State& state) {
+// (n, seed), one 10 s run each, with the default options changed by `tweak`.
+void run_seed(benchmark::State& state, void (*tweak)(ExactSearch::Options&)) {
   const core::Problem p = seeded_random_team(static_cast<int>(state.range(0)), static_cast<std::uint64_t>(state.range(1)));
   ExactSearch::Options o;
   o.termination = wall_time(kBudgetSeconds);
+  tweak(o);
   ExactSearch::Summary s;
   for (auto _ : state) s = ExactSearch::solve(p, o);
   report(state, s, p.size());
+}
+
+void BM_ExactProof_Seeds(benchmark::State& state) {
+  run_seed(state, [](ExactSearch::Options&) {});
 }
 BENCHMARK(BM_ExactProof_Seeds)
     ->ArgsProduct({{20, 30, 50}, {1, 2, 3, 4, 5, 6, 7, 8}})
@@ -76,17 +82,20 @@ BENCHMARK(BM_ExactProof_Seeds)
     ->Iterations(1);
 
 // The pair relaxation with siblings per provider only (Options::use_coalition_siblings = false,
-// the configuration before): (n, seed), one 10 s run each; compare with Seeds.
+// the configuration before): compare with Seeds.
 void BM_ExactProof_ProviderSiblings(benchmark::State& state) {
-  const core::Problem p = seeded_random_team(static_cast<int>(state.range(0)), static_cast<std::uint64_t>(state.range(1)));
-  ExactSearch::Options o;
-  o.termination = wall_time(kBudgetSeconds);
-  o.use_coalition_siblings = false;
-  ExactSearch::Summary s;
-  for (auto _ : state) s = ExactSearch::solve(p, o);
-  report(state, s, p.size());
+  run_seed(state, [](ExactSearch::Options& o) { o.use_coalition_siblings = false; });
 }
 BENCHMARK(BM_ExactProof_ProviderSiblings)
+    ->ArgsProduct({{20, 30, 50}, {1, 2, 3, 4, 5, 6, 7, 8}})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
+
+// Without the level-2 memo (Options::use_level2_memo = false): compare with Seeds.
+void BM_ExactProof_NoMemo(benchmark::State& state) {
+  run_seed(state, [](ExactSearch::Options& o) { o.use_level2_memo = false; });
+}
+BENCHMARK(BM_ExactProof_NoMemo)
     ->ArgsProduct({{20, 30, 50}, {1, 2, 3, 4, 5, 6, 7, 8}})
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1);

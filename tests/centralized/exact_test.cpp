@@ -2,6 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdint>
+#include <string>
+#include <utility>
+
 #include "asymtre/centralized/brute_force.hpp"
 #include "asymtre/core/generator.hpp"
 #include "tests/core/fixtures.hpp"
@@ -56,6 +60,65 @@ TEST(ExactSearch, BudgetExhaustedKeepsAValidIncumbentAndABound) {
   EXPECT_GE(ex.bound_solved, ex.evaluation.solved);
   EXPECT_GE(ex.bound_quality + 1e-12, ex.evaluation.quality);
   EXPECT_LE(ex.nodes, 100 + 64);
+}
+
+// A jittered random team of the paper's types (every robot its own class).
+core::Problem jittered(int n, std::uint64_t seed) {
+  core::RandomTeamOptions r;
+  r.n = n;
+  r.seed = seed;
+  r.cost_jitter = r.probability_jitter = 0.3;
+  return core::Problem(core::random_team(core::testing::transport_simple(2), r));
+}
+
+// The memo only skips nodes whose subtree holds nothing better than one already searched, so in
+// one depth-first pass (no widening) it finds the same solutions in the same order, in a subset
+// of the nodes; and it equals brute force.
+TEST(ExactSearch, MemoSearchesASubsetOfTheTreeAndKeepsTheOptimum) {
+  ExactSearch::Options on;
+  on.level2_node_budget = 0;
+  ExactSearch::Options off = on;
+  off.use_level2_memo = false;
+  std::int64_t hits = 0;
+  int fewer = 0;
+  for (int n : {6, 7})
+    for (std::uint64_t seed = 1; seed <= 60; ++seed) {
+      SCOPED_TRACE("n=" + std::to_string(n) + " seed=" + std::to_string(seed));
+      const core::Problem p = jittered(n, seed);
+      const ExactSearch::Summary a = ExactSearch::solve(p, on), b = ExactSearch::solve(p, off);
+      const BruteForceResult bf = brute_force(p);
+      ASSERT_EQ(a.status, ExactSearch::Status::kProvenOptimal);
+      ASSERT_EQ(b.status, ExactSearch::Status::kProvenOptimal);
+      EXPECT_EQ(a.evaluation.solved, bf.evaluation.solved);
+      EXPECT_NEAR(a.evaluation.quality, bf.evaluation.quality, 1e-9);
+      EXPECT_EQ(a.evaluation.quality, b.evaluation.quality);  // the very same solution
+      EXPECT_EQ(b.memo_hits, 0);
+      EXPECT_LE(a.nodes, b.nodes);
+      hits += a.memo_hits;
+      fewer += a.nodes < b.nodes ? 1 : 0;
+    }
+  EXPECT_GE(hits, 10);  // it does fire on these small teams
+  EXPECT_GE(fewer, 5);
+}
+
+// Teams of 11 to 21 whose hard level-2 searches repeat a remaining problem many times.
+TEST(ExactSearch, MemoClosesRepeatedLevel2StatesOfLargerTeams) {
+  ExactSearch::Options on;
+  on.level2_node_budget = 0;
+  ExactSearch::Options off = on;
+  off.use_level2_memo = false;
+  for (const auto& [n, seed] : {std::pair{11, 4}, std::pair{12, 4}, std::pair{20, 4}, std::pair{21, 5}}) {
+    SCOPED_TRACE("n=" + std::to_string(n) + " seed=" + std::to_string(seed));
+    const core::Problem p = jittered(n, static_cast<std::uint64_t>(seed));
+    const ExactSearch::Summary a = ExactSearch::solve(p, on), b = ExactSearch::solve(p, off);
+    ASSERT_EQ(a.status, ExactSearch::Status::kProvenOptimal);
+    ASSERT_EQ(b.status, ExactSearch::Status::kProvenOptimal);
+    EXPECT_EQ(a.evaluation.quality, b.evaluation.quality);
+    EXPECT_GT(a.memo_hits, 0);
+    EXPECT_LT(a.nodes, b.nodes);
+    // n = 20, seed 4: 24 892 nodes against 169 643 without the memo (measured); at least halved.
+    if (n == 20) EXPECT_LT(2 * a.nodes, b.nodes);
+  }
 }
 
 TEST(BruteForce, RejectsLargeTeams) {
