@@ -357,8 +357,9 @@ TEST(ExactSearch, EveryConfigurationEqualsBruteForce) {
   for (std::size_t i = 0; i < ps.size(); ++i) {
     const core::Problem& p = ps[i].problem;
     SCOPED_TRACE("instance " + std::to_string(i));
-    ExactSearch::Options no_l1, no_l2, no_seed, no_pair, per_provider, widen1, widen3;
+    ExactSearch::Options no_l1, no_l2, no_seed, no_pair, per_provider, widen1, widen3, no_memo;
     no_pair.use_pair_bound = false;
+    no_memo.use_level2_memo = false;
     per_provider.use_coalition_siblings = false;
     widen1.level2_node_budget = 1;  // every level-2 search left open in the first passes
     widen3.level2_node_budget = 3;
@@ -366,7 +367,7 @@ TEST(ExactSearch, EveryConfigurationEqualsBruteForce) {
     no_l1.use_level1_penalty_bound = true;  // the switch that is off by default, on
     no_l2.use_level2_capacity_bound = false;
     no_seed.seed_orderings = 0;
-    for (const ExactSearch::Options& o : {ExactSearch::Options{}, ExactSearch::Options::legacy(), no_l1, no_l2, no_seed, no_pair, per_provider, widen1, widen3}) {
+    for (const ExactSearch::Options& o : {ExactSearch::Options{}, ExactSearch::Options::legacy(), no_l1, no_l2, no_seed, no_pair, per_provider, widen1, widen3, no_memo}) {
       const ExactSearch::Summary ex = ExactSearch::solve(p, o);
       ASSERT_EQ(ex.status, ExactSearch::Status::kProvenOptimal);
       EXPECT_EQ(core::compare(ex.evaluation, ps[i].optimum.evaluation), 0);
