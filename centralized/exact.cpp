@@ -312,7 +312,11 @@ class Solver {
     memo_on_ = opt_.use_level2_memo && pair_ok_ && (!(lambda_ > 0.0) || pair_floor_ok(n_ - solved_now_));
     if (memo_on_) {
       if (memo_.empty()) memo_.resize(kMemoMinEntries);
-      ++memo_generation_;  // empties the table
+      // Entries of other choice vectors stay: a later widening pass over this one skips what an
+      // earlier pass searched to the end.
+      memo_choice_ = 0x452821e638d01377ULL;
+      for (RobotIdx r = 0; r < n_; ++r)
+        memo_choice_ = mix(memo_choice_, static_cast<std::uint64_t>(choice_[static_cast<std::size_t>(r)] + 4));
     }
     l2_start_ = progress_.iterations;
     in_level2_ = true;
@@ -600,7 +604,7 @@ class Solver {
   struct MemoEntry {
     std::uint64_t h1 = 0, h2 = 0;
     double base = 0.0;
-    std::uint32_t generation = 0;
+    std::uint32_t used = 0;
   };
   static constexpr std::size_t kMemoMinEntries = std::size_t{1} << 12;
   static constexpr std::size_t kMemoMaxEntries = std::size_t{1} << 20;
@@ -627,7 +631,7 @@ class Solver {
           memo_live_[q] = 1;
       }
     }
-    MemoEntry key{0x243f6a8885a308d3ULL, 0x13198a2e03707344ULL, 0.0, memo_generation_};
+    MemoEntry key{mix(0x243f6a8885a308d3ULL, memo_choice_), mix(0x13198a2e03707344ULL, ~memo_choice_), 0.0, 1};
     memo_solved_.assign(n, 0);
     for (RobotIdx r = 0; r < n_; ++r)
       if (choice_[static_cast<std::size_t>(r)] >= 0) {
@@ -686,7 +690,7 @@ class Solver {
     if (memo) {
       key = memo_key(idx);
       const MemoEntry& seen = memo_slot(key);
-      if (seen.generation == memo_generation_ && seen.h1 == key.h1 && seen.h2 == key.h2 &&
+      if (seen.used && seen.h1 == key.h1 && seen.h2 == key.h2 &&
           key.base <= seen.base + kMemoEps) {
         ++memo_hits_;
         return;
@@ -893,7 +897,7 @@ class Solver {
   std::vector<char> seen_;
   bool memo_on_ = false;
   std::vector<MemoEntry> memo_;
-  std::uint32_t memo_generation_ = 0;
+  std::uint64_t memo_choice_ = 0;  // hash of the choice vector of the current level-2 search
   std::size_t memo_stored_ = 0;
   std::int64_t memo_hits_ = 0;
   std::vector<int> memo_live_, memo_solved_, memo_label_;
