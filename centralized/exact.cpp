@@ -309,7 +309,8 @@ class Solver {
       for (const Candidate& c : slots_[j].candidates)
         if (choice_[static_cast<std::size_t>(c.provider)] < 0) slot_candidates_solved_[j] = 0;
     }
-    memo_on_ = opt_.use_level2_memo && pair_ok_ && (!(lambda_ > 0.0) || pair_floor_ok(n_ - solved_now_));
+    level2_floor_ok_ = pair_ok_ && level2_floor_ok();
+    memo_on_ = opt_.use_level2_memo && pair_ok_ && level2_floor_ok_;
     if (memo_on_) {
       if (memo_.empty()) memo_.resize(kMemoMinEntries);
       // Entries of other choice vectors stay: a later widening pass over this one skips what an
@@ -357,6 +358,54 @@ class Solver {
     const int m = std::max(0, pair_s0_ - failed);
     if (m >= static_cast<int>(pair_loss_prefix_.size())) return true;  // no coalition that large
     return !improves(best_solved_, pair_best_sum_ - pair_loss_prefix_[static_cast<std::size_t>(m)]);
+  }
+
+  // The same for this level-2 search (every receiver has one item), where the team-wide test
+  // fails: T is now the least Q_r before the penalty of this choice vector (local utility and
+  // the worst candidate), so only a coalition of s = ⌊T⌋ + 2 or more floors anyone, and each of
+  // its solved members then pays at least min(T, s − 1)·λ. Every robot is bounded by its local
+  // utility and its provider's service under the best assignment of providers to items (k per
+  // provider; no pair charges), less λ per receiver; a coalition of s members takes a further
+  // min(T, s − 1)·λ − λ from each of its solved members.
+  bool level2_floor_ok() {
+    if (!(lambda_ > 0.0) || pair_floor_ok(n_ - solved_now_)) return true;
+    const std::size_t n = static_cast<std::size_t>(n_);
+    double least = std::numeric_limits<double>::infinity(), sum = 0.0;
+    std::vector<double> worst = local_;
+    for (const Slot& s : slots_) worst[static_cast<std::size_t>(s.receiver)] += s.candidates.back().utility;
+    for (RobotIdx r = 0; r < n_; ++r)
+      if (choice_[static_cast<std::size_t>(r)] >= 0) {
+        least = std::min(least, worst[static_cast<std::size_t>(r)]);
+        sum += local_[static_cast<std::size_t>(r)];
+      }
+    const double t = least / lambda_;
+    const int s0 = static_cast<int>(std::floor(t)) + 2;
+    if (s0 > (cap_ ? std::min(*cap_, n_) : n_)) return true;  // no coalition that large
+    const double each = std::min(least, lambda_ * (s0 - 1)) - lambda_;
+    if (!(each > 0.0)) return false;
+    PairRelaxation& x = relax_;
+    x.lambda = 0.0;  // utilities and capacities only
+    x.cap.reset();
+    x.coalition_siblings = false;
+    x.capacity.assign(n, k_);
+    x.comp.resize(n);
+    x.solved.resize(n);
+    x.comps.assign(n, {});
+    for (RobotIdx r = 0; r < n_; ++r) {
+      x.comp[static_cast<std::size_t>(r)] = r;
+      x.solved[static_cast<std::size_t>(r)] = choice_[static_cast<std::size_t>(r)] >= 0 ? 1 : 0;
+    }
+    x.rows.resize(slots_.size());
+    for (std::size_t j = 0; j < slots_.size(); ++j) {
+      PairRelaxation::Row& row = x.rows[j];
+      row.comp = slots_[j].receiver;
+      row.candidates.clear();
+      for (const Candidate& c : slots_[j].candidates) row.candidates.push_back({c.provider, c.utility});
+    }
+    const double assigned = pair_relaxation_bound(x);
+    if (!std::isfinite(assigned)) return true;  // no completion at all
+    const int members = std::max(0, s0 - (n_ - solved_now_));
+    return !improves(solved_now_, sum + assigned - lambda_ * static_cast<double>(slots_.size()) - members * each);
   }
 
   // Level 1, no solved slack (every robot that can be solved is): the pair relaxation with the
@@ -445,7 +494,7 @@ class Solver {
   double level2_pair_bound(std::size_t idx) {
     constexpr double kSkip = std::numeric_limits<double>::infinity();
     rc_valid_ = false;
-    if (!pair_ok_ || idx >= slots_.size() || !pair_floor_ok(n_ - solved_now_)) return kSkip;
+    if (!pair_ok_ || idx >= slots_.size() || !level2_floor_ok_) return kSkip;
     const std::size_t n = static_cast<std::size_t>(n_);
     PairRelaxation& x = relax_;
     x.lambda = lambda_;
@@ -882,6 +931,7 @@ class Solver {
   std::vector<char> decided_;
   std::vector<std::vector<int>> recv_opts_;
   bool pair_floor_always_ = true;
+  bool level2_floor_ok_ = false;  // level2_floor_ok() for the current level-2 search
   int pair_s0_ = 0;
   double pair_best_sum_ = 0.0;
   std::vector<double> pair_loss_prefix_;

@@ -123,6 +123,28 @@ TEST(ExactSearch, MemoClosesRepeatedLevel2StatesOfLargerTeams) {
   }
 }
 
+// With a large penalty (λ = 0.2) the team-wide test that no Q_r is floored fails on most of these
+// teams, and the per-choice-vector test (exact.cpp level2_floor_ok) lets the pair relaxation and
+// the memo run in some of their level-2 searches anyway (36 of the 295 where the team-wide test
+// fails, over these 100 teams, counted when it was written); the optimum must not change.
+TEST(ExactSearch, FlooredRobotsTestedPerChoiceVectorEqualBruteForce) {
+  for (std::uint64_t seed = 1; seed <= 100; ++seed) {
+    SCOPED_TRACE("seed=" + std::to_string(seed));
+    core::RandomTeamOptions r;
+    r.n = 7;
+    r.seed = seed;
+    r.cost_jitter = r.probability_jitter = 0.3;
+    core::Scenario s = core::random_team(core::testing::transport_simple(2), r);
+    s.parameters.coalition_penalty = 0.2;
+    const core::Problem p(std::move(s));
+    const ExactSearch::Summary ex = ExactSearch::solve(p, {});
+    const BruteForceResult bf = brute_force(p);
+    ASSERT_EQ(ex.status, ExactSearch::Status::kProvenOptimal);
+    EXPECT_EQ(ex.evaluation.solved, bf.evaluation.solved);
+    EXPECT_NEAR(ex.evaluation.quality, bf.evaluation.quality, 1e-9);
+  }
+}
+
 TEST(BruteForce, RejectsLargeTeams) {
   const core::Problem p(core::replicate_team(core::testing::transport_simple(2), 2));
   EXPECT_THROW(brute_force(p), std::invalid_argument);
