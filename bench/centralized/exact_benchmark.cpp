@@ -42,11 +42,7 @@ BENCHMARK(BM_ExactProof_Copies)->DenseRange(5, 30, 5)->Arg(50)->Arg(100)->Unit(b
 // A random team of the paper's types with cost and probability jitter 0.3 (the target is about
 // random teams, so the benchmarks below take several seeds).
 core::Problem seeded_random_team(int n, std::uint64_t seed) {
-  core::RandomTeamOptions r;
-  r.n = n;
-  r.seed = seed;
-  r.cost_jitter = r.probability_jitter = 0.3;
-  return core::Problem(core::random_team(core::testing::transport_simple(2), r));
+  return core::Problem(core::testing::jittered_transport_team(n, seed));
 }
 
 // The random team of the issue: seed 7.

@@ -62,14 +62,7 @@ TEST(ExactSearch, BudgetExhaustedKeepsAValidIncumbentAndABound) {
   EXPECT_LE(ex.nodes, 100 + 64);
 }
 
-// A jittered random team of the paper's types (every robot its own class).
-core::Problem jittered(int n, std::uint64_t seed) {
-  core::RandomTeamOptions r;
-  r.n = n;
-  r.seed = seed;
-  r.cost_jitter = r.probability_jitter = 0.3;
-  return core::Problem(core::random_team(core::testing::transport_simple(2), r));
-}
+core::Problem jittered(int n, std::uint64_t seed) { return core::Problem(core::testing::jittered_transport_team(n, seed)); }
 
 // The memo only skips nodes whose subtree holds nothing better than one already searched, so in
 // one depth-first pass (no widening) it finds the same solutions in the same order, in a subset
@@ -130,11 +123,7 @@ TEST(ExactSearch, MemoClosesRepeatedLevel2StatesOfLargerTeams) {
 TEST(ExactSearch, FlooredRobotsTestedPerChoiceVectorEqualBruteForce) {
   for (std::uint64_t seed = 1; seed <= 100; ++seed) {
     SCOPED_TRACE("seed=" + std::to_string(seed));
-    core::RandomTeamOptions r;
-    r.n = 7;
-    r.seed = seed;
-    r.cost_jitter = r.probability_jitter = 0.3;
-    core::Scenario s = core::random_team(core::testing::transport_simple(2), r);
+    core::Scenario s = core::testing::jittered_transport_team(7, seed);
     s.parameters.coalition_penalty = 0.2;
     const core::Problem p(std::move(s));
     const ExactSearch::Summary ex = ExactSearch::solve(p, {});

@@ -123,13 +123,7 @@ TEST(MipExact, AgreesWithTheBranchAndBoundOnJitteredTransportTeams) {
 }
 
 // The benchmark's random team (paper types, seed 7, cost and probability jitter 0.3).
-core::Problem benchmark_team(int n) {
-  core::RandomTeamOptions r;
-  r.n = n;
-  r.seed = 7;
-  r.cost_jitter = r.probability_jitter = 0.3;
-  return core::Problem(core::random_team(core::testing::transport_simple(2), r));
-}
+core::Problem benchmark_team(int n) { return core::Problem(core::testing::jittered_transport_team(n, 7)); }
 
 // lower = the incumbent, upper = the bound: the optimum (the branch and bound's proof) lies between.
 void expect_interval_holds(const MipExact::Summary& mip, const ExactSearch::Summary& bb) {

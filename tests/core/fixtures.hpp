@@ -1,7 +1,10 @@
 // Scenarios built in code for the core tests: the paper's Fig. 1 example and the transport task.
 #pragma once
 
+#include <cstdint>
+
 #include "asymtre/core/builder.hpp"
+#include "asymtre/core/generator.hpp"
 
 namespace asymtre::core::testing {
 
@@ -56,6 +59,17 @@ inline Scenario transport_simple(int k = 2) {
   p.coalition_penalty = 0.05;
   b.parameters(p);
   return b.robot("r1", "I").robot("r2", "II").robot("r3", "II").robot("r4", "III").robot("r5", "IV").build();
+}
+
+// A random team of n robots of the transport types (k = 2) with cost and probability jitter 0.3,
+// so that every robot is a class of its own: the heterogeneous teams of the exact-search tests
+// and benchmarks, named by (n, seed).
+inline Scenario jittered_transport_team(int n, std::uint64_t seed) {
+  RandomTeamOptions r;
+  r.n = n;
+  r.seed = seed;
+  r.cost_jitter = r.probability_jitter = 0.3;
+  return random_team(transport_simple(2), r);
 }
 
 }  // namespace asymtre::core::testing
