@@ -108,6 +108,7 @@ class ExactMethod final : public Method {
     out.figures.cpu_seconds = s.seconds;
     out.figures.operations = static_cast<std::uint64_t>(s.nodes);
     out.details = {{"proof", s.status_name}, {"termination", s.termination_name}, {"nodes", s.nodes},
+                   {"memo_hits", s.memo_hits},
                    {"bound", {{"solved", s.bound_solved}, {"quality", s.bound_quality}}},
                    {"incumbent", {{"solved", s.evaluation.solved}, {"quality", s.evaluation.quality}}},
                    {"gap", s.gap ? json(*s.gap) : json(nullptr)}, {"trace", trace_json(s.trace)}};

@@ -5,6 +5,8 @@
 // certified gap as counters (gap -1: the bound still solves more robots than the incumbent).
 #include <benchmark/benchmark.h>
 
+#include <utility>
+
 #include "asymtre/centralized/brute_force.hpp"
 #include "asymtre/centralized/exact.hpp"
 #include "asymtre/centralized/solver_exact.hpp"
@@ -76,6 +78,17 @@ BENCHMARK(BM_ExactProof_Seeds)
     ->ArgsProduct({{20, 30, 50}, {1, 2, 3, 4, 5, 6, 7, 8}})
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1);
+
+// Many seeds, the sweep of paper/centralized.md "Session 5": n = 20 and 50 seeds 1-32, n = 30 seeds
+// 1-64 (one 10 s run each; about 2 minutes in all).
+void BM_ExactProof_Sweep(benchmark::State& state) {
+  run_seed(state, [](ExactSearch::Options&) {});
+}
+void sweep_args(benchmark::internal::Benchmark* b) {
+  for (const auto& [n, seeds] : {std::pair{20, 32}, std::pair{30, 64}, std::pair{50, 32}})
+    for (int seed = 1; seed <= seeds; ++seed) b->Args({n, seed});
+}
+BENCHMARK(BM_ExactProof_Sweep)->Apply(sweep_args)->Unit(benchmark::kMillisecond)->Iterations(1);
 
 // The pair relaxation with siblings per provider only (Options::use_coalition_siblings = false,
 // the configuration before): compare with Seeds.
