@@ -11,6 +11,7 @@ asymtre_library(centralized
     exact.cpp
     brute_force.cpp
     solver_exact.cpp
+    level2_lp.cpp
   PUBLIC_DEPS asymtre::core
   PRIVATE_DEPS ${CBC_LINK_LIBRARIES})
 target_include_directories(asymtre_centralized SYSTEM PRIVATE ${CBC_INCLUDE_DIRS})

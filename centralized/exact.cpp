@@ -4,10 +4,12 @@
 #include <cassert>
 #include <cmath>
 #include <limits>
+#include <set>
 #include <stdexcept>
 #include <utility>
 
 #include "asymtre/centralized/bound.hpp"
+#include "asymtre/centralized/level2_lp.hpp"
 #include "asymtre/centralized/solver_exact.hpp"
 #include "asymtre/core/coalition.hpp"
 
@@ -321,8 +323,19 @@ class Solver {
     }
     l2_start_ = progress_.iterations;
     in_level2_ = true;
+    const int saved_open_solved = open_solved_;
+    const double saved_open_sum = open_sum_;
     level2(0);
     in_level2_ = false;
+    // A choice vector whose LP did not close (pricing budget) is not tried again by later passes.
+    if (soft_ && opt_.use_level2_lp && pair_ok_ && !lp_failed_.contains(choice_) && level2_lp()) {
+      // Closed: the notes of the DFS's open subtrees are void.
+      soft_ = false;
+      aborted_ = false;
+      open_solved_ = saved_open_solved;
+      open_sum_ = saved_open_sum;
+      ++lp_closed_;
+    }
     if (soft_) {  // this choice vector is left open for the next pass
       soft_ = false;
       aborted_ = false;
@@ -846,6 +859,36 @@ class Solver {
     }
   }
 
+  // The level-2 LP of this choice vector (one item per receiver): true when it is closed; a
+  // better solution it finds becomes the incumbent.
+  bool level2_lp() {
+    Level2Trees t;
+    t.n = n_;
+    t.k = k_;
+    t.lambda = lambda_;
+    t.cap = cap_;
+    t.solved.assign(static_cast<std::size_t>(n_), 0);
+    t.local = local_;
+    t.candidates.assign(static_cast<std::size_t>(n_), {});
+    for (RobotIdx r = 0; r < n_; ++r) t.solved[static_cast<std::size_t>(r)] = choice_[static_cast<std::size_t>(r)] >= 0;
+    for (const Slot& s : slots_)
+      for (const Candidate& c : s.candidates) t.candidates[static_cast<std::size_t>(s.receiver)].push_back({c.provider, c.utility});
+    const double inc = solved_now_ == best_solved_ ? best_quality_ * n_ + kPruneEps * n_
+                                                   : -std::numeric_limits<double>::infinity();
+    const Level2LpResult res = solve_level2_lp(t, inc, Level2LpOptions{});
+    if (res.has_best && improves(solved_now_, res.best)) {
+      for (std::size_t j = 0; j < slots_.size(); ++j) assigned_[j] = res.provider[static_cast<std::size_t>(slots_[j].receiver)];
+      leaf(res.best);
+    }
+    if (!res.closed) lp_failed_.insert(choice_);
+    return res.closed;
+  }
+
+ public:
+  std::int64_t lp_closed_ = 0;
+  std::set<std::vector<int>> lp_failed_;
+
+ private:
   void leaf(double quality_sum) {
     core::TeamSolution sol = core::TeamSolution::all_failed(n_);
     std::vector<std::vector<RobotIdx>> providers(static_cast<std::size_t>(n_));
@@ -978,6 +1021,7 @@ ExactSearch::Summary ExactSearch::solve(const Problem& problem, const Options& o
   summary.evaluation = core::evaluate(problem, summary.best);
   summary.nodes = solver.progress().iterations;
   summary.memo_hits = solver.memo_hits();
+  summary.level2_lp_closed = solver.lp_closed_;
   summary.seconds = solver.progress().elapsed_seconds();
   if (solver.aborted()) {
     summary.status = Status::kBudgetExhausted;

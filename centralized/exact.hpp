@@ -67,6 +67,9 @@ class ExactSearch {
     // 0: one depth-first pass. Measured at n = 30 (paper/centralized.md): 7 of 8 seeds proven in
     // 10 s with 10 000 instead of 4 of 8 with 0.
     std::int64_t level2_node_budget = 10'000;
+    // Spike h13lp: a level-2 search that exceeds its node budget is closed by its
+    // set-partitioning LP instead (level2_lp.hpp), when every receiver has one item.
+    bool use_level2_lp = true;
     std::string validate() const;      // empty when valid
     // The configuration before issue 13 (greedy seed, level-2 penalty bound only), kept so that
     // the benchmark can still measure it.
@@ -79,6 +82,7 @@ class ExactSearch {
       o.use_coalition_siblings = false;
       o.use_level2_memo = false;
       o.level2_node_budget = 0;
+      o.use_level2_lp = false;
       return o;
     }
   };
@@ -100,6 +104,7 @@ class ExactSearch {
                                            // proven; none when bound_solved > evaluation.solved
     std::int64_t nodes = 0;                // level-1 plus level-2 nodes (also the operation count)
     std::int64_t memo_hits = 0;            // level-2 nodes closed by Options::use_level2_memo
+    std::int64_t level2_lp_closed = 0;     // choice vectors closed by the level-2 LP (h13lp)
     double seconds = 0.0;
     std::vector<AnytimeSearch::TracePoint> trace;  // incumbent improvements (operations = nodes)
   };
