@@ -328,7 +328,8 @@ class Solver {
     level2(0);
     in_level2_ = false;
     // A choice vector whose LP did not close (pricing budget) is not tried again by later passes.
-    if (soft_ && opt_.use_level2_lp && pair_ok_ && !lp_failed_.contains(choice_) && level2_lp()) {
+    if (soft_ && opt_.use_level2_lp && l2_budget_ >= opt_.level2_lp_after && pair_ok_ && !lp_failed_.contains(choice_) &&
+        level2_lp()) {
       // Closed: the notes of the DFS's open subtrees are void.
       soft_ = false;
       aborted_ = false;

@@ -70,6 +70,9 @@ class ExactSearch {
     // Spike h13lp: a level-2 search that exceeds its node budget is closed by its
     // set-partitioning LP instead (level2_lp.hpp), when every receiver has one item.
     bool use_level2_lp = true;
+    // ... only once the search's level-2 budget is at least this (the widening passes multiply
+    // it by 8: 80 000 = from the second pass), so that vectors the DFS closes soon keep the DFS.
+    std::int64_t level2_lp_after = 80'000;
     std::string validate() const;      // empty when valid
     // The configuration before issue 13 (greedy seed, level-2 penalty bound only), kept so that
     // the benchmark can still measure it.

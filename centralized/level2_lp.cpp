@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <limits>
 #include <queue>
 
@@ -324,7 +325,21 @@ std::vector<Tree> small_trees(const Level2Trees& l, Pricer& pricer, int size) {
 
 }  // namespace
 
+Level2LpResult solve_level2_lp_impl(const Level2Trees& l, double incumbent_sum, const Level2LpOptions& o);
+
+// Debug wrapper (H13LP_DEBUG): one line per call.
 Level2LpResult solve_level2_lp(const Level2Trees& l, double incumbent_sum, const Level2LpOptions& o) {
+  const std::clock_t t0 = std::clock();
+  Level2LpResult r = solve_level2_lp_impl(l, incumbent_sum, o);
+  if (std::getenv("H13LP_DEBUG"))
+    std::fprintf(stderr, "  lp call: closed %d best %d its %d pricing nodes %lld enumerated %lld, %.3f s CPU, LP-inc %.3f lambda\n",
+                 r.closed ? 1 : 0, r.has_best ? 1 : 0, r.iterations, static_cast<long long>(r.pricing_nodes),
+                 static_cast<long long>(r.enumerated), static_cast<double>(std::clock() - t0) / CLOCKS_PER_SEC,
+                 (r.lp - incumbent_sum) / l.lambda);
+  return r;
+}
+
+Level2LpResult solve_level2_lp_impl(const Level2Trees& l, double incumbent_sum, const Level2LpOptions& o) {
   Level2LpResult out;
   out.provider.assign(static_cast<std::size_t>(l.n), core::kNoRobot);
   Pricer pricer(l);
@@ -397,9 +412,9 @@ Level2LpResult solve_level2_lp(const Level2Trees& l, double incumbent_sum, const
   if (std::getenv("H13LP_DEBUG"))
     std::fprintf(stderr, "  lp: upper %.6f target %.6f best %d %.6f\n", upper, target, out.has_best ? 1 : 0, out.best);
   // (upper is that of the last duals: the loop ended on an exact round with share = 1e-9 < gap.)
-  const std::int64_t left = o.max_pricing_nodes - out.pricing_nodes;
-  if (left <= 0) return out;
-  Pricer::Result res = pricer.price(pi, target - last_upper - 1e-9, std::numeric_limits<int>::max(), left, o.max_enumerated);
+  // (its own node budget: near the optimum these trees are few)
+  Pricer::Result res = pricer.price(pi, target - last_upper - 1e-9, std::numeric_limits<int>::max(), o.max_pricing_nodes,
+                                    o.max_enumerated);
   out.pricing_nodes += res.nodes;
   out.enumerated = static_cast<std::int64_t>(res.trees.size());
   if (res.overflow || !res.complete) return out;

@@ -470,6 +470,7 @@ int main(int argc, char** argv) {
 
   centralized::ExactSearch::Options eo;
   eo.use_level2_lp = !arg_flag(argc, argv, "--no-lp");
+  eo.level2_lp_after = arg_int(argc, argv, "--lp-after", static_cast<int>(eo.level2_lp_after));
   eo.level2_node_budget = arg_int(argc, argv, "--l2budget", static_cast<int>(eo.level2_node_budget));
   eo.termination = nodes > 0 ? centralized::operation_budget(nodes) : centralized::wall_time(seconds);
   const double t_exact = cpu_seconds();
