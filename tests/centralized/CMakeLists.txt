@@ -7,4 +7,5 @@ asymtre_test_suite(centralized
     solver_exact_test.cpp
     paper_claim_test.cpp
     termination_test.cpp
+    level2_lp_test.cpp
   DEPS asymtre::centralized)
