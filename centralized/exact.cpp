@@ -876,7 +876,9 @@ class Solver {
       for (const Candidate& c : s.candidates) t.candidates[static_cast<std::size_t>(s.receiver)].push_back({c.provider, c.utility});
     const double inc = solved_now_ == best_solved_ ? best_quality_ * n_ + kPruneEps * n_
                                                    : -std::numeric_limits<double>::infinity();
-    const Level2LpResult res = solve_level2_lp(t, inc, Level2LpOptions{});
+    Level2LpOptions lo;
+    lo.stop = [this] { return opt_.termination.check(progress_) != TerminationKind::kNone; };
+    const Level2LpResult res = solve_level2_lp(t, inc, lo);
     if (res.has_best && improves(solved_now_, res.best)) {
       for (std::size_t j = 0; j < slots_.size(); ++j) assigned_[j] = res.provider[static_cast<std::size_t>(slots_[j].receiver)];
       leaf(res.best);

@@ -67,8 +67,9 @@ class ExactSearch {
     // 0: one depth-first pass. Measured at n = 30 (paper/centralized.md): 7 of 8 seeds proven in
     // 10 s with 10 000 instead of 4 of 8 with 0.
     std::int64_t level2_node_budget = 10'000;
-    // Spike h13lp: a level-2 search that exceeds its node budget is closed by its
-    // set-partitioning LP instead (level2_lp.hpp), when every receiver has one item.
+    // A level-2 search that exceeds its node budget is closed by its set-partitioning LP instead
+    // (level2_lp.hpp: column generation, then IPs over the columns), when every receiver has one
+    // item; the LP stops with the search's termination condition.
     bool use_level2_lp = true;
     // ... only once the search's level-2 budget is at least this (the widening passes multiply
     // it by 8: 80 000 = from the second pass), so that vectors the DFS closes soon keep the DFS.
@@ -107,7 +108,7 @@ class ExactSearch {
                                            // proven; none when bound_solved > evaluation.solved
     std::int64_t nodes = 0;                // level-1 plus level-2 nodes (also the operation count)
     std::int64_t memo_hits = 0;            // level-2 nodes closed by Options::use_level2_memo
-    std::int64_t level2_lp_closed = 0;     // choice vectors closed by the level-2 LP (h13lp)
+    std::int64_t level2_lp_closed = 0;     // choice vectors closed by Options::use_level2_lp
     double seconds = 0.0;
     std::vector<AnytimeSearch::TracePoint> trace;  // incumbent improvements (operations = nodes)
   };

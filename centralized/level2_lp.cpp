@@ -2,9 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
-#include <ctime>
+#include <cstdint>
+#include <functional>
 #include <limits>
 #include <queue>
 
@@ -44,7 +43,7 @@ double tree_value(const Level2Trees& l, const Tree& t) {
 // the threshold.
 class Pricer {
  public:
-  explicit Pricer(const Level2Trees& l) : l_(l) {
+  explicit Pricer(const Level2Trees& l, std::function<bool()> stop = {}) : l_(l), stop_(std::move(stop)) {
     kids_.assign(static_cast<std::size_t>(l.n), {});
     umax_.assign(static_cast<std::size_t>(l.n), 0.0);
     smax_ = 1;
@@ -196,8 +195,8 @@ class Pricer {
     visit();
     if (size_limit_ > 0 && static_cast<int>(members_.size()) >= size_limit_) return;
     if (l_.cap && static_cast<int>(members_.size()) >= *l_.cap) return;
-    if (budget_ > 0 && nodes_ >= budget_) {
-      hit_ = true;
+    if ((budget_ > 0 && nodes_ >= budget_) || (stop_ && (++polls_ & 1023) == 0 && stop_())) {
+      hit_ = true;  // incomplete: the caller does not close anything on it
       return;
     }
     if (size_limit_ == 0 && !(extension_bound() > threshold())) return;
@@ -232,6 +231,8 @@ class Pricer {
   double prune_at_ = -kInf;
   int per_source_ = 1;
   std::int64_t budget_ = 0;
+  std::function<bool()> stop_;
+  std::uint64_t polls_ = 0;
   int size_limit_ = 0;
   std::vector<std::vector<std::pair<double, int>>> sorted_;
   std::vector<char> in_;
@@ -325,25 +326,12 @@ std::vector<Tree> small_trees(const Level2Trees& l, Pricer& pricer, int size) {
 
 }  // namespace
 
-Level2LpResult solve_level2_lp_impl(const Level2Trees& l, double incumbent_sum, const Level2LpOptions& o);
-
-// Debug wrapper (H13LP_DEBUG): one line per call.
 Level2LpResult solve_level2_lp(const Level2Trees& l, double incumbent_sum, const Level2LpOptions& o) {
-  const std::clock_t t0 = std::clock();
-  Level2LpResult r = solve_level2_lp_impl(l, incumbent_sum, o);
-  if (std::getenv("H13LP_DEBUG"))
-    std::fprintf(stderr, "  lp call: closed %d best %d its %d pricing nodes %lld enumerated %lld, %.3f s CPU, LP-inc %.3f lambda\n",
-                 r.closed ? 1 : 0, r.has_best ? 1 : 0, r.iterations, static_cast<long long>(r.pricing_nodes),
-                 static_cast<long long>(r.enumerated), static_cast<double>(std::clock() - t0) / CLOCKS_PER_SEC,
-                 (r.lp - incumbent_sum) / l.lambda);
-  return r;
-}
-
-Level2LpResult solve_level2_lp_impl(const Level2Trees& l, double incumbent_sum, const Level2LpOptions& o) {
   Level2LpResult out;
   out.provider.assign(static_cast<std::size_t>(l.n), core::kNoRobot);
-  Pricer pricer(l);
+  Pricer pricer(l, o.stop);
   Master m(l.n);
+  const auto stopped = [&] { return o.stop && o.stop(); };
   std::vector<Tree> start = small_trees(l, pricer, std::max(1, o.initial_tree_size));
   for (int r : pricer.receivers()) start.push_back({{r}, {-1}, {0.0}, kArtificial});  // not a coalition
   m.add(start);
@@ -352,7 +340,7 @@ Level2LpResult solve_level2_lp_impl(const Level2Trees& l, double incumbent_sum, 
   double upper = kInf, last_upper = kInf;
   bool exact = o.pricing_budget == 0;
   for (;; ++out.iterations) {
-    if (!m.solve()) return out;  // not closed
+    if (stopped() || !m.solve()) return out;  // not closed
     out.lp = m.value();
     pi = m.duals();
     double sum_pi = 0.0;
@@ -369,9 +357,6 @@ Level2LpResult solve_level2_lp_impl(const Level2Trees& l, double incumbent_sum, 
     out.pricing_nodes += res.nodes;
     if (exact && !res.complete) return out;
     if (res.complete) upper = std::min(upper, sum_pi + res.max_sum), last_upper = sum_pi + res.max_sum;
-    if (std::getenv("H13LP_DEBUG"))
-      std::fprintf(stderr, "  lp it %d: LP %.6f UB %.6f new %zu nodes %lld complete %d\n", out.iterations, out.lp, upper,
-                   res.trees.size(), static_cast<long long>(res.nodes), res.complete ? 1 : 0);
     if (res.trees.empty()) {
       if (res.complete) break;
       exact = true;
@@ -398,6 +383,7 @@ Level2LpResult solve_level2_lp_impl(const Level2Trees& l, double incumbent_sum, 
   }
   // 2. Price and branch: the IP over the columns so far (artificial ones are never chosen
   // by an IP with a feasible alternative; a solution using one is not a solution).
+  if (stopped()) return out;
   {
     const Master::Ip ip = m.ip(o.ip_seconds);
     if (ip.value > kArtificial / 2 && beats(ip.value)) take(m, ip);
@@ -409,8 +395,6 @@ Level2LpResult solve_level2_lp_impl(const Level2Trees& l, double incumbent_sum, 
   // 3. The trees that can be in a better solution, and the IP over them.
   const double target = std::max(incumbent_sum, out.has_best ? out.best : -kInf);
   if (!(target > -kInf)) return out;
-  if (std::getenv("H13LP_DEBUG"))
-    std::fprintf(stderr, "  lp: upper %.6f target %.6f best %d %.6f\n", upper, target, out.has_best ? 1 : 0, out.best);
   // (upper is that of the last duals: the loop ended on an exact round with share = 1e-9 < gap.)
   // (its own node budget: near the optimum these trees are few)
   Pricer::Result res = pricer.price(pi, target - last_upper - 1e-9, std::numeric_limits<int>::max(), o.max_pricing_nodes,
@@ -418,12 +402,11 @@ Level2LpResult solve_level2_lp_impl(const Level2Trees& l, double incumbent_sum, 
   out.pricing_nodes += res.nodes;
   out.enumerated = static_cast<std::int64_t>(res.trees.size());
   if (res.overflow || !res.complete) return out;
+  if (stopped()) return out;
   Master e(l.n);
   e.add(res.trees);
   for (int r = 0; r < l.n; ++r) e.add({{{r}, {-1}, {0.0}, kArtificial - 1.0}});  // keeps the IP feasible
   const Master::Ip ip = e.ip(o.ip_seconds);
-  if (std::getenv("H13LP_DEBUG"))
-    std::fprintf(stderr, "  lp: enumerated %zu, ip proven %d value %.6f\n", res.trees.size(), ip.proven ? 1 : 0, ip.value);
   if (!ip.proven) return out;
   if (ip.value > kArtificial / 2 && beats(ip.value)) take(e, ip);
   out.closed = true;

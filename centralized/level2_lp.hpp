@@ -1,5 +1,4 @@
-// Level 2 of ExactSearch (one choice vector) closed by its set-partitioning LP (spike h13lp,
-// issue 13). Applies when every receiver has one item: each coalition is then a tree rooted at
+// Level 2 of ExactSearch (one choice vector) closed by its set-partitioning LP (issue 13). Applies when every receiver has one item: each coalition is then a tree rooted at
 // its source (the one member that receives nothing). Columns are such trees, one row per robot
 // ("in exactly one coalition"), column value the coalition's Σ Q_r (floored, exact).
 //   1. Column generation on CLP, priced by an exact DFS per source. For any duals π,
@@ -11,6 +10,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <utility>
 #include <vector>
@@ -35,7 +35,8 @@ struct Level2LpOptions {
   int columns_per_source = 20;
   std::int64_t max_enumerated = 200'000;  // step 3 gives up above this many trees
   std::int64_t max_pricing_nodes = 2'000'000;  // DFS nodes in all; above: not closed
-  double ip_seconds = 10.0;
+  double ip_seconds = 1.0;      // each IP (CBC); one that is not proven closes nothing
+  std::function<bool()> stop;   // polled between steps and every 1024 pricing nodes: true = give up
 };
 
 struct Level2LpResult {

@@ -1,4 +1,4 @@
-// The level-2 LP (spike h13lp) forced on every level-2 search (node budget 1, LP from the first
+// The level-2 LP forced on every level-2 search (node budget 1, LP from the first
 // pass): the exact search must still equal brute force on random small scenarios (caps, k, failed
 // robots and floors included), and on a jittered team of 20 equal the search without the LP.
 #include <gtest/gtest.h>
