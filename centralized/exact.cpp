@@ -4,7 +4,7 @@
 #include <cassert>
 #include <cmath>
 #include <limits>
-#include <set>
+#include <map>
 #include <stdexcept>
 #include <utility>
 
@@ -327,8 +327,10 @@ class Solver {
     const double saved_open_sum = open_sum_;
     level2(0);
     in_level2_ = false;
-    // A choice vector whose LP did not close (pricing budget) is not tried again by later passes.
-    if (soft_ && opt_.use_level2_lp && l2_budget_ >= opt_.level2_lp_after && pair_ok_ && !lp_failed_.contains(choice_) &&
+    // A choice vector whose LP did not close (pricing budget) is tried again only by a later pass.
+    const auto failed = lp_failed_.find(choice_);
+    if (soft_ && opt_.use_level2_lp && l2_budget_ >= opt_.level2_lp_after && pair_ok_ &&
+        (failed == lp_failed_.end() || failed->second < l2_budget_) &&
         level2_lp()) {
       // Closed: the notes of the DFS's open subtrees are void.
       soft_ = false;
@@ -877,19 +879,22 @@ class Solver {
     const double inc = solved_now_ == best_solved_ ? best_quality_ * n_ + kPruneEps * n_
                                                    : -std::numeric_limits<double>::infinity();
     Level2LpOptions lo;
+    lo.max_pricing_nodes *= std::max<std::int64_t>(1, l2_budget_ / std::max<std::int64_t>(1, opt_.level2_lp_after));
     lo.stop = [this] { return opt_.termination.check(progress_) != TerminationKind::kNone; };
     const Level2LpResult res = solve_level2_lp(t, inc, lo);
     if (res.has_best && improves(solved_now_, res.best)) {
       for (std::size_t j = 0; j < slots_.size(); ++j) assigned_[j] = res.provider[static_cast<std::size_t>(slots_[j].receiver)];
       leaf(res.best);
     }
-    if (!res.closed) lp_failed_.insert(choice_);
+    if (!res.closed) lp_failed_[choice_] = l2_budget_;
     return res.closed;
   }
 
  public:
   std::int64_t lp_closed_ = 0;
-  std::set<std::vector<int>> lp_failed_;
+  // Choice vectors whose LP did not close, with the level-2 budget of that pass: a later pass
+  // (8 times the budget) tries again with a pricing budget grown as much.
+  std::map<std::vector<int>, std::int64_t> lp_failed_;
 
  private:
   void leaf(double quality_sum) {

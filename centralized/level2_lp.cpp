@@ -80,9 +80,12 @@ class Pricer {
   // DFS nodes per source (0: none).
   // prune_at: subtrees that cannot beat it are not searched; max_sum then counts each source
   // as max(its best, prune_at).
+  // total: DFS nodes over all sources of this call (the exact rounds' cap).
   Result price(const std::vector<double>& pi, double floor, int per_source, std::int64_t budget, std::int64_t limit,
-               double prune_at = -kInf) {
+               double prune_at = -kInf, std::int64_t total = std::numeric_limits<std::int64_t>::max()) {
     pi_ = &pi;
+    total_ = total;
+    spent_ = 0;
     prune_at_ = prune_at;
     floor_ = floor;
     per_source_ = per_source;
@@ -113,6 +116,7 @@ class Pricer {
       dfs(0);
       in_[static_cast<std::size_t>(src)] = 0;
       res.nodes += nodes_;
+      spent_ += nodes_;
       res.max_sum += std::max({best_, prune_at_, 0.0});
       if (hit_) res.complete = false;
       while (!pool_.empty()) {
@@ -195,7 +199,8 @@ class Pricer {
     visit();
     if (size_limit_ > 0 && static_cast<int>(members_.size()) >= size_limit_) return;
     if (l_.cap && static_cast<int>(members_.size()) >= *l_.cap) return;
-    if ((budget_ > 0 && nodes_ >= budget_) || (stop_ && (++polls_ & 1023) == 0 && stop_())) {
+    if ((budget_ > 0 && nodes_ >= budget_) || spent_ + nodes_ >= total_ ||
+        (stop_ && (++polls_ & 1023) == 0 && stop_())) {
       hit_ = true;  // incomplete: the caller does not close anything on it
       return;
     }
@@ -232,6 +237,7 @@ class Pricer {
   int per_source_ = 1;
   std::int64_t budget_ = 0;
   std::function<bool()> stop_;
+  std::int64_t total_ = 0, spent_ = 0;
   std::uint64_t polls_ = 0;
   int size_limit_ = 0;
   std::vector<std::vector<std::pair<double, int>>> sorted_;
@@ -353,7 +359,7 @@ Level2LpResult solve_level2_lp(const Level2Trees& l, double incumbent_sum, const
     const std::int64_t left = o.max_pricing_nodes - out.pricing_nodes;
     if (left <= 0) return out;  // not closed: the DFS goes on as before
     Pricer::Result res = pricer.price(pi, 1e-9, o.columns_per_source, exact ? left : std::min(left, o.pricing_budget),
-                                      std::numeric_limits<std::int64_t>::max(), exact ? share : -kInf);
+                                      std::numeric_limits<std::int64_t>::max(), exact ? share : -kInf, left);
     out.pricing_nodes += res.nodes;
     if (exact && !res.complete) return out;
     if (res.complete) upper = std::min(upper, sum_pi + res.max_sum), last_upper = sum_pi + res.max_sum;
@@ -398,7 +404,7 @@ Level2LpResult solve_level2_lp(const Level2Trees& l, double incumbent_sum, const
   // (upper is that of the last duals: the loop ended on an exact round with share = 1e-9 < gap.)
   // (its own node budget: near the optimum these trees are few)
   Pricer::Result res = pricer.price(pi, target - last_upper - 1e-9, std::numeric_limits<int>::max(), o.max_pricing_nodes,
-                                    o.max_enumerated);
+                                    o.max_enumerated, -kInf, o.max_pricing_nodes);
   out.pricing_nodes += res.nodes;
   out.enumerated = static_cast<std::int64_t>(res.trees.size());
   if (res.overflow || !res.complete) return out;
