@@ -881,7 +881,13 @@ class Solver {
     Level2LpOptions lo;
     lo.max_pricing_nodes *= std::max<std::int64_t>(1, l2_budget_ / std::max<std::int64_t>(1, opt_.level2_lp_after));
     lo.stop = [this] { return opt_.termination.check(progress_) != TerminationKind::kNone; };
-    const Level2LpResult res = solve_level2_lp(t, inc, lo);
+    Level2LpResult res = solve_level2_lp(t, inc, lo);
+    if (!res.closed && !res.has_best && !lo.stop()) {
+      // Column generation stalled (its pricing cap): once more from every tree of up to 4
+      // members, which held the LP's optimum where this was measured (paper/centralized.md).
+      lo.initial_tree_size = 4;
+      res = solve_level2_lp(t, inc, lo);
+    }
     if (res.has_best && improves(solved_now_, res.best)) {
       for (std::size_t j = 0; j < slots_.size(); ++j) assigned_[j] = res.provider[static_cast<std::size_t>(slots_[j].receiver)];
       leaf(res.best);

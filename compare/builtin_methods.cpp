@@ -93,7 +93,9 @@ class ExactMethod final : public Method {
  public:
   ExactMethod() { params_.add(search_budget_params("nodes", "branch-and-bound node budget (default: none)")); }
   std::string id() const override { return "exact"; }
-  std::string description() const override { return "certified optimum of the model (branch and bound); a reference, not a robot protocol"; }
+  std::string description() const override {
+    return "certified optimum of the model (branch and bound; its level-2 memo takes at most 32 MiB); a reference, not a robot protocol";
+  }
   const ParamSet& params() const override { return params_; }
   bool simulated() const override { return false; }
   Summary solve(const core::Problem& problem, const Params& p, const Trial& trial) const override {
