@@ -65,15 +65,16 @@ class ExactSearch {
     // nodes is left open (its bound noted) and the level-1 tree is walked again with the budget
     // x8, so that the other choice vectors are closed and the reported bound is over all of them;
     // 0: one depth-first pass. Measured at n = 30 (paper/centralized.md): 7 of 8 seeds proven in
-    // 10 s with 10 000 instead of 4 of 8 with 0.
-    std::int64_t level2_node_budget = 10'000;
+    // 10 s with 10 000 instead of 4 of 8 with 0; with the memo and the LP below, 1 000 (and the
+    // LP from 64 000) proves 30 instead of 28 of 32 teams of 50 and keeps all 64 of 30.
+    std::int64_t level2_node_budget = 1'000;
     // A level-2 search that exceeds its node budget is closed by its set-partitioning LP instead
     // (level2_lp.hpp: column generation, then IPs over the columns), when every receiver has one
     // item; the LP stops with the search's termination condition.
     bool use_level2_lp = true;
     // ... only once the search's level-2 budget is at least this (the widening passes multiply
-    // it by 8: 80 000 = from the second pass), so that vectors the DFS closes soon keep the DFS.
-    std::int64_t level2_lp_after = 80'000;
+    // it by 8: 64 000 = from the third pass), so that vectors the DFS closes soon keep the DFS.
+    std::int64_t level2_lp_after = 64'000;
     std::string validate() const;      // empty when valid
     // The configuration before issue 13 (greedy seed, level-2 penalty bound only), kept so that
     // the benchmark can still measure it.
