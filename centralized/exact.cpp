@@ -150,6 +150,7 @@ class Solver {
   const Progress& progress() const { return progress_; }
   const TeamBound& bound() const { return bound_; }
   std::int64_t memo_hits() const { return memo_hits_; }
+  std::int64_t lp_closed() const { return lp_closed_; }
 
  private:
   struct Option {
@@ -288,13 +289,7 @@ class Solver {
     coalitions_.reset(n_);
     penalty_lb_ = 0.0;
     if (lambda_ > 0.0 && opt_.use_penalty_bound) {
-      // Floor: the least Q_r before the penalty any solved robot can end up with here.
-      double least = std::numeric_limits<double>::infinity();
-      std::vector<double> worst = local_;
-      for (const Slot& s : slots_) worst[static_cast<std::size_t>(s.receiver)] += s.candidates.back().utility;
-      for (RobotIdx r = 0; r < n_; ++r)
-        if (choice_[static_cast<std::size_t>(r)] >= 0) least = std::min(least, worst[static_cast<std::size_t>(r)]);
-      penalty_lb_ = lambda_ * coalition_penalty_lower_bound(p_, choice_, least / lambda_);
+      penalty_lb_ = lambda_ * coalition_penalty_lower_bound(p_, choice_, least_before_penalty() / lambda_);
       if (!(penalty_lb_ < std::numeric_limits<double>::infinity())) return;  // no valid completion
     }
     rc_stack_.resize(slots_.size() + 1);  // sized once: a deeper node must not move a shallower one's
@@ -376,6 +371,28 @@ class Solver {
     return !improves(best_solved_, pair_best_sum_ - pair_loss_prefix_[static_cast<std::size_t>(m)]);
   }
 
+  // The least Q_r before the penalty any solved robot can end up with in this choice vector
+  // (local utility and the worst candidate of each of its items).
+  double least_before_penalty() const {
+    std::vector<double> worst = local_;
+    for (const Slot& s : slots_) worst[static_cast<std::size_t>(s.receiver)] += s.candidates.back().utility;
+    double least = std::numeric_limits<double>::infinity();
+    for (RobotIdx r = 0; r < n_; ++r)
+      if (choice_[static_cast<std::size_t>(r)] >= 0) least = std::min(least, worst[static_cast<std::size_t>(r)]);
+    return least;
+  }
+
+  // The relaxation's rows: the open slots from `from` on, each in its receiver's x.comp.
+  void set_rows(PairRelaxation& x, std::size_t from) const {
+    x.rows.resize(slots_.size() - from);  // reused: keeps the candidates' storage
+    for (std::size_t j = from; j < slots_.size(); ++j) {
+      PairRelaxation::Row& row = x.rows[j - from];
+      row.comp = x.comp[static_cast<std::size_t>(slots_[j].receiver)];
+      row.candidates.clear();
+      for (const Candidate& c : slots_[j].candidates) row.candidates.push_back({c.provider, c.utility});
+    }
+  }
+
   // The same for this level-2 search (every receiver has one item), where the team-wide test
   // fails: T is now the least Q_r before the penalty of this choice vector (local utility and
   // the worst candidate), so only a coalition of s = ⌊T⌋ + 2 or more floors anyone, and each of
@@ -386,14 +403,10 @@ class Solver {
   bool level2_floor_ok() {
     if (!(lambda_ > 0.0) || pair_floor_ok(n_ - solved_now_)) return true;
     const std::size_t n = static_cast<std::size_t>(n_);
-    double least = std::numeric_limits<double>::infinity(), sum = 0.0;
-    std::vector<double> worst = local_;
-    for (const Slot& s : slots_) worst[static_cast<std::size_t>(s.receiver)] += s.candidates.back().utility;
+    const double least = least_before_penalty();
+    double sum = 0.0;
     for (RobotIdx r = 0; r < n_; ++r)
-      if (choice_[static_cast<std::size_t>(r)] >= 0) {
-        least = std::min(least, worst[static_cast<std::size_t>(r)]);
-        sum += local_[static_cast<std::size_t>(r)];
-      }
+      if (choice_[static_cast<std::size_t>(r)] >= 0) sum += local_[static_cast<std::size_t>(r)];
     const double t = least / lambda_;
     const int s0 = static_cast<int>(std::floor(t)) + 2;
     if (s0 > (cap_ ? std::min(*cap_, n_) : n_)) return true;  // no coalition that large
@@ -411,13 +424,7 @@ class Solver {
       x.comp[static_cast<std::size_t>(r)] = r;
       x.solved[static_cast<std::size_t>(r)] = choice_[static_cast<std::size_t>(r)] >= 0 ? 1 : 0;
     }
-    x.rows.resize(slots_.size());
-    for (std::size_t j = 0; j < slots_.size(); ++j) {
-      PairRelaxation::Row& row = x.rows[j];
-      row.comp = slots_[j].receiver;
-      row.candidates.clear();
-      for (const Candidate& c : slots_[j].candidates) row.candidates.push_back({c.provider, c.utility});
-    }
+    set_rows(x, 0);
     const double assigned = pair_relaxation_bound(x);
     if (!std::isfinite(assigned)) return true;  // no completion at all
     const int members = std::max(0, s0 - (n_ - solved_now_));
@@ -519,7 +526,6 @@ class Solver {
     x.comp.resize(n);
     x.solved.resize(n);
     x.comps.clear();
-    x.rows.resize(slots_.size() - idx);  // reused: keeps the candidates' storage
     comp_of_root_.assign(n, -1);
     double fixed = 0.0;
     for (RobotIdx r = 0; r < n_; ++r) {
@@ -544,11 +550,8 @@ class Solver {
       PairRelaxation::Comp& c = x.comps[static_cast<std::size_t>(x.comp[static_cast<std::size_t>(s.receiver)])];
       c.open = true;
       c.root_candidates_solved = slot_candidates_solved_[j] != 0;
-      PairRelaxation::Row& row = x.rows[j - idx];
-      row.comp = x.comp[static_cast<std::size_t>(s.receiver)];
-      row.candidates.clear();
-      for (const Candidate& cand : s.candidates) row.candidates.push_back({cand.provider, cand.utility});
     }
+    set_rows(x, idx);
     // The assignment (siblings per provider) first: its reduced costs order and fix the branches.
     // Where it does not prune, the flow (siblings per coalition) is tighter; its own reduced
     // costs only remove branches, so the search visits a subset of the same tree.
@@ -896,13 +899,6 @@ class Solver {
     return res.closed;
   }
 
- public:
-  std::int64_t lp_closed_ = 0;
-  // Choice vectors whose LP did not close, with the level-2 budget of that pass: a later pass
-  // (8 times the budget) tries again with a pricing budget grown as much.
-  std::map<std::vector<int>, std::int64_t> lp_failed_;
-
- private:
   void leaf(double quality_sum) {
     core::TeamSolution sol = core::TeamSolution::all_failed(n_);
     std::vector<std::vector<RobotIdx>> providers(static_cast<std::size_t>(n_));
@@ -1008,6 +1004,10 @@ class Solver {
   std::size_t memo_stored_ = 0;
   std::int64_t memo_hits_ = 0;
   std::vector<int> memo_live_, memo_solved_, memo_label_;
+  std::int64_t lp_closed_ = 0;
+  // Choice vectors whose LP did not close, with the level-2 budget of that pass: a later pass
+  // (8 times the budget) tries again with a pricing budget grown as much.
+  std::map<std::vector<int>, std::int64_t> lp_failed_;
 };
 
 }  // namespace
@@ -1035,7 +1035,7 @@ ExactSearch::Summary ExactSearch::solve(const Problem& problem, const Options& o
   summary.evaluation = core::evaluate(problem, summary.best);
   summary.nodes = solver.progress().iterations;
   summary.memo_hits = solver.memo_hits();
-  summary.level2_lp_closed = solver.lp_closed_;
+  summary.level2_lp_closed = solver.lp_closed();
   summary.seconds = solver.progress().elapsed_seconds();
   if (solver.aborted()) {
     summary.status = Status::kBudgetExhausted;

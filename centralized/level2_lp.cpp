@@ -314,6 +314,7 @@ class Master {
     return out;
   }
   const Tree& tree(int j) const { return trees_[static_cast<std::size_t>(j)]; }
+  int size() const { return static_cast<int>(trees_.size()); }
 
  private:
   int n_;
@@ -372,7 +373,7 @@ Level2LpResult solve_level2_lp(const Level2Trees& l, double incumbent_sum, const
     m.add(res.trees);
   }
   out.upper = upper;
-  out.columns = static_cast<int>(start.size());
+  out.columns = m.size();
   const auto take = [&](const Master& master, const Master::Ip& ip) {
     for (int j : ip.chosen) {
       const Tree& t = master.tree(j);

@@ -71,16 +71,18 @@ void run_seed(benchmark::State& state, void (*tweak)(ExactSearch::Options&)) {
   report(state, s, p.size());
 }
 
+// n = 20, 30, 50 with seeds 1-8, one 10 s run each.
+void seeds_1_to_8(benchmark::internal::Benchmark* b) {
+  b->ArgsProduct({{20, 30, 50}, {1, 2, 3, 4, 5, 6, 7, 8}})->Unit(benchmark::kMillisecond)->Iterations(1);
+}
+
 void BM_ExactProof_Seeds(benchmark::State& state) {
   run_seed(state, [](ExactSearch::Options&) {});
 }
-BENCHMARK(BM_ExactProof_Seeds)
-    ->ArgsProduct({{20, 30, 50}, {1, 2, 3, 4, 5, 6, 7, 8}})
-    ->Unit(benchmark::kMillisecond)
-    ->Iterations(1);
+BENCHMARK(BM_ExactProof_Seeds)->Apply(seeds_1_to_8);
 
 // Many seeds, the sweep of paper/centralized.md "Session 5": n = 20 and 50 seeds 1-32, n = 30 seeds
-// 1-64 (one 10 s run each; about 2 minutes in all).
+// 1-64 (one 10 s run each; about 2.5 minutes in all).
 void BM_ExactProof_Sweep(benchmark::State& state) {
   run_seed(state, [](ExactSearch::Options&) {});
 }
@@ -95,19 +97,13 @@ BENCHMARK(BM_ExactProof_Sweep)->Apply(sweep_args)->Unit(benchmark::kMillisecond)
 void BM_ExactProof_ProviderSiblings(benchmark::State& state) {
   run_seed(state, [](ExactSearch::Options& o) { o.use_coalition_siblings = false; });
 }
-BENCHMARK(BM_ExactProof_ProviderSiblings)
-    ->ArgsProduct({{20, 30, 50}, {1, 2, 3, 4, 5, 6, 7, 8}})
-    ->Unit(benchmark::kMillisecond)
-    ->Iterations(1);
+BENCHMARK(BM_ExactProof_ProviderSiblings)->Apply(seeds_1_to_8);
 
 // Without the level-2 memo (Options::use_level2_memo = false): compare with Seeds.
 void BM_ExactProof_NoMemo(benchmark::State& state) {
   run_seed(state, [](ExactSearch::Options& o) { o.use_level2_memo = false; });
 }
-BENCHMARK(BM_ExactProof_NoMemo)
-    ->ArgsProduct({{20, 30, 50}, {1, 2, 3, 4, 5, 6, 7, 8}})
-    ->Unit(benchmark::kMillisecond)
-    ->Iterations(1);
+BENCHMARK(BM_ExactProof_NoMemo)->Apply(seeds_1_to_8);
 
 // Iterative widening (Options::level2_node_budget; Seeds runs the default 10 000): (n, seed,
 // first budget; 0 = off), one 10 s run each.

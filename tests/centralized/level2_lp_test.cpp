@@ -7,7 +7,6 @@
 
 #include "asymtre/centralized/brute_force.hpp"
 #include "asymtre/centralized/exact.hpp"
-#include "asymtre/core/generator.hpp"
 #include "asymtre/core/random.hpp"
 #include "tests/centralized/random_scenario.hpp"
 #include "tests/core/fixtures.hpp"
@@ -46,11 +45,7 @@ TEST(Level2Lp, ForcedLpEqualsBruteForce) {
 }
 
 TEST(Level2Lp, ForcedLpEqualsDfsOnAJitteredTeam) {
-  core::RandomTeamOptions r;
-  r.n = 20;
-  r.seed = 4;
-  r.cost_jitter = r.probability_jitter = 0.3;
-  const core::Problem p(core::random_team(core::testing::transport_simple(2), r));
+  const core::Problem p(core::testing::jittered_transport_team(20, 4));
   ExactSearch::Options dfs;
   dfs.use_level2_lp = false;
   const ExactSearch::Summary a = ExactSearch::solve(p, dfs);
