@@ -12,26 +12,17 @@ option(ASYMTRE_BUILD_FUZZ "Build libFuzzer targets (needs clang)" OFF)
 
 include(GNUInstallDirs)
 
-# find_package for a dependency of an installed target; also written into asymtreConfig.cmake
-# so that find_package(asymtre) finds it for the consumer. Use it instead of find_package for
-# any package an asymtre_library links.
-macro(asymtre_find_dependency name)
-  find_package(${name} ${ARGN})
-  set(_asymtre_dep_args ${ARGN})
-  list(REMOVE_ITEM _asymtre_dep_args REQUIRED)
-  list(JOIN _asymtre_dep_args " " _asymtre_dep_args)
-  set_property(GLOBAL APPEND PROPERTY ASYMTRE_CONFIG_DEPENDENCIES
-    "find_dependency(${name} ${_asymtre_dep_args})")
-endmacro()
+# asymtre_find / asymtre_find_dependency: find_package that names the Debian package to install.
+include(cmake/asymtreFind.cmake)
 
-asymtre_find_dependency(nlohmann_json 3.10 CONFIG REQUIRED)
+asymtre_find_dependency(nlohmann_json nlohmann-json3-dev 3.10 CONFIG)
 # Only the CLI uses CLI11; it is not part of the installed package.
-find_package(CLI11 CONFIG REQUIRED)
-find_package(Boost 1.74 REQUIRED)  # Boost.Math (header-only) for compare/stats.cpp
+asymtre_find(CLI11 libcli11-dev CONFIG)
+asymtre_find(Boost libboost-math-dev 1.74)  # Boost.Math (header-only) for compare/stats.cpp
 # The execution check (compare/world, compare/execution): Eigen in compare's headers, OMPL
 # (and the Boost libraries it needs) linked privately.
-asymtre_find_dependency(Eigen3 3.3 CONFIG REQUIRED)
-find_package(ompl 1.5 REQUIRED)
+asymtre_find_dependency(Eigen3 libeigen3-dev 3.3 CONFIG)
+asymtre_find(ompl libompl-dev 1.5)
 
 # One include root: sources and users both write #include <asymtre/core/problem.hpp>. In the
 # build tree build/include/asymtre/<folder> links to the source folder.
@@ -78,13 +69,13 @@ add_subdirectory(experiments)
 
 if(ASYMTRE_BUILD_TESTS)
   enable_testing()
-  find_package(GTest CONFIG REQUIRED)
+  asymtre_find(GTest "libgtest-dev libgmock-dev" CONFIG)
   include(GoogleTest)
   add_subdirectory(tests)
 endif()
 
 if(ASYMTRE_BUILD_BENCH)
-  find_package(benchmark CONFIG REQUIRED)
+  asymtre_find(benchmark libbenchmark-dev CONFIG)
   add_subdirectory(bench)
 endif()
 
@@ -103,4 +94,5 @@ configure_package_config_file(cmake/asymtreConfig.cmake.in
 write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/asymtreConfigVersion.cmake
   COMPATIBILITY SameMajorVersion)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/asymtreConfig.cmake
-  ${CMAKE_CURRENT_BINARY_DIR}/asymtreConfigVersion.cmake DESTINATION ${ASYMTRE_CMAKE_DIR})
+  ${CMAKE_CURRENT_BINARY_DIR}/asymtreConfigVersion.cmake cmake/asymtreCbc.cmake
+  DESTINATION ${ASYMTRE_CMAKE_DIR})

@@ -19,6 +19,13 @@ ctest --preset ci --output-on-failure --parallel 2
 # Fuzzers: only with clang; a crash (non-zero exit) fails the script.
 fuzz_seconds=${ASYMTRE_FUZZ_SECONDS:-20}
 if command -v clang++ >/dev/null 2>&1; then
+  # Without clang's sanitizer runtime the fuzz preset fails in CMake's compiler check with a
+  # linker error that names no package: check it first.
+  if ! echo 'extern "C" int LLVMFuzzerTestOneInput(const unsigned char*, unsigned long) { return 0; }' |
+      clang++ -x c++ -fsanitize=fuzzer,address,undefined -o /dev/null - >/dev/null 2>&1; then
+    echo "test.sh: clang++ cannot link -fsanitize=fuzzer,address,undefined: install the Debian 12 package 'libclang-rt-14-dev'" >&2
+    exit 1
+  fi
   echo "test.sh: configure + build (fuzz)" >&2
   cmake --preset fuzz >&2
   # Only the fuzz targets (and what they link): the rest is built and tested above.

@@ -1,7 +1,7 @@
-# COIN-OR CBC (coinor-libcbc-dev) for the MIP certified optimum (solver_exact.cpp); linked by
-# path so the installed export needs no pkg-config target.
-find_package(PkgConfig REQUIRED)
-pkg_check_modules(CBC REQUIRED cbc)
+# COIN-OR CBC (coinor-libcbc-dev) for the MIP certified optimum (solver_exact.cpp) and the
+# level-2 LP: the imported target PkgConfig::CBC of cmake/asymtreCbc.cmake (shared libraries
+# only; asymtreConfig.cmake includes the same file for a consumer).
+include(${PROJECT_SOURCE_DIR}/cmake/asymtreCbc.cmake)
 
 asymtre_library(centralized
   SOURCES
@@ -13,5 +13,4 @@ asymtre_library(centralized
     solver_exact.cpp
     level2_lp.cpp
   PUBLIC_DEPS asymtre::core
-  PRIVATE_DEPS ${CBC_LINK_LIBRARIES})
-target_include_directories(asymtre_centralized SYSTEM PRIVATE ${CBC_INCLUDE_DIRS})
+  PRIVATE_DEPS PkgConfig::CBC)

@@ -10,6 +10,9 @@ ASYMTRE_PACKAGES=(
   libclang-rt-14-dev
   libompl-dev libboost-serialization-dev libboost-filesystem-dev libeigen3-dev gnuplot-nox
   coinor-libcbc-dev
+  # CBC's pkg-config flags carry -lz (coinutils.pc) but no package of CBC's depends on zlib's
+  # development files: found by building in a bare Debian 12 root (scripts/fresh-check.sh).
+  zlib1g-dev
 )
 
 # Prints the packages of ASYMTRE_PACKAGES that are not installed, one per line.

@@ -26,3 +26,11 @@ add_test(NAME package.consumer COMMAND ${CMAKE_COMMAND}
   -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)
 set_tests_properties(package.consumer PROPERTIES TIMEOUT 600
   ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
+
+# The configure-time dependency checks name the Debian package to install (tests/setup).
+add_test(NAME package.setup_checks COMMAND ${CMAKE_COMMAND}
+  -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/setup -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/setup
+  -DCMAKE_DIR=${PROJECT_SOURCE_DIR}/cmake -DGENERATOR=${CMAKE_GENERATOR}
+  -DCXX_COMPILER=${CMAKE_CXX_COMPILER}
+  -P ${CMAKE_CURRENT_SOURCE_DIR}/setup/run_setup_test.cmake)
+set_tests_properties(package.setup_checks PROPERTIES TIMEOUT 300)

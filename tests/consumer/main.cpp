@@ -1,8 +1,10 @@
 // Uses the installed package through its public headers only, as a project outside the tree
-// would: load a scenario from JSON text, prepare it, score a solution. Exits 0 when all works.
+// would: load a scenario from JSON text, prepare it, score a solution, solve it with the MIP
+// (COIN-OR CBC, linked through the package's PkgConfig::CBC). Exits 0 when all works.
 #include <cstdio>
 #include <string>
 
+#include <asymtre/centralized/solver_exact.hpp>
 #include <asymtre/core/builtin_scenarios.hpp>
 #include <asymtre/core/problem.hpp>
 #include <asymtre/core/random.hpp>
@@ -22,6 +24,12 @@ int main() {
     (void)parse_scenario("{\"name\": 1}");
     return 1;
   } catch (const InputError&) {  // expected: the error type is part of the package
+  }
+
+  // The simple case's optimum solves all five robots (paper Table II).
+  const auto mip = asymtre::centralized::MipExact::solve(problem, {});
+  if (mip.status != asymtre::centralized::MipExact::Status::kProvenOptimal || mip.evaluation.solved != 5) {
+    return 1;
   }
 
   Rng a(derive_seed(42, {1, 2}));
