@@ -24,7 +24,7 @@ namespace {
 using nlohmann::json;
 namespace dist = asymtre::distributed;
 
-constexpr double kMaxSeconds = 1e6;  // timeouts and windows: ~11.6 days of virtual time at most
+using core::kMaxSeconds;
 // Default wall-clock budget of the searches: a default run is bounded (`solve --help` says so).
 constexpr double kDefaultBudgetMs = 10'000;
 

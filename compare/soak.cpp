@@ -104,42 +104,80 @@ json SoakSummary::to_json() const {
   return {{"trials", trials}, {"runs", runs},
           {"status", {{"solved", solved}, {"partial", partial}, {"failed", failed}, {"budget_exhausted", budget_exhausted}, {"invalid", invalid}}},
           {"faults_applied", faults_applied}, {"faults_not_applied", faults_not_applied},
-          {"violations", failures.size()}, {"failures", std::move(f)}};
+          {"violations", violations}, {"failures_kept", failures.size()}, {"failures", std::move(f)}};
 }
 
 SoakSummary run_soak(const SoakOptions& o) {
   if (std::string e = o.validate(); !e.empty()) throw core::InputError(e);
-  struct Row {
-    std::vector<Result> results;
-    std::vector<SoakFailure> failures;
-  };
-  std::vector<Row> rows(static_cast<std::size_t>(o.count));
+  SoakSummary s;
+  s.trials = o.count;
+  std::mutex m;  // guards s, done, error
+  int done = 0;
+  std::exception_ptr error;
+
+  // One trial's runs, folded into the summary as soon as the trial ends.
   auto work = [&](int i) {
     const Drawn d = draw(o.seed, o.first + i);
-    Row& row = rows[static_cast<std::size_t>(i)];
-    for (const std::string& id : o.methods) {
+    SoakSummary t;
+    std::vector<std::pair<std::size_t, SoakFailure>> failures;  // (method index, failure)
+    for (std::size_t mi = 0; mi < o.methods.size(); ++mi) {
+      const std::string& id = o.methods[mi];
       Trial trial;
       trial.seed = d.seed;
       trial.faults = d.faults;
       trial.trace = o.trace;
       SoakFailure fail{o.first + i, id, d.seed, d.scenario, d.faults.to_json(d.problem.scenario()), {}, {}};
+      ++t.runs;
       try {
-        Result r = run_method(*builtin_methods().find(id), d.problem, json{{"loss", d.loss}}, trial);
+        const Result r = run_method(*builtin_methods().find(id), d.problem, json{{"loss", d.loss}}, trial);
+        switch (r.status) {
+          case Status::kSolved: ++t.solved; break;
+          case Status::kPartial: ++t.partial; break;
+          case Status::kFailed: ++t.failed; break;
+          case Status::kBudgetExhausted: ++t.budget_exhausted; break;
+          case Status::kInvalid: ++t.invalid; break;
+        }
+        if (const auto it = r.summary.details.find("faults"); it != r.summary.details.end()) {
+          t.faults_applied += it->at("applied").size();
+          t.faults_not_applied += it->at("not_applied").size();
+        }
         if (!r.invariant_violations.empty()) {
           fail.violations = r.invariant_violations;
-          row.failures.push_back(fail);
+          failures.emplace_back(mi, std::move(fail));
         }
-        row.results.push_back(std::move(r));
       } catch (const std::exception& e) {
         fail.error = e.what();
-        row.failures.push_back(fail);
+        failures.emplace_back(mi, std::move(fail));
       }
     }
+    std::lock_guard lock(m);
+    s.runs += t.runs;
+    s.solved += t.solved;
+    s.partial += t.partial;
+    s.failed += t.failed;
+    s.budget_exhausted += t.budget_exhausted;
+    s.invalid += t.invalid;
+    s.faults_applied += t.faults_applied;
+    s.faults_not_applied += t.faults_not_applied;
+    s.violations += failures.size();
+    // Kept sorted by (trial, method index) and cut to the cap, so the kept failures are the same
+    // whichever thread finished first.
+    for (auto& [mi, f] : failures) {
+      const auto key = std::pair{f.trial, mi};
+      auto it = std::upper_bound(s.failures.begin(), s.failures.end(), key, [&](const auto& k, const SoakFailure& x) {
+        const auto xi = static_cast<std::size_t>(std::find(o.methods.begin(), o.methods.end(), x.method) - o.methods.begin());
+        return k < std::pair{x.trial, xi};
+      });
+      if (static_cast<std::size_t>(it - s.failures.begin()) >= kSoakFailuresKept) continue;
+      s.failures.insert(it, std::move(f));
+      if (s.failures.size() > kSoakFailuresKept) s.failures.pop_back();
+    }
+    ++done;
+    if (o.progress) o.progress(done, o.count);
   };
+
   const int threads = std::max(1, std::min({o.threads, o.count, static_cast<int>(std::max(1u, std::thread::hardware_concurrency()))}));
   std::atomic<int> next{0};
-  std::exception_ptr error;
-  std::mutex m;
   auto loop = [&] {
     for (int i; (i = next++) < o.count;) {
       try {
@@ -147,6 +185,7 @@ SoakSummary run_soak(const SoakOptions& o) {
       } catch (...) {
         std::lock_guard lock(m);
         if (!error) error = std::current_exception();
+        next = o.count;  // stop handing out trials
       }
     }
   };
@@ -161,29 +200,6 @@ SoakSummary run_soak(const SoakOptions& o) {
   loop();
   for (auto& t : pool) t.join();
   if (error) std::rethrow_exception(error);
-
-  SoakSummary s;
-  s.trials = o.count;
-  for (Row& row : rows) {
-    for (const Result& r : row.results) {
-      ++s.runs;
-      switch (r.status) {
-        case Status::kSolved: ++s.solved; break;
-        case Status::kPartial: ++s.partial; break;
-        case Status::kFailed: ++s.failed; break;
-        case Status::kBudgetExhausted: ++s.budget_exhausted; break;
-        case Status::kInvalid: ++s.invalid; break;
-      }
-      if (const auto it = r.summary.details.find("faults"); it != r.summary.details.end()) {
-        s.faults_applied += it->at("applied").size();
-        s.faults_not_applied += it->at("not_applied").size();
-      }
-    }
-    for (SoakFailure& f : row.failures) {
-      if (!f.error.empty()) ++s.runs;
-      s.failures.push_back(std::move(f));
-    }
-  }
   return s;
 }
 

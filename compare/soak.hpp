@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -21,6 +22,8 @@ struct SoakOptions {
   int threads = 1;                 // capped at count and the hardware
   std::vector<std::string> methods{"asymtre-d", "central", "replicated"};
   distributed::TraceEventHook trace;  // every message event of every run (one trial, one method: a readable trace)
+  // Called after each finished trial with (trials done, count), from one thread at a time.
+  std::function<void(int, int)> progress;
   std::string validate() const;    // empty when valid, else "--flag: problem"
 };
 
@@ -34,11 +37,17 @@ struct SoakFailure {
   std::string error;               // an exception instead of a result
 };
 
+// Failures a summary keeps (those of the lowest trial indices, whatever the thread count); the
+// rest are counted. Memory does not grow with the trial count: each run is folded into the
+// counters as it ends.
+inline constexpr std::size_t kSoakFailuresKept = 100;
+
 struct SoakSummary {
   int trials = 0, runs = 0;
   int solved = 0, partial = 0, failed = 0, budget_exhausted = 0, invalid = 0;
   std::uint64_t faults_applied = 0, faults_not_applied = 0;
-  std::vector<SoakFailure> failures;  // runs with a violation or an error
+  std::uint64_t violations = 0;       // runs with a violation or an error, all of them
+  std::vector<SoakFailure> failures;  // the first kSoakFailuresKept of those runs, by trial and method order
   nlohmann::json to_json() const;
 };
 

@@ -114,6 +114,12 @@ class RobotIdCache {
   mutable bool built_ = false;
 };
 
+// Every duration a user can type (scenario timeouts, method parameters, fault times) is at most
+// kMaxSeconds (~11.6 days of virtual time); a timeout is at least kMinTimeout: below it a timer
+// rounds to no time at all on the simulator's microsecond clock (and the method refuses it).
+inline constexpr double kMaxSeconds = 1e6;
+inline constexpr double kMinTimeout = 1e-3;
+
 struct Timeouts {
   double reply = 0.75;           // Table III: finite waiting time t for replies
   double request_window = 10.0;  // Table III: repeat requests for this long, then report failure

@@ -670,11 +670,17 @@ class ScenarioReader {
       const std::string tp = "parameters.timeouts";
       expect_object(*t, tp);
       check_keys(*t, tp, {"reply", "request_window", "confirmation"});
-      if (const json* v = find_key(*t, "reply")) q.timeouts.reply = get_nonnegative(*v, tp + ".reply");
-      if (const json* v = find_key(*t, "request_window"))
-        q.timeouts.request_window = get_nonnegative(*v, tp + ".request_window");
-      if (const json* v = find_key(*t, "confirmation"))
-        q.timeouts.confirmation = get_nonnegative(*v, tp + ".confirmation");
+      // The methods' own timeout flags take the same range, so a scenario cannot pass where
+      // the flag would not (a 0.4 µs reply timeout rounded to 0 ticks failed only at solve).
+      auto timeout = [&](const json& v, const std::string& path) {
+        const double x = get_number(v, path);
+        if (!(x >= kMinTimeout && x <= kMaxSeconds))
+          fail(path, "must be in [0.001, 1e6] seconds, got " + shown(v));
+        return x;
+      };
+      if (const json* v = find_key(*t, "reply")) q.timeouts.reply = timeout(*v, tp + ".reply");
+      if (const json* v = find_key(*t, "request_window")) q.timeouts.request_window = timeout(*v, tp + ".request_window");
+      if (const json* v = find_key(*t, "confirmation")) q.timeouts.confirmation = timeout(*v, tp + ".confirmation");
     }
   }
 

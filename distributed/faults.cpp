@@ -26,7 +26,7 @@ constexpr struct {
 
 // Virtual time is integer microseconds up to ~292 000 years; a fault a million seconds out is
 // already far past any run's budget.
-constexpr double kMaxSeconds = 1e6;
+using core::kMaxSeconds;
 
 std::string num(double x) {
   json j = x;
@@ -161,12 +161,20 @@ const char* to_string(AppliedFault::Kind kind) {
   return "unknown";
 }
 
+namespace {
+std::string too_many_entries(std::size_t n) {
+  return std::to_string(n) + " entries (latency_spikes + partitions + deaths + sensor_failures) exceed the limit of " +
+         std::to_string(kMaxFaultEntries);
+}
+}  // namespace
+
 bool FaultSchedule::empty() const {
   return !burst && spikes.empty() && partitions.empty() && deaths.empty() && sensor_failures.empty() && !base_death;
 }
 
 std::string FaultSchedule::validate(int team_size) const {
   std::string e;
+  if (entries() > kMaxFaultEntries) return "faults: " + too_many_entries(entries());
   if (burst) {
     const std::string p = "faults.burst.";
     for (const auto& [v, f] : {std::pair{burst->p_enter_bad, "p_enter_bad"}, {burst->p_leave_bad, "p_leave_bad"},
@@ -261,6 +269,11 @@ FaultSchedule parse_fault_schedule(const json& j, const core::Scenario& sc, cons
     if (!it->is_array()) throw InputError(path + "." + key + ": must be an array");
     return &*it;
   };
+  // The limit before any entry is read: a schedule far past it is refused at once.
+  std::size_t entries = 0;
+  for (const char* key : {"latency_spikes", "partitions", "deaths", "sensor_failures"})
+    if (const json* a = array_at(key)) entries += a->size();
+  if (entries > kMaxFaultEntries) throw InputError(path + ": " + too_many_entries(entries));
   if (const auto it = j.find("burst"); it != j.end()) {
     const std::string p = path + ".burst";
     known_keys(*it, {"p_enter_bad", "p_leave_bad", "loss_good", "loss_bad"}, p);

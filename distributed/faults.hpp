@@ -78,6 +78,11 @@ struct SensorFailure {
   When when;
 };
 
+// Entries (latency spikes, partitions, deaths, sensor failures) one schedule may hold: each
+// becomes events and trace records of every run, so an allowed schedule stays within the run's
+// memory bound (10 000 entries on 1000 robots: paper/MODEL.md "Bounded inputs").
+inline constexpr std::size_t kMaxFaultEntries = 10'000;
+
 struct FaultSchedule {
   std::optional<BurstLoss> burst;
   std::vector<LatencySpike> spikes;
@@ -87,6 +92,7 @@ struct FaultSchedule {
   std::optional<When> base_death;
 
   bool empty() const;
+  std::size_t entries() const { return spikes.size() + partitions.size() + deaths.size() + sensor_failures.size(); }
   // Empty when valid, else "faults.deaths[0].when: ..." (robot ids against the team size).
   std::string validate(int team_size) const;
   // The schedule with robot and sensor names (the JSON form parse_fault_schedule reads).

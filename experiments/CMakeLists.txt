@@ -10,6 +10,7 @@ asymtre_library(experiments INTERNAL
     experiment_runner.cpp
     experiment_spec.cpp
     generate.cpp
+    progress.cpp
     render_command.cpp
     report.cpp
     reproduce.cpp

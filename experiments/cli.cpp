@@ -22,11 +22,13 @@
 #include "asymtre/compare/method.hpp"
 #include "asymtre/compare/params.hpp"
 #include "asymtre/compare/soak.hpp"
+#include "asymtre/distributed/faults.hpp"
 #include "asymtre/distributed/trace.hpp"
 #include "asymtre/experiments/demo.hpp"
 #include "asymtre/experiments/fault_args.hpp"
 #include "asymtre/experiments/experiment_command.hpp"
 #include "asymtre/experiments/generate.hpp"
+#include "asymtre/experiments/progress.hpp"
 #include "asymtre/experiments/render_command.hpp"
 #include "asymtre/experiments/reproduce.hpp"
 #include "asymtre/experiments/report.hpp"
@@ -76,6 +78,17 @@ core::Problem make_problem(const std::string& source, core::Scenario scenario) {
     return core::Problem(std::move(scenario));
   } catch (const std::invalid_argument& e) {  // limits of the model, e.g. too many information types
     throw core::InputError(name_source(source, e.what()));
+  }
+}
+
+// The scenario's "faults" section is read by distributed, after loading: validate and solve
+// check it here so that both refuse it alike, naming the file.
+void check_faults_section(const std::string& source, const core::Scenario& s) {
+  if (!s.faults) return;
+  try {
+    (void)distributed::parse_fault_schedule(*s.faults, s, "faults");
+  } catch (const core::InputError& e) {
+    throw core::InputError(name_source(source == "-" ? "<stdin>" : source, e.what()));
   }
 }
 
@@ -154,6 +167,7 @@ int cmd_validate(const std::string& source, std::ostream& err) {
   const core::Problem problem = load_problem(source);
   const core::Scenario& s = problem.scenario();
   if (s.world) (void)load_world_arg(source, s, 1);  // the world section is read by compare
+  check_faults_section(source, s);
   err << source << ": valid (" << s.team.size() << " robots, " << s.robot_types.size() << " robot types, "
       << s.schemas.size() << " schemas" << (s.world ? ", a world" : "") << ")\n";
   return kExitOk;
@@ -226,6 +240,7 @@ int cmd_solve_impl(const std::string& source, const std::string& method_name, st
   if (!method) throw UsageError(unknown_method(method_name));
   const core::Problem problem = load_problem(source);
   compare::Trial trial;
+  if (faults.faults_file.empty()) check_faults_section(source, problem.scenario());
   faults.apply(problem.scenario(), trial, param_items);
   const json params = parse_params(param_items);
   (void)method->params().validate(params, method->id());  // bad flags before any work
@@ -315,8 +330,11 @@ int run_cli(int argc, const char* const* argv, std::ostream& out, std::ostream& 
   app.set_version_flag("--version", std::string("asymtre ") + ASYMTRE_VERSION);
   app.require_subcommand(1);
   std::string max_input_mib;
-  app.add_option("--max-input-mib", max_input_mib, "Largest input file or stdin read, in MiB, in [1, 4096] (default 64)")
-      ->check(integer_in(1, 4096));
+  // The top is what this machine's memory parses: a JSON document takes up to ~26 times its size
+  // in memory (1.65 GB for 64 MiB of nested empty arrays), so 256 MiB stays under ~7 GB.
+  app.add_option("--max-input-mib", max_input_mib,
+                 "Largest input file or stdin read, in MiB, in [1, 256] (default 64; parsing takes up to ~26x the input in memory)")
+      ->check(integer_in(1, 256));
 
   std::string scenario, solution_path, method_name, output;
   std::vector<std::string> robot_ids, params;
@@ -391,6 +409,9 @@ int run_cli(int argc, const char* const* argv, std::ostream& out, std::ostream& 
   reproduce->add_option("--eq3-copies", repro.eq3_team_copies, "Eq. 3 team: copies of the simple team, in [1, 200] (default 2, n = 10)")->check(integer_in(1, 200));
   reproduce->add_option("--eq3-trials", repro.eq3_trials, "Eq. 3: random start orders, in [1, 100000] (default 100)")->check(integer_in(1, 100'000));
   reproduce->add_option("--seed", repro.seed, "Trial i uses seed + i, in [0, 2^64-1] (default 1000)")->check(seed_text());
+  reproduce->add_option("--eq3-budget-s", repro.eq3_budget_seconds,
+                        "Wall-clock seconds for the Eq. 3 trials, in [1, 86400] (default 600: no trial starts after it, the report says how many ran; a trial of 200 copies takes 30-60 s)")
+      ->check(finite_in(1, 86400));
   reproduce->add_flag("--json", repro_json, "Print the JSON report instead of Markdown");
 
   auto* demo = app.add_subcommand("demo", "The paper's simple case: potential solutions and the two coalitions of Fig. 3");
@@ -475,6 +496,8 @@ int run_cli(int argc, const char* const* argv, std::ostream& out, std::ostream& 
         if (!trace_file) throw UsageError("--trace: " + soak_trace + ": cannot open for writing");
         soak_opts.trace = [&trace_file](const distributed::TraceEvent& e) { trace_file << distributed::to_jsonl(e) << "\n"; };
       }
+      Progress progress(err, "asymtre soak", static_cast<std::size_t>(soak_opts.count));
+      soak_opts.progress = [&progress](int done, int) { progress.set(static_cast<std::size_t>(done)); };
       const compare::SoakSummary s = compare::run_soak(soak_opts);
       const std::string text = s.to_json().dump(2) + "\n";
       if (soak_output.empty() || soak_output == "-") {
@@ -487,7 +510,10 @@ int run_cli(int argc, const char* const* argv, std::ostream& out, std::ostream& 
       for (const auto& f : s.failures)
         err << "asymtre soak: trial " << f.trial << " (" << f.method << ", seed " << f.seed << ") "
             << (f.error.empty() ? "broke: " + f.violations.front() : "threw: " + f.error) << "\n";
-      return s.failures.empty() ? kExitOk : kExitInvalid;
+      if (s.violations > s.failures.size())
+        err << "asymtre soak: " << s.violations - s.failures.size() << " more runs broke an invariant (the report keeps the first "
+            << s.failures.size() << ")\n";
+      return s.violations == 0 ? kExitOk : kExitInvalid;
     }
     if (render->parsed()) {
       render_opts.seed_given = render_seed->count() > 0;
@@ -496,6 +522,11 @@ int run_cli(int argc, const char* const* argv, std::ostream& out, std::ostream& 
     }
     if (demo->parsed()) return run_demo(out, demo_json);
     if (reproduce->parsed()) {
+      std::optional<Progress> progress;
+      repro.progress = [&](std::size_t done, std::size_t total) {
+        if (!progress) progress.emplace(err, "asymtre reproduce", total, 0, "runs");
+        progress->set(done, total);
+      };
       const json report = reproduce_simple_case(repro);
       if (repro_json)
         write_json(out, report);

@@ -30,6 +30,7 @@
 #include "asymtre/distributed/network.hpp"
 #include "asymtre/distributed/trace.hpp"
 #include "asymtre/experiments/experiment_report.hpp"
+#include "asymtre/experiments/progress.hpp"
 
 #ifndef ASYMTRE_VERSION
 #define ASYMTRE_VERSION "unknown"
@@ -367,43 +368,6 @@ std::vector<json> read_rows(const std::string& dir, const std::string& hash) {
 }
 
 namespace {
-
-class Progress {
- public:
-  Progress(std::ostream& err, std::string name, std::size_t total, std::size_t done)
-      : err_(err), name_(std::move(name)), total_(total), done_(done), start_done_(done), tty_(isatty(STDERR_FILENO) == 1),
-        start_(std::chrono::steady_clock::now()), last_(start_) {}
-  void tick() {
-    ++done_;
-    const auto now = std::chrono::steady_clock::now();
-    const double since = std::chrono::duration<double>(now - last_).count();
-    const bool last = done_ == total_;
-    if (!last && since < (tty_ ? 0.2 : 10.0)) return;
-    last_ = now;
-    const double el = std::chrono::duration<double>(now - start_).count();
-    const double rate = el > 0 ? static_cast<double>(done_ - start_done_) / el : 0.0;
-    const double eta = rate > 0 ? static_cast<double>(total_ - done_) / rate : 0.0;
-    char buf[160];
-    if (tty_) {
-      const int width = 30;
-      const int fill = total_ ? static_cast<int>(width * done_ / total_) : width;
-      std::string bar(static_cast<std::size_t>(fill), '#');
-      bar.resize(width, '.');
-      std::snprintf(buf, sizeof buf, "\r%s [%s] %zu/%zu %.1f trials/s ETA %.0f s  ", name_.c_str(), bar.c_str(), done_, total_, rate, eta);
-      err_ << buf << (last ? "\n" : "") << std::flush;
-    } else {
-      std::snprintf(buf, sizeof buf, "%s: %zu/%zu trials (%.1f/s, ETA %.0f s)", name_.c_str(), done_, total_, rate, eta);
-      err_ << buf << "\n" << std::flush;
-    }
-  }
-
- private:
-  std::ostream& err_;
-  std::string name_;
-  std::size_t total_, done_, start_done_;
-  bool tty_;
-  std::chrono::steady_clock::time_point start_, last_;
-};
 
 void write_text(const fs::path& path, const std::string& text) {
   std::ofstream f(path, std::ios::binary);

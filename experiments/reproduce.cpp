@@ -1,6 +1,7 @@
 #include "asymtre/experiments/reproduce.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <iomanip>
 #include <map>
 #include <numeric>
@@ -45,7 +46,20 @@ const char* fig3_name(const std::string& s) {
   return nullptr;
 }
 
-json orders_for(const core::Problem& p, std::int64_t jitter, const ReproduceOptions& o) {
+// Runs of the whole command, for the progress callback.
+struct RunCount {
+  const ReproduceOptions& o;
+  std::size_t done = 0;
+  std::size_t total() const { return 4 * 120 + static_cast<std::size_t>(o.eq3_trials); }
+  void tick() {
+    if (o.progress) o.progress(++done, total());
+  }
+  void stopped() {  // by the budget: the progress line ends at what ran
+    if (o.progress) o.progress(done, done);
+  }
+};
+
+json orders_for(const core::Problem& p, std::int64_t jitter, const ReproduceOptions& o, RunCount& runs) {
   std::vector<core::RobotIdx> order(static_cast<std::size_t>(p.size()));
   std::iota(order.begin(), order.end(), 0);
   int success = 0, trials = 0;
@@ -61,6 +75,7 @@ json orders_for(const core::Problem& p, std::int64_t jitter, const ReproduceOpti
     time += r.time_to_solution;
     ++structures[structure(p, r.solution)];
     ++trials;
+    runs.tick();
   } while (std::next_permutation(order.begin(), order.end()));
   json st = json::array();
   for (const auto& [s, c] : structures) {
@@ -72,12 +87,15 @@ json orders_for(const core::Problem& p, std::int64_t jitter, const ReproduceOpti
           {"mean_time_to_solution", time / trials}, {"structures", st}};
 }
 
-json eq3(const core::Scenario& base, const ReproduceOptions& o) {
+json eq3(const core::Scenario& base, const ReproduceOptions& o, RunCount& runs) {
   const core::Problem p(core::replicate_team(base, o.eq3_team_copies));
   const int n = p.size();
   std::uint64_t msgs = 0, bytes = 0, rank = 0, rounds = 0;
   std::map<std::size_t, std::uint64_t> sizes;
+  const auto start = std::chrono::steady_clock::now();
+  int ran = 0;
   for (int t = 0; t < o.eq3_trials; ++t) {
+    if (t > 0 && std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() >= o.eq3_budget_seconds) break;
     const std::uint64_t seed = o.seed + static_cast<std::uint64_t>(t);
     std::vector<core::RobotIdx> order(static_cast<std::size_t>(n));
     std::iota(order.begin(), order.end(), 0);
@@ -95,13 +113,17 @@ json eq3(const core::Scenario& base, const ReproduceOptions& o) {
       rank += a.rank_messages;
       rounds += a.rounds;
     }
+    ++ran;
+    runs.tick();
   }
+  if (ran < o.eq3_trials) runs.stopped();
   const double s = static_cast<double>(bytes) / static_cast<double>(msgs);
   const double e = static_cast<double>(rank) / static_cast<double>(rounds);
   const double r = 11e6, v = 0.5;
   json dist = json::object();
   for (const auto& [size, count] : sizes) dist[std::to_string(size)] = count;
-  return {{"n", n}, {"trials", o.eq3_trials}, {"mean_message_size_bytes", s}, {"size_distribution", dist},
+  return {{"n", n}, {"trials", ran}, {"trials_asked", o.eq3_trials}, {"budget_seconds", o.eq3_budget_seconds},
+          {"stopped_by_budget", ran < o.eq3_trials}, {"mean_message_size_bytes", s}, {"size_distribution", dist},
           {"messages_in_rank_step", e},
           {"t_min", n * e * s * 8.0 / r + v}, {"v", v}, {"bandwidth_bps", r},
           {"paper", {{"mean_message_size_bytes", 11}, {"messages_in_rank_step", 8}, {"t_min", 0.50064}}}};
@@ -112,15 +134,16 @@ json eq3(const core::Scenario& base, const ReproduceOptions& o) {
 json reproduce_simple_case(const ReproduceOptions& o) {
   const core::Scenario base = core::parse_scenario(core::transport_simple_json());
   json cases = json::array();
+  RunCount runs{o};
   for (int k : {2, 1}) {
     core::Scenario s = base;
     s.parameters.max_to_help = k;
     const core::Problem p(s);
     cases.push_back({{"k", k}, {"paper_success_rate", k == 2 ? 1.0 : 0.5},
-                     {"no_jitter", orders_for(p, 0, o)}, {"jitter", orders_for(p, o.jitter_us, o)}});
+                     {"no_jitter", orders_for(p, 0, o, runs)}, {"jitter", orders_for(p, o.jitter_us, o, runs)}});
   }
   return {{"experiment", "asymtre-d simple case (Sec. IV.B) and Eq. 3 (Sec. IV.C)"},
-          {"seed", o.seed}, {"start_gap", o.start_gap}, {"simple_case", cases}, {"eq3", eq3(base, o)}};
+          {"seed", o.seed}, {"start_gap", o.start_gap}, {"simple_case", cases}, {"eq3", eq3(base, o, runs)}};
 }
 
 void print_reproduction(const json& rep, std::ostream& out) {
@@ -144,7 +167,10 @@ void print_reproduction(const json& rep, std::ostream& out) {
             << st["structure"].get<std::string>() << " | " << st["count"].get<int>() << " | "
             << (st["figure"].is_null() ? "" : st["figure"].get<std::string>()) << " |\n";
   const auto& e = rep["eq3"];
-  out << "\n## Eq. 3, n = " << e["n"].get<int>() << " (" << e["trials"].get<int>() << " random start orders)\n\n"
+  out << "\n## Eq. 3, n = " << e["n"].get<int>() << " (" << e["trials"].get<int>() << " random start orders";
+  if (e["stopped_by_budget"].get<bool>())
+    out << " of " << e["trials_asked"].get<int>() << " asked: stopped by the " << e["budget_seconds"].get<double>() << " s budget";
+  out << ")\n\n"
       << "| figure | paper | ours |\n|---|---|---|\n"
       << "| mean message size s (bytes) | 11 | " << e["mean_message_size_bytes"].get<double>() << " |\n"
       << "| messages received in rank-and-confirm e | about 8 | " << e["messages_in_rank_step"].get<double>() << " |\n"

@@ -3,7 +3,9 @@
 // message figures — printed beside the paper's numbers.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <ostream>
 
 #include <nlohmann/json.hpp>
@@ -16,6 +18,11 @@ struct ReproduceOptions {
   int eq3_team_copies = 2;        // Eq. 3 on N copies of the simple team (paper: n = 10)
   int eq3_trials = 100;           // random start orders for Eq. 3
   std::uint64_t seed = 1000;      // trial i uses seed + i
+  // Wall-clock budget of the Eq. 3 trials (the one part that grows with the flags: a trial of
+  // 200 copies takes 30–60 s): past it no further trial starts, and the report says how many ran.
+  double eq3_budget_seconds = 600;
+  // Called after each simulated run with (runs done, runs in all): 4 × 120 orders + eq3_trials.
+  std::function<void(std::size_t, std::size_t)> progress;
 };
 
 nlohmann::json reproduce_simple_case(const ReproduceOptions& options);

@@ -169,6 +169,26 @@ TEST(Soak, SameReportWhateverTheThreads) {
   EXPECT_EQ(run_soak(o).to_json(), one);
 }
 
+// The summary folds each trial in as it ends (memory does not grow with --count): progress sees
+// every count from 1 to the end once, in order, whatever the threads.
+TEST(Soak, ProgressCountsEveryTrialOnce) {
+  SoakOptions o;
+  o.count = 5;
+  o.seed = 3;
+  o.threads = 2;
+  o.methods = {"central"};
+  std::vector<int> seen;
+  o.progress = [&](int done, int total) {
+    EXPECT_EQ(total, 5);
+    seen.push_back(done);
+  };
+  const SoakSummary s = run_soak(o);
+  EXPECT_EQ(seen, (std::vector<int>{1, 2, 3, 4, 5}));
+  EXPECT_EQ(s.runs, 5);
+  EXPECT_EQ(s.violations, s.failures.size());
+  EXPECT_EQ(s.to_json()["violations"], s.violations);
+}
+
 TEST(Soak, RejectsBadOptions) {
   SoakOptions o;
   o.count = 0;

@@ -228,6 +228,24 @@ TEST(ScenarioIo, NonFiniteNumbersBuiltInCodeAreRejected) {
   EXPECT_EQ(error_of([&] { scenario_from_json(j); }), "team[0].start[1]: must be a finite number, got -inf");
 }
 
+// The timeouts take the range of the methods' timeout flags: a reply timeout that rounds to no
+// simulator tick once passed validate and failed only in solve (exit 3).
+TEST(ScenarioIo, TimeoutsAreRangeCheckedAtLoad) {
+  json j = transport();
+  j["parameters"]["timeouts"]["reply"] = 4e-7;
+  EXPECT_EQ(error_of([&] { scenario_from_json(j); }), "parameters.timeouts.reply: must be in [0.001, 1e6] seconds, got 4e-07");
+  j = transport();
+  j["parameters"]["timeouts"]["confirmation"] = 0;
+  EXPECT_EQ(error_of([&] { scenario_from_json(j); }), "parameters.timeouts.confirmation: must be in [0.001, 1e6] seconds, got 0");
+  j = transport();
+  j["parameters"]["timeouts"]["request_window"] = 2e6;
+  EXPECT_EQ(error_of([&] { scenario_from_json(j); }),
+            "parameters.timeouts.request_window: must be in [0.001, 1e6] seconds, got 2000000.0");
+  j = transport();
+  j["parameters"]["timeouts"] = {{"reply", 0.001}, {"request_window", 1e6}, {"confirmation", 4}};
+  EXPECT_EQ(scenario_from_json(j).parameters.timeouts.reply, 0.001);
+}
+
 TEST(ScenarioIo, MixedProducersAreNotMotorOnly) {
   // F5 produced by a PS as well as the MS: Table I allows the PS output to feed a schema.
   json j = transport();

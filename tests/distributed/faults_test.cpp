@@ -80,6 +80,21 @@ TEST(FaultSchedule, RejectsWithPaths) {
   EXPECT_EQ(err(R"([])"), "faults: must be an object");
 }
 
+// A schedule's size is bounded before its entries are read (a 900 000-death schedule under the
+// input cap once took 3.8 GB), and the same limit holds for schedules built from flags.
+TEST(FaultSchedule, EntriesAreBounded) {
+  json deaths = json::array();
+  for (std::size_t i = 0; i < kMaxFaultEntries; ++i) deaths.push_back({{"robot", "r1"}, {"at", 1.0 + static_cast<double>(i)}});
+  json j{{"deaths", deaths}};
+  EXPECT_EQ(parse_fault_schedule(j, team(), "faults").deaths.size(), kMaxFaultEntries);
+  j["sensor_failures"] = json::array({{{"robot", "r5"}, {"sensor", "camera"}, {"at", 0.5}}});
+  EXPECT_EQ(error_of([&] { parse_fault_schedule(j, team(), "points[3].faults"); }),
+            "points[3].faults: 10001 entries (latency_spikes + partitions + deaths + sensor_failures) exceed the limit of 10000");
+  FaultSchedule f;
+  f.spikes.assign(kMaxFaultEntries + 1, LatencySpike{1.0, 1.0, 0.1});
+  EXPECT_EQ(f.validate(5), "faults: 10001 entries (latency_spikes + partitions + deaths + sensor_failures) exceed the limit of 10000");
+}
+
 TEST(FaultSchedule, CliForms) {
   const RobotDeath k = parse_kill("r5@after_confirm+0.25~3", team(), "--kill");
   EXPECT_EQ(k.robot, 4);

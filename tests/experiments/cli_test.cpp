@@ -675,9 +675,58 @@ TEST_F(Cli, TheInputLimitIsAFlag) {
   EXPECT_EQ(r.err, "/dev/zero: larger than 1 MiB (the input size limit; asymtre --max-input-mib N raises it)\n");
   r = run({"--max-input-mib", "0", "validate", "builtin:transport_simple"});
   EXPECT_EQ(r.code, 2);
-  EXPECT_EQ(r.err.rfind("asymtre: --max-input-mib: must be an integer in [1, 4096], got \"0\"", 0), 0u) << r.err;
+  EXPECT_EQ(r.err.rfind("asymtre: --max-input-mib: must be an integer in [1, 256], got \"0\"", 0), 0u) << r.err;
+  // Past what the machine parses within its memory (4096 MiB of /dev/urandom once ran out of it).
+  r = run({"--max-input-mib", "4096", "validate", "/dev/urandom"});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err.rfind("asymtre: --max-input-mib: must be an integer in [1, 256], got \"4096\"", 0), 0u) << r.err;
   r = run({"--max-input-mib", "128", "validate", "builtin:transport_simple"});
   EXPECT_EQ(r.code, 0) << r.err;
+}
+
+}  // namespace
+
+namespace {
+
+// A scenario's faults section is checked by validate as by solve, both naming the file; a
+// schedule past the entry limit is refused before its entries are read.
+TEST_F(Cli, ValidateAndSolveRefuseABadFaultsSectionAlike) {
+  json s = json::parse(asymtre::core::transport_simple_json());
+  s["faults"] = {{"deaths", json::array({{{"robot", "zz"}, {"at", 1}}})}};
+  const fs::path bad = path("bad_faults.json");
+  write_file(bad, s.dump());
+  const std::string message = bad.string() + ": faults.deaths[0].robot: unknown robot 'zz'\n";
+  for (const auto& args : std::vector<std::vector<std::string>>{{"validate", bad.string()},
+                                                                {"solve", bad.string(), "--method", "central"}}) {
+    const Result r = run(args);
+    EXPECT_EQ(r.code, 2) << args[0];
+    EXPECT_EQ(r.err, message) << args[0];
+    EXPECT_EQ(r.out, "");
+  }
+  json deaths = json::array();
+  for (int i = 0; i < 10'001; ++i) deaths.push_back({{"robot", "r1"}, {"at", 1.0 + i}, {"revive_after", 0.5}});
+  s["faults"] = {{"deaths", deaths}};
+  const fs::path big = path("big_faults.json");
+  write_file(big, s.dump());
+  const Result r = run({"validate", big.string()});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err, big.string() + ": faults: 10001 entries (latency_spikes + partitions + deaths + sensor_failures) exceed the limit of 10000\n");
+}
+
+// The Eq. 3 trials stop at their wall-clock budget and the report says how many ran; the flag is
+// range-checked.
+TEST_F(Cli, ReproduceHonoursItsBudget) {
+  Result r = run({"reproduce", "--eq3-copies", "20", "--eq3-trials", "1000", "--eq3-budget-s", "1", "--json"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json e = json::parse(r.out)["eq3"];
+  EXPECT_TRUE(e["stopped_by_budget"].get<bool>());
+  EXPECT_EQ(e["trials_asked"], 1000);
+  EXPECT_GE(e["trials"].get<int>(), 1);
+  EXPECT_LT(e["trials"].get<int>(), 1000);
+  EXPECT_NE(r.err.find("asymtre reproduce: "), std::string::npos) << r.err;  // the progress line
+  r = run({"reproduce", "--eq3-budget-s", "0"});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err.rfind("asymtre reproduce: --eq3-budget-s: must be a number in [1.0, 86400.0], got \"0\"", 0), 0u) << r.err;
 }
 
 }  // namespace
