@@ -477,7 +477,7 @@ Summary planning_summary(const core::Problem& problem, const dist::PlanningResul
   f.robots = robot_figures(robots, r.believed_solved, [](const dist::NodeStats& x) { return x.plan_at; });
   for (const char* k : {"retransmissions", "malformed", "without_plan", "agreement", "distinct_solutions", "disagreeing_robots",
                         "consistency", "network", "retransmission", "execution", "failed_explicitly", "failure_reasons",
-                        "waiting", "detections", "elections", "replans_on_detection", "rejected_messages"})
+                        "waiting", "detections", "elections", "replans_on_detection", "restarts", "rejected_messages"})
     if (st.contains(k)) out.details[k] = st[k];
   out.details["maintenance_replans"] = r.maintenance_replans;
   // A live robot that holds no plan at the end is left waiting (it never reported failure).

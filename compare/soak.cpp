@@ -12,6 +12,7 @@
 #include "asymtre/core/generator.hpp"
 #include "asymtre/core/random.hpp"
 #include "asymtre/core/scenario_io.hpp"
+#include "asymtre/core/validator.hpp"
 
 namespace asymtre::compare {
 
@@ -27,7 +28,7 @@ struct Drawn {
   std::uint64_t seed;
   json scenario;
   dist::FaultSchedule faults;
-  double loss;
+  json params;  // the method parameters every method of the trial gets (loss, jitter)
 };
 
 dist::When draw_when(core::Rng& rng) {
@@ -41,8 +42,9 @@ dist::When draw_when(core::Rng& rng) {
   return w;
 }
 
-Drawn draw(std::uint64_t master, int trial) {
-  core::Rng rng(core::derive_seed(master, {kSoakStream, static_cast<std::uint64_t>(trial)}));
+// Issue 10's draw (transport teams, loss 0/0.1/0.3, revivals after 0.5-4 s), kept as it was so
+// the trials earlier regressions name are drawn as then (SoakOptions::issue10_draw).
+Drawn draw_issue10(core::Rng& rng) {
   static const core::Scenario base = core::parse_scenario(core::transport_simple_json());
   core::RandomTeamOptions t;
   t.n = 3 + static_cast<int>(rng.below(6));  // 3..8 robots
@@ -75,10 +77,117 @@ Drawn draw(std::uint64_t master, int trial) {
   if (rng.bernoulli(0.15)) f.partitions.push_back({{static_cast<dist::RobotId>(rng.below(static_cast<std::uint64_t>(n)))}, rng.uniform(0.0, 4.0), rng.uniform(4.5, 8.0)});
   if (rng.bernoulli(0.2)) f.base_death = draw_when(rng);
   const std::uint64_t seed = rng.below(UINT64_MAX);
-  json desc{{"robots", n}, {"k", sc.parameters.max_to_help}, {"loss", loss}, {"generator_seed", t.seed},
+  json desc{{"family", "transport"}, {"robots", n}, {"k", sc.parameters.max_to_help}, {"loss", loss}, {"generator_seed", t.seed},
             {"jitter", t.cost_jitter}, {"coalition_penalty", sc.parameters.coalition_penalty}};
   desc["max_coalition_size"] = sc.parameters.max_coalition_size ? json(*sc.parameters.max_coalition_size) : json(nullptr);
-  return Drawn{core::Problem(std::move(sc)), seed, std::move(desc), std::move(f), loss};
+  return Drawn{core::Problem(std::move(sc)), seed, std::move(desc), std::move(f), json{{"loss", loss}}};
+}
+
+// Some robot has a solution that receives something and is not self-sufficient: cooperation is
+// what the protocols are for (a random library often gives every robot a local solution).
+bool needs_cooperation(const core::Problem& p) {
+  for (core::RobotIdx r = 0; r < p.size(); ++r)
+    if (!p.self_sufficient(r))
+      for (const auto& s : p.potential(r))
+        if (!s.local()) return true;
+  return false;
+}
+
+// The resilience studies' loss levels (experiments/resilience_loss.json: 0-50 %), with 5 % (the
+// issue's 5-20 % runs) and their mean burst lengths (resilience_burst.json: L = 1..16 messages at
+// 10 % long-run loss).
+constexpr std::array kLossLevels{0.0, 0.05, 0.1, 0.2, 0.3, 0.4, 0.5};
+constexpr std::array kBurstLengths{1.0, 2.0, 4.0, 8.0, 16.0};
+// Revival inside one detection timeout (the execution phase's 1.5 s by default): the team cannot
+// have noticed the death, only the new incarnation tells it (paper/MODEL.md "Incarnations").
+constexpr double kWithinTimeout = 1.45;
+
+// The widened draw: a scenario family (transport teams, random task libraries, tracking teams),
+// the studies' loss levels and bursts, latency jitter, deaths with revivals inside and beyond the
+// detection timeout (central's base, robot 0, among the victims), sensor failures, partitions
+// and base deaths.
+Drawn draw_wide(core::Rng& rng, const std::vector<std::string>& families) {
+  static const core::Scenario transport = core::parse_scenario(core::transport_simple_json());
+  static const core::Scenario tracking = core::parse_scenario(core::tracking_json());
+  const std::string family = families[rng.below(families.size())];
+  json desc{{"family", family}};
+  core::Scenario sc;
+  if (family == "library") {
+    // A library whose robots need each other (up to 16 draws; the last one is kept anyway).
+    for (int attempt = 0; attempt < 16; ++attempt) {
+      const std::uint64_t seed = rng.below(UINT64_MAX);
+      sc = core::random_library(seed);
+      desc["generator_seed"] = seed;
+      if (needs_cooperation(core::Problem(sc))) break;
+    }
+  } else {
+    core::RandomTeamOptions t;
+    t.n = 3 + static_cast<int>(rng.below(6));  // 3..8 robots
+    t.seed = rng.below(UINT64_MAX);
+    t.cost_jitter = rng.bernoulli(0.5) ? 0.2 : 0.0;
+    t.probability_jitter = t.cost_jitter;
+    sc = core::random_team(family == "tracking" ? tracking : transport, t);
+    sc.parameters.max_to_help = 1 + static_cast<int>(rng.below(2));
+    sc.parameters.max_coalition_size.reset();
+    if (rng.bernoulli(family == "tracking" ? 0.7 : 0.3)) sc.parameters.max_coalition_size = 2 + static_cast<int>(rng.below(2));
+    sc.parameters.coalition_penalty = rng.bernoulli(0.3) ? 0.05 : 0.0;
+    desc["generator_seed"] = t.seed;
+    desc["jitter"] = t.cost_jitter;
+  }
+  const int n = static_cast<int>(sc.team.size());
+  desc["robots"] = n;
+  desc["k"] = sc.parameters.max_to_help;
+  desc["coalition_penalty"] = sc.parameters.coalition_penalty;
+  desc["max_coalition_size"] = sc.parameters.max_coalition_size ? json(*sc.parameters.max_coalition_size) : json(nullptr);
+  json params{{"loss", kLossLevels[rng.below(kLossLevels.size())]}};
+  if (rng.bernoulli(0.5)) params["jitter_us"] = 2000;  // the studies' network
+
+  auto robot = [&] { return static_cast<dist::RobotId>(rng.below(static_cast<std::uint64_t>(n))); };
+  dist::FaultSchedule f;
+  const int deaths = static_cast<int>(rng.below(3));
+  for (int i = 0; i < deaths; ++i) {
+    dist::RobotDeath d;
+    d.robot = robot();
+    d.when = draw_when(rng);
+    const double u = rng.uniform(0.0, 1.0);
+    if (u < 0.25) d.revive_after = rng.uniform(0.01, kWithinTimeout);
+    else if (u < 0.45) d.revive_after = rng.uniform(1.6, 4.0);
+    f.deaths.push_back(d);
+  }
+  if (rng.bernoulli(0.25)) {
+    // Central's base (robot 0) dies at a protocol moment and is back before anyone can notice.
+    dist::RobotDeath d{0, dist::When{static_cast<dist::Moment>(rng.below(dist::kMoments)), rng.bernoulli(0.5) ? 0.0 : rng.uniform(0.0, 2.0)},
+                       rng.uniform(0.01, kWithinTimeout)};
+    f.deaths.push_back(d);
+  }
+  if (rng.bernoulli(0.4)) {
+    const dist::RobotId r = robot();
+    const auto& sensors = sc.robot_types[static_cast<std::size_t>(sc.team[static_cast<std::size_t>(r)].type)].sensors;
+    if (!sensors.empty()) f.sensor_failures.push_back({r, sensors[rng.below(sensors.size())], draw_when(rng)});
+  }
+  if (rng.bernoulli(0.2)) {
+    const double leave = 1.0 / kBurstLengths[rng.below(kBurstLengths.size())];
+    f.burst = dist::BurstLoss{leave / 9.0, leave, 0.0, 1.0};
+  }
+  if (rng.bernoulli(0.15)) f.partitions.push_back({{robot()}, rng.uniform(0.0, 4.0), rng.uniform(4.5, 8.0)});
+  if (rng.bernoulli(0.15)) f.base_death = draw_when(rng);
+  const std::uint64_t seed = rng.below(UINT64_MAX);
+  desc["loss"] = params["loss"];
+  return Drawn{core::Problem(std::move(sc)), seed, std::move(desc), std::move(f), std::move(params)};
+}
+
+Drawn draw(const SoakOptions& o, int trial) {
+  core::Rng rng(core::derive_seed(o.seed, {kSoakStream, static_cast<std::uint64_t>(trial)}));
+  return o.issue10_draw ? draw_issue10(rng) : draw_wide(rng, o.families);
+}
+
+// A POSIX shell word: single-quoted unless it is plain.
+std::string shell_word(const std::string& s) {
+  if (!s.empty() && s.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-.,:/=@+") == std::string::npos)
+    return s;
+  std::string out = "'";
+  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
 }
 
 }  // namespace
@@ -88,6 +197,10 @@ std::string SoakOptions::validate() const {
   if (first < 0 || first > 1'000'000'000) return "--first: " + std::to_string(first) + " is not in [0, 1000000000]";
   if (threads < 1 || threads > 1024) return "--threads: " + std::to_string(threads) + " is not in [1, 1024]";
   if (methods.empty()) return "--method: at least one method";
+  if (families.empty()) return "--family: at least one scenario family";
+  for (const auto& f : families)
+    if (f != "transport" && f != "library" && f != "tracking")
+      return "--family: unknown scenario family '" + f + "' (transport, library, tracking)";
   for (const auto& m : methods) {
     const Method* x = builtin_methods().find(m);
     if (!x) return "--method: unknown method '" + m + "'";
@@ -99,8 +212,9 @@ std::string SoakOptions::validate() const {
 json SoakSummary::to_json() const {
   json f = json::array();
   for (const SoakFailure& x : failures)
-    f.push_back({{"trial", x.trial}, {"method", x.method}, {"seed", x.seed}, {"scenario", x.scenario}, {"faults", x.faults},
-                 {"violations", x.violations}, {"error", x.error}});
+    f.push_back({{"trial", x.trial}, {"method", x.method}, {"seed", x.seed}, {"scenario", x.scenario}, {"params", x.params},
+                 {"faults", x.faults}, {"violations", x.violations}, {"error", x.error}, {"command", x.command},
+                 {"solve", x.solve}, {"scenario_json", x.scenario_json}});
   return {{"trials", trials}, {"runs", runs},
           {"status", {{"solved", solved}, {"partial", partial}, {"failed", failed}, {"budget_exhausted", budget_exhausted}, {"invalid", invalid}}},
           {"faults_applied", faults_applied}, {"faults_not_applied", faults_not_applied},
@@ -115,23 +229,33 @@ SoakSummary run_soak(const SoakOptions& o) {
   };
   std::vector<Row> rows(static_cast<std::size_t>(o.count));
   auto work = [&](int i) {
-    const Drawn d = draw(o.seed, o.first + i);
+    const Drawn d = draw(o, o.first + i);
     Row& row = rows[static_cast<std::size_t>(i)];
     for (const std::string& id : o.methods) {
       Trial trial;
       trial.seed = d.seed;
       trial.faults = d.faults;
       trial.trace = o.trace;
-      SoakFailure fail{o.first + i, id, d.seed, d.scenario, d.faults.to_json(d.problem.scenario()), {}, {}};
+      SoakFailure fail{o.first + i, id, d.seed, d.scenario, d.faults.to_json(d.problem.scenario()), {}, {}, d.params, {}, {}};
+      fail.command = "asymtre soak --seed " + std::to_string(o.seed) + " --first " + std::to_string(o.first + i) +
+                     " --count 1 --method " + shell_word(id) + (o.issue10_draw ? " --issue10-draw" : "");
+      if (!o.issue10_draw && o.families != SoakOptions{}.families)
+        for (const std::string& fam : o.families) fail.command += " --family " + shell_word(fam);
+      // The same run outside the soak: the drawn scenario as a file, then `asymtre solve`.
+      fail.solve = "asymtre solve SCENARIO.json --method " + shell_word(id) + " --seed " + std::to_string(d.seed);
+      for (const auto& [key, value] : d.params.items()) fail.solve += " --param " + shell_word(key + "=" + value.dump());
+      fail.solve += " --faults <(echo " + shell_word(fail.faults.dump()) + ")";
       try {
-        Result r = run_method(*builtin_methods().find(id), d.problem, json{{"loss", d.loss}}, trial);
+        Result r = run_method(*builtin_methods().find(id), d.problem, d.params, trial);
         if (!r.invariant_violations.empty()) {
           fail.violations = r.invariant_violations;
+          fail.scenario_json = core::to_json(d.problem.scenario());
           row.failures.push_back(fail);
         }
         row.results.push_back(std::move(r));
       } catch (const std::exception& e) {
         fail.error = e.what();
+        fail.scenario_json = core::to_json(d.problem.scenario());
         row.failures.push_back(fail);
       }
     }

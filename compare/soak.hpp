@@ -1,7 +1,9 @@
 // The soak (issue 10): random fault schedules over random scenarios, every simulated method,
 // the "nothing lost" invariants (invariants.hpp) checked on each run. A trial is drawn only from
 // its index and the master seed, so one failing trial is reproduced alone from what the report
-// prints (its seed, scenario parameters and fault schedule); results do not depend on threads.
+// prints: the `asymtre soak --first I --count 1` command, and the same run as an `asymtre solve`
+// command (seed, method, parameters with the loss, fault schedule) on the drawn scenario, which
+// the report carries; results do not depend on threads.
 #pragma once
 
 #include <cstdint>
@@ -19,7 +21,15 @@ struct SoakOptions {
   int first = 0;                   // index of the first trial (reproduce trial i alone: first = i, count = 1)
   std::uint64_t seed = 1;
   int threads = 1;                 // capped at count and the hardware
-  std::vector<std::string> methods{"asymtre-d", "central", "replicated"};
+  std::vector<std::string> methods{"asymtre-d", "central", "central-fallback", "replicated"};
+  // Scenario families a trial is drawn from (each trial one, uniformly): "transport" (random
+  // teams of the paper's transport types), "library" (core::random_library: random schema
+  // libraries with alternatives, chains, caps), "tracking" (random teams of core::tracking_json's
+  // types: two motor schemas, chains, caps).
+  std::vector<std::string> families{"transport", "library", "tracking"};
+  // Issue 10's draw instead (transport teams only, loss 0, 0.1 or 0.3, revivals after 0.5-4 s):
+  // the trials the regressions of that issue name.
+  bool issue10_draw = false;
   distributed::TraceEventHook trace;  // every message event of every run (one trial, one method: a readable trace)
   std::string validate() const;    // empty when valid, else "--flag: problem"
 };
@@ -28,10 +38,14 @@ struct SoakFailure {
   int trial = 0;
   std::string method;
   std::uint64_t seed = 0;
-  nlohmann::json scenario;         // team size, k, cap, loss
+  nlohmann::json scenario;         // family, generator seed, team size, k, cap, λ, loss
   nlohmann::json faults;           // the schedule, named
   std::vector<std::string> violations;
   std::string error;               // an exception instead of a result
+  nlohmann::json params;           // the method parameters of the run (loss, jitter)
+  std::string command;             // `asymtre soak ...` that runs this trial and method alone
+  std::string solve;               // the same run as `asymtre solve` on scenario_json saved as SCENARIO.json
+  nlohmann::json scenario_json;    // the drawn scenario (failures only)
 };
 
 struct SoakSummary {

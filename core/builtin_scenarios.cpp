@@ -52,4 +52,60 @@ const std::string& transport_simple_json() {
   return text;
 }
 
+const std::string& tracking_json() {
+  static const std::string text = R"json({
+  "name": "tracking",
+  "information": {
+    "P": {"description": "own global position"},
+    "G": {"description": "global position of another robot", "relational": true},
+    "R": {"description": "relative position of another robot", "relational": true},
+    "T": {"description": "target position relative to the robot"},
+    "W": {"description": "target global position"},
+    "M": {"description": "follow commands"},
+    "D": {"description": "target reports"}
+  },
+  "schemas": {
+    "PSlaser": {"kind": "PS", "sensors": ["laser"], "inputs": [[]], "outputs": ["P"], "cost": "high", "probability": "high"},
+    "PSgps": {"kind": "PS", "sensors": ["gps"], "inputs": [[]], "outputs": ["P"], "cost": "medium", "probability": "medium"},
+    "PSseeT": {"kind": "PS", "sensors": ["camera"], "inputs": [[]], "outputs": ["T"], "cost": "medium", "probability": "medium"},
+    "PSseeR": {"kind": "PS", "sensors": ["camera"], "inputs": [[]], "outputs": ["R"], "cost": "medium", "probability": "medium"},
+    "PSlocal": {"kind": "PS", "sensors": ["camera"], "inputs": [["G", "R"]], "outputs": ["P"], "cost": "medium", "probability": "medium"},
+    "PSguide": {"kind": "PS", "sensors": ["camera"], "inputs": [["P", "R"]], "outputs": ["G"], "cost": "medium", "probability": "medium"},
+    "PSworld": {"kind": "PS", "sensors": [], "inputs": [["P", "T"]], "outputs": ["W"], "cost": "low", "probability": "high"},
+    "PSrel": {"kind": "PS", "sensors": [], "inputs": [["P", "W"]], "outputs": ["T"], "cost": "low", "probability": "medium"},
+    "CSpos": {"kind": "CS", "sensors": ["comm"], "transfers": {"P": "G", "G": "P"}, "cost": "low", "probability": "high"},
+    "CStarget": {"kind": "CS", "sensors": ["comm"], "transfers": {"W": "W"}, "cost": "low", "probability": "high"},
+    "MSfollow": {"kind": "MS", "sensors": [], "inputs": [["T"], ["P", "W"]], "outputs": ["M"], "cost": "none", "probability": "high"},
+    "MSreport": {"kind": "MS", "sensors": ["comm"], "inputs": [["W"]], "outputs": ["D"], "cost": "low", "probability": "high"}
+  },
+  "robot_types": {
+    "scout": {"sensors": ["laser", "camera", "comm"],
+              "schemas": ["PSlaser", "PSseeT", "PSseeR", "PSlocal", "PSguide", "PSworld", "PSrel", "CSpos", "CStarget", "MSfollow", "MSreport"]},
+    "tracker": {"sensors": ["gps", "camera", "comm"], "schemas": ["PSgps", "PSseeT", "PSworld", "PSrel", "CSpos", "CStarget", "MSfollow", "MSreport"]},
+    "blind": {"sensors": ["gps", "comm"], "schemas": ["PSgps", "PSworld", "PSrel", "CSpos", "CStarget", "MSfollow", "MSreport"]},
+    "eye": {"sensors": ["camera", "comm"],
+            "schemas": ["PSseeT", "PSseeR", "PSlocal", "PSguide", "PSworld", "PSrel", "CSpos", "CStarget", "MSfollow", "MSreport"]},
+    "bare": {"sensors": ["comm"], "schemas": ["PSworld", "PSrel", "CSpos", "CStarget", "MSfollow", "MSreport"]}
+  },
+  "team": [
+    {"id": "r1", "type": "scout", "start": [1, 1], "goal": [9, 9]},
+    {"id": "r2", "type": "tracker", "start": [1, 9], "goal": [9, 1]},
+    {"id": "r3", "type": "blind", "start": [5, 1], "goal": [5, 9]},
+    {"id": "r4", "type": "eye", "start": [1, 5], "goal": [9, 5]},
+    {"id": "r5", "type": "bare", "start": [3, 3], "goal": [7, 7]},
+    {"id": "r6", "type": "eye", "start": [7, 3], "goal": [3, 7]}
+  ],
+  "task": ["MSfollow", "MSreport"],
+  "parameters": {
+    "w": 0.5,
+    "max_to_help": 2,
+    "max_coalition_size": 3,
+    "coalition_penalty": 0.05,
+    "timeouts": {"reply": 0.75, "request_window": 10.0, "confirmation": 4.0}
+  }
+}
+)json";
+  return text;
+}
+
 }  // namespace asymtre::core

@@ -34,4 +34,23 @@ struct RandomTeamOptions {
 inline constexpr std::uint64_t kGeneratorStream = 0x67656e;  // "gen"
 Scenario random_team(const Scenario& base, const RandomTeamOptions& options);
 
+// A random schema library and team with the model's full generality, for property tests, the
+// soak and benchmarks: 2-5 information types (some relational) besides the MS output, PS with
+// sensors and input alternatives (chains: a PS may need what another produces), 1-2 CS with
+// transfers, one MS with one or two input alternatives, 1-4 robot types, per-robot overrides, and
+// parameters w, k in {0..3}, a coalition cap of none, 2 or 3 and lambda in {0, 0.05, 0.2}. Satisfies
+// Table I (only the MS produces "done", which feeds nothing). Everything is drawn from
+// core::Rng(seed), so a seed names an instance (tests/centralized pin instances by seed).
+struct RandomLibraryOptions {
+  int min_robots = 2, max_robots = 7;
+  int min_info = 2, max_info = 5;        // information types besides the MS output
+  double relational_probability = 0.35;  // each information type
+  int max_sensors = 3;                   // besides "comm"
+  int min_ps = 2, max_ps = 6;
+  int max_cs = 2;
+  int min_types = 1, max_types = 4;
+  double override_probability = 0.15;    // per robot: override one schema (a class of its own)
+};
+Scenario random_library(std::uint64_t seed, const RandomLibraryOptions& options = {});
+
 }  // namespace asymtre::core

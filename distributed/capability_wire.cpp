@@ -105,6 +105,7 @@ void put(Bytes& out, const Heartbeat& m) {
   put_varint(out, m.term);
   put_varint(out, m.plan);
   put_varint(out, m.base ? 1 : 0);
+  put_varint(out, m.incarnation);
 }
 
 Capability get_capability(Reader& in) {
@@ -242,7 +243,7 @@ namespace {
 // It repeats codec::Reader::varint on purpose: going through the Reader here measured 1 s slower
 // (7.8-8.2 s against 6.9 s user, replicated on 1000 robots, one free core).
 std::optional<Heartbeat> fast_heartbeat(std::span<const std::uint8_t> bytes) {
-  if (bytes.size() < 5 || bytes[0] != wire::kWireVersion || bytes[1] != static_cast<std::uint8_t>(Kind::Heartbeat))
+  if (bytes.size() < 6 || bytes[0] != wire::kWireVersion || bytes[1] != static_cast<std::uint8_t>(Kind::Heartbeat))
     return std::nullopt;
   std::size_t pos = 2;
   auto u32 = [&bytes, &pos](std::uint32_t& out) {
@@ -261,7 +262,7 @@ std::optional<Heartbeat> fast_heartbeat(std::span<const std::uint8_t> bytes) {
   };
   Heartbeat m;
   std::uint32_t flags = 0;
-  if (!u32(m.term) || !u32(m.plan) || !u32(flags) || flags > 1 || pos != bytes.size()) return std::nullopt;
+  if (!u32(m.term) || !u32(m.plan) || !u32(flags) || flags > 1 || !u32(m.incarnation) || pos != bytes.size()) return std::nullopt;
   m.base = flags == 1;
   return m;
 }
@@ -295,6 +296,7 @@ DecodeResult decode(std::span<const std::uint8_t> bytes) {
       const auto flags = in.varint("flags", kMaxU32);
       if (!in.failed() && flags > 1) in.fail(at, "flags " + std::to_string(flags) + " has unknown bits");
       m.base = flags == 1;
+      m.incarnation = in.u32("incarnation");
       message = m;
       break;
     }

@@ -15,7 +15,7 @@
 //   SolutionAck       plan
 //   Digest            entry count, entry x (robot, epoch), hash (8 bytes little-endian)
 //   CapabilityRequest robot count, robots...
-//   Heartbeat         term, plan, flags (bit 0: sent by a base station)
+//   Heartbeat         term, plan, flags (bit 0: sent by a base station), incarnation (wire version 2)
 // A capability carries what the search needs of a robot: its sensors, the schemas
 // pre-programmed on it and its per-robot cost/probability overrides (schema definitions are
 // the shared catalogue every robot is programmed with). The simple case's type-I robot: 13 bytes.
@@ -119,10 +119,14 @@ struct CapabilityRequest {
 // (replicated) that they are alive and which plan they run; a base station broadcasts its own,
 // with the election term it was elected in (0: the deployed base; a fallback base claims the
 // role with term + 1, and the lowest id wins a term).
+// `incarnation` counts the sender's lives: 0 as deployed, + 1 at every revival (a robot that
+// revives has lost its volatile state; a higher incarnation from the same id means the old one
+// died, paper/MODEL.md "Incarnations").
 struct Heartbeat {
   std::uint32_t term = 0;
   std::uint32_t plan = 0;   // plan number the sender holds (0: none)
   bool base = false;        // the sender acts as the base station
+  std::uint32_t incarnation = 0;
   friend bool operator==(const Heartbeat&, const Heartbeat&) = default;
 };
 

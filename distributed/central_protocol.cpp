@@ -156,6 +156,7 @@ nlohmann::json PlanningResult::stats() const {
   j["detections"] = detections;
   j["elections"] = elections;
   j["replans_on_detection"] = replans_on_detection;
+  j["restarts"] = restarts;  // new incarnations heard, summed over the nodes
   j["agreement"] = agreement;
   j["distinct_solutions"] = distinct_solutions;
   j["disagreeing_robots"] = disagreeing_robots;
@@ -324,6 +325,7 @@ void outcomes(PlanningResult& result, const std::vector<PlanningAgent*>& robots,
     result.detections += n.detections;
     result.elections += n.elections;
     result.replans_on_detection += n.replans_on_detection;
+    result.restarts += n.restarts;
   }
 }
 
@@ -464,15 +466,16 @@ class CentralNode final : public PlanningAgent {
     if (is_base()) begin_base(roster_);
     else announce();
   }
-  // A revived base has lost its knowledge and collects again; a revived robot keeps its plan and
-  // its base, and re-announces.
+  // A revived node has lost its volatile state (paper/MODEL.md "Incarnations"): it starts again
+  // as its deployment made it, a new incarnation, keeping only what it holds in stable storage
+  // — its incarnation number, its plan counter (so its plans stay numbered above every plan it
+  // published before) and its capability (its hardware; a sensor that failed stays failed). Its
+  // heartbeats carry the new incarnation: the base re-plans for a revived robot, robots
+  // re-announce to a revived base, which collects again.
   void on_revive(Runtime& rt) override {
-    rt_ = &rt;
-    suspected_.clear();
-    base_silent_ = false;
-    attach();
-    if (is_base()) begin_base(roster_);
-    else announce();
+    ++incarnation_;
+    forget();
+    start(rt);
   }
 
   void prefetch(RobotId from) const override {
@@ -520,7 +523,12 @@ class CentralNode final : public PlanningAgent {
         return rt_->reject(Rejection::kUnsolicited);  // no elections in plain central: not our base
       if (from >= 0) {  // link sources are nodes (screened)
         if (static_cast<std::size_t>(from) >= peer_plan_.size()) peer_plan_.resize(static_cast<std::size_t>(from) + 1);
-        peer_plan_[static_cast<std::size_t>(from)] = {hb->plan, rt_->now()};
+        planning::Announced& a = peer_plan_[static_cast<std::size_t>(from)];
+        // An older incarnation cannot speak after a newer one (the dead send nothing): stale.
+        if (hb->incarnation < a.incarnation) return rt_->reject(Rejection::kUnsolicited);
+        const bool restarted = planning::restarted(a, hb->incarnation, incarnation_);
+        a = {hb->plan, rt_->now(), hb->incarnation, true};
+        if (restarted) incarnation_changed(from);
       }
       // A robot announcing an older plan missed the newer one (every copy lost): send it again.
       if (is_base() && !hb->base && plan_no_ > 0 && (hb->plan & ~planning::kConfirmedBit) < plan_no_) send(from, plan_);
@@ -616,7 +624,48 @@ class CentralNode final : public PlanningAgent {
   void heartbeat() {
     confirm();
     const std::uint32_t plan = is_base() && !cap_ ? plan_no_ : held_plan_;
-    send(kBroadcast, capwire::Heartbeat{term_, void_ ? 0 : plan | (confirmed_ ? planning::kConfirmedBit : 0), is_base()});
+    send(kBroadcast, capwire::Heartbeat{term_, void_ ? 0 : plan | (confirmed_ ? planning::kConfirmedBit : 0), is_base(), incarnation_});
+  }
+
+  // Node `r` announced a new incarnation: the old one died (inside a detection timeout, or this
+  // node would have suspected it) and took its volatile state along.
+  void incarnation_changed(RobotId r) {
+    ++stats_.restarts;
+    if (r == base_ && !is_base()) {
+      // The base lost what it knew: tell it again (it plans once it knows the roster, or at the
+      // end of its collect window). The plan held stays until a newer one comes.
+      announce();
+    } else if (is_base() && plans_started_ > 0) {
+      // A robot lost its plan: plan again (number + 1), which every robot hears.
+      ++stats_.replans_on_detection;
+      plan();
+    }
+  }
+
+  // Everything volatile, as before the node first started (on_revive).
+  void forget() {
+    rt_->cancel(election_);
+    election_ = kNoTimer;
+    rt_->cancel(collect_);
+    collect_ = kNoTimer;
+    cap_tx_.stop();
+    plan_tx_.stop();
+    cap_acked_ = false;
+    announced_ = false;
+    held_.reset();
+    held_plan_ = 0;
+    plan_base_ = kBroadcast;
+    failure_.clear();
+    peer_plan_.clear();
+    void_ = false;
+    confirmed_ = false;
+    kb_ = {};
+    plans_started_ = 0;
+    expected_ = 0;
+    computing_ = false;
+    dirty_ = false;
+    plan_ = {};
+    acked_.clear();
   }
 
   // Any message is a sign of life.
@@ -788,6 +837,9 @@ class CentralNode final : public PlanningAgent {
   }
 
   const CentralOptions& options_;
+  // Stable storage (survives a death): the incarnation number, the plan counter plan_no_ and the
+  // capability cap_ (below).
+  std::uint32_t incarnation_ = 0;
   RobotId self_, deployed_base_;
   int roster_, team_size_;
   double c_max_;
@@ -845,7 +897,7 @@ class CentralNode final : public PlanningAgent {
   KnowledgeBase kb_;
   int plans_started_ = 0, expected_ = 0;
   bool computing_ = false, dirty_ = false;
-  std::uint32_t plan_no_ = 0;
+  std::uint32_t plan_no_ = 0;  // stable: the last plan number it published
   capwire::SolutionPlan plan_;
   std::set<RobotId> acked_;
   Retransmitter plan_tx_;

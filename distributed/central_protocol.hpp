@@ -118,6 +118,7 @@ struct NodeStats {
   std::uint64_t detections = 0;         // nodes it presumed dead (silent for the detection timeout)
   std::uint64_t elections = 0;          // times it claimed the base-station role (central-fallback)
   std::uint64_t replans_on_detection = 0;  // searches started because a node fell silent or came back
+  std::uint64_t restarts = 0;           // new incarnations heard (a node that died and revived)
 };
 
 // Counts a received message and decodes it when it is a capability-protocol message: nullopt
@@ -146,7 +147,7 @@ struct PlanningResult {
   std::vector<std::string> failure_reasons;  // parallel to failed_explicitly
   RetransmissionPolicy retransmission;  // the policy the run used
   ExecutionOptions execution;
-  std::uint64_t detections = 0, elections = 0, replans_on_detection = 0;
+  std::uint64_t detections = 0, elections = 0, replans_on_detection = 0, restarts = 0;
   // Replicated: whether every alive robot computed the same team solution.
   bool agreement = true;
   int distinct_solutions = 1;

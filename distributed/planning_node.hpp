@@ -54,7 +54,16 @@ inline constexpr std::uint32_t kConfirmedBit = 0x80000000U;  // in an announced 
 struct Announced {
   std::uint32_t key = 0;
   Time at = 0;
+  std::uint32_t incarnation = 0;  // the sender's, from its heartbeats (0: as deployed)
+  bool heard = false;             // a heartbeat came (since this node's own last revival)
 };
+// Whether a heartbeat announcing `incarnation` tells `self_incarnation`'s node that the sender
+// died and revived since `a`: every node starts as incarnation 0 (deployment knowledge), so a
+// node that never died compares with 0; a revived node forgot what it heard and takes the first
+// heartbeat of each node as it comes.
+inline bool restarted(const Announced& a, std::uint32_t incarnation, std::uint32_t self_incarnation) {
+  return incarnation > a.incarnation && (a.heard || self_incarnation == 0);
+}
 // The first direct provider of `self` in `plan` that did not announce `key`, confirmed, at or
 // after `since` (kBroadcast: every one did). `heard` is indexed by node id; an entry never
 // written (key 0) or beyond its end is a node not heard from: a map insert per heartbeat was

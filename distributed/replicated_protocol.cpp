@@ -52,25 +52,15 @@ class ReplicatedRobot final : public PlanningAgent {
     if (joiner()) return;  // a joiner plans when the team answers
     collect();
   }
+  // A revived robot has lost its volatile state (paper/MODEL.md "Incarnations"): what it knew of
+  // the others, its plan, what it heard announced. It starts again as deployed, a new
+  // incarnation (its heartbeats say so), keeping its capability (its hardware: a sensor that
+  // failed stays failed). The others hear the new incarnation and send it their capabilities.
   void on_revive(Runtime& rt) override {
     if (!rt_) return start(rt);  // a late joiner's first start
-    rt_ = &rt;  // keeps its knowledge and plan; re-announces itself
-    computing_ = false;  // a search under way died with the robot (its timer is gone)
-    attach();
-    announce(cap_);
-    if (plans_ == 0) {
-      // Died before its first plan: its collect window (or digest rounds) died with it.
-      if (!joiner()) collect();
-      return;
-    }
-    if (!options_.execution.enabled) {
-      if (!held_) plan();  // its first search died with it
-      return;
-    }
-    // It was away: watch everyone it knew (the dead fall silent again) and plan afresh now.
-    for (const auto& [robot, c] : kb_.entries())
-      if (robot != self_ && !c.departed) monitor_.expect(robot);
-    plan();
+    ++incarnation_;
+    forget();
+    start(rt);
   }
 
   void prefetch(RobotId from) const override {
@@ -119,7 +109,18 @@ class ReplicatedRobot final : public PlanningAgent {
       if (hb->base) return rt_->reject(Rejection::kUnsolicited);  // no base station in this protocol
       if (from >= 0 && from < team_size_) {  // link sources are team nodes (screened)
         if (announced_.empty()) announced_.resize(static_cast<std::size_t>(team_size_));
-        announced_[static_cast<std::size_t>(from)] = {hb->term, rt_->now()};
+        planning::Announced& a = announced_[static_cast<std::size_t>(from)];
+        // An older incarnation cannot speak after a newer one (the dead send nothing): stale.
+        if (hb->incarnation < a.incarnation) return rt_->reject(Rejection::kUnsolicited);
+        const bool restarted = planning::restarted(a, hb->incarnation, incarnation_);
+        a = {hb->term, rt_->now(), hb->incarnation, true};
+        if (restarted) {
+          // It died and came back within a detection timeout, knowing nothing: tell it who we are
+          // (the digest exchange repairs a copy lost). Our knowledge did not change, so neither
+          // does our plan; it plans its own once it knows the roster.
+          ++stats_.restarts;
+          send(from, cap_, false);
+        }
       }
       confirm();
       if (rounds_done()) answer_view(from, hb->plan);
@@ -228,7 +229,24 @@ class ReplicatedRobot final : public PlanningAgent {
   std::uint32_t view() const { return static_cast<std::uint32_t>(kb_.digest().hash & 0xffffffffU); }
   void heartbeat() {
     confirm();
-    send(kBroadcast, capwire::Heartbeat{held_key_ | (confirmed_ ? planning::kConfirmedBit : 0), view(), false}, false);
+    send(kBroadcast, capwire::Heartbeat{held_key_ | (confirmed_ ? planning::kConfirmedBit : 0), view(), false, incarnation_}, false);
+  }
+
+  // Everything volatile, as before the robot first started (on_revive).
+  void forget() {
+    tx_.stop();
+    kb_ = {};
+    held_.reset();
+    held_key_ = 0;
+    confirmed_ = false;
+    announced_.clear();
+    plans_ = 0;
+    computing_ = false;  // a search under way died with the robot (its timer is gone)
+    dirty_ = false;
+    rounds_finished_ = false;
+    asked_.clear();
+    acks_.clear();
+    kb_changed_at_ = 0;
   }
   // A different view is answered with the full digest (n entries; at most once per heartbeat
   // period per robot, as heartbeats come), but not while this robot's own knowledge is still
@@ -314,6 +332,7 @@ class ReplicatedRobot final : public PlanningAgent {
   }
 
   const ReplicatedOptions& options_;
+  std::uint32_t incarnation_ = 0;  // stable storage (survives a death), as cap_
   RobotId self_;
   int roster_, team_size_;
   double c_max_;

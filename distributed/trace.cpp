@@ -62,7 +62,8 @@ std::string describe(const capwire::Message& message) {
       return "CapabilityRequest{robots=" + std::to_string(q.robots.size()) + "}";
     }
     std::string operator()(const capwire::Heartbeat& h) const {
-      return "Heartbeat{term=" + std::to_string(h.term) + ",plan=" + std::to_string(h.plan) + (h.base ? ",base" : "") + "}";
+      return "Heartbeat{term=" + std::to_string(h.term) + ",plan=" + std::to_string(h.plan) + (h.base ? ",base" : "") +
+             (h.incarnation ? ",incarnation=" + std::to_string(h.incarnation) : std::string()) + "}";
     }
   };
   return std::visit(V{}, message);

@@ -6,7 +6,7 @@
 // the execution phase's periodic message from a helper to a receiver (execution.hpp).
 //
 // Layout (all integers are unsigned LEB128 varints, canonical — shortest form — only):
-//   byte 0   version (kWireVersion = 1)
+//   byte 0   version (kWireVersion = 2; version 1 had no incarnation in capwire::Heartbeat)
 //   byte 1   kind    (MessageKind)
 //   SimpleRequest / ComplexRequest: from, request_id, count (1..kMaxItems),
 //                                   count x (info, sent, cs)
@@ -40,7 +40,7 @@
 
 namespace asymtre::distributed::wire {
 
-inline constexpr std::uint8_t kWireVersion = 1;
+inline constexpr std::uint8_t kWireVersion = 2;
 inline constexpr std::size_t kMaxItems = 64;  // per request; decoder rejects more
 
 enum class MessageKind : std::uint8_t {

@@ -417,6 +417,9 @@ int run_cli(int argc, const char* const* argv, std::ostream& out, std::ostream& 
   soak->add_option("--seed", soak_opts.seed, "Master seed, in [0, 2^64-1] (default 1)")->check(seed_text());
   soak->add_option("--threads", soak_opts.threads, "Trials in parallel, in [1, 1024] (results do not depend on it; default 1)")->check(integer_in(1, 1024));
   soak->add_option("--method", soak_opts.methods, "Simulated methods to run (repeatable; default asymtre-d central replicated)");
+  soak->add_option("--family", soak_opts.families,
+                   "Scenario families, repeatable: transport, library (random schema libraries), tracking (default all three)");
+  soak->add_flag("--issue10-draw", soak_opts.issue10_draw, "Issue 10's draw (transport teams only, its loss levels), as earlier reports name trials");
   soak->add_option("-o,--output", soak_output, "JSON report file (default: stdout)");
   soak->add_option("--trace", soak_trace, "Write the JSONL message trace to FILE (needs --count 1 and one --method)");
   const auto experiment_commands = add_experiment_commands(app);
@@ -485,8 +488,10 @@ int run_cli(int argc, const char* const* argv, std::ostream& out, std::ostream& 
         file << text;
       }
       for (const auto& f : s.failures)
-        err << "asymtre soak: trial " << f.trial << " (" << f.method << ", seed " << f.seed << ") "
-            << (f.error.empty() ? "broke: " + f.violations.front() : "threw: " + f.error) << "\n";
+        err << "asymtre soak: trial " << f.trial << " (" << f.method << ", seed " << f.seed << ", " << f.scenario.dump() << ", params "
+            << f.params.dump() << ", faults " << f.faults.dump() << ") "
+            << (f.error.empty() ? "broke: " + f.violations.front() : "threw: " + f.error) << "\n  reproduce: " << f.command
+            << "\n  or: " << f.solve << " (SCENARIO.json: the failure's scenario_json in the report)\n";
       return s.failures.empty() ? kExitOk : kExitInvalid;
     }
     if (render->parsed()) {

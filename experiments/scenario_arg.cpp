@@ -49,7 +49,7 @@ std::string read_input_arg(const std::string& arg, const std::string& what) {
   }
 }
 
-std::vector<std::string> builtin_scenario_names() { return {"transport_simple"}; }
+std::vector<std::string> builtin_scenario_names() { return {"transport_simple", "tracking"}; }
 
 std::string name_source(const std::string& source, const std::string& message) {
   if (message.rfind(source, 0) == 0) return message;
@@ -61,6 +61,7 @@ core::Scenario load_scenario_arg(const std::string& arg) {
     if (arg.rfind(kBuiltinPrefix, 0) == 0) {
       const std::string name = arg.substr(std::string_view(kBuiltinPrefix).size());
       if (name == "transport_simple") return from_builtin(core::transport_simple_json());
+      if (name == "tracking") return from_builtin(core::tracking_json());
       throw core::InputError("unknown builtin scenario \"" + name + "\" (known: " +
                              join(builtin_scenario_names()) + ")");
     }

@@ -279,7 +279,7 @@ TEST_F(ProtocolStep, MalformedBytesAreIgnored) {
   class Garbage final : public Agent {
    public:
     void start(Runtime& rt) override {
-      rt.broadcast({0x01, 0x02, 0xff});
+      rt.broadcast({wire::kWireVersion, 0x02, 0xff});
       rt.broadcast({});
       rt.broadcast({0x09, 0x09});
     }

@@ -14,7 +14,7 @@ std::vector<Message> samples() {
   Capability gone{7, 1, true, {}, {}, {}};
   SolutionPlan plan{4, {PlanEntry{true, {1, 4}, {{0, 1, 3, 2}}}, PlanEntry{}, PlanEntry{true, {2}, {}}}};
   return {c, gone, CapabilityAck{3, 2}, plan, SolutionAck{4}, Digest{{{0, 0}, {3, 2}}, 0x0123456789abcdefULL},
-          CapabilityRequest{{1, 300}}, Heartbeat{2, 7, true}, Heartbeat{0, 0, false}};
+          CapabilityRequest{{1, 300}}, Heartbeat{2, 7, true, 0}, Heartbeat{0, 0, false, 0}, Heartbeat{1, 3, false, 300}};
 }
 
 TEST(CapabilityWire, RoundTripsEveryKind) {
@@ -55,26 +55,38 @@ TEST(CapabilityWire, RejectsMalformedFields) {
   };
   EXPECT_EQ(reason({}), "empty message");
   EXPECT_EQ(reason({9, 0x10}), "unsupported version 9");
-  EXPECT_EQ(reason({1, 0x1f}), "unknown capability message kind 0x1f");
+  EXPECT_EQ(reason({2, 0x1f}), "unknown capability message kind 0x1f");
   // Capability: robot 1, epoch 0, flags 2 (unknown bit).
-  EXPECT_NE(reason({1, 0x10, 1, 0, 2, 0, 0, 0}).find("flags 2"), std::string::npos);
+  EXPECT_NE(reason({2, 0x10, 1, 0, 2, 0, 0, 0}).find("flags 2"), std::string::npos);
   // Unsorted sensor set.
-  EXPECT_NE(reason({1, 0x10, 1, 0, 0, 2, 3, 1, 0, 0}).find("not above"), std::string::npos);
+  EXPECT_NE(reason({2, 0x10, 1, 0, 0, 2, 3, 1, 0, 0}).find("not above"), std::string::npos);
   // Override with an empty mask.
-  EXPECT_NE(reason({1, 0x10, 1, 0, 0, 0, 0, 1, 4, 0}).find("mask 0"), std::string::npos);
+  EXPECT_NE(reason({2, 0x10, 1, 0, 0, 0, 0, 1, 4, 0}).find("mask 0"), std::string::npos);
   // Non-canonical varint (0x80 0x00).
-  EXPECT_NE(reason({1, 0x13, 0x80, 0x00}).find("non-canonical"), std::string::npos);
+  EXPECT_NE(reason({2, 0x13, 0x80, 0x00}).find("non-canonical"), std::string::npos);
   // Trailing byte.
-  EXPECT_NE(reason({1, 0x13, 4, 0}).find("trailing"), std::string::npos);
+  EXPECT_NE(reason({2, 0x13, 4, 0}).find("trailing"), std::string::npos);
   // A plan status other than 0/1.
-  EXPECT_NE(reason({1, 0x12, 0, 1, 2}).find("status 2"), std::string::npos);
+  EXPECT_NE(reason({2, 0x12, 0, 1, 2}).find("status 2"), std::string::npos);
   // An empty capability request.
-  EXPECT_NE(reason({1, 0x15, 0}).find("at least 1"), std::string::npos);
+  EXPECT_NE(reason({2, 0x15, 0}).find("at least 1"), std::string::npos);
   // A heartbeat with an unknown flag bit.
-  EXPECT_NE(reason({1, 0x16, 0, 0, 2}).find("flags 2 has unknown bits"), std::string::npos);
+  EXPECT_NE(reason({2, 0x16, 0, 0, 2, 0}).find("flags 2 has unknown bits"), std::string::npos);
+  // A heartbeat without its incarnation (version 1's layout, under version 2), and one of version 1.
+  EXPECT_EQ(reason({2, 0x16, 0, 0, 0}), "truncated varint at byte 5 (incarnation)");
+  EXPECT_EQ(reason({1, 0x16, 0, 0, 0}), "unsupported version 1");
+  // A non-canonical incarnation, and one beyond 32 bits.
+  EXPECT_NE(reason({2, 0x16, 0, 0, 0, 0x81, 0x00}).find("non-canonical"), std::string::npos);
+  EXPECT_NE(reason({2, 0x16, 0, 0, 0, 0x80, 0x80, 0x80, 0x80, 0x10}).find("exceeds"), std::string::npos);
   // A non-finite override cost (NaN bits).
-  Bytes nan{1, 0x10, 1, 0, 0, 0, 0, 1, 4, 1, 0, 0, 0, 0, 0, 0, 0xf8, 0x7f};
+  Bytes nan{2, 0x10, 1, 0, 0, 0, 0, 1, 4, 1, 0, 0, 0, 0, 0, 0, 0xf8, 0x7f};
   EXPECT_NE(reason(nan).find("not finite"), std::string::npos);
+}
+
+// Pinned: a layout change must bump wire::kWireVersion (version 2: the heartbeat's incarnation).
+TEST(CapabilityWire, HeartbeatBytesAreStable) {
+  EXPECT_EQ(encode(Heartbeat{.term = 1, .plan = 5, .base = true, .incarnation = 2}), (Bytes{0x02, 0x16, 0x01, 0x05, 0x01, 0x02}));
+  EXPECT_EQ(encode(Heartbeat{.term = 0, .plan = 0, .base = false, .incarnation = 300}), (Bytes{0x02, 0x16, 0x00, 0x00, 0x00, 0xac, 0x02}));
 }
 
 TEST(CapabilityWire, RandomBytesNeverCrash) {
@@ -83,7 +95,7 @@ TEST(CapabilityWire, RandomBytesNeverCrash) {
     Bytes b(rng.below(24));
     for (auto& x : b) x = static_cast<std::uint8_t>(rng.below(256));
     if (b.size() >= 2) {
-      b[0] = 1;
+      b[0] = wire::kWireVersion;
       b[1] = static_cast<std::uint8_t>(0x10 + rng.below(7));
     }
     const auto r = decode(b);

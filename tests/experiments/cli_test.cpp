@@ -126,7 +126,7 @@ TEST_F(Cli, ValidateMissingFileAndSyntaxErrorNameTheFile) {
 TEST_F(Cli, UnknownBuiltinIsAnInputError) {
   const Result r = run({"validate", "builtin:nope"});
   EXPECT_EQ(r.code, 2);
-  EXPECT_EQ(r.err, "builtin:nope: unknown builtin scenario \"nope\" (known: transport_simple)\n");
+  EXPECT_EQ(r.err, "builtin:nope: unknown builtin scenario \"nope\" (known: transport_simple, tracking)\n");
 }
 
 TEST_F(Cli, UnknownSubcommand) {
