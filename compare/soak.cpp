@@ -7,6 +7,7 @@
 #include <mutex>
 #include <thread>
 
+#include "asymtre/centralized/anytime_search.hpp"
 #include "asymtre/compare/method.hpp"
 #include "asymtre/core/builtin_scenarios.hpp"
 #include "asymtre/core/generator.hpp"
@@ -83,13 +84,15 @@ Drawn draw_issue10(core::Rng& rng) {
   return Drawn{core::Problem(std::move(sc)), seed, std::move(desc), std::move(f), json{{"loss", loss}}};
 }
 
-// Some robot has a solution that receives something and is not self-sufficient: cooperation is
-// what the protocols are for (a random library often gives every robot a local solution).
-bool needs_cooperation(const core::Problem& p) {
-  for (core::RobotIdx r = 0; r < p.size(); ++r)
-    if (!p.self_sufficient(r))
-      for (const auto& s : p.potential(r))
-        if (!s.local()) return true;
+// The fault-free team can form a coalition: the anytime search (a small budget) finds a solution
+// in which some robot receives something. Cooperation is what the protocols are for, and a random
+// library often gives every robot a local solution or none at all.
+bool cooperates(const core::Problem& p) {
+  centralized::AnytimeSearch::Options o;
+  o.termination = centralized::operation_budget(20'000);
+  const auto best = centralized::AnytimeSearch::solve(p, o).best;
+  for (const auto& a : best.robots)
+    if (a && !a->receive.empty()) return true;
   return false;
 }
 
@@ -113,12 +116,12 @@ Drawn draw_wide(core::Rng& rng, const std::vector<std::string>& families) {
   json desc{{"family", family}};
   core::Scenario sc;
   if (family == "library") {
-    // A library whose robots need each other (up to 16 draws; the last one is kept anyway).
+    // A library whose robots can help each other (up to 16 draws; the last one is kept anyway).
     for (int attempt = 0; attempt < 16; ++attempt) {
       const std::uint64_t seed = rng.below(UINT64_MAX);
       sc = core::random_library(seed);
       desc["generator_seed"] = seed;
-      if (needs_cooperation(core::Problem(sc))) break;
+      if (cooperates(core::Problem(sc))) break;
     }
   } else {
     core::RandomTeamOptions t;

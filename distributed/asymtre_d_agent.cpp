@@ -245,6 +245,7 @@ void AsymtreDAgent::reset() {
   responders_.clear();
   timer_ = kNoTimer;
   serving_round_.clear();
+  serving_items_.clear();
   unheard_.clear();
   probed_.clear();
   alone_timer_ = kNoTimer;
@@ -517,21 +518,23 @@ void AsymtreDAgent::on_confirmation(RobotId from, const wire::Confirmation& m) {
   const bool honour = fits && acyclic && !void_offer && item && serving() && (held || has_capacity_for(from));  // before the release
   release(from);
   if (honour)
-    commit(from, m.request_id, *item);
+    commit(from, m.request_id, m.item, *item);
   else
     send(wire::Cancellation{self_, from, m.request_id, m.item});  // cannot honour it
 }
 
-void AsymtreDAgent::commit(RobotId r, std::uint32_t round, const core::ReceivedItem& item) {
+void AsymtreDAgent::commit(RobotId r, std::uint32_t round, std::uint32_t position, const core::ReceivedItem& item) {
   // A confirmation of a newer round replaces what an older one asked (its cancellation was lost).
   auto sr = serving_round_.find(r);
   if (sr != serving_round_.end() && sr->second != round) {
     receivers_.erase(r);
+    serving_items_.erase(r);
     streams_.remove(r);  // so the new round's first stream goes out at once
   }
   serving_round_[r] = round;
   const bool streaming = streams_.streams_to(r);
   receivers_[r].insert(item);
+  serving_items_[r] |= std::uint64_t{1} << position;  // position < wire::kMaxItems = 64 (decoded request)
   if (executing()) {
     if (streaming)
       streams_.ack(r);  // confirmed again (it heard nothing): answer at once
@@ -576,6 +579,7 @@ void AsymtreDAgent::expire(RobotId r) {
 void AsymtreDAgent::stop_helping(RobotId r) {
   receivers_.erase(r);
   serving_round_.erase(r);
+  serving_items_.erase(r);
   streams_.remove(r);
   if (auto h = helping_.find(r); h != helping_.end()) {
     rt_->cancel(h->second.timer);
@@ -591,6 +595,7 @@ void AsymtreDAgent::finish_helping(RobotId r) {
   helping_.erase(h);
   if (!receivers_.erase(r)) return;
   serving_round_.erase(r);
+  serving_items_.erase(r);
   streams_.remove(r);
   last_helped_ = r;
   send(wire::HelpEnded{self_, r, round});
@@ -750,6 +755,7 @@ void AsymtreDAgent::lose_solution() {
   for (const auto& [r, _] : receivers_) send(wire::Cancellation{self_, r, 0, 0});
   receivers_.clear();
   serving_round_.clear();
+  serving_items_.clear();
   if (options_.execution.enabled) {
     streams_.clear();
     monitor_.clear();
@@ -813,10 +819,12 @@ void AsymtreDAgent::emit_stream(RobotId receiver) {
   // Under a coalition-size cap streams go to everyone (same airtime on the shared medium): every
   // robot's helps graph, which the cap is checked against, then learns each edge whose broadcast
   // confirmation it missed within a period (soak trial 470). Else to the receiver only.
+  const auto served = serving_items_.find(receiver);
+  const wire::Stream st{self_, receiver, id, served == serving_items_.end() ? 0 : served->second};
   if (model_->scenario().parameters.max_coalition_size)
-    send(wire::Stream{self_, receiver, id});
+    send(st);
   else
-    send(wire::Stream{self_, receiver, id}, receiver);
+    send(st, receiver);
 }
 
 // Solved: expect every provider's stream; a robot that needs nobody starts executing now, unless
@@ -861,6 +869,14 @@ void AsymtreDAgent::on_stream(RobotId from, const wire::Stream& m) {
     send_addressed(wire::Cancellation{self_, from, round, 0}, from);
     return;
   }
+  // A stream that leaves out an item this robot takes from `from` (its confirmation of that item
+  // was lost, or the helper could not honour it): the helper does not give it everything it
+  // believes, so it is not heard. Its silence detection confirms every item again (on_silent),
+  // then re-negotiates (soak: tracking teams, two items from one helper, issue 22).
+  if (const std::uint64_t want = positions_from(from); (m.items & want) != want) {
+    ++stats_.partial_streams;
+    return;
+  }
   ++stats_.streams_received;
   monitor_.heard(from);
   probed_.erase(from);
@@ -870,6 +886,17 @@ void AsymtreDAgent::on_stream(RobotId from, const wire::Stream& m) {
     if (std::all_of(providers_.begin(), providers_.end(), [this](RobotId p) { return confirmed_by_.count(p) != 0; }))
       become_confirmed();
   }
+}
+
+// The request positions (bit i: position i of wanted_) of the items its solution takes from
+// `provider`.
+std::uint64_t AsymtreDAgent::positions_from(RobotId provider) const {
+  std::uint64_t mask = 0;
+  if (own_ < 0) return mask;
+  const auto& sol = model_->potential(kMe)[static_cast<std::size_t>(own_)];
+  for (std::size_t i = 0; i < providers_.size() && i < sol.receive.size(); ++i)
+    if (providers_[i] == provider) mask |= std::uint64_t{1} << position_of(sol.receive[i]);
+  return mask;
 }
 
 // A provider fell silent (dead, out of range, or it never got the confirmation). First it
@@ -919,6 +946,7 @@ void AsymtreDAgent::end_confirmation() {
   stats_.unconfirmed = true;
   receivers_.clear();  // they were not confirmed either: nothing went out confirmed from here
   serving_round_.clear();
+  serving_items_.clear();
   settle_failed();
 }
 

@@ -113,6 +113,7 @@ struct AgentStats {
   std::uint64_t withdrawals = 0;       // receivers it withdrew from (a sensor failed)
   std::uint64_t renegotiations = 0;    // times it lost its solution and negotiated again
   std::uint64_t stale_streams = 0;     // streams it answered with a cancellation (not its provider)
+  std::uint64_t partial_streams = 0;   // streams from its provider that left out an item it takes from it
   std::uint64_t sensor_failures = 0;
   std::optional<double> executing_at;  // first Moment::kExecuting
   bool unconfirmed = false;  // solved at the mission end, never confirmed: it reported failure
@@ -229,7 +230,7 @@ class AsymtreDAgent final : public Agent {
   void serve_complex_request(RobotId from, const wire::ComplexRequest& m);
   void on_confirmation(RobotId from, const wire::Confirmation& m);
   std::optional<core::ReceivedItem> requested_item(RobotId from, std::uint32_t round, std::uint32_t position) const;
-  void commit(RobotId r, std::uint32_t round, const core::ReceivedItem& item);
+  void commit(RobotId r, std::uint32_t round, std::uint32_t position, const core::ReceivedItem& item);
   void release(RobotId r);
   void expire(RobotId r);
   void stop_helping(RobotId r);
@@ -257,6 +258,7 @@ class AsymtreDAgent final : public Agent {
   void emit_stream(RobotId receiver);
   void on_stream(RobotId from, const wire::Stream& m);
   void on_silent(RobotId provider);
+  std::uint64_t positions_from(RobotId provider) const;
   void end_mission();
   void become_confirmed();
   void end_confirmation();
@@ -283,6 +285,7 @@ class AsymtreDAgent final : public Agent {
   std::vector<RobotId> providers_;
   std::map<RobotId, std::set<core::ReceivedItem>> receivers_;  // confirmed: what it provides to whom
   std::map<RobotId, std::uint32_t> serving_round_;  // the receiver's round those items were confirmed in
+  std::map<RobotId, std::uint64_t> serving_items_;  // their request positions in that round (bit i: position i)
   std::map<RobotId, Request> requests_;
   std::map<RobotId, std::uint32_t> voided_;  // requester -> last round offered before it re-negotiated
   // Newest round heard per requester (by id; kNoRound: none), kept across reset(). A vector, as

@@ -288,6 +288,13 @@ RobotId relies_on(const core::TeamSolution& plan, RobotId self, const std::set<R
   return kBroadcast;
 }
 
+std::uint32_t plan_key(const core::TeamSolution& plan) {
+  std::uint32_t h = 2166136261U;  // FNV-1a over the encoded plan
+  for (std::uint8_t b : capwire::encode(capwire::Message{to_plan(plan, 0)})) h = (h ^ b) * 16777619U;
+  h &= ~kConfirmedBit;
+  return h == 0 ? 1 : h;  // 0: no plan
+}
+
 RobotId unconfirmed(const core::TeamSolution& plan, RobotId self, std::uint32_t key, const std::vector<Announced>& heard,
                     Time since) {
   if (self < 0 || static_cast<std::size_t>(self) >= plan.robots.size() || !plan.robots[static_cast<std::size_t>(self)]) return kBroadcast;
@@ -473,6 +480,7 @@ class CentralNode final : public PlanningAgent {
   // heartbeats carry the new incarnation: the base re-plans for a revived robot, robots
   // re-announce to a revived base, which collects again.
   void on_revive(Runtime& rt) override {
+    rt_ = &rt;  // a node killed at its start mark revives without having started
     ++incarnation_;
     forget();
     start(rt);
@@ -531,7 +539,12 @@ class CentralNode final : public PlanningAgent {
         if (restarted) incarnation_changed(from);
       }
       // A robot announcing an older plan missed the newer one (every copy lost): send it again.
-      if (is_base() && !hb->base && plan_no_ > 0 && (hb->plan & ~planning::kConfirmedBit) < plan_no_) send(from, plan_);
+      // After the freeze heartbeats announce plan keys: a robot announcing another plan than the
+      // final one gets it again.
+      if (is_base() && !hb->base && plan_no_ > 0 &&
+          (frozen() ? (hb->plan & ~planning::kConfirmedBit) != plan_key_
+                    : (hb->plan & ~planning::kConfirmedBit) < plan_no_))
+        send(from, plan_);
       confirm();
       if (hb->base && from != base_) claim_heard(from, hb->term);
     } else {
@@ -549,7 +562,10 @@ class CentralNode final : public PlanningAgent {
   void change(const TeamChange& c) override {
     if (!rt_ || !cap_) return;
     cap_ = planning::changed_capability(*cap_, c);
-    if (cap_->departed) held_.reset();
+    if (cap_->departed) {
+      held_.reset();
+      held_key_ = 0;
+    }
     // What it runs or provides may need what it lost: its plan is void until a new one comes.
     if (held_ && !is_base()) void_ = true;
     if (is_base()) {
@@ -601,7 +617,7 @@ class CentralNode final : public PlanningAgent {
   // After the freeze: the first provider that did not announce the plan it holds, confirmed.
   RobotId unconfirmed() const {
     if (!held_) return kBroadcast;
-    return planning::unconfirmed(*held_, self_, held_plan_, peer_plan_, freeze_);
+    return planning::unconfirmed(*held_, self_, held_key_, peer_plan_, freeze_);
   }
   void confirm() {
     if (!confirmed_ && held_ && !void_ && frozen() && unconfirmed() == kBroadcast) confirmed_ = true;
@@ -623,7 +639,10 @@ class CentralNode final : public PlanningAgent {
 
   void heartbeat() {
     confirm();
-    const std::uint32_t plan = is_base() && !cap_ ? plan_no_ : held_plan_;
+    // Plan numbers until the freeze (the base resends a newer plan to a robot announcing an older
+    // one), then the key of the plan's content (the confirmation compares what plans say).
+    std::uint32_t plan = is_base() && !cap_ ? plan_no_ : held_plan_;
+    if (frozen() && plan != 0) plan = is_base() && !cap_ ? plan_key_ : held_key_;
     send(kBroadcast, capwire::Heartbeat{term_, void_ ? 0 : plan | (confirmed_ ? planning::kConfirmedBit : 0), is_base(), incarnation_});
   }
 
@@ -654,6 +673,7 @@ class CentralNode final : public PlanningAgent {
     announced_ = false;
     held_.reset();
     held_plan_ = 0;
+    held_key_ = 0;
     plan_base_ = kBroadcast;
     failure_.clear();
     peer_plan_.clear();
@@ -665,6 +685,7 @@ class CentralNode final : public PlanningAgent {
     computing_ = false;
     dirty_ = false;
     plan_ = {};
+    plan_key_ = 0;
     acked_.clear();
   }
 
@@ -758,6 +779,7 @@ class CentralNode final : public PlanningAgent {
   void hold(std::optional<core::TeamSolution> plan) {
     const bool first = !held_;
     held_ = cap_ && cap_->departed ? std::nullopt : std::move(plan);
+    held_key_ = held_ ? planning::plan_key(*held_) : 0;
     // A plan the base computed before it knew this robot's sensor loss may need the lost sensor
     // (soak seed 3 trial 624: the loss at the start, the plan from the first capability, the
     // newer plan lost while the robot was dead, then the base died): void as well.
@@ -816,6 +838,7 @@ class CentralNode final : public PlanningAgent {
   void publish(const core::TeamSolution& solution) {
     ++plan_no_;
     plan_ = to_plan(solution, plan_no_);
+    plan_key_ = planning::plan_key(solution);
     if (cap_) {
       held_plan_ = plan_no_;
       plan_base_ = self_;
@@ -886,6 +909,7 @@ class CentralNode final : public PlanningAgent {
   bool cap_acked_ = false, announced_ = false;
   std::optional<core::TeamSolution> held_;
   std::uint32_t held_plan_ = 0;
+  std::uint32_t held_key_ = 0;  // planning::plan_key(*held_) (0: none), announced after the freeze
   RobotId plan_base_ = kBroadcast;
   std::string failure_;
   // The plan each node last announced, by node id (key 0: nothing heard): a map insert per
@@ -899,6 +923,7 @@ class CentralNode final : public PlanningAgent {
   bool computing_ = false, dirty_ = false;
   std::uint32_t plan_no_ = 0;  // stable: the last plan number it published
   capwire::SolutionPlan plan_;
+  std::uint32_t plan_key_ = 0;  // planning::plan_key of plan_
   std::set<RobotId> acked_;
   Retransmitter plan_tx_;
   TimerId collect_ = kNoTimer;

@@ -50,6 +50,11 @@ inline ExecutionOptions heartbeat_options(ExecutionOptions e) {
   return e;
 }
 inline constexpr std::uint32_t kConfirmedBit = 0x80000000U;  // in an announced plan key
+// A 31-bit key of a plan's content (FNV-1a over its encoding with plan number 0; never 0, the
+// confirmed bit clear): what a node announces in the confirmation after the freeze, so that two
+// plans are the same only when they say the same (two bases of central-fallback that did not hear
+// each other numbered different plans alike: soak seed 1 trial 1703).
+std::uint32_t plan_key(const core::TeamSolution& plan);
 // What a node last heard another announce in a heartbeat (plan key | kConfirmedBit) and when.
 struct Announced {
   std::uint32_t key = 0;

@@ -186,12 +186,7 @@ class ReplicatedRobot final : public PlanningAgent {
   void confirm() {
     if (!confirmed_ && held_ && frozen() && unconfirmed() == kBroadcast) confirmed_ = true;
   }
-  static std::uint32_t key_of(const core::TeamSolution& plan) {
-    std::uint32_t h = 2166136261U;  // FNV-1a over the encoded plan
-    for (std::uint8_t b : capwire::encode(capwire::Message{to_plan(plan, 0)})) h = (h ^ b) * 16777619U;
-    h &= ~planning::kConfirmedBit;
-    return h == 0 ? 1 : h;  // 0: no plan
-  }
+  static std::uint32_t key_of(const core::TeamSolution& plan) { return planning::plan_key(plan); }
   bool rounds_done() const { return options_.consistency_rounds == 0 || rounds_finished_; }
 
   void send(RobotId to, const capwire::Message& m, bool consistency) {

@@ -6,6 +6,7 @@
 #include <cassert>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <optional>
 #include <type_traits>
 
@@ -158,6 +159,7 @@ Bytes encode(const Message& message) {
           put_robot(out, m.from);
           put_robot(out, m.to);
           put_varint(out, m.request_id);
+          if constexpr (std::is_same_v<T, Stream>) put_varint(out, m.items);
         } else {
           put_reply(out, m);
           if constexpr (std::is_same_v<T, ComplexReply>) {
@@ -193,7 +195,12 @@ DecodeResult decode(std::span<const std::uint8_t> bytes) {
     case MessageKind::Confirmation: message = get_reply<Confirmation>(in); break;
     case MessageKind::Cancellation: message = get_reply<Cancellation>(in); break;
     case MessageKind::HelpEnded: message = get_session<HelpEnded>(in); break;
-    case MessageKind::Stream: message = get_session<Stream>(in); break;
+    case MessageKind::Stream: {
+      auto m = get_session<Stream>(in);
+      m.items = in.varint("items", std::numeric_limits<std::uint64_t>::max());
+      message = m;
+      break;
+    }
     default: {
       char buf[48];
       std::snprintf(buf, sizeof buf, "unknown message kind 0x%02x", static_cast<unsigned>(bytes[1]));
@@ -247,6 +254,11 @@ std::string describe(const Message& message) {
           s += "]";
         } else if constexpr (std::is_same_v<T, HelpEnded> || std::is_same_v<T, Stream>) {
           s += ",to=" + std::to_string(m.to) + ",request=" + std::to_string(m.request_id);
+          if constexpr (std::is_same_v<T, Stream>) {
+            char mask[24];
+            std::snprintf(mask, sizeof mask, "%llx", static_cast<unsigned long long>(m.items));
+            s += std::string(",items=0x") + mask;
+          }
         } else {
           s += ",to=" + std::to_string(m.to) + ",request=" + std::to_string(m.request_id) +
                ",item=" + std::to_string(m.item);

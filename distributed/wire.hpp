@@ -12,10 +12,11 @@
 //                                   count x (info, sent, cs)
 //   SimpleReply / Confirmation / Cancellation: from, to, request_id, item
 //   HelpEnded: from, to, request_id (the round whose confirmation started the help)
-//   Stream: from, to, request_id (the receiver's round the helper serves)
+//   Stream: from, to, request_id (the receiver's round the helper serves), items (wire version 2:
+//           a bit mask of that round's request positions the helper serves, bit i = position i)
 //   ComplexReply: from, to, request_id, item, utility (IEEE-754 float32, little-endian, 4 bytes)
 // Typical sizes with ids < 128: request 5 + 3 per item bytes (2 items: 11, the paper's ~11),
-// replies/confirmations/cancellations 6, complex reply 10, help ended and stream 5.
+// replies/confirmations/cancellations 6, complex reply 10, help ended 5, stream 6.
 //
 // Utility precision: float32 keeps ~7 significant decimal digits (relative error <= 2^-24);
 // the protocol ranks replies by utility and breaks ties first-come-first-served, so values that
@@ -123,10 +124,14 @@ struct HelpEnded {
 // silence tells the receiver its provider is gone.
 // After the mission end its request_id also carries kStreamConfirmed: the helper's own solution
 // is confirmed (asymtre_d_agent.hpp, "confirmed at the end"); rounds never reach that bit.
+// `items` says which of the round's items it serves (bit i: request position i; positions are
+// below kMaxItems = 64): a receiver that confirmed two items with one helper and lost one
+// confirmation hears a stream that does not cover both (issue 22's belief mismatch).
 struct Stream {
   RobotId from = 0;
   RobotId to = 0;
   std::uint32_t request_id = 0;
+  std::uint64_t items = 0;
   friend bool operator==(const Stream&, const Stream&) = default;
 };
 inline constexpr std::uint32_t kStreamConfirmed = 0x80000000U;
