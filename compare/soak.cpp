@@ -184,7 +184,8 @@ Drawn draw(const SoakOptions& o, int trial) {
   return o.issue10_draw ? draw_issue10(rng) : draw_wide(rng, o.families);
 }
 
-// A POSIX shell word: single-quoted unless it is plain.
+}  // namespace
+
 std::string shell_word(const std::string& s) {
   if (!s.empty() && s.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-.,:/=@+") == std::string::npos)
     return s;
@@ -192,8 +193,6 @@ std::string shell_word(const std::string& s) {
   for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
   return out + "'";
 }
-
-}  // namespace
 
 std::string SoakOptions::validate() const {
   if (count < 1 || count > 1'000'000) return "--count: " + std::to_string(count) + " is not in [1, 1000000]";
@@ -239,7 +238,7 @@ SoakSummary run_soak(const SoakOptions& o) {
       trial.seed = d.seed;
       trial.faults = d.faults;
       trial.trace = o.trace;
-      SoakFailure fail{o.first + i, id, d.seed, d.scenario, d.faults.to_json(d.problem.scenario()), {}, {}, d.params, {}, {}};
+      SoakFailure fail{o.first + i, id, d.seed, d.scenario, d.faults.to_json(d.problem.scenario()), {}, {}, d.params, {}, {}, {}};
       fail.command = "asymtre soak --seed " + std::to_string(o.seed) + " --first " + std::to_string(o.first + i) +
                      " --count 1 --method " + shell_word(id) + (o.issue10_draw ? " --issue10-draw" : "");
       if (!o.issue10_draw && o.families != SoakOptions{}.families)

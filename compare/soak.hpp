@@ -58,4 +58,7 @@ struct SoakSummary {
 
 SoakSummary run_soak(const SoakOptions& options);
 
+// `s` as one POSIX shell word (single-quoted unless plain), for the commands that reproduce a run.
+std::string shell_word(const std::string& s);
+
 }  // namespace asymtre::compare

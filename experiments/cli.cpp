@@ -271,9 +271,16 @@ int cmd_solve_impl(const std::string& source, const std::string& method_name, st
   if (!result.invariant_violations.empty()) {
     // Loud (issue 10): what broke, with what reproduces it.
     report_out["invariant_violations"] = result.invariant_violations;
-    std::cerr << "asymtre solve: INVARIANT VIOLATED (seed " << seed << ", faults " << trial.faults.to_json(problem.scenario()).dump()
+    // The whole run as a command (issue 22: the loss was missing): scenario, method, seed, every
+    // parameter given (the loss of --loss among them) and the fault schedule with the flags' faults.
+    const std::string schedule = trial.faults.to_json(problem.scenario()).dump();
+    std::string command = "asymtre solve " + compare::shell_word(source) + " --method " + compare::shell_word(method->id()) + " --seed " + std::to_string(seed);
+    for (const std::string& item : param_items) command += " --param " + compare::shell_word(item);
+    command += " --faults <(echo " + compare::shell_word(schedule) + ")";
+    std::cerr << "asymtre solve: INVARIANT VIOLATED (seed " << seed << ", params " << r["params"].dump() << ", faults " << schedule
               << "):\n";
     for (const auto& v : result.invariant_violations) std::cerr << "  " << v << "\n";
+    std::cerr << "  reproduce: " << command << "\n";
   }
   if (world)
     report_out["execution"] = compare::check_execution(problem, result.summary.solution, *world, seed).to_json(problem.scenario(), *world);

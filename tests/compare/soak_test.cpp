@@ -6,16 +6,20 @@
 
 #include "asymtre/compare/method.hpp"
 #include "asymtre/core/builtin_scenarios.hpp"
+#include "asymtre/core/generator.hpp"
 #include "asymtre/core/scenario_io.hpp"
 #include "asymtre/distributed/faults.hpp"
 
 namespace asymtre::compare {
 namespace {
 
-// The bounded soak of ./test.sh: random scenarios (3–8 robots, k, caps, λ, jitter), random fault
-// schedules (loss, bursts, deaths and revivals at times and protocol moments, sensor failures,
-// partitions, base death), every simulated method. No run may break an invariant. The full
-// soak is `asymtre soak --count 1000` (README).
+// The bounded soak of ./test.sh: random scenarios of three families (transport teams of 3–8
+// robots, random schema libraries with alternatives, chains and caps, tracking teams with two
+// motor schemas), k, caps, λ, jitter; the resilience studies' loss levels (0–50 %) and bursts
+// (L = 1–16); random fault schedules (deaths and revivals at times and protocol moments, revivals
+// inside the detection timeout, central's base among the victims, sensor failures, partitions,
+// base death), every simulated method. No run may break an invariant. Deeper: `asymtre soak
+// --count 3000` (README).
 TEST(Soak, HundredRandomFaultSchedules) {
   SoakOptions o;
   o.count = 100;
@@ -23,8 +27,8 @@ TEST(Soak, HundredRandomFaultSchedules) {
   o.threads = 2;
   const SoakSummary s = run_soak(o);
   EXPECT_EQ(s.trials, 100);
-  EXPECT_EQ(s.runs, 300);
-  EXPECT_GT(s.faults_applied, 300u);  // the schedules do strike (626 at this seed)
+  EXPECT_EQ(s.runs, 400);
+  EXPECT_GT(s.faults_applied, 800u);  // the schedules do strike (1039 at this seed)
   int errors = 0;
   for (const SoakFailure& f : s.failures) {
     errors += !f.error.empty();
@@ -99,6 +103,7 @@ TEST(SoakRegression, AsymtreDRefusesOffersMadeBeforeItRenegotiated) {
   o.count = 1;
   o.seed = 1;
   o.methods = {"asymtre-d"};
+  o.issue10_draw = true;
   const SoakSummary s = run_soak(o);
   EXPECT_EQ(s.runs, 1);
   EXPECT_TRUE(s.failures.empty()) << (s.failures.empty() ? "" : s.failures.front().violations.front());
@@ -127,6 +132,7 @@ std::vector<std::string> soak_broken(int trial, std::uint64_t seed, const std::s
   o.count = 1;
   o.seed = seed;
   o.methods = {method};
+  o.issue10_draw = true;  // the trials these regressions name were drawn by issue 10's soak
   const SoakSummary s = run_soak(o);
   EXPECT_EQ(s.runs, 1);
   return s.failures.empty() ? std::vector<std::string>{} : s.failures.front().violations;
@@ -157,6 +163,87 @@ TEST(SoakRegression, AsymtreDStreamsRepairTheHelpsGraphUnderACap) {
 // robot's current sensors cannot run is void (soak master seed 3, trial 624).
 TEST(SoakRegression, CentralPlanFromBeforeASensorLossIsVoid) {
   EXPECT_EQ(soak_broken(624, 3, "central"), std::vector<std::string>{});
+}
+
+// --- Regressions of the widened soak (issue 22): each trial rebuilt from what its failure printed
+
+// A random team of `base`'s types as the soak draws it (generator seed, size, jitter, k, cap, λ).
+core::Problem team_of(const std::string& base, std::uint64_t generator_seed, int n, double jitter, int k, std::optional<int> cap,
+                      double penalty) {
+  core::RandomTeamOptions t;
+  t.n = n;
+  t.seed = generator_seed;
+  t.cost_jitter = t.probability_jitter = jitter;
+  core::Scenario sc = core::random_team(core::parse_scenario(base), t);
+  sc.parameters.max_to_help = k;
+  sc.parameters.max_coalition_size = cap;
+  sc.parameters.coalition_penalty = penalty;
+  return core::Problem(std::move(sc));
+}
+
+Result run_trial(const core::Problem& p, const std::string& method, const nlohmann::json& params, const char* faults,
+                 std::uint64_t seed) {
+  Trial t;
+  t.seed = seed;
+  t.faults = distributed::parse_fault_schedule(nlohmann::json::parse(faults), p.scenario(), "faults");
+  return run_method(*builtin_methods().find(method), p, params, t);
+}
+
+// ASyMTRe-D on a tracking team (soak seed 20261216, trial 1: tracker, bare, bare, eye, scout; k = 1;
+// 5 % loss; r2 dead from the start). The bare r3 confirmed both of its items (P, W) with the
+// scout r5; the confirmation of W was lost, r5 served P only, and its streams (one per receiver)
+// told r3 all was well: r3 believed in W, and r4, helped by r3, with it (belief mismatch 2).
+// Streams now name the items they serve; one that leaves an item out is not heard, so r3
+// confirmed again, then re-negotiated.
+TEST(SoakRegression, AsymtreDStreamsNameTheItemsTheyServe) {
+  const core::Problem p = team_of(core::tracking_json(), 320019305910794101ULL, 5, 0.2, 1, std::nullopt, 0.0);
+  const Result r = run_trial(p, "asymtre-d", {{"loss", 0.05}},
+                             R"({"base_death": {"at": "after_confirm"}, "deaths": [{"robot": "r2", "at": "before_negotiation"}]})",
+                             1577646542234780618ULL);
+  EXPECT_EQ(r.invariant_violations, std::vector<std::string>{});
+  EXPECT_TRUE(r.summary.mismatched.empty());
+  EXPECT_EQ(r.evaluation.solved, 4);  // every survivor (r2 is dead)
+}
+
+// central-fallback on a transport team (soak seed 1, trial 1703: 6 robots, k = 1, 10 % loss, bursts
+// of 8, r4 dies at 6.19 s): r3 and r6 both took the base role (terms 1 and 2; the bursts hid
+// r6's claim from r3) and both numbered a plan 10, with different contents. r3, holding its own
+// plan 10, heard its providers announce r6's plan 10, confirmed, and believed it was solved. After
+// the freeze heartbeats now announce a key of the plan's content: r3 fails explicitly instead.
+TEST(SoakRegression, CentralFallbackConfirmsPlansByContent) {
+  const core::Problem p = team_of(core::transport_simple_json(), 7873174058433942883ULL, 6, 0.0, 1, std::nullopt, 0.0);
+  const Result r = run_trial(p, "central-fallback", {{"loss", 0.1}},
+                             R"({"burst": {"p_enter_bad": 0.013888888888888888, "p_leave_bad": 0.125, "loss_good": 0, "loss_bad": 1},
+                                 "deaths": [{"robot": "r4", "at": 6.192774714979801}]})",
+                             1578522401969394291ULL);
+  EXPECT_EQ(r.invariant_violations, std::vector<std::string>{});
+  EXPECT_TRUE(r.summary.mismatched.empty());
+  EXPECT_EQ(r.summary.details.at("elections"), 2);  // the split brain is still there; it is no longer believed
+}
+
+// Every method on the widened draw's families, one at a time (tracking and library teams run).
+TEST(Soak, EveryFamilyRuns) {
+  for (const char* family : {"transport", "library", "tracking"}) {
+    SoakOptions o;
+    o.count = 8;
+    o.seed = 5;
+    o.families = {family};
+    const SoakSummary s = run_soak(o);
+    EXPECT_EQ(s.runs, 32) << family;
+    EXPECT_EQ(s.failures.size(), 0u) << family;
+    EXPECT_GT(s.solved + s.partial, 0) << family;
+  }
+  SoakOptions bad;
+  bad.families = {"nope"};
+  EXPECT_EQ(bad.validate(), "--family: unknown scenario family 'nope' (transport, library, tracking)");
+}
+
+TEST(Soak, ShellWordsQuoteWhatTheShellWouldSplit) {
+  EXPECT_EQ(shell_word("builtin:transport_simple"), "builtin:transport_simple");
+  EXPECT_EQ(shell_word("loss=0.1"), "loss=0.1");
+  EXPECT_EQ(shell_word(R"({"deaths":[]})"), R"('{"deaths":[]}')");
+  EXPECT_EQ(shell_word("it's"), R"('it'\''s')");
+  EXPECT_EQ(shell_word(""), "''");
 }
 
 TEST(Soak, SameReportWhateverTheThreads) {

@@ -1013,6 +1013,52 @@ TEST_F(ProtocolStep, SilentHelperIsConfirmedAgainThenReRequested) {
   EXPECT_FALSE(ii.belief().solved());
 }
 
+// Issue 22: a robot that takes two items from one helper (a "bare" tracking robot: its position
+// P and the target's W, both from the scout) confirmed both; the helper serves only the first
+// (the second confirmation was lost). Its streams name what it serves, so they do not count as
+// heard: the receiver confirms both items again after the detection timeout and re-requests
+// after a second one, instead of believing in W to the end. Streams naming both are heard.
+TEST_F(ProtocolStep, AStreamThatLeavesAnItemOutIsNotHeard) {
+  for (const std::uint64_t served : {std::uint64_t{0x1}, std::uint64_t{0x3}}) {
+    core::Scenario sc = core::parse_scenario(core::tracking_json());
+    sc.team.resize(2);
+    sc.team[0].type = sc.find_type("bare");
+    sc.team[1].type = sc.find_type("scout");
+    sc.parameters.max_coalition_size.reset();  // streams to the receiver alone
+    problem_ = std::make_unique<core::Problem>(std::move(sc));
+    sim_ = std::make_unique<Simulator>(SimulatorOptions{});
+    stats_.clear();
+    AsymtreDOptions o;
+    o.simple_requests = false;
+    o.execution.enabled = true;
+    AsymtreDAgent& bare = real(o);
+    ASSERT_EQ(bare.wanted().size(), 2u);
+    std::vector<ScriptedPeer::Step> script{{milliseconds(10), wire::ComplexReply{1, 0, 1, 0, 0.5F}, std::nullopt},
+                                           {milliseconds(10), wire::ComplexReply{1, 0, 1, 1, 0.5F}, std::nullopt}};
+    for (int i = 0; i < 7; ++i) script.push_back({milliseconds(800 + 500 * i), wire::Stream{1, 0, 1, served}, 0});
+    ScriptedPeer& scout = peer(script);
+    sim_->run(RunLimits{seconds(4.0), UINT64_MAX, {}});
+    const auto confirmations = scout.got<wire::Confirmation>();
+    const auto requests = scout.got<wire::ComplexRequest>();
+    if (served == 0x3) {
+      EXPECT_EQ(confirmations.size(), 2u);  // both items at 0.75 s, once
+      EXPECT_EQ(requests.size(), 1u);
+      EXPECT_EQ(stats_[0].detections, 0u);
+      EXPECT_EQ(stats_[0].partial_streams, 0u);
+      EXPECT_TRUE(bare.belief().solved());
+      continue;
+    }
+    EXPECT_EQ(stats_[0].partial_streams, 6u);  // 0.8 s ... 3.3 s; the stream at 3.8 s is stale
+    ASSERT_EQ(confirmations.size(), 4u);      // both at 0.75 s, both again at 2.25 s
+    EXPECT_NEAR(at_s(confirmations[2].first), 2.25, 1e-3);
+    ASSERT_EQ(requests.size(), 2u);           // then the re-request
+    EXPECT_NEAR(at_s(requests[1].first), 3.75, 1e-3);
+    EXPECT_EQ(stats_[0].detections, 2u);
+    EXPECT_EQ(stats_[0].renegotiations, 1u);
+    EXPECT_FALSE(bare.belief().solved());
+  }
+}
+
 // A stream from a helper this robot does not rely on (it re-negotiated and that cancellation was
 // lost) is answered with a cancellation, so the helper stops believing it provides.
 TEST_F(ProtocolStep, StaleStreamIsAnsweredWithACancellation) {

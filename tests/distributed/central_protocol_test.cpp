@@ -526,6 +526,96 @@ TEST(Actors, CentralAndReplicatedNodesBuiltFromTheirOwnKnowledgeOnly) {
 // What both protocols keep of heartbeats is a vector by node id: a node never heard (an entry
 // never written, or beyond the end of a vector sized on demand) is unconfirmed, exactly as a
 // node absent from a map was; a confirmation counts only with the held key, at or after `since`.
+// --- issue 22: a node that dies and revives inside one detection timeout --------------------------
+
+// The base (robot 0) dies as it holds its first plan, 0.2-0.4 ms in, and is back `after` seconds
+// later, before anyone can notice its silence (1.5 s). It forgot what it knew (kb, plan); only
+// its heartbeats' new incarnation tell the robots, which announce themselves again, and it plans
+// with all of them. Before: it planned with itself alone at the end of its collect window and
+// the robots held that plan to the end (1 of 5 solved, no detection, exit 0).
+TEST(Incarnations, ARevivedBaseReplansWithEveryRobot) {
+  const core::Problem p = simple();
+  for (const double after : {0.01, 0.5, 1.0, 1.4}) {
+    SimulatorOptions sim;
+    sim.faults.deaths.push_back({0, When{Moment::kConfirmed, 0.0}, after});
+    for (const bool fallback : {false, true}) {
+      CentralOptions o = unlimited_central();
+      o.execution = short_mission();
+      o.fallback = fallback;
+      const PlanningResult r = run_central(p, o, sim);
+      ASSERT_EQ(r.network.faults.size(), 2U) << after;  // the death and the revival
+      EXPECT_EQ(r.evaluation.solved, 5) << after << " fallback " << fallback;
+      EXPECT_EQ(r.detections, 0U) << after;  // nobody noticed the death itself
+      EXPECT_EQ(r.elections, 0U) << after;
+      EXPECT_EQ(r.restarts, 4U) << after;  // every robot heard the new incarnation once
+      EXPECT_EQ(r.nodes[0].restarts, 0U);
+      EXPECT_TRUE(r.mismatched.empty());
+      EXPECT_TRUE(r.failed_explicitly.empty());
+      // Its plan counter is stable: the plans after its revival are numbered above the first.
+      EXPECT_GE(r.nodes[0].plans, 2U);
+    }
+  }
+}
+
+// A robot that revives inside the timeout lost its plan: the base hears its new incarnation and
+// plans again (number + 1, which every robot hears); the robot holds the plan again.
+TEST(Incarnations, TheBaseReplansForARevivedRobot) {
+  const core::Problem p = simple();
+  CentralOptions o = unlimited_central();
+  o.execution = short_mission();
+  const PlanningResult before = run_central(p, o, SimulatorOptions{});
+  const RobotId helper = some_helper(before.solution, 0);
+  ASSERT_NE(helper, kBroadcast);
+  SimulatorOptions sim;
+  sim.faults.deaths.push_back({helper, When{Moment::kExecuting, 2.0}, 1.0});
+  const PlanningResult r = run_central(p, o, sim);
+  EXPECT_TRUE(r.evaluation.success);
+  EXPECT_EQ(r.detections, 0U);
+  EXPECT_EQ(r.nodes[0].restarts, 1U);
+  EXPECT_EQ(r.nodes[0].replans_on_detection, 1U);
+  EXPECT_EQ(r.nodes[0].plans, 2U);
+  EXPECT_EQ(r.restarts, 4U);  // the base and the three other robots
+  EXPECT_TRUE(r.mismatched.empty());
+  EXPECT_EQ(r.solution, before.solution);  // same knowledge, same plan
+}
+
+// Replicated: the revived robot forgot everything it knew; the others hear its new incarnation and
+// send it their capabilities, and it plans the same plan as they do.
+TEST(Incarnations, AReplicatedRobotRevivedInsideTheTimeoutRelearnsTheTeam) {
+  const core::Problem p = simple();
+  ReplicatedOptions o;
+  o.execution = short_mission();
+  for (const RobotId victim : {0, 4})
+    for (const double after : {0.01, 1.0, 1.4}) {
+      SimulatorOptions sim;
+      sim.faults.deaths.push_back({victim, When{Moment::kConfirmed, 0.0}, after});
+      const PlanningResult r = run_replicated(p, o, sim);
+      EXPECT_TRUE(r.evaluation.success) << victim << " " << after;
+      EXPECT_TRUE(r.agreement) << victim << " " << after;
+      EXPECT_EQ(r.detections, 0U);
+      EXPECT_EQ(r.restarts, 4U);
+      EXPECT_GE(r.nodes[static_cast<std::size_t>(victim)].plans, 2U);  // planned again from nothing
+      EXPECT_TRUE(r.mismatched.empty());
+    }
+}
+
+// A heartbeat of an older incarnation than one heard cannot come from a live node (the dead send
+// nothing): it is refused and changes nothing.
+TEST(Incarnations, AnOlderIncarnationIsRefused) {
+  const core::Problem p = simple();
+  CentralOptions o = unlimited_central();
+  o.execution = short_mission();
+  SimulatorOptions sim;
+  // After the last heartbeat (10 s + 3 detection timeouts), over r3's own link to r2.
+  sim.injections.push_back({seconds(15.0), 2, 1, capwire::encode(capwire::Heartbeat{0, 1, false, 5}), false});
+  sim.injections.push_back({seconds(15.1), 2, 1, capwire::encode(capwire::Heartbeat{0, 1, false, 4}), false});
+  const PlanningResult r = run_central(p, o, sim);
+  EXPECT_EQ(r.network.rejected[static_cast<std::size_t>(Rejection::kUnsolicited)], 1U);
+  EXPECT_EQ(r.nodes[1].restarts, 1U);  // incarnation 5 heard once; 4 refused
+  EXPECT_EQ(r.restarts, 1U);
+  EXPECT_TRUE(r.evaluation.success);
+}
+
 TEST(Planning, UnconfirmedTreatsUnheardProvidersAsUnconfirmed) {
   core::TeamSolution plan;
   plan.robots.resize(4);

@@ -6,6 +6,9 @@
 #include <vector>
 
 #include "asymtre/core/scenario_io.hpp"
+#include "asymtre/distributed/asymtre_d.hpp"
+#include "asymtre/distributed/central_protocol.hpp"
+#include "asymtre/distributed/replicated_protocol.hpp"
 #include "asymtre/distributed/simulator.hpp"
 #include "tests/core/fixtures.hpp"
 
@@ -227,6 +230,42 @@ TEST(FaultSimulation, KillAtAMomentAndSenderDeadDrops) {
   EXPECT_EQ(s.faults[1].kind, AppliedFault::Kind::Revival);
   EXPECT_DOUBLE_EQ(s.faults[1].at, 0.7);
   EXPECT_TRUE(s.faults_not_applied.empty());
+}
+
+// Death and revival inside one detection timeout (issue 22), every protocol: the team never
+// suspects the robot (no detection), yet every survivor and the revived robot end solved as
+// without the fault — the revived robot's new incarnation, not its silence, tells the team.
+TEST(FaultSimulation, RevivalInsideTheDetectionTimeoutEveryProtocol) {
+  const core::Problem p(team());
+  ExecutionOptions e;
+  e.enabled = true;  // period 0.5 s, detection timeout 1.5 s
+  e.duration = 10.0;
+  for (const RobotId victim : {0, 4}) {
+    SimulatorOptions sim;
+    sim.faults.deaths.push_back({victim, When{Moment::kConfirmed, 0.0}, 1.0});
+    CentralOptions c;
+    c.execution = e;
+    for (const bool fallback : {false, true}) {
+      c.fallback = fallback;
+      const PlanningResult r = run_central(p, c, sim);
+      EXPECT_EQ(r.network.faults.size(), 2U);
+      EXPECT_EQ(r.evaluation.solved, 5) << "central fallback " << fallback << " victim " << victim;
+      EXPECT_EQ(r.detections, 0U);
+      EXPECT_EQ(r.restarts, 4U);
+      EXPECT_TRUE(r.mismatched.empty());
+    }
+    ReplicatedOptions ro;
+    ro.execution = e;
+    const PlanningResult rr = run_replicated(p, ro, sim);
+    EXPECT_EQ(rr.evaluation.solved, 5) << "replicated victim " << victim;
+    EXPECT_EQ(rr.restarts, 4U);
+    EXPECT_TRUE(rr.mismatched.empty());
+    AsymtreDOptions ao;
+    ao.execution = e;
+    const NegotiationResult a = run_asymtre_d(p, ao, sim);
+    EXPECT_EQ(a.evaluation.solved, 5) << "asymtre-d victim " << victim;  // it re-negotiates
+    EXPECT_EQ(a.belief_mismatch, 0);
+  }
 }
 
 TEST(FaultSimulation, NothingFromADeadRobotArrives) {
