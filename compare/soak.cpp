@@ -194,6 +194,27 @@ std::string shell_word(const std::string& s) {
   return out + "'";
 }
 
+namespace {
+// What a failure of `method` on drawn trial `trial` reports: the trial, and the commands that run it
+// again (the soak's, and `asymtre solve` on the drawn scenario, which the record carries).
+SoakFailure record(const SoakOptions& o, const Drawn& d, int trial, const std::string& method) {
+  SoakFailure f{trial, method, d.seed, d.scenario, d.faults.to_json(d.problem.scenario()), {}, {}, d.params, {}, {}, {}};
+  f.command = "asymtre soak --seed " + std::to_string(o.seed) + " --first " + std::to_string(trial) + " --count 1 --method " +
+              shell_word(method) + (o.issue10_draw ? " --issue10-draw" : "");
+  if (!o.issue10_draw && o.families != SoakOptions{}.families)
+    for (const std::string& fam : o.families) f.command += " --family " + shell_word(fam);
+  f.solve = "asymtre solve SCENARIO.json --method " + shell_word(method) + " --seed " + std::to_string(d.seed);
+  for (const auto& [key, value] : d.params.items()) f.solve += " --param " + shell_word(key + "=" + value.dump());
+  f.solve += " --faults <(echo " + shell_word(f.faults.dump()) + ")";
+  f.scenario_json = core::to_json(d.problem.scenario());
+  return f;
+}
+}  // namespace
+
+SoakFailure describe_trial(const SoakOptions& o, int trial, const std::string& method) {
+  return record(o, draw(o, trial), trial, method);
+}
+
 std::string SoakOptions::validate() const {
   if (count < 1 || count > 1'000'000) return "--count: " + std::to_string(count) + " is not in [1, 1000000]";
   if (first < 0 || first > 1'000'000'000) return "--first: " + std::to_string(first) + " is not in [0, 1000000000]";
@@ -238,26 +259,16 @@ SoakSummary run_soak(const SoakOptions& o) {
       trial.seed = d.seed;
       trial.faults = d.faults;
       trial.trace = o.trace;
-      SoakFailure fail{o.first + i, id, d.seed, d.scenario, d.faults.to_json(d.problem.scenario()), {}, {}, d.params, {}, {}, {}};
-      fail.command = "asymtre soak --seed " + std::to_string(o.seed) + " --first " + std::to_string(o.first + i) +
-                     " --count 1 --method " + shell_word(id) + (o.issue10_draw ? " --issue10-draw" : "");
-      if (!o.issue10_draw && o.families != SoakOptions{}.families)
-        for (const std::string& fam : o.families) fail.command += " --family " + shell_word(fam);
-      // The same run outside the soak: the drawn scenario as a file, then `asymtre solve`.
-      fail.solve = "asymtre solve SCENARIO.json --method " + shell_word(id) + " --seed " + std::to_string(d.seed);
-      for (const auto& [key, value] : d.params.items()) fail.solve += " --param " + shell_word(key + "=" + value.dump());
-      fail.solve += " --faults <(echo " + shell_word(fail.faults.dump()) + ")";
+      SoakFailure fail = record(o, d, o.first + i, id);
       try {
         Result r = run_method(*builtin_methods().find(id), d.problem, d.params, trial);
         if (!r.invariant_violations.empty()) {
           fail.violations = r.invariant_violations;
-          fail.scenario_json = core::to_json(d.problem.scenario());
           row.failures.push_back(fail);
         }
         row.results.push_back(std::move(r));
       } catch (const std::exception& e) {
         fail.error = e.what();
-        fail.scenario_json = core::to_json(d.problem.scenario());
         row.failures.push_back(fail);
       }
     }

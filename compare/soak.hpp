@@ -58,6 +58,10 @@ struct SoakSummary {
 
 SoakSummary run_soak(const SoakOptions& options);
 
+// Trial `trial` of `options` for `method` as a failure would report it (no violations): the drawn
+// scenario (scenario_json), seed, parameters, schedule and the commands that reproduce the run.
+SoakFailure describe_trial(const SoakOptions& options, int trial, const std::string& method);
+
 // `s` as one POSIX shell word (single-quoted unless plain), for the commands that reproduce a run.
 std::string shell_word(const std::string& s);
 

@@ -584,7 +584,13 @@ class CentralNode final : public PlanningAgent {
       return w;
     }
     Belief b = planning::belief_from_plan(*held_, self_);
-    if (planning::relies_on(*held_, self_, suspected_) != kBroadcast || void_ || (frozen() && !confirmed_)) b.own.reset();
+    // Confirmed, its direct providers announced this plan confirmed after the freeze, and theirs
+    // before them: an older suspicion of a robot further up its chain (a bursty link of its own
+    // to that robot) no longer says anything (soak seed 3, trial 2248: r4 confirmed through r1,
+    // still suspecting r1's provider r2, dropped its solution, and its receiver r3, confirmed
+    // by r4, believed in help r4 no longer gave).
+    if ((!confirmed_ && planning::relies_on(*held_, self_, suspected_) != kBroadcast) || void_ || (frozen() && !confirmed_))
+      b.own.reset();
     return b;
   }
   const std::optional<core::TeamSolution>& held() const override { return held_; }
@@ -596,7 +602,7 @@ class CentralNode final : public PlanningAgent {
   }
   std::string failure_reason() const override {
     if (held_) {
-      const RobotId dead = planning::relies_on(*held_, self_, suspected_);
+      const RobotId dead = confirmed_ ? kBroadcast : planning::relies_on(*held_, self_, suspected_);
       if (dead != kBroadcast) return "relies on robot " + std::to_string(dead) + ", which fell silent";
       if (void_) return "it lost a sensor and no new plan came";
       if (frozen() && !confirmed_)

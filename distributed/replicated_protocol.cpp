@@ -140,7 +140,7 @@ class ReplicatedRobot final : public PlanningAgent {
   }
   std::string failure_reason() const override {
     if (!held_) return "";
-    const RobotId dead = planning::relies_on(*held_, self_, suspected_);
+    const RobotId dead = confirmed_ ? kBroadcast : planning::relies_on(*held_, self_, suspected_);
     if (dead != kBroadcast) return "relies on robot " + std::to_string(dead) + ", which fell silent";
     if (frozen() && !confirmed_) return "robot " + std::to_string(unconfirmed()) + " did not confirm its plan at the end";
     return outcome() == NodeOutcome::kFailed ? "the plan leaves it unsolved" : "";
@@ -169,7 +169,9 @@ class ReplicatedRobot final : public PlanningAgent {
       return w;
     }
     Belief b = planning::belief_from_plan(*held_, self_);
-    if (planning::relies_on(*held_, self_, suspected_) != kBroadcast || (frozen() && !confirmed_)) b.own.reset();
+    // Confirmed: its chain was heard after the freeze; an older suspicion further up it no
+    // longer counts (as central's, soak seed 3 trial 2248).
+    if ((!confirmed_ && planning::relies_on(*held_, self_, suspected_) != kBroadcast) || (frozen() && !confirmed_)) b.own.reset();
     return b;
   }
   const std::optional<core::TeamSolution>& held() const override { return held_; }

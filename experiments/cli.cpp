@@ -418,12 +418,12 @@ int run_cli(int argc, const char* const* argv, std::ostream& out, std::ostream& 
   compare::SoakOptions soak_opts;
   std::string soak_output, soak_trace;
   auto* soak = app.add_subcommand("soak", "Random fault schedules over random scenarios, every simulated method; the invariants of "
-                                          "every run checked (exit 1 naming the trials that break one). Bounded: --count trials x 3 methods");
+                                          "every run checked (exit 1 naming the trials that break one, with commands that reproduce them). Bounded: --count trials x the methods");
   soak->add_option("--count", soak_opts.count, "Trials, in [1, 1000000] (default 100; the full soak is 1000)")->check(integer_in(1, 1'000'000));
   soak->add_option("--first", soak_opts.first, "Index of the first trial, in [0, 1e9] (a failure's trial alone: --first I --count 1)")->check(integer_in(0, 1'000'000'000));
   soak->add_option("--seed", soak_opts.seed, "Master seed, in [0, 2^64-1] (default 1)")->check(seed_text());
   soak->add_option("--threads", soak_opts.threads, "Trials in parallel, in [1, 1024] (results do not depend on it; default 1)")->check(integer_in(1, 1024));
-  soak->add_option("--method", soak_opts.methods, "Simulated methods to run (repeatable; default asymtre-d central replicated)");
+  soak->add_option("--method", soak_opts.methods, "Simulated methods to run (repeatable; default asymtre-d central central-fallback replicated)");
   soak->add_option("--family", soak_opts.families,
                    "Scenario families, repeatable: transport, library (random schema libraries), tracking (default all three)");
   soak->add_flag("--issue10-draw", soak_opts.issue10_draw, "Issue 10's draw (transport teams only, its loss levels), as earlier reports name trials");

@@ -238,6 +238,39 @@ TEST(Soak, EveryFamilyRuns) {
   EXPECT_EQ(bad.validate(), "--family: unknown scenario family 'nope' (transport, library, tracking)");
 }
 
+// What a failure reports reproduces its run: the soak command names the trial, and the drawn
+// scenario, seed, parameters (the loss among them) and schedule it carries — what its solve
+// command runs — give the soak's result again.
+TEST(Soak, AFailureRecordReproducesTheRun) {
+  SoakOptions o;
+  o.seed = 5;
+  o.first = 3;
+  o.count = 1;
+  o.methods = {"central-fallback"};
+  const SoakFailure f = describe_trial(o, 3, "central-fallback");
+  EXPECT_EQ(f.command, "asymtre soak --seed 5 --first 3 --count 1 --method central-fallback");
+  ASSERT_TRUE(f.params.contains("loss"));
+  EXPECT_EQ(f.solve.rfind("asymtre solve SCENARIO.json --method central-fallback --seed " + std::to_string(f.seed) + " --param ", 0), 0u)
+      << f.solve;
+  EXPECT_NE(f.solve.find("loss=" + f.params["loss"].dump()), std::string::npos) << f.solve;
+  EXPECT_NE(f.solve.find(" --faults <(echo '" + f.faults.dump() + "')"), std::string::npos) << f.solve;
+  EXPECT_EQ(f.scenario.at("loss"), f.params.at("loss"));
+  const core::Problem p(core::parse_scenario(f.scenario_json.dump()));
+  Trial t;
+  t.seed = f.seed;
+  t.faults = distributed::parse_fault_schedule(f.faults, p.scenario(), "faults");
+  const Result r = run_method(*builtin_methods().find("central-fallback"), p, f.params, t);
+  const SoakSummary s = run_soak(o);
+  ASSERT_EQ(s.runs, 1);
+  EXPECT_EQ(s.solved, r.status == Status::kSolved ? 1 : 0);
+  EXPECT_EQ(s.partial, r.status == Status::kPartial ? 1 : 0);
+  EXPECT_EQ(s.failed, r.status == Status::kFailed ? 1 : 0);
+  EXPECT_EQ(s.faults_applied, r.summary.details.at("faults").at("applied").size());
+  EXPECT_EQ(o.families.size(), 3u);  // the default: no --family in the command
+  o.families = {"tracking"};
+  EXPECT_EQ(describe_trial(o, 3, "asymtre-d").command, "asymtre soak --seed 5 --first 3 --count 1 --method asymtre-d --family tracking");
+}
+
 TEST(Soak, ShellWordsQuoteWhatTheShellWouldSplit) {
   EXPECT_EQ(shell_word("builtin:transport_simple"), "builtin:transport_simple");
   EXPECT_EQ(shell_word("loss=0.1"), "loss=0.1");

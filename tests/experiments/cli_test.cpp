@@ -170,7 +170,7 @@ TEST_F(Cli, SoakTraceNeedsOneTrialAndOneMethod) {
   Result r = run({"soak", "--count", "2", "--method", "central", "--trace", "t.jsonl"});
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("--trace: needs --count 1 and one --method"), std::string::npos) << r.err;
-  r = run({"soak", "--count", "1", "--trace", "t.jsonl"});  // three methods by default
+  r = run({"soak", "--count", "1", "--trace", "t.jsonl"});  // four methods by default
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("--trace: needs --count 1 and one --method"), std::string::npos) << r.err;
   const std::string file = ::testing::TempDir() + "soak_trace.jsonl";
