@@ -221,6 +221,21 @@ TEST(SoakRegression, CentralFallbackConfirmsPlansByContent) {
   EXPECT_EQ(r.summary.details.at("elections"), 2);  // the split brain is still there; it is no longer believed
 }
 
+// Central on a transport team (soak seed 3, trial 2248: III, IV, II, III; k = 1; 30 % loss, bursts
+// of 8, no death): r4 took F2 from r1, which took it from r2; a burst hid r2 from r4 for longer
+// than the detection timeout before the end. After the freeze r4 was confirmed through r1 and
+// still suspected r2, so it dropped its solution while r3, confirmed by r4, kept its own: belief
+// mismatch. A confirmed robot now keeps its plan (its chain was heard after the freeze): all 4
+// solved.
+TEST(SoakRegression, ConfirmedRobotIgnoresAnOlderSuspicionUpItsChain) {
+  const core::Problem p = team_of(core::transport_simple_json(), 8254501101910149927ULL, 4, 0.2, 1, std::nullopt, 0.0);
+  const Result r = run_trial(p, "central", {{"loss", 0.3}},
+                             R"({"burst": {"p_enter_bad": 0.013888888888888888, "p_leave_bad": 0.125, "loss_good": 0, "loss_bad": 1}})",
+                             5698128862179918675ULL);
+  EXPECT_EQ(r.invariant_violations, std::vector<std::string>{});
+  EXPECT_EQ(r.status, Status::kSolved);
+}
+
 // Every method on the widened draw's families, one at a time (tracking and library teams run).
 TEST(Soak, EveryFamilyRuns) {
   for (const char* family : {"transport", "library", "tracking"}) {
