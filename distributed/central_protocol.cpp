@@ -483,6 +483,7 @@ class CentralNode final : public PlanningAgent {
     rt_ = &rt;  // a node killed at its start mark revives without having started
     ++incarnation_;
     forget();
+    revived_without_plan_ = true;
     start(rt);
   }
 
@@ -823,7 +824,7 @@ class CentralNode final : public PlanningAgent {
   bool ready() const { return known_present() >= expected_; }
 
   void plan() {
-    if (frozen() && plan_no_ > 0) return;  // the final plan is out
+    if (final_out()) return;
     ++plans_started_;
     if (computing_) {
       dirty_ = true;
@@ -837,11 +838,17 @@ class CentralNode final : public PlanningAgent {
     const std::uint32_t term = term_;
     rt_->schedule(delay, [this, term, sol = out.solution] {
       computing_ = false;
-      if (is_base() && term == term_ && !(frozen() && plan_no_ > 0)) publish(sol);
+      if (is_base() && term == term_ && !final_out()) publish(sol);
     });
   }
 
+  // After the freeze the final plan is out and no other is published; a base revived since then
+  // forgot it and publishes one more from what the robots announce again (the same knowledge
+  // gives the same plan, so the robots confirmed by its old incarnation still hold).
+  bool final_out() const { return frozen() && plan_no_ > 0 && !revived_without_plan_; }
+
   void publish(const core::TeamSolution& solution) {
+    revived_without_plan_ = false;
     ++plan_no_;
     plan_ = to_plan(solution, plan_no_);
     plan_key_ = planning::plan_key(solution);
@@ -928,6 +935,7 @@ class CentralNode final : public PlanningAgent {
   int plans_started_ = 0, expected_ = 0;
   bool computing_ = false, dirty_ = false;
   std::uint32_t plan_no_ = 0;  // stable: the last plan number it published
+  bool revived_without_plan_ = false;  // revived, and published nothing since
   capwire::SolutionPlan plan_;
   std::uint32_t plan_key_ = 0;  // planning::plan_key of plan_
   std::set<RobotId> acked_;
