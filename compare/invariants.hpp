@@ -11,6 +11,7 @@
 //  6. the final team solution validates in core (which also bounds every helper by k).
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -33,7 +34,12 @@ class DeathWatch {
   std::vector<std::string> violations_;
 };
 
-// Invariants 1–4 and 6 on a judged result; robot ids from `problem`.
-std::vector<std::string> check_invariants(const core::Problem& problem, const Summary& summary, const core::Evaluation& evaluation);
+// Invariants 1–4 and 6 on a judged result; robot ids from `problem`. `mission_end`: the end of
+// the run's execution phase (seconds), when it has one. Nothing detects a death or a sensor
+// failure after it (monitors stop there, paper/MODEL.md "Plans confirmed at the end"), so a
+// belief mismatch in a run whose last fault struck at or after it is counted in belief_mismatch
+// but is no violation.
+std::vector<std::string> check_invariants(const core::Problem& problem, const Summary& summary, const core::Evaluation& evaluation,
+                                          std::optional<double> mission_end = std::nullopt);
 
 }  // namespace asymtre::compare

@@ -135,7 +135,10 @@ Result run_method(const Method& method, const core::Problem& problem, const nloh
   // changed it (Summary::evaluation), else on the problem.
   r.evaluation = r.summary.evaluation ? *r.summary.evaluation : core::evaluate(problem, r.summary.solution);
   if (method.simulated()) {
-    r.invariant_violations = check_invariants(problem, r.summary, r.evaluation);
+    // The execution phase's end, after which no fault can be detected in time (invariants.hpp).
+    std::optional<double> mission_end;
+    if (p.has("execution") && p.boolean("execution") && p.has("mission_time")) mission_end = p.number("mission_time");
+    r.invariant_violations = check_invariants(problem, r.summary, r.evaluation, mission_end);
     for (const std::string& v : watch.violations()) r.invariant_violations.push_back(v);
   }
   if (!r.evaluation.valid) r.status = Status::kInvalid;

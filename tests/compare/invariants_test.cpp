@@ -54,6 +54,22 @@ TEST(Invariants, ABudgetStopIsNotLeftWaiting) {
   EXPECT_EQ(v[0], "belief_mismatch 1: r3");
 }
 
+// A death or sensor failure after the mission end cannot be detected in time (monitors stop
+// there): a mismatch after one is counted, not a violation (soak seed 11 trial 616: asymtre-d's
+// r4 died 1.1 s past the end, after confirming its receiver r5). One before the end still is.
+TEST(Invariants, AMismatchAfterAFaultPastTheMissionEndIsNoViolation) {
+  Summary s = one_solved();
+  s.mismatched = {2};
+  s.last_fault_at = 21.1;
+  EXPECT_TRUE(check_invariants(simple(), s, core::evaluate(simple(), s.solution), 20.0).empty());
+  EXPECT_EQ(check_invariants(simple(), s, core::evaluate(simple(), s.solution), 21.2),
+            std::vector<std::string>{"belief_mismatch 1: r3"});
+  EXPECT_EQ(check_invariants(simple(), s, core::evaluate(simple(), s.solution)), std::vector<std::string>{"belief_mismatch 1: r3"});
+  s.waiting = {0};  // only the mismatch is excused
+  EXPECT_EQ(check_invariants(simple(), s, core::evaluate(simple(), s.solution), 20.0),
+            std::vector<std::string>{"robots left waiting (neither solved nor failed): r1"});
+}
+
 TEST(Invariants, ReliesOnADeadRobot) {
   const core::Problem& p = simple();
   // r2 (II) helped by r5 (IV), which is dead at the end.
