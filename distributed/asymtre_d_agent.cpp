@@ -214,6 +214,34 @@ void AsymtreDAgent::on_message(RobotId from, std::span<const std::uint8_t> bytes
         else static_assert(sizeof(T) == 0, "message kind without a handler");
       },
       *m);
+  if (std::holds_alternative<wire::Confirmation>(*m) || std::holds_alternative<wire::Stream>(*m)) check_cap();
+}
+
+// Under a coalition cap two requesters that rank at once, each within the cap as far as it has
+// heard, can confirm helpers that merge their coalitions beyond it (soak seed 11 trial 2296: r7
+// took r2 and r6, r8 took r2, at the same instant; r2 heard r8 before it heard r7's
+// confirmation of r6). Once this robot's view (confirmations and streams, which under a cap go
+// to everyone) shows its coalition over the cap, the coalition's highest-id receiver gives its
+// solution up and negotiates again, seeing the others' edges.
+void AsymtreDAgent::check_cap() {
+  const auto& cap = model_->scenario().parameters.max_coalition_size;
+  if (!cap || !options_.execution.enabled || phase_ != Phase::Solved || providers_.empty()) return;
+  std::vector<RobotId> members{self_};
+  RobotId top_receiver = -1;
+  for (std::size_t i = 0; i < members.size(); ++i) {
+    const RobotId r = members[i];
+    for (std::size_t p = 0; p < view_.size(); ++p)
+      for (RobotId q : view_[p]) {
+        const auto provider = static_cast<RobotId>(p);
+        if (provider != r && q != r) continue;
+        top_receiver = std::max(top_receiver, q);
+        for (RobotId x : {provider, q})
+          if (std::find(members.begin(), members.end(), x) == members.end()) members.push_back(x);
+      }
+  }
+  if (static_cast<int>(members.size()) <= *cap || top_receiver != self_) return;
+  ++stats_.cap_withdrawals;
+  lose_solution();
 }
 
 // A requester numbers its rounds upwards over its whole life (they survive its death), so a

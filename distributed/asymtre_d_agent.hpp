@@ -114,6 +114,7 @@ struct AgentStats {
   std::uint64_t renegotiations = 0;    // times it lost its solution and negotiated again
   std::uint64_t stale_streams = 0;     // streams it answered with a cancellation (not its provider)
   std::uint64_t partial_streams = 0;   // streams from its provider that left out an item it takes from it
+  std::uint64_t cap_withdrawals = 0;   // solutions given up: its coalition was over the cap (check_cap)
   std::uint64_t sensor_failures = 0;
   std::optional<double> executing_at;  // first Moment::kExecuting
   bool unconfirmed = false;  // solved at the mission end, never confirmed: it reported failure
@@ -202,6 +203,7 @@ class AsymtreDAgent final : public Agent {
   bool may_offer(RobotId from, const wire::ComplexRequest& m) const;
   int merged_size(const std::set<RobotId>& robots) const;  // with self
   bool within_coalition_cap(const std::set<RobotId>& with) const;
+  void check_cap();
   bool fits_cap(const std::set<RobotId>& joined, RobotId helper) const;
 
   // Step 1: make request (requester side).
