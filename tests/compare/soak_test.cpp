@@ -236,6 +236,23 @@ TEST(SoakRegression, ConfirmedRobotIgnoresAnOlderSuspicionUpItsChain) {
   EXPECT_EQ(r.status, Status::kSolved);
 }
 
+// ASyMTRe-D on a tracking team under a cap of 3 (soak seed 11, trial 2296: 8 robots, k = 2, 2 ms
+// jitter): at 2.25 s r7 confirmed r2 and r6 while r8 confirmed r2; with the jitter r2 heard r8's
+// confirmation before r7's of r6 and took both, r6 took r7: a coalition of 4, an invalid team
+// solution to the end. The coalition's highest-id receiver (r8) now sees it over the cap and
+// negotiates again.
+TEST(SoakRegression, AsymtreDCoalitionOverTheCapIsLeftByItsLastReceiver) {
+  const core::Problem p = team_of(core::tracking_json(), 6967972400942206943ULL, 8, 0.0, 2, 3, 0.0);
+  const Result r = run_trial(p, "asymtre-d", {{"jitter_us", 2000}, {"loss", 0.0}},
+                             R"({"base_death": {"at": 5.996381902628434},
+                                 "deaths": [{"robot": "r5", "at": 3.19415498033833},
+                                            {"robot": "r4", "at": "after_confirm", "delay": 1.742397343914154, "revive_after": 0.7555358162816427}],
+                                 "partitions": [{"robots": ["r5"], "at": 3.3388122137241125, "heal_at": 6.68752901291791}]})",
+                             9143646089093993761ULL);
+  EXPECT_EQ(r.invariant_violations, std::vector<std::string>{});
+  EXPECT_TRUE(r.evaluation.valid);
+}
+
 // Every method on the widened draw's families, one at a time (tracking and library teams run).
 TEST(Soak, EveryFamilyRuns) {
   for (const char* family : {"transport", "library", "tracking"}) {
