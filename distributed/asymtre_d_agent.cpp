@@ -214,6 +214,34 @@ void AsymtreDAgent::on_message(RobotId from, std::span<const std::uint8_t> bytes
         else static_assert(sizeof(T) == 0, "message kind without a handler");
       },
       *m);
+  if (std::holds_alternative<wire::Confirmation>(*m) || std::holds_alternative<wire::Stream>(*m)) check_cap();
+}
+
+// Under a coalition cap two requesters that rank at once, each within the cap as far as it has
+// heard, can confirm helpers that merge their coalitions beyond it (soak seed 11 trial 2296: r7
+// took r2 and r6, r8 took r2, at the same instant; r2 heard r8 before it heard r7's
+// confirmation of r6). Once this robot's view (confirmations and streams, which under a cap go
+// to everyone) shows its coalition over the cap, the coalition's highest-id receiver gives its
+// solution up and negotiates again, seeing the others' edges.
+void AsymtreDAgent::check_cap() {
+  const auto& cap = model_->scenario().parameters.max_coalition_size;
+  if (!cap || !options_.execution.enabled || phase_ != Phase::Solved || providers_.empty()) return;
+  std::vector<RobotId> members{self_};
+  RobotId top_receiver = -1;
+  for (std::size_t i = 0; i < members.size(); ++i) {
+    const RobotId r = members[i];
+    for (std::size_t p = 0; p < view_.size(); ++p)
+      for (RobotId q : view_[p]) {
+        const auto provider = static_cast<RobotId>(p);
+        if (provider != r && q != r) continue;
+        top_receiver = std::max(top_receiver, q);
+        for (RobotId x : {provider, q})
+          if (std::find(members.begin(), members.end(), x) == members.end()) members.push_back(x);
+      }
+  }
+  if (static_cast<int>(members.size()) <= *cap || top_receiver != self_) return;
+  ++stats_.cap_withdrawals;
+  lose_solution();
 }
 
 // A requester numbers its rounds upwards over its whole life (they survive its death), so a
@@ -245,6 +273,7 @@ void AsymtreDAgent::reset() {
   responders_.clear();
   timer_ = kNoTimer;
   serving_round_.clear();
+  serving_items_.clear();
   unheard_.clear();
   probed_.clear();
   alone_timer_ = kNoTimer;
@@ -517,21 +546,23 @@ void AsymtreDAgent::on_confirmation(RobotId from, const wire::Confirmation& m) {
   const bool honour = fits && acyclic && !void_offer && item && serving() && (held || has_capacity_for(from));  // before the release
   release(from);
   if (honour)
-    commit(from, m.request_id, *item);
+    commit(from, m.request_id, m.item, *item);
   else
     send(wire::Cancellation{self_, from, m.request_id, m.item});  // cannot honour it
 }
 
-void AsymtreDAgent::commit(RobotId r, std::uint32_t round, const core::ReceivedItem& item) {
+void AsymtreDAgent::commit(RobotId r, std::uint32_t round, std::uint32_t position, const core::ReceivedItem& item) {
   // A confirmation of a newer round replaces what an older one asked (its cancellation was lost).
   auto sr = serving_round_.find(r);
   if (sr != serving_round_.end() && sr->second != round) {
     receivers_.erase(r);
+    serving_items_.erase(r);
     streams_.remove(r);  // so the new round's first stream goes out at once
   }
   serving_round_[r] = round;
   const bool streaming = streams_.streams_to(r);
   receivers_[r].insert(item);
+  serving_items_[r] |= std::uint64_t{1} << position;  // position < wire::kMaxItems = 64 (decoded request)
   if (executing()) {
     if (streaming)
       streams_.ack(r);  // confirmed again (it heard nothing): answer at once
@@ -576,6 +607,7 @@ void AsymtreDAgent::expire(RobotId r) {
 void AsymtreDAgent::stop_helping(RobotId r) {
   receivers_.erase(r);
   serving_round_.erase(r);
+  serving_items_.erase(r);
   streams_.remove(r);
   if (auto h = helping_.find(r); h != helping_.end()) {
     rt_->cancel(h->second.timer);
@@ -591,6 +623,7 @@ void AsymtreDAgent::finish_helping(RobotId r) {
   helping_.erase(h);
   if (!receivers_.erase(r)) return;
   serving_round_.erase(r);
+  serving_items_.erase(r);
   streams_.remove(r);
   last_helped_ = r;
   send(wire::HelpEnded{self_, r, round});
@@ -750,6 +783,7 @@ void AsymtreDAgent::lose_solution() {
   for (const auto& [r, _] : receivers_) send(wire::Cancellation{self_, r, 0, 0});
   receivers_.clear();
   serving_round_.clear();
+  serving_items_.clear();
   if (options_.execution.enabled) {
     streams_.clear();
     monitor_.clear();
@@ -813,10 +847,12 @@ void AsymtreDAgent::emit_stream(RobotId receiver) {
   // Under a coalition-size cap streams go to everyone (same airtime on the shared medium): every
   // robot's helps graph, which the cap is checked against, then learns each edge whose broadcast
   // confirmation it missed within a period (soak trial 470). Else to the receiver only.
+  const auto served = serving_items_.find(receiver);
+  const wire::Stream st{self_, receiver, id, served == serving_items_.end() ? 0 : served->second};
   if (model_->scenario().parameters.max_coalition_size)
-    send(wire::Stream{self_, receiver, id});
+    send(st);
   else
-    send(wire::Stream{self_, receiver, id}, receiver);
+    send(st, receiver);
 }
 
 // Solved: expect every provider's stream; a robot that needs nobody starts executing now, unless
@@ -861,6 +897,14 @@ void AsymtreDAgent::on_stream(RobotId from, const wire::Stream& m) {
     send_addressed(wire::Cancellation{self_, from, round, 0}, from);
     return;
   }
+  // A stream that leaves out an item this robot takes from `from` (its confirmation of that item
+  // was lost, or the helper could not honour it): the helper does not give it everything it
+  // believes, so it is not heard. Its silence detection confirms every item again (on_silent),
+  // then re-negotiates (soak: tracking teams, two items from one helper, issue 22).
+  if (const std::uint64_t want = positions_from(from); (m.items & want) != want) {
+    ++stats_.partial_streams;
+    return;
+  }
   ++stats_.streams_received;
   monitor_.heard(from);
   probed_.erase(from);
@@ -870,6 +914,17 @@ void AsymtreDAgent::on_stream(RobotId from, const wire::Stream& m) {
     if (std::all_of(providers_.begin(), providers_.end(), [this](RobotId p) { return confirmed_by_.count(p) != 0; }))
       become_confirmed();
   }
+}
+
+// The request positions (bit i: position i of wanted_) of the items its solution takes from
+// `provider`.
+std::uint64_t AsymtreDAgent::positions_from(RobotId provider) const {
+  std::uint64_t mask = 0;
+  if (own_ < 0) return mask;
+  const auto& sol = model_->potential(kMe)[static_cast<std::size_t>(own_)];
+  for (std::size_t i = 0; i < providers_.size() && i < sol.receive.size(); ++i)
+    if (providers_[i] == provider) mask |= std::uint64_t{1} << position_of(sol.receive[i]);
+  return mask;
 }
 
 // A provider fell silent (dead, out of range, or it never got the confirmation). First it
@@ -919,6 +974,7 @@ void AsymtreDAgent::end_confirmation() {
   stats_.unconfirmed = true;
   receivers_.clear();  // they were not confirmed either: nothing went out confirmed from here
   serving_round_.clear();
+  serving_items_.clear();
   settle_failed();
 }
 

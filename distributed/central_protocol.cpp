@@ -156,6 +156,7 @@ nlohmann::json PlanningResult::stats() const {
   j["detections"] = detections;
   j["elections"] = elections;
   j["replans_on_detection"] = replans_on_detection;
+  j["restarts"] = restarts;  // new incarnations heard, summed over the nodes
   j["agreement"] = agreement;
   j["distinct_solutions"] = distinct_solutions;
   j["disagreeing_robots"] = disagreeing_robots;
@@ -287,6 +288,13 @@ RobotId relies_on(const core::TeamSolution& plan, RobotId self, const std::set<R
   return kBroadcast;
 }
 
+std::uint32_t plan_key(const core::TeamSolution& plan) {
+  std::uint32_t h = 2166136261U;  // FNV-1a over the encoded plan
+  for (std::uint8_t b : capwire::encode(capwire::Message{to_plan(plan, 0)})) h = (h ^ b) * 16777619U;
+  h &= ~kConfirmedBit;
+  return h == 0 ? 1 : h;  // 0: no plan
+}
+
 RobotId unconfirmed(const core::TeamSolution& plan, RobotId self, std::uint32_t key, const std::vector<Announced>& heard,
                     Time since) {
   if (self < 0 || static_cast<std::size_t>(self) >= plan.robots.size() || !plan.robots[static_cast<std::size_t>(self)]) return kBroadcast;
@@ -324,6 +332,7 @@ void outcomes(PlanningResult& result, const std::vector<PlanningAgent*>& robots,
     result.detections += n.detections;
     result.elections += n.elections;
     result.replans_on_detection += n.replans_on_detection;
+    result.restarts += n.restarts;
   }
 }
 
@@ -464,15 +473,18 @@ class CentralNode final : public PlanningAgent {
     if (is_base()) begin_base(roster_);
     else announce();
   }
-  // A revived base has lost its knowledge and collects again; a revived robot keeps its plan and
-  // its base, and re-announces.
+  // A revived node has lost its volatile state (paper/MODEL.md "Incarnations"): it starts again
+  // as its deployment made it, a new incarnation, keeping only what it holds in stable storage
+  // — its incarnation number, its plan counter (so its plans stay numbered above every plan it
+  // published before) and its capability (its hardware; a sensor that failed stays failed). Its
+  // heartbeats carry the new incarnation: the base re-plans for a revived robot, robots
+  // re-announce to a revived base, which collects again.
   void on_revive(Runtime& rt) override {
-    rt_ = &rt;
-    suspected_.clear();
-    base_silent_ = false;
-    attach();
-    if (is_base()) begin_base(roster_);
-    else announce();
+    rt_ = &rt;  // a node killed at its start mark revives without having started
+    ++incarnation_;
+    forget();
+    revived_without_plan_ = true;
+    start(rt);
   }
 
   void prefetch(RobotId from) const override {
@@ -520,10 +532,20 @@ class CentralNode final : public PlanningAgent {
         return rt_->reject(Rejection::kUnsolicited);  // no elections in plain central: not our base
       if (from >= 0) {  // link sources are nodes (screened)
         if (static_cast<std::size_t>(from) >= peer_plan_.size()) peer_plan_.resize(static_cast<std::size_t>(from) + 1);
-        peer_plan_[static_cast<std::size_t>(from)] = {hb->plan, rt_->now()};
+        planning::Announced& a = peer_plan_[static_cast<std::size_t>(from)];
+        // An older incarnation cannot speak after a newer one (the dead send nothing): stale.
+        if (hb->incarnation < a.incarnation) return rt_->reject(Rejection::kUnsolicited);
+        const bool restarted = planning::restarted(a, hb->incarnation, incarnation_);
+        a = {hb->plan, rt_->now(), hb->incarnation, true};
+        if (restarted) incarnation_changed(from);
       }
       // A robot announcing an older plan missed the newer one (every copy lost): send it again.
-      if (is_base() && !hb->base && plan_no_ > 0 && (hb->plan & ~planning::kConfirmedBit) < plan_no_) send(from, plan_);
+      // After the freeze heartbeats announce plan keys: a robot announcing another plan than the
+      // final one gets it again.
+      if (is_base() && !hb->base && plan_no_ > 0 &&
+          (frozen() ? (hb->plan & ~planning::kConfirmedBit) != plan_key_
+                    : (hb->plan & ~planning::kConfirmedBit) < plan_no_))
+        send(from, plan_);
       confirm();
       if (hb->base && from != base_) claim_heard(from, hb->term);
     } else {
@@ -541,7 +563,10 @@ class CentralNode final : public PlanningAgent {
   void change(const TeamChange& c) override {
     if (!rt_ || !cap_) return;
     cap_ = planning::changed_capability(*cap_, c);
-    if (cap_->departed) held_.reset();
+    if (cap_->departed) {
+      held_.reset();
+      held_key_ = 0;
+    }
     // What it runs or provides may need what it lost: its plan is void until a new one comes.
     if (held_ && !is_base()) void_ = true;
     if (is_base()) {
@@ -560,7 +585,13 @@ class CentralNode final : public PlanningAgent {
       return w;
     }
     Belief b = planning::belief_from_plan(*held_, self_);
-    if (planning::relies_on(*held_, self_, suspected_) != kBroadcast || void_ || (frozen() && !confirmed_)) b.own.reset();
+    // Confirmed, its direct providers announced this plan confirmed after the freeze, and theirs
+    // before them: an older suspicion of a robot further up its chain (a bursty link of its own
+    // to that robot) no longer says anything (soak seed 3, trial 2248: r4 confirmed through r1,
+    // still suspecting r1's provider r2, dropped its solution, and its receiver r3, confirmed
+    // by r4, believed in help r4 no longer gave).
+    if ((!confirmed_ && planning::relies_on(*held_, self_, suspected_) != kBroadcast) || void_ || (frozen() && !confirmed_))
+      b.own.reset();
     return b;
   }
   const std::optional<core::TeamSolution>& held() const override { return held_; }
@@ -572,7 +603,7 @@ class CentralNode final : public PlanningAgent {
   }
   std::string failure_reason() const override {
     if (held_) {
-      const RobotId dead = planning::relies_on(*held_, self_, suspected_);
+      const RobotId dead = confirmed_ ? kBroadcast : planning::relies_on(*held_, self_, suspected_);
       if (dead != kBroadcast) return "relies on robot " + std::to_string(dead) + ", which fell silent";
       if (void_) return "it lost a sensor and no new plan came";
       if (frozen() && !confirmed_)
@@ -593,7 +624,7 @@ class CentralNode final : public PlanningAgent {
   // After the freeze: the first provider that did not announce the plan it holds, confirmed.
   RobotId unconfirmed() const {
     if (!held_) return kBroadcast;
-    return planning::unconfirmed(*held_, self_, held_plan_, peer_plan_, freeze_);
+    return planning::unconfirmed(*held_, self_, held_key_, peer_plan_, freeze_);
   }
   void confirm() {
     if (!confirmed_ && held_ && !void_ && frozen() && unconfirmed() == kBroadcast) confirmed_ = true;
@@ -615,8 +646,54 @@ class CentralNode final : public PlanningAgent {
 
   void heartbeat() {
     confirm();
-    const std::uint32_t plan = is_base() && !cap_ ? plan_no_ : held_plan_;
-    send(kBroadcast, capwire::Heartbeat{term_, void_ ? 0 : plan | (confirmed_ ? planning::kConfirmedBit : 0), is_base()});
+    // Plan numbers until the freeze (the base resends a newer plan to a robot announcing an older
+    // one), then the key of the plan's content (the confirmation compares what plans say).
+    std::uint32_t plan = is_base() && !cap_ ? plan_no_ : held_plan_;
+    if (frozen() && plan != 0) plan = is_base() && !cap_ ? plan_key_ : held_key_;
+    send(kBroadcast, capwire::Heartbeat{term_, void_ ? 0 : plan | (confirmed_ ? planning::kConfirmedBit : 0), is_base(), incarnation_});
+  }
+
+  // Node `r` announced a new incarnation: the old one died (inside a detection timeout, or this
+  // node would have suspected it) and took its volatile state along.
+  void incarnation_changed(RobotId r) {
+    ++stats_.restarts;
+    if (r == base_ && !is_base()) {
+      // The base lost what it knew: tell it again (it plans once it knows the roster, or at the
+      // end of its collect window). The plan held stays until a newer one comes.
+      announce();
+    } else if (is_base() && plans_started_ > 0) {
+      // A robot lost its plan: plan again (number + 1), which every robot hears.
+      ++stats_.replans_on_detection;
+      plan();
+    }
+  }
+
+  // Everything volatile, as before the node first started (on_revive).
+  void forget() {
+    rt_->cancel(election_);
+    election_ = kNoTimer;
+    rt_->cancel(collect_);
+    collect_ = kNoTimer;
+    cap_tx_.stop();
+    plan_tx_.stop();
+    cap_acked_ = false;
+    announced_ = false;
+    held_.reset();
+    held_plan_ = 0;
+    held_key_ = 0;
+    plan_base_ = kBroadcast;
+    failure_.clear();
+    peer_plan_.clear();
+    void_ = false;
+    confirmed_ = false;
+    kb_ = {};
+    plans_started_ = 0;
+    expected_ = 0;
+    computing_ = false;
+    dirty_ = false;
+    plan_ = {};
+    plan_key_ = 0;
+    acked_.clear();
   }
 
   // Any message is a sign of life.
@@ -709,6 +786,7 @@ class CentralNode final : public PlanningAgent {
   void hold(std::optional<core::TeamSolution> plan) {
     const bool first = !held_;
     held_ = cap_ && cap_->departed ? std::nullopt : std::move(plan);
+    held_key_ = held_ ? planning::plan_key(*held_) : 0;
     // A plan the base computed before it knew this robot's sensor loss may need the lost sensor
     // (soak seed 3 trial 624: the loss at the start, the plan from the first capability, the
     // newer plan lost while the robot was dead, then the base died): void as well.
@@ -746,7 +824,7 @@ class CentralNode final : public PlanningAgent {
   bool ready() const { return known_present() >= expected_; }
 
   void plan() {
-    if (frozen() && plan_no_ > 0) return;  // the final plan is out
+    if (final_out()) return;
     ++plans_started_;
     if (computing_) {
       dirty_ = true;
@@ -760,13 +838,20 @@ class CentralNode final : public PlanningAgent {
     const std::uint32_t term = term_;
     rt_->schedule(delay, [this, term, sol = out.solution] {
       computing_ = false;
-      if (is_base() && term == term_ && !(frozen() && plan_no_ > 0)) publish(sol);
+      if (is_base() && term == term_ && !final_out()) publish(sol);
     });
   }
 
+  // After the freeze the final plan is out and no other is published; a base revived since then
+  // forgot it and publishes one more from what the robots announce again (the same knowledge
+  // gives the same plan, so the robots confirmed by its old incarnation still hold).
+  bool final_out() const { return frozen() && plan_no_ > 0 && !revived_without_plan_; }
+
   void publish(const core::TeamSolution& solution) {
+    revived_without_plan_ = false;
     ++plan_no_;
     plan_ = to_plan(solution, plan_no_);
+    plan_key_ = planning::plan_key(solution);
     if (cap_) {
       held_plan_ = plan_no_;
       plan_base_ = self_;
@@ -788,6 +873,9 @@ class CentralNode final : public PlanningAgent {
   }
 
   const CentralOptions& options_;
+  // Stable storage (survives a death): the incarnation number, the plan counter plan_no_ and the
+  // capability cap_ (below).
+  std::uint32_t incarnation_ = 0;
   RobotId self_, deployed_base_;
   int roster_, team_size_;
   double c_max_;
@@ -834,6 +922,7 @@ class CentralNode final : public PlanningAgent {
   bool cap_acked_ = false, announced_ = false;
   std::optional<core::TeamSolution> held_;
   std::uint32_t held_plan_ = 0;
+  std::uint32_t held_key_ = 0;  // planning::plan_key(*held_) (0: none), announced after the freeze
   RobotId plan_base_ = kBroadcast;
   std::string failure_;
   // The plan each node last announced, by node id (key 0: nothing heard): a map insert per
@@ -845,8 +934,10 @@ class CentralNode final : public PlanningAgent {
   KnowledgeBase kb_;
   int plans_started_ = 0, expected_ = 0;
   bool computing_ = false, dirty_ = false;
-  std::uint32_t plan_no_ = 0;
+  std::uint32_t plan_no_ = 0;  // stable: the last plan number it published
+  bool revived_without_plan_ = false;  // revived, and published nothing since
   capwire::SolutionPlan plan_;
+  std::uint32_t plan_key_ = 0;  // planning::plan_key of plan_
   std::set<RobotId> acked_;
   Retransmitter plan_tx_;
   TimerId collect_ = kNoTimer;

@@ -50,11 +50,25 @@ inline ExecutionOptions heartbeat_options(ExecutionOptions e) {
   return e;
 }
 inline constexpr std::uint32_t kConfirmedBit = 0x80000000U;  // in an announced plan key
+// A 31-bit key of a plan's content (FNV-1a over its encoding with plan number 0; never 0, the
+// confirmed bit clear): what a node announces in the confirmation after the freeze, so that two
+// plans are the same only when they say the same (two bases of central-fallback that did not hear
+// each other numbered different plans alike: soak seed 1 trial 1703).
+std::uint32_t plan_key(const core::TeamSolution& plan);
 // What a node last heard another announce in a heartbeat (plan key | kConfirmedBit) and when.
 struct Announced {
   std::uint32_t key = 0;
   Time at = 0;
+  std::uint32_t incarnation = 0;  // the sender's, from its heartbeats (0: as deployed)
+  bool heard = false;             // a heartbeat came (since this node's own last revival)
 };
+// Whether a heartbeat announcing `incarnation` tells `self_incarnation`'s node that the sender
+// died and revived since `a`: every node starts as incarnation 0 (deployment knowledge), so a
+// node that never died compares with 0; a revived node forgot what it heard and takes the first
+// heartbeat of each node as it comes.
+inline bool restarted(const Announced& a, std::uint32_t incarnation, std::uint32_t self_incarnation) {
+  return incarnation > a.incarnation && (a.heard || self_incarnation == 0);
+}
 // The first direct provider of `self` in `plan` that did not announce `key`, confirmed, at or
 // after `since` (kBroadcast: every one did). `heard` is indexed by node id; an entry never
 // written (key 0) or beyond its end is a node not heard from: a map insert per heartbeat was

@@ -286,9 +286,16 @@ int cmd_solve_impl(const std::string& source, const std::string& method_name, st
   if (!result.invariant_violations.empty()) {
     // Loud (issue 10): what broke, with what reproduces it.
     report_out["invariant_violations"] = result.invariant_violations;
-    std::cerr << "asymtre solve: INVARIANT VIOLATED (seed " << seed << ", faults " << trial.faults.to_json(problem.scenario()).dump()
+    // The whole run as a command (issue 22: the loss was missing): scenario, method, seed, every
+    // parameter given (the loss of --loss among them) and the fault schedule with the flags' faults.
+    const std::string schedule = trial.faults.to_json(problem.scenario()).dump();
+    std::string command = "asymtre solve " + compare::shell_word(source) + " --method " + compare::shell_word(method->id()) + " --seed " + std::to_string(seed);
+    for (const std::string& item : param_items) command += " --param " + compare::shell_word(item);
+    command += " --faults <(echo " + compare::shell_word(schedule) + ")";
+    std::cerr << "asymtre solve: INVARIANT VIOLATED (seed " << seed << ", params " << r["params"].dump() << ", faults " << schedule
               << "):\n";
     for (const auto& v : result.invariant_violations) std::cerr << "  " << v << "\n";
+    std::cerr << "  reproduce: " << command << "\n";
   }
   if (world)
     report_out["execution"] = compare::check_execution(problem, result.summary.solution, *world, seed).to_json(problem.scenario(), *world);
@@ -432,12 +439,15 @@ int run_cli(int argc, const char* const* argv, std::ostream& out, std::ostream& 
   compare::SoakOptions soak_opts;
   std::string soak_output, soak_trace;
   auto* soak = app.add_subcommand("soak", "Random fault schedules over random scenarios, every simulated method; the invariants of "
-                                          "every run checked (exit 1 naming the trials that break one). Bounded: --count trials x 3 methods");
+                                          "every run checked (exit 1 naming the trials that break one, with commands that reproduce them). Bounded: --count trials x the methods");
   soak->add_option("--count", soak_opts.count, "Trials, in [1, 1000000] (default 100; the full soak is 1000)")->check(integer_in(1, 1'000'000));
   soak->add_option("--first", soak_opts.first, "Index of the first trial, in [0, 1e9] (a failure's trial alone: --first I --count 1)")->check(integer_in(0, 1'000'000'000));
   soak->add_option("--seed", soak_opts.seed, "Master seed, in [0, 2^64-1] (default 1)")->check(seed_text());
   soak->add_option("--threads", soak_opts.threads, "Trials in parallel, in [1, 1024] (results do not depend on it; default 1)")->check(integer_in(1, 1024));
-  soak->add_option("--method", soak_opts.methods, "Simulated methods to run (repeatable; default asymtre-d central replicated)");
+  soak->add_option("--method", soak_opts.methods, "Simulated methods to run (repeatable; default asymtre-d central central-fallback replicated)");
+  soak->add_option("--family", soak_opts.families,
+                   "Scenario families, repeatable: transport, library (random schema libraries), tracking (default all three)");
+  soak->add_flag("--issue10-draw", soak_opts.issue10_draw, "Issue 10's draw (transport teams only, its loss levels), as earlier reports name trials");
   soak->add_option("-o,--output", soak_output, "JSON report file (default: stdout)");
   soak->add_option("--trace", soak_trace, "Write the JSONL message trace to FILE (needs --count 1 and one --method)");
   const auto experiment_commands = add_experiment_commands(app);
@@ -508,8 +518,10 @@ int run_cli(int argc, const char* const* argv, std::ostream& out, std::ostream& 
         file << text;
       }
       for (const auto& f : s.failures)
-        err << "asymtre soak: trial " << f.trial << " (" << f.method << ", seed " << f.seed << ") "
-            << (f.error.empty() ? "broke: " + f.violations.front() : "threw: " + f.error) << "\n";
+        err << "asymtre soak: trial " << f.trial << " (" << f.method << ", seed " << f.seed << ", " << f.scenario.dump() << ", params "
+            << f.params.dump() << ", faults " << f.faults.dump() << ") "
+            << (f.error.empty() ? "broke: " + f.violations.front() : "threw: " + f.error) << "\n  reproduce: " << f.command
+            << "\n  or: " << f.solve << " (SCENARIO.json: the failure's scenario_json in the report)\n";
       if (s.violations > s.failures.size())
         err << "asymtre soak: " << s.violations - s.failures.size() << " more runs broke an invariant (the report keeps the first "
             << s.failures.size() << ")\n";

@@ -126,7 +126,7 @@ TEST_F(Cli, ValidateMissingFileAndSyntaxErrorNameTheFile) {
 TEST_F(Cli, UnknownBuiltinIsAnInputError) {
   const Result r = run({"validate", "builtin:nope"});
   EXPECT_EQ(r.code, 2);
-  EXPECT_EQ(r.err, "builtin:nope: unknown builtin scenario \"nope\" (known: transport_simple)\n");
+  EXPECT_EQ(r.err, "builtin:nope: unknown builtin scenario \"nope\" (known: transport_simple, tracking)\n");
 }
 
 TEST_F(Cli, UnknownSubcommand) {
@@ -170,7 +170,7 @@ TEST_F(Cli, SoakTraceNeedsOneTrialAndOneMethod) {
   Result r = run({"soak", "--count", "2", "--method", "central", "--trace", "t.jsonl"});
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("--trace: needs --count 1 and one --method"), std::string::npos) << r.err;
-  r = run({"soak", "--count", "1", "--trace", "t.jsonl"});  // three methods by default
+  r = run({"soak", "--count", "1", "--trace", "t.jsonl"});  // four methods by default
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("--trace: needs --count 1 and one --method"), std::string::npos) << r.err;
   const std::string file = ::testing::TempDir() + "soak_trace.jsonl";
