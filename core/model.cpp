@@ -193,6 +193,10 @@ std::string robot_id_problem(std::string_view id) {
     if (first < 0) first = c;
     last = c;
     if (is_control(c)) return shown + " contains " + u_plus(c) + ", a control character";
+    if (c == '@' || c == ',' || c == ':')
+      return shown + " contains '" + static_cast<char>(c) +
+             "', a separator of the fault and order flags (--kill ROBOT@WHEN, --sensor-fail ROBOT:SENSOR@WHEN, "
+             "--partition R1,R2@AT, --order R1,R2); ids may not contain @ , or :";
     if (is_format(c)) return shown + " contains " + u_plus(c) + ", an invisible format character";
     // Ids are compared as written (no NFC normalisation), so a decomposed "e" + U+0301 and a
     // precomposed U+00E9 would be two robots: combining marks are rejected.

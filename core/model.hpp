@@ -83,8 +83,11 @@ struct Robot {
 // Robot ids (paper/MODEL.md "Robot ids"): not empty, no leading or trailing whitespace, and no
 // control characters (U+0000-U+001F, U+007F-U+009F), line or paragraph separators (U+2028,
 // U+2029) or format characters (Unicode category Cf, e.g. U+200B zero-width space, U+FEFF)
-// anywhere; valid UTF-8. Returns what is wrong with `id` ("" when it is a valid id), e.g.
-// `robot id "r1\u200b" contains U+200B, a format character`.
+// anywhere; valid UTF-8; and none of `@ , :` (issue 22: the separators of the fault and order
+// flags, --kill ROBOT@WHEN, --sensor-fail ROBOT:SENSOR@WHEN, --partition R1,R2@AT, --order
+// R1,R2, so every id a scenario accepts can be named on the command line). Returns what is
+// wrong with `id` ("" when it is a valid id), e.g. `robot id "r1\u200b" contains U+200B, a
+// format character`.
 std::string robot_id_problem(std::string_view id);
 
 // Robot id -> index for Scenario::find_robot, built on first use. Not part of a scenario's

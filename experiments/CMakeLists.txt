@@ -3,6 +3,7 @@ asymtre_library(experiments INTERNAL
   SOURCES
     cli.cpp
     demo.cpp
+    durable_write.cpp
     fault_args.cpp
     experiment_command.cpp
     experiment_paper.cpp

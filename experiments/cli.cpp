@@ -24,6 +24,7 @@
 #include "asymtre/compare/soak.hpp"
 #include "asymtre/distributed/trace.hpp"
 #include "asymtre/experiments/demo.hpp"
+#include "asymtre/experiments/durable_write.hpp"
 #include "asymtre/experiments/fault_args.hpp"
 #include "asymtre/experiments/experiment_command.hpp"
 #include "asymtre/experiments/generate.hpp"
@@ -235,18 +236,14 @@ int cmd_solve_impl(const std::string& source, const std::string& method_name, st
   if (execute || problem.scenario().world) world = load_world_arg(source, problem.scenario(), seed);
 
   trial.seed = seed;
-  std::ofstream trace_file;
+  std::optional<DurableFile> trace_file;
   if (!trace_path.empty()) {
     if (!method->simulated()) throw UsageError("--trace: method " + method->id() + " sends no messages (it runs on no network)");
-    trace_file.open(trace_path, std::ios::binary);
-    if (!trace_file) throw UsageError("--trace: " + trace_path + ": cannot open for writing");
-    trial.trace = [&trace_file](const distributed::TraceEvent& e) { trace_file << distributed::to_jsonl(e) << "\n"; };
+    trace_file.emplace(trace_path, "--trace");
+    trial.trace = [&trace_file](const distributed::TraceEvent& e) { trace_file->write(distributed::to_jsonl(e) + "\n"); };
   }
   const compare::Result result = compare::run_method(*method, problem, params, trial);
-  if (trace_file.is_open()) {
-    trace_file.close();
-    if (!trace_file) throw UsageError("--trace: " + trace_path + ": write failed");
-  }
+  if (trace_file) trace_file->commit();
   // The method never scores itself: run_method had core's validator and quality function do it.
   const core::Evaluation& e = result.evaluation;
   const Json report = evaluation_json(problem, e);
@@ -286,15 +283,10 @@ int cmd_generate(const GenerateOptions& options, const std::string& output, std:
   // What we write must load back: check it before it reaches a file.
   const std::string text = core::to_json(scenario).dump(2) + "\n";
   (void)make_problem("generated scenario", core::parse_scenario(text));
-  if (output.empty() || output == "-") {
+  if (output.empty() || output == "-")
     out << text;
-  } else {
-    std::ofstream file(output, std::ios::binary);
-    if (!file) throw core::InputError("-o: " + output + ": cannot open for writing");
-    file << text;
-    file.close();
-    if (!file) throw core::InputError("-o: " + output + ": write failed");
-  }
+  else
+    write_file_durably(output, text, "-o");
   return kExitOk;
 }
 
@@ -455,35 +447,46 @@ int run_cli(int argc, const char* const* argv, std::ostream& out, std::ostream& 
       return cmd_generate(gen, output, out);
     }
     if (solve->parsed()) {
+      // One value per parameter (issue 22): a key given by --param twice, or by its flag and by
+      // --param, is refused naming both rather than one silently winning.
+      auto shown = [](const std::string& s) { return s.size() > 60 ? s.substr(0, 60) + "…" : s; };
+      std::map<std::string, std::string> given;  // key -> how it was given
+      for (const auto& item : params) {
+        const auto eq = item.find('=');
+        if (eq == std::string::npos || eq == 0) continue;  // parse_params names the malformed item
+        const std::string key = item.substr(0, eq), how = "--param " + shown(item);
+        if (const auto it = given.find(key); it != given.end())
+          throw UsageError(it->second + " and " + how + " both set " + key + "; give it once");
+        given[key] = how;
+      }
       std::map<std::string, std::string> flags;
-      auto flag = [&](const std::string& value, const char* key, const char* name) {
+      auto flag = [&](const std::string& value, const char* key, const char* name, bool add = true) {
         if (value.empty()) return;
-        params.push_back(std::string(key) + "=" + value);
+        if (const auto it = given.find(key); it != given.end())
+          throw UsageError(std::string(name) + " " + shown(value) + " and " + it->second + " both set " + key + "; give it once");
+        if (add) params.push_back(std::string(key) + "=" + value);
         flags[key] = name;
       };
       flag(order, "order", "--order");
       flag(budget_ms, "budget_ms", "--budget-ms");
       flag(max_orderings, "max_orderings", "--max-orderings");
-      if (!fault_args.loss.empty()) flags["loss"] = "--loss";
+      flag(fault_args.loss, "loss", "--loss", /*add=*/false);  // FaultArgs::apply adds it
       return cmd_solve(scenario, method_name, seed, params, trace, flags, execute, fault_args, out);
     }
     if (soak->parsed()) {
-      std::ofstream trace_file;
+      std::optional<DurableFile> trace_file;
       if (!soak_trace.empty()) {
         if (soak_opts.count != 1 || soak_opts.methods.size() != 1) throw UsageError("--trace: needs --count 1 and one --method");
-        trace_file.open(soak_trace, std::ios::binary);
-        if (!trace_file) throw UsageError("--trace: " + soak_trace + ": cannot open for writing");
-        soak_opts.trace = [&trace_file](const distributed::TraceEvent& e) { trace_file << distributed::to_jsonl(e) << "\n"; };
+        trace_file.emplace(soak_trace, "--trace");
+        soak_opts.trace = [&trace_file](const distributed::TraceEvent& e) { trace_file->write(distributed::to_jsonl(e) + "\n"); };
       }
       const compare::SoakSummary s = compare::run_soak(soak_opts);
+      if (trace_file) trace_file->commit();
       const std::string text = s.to_json().dump(2) + "\n";
-      if (soak_output.empty() || soak_output == "-") {
+      if (soak_output.empty() || soak_output == "-")
         out << text;
-      } else {
-        std::ofstream file(soak_output, std::ios::binary);
-        if (!file) throw core::InputError("-o: " + soak_output + ": cannot open for writing");
-        file << text;
-      }
+      else
+        write_file_durably(soak_output, text, "-o");
       for (const auto& f : s.failures)
         err << "asymtre soak: trial " << f.trial << " (" << f.method << ", seed " << f.seed << ") "
             << (f.error.empty() ? "broke: " + f.violations.front() : "threw: " + f.error) << "\n";

@@ -3,7 +3,9 @@
 #include <CLI/CLI.hpp>
 
 #include <chrono>
+#include <cstdint>
 #include <filesystem>
+#include <optional>
 
 #include "asymtre/core/scenario_io.hpp"
 #include "asymtre/experiments/experiment_report.hpp"
@@ -18,6 +20,7 @@ struct ExperimentCommands {
   CLI::App* report = nullptr;
   std::string spec, out, shard;
   int threads = 0;
+  std::optional<std::uint64_t> min_free_mib;
   std::vector<std::string> dirs;
   std::string merge_out, report_out = "paper/REPORT.md";
 };
@@ -38,9 +41,16 @@ std::shared_ptr<ExperimentCommands> add_experiment_commands(CLI::App& app) {
   c->experiment->add_option("--threads", c->threads, "Trials in parallel, in [1, 256] (default: every core; results do not depend on it)")
       ->check(CLI::Range(1, 256));
   c->experiment->add_option("--shard", c->shard, "Run only shard I of N (trials with index % N == I), written to DIR/trials.I-of-N.jsonl");
+  c->experiment->add_option("--min-free-mib", c->min_free_mib,
+                            "Refuse to start (exit 2) when DIR has less free space, MiB in [0, 1048576] (default: 1 MiB + 4 KiB per "
+                            "trial; 0: no check)")
+      ->check(CLI::Range(std::uint64_t{0}, std::uint64_t{1} << 20));
   c->experiment->footer(
       "Every trial is bounded by its method's budgets (simulations: budget_ms 60 s, max_events 1e8; search/exact: budget_ms 10 s).\n"
-      "Files in DIR: spec.json, trials.jsonl (one row per finished trial), report.json, trials.csv, aggregates.csv, figures/.");
+      "Files in DIR: spec.json, trials.jsonl (one row per finished trial), report.json, trials.csv, aggregates.csv, figures/;\n"
+      "trials.rejected.jsonl (lines of trials.jsonl set aside on resume: torn, or lacking a field; their trials run again);\n"
+      ".asymtre.lock (one run per DIR: a second exits 2 naming the first's pid). Every file but trials.jsonl is written to a\n"
+      "temporary file and renamed; a failed write (a full disk) stops the run with exit 2 naming the file.");
   c->merge = app.add_subcommand("merge", "Combine the shard directories of one spec into one result directory and write its report");
   c->merge->add_option("dirs", c->dirs, "Shard result directories")->required();
   c->merge->add_option("--out", c->merge_out, "Merged result directory")->required();
@@ -73,6 +83,7 @@ int run_experiment_commands(const ExperimentCommands& c, const std::string& comm
     o.out_dir = c.out;
     o.threads = c.threads;
     o.command_line = command_line;
+    if (c.min_free_mib) o.min_free_bytes = *c.min_free_mib << 20;
     if (!c.shard.empty()) std::tie(o.shard, o.shards) = parse_shard(c.shard);
     const nlohmann::json j = load_spec_json(c.spec);
     std::vector<std::string> specs{c.spec};
@@ -80,6 +91,11 @@ int run_experiment_commands(const ExperimentCommands& c, const std::string& comm
     if (suite) specs = suite_members(j, c.spec);
     std::vector<ExperimentSpec> parsed;
     for (const auto& s : specs) parsed.push_back(load_experiment_spec(s));  // every member checked before any runs
+    for (std::size_t a = 0; a < parsed.size(); ++a)
+      for (std::size_t b = 0; b < a; ++b)
+        if (suite && parsed[a].name == parsed[b].name)
+          throw core::InputError(c.spec + ": suite: " + specs[b] + " and " + specs[a] + " are both named \"" + parsed[a].name +
+                                 "\" (their results would share " + (std::filesystem::path(c.out) / parsed[a].name).string() + ")");
     std::vector<const ExperimentSpec*> members;
     std::vector<RunOptions> options;
     for (const auto& s : parsed) {

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "asymtre/core/scenario_io.hpp"
+#include "asymtre/experiments/durable_write.hpp"
 #include "asymtre/experiments/experiment_report.hpp"
 
 namespace asymtre::experiments {
@@ -306,7 +307,12 @@ void write_paper_report(const std::vector<std::string>& dirs, const std::string&
       const std::string name = f["name"].get<std::string>();
       for (const char* ext : {".png", ".svg", ".dat"}) {
         const fs::path src = fs::path(r["dir"].get<std::string>()) / "figures" / (name + ext);
-        if (fs::exists(src)) fs::copy_file(src, figdir / (r["experiment"].get<std::string>() + "-" + name + ext), fs::copy_options::overwrite_existing, ec);
+        if (!fs::exists(src)) continue;
+        std::ifstream in(src, std::ios::binary);
+        std::ostringstream bytes;
+        bytes << in.rdbuf();
+        if (!in) throw core::InputError(src.string() + ": cannot read");
+        write_file_durably(figdir / (r["experiment"].get<std::string>() + "-" + name + ext), bytes.str(), "--output");
       }
     }
     md << figures(r, "figures");
@@ -314,10 +320,7 @@ void write_paper_report(const std::vector<std::string>& dirs, const std::string&
        << table(r, {"success", "quality", "time_to_solution", "messages", "mean_message_size", "rank_messages", "reply_spread", "final_time"})
        << "\n</details>\n\n";
   }
-  std::ofstream f(out, std::ios::binary);
-  f << md.str();
-  f.close();
-  if (!f) throw core::InputError("--output: " + output + ": write failed");
+  write_file_durably(out, md.str(), "--output");
   err << "report: " << reps.size() << " experiments -> " << output << "\n";
 }
 

@@ -4,9 +4,11 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -19,6 +21,7 @@
 #include "asymtre/compare/harness.hpp"
 #include "asymtre/compare/stats.hpp"
 #include "asymtre/core/scenario_io.hpp"
+#include "asymtre/experiments/durable_write.hpp"
 #include "asymtre/experiments/experiment_runner.hpp"
 
 #ifndef ASYMTRE_VERSION
@@ -35,12 +38,7 @@ using nlohmann::json;
 
 namespace {
 
-void write_text(const fs::path& path, const std::string& text) {
-  std::ofstream f(path, std::ios::binary);
-  f << text;
-  f.close();
-  if (!f) throw core::InputError(path.string() + ": write failed");
-}
+void write_text(const fs::path& path, const std::string& text) { write_file_durably(path, text); }
 
 std::string value_text(const json& v) { return v.is_string() ? v.get<std::string>() : v.dump(); }
 
@@ -194,13 +192,30 @@ void draw_figure(const ExperimentSpec& spec, const FigureSpec& f, const json& ag
   }
   write_text(figdir / (f.name + ".dat"), dat.str());
   const std::string body = gp.str();
-  write_text(figdir / (f.name + ".gp"), "set terminal svg size 900,560 dynamic noenhanced font 'sans,13'\nset output '" + f.name + ".svg'\n" + body);
-  write_text(figdir / (f.name + ".png.gp"),
-             "set terminal pngcairo size 900,560 noenhanced font 'sans,11'\nset output '" + f.name + ".png'\n" + body);
+  const std::string svg_terminal = "set terminal svg size 900,560 dynamic noenhanced font 'sans,13'\n";
+  const std::string png_terminal = "set terminal pngcairo size 900,560 noenhanced font 'sans,11'\n";
+  write_text(figdir / (f.name + ".gp"), svg_terminal + "set output '" + f.name + ".svg'\n" + body);
+  write_text(figdir / (f.name + ".png.gp"), png_terminal + "set output '" + f.name + ".png'\n" + body);
   if (!run_gnuplot) return;
-  for (const std::string& script : std::vector<std::string>{f.name + ".gp", f.name + ".png.gp"}) {
+  // gnuplot draws into a temporary file (a script of its own naming it), renamed over the
+  // figure once drawn: a full disk leaves the old figure, never a cut one.
+  for (const auto& [terminal, ext] : std::vector<std::pair<std::string, std::string>>{{svg_terminal, ".svg"}, {png_terminal, ".png"}}) {
+    const std::string tag = ".tmp-" + std::to_string(::getpid());
+    const std::string temp = "." + f.name + ext + tag, script = "." + f.name + ext + tag + ".gp";
+    write_text(figdir / script, terminal + "set output '" + temp + "'\n" + body);
     const std::string cmd = "cd '" + figdir.string() + "' && gnuplot '" + script + "' 2>>gnuplot.log";
-    if (std::system(cmd.c_str()) != 0) throw std::runtime_error("gnuplot failed on " + (figdir / script).string() + " (see gnuplot.log there)");
+    const int rc = std::system(cmd.c_str());
+    std::error_code ec;
+    fs::remove(figdir / script, ec);
+    const bool drawn = rc == 0 && fs::file_size(figdir / temp, ec) > 0 && !ec;
+    if (!drawn) {
+      fs::remove(figdir / temp, ec);
+      if (free_bytes(figdir) < (1u << 16))
+        throw WriteError((figdir / (f.name + ext)).string() + ": " + std::strerror(ENOSPC) + " (gnuplot could not write it)");
+      throw std::runtime_error("gnuplot failed on " + (figdir / (f.name + (ext == ".svg" ? ".gp" : ".png.gp"))).string() + " (see gnuplot.log there)");
+    }
+    fs::rename(figdir / temp, figdir / (f.name + ext), ec);
+    if (ec) throw WriteError((figdir / (f.name + ext)).string() + ": " + ec.message());
   }
 }
 
@@ -301,7 +316,9 @@ std::vector<std::function<void()>> write_report_data(const ExperimentSpec& spec,
   std::vector<std::function<void()>> jobs;
   if (spec.figures.empty()) return jobs;
   const fs::path figdir = d / "figures";
-  fs::create_directories(figdir);
+  std::error_code ec;
+  fs::create_directories(figdir, ec);
+  if (ec) throw WriteError(figdir.string() + ": cannot create the directory: " + ec.message());
   const bool gp = gnuplot_available();
   if (!gp) err << spec.name << ": gnuplot not found: figure data and scripts written to " << figdir.string() << ", no SVG/PNG\n";
   auto shared = std::make_shared<const json>(std::move(aggs));

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <map>
 #include <set>
 
 #include "asymtre/compare/method.hpp"
@@ -154,16 +155,48 @@ std::vector<json> ExperimentSpec::point(std::size_t p) const {
 
 bool is_suite(const json& j) { return j.is_object() && j.contains("suite"); }
 
-std::vector<std::string> suite_members(const json& j, const std::string& source) {
+namespace {
+
+// The file a spec path names, for telling whether two paths are one spec.
+std::string file_identity(const std::string& path) {
+  std::error_code ec;
+  const std::filesystem::path p = std::filesystem::weakly_canonical(path, ec);
+  return ec ? std::filesystem::path(path).lexically_normal().string() : p.string();
+}
+
+// Members of a suite, a member that is a suite itself expanded in place; `chain` holds the
+// suites being expanded, outermost first, so one that comes back is a cycle.
+void expand_suite(const json& j, const std::string& source, std::vector<std::string>& chain, std::vector<std::string>& out) {
   const Ctx c{source};
   only_keys(c, j, "", {"name", "title", "suite"});
   if (!j["suite"].is_array() || j["suite"].empty()) c.fail("suite", "must be a non-empty array of spec files");
-  std::vector<std::string> out;
   const std::filesystem::path dir = std::filesystem::path(source).parent_path();
   for (std::size_t i = 0; i < j["suite"].size(); ++i) {
-    const std::string f = text(c, j["suite"][i], "suite[" + std::to_string(i) + "]");
-    out.push_back((dir / f).string());
+    const std::string at = "suite[" + std::to_string(i) + "]";
+    const std::string f = (dir / text(c, j["suite"][i], at)).string();
+    const std::string id = file_identity(f);
+    for (std::size_t k = 0; k < chain.size(); ++k) {
+      if (file_identity(chain[k]) != id) continue;
+      std::string cycle;
+      for (std::size_t m = k; m < chain.size(); ++m) cycle += chain[m] + " -> ";
+      c.fail(at, "a cycle of suites: " + cycle + f);
+    }
+    const json member = load_spec_json(f);
+    if (!is_suite(member)) {
+      out.push_back(f);
+      continue;
+    }
+    chain.push_back(f);
+    expand_suite(member, f, chain, out);
+    chain.pop_back();
   }
+}
+
+}  // namespace
+
+std::vector<std::string> suite_members(const json& j, const std::string& source) {
+  std::vector<std::string> chain{source}, out;
+  expand_suite(j, source, chain, out);
   return out;
 }
 
@@ -353,6 +386,30 @@ ExperimentSpec parse_experiment_spec(const json& j, const std::string& source) {
         }
       }
       if (ax.values.size() > 10000) c.fail(at + ".values", "more than 10000 values");
+      {
+        // A value twice would run its trials twice and give two aggregate groups one point.
+        const bool faults_axis = ax.name == "faults";
+        std::map<json, std::size_t> first;
+        for (std::size_t v = 0; v < ax.values.size(); ++v) {
+          const json& key = faults_axis && ax.values[v].is_object() && ax.values[v].contains("name") ? ax.values[v]["name"] : ax.values[v];
+          const auto [it, fresh] = first.emplace(key, v);
+          if (!fresh)
+            c.fail(at + ".values[" + std::to_string(v) + "]" + (faults_axis ? ".name" : ""),
+                   show(key) + " repeats " + at + ".values[" + std::to_string(it->second) + "]" + (faults_axis ? ".name" : ""));
+        }
+      }
+      {
+        // A swept key also given a fixed value: the sweep would override it silently.
+        std::string fixed;
+        if (in(kScenarioAxes, ax.name) && s.parameters.contains(ax.name)) fixed = "parameters." + ax.name;
+        if (in(kNetworkAxes, ax.name) && s.network.contains(ax.name)) fixed = "network." + ax.name;
+        if (in(kTeamAxes, ax.name) && j.contains("team") && j["team"].contains(ax.name)) fixed = "team." + ax.name;
+        if (ax.name == "faults" && j.contains("faults")) fixed = "faults";
+        for (std::size_t m = 0; m < s.methods.size() && fixed.empty(); ++m)
+          if (s.methods[m].params.contains(ax.name)) fixed = "methods[" + std::to_string(m) + "].params." + ax.name;
+        if (!fixed.empty())
+          c.fail(at + ".axis", "\"" + ax.name + "\" is swept and also fixed at " + fixed + "; give it in one place");
+      }
       if (in(kTeamAxes, ax.name)) ax.target = AxisTarget::Team;
       else if (in(kScenarioAxes, ax.name)) ax.target = AxisTarget::Scenario;
       else if (in(kNetworkAxes, ax.name)) ax.target = AxisTarget::Network;

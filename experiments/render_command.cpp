@@ -1,9 +1,13 @@
 #include "asymtre/experiments/render_command.hpp"
 
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -13,6 +17,7 @@
 
 #include "asymtre/core/scenario_io.hpp"
 #include "asymtre/core/validator.hpp"
+#include "asymtre/experiments/durable_write.hpp"
 #include "asymtre/experiments/scenario_arg.hpp"
 
 namespace asymtre::experiments {
@@ -599,13 +604,7 @@ bool ends_with(const std::string& s, const std::string& tail) {
                                                [](char a, char b) { return std::tolower(static_cast<unsigned char>(a)) == b; });
 }
 
-void write_file(const std::string& path, const std::string& text) {
-  std::ofstream f(path, std::ios::binary);
-  if (!f) throw core::InputError("--out: " + path + ": cannot open for writing");
-  f << text;
-  f.close();
-  if (!f) throw core::InputError("--out: " + path + ": write failed");
-}
+void write_file(const std::string& path, const std::string& text) { write_file_durably(path, text, "--out"); }
 
 }  // namespace
 
@@ -723,15 +722,29 @@ int run_render_command(const RenderOptions& o, std::ostream& /*out*/, std::ostre
   } else {
     if (std::system("command -v gnuplot >/dev/null 2>&1") != 0)
       throw core::InputError("--out: a .png needs gnuplot (Debian package gnuplot-nox); write a .svg instead");
+    // gnuplot draws into a temporary file beside --out, renamed over it once complete.
+    const std::filesystem::path target(o.out);
+    const std::string temp = (target.parent_path() / ("." + target.filename().string() + ".tmp-" + std::to_string(::getpid()))).string();
     const std::string script = o.out + ".gp";
-    write_file(script, render_gnuplot(problem, solution, world, ex, title, o.width, o.out, moment));
+    write_file(script, render_gnuplot(problem, solution, world, ex, title, o.width, temp, moment));
     std::string quoted = "'";
     for (char c : script) quoted += (c == '\'') ? std::string("'\\''") : std::string(1, c);
     quoted += "'";
     const int rc = std::system(("gnuplot " + quoted + " 1>&2").c_str());  // stdout stays the command's
     std::error_code ec;
     std::filesystem::remove(script, ec);
-    if (rc != 0) throw std::runtime_error("gnuplot failed (exit " + std::to_string(rc) + ") writing " + o.out);
+    const bool drawn = rc == 0 && std::filesystem::file_size(temp, ec) > 0 && !ec;
+    if (!drawn) {
+      std::filesystem::remove(temp, ec);
+      if (free_bytes(target.parent_path().empty() ? "." : target.parent_path()) < (1u << 16))
+        throw WriteError("--out: " + o.out + ": " + std::strerror(ENOSPC) + " (gnuplot could not write it)");
+      throw std::runtime_error("gnuplot failed (exit " + std::to_string(rc) + ") writing " + o.out);
+    }
+    if (std::rename(temp.c_str(), o.out.c_str()) != 0) {
+      const int error = errno;
+      std::filesystem::remove(temp, ec);
+      throw WriteError("--out: " + o.out + ": " + std::strerror(error));
+    }
   }
   err << "render: " << o.out << ": " << (ex.executable ? "executable, makespan " + fmt(*ex.makespan, 1) + " s" : "not executable: " + ex.reason())
       << "\n";

@@ -1,10 +1,10 @@
 #include "asymtre/experiments/table5_command.hpp"
 
 #include <filesystem>
-#include <fstream>
 
 #include "asymtre/compare/table5.hpp"
 #include "asymtre/core/scenario_io.hpp"
+#include "asymtre/experiments/durable_write.hpp"
 
 #ifndef ASYMTRE_VERSION
 #define ASYMTRE_VERSION "unknown"
@@ -31,11 +31,7 @@ int run_table5_command(const Table5CommandOptions& o, std::ostream& out, std::os
     const std::filesystem::path path(o.output);
     std::error_code ec;
     if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path(), ec);
-    std::ofstream file(path, std::ios::binary);
-    if (!file) throw core::InputError("--output: " + o.output + ": cannot open for writing");
-    file << r.report.dump(2) << "\n";
-    file.close();
-    if (!file) throw core::InputError("--output: " + o.output + ": write failed");
+    write_file_durably(path, r.report.dump(2) + "\n", "--output");
     err << "table5: " << r.harness.rows.size() << " trials written to " << o.output << "\n";
   }
   if (o.json) out << r.report.dump(2) << "\n";
