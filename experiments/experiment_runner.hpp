@@ -44,7 +44,7 @@ struct RunOptions {
   int threads = 0;        // 0: every core (std::thread::hardware_concurrency)
   int shard = 0, shards = 1;
   std::string command_line;
-  std::optional<std::uint64_t> min_free_bytes;  // free space DIR needs to start; default: the estimate above; 0: no check
+  std::optional<std::uint64_t> min_free_bytes = std::nullopt;  // free space DIR needs to start; default: the estimate above; 0: no check
 };
 
 struct RunOutcome {

@@ -160,6 +160,10 @@ TEST(HostileInput, LookAlikeRobotIdsAreRejectedAtLoad) {
             "team[1].id: robot id \"R1\" differs from team[0].id \"r1\" only in letter case (look-alike ids are rejected)");
   for (const char* ok : {"robot 2", "R2", "r\u00e9", "\u30ed\u30dc\u30c3\u30c8"})
     EXPECT_EQ(parse_scenario(scenario_with_id(ok)).team[1].id, ok);
+  // The separators of the fault and order flags (issue 22): every id that loads can be named there.
+  for (const char* bad : {"c@1", "d:e", "a,b", "@", "r1,"})
+    EXPECT_NE(robot_id_problem(bad).find("a separator of the fault and order flags"), std::string::npos) << bad;
+  for (const char* ok : {"r-1", "r.1", "r_1", "r~1", "r+1", "r=1"}) EXPECT_EQ(robot_id_problem(ok), "") << ok;
   EXPECT_EQ(robot_id_problem(""), "robot id must not be empty");
   EXPECT_EQ(robot_id_problem("r\xff"), "robot id \"r\\xFF\" is not valid UTF-8");
   EXPECT_EQ(robot_id_problem("r\xc0\xb1"), "robot id \"r\\xC0\\xB1\" is not valid UTF-8");  // overlong

@@ -1,6 +1,7 @@
 // Runs the built `asymtre` binary with good and bad arguments, as scripts outside the project
 // do (DESIGN §3 CLI contract), and checks exit codes, stdout and stderr.
 #include <sys/wait.h>
+#include <csignal>
 #include <unistd.h>
 
 #include <cstdio>
@@ -18,6 +19,7 @@
 
 #include "asymtre/core/builtin_scenarios.hpp"
 #include "asymtre/compare/method.hpp"
+#include "asymtre/experiments/durable_write.hpp"
 
 namespace {
 
@@ -678,6 +680,197 @@ TEST_F(Cli, TheInputLimitIsAFlag) {
   EXPECT_EQ(r.err.rfind("asymtre: --max-input-mib: must be an integer in [1, 4096], got \"0\"", 0), 0u) << r.err;
   r = run({"--max-input-mib", "128", "validate", "builtin:transport_simple"});
   EXPECT_EQ(r.code, 0) << r.err;
+}
+
+// --- issue 22: durable results, one writer, flags that cannot conflict ----------------------
+
+// Runs `script` with sh; stdout and stderr captured apart. ASYMTRE stands for the binary (a
+// build path: no quotes or spaces, so it can stand inside quoted text too).
+Result shell(const std::string& script, const fs::path& dir) {
+  std::string cmd = script;
+  for (std::size_t at; (at = cmd.find("ASYMTRE")) != std::string::npos;) cmd.replace(at, 7, ASYMTRE_CLI);
+  const fs::path out = dir / "sh.stdout", err = dir / "sh.stderr";
+  const int status = std::system(("(" + cmd + ") >" + quote(out.string()) + " 2>" + quote(err.string())).c_str());
+  Result r;
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = read_file(out);
+  r.err = read_file(err);
+  return r;
+}
+
+// A small tmpfs needs a user and mount namespace (unshare -rm); some sandboxes refuse one.
+bool can_mount_tmpfs(const fs::path& dir) {
+  const fs::path m = dir / "probe";
+  fs::create_directories(m);
+  return std::system(("unshare -rm sh -c 'mount -t tmpfs -o size=64k tmpfs " + m.string() + "' >/dev/null 2>&1").c_str()) == 0;
+}
+
+// A spec of `count` quick trials (exact on the simple case).
+std::string quick_spec(const fs::path& file, int count) {
+  write_file(file, R"({"name": "q", "methods": ["exact"], "seeds": {"first": 1, "count": )" + std::to_string(count) + "}}");
+  return file.string();
+}
+
+TEST_F(Cli, StdoutThatCannotBeWrittenIsExitTwoNamingIt) {
+  for (const std::string& args : {std::string("solve builtin:transport_simple --method central"),
+                                  std::string("generate --builtin transport_simple --copies 400"),
+                                  std::string("potential builtin:transport_simple"), std::string("demo --json"),
+                                  std::string("soak --count 1 --method central")}) {
+    const Result r = shell("ASYMTRE " + args + " >/dev/full", dir_);
+    EXPECT_EQ(r.code, 2) << args << "\n" << r.err;
+    EXPECT_NE(r.err.find("asymtre: stdout: write failed: No space left on device"), std::string::npos) << args << "\n" << r.err;
+  }
+  EXPECT_EQ(shell("ASYMTRE solve builtin:transport_simple --method central >/dev/null", dir_).code, 0);
+}
+
+TEST_F(Cli, OutputFilesThatCannotBeWrittenAreExitTwoNamingFileAndError) {
+  struct Case {
+    std::vector<std::string> args;
+    std::string message;
+  };
+  const std::string missing = path("no/such/dir/out.json").string();
+  const std::vector<Case> cases{
+      {{"generate", "--builtin", "transport_simple", "--copies", "2", "-o", "/dev/full"}, "-o: /dev/full: No space left on device"},
+      {{"soak", "--count", "1", "--method", "central", "-o", "/dev/full"}, "-o: /dev/full: No space left on device"},
+      {{"soak", "--count", "1", "--method", "central", "--trace", "/dev/full", "-o", path("s.json").string()},
+       "--trace: /dev/full: No space left on device"},
+      {{"solve", "builtin:transport_simple", "--method", "central", "--trace", "/dev/full"}, "--trace: /dev/full: No space left on device"},
+      {{"table5", "--n-max", "5", "--seeds", "1", "-o", "/dev/full"}, "--output: /dev/full: No space left on device"},
+      {{"generate", "--builtin", "transport_simple", "--copies", "2", "-o", missing},
+       "-o: " + missing + ": cannot create a temporary file in " + path("no/such/dir").string() + ": No such file or directory"},
+  };
+  for (const Case& c : cases) {
+    const Result r = run(c.args);
+    EXPECT_EQ(r.code, 2) << c.args[0] << "\n" << r.err;
+    EXPECT_NE(r.err.find(c.message), std::string::npos) << c.args[0] << "\n" << r.err;
+  }
+}
+
+TEST_F(Cli, AFullDiskStopsTheExperimentAtTheFirstFailedWrite) {
+  if (!can_mount_tmpfs(dir_)) GTEST_SKIP() << "unshare -rm with a tmpfs mount is not permitted here (no user or mount namespace)";
+  const std::string spec = quick_spec(path("q.json"), 5000);
+  const fs::path disk = path("disk"), kept = path("kept.jsonl");
+  fs::create_directories(disk);
+  auto in_tmpfs = [&](const std::string& size, const std::string& inner) {
+    return shell("unshare -rm sh -c " + quote("mount -t tmpfs -o size=" + size + " tmpfs " + disk.string() + " && " + inner), dir_);
+  };
+  // Clearly too little: refused before any trial, naming the directory.
+  Result r = in_tmpfs("256k", "ASYMTRE experiment " + spec + " --out " + (disk / "x").string());
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_EQ(r.err.rfind("--out: " + (disk / "x").string() + ": ", 0), 0u) << r.err;
+  EXPECT_NE(r.err.find(" KiB free, this run needs about 21024 KiB (1 MiB + 4 KiB per trial)"), std::string::npos) << r.err;
+  // Without the check the disk fills: exit 2 naming trials.jsonl and ENOSPC, no trial after it,
+  // and every row kept whole.
+  r = in_tmpfs("256k", "ASYMTRE experiment " + spec + " --threads 1 --min-free-mib 0 --out " + (disk / "x").string() +
+                           "; rc=$?; cp " + (disk / "x" / "trials.jsonl").string() + " " + kept.string() + "; exit $rc");
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("--out: " + (disk / "x" / "trials.jsonl").string() + ": No space left on device"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("q: stopped at the first failed write; trials kept: "), std::string::npos) << r.err;
+  std::ifstream in(kept);
+  std::size_t rows = 0;
+  for (std::string line; std::getline(in, line); ++rows) ASSERT_FALSE(json::parse(line, nullptr, false).is_discarded()) << line;
+  EXPECT_GT(rows, 10u);
+  EXPECT_LT(rows, 5000u);
+  EXPECT_NE(r.err.find("trials kept: " + std::to_string(rows) + " of 5000 in "), std::string::npos) << r.err;
+  // A file that does not fit leaves nothing behind, not a cut file nor a temporary one.
+  r = in_tmpfs("64k", "ASYMTRE generate --builtin transport_simple --copies 2000 -o " + (disk / "big.json").string() + "; rc=$?; ls -A " +
+                          disk.string() + "; exit $rc");
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("-o: " + (disk / "big.json").string() + ": No space left on device"), std::string::npos) << r.err;
+  EXPECT_EQ(r.out, "");  // ls: an empty directory
+}
+
+TEST_F(Cli, ASecondExperimentIntoTheSameDirectoryExitsTwoNamingTheFirstsPid) {
+  const std::string spec = quick_spec(path("q.json"), 100000);
+  const fs::path out = path("out"), pidfile = path("first.pid");
+  // The first run, in the background (its own process), holds the lock while it runs.
+  ASSERT_EQ(shell("ASYMTRE experiment " + spec + " --threads 1 --out " + out.string() + " >/dev/null 2>&1 & echo $! > " + pidfile.string(),
+                  dir_)
+                .code,
+            0);
+  const std::string pid = [&] {
+    std::string p = read_file(pidfile);
+    while (!p.empty() && p.back() == '\n') p.pop_back();
+    return p;
+  }();
+  ASSERT_FALSE(pid.empty());
+  for (int i = 0; i < 600 && read_file(out / ".asymtre.lock") != pid + "\n"; ++i) ::usleep(100'000);
+  ASSERT_EQ(read_file(out / ".asymtre.lock"), pid + "\n");
+  const Result second = run({"experiment", spec, "--out", out.string()});
+  ::kill(static_cast<pid_t>(std::stoi(pid)), SIGKILL);
+  EXPECT_EQ(second.code, 2) << second.err;
+  EXPECT_EQ(second.err, "--out: " + out.string() + " is being written by another run (pid " + pid + ", lock " +
+                            (out / ".asymtre.lock").string() + "); wait for it to finish or use another directory\n");
+  // Killed (kill -9), its lock went with it.
+  bool free = false;
+  for (int i = 0; i < 100 && !free; ++i) {
+    try {
+      const asymtre::experiments::DirLock lock(out, "--out");
+      free = true;
+    } catch (const std::exception&) {
+      ::usleep(50'000);
+    }
+  }
+  EXPECT_TRUE(free);
+}
+
+TEST_F(Cli, AKeyGivenTwiceIsExitTwoNamingBoth) {
+  struct Case {
+    std::vector<std::string> args;
+    std::string message;
+  };
+  const std::vector<Case> cases{
+      {{"--loss", "0.1", "--param", "loss=0.5"}, "asymtre solve: --loss 0.1 and --param loss=0.5 both set loss; give it once"},
+      {{"--param", "loss=0.5", "--loss", "0.1"}, "asymtre solve: --loss 0.1 and --param loss=0.5 both set loss; give it once"},
+      {{"--order", "r1,r2,r3,r4,r5", "--param", "order=r5,r4,r3,r2,r1"},
+       "asymtre solve: --order r1,r2,r3,r4,r5 and --param order=r5,r4,r3,r2,r1 both set order; give it once"},
+      {{"--budget-ms", "100", "--param", "budget_ms=200"}, "asymtre solve: --budget-ms 100 and --param budget_ms=200 both set budget_ms; give it once"},
+      {{"--param", "pn_wait=1", "--param", "pn_wait=2"}, "asymtre solve: --param pn_wait=1 and --param pn_wait=2 both set pn_wait; give it once"},
+  };
+  for (const Case& c : cases) {
+    std::vector<std::string> args{"solve", "builtin:transport_simple", "--method", "asymtre-d"};
+    args.insert(args.end(), c.args.begin(), c.args.end());
+    const Result r = run(args);
+    EXPECT_EQ(r.code, 2) << c.message << "\n" << r.err;
+    EXPECT_EQ(r.err, c.message + "\n");
+    EXPECT_EQ(r.out, "");
+  }
+  // The same flag twice: CLI11 refuses it, naming the flag.
+  const Result twice = run({"solve", "builtin:transport_simple", "--method", "asymtre-d", "--loss", "0.1", "--loss", "0.2"});
+  EXPECT_EQ(twice.code, 2);
+  EXPECT_NE(twice.err.find("--loss"), std::string::npos) << twice.err;
+}
+
+TEST_F(Cli, RobotIdsCarryNoCharacterTheFaultAndOrderFlagsSeparateOn) {
+  for (const char* id : {"c@1", "d:e", "a,b"}) {
+    json j = json::parse(asymtre::core::transport_simple_json());
+    j["team"][2]["id"] = id;
+    const std::string file = path("id.json").string();
+    write_file(file, j.dump());
+    const Result r = run({"validate", file});
+    EXPECT_EQ(r.code, 2) << id;
+    EXPECT_EQ(r.err, file + ": team[2].id: robot id \"" + id + "\" contains '" + std::string(1, id[1]) +
+                         "', a separator of the fault and order flags (--kill ROBOT@WHEN, --sensor-fail ROBOT:SENSOR@WHEN, "
+                         "--partition R1,R2@AT, --order R1,R2); ids may not contain @ , or :\n");
+  }
+  // What the rule allows can be named by every flag.
+  json j = json::parse(asymtre::core::transport_simple_json());
+  j["team"][2]["id"] = "robot-3.b_x";
+  const std::string file = path("ok.json").string();
+  write_file(file, j.dump());
+  const Result r = run({"solve", file, "--method", "asymtre-d", "--kill", "robot-3.b_x@1", "--order", "robot-3.b_x,r1,r2,r4,r5",
+                        "--partition", "robot-3.b_x,r1@2-3"});
+  EXPECT_NE(r.code, 2) << r.err;
+  EXPECT_EQ(r.err.find("unknown robot"), std::string::npos) << r.err;
+}
+
+TEST_F(Cli, ASuiteThatIncludesItselfIsRefusedAsACycle) {
+  const std::string suite = path("all.json").string(), inner = path("inner.json").string();
+  write_file(suite, R"({"name": "all", "suite": ["inner.json"]})");
+  write_file(inner, R"({"name": "inner", "suite": ["all.json"]})");
+  const Result r = run({"experiment", suite, "--out", path("out").string()});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err, inner + ": suite[0]: a cycle of suites: " + suite + " -> " + inner + " -> " + suite + "\n");
 }
 
 }  // namespace

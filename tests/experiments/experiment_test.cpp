@@ -1,5 +1,7 @@
 // Experiment specs (path-named errors), the runner (thread-count independence, resume, shards
 // and merge) and the report files.
+#include <unistd.h>
+
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -8,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include "asymtre/core/scenario_io.hpp"
+#include "asymtre/experiments/durable_write.hpp"
 #include "asymtre/experiments/experiment_report.hpp"
 #include "asymtre/experiments/experiment_runner.hpp"
 #include "asymtre/experiments/experiment_spec.hpp"
@@ -269,6 +272,253 @@ TEST(ExperimentRunner, ResilienceRowsReadRecoveryFromTheTimeline) {
     EXPECT_EQ(hit["quality_retained"], hit["quality"].get<double>() / none["quality"].get<double>());
     EXPECT_LT(hit["quality_retained"].get<double>(), 1.0);
   }
+}
+
+// --- issue 22: specs that cannot conflict, durable results ---------------------------------
+
+TEST(ExperimentSpec, RepeatedSweepValuesAndFixedSweptKeysAreRefused) {
+  json j = small_spec();
+  j["sweep"][1]["values"] = {1, 1};
+  EXPECT_EQ(error_of(j), "s.json: sweep[1].values[1]: 1 repeats sweep[1].values[0]");
+  j["sweep"][1]["values"] = {1, 2, 1.0};  // 1.0 is 1
+  EXPECT_EQ(error_of(j), "s.json: sweep[1].values[2]: 1.0 repeats sweep[1].values[0]");
+  j = small_spec();
+  j["sweep"][1] = {{"axis", "faults"},
+                   {"values", {{{"name", "none"}, {"faults", json::object()}}, {{"name", "none"}, {"faults", json::object()}}}}};
+  EXPECT_EQ(error_of(j), "s.json: sweep[1].values[1].name: \"none\" repeats sweep[1].values[0].name");
+  j = small_spec();
+  j["parameters"] = {{"k", 1}};
+  EXPECT_EQ(error_of(j), "s.json: sweep[1].axis: \"k\" is swept and also fixed at parameters.k; give it in one place");
+  j = small_spec();
+  j["sweep"][1] = {{"axis", "jitter_us"}, {"values", {0, 1000}}};
+  EXPECT_EQ(error_of(j), "s.json: sweep[1].axis: \"jitter_us\" is swept and also fixed at network.jitter_us; give it in one place");
+  j = small_spec();
+  j["team"]["n"] = 5;
+  EXPECT_EQ(error_of(j), "s.json: sweep[0].axis: \"n\" is swept and also fixed at team.n; give it in one place");
+  j = small_spec();
+  j["methods"][1] = {{"method", "central"}, {"params", {{"loss", 0.1}}}};
+  j["sweep"][1] = {{"axis", "loss"}, {"values", {0, 0.2}}};
+  j.erase("network");
+  EXPECT_EQ(error_of(j), "s.json: sweep[1].axis: \"loss\" is swept and also fixed at methods[1].params.loss; give it in one place");
+  j = small_spec();
+  j["faults"] = json::object();
+  j["sweep"][1] = {{"axis", "faults"}, {"values", {{{"name", "none"}, {"faults", json::object()}}}}};
+  EXPECT_EQ(error_of(j), "s.json: sweep[1].axis: \"faults\" is swept and also fixed at faults; give it in one place");
+}
+
+struct TempDir {
+  fs::path path;
+  explicit TempDir(const std::string& tag) : path(fs::temp_directory_path() / ("asymtre_" + tag + "_" + std::to_string(::getpid()))) {
+    fs::remove_all(path);
+    fs::create_directories(path);
+  }
+  ~TempDir() { fs::remove_all(path); }
+};
+
+void write_text(const fs::path& p, const std::string& text) { std::ofstream(p, std::ios::binary) << text; }
+
+std::vector<std::string> lines_of(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::vector<std::string> out;
+  for (std::string line; std::getline(in, line);) out.push_back(line);
+  return out;
+}
+
+TEST(ExperimentSpec, ASuiteIncludingItselfIsACycleNamingTheChain) {
+  const TempDir t("suite");
+  const fs::path a = t.path / "a.json", b = t.path / "b.json", c = t.path / "c.json";
+  write_text(a, R"({"name": "a", "suite": ["b.json"]})");
+  write_text(b, R"({"name": "b", "suite": ["c.json", "a.json"]})");
+  write_text(c, small_spec().dump());
+  std::string error;
+  try {
+    (void)suite_members(load_spec_json(a.string()), a.string());
+  } catch (const core::InputError& e) {
+    error = e.what();
+  }
+  EXPECT_EQ(error, b.string() + ": suite[1]: a cycle of suites: " + a.string() + " -> " + b.string() + " -> " + a.string());
+  write_text(a, R"({"name": "a", "suite": ["a.json"]})");
+  error.clear();
+  try {
+    (void)suite_members(load_spec_json(a.string()), a.string());
+  } catch (const core::InputError& e) {
+    error = e.what();
+  }
+  EXPECT_EQ(error, a.string() + ": suite[0]: a cycle of suites: " + a.string() + " -> " + a.string());
+  // A suite of suites without a cycle is its members, in order.
+  write_text(a, R"({"name": "a", "suite": ["b.json", "c.json"]})");
+  write_text(b, R"({"name": "b", "suite": ["c.json"]})");
+  EXPECT_EQ(suite_members(load_spec_json(a.string()), a.string()),
+            (std::vector<std::string>{(t.path / "c.json").string(), (t.path / "c.json").string()}));
+}
+
+json eight_trial_spec() {
+  json j = small_spec();
+  j["sweep"][0]["values"] = {5};  // 8 trials
+  j.erase("figures");
+  return j;
+}
+
+TEST(ExperimentRunner, EveryRowHasTheRequiredFields) {
+  const json row = run_trial_row(parse_experiment_spec(eight_trial_spec(), "s.json"), 0);
+  for (const auto& k : required_row_fields()) EXPECT_TRUE(row.contains(k)) << k;
+}
+
+TEST(ExperimentRunner, TornAndIncompleteRowsAreSetAsideAndRunAgain) {
+  const ExperimentSpec s = parse_experiment_spec(eight_trial_spec(), "s.json");
+  const TempDir t("reject");
+  const std::string dir = (t.path / "r").string(), fresh = (t.path / "f").string();
+  std::ostringstream err;
+  ASSERT_EQ(run_experiment(s, RunOptions{fresh, 1, 0, 1, "test"}, err).ran, 8u);
+  ASSERT_EQ(run_experiment(s, RunOptions{dir, 1, 0, 1, "test"}, err).ran, 8u);
+  // Row 2 loses a field, the last row is cut mid-line (kill -9 during a write).
+  std::vector<std::string> lines = lines_of(fs::path(dir) / "trials.jsonl");
+  ASSERT_EQ(lines.size(), 8u);
+  json incomplete = json::parse(lines[2]);
+  incomplete.erase("belief_mismatch");
+  lines[2] = incomplete.dump();
+  std::string text;
+  for (std::size_t i = 0; i < 7; ++i) text += lines[i] + "\n";
+  text += lines[7].substr(0, lines[7].size() / 2);
+  write_text(fs::path(dir) / "trials.jsonl", text);
+
+  std::ostringstream again_err;
+  const RunOutcome again = run_experiment(s, RunOptions{dir, 1, 0, 1, "test"}, again_err);
+  EXPECT_EQ(again.resumed, 6u);
+  EXPECT_EQ(again.ran, 2u);
+  EXPECT_NE(again_err.str().find("t: 2 lines of " + dir + " set aside in " + (fs::path(dir) / kRejectedFile).string() +
+                                 " (1 missing belief_mismatch; 1 not a JSON object); their trials run again"),
+            std::string::npos)
+      << again_err.str();
+  const std::vector<std::string> rejected = lines_of(fs::path(dir) / kRejectedFile);
+  ASSERT_EQ(rejected.size(), 2u);
+  EXPECT_EQ(json::parse(rejected[0])["line"], 3);
+  EXPECT_EQ(json::parse(rejected[0])["reason"], "missing belief_mismatch");
+  EXPECT_EQ(json::parse(rejected[1])["file"], "trials.jsonl");
+  EXPECT_EQ(json::parse(rejected[1])["text"], lines[7].substr(0, lines[7].size() / 2));
+  // Only good rows are left, every one whole; the report equals an uninterrupted run's.
+  const std::vector<std::string> kept = lines_of(fs::path(dir) / "trials.jsonl");
+  EXPECT_EQ(kept.size(), 8u);
+  for (const auto& line : kept) {
+    const json row = json::parse(line, nullptr, false);
+    ASSERT_FALSE(row.is_discarded()) << line;
+    for (const auto& k : required_row_fields()) EXPECT_TRUE(row.contains(k)) << k;
+  }
+  EXPECT_EQ(strip_timing(dir), strip_timing(fresh));
+  // A clean rerun sets nothing aside.
+  std::ostringstream third;
+  EXPECT_EQ(run_experiment(s, RunOptions{dir, 1, 0, 1, "test"}, third).resumed, 8u);
+  EXPECT_EQ(third.str().find("set aside"), std::string::npos) << third.str();
+}
+
+TEST(ExperimentRunner, MergeRefusesTwoDifferentRowsForOneTrialNamingBothFiles) {
+  const ExperimentSpec s = parse_experiment_spec(eight_trial_spec(), "s.json");
+  const TempDir t("mergeconflict");
+  const fs::path s0 = t.path / "s0", s1 = t.path / "s1";
+  std::ostringstream err;
+  run_experiment(s, RunOptions{s0.string(), 1, 0, 2, "test"}, err);
+  run_experiment(s, RunOptions{s1.string(), 1, 1, 2, "test"}, err);
+  // An identical copy of shard 0's rows in shard 1's directory (a trial run twice) is fine.
+  fs::copy_file(s0 / "trials.0-of-2.jsonl", s1 / "trials.0-of-2.jsonl");
+  merge_results({s0.string(), s1.string()}, (t.path / "m").string(), "test", err);
+  EXPECT_EQ(lines_of(t.path / "m" / "trials.jsonl").size(), 8u);
+  // The same trial with another result is refused, both places named.
+  std::vector<std::string> lines = lines_of(s1 / "trials.0-of-2.jsonl");
+  json changed = json::parse(lines[0]);
+  changed["quality"] = changed["quality"].get<double>() + 1.0;
+  lines[0] = changed.dump();
+  std::string text;
+  for (const auto& l : lines) text += l + "\n";
+  write_text(s1 / "trials.0-of-2.jsonl", text);
+  std::string error;
+  try {
+    merge_results({s0.string(), s1.string()}, (t.path / "m2").string(), "test", err);
+  } catch (const core::InputError& e) {
+    error = e.what();
+  }
+  EXPECT_EQ(error, "merge: two different rows for trial " + changed["index"].dump() + ": " + (s0 / "trials.0-of-2.jsonl").string() +
+                       " line 1 and " + (s1 / "trials.0-of-2.jsonl").string() + " line 1; remove the wrong one");
+  EXPECT_FALSE(fs::exists(t.path / "m2" / "trials.jsonl"));
+}
+
+TEST(ExperimentRunner, ALockedDirectoryIsRefusedNamingTheHolder) {
+  const ExperimentSpec s = parse_experiment_spec(eight_trial_spec(), "s.json");
+  const TempDir t("lock");
+  const fs::path dir = t.path / "d";
+  fs::create_directories(dir);
+  std::ostringstream err;
+  {
+    const DirLock held(dir, "--out");
+    std::string error;
+    try {
+      run_experiment(s, RunOptions{dir.string(), 1, 0, 1, "test"}, err);
+    } catch (const core::InputError& e) {
+      error = e.what();
+    }
+    EXPECT_EQ(error, "--out: " + dir.string() + " is being written by another run (pid " + std::to_string(::getpid()) + ", lock " +
+                         (dir / DirLock::kFileName).string() + "); wait for it to finish or use another directory");
+    EXPECT_FALSE(fs::exists(dir / "trials.jsonl"));
+  }
+  EXPECT_EQ(run_experiment(s, RunOptions{dir.string(), 1, 0, 1, "test"}, err).ran, 8u);  // released
+}
+
+TEST(ExperimentRunner, TooLittleFreeSpaceIsRefusedBeforeTheFirstTrial) {
+  const ExperimentSpec s = parse_experiment_spec(eight_trial_spec(), "s.json");
+  const TempDir t("space");
+  RunOptions o{(t.path / "d").string(), 1, 0, 1, "test"};
+  o.min_free_bytes = std::uint64_t{1} << 60;
+  std::ostringstream err;
+  std::string error;
+  try {
+    run_experiment(s, o, err);
+  } catch (const WriteError& e) {
+    error = e.what();
+  }
+  EXPECT_EQ(error.rfind("--out: " + o.out_dir + ": ", 0), 0u) << error;
+  EXPECT_NE(error.find(" KiB free, this run needs about 1125899906842624 KiB (--min-free-mib)"), std::string::npos) << error;
+  EXPECT_TRUE(lines_of(fs::path(o.out_dir) / "trials.jsonl").empty());
+}
+
+TEST(DurableWrite, AFailedWriteNamesTheFileAndLeavesTheOldOne) {
+  const TempDir t("durable");
+  const fs::path f = t.path / "out.json";
+  write_file_durably(f, "old\n", "-o");
+  EXPECT_EQ(lines_of(f), std::vector<std::string>{"old"});
+  std::string error;
+  try {
+    write_file_durably("/dev/full", "x", "-o");
+  } catch (const WriteError& e) {
+    error = e.what();
+  }
+  EXPECT_EQ(error, "-o: /dev/full: No space left on device");
+  error.clear();
+  try {
+    write_file_durably(t.path / "no" / "such.json", "x", "-o");
+  } catch (const WriteError& e) {
+    error = e.what();
+  }
+  EXPECT_EQ(error, "-o: " + (t.path / "no" / "such.json").string() + ": cannot create a temporary file in " + (t.path / "no").string() +
+                       ": No such file or directory");
+  {
+    DurableFile d(f, "--trace");
+    d.write("new, never committed\n");
+  }
+  EXPECT_EQ(lines_of(f), std::vector<std::string>{"old"});
+  DurableFile d(f, "--trace");
+  d.write("new\n");
+  d.commit();
+  EXPECT_EQ(lines_of(f), std::vector<std::string>{"new"});
+  std::size_t entries = 0;
+  for (const auto& e : fs::directory_iterator(t.path)) entries += e.path().filename() == "out.json" ? 1 : 100;
+  EXPECT_EQ(entries, 1u);  // no temporary file left
+  AppendFile full("/dev/full", "--out");
+  error.clear();
+  try {
+    full.append("{}\n");
+  } catch (const WriteError& e) {
+    error = e.what();
+  }
+  EXPECT_EQ(error, "--out: /dev/full: No space left on device");
 }
 
 }  // namespace

@@ -159,7 +159,8 @@ TEST_F(Render, BadInputExitsTwoNamingWhatAndWhere) {
   EXPECT_EQ(nosol.err, path("none.json") + ": cannot open\n");
   const CliRun unwritable = cli({"render", kTransport, solution, "--out", path("no/such/dir/x.svg")});
   EXPECT_EQ(unwritable.code, 2);
-  EXPECT_EQ(unwritable.err, "--out: " + path("no/such/dir/x.svg") + ": cannot open for writing\n");
+  EXPECT_EQ(unwritable.err, "--out: " + path("no/such/dir/x.svg") + ": cannot create a temporary file in " + path("no/such/dir") +
+                                ": No such file or directory\n");
   EXPECT_FALSE(fs::exists(path("x.svg")));
 }
 
