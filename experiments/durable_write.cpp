@@ -14,6 +14,7 @@
 #include <stdexcept>
 #include <tuple>
 #include <utility>
+#include <vector>
 
 namespace asymtre::experiments {
 
@@ -216,15 +217,58 @@ std::uint64_t free_bytes(const fs::path& dir) {
   return static_cast<std::uint64_t>(s.f_bavail) * static_cast<std::uint64_t>(s.f_frsize);
 }
 
-std::string flush_stdout() {
-  errno = 0;
-  std::cout.flush();  // synced with stdio: a failed write of cout sets badbit and ferror(stdout)
-  int error = errno;
-  if (std::fflush(stdout) != 0) error = errno;
-  if (std::cout && !std::ferror(stdout)) return {};
-  // glibc keeps what it could not write: flushing again gives the errno an earlier write hid.
-  if (!error && std::fflush(stdout) != 0) error = errno;
-  return std::strerror(error ? error : EIO);
+class CheckedStdout::Buffer : public std::streambuf {
+ public:
+  Buffer() : data_(1u << 16), tty_(::isatty(STDOUT_FILENO) == 1) { setp(data_.data(), data_.data() + data_.size()); }
+  int error() const { return error_; }
+
+ protected:
+  // A terminal gets each line as it is printed (as C stdio's line buffering would).
+  std::streamsize xsputn(const char* s, std::streamsize n) override {
+    const std::streamsize done = std::streambuf::xsputn(s, n);
+    if (tty_ && n > 0 && std::memchr(s, '\n', static_cast<std::size_t>(n))) (void)drain();
+    return done;
+  }
+  int_type overflow(int_type c) override {
+    if (drain() != 0) return traits_type::eof();
+    if (!traits_type::eq_int_type(c, traits_type::eof())) {
+      *pptr() = traits_type::to_char_type(c);
+      pbump(1);
+    }
+    return traits_type::not_eof(c);
+  }
+  int sync() override { return drain(); }
+
+ private:
+  // Writes what is buffered; after a failure nothing more is written (the output is lost).
+  int drain() {
+    const std::string_view pending(pbase(), static_cast<std::size_t>(pptr() - pbase()));
+    if (!error_ && !pending.empty()) error_ = write_all(STDOUT_FILENO, pending);
+    setp(data_.data(), data_.data() + data_.size());
+    return error_ ? -1 : 0;
+  }
+  std::vector<char> data_;
+  bool tty_ = false;
+  int error_ = 0;
+};
+
+CheckedStdout::CheckedStdout() : buffer_(std::make_unique<Buffer>()) {
+  std::cout.flush();
+  std::fflush(stdout);
+  previous_ = std::cout.rdbuf(buffer_.get());
+}
+
+CheckedStdout::~CheckedStdout() {
+  std::cout.flush();
+  std::cout.rdbuf(previous_);
+}
+
+std::string CheckedStdout::finish() {
+  std::cout.flush();
+  int error = buffer_->error();
+  if (!error && std::fflush(stdout) != 0) error = errno;  // anything written through C stdio
+  if (!error && std::ferror(stdout)) error = EIO;
+  return error ? std::strerror(error) : std::string();
 }
 
 }  // namespace asymtre::experiments

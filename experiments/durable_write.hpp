@@ -10,6 +10,8 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <memory>
+#include <streambuf>
 #include <string>
 #include <string_view>
 
@@ -87,8 +89,22 @@ class DirLock {
 // when the file system does not say.
 std::uint64_t free_bytes(const std::filesystem::path& dir);
 
-// Flushes stdout (std::cout and C stdio) and checks it: "" when everything written reached it,
-// else the OS error ("No space left on device"). Called once at exit by main().
-std::string flush_stdout();
+// stdout as the CLI writes it: while this object lives, std::cout writes to fd 1 through a
+// buffer that calls write(2) itself and keeps the errno of the first failure (C stdio would
+// lose it before exit). finish() flushes and says "" when everything reached stdout, else the
+// OS error ("No space left on device"). main() holds one.
+class CheckedStdout {
+ public:
+  CheckedStdout();
+  CheckedStdout(const CheckedStdout&) = delete;
+  CheckedStdout& operator=(const CheckedStdout&) = delete;
+  ~CheckedStdout();
+  std::string finish();
+
+ private:
+  class Buffer;
+  std::unique_ptr<Buffer> buffer_;
+  std::streambuf* previous_ = nullptr;
+};
 
 }  // namespace asymtre::experiments
