@@ -149,6 +149,14 @@ CLI::Validator finite_in(double lo, double hi) {
       "NUMBER");
 }
 
+// A repeatable flag naming one thing twice (issue 22: one value per thing): exit 2 naming it.
+template <class T>
+void once_each(const std::vector<T>& values, const char* flag) {
+  for (std::size_t i = 0; i < values.size(); ++i)
+    for (std::size_t j = 0; j < i; ++j)
+      if (values[i] == values[j]) throw UsageError(std::string(flag) + ": " + json(values[i]).dump() + " given twice");
+}
+
 // --- commands ---------------------------------------------------------------------------------
 
 int cmd_validate(const std::string& source, std::ostream& err) {
@@ -439,7 +447,10 @@ int run_cli(int argc, const char* const* argv, std::ostream& out, std::ostream& 
   set_input_limit(max_input_mib.empty() ? core::kMaxInputBytes : std::stoull(max_input_mib) << 20);
   try {
     if (validate->parsed()) return cmd_validate(scenario, err);
-    if (potential->parsed()) return cmd_potential(scenario, robot_ids, out);
+    if (potential->parsed()) {
+      once_each(robot_ids, "--robot");
+      return cmd_potential(scenario, robot_ids, out);
+    }
     if (check->parsed()) return cmd_check(scenario, solution_path, out);
     if (generate->parsed()) {
       if (gen.base.empty() && gen.builtin.empty()) throw UsageError("one of --base or --builtin is required");
@@ -474,6 +485,7 @@ int run_cli(int argc, const char* const* argv, std::ostream& out, std::ostream& 
       return cmd_solve(scenario, method_name, seed, params, trace, flags, execute, fault_args, out);
     }
     if (soak->parsed()) {
+      once_each(soak_opts.methods, "--method");
       std::optional<DurableFile> trace_file;
       if (!soak_trace.empty()) {
         if (soak_opts.count != 1 || soak_opts.methods.size() != 1) throw UsageError("--trace: needs --count 1 and one --method");
@@ -507,6 +519,7 @@ int run_cli(int argc, const char* const* argv, std::ostream& out, std::ostream& 
       return kExitOk;
     }
     if (table5->parsed()) {
+      once_each(t5.seeds, "--seeds");
       for (int i = 0; i < argc; ++i) t5.command_line += (i ? " " : "") + std::string(argv[i]);
       return run_table5_command(t5, out, err);
     }

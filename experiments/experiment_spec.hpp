@@ -32,6 +32,8 @@
 // quality_retained = quality / fault-free quality. survivors_* count the robots alive (and in the
 // team) at the end; recovery_time = last fault of the schedule -> first timeline sample at which
 // every live robot is solved; settle_time = last fault -> last change of the live/solved counts.
+// A sweep's values are distinct (a repeat is refused, naming it), and a swept key has no fixed
+// value elsewhere (parameters.K, network.K, team.K, methods[i].params.K, faults): one place only.
 // An axis is a team axis (n, cost_jitter, probability_jitter), a scenario parameter (k, w,
 // lambda, max_coalition_size, reply_timeout, request_window, confirmation_timeout), a network
 // key (as under "network" but model), or a parameter a listed method declares (it then applies
@@ -101,6 +103,9 @@ struct ExperimentSpec {
 };
 
 // A suite (experiments/reproduce_all.json): {"name", "suite": ["simple_case.json", ...]}.
+// suite_members lists its spec files, a member that is itself a suite expanded in place; a
+// suite reached again through its own members is a cycle (InputError naming the chain
+// "a.json -> b.json -> a.json").
 bool is_suite(const nlohmann::json& j);
 std::vector<std::string> suite_members(const nlohmann::json& j, const std::string& source);
 

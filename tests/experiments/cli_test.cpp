@@ -474,8 +474,9 @@ TEST_F(Cli, BadMethodParametersNameTheKey) {
       {{"--method", "asymtre-d", "--order", "r1,r2"}, "--order: names 2 robots, the team has 5\n"},
       {{"--method", "central", "--loss", "2"}, "--loss: must be in [0.0, 1.0], got 2\n"},
       {{"--method", "central", "--loss", "x"}, "--loss: expected a number, got \"x\"\n"},
-      // The flag's value is the one used (it comes after --param), so the flag is named.
-      {{"--method", "central", "--param", "loss=0.5", "--loss", "2"}, "--loss: must be in [0.0, 1.0], got 2\n"},
+      // Given twice, it is the conflict that is refused (issue 22), before either value is read.
+      {{"--method", "central", "--param", "loss=0.5", "--loss", "2"},
+       "asymtre solve: --loss 2 and --param loss=0.5 both set loss; give it once\n"},
       // A key no flag set keeps its --param name, also when some flag was given.
       {{"--method", "asymtre-d", "--budget-ms", "100", "--param", "reply_timeout=0"},
        "--param reply_timeout: must be in [0.001, 1000000.0], got 0\n"},
@@ -834,6 +835,16 @@ TEST_F(Cli, AKeyGivenTwiceIsExitTwoNamingBoth) {
     EXPECT_EQ(r.code, 2) << c.message << "\n" << r.err;
     EXPECT_EQ(r.err, c.message + "\n");
     EXPECT_EQ(r.out, "");
+  }
+  // A repeatable flag naming one thing twice.
+  for (const auto& [args, message] : std::vector<std::pair<std::vector<std::string>, std::string>>{
+           {{"potential", "builtin:transport_simple", "--robot", "r1", "--robot", "r2", "--robot", "r1"},
+            "asymtre potential: --robot: \"r1\" given twice\n"},
+           {{"soak", "--count", "1", "--method", "central", "--method", "central"}, "asymtre soak: --method: \"central\" given twice\n"},
+           {{"table5", "--n-max", "5", "--seeds", "1", "2", "1"}, "asymtre table5: --seeds: 1 given twice\n"}}) {
+    const Result r = run(args);
+    EXPECT_EQ(r.code, 2) << message;
+    EXPECT_EQ(r.err, message);
   }
   // The same flag twice: CLI11 refuses it, naming the flag.
   const Result twice = run({"solve", "builtin:transport_simple", "--method", "asymtre-d", "--loss", "0.1", "--loss", "0.2"});
