@@ -25,6 +25,7 @@
 #include "asymtre/distributed/faults.hpp"
 #include "asymtre/distributed/trace.hpp"
 #include "asymtre/experiments/demo.hpp"
+#include "asymtre/experiments/durable_write.hpp"
 #include "asymtre/experiments/fault_args.hpp"
 #include "asymtre/experiments/experiment_command.hpp"
 #include "asymtre/experiments/generate.hpp"
@@ -161,6 +162,14 @@ CLI::Validator finite_in(double lo, double hi) {
       "NUMBER");
 }
 
+// A repeatable flag naming one thing twice (issue 22: one value per thing): exit 2 naming it.
+template <class T>
+void once_each(const std::vector<T>& values, const char* flag) {
+  for (std::size_t i = 0; i < values.size(); ++i)
+    for (std::size_t j = 0; j < i; ++j)
+      if (values[i] == values[j]) throw UsageError(std::string(flag) + ": " + json(values[i]).dump() + " given twice");
+}
+
 // --- commands ---------------------------------------------------------------------------------
 
 int cmd_validate(const std::string& source, std::ostream& err) {
@@ -250,18 +259,14 @@ int cmd_solve_impl(const std::string& source, const std::string& method_name, st
   if (execute || problem.scenario().world) world = load_world_arg(source, problem.scenario(), seed);
 
   trial.seed = seed;
-  std::ofstream trace_file;
+  std::optional<DurableFile> trace_file;
   if (!trace_path.empty()) {
     if (!method->simulated()) throw UsageError("--trace: method " + method->id() + " sends no messages (it runs on no network)");
-    trace_file.open(trace_path, std::ios::binary);
-    if (!trace_file) throw UsageError("--trace: " + trace_path + ": cannot open for writing");
-    trial.trace = [&trace_file](const distributed::TraceEvent& e) { trace_file << distributed::to_jsonl(e) << "\n"; };
+    trace_file.emplace(trace_path, "--trace");
+    trial.trace = [&trace_file](const distributed::TraceEvent& e) { trace_file->write(distributed::to_jsonl(e) + "\n"); };
   }
   const compare::Result result = compare::run_method(*method, problem, params, trial);
-  if (trace_file.is_open()) {
-    trace_file.close();
-    if (!trace_file) throw UsageError("--trace: " + trace_path + ": write failed");
-  }
+  if (trace_file) trace_file->commit();
   // The method never scores itself: run_method had core's validator and quality function do it.
   const core::Evaluation& e = result.evaluation;
   const Json report = evaluation_json(problem, e);
@@ -308,15 +313,10 @@ int cmd_generate(const GenerateOptions& options, const std::string& output, std:
   // What we write must load back: check it before it reaches a file.
   const std::string text = core::to_json(scenario).dump(2) + "\n";
   (void)make_problem("generated scenario", core::parse_scenario(text));
-  if (output.empty() || output == "-") {
+  if (output.empty() || output == "-")
     out << text;
-  } else {
-    std::ofstream file(output, std::ios::binary);
-    if (!file) throw core::InputError("-o: " + output + ": cannot open for writing");
-    file << text;
-    file.close();
-    if (!file) throw core::InputError("-o: " + output + ": write failed");
-  }
+  else
+    write_file_durably(output, text, "-o");
   return kExitOk;
 }
 
@@ -478,7 +478,10 @@ int run_cli(int argc, const char* const* argv, std::ostream& out, std::ostream& 
   set_input_limit(max_input_mib.empty() ? core::kMaxInputBytes : std::stoull(max_input_mib) << 20);
   try {
     if (validate->parsed()) return cmd_validate(scenario, err);
-    if (potential->parsed()) return cmd_potential(scenario, robot_ids, out);
+    if (potential->parsed()) {
+      once_each(robot_ids, "--robot");
+      return cmd_potential(scenario, robot_ids, out);
+    }
     if (check->parsed()) return cmd_check(scenario, solution_path, out);
     if (generate->parsed()) {
       if (gen.base.empty() && gen.builtin.empty()) throw UsageError("one of --base or --builtin is required");
@@ -486,37 +489,49 @@ int run_cli(int argc, const char* const* argv, std::ostream& out, std::ostream& 
       return cmd_generate(gen, output, out);
     }
     if (solve->parsed()) {
+      // One value per parameter (issue 22): a key given by --param twice, or by its flag and by
+      // --param, is refused naming both rather than one silently winning.
+      auto shown = [](const std::string& s) { return s.size() > 60 ? s.substr(0, 60) + "…" : s; };
+      std::map<std::string, std::string> given;  // key -> how it was given
+      for (const auto& item : params) {
+        const auto eq = item.find('=');
+        if (eq == std::string::npos || eq == 0) continue;  // parse_params names the malformed item
+        const std::string key = item.substr(0, eq), how = "--param " + shown(item);
+        if (const auto it = given.find(key); it != given.end())
+          throw UsageError(it->second + " and " + how + " both set " + key + "; give it once");
+        given[key] = how;
+      }
       std::map<std::string, std::string> flags;
-      auto flag = [&](const std::string& value, const char* key, const char* name) {
+      auto flag = [&](const std::string& value, const char* key, const char* name, bool add = true) {
         if (value.empty()) return;
-        params.push_back(std::string(key) + "=" + value);
+        if (const auto it = given.find(key); it != given.end())
+          throw UsageError(std::string(name) + " " + shown(value) + " and " + it->second + " both set " + key + "; give it once");
+        if (add) params.push_back(std::string(key) + "=" + value);
         flags[key] = name;
       };
       flag(order, "order", "--order");
       flag(budget_ms, "budget_ms", "--budget-ms");
       flag(max_orderings, "max_orderings", "--max-orderings");
-      if (!fault_args.loss.empty()) flags["loss"] = "--loss";
+      flag(fault_args.loss, "loss", "--loss", /*add=*/false);  // FaultArgs::apply adds it
       return cmd_solve(scenario, method_name, seed, params, trace, flags, execute, fault_args, out);
     }
     if (soak->parsed()) {
-      std::ofstream trace_file;
+      once_each(soak_opts.methods, "--method");
+      std::optional<DurableFile> trace_file;
       if (!soak_trace.empty()) {
         if (soak_opts.count != 1 || soak_opts.methods.size() != 1) throw UsageError("--trace: needs --count 1 and one --method");
-        trace_file.open(soak_trace, std::ios::binary);
-        if (!trace_file) throw UsageError("--trace: " + soak_trace + ": cannot open for writing");
-        soak_opts.trace = [&trace_file](const distributed::TraceEvent& e) { trace_file << distributed::to_jsonl(e) << "\n"; };
+        trace_file.emplace(soak_trace, "--trace");
+        soak_opts.trace = [&trace_file](const distributed::TraceEvent& e) { trace_file->write(distributed::to_jsonl(e) + "\n"); };
       }
       Progress progress(err, "asymtre soak", static_cast<std::size_t>(soak_opts.count));
       soak_opts.progress = [&progress](int done, int) { progress.set(static_cast<std::size_t>(done)); };
       const compare::SoakSummary s = compare::run_soak(soak_opts);
+      if (trace_file) trace_file->commit();
       const std::string text = s.to_json().dump(2) + "\n";
-      if (soak_output.empty() || soak_output == "-") {
+      if (soak_output.empty() || soak_output == "-")
         out << text;
-      } else {
-        std::ofstream file(soak_output, std::ios::binary);
-        if (!file) throw core::InputError("-o: " + soak_output + ": cannot open for writing");
-        file << text;
-      }
+      else
+        write_file_durably(soak_output, text, "-o");
       for (const auto& f : s.failures)
         err << "asymtre soak: trial " << f.trial << " (" << f.method << ", seed " << f.seed << ", " << f.scenario.dump() << ", params "
             << f.params.dump() << ", faults " << f.faults.dump() << ") "
@@ -547,6 +562,7 @@ int run_cli(int argc, const char* const* argv, std::ostream& out, std::ostream& 
       return kExitOk;
     }
     if (table5->parsed()) {
+      once_each(t5.seeds, "--seeds");
       for (int i = 0; i < argc; ++i) t5.command_line += (i ? " " : "") + std::string(argv[i]);
       return run_table5_command(t5, out, err);
     }
