@@ -28,7 +28,7 @@ TEST(Soak, HundredRandomFaultSchedules) {
   const SoakSummary s = run_soak(o);
   EXPECT_EQ(s.trials, 100);
   EXPECT_EQ(s.runs, 400);
-  EXPECT_GT(s.faults_applied, 800u);  // the schedules do strike (1039 at this seed)
+  EXPECT_GT(s.faults_applied, 800u);  // the schedules do strike (1087 at this seed)
   int errors = 0;
   for (const SoakFailure& f : s.failures) {
     errors += !f.error.empty();

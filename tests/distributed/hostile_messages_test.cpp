@@ -412,13 +412,15 @@ TEST(HostileMessages, CentralAndCentralFallbackRejectForgedMessagesAndKeepTheirP
     CentralOptions o;
     o.execution = short_mission();
     o.fallback = fallback;
-    // r4 is dead from 3 s to 3.7 s (shorter than the detection timeout: nobody re-plans).
+    // r4 is dead from 3 s to 3.7 s (shorter than the detection timeout: nobody suspects it); it
+    // comes back a new incarnation, so the base plans once more (issue 22), the same plan.
     SimulatorOptions sim;
     sim.network.outages.push_back({r4, seconds(3.0), seconds(3.7)});
     Recorder rec;
     const PlanningResult base = run_central(p, o, sim, rec.hook());
     ASSERT_TRUE(base.evaluation.success);
-    ASSERT_EQ(base.nodes[0].plans, 1u);
+    ASSERT_EQ(base.nodes[0].plans, 2u);
+    ASSERT_EQ(base.nodes[0].restarts, 1u);
     std::vector<Case> cases = central_cases(p, rec);
     // Plain central holds no elections: a base-station heartbeat from another robot is not its base's.
     // (central-fallback takes it as an election claim: a team member's claim is trusted.)

@@ -101,7 +101,7 @@ TEST(Simulator, ProcessingDelayAddsToEveryDeliveryAndBusyMediumDelaysLaterSends)
   Team t(o, 2);
   t[0].script = [](Runtime& rt) {
     rt.broadcast(msg(1100));                                 // airtime 800
-    rt.schedule(100, [&rt] { rt.broadcast(msg(11, 2)); });   // medium busy until 800 (fill 2: not a wire message)
+    rt.schedule(100, [&rt] { rt.broadcast(msg(11, 3)); });   // medium busy until 800 (fill 3: not a wire version)
   };
   t.sim.run();
   ASSERT_EQ(t[1].received.size(), 2u);
