@@ -542,8 +542,9 @@ class CentralNode final : public PlanningAgent {
       // A robot announcing an older plan missed the newer one (every copy lost): send it again.
       // After the freeze heartbeats announce plan keys: a robot announcing another plan than the
       // final one gets it again.
+      // (A robot that left announces no plan after the freeze: it needs none.)
       if (is_base() && !hb->base && plan_no_ > 0 &&
-          (frozen() ? (hb->plan & ~planning::kConfirmedBit) != plan_key_
+          (frozen() ? (hb->plan & ~planning::kConfirmedBit) != plan_key_ && !departed(from)
                     : (hb->plan & ~planning::kConfirmedBit) < plan_no_))
         send(from, plan_);
       confirm();
@@ -651,6 +652,11 @@ class CentralNode final : public PlanningAgent {
     std::uint32_t plan = is_base() && !cap_ ? plan_no_ : held_plan_;
     if (frozen() && plan != 0) plan = is_base() && !cap_ ? plan_key_ : held_key_;
     send(kBroadcast, capwire::Heartbeat{term_, void_ ? 0 : plan | (confirmed_ ? planning::kConfirmedBit : 0), is_base(), incarnation_});
+  }
+
+  bool departed(RobotId r) const {
+    const capwire::Capability* c = kb_.find(r);
+    return c && c->departed;
   }
 
   // Node `r` announced a new incarnation: the old one died (inside a detection timeout, or this
