@@ -323,6 +323,12 @@ class AsymtreDMethod final : public Method {
     if (o.execution.enabled && o.execution.detection_timeout <= o.execution.period)
       throw ParamError("detection_timeout", "must be longer than period (" + json(o.execution.period).dump() + " s), got " +
                                                 json(o.execution.detection_timeout).dump());
+    // Checked here against the reply timeout in force (the parameter's or the scenario's), so a
+    // backoff no reply could wait out is exit 2 naming the key, not the agent's exit 3.
+    if (const double reply = o.reply_timeout.value_or(problem.scenario().parameters.timeouts.reply);
+        o.reply_backoff > 0 && o.reply_backoff >= reply)
+      throw ParamError("reply_backoff", "must be shorter than the reply timeout (" + json(reply).dump() + " s), got " +
+                                            json(o.reply_backoff).dump());
     dist::StartOrder order;
     if (p.has("order")) order.order = parse_order(problem.scenario(), p.string("order"));
     order.start_gap = p.number("start_gap");

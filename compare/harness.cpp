@@ -285,11 +285,17 @@ HarnessResult run_harness(const HarnessSpec& spec) {
       for (std::size_t m = 0; m < spec.methods.size(); ++m)
         for (auto seed : spec.seeds) jobs.push_back({s, m, f, seed});
   out.rows.resize(jobs.size());
+  std::mutex progress_mutex;
+  std::size_t done = 0;
   auto work = [&](std::size_t i) {
     const Job& j = jobs[i];
     out.rows[i] = run_trial(spec.scenarios[j.scenario], out.references[j.scenario], spec.methods[j.method], spec.faults[j.fault], j.seed,
                             spec.execute, spec.retransmission);
     out.rows[i].index = i;
+    if (spec.progress) {
+      const std::lock_guard<std::mutex> lock(progress_mutex);
+      spec.progress(++done, jobs.size());
+    }
   };
   // Never more threads than trials; a thread that cannot be created leaves its share to the
   // others (rows do not depend on which thread ran them).

@@ -8,6 +8,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -75,6 +76,8 @@ struct HarnessSpec {
   // The one retransmission policy every method of every trial gets (compare::Trial); nullopt:
   // each method's own default.
   std::optional<distributed::RetransmissionPolicy> retransmission;
+  // Called after each finished trial with (trials done, trials in all), one thread at a time.
+  std::function<void(std::size_t, std::size_t)> progress;
   std::string validate() const;  // empty when valid (method ids and their parameters included)
 };
 

@@ -78,6 +78,7 @@ Table5Result run_table5(const Table5Options& options, const Provenance& provenan
     }
     spec.scenarios.push_back({s.name, s});
   }
+  spec.progress = options.progress;
   out.harness = run_harness(spec);
 
   // Complexity: the lossless trials, and the central search's own counts.

@@ -12,6 +12,8 @@
 #include <string>
 #include <vector>
 
+#include <functional>
+
 #include <nlohmann/json.hpp>
 
 #include "asymtre/compare/harness.hpp"
@@ -28,6 +30,7 @@ struct Table5Options {
   // optimum is not proven.
   bool heterogeneous = false;
   std::uint64_t team_seed = 7;
+  std::function<void(std::size_t, std::size_t)> progress;  // the harness's (trials done, in all)
   std::string validate() const;  // empty when valid; names the flag
 };
 

@@ -1,10 +1,12 @@
 #include "asymtre/experiments/table5_command.hpp"
 
 #include <filesystem>
+#include <optional>
 
 #include "asymtre/compare/table5.hpp"
 #include "asymtre/core/scenario_io.hpp"
 #include "asymtre/experiments/durable_write.hpp"
+#include "asymtre/experiments/progress.hpp"
 
 #ifndef ASYMTRE_VERSION
 #define ASYMTRE_VERSION "unknown"
@@ -22,6 +24,11 @@ int run_table5_command(const Table5CommandOptions& o, std::ostream& out, std::os
   t.exact_node_budget = o.exact_budget;
   t.heterogeneous = o.heterogeneous;
   if (auto e = t.validate(); !e.empty()) throw core::InputError(e);
+  std::optional<Progress> progress;
+  t.progress = [&](std::size_t done, std::size_t total) {
+    if (!progress) progress.emplace(err, "asymtre table5", total);
+    progress->set(done, total);
+  };
   compare::Provenance prov;
   prov.git_commit = compare::git_commit(ASYMTRE_SOURCE_DIR);
   prov.version = ASYMTRE_VERSION;

@@ -431,6 +431,8 @@ TEST_F(Cli, Table5PrintsThePaperLayoutAndWritesTheReport) {
   const std::string report = path("table5.json").string();
   const Result r = run({"table5", "--n-min", "5", "--n-max", "10", "--seeds", "1", "-o", report});
   ASSERT_EQ(r.code, 0) << r.err;
+  // Progress on stderr (its last line counts every trial of the run).
+  EXPECT_NE(r.err.find("asymtre table5: "), std::string::npos) << r.err;
   EXPECT_NE(r.out.find("| Method | Computational Complexity | Solution Quality | Robustness | Maintenance of Knowledge Base |"),
             std::string::npos)
       << r.out;
@@ -484,6 +486,11 @@ TEST_F(Cli, BadMethodParametersNameTheKey) {
        "--param execution: central-fallback needs the execution phase to detect a silent base\n"},
       {{"--method", "central", "--param", "period=2", "--param", "detection_timeout=1"},
        "--param detection_timeout: must be longer than the period (every stream message would be late)\n"},
+      // Derived constraints: a backoff no reply could wait out, against the reply timeout in force.
+      {{"--method", "asymtre-d", "--param", "reply_backoff=1"},
+       "--param reply_backoff: must be shorter than the reply timeout (0.75 s), got 1.0\n"},
+      {{"--method", "asymtre-d", "--param", "reply_backoff=0.5", "--param", "reply_timeout=0.5"},
+       "--param reply_backoff: must be shorter than the reply timeout (0.5 s), got 0.5\n"},
       {{"--method", "asymtre-d", "--param", "confirmation_timeout=1e13"},
        "--param confirmation_timeout: must be in [0.001, 1000000.0], got 10000000000000.0\n"},
       {{"--method", "asymtre-d", "--param", "reply_timeout=0"}, "--param reply_timeout: must be in [0.001, 1000000.0], got 0\n"},
