@@ -1,6 +1,7 @@
 #include "asymtre/compare/soak.hpp"
 
 #include <algorithm>
+#include <iterator>
 #include <array>
 #include <atomic>
 #include <exception>
@@ -256,14 +257,12 @@ SoakSummary run_soak(const SoakOptions& o) {
   auto work = [&](int i) {
     const Drawn d = draw(o, o.first + i);
     SoakSummary t;
-    std::vector<std::pair<std::size_t, SoakFailure>> failures;  // (method index, failure)
-    for (std::size_t mi = 0; mi < o.methods.size(); ++mi) {
-      const std::string& id = o.methods[mi];
+    std::vector<SoakFailure> failures;  // in method order; the record is built for failures only
+    for (const std::string& id : o.methods) {
       Trial trial;
       trial.seed = d.seed;
       trial.faults = d.faults;
       trial.trace = o.trace;
-      SoakFailure fail = record(o, d, o.first + i, id);
       ++t.runs;
       try {
         const Result r = run_method(*builtin_methods().find(id), d.problem, d.params, trial);
@@ -279,12 +278,12 @@ SoakSummary run_soak(const SoakOptions& o) {
           t.faults_not_applied += it->at("not_applied").size();
         }
         if (!r.invariant_violations.empty()) {
-          fail.violations = r.invariant_violations;
-          failures.emplace_back(mi, std::move(fail));
+          failures.push_back(record(o, d, o.first + i, id));
+          failures.back().violations = r.invariant_violations;
         }
       } catch (const std::exception& e) {
-        fail.error = e.what();
-        failures.emplace_back(mi, std::move(fail));
+        failures.push_back(record(o, d, o.first + i, id));
+        failures.back().error = e.what();
       }
     }
     std::lock_guard lock(m);
@@ -297,18 +296,12 @@ SoakSummary run_soak(const SoakOptions& o) {
     s.faults_applied += t.faults_applied;
     s.faults_not_applied += t.faults_not_applied;
     s.violations += failures.size();
-    // Kept sorted by (trial, method index) and cut to the cap, so the kept failures are the same
-    // whichever thread finished first.
-    for (auto& [mi, f] : failures) {
-      const auto key = std::pair{f.trial, mi};
-      auto it = std::upper_bound(s.failures.begin(), s.failures.end(), key, [&](const auto& k, const SoakFailure& x) {
-        const auto xi = static_cast<std::size_t>(std::find(o.methods.begin(), o.methods.end(), x.method) - o.methods.begin());
-        return k < std::pair{x.trial, xi};
-      });
-      if (static_cast<std::size_t>(it - s.failures.begin()) >= kSoakFailuresKept) continue;
-      s.failures.insert(it, std::move(f));
-      if (s.failures.size() > kSoakFailuresKept) s.failures.pop_back();
-    }
+    // One trial's failures go in together, after every kept one of a lower trial, and the list is
+    // cut to the cap: the kept failures are the same whichever thread finished first.
+    const auto at = std::upper_bound(s.failures.begin(), s.failures.end(), o.first + i,
+                                     [](int trial, const SoakFailure& x) { return trial < x.trial; });
+    s.failures.insert(at, std::make_move_iterator(failures.begin()), std::make_move_iterator(failures.end()));
+    if (s.failures.size() > kSoakFailuresKept) s.failures.resize(kSoakFailuresKept);
     ++done;
     if (o.progress) o.progress(done, o.count);
   };
