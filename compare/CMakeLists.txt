@@ -1,15 +1,17 @@
-# compare: the harness behind Table V (methods x scenarios x seeds x faults -> rows, statistics).
+# compare: the method interface and registry, the one trial runner (spec -> trial -> row), statistics.
 asymtre_library(compare
   SOURCES
     builtin_methods.cpp
     execution.cpp
-    harness.cpp
+    experiment_spec.cpp
     invariants.cpp
     soak.cpp
     method.cpp
     params.cpp
+    provenance.cpp
     stats.cpp
-    table5.cpp
+    trial_row.cpp
+    trial_runner.cpp
     world.cpp
   PUBLIC_DEPS asymtre::distributed asymtre::centralized asymtre::core Eigen3::Eigen
   PRIVATE_DEPS ${OMPL_LIBRARIES})

@@ -4,6 +4,7 @@
 #include <memory>
 #include <set>
 #include <sstream>
+#include <variant>
 
 #include "asymtre/centralized/anytime_search.hpp"
 #include "asymtre/centralized/exact.hpp"
@@ -16,6 +17,7 @@
 #include "asymtre/distributed/central_protocol.hpp"
 #include "asymtre/distributed/knowledge_base.hpp"
 #include "asymtre/distributed/replicated_protocol.hpp"
+#include "asymtre/distributed/wire.hpp"
 
 namespace asymtre::compare {
 
@@ -56,7 +58,9 @@ class SearchMethod final : public Method {
   SearchMethod() {
     params_.add(search_budget_params("operations", "utility-evaluation budget (default: none)"))
         .integer("max_orderings", nullptr, 1, std::numeric_limits<std::int64_t>::max(), "orderings to try at most (default: all)")
-        .boolean("symmetry", true, "false: every permutation of robots instead of class orderings (naive, O(m·n!))");
+        .boolean("symmetry", true, "false: every permutation of robots instead of class orderings (naive, O(m·n!))")
+        .boolean("first_solution", false, "stop at the first complete team solution (the cost of a first plan, Table V's O(mn²))")
+        .boolean("stop_at_bound", true, "stop when the incumbent meets the optimistic bound (false: try every ordering, Table V's O(mn!))");
   }
   std::string id() const override { return "search"; }
   std::string description() const override {
@@ -67,8 +71,10 @@ class SearchMethod final : public Method {
   Summary solve(const core::Problem& problem, const Params& p, const Trial& trial) const override {
     centralized::AnytimeSearch::Options o;
     o.termination = budget(trial, p, "operations", &centralized::operation_budget);
+    if (p.boolean("first_solution")) o.termination = o.termination || centralized::first_solution();
     if (p.has("max_orderings")) o.max_orderings = p.integer("max_orderings");
     o.use_symmetry = p.boolean("symmetry");
+    o.stop_at_proven_optimum = p.boolean("stop_at_bound");
     const auto s = centralized::AnytimeSearch::solve(problem, o);
     Summary out;
     out.solution = s.best;
@@ -213,6 +219,11 @@ dist::SimulatorOptions simulator(const Trial& trial, const Params& p) {
   return sim;
 }
 
+void network_figures(Figures& f, const dist::SimulationSummary& net) {
+  f.collisions = net.collision_drops;
+  f.final_time = dist::to_seconds(net.final_time);
+}
+
 // What the world did to the run, the same for every simulated method: core's judgement on the
 // true team at the end, who is alive, who was left waiting, and the faults applied.
 void world_outcome(Summary& out, const core::Problem& problem, const core::Evaluation& truth, const dist::SimulationSummary& net,
@@ -270,6 +281,50 @@ std::optional<double> opt_number(const Params& p, const char* key) {
   return p.has(key) ? std::optional<double>(p.number(key)) : std::nullopt;
 }
 
+// The observed delay spread v of Eq. 3, from the run's message records: for every complex
+// request round, the time from the request's send to the last complex reply addressed to the
+// requester that the requester received. Only the two message kinds it needs are decoded.
+class ReplySpread {
+ public:
+  void observe(const dist::TraceRecord& e) {
+    if (e.bytes.size() < 2) return;
+    const auto kind = static_cast<dist::wire::MessageKind>(e.bytes[1]);
+    const bool request = e.kind == dist::TraceKind::Send && kind == dist::wire::MessageKind::ComplexRequest;
+    const bool reply = e.kind == dist::TraceKind::Deliver && kind == dist::wire::MessageKind::ComplexReply;
+    if (!request && !reply) return;
+    const auto decoded = dist::wire::decode(e.bytes);
+    const auto* m = std::get_if<dist::wire::Message>(&decoded);
+    if (!m) return;
+    if (const auto* rq = std::get_if<dist::wire::ComplexRequest>(m)) {
+      rounds_[{e.from, rq->request_id}] = {e.time, -1};
+    } else if (const auto* rp = std::get_if<dist::wire::ComplexReply>(m); rp && rp->to == e.to) {
+      if (auto it = rounds_.find({rp->to, rp->request_id}); it != rounds_.end()) it->second.second = std::max(it->second.second, e.time);
+    }
+  }
+  void fill(Figures& f) const {
+    double sum = 0;
+    std::uint64_t k = 0;
+    for (const auto& [key, v] : rounds_)
+      if (v.second >= 0) {
+        sum += dist::to_seconds(v.second - v.first);
+        ++k;
+      }
+    f.reply_rounds = k;
+    if (k > 0) f.reply_spread = sum / static_cast<double>(k);
+  }
+
+ private:
+  std::map<std::pair<dist::RobotId, std::uint32_t>, std::pair<dist::Time, dist::Time>> rounds_;  // (robot, request) -> (sent, last reply)
+};
+
+// The trial's hook with `spread` watching the same records.
+dist::TraceHook with_spread(const Trial& trial, ReplySpread& spread) {
+  return [&spread, user = trace_hook(trial)](const dist::TraceRecord& e) {
+    spread.observe(e);
+    if (user) user(e);
+  };
+}
+
 class AsymtreDMethod final : public Method {
  public:
   AsymtreDMethod() {
@@ -294,6 +349,8 @@ class AsymtreDMethod final : public Method {
         .number("period", 0.5, 1e-3, kMaxSeconds, "seconds between two stream messages of a helper to a receiver (execution phase)")
         .number("detection_timeout", 1.5, 1e-3, kMaxSeconds, "seconds of silence before a receiver gives its provider up (> period)")
         .number("mission_time", 20.0, 0, kMaxSeconds, "the mission (execution phase) ends at this virtual time, seconds; bounds the run")
+        .boolean("acknowledged_confirmations", true,
+                 "confirmations resent under the trial's retransmission policy until acknowledged (false: the paper's single broadcast confirmation)")
         .add(network_params());
   }
   std::string id() const override { return "asymtre-d"; }
@@ -319,7 +376,8 @@ class AsymtreDMethod final : public Method {
     o.execution.period = p.number("period");
     o.execution.detection_timeout = p.number("detection_timeout");
     o.execution.duration = p.number("mission_time");
-    o.confirmations = trial.retransmission;  // the trial's policy: confirmations (requests repeat every t anyway)
+    // The trial's policy applies to confirmations (requests repeat every t anyway).
+    if (p.boolean("acknowledged_confirmations")) o.confirmations = trial.retransmission;
     if (o.execution.enabled && o.execution.detection_timeout <= o.execution.period)
       throw ParamError("detection_timeout", "must be longer than period (" + json(o.execution.period).dump() + " s), got " +
                                                 json(o.execution.detection_timeout).dump());
@@ -340,19 +398,24 @@ class AsymtreDMethod final : public Method {
         return times->seconds(helper, previous, receiver);
       };
     }
+    ReplySpread spread;
     if (!trial.change) {
-      const auto r = dist::run_asymtre_d(problem, o, sim, order, trace_hook(trial));
-      Summary out = summary(r);
-      if (out.details.contains("sequential"))
-        out.details["sequential"]["help_durations"] = times ? times->to_json() : json{{"source", "fixed"}, {"seconds", o.execution_time}};
+      const auto r = dist::run_asymtre_d(problem, o, sim, order, with_spread(trial, spread));
+      Summary out = summary(r, o);
+      if (o.sequential_help) {
+        const json h = times ? times->to_json() : json{{"source", "fixed"}, {"seconds", o.execution_time}};
+        out.details["sequential"]["help_durations"] = h;
+        out.figures.help_durations = times ? "world" : "fixed";
+        if (const json& v = times ? h["mean_seconds"] : h["seconds"]; v.is_number()) out.figures.help_seconds = v.get<double>();
+      }
       out.timeline = r.timeline;
-      out.details["retransmission"] = o.confirmations ? o.confirmations->to_json() : json(nullptr);
       world_outcome(out, problem, r.evaluation, r.network, r.waiting, trial);
       out.open_holds = r.open_holds;
       event_budget(out, r.network);
+      spread.fill(out.figures);
       return out;
     }
-    return with_change(problem, o, sim, order, trial);
+    return with_change(problem, o, sim, order, trial, spread);
   }
 
  private:
@@ -373,7 +436,7 @@ class AsymtreDMethod final : public Method {
     return out;
   }
 
-  static Summary summary(const dist::NegotiationResult& r) {
+  static Summary summary(const dist::NegotiationResult& r, const dist::AsymtreDOptions& o) {
     Summary out;
     out.solution = r.solution;
     out.reason = "negotiation ended (network quiet)";
@@ -389,6 +452,15 @@ class AsymtreDMethod final : public Method {
     f.robots = robot_figures(r.robots, r.believed_solved, [](const dist::AgentStats& x) { return x.solved_at; });
     for (const char* k : {"rank_messages_per_round", "size_distribution", "network", "sequential", "execution", "recovery", "maintenance", "rejected_messages"})
       if (st.contains(k)) out.details[k] = st[k];
+    network_figures(f, r.network);
+    std::uint64_t rank = 0, rounds = 0;
+    for (const dist::AgentStats& a : r.robots) {
+      rank += a.rank_messages;
+      rounds += a.rounds;
+    }
+    f.rank_messages = rounds ? static_cast<double>(rank) / static_cast<double>(rounds) : 0.0;
+    f.retransmission = o.confirmations;
+    out.details["retransmission"] = o.confirmations ? o.confirmations->to_json() : json(nullptr);
     return out;
   }
 
@@ -396,11 +468,11 @@ class AsymtreDMethod final : public Method {
   // and it withdraws / re-negotiates; Leave: it announces and stops; Join: it starts late), and
   // the negotiation messages sent from the change on (streams excluded) are the maintenance cost.
   static Summary with_change(const core::Problem& problem, const dist::AsymtreDOptions& o, const dist::SimulatorOptions& sim,
-                             const dist::StartOrder& order, const Trial& trial) {
-    const auto r = dist::run_asymtre_d(problem, o, sim, order, trial.change, trace_hook(trial));
-    Summary out = summary(r);
+                             const dist::StartOrder& order, const Trial& trial, ReplySpread& spread) {
+    const auto r = dist::run_asymtre_d(problem, o, sim, order, trial.change, with_spread(trial, spread));
+    Summary out = summary(r, o);
     out.timeline = r.timeline;
-    out.details["retransmission"] = o.confirmations ? o.confirmations->to_json() : json(nullptr);
+    spread.fill(out.figures);
     Figures& f = out.figures;
     f.maintenance_emulated = false;
     f.maintenance_messages = r.maintenance_messages;
@@ -486,6 +558,12 @@ Summary planning_summary(const core::Problem& problem, const dist::PlanningResul
                         "waiting", "detections", "elections", "replans_on_detection", "restarts", "rejected_messages"})
     if (st.contains(k)) out.details[k] = st[k];
   out.details["maintenance_replans"] = r.maintenance_replans;
+  network_figures(f, r.network);
+  f.agreement = r.agreement;
+  f.distinct_solutions = r.distinct_solutions;
+  f.detections = static_cast<std::int64_t>(r.detections);
+  f.consistency_messages = r.consistency_messages;
+  f.retransmission = r.retransmission;
   // A live robot that holds no plan at the end is left waiting (it never reported failure).
   std::vector<int> waiting = r.waiting;
   for (int x : r.without_plan)

@@ -82,6 +82,24 @@ struct Figures {
   std::uint64_t maintenance_messages = 0, maintenance_bytes = 0, maintenance_operations = 0;
   bool maintenance_emulated = false;  // maintenance figures come from an emulation, not a run
   std::vector<RobotFigures> robots;   // per robot (empty for search/exact)
+  // Figures only some methods have (nullopt / 0 / "" for the others), set by the method itself
+  // so no code outside it needs to know which method produced a row.
+  std::optional<std::uint64_t> collisions;         // simulated: broadcast copies lost in 802.11b collisions
+  std::optional<double> final_time;                // simulated: virtual seconds of the last event
+  std::optional<bool> agreement;                   // planners: every live robot holds the same team solution
+  std::optional<std::int64_t> distinct_solutions;  // planners: different team solutions held by live robots
+  std::optional<std::int64_t> detections;          // planners: nodes presumed silent (execution phase)
+  std::uint64_t consistency_messages = 0;          // replicated: digests, requests, forwarded capabilities
+  std::optional<double> rank_messages;             // asymtre-d: rank-step messages per request round
+  // asymtre-d: mean over complex request rounds of request sent -> last reply to it received by
+  // the requester, seconds (the observed delay spread v of Eq. 3), and how many rounds it averages.
+  std::optional<double> reply_spread;
+  std::uint64_t reply_rounds = 0;
+  // asymtre-d's sequential help: "world" (a helper freed when its guidance ends) or "fixed"
+  // (after execution_time), and the mean seconds per help; "" without sequential help.
+  std::string help_durations;
+  std::optional<double> help_seconds;
+  std::optional<distributed::RetransmissionPolicy> retransmission;  // the policy the run used
 };
 
 struct Summary {
@@ -103,7 +121,9 @@ struct Summary {
   std::optional<double> fault_at, last_fault_at;  // the first and the last to strike
   distributed::BeliefTimeline timeline;
   Figures figures;
-  nlohmann::json details = nlohmann::json::object();  // the method's own extra figures
+  // The method's own extra output for `solve`'s JSON (traces, per-kind counters); never read back
+  // by the harness: every figure a row or a report uses is a typed field above.
+  nlohmann::json details = nlohmann::json::object();
 };
 
 class Method {

@@ -1,3 +1,12 @@
+# Table V's specs are compiled in, so `asymtre table5` runs from any directory; editing one re-runs
+# the configure step.
+foreach(member protocols complexity m)
+  string(TOUPPER ${member} upper)
+  file(READ ${CMAKE_CURRENT_SOURCE_DIR}/table5_${member}.json ASYMTRE_TABLE5_${upper})
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/table5_${member}.json)
+endforeach()
+configure_file(table5_specs.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/table5_specs.cpp @ONLY)
+
 # Not installed: the CLI's implementation. Reusable command code (method registry, JSON reports, demo, generate) and the `asymtre` CLI.
 asymtre_library(experiments INTERNAL
   SOURCES
@@ -17,6 +26,7 @@ asymtre_library(experiments INTERNAL
     reproduce.cpp
     scenario_arg.cpp
     table5_command.cpp
+    ${CMAKE_CURRENT_BINARY_DIR}/table5_specs.cpp
   PUBLIC_DEPS asymtre::core asymtre::distributed asymtre::compare
   PRIVATE_DEPS CLI11::CLI11)
 target_compile_definitions(asymtre_experiments PRIVATE ASYMTRE_VERSION="${PROJECT_VERSION}"

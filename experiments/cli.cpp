@@ -425,16 +425,21 @@ int run_cli(int argc, const char* const* argv, std::ostream& out, std::ostream& 
   demo->add_flag("--json", demo_json, "Print the results as one JSON object instead of text");
 
   Table5CommandOptions t5;
-  auto* table5 = app.add_subcommand("table5", "Measure the paper's Table V on N copies of the simple case; Markdown on stdout, JSON report to --output");
-  table5->add_option("--n-min", t5.n_min, "Smallest team (multiple of 5, in [5, 1000], default 5)")->check(integer_in(5, 1000));
-  table5->add_option("--n-max", t5.n_max, "Largest team (multiple of 5, in [5, 1000], default 50)")->check(integer_in(5, 1000));
-  table5->add_option("--n-step", t5.n_step, "Team-size step (multiple of 5, in [5, 1000], default 5)")->check(integer_in(5, 1000));
-  table5->add_option("--seeds", t5.seeds, "Master seeds of the trials, each in [0, 2^64-1] (default 1 2 3)")->check(seed_text());
-  table5->add_option("--threads", t5.threads, "Trials run in parallel, in [1, 256] (results do not depend on it; capped at the trials; default 2)")->check(integer_in(1, 256));
-  table5->add_flag("--heterogeneous", t5.heterogeneous, "Random teams of the paper's types (seed 7, cost and probability jitter 0.3) instead of copies; unproven optima give gap intervals");
-  table5->add_option("--exact-budget", t5.exact_budget, "Node budget of the exact optimum per scenario, in [1, 1e10] (default 2000000)")->check(integer_in(1, 10'000'000'000));
+  auto* table5 = app.add_subcommand(
+      "table5", "Measure the paper's Table V (the suite experiments/table5.json, compiled in) through the one trial runner; Markdown on stdout");
+  table5->add_option("--n-min", t5.n_min, "Smallest team (multiple of 5, in [5, 1000]; default: the spec's 5)")->check(integer_in(5, 1000));
+  table5->add_option("--n-max", t5.n_max, "Largest team (multiple of 5, in [5, 1000]; default: the spec's 50)")->check(integer_in(5, 1000));
+  table5->add_option("--n-step", t5.n_step, "Team-size step (multiple of 5, in [5, 1000]; default: the spec's 5)")->check(integer_in(5, 1000));
+  table5->add_option("--report-n", t5.report_n, "The n the Markdown table states, one of the swept n (default 20)")->check(integer_in(5, 1000));
+  table5->add_option("--seeds", t5.seeds, "Master seeds of the protocol trials, each in [0, 2^64-1] (default: the spec's 1..10)")->check(seed_text());
+  table5->add_option("--threads", t5.threads, "Trials run in parallel, in [1, 256] (results do not depend on it; default 2)")->check(integer_in(1, 256));
+  table5->add_flag("--heterogeneous", t5.heterogeneous, "Random teams of the paper's types (a new team per seed, cost and probability jitter 0.3) instead of copies; unproven optima give gap intervals");
+  table5->add_option("--exact-budget", t5.exact_budget, "Node budget of the exact optimum per team, in [1, 1e10] (default 2000000)")->check(integer_in(1, 10'000'000'000));
+  table5->add_option("--out", t5.out_dir, "Result directory of the trials, one sub-directory per member spec (default results/table5; a rerun resumes)");
   table5->add_option("-o,--output", t5.output, "JSON report file (default results/table5.json; - for none)");
   table5->add_flag("--json", t5.json, "Print the JSON report instead of the Markdown table");
+  table5->footer("Bounded: about 8000 simulated trials, each within its method's budgets (budget_ms 60 s, max_events 1e8); the exhaustive\n"
+                 "orderings search stops at 10^8 operations. Default run: under 2 minutes and 200 MB on 2 cores.");
 
   compare::SoakOptions soak_opts;
   std::string soak_output, soak_trace;

@@ -18,7 +18,8 @@
 #include <sstream>
 #include <thread>
 
-#include "asymtre/compare/harness.hpp"
+#include "asymtre/compare/trial_runner.hpp"
+#include "asymtre/compare/provenance.hpp"
 #include "asymtre/compare/stats.hpp"
 #include "asymtre/core/scenario_io.hpp"
 #include "asymtre/experiments/durable_write.hpp"
@@ -255,7 +256,7 @@ json aggregate_rows(const ExperimentSpec& spec, const std::vector<json>& rows) {
     for (const std::string& m : metric_names()) {
       std::vector<double> v;
       for (const json* r : members)
-        if (r->contains(m) && (*r)[m].is_number()) v.push_back((*r)[m].get<double>());
+        if (const json* x = compare::metric_value(*r, m); x && x->is_number()) v.push_back(x->get<double>());
       if (v.empty()) continue;
       metrics[m] = compare::to_json(compare::summarize(v));
     }
@@ -290,7 +291,10 @@ std::vector<std::function<void()>> write_report_data(const ExperimentSpec& spec,
   for (const json& r : rows) {
     t << r["index"] << "," << csv_cell(r["method"]) << "," << r["seed"];
     for (const auto& a : axes) t << "," << csv_cell(r["point"][a]);
-    for (const auto& m : metric_names()) t << "," << (r.contains(m) ? csv_cell(r[m]) : "");
+    for (const auto& m : metric_names()) {
+      const json* x = compare::metric_value(r, m);
+      t << "," << (x ? csv_cell(*x) : "");
+    }
     t << "\n";
   }
   write_text(d / "trials.csv", t.str());

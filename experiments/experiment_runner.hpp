@@ -31,6 +31,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "asymtre/compare/trial_runner.hpp"
 #include "asymtre/experiments/experiment_spec.hpp"
 
 namespace asymtre::experiments {
@@ -55,11 +56,10 @@ struct RunOutcome {
   bool report_written = false;
 };
 
-// FNV-1a of the spec as written and the loaded base scenario: the identity of a result set.
-std::string spec_hash(const ExperimentSpec& spec);
+using compare::required_row_fields;
+using compare::spec_hash;
 
-// One trial's row (exposed for tests): {index, spec_hash, point, method, seed, n, status, ...,
-// timing: {wall_seconds}}.
+// compare::run_trial's row as its JSONL line (compare/trial_row.hpp).
 nlohmann::json run_trial_row(const ExperimentSpec& spec, std::size_t index);
 
 // Throws core::InputError for an unusable DIR or a DIR of another spec.
@@ -73,8 +73,6 @@ RunOutcome run_experiment(const ExperimentSpec& spec, const RunOptions& options,
 std::vector<RunOutcome> run_experiments(const std::vector<const ExperimentSpec*>& specs, const std::vector<RunOptions>& options,
                                         const std::string& name, std::ostream& err);
 
-// The keys every row has (run_trial_row writes them all); a row lacking one is set aside.
-const std::vector<std::string>& required_row_fields();
 
 struct ScannedRow {
   nlohmann::json row;

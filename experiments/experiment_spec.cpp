@@ -6,6 +6,7 @@
 #include <set>
 
 #include "asymtre/compare/method.hpp"
+#include "asymtre/compare/trial_runner.hpp"
 #include "asymtre/core/scenario_io.hpp"
 #include "asymtre/distributed/faults.hpp"
 #include "asymtre/experiments/scenario_arg.hpp"
@@ -62,22 +63,13 @@ std::string text(const Ctx& c, const json& v, const std::string& path) {
   return v.get<std::string>();
 }
 
-const std::vector<std::string> kTeamAxes{"n", "cost_jitter", "probability_jitter"};
+const std::vector<std::string> kTeamAxes{"n", "cost_jitter", "probability_jitter", "mix"};
 const std::vector<std::string> kScenarioAxes{"k", "w", "lambda", "max_coalition_size", "reply_timeout", "request_window",
                                              "confirmation_timeout"};
 const std::vector<std::string> kNetworkAxes{"model", "jitter_us", "loss", "bandwidth_bps", "processing_us", "start_offset_max",
                                             "cpu_message_us", "cpu_utility_us"};
 
 }  // namespace
-
-const std::vector<std::string>& metric_names() {
-  static const std::vector<std::string> m{"success", "solved_fraction", "quality", "time_to_solution", "messages", "bytes",
-                                          "operations", "belief_mismatch", "valid", "mean_message_size", "rank_messages",
-                                          "reply_spread", "collisions", "final_time", "distinct_solutions", "detections", "survivors", "survivors_solved_fraction",
-                                          "survivors_success", "quality_retained", "recovery_time", "recovered", "settle_time",
-                                          "all_solved_at", "invariant_violations"};
-  return m;
-}
 
 namespace {
 
@@ -125,33 +117,20 @@ void check_value(const Ctx& c, const ExperimentSpec& s, const std::string& key, 
   } else if (key == "cpu_message_us" || key == "cpu_utility_us") {
     number_in(c, v, path, 0, 1e7);
   }
-  if (key == "cost_jitter" || key == "probability_jitter")
+  if (key == "mix") {
+    if (!v.is_object() || v.empty()) c.fail(path, "must be an object {type: weight}");
+    double total = 0;
+    for (const auto& [type, w] : v.items()) {
+      if (s.base.find_type(type) < 0) c.fail(path + "." + type, "unknown robot type");
+      total += number_in(c, w, path + "." + type, 0, 1e6);
+    }
+    if (!(total > 0)) c.fail(path, "the weights sum to 0");
+  }
+  if (key == "cost_jitter" || key == "probability_jitter" || key == "mix")
     if (s.team_kind != "random") c.fail(path, key + " needs team.kind random");
 }
 
 }  // namespace
-
-std::size_t ExperimentSpec::points() const {
-  std::size_t p = 1;
-  for (const auto& a : sweep) p *= a.values.size();
-  return p;
-}
-
-std::size_t ExperimentSpec::seed_slots() const {
-  if (order != "permutations") return seeds.size();
-  std::size_t f = 1;
-  for (std::size_t i = 2; i <= base.team.size(); ++i) f *= i;
-  return f;
-}
-
-std::vector<json> ExperimentSpec::point(std::size_t p) const {
-  std::vector<json> out(sweep.size());
-  for (std::size_t i = sweep.size(); i-- > 0;) {
-    out[i] = sweep[i].values[p % sweep[i].values.size()];
-    p /= sweep[i].values.size();
-  }
-  return out;
-}
 
 bool is_suite(const json& j) { return j.is_object() && j.contains("suite"); }
 
@@ -213,7 +192,7 @@ ExperimentSpec load_experiment_spec(const std::string& path) { return parse_expe
 ExperimentSpec parse_experiment_spec(const json& j, const std::string& source) {
   const Ctx c{source};
   only_keys(c, j, "", {"name", "title", "description", "scenario", "team", "parameters", "network", "start", "methods", "sweep",
-                       "seeds", "figures", "schema", "faults", "retransmission", "timeline_period"});
+                       "seeds", "figures", "schema", "faults", "retransmission", "timeline_period", "reference", "execute"});
   ExperimentSpec s;
   s.source = source;
   s.raw = j;
@@ -251,12 +230,7 @@ ExperimentSpec parse_experiment_spec(const json& j, const std::string& source) {
       s.n = static_cast<int>(t["n"].get<std::int64_t>());
     }
     if (t.contains("mix")) {
-      if (s.team_kind != "random") c.fail("team.mix", "needs team.kind random");
-      if (!t["mix"].is_object() || t["mix"].empty()) c.fail("team.mix", "must be an object {type: weight}");
-      for (const auto& [type, w] : t["mix"].items()) {
-        if (s.base.find_type(type) < 0) c.fail("team.mix." + type, "unknown robot type");
-        number_in(c, w, "team.mix." + type, 0, 1e6);
-      }
+      check_value(c, s, "mix", t["mix"], "team.mix");
       s.mix = t["mix"];
     }
     for (const char* k : {"cost_jitter", "probability_jitter"})
@@ -289,7 +263,7 @@ ExperimentSpec parse_experiment_spec(const json& j, const std::string& source) {
   // schedule for every trial, or {"faults": {...}} values of a "faults" axis.
   auto check_faults = [&](const json& f, const std::string& path) {
     try {
-      (void)distributed::parse_fault_schedule(f, s.base, path);
+      (void)distributed::parse_fault_schedule(compare::draw_random_robots(f, s.base, 0), s.base, path);
     } catch (const core::InputError& e) {
       throw core::InputError(source + ": " + e.what());
     }
@@ -304,6 +278,15 @@ ExperimentSpec parse_experiment_spec(const json& j, const std::string& source) {
     } catch (const core::InputError& e) {
       throw core::InputError(source + ": " + e.what());
     }
+  }
+  if (j.contains("reference")) {
+    only_keys(c, j["reference"], "reference", {"nodes"});
+    if (!j["reference"].contains("nodes")) c.fail("reference.nodes", "required");
+    s.reference_nodes = integer_in(c, j["reference"]["nodes"], "reference.nodes", 1, 10'000'000'000);
+  }
+  if (j.contains("execute")) {
+    if (!j["execute"].is_boolean()) c.fail("execute", "must be true or false, got " + show(j["execute"]));
+    s.execute = j["execute"].get<bool>();
   }
   if (j.contains("timeline_period")) s.timeline_period = number_in(c, j["timeline_period"], "timeline_period", 1e-3, 1e3);
   if (j.contains("start")) {
@@ -421,7 +404,19 @@ ExperimentSpec parse_experiment_spec(const json& j, const std::string& source) {
           const json& fv = ax.values[v];
           if (!fv.is_object() || !fv.contains("name") || !fv["name"].is_string() || !fv.contains("faults"))
             c.fail(vp, "must be {\"name\": \"...\", \"faults\": {...}}");
+          only_keys(c, fv, vp, {"name", "faults", "loss", "change"});
           check_faults(fv["faults"], vp + ".faults");
+          if (fv.contains("loss")) {
+            if (s.network.contains("loss")) c.fail(vp + ".loss", "the loss is also fixed at network.loss; give it in one place");
+            number_in(c, fv["loss"], vp + ".loss", 0, 1);
+          }
+          if (fv.contains("change")) {
+            try {
+              (void)compare::draw_team_change(fv["change"], s.base, 0, vp + ".change");
+            } catch (const core::InputError& e) {
+              throw core::InputError(source + ": " + e.what());
+            }
+          }
         }
         s.sweep.push_back(std::move(ax));
         continue;

@@ -48,59 +48,21 @@
 
 #include <nlohmann/json.hpp>
 
-#include "asymtre/core/model.hpp"
-#include "asymtre/distributed/retransmission.hpp"
+#include "asymtre/compare/experiment_spec.hpp"
+#include "asymtre/compare/trial_row.hpp"
 
 namespace asymtre::experiments {
 
-inline constexpr int kExperimentSchema = 1;
+using compare::AxisTarget;
+using compare::ExperimentSpec;
+using compare::FigureSpec;
+using compare::kExperimentSchema;
+using compare::metric_names;
+using compare::SpecMethod;
+using compare::SweepAxis;
 
-struct SpecMethod {
-  std::string label, method;
-  nlohmann::json params = nlohmann::json::object();
-};
-
-enum class AxisTarget { Team, Scenario, Network, Method, Faults };
-
-struct SweepAxis {
-  std::string name;
-  AxisTarget target = AxisTarget::Method;
-  std::vector<nlohmann::json> values;
-};
-
-struct FigureSpec {
-  std::string name, title, x, y, z, xlabel, ylabel, kind = "lines";
-  nlohmann::json paper;                                // null, {vline|hline, label}, {points, label}
-  nlohmann::json where = nlohmann::json::object();     // axis/method -> value: rows drawn
-};
-
-struct ExperimentSpec {
-  std::string name, title, source;  // source: the spec file (for messages and relative paths)
-  std::string scenario = "builtin:transport_simple";
-  core::Scenario base;              // loaded
-  std::string team_kind = "base";   // base | copies | random
-  int n = 0;                        // 0: the base team's size
-  nlohmann::json mix = nlohmann::json::object();
-  double cost_jitter = 0.0, probability_jitter = 0.0;
-  nlohmann::json parameters = nlohmann::json::object();  // fixed scenario parameter values
-  nlohmann::json network = nlohmann::json::object();     // fixed network values (model included)
-  nlohmann::json faults;            // null, or one fault schedule (distributed/faults.hpp JSON) for every trial
-  std::optional<distributed::RetransmissionPolicy> retransmission;  // for every method alike
-  double timeline_period = 0.0;     // s; 0: no belief timeline
-  std::string order = "random";
-  double start_gap = 0.1;
-  std::vector<SpecMethod> methods;
-  std::vector<SweepAxis> sweep;
-  std::vector<std::uint64_t> seeds;
-  std::vector<FigureSpec> figures;
-  nlohmann::json raw;               // the spec as written (provenance, resume check)
-
-  std::size_t points() const;       // product of the axes' sizes (1 without axes)
-  std::size_t seed_slots() const;   // seeds, or the base team's start orders
-  std::size_t trials() const { return points() * methods.size() * seed_slots(); }
-  // The axis values of point p (first axis outermost).
-  std::vector<nlohmann::json> point(std::size_t p) const;
-};
+// The names every spec may sweep besides method parameters, for --help and messages.
+std::vector<std::string> builtin_axes();
 
 // A suite (experiments/reproduce_all.json): {"name", "suite": ["simple_case.json", ...]}.
 // suite_members lists its spec files, a member that is itself a suite expanded in place; a
@@ -114,9 +76,5 @@ ExperimentSpec parse_experiment_spec(const nlohmann::json& j, const std::string&
 ExperimentSpec load_experiment_spec(const std::string& path);
 nlohmann::json load_spec_json(const std::string& path);  // the file's JSON (InputError)
 
-// The names every spec may sweep besides method parameters, for --help and messages.
-std::vector<std::string> builtin_axes();
-// The per-trial figures a report aggregates and a figure may draw.
-const std::vector<std::string>& metric_names();
 
 }  // namespace asymtre::experiments

@@ -1,6 +1,6 @@
 asymtre_test_suite(compare
   SOURCES
-    harness_test.cpp
+    trial_runner_test.cpp
     invariants_test.cpp
     method_test.cpp
     soak_test.cpp

@@ -10,7 +10,7 @@
 #include <utility>
 #include <variant>
 
-#include "asymtre/compare/harness.hpp"
+#include "asymtre/compare/trial_runner.hpp"
 #include "asymtre/compare/method.hpp"
 #include "asymtre/core/builtin_scenarios.hpp"
 #include "asymtre/core/scenario_io.hpp"
@@ -533,63 +533,54 @@ TEST(SequentialHelp, AHelperIsFreedWhenItsGuidanceEnds) {
   EXPECT_GT(*fixed_run.summary.figures.robots[2].solved_at, 30.0);
   EXPECT_LT(solved_at(2), *fixed_run.summary.figures.robots[2].solved_at);
 
-  // The harness columns say which durations were used.
-  HarnessSpec spec;
+  // The trial rows say which durations were used.
+  ExperimentSpec spec;
   spec.methods = {{"seq", "asymtre-d", params}};
-  spec.scenarios.push_back({"open", p.scenario()});
-  spec.scenarios.push_back({"no-world", core::parse_scenario(core::transport_simple_json())});
-  const HarnessResult h = run_harness(spec);
-  ASSERT_EQ(h.rows.size(), 2u);
-  EXPECT_EQ(h.rows[0].help_durations, "world");
-  ASSERT_TRUE(h.rows[0].help_seconds.has_value());
-  EXPECT_NEAR(*h.rows[0].help_seconds, (r5_r4 + r4_r2 + r5_r3) / 3.0, 1e-9);
-  EXPECT_EQ(h.rows[0].to_json()["help_durations"], "world");
-  EXPECT_EQ(h.rows[1].help_durations, "fixed");
-  EXPECT_EQ(h.rows[1].help_seconds, 30.0);
-  EXPECT_TRUE(h.rows[1].to_json()["executable"].is_null());
+  spec.seeds = {1};
+  spec.order = "identity";
+  spec.base = p.scenario();
+  const TrialRow world_row = run_trial(spec, 0);
+  EXPECT_EQ(world_row.method_figures.help_durations, "world");
+  ASSERT_TRUE(world_row.method_figures.help_seconds.has_value());
+  EXPECT_NEAR(*world_row.method_figures.help_seconds, (r5_r4 + r4_r2 + r5_r3) / 3.0, 1e-9);
+  EXPECT_EQ(world_row.to_json()["help_durations"], "world");
+  spec.base = core::parse_scenario(core::transport_simple_json());
+  const TrialRow fixed_row = run_trial(spec, 0);
+  EXPECT_EQ(fixed_row.method_figures.help_durations, "fixed");
+  EXPECT_EQ(fixed_row.method_figures.help_seconds, 30.0);
+  EXPECT_TRUE(fixed_row.to_json()["executable"].is_null());
 }
 
 // --- the harness ----------------------------------------------------------------------------------
 
-TEST(Execution, TheHarnessChecksEveryMethodsSolutionWhenTheScenarioHasAWorld) {
-  HarnessSpec spec;
+TEST(Execution, TheTrialRunnerChecksEveryMethodsSolutionWhenTheScenarioHasAWorld) {
+  ExperimentSpec spec;
   spec.methods = {{"asymtre-d", "asymtre-d", json::object()}, {"central", "central", json::object()}, {"exact", "exact", json::object()}};
-  spec.scenarios.push_back({"with-world", core::load_scenario(kTransport)});
-  spec.scenarios.push_back({"no-world", core::parse_scenario(core::transport_simple_json())});
   spec.seeds = {1, 2};
-  const HarnessResult r = run_harness(spec);
-  ASSERT_EQ(r.rows.size(), 12u);
-  for (const TrialRow& row : r.rows) {
-    if (row.scenario == "no-world") {
-      EXPECT_FALSE(row.executable.has_value());
-      EXPECT_TRUE(row.to_json()["executable"].is_null());
-      continue;
+  for (const bool world : {true, false}) {
+    spec.base = world ? core::load_scenario(kTransport) : core::parse_scenario(core::transport_simple_json());
+    for (std::size_t i = 0; i < spec.trials(); ++i) {
+      const TrialRow row = run_trial(spec, i);
+      if (!world) {
+        EXPECT_FALSE(row.executable.has_value());
+        EXPECT_TRUE(row.to_json()["executable"].is_null());
+        continue;
+      }
+      ASSERT_TRUE(row.executable.has_value()) << row.method;
+      EXPECT_TRUE(*row.executable) << row.method << ": " << row.execution_reason;
+      ASSERT_TRUE(row.makespan.has_value());
+      EXPECT_GT(*row.makespan, 0.0);
+      EXPECT_EQ(row.to_json()["makespan"], *row.makespan);
+      EXPECT_EQ(row.to_json()["executable"], 1);
     }
-    ASSERT_TRUE(row.executable.has_value()) << row.method;
-    EXPECT_TRUE(*row.executable) << row.method << ": " << row.execution_reason;
-    ASSERT_TRUE(row.makespan.has_value());
-    EXPECT_GT(*row.makespan, 0.0);
-    EXPECT_EQ(row.to_json()["makespan"], *row.makespan);
   }
-  ASSERT_EQ(r.aggregates.size(), 6u);
-  for (const Aggregate& a : r.aggregates) {
-    if (a.scenario == "no-world") {
-      EXPECT_EQ(a.executed, 0u);
-      EXPECT_TRUE(a.to_json()["executable_rate"].is_null());
-      continue;
-    }
-    EXPECT_EQ(a.executed, 2u);
-    EXPECT_DOUBLE_EQ(a.executable_rate, 1.0);
-    EXPECT_EQ(a.makespan.count, 2u);
-  }
-  // The option checks scenarios without a world too (in the default map).
+  // "execute" checks teams without a world too (in the default map).
   spec.execute = true;
-  spec.scenarios.erase(spec.scenarios.begin());
   spec.methods.resize(1);
   spec.seeds = {1};
-  const HarnessResult d = run_harness(spec);
-  ASSERT_TRUE(d.rows[0].executable.has_value());
-  EXPECT_TRUE(*d.rows[0].executable) << d.rows[0].execution_reason;
+  const TrialRow d = run_trial(spec, 0);
+  ASSERT_TRUE(d.executable.has_value());
+  EXPECT_TRUE(*d.executable) << d.execution_reason;
 }
 
 }  // namespace

@@ -428,30 +428,47 @@ TEST_F(Cli, ReproduceReportsTheSimpleCaseBesideThePaper) {
 }
 
 TEST_F(Cli, Table5PrintsThePaperLayoutAndWritesTheReport) {
-  const std::string report = path("table5.json").string();
-  const Result r = run({"table5", "--n-min", "5", "--n-max", "10", "--seeds", "1", "-o", report});
+  const std::string report = path("table5.json").string(), dir = path("t5").string();
+  const Result r = run({"table5", "--n-min", "5", "--n-max", "10", "--seeds", "1", "2", "--out", dir, "-o", report});
   ASSERT_EQ(r.code, 0) << r.err;
   // Progress on stderr (its last line counts every trial of the run).
   EXPECT_NE(r.err.find("asymtre table5: "), std::string::npos) << r.err;
-  EXPECT_NE(r.out.find("| Method | Computational Complexity | Solution Quality | Robustness | Maintenance of Knowledge Base |"),
+  EXPECT_NE(r.out.find("| Method | Computational Complexity | Solution Quality | Robustness | Maintenance of Knowledge Base | Time per trial |"),
             std::string::npos)
       << r.out;
-  for (const char* row : {"| 1. ASyMTRe-D |", "| 2. Centralized ASyMTRe on one robot (base station) |",
-                          "| 3. Centralized ASyMTRe on every robot |"})
+  for (const char* row : {"| 1. ASyMTRe-D (with execution phase and acknowledged confirmations) |",
+                          "| 1p. ASyMTRe-D, the paper's protocol (negotiation only, one confirmation) |",
+                          "| 2. Centralized ASyMTRe on one robot (base station) |", "| 3. Centralized ASyMTRe on every robot |"})
     EXPECT_NE(r.out.find(row), std::string::npos) << row;
+  // Stated at one n (the largest swept n up to 20), intervals over the seeds of that point.
+  EXPECT_NE(r.out.find("Every cell at n = 10: mean ± 95% CI (Student t) over 2 seeds"), std::string::npos) << r.out;
+  // Copies close at the root (paper/centralized.md): a constant node count, not a fitted exponent;
+  // the exhaustive search is measured where it finishes and extrapolated (marked) beyond.
+  EXPECT_NE(r.out.find("optimum: B&B nodes 1 at every n (each proven); exhaustive orderings: measured up to n=5"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("EXTRAPOLATED"), std::string::npos) << r.out;
   const nlohmann::json j = nlohmann::json::parse(read_file(report));
-  EXPECT_FALSE(j.dump().empty());
-  EXPECT_NE(j.dump().find("\"seed\""), std::string::npos);
-  EXPECT_NE(r.out.find("n = 5..10 step 5 (copies of the simple case), seeds 1;"), std::string::npos) << r.out;
-  // Copies close at the root (paper/centralized.md): a constant node count, not a fitted exponent.
-  EXPECT_NE(r.out.find("optimum: B&B nodes 1 at every n (each proven), exhaustive orderings"), std::string::npos) << r.out;
-  const Result het = run({"table5", "--heterogeneous", "--n-min", "5", "--n-max", "5", "--seeds", "1", "-o", "-"});
+  EXPECT_EQ(j["stated_n"], 10);
+  EXPECT_EQ(j["complexity"].size(), 2u);
+  ASSERT_TRUE(j["fits"]["asymtre_d_ops_per_robot_m"].is_object()) << j["fits"].dump();
+  // Every n is in the JSON: the protocol aggregates hold both team sizes for every method and fault.
+  std::set<int> ns;
+  for (const auto& a : j["aggregates"]["table5_protocols"]) ns.insert(a["point"]["n"].get<int>());
+  EXPECT_EQ(ns, (std::set<int>{5, 10}));
+  // The trials are an experiment's result directories (resumable): a rerun runs nothing.
+  EXPECT_TRUE(std::filesystem::exists(std::filesystem::path(dir) / "table5_protocols" / "trials.jsonl"));
+  const Result again = run({"table5", "--n-min", "5", "--n-max", "10", "--seeds", "1", "2", "--out", dir, "-o", "-"});
+  ASSERT_EQ(again.code, 0) << again.err;
+  EXPECT_NE(again.err.find("312 of 312 trials already in"), std::string::npos) << again.err;
+  EXPECT_EQ(again.out, r.out);
+  const Result het = run({"table5", "--heterogeneous", "--n-min", "5", "--n-max", "5", "--seeds", "1", "--out", path("t5h").string(), "-o", "-"});
   ASSERT_EQ(het.code, 0) << het.err;
-  EXPECT_NE(het.out.find("n = 5..5 step 5 (random teams of the paper's types, team seed 7, cost and probability jitter 0.3), seeds 1;"),
-            std::string::npos)
-      << het.out;
+  EXPECT_NE(het.out.find("Random teams of the paper's types (a new team per seed"), std::string::npos) << het.out;
   const Result bad = run({"table5", "--n-min", "7"});
   EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("--n-min: 7 must be a multiple of 5"), std::string::npos) << bad.err;
+  const Result bad_n = run({"table5", "--n-max", "10", "--report-n", "15", "--out", path("t5b").string()});
+  EXPECT_EQ(bad_n.code, 2);
+  EXPECT_NE(bad_n.err.find("--report-n: 15 is not one of the swept n"), std::string::npos) << bad_n.err;
 }
 
 }  // namespace
@@ -747,7 +764,7 @@ TEST_F(Cli, OutputFilesThatCannotBeWrittenAreExitTwoNamingFileAndError) {
       {{"soak", "--count", "1", "--method", "central", "--trace", "/dev/full", "-o", path("s.json").string()},
        "--trace: /dev/full: No space left on device"},
       {{"solve", "builtin:transport_simple", "--method", "central", "--trace", "/dev/full"}, "--trace: /dev/full: No space left on device"},
-      {{"table5", "--n-max", "5", "--seeds", "1", "-o", "/dev/full"}, "--output: /dev/full: No space left on device"},
+      {{"table5", "--n-max", "5", "--seeds", "1", "--out", path("t5full").string(), "-o", "/dev/full"}, "--output: /dev/full: No space left on device"},
       {{"generate", "--builtin", "transport_simple", "--copies", "2", "-o", missing},
        "-o: " + missing + ": cannot create a temporary file in " + path("no/such/dir").string() + ": No such file or directory"},
   };
