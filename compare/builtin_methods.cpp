@@ -85,6 +85,8 @@ class SearchMethod final : public Method {
     out.figures.time_to_solution = s.seconds;
     out.figures.cpu_seconds = s.seconds;
     out.figures.operations = static_cast<std::uint64_t>(s.operations);
+    out.figures.orderings = s.orderings;
+    out.figures.ordering_space = s.ordering_space;
     out.details = {{"termination", s.termination_name}, {"orderings", s.orderings},
                    {"ordering_space", s.ordering_space}, {"trace", trace_json(s.trace)}};
     return out;
@@ -104,6 +106,7 @@ class ExactMethod final : public Method {
   }
   const ParamSet& params() const override { return params_; }
   bool simulated() const override { return false; }
+  bool certified() const override { return true; }
   Summary solve(const core::Problem& problem, const Params& p, const Trial& trial) const override {
     centralized::ExactSearch::Options o;
     o.termination = budget(trial, p, "nodes", &centralized::iteration_budget);
@@ -140,6 +143,7 @@ class ExactMipMethod final : public Method {
   }
   const ParamSet& params() const override { return params_; }
   bool simulated() const override { return false; }
+  bool certified() const override { return true; }
   Summary solve(const core::Problem& problem, const Params& p, const Trial&) const override {
     centralized::MipExact::Options o;
     o.max_seconds = p.number("budget_ms") / 1000.0;

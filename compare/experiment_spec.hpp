@@ -54,6 +54,9 @@ struct ExperimentSpec {
   // "execute": true: the execution check (compare/execution.hpp) of every solution, in the default
   // map for a team without a world (a team with one is always checked).
   bool execute = false;
+  // "report": {TEMPLATE: {...}}: settings of a report template (e.g. "table5": which label is
+  // which row), read and checked by that template.
+  nlohmann::json report = nlohmann::json::object();
   std::string order = "random";
   double start_gap = 0.1;
   std::vector<SpecMethod> methods;

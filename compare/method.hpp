@@ -100,6 +100,9 @@ struct Figures {
   std::string help_durations;
   std::optional<double> help_seconds;
   std::optional<distributed::RetransmissionPolicy> retransmission;  // the policy the run used
+  // search: the orderings it tried, and how many there are (its ordering space).
+  std::optional<std::int64_t> orderings;
+  std::optional<double> ordering_space;
 };
 
 struct Summary {
@@ -134,6 +137,8 @@ class Method {
   virtual const ParamSet& params() const = 0;
   // Runs on the simulated network (uses Trial::network and Trial::trace).
   virtual bool simulated() const = 0;
+  // Returns a certified optimum within its budget (a reference for the others, not a protocol).
+  virtual bool certified() const { return false; }
   // `params` has been validated against params(). Throws core::InputError for values that
   // only the problem can reject (e.g. an unknown robot in a start order).
   virtual Summary solve(const core::Problem& problem, const Params& params, const Trial& trial) const = 0;

@@ -156,6 +156,8 @@ json TrialRow::to_json() const {
   j["help_durations"] = f.help_durations;
   j["help_seconds"] = optional_json(f.help_seconds);
   j["retransmission"] = f.retransmission ? f.retransmission->to_json() : json(nullptr);
+  j["orderings"] = optional_json(f.orderings);
+  j["ordering_space"] = optional_json(f.ordering_space);
   if (!order.empty()) j["order"] = order;
   j["quality_fault_free"] = optional_json(quality_fault_free);
   j["quality_retained"] = optional_json(quality_retained);

@@ -1,6 +1,6 @@
 # Table V's specs are compiled in, so `asymtre table5` runs from any directory; editing one re-runs
 # the configure step.
-foreach(member protocols complexity m)
+foreach(member protocols variants complexity exhaustive m)
   string(TOUPPER ${member} upper)
   file(READ ${CMAKE_CURRENT_SOURCE_DIR}/table5_${member}.json ASYMTRE_TABLE5_${upper})
   set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/table5_${member}.json)

@@ -8,6 +8,7 @@
 #include <map>
 #include <sstream>
 
+#include "asymtre/compare/method.hpp"
 #include "asymtre/core/scenario_io.hpp"
 #include "asymtre/experiments/durable_write.hpp"
 #include "asymtre/experiments/experiment_report.hpp"
@@ -223,16 +224,26 @@ std::string discussion(const json& rep) {
       if (std::find(methods.begin(), methods.end(), m) == methods.end()) methods.push_back(m);
       cells[{a["point"]["n"].get<int>(), vtext(a["point"].value("lambda", json(0)))}][m] = &a;
     }
+    // The first protocol of the spec against its certified optimum (labels, as the spec lists them).
+    std::string protocol, optimum;
+    for (const auto& m : rep["spec"].value("methods", json::array())) {
+      const std::string id = m.is_string() ? m.get<std::string>() : m.value("method", std::string());
+      const std::string label = m.is_string() ? id : m.value("label", id);
+      const compare::Method* method = compare::builtin_methods().find(id);
+      if (!method) continue;
+      if (method->certified() && optimum.empty()) optimum = label;
+      if (method->simulated() && protocol.empty()) protocol = label;
+    }
     o << "Quality by method and λ (mean ± 95 % CI over the seeds of each point):\n\n| n | λ |";
     for (const auto& m : methods) o << " " << m << " |";
-    o << " asymtre-d − exact |\n|---|---|";
+    o << " " << protocol << " − " << optimum << " |\n|---|---|";
     for (std::size_t i = 0; i <= methods.size(); ++i) o << "---|";
     o << "\n";
     for (const auto& [key, by] : cells) {
       o << "| " << key.first << " | " << key.second << " |";
       for (const auto& m : methods) o << " " << (by.count(m) ? mean_ci(*by.at(m), "quality") : "–") << " |";
-      const bool both = by.count("asymtre-d") && by.count("exact");
-      o << " " << (both ? fmt(mean(*by.at("asymtre-d"), "quality") - mean(*by.at("exact"), "quality")) : "–") << " |\n";
+      const bool both = by.count(protocol) && by.count(optimum);
+      o << " " << (both ? fmt(mean(*by.at(protocol), "quality") - mean(*by.at(optimum), "quality")) : "–") << " |\n";
     }
     o << "\nWhere λ = 0 and the team is copies of the simple case, every complete coalition structure scores the same, so "
          "any quality difference comes from λ; random teams with cost and probability jitter give robots different "

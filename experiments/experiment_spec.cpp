@@ -192,7 +192,7 @@ ExperimentSpec load_experiment_spec(const std::string& path) { return parse_expe
 ExperimentSpec parse_experiment_spec(const json& j, const std::string& source) {
   const Ctx c{source};
   only_keys(c, j, "", {"name", "title", "description", "scenario", "team", "parameters", "network", "start", "methods", "sweep",
-                       "seeds", "figures", "schema", "faults", "retransmission", "timeline_period", "reference", "execute"});
+                       "seeds", "figures", "schema", "faults", "retransmission", "timeline_period", "reference", "execute", "report"});
   ExperimentSpec s;
   s.source = source;
   s.raw = j;
@@ -283,6 +283,10 @@ ExperimentSpec parse_experiment_spec(const json& j, const std::string& source) {
     only_keys(c, j["reference"], "reference", {"nodes"});
     if (!j["reference"].contains("nodes")) c.fail("reference.nodes", "required");
     s.reference_nodes = integer_in(c, j["reference"]["nodes"], "reference.nodes", 1, 10'000'000'000);
+  }
+  if (j.contains("report")) {
+    if (!j["report"].is_object()) c.fail("report", "must be an object {template: settings} (read by the report that uses it)");
+    s.report = j["report"];
   }
   if (j.contains("execute")) {
     if (!j["execute"].is_boolean()) c.fail("execute", "must be true or false, got " + show(j["execute"]));

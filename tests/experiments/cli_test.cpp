@@ -444,8 +444,14 @@ TEST_F(Cli, Table5PrintsThePaperLayoutAndWritesTheReport) {
   EXPECT_NE(r.out.find("Every cell at n = 10: mean ± 95% CI (Student t) over 2 seeds"), std::string::npos) << r.out;
   // Copies close at the root (paper/centralized.md): a constant node count, not a fitted exponent;
   // the exhaustive search is measured where it finishes and extrapolated (marked) beyond.
-  EXPECT_NE(r.out.find("optimum: B&B nodes 1 at every n (each proven); exhaustive orderings: measured up to n=5"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("EXTRAPOLATED"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("optimum: B&B nodes 1 at every n (each proven); exhaustive orderings 5.04e+04 ops at n=10 (measured, 720 orderings)"),
+            std::string::npos)
+      << r.out;
+  // At a larger n the same cell is marked as an extrapolation.
+  const Result big = run({"table5", "--n-min", "15", "--n-max", "20", "--report-n", "20", "--seeds", "1", "--out", path("t5x").string(), "-o", "-"});
+  ASSERT_EQ(big.code, 0) << big.err;
+  EXPECT_NE(big.out.find("exhaustive orderings: measured up to n=15"), std::string::npos) << big.out;
+  EXPECT_NE(big.out.find("ops EXTRAPOLATED (ops per ordering x n/15 x orderings)"), std::string::npos) << big.out;
   const nlohmann::json j = nlohmann::json::parse(read_file(report));
   EXPECT_EQ(j["stated_n"], 10);
   EXPECT_EQ(j["complexity"].size(), 2u);

@@ -11,3 +11,7 @@ target_link_options(asymtre_wire_fuzz PRIVATE -fsanitize=fuzzer)
 add_executable(asymtre_cli_fuzz cli_fuzz.cpp)
 target_link_libraries(asymtre_cli_fuzz PRIVATE asymtre::experiments)
 target_link_options(asymtre_cli_fuzz PRIVATE -fsanitize=fuzzer)
+
+add_executable(asymtre_capwire_fuzz capwire_fuzz.cpp)
+target_link_libraries(asymtre_capwire_fuzz PRIVATE asymtre::distributed)
+target_link_options(asymtre_capwire_fuzz PRIVATE -fsanitize=fuzzer)
