@@ -197,6 +197,10 @@ const std::vector<std::string>& metric_names() {
   return m;
 }
 
+bool is_timing_metric(const std::string& name) {
+  return name == "wall_seconds" || name == "cpu_seconds" || name == "planning_seconds";
+}
+
 const json* metric_value(const json& row, const std::string& name) {
   if (row.contains(name)) return &row[name];
   if (row.contains("timing") && row["timing"].is_object() && row["timing"].contains(name)) return &row["timing"][name];

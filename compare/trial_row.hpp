@@ -93,7 +93,10 @@ TrialRow make_row(const core::Problem& problem, const Trial& trial, const Result
 const std::vector<std::string>& required_row_fields();
 // The per-trial figures a report aggregates and a figure may draw.
 const std::vector<std::string>& metric_names();
-// A metric of a row's JSON (wall-clock metrics sit under "timing"); nullptr when absent.
+// Wall-clock metrics (wall_seconds, cpu_seconds, planning_seconds): they sit under "timing" in a
+// row and in an aggregate, apart from the figures two runs of one trial agree on.
+bool is_timing_metric(const std::string& name);
+// A metric of a row's JSON (wall-clock metrics under "timing"); nullptr when absent.
 const nlohmann::json* metric_value(const nlohmann::json& row, const std::string& name);
 
 }  // namespace asymtre::compare

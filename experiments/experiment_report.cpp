@@ -39,6 +39,16 @@ using nlohmann::json;
 
 namespace {
 
+// An aggregate's summary of a metric (the wall-clock ones under "timing"); nullptr when absent.
+const json* aggregate_metric(const json& a, const std::string& m) {
+  const char* group = compare::is_timing_metric(m) ? "timing" : "metrics";
+  return a.contains(group) && a[group].contains(m) ? &a[group][m] : nullptr;
+}
+
+}  // namespace
+
+namespace {
+
 void write_text(const fs::path& path, const std::string& text) { write_file_durably(path, text); }
 
 std::string value_text(const json& v) { return v.is_string() ? v.get<std::string>() : v.dump(); }
@@ -124,10 +134,11 @@ void draw_figure(const ExperimentSpec& spec, const FigureSpec& f, const json& ag
        << "set xrange [-0.5:" << ax->values.size() << "-0.5]\nset yrange [-0.5:" << ay->values.size() << "-0.5]\nunset grid\n";
     dat << "# x_index y_index " << metric << "_mean " << f.x << " " << f.y << "\n";
     for (const auto& a : aggs) {
-      if (!matches(a, f.where) || !a["metrics"].contains(metric) || a["metrics"][metric]["n"] == 0) continue;
+      const json* am = aggregate_metric(a, metric);
+      if (!matches(a, f.where) || !am || (*am)["n"] == 0) continue;
       const auto xi = std::find(ax->values.begin(), ax->values.end(), a["point"][f.x]) - ax->values.begin();
       const auto yi = std::find(ay->values.begin(), ay->values.end(), a["point"][f.y]) - ay->values.begin();
-      dat << xi << " " << yi << " " << a["metrics"][metric]["mean"].get<double>() << " " << value_text(a["point"][f.x]) << " "
+      dat << xi << " " << yi << " " << (*am)["mean"].get<double>() << " " << value_text(a["point"][f.x]) << " "
           << value_text(a["point"][f.y]) << "\n";
     }
     gp << "plot '" << f.name << ".dat' using 1:2:3 with image notitle, '' using 1:2:(sprintf(\"%.2f\", $3)) with labels notitle";
@@ -145,12 +156,13 @@ void draw_figure(const ExperimentSpec& spec, const FigureSpec& f, const json& ag
     auto categorical_key = [&](const json& v) { return xaxis->target == AxisTarget::Faults && v.is_object() ? v["name"] : v; };
     const bool categorical = std::any_of(xaxis->values.begin(), xaxis->values.end(), [&](const json& v) { return !categorical_key(v).is_number(); });
     for (const auto& a : aggs) {
-      if (!matches(a, f.where) || !a["metrics"].contains(metric) || a["metrics"][metric]["n"] == 0) continue;
+      const json* am = aggregate_metric(a, metric);
+      if (!matches(a, f.where) || !am || (*am)["n"] == 0) continue;
       std::string label = a["method"].get<std::string>();
       for (const auto& ax : spec.sweep)
         if (ax.name != f.x && !f.where.contains(ax.name)) label += ", " + ax.name + "=" + value_text(a["point"][ax.name]);
       if (!series.count(label)) order.push_back(label);
-      const json& m = a["metrics"][metric];
+      const json& m = *am;
       const json& xv = a["point"][f.x];
       double x = 0.0;
       if (!categorical) {
@@ -252,15 +264,16 @@ json aggregate_rows(const ExperimentSpec& spec, const std::vector<json>& rows) {
     a["point"] = members.front()->at("point");
     a["method"] = spec.methods[key.second].label;
     a["trials"] = members.size();
-    json metrics = json::object();
+    json metrics = json::object(), timing = json::object();
     for (const std::string& m : metric_names()) {
       std::vector<double> v;
       for (const json* r : members)
         if (const json* x = compare::metric_value(*r, m); x && x->is_number()) v.push_back(x->get<double>());
       if (v.empty()) continue;
-      metrics[m] = compare::to_json(compare::summarize(v));
+      (compare::is_timing_metric(m) ? timing : metrics)[m] = compare::to_json(compare::summarize(v));
     }
     a["metrics"] = metrics;
+    a["timing"] = timing;
     out.push_back(a);
   }
   return out;
@@ -307,11 +320,12 @@ std::vector<std::function<void()>> write_report_data(const ExperimentSpec& spec,
     for (const auto& ax : axes) g << csv_cell(a["point"][ax]) << ",";
     g << csv_cell(a["method"]) << "," << a["trials"];
     for (const auto& m : metric_names()) {
-      if (!a["metrics"].contains(m)) {
+      const json* sm = aggregate_metric(a, m);
+      if (!sm) {
         g << ",,,";
         continue;
       }
-      const json& s = a["metrics"][m];
+      const json& s = *sm;
       g << "," << s["mean"] << "," << s["stddev"] << "," << s["ci95"];
     }
     g << "\n";

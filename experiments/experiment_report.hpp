@@ -21,7 +21,8 @@ inline constexpr int kExperimentReportSchema = 1;
 nlohmann::json provenance(const ExperimentSpec& spec, const std::string& command_line);
 
 // [{point: {axis: value}, method, trials, metrics: {name: {n, mean, stddev, ci95, ci95_lo, ci95_hi, min,
-//   max}}}] in (point, method) order; rows with a null metric do not count for it.
+//   max}}, timing: {the wall-clock metrics, alike}}] in (point, method) order; rows with a null
+// metric do not count for it.
 nlohmann::json aggregate_rows(const ExperimentSpec& spec, const std::vector<nlohmann::json>& rows);
 
 // Writes DIR/report.json, DIR/trials.csv, DIR/aggregates.csv and DIR/figures/NAME.{dat,gp,svg,png}

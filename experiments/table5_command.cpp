@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "asymtre/compare/stats.hpp"
+#include "asymtre/compare/trial_row.hpp"
 #include "asymtre/core/scenario_io.hpp"
 #include "asymtre/experiments/durable_write.hpp"
 #include "asymtre/experiments/experiment_report.hpp"
@@ -35,8 +36,9 @@ class Aggregates {
   const json& get(const std::string& method, const json& point, const std::string& metric) const {
     static const json none;
     const auto it = by_key_.find(method + "|" + point.dump());
-    if (it == by_key_.end() || !(*it->second)["metrics"].contains(metric)) return none;
-    return (*it->second)["metrics"][metric];
+    if (it == by_key_.end()) return none;
+    const json& group = (*it->second)[compare::is_timing_metric(metric) ? "timing" : "metrics"];
+    return group.contains(metric) ? group[metric] : none;
   }
   const json& all() const { return all_; }
 
@@ -148,12 +150,12 @@ Table5Report render_table5(const std::vector<ExperimentSpec>& specs, const std::
                     exhaustive_label = label(se, settings(se), "exhaustive", "report.table5"),
                     m_negotiation = label(sm, settings(sm), "negotiation", "report.table5"),
                     m_first_label = label(sm, settings(sm), "first_solution", "report.table5");
-  auto at = [](int n, const std::string& fault) { return json{{"faults", fault}, {"n", n}}; };
+  auto point_at = [](int n, const std::string& fault) { return json{{"faults", fault}, {"n", n}}; };
   auto P = [&](const std::string& m, const std::string& fault, const char* metric, int n) -> const json& {
-    return prot.get(m, at(n, fault), metric);
+    return prot.get(m, point_at(n, fault), metric);
   };
   auto V = [&](const std::string& m, const std::string& fault, const char* metric, int n) -> const json& {
-    return var.get(m, at(n, fault), metric);
+    return var.get(m, point_at(n, fault), metric);
   };
   const int N = report_n;
 

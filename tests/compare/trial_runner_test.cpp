@@ -89,7 +89,9 @@ TEST(TrialRunner, LosslessPlannersAreOptimalAgainstTheReference) {
     EXPECT_EQ(row.belief_mismatch, 0) << row.method;
     EXPECT_TRUE(row.invariant_violations.empty()) << row.method;
     ASSERT_TRUE(row.gap.has_value()) << row.method;
-    if (row.method != "asymtre-d") EXPECT_NEAR(*row.gap, 0.0, 1e-9) << row.method;
+    if (row.method != "asymtre-d") {
+      EXPECT_NEAR(*row.gap, 0.0, 1e-9) << row.method;
+    }
     // The method-specific figures come from the method, none from elsewhere.
     EXPECT_EQ(row.method_figures.reply_spread.has_value(), row.method == "asymtre-d") << row.method;
     EXPECT_EQ(row.method_figures.agreement.has_value(), row.method != "asymtre-d") << row.method;
@@ -159,7 +161,7 @@ TEST(TrialRunner, RandomRobotsAndTeamChangesAreDrawnFromTheSeed) {
   EXPECT_FALSE(draw_team_change(json(nullptr), s, 4, "v"));
   for (const auto& [bad, message] : std::vector<std::pair<json, std::string>>{
            {json{{"kind", "explode"}, {"at", 1}}, "v.kind: \"explode\" is not one of sensor_loss, join, leave"},
-           {json{{"kind", "join"}, {"at", 0}}, "v.at: required, seconds in (0, 1000000]"},
+           {json{{"kind", "join"}, {"at", 0}}, "v.at: required, seconds in (0, 1000000.0]"},
            {json{{"kind", "join"}, {"at", 1}, {"who", 2}}, "v.who: unknown key (known: kind, at)"},
            {json{{"at", 1}}, "v.kind: required, a string"},
            {json(3), "v: must be {\"kind\": \"sensor_loss\" | \"join\" | \"leave\", \"at\": seconds}"}}) {

@@ -101,7 +101,9 @@ std::string strip_timing(const fs::path& dir) {
     row.erase("timing");
     o << row.dump() << "\n";
   }
-  o << r["aggregates"].dump();
+  json aggregates = r["aggregates"];
+  for (json& a : aggregates) a.erase("timing");
+  o << aggregates.dump();
   return o.str();
 }
 
