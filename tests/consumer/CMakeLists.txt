@@ -5,4 +5,4 @@ project(asymtre_consumer LANGUAGES CXX)
 find_package(asymtre 0.1 REQUIRED)
 
 add_executable(asymtre_consumer main.cpp)
-target_link_libraries(asymtre_consumer PRIVATE asymtre::core asymtre::centralized)
+target_link_libraries(asymtre_consumer PRIVATE asymtre::core asymtre::centralized asymtre::compare)
