@@ -14,6 +14,7 @@ asymtre_test_suite(protocols
   SOURCES
     capability_wire_test.cpp
     central_protocol_test.cpp
+    golden_trace_test.cpp
     retransmission_test.cpp
   DEPS asymtre::distributed)
 
