@@ -8,10 +8,13 @@ asymtre_library(distributed
     central_protocol.cpp
     event_queue.cpp
     execution.cpp
+    host.cpp
     knowledge_base.cpp
     network.cpp
+    realtime_runtime.cpp
     replicated_protocol.cpp
     retransmission.cpp
+    screening.cpp
     robot_knowledge.cpp
     simulator.cpp
     faults.cpp

@@ -15,7 +15,7 @@ namespace {
 using core::RobotIdx;
 
 // The robots' final reports: a dead or departed robot reports nothing.
-std::vector<std::optional<Belief>> beliefs_of(const std::vector<AsymtreDAgent*>& agents, const Simulator& sim) {
+std::vector<std::optional<Belief>> beliefs_of(const std::vector<AsymtreDAgent*>& agents, const Host& sim) {
   std::vector<std::optional<Belief>> out(agents.size());
   for (std::size_t r = 0; r < agents.size(); ++r)
     if (sim.alive(static_cast<RobotId>(r)) && !agents[r]->departed()) out[r] = agents[r]->belief();
@@ -135,7 +135,8 @@ NegotiationResult run_asymtre_d(const core::Problem& problem, const AsymtreDOpti
   NegotiationResult res;
   res.seed = sim_options.seed;
   res.robots.assign(static_cast<std::size_t>(n), {});
-  Simulator sim(sim_options);
+  const std::unique_ptr<Host> host = make_host(sim_options);
+  Host& sim = *host;
   std::vector<AsymtreDAgent*> agents;
   for (int r = 0; r < n; ++r)
     agents.push_back(&sim.emplace_agent<AsymtreDAgent>(knowledge_of(problem, r), options,
@@ -153,7 +154,7 @@ NegotiationResult run_asymtre_d(const core::Problem& problem, const AsymtreDOpti
       if (trace) trace(rec);
     });
     const TeamChange c = *change;
-    sim.events().schedule_at(change_at, [&sim, &agents, &res, &res_m, c] {
+    sim.at(change_at, [&sim, &agents, &res, &res_m, c] {
       for (const AgentStats& a : res.robots) res_m.maintenance_operations += a.operations;  // before the change
       if (!sim.alive(c.robot)) return;
       if (c.kind == TeamChangeKind::Leave) agents[static_cast<std::size_t>(c.robot)]->leave();

@@ -283,7 +283,7 @@ void AsymtreDAgent::reset() {
   if (!options_.execution.enabled) return;
   streams_.attach(*rt_);
   monitor_.attach(*rt_);
-  const Time end = options_.execution.end(), last = confirming(options_.execution).end();
+  const Time end = options_.execution.end_on(*rt_), last = confirming(options_.execution).end_on(*rt_);
   if (rt_->now() < end)
     rt_->schedule(end - rt_->now(), [this] { end_mission(); });
   else

@@ -73,8 +73,9 @@ struct AsymtreDOptions {
   // phase"): after the negotiation every helper streams what it provides to each receiver
   // (wire::Stream, every execution.period); a receiver that hears nothing from a provider for
   // execution.detection_timeout, or hears it withdraw, re-negotiates; a helper that loses a
-  // sensor withdraws from what it can no longer produce. The mission ends at execution.duration
-  // (team clock): a robot still negotiating then reports failure. Off: the paper's protocol.
+  // sensor withdraws from what it can no longer produce. The mission ends execution.duration
+  // after the robot's mission start: a robot still negotiating then reports failure. Off: the
+  // paper's protocol.
   ExecutionOptions execution;
   // The trial's retransmission policy (retransmission.hpp, the same budget every protocol gets):
   // each confirmation is resent up to count times, interval apart; acknowledged: until the
@@ -104,8 +105,8 @@ struct AgentStats {
   std::uint64_t replies = 0;        // complex replies addressed to it
   std::uint64_t operations = 0;     // utility evaluations and comparisons
   std::uint64_t rounds = 0;         // complex-request rounds
-  std::optional<double> solved_at;  // virtual seconds when it last obtained a solution
-  std::optional<double> failed_at;  // virtual seconds when it reported failure
+  std::optional<double> solved_at;  // seconds after its mission start when it last obtained a solution
+  std::optional<double> failed_at;  // seconds after its mission start when it reported failure
   std::optional<double> completed_at;  // sequential help: when its helpers finished
   // Execution phase and recovery.
   std::uint64_t streams_received = 0;  // stream messages from its providers for its round
@@ -196,7 +197,7 @@ class AsymtreDAgent final : public Agent {
   void mark(Moment m);
   void send(wire::Message m, std::optional<RobotId> to = std::nullopt);
   std::vector<wire::Item> request_items() const;
-  double secs() const { return to_seconds(rt_->now()); }
+  double secs() const { return to_seconds(mission_time(*rt_)); }  // its figures count from the mission start
   void observe(const wire::Message& m);
   void link(RobotId provider, RobotId receiver);
   void unlink(RobotId provider, RobotId receiver);

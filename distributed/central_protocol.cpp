@@ -233,7 +233,7 @@ void send_counted(Runtime& rt, RobotId to, const capwire::Message& m, NodeStats&
   ++stats.sent[k];
   stats.bytes[k] += b.size();
   // Heartbeats are execution traffic, not maintenance (as ASyMTRe-D's streams are not).
-  if (rt.now() >= change_at && !std::holds_alternative<capwire::Heartbeat>(m)) {
+  if (mission_time(rt) >= change_at && !std::holds_alternative<capwire::Heartbeat>(m)) {
     ++stats.maintenance_messages;
     stats.maintenance_bytes += b.size();
   }
@@ -241,11 +241,11 @@ void send_counted(Runtime& rt, RobotId to, const capwire::Message& m, NodeStats&
   else rt.send(to, std::move(b));
 }
 
-Time charge(NodeStats& stats, const PlanOutcome& outcome, Time now, Time change_at, double seconds_per_operation) {
+Time tally_search(NodeStats& stats, const PlanOutcome& outcome, Time started, Time change_at, double seconds_per_operation) {
   ++stats.plans;
   stats.operations += static_cast<std::uint64_t>(outcome.operations);
   stats.cpu_seconds += outcome.cpu_seconds;
-  if (now >= change_at) {
+  if (started >= change_at) {
     stats.maintenance_operations += static_cast<std::uint64_t>(outcome.operations);
     ++stats.maintenance_plans;
   }
@@ -314,7 +314,7 @@ KnowledgeBase without(const KnowledgeBase& kb, const std::set<RobotId>& silent) 
   return out;
 }
 
-void outcomes(PlanningResult& result, const std::vector<PlanningAgent*>& robots, const Simulator& sim,
+void outcomes(PlanningResult& result, const std::vector<PlanningAgent*>& robots, const Host& sim,
               const std::optional<TeamChange>& change) {
   for (std::size_t r = 0; r < robots.size(); ++r) {
     const auto id = static_cast<RobotId>(r);
@@ -336,7 +336,7 @@ void outcomes(PlanningResult& result, const std::vector<PlanningAgent*>& robots,
   }
 }
 
-TeamView team_view(const std::vector<PlanningAgent*>& agents, int n, const Simulator& sim, const std::optional<TeamChange>& change) {
+TeamView team_view(const std::vector<PlanningAgent*>& agents, int n, const Host& sim, const std::optional<TeamChange>& change) {
   TeamView v{std::vector<std::optional<Belief>>(static_cast<std::size_t>(n)), std::vector<char>(static_cast<std::size_t>(n), 0)};
   const bool left = change && change->kind == TeamChangeKind::Leave && sim.now() >= seconds(change->at);
   for (int r = 0; r < n; ++r) {
@@ -416,7 +416,7 @@ TeamAssembly judge_team(const core::Problem& problem, const std::vector<std::opt
 namespace planning {
 
 void finish(PlanningResult& result, const core::Problem& problem, const std::optional<TeamChange>& change,
-            const std::vector<std::optional<Belief>>& beliefs, const std::vector<bool>& holds_plan, const Simulator& sim) {
+            const std::vector<std::optional<Belief>>& beliefs, const std::vector<bool>& holds_plan, const Host& sim) {
   const int n = problem.size();
   result.team_changed = change.has_value();
   // Judged on the true team at the end (a leaver is no longer part of it, lost sensors gone).
@@ -487,11 +487,6 @@ class CentralNode final : public PlanningAgent {
     start(rt);
   }
 
-  void prefetch(RobotId from) const override {
-    monitor_.prefetch(from);
-    if (from >= 0 && static_cast<std::size_t>(from) < peer_plan_.size()) __builtin_prefetch(&peer_plan_[static_cast<std::size_t>(from)]);
-    __builtin_prefetch(&stats_);
-  }
   void on_message(RobotId from, std::span<const std::uint8_t> bytes) override {
     const std::optional<capwire::Message> msg = receive_capability(bytes, stats_, *rt_);
     if (!msg) return;
@@ -556,7 +551,7 @@ class CentralNode final : public PlanningAgent {
 
   void on_sensor_failure(int sensor) override {
     if (!rt_ || !cap_) return;
-    change(TeamChange{TeamChangeKind::SensorLoss, self_, sensor, to_seconds(rt_->now())});
+    change(TeamChange{TeamChangeKind::SensorLoss, self_, sensor, to_seconds(mission_time(*rt_))});
   }
 
   // The robot itself changes (its sensor fails, it leaves): it re-announces (the base robot
@@ -634,6 +629,9 @@ class CentralNode final : public PlanningAgent {
   void send(RobotId to, const capwire::Message& m) { planning::send_counted(*rt_, to, m, stats_, change_at_); }
 
   void attach() {
+    // The mission's instants on this robot's clock.
+    end_ = options_.execution.end_on(*rt_);
+    freeze_ = rt_->mission_start() + planning::freeze_time(options_.execution);
     beat_.attach(*rt_);
     monitor_.attach(*rt_);
     if (!options_.execution.enabled) return;
@@ -797,7 +795,7 @@ class CentralNode final : public PlanningAgent {
     // (soak seed 3 trial 624: the loss at the start, the plan from the first capability, the
     // newer plan lost while the robot was dead, then the base died): void as well.
     void_ = held_ && cap_ && cap_->epoch > 0 && !is_base() && !own_part_possible(*held_);
-    stats_.plan_at = to_seconds(rt_->now());
+    stats_.plan_at = to_seconds(mission_time(*rt_));
     failure_.clear();
     if (first && held_) {
       rt_->mark(Moment::kConfirmed);
@@ -840,9 +838,9 @@ class CentralNode final : public PlanningAgent {
     dirty_ = false;
     const PlanOutcome out =
         plan_from_knowledge(library_, planning::without(kb_, suspected_), team_size_, c_max_, options_.search);
-    const Time delay = planning::charge(stats_, out, rt_->now(), change_at_, options_.seconds_per_operation);
+    const Time cost = planning::tally_search(stats_, out, mission_time(*rt_), change_at_, options_.seconds_per_operation);
     const std::uint32_t term = term_;
-    rt_->schedule(delay, [this, term, sol = out.solution] {
+    rt_->compute(cost, [this, term, sol = out.solution] {
       computing_ = false;
       if (is_base() && term == term_ && !final_out()) publish(sol);
     });
@@ -922,7 +920,7 @@ class CentralNode final : public PlanningAgent {
   TimerId election_ = kNoTimer;
   StreamSender beat_;
   StreamMonitor monitor_;
-  Time end_, freeze_;  // the mission end and the freeze in ticks, converted once (read per heartbeat)
+  Time end_, freeze_;  // the mission end and the freeze on its clock, converted at start (read per heartbeat)
   // Robot side.
   Retransmitter cap_tx_;
   bool cap_acked_ = false, announced_ = false;
@@ -978,14 +976,14 @@ PlanningResult run_central(const core::Problem& problem, const CentralOptions& o
   if (options.change && options.change->kind == TeamChangeKind::Join)
     so.network.outages.push_back({options.change->robot, 0, change_at});
   so.base = base_id;
-  Simulator sim(so);
+  const std::unique_ptr<Host> host = make_host(so);
+  Host& sim = *host;
   if (trace) sim.set_trace(trace);
   // Each node is built from what its robot knows (deployment), nothing else.
   std::vector<PlanningAgent*> agents;
   for (int r = 0; r < nodes; ++r) {
     NodeStats& st = stats[static_cast<std::size_t>(r)];
-    RobotKnowledge k = knowledge_of(problem, std::min(r, n - 1));
-    k.self = r;
+    const RobotKnowledge k = r < n ? knowledge_of(problem, r) : station_knowledge(problem, r);
     auto agent = r == base_id ? make_central_base(k, !options.station_node, options, roster, change_at, st)
                               : make_central_robot(k, options, base_id, change_at, st);
     agents.push_back(agent.get());
@@ -993,7 +991,7 @@ PlanningResult run_central(const core::Problem& problem, const CentralOptions& o
   }
   if (options.change && options.change->kind != TeamChangeKind::Join) {
     const TeamChange c = *options.change;
-    sim.events().schedule_at(change_at, [&sim, &agents, c] {
+    sim.at(change_at, [&sim, &agents, c] {
       if (sim.alive(c.robot)) agents[static_cast<std::size_t>(c.robot)]->change(c);
     });
   }

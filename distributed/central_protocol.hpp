@@ -5,8 +5,9 @@
 //      acknowledged);
 //   2. the base plans when it knows every robot of the roster or `collect_window` after its
 //      start, whichever comes first: it poses the problem of what it knows and runs the anytime
-//      search (centralized/anytime_search.hpp) with `search`'s budget. The search takes virtual
-//      time: operations x `seconds_per_operation`; the real CPU time is recorded too;
+//      search (centralized/anytime_search.hpp) with `search`'s budget. The runtime charges the
+//      search (Runtime::compute): operations x `seconds_per_operation` of virtual time on the
+//      simulator, the real elapsed time on a real runtime; the real CPU time is recorded too;
 //   3. the base broadcasts the solution plan under the same policy (resent while a known robot
 //      has not acknowledged it);
 //   4. a capability that changes the base's knowledge later (a late robot, a team change, a
@@ -97,7 +98,7 @@ TeamAssembly judge_team(const core::Problem& problem, const std::vector<std::opt
 // Samples `view()` on `sim` every `period` seconds from time 0 into `out` (timeline.hpp; `out`
 // must outlive the run), judged with judge_team() on the true team at each sample (`change`
 // from its time on). Call before the first run(); period <= 0 does nothing.
-void sample_timeline(Simulator& sim, const core::Problem& problem, double period, std::function<TeamView()> view,
+void sample_timeline(Host& sim, const core::Problem& problem, double period, std::function<TeamView()> view,
                      const std::optional<TeamChange>& change, BeliefTimeline& out);
 
 // Per-node figures.
@@ -110,7 +111,7 @@ struct NodeStats {
   std::uint64_t plans = 0;              // searches run on this node
   std::uint64_t operations = 0;         // search operations on this node
   double cpu_seconds = 0.0;             // real CPU time of those searches
-  std::optional<double> plan_at;        // virtual seconds when it got (or computed) its final plan
+  std::optional<double> plan_at;        // seconds after its mission start when it got (or computed) its final plan
   // Everything sent at or after the team change (maintenance).
   std::uint64_t maintenance_messages = 0, maintenance_bytes = 0, maintenance_operations = 0;
   std::uint64_t maintenance_plans = 0;  // searches started at or after the change
@@ -213,8 +214,9 @@ std::unique_ptr<PlanningAgent> make_central_robot(const RobotKnowledge& knowledg
 std::unique_ptr<PlanningAgent> make_central_base(const RobotKnowledge& knowledge, bool is_robot, const CentralOptions& options,
                                                  int roster, Time change_at, NodeStats& stats);
 
-// Runs the protocol on the simulator (robot i = runtime node i). The simulator options'
-// outages may kill any node, the base included ("single point of failure").
+// Runs the protocol on the host `sim` asks for (make_host: the simulator, or the real-time
+// runtime; robot i = runtime node i). The outages may kill any node, the base included
+// ("single point of failure").
 // Throws std::invalid_argument for invalid options.
 PlanningResult run_central(const core::Problem& problem, const CentralOptions& options, const SimulatorOptions& sim,
                            const TraceHook& trace = nullptr);

@@ -21,12 +21,13 @@ StreamSender::StreamSender(const ExecutionOptions& options, Emit emit)
 
 void StreamSender::attach(Runtime& rt) {
   rt_ = &rt;
+  end_ = options_.end_on(rt);
   receivers_.clear();
   timer_ = kNoTimer;  // the runtime dropped it with the robot, or it never existed
 }
 
 void StreamSender::add(RobotId receiver) {
-  if (!rt_ || rt_->now() >= options_.end()) return;
+  if (!rt_ || rt_->now() >= end_) return;
   if (!receivers_.emplace(receiver, 0).second) return;
   ++sent_;
   emit_(receiver);
@@ -42,7 +43,7 @@ void StreamSender::remove(RobotId receiver) {
 }
 
 void StreamSender::ack(RobotId receiver) {
-  if (!rt_ || !receivers_.count(receiver) || rt_->now() >= options_.end()) return;
+  if (!rt_ || !receivers_.count(receiver) || rt_->now() >= end_) return;
   ++sent_;
   emit_(receiver);
 }
@@ -55,7 +56,7 @@ void StreamSender::clear() {
 
 void StreamSender::arm() {
   if (timer_ != kNoTimer || receivers_.empty()) return;
-  if (rt_->now() + period_ >= options_.end()) return;  // the mission is over before the next one
+  if (rt_->now() + period_ >= end_) return;  // the mission is over before the next one
   timer_ = rt_->schedule(period_, [this] { tick(); });
 }
 
@@ -90,6 +91,7 @@ void StreamMonitor::attach(Runtime& rt) {
   // this life must not fire on the new watches' behalf.
   if (rt_ == &rt && timer_ != kNoTimer) rt_->cancel(timer_);
   rt_ = &rt;
+  end_ = options_.end_on(rt);
   timer_ = kNoTimer;
   drop_all();
 }
@@ -97,7 +99,7 @@ void StreamMonitor::attach(Runtime& rt) {
 void StreamMonitor::expect(RobotId provider) { expect(provider, timeout_); }
 
 void StreamMonitor::expect(RobotId provider, Time timeout) {
-  if (!rt_ || provider < 0 || rt_->now() >= options_.end() || expecting(provider)) return;
+  if (!rt_ || provider < 0 || rt_->now() >= end_ || expecting(provider)) return;
   if (static_cast<std::size_t>(provider) >= watched_.size()) watched_.resize(static_cast<std::size_t>(provider) + 1);
   Watch& w = watched_[static_cast<std::size_t>(provider)];
   w.last = rt_->now();
@@ -159,7 +161,7 @@ void StreamMonitor::arm(Time due) {
 void StreamMonitor::fire() {
   timer_ = kNoTimer;
   const Time now = rt_->now();
-  if (now >= options_.end()) {  // the mission is over: silence is expected now
+  if (now >= end_) {  // the mission is over: silence is expected now
     drop_all();
     return;
   }

@@ -2,8 +2,9 @@
 // streams the information it provides to each of its receivers every `period`; a receiver that
 // hears nothing from a provider for `detection_timeout` gives it up (the protocol then
 // re-negotiates: the paper's "activation of the negotiation process among a coalition or the
-// whole team"). The mission ends at virtual time `duration` on the team clock: streams and
-// monitors stop there, so a run with the execution phase on stays bounded.
+// whole team"). The mission ends `duration` after the robot's own mission start
+// (Runtime::mission_start): streams and monitors stop there, so a run with the execution phase
+// on stays bounded.
 //
 // The component knows nothing about message formats: StreamSender calls the protocol back to
 // send one stream message to one receiver, and the protocol calls StreamMonitor::heard() when
@@ -27,10 +28,12 @@ struct ExecutionOptions {
   bool enabled = false;            // false: negotiation only (the paper's experiments)
   double period = 0.5;             // seconds between two stream messages to one receiver
   double detection_timeout = 1.5;  // seconds of silence before a receiver gives its provider up
-  double duration = 20.0;          // the mission ends at this virtual time (seconds, team clock)
+  double duration = 20.0;          // seconds from the robot's mission start to the mission end
 
   std::string validate() const;  // empty when valid, else "execution.field: problem"
-  Time end() const { return seconds(duration); }
+  Time end() const { return seconds(duration); }  // after the mission start
+  // The mission end on `rt`'s own clock.
+  Time end_on(const Runtime& rt) const { return rt.mission_start() + end(); }
 };
 
 // Helper side: one timer for all receivers; a receiver added gets its first message at once
@@ -56,6 +59,7 @@ class StreamSender {
 
   ExecutionOptions options_;
   Time period_ = 0;
+  Time end_ = 0;  // the mission end on the robot's clock (set by attach)
   Emit emit_;
   Runtime* rt_ = nullptr;
   std::map<RobotId, char> receivers_;
@@ -77,11 +81,6 @@ class StreamMonitor {
   StreamMonitor(const ExecutionOptions& options, Silent on_silent);
 
   void attach(Runtime& rt);          // forgets every provider
-  // Brings the provider's watch into the cache ahead of heard() (changes nothing).
-  void prefetch(RobotId provider) const {
-    if (provider >= 0 && static_cast<std::size_t>(provider) < watched_.size())
-      __builtin_prefetch(&watched_[static_cast<std::size_t>(provider)]);
-  }
   void expect(RobotId provider);     // the clock starts now (kept if already expected)
   // The same with its own timeout for this watch (e.g. a shorter second chance after a probe);
   // the next heard() brings it back to the default timeout.
@@ -105,6 +104,7 @@ class StreamMonitor {
 
   ExecutionOptions options_;
   Time timeout_ = 0;
+  Time end_ = 0;  // the mission end on the robot's clock (set by attach)
   Silent on_silent_;
   Runtime* rt_ = nullptr;
   std::vector<Watch> watched_;  // by provider id

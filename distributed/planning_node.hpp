@@ -12,14 +12,15 @@
 
 namespace asymtre::distributed::planning {
 
-// Counts one encoded message on `stats` (maintenance when sent at or after `change_at`) and
-// hands it to the runtime (to = kBroadcast broadcasts).
+// Counts one encoded message on `stats` (maintenance when sent at or after `change_at`, in
+// mission time) and hands it to the runtime (to = kBroadcast broadcasts).
 void send_counted(Runtime& rt, RobotId to, const capwire::Message& m, NodeStats& stats, Time change_at);
 Time change_time(const std::optional<TeamChange>& change);
 
-// Charges one search to the node's figures (maintenance when it started at or after the change)
-// and returns the virtual time it takes.
-Time charge(NodeStats& stats, const PlanOutcome& outcome, Time now, Time change_at, double seconds_per_operation);
+// Counts one search on the node's figures (maintenance when it started at or after the change,
+// `started` in mission time) and returns its modelled cost, its operations at
+// `seconds_per_operation` each: what the node hands to Runtime::compute.
+Time tally_search(NodeStats& stats, const PlanOutcome& outcome, Time started, Time change_at, double seconds_per_operation);
 
 // What robot `self` believes when it holds team plan `plan` (team indices).
 Belief belief_from_plan(const core::TeamSolution& plan, RobotId self);
@@ -34,7 +35,7 @@ RobotId relies_on(const core::TeamSolution& plan, RobotId self, const std::set<R
 KnowledgeBase without(const KnowledgeBase& kb, const std::set<RobotId>& silent);
 // Fills the result's explicit failures, waiting robots and liveness totals from the robots'
 // own reports (alive robots still in the team only).
-void outcomes(PlanningResult& result, const std::vector<PlanningAgent*>& robots, const Simulator& sim,
+void outcomes(PlanningResult& result, const std::vector<PlanningAgent*>& robots, const Host& sim,
               const std::optional<TeamChange>& change);
 
 // After the mission end (no new suspicion is raised then) heartbeats run one detection timeout,
@@ -44,6 +45,7 @@ void outcomes(PlanningResult& result, const std::vector<PlanningAgent*>& robots,
 // announced the same plan, confirmed, after the freeze (robots that receive nothing are confirmed
 // at once); it believes it is solved only when confirmed (paper/MODEL.md, "Plans confirmed at
 // the end"). A confirmed robot keeps its plan, so confirmation spreads from the leaves up.
+// Both instants count from the robot's mission start.
 inline Time freeze_time(const ExecutionOptions& e) { return seconds(e.duration + e.detection_timeout); }
 inline ExecutionOptions heartbeat_options(ExecutionOptions e) {
   e.duration += 3 * e.detection_timeout;
@@ -78,7 +80,7 @@ RobotId unconfirmed(const core::TeamSolution& plan, RobotId self, std::uint32_t 
 
 // What robots 0..n-1 report now (the belief timeline, timeline.hpp): the beliefs of the live
 // robots still in the team (a leaver is out from the change's time on).
-TeamView team_view(const std::vector<PlanningAgent*>& agents, int n, const Simulator& sim, const std::optional<TeamChange>& change);
+TeamView team_view(const std::vector<PlanningAgent*>& agents, int n, const Host& sim, const std::optional<TeamChange>& change);
 
 // The deploy-time roster size (a robot that joins later is not on it).
 int roster_size(int n, const std::optional<TeamChange>& change);
@@ -86,6 +88,6 @@ int roster_size(int n, const std::optional<TeamChange>& change);
 // Fills the result's solution, evaluation, belief figures and totals. `beliefs[r]` is robot
 // r's final report (nullopt: dead, departed, or holds no plan and believes nothing).
 void finish(PlanningResult& result, const core::Problem& problem, const std::optional<TeamChange>& change,
-            const std::vector<std::optional<Belief>>& beliefs, const std::vector<bool>& holds_plan, const Simulator& sim);
+            const std::vector<std::optional<Belief>>& beliefs, const std::vector<bool>& holds_plan, const Host& sim);
 
 }  // namespace asymtre::distributed::planning

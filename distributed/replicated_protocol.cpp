@@ -63,11 +63,6 @@ class ReplicatedRobot final : public PlanningAgent {
     start(rt);
   }
 
-  void prefetch(RobotId from) const override {
-    monitor_.prefetch(from);
-    if (from >= 0 && static_cast<std::size_t>(from) < announced_.size()) __builtin_prefetch(&announced_[static_cast<std::size_t>(from)]);
-    __builtin_prefetch(&stats_);
-  }
   void on_message(RobotId from, std::span<const std::uint8_t> bytes) override {
     const std::optional<capwire::Message> msg = receive_capability(bytes, stats_, *rt_);
     if (!msg) return;
@@ -131,7 +126,7 @@ class ReplicatedRobot final : public PlanningAgent {
 
   void on_sensor_failure(int sensor) override {
     if (!rt_) return;
-    change(TeamChange{TeamChangeKind::SensorLoss, self_, sensor, to_seconds(rt_->now())});
+    change(TeamChange{TeamChangeKind::SensorLoss, self_, sensor, to_seconds(mission_time(*rt_))});
   }
 
   NodeOutcome outcome() const override {
@@ -214,6 +209,9 @@ class ReplicatedRobot final : public PlanningAgent {
   }
 
   void attach() {
+    // The mission's instants on this robot's clock.
+    end_ = options_.execution.end_on(*rt_);
+    freeze_ = rt_->mission_start() + planning::freeze_time(options_.execution);
     beat_.attach(*rt_);
     monitor_.attach(*rt_);
     suspected_.clear();
@@ -307,11 +305,11 @@ class ReplicatedRobot final : public PlanningAgent {
     dirty_ = false;
     // Without a suspect the knowledge base itself (a copy per plan was n^2 capability copies).
     const PlanOutcome out = suspected_.empty()
-                                ? plan_from_knowledge(library_, kb_, team_size_, c_max_, options_.search, memo_)
+                                ? plan_from_knowledge(library_, kb_, team_size_, c_max_, options_.search, memo())
                                 : plan_from_knowledge(library_, planning::without(kb_, suspected_), team_size_, c_max_,
-                                                      options_.search, memo_);
-    const Time delay = planning::charge(stats_, out, rt_->now(), change_at_, options_.seconds_per_operation);
-    rt_->schedule(delay, [this, sol = out.solution] {
+                                                      options_.search, memo());
+    const Time cost = planning::tally_search(stats_, out, mission_time(*rt_), change_at_, options_.seconds_per_operation);
+    rt_->compute(cost, [this, sol = out.solution] {
       computing_ = false;
       if (frozen() && held_) return;  // started before the freeze: too late to change
       const bool first = !held_;
@@ -319,7 +317,7 @@ class ReplicatedRobot final : public PlanningAgent {
         held_ = sol;
         held_key_ = key_of(sol);
       }
-      stats_.plan_at = to_seconds(rt_->now());
+      stats_.plan_at = to_seconds(mission_time(*rt_));
       if (first && held_) {
         rt_->mark(Moment::kConfirmed);
         rt_->mark(Moment::kExecuting);
@@ -340,7 +338,9 @@ class ReplicatedRobot final : public PlanningAgent {
   capwire::Capability cap_;
   Runtime* rt_ = nullptr;
   KnowledgeBase kb_;
-  PlanCache* memo_ = nullptr;  // the simulation's shared memo, or none
+  PlanCache* memo_ = nullptr;  // a memo its host shares among its robots, or none
+  PlanCache own_memo_;         // else its own
+  PlanCache* memo() { return memo_ ? memo_ : &own_memo_; }
   std::optional<core::TeamSolution> held_;
   std::uint32_t held_key_ = 0;  // key_of(*held_), 0: none
   bool confirmed_ = false;      // after the freeze: its providers confirmed the plan it holds
@@ -354,7 +354,7 @@ class ReplicatedRobot final : public PlanningAgent {
   StreamMonitor monitor_;
   std::set<RobotId> suspected_;
   Time kb_changed_at_ = 0;  // when a capability last changed what it knows
-  // The execution phase's instants in ticks, converted once: every heartbeat heard reads them.
+  // The execution phase's instants on its clock, converted at start: every heartbeat heard reads them.
   Time end_, freeze_, period_;
 };
 
@@ -380,19 +380,23 @@ PlanningResult run_replicated(const core::Problem& problem, const ReplicatedOpti
   SimulatorOptions so = sim_options;
   const bool join = options.change && options.change->kind == TeamChangeKind::Join;
   if (join) so.network.outages.push_back({options.change->robot, 0, change_at});
-  Simulator sim(so);
+  const std::unique_ptr<Host> host = make_host(so);
+  Host& sim = *host;
   if (trace) sim.set_trace(trace);
   std::vector<PlanningAgent*> robots;
+  // Where compute() charges the modelled cost, one memo serves every robot (each is still
+  // charged its search); on a real runtime each robot keeps its own.
   PlanCache memo;
+  PlanCache* shared = sim.charges_modelled_cost() ? &memo : nullptr;
   for (int r = 0; r < n; ++r) {
     auto agent = make_replicated_robot(knowledge_of(problem, r), options, roster, join && options.change->robot == r, change_at,
-                                       stats[static_cast<std::size_t>(r)], &memo);
+                                       stats[static_cast<std::size_t>(r)], shared);
     robots.push_back(agent.get());
     sim.add_agent(std::move(agent));
   }
   if (options.change && !join) {
     const TeamChange c = *options.change;
-    sim.events().schedule_at(change_at, [&sim, &robots, c] {
+    sim.at(change_at, [&sim, &robots, c] {
       if (sim.alive(c.robot)) robots[static_cast<std::size_t>(c.robot)]->change(c);
     });
   }

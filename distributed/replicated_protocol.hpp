@@ -55,12 +55,14 @@ struct ReplicatedOptions {
 
 // One robot of the protocol, built only from what it knows (see make_central_robot).
 // `joins_late`: it is deployed after the others (a joiner waits for the team to answer).
-// `memo` (optional, must outlive the agent): a plan cache shared by the robots of one
-// simulation. The search is a pure function of the knowledge base, so a robot that finds the
+// `memo` (optional, must outlive the agent): a plan cache shared by the robots of one host,
+// given only where Runtime::compute charges the modelled cost (Host::charges_modelled_cost: the
+// simulator). The search is a pure function of the knowledge base, so a robot that finds the
 // plan another robot already computed for the same knowledge gets the same plan and is charged
 // the same operations in virtual time: only the simulator's own CPU is saved (n robots
-// searching the same view cost one search, not n). nullptr: none, every plan is searched again
-// (same plans and charges; run_replicated always gives one).
+// searching the same view cost one search, not n). On a real runtime the charge is the real
+// elapsed time, which a shared memo would make free for all but the first: nullptr, and the
+// robot keeps a memo of its own (same plans; paper/MODEL.md "The runtime interface").
 std::unique_ptr<PlanningAgent> make_replicated_robot(const RobotKnowledge& knowledge, const ReplicatedOptions& options, int roster,
                                                      bool joins_late, Time change_at, NodeStats& stats,
                                                      PlanCache* memo = nullptr);

@@ -7,9 +7,11 @@
 namespace asymtre::distributed {
 
 std::string RobotKnowledge::validate() const {
-  if (library.team.size() != 1) return "library.team: must hold exactly this robot";
+  if (library.team.size() > 1) return "library.team: must hold exactly this robot (none for a station)";
   if (self < 0) return "self: must be >= 0";
-  if (team_size < 1 || self >= team_size) return "team_size: must be > self";
+  if (team_size < 1) return "team_size: must be >= 1";
+  if (is_station() != (self >= team_size))
+    return is_station() ? "self: a station node's id must be >= team_size" : "team_size: must be > self";
   if (!std::isfinite(c_max) || c_max < 0.0) return "c_max: must be finite and >= 0";
   return "";
 }
@@ -19,6 +21,16 @@ RobotKnowledge knowledge_of(const core::Problem& team, core::RobotIdx r) {
   k.library = team.scenario();
   k.library.team = {team.scenario().team.at(static_cast<std::size_t>(r))};
   k.self = r;
+  k.team_size = team.size();
+  k.c_max = team.c_max();
+  return k;
+}
+
+RobotKnowledge station_knowledge(const core::Problem& team, RobotId node) {
+  RobotKnowledge k;
+  k.library = team.scenario();
+  k.library.team.clear();
+  k.self = node;
   k.team_size = team.size();
   k.c_max = team.c_max();
   return k;

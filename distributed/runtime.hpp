@@ -1,7 +1,9 @@
 // The runtime interface protocol agents are written against. An agent is a state machine that
-// only sees virtual or wall-clock time, its own id, a message pipe and timers; it never sees the
-// transport. Two runtimes implement it: the deterministic simulator (simulator.hpp) and, later,
-// the DDS runtime (one OS process per robot). The same agent code runs on both.
+// only sees its own clock, its own id, a message pipe, timers and a way to charge computation;
+// it never sees the transport. Runtimes implement it: the deterministic simulator
+// (simulator.hpp), the in-process real-time runtime (realtime_runtime.hpp) and, later, the DDS
+// runtime (one OS process per robot). The same agent code runs on all of them; nothing here is
+// a hint for one runtime (paper/MODEL.md, "The runtime interface").
 #pragma once
 
 #include <cmath>
@@ -40,9 +42,20 @@ inline constexpr double to_seconds(Time t) {
 using RobotId = int;
 inline constexpr RobotId kBroadcast = -1;
 
-// Opaque timer handle. 0 is never returned by schedule(), so it can mean "no timer".
-using TimerId = std::uint64_t;
-inline constexpr TimerId kNoTimer = 0;
+// Opaque timer handle of one runtime. The default value (kNoTimer) is never returned by
+// schedule(), so it can mean "no timer".
+class TimerId {
+ public:
+  constexpr TimerId() = default;
+  constexpr explicit TimerId(std::uint64_t value) : value_(value) {}
+  // The runtime's own number for it (only the runtime that issued it can read it).
+  constexpr std::uint64_t value() const { return value_; }
+  friend constexpr bool operator==(TimerId, TimerId) = default;
+
+ private:
+  std::uint64_t value_ = 0;
+};
+inline constexpr TimerId kNoTimer{};
 
 using Bytes = std::vector<std::uint8_t>;
 
@@ -63,8 +76,8 @@ const char* to_string(Moment moment);
 
 // Why a received message was rejected (issue 10: hostile or inconsistent messages). A rejected
 // message changes nothing the robot has committed to (holds, confirmations, plans, beliefs); the
-// runtime counts it per reason (RobotStats::rejected). The runtime itself screens the link
-// level (the first three); agents report the rest through Runtime::reject().
+// runtime counts it per reason (RobotStats::rejected). Every runtime screens the link level
+// (the first three; screening.hpp); agents report the rest through Runtime::reject().
 enum class Rejection : std::uint8_t {
   kUnknownSender,   // the link source, or a robot the message speaks for, is not a team node
   kSpoofedSender,   // the message names a sender other than the link it came over
@@ -85,8 +98,13 @@ class Runtime {
  public:
   virtual ~Runtime() = default;
 
-  // Current time in ticks (virtual time in the simulator, monotonic wall clock on robots).
+  // This robot's clock in ticks (virtual time in the simulator, a monotonic clock on a robot).
+  // Clocks of different robots share no epoch: compare only times read from this one.
   virtual Time now() const = 0;
+  // When this robot received the mission start, on its own clock. Every instant of the mission
+  // (ExecutionOptions::duration: the mission end) counts from here; Agent::start comes then or,
+  // with a staggered start, later. Survives death and revival (the robot keeps its mission).
+  virtual Time mission_start() const = 0;
   // This robot's id.
   virtual RobotId self() const = 0;
 
@@ -104,6 +122,13 @@ class Runtime {
   // Cancels a pending timer. Returns false (and does nothing) for a timer that already fired,
   // was already cancelled, or was never issued — handles are always safe to pass.
   virtual bool cancel(TimerId timer) = 0;
+
+  // The agent has just done work whose modelled cost is `cost` ticks (e.g. a search's operations
+  // times the seconds one takes on the robot's CPU); `then` continues once the runtime has
+  // charged it, as SimGrid's execute(): the simulator lets `cost` of virtual time pass, a real
+  // runtime charges what the work really took (it has elapsed already) and continues at once.
+  // Like a timer, `then` dies with the robot. An agent never waits for its own work otherwise.
+  virtual void compute(Time cost, std::function<void()> then) = 0;
 
   // This robot's own random stream, derived from the trial's master seed and the robot id, so
   // an agent's random choices (back-off, tie breaks) are reproducible and independent of others.
@@ -124,7 +149,8 @@ class Agent {
  public:
   virtual ~Agent() = default;
 
-  // Called once when the robot starts (time 0 unless the runtime staggers starts).
+  // Called once when the robot starts: at its mission start (Runtime::mission_start()) or, when
+  // the runtime staggers starts, later.
   virtual void start(Runtime& runtime) = 0;
   // A message from robot `from`. `bytes` is only valid during the call: copy what you keep.
   // Bytes come from the network: decode them defensively (wire.hpp never throws or crashes).
@@ -141,9 +167,9 @@ class Agent {
   // Called once when the runtime shuts down (end of a simulation), for final bookkeeping.
   // Messages sent and timers scheduled from here are ignored.
   virtual void on_stop() {}
-  // A message from `from` is due soon (the simulator calls this a few receivers ahead in a
-  // broadcast's fan-out): the agent may prefetch what on_message will read. Changes nothing.
-  virtual void prefetch(RobotId /*from*/) const {}
 };
+
+// Ticks since this robot's mission start (what mission durations are compared with).
+inline Time mission_time(const Runtime& runtime) { return runtime.now() - runtime.mission_start(); }
 
 }  // namespace asymtre::distributed

@@ -1,5 +1,6 @@
 #include "asymtre/distributed/simulator.hpp"
 
+#include "asymtre/distributed/screening.hpp"
 #include "asymtre/distributed/wire.hpp"
 
 #include <algorithm>
@@ -49,6 +50,8 @@ const char* to_string(Rejection reason) {
 
 std::string SimulatorOptions::validate() const {
   if (std::string e = network.validate(); !e.empty()) return e;
+  if (realtime)
+    if (std::string e = realtime->validate(); !e.empty()) return e;
   if (std::string e = faults.validate(std::numeric_limits<int>::max()); !e.empty()) return e;
   for (std::size_t i = 0; i < start_times.size(); ++i) {
     if (start_times[i] < 0)
@@ -84,6 +87,9 @@ class Simulator::RobotRuntime final : public Runtime {
         rng_(core::derive_seed(sim.options_.seed, {kRobotStream, static_cast<std::uint64_t>(id)})) {}
 
   Time now() const override { return sim_.queue_.now(); }
+  // The mission start reaches every robot at virtual time 0 (the team's deployment), whenever
+  // its protocol starts; one virtual clock serves them all, so their times agree.
+  Time mission_start() const override { return 0; }
   RobotId self() const override { return id_; }
   void broadcast(Bytes bytes) override {
     if (active()) sim_.transmit(id_, kBroadcast, std::move(bytes));
@@ -101,11 +107,13 @@ class Simulator::RobotRuntime final : public Runtime {
       ++stats_.timers_fired;
       fn();
     });
-    return id.raw();
+    return TimerId(id.raw());
   }
   bool cancel(TimerId timer) override {
-    return timer != kNoTimer && sim_.queue_.cancel(EventId::from_raw(timer));
+    return timer != kNoTimer && sim_.queue_.cancel(EventId::from_raw(timer.value()));
   }
+  // The work costs `cost` of virtual time: the continuation is a timer that long.
+  void compute(Time cost, std::function<void()> then) override { schedule(cost, std::move(then)); }
   core::Rng& rng() override { return rng_; }
   void mark(Moment moment) override {
     if (active()) sim_.on_mark(id_, moment);
@@ -453,10 +461,10 @@ Time Simulator::cpu_cost(const Fanout& fanout) const {
   return cpu.per_message + utilities * cpu.per_utility;
 }
 
-// A fan-out's receivers are each a different robot's memory (runtime, agent, its tables): one
-// cache miss after another, ~50 M at n = 1000. Hinting a few receivers ahead, in stages (the
-// runtime, then the agent it points to, then what the agent reads), overlaps them. No state
-// changes: the simulated outcome is the same.
+// A fan-out's receivers are each a different robot's memory (runtime, agent): one cache miss
+// after another at n = 1000. Hinting a few receivers ahead, in stages (the runtime, then the
+// agent it points to), overlaps them. No state changes and no agent code: the simulated
+// outcome is the same.
 void Simulator::prefetch_ahead(const Fanout& fanout, std::uint32_t i) const {
   const std::size_t n = fanout.receivers.size();
   if (i + 12 < n) {
@@ -466,7 +474,6 @@ void Simulator::prefetch_ahead(const Fanout& fanout, std::uint32_t i) const {
     __builtin_prefetch(&rt->stats_);
   }
   if (i + 8 < n) __builtin_prefetch(robots_[static_cast<std::size_t>(fanout.receivers[i + 8].id)]->agent_.get());
-  if (i + 4 < n) robots_[static_cast<std::size_t>(fanout.receivers[i + 4].id)]->agent_->prefetch(fanout.from);
 }
 
 void Simulator::deliver(const std::shared_ptr<Fanout>& shared, std::uint32_t i) {
@@ -508,21 +515,6 @@ void Simulator::handle(const Fanout& fanout, std::uint32_t i) {
   receive(receiver, fanout.from, fanout.unicast, payload);
 }
 
-// Link-level screening, before any agent logic: the runtime knows which link a frame came over,
-// so a source outside the team, a negotiation message whose sender field names another robot,
-// and an addressee outside the team (or, on a unicast, other than the receiver) never reach the
-// agent. Capability messages carry no sender field (a forwarded capability names its subject):
-// their agents check what they claim.
-std::optional<Rejection> Simulator::screen(RobotId source, RobotId receiver, bool unicast,
-                                           std::span<const std::uint8_t> payload) const {
-  if (source < 0 || source >= size()) return Rejection::kUnknownSender;
-  const std::optional<wire::Parties> p = wire::peek_parties(payload);
-  if (!p) return std::nullopt;
-  if (p->from != source) return Rejection::kSpoofedSender;
-  if (p->to && (*p->to >= size() || (unicast && *p->to != receiver))) return Rejection::kMisaddressed;
-  return std::nullopt;
-}
-
 void Simulator::count_rejection(RobotRuntime& receiver, Rejection reason) {
   ++receiver.stats_.rejected[static_cast<std::size_t>(reason)];
   ++totals_.rejected[static_cast<std::size_t>(reason)];
@@ -530,7 +522,7 @@ void Simulator::count_rejection(RobotRuntime& receiver, Rejection reason) {
 
 void Simulator::receive(RobotRuntime& receiver, RobotId source, bool unicast, std::span<const std::uint8_t> payload) {
   const Time now = queue_.now();
-  if (const std::optional<Rejection> why = screen(source, receiver.id_, unicast, payload)) {
+  if (const std::optional<Rejection> why = screen(source, receiver.id_, unicast, size(), payload)) {
     count_rejection(receiver, *why);
     emit({now, TraceKind::Drop, source, receiver.id_, payload.size(), payload, DropReason::Rejected});
     return;

@@ -28,6 +28,7 @@
 
 #include "asymtre/distributed/event_queue.hpp"
 #include "asymtre/distributed/faults.hpp"
+#include "asymtre/distributed/host.hpp"
 #include "asymtre/distributed/network.hpp"
 #include "asymtre/distributed/runtime.hpp"
 
@@ -38,6 +39,7 @@ inline constexpr std::uint64_t kRobotStream = 1;
 inline constexpr std::uint64_t kLinkStream = 2;
 inline constexpr std::uint64_t kMediumStream = 3;  // 802.11b back-off draws
 inline constexpr std::uint64_t kStartStream = 4;   // per-robot start offsets
+inline constexpr std::uint64_t kClockStream = 5;   // per-robot clock offsets (real-time runtime)
 
 // A hostile or forged message delivered during a run (Simulator::inject; tests, experiments).
 struct Injection {
@@ -74,6 +76,9 @@ struct SimulatorOptions {
   // Seconds between two samples of the robots' beliefs (timeline.hpp), taken by the protocol
   // runners (run_asymtre_d, run_central, run_replicated); 0: none. The simulator ignores it.
   double timeline_period = 0.0;
+  // Set: the team runs on the in-process real-time runtime (realtime_runtime.hpp) with these
+  // options instead of on the simulator (make_host, host.hpp); the agents are the same.
+  std::optional<RealtimeOptions> realtime;
 
   std::string validate() const;               // field-independent checks
   std::string validate(int team_size) const;  // plus ids and sizes against the team
@@ -138,42 +143,39 @@ struct SimulationSummary {
   std::vector<RobotStats> robots;
 };
 
-class Simulator {
+class Simulator final : public Host {
  public:
   // Throws std::invalid_argument with the validate() message for invalid options (bad
   // configuration is a user error; call options.validate() first for a non-throwing check).
   explicit Simulator(SimulatorOptions options);
-  ~Simulator();
+  ~Simulator() override;
   Simulator(const Simulator&) = delete;
   Simulator& operator=(const Simulator&) = delete;
 
   // Adds robot number size(); only before the first run().
-  RobotId add_agent(std::unique_ptr<Agent> agent);
-  template <class A, class... Args>
-  A& emplace_agent(Args&&... args) {
-    auto owned = std::make_unique<A>(std::forward<Args>(args)...);
-    A& ref = *owned;
-    add_agent(std::move(owned));
-    return ref;
-  }
-  int size() const { return static_cast<int>(robots_.size()); }
+  RobotId add_agent(std::unique_ptr<Agent> agent) override;
+  int size() const override { return static_cast<int>(robots_.size()); }
   Agent& agent(RobotId id);
   // The moments robot `id` marked, with the virtual time of the first mark (kForever: never).
   Time marked_at(RobotId id, Moment moment) const;
   Runtime& runtime(RobotId id);
-  bool alive(RobotId id) const;
+  bool alive(RobotId id) const override;
 
   // Called for every TraceRecord, in time order. The hook observes; it must not schedule events.
-  void set_trace(TraceHook hook) { trace_ = std::move(hook); }
+  void set_trace(TraceHook hook) override { trace_ = std::move(hook); }
 
   // The first call checks the team-dependent options (throws std::invalid_argument), schedules
   // the outages and starts the agents. Can be called again to continue (e.g. in time slices).
-  SimulationSummary run(const RunLimits& limits = {});
+  SimulationSummary run(const RunLimits& limits = {}) override;
   // Calls Agent::on_stop on every robot once; afterwards sends and timers are ignored.
-  void stop();
+  void stop() override;
 
-  SimulationSummary summary() const;
-  Time now() const { return queue_.now(); }
+  SimulationSummary summary() const override;
+  Time now() const override { return queue_.now(); }
+  void at(Time at, std::function<void()> fn) override { queue_.schedule_at(at, std::move(fn)); }
+  std::optional<Time> next_time() override { return queue_.next_time(); }
+  // Every compute() charges its stated cost in virtual time.
+  bool charges_modelled_cost() const override { return true; }
   // For harness-level events (e.g. injecting a sensor failure at a given time).
   EventQueue& events() { return queue_; }
 
@@ -212,10 +214,9 @@ class Simulator {
   void begin();
   void transmit(RobotId from, RobotId to, Bytes bytes);
   void deliver(const std::shared_ptr<Fanout>& fanout, std::uint32_t i);  // arrival (queues under CpuModel::serial)
-  void prefetch_ahead(const Fanout& fanout, std::uint32_t i) const;      // cache hints only
+  void prefetch_ahead(const Fanout& fanout, std::uint32_t i) const;      // cache hints only (no agent code)
   void handle(const Fanout& fanout, std::uint32_t i);                     // the agent takes it in
   void receive(RobotRuntime& receiver, RobotId source, bool unicast, std::span<const std::uint8_t> payload);
-  std::optional<Rejection> screen(RobotId source, RobotId receiver, bool unicast, std::span<const std::uint8_t> payload) const;
   void count_rejection(RobotRuntime& receiver, Rejection reason);
   Time cpu_cost(const Fanout& fanout) const;
   std::weak_ptr<Fanout> last_fanout_;  // the previous frame, for 802.11b collisions

@@ -31,7 +31,7 @@ nlohmann::json BeliefTimeline::to_json() const {
 namespace {
 
 struct Sampler {
-  Simulator* sim;
+  Host* sim;
   const core::Problem* problem;
   Time period;
   std::function<TeamView()> view;
@@ -53,23 +53,23 @@ struct Sampler {
     }
     out->samples.push_back(s);
     // Only while the run goes on, and not through idle stretches (nothing changes there).
-    const std::optional<Time> next = sim->events().next_time();
+    const std::optional<Time> next = sim->next_time();
     if (!next || *next == kForever) return;
     Time at = now + period;
     if (*next > at) at = (*next + period - 1) / period * period;
-    sim->events().schedule_at(at, [self] { self->fire(self); });
+    sim->at(at, [self] { self->fire(self); });
   }
 };
 
 }  // namespace
 
-void sample_timeline(Simulator& sim, const core::Problem& problem, double period, std::function<TeamView()> view,
+void sample_timeline(Host& sim, const core::Problem& problem, double period, std::function<TeamView()> view,
                      const std::optional<TeamChange>& change, BeliefTimeline& out) {
   if (!(period > 0.0)) return;
   out.period = period;
   out.samples.clear();
   auto s = std::make_shared<Sampler>(Sampler{&sim, &problem, std::max<Time>(1, seconds(period)), std::move(view), change, &out});
-  sim.events().schedule_at(sim.now(), [s] { s->fire(s); });
+  sim.at(sim.now(), [s] { s->fire(s); });
 }
 
 }  // namespace asymtre::distributed

@@ -14,6 +14,7 @@
 #include "asymtre/core/scenario_io.hpp"
 #include "tests/centralized/random_scenario.hpp"
 #include "tests/core/fixtures.hpp"
+#include "tests/distributed/runtime_fixture.hpp"
 
 namespace asymtre::distributed {
 namespace {
@@ -1109,6 +1110,54 @@ TEST(Execution, ConfirmationsFollowTheRetransmissionPolicy) {
   AsymtreDOptions bad = executing();
   bad.confirmations = RetransmissionPolicy{-1, 0.1, true};
   EXPECT_EQ(bad.validate(), "confirmations.count: must be in [0, 1000], got -1");
+}
+
+// --- the same agents on every runtime (runtime_fixture.hpp): protocol outcomes only ---------------
+
+class AsymtreDOnEveryRuntime : public fixture::EveryRuntime {};
+ASYMTRE_ON_EVERY_RUNTIME(AsymtreDOnEveryRuntime);
+
+void expect_every_robot_solved(const NegotiationResult& r) {
+  EXPECT_EQ(r.network.reason, StopReason::Quiet);
+  ASSERT_TRUE(r.evaluation.valid);
+  EXPECT_TRUE(r.evaluation.success);
+  EXPECT_EQ(r.belief_mismatch, 0);
+  EXPECT_EQ(r.believed_solved.size(), r.solution.robots.size());
+  EXPECT_TRUE(r.waiting.empty());
+}
+
+TEST_P(AsymtreDOnEveryRuntime, SimpleCaseEveryRobotSolvedAndValidated) {
+  expect_every_robot_solved(run_asymtre_d(simple_case(2), {}, on_runtime()));
+}
+
+TEST_P(AsymtreDOnEveryRuntime, StaggeredStartOrdersEveryRobotSolved) {
+  for (const std::vector<RobotIdx>& order : {std::vector<RobotIdx>{4, 3, 2, 1, 0}, std::vector<RobotIdx>{1, 3, 0, 4, 2}}) {
+    SCOPED_TRACE(::testing::PrintToString(order));
+    expect_every_robot_solved(run_asymtre_d(simple_case(2), {}, on_runtime(), StartOrder{order, 0.1}));
+  }
+}
+
+// The type IV robot dies while it guides both type II robots: the survivors detect it and
+// re-negotiate; every survivor ends solved and believes what core finds.
+TEST_P(AsymtreDOnEveryRuntime, HelperDeathDuringExecutionSurvivorsSolvedAgain) {
+  SimulatorOptions so;
+  so.network.outages = {{4, seconds(3.0), std::nullopt}};
+  const NegotiationResult r = run_asymtre_d(simple_case(2), executing(), on_runtime(so));
+  ASSERT_TRUE(r.evaluation.valid);
+  EXPECT_EQ(r.survivors, 4);
+  EXPECT_EQ(r.survivors_solved, 4);
+  EXPECT_EQ(r.belief_mismatch, 0);
+  EXPECT_GT(r.detections, 0u);
+}
+
+TEST_P(AsymtreDOnEveryRuntime, NoBeliefMismatchUnderLoss) {
+  SimulatorOptions so;
+  so.seed = 7;
+  so.network.loss_probability = 0.1;
+  const NegotiationResult r = run_asymtre_d(simple_case(2), executing(), on_runtime(so));
+  EXPECT_TRUE(r.evaluation.valid);
+  EXPECT_EQ(r.belief_mismatch, 0);
+  EXPECT_GT(r.network.losses, 0u);
 }
 
 }  // namespace

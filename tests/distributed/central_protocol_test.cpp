@@ -10,6 +10,7 @@
 #include "asymtre/core/scenario_io.hpp"
 #include "asymtre/distributed/planning_node.hpp"
 #include "asymtre/distributed/replicated_protocol.hpp"
+#include "tests/distributed/runtime_fixture.hpp"
 
 namespace asymtre::distributed {
 namespace {
@@ -708,6 +709,93 @@ TEST(AssembleTeam, ReceiptsNeedTheProvidersBeliefAndPropagate) {
   const TeamAssembly d = assemble_team(p, dead);
   EXPECT_EQ(std::set<int>(d.mismatched.begin(), d.mismatched.end()), helped);
   EXPECT_FALSE(d.solution.robots[static_cast<std::size_t>(helper)]);
+}
+
+// --- the same agents on every runtime (runtime_fixture.hpp): protocol outcomes only ---------------
+
+class PlanningOnEveryRuntime : public fixture::EveryRuntime {};
+ASYMTRE_ON_EVERY_RUNTIME(PlanningOnEveryRuntime);
+
+void expect_every_robot_solved(const PlanningResult& r) {
+  EXPECT_EQ(r.network.reason, StopReason::Quiet);
+  ASSERT_TRUE(r.evaluation.valid);
+  EXPECT_TRUE(r.evaluation.success);
+  EXPECT_TRUE(r.mismatched.empty());
+  EXPECT_TRUE(r.without_plan.empty());
+  EXPECT_TRUE(r.waiting.empty());
+}
+
+TEST_P(PlanningOnEveryRuntime, CentralEveryRobotSolvedAndValidated) {
+  expect_every_robot_solved(run_central(simple(), CentralOptions{}, on_runtime()));
+}
+
+TEST_P(PlanningOnEveryRuntime, CentralStationNodeWithKnowledgeOfItsOwn) {
+  CentralOptions o;
+  o.station_node = true;
+  const PlanningResult r = run_central(simple(), o, on_runtime());
+  expect_every_robot_solved(r);
+  ASSERT_EQ(r.nodes.size(), 6u);
+  EXPECT_GT(r.nodes[5].plans, 0u);  // the station planned
+}
+
+TEST_P(PlanningOnEveryRuntime, ReplicatedEveryRobotAgreesAndIsSolved) {
+  const PlanningResult r = run_replicated(simple(), ReplicatedOptions{}, on_runtime());
+  expect_every_robot_solved(r);
+  EXPECT_TRUE(r.agreement);
+}
+
+TEST_P(PlanningOnEveryRuntime, ReplicatedConsistencyRoundsUnderLossStayValid) {
+  SimulatorOptions so;
+  so.seed = 3;
+  so.network.loss_probability = 0.1;
+  ReplicatedOptions o;
+  o.consistency_rounds = 2;
+  const PlanningResult r = run_replicated(simple(), o, on_runtime(so));
+  EXPECT_TRUE(r.evaluation.valid);
+  EXPECT_TRUE(r.mismatched.empty());
+  EXPECT_GT(r.consistency_messages, 0u);
+}
+
+TEST_P(PlanningOnEveryRuntime, CentralHelperDeathDuringExecutionIsReplannedWithoutIt) {
+  const core::Problem p = simple();
+  CentralOptions o;
+  o.execution = short_mission();
+  const RobotId helper = 4;  // the type IV robot guides the type II robots in every optimum
+  SimulatorOptions so;
+  so.network.outages = {{helper, seconds(3.0), std::nullopt}};
+  const PlanningResult r = run_central(p, o, on_runtime(so));
+  ASSERT_TRUE(r.evaluation.valid);
+  EXPECT_TRUE(r.mismatched.empty());
+  EXPECT_EQ(r.evaluation.solved, solvable_without(p, helper));
+  EXPECT_EQ(relying_on(r.solution, helper), 0);
+  EXPECT_GT(r.detections, 0u);
+}
+
+TEST_P(PlanningOnEveryRuntime, CentralFallbackElectsANewBaseWhenTheBaseDies) {
+  const core::Problem p = simple();
+  CentralOptions o;
+  o.execution = short_mission();
+  o.fallback = true;
+  SimulatorOptions so;
+  so.network.outages = {{0, seconds(3.0), std::nullopt}};
+  const PlanningResult r = run_central(p, o, on_runtime(so));
+  ASSERT_TRUE(r.evaluation.valid);
+  EXPECT_TRUE(r.mismatched.empty());
+  EXPECT_GE(r.elections, 1u);
+  EXPECT_EQ(r.evaluation.solved, solvable_without(p, 0));
+}
+
+TEST_P(PlanningOnEveryRuntime, ReplicatedSurvivorsReplanAfterADeath) {
+  const core::Problem p = simple();
+  ReplicatedOptions o;
+  o.execution = short_mission();
+  SimulatorOptions so;
+  so.network.outages = {{4, seconds(3.0), std::nullopt}};
+  const PlanningResult r = run_replicated(p, o, on_runtime(so));
+  ASSERT_TRUE(r.evaluation.valid);
+  EXPECT_TRUE(r.mismatched.empty());
+  EXPECT_TRUE(r.agreement);
+  EXPECT_EQ(r.evaluation.solved, solvable_without(p, 4));
 }
 
 }  // namespace

@@ -11,6 +11,7 @@
 #include "asymtre/distributed/replicated_protocol.hpp"
 #include "asymtre/distributed/simulator.hpp"
 #include "tests/core/fixtures.hpp"
+#include "tests/distributed/runtime_fixture.hpp"
 
 namespace asymtre::distributed {
 namespace {
@@ -327,6 +328,55 @@ TEST(FaultSimulation, ScheduleValidatedAgainstTheTeam) {
   } catch (const std::invalid_argument& e) {
     EXPECT_STREQ(e.what(), "faults.deaths[0].robot: robot 5 is not in the team of 2");
   }
+}
+
+// --- the fault schedule on every runtime (runtime_fixture.hpp): protocol outcomes only -----------
+
+class FaultsOnEveryRuntime : public fixture::EveryRuntime {};
+ASYMTRE_ON_EVERY_RUNTIME(FaultsOnEveryRuntime);
+
+// Death at the confirmation and revival inside one detection timeout, every protocol: every
+// robot, the revived one included, ends solved and believes what core finds.
+TEST_P(FaultsOnEveryRuntime, RevivalAfterTheConfirmationEveryProtocol) {
+  const core::Problem p(team());
+  ExecutionOptions e;
+  e.enabled = true;
+  e.duration = 10.0;
+  SimulatorOptions so;
+  so.faults.deaths.push_back({4, When{Moment::kConfirmed, 0.0}, 1.0});
+  so = on_runtime(so);
+  CentralOptions c;
+  c.execution = e;
+  const PlanningResult central = run_central(p, c, so);
+  EXPECT_EQ(central.network.faults.size(), 2U);
+  EXPECT_EQ(central.evaluation.solved, 5);
+  EXPECT_TRUE(central.mismatched.empty());
+  ReplicatedOptions ro;
+  ro.execution = e;
+  const PlanningResult replicated = run_replicated(p, ro, so);
+  EXPECT_EQ(replicated.evaluation.solved, 5);
+  EXPECT_TRUE(replicated.mismatched.empty());
+  AsymtreDOptions ao;
+  ao.execution = e;
+  const NegotiationResult a = run_asymtre_d(p, ao, so);
+  EXPECT_EQ(a.evaluation.solved, 5);
+  EXPECT_EQ(a.belief_mismatch, 0);
+}
+
+// A helper killed for good mid-negotiation (right after its first reply): the others form a
+// valid team without it and nobody believes in help it never gives.
+TEST_P(FaultsOnEveryRuntime, HelperKilledMidNegotiation) {
+  const core::Problem p(team());
+  SimulatorOptions so;
+  so.faults.deaths.push_back({4, When{Moment::kFirstReply, 0.0}, std::nullopt});
+  AsymtreDOptions ao;
+  ao.execution.enabled = true;
+  ao.execution.duration = 10.0;
+  const NegotiationResult a = run_asymtre_d(p, ao, on_runtime(so));
+  ASSERT_TRUE(a.evaluation.valid);
+  EXPECT_EQ(a.belief_mismatch, 0);
+  EXPECT_EQ(a.survivors, 4);
+  EXPECT_EQ(a.survivors_solved, 4);
 }
 
 }  // namespace
