@@ -10,6 +10,7 @@ asymtre_library(distributed
     execution.cpp
     host.cpp
     knowledge_base.cpp
+    moment_triggers.cpp
     network.cpp
     realtime_runtime.cpp
     replicated_protocol.cpp

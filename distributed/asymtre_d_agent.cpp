@@ -585,7 +585,7 @@ void AsymtreDAgent::commit(RobotId r, std::uint32_t round, std::uint32_t positio
 Time AsymtreDAgent::next_help_end() const {
   Time t = kForever;
   for (const auto& [r, h] : helping_) t = std::min(t, h.due);
-  return t;
+  return t == kForever ? t : t - rt_->mission_start();
 }
 
 void AsymtreDAgent::release(RobotId r) {

@@ -146,7 +146,8 @@ class AsymtreDAgent final : public Agent {
   const std::vector<RobotId>& providers() const { return providers_; }  // per item, team ids
   bool serves(RobotId r) const { return receivers_.count(r) != 0; }
   bool failed() const { return phase_ == Phase::Failed; }
-  // Sequential help: when the earliest help session still running ends (kForever: none).
+  // Sequential help: when the earliest help session still running ends, after its mission start
+  // (kForever: none).
   Time next_help_end() const;
   std::size_t open_holds() const { return holds_.size(); }  // offers still held for requesters
   // Items this robot asks for, in request order (wire item positions index this list).

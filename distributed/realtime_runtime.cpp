@@ -74,7 +74,6 @@ class RealtimeTeam::RobotRuntime final : public Runtime {
   bool started_ = false;
   std::uint32_t incarnation_ = 0;
   RobotStats stats_;
-  std::array<Time, kMoments> marked_{kForever, kForever, kForever, kForever};
 };
 
 RealtimeTeam::RealtimeTeam(SimulatorOptions options) : options_(std::move(options)) {
@@ -252,10 +251,7 @@ SimulationSummary RealtimeTeam::summary() const {
     s.robots.push_back(rt->stats_);
     s.robots.back().alive = rt->alive_;
   }
-  for (std::size_t r = 0; r < triggers_.size(); ++r)
-    for (const Trigger& t : triggers_[r])
-      s.faults_not_applied.push_back("robot " + std::to_string(r) + ": fault at " + std::string(moment_name(t.moment)) +
-                                     " not applied: the robot never reached that moment");
+  for (std::string& line : triggers_.not_applied()) s.faults_not_applied.push_back(std::move(line));
   return s;
 }
 
@@ -354,8 +350,8 @@ void RealtimeTeam::record(AppliedFault::Kind kind, RobotId robot, core::SensorId
   totals_.faults.push_back({kind, to_seconds(now()), robot, sensor, when ? when->to_string() : std::string()});
 }
 
-void RealtimeTeam::at_when(RobotId robot, const When& when, std::function<void()> fire) {
-  if (when.moment) triggers_[static_cast<std::size_t>(robot)].push_back({*when.moment, when.seconds, std::move(fire)});
+void RealtimeTeam::at_when(RobotId robot, const When& when, std::function<void()> fire, bool immediate) {
+  if (when.moment) triggers_.add(robot, *when.moment, when.seconds, std::move(fire), immediate);
   else at(seconds(when.seconds), std::move(fire));
 }
 
@@ -370,24 +366,21 @@ void RealtimeTeam::kill(RobotId robot, const When& when, std::optional<double> r
         revive(robot);
         record(AppliedFault::Kind::Revival, robot, -1, nullptr);
       });
-  });
+  }, true);
 }
 
 void RealtimeTeam::fail_sensor(RobotId robot, core::SensorId sensor, const When& when) {
   at_when(robot, when, [this, robot, sensor, when] {
+    RobotRuntime& rt = *robots_[static_cast<std::size_t>(robot)];
     record(AppliedFault::Kind::SensorFailure, robot, sensor, &when);
-    // Never from inside the marking agent's own callback: in an event of its own.
-    at(now(), [this, robot, sensor] {
-      RobotRuntime& r = *robots_[static_cast<std::size_t>(robot)];
-      if (r.alive_ && r.started_ && !stopped_) r.agent_->on_sensor_failure(sensor);
-      else lost_while_down_[static_cast<std::size_t>(robot)].push_back(sensor);
-    });
-  });
+    if (rt.alive_ && rt.started_ && !stopped_) rt.agent_->on_sensor_failure(sensor);
+    else lost_while_down_[static_cast<std::size_t>(robot)].push_back(sensor);
+  }, false);
 }
 
 void RealtimeTeam::schedule_faults() {
   const FaultSchedule& f = options_.faults;
-  triggers_.assign(robots_.size(), {});
+  triggers_.resize(robots_.size());
   lost_while_down_.assign(robots_.size(), {});
   for (const RobotDeath& d : f.deaths) kill(d.robot, d.when, d.revive_after);
   if (f.base_death) {
@@ -414,22 +407,7 @@ void RealtimeTeam::tell_lost_sensors(RobotId id) {
 }
 
 void RealtimeTeam::on_mark(RobotId id, Moment moment) {
-  RobotRuntime& rt = *robots_[static_cast<std::size_t>(id)];
-  Time& first = rt.marked_[static_cast<std::size_t>(moment)];
-  if (first != kForever) return;
-  first = now();
-  auto& list = triggers_[static_cast<std::size_t>(id)];
-  for (auto it = list.begin(); it != list.end();) {
-    if (it->moment != moment) {
-      ++it;
-      continue;
-    }
-    // A zero-delay death strikes right after the step that marked it; anything else waits for
-    // the current callback to end (an agent is never re-entered from inside itself).
-    if (it->delay == 0.0) it->fire();
-    else at(now() + seconds(it->delay), std::move(it->fire));
-    it = list.erase(it);
-  }
+  triggers_.mark(id, moment, now(), [this](Time delay, std::function<void()> fire) { at(now() + delay, std::move(fire)); });
 }
 
 }  // namespace asymtre::distributed

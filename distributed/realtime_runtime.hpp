@@ -29,6 +29,7 @@
 #include <vector>
 
 #include "asymtre/distributed/host.hpp"
+#include "asymtre/distributed/moment_triggers.hpp"
 #include "asymtre/distributed/simulator.hpp"
 
 namespace asymtre::distributed {
@@ -64,11 +65,6 @@ class RealtimeTeam final : public Host {
     std::uint64_t seq;  // also the event's id: ties run first-in first-out
     bool operator>(const Entry& o) const { return due != o.due ? due > o.due : seq > o.seq; }
   };
-  struct Trigger {
-    Moment moment;
-    double delay;
-    std::function<void()> fire;
-  };
 
   std::uint64_t post(Time due, std::function<void()> fn);
   bool cancel(std::uint64_t id);
@@ -83,7 +79,7 @@ class RealtimeTeam final : public Host {
   void die(RobotId id);
   void revive(RobotId id);
   void schedule_faults();
-  void at_when(RobotId robot, const When& when, std::function<void()> fire);
+  void at_when(RobotId robot, const When& when, std::function<void()> fire, bool immediate);
   void kill(RobotId robot, const When& when, std::optional<double> revive_after);
   void fail_sensor(RobotId robot, core::SensorId sensor, const When& when);
   void tell_lost_sensors(RobotId id);
@@ -100,7 +96,7 @@ class RealtimeTeam final : public Host {
   std::priority_queue<Entry, std::vector<Entry>, std::greater<>> heap_;
   std::map<std::uint64_t, std::function<void()>> pending_;  // by event id; absent: ran or cancelled
   std::uint64_t next_seq_ = 1;  // 0 is kNoTimer
-  std::vector<std::vector<Trigger>> triggers_;
+  MomentTriggers triggers_;
   std::vector<std::vector<core::SensorId>> lost_while_down_;
   TraceHook trace_;
   SimulationSummary totals_;

@@ -231,6 +231,7 @@ class ReplicatedRobot final : public PlanningAgent {
   void forget() {
     tx_.stop();
     kb_ = {};
+    own_memo_ = {};  // volatile too: a revived robot searches again
     held_.reset();
     held_key_ = 0;
     confirmed_ = false;

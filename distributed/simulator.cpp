@@ -132,7 +132,6 @@ class Simulator::RobotRuntime final : public Runtime {
   bool started_ = false;
   std::uint32_t incarnation_ = 0;  // bumped on death and revival
   RobotStats stats_;
-  std::array<Time, kMoments> marked_{kForever, kForever, kForever, kForever};
 };
 
 Simulator::Simulator(SimulatorOptions options)
@@ -198,7 +197,7 @@ void Simulator::record(AppliedFault::Kind kind, RobotId robot, core::SensorId se
 
 void Simulator::at_when(RobotId robot, const When& when, std::function<void()> fire, bool immediate) {
   if (when.moment) {
-    triggers_[static_cast<std::size_t>(robot)].push_back({*when.moment, when.seconds, std::move(fire), immediate});
+    triggers_.add(robot, *when.moment, when.seconds, std::move(fire), immediate);
   } else {
     queue_.schedule_at(seconds(when.seconds), std::move(fire));
   }
@@ -221,7 +220,7 @@ void Simulator::kill(RobotId robot, const When& when, std::optional<double> revi
 void Simulator::schedule_faults() {
   const FaultSchedule& f = options_.faults;
   const std::size_t n = robots_.size();
-  triggers_.assign(n, {});
+  triggers_.resize(n);
   lost_while_down_.assign(n, {});
   if (f.burst) burst_bad_.assign(n * n, 0);
   for (const RobotDeath& d : f.deaths) kill(d.robot, d.when, d.revive_after);
@@ -269,29 +268,13 @@ void Simulator::schedule_faults() {
 }
 
 void Simulator::on_mark(RobotId id, Moment moment) {
-  RobotRuntime& rt = *robots_[static_cast<std::size_t>(id)];
-  Time& first = rt.marked_[static_cast<std::size_t>(moment)];
-  if (first != kForever) return;
-  first = queue_.now();
-  auto& list = triggers_[static_cast<std::size_t>(id)];
-  for (auto it = list.begin(); it != list.end();) {
-    if (it->moment != moment) {
-      ++it;
-      continue;
-    }
-    // A zero-delay death strikes right away: the robot dies right after the step it marked
-    // (what it sends later in the same callback is not sent). Anything that calls back into an
-    // agent (a sensor failure) waits for the current event to end instead: an agent is never
-    // re-entered from inside its own callback (the soak found a confirmation step overtaken
-    // by a sensor failure that struck from within it).
-    if (it->delay == 0.0 && it->immediate) it->fire();
-    else queue_.schedule_in(seconds(it->delay), std::move(it->fire));
-    it = list.erase(it);
-  }
+  triggers_.mark(id, moment, queue_.now(),
+                 [this](Time delay, std::function<void()> fire) { queue_.schedule_in(delay, std::move(fire)); });
 }
 
 Time Simulator::marked_at(RobotId id, Moment moment) const {
-  return robots_.at(static_cast<std::size_t>(id))->marked_[static_cast<std::size_t>(moment)];
+  (void)robots_.at(static_cast<std::size_t>(id));  // throws for a robot outside the team
+  return triggers_.marked_at(id, moment);
 }
 
 bool Simulator::partitioned(RobotId a, RobotId b) const {
@@ -346,10 +329,7 @@ SimulationSummary Simulator::summary() const {
     s.robots.push_back(rt->stats_);
     s.robots.back().alive = rt->alive_;
   }
-  for (std::size_t r = 0; r < triggers_.size(); ++r)
-    for (const Trigger& t : triggers_[r])
-      s.faults_not_applied.push_back("robot " + std::to_string(r) + ": fault at " + std::string(moment_name(t.moment)) +
-                                     " not applied: the robot never reached that moment");
+  for (std::string& line : triggers_.not_applied()) s.faults_not_applied.push_back(std::move(line));
   return s;
 }
 

@@ -29,6 +29,7 @@
 #include "asymtre/distributed/event_queue.hpp"
 #include "asymtre/distributed/faults.hpp"
 #include "asymtre/distributed/host.hpp"
+#include "asymtre/distributed/moment_triggers.hpp"
 #include "asymtre/distributed/network.hpp"
 #include "asymtre/distributed/runtime.hpp"
 
@@ -224,19 +225,13 @@ class Simulator final : public Host {
   void die(RobotId id);
   void revive(RobotId id);
   // Fault schedule (faults.hpp): events at times, triggers at moments.
-  struct Trigger {
-    Moment moment;
-    double delay;
-    std::function<void()> fire;
-    bool immediate;  // may run inside the marking agent's callback (calls no agent code)
-  };
   void schedule_faults();
   void at_when(RobotId robot, const When& when, std::function<void()> fire, bool immediate);
   void kill(RobotId robot, const When& when, std::optional<double> revive_after);
   void on_mark(RobotId id, Moment moment);
   void record(AppliedFault::Kind kind, RobotId robot, core::SensorId sensor, const When* when);
   bool partitioned(RobotId a, RobotId b) const;
-  std::vector<std::vector<Trigger>> triggers_;   // per robot, struck at its first mark
+  MomentTriggers triggers_;
   // Per robot: sensors that failed while it was dead or not started; its agent learns of them
   // when it (re)starts (the hardware stayed broken while it was down).
   std::vector<std::vector<core::SensorId>> lost_while_down_;

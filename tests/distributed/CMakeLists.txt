@@ -4,6 +4,7 @@ asymtre_test_suite(distributed
     event_queue_test.cpp
     execution_test.cpp
     faults_test.cpp
+    moment_triggers_test.cpp
     realtime_runtime_test.cpp
     screening_test.cpp
     simulator_test.cpp

@@ -449,6 +449,26 @@ TEST(ReplicatedRecovery, LostCapabilitiesAreRepairedDuringExecution) {
 namespace asymtre::distributed {
 namespace {
 
+// A station node is programmed with the library and the team's parameters, and no robot.
+TEST(RobotKnowledge, AStationHasKnowledgeOfItsOwn) {
+  const core::Problem p = simple();
+  const RobotKnowledge k = station_knowledge(p, 5);
+  EXPECT_EQ(k.validate(), "");
+  EXPECT_TRUE(k.is_station());
+  EXPECT_TRUE(k.library.team.empty());
+  EXPECT_EQ(k.self, 5);
+  EXPECT_EQ(k.team_size, 5);
+  EXPECT_EQ(k.c_max, p.c_max());
+  EXPECT_EQ(k.library.schemas.size(), p.scenario().schemas.size());
+  EXPECT_FALSE(knowledge_of(p, 4).is_station());
+  RobotKnowledge inside = k;
+  inside.self = 2;  // a station inside the roster would speak for robot 2
+  EXPECT_EQ(inside.validate(), "self: a station node's id must be >= team_size");
+  RobotKnowledge outside = knowledge_of(p, 4);
+  outside.self = 5;  // a robot outside the roster
+  EXPECT_EQ(outside.validate(), "team_size: must be > self");
+}
+
 TEST(RobotKnowledge, OwnModelIsTheRobotsRowsOfTheTeamModel) {
   const core::Scenario base = core::parse_scenario(core::transport_simple_json());
   core::RandomTeamOptions o;

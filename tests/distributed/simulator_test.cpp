@@ -230,6 +230,25 @@ TEST(Simulator, StaggeredStartTimes) {
   EXPECT_EQ(order, (std::vector<std::pair<RobotId, Time>>{{1, 10}, {0, 30}}));
 }
 
+// compute() charges the stated cost in virtual time, as the timer the agent used to schedule
+// itself; the mission starts at 0 on every robot, whenever its protocol starts.
+TEST(Simulator, ComputeChargesTheModelledCostAndTheMissionStartsAtZero) {
+  SimulatorOptions o;
+  o.start_times = {0, seconds(2.0)};
+  Team t(o, 2);
+  Time continued = -1;
+  t[0].script = [&](Runtime& rt) { rt.compute(seconds(1.5), [&] { continued = rt.now(); }); };
+  t[1].script = [](Runtime& rt) {
+    EXPECT_EQ(rt.mission_start(), 0);
+    EXPECT_EQ(mission_time(rt), seconds(2.0));
+  };
+  const SimulationSummary s = t.sim.run();
+  EXPECT_EQ(continued, seconds(1.5));
+  EXPECT_EQ(t[0].rt->mission_start(), 0);
+  EXPECT_EQ(s.robots[0].timers_fired, 1u);
+  EXPECT_TRUE(t.sim.charges_modelled_cost());
+}
+
 TEST(Simulator, TimersCancelAndIdsAreSafe) {
   Team t({}, 1);
   int fired = 0;
