@@ -10,6 +10,7 @@
 #include "asymtre/distributed/central_protocol.hpp"
 #include "asymtre/distributed/replicated_protocol.hpp"
 #include "asymtre/distributed/simulator.hpp"
+#include "asymtre/distributed/wire.hpp"
 #include "tests/core/fixtures.hpp"
 #include "tests/distributed/runtime_fixture.hpp"
 
@@ -377,6 +378,22 @@ TEST_P(FaultsOnEveryRuntime, HelperKilledMidNegotiation) {
   EXPECT_EQ(a.belief_mismatch, 0);
   EXPECT_EQ(a.survivors, 4);
   EXPECT_EQ(a.survivors_solved, 4);
+}
+
+// Forged replies over another robot's link, spread over the negotiation: every runtime's screen
+// drops them before any agent sees them, and the team forms as without them.
+TEST_P(FaultsOnEveryRuntime, ForgedRepliesAreScreenedOutAndChangeNothing) {
+  const core::Problem p(team());
+  SimulatorOptions so;
+  for (int i = 0; i < 10; ++i) {
+    const RobotId to = i % 2 == 0 ? 1 : 3;  // the robots that need help
+    so.injections.push_back({milliseconds(50 + 100 * i), 2, to, wire::encode(wire::Message{wire::ComplexReply{4, to, 1, 0, 1.0F}}), true});
+  }
+  const NegotiationResult r = run_asymtre_d(p, {}, on_runtime(so));
+  ASSERT_TRUE(r.evaluation.valid);
+  EXPECT_TRUE(r.evaluation.success);
+  EXPECT_EQ(r.belief_mismatch, 0);
+  EXPECT_EQ(r.network.rejected[static_cast<std::size_t>(Rejection::kSpoofedSender)], 10u);
 }
 
 }  // namespace
