@@ -9,6 +9,7 @@ asymtre_library(distributed
     event_queue.cpp
     execution.cpp
     host.cpp
+    hosting.cpp
     knowledge_base.cpp
     moment_triggers.cpp
     network.cpp
@@ -23,4 +24,4 @@ asymtre_library(distributed
     trace.cpp
     wire.cpp
   PUBLIC_DEPS asymtre::core asymtre::centralized
-  PRIVATE_HEADERS planning_node.hpp)
+  PRIVATE_HEADERS hosting.hpp planning_node.hpp)

@@ -4,6 +4,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "asymtre/distributed/hosting.hpp"
 #include "asymtre/distributed/screening.hpp"
 
 namespace asymtre::distributed {
@@ -164,13 +165,8 @@ void RealtimeTeam::begin() {
       receive(in.source, in.to, 0, receiver.incarnation_, in.unicast, in.bytes, false);
     });
   for (std::size_t i = 0; i < n; ++i) {
-    Time start = options_.start_times.empty() ? 0 : options_.start_times[i];
-    if (options_.network.start_offset_max > 0) {
-      core::Rng offset(core::derive_seed(options_.seed, {kStartStream, i}));
-      start += static_cast<Time>(offset.below(static_cast<std::uint64_t>(options_.network.start_offset_max) + 1));
-    }
     const auto id = static_cast<RobotId>(i);
-    at(start, [this, id] {
+    at(start_time(options_, i), [this, id] {
       RobotRuntime& rt = *robots_[static_cast<std::size_t>(id)];
       if (!rt.alive_ || rt.started_ || stopped_) return;  // a dead robot starts on revival
       start_robot(id);
@@ -317,10 +313,7 @@ void RealtimeTeam::receive(RobotId source, RobotId to, std::uint32_t from_life, 
   receiver.agent_->on_message(source, payload);
 }
 
-void RealtimeTeam::count_rejection(RobotRuntime& receiver, Rejection reason) {
-  ++receiver.stats_.rejected[static_cast<std::size_t>(reason)];
-  ++totals_.rejected[static_cast<std::size_t>(reason)];
-}
+void RealtimeTeam::count_rejection(RobotRuntime& receiver, Rejection reason) { tally_rejection(receiver.stats_, totals_, reason); }
 
 void RealtimeTeam::die(RobotId id) {
   RobotRuntime& rt = *robots_[static_cast<std::size_t>(id)];

@@ -1,5 +1,6 @@
 #include "asymtre/distributed/simulator.hpp"
 
+#include "asymtre/distributed/hosting.hpp"
 #include "asymtre/distributed/screening.hpp"
 #include "asymtre/distributed/wire.hpp"
 
@@ -175,12 +176,7 @@ void Simulator::begin() {
   for (const Injection& in : options_.injections) inject(in.at, in.source, in.to, in.bytes, in.unicast);
   for (std::size_t i = 0; i < n; ++i) {
     RobotRuntime* rt = robots_[i].get();
-    Time at = options_.start_times.empty() ? 0 : options_.start_times[i];
-    if (options_.network.start_offset_max > 0) {
-      core::Rng offset(core::derive_seed(options_.seed, {kStartStream, i}));
-      at += static_cast<Time>(offset.below(static_cast<std::uint64_t>(options_.network.start_offset_max) + 1));
-    }
-    queue_.schedule_at(at, [this, rt] {
+    queue_.schedule_at(start_time(options_, i), [this, rt] {
       if (!rt->alive_ || rt->started_ || stopped_) return;  // a dead robot starts on revival
       rt->started_ = true;
       on_mark(rt->id_, Moment::kStart);
@@ -495,10 +491,7 @@ void Simulator::handle(const Fanout& fanout, std::uint32_t i) {
   receive(receiver, fanout.from, fanout.unicast, payload);
 }
 
-void Simulator::count_rejection(RobotRuntime& receiver, Rejection reason) {
-  ++receiver.stats_.rejected[static_cast<std::size_t>(reason)];
-  ++totals_.rejected[static_cast<std::size_t>(reason)];
-}
+void Simulator::count_rejection(RobotRuntime& receiver, Rejection reason) { tally_rejection(receiver.stats_, totals_, reason); }
 
 void Simulator::receive(RobotRuntime& receiver, RobotId source, bool unicast, std::span<const std::uint8_t> payload) {
   const Time now = queue_.now();
