@@ -8,10 +8,15 @@ asymtre_library(distributed
     central_protocol.cpp
     event_queue.cpp
     execution.cpp
+    host.cpp
+    hosting.cpp
     knowledge_base.cpp
+    moment_triggers.cpp
     network.cpp
+    realtime_runtime.cpp
     replicated_protocol.cpp
     retransmission.cpp
+    screening.cpp
     robot_knowledge.cpp
     simulator.cpp
     faults.cpp
@@ -19,4 +24,4 @@ asymtre_library(distributed
     trace.cpp
     wire.cpp
   PUBLIC_DEPS asymtre::core asymtre::centralized
-  PRIVATE_HEADERS planning_node.hpp)
+  PRIVATE_HEADERS hosting.hpp planning_node.hpp)

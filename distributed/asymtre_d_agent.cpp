@@ -283,7 +283,7 @@ void AsymtreDAgent::reset() {
   if (!options_.execution.enabled) return;
   streams_.attach(*rt_);
   monitor_.attach(*rt_);
-  const Time end = options_.execution.end(), last = confirming(options_.execution).end();
+  const Time end = options_.execution.end_on(*rt_), last = confirming(options_.execution).end_on(*rt_);
   if (rt_->now() < end)
     rt_->schedule(end - rt_->now(), [this] { end_mission(); });
   else
@@ -585,7 +585,7 @@ void AsymtreDAgent::commit(RobotId r, std::uint32_t round, std::uint32_t positio
 Time AsymtreDAgent::next_help_end() const {
   Time t = kForever;
   for (const auto& [r, h] : helping_) t = std::min(t, h.due);
-  return t;
+  return t == kForever ? t : t - rt_->mission_start();
 }
 
 void AsymtreDAgent::release(RobotId r) {

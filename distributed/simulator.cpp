@@ -1,5 +1,7 @@
 #include "asymtre/distributed/simulator.hpp"
 
+#include "asymtre/distributed/hosting.hpp"
+#include "asymtre/distributed/screening.hpp"
 #include "asymtre/distributed/wire.hpp"
 
 #include <algorithm>
@@ -49,6 +51,8 @@ const char* to_string(Rejection reason) {
 
 std::string SimulatorOptions::validate() const {
   if (std::string e = network.validate(); !e.empty()) return e;
+  if (realtime)
+    if (std::string e = realtime->validate(); !e.empty()) return e;
   if (std::string e = faults.validate(std::numeric_limits<int>::max()); !e.empty()) return e;
   for (std::size_t i = 0; i < start_times.size(); ++i) {
     if (start_times[i] < 0)
@@ -84,6 +88,9 @@ class Simulator::RobotRuntime final : public Runtime {
         rng_(core::derive_seed(sim.options_.seed, {kRobotStream, static_cast<std::uint64_t>(id)})) {}
 
   Time now() const override { return sim_.queue_.now(); }
+  // The mission start reaches every robot at virtual time 0 (the team's deployment), whenever
+  // its protocol starts; one virtual clock serves them all, so their times agree.
+  Time mission_start() const override { return 0; }
   RobotId self() const override { return id_; }
   void broadcast(Bytes bytes) override {
     if (active()) sim_.transmit(id_, kBroadcast, std::move(bytes));
@@ -101,11 +108,13 @@ class Simulator::RobotRuntime final : public Runtime {
       ++stats_.timers_fired;
       fn();
     });
-    return id.raw();
+    return TimerId(id.raw());
   }
   bool cancel(TimerId timer) override {
-    return timer != kNoTimer && sim_.queue_.cancel(EventId::from_raw(timer));
+    return timer != kNoTimer && sim_.queue_.cancel(EventId::from_raw(timer.value()));
   }
+  // The work costs `cost` of virtual time: the continuation is a timer that long.
+  void compute(Time cost, std::function<void()> then) override { schedule(cost, std::move(then)); }
   core::Rng& rng() override { return rng_; }
   void mark(Moment moment) override {
     if (active()) sim_.on_mark(id_, moment);
@@ -124,7 +133,6 @@ class Simulator::RobotRuntime final : public Runtime {
   bool started_ = false;
   std::uint32_t incarnation_ = 0;  // bumped on death and revival
   RobotStats stats_;
-  std::array<Time, kMoments> marked_{kForever, kForever, kForever, kForever};
 };
 
 Simulator::Simulator(SimulatorOptions options)
@@ -168,12 +176,7 @@ void Simulator::begin() {
   for (const Injection& in : options_.injections) inject(in.at, in.source, in.to, in.bytes, in.unicast);
   for (std::size_t i = 0; i < n; ++i) {
     RobotRuntime* rt = robots_[i].get();
-    Time at = options_.start_times.empty() ? 0 : options_.start_times[i];
-    if (options_.network.start_offset_max > 0) {
-      core::Rng offset(core::derive_seed(options_.seed, {kStartStream, i}));
-      at += static_cast<Time>(offset.below(static_cast<std::uint64_t>(options_.network.start_offset_max) + 1));
-    }
-    queue_.schedule_at(at, [this, rt] {
+    queue_.schedule_at(start_time(options_, i), [this, rt] {
       if (!rt->alive_ || rt->started_ || stopped_) return;  // a dead robot starts on revival
       rt->started_ = true;
       on_mark(rt->id_, Moment::kStart);
@@ -190,7 +193,7 @@ void Simulator::record(AppliedFault::Kind kind, RobotId robot, core::SensorId se
 
 void Simulator::at_when(RobotId robot, const When& when, std::function<void()> fire, bool immediate) {
   if (when.moment) {
-    triggers_[static_cast<std::size_t>(robot)].push_back({*when.moment, when.seconds, std::move(fire), immediate});
+    triggers_.add(robot, *when.moment, when.seconds, std::move(fire), immediate);
   } else {
     queue_.schedule_at(seconds(when.seconds), std::move(fire));
   }
@@ -213,7 +216,7 @@ void Simulator::kill(RobotId robot, const When& when, std::optional<double> revi
 void Simulator::schedule_faults() {
   const FaultSchedule& f = options_.faults;
   const std::size_t n = robots_.size();
-  triggers_.assign(n, {});
+  triggers_.resize(n);
   lost_while_down_.assign(n, {});
   if (f.burst) burst_bad_.assign(n * n, 0);
   for (const RobotDeath& d : f.deaths) kill(d.robot, d.when, d.revive_after);
@@ -261,29 +264,13 @@ void Simulator::schedule_faults() {
 }
 
 void Simulator::on_mark(RobotId id, Moment moment) {
-  RobotRuntime& rt = *robots_[static_cast<std::size_t>(id)];
-  Time& first = rt.marked_[static_cast<std::size_t>(moment)];
-  if (first != kForever) return;
-  first = queue_.now();
-  auto& list = triggers_[static_cast<std::size_t>(id)];
-  for (auto it = list.begin(); it != list.end();) {
-    if (it->moment != moment) {
-      ++it;
-      continue;
-    }
-    // A zero-delay death strikes right away: the robot dies right after the step it marked
-    // (what it sends later in the same callback is not sent). Anything that calls back into an
-    // agent (a sensor failure) waits for the current event to end instead: an agent is never
-    // re-entered from inside its own callback (the soak found a confirmation step overtaken
-    // by a sensor failure that struck from within it).
-    if (it->delay == 0.0 && it->immediate) it->fire();
-    else queue_.schedule_in(seconds(it->delay), std::move(it->fire));
-    it = list.erase(it);
-  }
+  triggers_.mark(id, moment, queue_.now(),
+                 [this](Time delay, std::function<void()> fire) { queue_.schedule_in(delay, std::move(fire)); });
 }
 
 Time Simulator::marked_at(RobotId id, Moment moment) const {
-  return robots_.at(static_cast<std::size_t>(id))->marked_[static_cast<std::size_t>(moment)];
+  (void)robots_.at(static_cast<std::size_t>(id));  // throws for a robot outside the team
+  return triggers_.marked_at(id, moment);
 }
 
 bool Simulator::partitioned(RobotId a, RobotId b) const {
@@ -338,10 +325,7 @@ SimulationSummary Simulator::summary() const {
     s.robots.push_back(rt->stats_);
     s.robots.back().alive = rt->alive_;
   }
-  for (std::size_t r = 0; r < triggers_.size(); ++r)
-    for (const Trigger& t : triggers_[r])
-      s.faults_not_applied.push_back("robot " + std::to_string(r) + ": fault at " + std::string(moment_name(t.moment)) +
-                                     " not applied: the robot never reached that moment");
+  for (std::string& line : triggers_.not_applied()) s.faults_not_applied.push_back(std::move(line));
   return s;
 }
 
@@ -453,10 +437,10 @@ Time Simulator::cpu_cost(const Fanout& fanout) const {
   return cpu.per_message + utilities * cpu.per_utility;
 }
 
-// A fan-out's receivers are each a different robot's memory (runtime, agent, its tables): one
-// cache miss after another, ~50 M at n = 1000. Hinting a few receivers ahead, in stages (the
-// runtime, then the agent it points to, then what the agent reads), overlaps them. No state
-// changes: the simulated outcome is the same.
+// A fan-out's receivers are each a different robot's memory (runtime, agent): one cache miss
+// after another at n = 1000. Hinting a few receivers ahead, in stages (the runtime, then the
+// agent it points to), overlaps them. No state changes and no agent code: the simulated
+// outcome is the same.
 void Simulator::prefetch_ahead(const Fanout& fanout, std::uint32_t i) const {
   const std::size_t n = fanout.receivers.size();
   if (i + 12 < n) {
@@ -466,7 +450,6 @@ void Simulator::prefetch_ahead(const Fanout& fanout, std::uint32_t i) const {
     __builtin_prefetch(&rt->stats_);
   }
   if (i + 8 < n) __builtin_prefetch(robots_[static_cast<std::size_t>(fanout.receivers[i + 8].id)]->agent_.get());
-  if (i + 4 < n) robots_[static_cast<std::size_t>(fanout.receivers[i + 4].id)]->agent_->prefetch(fanout.from);
 }
 
 void Simulator::deliver(const std::shared_ptr<Fanout>& shared, std::uint32_t i) {
@@ -508,29 +491,11 @@ void Simulator::handle(const Fanout& fanout, std::uint32_t i) {
   receive(receiver, fanout.from, fanout.unicast, payload);
 }
 
-// Link-level screening, before any agent logic: the runtime knows which link a frame came over,
-// so a source outside the team, a negotiation message whose sender field names another robot,
-// and an addressee outside the team (or, on a unicast, other than the receiver) never reach the
-// agent. Capability messages carry no sender field (a forwarded capability names its subject):
-// their agents check what they claim.
-std::optional<Rejection> Simulator::screen(RobotId source, RobotId receiver, bool unicast,
-                                           std::span<const std::uint8_t> payload) const {
-  if (source < 0 || source >= size()) return Rejection::kUnknownSender;
-  const std::optional<wire::Parties> p = wire::peek_parties(payload);
-  if (!p) return std::nullopt;
-  if (p->from != source) return Rejection::kSpoofedSender;
-  if (p->to && (*p->to >= size() || (unicast && *p->to != receiver))) return Rejection::kMisaddressed;
-  return std::nullopt;
-}
-
-void Simulator::count_rejection(RobotRuntime& receiver, Rejection reason) {
-  ++receiver.stats_.rejected[static_cast<std::size_t>(reason)];
-  ++totals_.rejected[static_cast<std::size_t>(reason)];
-}
+void Simulator::count_rejection(RobotRuntime& receiver, Rejection reason) { tally_rejection(receiver.stats_, totals_, reason); }
 
 void Simulator::receive(RobotRuntime& receiver, RobotId source, bool unicast, std::span<const std::uint8_t> payload) {
   const Time now = queue_.now();
-  if (const std::optional<Rejection> why = screen(source, receiver.id_, unicast, payload)) {
+  if (const std::optional<Rejection> why = screen(source, receiver.id_, unicast, size(), payload)) {
     count_rejection(receiver, *why);
     emit({now, TraceKind::Drop, source, receiver.id_, payload.size(), payload, DropReason::Rejected});
     return;
