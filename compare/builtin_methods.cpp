@@ -270,6 +270,43 @@ std::optional<double> opt_number(const Params& p, const char* key) {
   return p.has(key) ? std::optional<double>(p.number(key)) : std::nullopt;
 }
 
+std::string secs(double x) { return json(x).dump(); }
+
+// The execution phase's keys, shared by the simulated methods (the docs say what streams in each),
+// with the rule between its period and its detection timeout.
+ParamSet execution_params(const char* execution_doc, const char* period_doc, const char* detection_doc, const char* mission_doc) {
+  ParamSet s;
+  s.boolean("execution", true, execution_doc)
+      .number("period", 0.5, 1e-3, kMaxSeconds, period_doc)
+      .number("detection_timeout", 1.5, 1e-3, kMaxSeconds, detection_doc)
+      .number("mission_time", 20.0, 0, kMaxSeconds, mission_doc)
+      .constraint("detection_timeout", [](const Params& p, const core::Scenario&) -> std::string {
+        if (p.number("detection_timeout") > p.number("period")) return "";
+        return "must be longer than the period (" + secs(p.number("period")) + " s: every stream message would be late), got " +
+               secs(p.number("detection_timeout"));
+      });
+  return s;
+}
+
+bool executing(const Params& p) { return p.boolean("execution"); }
+
+// Table III's timeouts in force: the method's parameter, else the scenario's.
+double reply_in_force(const Params& p, const core::Scenario& s) {
+  return p.has("reply_timeout") ? p.number("reply_timeout") : s.parameters.timeouts.reply;
+}
+double confirmation_in_force(const Params& p, const core::Scenario& s) {
+  return p.has("confirmation_timeout") ? p.number("confirmation_timeout") : s.parameters.timeouts.confirmation;
+}
+
+// A helper holds its offer for the confirmation timeout from its reply; the requester ranks the
+// offers a reply timeout after its request. A hold shorter than that expires before every
+// confirmation (the scenario's own pair is checked when it is loaded).
+std::string confirmation_outlasts_reply(const Params& p, const core::Scenario& s) {
+  if (confirmation_in_force(p, s) > reply_in_force(p, s)) return "";
+  return "must be longer than the reply timeout (" + secs(reply_in_force(p, s)) +
+         " s: every offer would expire before the requester ranks), got " + secs(confirmation_in_force(p, s));
+}
+
 class AsymtreDMethod final : public Method {
  public:
   AsymtreDMethod() {
@@ -289,12 +326,45 @@ class AsymtreDMethod final : public Method {
                 "not in the paper when > 0: a helper takes a complex request up to this many seconds late (random), so helpers spread their offers")
         .boolean("serve_while_negotiating", false,
                  "not in the paper when true: a robot still negotiating serves what it derives locally (paper/asymtre_d.md, At scale)")
-        .boolean("execution", true,
-                 "execution phase after the negotiation: helpers stream to their receivers, silent or withdrawn providers are re-negotiated (false: the paper's negotiation only)")
-        .number("period", 0.5, 1e-3, kMaxSeconds, "seconds between two stream messages of a helper to a receiver (execution phase)")
-        .number("detection_timeout", 1.5, 1e-3, kMaxSeconds, "seconds of silence before a receiver gives its provider up (> period)")
-        .number("mission_time", 20.0, 0, kMaxSeconds, "the mission (execution phase) ends at this virtual time, seconds; bounds the run")
+        .add(execution_params(
+            "execution phase after the negotiation: helpers stream to their receivers, silent or withdrawn providers are re-negotiated (false: the paper's negotiation only)",
+            "seconds between two stream messages of a helper to a receiver (execution phase)",
+            "seconds of silence before a receiver gives its provider up (> period)",
+            "the mission (execution phase) ends at this virtual time, seconds; bounds the run"))
         .add(network_params());
+    // Derived constraints, against the timeouts in force (the parameter's or the scenario's).
+    params_
+        .constraint("reply_backoff",
+                    [](const Params& p, const core::Scenario& s) -> std::string {
+                      // In the agent's ticks: a backoff that rounds to the timeout is as bad.
+                      const double b = p.number("reply_backoff"), reply = reply_in_force(p, s);
+                      if (b == 0 || dist::seconds(b) < dist::seconds(reply)) return "";
+                      return "must be shorter than the reply timeout (" + secs(reply) + " s), got " + secs(b);
+                    })
+        .constraint("confirmation_timeout",
+                    [](const Params& p, const core::Scenario& s) -> std::string {
+                      return p.has("confirmation_timeout") ? confirmation_outlasts_reply(p, s) : "";
+                    })
+        .constraint("reply_timeout",
+                    [](const Params& p, const core::Scenario& s) -> std::string {
+                      if (p.has("confirmation_timeout") || !p.has("reply_timeout") || confirmation_outlasts_reply(p, s).empty()) return "";
+                      return "must be shorter than the confirmation timeout (" + secs(confirmation_in_force(p, s)) +
+                             " s: every offer would expire before the requester ranks), got " + secs(p.number("reply_timeout"));
+                    })
+        .constraint("mission_time",
+                    [](const Params& p, const core::Scenario&) -> std::string {
+                      if (!executing(p) || p.number("mission_time") > 0) return "";
+                      return "must be > 0 with the execution phase (the mission would end before any robot starts), got 0";
+                    })
+        .constraint("start_gap", [](const Params& p, const core::Scenario& s) -> std::string {
+          // With the execution phase the mission ends at mission_time: a robot of `order` that
+          // would start then or later could never take part.
+          if (!executing(p) || !p.has("order") || s.team.size() < 2) return "";
+          const double last = static_cast<double>(s.team.size() - 1) * p.number("start_gap");
+          if (last < p.number("mission_time")) return "";
+          return "the last robot of order would start at " + secs(last) + " s, not before the mission end (mission_time " +
+                 secs(p.number("mission_time")) + " s), got " + secs(p.number("start_gap"));
+        });
   }
   std::string id() const override { return "asymtre-d"; }
   std::string description() const override {
@@ -320,15 +390,6 @@ class AsymtreDMethod final : public Method {
     o.execution.detection_timeout = p.number("detection_timeout");
     o.execution.duration = p.number("mission_time");
     o.confirmations = trial.retransmission;  // the trial's policy: confirmations (requests repeat every t anyway)
-    if (o.execution.enabled && o.execution.detection_timeout <= o.execution.period)
-      throw ParamError("detection_timeout", "must be longer than period (" + json(o.execution.period).dump() + " s), got " +
-                                                json(o.execution.detection_timeout).dump());
-    // Checked here against the reply timeout in force (the parameter's or the scenario's), so a
-    // backoff no reply could wait out is exit 2 naming the key, not the agent's exit 3.
-    if (const double reply = o.reply_timeout.value_or(problem.scenario().parameters.timeouts.reply);
-        o.reply_backoff > 0 && o.reply_backoff >= reply)
-      throw ParamError("reply_backoff", "must be shorter than the reply timeout (" + json(reply).dump() + " s), got " +
-                                            json(o.reply_backoff).dump());
     dist::StartOrder order;
     if (p.has("order")) order.order = parse_order(problem.scenario(), p.string("order"));
     order.start_gap = p.number("start_gap");
@@ -429,11 +490,19 @@ ParamSet planning_params() {
       .number("retransmit_interval", nullptr, dist::RetransmissionPolicy::kMinInterval, dist::RetransmissionPolicy::kMaxInterval,
               "seconds between resends (default: the trial's policy, else the method's)")
       .boolean("acknowledged", nullptr, "receivers acknowledge and acknowledged messages are not resent (default: the trial's policy, else the method's)")
-      .boolean("execution", true, "execution phase after planning: heartbeats every period, silent nodes detected and planned without")
-      .number("period", 0.5, 1e-3, kMaxSeconds, "seconds between heartbeats (execution phase)")
-      .number("detection_timeout", 1.5, 1e-3, kMaxSeconds, "seconds of silence before a node is presumed dead (> period)")
-      .number("mission_time", 20.0, 0, kMaxSeconds, "the mission (execution phase) ends at this virtual time, seconds");
+      .add(execution_params("execution phase after planning: heartbeats every period, silent nodes detected and planned without",
+                            "seconds between heartbeats (execution phase)",
+                            "seconds of silence before a node is presumed dead (> period)",
+                            "the mission (execution phase) ends at this virtual time, seconds"));
   return s;
+}
+
+// With the execution phase the mission ends at mission_time: planning must be able to start
+// before it (a robot whose capability is lost is waited for until the collect window closes).
+std::string planning_before_mission_end(const Params& p, double planning_at, const char* what) {
+  if (!executing(p) || planning_at < p.number("mission_time")) return "";
+  return std::string(what) + " " + secs(planning_at) + " s, not before the mission end (mission_time " + secs(p.number("mission_time")) +
+         " s)";
 }
 
 // The trial's policy (or the method's default), with the method's params on top.
@@ -452,11 +521,6 @@ dist::ExecutionOptions execution(const Params& p) {
   e.period = p.number("period");
   e.detection_timeout = p.number("detection_timeout");
   e.duration = p.number("mission_time");
-  if (auto err = e.validate(); !err.empty()) {
-    // "execution.FIELD: DETAIL"; the param keys are the fields (mission_time: duration).
-    const std::string field = err.substr(std::string("execution.").size(), err.find(": ") - std::string("execution.").size());
-    throw ParamError(field == "duration" ? "mission_time" : field, err.substr(err.find(": ") + 2));
-  }
   return e;
 }
 
@@ -508,7 +572,16 @@ class CentralMethod final : public Method {
  public:
   // fallback: robots elect a new base when the base falls silent ("central-fallback").
   explicit CentralMethod(bool fallback) : fallback_(fallback) {
-    params_.add(planning_params()).boolean("station_node", false, "the base station is an extra node, not robot 0");
+    params_.add(planning_params())
+        .boolean("station_node", false, "the base station is an extra node, not robot 0")
+        .constraint("collect_window",
+                    [](const Params& p, const core::Scenario&) {
+                      return planning_before_mission_end(p, p.number("collect_window"), "the base would plan at");
+                    });
+    if (fallback_)
+      params_.constraint("execution", [](const Params& p, const core::Scenario&) -> std::string {
+        return executing(p) ? "" : "central-fallback needs the execution phase to detect a silent base";
+      });
   }
   std::string id() const override { return fallback_ ? "central-fallback" : "central"; }
   std::string description() const override {
@@ -527,8 +600,6 @@ class CentralMethod final : public Method {
     o.retransmission = retransmission(trial, p, dist::RetransmissionPolicy::central_default());
     o.execution = execution(p);
     o.fallback = fallback_;
-    if (fallback_ && !o.execution.enabled)
-      throw ParamError("execution", "central-fallback needs the execution phase to detect a silent base");
     o.change = trial.change;
     dist::SimulatorOptions sim = simulator(trial, p);
     sim.base = o.station_node ? problem.size() : o.base;  // where a base_death strikes
@@ -545,7 +616,16 @@ class ReplicatedMethod final : public Method {
   ReplicatedMethod() {
     params_.add(planning_params())
         .integer("consistency_rounds", 0, 0, 100, "digest rounds before planning (0: none)")
-        .number("digest_interval", 0.05, 1e-3, kMaxSeconds, "seconds between digest rounds");
+        .number("digest_interval", 0.05, 1e-3, kMaxSeconds, "seconds between digest rounds")
+        .constraint("collect_window",
+                    [](const Params& p, const core::Scenario&) {
+                      return planning_before_mission_end(p, p.number("collect_window"), "the robots would plan at");
+                    })
+        .constraint("consistency_rounds", [](const Params& p, const core::Scenario&) {
+          // The digest rounds run after the collect window, one every digest_interval.
+          const double planning_at = p.number("collect_window") + static_cast<double>(p.integer("consistency_rounds")) * p.number("digest_interval");
+          return planning_before_mission_end(p, planning_at, "with the digest rounds the robots would plan at");
+        });
   }
   std::string id() const override { return "replicated"; }
   std::string description() const override {

@@ -113,7 +113,7 @@ distributed::TraceHook trace_hook(const Trial& trial) {
 }
 
 Result run_method(const Method& method, const core::Problem& problem, const nlohmann::json& params, const Trial& trial) {
-  const Params p = method.params().validate(params, method.id());
+  const Params p = method.params().validate(params, method.id(), problem.scenario());
   Result r;
   r.method = method.id();
   r.seed = trial.seed;

@@ -86,7 +86,21 @@ ParamSet& ParamSet::string(std::string name, json d, std::string doc) {
 }
 ParamSet& ParamSet::add(const ParamSet& other) {
   for (const auto& s : other.specs_) declare(s);
+  for (const auto& c : other.constraints_) constraints_.push_back(c);
   return *this;
+}
+
+ParamSet& ParamSet::constraint(std::string key, ParamConstraint check) {
+  if (!find(key)) throw std::logic_error("ParamSet: constraint on undeclared \"" + key + "\"");
+  constraints_.emplace_back(std::move(key), std::move(check));
+  return *this;
+}
+
+Params ParamSet::validate(const json& given, const std::string& method, const core::Scenario& scenario) const {
+  Params p = validate(given, method);
+  for (const auto& [key, check] : constraints_)
+    if (std::string problem = check(p, scenario); !problem.empty()) bad(key, problem);
+  return p;
 }
 
 const ParamSpec* ParamSet::find(const std::string& name) const {

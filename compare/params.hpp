@@ -6,12 +6,14 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "asymtre/core/model.hpp"
 #include "asymtre/core/scenario_io.hpp"
 
 namespace asymtre::compare {
@@ -60,17 +62,26 @@ class ParamError : public core::InputError {
   std::string key_, detail_;
 };
 
+// A derived constraint: a rule between two parameters, or between a parameter and the scenario
+// (a backoff shorter than the reply timeout in force). Returns "" when the values keep it, else
+// the problem ("must be shorter than the reply timeout (0.75 s), got 1.0").
+using ParamConstraint = std::function<std::string(const Params& params, const core::Scenario& scenario)>;
+
 class ParamSet {
  public:
   ParamSet& number(std::string name, nlohmann::json default_value, double min, double max, std::string doc);
   ParamSet& integer(std::string name, nlohmann::json default_value, std::int64_t min, std::int64_t max, std::string doc);
   ParamSet& boolean(std::string name, nlohmann::json default_value, std::string doc);
   ParamSet& string(std::string name, nlohmann::json default_value, std::string doc);
-  ParamSet& add(const ParamSet& other);  // appends other's declarations (shared groups)
+  ParamSet& add(const ParamSet& other);  // appends other's declarations and constraints (shared groups)
+  // A derived constraint whose error names `key` (a declared parameter).
+  ParamSet& constraint(std::string key, ParamConstraint check);
 
   // Throws ParamError "--param KEY: ..." for an unknown key (naming `method`), a wrong
   // type or a value out of range. Integers must be exact (no 1.5, no 2^32 wrap).
   Params validate(const nlohmann::json& given, const std::string& method) const;
+  // The same, then every derived constraint against `scenario`: ParamError naming its key.
+  Params validate(const nlohmann::json& given, const std::string& method, const core::Scenario& scenario) const;
   const std::vector<ParamSpec>& specs() const { return specs_; }
   const ParamSpec* find(const std::string& name) const;
   nlohmann::json to_json() const;  // [{name, type, default, min, max, doc}]
@@ -78,6 +89,7 @@ class ParamSet {
  private:
   ParamSet& declare(ParamSpec spec);
   std::vector<ParamSpec> specs_;
+  std::vector<std::pair<std::string, ParamConstraint>> constraints_;
 };
 
 }  // namespace asymtre::compare

@@ -15,15 +15,11 @@
 
 #include <nlohmann/json.hpp>
 
+#include "asymtre/core/fault_schedule.hpp"
+#include "asymtre/core/ids.hpp"
+#include "asymtre/core/world_section.hpp"
+
 namespace asymtre::core {
-
-using InfoId = int;
-using SensorId = int;
-using SchemaId = int;
-using TypeId = int;
-using RobotIdx = int;
-
-inline constexpr RobotIdx kNoRobot = -1;
 // Information types are kept in 64-bit masks by the enumeration and the services.
 inline constexpr int kMaxInformationTypes = 64;
 
@@ -157,12 +153,11 @@ struct Scenario {
   std::vector<Robot> team;
   std::vector<SchemaId> task;         // motor schemas every robot must run
   Parameters parameters;
-  // The optional "world" section (map, motion and sensing options) kept as written: core checks
-  // only that it is an object; compare/world.cpp reads and validates it (execution check).
-  std::optional<nlohmann::json> world;
-  // The optional "faults" section (a fault schedule, distributed/faults.hpp), kept as written
-  // like "world": core checks that it is an object; distributed::parse_fault_schedule reads it.
-  std::optional<nlohmann::json> faults;
+  // The optional "world" section (map, motion and sensing options, core/world_spec.hpp) and
+  // "faults" section (core/fault_schedule.hpp), read and checked when the scenario is loaded, so
+  // that a scenario `validate` accepts is one every command can run.
+  WorldSection world;
+  std::optional<FaultSchedule> faults;
   RobotIdCache robot_ids;             // find_robot's index; not part of the value
 
   // Lookups by name; -1 when absent.

@@ -1,5 +1,9 @@
 #include "asymtre/core/scenario_io.hpp"
 
+#include "asymtre/core/fault_schedule.hpp"
+#include "asymtre/core/json_read.hpp"
+#include "asymtre/core/world_spec.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -21,148 +25,8 @@ namespace {
 
 using json = nlohmann::json;
 
-// ---------------------------------------------------------------------------------------------
-// Paths and messages
+using namespace json_read;
 
-// A JSON string literal for messages; invalid UTF-8 (only possible for json built in code) is
-// replaced rather than thrown on.
-std::string quote(const std::string& s) {
-  return json(s).dump(-1, ' ', false, json::error_handler_t::replace);
-}
-
-bool plain_key(const std::string& k) {
-  if (k.empty()) return false;
-  for (unsigned char c : k)
-    if (c < 0x20 || c == '.' || c == '[' || c == ']' || c == '"' || c == ' ' || c == '\\') return false;
-  return true;
-}
-
-std::string child(const std::string& path, const std::string& key) {
-  if (!plain_key(key)) return path + "[" + quote(key) + "]";
-  return path.empty() ? key : path + "." + key;
-}
-
-std::string at_index(const std::string& path, std::size_t i) {
-  return path + "[" + std::to_string(i) + "]";
-}
-
-[[noreturn]] void fail(const std::string& path, const std::string& problem) {
-  throw InputError((path.empty() ? std::string("(root)") : path) + ": " + problem);
-}
-
-std::string type_of(const json& j) { return j.type_name(); }
-
-// The value as written, for "got X" in messages.
-std::string shown(const json& j) {
-  if (j.is_number_float() && !std::isfinite(j.get<double>())) {
-    const double v = j.get<double>();
-    return std::isnan(v) ? "nan" : (v > 0 ? "inf" : "-inf");
-  }
-  return j.dump(-1, ' ', false, json::error_handler_t::replace);
-}
-
-// ---------------------------------------------------------------------------------------------
-// Typed access
-
-const json& expect_object(const json& j, const std::string& path) {
-  if (!j.is_object()) fail(path, "expected an object, got " + type_of(j));
-  return j;
-}
-
-const json& expect_array(const json& j, const std::string& path) {
-  if (!j.is_array()) fail(path, "expected an array, got " + type_of(j));
-  return j;
-}
-
-void check_keys(const json& obj, const std::string& path, std::initializer_list<std::string_view> allowed) {
-  for (auto it = obj.begin(); it != obj.end(); ++it)
-    if (std::find(allowed.begin(), allowed.end(), std::string_view(it.key())) == allowed.end())
-      fail(child(path, it.key().size() > 60 ? it.key().substr(0, 60) + "…" : it.key()), "unknown key");
-}
-
-const json* find_key(const json& obj, const std::string& key) {
-  auto it = obj.find(key);
-  return it == obj.end() ? nullptr : &*it;
-}
-
-const json& require(const json& obj, const std::string& path, const std::string& key) {
-  const json* v = find_key(obj, key);
-  if (v == nullptr) fail(child(path, key), "required key missing");
-  return *v;
-}
-
-std::string get_string(const json& j, const std::string& path) {
-  if (!j.is_string()) fail(path, "expected a string, got " + type_of(j));
-  return j.get<std::string>();
-}
-
-std::string get_name(const json& j, const std::string& path) {
-  std::string s = get_string(j, path);
-  if (s.empty()) fail(path, "must not be empty");
-  return s;
-}
-
-bool get_bool(const json& j, const std::string& path) {
-  if (!j.is_boolean()) fail(path, "expected a boolean, got " + type_of(j));
-  return j.get<bool>();
-}
-
-double get_number(const json& j, const std::string& path) {
-  if (!j.is_number()) fail(path, "expected a number, got " + type_of(j));
-  const double v = j.get<double>();
-  if (!std::isfinite(v)) fail(path, "must be a finite number, got " + shown(j));
-  return v;
-}
-
-// Integers may be written as 2 or 2.0; anything else is an error, never a truncation.
-std::int64_t get_integer(const json& j, const std::string& path) {
-  if (j.is_number_integer() && !j.is_number_unsigned()) return j.get<std::int64_t>();
-  if (j.is_number_unsigned()) {
-    const auto u = j.get<std::uint64_t>();
-    if (u > static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max()))
-      fail(path, "integer out of range, got " + shown(j));
-    return static_cast<std::int64_t>(u);
-  }
-  if (j.is_number_float()) {
-    const double v = j.get<double>();
-    if (std::isfinite(v) && v == std::floor(v) && std::fabs(v) < 9.0e15) return static_cast<std::int64_t>(v);
-    fail(path, "expected an integer, got " + shown(j));
-  }
-  fail(path, "expected an integer, got " + type_of(j));
-}
-
-int get_int(const json& j, const std::string& path) {
-  const std::int64_t v = get_integer(j, path);
-  if (v > std::numeric_limits<int>::max() || v < std::numeric_limits<int>::min())
-    fail(path, "integer out of range, got " + shown(j));
-  return static_cast<int>(v);
-}
-
-double get_nonnegative(const json& j, const std::string& path) {
-  const double v = get_number(j, path);
-  if (v < 0.0) fail(path, "must be >= 0, got " + shown(j));
-  return v;
-}
-
-double get_probability(const json& j, const std::string& path) {
-  const double v = get_number(j, path);
-  if (v < 0.0 || v > 1.0) fail(path, "must be in [0, 1], got " + shown(j));
-  return v;
-}
-
-// A list of names, each unique. `what` names an element in duplicate messages.
-std::vector<std::string> get_name_list(const json& j, const std::string& path, const char* what) {
-  expect_array(j, path);
-  std::vector<std::string> out;
-  std::set<std::string> seen;
-  for (std::size_t i = 0; i < j.size(); ++i) {
-    const std::string p = at_index(path, i);
-    std::string n = get_name(j[i], p);
-    if (!seen.insert(n).second) fail(p, std::string("duplicate ") + what + " " + quote(n));
-    out.push_back(std::move(n));
-  }
-  return out;
-}
 
 // ---------------------------------------------------------------------------------------------
 // Strict text parsing: a DOM builder for nlohmann's (iterative) SAX parser that rejects duplicate
@@ -331,8 +195,9 @@ class ScenarioReader {
     read_team(require(root_, "", "team"));
     read_task(require(root_, "", "task"));
     read_parameters(require(root_, "", "parameters"));
-    if (const json* w = find_key(root_, "world")) s_.world = expect_object(*w, "world");  // read by compare
-    if (const json* f = find_key(root_, "faults")) s_.faults = expect_object(*f, "faults");  // read by distributed
+    // The sections after the team: they name its robots and sensors.
+    if (const json* w = find_key(root_, "world")) s_.world = world_section(*w, s_);
+    if (const json* f = find_key(root_, "faults")) s_.faults = parse_fault_schedule(expect_object(*f, "faults"), s_, "faults");
     return std::move(s_);
   }
 
@@ -680,7 +545,18 @@ class ScenarioReader {
       };
       if (const json* v = find_key(*t, "reply")) q.timeouts.reply = timeout(*v, tp + ".reply");
       if (const json* v = find_key(*t, "request_window")) q.timeouts.request_window = timeout(*v, tp + ".request_window");
-      if (const json* v = find_key(*t, "confirmation")) q.timeouts.confirmation = timeout(*v, tp + ".confirmation");
+      const json* confirmation = find_key(*t, "confirmation");
+      if (confirmation) q.timeouts.confirmation = timeout(*confirmation, tp + ".confirmation");
+      // A helper holds its offer for the confirmation timeout from its reply; the requester ranks
+      // a reply timeout after its request: a shorter hold expires before every confirmation.
+      if (q.timeouts.confirmation <= q.timeouts.reply) {
+        const std::string why = " s: every offer would expire before the requester ranks), got ";
+        if (confirmation)
+          fail(tp + ".confirmation", "must be longer than the reply timeout (" + json(q.timeouts.reply).dump() + why +
+                                         json(q.timeouts.confirmation).dump());
+        fail(tp + ".reply", "must be shorter than the confirmation timeout (" + json(q.timeouts.confirmation).dump() + why +
+                                json(q.timeouts.reply).dump());
+      }
     }
   }
 
@@ -885,8 +761,8 @@ nlohmann::json to_json(const Scenario& s) {
       {"timeouts",
        {{"reply", p.timeouts.reply}, {"request_window", p.timeouts.request_window},
         {"confirmation", p.timeouts.confirmation}}}};
-  if (s.world) j["world"] = *s.world;
-  if (s.faults) j["faults"] = *s.faults;
+  if (s.world) j["world"] = to_json(*s.world, s);
+  if (s.faults) j["faults"] = s.faults->to_json(s);
   return j;
 }
 

@@ -8,6 +8,7 @@ namespace asymtre::distributed {
 
 std::string RobotKnowledge::validate() const {
   if (library.team.size() != 1) return "library.team: must hold exactly this robot";
+  if (library.faults || library.world) return "library: must hold neither the trial's faults nor the world";
   if (self < 0) return "self: must be >= 0";
   if (team_size < 1 || self >= team_size) return "team_size: must be > self";
   if (!std::isfinite(c_max) || c_max < 0.0) return "c_max: must be finite and >= 0";
@@ -18,6 +19,10 @@ RobotKnowledge knowledge_of(const core::Problem& team, core::RobotIdx r) {
   RobotKnowledge k;
   k.library = team.scenario();
   k.library.team = {team.scenario().team.at(static_cast<std::size_t>(r))};
+  // Not the trial's future (its faults) nor the world the team moves in: what the world does to
+  // the robot reaches it as events.
+  k.library.faults.reset();
+  k.library.world.reset();
   k.self = r;
   k.team_size = team.size();
   k.c_max = team.c_max();

@@ -19,7 +19,8 @@
 namespace asymtre::distributed {
 
 struct RobotKnowledge {
-  // The library with a team of one: this robot (its id, type and overrides).
+  // The library with a team of one: this robot (its id, type and overrides); no "world" and no
+  // "faults" section.
   core::Scenario library;
   RobotId self = 0;    // this robot's node id in the runtime (its team index)
   int team_size = 0;   // the roster size the robot is deployed with (who to wait for)

@@ -11,6 +11,7 @@
 #include <span>
 #include <vector>
 
+#include "asymtre/core/fault_schedule.hpp"
 #include "asymtre/core/random.hpp"
 
 namespace asymtre::distributed {
@@ -46,20 +47,10 @@ inline constexpr TimerId kNoTimer = 0;
 
 using Bytes = std::vector<std::uint8_t>;
 
-// Protocol moments an agent announces with Runtime::mark(), so that a fault schedule can strike
-// at the moment that matters (DESIGN §4a) whatever the method. Each agent maps its own protocol
-// steps onto these; the runtime only forwards them (to faults, traces and figures).
-enum class Moment : std::uint8_t {
-  kStart,        // the robot begins taking part (marked by the runtime itself, before start())
-  kFirstReply,   // mid-negotiation: right after the robot first answers another robot
-                 // (ASyMTRe-D: its first H1/H2; central/replicated: its first capability sent)
-  kConfirmed,    // right after the robot's help is settled (ASyMTRe-D: it sent or received a
-                 // confirmation naming it; central/replicated: it holds its first plan)
-  kExecuting,    // the execution phase began for it (its first stream message or, with
-                 // nothing to stream, the moment it starts executing its own schemas)
-};
-inline constexpr int kMoments = 4;
-const char* to_string(Moment moment);
+// Protocol moments an agent announces with Runtime::mark() (core/fault_schedule.hpp: a fault
+// schedule names them).
+using core::kMoments;
+using core::Moment;
 
 // Why a received message was rejected (issue 10: hostile or inconsistent messages). A rejected
 // message changes nothing the robot has committed to (holds, confirmations, plans, beliefs); the

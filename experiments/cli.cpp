@@ -22,7 +22,6 @@
 #include "asymtre/compare/method.hpp"
 #include "asymtre/compare/params.hpp"
 #include "asymtre/compare/soak.hpp"
-#include "asymtre/distributed/faults.hpp"
 #include "asymtre/distributed/trace.hpp"
 #include "asymtre/experiments/demo.hpp"
 #include "asymtre/experiments/durable_write.hpp"
@@ -79,17 +78,6 @@ core::Problem make_problem(const std::string& source, core::Scenario scenario) {
     return core::Problem(std::move(scenario));
   } catch (const std::invalid_argument& e) {  // limits of the model, e.g. too many information types
     throw core::InputError(name_source(source, e.what()));
-  }
-}
-
-// The scenario's "faults" section is read by distributed, after loading: validate and solve
-// check it here so that both refuse it alike, naming the file.
-void check_faults_section(const std::string& source, const core::Scenario& s) {
-  if (!s.faults) return;
-  try {
-    (void)distributed::parse_fault_schedule(*s.faults, s, "faults");
-  } catch (const core::InputError& e) {
-    throw core::InputError(name_source(source == "-" ? "<stdin>" : source, e.what()));
   }
 }
 
@@ -175,8 +163,7 @@ void once_each(const std::vector<T>& values, const char* flag) {
 int cmd_validate(const std::string& source, std::ostream& err) {
   const core::Problem problem = load_problem(source);
   const core::Scenario& s = problem.scenario();
-  if (s.world) (void)load_world_arg(source, s, 1);  // the world section is read by compare
-  check_faults_section(source, s);
+  // Every section (world and faults included) was read and checked by the load.
   err << source << ": valid (" << s.team.size() << " robots, " << s.robot_types.size() << " robot types, "
       << s.schemas.size() << " schemas" << (s.world ? ", a world" : "") << ")\n";
   return kExitOk;
@@ -249,10 +236,9 @@ int cmd_solve_impl(const std::string& source, const std::string& method_name, st
   if (!method) throw UsageError(unknown_method(method_name));
   const core::Problem problem = load_problem(source);
   compare::Trial trial;
-  if (faults.faults_file.empty()) check_faults_section(source, problem.scenario());
   faults.apply(problem.scenario(), trial, param_items);
   const json params = parse_params(param_items);
-  (void)method->params().validate(params, method->id());  // bad flags before any work
+  (void)method->params().validate(params, method->id(), problem.scenario());  // bad flags before any work
   // The execution check runs when asked or when the scenario has a world; a bad world is exit 2
   // before the method runs.
   std::optional<compare::World> world;

@@ -31,7 +31,7 @@ void FaultArgs::apply(const core::Scenario& sc, compare::Trial& trial, std::vect
       throw core::InputError("--faults: " + name_source(faults_file, e.what()));
     }
   } else if (sc.faults) {
-    f = dist::parse_fault_schedule(*sc.faults, sc, "faults");
+    f = *sc.faults;  // read and checked with the scenario
   }
   if (!loss.empty()) params.push_back("loss=" + loss);
   if (!burst.empty()) f.burst = dist::parse_burst(burst, "--burst");

@@ -29,7 +29,7 @@ World world_of(const json& obstacles, const json& options = json::object()) {
   for (core::Robot& r : s.team) r.start = r.goal = std::nullopt;
   json w = options;
   w["map"] = {{"bounds", {{0, 0}, {10, 10}}}, {"obstacles", obstacles}};
-  s.world = w;
+  s.world = core::world_section(w, s);
   return read_world(s, 1);
 }
 

@@ -23,17 +23,8 @@ core::Scenario with_map(const json& obstacles, bool keep_poses = false) {
   core::Scenario s = simple();
   if (!keep_poses)
     for (core::Robot& r : s.team) r.start = r.goal = std::nullopt;
-  s.world = json{{"map", {{"bounds", {{0, 0}, {10, 10}}}, {"obstacles", obstacles}}}};
+  s.world = core::world_section(json{{"map", {{"bounds", {{0, 0}, {10, 10}}}, {"obstacles", obstacles}}}}, s);
   return s;
-}
-
-std::string error_of(const core::Scenario& s) {
-  try {
-    (void)read_world(s, 1);
-  } catch (const core::InputError& e) {
-    return e.what();
-  }
-  return "";
 }
 
 TEST(World, DefaultMapWhenTheScenarioHasNoWorld) {
@@ -48,22 +39,30 @@ TEST(World, DefaultMapWhenTheScenarioHasNoWorld) {
   EXPECT_FALSE(w.generated_start[0]);
 }
 
-TEST(World, ScenarioKeepsTheWorldSectionAndWritesItBack) {
+TEST(World, ScenarioReadsTheWorldSectionAndWritesItBack) {
   std::string text = core::transport_simple_json();
   text.insert(text.rfind('}'), R"(, "world": {"map": "default", "speed": 0.7})");
   const core::Scenario s = core::parse_scenario(text);
-  ASSERT_TRUE(s.world.has_value());
-  EXPECT_EQ((*s.world)["speed"], 0.7);
+  ASSERT_TRUE(s.world);
+  EXPECT_EQ(s.world->speed, 0.7);
+  EXPECT_EQ(s.world->obstacles.size(), 8u);  // the default map
   EXPECT_EQ(core::scenario_from_json(core::to_json(s)).world, s.world);
   EXPECT_EQ(read_world(s, 1).speed, 0.7);
-  // Core only checks that it is an object; unknown keys elsewhere are still rejected.
-  std::string bad = core::transport_simple_json();
-  bad.insert(bad.rfind('}'), R"(, "world": 3)");
-  EXPECT_THROW(core::parse_scenario(bad), core::InputError);
+  // An inline map written back reads as the same world.
+  const core::Scenario inline_map = with_map(json::array({json{{"rectangle", {{4, 0}, {6, 8}}}}, json{{"polygon", {{1, 1}, {3, 1}, {2, 2}}}}}));
+  EXPECT_EQ(core::scenario_from_json(core::to_json(inline_map)).world, inline_map.world);
+  EXPECT_FALSE(core::scenario_from_json(core::to_json(inline_map)).world == s.world);
+}
+
+// A scenario built in code is checked when its world is read: its given poses too.
+TEST(World, GivenPosesOfAScenarioBuiltInCodeAreChecked) {
+  core::Scenario s = with_map(json::array({json{{"rectangle", {{4, 4}, {6, 6}}}}}));
+  s.team[1].goal = std::pair{5.0, 5.0};
   try {
-    core::parse_scenario(bad);
+    (void)read_world(s, 1);
+    FAIL() << "accepted";
   } catch (const core::InputError& e) {
-    EXPECT_EQ(std::string(e.what()), "world: expected an object, got number");
+    EXPECT_EQ(std::string(e.what()), "team[1].goal: point (5, 5) is inside the obstacle world.map.obstacles[0]");
   }
 }
 
@@ -118,102 +117,12 @@ TEST(World, MissingPosesAreDrawnFreeReachableAndFromTheSeed) {
   EXPECT_NE(a.start[1], c.start[1]);
 }
 
-// Every rejected map, with its message.
-TEST(World, MalformedWorldsAreRejectedWithTheirPaths) {
-  const json wall = json::array({json{{"rectangle", {{4, 4}, {6, 6}}}}});
-  auto with_map = [](const json& obstacles) { return compare::with_map(obstacles, true); };
-  struct Case {
-    core::Scenario scenario;
-    std::string message;
-  };
-  std::vector<Case> cases;
-  auto add = [&](core::Scenario s, std::string m) { cases.push_back({std::move(s), std::move(m)}); };
-  {
-    core::Scenario s = with_map(wall);
-    s.team[1].goal = std::pair{5.0, 5.0};
-    add(s, "team[1].goal: point (5, 5) is inside the obstacle world.map.obstacles[0]");
-  }
-  {
-    core::Scenario s = with_map(wall);
-    s.team[0].start = std::pair{-1.0, 2.0};
-    add(s, "team[0].start: point (-1, 2) is out of the map bounds (0, 0)-(10, 10)");
-  }
-  {
-    core::Scenario s = with_map(wall);
-    s.team[0].start = std::pair{3.9, 5.0};
-    add(s, "team[0].start: point (3.9, 5) is closer than the robot radius 0.25 m to an obstacle or the map edge (clearance 0.1 m)");
-  }
-  add(with_map(json::array({json{{"polygon", {{1, 1}, {3, 3}, {3, 1}, {1, 3}}}}})),
-      "world.map.obstacles[0].polygon: self-intersecting: edges 0 ((1, 1)-(3, 3)) and 2 ((3, 1)-(1, 3)) cross");
-  add(with_map(json::array({json{{"polygon", {{1, 1}, {3, 1}, {2, 1}}}}})),
-      "world.map.obstacles[0].polygon: self-intersecting: edges 0 and 1 overlap");
-  add(with_map(json::array({json{{"polygon", {{1, 1}, {3, 1}}}}})), "world.map.obstacles[0].polygon: a polygon needs at least 3 points, got 2");
-  add(with_map(json::array({json{{"polygon", {{1, 1}, {1, 1}, {3, 1}, {2, 2}}}}})),
-      "world.map.obstacles[0].polygon[1]: repeats the point before it (1, 1)");
-  add(with_map(json::array({json{{"rectangle", {{1, std::numeric_limits<double>::quiet_NaN()}, {2, 2}}}}})),
-      "world.map.obstacles[0].rectangle[0][1]: must be a finite number, got nan");
-  add(with_map(json::array({json{{"rectangle", {{3, 3}, {2, 4}}}}})),
-      "world.map.obstacles[0].rectangle: corner (3, 3) must be below and left of (2, 4)");
-  add(with_map(json::array({json{{"rectangle", {{3, 3}, {4, 4}}}, {"polygon", {{1, 1}, {2, 1}, {1, 2}}}}})),
-      "world.map.obstacles[0]: expected exactly one of \"rectangle\" or \"polygon\"");
-  add(with_map(json::array({json{{"circle", 1}}})), "world.map.obstacles[0].circle: unknown key");
-  {
-    core::Scenario s = with_map(wall);
-    (*s.world)["map"]["bounds"] = json{{0, 0}, {10}};
-    add(s, "world.map.bounds[1]: expected [x, y], got an array of 1");
-  }
-  {
-    core::Scenario s = with_map(wall);
-    (*s.world)["map"] = "office";
-    add(s, "world.map: unknown map \"office\" (known: \"default\"; or an object {bounds, obstacles})");
-  }
-  {
-    core::Scenario s = with_map(wall);
-    (*s.world)["robot_radius"] = 0;
-    add(s, "world.robot_radius: must be in (0, 100], got 0");
-  }
-  {
-    core::Scenario s = with_map(wall);
-    (*s.world)["speed"] = "fast";
-    add(s, "world.speed: expected a number, got string");
-  }
-  {
-    core::Scenario s = with_map(wall);
-    (*s.world)["follow_gap"] = 0.4;
-    add(s, "world.follow_gap: must be at least the robot diameter 0.5 m, got 0.4");
-  }
-  {
-    core::Scenario s = with_map(wall);
-    (*s.world)["camera_ranges"] = json{{"r9", 2}};
-    add(s, "world.camera_ranges.r9: unknown robot \"r9\"");
-  }
-  {
-    core::Scenario s = with_map(wall);
-    (*s.world)["noise"] = json{{"laser_position", -1}};
-    add(s, "world.noise.laser_position: must be in [0, 10], got -1");
-  }
-  {
-    core::Scenario s = with_map(wall);
-    (*s.world)["help"] = "parallel";
-    add(s, "world.help: expected \"simultaneous\" (a guide leads up to k robots at once) or \"sequential\" (one after another), got \"parallel\"");
-  }
-  {
-    core::Scenario s = with_map(wall);
-    (*s.world)["planning_time"] = 1;
-    add(s, "world.planning_time: unknown key");
-  }
-  {
-    core::Scenario s = with_map(wall);
-    (*s.world)["map"]["obstacles"][0]["rectangle"][0][0] = 2e6;
-    add(s, "world.map.obstacles[0].rectangle[0][0]: must be in [-1e6, 1e6], got 2000000.0");
-  }
-  for (const Case& c : cases) EXPECT_EQ(error_of(c.scenario), c.message);
-}
+// Every rejected world section, with its message: tests/core/malformed (world_*.json).
 
 TEST(World, PerRobotCameraRanges) {
   core::Scenario s = with_map(json::array());
-  (*s.world)["camera_range"] = 2.5;
-  (*s.world)["camera_ranges"] = json{{"r4", 1.5}};
+  s.world = core::world_section(
+      {{"map", {{"bounds", {{0, 0}, {10, 10}}}, {"obstacles", json::array()}}}, {"camera_range", 2.5}, {"camera_ranges", {{"r4", 1.5}}}}, s);
   const World w = read_world(s, 1);
   EXPECT_EQ(w.camera_ranges, (std::vector<double>{2.5, 2.5, 2.5, 1.5, 2.5}));
 }

@@ -124,7 +124,7 @@ TEST(ScenarioIo, EmbeddedTransportEqualsFile) {
   // The file adds a "world" (map and motion options of the execution check, compare/world.hpp);
   // the builtin is the paper's model only, so teams generated from it carry no map.
   Scenario file = load_scenario(kTransportPath);
-  ASSERT_TRUE(file.world.has_value());
+  ASSERT_TRUE(file.world);
   file.world.reset();
   EXPECT_TRUE(test_support::same_scenario(parse_scenario(transport_simple_json()), file));
   nlohmann::json text = parse_json_text(read_text_file(kTransportPath));

@@ -4,6 +4,7 @@ asymtre_test_suite(distributed
     event_queue_test.cpp
     execution_test.cpp
     faults_test.cpp
+    robot_knowledge_test.cpp
     simulator_test.cpp
     timeline_test.cpp
     wire_test.cpp

@@ -458,6 +458,19 @@ TEST_F(Cli, Table5PrintsThePaperLayoutAndWritesTheReport) {
 
 namespace {
 
+// The mission-end rules hold only with the execution phase: without it there is no mission end.
+TEST_F(Cli, MissionEndRulesApplyOnlyWithTheExecutionPhase) {
+  for (const std::vector<std::string>& args :
+       {std::vector<std::string>{"--method", "asymtre-d", "--param", "execution=false", "--order", "r1,r2,r3,r4,r5", "--param", "start_gap=5"},
+        {"--method", "asymtre-d", "--param", "execution=false", "--param", "mission_time=0"},
+        {"--method", "central", "--param", "execution=false", "--param", "collect_window=20"}}) {
+    std::vector<std::string> full{"solve", "builtin:transport_simple"};
+    full.insert(full.end(), args.begin(), args.end());
+    const Result r = run(full);
+    EXPECT_EQ(r.code, 0) << args[1] << " " << r.err;
+  }
+}
+
 TEST_F(Cli, BadMethodParametersNameTheKey) {
   // The unknown-key message lists the method's declared parameters, in declaration order.
   std::string central_keys;
@@ -485,7 +498,30 @@ TEST_F(Cli, BadMethodParametersNameTheKey) {
       {{"--method", "central-fallback", "--param", "execution=false", "--budget-ms", "100"},
        "--param execution: central-fallback needs the execution phase to detect a silent base\n"},
       {{"--method", "central", "--param", "period=2", "--param", "detection_timeout=1"},
-       "--param detection_timeout: must be longer than the period (every stream message would be late)\n"},
+       "--param detection_timeout: must be longer than the period (2.0 s: every stream message would be late), got 1.0\n"},
+      {{"--method", "asymtre-d", "--param", "period=2", "--param", "detection_timeout=2"},
+       "--param detection_timeout: must be longer than the period (2.0 s: every stream message would be late), got 2.0\n"},
+      // A helper's hold against the requester's reply timeout, whichever of the two is given.
+      {{"--method", "asymtre-d", "--param", "confirmation_timeout=0.5"},
+       "--param confirmation_timeout: must be longer than the reply timeout (0.75 s: every offer would expire before the requester ranks), got 0.5\n"},
+      {{"--method", "asymtre-d", "--param", "reply_timeout=5"},
+       "--param reply_timeout: must be shorter than the confirmation timeout (4.0 s: every offer would expire before the requester ranks), got 5.0\n"},
+      {{"--method", "asymtre-d", "--param", "reply_timeout=2", "--param", "confirmation_timeout=2"},
+       "--param confirmation_timeout: must be longer than the reply timeout (2.0 s: every offer would expire before the requester ranks), got 2.0\n"},
+      // The backoff is compared in the agent's microsecond ticks: one that rounds to the timeout.
+      {{"--method", "asymtre-d", "--param", "reply_timeout=0.001", "--param", "reply_backoff=0.0009999999"},
+       "--param reply_backoff: must be shorter than the reply timeout (0.001 s), got 0.0009999999\n"},
+      // The execution phase's mission end against the start order and against planning.
+      {{"--method", "asymtre-d", "--param", "mission_time=0"},
+       "--param mission_time: must be > 0 with the execution phase (the mission would end before any robot starts), got 0\n"},
+      {{"--method", "asymtre-d", "--order", "r1,r2,r3,r4,r5", "--param", "start_gap=5"},
+       "--param start_gap: the last robot of order would start at 20.0 s, not before the mission end (mission_time 20.0 s), got 5.0\n"},
+      {{"--method", "central", "--param", "collect_window=20"},
+       "--param collect_window: the base would plan at 20.0 s, not before the mission end (mission_time 20.0 s)\n"},
+      {{"--method", "replicated", "--param", "collect_window=25", "--param", "mission_time=25"},
+       "--param collect_window: the robots would plan at 25.0 s, not before the mission end (mission_time 25.0 s)\n"},
+      {{"--method", "replicated", "--param", "consistency_rounds=10", "--param", "digest_interval=2"},
+       "--param consistency_rounds: with the digest rounds the robots would plan at 21.0 s, not before the mission end (mission_time 20.0 s)\n"},
       // Derived constraints: a backoff no reply could wait out, against the reply timeout in force.
       {{"--method", "asymtre-d", "--param", "reply_backoff=1"},
        "--param reply_backoff: must be shorter than the reply timeout (0.75 s), got 1.0\n"},
@@ -898,6 +934,30 @@ TEST_F(Cli, ASuiteThatIncludesItselfIsRefusedAsACycle) {
 }  // namespace
 
 namespace {
+
+// Every scenario of the malformed corpus (tests/core/malformed) is refused by validate with exit
+// 2 and its message (naming the file and the JSON path); the world, faults and timeouts sections
+// are refused by solve with the same message, so validate accepts only what solve can run.
+TEST_F(Cli, ValidateAndSolveRefuseEveryMalformedScenarioAlike) {
+  const fs::path dir = fs::path(ASYMTRE_SOURCE_DIR) / "tests" / "core" / "malformed";
+  const json expected = json::parse(read_file(dir / "expected.json"));
+  ASSERT_GE(expected.size(), 90u);
+  int sections = 0;
+  for (const auto& [name, message] : expected.items()) {
+    const std::string file = (dir / name).string();
+    const std::string err = file + ": " + message.get<std::string>() + "\n";
+    const Result v = run({"validate", file});
+    EXPECT_EQ(v.code, 2) << name;
+    EXPECT_EQ(v.err, err) << name;
+    if (name.rfind("world_", 0) != 0 && name.rfind("faults_", 0) != 0 && name.rfind("timeouts_", 0) != 0) continue;
+    ++sections;
+    const Result s = run({"solve", file, "--method", "asymtre-d"});
+    EXPECT_EQ(s.code, 2) << name;
+    EXPECT_EQ(s.err, err) << name;
+    EXPECT_EQ(s.out, "") << name;
+  }
+  EXPECT_GE(sections, 40);
+}
 
 // A scenario's faults section is checked by validate as by solve, both naming the file; a
 // schedule past the entry limit is refused before its entries are read.
