@@ -1,7 +1,9 @@
 // The methods the framework ships with, each one registration of the method interface.
 #include <chrono>
+#include <functional>
 #include <map>
 #include <memory>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -10,6 +12,7 @@
 #include "asymtre/centralized/solver_exact.hpp"
 #include "asymtre/compare/execution.hpp"
 #include "asymtre/compare/method.hpp"
+#include "asymtre/compare/option_table.hpp"
 #include "asymtre/compare/world.hpp"
 #include "asymtre/core/scenario_io.hpp"
 #include "asymtre/distributed/asymtre_d.hpp"
@@ -266,26 +269,23 @@ void event_budget(Summary& s, const dist::SimulationSummary& network) {
   s.reason = "stopped by its event budget (max_events) after " + std::to_string(network.events_executed) + " events";
 }
 
-std::optional<double> opt_number(const Params& p, const char* key) {
-  return p.has(key) ? std::optional<double>(p.number(key)) : std::nullopt;
-}
-
 std::string secs(double x) { return json(x).dump(); }
 
-// The execution phase's keys, shared by the simulated methods (the docs say what streams in each),
-// with the rule between its period and its detection timeout.
-ParamSet execution_params(const char* execution_doc, const char* period_doc, const char* detection_doc, const char* mission_doc) {
-  ParamSet s;
-  s.boolean("execution", true, execution_doc)
-      .number("period", 0.5, 1e-3, kMaxSeconds, period_doc)
-      .number("detection_timeout", 1.5, 1e-3, kMaxSeconds, detection_doc)
-      .number("mission_time", 20.0, 0, kMaxSeconds, mission_doc)
-      .constraint("detection_timeout", [](const Params& p, const core::Scenario&) -> std::string {
-        if (p.number("detection_timeout") > p.number("period")) return "";
-        return "must be longer than the period (" + secs(p.number("period")) + " s: every stream message would be late), got " +
-               secs(p.number("detection_timeout"));
-      });
-  return s;
+// The execution phase's keys, bound to the ExecutionOptions of a method's options and shared by
+// the simulated methods (the docs say what streams in each), with the rule between its period and
+// its detection timeout.
+template <class Options>
+void execution_fields(OptionTable<Options>& t, std::function<dist::ExecutionOptions&(Options&)> e, const char* execution_doc,
+                      const char* period_doc, const char* detection_doc, const char* mission_doc) {
+  t.boolean("execution", [e](Options& o) -> bool& { return e(o).enabled; }, execution_doc)
+      .number("period", [e](Options& o) -> double& { return e(o).period; }, 1e-3, kMaxSeconds, period_doc)
+      .number("detection_timeout", [e](Options& o) -> double& { return e(o).detection_timeout; }, 1e-3, kMaxSeconds, detection_doc)
+      .number("mission_time", [e](Options& o) -> double& { return e(o).duration; }, 0, kMaxSeconds, mission_doc);
+  t.params().constraint("detection_timeout", [](const Params& p, const core::Scenario&) -> std::string {
+    if (p.number("detection_timeout") > p.number("period")) return "";
+    return "must be longer than the period (" + secs(p.number("period")) + " s: every stream message would be late), got " +
+           secs(p.number("detection_timeout"));
+  });
 }
 
 bool executing(const Params& p) { return p.boolean("execution"); }
@@ -307,33 +307,56 @@ std::string confirmation_outlasts_reply(const Params& p, const core::Scenario& s
          " s: every offer would expire before the requester ranks), got " + secs(confirmation_in_force(p, s));
 }
 
+// What one asymtre-d run is configured with: the agents' options and the start order.
+struct AsymtreDRun {
+  dist::AsymtreDOptions agent;
+  dist::StartOrder order;
+};
+
+// The method's defaults: the paper's agent (AsymtreDOptions{}) with the execution phase on.
+AsymtreDRun asymtre_d_defaults() {
+  AsymtreDRun r;
+  r.agent.execution.enabled = true;
+  return r;
+}
+
 class AsymtreDMethod final : public Method {
  public:
   AsymtreDMethod() {
-    params_.string("order", nullptr, "start order, robot ids separated by commas (every robot once); default: all at once")
-        .number("start_gap", 0.1, 0, kMaxSeconds, "seconds between robots starting in `order`")
-        .boolean("simple_requests", true, "probe with simple requests and wait pn·pn_wait before complex requests")
-        .number("pn_wait", 0.25, 0, kMaxSeconds, "seconds of priority wait per potential helper")
-        .boolean("sequential_help", false, "a helper is released after execution_time and helps the next robot")
-        .number("execution_time", 30.0, 1e-3, kMaxSeconds, "seconds a helper helps one robot (sequential help)")
-        .boolean("world_durations", true,
-                 "sequential help in a scenario with a world: a helper is freed when its guidance ends (planned as the execution check plans it) instead of after execution_time")
-        .number("reply_timeout", nullptr, 1e-3, kMaxSeconds, "Table III t: wait for replies (default: the scenario's)")
-        .number("request_window", nullptr, 1e-3, kMaxSeconds, "repeat requests this long, then fail (default: the scenario's)")
-        .number("confirmation_timeout", nullptr, 1e-3, kMaxSeconds, "a helper holds its offer this long (default: the scenario's)")
-        .boolean("broadcast_replies", true, "not in the paper when false: replies and offer releases go to their one robot")
-        .number("reply_backoff", 0.0, 0, kMaxSeconds,
+    using R = AsymtreDRun;
+    table_.params().string("order", nullptr, "start order, robot ids separated by commas (every robot once); default: all at once");
+    table_.number("start_gap", [](R& r) -> double& { return r.order.start_gap; }, 0, kMaxSeconds, "seconds between robots starting in `order`")
+        .boolean("simple_requests", [](R& r) -> bool& { return r.agent.simple_requests; },
+                 "probe with simple requests and wait pn·pn_wait before complex requests")
+        .number("pn_wait", [](R& r) -> double& { return r.agent.pn_wait; }, 0, kMaxSeconds, "seconds of priority wait per potential helper")
+        .boolean("sequential_help", [](R& r) -> bool& { return r.agent.sequential_help; },
+                 "a helper is released after execution_time and helps the next robot")
+        .number("execution_time", [](R& r) -> double& { return r.agent.execution_time; }, 1e-3, kMaxSeconds,
+                "seconds a helper helps one robot (sequential help)");
+    table_.params().boolean("world_durations", true,
+                            "sequential help in a scenario with a world: a helper is freed when its guidance ends (planned as the execution check plans it) instead of after execution_time");
+    table_
+        .optional_number("reply_timeout", [](R& r) -> std::optional<double>& { return r.agent.reply_timeout; }, 1e-3, kMaxSeconds,
+                         "Table III t: wait for replies (default: the scenario's)")
+        .optional_number("request_window", [](R& r) -> std::optional<double>& { return r.agent.request_window; }, 1e-3, kMaxSeconds,
+                         "repeat requests this long, then fail (default: the scenario's)")
+        .optional_number("confirmation_timeout", [](R& r) -> std::optional<double>& { return r.agent.confirmation_timeout; }, 1e-3,
+                         kMaxSeconds, "a helper holds its offer this long (default: the scenario's)")
+        .boolean("broadcast_replies", [](R& r) -> bool& { return r.agent.broadcast_replies; },
+                 "not in the paper when false: replies and offer releases go to their one robot")
+        .number("reply_backoff", [](R& r) -> double& { return r.agent.reply_backoff; }, 0, kMaxSeconds,
                 "not in the paper when > 0: a helper takes a complex request up to this many seconds late (random), so helpers spread their offers")
-        .boolean("serve_while_negotiating", false,
-                 "not in the paper when true: a robot still negotiating serves what it derives locally (paper/asymtre_d.md, At scale)")
-        .add(execution_params(
-            "execution phase after the negotiation: helpers stream to their receivers, silent or withdrawn providers are re-negotiated (false: the paper's negotiation only)",
-            "seconds between two stream messages of a helper to a receiver (execution phase)",
-            "seconds of silence before a receiver gives its provider up (> period)",
-            "the mission (execution phase) ends at this virtual time, seconds; bounds the run"))
-        .add(network_params());
+        .boolean("serve_while_negotiating", [](R& r) -> bool& { return r.agent.serve_while_negotiating; },
+                 "not in the paper when true: a robot still negotiating serves what it derives locally (paper/asymtre_d.md, At scale)");
+    execution_fields<R>(
+        table_, [](R& r) -> dist::ExecutionOptions& { return r.agent.execution; },
+        "execution phase after the negotiation: helpers stream to their receivers, silent or withdrawn providers are re-negotiated (false: the paper's negotiation only)",
+        "seconds between two stream messages of a helper to a receiver (execution phase)",
+        "seconds of silence before a receiver gives its provider up (> period)",
+        "the mission (execution phase) ends at this virtual time, seconds; bounds the run");
+    table_.params().add(network_params());
     // Derived constraints, against the timeouts in force (the parameter's or the scenario's).
-    params_
+    table_.params()
         .constraint("reply_backoff",
                     [](const Params& p, const core::Scenario& s) -> std::string {
                       // In the agent's ticks: a backoff that rounds to the timeout is as bad.
@@ -370,29 +393,15 @@ class AsymtreDMethod final : public Method {
   std::string description() const override {
     return "ASyMTRe-D: every robot negotiates for itself, Contract-Net style (Sec. III, Table V row 1; simulated network)";
   }
-  const ParamSet& params() const override { return params_; }
+  const ParamSet& params() const override { return table_.params(); }
   bool simulated() const override { return true; }
 
   Summary solve(const core::Problem& problem, const Params& p, const Trial& trial) const override {
-    dist::AsymtreDOptions o;
-    o.simple_requests = p.boolean("simple_requests");
-    o.sequential_help = p.boolean("sequential_help");
-    o.pn_wait = p.number("pn_wait");
-    o.execution_time = p.number("execution_time");
-    o.reply_timeout = opt_number(p, "reply_timeout");
-    o.request_window = opt_number(p, "request_window");
-    o.confirmation_timeout = opt_number(p, "confirmation_timeout");
-    o.broadcast_replies = p.boolean("broadcast_replies");
-    o.reply_backoff = p.number("reply_backoff");
-    o.serve_while_negotiating = p.boolean("serve_while_negotiating");
-    o.execution.enabled = p.boolean("execution");
-    o.execution.period = p.number("period");
-    o.execution.detection_timeout = p.number("detection_timeout");
-    o.execution.duration = p.number("mission_time");
+    AsymtreDRun run = table_.options(p);
+    dist::AsymtreDOptions& o = run.agent;
     o.confirmations = trial.retransmission;  // the trial's policy: confirmations (requests repeat every t anyway)
-    dist::StartOrder order;
+    dist::StartOrder& order = run.order;
     if (p.has("order")) order.order = parse_order(problem.scenario(), p.string("order"));
-    order.start_gap = p.number("start_gap");
     const dist::SimulatorOptions sim = simulator(trial, p);
     std::shared_ptr<GuidanceTimes> times;
     if (o.sequential_help && p.boolean("world_durations") && problem.scenario().world) {
@@ -474,27 +483,37 @@ class AsymtreDMethod final : public Method {
     return out;
   }
 
-  ParamSet params_;
+  OptionTable<AsymtreDRun> table_{asymtre_d_defaults()};
 };
 
 // Shared by central and replicated: the search budget inside the planning node(s), its CPU
 // model, the network, the retransmission policy and the execution phase.
-ParamSet planning_params() {
-  ParamSet s;
-  s.integer("operations", dist::kDefaultOperationBudget, 1, 1'000'000'000'000, "search budget of each plan, in utility evaluations")
-      .number("seconds_per_operation", dist::kDefaultSecondsPerOperation, 0, 1, "virtual CPU seconds per search operation")
-      .number("collect_window", 1.0, 0, kMaxSeconds, "plan with what is known this long after the start")
+template <class Options>
+void planning_fields(OptionTable<Options>& t) {
+  t.params().integer("operations", dist::kDefaultOperationBudget, 1, 1'000'000'000'000, "search budget of each plan, in utility evaluations");
+  t.number("seconds_per_operation", [](Options& o) -> double& { return o.seconds_per_operation; }, 0, 1,
+           "virtual CPU seconds per search operation")
+      .number("collect_window", [](Options& o) -> double& { return o.collect_window; }, 0, kMaxSeconds,
+              "plan with what is known this long after the start");
+  t.params()
       .add(network_params())
       .integer("retransmit_count", nullptr, 0, dist::RetransmissionPolicy::kMaxCount,
                "resends of a capability or plan at most (default: the trial's policy, else the method's)")
       .number("retransmit_interval", nullptr, dist::RetransmissionPolicy::kMinInterval, dist::RetransmissionPolicy::kMaxInterval,
               "seconds between resends (default: the trial's policy, else the method's)")
-      .boolean("acknowledged", nullptr, "receivers acknowledge and acknowledged messages are not resent (default: the trial's policy, else the method's)")
-      .add(execution_params("execution phase after planning: heartbeats every period, silent nodes detected and planned without",
-                            "seconds between heartbeats (execution phase)",
-                            "seconds of silence before a node is presumed dead (> period)",
-                            "the mission (execution phase) ends at this virtual time, seconds"));
-  return s;
+      .boolean("acknowledged", nullptr, "receivers acknowledge and acknowledged messages are not resent (default: the trial's policy, else the method's)");
+  execution_fields<Options>(t, [](Options& o) -> dist::ExecutionOptions& { return o.execution; },
+                            "execution phase after planning: heartbeats every period, silent nodes detected and planned without",
+                            "seconds between heartbeats (execution phase)", "seconds of silence before a node is presumed dead (> period)",
+                            "the mission (execution phase) ends at this virtual time, seconds");
+}
+
+// The planning methods' defaults: their options struct with the execution phase on.
+template <class Options>
+Options executing_defaults() {
+  Options o;
+  o.execution.enabled = true;
+  return o;
 }
 
 // With the execution phase the mission ends at mission_time: planning must be able to start
@@ -513,15 +532,6 @@ dist::RetransmissionPolicy retransmission(const Trial& trial, const Params& p, c
   if (p.has("acknowledged")) r.acknowledged = p.boolean("acknowledged");
   if (auto e = r.validate("trial.retransmission"); !e.empty()) throw core::InputError(e);
   return r;
-}
-
-dist::ExecutionOptions execution(const Params& p) {
-  dist::ExecutionOptions e;
-  e.enabled = p.boolean("execution");
-  e.period = p.number("period");
-  e.detection_timeout = p.number("detection_timeout");
-  e.duration = p.number("mission_time");
-  return e;
 }
 
 Summary planning_summary(const core::Problem& problem, const dist::PlanningResult& r, const Trial& trial) {
@@ -572,14 +582,15 @@ class CentralMethod final : public Method {
  public:
   // fallback: robots elect a new base when the base falls silent ("central-fallback").
   explicit CentralMethod(bool fallback) : fallback_(fallback) {
-    params_.add(planning_params())
-        .boolean("station_node", false, "the base station is an extra node, not robot 0")
-        .constraint("collect_window",
+    planning_fields(table_);
+    table_.boolean("station_node", [](dist::CentralOptions& o) -> bool& { return o.station_node; },
+                   "the base station is an extra node, not robot 0");
+    table_.params().constraint("collect_window",
                     [](const Params& p, const core::Scenario&) {
                       return planning_before_mission_end(p, p.number("collect_window"), "the base would plan at");
                     });
     if (fallback_)
-      params_.constraint("execution", [](const Params& p, const core::Scenario&) -> std::string {
+      table_.params().constraint("execution", [](const Params& p, const core::Scenario&) -> std::string {
         return executing(p) ? "" : "central-fallback needs the execution phase to detect a silent base";
       });
   }
@@ -589,16 +600,12 @@ class CentralMethod final : public Method {
                        "collects the capabilities again and re-plans (simulated network)"
                      : "base station collects every robot's capability, runs the anytime search, broadcasts the plan (Table V row 2; simulated network)";
   }
-  const ParamSet& params() const override { return params_; }
+  const ParamSet& params() const override { return table_.params(); }
   bool simulated() const override { return true; }
   Summary solve(const core::Problem& problem, const Params& p, const Trial& trial) const override {
-    dist::CentralOptions o;
+    dist::CentralOptions o = table_.options(p);
     o.search = plan_search(p);
-    o.seconds_per_operation = p.number("seconds_per_operation");
-    o.collect_window = p.number("collect_window");
-    o.station_node = p.boolean("station_node");
     o.retransmission = retransmission(trial, p, dist::RetransmissionPolicy::central_default());
-    o.execution = execution(p);
     o.fallback = fallback_;
     o.change = trial.change;
     dist::SimulatorOptions sim = simulator(trial, p);
@@ -608,15 +615,17 @@ class CentralMethod final : public Method {
 
  private:
   bool fallback_;
-  ParamSet params_;
+  OptionTable<dist::CentralOptions> table_{executing_defaults<dist::CentralOptions>()};
 };
 
 class ReplicatedMethod final : public Method {
  public:
   ReplicatedMethod() {
-    params_.add(planning_params())
-        .integer("consistency_rounds", 0, 0, 100, "digest rounds before planning (0: none)")
-        .number("digest_interval", 0.05, 1e-3, kMaxSeconds, "seconds between digest rounds")
+    using O = dist::ReplicatedOptions;
+    planning_fields(table_);
+    table_.integer("consistency_rounds", [](O& o) -> int& { return o.consistency_rounds; }, 0, 100, "digest rounds before planning (0: none)")
+        .number("digest_interval", [](O& o) -> double& { return o.digest_interval; }, 1e-3, kMaxSeconds, "seconds between digest rounds");
+    table_.params()
         .constraint("collect_window",
                     [](const Params& p, const core::Scenario&) {
                       return planning_before_mission_end(p, p.number("collect_window"), "the robots would plan at");
@@ -631,23 +640,18 @@ class ReplicatedMethod final : public Method {
   std::string description() const override {
     return "every robot collects every capability and runs the same search itself (Table V row 3; simulated network)";
   }
-  const ParamSet& params() const override { return params_; }
+  const ParamSet& params() const override { return table_.params(); }
   bool simulated() const override { return true; }
   Summary solve(const core::Problem& problem, const Params& p, const Trial& trial) const override {
-    dist::ReplicatedOptions o;
+    dist::ReplicatedOptions o = table_.options(p);
     o.search = plan_search(p);
-    o.seconds_per_operation = p.number("seconds_per_operation");
-    o.collect_window = p.number("collect_window");
     o.retransmission = retransmission(trial, p, dist::RetransmissionPolicy::replicated_default());
-    o.execution = execution(p);
-    o.consistency_rounds = static_cast<int>(p.integer("consistency_rounds"));
-    o.digest_interval = p.number("digest_interval");
     o.change = trial.change;
     return planning_summary(problem, dist::run_replicated(problem, o, simulator(trial, p), trace_hook(trial)), trial);
   }
 
  private:
-  ParamSet params_;
+  OptionTable<dist::ReplicatedOptions> table_{executing_defaults<dist::ReplicatedOptions>()};
 };
 
 }  // namespace

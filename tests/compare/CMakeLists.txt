@@ -3,6 +3,7 @@ asymtre_test_suite(compare
     harness_test.cpp
     invariants_test.cpp
     method_test.cpp
+    option_table_test.cpp
     soak_test.cpp
     stats_test.cpp
     execution_test.cpp
