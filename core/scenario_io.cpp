@@ -1,9 +1,5 @@
 #include "asymtre/core/scenario_io.hpp"
 
-#include "asymtre/core/fault_schedule.hpp"
-#include "asymtre/core/json_read.hpp"
-#include "asymtre/core/world_spec.hpp"
-
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -19,6 +15,10 @@
 #include <unordered_map>
 #include <unordered_set>
 
+#include "asymtre/core/fault_schedule.hpp"
+#include "asymtre/core/json_read.hpp"
+#include "asymtre/core/world_spec.hpp"
+
 namespace asymtre::core {
 
 namespace {
@@ -26,7 +26,6 @@ namespace {
 using json = nlohmann::json;
 
 using namespace json_read;
-
 
 // ---------------------------------------------------------------------------------------------
 // Strict text parsing: a DOM builder for nlohmann's (iterative) SAX parser that rejects duplicate

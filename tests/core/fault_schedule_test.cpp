@@ -45,7 +45,7 @@ TEST(FaultSchedule, ParsesEveryKindByName) {
   EXPECT_DOUBLE_EQ(f.burst->mean_burst(), 2.0);
   EXPECT_DOUBLE_EQ(f.burst->stationary_loss(), 0.9 * 0.1 / 0.6);
   ASSERT_EQ(f.partitions.size(), 1u);
-  EXPECT_EQ(f.partitions[0].robots, (std::vector<RobotId>{0, 1}));
+  EXPECT_EQ(f.partitions[0].robots, (std::vector<RobotIdx>{0, 1}));
   ASSERT_EQ(f.deaths.size(), 2u);
   EXPECT_EQ(f.deaths[0].robot, 4);
   EXPECT_FALSE(f.deaths[0].when.moment);
@@ -106,7 +106,7 @@ TEST(FaultSchedule, CliForms) {
   EXPECT_EQ(s.robot, 3);
   EXPECT_EQ(s.when.seconds, 2.5);
   const Partition p = parse_partition("r1,r4@1-2", team(), "--partition");
-  EXPECT_EQ(p.robots, (std::vector<RobotId>{0, 3}));
+  EXPECT_EQ(p.robots, (std::vector<RobotIdx>{0, 3}));
   EXPECT_EQ(p.heal_at, 2.0);
   const LatencySpike sp = parse_spike("1+0.5:0.2", "--spike");
   EXPECT_EQ(sp.duration, 0.5);
