@@ -15,8 +15,6 @@ namespace {
 
 using namespace json_read;
 
-std::string at(const std::string& path, std::size_t i) { return at_index(path, i); }
-
 // Values in messages are cut after 60 characters (a map can be large).
 std::string cut(const json& j) { return shown(j, 60); }
 
@@ -50,7 +48,7 @@ double number_in(const json& j, const std::string& path, double lo, double hi, b
 Vec2 point(const json& j, const std::string& path) {
   if (!j.is_array() || j.size() != 2)
     fail(path, "expected [x, y], got " + (j.is_array() ? "an array of " + std::to_string(j.size()) : std::string(j.type_name())));
-  return {number(j[0], at(path, 0)), number(j[1], at(path, 1))};
+  return {number(j[0], at_index(path, 0)), number(j[1], at_index(path, 1))};
 }
 
 std::string pt(const Vec2& p) { return "(" + number_text(p.x()) + ", " + number_text(p.y()) + ")"; }
@@ -118,7 +116,7 @@ Obstacle read_obstacle(const json& j, const std::string& path) {
   if (r != nullptr) {
     const std::string rp = child(path, "rectangle");
     if (!r->is_array() || r->size() != 2) fail(rp, "expected [[x0, y0], [x1, y1]]");
-    const Vec2 a = point((*r)[0], at(rp, 0)), b = point((*r)[1], at(rp, 1));
+    const Vec2 a = point((*r)[0], at_index(rp, 0)), b = point((*r)[1], at_index(rp, 1));
     if (!(a.x() < b.x()) || !(a.y() < b.y())) fail(rp, "corner " + pt(a) + " must be below and left of " + pt(b));
     o.points = {a, {b.x(), a.y()}, b, {a.x(), b.y()}};
   } else {
@@ -126,13 +124,13 @@ Obstacle read_obstacle(const json& j, const std::string& path) {
     expect_array(*p, pp);
     if (p->size() < 3) fail(pp, "a polygon needs at least 3 points, got " + std::to_string(p->size()));
     if (p->size() > 10000) fail(pp, "at most 10000 points, got " + std::to_string(p->size()));
-    for (std::size_t i = 0; i < p->size(); ++i) o.points.push_back(point((*p)[i], at(pp, i)));
+    for (std::size_t i = 0; i < p->size(); ++i) o.points.push_back(point((*p)[i], at_index(pp, i)));
     const std::size_t n = o.points.size();
     double area2 = 0.0;
     for (std::size_t i = 0; i < n; ++i) {
       const Vec2& a = o.points[i];
       const Vec2& b = o.points[(i + 1) % n];
-      if (a == b) fail(at(pp, (i + 1) % n), "repeats the point before it " + pt(a));
+      if (a == b) fail(at_index(pp, (i + 1) % n), "repeats the point before it " + pt(a));
       area2 += cross(a, b);
     }
     // Simple polygon: no two non-adjacent edges meet (O(n^2), n is small for maps).
@@ -166,8 +164,8 @@ void read_map(const json& j, const std::string& path, WorldSpec& w) {
   if (b == nullptr) fail(child(path, "bounds"), "required key missing");
   const std::string bp = child(path, "bounds");
   if (!b->is_array() || b->size() != 2) fail(bp, "expected [[x0, y0], [x1, y1]]");
-  w.lo = point((*b)[0], at(bp, 0));
-  w.hi = point((*b)[1], at(bp, 1));
+  w.lo = point((*b)[0], at_index(bp, 0));
+  w.hi = point((*b)[1], at_index(bp, 1));
   if (!(w.lo.x() < w.hi.x()) || !(w.lo.y() < w.hi.y())) fail(bp, "corner " + pt(w.lo) + " must be below and left of " + pt(w.hi));
   if ((w.hi - w.lo).maxCoeff() > 1e4) fail(bp, "a map is at most 10000 m wide");
   w.obstacles.clear();
@@ -175,7 +173,7 @@ void read_map(const json& j, const std::string& path, WorldSpec& w) {
     const std::string op = child(path, "obstacles");
     expect_array(*o, op);
     if (o->size() > 10000) fail(op, "at most 10000 obstacles, got " + std::to_string(o->size()));
-    for (std::size_t i = 0; i < o->size(); ++i) w.obstacles.push_back(read_obstacle((*o)[i], at(op, i)));
+    for (std::size_t i = 0; i < o->size(); ++i) w.obstacles.push_back(read_obstacle((*o)[i], at_index(op, i)));
   }
 }
 
@@ -337,7 +335,7 @@ WorldSection world_section(const json& j, const Scenario& scenario) {
 void check_positions(const WorldSpec& w, const Scenario& scenario) {
   for (std::size_t r = 0; r < scenario.team.size(); ++r) {
     const Robot& robot = scenario.team[r];
-    const std::string rp = at("team", r);
+    const std::string rp = at_index("team", r);
     if (robot.start)
       if (const std::string why = w.why_not_free({robot.start->first, robot.start->second}); !why.empty()) fail(rp + ".start", why);
     if (robot.goal)

@@ -239,8 +239,8 @@ int cmd_solve_impl(const std::string& source, const std::string& method_name, st
   faults.apply(problem.scenario(), trial, param_items);
   const json params = parse_params(param_items);
   (void)method->params().validate(params, method->id(), problem.scenario());  // bad flags before any work
-  // The execution check runs when asked or when the scenario has a world; a bad world is exit 2
-  // before the method runs.
+  // The execution check runs when asked or when the scenario has a world; its positions are drawn
+  // for the seed before the method runs (a draw that finds no free point is exit 2).
   std::optional<compare::World> world;
   if (execute || problem.scenario().world) world = load_world_arg(source, problem.scenario(), seed);
 
