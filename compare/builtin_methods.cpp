@@ -57,21 +57,23 @@ ParamSet search_budget_params(const char* count_key, const char* count_doc) {
 class SearchMethod final : public Method {
  public:
   SearchMethod() {
-    params_.add(search_budget_params("operations", "utility-evaluation budget (default: none)"))
-        .integer("max_orderings", nullptr, 1, std::numeric_limits<std::int64_t>::max(), "orderings to try at most (default: all)")
-        .boolean("symmetry", true, "false: every permutation of robots instead of class orderings (naive, O(m·n!))");
+    using O = centralized::AnytimeSearch::Options;
+    table_.params().add(search_budget_params("operations", "utility-evaluation budget (default: none)"));
+    table_
+        .optional_integer("max_orderings", [](O& o) -> std::optional<std::int64_t>& { return o.max_orderings; }, 1,
+                          std::numeric_limits<std::int64_t>::max(), "orderings to try at most (default: all)")
+        .boolean("symmetry", [](O& o) -> bool& { return o.use_symmetry; },
+                 "false: every permutation of robots instead of class orderings (naive, O(m·n!))");
   }
   std::string id() const override { return "search"; }
   std::string description() const override {
     return "the anytime ASyMTRe search alone on one prepared problem, no network (what a central node runs)";
   }
-  const ParamSet& params() const override { return params_; }
+  const ParamSet& params() const override { return table_.params(); }
   bool simulated() const override { return false; }
   Summary solve(const core::Problem& problem, const Params& p, const Trial& trial) const override {
-    centralized::AnytimeSearch::Options o;
+    centralized::AnytimeSearch::Options o = table_.options(p);
     o.termination = budget(trial, p, "operations", &centralized::operation_budget);
-    if (p.has("max_orderings")) o.max_orderings = p.integer("max_orderings");
-    o.use_symmetry = p.boolean("symmetry");
     const auto s = centralized::AnytimeSearch::solve(problem, o);
     Summary out;
     out.solution = s.best;
@@ -88,7 +90,7 @@ class SearchMethod final : public Method {
   }
 
  private:
-  ParamSet params_;
+  OptionTable<centralized::AnytimeSearch::Options> table_;
 };
 
 // --- exact: certified optimum -------------------------------------------------------------------

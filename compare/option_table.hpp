@@ -42,6 +42,15 @@ class OptionTable {
     });
     return *this;
   }
+  OptionTable& optional_integer(std::string name, Member<std::optional<std::int64_t>> member, std::int64_t min, std::int64_t max,
+                                std::string doc) {
+    const std::optional<std::int64_t> d = member(defaults_);
+    params_.integer(name, d ? nlohmann::json(*d) : nlohmann::json(nullptr), min, max, std::move(doc));
+    fill_.push_back([name, member](Options& o, const Params& p) {
+      if (p.has(name)) member(o) = p.integer(name);
+    });
+    return *this;
+  }
   OptionTable& integer(std::string name, Member<int> member, std::int64_t min, std::int64_t max, std::string doc) {
     params_.integer(name, member(defaults_), min, max, std::move(doc));
     fill_.push_back([name, member](Options& o, const Params& p) { member(o) = static_cast<int>(p.integer(name)); });

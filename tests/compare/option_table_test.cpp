@@ -4,6 +4,7 @@
 
 #include <optional>
 
+#include "asymtre/centralized/anytime_search.hpp"
 #include "asymtre/compare/method.hpp"
 #include "asymtre/distributed/asymtre_d.hpp"
 #include "asymtre/distributed/central_protocol.hpp"
@@ -92,6 +93,10 @@ TEST(OptionTable, BuiltinDefaultsAreTheOptionsStructsTheMethodsRun) {
   EXPECT_EQ(default_of("replicated", "seconds_per_operation"), json(r.seconds_per_operation));
   EXPECT_EQ(default_of("replicated", "consistency_rounds"), json(r.consistency_rounds));
   EXPECT_EQ(default_of("replicated", "digest_interval"), json(r.digest_interval));
+  const centralized::AnytimeSearch::Options search;
+  EXPECT_EQ(default_of("search", "symmetry"), json(search.use_symmetry));
+  EXPECT_FALSE(search.max_orderings);
+  EXPECT_TRUE(default_of("search", "max_orderings").is_null());
 }
 
 }  // namespace
