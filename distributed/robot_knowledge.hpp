@@ -21,7 +21,7 @@ namespace asymtre::distributed {
 
 struct RobotKnowledge {
   // The library with a team of one: this robot (its id, type and overrides); a station node's
-  // team is empty.
+  // team is empty. No "world" and no "faults" section.
   core::Scenario library;
   RobotId self = 0;    // this robot's node id in the runtime (its team index; a station: >= team_size)
   int team_size = 0;   // the roster size the robot is deployed with (who to wait for)

@@ -7,6 +7,7 @@ asymtre_test_suite(distributed
     moment_triggers_test.cpp
     realtime_runtime_test.cpp
     screening_test.cpp
+    robot_knowledge_test.cpp
     simulator_test.cpp
     timeline_test.cpp
     wire_test.cpp
