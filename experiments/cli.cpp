@@ -424,8 +424,8 @@ int run_cli(int argc, const char* const* argv, std::ostream& out, std::ostream& 
   table5->add_option("--out", t5.out_dir, "Result directory of the trials, one sub-directory per member spec (default results/table5; a rerun resumes)");
   table5->add_option("-o,--output", t5.output, "JSON report file (default results/table5.json; - for none)");
   table5->add_flag("--json", t5.json, "Print the JSON report instead of the Markdown table");
-  table5->footer("Bounded: about 8000 simulated trials, each within its method's budgets (budget_ms 60 s, max_events 1e8); the exhaustive\n"
-                 "orderings search stops at 10^8 operations. Default run: under 2 minutes and 200 MB on 2 cores.");
+  table5->footer("Bounded: 5884 trials, each within its method's budgets (budget_ms 60 s, max_events 1e8); the exhaustive\n"
+                 "orderings search stops at 6e7 operations. Default run: about 30 s and 170 MB on 2 idle cores (under 2 minutes loaded).");
 
   compare::SoakOptions soak_opts;
   std::string soak_output, soak_trace;
