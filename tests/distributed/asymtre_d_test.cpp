@@ -408,27 +408,6 @@ TEST(Determinism, AllOrdersSameOnOneOrTwoThreads) {
   EXPECT_EQ(one.success, a.success + b.success);
 }
 
-// The checked-in trace of the simple case for seed 42 and order r4 r2 r1 r5 r3. Regenerate
-// deliberately with ASYMTRE_UPDATE_GOLDEN=1 and review the diff.
-TEST(GoldenTrace, SimpleCaseByteForByte) {
-  const core::Problem p = simple_case(2);
-  SimulatorOptions so;
-  so.seed = 42;
-  so.network.jitter = Jitter::uniform(milliseconds(2));
-  TraceSink sink;
-  const NegotiationResult r = run_asymtre_d(p, {}, so, StartOrder{{3, 1, 0, 4, 2}, 0.1}, &sink);
-  ASSERT_TRUE(r.evaluation.success);
-  std::string text;
-  for (const auto& l : sink.lines) text += l + "\n";
-  const std::string path = std::string(ASYMTRE_TEST_DATA) + "/golden/simple_case_seed42.jsonl";
-  if (std::getenv("ASYMTRE_UPDATE_GOLDEN")) std::ofstream(path) << text;
-  std::ifstream in(path);
-  ASSERT_TRUE(in) << "missing " << path;
-  std::stringstream golden;
-  golden << in.rdbuf();
-  EXPECT_EQ(text, golden.str());
-}
-
 TEST(Results, StatsCountMessagesByPaperTag) {
   const core::Problem p = simple_case(2);
   const NegotiationResult r = run_asymtre_d(p, {}, SimulatorOptions{});

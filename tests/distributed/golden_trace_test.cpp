@@ -1,6 +1,6 @@
-// Checked-in traces of central and replicated on the simple case (beside asymtre-d's in
-// asymtre_d_test.cpp), so a change of either protocol's behaviour shows up as a reviewable
-// diff. Regenerate deliberately with ASYMTRE_UPDATE_GOLDEN=1 and review the diff.
+// Checked-in traces of the three protocols on the simple case, so a change of a protocol's
+// behaviour shows up as a reviewable diff. Regenerate deliberately with ASYMTRE_UPDATE_GOLDEN=1
+// and review the diff.
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
@@ -10,6 +10,7 @@
 
 #include "asymtre/core/builtin_scenarios.hpp"
 #include "asymtre/core/scenario_io.hpp"
+#include "asymtre/distributed/asymtre_d.hpp"
 #include "asymtre/distributed/central_protocol.hpp"
 #include "asymtre/distributed/replicated_protocol.hpp"
 #include "asymtre/distributed/trace.hpp"
@@ -43,6 +44,16 @@ void expect_golden(const TraceSink& sink, const std::string& name) {
   std::stringstream golden;
   golden << in.rdbuf();
   EXPECT_EQ(text, golden.str());
+}
+
+// ASyMTRe-D, the paper's negotiation, order r4 r2 r1 r5 r3.
+TEST(GoldenTrace, SimpleCaseByteForByte) {
+  const core::Problem p(core::parse_scenario(core::transport_simple_json()));
+  ASSERT_EQ(p.scenario().parameters.max_to_help, 2);
+  TraceSink sink;
+  const NegotiationResult r = run_asymtre_d(p, {}, seed42(), StartOrder{{3, 1, 0, 4, 2}, 0.1}, &sink);
+  ASSERT_TRUE(r.evaluation.success);
+  expect_golden(sink, "simple_case_seed42.jsonl");
 }
 
 TEST(GoldenTrace, CentralSimpleCaseByteForByte) {
