@@ -455,6 +455,20 @@ ExperimentSpec parse_experiment_spec(const json& j, const std::string& source) {
     }
   }
 
+  // A faults value's "loss" is the loss of its trials: no other place may set it.
+  for (std::size_t i = 0; i < s.sweep.size(); ++i) {
+    if (s.sweep[i].target != AxisTarget::Faults) continue;
+    for (std::size_t v = 0; v < s.sweep[i].values.size(); ++v) {
+      if (!s.sweep[i].values[v].contains("loss")) continue;
+      const std::string vp = "sweep[" + std::to_string(i) + "].values[" + std::to_string(v) + "].loss";
+      for (const auto& ax : s.sweep)
+        if (ax.name == "loss") c.fail(vp, "the loss is also swept (axis \"loss\"); give it in one place");
+      for (std::size_t m = 0; m < s.methods.size(); ++m)
+        if (s.methods[m].params.contains("loss"))
+          c.fail(vp, "the loss is also fixed at methods[" + std::to_string(m) + "].params.loss; give it in one place");
+    }
+  }
+
   // Seeds.
   if (!j.contains("seeds")) c.fail("seeds", "required: {first, count} or an array of seeds");
   const json& sd = j["seeds"];

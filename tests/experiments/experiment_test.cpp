@@ -306,6 +306,33 @@ TEST(ExperimentSpec, RepeatedSweepValuesAndFixedSweptKeysAreRefused) {
   j["faults"] = json::object();
   j["sweep"][1] = {{"axis", "faults"}, {"values", {{{"name", "none"}, {"faults", json::object()}}}}};
   EXPECT_EQ(error_of(j), "s.json: sweep[1].axis: \"faults\" is swept and also fixed at faults; give it in one place");
+  // A faults value's loss and team change (Table V's lines) have one place too, and their ranges.
+  const json lossy{{"name", "loss10"}, {"faults", json::object()}, {"loss", 0.1}};
+  j = small_spec();
+  j["sweep"][1] = {{"axis", "faults"}, {"values", {lossy}}};
+  j["network"]["loss"] = 0.2;
+  EXPECT_EQ(error_of(j), "s.json: sweep[1].values[0].loss: the loss is also fixed at network.loss; give it in one place");
+  j = small_spec();
+  j["sweep"] = {{{"axis", "faults"}, {"values", {lossy}}}, {{"axis", "loss"}, {"values", {0, 0.2}}}};
+  j["figures"] = json::array();
+  EXPECT_EQ(error_of(j), "s.json: sweep[0].values[0].loss: the loss is also swept (axis \"loss\"); give it in one place");
+  j = small_spec();
+  j["sweep"][1] = {{"axis", "faults"}, {"values", {lossy}}};
+  j["methods"][1] = {{"method", "central"}, {"params", {{"loss", 0.1}}}};
+  EXPECT_EQ(error_of(j), "s.json: sweep[1].values[0].loss: the loss is also fixed at methods[1].params.loss; give it in one place");
+  j = small_spec();
+  j["sweep"][1] = {{"axis", "faults"}, {"values", {{{"name", "x"}, {"faults", json::object()}, {"loss", 1.5}}}}};
+  EXPECT_NE(error_of(j).find("s.json: sweep[1].values[0].loss: "), std::string::npos) << error_of(j);
+  j["sweep"][1]["values"][0] = {{"name", "x"}, {"faults", json::object()}, {"change", {{"kind", "explode"}, {"at", 2}}}};
+  EXPECT_EQ(error_of(j), "s.json: sweep[1].values[0].change.kind: \"explode\" is not one of sensor_loss, join, leave");
+  j["sweep"][1]["values"][0] = {{"name", "x"}, {"faults", json::object()}, {"crash", 1}};
+  EXPECT_NE(error_of(j).find("s.json: sweep[1].values[0]"), std::string::npos) << error_of(j);
+  EXPECT_NE(error_of(j).find("crash"), std::string::npos) << error_of(j);
+  // A death's "random" robot is drawn per seed; any other unknown robot is refused.
+  j["sweep"][1]["values"][0] = {{"name", "x"}, {"faults", {{"deaths", {{{"robot", "random"}, {"at", "after_confirm"}}}}}}};
+  EXPECT_EQ(error_of(j), "");
+  j["sweep"][1]["values"][0]["faults"]["deaths"][0]["robot"] = "r99";
+  EXPECT_NE(error_of(j).find("r99"), std::string::npos) << error_of(j);
 }
 
 struct TempDir {
