@@ -82,7 +82,7 @@ capwire::Message build(FuzzedDataProvider& in) {
     }
     case 5: {
       capwire::CapabilityRequest q;
-      q.robots.resize(in.ConsumeIntegralInRange<std::size_t>(0, 16));
+      q.robots.resize(in.ConsumeIntegralInRange<std::size_t>(1, 16));  // a request names at least one robot
       for (auto& r : q.robots) r = robot(in);
       return q;
     }
