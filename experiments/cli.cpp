@@ -417,7 +417,7 @@ int run_cli(int argc, const char* const* argv, std::ostream& out, std::ostream& 
   table5->add_option("--n-max", t5.n_max, "Largest team (multiple of 5, in [5, 1000]; default: the spec's 50)")->check(integer_in(5, 1000));
   table5->add_option("--n-step", t5.n_step, "Team-size step (multiple of 5, in [5, 1000]; default: the spec's 5)")->check(integer_in(5, 1000));
   table5->add_option("--report-n", t5.report_n, "The n the Markdown table states, one of the swept n (default 20)")->check(integer_in(5, 1000));
-  table5->add_option("--seeds", t5.seeds, "Master seeds of the protocol trials, each in [0, 2^64-1] (default: the spec's 1..10)")->check(seed_text());
+  table5->add_option("--seeds", t5.seeds, "Master seeds of the protocol and variant trials, each in [0, 2^64-1] (default: the specs' 1..10)")->check(seed_text());
   table5->add_option("--threads", t5.threads, "Trials run in parallel, in [1, 256] (results do not depend on it; default 2)")->check(integer_in(1, 256));
   table5->add_flag("--heterogeneous", t5.heterogeneous, "Random teams of the paper's types (a new team per seed, cost and probability jitter 0.3) instead of copies; unproven optima give gap intervals");
   table5->add_option("--exact-budget", t5.exact_budget, "Node budget of the exact optimum per team, in [1, 1e10] (default 2000000)")->check(integer_in(1, 10'000'000'000));

@@ -114,10 +114,9 @@ std::vector<ExperimentSpec> table5_specs(const Table5CommandOptions& o) {
       }
     if (o.heterogeneous && j["team"]["kind"] == "copies")
       j["team"] = {{"kind", "random"}, {"cost_jitter", 0.3}, {"probability_jitter", 0.3}};
-    if (name == "table5_protocols") {
-      if (!o.seeds.empty()) j["seeds"] = o.seeds;
-      if (o.exact_budget) j["reference"]["nodes"] = *o.exact_budget;
-    }
+    // The protocols and their variants run on the same seeds.
+    if ((name == "table5_protocols" || name == "table5_variants") && !o.seeds.empty()) j["seeds"] = o.seeds;
+    if (name == "table5_protocols" && o.exact_budget) j["reference"]["nodes"] = *o.exact_budget;
     if (name == "table5_complexity" && o.exact_budget)
       for (json& m : j["methods"])
         if (m.is_object() && m.value("label", std::string()) == j["report"]["table5"].value("exact", std::string()))

@@ -465,6 +465,7 @@ TEST_F(Cli, Table5PrintsThePaperLayoutAndWritesTheReport) {
   const Result again = run({"table5", "--n-min", "5", "--n-max", "10", "--seeds", "1", "2", "--out", dir, "-o", "-"});
   ASSERT_EQ(again.code, 0) << again.err;
   EXPECT_NE(again.err.find("table5_protocols: 208 of 208 trials already in"), std::string::npos) << again.err;
+  EXPECT_NE(again.err.find("table5_variants: 24 of 24 trials already in"), std::string::npos) << again.err;  // the same seeds
   EXPECT_EQ(again.out, r.out);
   const Result het = run({"table5", "--heterogeneous", "--n-min", "5", "--n-max", "5", "--seeds", "1", "--out", path("t5h").string(), "-o", "-"});
   ASSERT_EQ(het.code, 0) << het.err;
