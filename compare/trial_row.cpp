@@ -10,7 +10,6 @@ namespace {
 
 using nlohmann::json;
 
-json optional_json(const std::optional<double>& v) { return v ? json(*v) : json(nullptr); }
 template <class T>
 json optional_json(const std::optional<T>& v) {
   return v ? json(*v) : json(nullptr);
