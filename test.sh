@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
-# Full check on a fresh Debian 12 machine: install what is missing, build the `ci` preset
-# (warnings as errors, ASan + UBSan), run every test, then build and briefly run the fuzzers.
+# Full check on a fresh Debian 12 machine: install what is missing, check the layout
+# (clang-format), build the `ci` preset (warnings as errors, ASan + UBSan), check the changed
+# sources with clang-tidy, run every test, run the threaded tests under ThreadSanitizer, then
+# build and briefly run the fuzzers (scripts/README.md).
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")"
 source scripts/setup.sh
@@ -9,12 +11,24 @@ asymtre_setup
 jobs=$(nproc 2>/dev/null || echo 2)
 start=$SECONDS
 
+echo "test.sh: style (clang-format)" >&2
+scripts/check-style.sh format
 echo "test.sh: configure (ci)" >&2
 cmake --preset ci >&2
 echo "test.sh: build (ci, -j$jobs)" >&2
 cmake --build --preset ci -j "$jobs" >&2
+echo "test.sh: style (clang-tidy on the changed sources)" >&2
+scripts/check-style.sh tidy build/ci
 echo "test.sh: ctest (ci)" >&2
 ctest --preset ci --output-on-failure --parallel 2
+
+# ThreadSanitizer: the tests of the code that shares state between threads (the test preset's
+# filter names them); a data race fails the test.
+echo "test.sh: configure + build (tsan)" >&2
+cmake --preset tsan >&2
+cmake --build --preset tsan -j "$jobs" >&2
+echo "test.sh: ctest (tsan)" >&2
+ctest --preset tsan --output-on-failure --parallel 2
 
 # Fuzzers: only with clang; a crash (non-zero exit) fails the script.
 fuzz_seconds=${ASYMTRE_FUZZ_SECONDS:-20}

@@ -7,7 +7,7 @@ ASYMTRE_PACKAGES=(
   g++ clang cmake ninja-build git pkg-config
   libgtest-dev libgmock-dev libbenchmark-dev
   nlohmann-json3-dev libcli11-dev libboost-math-dev
-  libclang-rt-14-dev
+  libclang-rt-14-dev clang-format clang-tidy
   libompl-dev libboost-serialization-dev libboost-filesystem-dev libeigen3-dev gnuplot-nox
   coinor-libcbc-dev
   # CBC's pkg-config flags carry -lz (coinutils.pc) but no package of CBC's depends on zlib's

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "asymtre/core/builtin_scenarios.hpp"
+#include "asymtre/core/generator.hpp"
 #include "asymtre/core/scenario_io.hpp"
 #include "asymtre/distributed/capability_wire.hpp"
 #include "asymtre/distributed/trace.hpp"
@@ -203,6 +204,38 @@ class Idle final : public Method {
  private:
   ParamSet params_;
 };
+
+// Teams nobody here wrote: random schema libraries (alternatives, chains, caps, several motor
+// schemas) under no fault and 10 % loss, every registered method. Every trial must come back as
+// a row (a runner that drops rows fails here), valid, with no broken invariant; without loss no
+// robot may believe wrongly.
+TEST(TrialRunner, RandomLibrariesAreValidForEveryMethod) {
+  const MethodRegistry& registry = builtin_methods();
+  std::size_t rows = 0, lossless = 0;
+  for (std::uint64_t lib = 1; lib <= 4; ++lib) {
+    ExperimentSpec s;
+    s.base = core::random_library(lib);
+    for (const std::string& id : registry.ids()) s.methods.push_back({id, id, json::object()});
+    s.seeds = {1, 2};
+    faults_axis(s, {{{"name", "none"}, {"faults", json::object()}},
+                    {{"name", "loss10"}, {"faults", json::object()}, {"loss", 0.1}}});
+    ASSERT_EQ(s.trials(), registry.ids().size() * 2 * 2);
+    for (std::size_t i = 0; i < s.trials(); ++i) {
+      const TrialRow row = run_trial(s, i);
+      ++rows;
+      const std::string where = "library " + std::to_string(lib) + " trial " + std::to_string(i) + " " + row.method;
+      EXPECT_FALSE(row.method.empty()) << where;
+      EXPECT_TRUE(row.valid) << where;
+      EXPECT_TRUE(row.invariant_violations.empty()) << where << ": " << row.invariant_violations.front();
+      if (row.point.value("faults", "") == "none") {
+        ++lossless;
+        EXPECT_EQ(row.belief_mismatch, 0) << where;
+      }
+    }
+  }
+  EXPECT_EQ(rows, builtin_methods().ids().size() * 4 * 2 * 2);
+  EXPECT_EQ(lossless, rows / 2);
+}
 
 TEST(TrialRunner, RunsAMethodOfAnotherRegistry) {
   MethodRegistry registry;
