@@ -30,8 +30,9 @@ struct SweepAxis {
 };
 
 struct FigureSpec {
-  std::string name, title, x, y, z, xlabel, ylabel, kind = "lines";
-  nlohmann::json paper;                                // null, {vline|hline, label}, {points, label}
+  std::string name, title, x, y, z, xlabel, ylabel, kind = "lines";  // lines | points | heatmap
+  std::string xscale;                                  // "", linear, log ("": log when x spans 50x)
+  nlohmann::json paper;  // null, {vline|hline, label}, {points, label}; heatmap {cell: {x: v, y: v}, label}
   nlohmann::json where = nlohmann::json::object();     // axis/method -> value: rows drawn
 };
 

@@ -74,6 +74,11 @@ const char* unit_of(const std::string& m) {
   if (m == "messages" || m == "rank_messages") return " (messages)";
   return "";
 }
+// A metric whose values lie in [0, 1]: a per-trial yes/no averaged, or a fraction.
+bool is_fraction(const std::string& m) {
+  return std::string(unit_of(m)) == " (fraction of trials)" || m.find("fraction") != std::string::npos ||
+         m.ends_with("success") || m == "recovered" || m == "executable";
+}
 std::string axis_label(const std::string& a) {
   if (a == "n") return "team size n (robots)";
   if (a == "reply_timeout") return "reply timeout t (s)";
@@ -123,26 +128,42 @@ void draw_figure(const ExperimentSpec& spec, const FigureSpec& f, const json& ag
       if (a.name == f.x) ax = &a;
       if (a.name == f.y) ay = &a;
     }
+    // A faults value is named by its name, as in a row's point.
+    auto key = [](const SweepAxis& a, const json& v) { return a.target == AxisTarget::Faults && v.is_object() ? v["name"] : v; };
+    auto index_of = [&](const SweepAxis& a, const json& v) {
+      return std::find_if(a.values.begin(), a.values.end(), [&](const json& w) { return key(a, w) == v; }) - a.values.begin();
+    };
     gp << "set xtics (";
-    for (std::size_t i = 0; i < ax->values.size(); ++i) gp << (i ? ", " : "") << "\"" << gq(value_text(ax->values[i])) << "\" " << i;
+    for (std::size_t i = 0; i < ax->values.size(); ++i) gp << (i ? ", " : "") << "\"" << gq(value_text(key(*ax, ax->values[i]))) << "\" " << i;
     gp << ")\nset ytics (";
-    for (std::size_t i = 0; i < ay->values.size(); ++i) gp << (i ? ", " : "") << "\"" << gq(value_text(ay->values[i])) << "\" " << i;
+    for (std::size_t i = 0; i < ay->values.size(); ++i) gp << (i ? ", " : "") << "\"" << gq(value_text(key(*ay, ay->values[i]))) << "\" " << i;
     // A fraction is drawn on [0, 1] whatever the data, so two heat maps' colours compare.
     gp << ")\n";
-    if (std::string(unit_of(metric)) == " (fraction of trials)" || metric.find("fraction") != std::string::npos) gp << "set cbrange [0:1]\n";
+    if (is_fraction(metric)) gp << "set cbrange [0:1]\n";
     gp << "set cblabel \"" << gq(metric + unit_of(metric)) << "\"\nset palette defined (0 \"#b2182b\", 0.5 \"#f7f7f7\", 1 \"#2166ac\")\n"
        << "set xrange [-0.5:" << ax->values.size() << "-0.5]\nset yrange [-0.5:" << ay->values.size() << "-0.5]\nunset grid\n";
     dat << "# x_index y_index " << metric << "_mean " << f.x << " " << f.y << "\n";
     for (const auto& a : aggs) {
       const json* am = aggregate_metric(a, metric);
       if (!matches(a, f.where) || !am || (*am)["n"] == 0) continue;
-      const auto xi = std::find(ax->values.begin(), ax->values.end(), a["point"][f.x]) - ax->values.begin();
-      const auto yi = std::find(ay->values.begin(), ay->values.end(), a["point"][f.y]) - ay->values.begin();
+      const auto xi = index_of(*ax, a["point"][f.x]);
+      const auto yi = index_of(*ay, a["point"][f.y]);
       dat << xi << " " << yi << " " << (*am)["mean"].get<double>() << " " << value_text(a["point"][f.x]) << " "
           << value_text(a["point"][f.y]) << "\n";
     }
+    // The key under the map (beside it, it took half the canvas); the paper's cell framed.
+    gp << "set key below\n";
+    const bool framed = f.paper.contains("cell");
+    if (framed) {
+      const json& cell = f.paper["cell"];
+      const auto xi = index_of(*ax, cell[f.x]);
+      const auto yi = index_of(*ay, cell[f.y]);
+      gp << "set object 1 rect from " << xi << "-0.5, " << yi << "-0.5 to " << xi << "+0.5, " << yi
+         << "+0.5 front fillstyle empty border lc rgb \"black\" lw 4\n";
+    }
     gp << "plot '" << f.name << ".dat' using 1:2:3 with image notitle, '' using 1:2:(sprintf(\"%.2f\", $3)) with labels notitle";
-    if (f.paper.contains("label")) gp << ", NaN title \"paper: " << gq(f.paper["label"].get<std::string>()) << "\" lc rgb \"black\"";
+    if (f.paper.contains("label"))
+      gp << ", NaN with lines lw 4 lc rgb \"black\" title \"" << (framed ? "framed: " : "paper: ") << gq(f.paper["label"].get<std::string>()) << "\"";
     gp << "\n";
   } else {
     // One series per method (and per combination of the other swept axes not fixed by `where`).
@@ -154,13 +175,20 @@ void draw_figure(const ExperimentSpec& spec, const FigureSpec& f, const json& ag
     // A faults axis is drawn by its values' names; any axis with a value that is not a number
     // is drawn as categories.
     auto categorical_key = [&](const json& v) { return xaxis->target == AxisTarget::Faults && v.is_object() ? v["name"] : v; };
-    const bool categorical = std::any_of(xaxis->values.begin(), xaxis->values.end(), [&](const json& v) { return !categorical_key(v).is_number(); });
+    // Kind "points" draws a numeric axis as categories too (k = 1, 2 are two settings, not a range).
+    const bool categorical = f.kind == "points" || std::any_of(xaxis->values.begin(), xaxis->values.end(), [&](const json& v) {
+                               return !categorical_key(v).is_number();
+                             });
+    // The method is named in each series unless the spec has only one.
+    const bool name_method = spec.methods.size() > 1;
     for (const auto& a : aggs) {
       const json* am = aggregate_metric(a, metric);
       if (!matches(a, f.where) || !am || (*am)["n"] == 0) continue;
-      std::string label = a["method"].get<std::string>();
+      std::string label = name_method ? a["method"].get<std::string>() : "";
       for (const auto& ax : spec.sweep)
-        if (ax.name != f.x && !f.where.contains(ax.name)) label += ", " + ax.name + "=" + value_text(a["point"][ax.name]);
+        if (ax.name != f.x && !f.where.contains(ax.name))
+          label += (label.empty() ? "" : ", ") + ax.name + "=" + value_text(a["point"][ax.name]);
+      if (label.empty()) label = a["method"].get<std::string>();
       if (!series.count(label)) order.push_back(label);
       const json& m = *am;
       const json& xv = a["point"][f.x];
@@ -172,16 +200,56 @@ void draw_figure(const ExperimentSpec& spec, const FigureSpec& f, const json& ag
       }
       series[label].emplace_back(x, m["mean"].get<double>(), m["ci95"].get<double>());
     }
-    if (categorical) {
-      // Named values (a faults axis): one tic per value, in the spec's order.
-      gp << "set xtics (";
-      for (std::size_t i = 0; i < xaxis->values.size(); ++i)
-        gp << (i ? ", " : "") << "\"" << gq(value_text(categorical_key(xaxis->values[i]))) << "\" " << i;
-      gp << ")\nset xrange [-0.3:" << xaxis->values.size() << "-0.7]\n";
+    // Series with the same points are drawn once, their names joined in the key: a line hidden
+    // under another would otherwise look like a missing method.
+    std::vector<std::string> drawn;
+    std::map<std::string, std::string> key_of;
+    for (const auto& name : order) {
+      auto same = std::find_if(drawn.begin(), drawn.end(), [&](const std::string& d) { return series[d] == series[name]; });
+      if (same == drawn.end()) {
+        drawn.push_back(name);
+        key_of[name] = name;
+      } else {
+        key_of[*same] += " = " + name;
+      }
     }
-    for (std::size_t i = 0; i < order.size(); ++i) {
-      dat << (i ? "\n\n" : "") << "# " << order[i] << ": " << f.x << " mean ci95_half\n";
-      for (const auto& [x, y, c] : series[order[i]]) dat << x << " " << y << " " << c << "\n";
+    // Categories and kind "points" are not joined by lines, and their series are dodged
+    // sideways so that error bars at one x stay apart.
+    const bool joined = f.kind == "lines" && !categorical;
+    double xmin = 0.0, xmax = 0.0;
+    bool first = true;
+    for (const auto& name : drawn)
+      for (const auto& [x, y, c] : series[name]) {
+        xmin = first ? x : std::min(xmin, x);
+        xmax = first ? x : std::max(xmax, x);
+        first = false;
+      }
+    const bool logx = f.xscale == "log" || (f.xscale.empty() && !categorical && !first && xmin > 0 && xmax / xmin >= 50.0);
+    const double dodge = joined || drawn.size() < 2 ? 0.0 : (categorical ? 0.08 : 0.015 * (logx ? std::log10(xmax / xmin) : xmax - xmin));
+    if (categorical) {
+      // Named values (a faults axis): one tic per value, in the spec's order; long names are
+      // tilted so neighbours do not overlap.
+      std::size_t longest = 0;
+      gp << "set xtics (";
+      for (std::size_t i = 0; i < xaxis->values.size(); ++i) {
+        const std::string t = value_text(categorical_key(xaxis->values[i]));
+        longest = std::max(longest, t.size());
+        gp << (i ? ", " : "") << "\"" << gq(t) << "\" " << i;
+      }
+      gp << ")\nset xrange [-0.5:" << xaxis->values.size() << "-0.5]\n";
+      if (longest * xaxis->values.size() > 60) gp << "set xtics rotate by 25 right\n";
+    } else {
+      // The x axis spans the data, not the next round tic.
+      gp << "set autoscale xfix\n";
+      if (logx) gp << "set logscale x\n";
+    }
+    // A fraction has a known domain; anything else spans its data (error bars included).
+    if (is_fraction(metric)) gp << "set yrange [-0.03:1.03]\nset ytics 0, 0.2, 1\n";  // room for a marker at 0 or 1
+    else gp << "set autoscale yfix\n";
+    for (std::size_t i = 0; i < drawn.size(); ++i) {
+      const double shift = (static_cast<double>(i) - (static_cast<double>(drawn.size()) - 1.0) / 2.0) * dodge;
+      dat << (i ? "\n\n" : "") << "# " << key_of[drawn[i]] << ": " << f.x << " mean ci95_half x_drawn\n";
+      for (const auto& [x, y, c] : series[drawn[i]]) dat << x << " " << y << " " << c << " " << (logx ? x * std::pow(10.0, shift) : x + shift) << "\n";
     }
     if (f.paper.contains("vline"))
       gp << "set arrow from " << f.paper["vline"].get<double>() << ", graph 0 to " << f.paper["vline"].get<double>()
@@ -191,15 +259,30 @@ void draw_figure(const ExperimentSpec& spec, const FigureSpec& f, const json& ag
          << " nohead dt 2 lw 2 lc rgb \"black\"\n";
     if (f.paper.contains("points")) {
       gp << "$paper << EOD\n";
-      for (const auto& p : f.paper["points"]) gp << p[0].get<double>() << " " << p[1].get<double>() << "\n";
+      for (const auto& p : f.paper["points"]) {
+        // On a category axis a paper point sits at its value's index.
+        double px = p[0].get<double>();
+        if (categorical)
+          for (std::size_t i = 0; i < xaxis->values.size(); ++i)
+            if (categorical_key(xaxis->values[i]).is_number() && categorical_key(xaxis->values[i]).get<double>() == px) px = static_cast<double>(i);
+        gp << px << " " << p[1].get<double>() << "\n";
+      }
       gp << "EOD\n";
     }
+    std::size_t widest = 0;
+    for (const auto& name : drawn) widest = std::max(widest, key_of[name].size());
+    if (widest > 32) gp << "set key below\n";  // beside the plot it would squeeze the plot
+    if (dodge > 0) gp << "set key title \"points shifted sideways per series\"\n";
+    // Distinct marker (and dash, for lines) per series, besides gnuplot's colour cycle.
+    static constexpr int kPointTypes[] = {7, 5, 9, 11, 13, 6, 4, 8, 10, 12};
     gp << "plot ";
-    for (std::size_t i = 0; i < order.size(); ++i)
-      gp << (i ? ", " : "") << "'" << f.name << ".dat' index " << i << " using 1:2:3 with yerrorlines lw 2 title \"" << gq(order[i]) << "\"";
-    if (order.empty()) gp << "NaN notitle";
+    for (std::size_t i = 0; i < drawn.size(); ++i)
+      gp << (i ? ", " : "") << "'" << f.name << ".dat' index " << i << " using 4:2:3 with " << (joined ? "yerrorlines" : "yerrorbars")
+         << " lw 2 pt " << kPointTypes[i % std::size(kPointTypes)] << " ps 1.2 dt " << (joined ? i % 5 + 1 : 1) << " title \""
+         << gq(key_of[drawn[i]]) << "\"";
+    if (drawn.empty()) gp << "NaN notitle";
     const std::string plabel = f.paper.contains("label") ? f.paper["label"].get<std::string>() : "paper";
-    if (f.paper.contains("points")) gp << ", $paper with points pt 7 ps 1.5 lc rgb \"black\" title \"" << gq(plabel) << "\"";
+    if (f.paper.contains("points")) gp << ", $paper with points pt 3 ps 2.5 lw 2 lc rgb \"black\" title \"" << gq(plabel) << "\"";
     else if (f.paper.contains("vline") || f.paper.contains("hline")) gp << ", NaN with lines dt 2 lw 2 lc rgb \"black\" title \"" << gq(plabel) << "\"";
     gp << "\n";
   }

@@ -500,7 +500,7 @@ ExperimentSpec parse_experiment_spec(const json& j, const std::string& source) {
     for (std::size_t i = 0; i < j["figures"].size(); ++i) {
       const json& f = j["figures"][i];
       const std::string at = "figures[" + std::to_string(i) + "]";
-      only_keys(c, f, at, {"name", "title", "x", "y", "z", "xlabel", "ylabel", "kind", "paper", "where"});
+      only_keys(c, f, at, {"name", "title", "x", "y", "z", "xlabel", "ylabel", "kind", "xscale", "paper", "where"});
       FigureSpec fs;
       for (const char* k : {"name", "x", "y"})
         if (!f.contains(k)) c.fail(at + "." + k, "required");
@@ -510,7 +510,13 @@ ExperimentSpec parse_experiment_spec(const json& j, const std::string& source) {
       fs.x = text(c, f["x"], at + ".x");
       fs.y = text(c, f["y"], at + ".y");
       if (f.contains("kind")) fs.kind = text(c, f["kind"], at + ".kind");
-      if (fs.kind != "lines" && fs.kind != "heatmap") c.fail(at + ".kind", "\"" + fs.kind + "\" is not lines or heatmap");
+      if (fs.kind != "lines" && fs.kind != "points" && fs.kind != "heatmap")
+        c.fail(at + ".kind", "\"" + fs.kind + "\" is not lines, points or heatmap");
+      if (f.contains("xscale")) {
+        fs.xscale = text(c, f["xscale"], at + ".xscale");
+        if (fs.xscale != "linear" && fs.xscale != "log") c.fail(at + ".xscale", "\"" + fs.xscale + "\" is not linear or log");
+        if (fs.kind == "heatmap") c.fail(at + ".xscale", "not for kind heatmap (its cells are categories)");
+      }
       for (const char* k : {"title", "xlabel", "ylabel", "z"})
         if (f.contains(k)) {
           const std::string v = text(c, f[k], at + "." + k);
@@ -539,7 +545,21 @@ ExperimentSpec parse_experiment_spec(const json& j, const std::string& source) {
       }
       if (f.contains("paper")) {
         fs.paper = f["paper"];
-        only_keys(c, fs.paper, at + ".paper", {"vline", "hline", "points", "label"});
+        only_keys(c, fs.paper, at + ".paper", {"vline", "hline", "points", "cell", "label"});
+        if (fs.paper.contains("cell")) {
+          const json& cell = fs.paper["cell"];
+          const std::string cp = at + ".paper.cell";
+          if (fs.kind != "heatmap") c.fail(cp, "only for kind heatmap");
+          if (!cell.is_object() || cell.size() != 2 || !cell.contains(fs.x) || !cell.contains(fs.y))
+            c.fail(cp, "must be {\"" + fs.x + "\": value, \"" + fs.y + "\": value}");
+          for (const std::string& a : {fs.x, fs.y}) {
+            const auto ax = std::find_if(s.sweep.begin(), s.sweep.end(), [&](const SweepAxis& x) { return x.name == a; });
+            // A faults value is named by its name, as in a row's point.
+            auto named = [&](const json& v) { return ax->target == AxisTarget::Faults && v.is_object() ? v["name"] : v; };
+            if (ax != s.sweep.end() && std::none_of(ax->values.begin(), ax->values.end(), [&](const json& v) { return named(v) == cell[a]; }))
+              c.fail(cp + "." + a, cell[a].dump() + " is not one of the axis's values");
+          }
+        }
         for (const char* k : {"vline", "hline"})
           if (fs.paper.contains(k)) number_in(c, fs.paper[k], at + ".paper." + k, -1e12, 1e12);
         if (fs.paper.contains("points")) {

@@ -212,7 +212,7 @@ class Idle final : public Method {
 TEST(TrialRunner, RandomLibrariesAreValidForEveryMethod) {
   const MethodRegistry& registry = builtin_methods();
   std::size_t rows = 0, lossless = 0;
-  for (std::uint64_t lib = 1; lib <= 4; ++lib) {
+  for (std::uint64_t lib = 1; lib <= 8; ++lib) {
     ExperimentSpec s;
     s.base = core::random_library(lib);
     for (const std::string& id : registry.ids()) s.methods.push_back({id, id, json::object()});
@@ -233,7 +233,7 @@ TEST(TrialRunner, RandomLibrariesAreValidForEveryMethod) {
       }
     }
   }
-  EXPECT_EQ(rows, builtin_methods().ids().size() * 4 * 2 * 2);
+  EXPECT_EQ(rows, builtin_methods().ids().size() * 8 * 2 * 2);
   EXPECT_EQ(lossless, rows / 2);
 }
 

@@ -94,6 +94,29 @@ TEST(ExperimentSpec, ErrorsNameTheJsonPath) {
   EXPECT_NE(error_of(j).find("s.json: sweep[0].range[1]"), std::string::npos) << error_of(j);
 }
 
+TEST(ExperimentSpec, FigureOptionsAreCheckedWithTheirPath) {
+  json j = small_spec();
+  j["figures"][0]["kind"] = "bars";
+  EXPECT_EQ(error_of(j), "s.json: figures[0].kind: \"bars\" is not lines, points or heatmap");
+  j = small_spec();
+  j["figures"][0]["xscale"] = "cubic";
+  EXPECT_EQ(error_of(j), "s.json: figures[0].xscale: \"cubic\" is not linear or log");
+  j = small_spec();
+  j["figures"][0] = json::parse(R"({"name": "h", "kind": "heatmap", "x": "n", "y": "k", "z": "success", "xscale": "log"})");
+  EXPECT_EQ(error_of(j), "s.json: figures[0].xscale: not for kind heatmap (its cells are categories)");
+  j = small_spec();
+  j["figures"][0]["paper"] = {{"cell", {{"n", 5}, {"k", 1}}}};
+  EXPECT_EQ(error_of(j), "s.json: figures[0].paper.cell: only for kind heatmap");
+  j = small_spec();
+  j["figures"][0] = json::parse(R"({"name": "h", "kind": "heatmap", "x": "n", "y": "k", "z": "success",
+                                    "paper": {"cell": {"n": 5, "k": 3}}})");
+  EXPECT_EQ(error_of(j), "s.json: figures[0].paper.cell.k: 3 is not one of the axis's values");
+  j["figures"][0]["paper"]["cell"] = {{"n", 5}};
+  EXPECT_EQ(error_of(j), "s.json: figures[0].paper.cell: must be {\"n\": value, \"k\": value}");
+  j["figures"][0]["paper"]["cell"] = {{"n", 10}, {"k", 2}};
+  EXPECT_EQ(parse_experiment_spec(j, "s.json").figures[0].paper["cell"]["k"], 2);
+}
+
 std::string strip_timing(const fs::path& dir) {
   std::ostringstream o;
   const json r = json::parse(std::ifstream(dir / "report.json"));
@@ -170,6 +193,44 @@ TEST(ExperimentRunner, OnePoolForASuiteGivesEachMembersOwnReport) {
   const std::string script((std::istreambuf_iterator<char>(gp)), std::istreambuf_iterator<char>());
   EXPECT_NE(script.find("set cbrange [0:1]\n"), std::string::npos) << script;
   EXPECT_THROW(run_experiments({&sa}, {}, "suite", err), std::invalid_argument);
+  fs::remove_all(base);
+}
+
+std::string read_all(const fs::path& p) {
+  std::ifstream in(p);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+// What makes a figure readable: series with the same points are drawn once with their names
+// joined (none hides under another); categories are not joined by lines and are shifted apart;
+// a numeric axis spans its data, on a log scale when it spans decades; the paper's cell is framed.
+TEST(ExperimentReport, FiguresShowEverySeriesAndSpanTheirData) {
+  json j = json::parse(R"({"name": "f", "methods": ["central", "replicated", "asymtre-d"],
+    "sweep": [{"axis": "reply_timeout", "values": [0.01, 0.1, 1.0]},
+              {"axis": "faults", "values": [{"name": "none", "faults": {}}, {"name": "loss10", "faults": {}, "loss": 0.1}]}],
+    "seeds": {"first": 1, "count": 1},
+    "figures": [{"name": "t", "x": "reply_timeout", "y": "quality", "where": {"faults": "none"}},
+                {"name": "c", "x": "faults", "y": "survivors_solved_fraction", "where": {"reply_timeout": 0.1}},
+                {"name": "h", "kind": "heatmap", "x": "reply_timeout", "y": "faults", "z": "success",
+                 "where": {"method": "asymtre-d"}, "paper": {"cell": {"reply_timeout": 1.0, "faults": "none"}, "label": "here"}}]})");
+  const ExperimentSpec s = parse_experiment_spec(j, "f.json");
+  const fs::path base = fs::temp_directory_path() / ("asymtre_fig_" + std::to_string(::getpid()));
+  fs::remove_all(base);
+  std::ostringstream err;
+  run_experiment(s, RunOptions{base.string(), 1, 0, 1, "test"}, err);
+  const std::string t = read_all(base / "figures" / "t.gp"), c = read_all(base / "figures" / "c.gp"),
+                    h = read_all(base / "figures" / "h.gp");
+  // central and replicated plan the same team without loss: one series named for both.
+  EXPECT_NE(t.find("title \"central = replicated\""), std::string::npos) << t;
+  EXPECT_EQ(t.find("title \"replicated\""), std::string::npos) << t;
+  EXPECT_NE(t.find("with yerrorlines"), std::string::npos) << t;
+  EXPECT_NE(t.find("set logscale x\n"), std::string::npos) << t;   // 0.01 .. 1: two decades
+  EXPECT_NE(t.find("set autoscale xfix\n"), std::string::npos) << t;
+  EXPECT_EQ(c.find("with yerrorlines"), std::string::npos) << c;     // categories: not joined
+  EXPECT_NE(c.find("with yerrorbars"), std::string::npos) << c;
+  EXPECT_NE(c.find("set yrange [-0.03:1.03]"), std::string::npos) << c;
+  EXPECT_NE(h.find("set object 1 rect from 2-0.5, 0-0.5 to 2+0.5, 0+0.5"), std::string::npos) << h;
+  EXPECT_NE(h.find("title \"framed: here\""), std::string::npos) << h;
   fs::remove_all(base);
 }
 
