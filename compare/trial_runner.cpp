@@ -26,8 +26,8 @@ constexpr std::uint64_t kTeamStream = 0x7465616d;    // "team": a random team pe
 constexpr std::uint64_t kOrderStream = 0x6f726472;   // "ordr": the start order
 
 std::uint64_t fnv1a(const std::string& s, std::uint64_t h = 1469598103934665603ULL) {
-  for (unsigned char c : s) {
-    h ^= c;
+  for (const char c : s) {
+    h ^= static_cast<unsigned char>(c);
     h *= 1099511628211ULL;
   }
   return h;

@@ -11,8 +11,8 @@ namespace asymtre::core::json_read {
 namespace {
 bool plain_key(const std::string& k) {
   if (k.empty()) return false;
-  for (unsigned char c : k)
-    if (c < 0x20 || c == '.' || c == '[' || c == ']' || c == '"' || c == ' ' || c == '\\') return false;
+  for (const char ch : k)
+    if (const auto c = static_cast<unsigned char>(ch); c < 0x20 || c == '.' || c == '[' || c == ']' || c == '"' || c == ' ' || c == '\\') return false;
   return true;
 }
 }  // namespace

@@ -13,7 +13,7 @@ namespace asymtre::distributed::capwire {
 namespace {
 
 template <class>
-inline constexpr bool kAlwaysFalse = false;
+[[maybe_unused]] inline constexpr bool kAlwaysFalse = false;
 
 using codec::put_f64;
 using codec::put_u64le;
