@@ -97,6 +97,13 @@ tidy_check() {
     fi
   done
   ((${#in_db[@]} == 0)) && return 0
+  # A change of many files (a reformat, a rename) would take CI past its budget: the first ones
+  # in path order are checked, and the message says how to check the rest.
+  local max=${ASYMTRE_TIDY_MAX_FILES:-40}
+  if [[ "$all" != 1 ]] && ((${#in_db[@]} > max)); then
+    echo "check-style: ${#in_db[@]} changed sources; clang-tidy checks the first $max in path order (ASYMTRE_TIDY_MAX_FILES); all: scripts/check-style.sh tidy $build --all" >&2
+    in_db=("${in_db[@]:0:max}")
+  fi
   local jobs log
   jobs=$(nproc 2>/dev/null || echo 2)
   log=$(mktemp)
