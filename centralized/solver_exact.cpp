@@ -584,9 +584,9 @@ PhaseResult run_phase(OsiClpSolverInterface& base, const std::vector<double>& we
   CbcMain0(model, data);
   data.noPrinting_ = true;
   const std::string sec = std::to_string(std::max(seconds, 0.01));
-  // The feasibility pump is off (its LP solves ran 7 s past a 10 s budget at n = 40 before the
-  // deadline handlers). At most 20 root cut passes: small models took 100, which doubled the CPU
-  // of the agreement tests (2.7 -> 1.35 s) and changed no gap at n = 15-30.
+  // The feasibility pump is off (its LP solves could overrun the budget by most of it). At most
+  // 20 root cut passes: small models took 100, which doubled the CPU and changed no gap
+  // (paper/MEASUREMENTS.md "Figures behind code decisions").
   const char* argv[] = {"asymtre", "-logLevel", "0", "-slogLevel", "0", "-timeMode", "elapsed", "-seconds", sec.c_str(), "-ratioGap", "0", "-allowableGap", "1e-10",
                         "-integerTolerance", "1e-9", "-feas", "off", "-passCuts", "20",
                         "-solve", "-quit"};
@@ -651,7 +651,7 @@ MipExact::Summary MipExact::solve(const Problem& problem, const Options& options
   }
 
   // Columns and rows into Osi (row-ordered matrix), built in one go: appending row by row
-  // reallocates, and at n = 40 (34 k rows) that alone took 12.6 s of the budget.
+  // reallocates, which at n = 40 alone took more than the budget.
   std::vector<double> row_lo, row_hi, element;
   std::vector<int> index, length;
   std::vector<CoinBigIndex> begin;
@@ -715,8 +715,8 @@ MipExact::Summary MipExact::solve(const Problem& problem, const Options& options
   }
 
   // What CBC may use of the time left: after its deadline it still unwinds (stopped LPs, copies of
-  // the model, postprocessing), measured at 0.13-0.3 s wall at n = 50 (66 k rows) on a loaded
-  // machine, so that is kept back in proportion to the model.
+  // the model, postprocessing) for a time that grows with the model, so that is kept back in
+  // proportion to the model's rows.
   const double unwind = 0.01 + 2e-6 * static_cast<double>(m.rows.size());
   const auto cbc_seconds = [&] {
     const double left = options.max_seconds - elapsed();

@@ -240,8 +240,8 @@ namespace {
 // at n = 1000): a well-formed one is read here without the general Reader and its error strings.
 // Anything this does not accept takes the general path, so results and errors are unchanged: a
 // canonical varint of at most 2^32 - 1 has at most 5 bytes; a longer one is rejected there.
-// It repeats codec::Reader::varint on purpose: going through the Reader here measured 1 s slower
-// (7.8-8.2 s against 6.9 s user, replicated on 1000 robots, one free core).
+// It repeats codec::Reader::varint on purpose: going through the Reader here is measurably
+// slower at scale (paper/MEASUREMENTS.md "Figures behind code decisions").
 std::optional<Heartbeat> fast_heartbeat(std::span<const std::uint8_t> bytes) {
   if (bytes.size() < 6 || bytes[0] != wire::kWireVersion || bytes[1] != static_cast<std::uint8_t>(Kind::Heartbeat))
     return std::nullopt;

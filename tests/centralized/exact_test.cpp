@@ -109,7 +109,7 @@ TEST(ExactSearch, MemoClosesRepeatedLevel2StatesOfLargerTeams) {
     EXPECT_EQ(a.evaluation.quality, b.evaluation.quality);
     EXPECT_GT(a.memo_hits, 0);
     EXPECT_LT(a.nodes, b.nodes);
-    // n = 20, seed 4: 24 892 nodes against 169 643 without the memo (measured); at least halved.
+    // The memo at least halves the nodes at n = 20.
     if (n == 20) {
       EXPECT_LT(2 * a.nodes, b.nodes);
     }

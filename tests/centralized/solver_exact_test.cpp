@@ -19,10 +19,9 @@ namespace asymtre::centralized {
 namespace {
 
 constexpr std::uint64_t kMaster = 20261216;
-// The agreement checks are about proofs, not speed. The slowest instance (transport team 17,
-// n = 7, k = 2, no cap) takes 1.8 s CPU under ASan, 6 s wall with the machine's load at 5 on 2
-// cores, and needed about twice that before root cut passes were limited (the flaky failure
-// with 10 s). 30 s keeps a sanitizer build on a busy machine from stopping CBC.
+// The agreement checks are about proofs, not speed: a budget far above what the slowest instance
+// (transport team 17, n = 7, k = 2, no cap) needs under the sanitizers on a busy machine keeps
+// CBC from stopping early (paper/MEASUREMENTS.md "Figures behind code decisions").
 const MipExact::Options kAgreementBudget{30.0};
 
 // Team `i` of a family (`tag`) of jittered transport teams of n_min .. n_min + n_span - 1 robots;

@@ -668,7 +668,7 @@ TEST_F(Cli, CheckNamesTheUnknownProviderAndTheMissingInput) {
 
 // A relay chain r1 -> r2 -> ... -> rn: the recursive cycle check overflowed the stack at 100 000
 // robots and reading the solution was quadratic. Kept at 5000 robots for the sanitizer build;
-// 100 000 is measured with a release build (see the core test and the issue).
+// 100 000 robots are checked with a release build (paper/MEASUREMENTS.md).
 TEST_F(Cli, CheckLongRelayChain) {
   constexpr int kRobots = 5000;
   json sc = json::parse(R"({"name": "relay_chain",
