@@ -115,6 +115,69 @@ std::string discussion(const json& rep) {
       << "released (a confirmation to another robot, or a confirmation timeout) before its window closes. The start gap "
       << "decides whether the competing robots' requests overlap at all. The paper's pair (k = 2: 100 %, k = 1: 50 %) "
       << "arises only in the cells listed above.\n\n";
+  } else if (name == "sensitivity_k1") {
+    // Pair each k = 1 point with the k = 2 point of the same other settings.
+    std::vector<std::string> axes;
+    for (const auto& a : rep["spec"]["sweep"])
+      if (a["axis"] != "k") axes.push_back(a["axis"].get<std::string>());
+    auto settings = [&](const json& a) {
+      json key = json::object();
+      for (const auto& x : axes) key[x] = a["point"][x];
+      return key;
+    };
+    std::map<std::string, std::pair<double, double>> pair;  // settings -> (k = 1, k = 2) success
+    std::map<std::string, json> setting_of;
+    for (const auto& a : aggs) {
+      const json key = settings(a);
+      auto& p = pair.try_emplace(key.dump(), std::nan(""), std::nan("")).first->second;
+      (a["point"]["k"] == 1 ? p.first : p.second) = mean(a, "success");
+      setting_of[key.dump()] = key;
+    }
+    auto describe = [&](const json& key) {
+      std::string t;
+      for (const auto& x : axes) t += (t.empty() ? "" : ", ") + x + " " + vtext(key[x]);
+      return t;
+    };
+    std::size_t k2_all = 0, exact = 0, near = 0;
+    std::string best;
+    double best_d = 1e9;
+    std::map<std::string, std::map<std::string, std::pair<double, int>>> effect;  // axis -> value -> (sum k=1, count)
+    std::map<std::string, std::map<std::string, int>> near_by;                    // axis -> value -> near points
+    for (const auto& [k, p] : pair) {
+      const json& key = setting_of[k];
+      if (p.second == 1.0) ++k2_all;
+      const bool in_band = p.first >= 0.4 && p.first <= 0.6;
+      if (in_band && p.second == 1.0) ++exact;
+      if (in_band && p.second >= 0.95) {
+        ++near;
+        for (const auto& x : axes) ++near_by[x][vtext(key[x])];
+      }
+      const double d = std::hypot(p.first - 0.5, p.second - 1.0);
+      if (d < best_d) {
+        best_d = d;
+        best = describe(key) + ": k = 1 " + fmt(100 * p.first, 3) + " %, k = 2 " + fmt(100 * p.second, 3) + " %";
+      }
+      for (const auto& x : axes) {
+        auto& e = effect[x][vtext(key[x])];
+        e.first += p.first;
+        ++e.second;
+      }
+    }
+    o << "Of " << pair.size() << " settings, k = 2 succeeds in every start order at " << k2_all << "; the paper's pair "
+      << "(k = 2: 100 %, k = 1: 40–60 %) arises at " << exact << ", and with k = 2 at 95 % or more at " << near
+      << ". Closest to (50 %, 100 %): " << best << ".\n\n"
+      << "How each setting moves k = 1 (mean success over every other setting; points with k = 1 in 40–60 % and "
+         "k = 2 ≥ 95 %):\n\n| setting | value | k = 1 success | points near the paper's pair |\n|---|---|---|---|\n";
+    for (const auto& a : rep["spec"]["sweep"]) {  // in the spec's order of axes and values
+      const std::string x = a["axis"].get<std::string>();
+      if (x == "k") continue;
+      for (const auto& value : a["values"]) {
+        const std::string v = vtext(value);
+        const auto& e = effect[x][v];
+        o << "| " << x << " | " << v << " | " << fmt(100 * e.first / e.second, 3) << " % | " << near_by[x][v] << " |\n";
+      }
+    }
+    o << "\n";
   } else if (name == "fig4_fig5") {
     o << "The paper (Fig. 4) reports that time to solution grows linearly with n \"because more messages need to be "
          "processed\", and (Fig. 5) that quality degrades as n grows because each robot is greedy. Ours, per method, "
@@ -282,7 +345,7 @@ void write_paper_report(const std::vector<std::string>& dirs, const std::string&
   fs::create_directories(figdir, ec);
   if (ec) throw core::InputError("--output: " + figdir.string() + ": cannot create");
   // Paper order.
-  const std::vector<std::string> order{"simple_case", "heatmap_k1", "fig4_fig5", "fig5_replicated_execution", "fig6_fig7", "table5_copies", "table5_random"};
+  const std::vector<std::string> order{"simple_case", "heatmap_k1", "sensitivity_k1", "fig4_fig5", "fig5_replicated_execution", "fig6_fig7", "table5_copies", "table5_random"};
   std::vector<json> reps;
   for (const auto& d : exps) {
     std::ifstream in(d / "report.json");

@@ -88,6 +88,7 @@ std::string axis_label(const std::string& a) {
   if (a == "lambda") return "coalition penalty lambda";
   if (a == "loss") return "message loss probability";
   if (a == "jitter_us") return "latency jitter bound (us)";
+  if (a == "pn_wait") return "priority wait per potential helper, pn_wait (s)";
   return a;
 }
 
