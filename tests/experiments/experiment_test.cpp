@@ -117,6 +117,23 @@ TEST(ExperimentSpec, FigureOptionsAreCheckedWithTheirPath) {
   EXPECT_EQ(parse_experiment_spec(j, "s.json").figures[0].paper["cell"]["k"], 2);
 }
 
+// Every spec the project ships loads (a suite: every member), so a study's file cannot rot
+// unnoticed until someone runs it.
+TEST(ExperimentSpec, EveryShippedSpecLoads) {
+  std::size_t specs = 0;
+  for (const auto& e : fs::directory_iterator(fs::path(ASYMTRE_SOURCE_DIR) / "experiments")) {
+    if (e.path().extension() != ".json") continue;
+    const std::string file = e.path().string();
+    const json j = load_spec_json(file);
+    std::vector<std::string> members = is_suite(j) ? suite_members(j, file) : std::vector<std::string>{file};
+    for (const auto& m : members) {
+      EXPECT_NO_THROW((void)load_experiment_spec(m)) << m;
+      ++specs;
+    }
+  }
+  EXPECT_GE(specs, 20u);
+}
+
 std::string strip_timing(const fs::path& dir) {
   std::ostringstream o;
   const json r = json::parse(std::ifstream(dir / "report.json"));
