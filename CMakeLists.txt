@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.25)
-project(asymtre VERSION 0.1.0 DESCRIPTION "ASyMTRe multi-robot coalition formation framework" LANGUAGES CXX)
+project(asymtre VERSION 0.1.0 DESCRIPTION "ASyMTRe multi-robot coalition formation framework" LANGUAGES C CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -23,6 +23,9 @@ asymtre_find(Boost libboost-math-dev 1.74)  # Boost.Math (header-only) for compa
 # (and the Boost libraries it needs) linked privately.
 asymtre_find_dependency(Eigen3 libeigen3-dev 3.3 CONFIG)
 asymtre_find(ompl libompl-dev 1.5)
+# The DDS runtime (distributed/dds_runtime): Cyclone DDS's C library, and idlc (cyclonedds-tools)
+# for idlc_generate, whose generated type descriptors are C (hence LANGUAGES C above).
+asymtre_find_dependency(CycloneDDS "cyclonedds-dev cyclonedds-tools" CONFIG)
 
 # One include root: sources and users both write #include <asymtre/core/problem.hpp>. In the
 # build tree build/include/asymtre/<folder> links to the source folder.

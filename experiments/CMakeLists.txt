@@ -20,12 +20,16 @@ asymtre_library(experiments INTERNAL
     experiment_runner.cpp
     experiment_spec.cpp
     generate.cpp
+    process_group.cpp
     progress.cpp
     render_command.cpp
     report.cpp
     reproduce.cpp
+    robot_command.cpp
+    robot_report.cpp
     scenario_arg.cpp
     table5_command.cpp
+    team_command.cpp
     ${CMAKE_CURRENT_BINARY_DIR}/table5_specs.cpp
   PUBLIC_DEPS asymtre::core asymtre::distributed asymtre::compare
   PRIVATE_DEPS CLI11::CLI11)
@@ -34,4 +38,9 @@ target_compile_definitions(asymtre_experiments PRIVATE ASYMTRE_VERSION="${PROJEC
 
 add_executable(asymtre main.cpp)
 target_link_libraries(asymtre PRIVATE asymtre::experiments)
-install(TARGETS asymtre RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# One robot of a DDS team per process; `asymtre team run` launches it from its own directory, so
+# building the CLI builds it too.
+add_executable(asymtre-robot robot_main.cpp)
+target_link_libraries(asymtre-robot PRIVATE asymtre::experiments)
+add_dependencies(asymtre asymtre-robot)
+install(TARGETS asymtre asymtre-robot RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -34,6 +34,7 @@
 #include "asymtre/experiments/report.hpp"
 #include "asymtre/experiments/scenario_arg.hpp"
 #include "asymtre/experiments/table5_command.hpp"
+#include "asymtre/experiments/team_command.hpp"
 
 #ifndef ASYMTRE_VERSION
 #define ASYMTRE_VERSION "unknown"
@@ -61,7 +62,7 @@ std::string join(const std::vector<std::string>& names, const char* none = "none
 
 const std::vector<std::string>& command_names() {
   static const std::vector<std::string> names = [] {
-    std::vector<std::string> n{"check", "demo", "generate", "potential", "render", "reproduce", "soak", "solve", "table5", "validate"};
+    std::vector<std::string> n{"check", "demo", "generate", "potential", "render", "reproduce", "soak", "solve", "table5", "team", "validate"};
     for (const auto& e : experiment_command_names()) n.push_back(e);
     return n;
   }();
@@ -442,6 +443,7 @@ int run_cli(int argc, const char* const* argv, std::ostream& out, std::ostream& 
   soak->add_option("-o,--output", soak_output, "JSON report file (default: stdout)");
   soak->add_option("--trace", soak_trace, "Write the JSONL message trace to FILE (needs --count 1 and one --method)");
   const auto experiment_commands = add_experiment_commands(app);
+  const auto team_command = add_team_command(app);
 
   // The command named on the line, for error messages; unknown commands get a clear message.
   std::string command;
@@ -557,6 +559,7 @@ int run_cli(int argc, const char* const* argv, std::ostream& out, std::ostream& 
       for (int i = 0; i < argc; ++i) t5.command_line += (i ? " " : "") + std::string(argv[i]);
       return run_table5_command(t5, out, err);
     }
+    if (const int rc = run_team_command(*team_command, out, err); rc >= 0) return rc;
     {
       std::string line;
       for (int i = 0; i < argc; ++i) line += (i ? " " : "") + std::string(argv[i]);

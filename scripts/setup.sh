@@ -13,6 +13,8 @@ ASYMTRE_PACKAGES=(
   # CBC's pkg-config flags carry -lz (coinutils.pc) but no package of CBC's depends on zlib's
   # development files: found by building in a bare Debian 12 root (scripts/fresh-check.sh).
   zlib1g-dev
+  # The DDS runtime: Cyclone DDS's C library and CMake package, and idlc (idlc_generate needs it).
+  cyclonedds-dev cyclonedds-tools
 )
 
 # Prints the packages of ASYMTRE_PACKAGES that are not installed, one per line.
