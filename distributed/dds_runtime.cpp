@@ -61,6 +61,7 @@ std::string loopback_config(int team_size) {
 std::string broadcast_topic() { return "rt/asymtre/broadcast"; }
 std::string inbox_topic(RobotId robot) { return "rt/asymtre/r" + std::to_string(robot) + "/inbox"; }
 std::string presence_topic() { return "rt/asymtre/presence"; }
+std::string team_partition(std::uint32_t team_key) { return "asymtre_" + std::to_string(team_key); }
 
 struct DdsRuntime::Dds {
   struct Peer {
@@ -70,7 +71,7 @@ struct DdsRuntime::Dds {
     std::uint32_t life = 0;
     Guid participant{};
   };
-  dds_entity_t domain = 0, participant = 0, waitset = 0;
+  dds_entity_t domain = 0, participant = 0, publisher = 0, subscriber = 0, waitset = 0;
   dds_entity_t frame_topic = 0, presence_topic = 0;
   dds_entity_t broadcast_writer = 0, broadcast_reader = 0, inbox_reader = 0;
   dds_entity_t presence_writer = 0, presence_reader = 0;
@@ -127,21 +128,28 @@ DdsRuntime::DdsRuntime(const DdsOptions& options, Agent& agent)
   d.presence_topic = check(dds_create_topic(d.participant, &asymtre_msgs_msg_dds__Presence__desc, presence_topic().c_str(), nullptr, nullptr),
                            "create_topic presence");
 
+  dds_qos_t* partition = dds_create_qos();
+  const std::string team = team_partition(options_.team_key);
+  dds_qset_partition1(partition, team.c_str());
+  d.publisher = check(dds_create_publisher(d.participant, partition, nullptr), "create_publisher");
+  d.subscriber = check(dds_create_subscriber(d.participant, partition, nullptr), "create_subscriber");
+  dds_delete_qos(partition);
+
   // Negotiation: best effort, a deep enough reader history that a burst is not overwritten
   // before the loop takes it.
   dds_qos_t* frames = dds_create_qos();
   dds_qset_reliability(frames, DDS_RELIABILITY_BEST_EFFORT, 0);
   dds_qset_history(frames, DDS_HISTORY_KEEP_LAST, 256);
-  d.broadcast_writer = check(dds_create_writer(d.participant, d.frame_topic, frames, nullptr), "create_writer broadcast");
-  d.broadcast_reader = check(dds_create_reader(d.participant, d.frame_topic, frames, nullptr), "create_reader broadcast");
+  d.broadcast_writer = check(dds_create_writer(d.publisher, d.frame_topic, frames, nullptr), "create_writer broadcast");
+  d.broadcast_reader = check(dds_create_reader(d.subscriber, d.frame_topic, frames, nullptr), "create_reader broadcast");
   d.inbox_writers.assign(static_cast<std::size_t>(n), 0);
   for (RobotId r = 0; r < n; ++r) {
     const dds_entity_t topic = check(dds_create_topic(d.participant, &asymtre_msgs_msg_dds__Frame__desc, inbox_topic(r).c_str(), nullptr, nullptr),
                                      "create_topic inbox");
     if (r == options_.self)
-      d.inbox_reader = check(dds_create_reader(d.participant, topic, frames, nullptr), "create_reader inbox");
+      d.inbox_reader = check(dds_create_reader(d.subscriber, topic, frames, nullptr), "create_reader inbox");
     else
-      d.inbox_writers[static_cast<std::size_t>(r)] = check(dds_create_writer(d.participant, topic, frames, nullptr), "create_writer inbox");
+      d.inbox_writers[static_cast<std::size_t>(r)] = check(dds_create_writer(d.publisher, topic, frames, nullptr), "create_writer inbox");
   }
   dds_delete_qos(frames);
 
@@ -152,8 +160,8 @@ DdsRuntime::DdsRuntime(const DdsOptions& options, Agent& agent)
   dds_qset_durability(presence, DDS_DURABILITY_TRANSIENT_LOCAL);
   dds_qset_history(presence, DDS_HISTORY_KEEP_LAST, 1);
   dds_qset_liveliness(presence, DDS_LIVELINESS_AUTOMATIC, nanos(options_.lease));
-  d.presence_writer = check(dds_create_writer(d.participant, d.presence_topic, presence, nullptr), "create_writer presence");
-  d.presence_reader = check(dds_create_reader(d.participant, d.presence_topic, presence, nullptr), "create_reader presence");
+  d.presence_writer = check(dds_create_writer(d.publisher, d.presence_topic, presence, nullptr), "create_writer presence");
+  d.presence_reader = check(dds_create_reader(d.subscriber, d.presence_topic, presence, nullptr), "create_reader presence");
   dds_delete_qos(presence);
 
   d.waitset = check(dds_create_waitset(d.participant), "create_waitset");

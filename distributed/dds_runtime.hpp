@@ -42,6 +42,9 @@ struct DdsOptions {
   int team_size = 0;
   RobotId self = 0;
   int domain_id = 0;
+  // The team's DDS partition key: robots of different teams that share a domain (two runs
+  // with the same id, on a shared machine) never match each other's readers and writers.
+  std::uint32_t team_key = 0;
   std::uint64_t seed = 1;          // the robot's random stream and its clock offset
   double clock_rate = 1.0;         // agent seconds per real second (as RealtimeOptions)
   double lease = 1.0;              // real seconds: liveliness lease of the presence writer
@@ -59,6 +62,7 @@ std::string loopback_config(int team_size);
 std::string broadcast_topic();
 std::string inbox_topic(RobotId robot);
 std::string presence_topic();
+std::string team_partition(std::uint32_t team_key);  // "asymtre_<key>"
 
 // A robot process whose presence writer lost its liveliness (it died or hung), on the detecting
 // robot's clock: seconds after its mission start.

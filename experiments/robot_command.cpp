@@ -25,7 +25,7 @@ namespace dist = asymtre::distributed;
 namespace {
 
 constexpr const char* kUsage =
-    "usage: asymtre-robot --scenario FILE --robot ID --out FILE [--method M] [--run K] [--seed S]\n"
+    "usage: asymtre-robot --scenario FILE --robot ID --out FILE [--method M] [--run K] [--seed S] [--team-key K]\n"
     "                     [--deadline SEC] [--clock-rate R] [--discovery-timeout SEC] [--lease SEC]\n"
     "One robot of a team, on Cyclone DDS (loopback), in this process. The team is the scenario's robots, one\n"
     "process each; the central methods' base station is robot 0's process.\n"
@@ -35,6 +35,7 @@ constexpr const char* kUsage =
     "  --method M              asymtre-d, central, central-fallback or replicated (default asymtre-d)\n"
     "  --run K                 run id in [0, 232]: the DDS domain id (teams with different ids run side by side; default 0)\n"
     "  --seed S                master seed in [0, 2^64-1] (default 1)\n"
+    "  --team-key K            the team's DDS partition in [0, 2^32-1]: teams sharing a domain stay apart (default 0)\n"
     "  --deadline SEC          real seconds in [1, 3600] after which the robot stops whatever its state (default 120)\n"
     "  --clock-rate R          agent seconds per real second in [0.1, 20] (default 1: real time)\n"
     "  --discovery-timeout SEC real seconds in [0.5, 600] to wait for the whole team before starting (default 10)\n"
@@ -176,6 +177,8 @@ bool parse_robot_args(int argc, const char* const* argv, RobotCommandOptions& o,
       o.method = v;
     } else if (flag == "--run") {
       o.run = static_cast<int>(integer_flag(flag, v, dist::kMaxDdsDomain));
+    } else if (flag == "--team-key") {
+      o.team_key = static_cast<std::uint32_t>(integer_flag(flag, v, UINT32_MAX));
     } else if (flag == "--seed") {
       o.seed = integer_flag(flag, v, UINT64_MAX);
     } else if (flag == "--deadline") {
@@ -213,6 +216,7 @@ int run_robot(const RobotCommandOptions& o, std::ostream& /*err*/) {
   d.team_size = problem.size();
   d.self = robot;
   d.domain_id = o.run;
+  d.team_key = o.team_key;
   d.seed = o.seed;
   d.clock_rate = o.clock_rate;
   d.lease = o.lease;

@@ -28,6 +28,7 @@ struct RobotCommandOptions {
   std::string method = "asymtre-d";
   std::string out;               // --out FILE: the JSON report
   std::uint64_t seed = 1;        // --seed
+  std::uint32_t team_key = 0;    // --team-key: the team's DDS partition, [0, 2^32-1]
   double deadline = 120.0;       // --deadline SEC: real seconds, [1, 3600]
   double clock_rate = 1.0;       // --clock-rate R: agent seconds per real second, [0.1, 20]
   double discovery_timeout = 10.0;  // --discovery-timeout SEC, [0.5, 600]

@@ -12,6 +12,7 @@
 #include <iomanip>
 #include <map>
 #include <optional>
+#include <random>
 #include <sstream>
 #include <unistd.h>
 
@@ -73,6 +74,7 @@ class InterruptGuard {
 
 struct Settings {
   int run = 0;
+  std::uint32_t team_key = 0;
   std::uint64_t seed = 1;
   double deadline = 120, clock_rate = 1, discovery_timeout = 10;
 };
@@ -115,7 +117,7 @@ std::vector<std::string> robot_command(const fs::path& binary, const std::string
   deadline << s.deadline;
   discovery << s.discovery_timeout;
   return {binary.string(), "--scenario", scenario, "--robot", std::to_string(robot), "--method", method,
-          "--run", std::to_string(s.run), "--seed", std::to_string(s.seed), "--deadline", deadline.str(),
+          "--run", std::to_string(s.run), "--team-key", std::to_string(s.team_key), "--seed", std::to_string(s.seed), "--deadline", deadline.str(),
           "--clock-rate", rate.str(), "--discovery-timeout", discovery.str(), "--out", out.string()};
 }
 
@@ -289,6 +291,8 @@ int run_team_command(const TeamCommand& c, std::ostream& out, std::ostream& err)
   s.run = c.run_id.empty() ? static_cast<int>(getpid() % (dist::kMaxDdsDomain + 1))
                            : static_cast<int>(integer_flag("--run", c.run_id, dist::kMaxDdsDomain));
   s.seed = integer_flag("--seed", c.seed, UINT64_MAX);
+  // A fresh partition per invocation: another team given the same run id stays apart.
+  s.team_key = std::random_device{}();
   s.deadline = number_flag("--deadline", c.deadline, 1, 3600);
   s.clock_rate = number_flag("--clock-rate", c.clock_rate, 0.1, 20);
   s.discovery_timeout = number_flag("--discovery-timeout", c.discovery_timeout, 0.5, 600);

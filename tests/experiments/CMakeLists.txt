@@ -17,3 +17,12 @@ asymtre_test_suite(render
   SOURCES
     render_command_test.cpp
   DEPS asymtre::experiments)
+
+# The team as real processes (`asymtre team run`, asymtre-robot over Cyclone DDS on loopback),
+# the process group that reaps them, and both programs' bad input.
+asymtre_test_suite(team
+  SOURCES
+    team_test.cpp
+  DEPS asymtre::experiments)
+add_dependencies(asymtre_team_tests asymtre asymtre-robot)
+target_compile_definitions(asymtre_team_tests PRIVATE ASYMTRE_CLI="$<TARGET_FILE:asymtre>" ASYMTRE_ROBOT="$<TARGET_FILE:asymtre-robot>")
