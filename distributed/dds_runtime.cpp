@@ -138,8 +138,13 @@ DdsRuntime::DdsRuntime(const DdsOptions& options, Agent& agent)
   // Negotiation: best effort, a deep enough reader history that a burst is not overwritten
   // before the loop takes it.
   dds_qos_t* frames = dds_create_qos();
-  dds_qset_reliability(frames, DDS_RELIABILITY_BEST_EFFORT, 0);
-  dds_qset_history(frames, DDS_HISTORY_KEEP_LAST, 256);
+  if (options_.reliable) {
+    dds_qset_reliability(frames, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
+    dds_qset_history(frames, DDS_HISTORY_KEEP_ALL, 0);
+  } else {
+    dds_qset_reliability(frames, DDS_RELIABILITY_BEST_EFFORT, 0);
+    dds_qset_history(frames, DDS_HISTORY_KEEP_LAST, 256);
+  }
   d.broadcast_writer = check(dds_create_writer(d.publisher, d.frame_topic, frames, nullptr), "create_writer broadcast");
   d.broadcast_reader = check(dds_create_reader(d.subscriber, d.frame_topic, frames, nullptr), "create_reader broadcast");
   d.inbox_writers.assign(static_cast<std::size_t>(n), 0);

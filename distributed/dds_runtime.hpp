@@ -47,6 +47,9 @@ struct DdsOptions {
   std::uint32_t team_key = 0;
   std::uint64_t seed = 1;          // the robot's random stream and its clock offset
   double clock_rate = 1.0;         // agent seconds per real second (as RealtimeOptions)
+  // Negotiation frames reliable (acknowledged, resent by DDS, keep-all) instead of best effort:
+  // for the measurement of what DDS reliability changes (paper/MODEL.md "The DDS runtime").
+  bool reliable = false;
   double lease = 1.0;              // real seconds: liveliness lease of the presence writer
   double discovery_timeout = 10.0; // real seconds to wait for the team before the mission starts
   double linger = 0.5;             // real seconds the team must stay idle and quiet before the end

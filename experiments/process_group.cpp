@@ -61,9 +61,11 @@ void ProcessGroup::reap(bool block) {
   }
 }
 
-bool ProcessGroup::wait_all(double timeout, const volatile std::sig_atomic_t* stop) {
-  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout);
+bool ProcessGroup::wait_all(double timeout, const volatile std::sig_atomic_t* stop, const std::function<void(double)>& tick) {
+  const auto begin = std::chrono::steady_clock::now();
+  const auto end = begin + std::chrono::duration<double>(timeout);
   while (true) {
+    if (tick) tick(std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count());
     reap(false);
     if (running() == 0) return true;
     if ((stop && *stop) || std::chrono::steady_clock::now() >= end) {

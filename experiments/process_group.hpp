@@ -4,6 +4,7 @@
 #pragma once
 
 #include <csignal>
+#include <functional>
 #include <optional>
 #include <string>
 #include <sys/types.h>
@@ -29,8 +30,10 @@ class ProcessGroup {
 
   // Waits until every child has exited, `timeout` real seconds have passed, or `*stop` becomes
   // non-zero (a signal handler's flag; may be null). Returns false on timeout or stop, after
-  // killing the group and reaping it.
-  bool wait_all(double timeout, const volatile std::sig_atomic_t* stop = nullptr);
+  // killing the group and reaping it. `tick` (optional) is called every poll (about 20 ms)
+  // with the real seconds since the call, to act on the children meanwhile.
+  bool wait_all(double timeout, const volatile std::sig_atomic_t* stop = nullptr,
+                const std::function<void(double)>& tick = nullptr);
   // SIGKILL to the whole group, then reaps.
   void kill_all();
 

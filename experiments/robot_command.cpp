@@ -26,7 +26,7 @@ namespace {
 
 constexpr const char* kUsage =
     "usage: asymtre-robot --scenario FILE --robot ID --out FILE [--method M] [--run K] [--seed S] [--team-key K]\n"
-    "                     [--deadline SEC] [--clock-rate R] [--discovery-timeout SEC] [--lease SEC]\n"
+    "                     [--deadline SEC] [--clock-rate R] [--discovery-timeout SEC] [--lease SEC] [--reliable yes|no]\n"
     "One robot of a team, on Cyclone DDS (loopback), in this process. The team is the scenario's robots, one\n"
     "process each; the central methods' base station is robot 0's process.\n"
     "  --scenario FILE         scenario JSON, - for stdin, or builtin:NAME\n"
@@ -40,6 +40,7 @@ constexpr const char* kUsage =
     "  --clock-rate R          agent seconds per real second in [0.1, 20] (default 1: real time)\n"
     "  --discovery-timeout SEC real seconds in [0.5, 600] to wait for the whole team before starting (default 10)\n"
     "  --lease SEC             liveliness lease in real seconds, [0.1, 60] (default 1)\n"
+    "  --reliable yes|no       negotiation frames on reliable DDS QoS instead of best effort (default no)\n"
     "Exit: 0 ran to its end, 2 bad arguments or input, 3 internal error.\n";
 
 int robot_index(const core::Scenario& s, const std::string& id) {
@@ -187,6 +188,9 @@ bool parse_robot_args(int argc, const char* const* argv, RobotCommandOptions& o,
       o.clock_rate = number_flag(flag, v, 0.1, 20);
     } else if (flag == "--discovery-timeout") {
       o.discovery_timeout = number_flag(flag, v, 0.5, 600);
+    } else if (flag == "--reliable") {
+      if (v != "yes" && v != "no") throw core::InputError("--reliable: must be yes or no, got \"" + v.substr(0, 40) + "\"");
+      o.reliable = v == "yes";
     } else if (flag == "--lease") {
       o.lease = number_flag(flag, v, 0.1, 60);
     } else {
@@ -220,6 +224,7 @@ int run_robot(const RobotCommandOptions& o, std::ostream& /*err*/) {
   d.seed = o.seed;
   d.clock_rate = o.clock_rate;
   d.lease = o.lease;
+  d.reliable = o.reliable;
   d.discovery_timeout = o.discovery_timeout;
   d.deadline = o.deadline;
   dist::DdsRuntime runtime(d, *node.agent);

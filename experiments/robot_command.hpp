@@ -33,6 +33,7 @@ struct RobotCommandOptions {
   double clock_rate = 1.0;       // --clock-rate R: agent seconds per real second, [0.1, 20]
   double discovery_timeout = 10.0;  // --discovery-timeout SEC, [0.5, 600]
   double lease = 1.0;            // --lease SEC: liveliness lease, [0.1, 60]
+  bool reliable = false;         // --reliable yes|no: negotiation frames on reliable DDS QoS
 };
 
 // Parses the arguments (argv[0] is the program). Throws core::InputError naming the flag;

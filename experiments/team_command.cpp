@@ -39,9 +39,9 @@ using Json = nlohmann::ordered_json;
 struct TeamCommand {
   CLI::App* run = nullptr;
   std::string scenario;
-  std::vector<std::string> methods, transports;
+  std::vector<std::string> methods, transports, kills;
   std::string run_id, seed = "1", deadline = "120", clock_rate = "1", discovery_timeout = "10", out_dir;
-  bool print_commands = false, json = false;
+  bool print_commands = false, json = false, reliable = false;
 };
 
 namespace {
@@ -77,6 +77,8 @@ struct Settings {
   std::uint32_t team_key = 0;
   std::uint64_t seed = 1;
   double deadline = 120, clock_rate = 1, discovery_timeout = 10;
+  bool reliable = false;
+  std::vector<std::pair<int, double>> kills;  // robot, real seconds after the launch
 };
 
 // One team's outcome, the same fields for both transports.
@@ -118,7 +120,7 @@ std::vector<std::string> robot_command(const fs::path& binary, const std::string
   discovery << s.discovery_timeout;
   return {binary.string(), "--scenario", scenario, "--robot", std::to_string(robot), "--method", method,
           "--run", std::to_string(s.run), "--team-key", std::to_string(s.team_key), "--seed", std::to_string(s.seed), "--deadline", deadline.str(),
-          "--clock-rate", rate.str(), "--discovery-timeout", discovery.str(), "--out", out.string()};
+          "--clock-rate", rate.str(), "--discovery-timeout", discovery.str(), "--reliable", s.reliable ? "yes" : "no", "--out", out.string()};
 }
 
 std::string report_path(const fs::path& dir, const std::string& method, int robot) {
@@ -140,8 +142,16 @@ TeamOutcome run_dds(const core::Problem& problem, const std::string& scenario, c
   {
     InterruptGuard guard;
     for (int r = 0; r < n; ++r) group.spawn(robot_command(binary, scenario, method, r, s, report_path(dir, method, r)));
+    std::vector<char> killed(static_cast<std::size_t>(n), 0);
+    const auto strike = [&](double elapsed) {
+      for (const auto& [robot, at] : s.kills)
+        if (!killed[static_cast<std::size_t>(robot)] && elapsed >= at && !group.status(static_cast<std::size_t>(robot))) {
+          ::kill(group.pid(static_cast<std::size_t>(robot)), SIGKILL);
+          killed[static_cast<std::size_t>(robot)] = 1;
+        }
+    };
     // Each robot ends by its own deadline; the margin covers its start-up and its report.
-    if (!group.wait_all(s.deadline + 10.0, &g_interrupted)) {
+    if (!group.wait_all(s.deadline + 10.0, &g_interrupted, strike)) {
       if (g_interrupted) {
         err << "asymtre team run: interrupted; the " << n << " robot processes were killed\n";
         throw std::runtime_error("interrupted");
@@ -155,6 +165,11 @@ TeamOutcome run_dds(const core::Problem& problem, const std::string& scenario, c
   for (int r = 0; r < n; ++r) {
     const std::string id = problem.scenario().team[static_cast<std::size_t>(r)].id;
     const std::optional<int> st = group.status(static_cast<std::size_t>(r));
+    const bool struck = std::any_of(s.kills.begin(), s.kills.end(), [r](const auto& k) { return k.first == r; });
+    if (struck && st && WIFSIGNALED(*st) && WTERMSIG(*st) == SIGKILL) {
+      t.problems.push_back("robot " + id + " killed (--kill): it reports nothing and counts as failed");
+      continue;
+    }
     if (!st || !WIFEXITED(*st) || WEXITSTATUS(*st) != 0) {
       ++t.failed_processes;
       t.problems.push_back("robot " + id + " (pid " + std::to_string(group.pid(static_cast<std::size_t>(r))) + "): " +
@@ -282,6 +297,8 @@ std::shared_ptr<TeamCommand> add_team_command(CLI::App& app) {
   c->run->add_option("--out", c->out_dir, "Keep the robots' reports in this directory (default: a temporary one, removed)");
   c->run->add_flag("--print-commands", c->print_commands, "Print the robots' command lines (to run them on other machines) instead of launching them");
   c->run->add_flag("--json", c->json, "Print the runs as a JSON array");
+  c->run->add_option("--kill", c->kills, "ROBOT@SECONDS: SIGKILL that robot's process SECONDS (in [0, 3600]) of real time after the launch (dds; repeatable)");
+  c->run->add_flag("--reliable", c->reliable, "Negotiation frames on reliable DDS QoS instead of best effort (to measure what it changes)");
   return c;
 }
 
@@ -296,6 +313,7 @@ int run_team_command(const TeamCommand& c, std::ostream& out, std::ostream& err)
   s.deadline = number_flag("--deadline", c.deadline, 1, 3600);
   s.clock_rate = number_flag("--clock-rate", c.clock_rate, 0.1, 20);
   s.discovery_timeout = number_flag("--discovery-timeout", c.discovery_timeout, 0.5, 600);
+  s.reliable = c.reliable;
   std::vector<std::string> methods = c.methods.empty() ? robot_methods() : c.methods;
   for (const std::string& m : methods)
     if (std::find(robot_methods().begin(), robot_methods().end(), m) == robot_methods().end())
@@ -311,6 +329,16 @@ int run_team_command(const TeamCommand& c, std::ostream& out, std::ostream& err)
     throw core::InputError(c.scenario + ": a DDS team has 2 to " + std::to_string(dist::kMaxDdsTeam) + " robots, this one " +
                            std::to_string(problem.size()));
   // The robots resolve the scenario themselves, from wherever they are started.
+  for (const std::string& k : c.kills) {
+    const auto at = k.find('@');
+    if (at == std::string::npos) throw core::InputError("--kill: \"" + k.substr(0, 40) + "\" is not ROBOT@SECONDS");
+    const std::string id = k.substr(0, at);
+    int robot = -1;
+    for (std::size_t r = 0; r < problem.scenario().team.size(); ++r)
+      if (problem.scenario().team[r].id == id) robot = static_cast<int>(r);
+    if (robot < 0) throw core::InputError("--kill: \"" + id.substr(0, 40) + "\" is not a robot of the scenario");
+    s.kills.push_back({robot, number_flag("--kill", k.substr(at + 1), 0, 3600)});
+  }
   const std::string scenario = c.scenario.rfind(kBuiltinPrefix, 0) == 0 ? c.scenario : fs::absolute(c.scenario).string();
 
   fs::path dir = c.out_dir;

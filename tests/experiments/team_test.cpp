@@ -152,6 +152,40 @@ INSTANTIATE_TEST_SUITE_P(Protocols, TeamProtocol, ::testing::Values("asymtre-d",
                            return n;
                          });
 
+// SIGKILL of a helper process during execution (r5 provides F1 to r2 and r3): the survivors
+// detect it (their streams stop; DDS liveliness reports the lost process too), negotiate again
+// and every survivor is solved in the team judged by core, as on the simulator.
+class TeamKill : public Team, public ::testing::WithParamInterface<std::string> {};
+
+TEST_P(TeamKill, SurvivorsRecoverFromAKilledHelper) {
+  const Run r = cli({"team", "run", kScenario, "--method", GetParam(), "--clock-rate", "4", "--run", run_id(3), "--deadline", "60",
+                     "--kill", "r5@3", "--json"});
+  ASSERT_EQ(r.code, 0) << r.err << r.out;
+  const json t = json::parse(r.out).at(0);
+  EXPECT_TRUE(t["valid"].get<bool>());
+  EXPECT_EQ(t["solved"], 4);
+  EXPECT_TRUE(t["solution"]["robots"]["r5"].is_null());
+  for (const char* survivor : {"r1", "r2", "r3", "r4"}) EXPECT_FALSE(t["solution"]["robots"][survivor].is_null()) << survivor;
+  ASSERT_EQ(t["robots"].size(), 4u);  // the killed robot reports nothing
+  int detected = 0;
+  for (const json& p : t["problems"]) detected += p.get<std::string>().find("lost r5's liveliness") != std::string::npos;
+  EXPECT_GE(detected, 1) << t["problems"].dump();
+  // Nobody else's liveliness was lost: the others all ended in order.
+  for (const json& p : t["problems"]) {
+    const std::string line = p.get<std::string>();
+    if (line.find("liveliness") != std::string::npos) {
+      EXPECT_NE(line.find("lost r5's"), std::string::npos) << line;
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Protocols, TeamKill, ::testing::Values("asymtre-d", "replicated"), [](const auto& p) {
+  std::string n = p.param;
+  for (char& c : n)
+    if (c == '-') c = '_';
+  return n;
+});
+
 // The simulator's side of the same report: same method, same judgement, virtual time.
 TEST_F(Team, SimTransportReportsTheSimulatorsRun) {
   const Run r = cli({"team", "run", kScenario, "--method", "central", "--transport", "sim", "--json"});
@@ -271,6 +305,9 @@ INSTANTIATE_TEST_SUITE_P(
                       BadInput{{"SCENARIO", "--discovery-timeout", "nan"}, "--discovery-timeout: must be a number in [0.5, 600], got \"nan\""},
                       BadInput{{"SCENARIO", "--method", "exact"}, "--method: \"exact\" is not one of asymtre-d, central, central-fallback, replicated"},
                       BadInput{{"SCENARIO", "--transport", "udp"}, "--transport: \"udp\" is neither dds nor sim"},
+                      BadInput{{"SCENARIO", "--kill", "r9@3"}, "--kill: \"r9\" is not a robot of the scenario"},
+                      BadInput{{"SCENARIO", "--kill", "r5"}, "--kill: \"r5\" is not ROBOT@SECONDS"},
+                      BadInput{{"SCENARIO", "--kill", "r5@-1"}, "--kill: must be a number in [0, 3600], got \"-1\""},
                       BadInput{{"-"}, "scenario: - (stdin) cannot reach n robot processes"},
                       BadInput{{"no-such-file.json"}, "no-such-file.json"}));
 
@@ -305,6 +342,8 @@ INSTANTIATE_TEST_SUITE_P(
                                "--method: \"exact\" is not one of"},
                       BadInput{{"--scenario", "SCENARIO", "--robot", "0", "--out", "OUT", "--frobnicate", "1"}, "unknown flag --frobnicate"},
                       BadInput{{"--scenario", "SCENARIO", "--robot", "0", "--out"}, "--out: needs a value"},
+                      BadInput{{"--scenario", "SCENARIO", "--robot", "0", "--out", "OUT", "--reliable", "maybe"},
+                               "--reliable: must be yes or no, got \"maybe\""},
                       BadInput{{"--scenario", "nope.json", "--robot", "0", "--out", "OUT"}, "nope.json"}));
 
 // A robot's report read back: what is outside the scenario is rejected with its path.
