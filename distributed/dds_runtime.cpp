@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <cstring>
+#include <sstream>
 #include <stdexcept>
 
 #include <dds/dds.h>
@@ -32,7 +33,9 @@ dds_duration_t nanos(double real_seconds) { return static_cast<dds_duration_t>(s
 
 std::string range_error(const char* field, double value, double lo, double hi) {
   if (std::isfinite(value) && value >= lo && value <= hi) return "";
-  return std::string(field) + ": " + std::to_string(value) + " is outside [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+  std::ostringstream m;
+  m << field << ": " << value << " is outside [" << lo << ", " << hi << "]";
+  return m.str();
 }
 
 }  // namespace
@@ -197,22 +200,14 @@ void DdsRuntime::publish_presence(bool idle) {
 }
 
 void DdsRuntime::broadcast(Bytes bytes) {
-  if (!started_ || stopped_) return;
-  Frame f{};
-  f.from = options_.self;
-  f.to = kBroadcast;
-  f.life = dds_->life;
-  f.payload._buffer = bytes.data();
-  f.payload._length = static_cast<std::uint32_t>(bytes.size());
-  f.payload._maximum = f.payload._length;
-  f.payload._release = false;
-  if (dds_write(dds_->broadcast_writer, &f) < 0) return;  // best effort: a failed write is a lost message
-  ++summary_.stats.messages_sent;
-  summary_.stats.bytes_sent += bytes.size();
+  if (started_ && !stopped_) write_frame(kBroadcast, bytes);
 }
 
 void DdsRuntime::send(RobotId to, Bytes bytes) {
-  if (!started_ || stopped_ || to < 0 || to >= options_.team_size || to == options_.self) return;
+  if (started_ && !stopped_ && to >= 0 && to < options_.team_size && to != options_.self) write_frame(to, bytes);
+}
+
+void DdsRuntime::write_frame(RobotId to, Bytes& bytes) {
   Frame f{};
   f.from = options_.self;
   f.to = to;
@@ -221,7 +216,8 @@ void DdsRuntime::send(RobotId to, Bytes bytes) {
   f.payload._length = static_cast<std::uint32_t>(bytes.size());
   f.payload._maximum = f.payload._length;
   f.payload._release = false;
-  if (dds_write(dds_->inbox_writers[static_cast<std::size_t>(to)], &f) < 0) return;
+  const dds_entity_t writer = to == kBroadcast ? dds_->broadcast_writer : dds_->inbox_writers[static_cast<std::size_t>(to)];
+  if (dds_write(writer, &f) < 0) return;  // best effort: a failed write is a lost message
   ++summary_.stats.messages_sent;
   summary_.stats.bytes_sent += bytes.size();
 }
@@ -284,26 +280,49 @@ void DdsRuntime::take_frames(bool inbox) {
     const dds_return_t got = dds_take(reader, samples.data(), infos.data(), kTakeBatch, kTakeBatch);
     if (got <= 0) return;
     // Copied out before any agent runs: the loan goes back first.
-    std::vector<std::pair<RobotId, Bytes>> batch;
+    const double at = real_seconds();
     for (dds_return_t i = 0; i < got; ++i) {
       const auto k = static_cast<std::size_t>(i);
       if (!infos[k].valid_data) continue;
       const auto* f = static_cast<const Frame*>(samples[k]);
-      RobotId source = d.source_of(reader, infos[k].publication_handle);
-      if (source == options_.self) continue;  // our own broadcast, read back
-      if (source >= 0) {
-        const Dds::Peer& p = d.peers[static_cast<std::size_t>(source)];
-        // A frame of an earlier life, or from a robot whose liveliness is gone, is stale.
-        if (!p.alive || f->life != p.life) {
-          ++summary_.stats.messages_lost;
-          continue;
-        }
-      }
-      batch.push_back({source, Bytes(f->payload._buffer, f->payload._buffer + f->payload._length)});
+      unresolved_.push_back({inbox, infos[k].publication_handle, f->life, at,
+                             Bytes(f->payload._buffer, f->payload._buffer + f->payload._length)});
     }
     dds_return_loan(reader, samples.data(), got);
-    last_frame_at_ = real_seconds();
-    for (const auto& [source, bytes] : batch) deliver(source, inbox, bytes);
+    last_frame_at_ = at;
+    deliver_resolved();
+  }
+}
+
+void DdsRuntime::deliver_resolved() {
+  Dds& d = *dds_;
+  // A frame can come before its sender's presence (two topics, no order between them): it
+  // waits for it, in arrival order, for up to a lease; then its sender is unknown.
+  std::vector<std::pair<RobotId, Pending>> out;
+  std::size_t kept = 0;
+  const double now_s = real_seconds();
+  for (std::size_t i = 0; i < unresolved_.size(); ++i) {
+    Pending& f = unresolved_[i];
+    const RobotId source = d.source_of(f.inbox ? d.inbox_reader : d.broadcast_reader, f.publication);
+    if (source == kNoSource && now_s - f.arrived < options_.lease) {
+      if (kept != i) unresolved_[kept] = std::move(f);  // never a self-move: it would empty the bytes
+      ++kept;
+      continue;
+    }
+    out.push_back({source, std::move(f)});
+  }
+  unresolved_.resize(kept);
+  for (auto& [source, f] : out) {
+    if (source == options_.self) continue;  // our own broadcast, read back
+    if (source >= 0) {
+      const Dds::Peer& p = d.peers[static_cast<std::size_t>(source)];
+      // A frame of an earlier life, or from a robot whose liveliness is gone, is stale.
+      if (!p.alive || f.life != p.life) {
+        ++summary_.stats.messages_lost;
+        continue;
+      }
+    }
+    deliver(source, f.inbox, f.bytes);
   }
 }
 
@@ -347,6 +366,7 @@ void DdsRuntime::take_presence() {
 void DdsRuntime::poll(double max_wait_seconds) {
   dds_waitset_wait(dds_->waitset, nullptr, 0, nanos(std::max(0.0, max_wait_seconds)));
   take_presence();
+  deliver_resolved();
   take_frames(false);
   take_frames(true);
 }

@@ -115,6 +115,8 @@ class DdsRuntime final : public Runtime {
     std::uint64_t seq;
     bool operator>(const Timer& o) const { return due != o.due ? due > o.due : seq > o.seq; }
   };
+  void write_frame(RobotId to, Bytes& bytes);  // to: an addressee, or kBroadcast
+  void deliver_resolved();
   void run_due_timers();
   void poll(double max_wait_seconds);
   void take_presence();
@@ -133,6 +135,14 @@ class DdsRuntime final : public Runtime {
   Time mission_start_ = 0;
   bool started_ = false, stopped_ = false;
   std::vector<std::pair<RobotId, std::pair<bool, Bytes>>> early_;  // frames before the mission start
+  struct Pending {  // a frame whose sender's presence has not arrived yet
+    bool inbox = false;
+    std::uint64_t publication = 0;
+    std::uint32_t life = 0;
+    double arrived = 0.0;  // real seconds
+    Bytes bytes;
+  };
+  std::vector<Pending> unresolved_;
   std::vector<Timer> heap_;
   std::map<std::uint64_t, std::function<void()>> pending_;
   std::uint64_t next_seq_ = 1;

@@ -14,6 +14,7 @@ asymtre_library(experiments INTERNAL
     demo.cpp
     durable_write.cpp
     fault_args.cpp
+    flag_values.cpp
     experiment_command.cpp
     experiment_paper.cpp
     experiment_report.cpp

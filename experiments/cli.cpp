@@ -26,6 +26,7 @@
 #include "asymtre/experiments/demo.hpp"
 #include "asymtre/experiments/durable_write.hpp"
 #include "asymtre/experiments/fault_args.hpp"
+#include "asymtre/experiments/flag_values.hpp"
 #include "asymtre/experiments/experiment_command.hpp"
 #include "asymtre/experiments/generate.hpp"
 #include "asymtre/experiments/progress.hpp"
@@ -136,19 +137,7 @@ CLI::Validator integer_in(std::int64_t lo, std::int64_t hi) {
 
 CLI::Validator finite_in(double lo, double hi) {
   return CLI::Validator(
-      [lo, hi](std::string& v) -> std::string {
-        std::size_t used = 0;
-        double x = 0;
-        try {
-          x = std::stod(v, &used);
-        } catch (const std::exception&) {
-          used = 0;
-        }
-        if (v.empty() || used != v.size() || !std::isfinite(x) || x < lo || x > hi)
-          return "must be a number in [" + json(lo).dump() + ", " + json(hi).dump() + "], got \"" + v.substr(0, 40) + "\"";
-        return "";
-      },
-      "NUMBER");
+      [lo, hi](std::string& v) -> std::string { return number_problem(v, lo, hi); }, "NUMBER");
 }
 
 // A repeatable flag naming one thing twice (issue 22: one value per thing): exit 2 naming it.

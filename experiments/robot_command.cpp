@@ -15,6 +15,7 @@
 #include "asymtre/distributed/robot_knowledge.hpp"
 #include "asymtre/experiments/cli.hpp"
 #include "asymtre/experiments/durable_write.hpp"
+#include "asymtre/experiments/flag_values.hpp"
 #include "asymtre/experiments/robot_report.hpp"
 #include "asymtre/experiments/scenario_arg.hpp"
 
@@ -67,6 +68,15 @@ struct Node {
   std::function<void(RobotReport&)> figures;
 };
 
+// The counters both protocols' stats have alike (dist::AgentStats, dist::NodeStats).
+template <class Stats>
+void message_figures(const Stats& s, RobotReport& r) {
+  r.messages = std::accumulate(s.sent.begin(), s.sent.end(), std::uint64_t{0});
+  r.bytes = std::accumulate(s.bytes.begin(), s.bytes.end(), std::uint64_t{0});
+  r.received = s.received;
+  r.operations = s.operations;
+}
+
 Node make_node(const std::string& method, const core::Problem& problem, int robot, dist::AgentStats& a, dist::NodeStats& ns,
                dist::AsymtreDOptions& ado, dist::CentralOptions& co, dist::ReplicatedOptions& ro) {
   Node node;
@@ -82,10 +92,7 @@ Node make_node(const std::string& method, const core::Problem& problem, int robo
       return p->belief();
     };
     node.figures = [&a](RobotReport& r) {
-      r.messages = std::accumulate(a.sent.begin(), a.sent.end(), std::uint64_t{0});
-      r.bytes = std::accumulate(a.bytes.begin(), a.bytes.end(), std::uint64_t{0});
-      r.received = a.received;
-      r.operations = a.operations;
+      message_figures(a, r);
       r.solved_at = a.solved_at;
     };
     return node;
@@ -104,46 +111,13 @@ Node make_node(const std::string& method, const core::Problem& problem, int robo
   node.agent = std::move(agent);
   node.belief = [p] { return p->belief(); };
   node.figures = [&ns](RobotReport& r) {
-    r.messages = std::accumulate(ns.sent.begin(), ns.sent.end(), std::uint64_t{0});
-    r.bytes = std::accumulate(ns.bytes.begin(), ns.bytes.end(), std::uint64_t{0});
-    r.received = ns.received;
-    r.operations = ns.operations;
+    message_figures(ns, r);
     r.solved_at = ns.plan_at;
   };
   return node;
 }
 
 }  // namespace
-
-double number_flag(const std::string& flag, const std::string& v, double lo, double hi) {
-  std::size_t used = 0;
-  double x = 0;
-  try {
-    x = std::stod(v, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (v.empty() || used != v.size() || !std::isfinite(x) || x < lo || x > hi)
-  {
-    std::ostringstream m;
-    m << flag << ": must be a number in [" << lo << ", " << hi << "], got \"" << v.substr(0, 40) << "\"";
-    throw core::InputError(m.str());
-  }
-  return x;
-}
-
-std::uint64_t integer_flag(const std::string& flag, const std::string& v, std::uint64_t hi) {
-  std::size_t used = 0;
-  unsigned long long x = 0;
-  try {
-    x = std::stoull(v, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (v.empty() || v[0] == '-' || used != v.size() || x > hi)
-    throw core::InputError(flag + ": must be an integer in [0, " + std::to_string(hi) + "], got \"" + v.substr(0, 40) + "\"");
-  return x;
-}
 
 const std::vector<std::string>& robot_methods() {
   static const std::vector<std::string> m{"asymtre-d", "central", "central-fallback", "replicated"};

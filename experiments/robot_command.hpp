@@ -16,11 +16,6 @@ namespace asymtre::experiments {
 // The protocols a robot process can run (compare's method ids).
 const std::vector<std::string>& robot_methods();
 
-// A flag's value as a number in [lo, hi] / an integer in [0, hi]; throws core::InputError
-// "FLAG: must be ..., got \"VALUE\"".
-double number_flag(const std::string& flag, const std::string& value, double lo, double hi);
-std::uint64_t integer_flag(const std::string& flag, const std::string& value, std::uint64_t hi);
-
 struct RobotCommandOptions {
   std::string scenario;          // --scenario FILE (or builtin:NAME)
   std::string robot;             // --robot ID: the scenario's robot id, or its index

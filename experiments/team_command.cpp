@@ -24,6 +24,7 @@
 #include "asymtre/distributed/central_protocol.hpp"
 #include "asymtre/distributed/dds_runtime.hpp"
 #include "asymtre/experiments/cli.hpp"
+#include "asymtre/experiments/flag_values.hpp"
 #include "asymtre/experiments/process_group.hpp"
 #include "asymtre/experiments/robot_command.hpp"
 #include "asymtre/experiments/robot_report.hpp"
