@@ -1,6 +1,7 @@
 asymtre_test_suite(distributed
   SOURCES
     asymtre_d_test.cpp
+    dds_runtime_test.cpp
     event_queue_test.cpp
     execution_test.cpp
     faults_test.cpp
