@@ -22,6 +22,8 @@ asymtre_test_suite(render
 # the process group that reaps them, and both programs' bad input.
 asymtre_test_suite(team
   SOURCES
+    process_group_test.cpp
+    robot_report_test.cpp
     team_test.cpp
   DEPS asymtre::experiments)
 add_dependencies(asymtre_team_tests asymtre asymtre-robot)

@@ -1,6 +1,6 @@
 // The team as real processes: `asymtre team run` over Cyclone DDS on loopback (five
-// asymtre-robot processes per run, judged by core), the process group that keeps none of them
-// alive after the command, and the bad input both programs reject.
+// asymtre-robot processes per run, judged by core), none of them alive after the command, and
+// the bad input both programs reject.
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -21,13 +21,15 @@
 #include "asymtre/core/problem.hpp"
 #include "asymtre/core/scenario_io.hpp"
 #include "asymtre/experiments/process_group.hpp"
-#include "asymtre/experiments/robot_report.hpp"
+#include "tests/experiments/process_probe.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
 using asymtre::experiments::ProcessGroup;
 using nlohmann::json;
+using asymtre::test::children_of;
+using asymtre::test::process_exists;
 
 const std::string kScenario = std::string(ASYMTRE_SOURCE_DIR) + "/experiments/scenarios/transport_simple.json";
 
@@ -83,34 +85,6 @@ class Team : public ::testing::Test {
   fs::path dir_;
   ProcessGroup group_;
 };
-
-// The processes whose parent is `parent` (from /proc).
-std::vector<pid_t> children_of(pid_t parent) {
-  std::vector<pid_t> out;
-  for (const auto& e : fs::directory_iterator("/proc")) {
-    const std::string name = e.path().filename().string();
-    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
-    std::ifstream stat(e.path() / "stat");
-    std::string line;
-    std::getline(stat, line);
-    const auto close = line.rfind(')');
-    if (close == std::string::npos) continue;
-    std::istringstream rest(line.substr(close + 2));
-    char state = 0;
-    pid_t ppid = 0;
-    rest >> state >> ppid;
-    if (ppid == parent) out.push_back(static_cast<pid_t>(std::stoi(name)));
-  }
-  return out;
-}
-
-bool process_exists(pid_t pid) {
-  std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
-  std::string line;
-  if (!std::getline(stat, line)) return false;
-  const auto close = line.rfind(')');
-  return close != std::string::npos && line.size() > close + 2 && line[close + 2] != 'Z';
-}
 
 // A team of five robot processes over DDS for each protocol: the team solution assembled from
 // their reports is valid and solves every robot (the simple case has a full solution), every
@@ -238,42 +212,6 @@ TEST_F(Team, InterruptKillsEveryRobotProcess) {
   for (pid_t p : robots) EXPECT_FALSE(process_exists(p)) << "robot process " << p << " outlived the command";
 }
 
-// The fixture's guarantee itself: a group killed at the end of a test leaves nothing behind,
-// and a wait that times out kills the group.
-TEST(ProcessGroupTest, TimeoutKillsAndReapsTheGroup) {
-  ProcessGroup g;
-  for (int k = 0; k < 3; ++k) g.spawn({"/bin/sleep", "30"});
-  const pid_t first = g.pid(0);
-  EXPECT_EQ(g.pgid(), first);
-  EXPECT_EQ(::getpgid(g.pid(2)), first);
-  const auto t0 = std::chrono::steady_clock::now();
-  EXPECT_FALSE(g.wait_all(0.2));
-  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 5.0);
-  EXPECT_EQ(g.running(), 0u);
-  for (std::size_t k = 0; k < 3; ++k) {
-    EXPECT_EQ(ProcessGroup::describe(*g.status(k)), "signal 9");
-    EXPECT_FALSE(process_exists(g.pid(k)));
-  }
-}
-
-TEST(ProcessGroupTest, DestructorKillsWhatStillRuns) {
-  std::vector<pid_t> pids;
-  {
-    ProcessGroup g;
-    for (int k = 0; k < 2; ++k) pids.push_back(g.pid(g.spawn({"/bin/sleep", "30"})));
-  }
-  for (pid_t p : pids) EXPECT_FALSE(process_exists(p));
-}
-
-TEST(ProcessGroupTest, ExitStatusesAreKept) {
-  ProcessGroup g;
-  g.spawn({"/bin/sh", "-c", "exit 3"});
-  g.spawn({"/bin/true"});
-  ASSERT_TRUE(g.wait_all(10));
-  EXPECT_EQ(ProcessGroup::describe(*g.status(0)), "exit 3");
-  EXPECT_EQ(ProcessGroup::describe(*g.status(1)), "exit 0");
-}
-
 // Bad input: exit 2, the message names the flag (or file) and what is wrong.
 struct BadInput {
   std::vector<std::string> args;
@@ -345,57 +283,5 @@ INSTANTIATE_TEST_SUITE_P(
                       BadInput{{"--scenario", "SCENARIO", "--robot", "0", "--out", "OUT", "--reliable", "maybe"},
                                "--reliable: must be yes or no, got \"maybe\""},
                       BadInput{{"--scenario", "nope.json", "--robot", "0", "--out", "OUT"}, "nope.json"}));
-
-// A robot's report read back: what is outside the scenario is rejected with its path.
-class ReportTest : public ::testing::Test {
- protected:
-  asymtre::core::Problem problem_{asymtre::core::parse_scenario(read_file(kScenario))};
-  json good() const {
-    asymtre::experiments::RobotReport r;
-    r.method = "central";
-    r.robot = 2;
-    r.belief = asymtre::distributed::Belief{};
-    r.belief->own = asymtre::core::Assignment{{0}, {{{0, 1, 5}, 0}}};
-    r.belief->provides.push_back({1, {0, 1, 5}});
-    r.solved_at = 1.5;
-    return asymtre::experiments::to_json(r);
-  }
-};
-
-TEST_F(ReportTest, RoundTrips) {
-  const auto r = asymtre::experiments::robot_report_from_json(problem_, good(), "f.json");
-  EXPECT_EQ(r.robot, 2);
-  ASSERT_TRUE(r.belief && r.belief->own);
-  EXPECT_EQ(r.belief->own->receive.at(0).from, 0);
-  EXPECT_EQ(r.belief->provides.at(0).to, 1);
-  EXPECT_EQ(r.solved_at, 1.5);
-  EXPECT_EQ(asymtre::experiments::to_json(r), good());
-}
-
-TEST_F(ReportTest, RejectsIdsOutsideTheScenario) {
-  auto expect = [&](json j, const std::string& message) {
-    try {
-      asymtre::experiments::robot_report_from_json(problem_, j, "f.json");
-      ADD_FAILURE() << "accepted: " << message;
-    } catch (const asymtre::core::InputError& e) {
-      EXPECT_EQ(std::string(e.what()), message);
-    }
-  };
-  json j = good();
-  j["robot"] = 5;
-  expect(j, "f.json: robot: no robot 5 (the scenario has 5)");
-  j = good();
-  j["belief"]["own"]["receive"][0]["from"] = 9;
-  expect(j, "f.json: belief.own.receive[0].from: no robot 9 (the scenario has 5)");
-  j = good();
-  j["belief"]["provides"][0]["via"] = 99;
-  expect(j, "f.json: belief.provides[0].via: no schema 99 (the scenario has 7)");
-  j = good();
-  j["format"] = "other/2";
-  expect(j, "f.json: format: \"other/2\" is not \"asymtre-robot/1\"");
-  j = good();
-  j["figures"]["messages"] = -1;
-  expect(j, "f.json: figures.messages: must be >= 0, got -1");
-}
 
 }  // namespace
