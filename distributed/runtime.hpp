@@ -1,8 +1,8 @@
 // The runtime interface protocol agents are written against. An agent is a state machine that
 // only sees its own clock, its own id, a message pipe, timers and a way to charge computation;
 // it never sees the transport. Runtimes implement it: the deterministic simulator
-// (simulator.hpp), the in-process real-time runtime (realtime_runtime.hpp) and, later, the DDS
-// runtime (one OS process per robot). The same agent code runs on all of them; nothing here is
+// (simulator.hpp), the in-process real-time runtime (realtime_runtime.hpp) and the DDS runtime
+// (dds_runtime.hpp, one OS process per robot). The same agent code runs on all of them; nothing here is
 // a hint for one runtime (paper/MODEL.md, "The runtime interface").
 #pragma once
 
