@@ -1,5 +1,7 @@
 #include "asymtre/experiments/robot_command.hpp"
 
+#include <sys/resource.h>
+
 #include <cmath>
 #include <memory>
 #include <numeric>
@@ -217,6 +219,10 @@ int run_robot(const RobotCommandOptions& o, std::ostream& /*err*/) {
   r.mission_start_unix_us = s.mission_start_unix_us;
   r.wall_seconds = s.wall_seconds;
   r.clock_rate = o.clock_rate;
+  rusage usage{};
+  if (getrusage(RUSAGE_SELF, &usage) == 0)
+    r.cpu_seconds = static_cast<double>(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
+                    static_cast<double>(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec) / 1e6;
   for (const dist::PeerLoss& l : s.losses) r.losses.push_back({l.robot, l.at});
   for (int k = 0; k < dist::kRejections; ++k)
     if (const auto c = s.stats.rejected[static_cast<std::size_t>(k)]) r.rejected[dist::to_string(static_cast<dist::Rejection>(k))] = c;

@@ -110,7 +110,7 @@ json to_json(const RobotReport& r) {
             {"solved_at", r.solved_at ? json(*r.solved_at) : json(nullptr)}}},
           {"runtime",
            {{"reason", r.reason}, {"team_discovered", r.team_discovered}, {"discovery_seconds", r.discovery_seconds},
-            {"mission_start_unix_us", r.mission_start_unix_us}, {"wall_seconds", r.wall_seconds}, {"clock_rate", r.clock_rate},
+            {"mission_start_unix_us", r.mission_start_unix_us}, {"wall_seconds", r.wall_seconds}, {"cpu_seconds", r.cpu_seconds}, {"clock_rate", r.clock_rate},
             {"losses", std::move(losses)}, {"rejected", r.rejected}}}};
 }
 
@@ -139,6 +139,7 @@ RobotReport robot_report_from_json(const core::Problem& problem, const json& j, 
     r.discovery_seconds = jr::get_nonnegative(jr::require(rt, "runtime", "discovery_seconds"), "runtime.discovery_seconds");
     r.mission_start_unix_us = jr::get_integer(jr::require(rt, "runtime", "mission_start_unix_us"), "runtime.mission_start_unix_us");
     r.wall_seconds = jr::get_nonnegative(jr::require(rt, "runtime", "wall_seconds"), "runtime.wall_seconds");
+    r.cpu_seconds = jr::get_nonnegative(jr::require(rt, "runtime", "cpu_seconds"), "runtime.cpu_seconds");
     r.clock_rate = jr::get_number(jr::require(rt, "runtime", "clock_rate"), "runtime.clock_rate");
     if (!(r.clock_rate > 0)) jr::fail("runtime.clock_rate", "must be > 0");
     const json& losses = jr::expect_array(jr::require(rt, "runtime", "losses"), "runtime.losses");

@@ -6,7 +6,7 @@
 //                      "provides": [{to, info, sent, via}], "waiting": bool},
 //    "figures": {messages, bytes, received, operations, solved_at (seconds after its mission start, or null)},
 //    "runtime": {reason, team_discovered, discovery_seconds, mission_start_unix_us, wall_seconds,
-//                clock_rate, losses: [{robot, at}], rejected: {reason: count}}}
+//                cpu_seconds, clock_rate, losses: [{robot, at}], rejected: {reason: count}}}
 #pragma once
 
 #include <cstdint>
@@ -34,6 +34,7 @@ struct RobotReport {
   std::string reason;                         // why its runtime ended
   bool team_discovered = false;
   double discovery_seconds = 0.0, wall_seconds = 0.0, clock_rate = 1.0;
+  double cpu_seconds = 0.0;  // user + system CPU of the whole process (getrusage)
   std::int64_t mission_start_unix_us = 0;
   std::vector<std::pair<int, double>> losses;  // robots whose liveliness it lost, and when
   nlohmann::json rejected = nlohmann::json::object();

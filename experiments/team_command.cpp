@@ -91,6 +91,7 @@ struct TeamOutcome {
   std::optional<double> time_to_solution;  // agent (dds) or virtual (sim) seconds
   std::optional<double> wall_to_solution;  // dds: real seconds from the launch to the last robot's solution
   double wall_seconds = 0.0;               // real seconds of the whole run
+  double cpu_mean = 0.0, cpu_max = 0.0;    // dds: CPU seconds per robot process
   std::vector<std::string> problems;       // robot processes that failed, robots that lost a peer
   int failed_processes = 0;                // robot processes that did not exit 0 (or were killed)
   nlohmann::json robots = nlohmann::json::array();
@@ -181,6 +182,8 @@ TeamOutcome run_dds(const core::Problem& problem, const std::string& scenario, c
     const RobotReport rep = robot_report_from_json(problem, core::parse_json_text(read_input_arg(path, "robot report")), path);
     if (rep.robot != r) throw core::InputError(path + ": robot: " + std::to_string(rep.robot) + ", expected " + std::to_string(r));
     beliefs[static_cast<std::size_t>(r)] = rep.belief;
+    t.cpu_mean += rep.cpu_seconds / n;
+    t.cpu_max = std::max(t.cpu_max, rep.cpu_seconds);
     t.messages += rep.messages;
     t.bytes += rep.bytes;
     if (rep.solved_at) {
@@ -193,7 +196,7 @@ TeamOutcome run_dds(const core::Problem& problem, const std::string& scenario, c
       t.problems.push_back("robot " + id + " lost " + problem.scenario().team[static_cast<std::size_t>(peer)].id + "'s liveliness at " +
                            std::to_string(at) + " s");
     t.robots.push_back({{"robot", id}, {"solved_at", rep.solved_at ? json(*rep.solved_at) : json(nullptr)},
-                        {"discovery_seconds", rep.discovery_seconds}, {"wall_seconds", rep.wall_seconds}, {"reason", rep.reason},
+                        {"discovery_seconds", rep.discovery_seconds}, {"wall_seconds", rep.wall_seconds}, {"cpu_seconds", rep.cpu_seconds}, {"reason", rep.reason},
                         {"messages", rep.messages}, {"bytes", rep.bytes}, {"rejected", rep.rejected}});
   }
   // The simulator's assembly and judgement (no team change, no fault schedule here).
@@ -270,6 +273,7 @@ Json to_json(const core::Problem& problem, const TeamOutcome& t) {
   j["time_to_solution"] = t.time_to_solution ? Json(*t.time_to_solution) : Json(nullptr);
   j["wall_to_solution"] = t.wall_to_solution ? Json(*t.wall_to_solution) : Json(nullptr);
   j["wall_seconds"] = t.wall_seconds;
+  if (t.transport == "dds") j["cpu_seconds_per_robot"] = {{"mean", t.cpu_mean}, {"max", t.cpu_max}};
   j["messages"] = t.messages;
   j["bytes"] = t.bytes;
   j["bytes_per_message"] = t.messages ? static_cast<double>(t.bytes) / static_cast<double>(t.messages) : 0.0;
@@ -387,7 +391,9 @@ int run_team_command(const TeamCommand& c, std::ostream& out, std::ostream& err)
               << "  coalitions: " << coalitions(problem, o) << "\n"
               << "  time to solution: " << seconds_text(o.time_to_solution) << (o.transport == "dds" ? " agent s" : " virtual s");
           if (o.transport == "dds") out << ", " << seconds_text(o.wall_to_solution) << " s wall from the launch";
-          out << "; run " << seconds_text(o.wall_seconds) << " s wall\n"
+          out << "; run " << seconds_text(o.wall_seconds) << " s wall";
+          if (o.transport == "dds") out << ", CPU per robot process " << seconds_text(o.cpu_mean) << " s mean, " << seconds_text(o.cpu_max) << " s max";
+          out << "\n"
               << "  messages " << o.messages << ", payload bytes " << o.bytes << " ("
               << seconds_text(o.messages ? static_cast<double>(o.bytes) / static_cast<double>(o.messages) : 0.0) << " per message)\n";
           for (const std::string& p : o.problems) out << "  note: " << p << "\n";

@@ -34,6 +34,7 @@ class ReportTest : public ::testing::Test {
     r.belief->own = asymtre::core::Assignment{{0}, {{{0, 1, 5}, 0}}};
     r.belief->provides.push_back({1, {0, 1, 5}});
     r.solved_at = 1.5;
+    r.cpu_seconds = 0.25;
     return asymtre::experiments::to_json(r);
   }
 };
@@ -45,6 +46,7 @@ TEST_F(ReportTest, RoundTrips) {
   EXPECT_EQ(r.belief->own->receive.at(0).from, 0);
   EXPECT_EQ(r.belief->provides.at(0).to, 1);
   EXPECT_EQ(r.solved_at, 1.5);
+  EXPECT_EQ(r.cpu_seconds, 0.25);
   EXPECT_EQ(asymtre::experiments::to_json(r), good());
 }
 
@@ -72,6 +74,9 @@ TEST_F(ReportTest, RejectsIdsOutsideTheScenario) {
   j = good();
   j["figures"]["messages"] = -1;
   expect(j, "f.json: figures.messages: must be >= 0, got -1");
+  j = good();
+  j["runtime"]["cpu_seconds"] = -0.5;
+  expect(j, "f.json: runtime.cpu_seconds: must be >= 0, got -0.5");
 }
 
 }  // namespace

@@ -109,6 +109,8 @@ TEST_P(TeamProtocol, FiveProcessesOverDdsFormAValidTeam) {
     EXPECT_EQ(rb["reason"], "team idle") << rb.dump();
     EXPECT_FALSE(rb["solved_at"].is_null()) << rb.dump();
     EXPECT_GT(rb["messages"].get<std::uint64_t>(), 0u) << rb.dump();
+    EXPECT_GT(rb["cpu_seconds"].get<double>(), 0.0) << rb.dump();
+    EXPECT_LE(rb["cpu_seconds"].get<double>(), t["cpu_seconds_per_robot"]["max"].get<double>()) << rb.dump();
   }
   EXPECT_GT(t["messages"].get<std::uint64_t>(), 20u);
   // The paper's messages are small: a few bytes of payload each.
