@@ -26,6 +26,7 @@
 #include "asymtre/experiments/demo.hpp"
 #include "asymtre/experiments/durable_write.hpp"
 #include "asymtre/experiments/fault_args.hpp"
+#include "asymtre/experiments/flag_values.hpp"
 #include "asymtre/experiments/experiment_command.hpp"
 #include "asymtre/experiments/generate.hpp"
 #include "asymtre/experiments/progress.hpp"
@@ -34,6 +35,7 @@
 #include "asymtre/experiments/report.hpp"
 #include "asymtre/experiments/scenario_arg.hpp"
 #include "asymtre/experiments/table5_command.hpp"
+#include "asymtre/experiments/team_command.hpp"
 
 #ifndef ASYMTRE_VERSION
 #define ASYMTRE_VERSION "unknown"
@@ -61,7 +63,7 @@ std::string join(const std::vector<std::string>& names, const char* none = "none
 
 const std::vector<std::string>& command_names() {
   static const std::vector<std::string> names = [] {
-    std::vector<std::string> n{"check", "demo", "generate", "potential", "render", "reproduce", "soak", "solve", "table5", "validate"};
+    std::vector<std::string> n{"check", "demo", "generate", "potential", "render", "reproduce", "soak", "solve", "table5", "team", "validate"};
     for (const auto& e : experiment_command_names()) n.push_back(e);
     return n;
   }();
@@ -135,19 +137,7 @@ CLI::Validator integer_in(std::int64_t lo, std::int64_t hi) {
 
 CLI::Validator finite_in(double lo, double hi) {
   return CLI::Validator(
-      [lo, hi](std::string& v) -> std::string {
-        std::size_t used = 0;
-        double x = 0;
-        try {
-          x = std::stod(v, &used);
-        } catch (const std::exception&) {
-          used = 0;
-        }
-        if (v.empty() || used != v.size() || !std::isfinite(x) || x < lo || x > hi)
-          return "must be a number in [" + json(lo).dump() + ", " + json(hi).dump() + "], got \"" + v.substr(0, 40) + "\"";
-        return "";
-      },
-      "NUMBER");
+      [lo, hi](std::string& v) -> std::string { return number_problem(v, lo, hi); }, "NUMBER");
 }
 
 // A repeatable flag naming one thing twice (issue 22: one value per thing): exit 2 naming it.
@@ -442,6 +432,7 @@ int run_cli(int argc, const char* const* argv, std::ostream& out, std::ostream& 
   soak->add_option("-o,--output", soak_output, "JSON report file (default: stdout)");
   soak->add_option("--trace", soak_trace, "Write the JSONL message trace to FILE (needs --count 1 and one --method)");
   const auto experiment_commands = add_experiment_commands(app);
+  const auto team_command = add_team_command(app);
 
   // The command named on the line, for error messages; unknown commands get a clear message.
   std::string command;
@@ -557,6 +548,7 @@ int run_cli(int argc, const char* const* argv, std::ostream& out, std::ostream& 
       for (int i = 0; i < argc; ++i) t5.command_line += (i ? " " : "") + std::string(argv[i]);
       return run_table5_command(t5, out, err);
     }
+    if (const int rc = run_team_command(*team_command, out, err); rc >= 0) return rc;
     {
       std::string line;
       for (int i = 0; i < argc; ++i) line += (i ? " " : "") + std::string(argv[i]);
