@@ -1,5 +1,6 @@
 #include "asymtre/centralized/termination.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 #include <utility>
 
@@ -24,7 +25,19 @@ struct TerminationCondition::Node {
   TerminationKind kind = TerminationKind::kNone;
   std::string description;
   Predicate predicate;
+  std::optional<double> limit;  // a leaf's stated bound on its kind's quantity
   std::shared_ptr<const Node> left, right;
+
+  std::optional<double> limit_of(TerminationKind k) const {
+    if (op == Op::kLeaf) return kind == k ? limit : std::nullopt;
+    const std::optional<double> a = left->limit_of(k), b = right->limit_of(k);
+    if (op == Op::kOr) {
+      if (a && b) return std::min(*a, *b);
+      return a ? a : b;
+    }
+    if (a && b) return std::max(*a, *b);
+    return std::nullopt;
+  }
 
   TerminationKind check(const Progress& p) const {
     switch (op) {
@@ -51,6 +64,15 @@ TerminationCondition::TerminationCondition(TerminationKind kind, std::string des
   node->predicate = std::move(predicate);
   node_ = std::move(node);
 }
+
+TerminationCondition::TerminationCondition(TerminationKind kind, std::string description, Predicate predicate, double limit)
+    : TerminationCondition(kind, std::move(description), std::move(predicate)) {
+  auto node = std::make_shared<Node>(*node_);
+  node->limit = limit;
+  node_ = std::move(node);
+}
+
+std::optional<double> TerminationCondition::limit(TerminationKind kind) const { return node_->limit_of(kind); }
 
 TerminationKind TerminationCondition::check(const Progress& progress) const { return node_->check(progress); }
 
@@ -82,19 +104,19 @@ TerminationCondition wall_time(double seconds) {
   const auto budget = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
       std::chrono::duration<double>(seconds));
   return {TerminationKind::kWallTime, "wall_time(" + std::to_string(seconds) + " s)",
-          [budget](const Progress& p) { return std::chrono::steady_clock::now() - p.start >= budget; }};
+          [budget](const Progress& p) { return std::chrono::steady_clock::now() - p.start >= budget; }, seconds};
 }
 
 TerminationCondition operation_budget(std::int64_t operations) {
   if (operations < 0) throw std::invalid_argument("operation_budget: must be >= 0");
   return {TerminationKind::kOperationBudget, "operation_budget(" + std::to_string(operations) + ")",
-          [operations](const Progress& p) { return p.operations >= operations; }};
+          [operations](const Progress& p) { return p.operations >= operations; }, static_cast<double>(operations)};
 }
 
 TerminationCondition iteration_budget(std::int64_t iterations) {
   if (iterations < 0) throw std::invalid_argument("iteration_budget: must be >= 0");
   return {TerminationKind::kIterationBudget, "iteration_budget(" + std::to_string(iterations) + ")",
-          [iterations](const Progress& p) { return p.iterations >= iterations; }};
+          [iterations](const Progress& p) { return p.iterations >= iterations; }, static_cast<double>(iterations)};
 }
 
 TerminationCondition first_solution() {

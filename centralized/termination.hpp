@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 
 namespace asymtre::centralized {
@@ -44,11 +45,18 @@ class TerminationCondition {
   // Never fires (the search still stops when its space is exhausted).
   TerminationCondition();
   TerminationCondition(TerminationKind kind, std::string description, Predicate predicate);
+  // A leaf that also states its bound (limit()).
+  TerminationCondition(TerminationKind kind, std::string description, Predicate predicate, double limit);
 
   // The kind of the part that fired, or kNone. For a && b: the kind of b when both fired.
   TerminationKind check(const Progress& progress) const;
   bool operator()(const Progress& progress) const { return check(progress) != TerminationKind::kNone; }
   const std::string& description() const;
+  // The bound this condition puts on one quantity, for a solver or a simulation that cannot poll
+  // a predicate (CBC's deadline, a simulation's event budget): the wall seconds of wall_time(),
+  // the count of operation_budget() or iteration_budget(). a || b: the smaller of the two; a && b:
+  // the larger, and none unless both sides bound it. nullopt: unbounded.
+  std::optional<double> limit(TerminationKind kind) const;
 
   friend TerminationCondition operator||(const TerminationCondition& a, const TerminationCondition& b);
   friend TerminationCondition operator&&(const TerminationCondition& a, const TerminationCondition& b);

@@ -10,6 +10,7 @@ asymtre_library(compare
     params.cpp
     provenance.cpp
     stats.cpp
+    team_judgement.cpp
     trial_row.cpp
     trial_runner.cpp
     world.cpp

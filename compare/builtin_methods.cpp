@@ -32,6 +32,8 @@ namespace dist = asymtre::distributed;
 using core::kMaxSeconds;
 // Default wall-clock budget of the searches: a default run is bounded (`solve --help` says so).
 constexpr double kDefaultBudgetMs = 10'000;
+// CBC's smallest deadline (MipExact::Options::max_seconds must be > 0).
+constexpr double kMinMipSeconds = 1e-3;
 
 json trace_json(const std::vector<centralized::AnytimeSearch::TracePoint>& trace) {
   json out = json::array();
@@ -46,6 +48,17 @@ centralized::TerminationCondition budget(const Trial& trial, const Params& p, co
   centralized::TerminationCondition t = trial.termination || centralized::wall_time(p.number("budget_ms") / 1000.0);
   if (p.has(count_key)) t = t || count(p.integer(count_key));
   return t;
+}
+
+// The solvers' own outcomes mapped onto the one Termination (the boundary's Status follows).
+Termination termination_of(centralized::TerminationKind kind, std::string message) {
+  using K = centralized::TerminationKind;
+  const bool budget = kind == K::kWallTime || kind == K::kOperationBudget || kind == K::kIterationBudget;
+  return {budget ? Termination::Kind::kBudget : Termination::Kind::kCompleted, std::move(message)};
+}
+template <class ProofStatus>
+Termination termination_of_proof(ProofStatus status, std::string message) {
+  return {status == ProofStatus::kBudgetExhausted ? Termination::Kind::kBudget : Termination::Kind::kCompleted, std::move(message)};
 }
 
 ParamSet search_budget_params(const char* count_key, const char* count_doc) {
@@ -84,10 +97,7 @@ class SearchMethod final : public Method {
     const auto s = centralized::AnytimeSearch::solve(problem, o);
     Summary out;
     out.solution = s.best;
-    out.stopped_by_budget = s.termination == centralized::TerminationKind::kWallTime ||
-                            s.termination == centralized::TerminationKind::kOperationBudget ||
-                            s.termination == centralized::TerminationKind::kIterationBudget;
-    out.reason = s.message;
+    out.termination = termination_of(s.termination, s.message);
     out.figures.time_to_solution = s.seconds;
     out.figures.cpu_seconds = s.seconds;
     out.figures.operations = static_cast<std::uint64_t>(s.operations);
@@ -119,8 +129,7 @@ class ExactMethod final : public Method {
     const auto s = centralized::ExactSearch::solve(problem, o);
     Summary out;
     out.solution = s.best;
-    out.stopped_by_budget = s.status == centralized::ExactSearch::Status::kBudgetExhausted;
-    out.reason = s.message;
+    out.termination = termination_of_proof(s.status, s.message);
     out.figures.time_to_solution = s.seconds;
     out.figures.cpu_seconds = s.seconds;
     out.figures.operations = static_cast<std::uint64_t>(s.nodes);
@@ -150,14 +159,16 @@ class ExactMipMethod final : public Method {
   const ParamSet& params() const override { return params_; }
   bool simulated() const override { return false; }
   bool certified() const override { return true; }
-  Summary solve(const core::Problem& problem, const Params& p, const Trial&) const override {
+  Summary solve(const core::Problem& problem, const Params& p, const Trial& trial) const override {
     centralized::MipExact::Options o;
     o.max_seconds = p.number("budget_ms") / 1000.0;
+    // CBC cannot poll a predicate: the trial's wall time is its deadline when sooner (it needs > 0).
+    if (const auto w = trial.termination.limit(centralized::TerminationKind::kWallTime))
+      o.max_seconds = std::max(kMinMipSeconds, std::min(o.max_seconds, *w));
     const auto s = centralized::MipExact::solve(problem, o);
     Summary out;
     out.solution = s.best;
-    out.stopped_by_budget = s.status == centralized::MipExact::Status::kBudgetExhausted;
-    out.reason = s.message;
+    out.termination = termination_of_proof(s.status, s.message);
     out.figures.time_to_solution = s.seconds;
     out.figures.cpu_seconds = s.seconds;
     out.figures.operations = static_cast<std::uint64_t>(s.nodes);
@@ -175,12 +186,9 @@ class ExactMipMethod final : public Method {
 // --- the simulated protocols ----------------------------------------------------------------------
 
 // Per-robot figures from either protocol's per-node counters (sent/bytes by kind, received,
-// operations) and the robots that believe they are solved.
+// operations) and the robots' final reports (whether each believes it is solved).
 template <class Stats, class SolvedAt>
-std::vector<RobotFigures> robot_figures(const std::vector<Stats>& nodes, const std::vector<int>& believed, SolvedAt solved_at) {
-  std::vector<char> believes(nodes.size(), 0);
-  for (int b : believed)
-    if (b >= 0 && static_cast<std::size_t>(b) < believes.size()) believes[static_cast<std::size_t>(b)] = 1;
+std::vector<RobotFigures> robot_figures(const std::vector<Stats>& nodes, const Beliefs& beliefs, SolvedAt solved_at) {
   std::vector<RobotFigures> out;
   out.reserve(nodes.size());
   for (std::size_t i = 0; i < nodes.size(); ++i) {
@@ -193,7 +201,7 @@ std::vector<RobotFigures> robot_figures(const std::vector<Stats>& nodes, const s
     x.received = s.received;
     x.operations = s.operations;
     x.solved_at = solved_at(s);
-    x.believes_solved = believes[i] != 0;
+    x.believes_solved = i < beliefs.size() && beliefs[i] && beliefs[i]->solved();
     out.push_back(x);
   }
   return out;
@@ -214,6 +222,9 @@ ParamSet network_params() {
   return s;
 }
 
+// The smallest wall budget a simulation takes (0 means unbounded to the simulator).
+constexpr double kMinWallSeconds = 1e-6;
+
 dist::SimulatorOptions simulator(const Trial& trial, const Params& p) {
   dist::SimulatorOptions sim;
   sim.seed = trial.seed;
@@ -224,8 +235,15 @@ dist::SimulatorOptions simulator(const Trial& trial, const Params& p) {
   sim.max_events = static_cast<std::uint64_t>(p.integer("max_events"));
   sim.max_in_flight = static_cast<std::uint64_t>(p.integer("max_in_flight"));
   sim.max_wall_seconds = p.number("budget_ms") / 1000.0;
+  // The trial's termination, whichever is tighter: its wall time bounds the real seconds, its
+  // iteration budget the simulation events.
+  using K = centralized::TerminationKind;
+  if (const auto w = trial.termination.limit(K::kWallTime)) sim.max_wall_seconds = std::max(kMinWallSeconds, std::min(sim.max_wall_seconds, *w));
+  if (const auto e = trial.termination.limit(K::kIterationBudget))
+    sim.max_events = std::min(sim.max_events, static_cast<std::uint64_t>(std::max(1.0, *e)));
   sim.faults = trial.faults;
   sim.timeline_period = trial.timeline_period;
+  sim.on_beliefs = trial.beliefs;
   return sim;
 }
 
@@ -234,14 +252,11 @@ void network_figures(Figures& f, const dist::SimulationSummary& net) {
   f.final_time = dist::to_seconds(net.final_time);
 }
 
-// What the world did to the run, the same for every simulated method: core's judgement on the
-// true team at the end, who is alive, who was left waiting, and the faults applied.
-void world_outcome(Summary& out, const core::Problem& problem, const core::Evaluation& truth, const dist::SimulationSummary& net,
-                   const std::vector<int>& waiting, const Trial& trial) {
-  out.evaluation = truth;
-  out.alive.clear();
+// What the world did to the run, the same for every simulated method: the robots' report for the
+// boundary to judge, who is alive, and the faults applied.
+void world_outcome(Summary& out, const core::Problem& problem, TeamReport report, const dist::SimulationSummary& net, const Trial& trial) {
+  out.team = std::move(report);
   for (std::size_t r = 0; r < net.robots.size() && r < static_cast<std::size_t>(problem.size()); ++r) out.alive.push_back(net.robots[r].alive ? 1 : 0);
-  out.waiting.assign(waiting.begin(), waiting.end());
   json applied = json::array();
   for (const dist::AppliedFault& f : net.faults) {
     json x{{"kind", dist::to_string(f.kind)}, {"at", f.at}};
@@ -269,22 +284,21 @@ void world_outcome(Summary& out, const core::Problem& problem, const core::Evalu
                            {"not_applied", net.faults_not_applied}};
 }
 
-// A run the simulator stopped at its event budget is the method's budget running out.
-void event_budget(Summary& s, const dist::SimulationSummary& network) {
-  if (network.reason == dist::StopReason::MemoryLimit) {
-    s.stopped_by_budget = true;
-    s.reason = "stopped by its memory budget (max_in_flight messages in flight) after " + std::to_string(network.events_executed) +
-               " events";
-    return;
+// How a simulated run ended: the simulator's StopReason mapped onto the one Termination (a run
+// it stopped at an event, memory or wall budget is the method's budget running out).
+Termination termination_of(const dist::SimulationSummary& network, std::string completed) {
+  const std::string after = " after " + std::to_string(network.events_executed) + " events";
+  switch (network.reason) {
+    case dist::StopReason::MemoryLimit:
+      return {Termination::Kind::kBudget, "stopped by its memory budget (max_in_flight messages in flight)" + after};
+    case dist::StopReason::WallLimit: return {Termination::Kind::kBudget, "stopped by its wall-clock budget (budget_ms)" + after};
+    case dist::StopReason::EventLimit: return {Termination::Kind::kBudget, "stopped by its event budget (max_events)" + after};
+    case dist::StopReason::Quiet:
+    case dist::StopReason::TimeLimit:
+    case dist::StopReason::Predicate:
+    case dist::StopReason::Requested: break;
   }
-  if (network.reason == dist::StopReason::WallLimit) {
-    s.stopped_by_budget = true;
-    s.reason = "stopped by its wall-clock budget (budget_ms) after " + std::to_string(network.events_executed) + " events";
-    return;
-  }
-  if (network.reason != dist::StopReason::EventLimit) return;
-  s.stopped_by_budget = true;
-  s.reason = "stopped by its event budget (max_events) after " + std::to_string(network.events_executed) + " events";
+  return {Termination::Kind::kCompleted, std::move(completed)};
 }
 
 std::string secs(double x) { return json(x).dump(); }
@@ -480,16 +494,14 @@ class AsymtreDMethod final : public Method {
     if (!trial.change) {
       const auto r = dist::run_asymtre_d(problem, o, sim, order, with_spread(trial, spread));
       Summary out = summary(r, o);
+      world_outcome(out, problem, team_report(r), r.network, trial);
       if (o.sequential_help) {
-        const json h = times ? times->to_json() : json{{"source", "fixed"}, {"seconds", o.execution_time}};
-        out.details["sequential"]["help_durations"] = h;
+        out.team->help_durations = times ? times->to_json() : json{{"source", "fixed"}, {"seconds", o.execution_time}};
         out.figures.help_durations = times ? "world" : "fixed";
-        if (const json& v = times ? h["mean_seconds"] : h["seconds"]; v.is_number()) out.figures.help_seconds = v.get<double>();
+        out.figures.help_seconds = times ? times->mean_seconds() : std::optional<double>(o.execution_time);
       }
-      out.timeline = r.timeline;
-      world_outcome(out, problem, r.evaluation, r.network, r.waiting, trial);
       out.open_holds = r.open_holds;
-      event_budget(out, r.network);
+      out.termination = termination_of(r.network, "negotiation ended (network quiet)");
       spread.fill(out.figures);
       return out;
     }
@@ -516,20 +528,14 @@ class AsymtreDMethod final : public Method {
 
   static Summary summary(const dist::NegotiationResult& r, const dist::AsymtreDOptions& o) {
     Summary out;
-    out.solution = r.solution;
-    out.reason = "negotiation ended (network quiet)";
-    out.believed_solved = r.believed_solved;
-    out.mismatched = r.mismatched;
-    const json st = r.stats();
+    out.details = r.protocol_stats();
     Figures& f = out.figures;
     f.time_to_solution = r.time_to_solution;
-    f.messages = st["messages"].get<std::uint64_t>();
-    f.bytes = st["bytes"].get<std::uint64_t>();
+    f.messages = r.messages();
+    f.bytes = r.bytes();
     f.operations = r.operations;
-    f.by_type = st["by_type"];
-    f.robots = robot_figures(r.robots, r.believed_solved, [](const dist::AgentStats& x) { return x.solved_at; });
-    for (const char* k : {"rank_messages_per_round", "size_distribution", "network", "sequential", "execution", "recovery", "maintenance", "rejected_messages"})
-      if (st.contains(k)) out.details[k] = st[k];
+    f.by_type = r.by_type();
+    f.robots = robot_figures(r.robots, r.beliefs, [](const dist::AgentStats& x) { return x.solved_at; });
     network_figures(f, r.network);
     std::uint64_t rank = 0, rounds = 0;
     for (const dist::AgentStats& a : r.robots) {
@@ -549,17 +555,16 @@ class AsymtreDMethod final : public Method {
                              const dist::StartOrder& order, const Trial& trial, ReplySpread& spread) {
     const auto r = dist::run_asymtre_d(problem, o, sim, order, trial.change, with_spread(trial, spread));
     Summary out = summary(r, o);
-    out.timeline = r.timeline;
     spread.fill(out.figures);
     Figures& f = out.figures;
     f.maintenance_emulated = false;
     f.maintenance_messages = r.maintenance_messages;
     f.maintenance_bytes = r.maintenance_bytes;
     f.maintenance_operations = r.maintenance_operations;
-    out.reason = std::string("negotiation; the team changed (") + dist::to_string(trial.change->kind) + ") mid-run and re-negotiated";
-    world_outcome(out, problem, r.evaluation, r.network, r.waiting, trial);
+    world_outcome(out, problem, team_report(r), r.network, trial);
     out.open_holds = r.open_holds;
-    event_budget(out, r.network);
+    out.termination = termination_of(
+        r.network, std::string("negotiation; the team changed (") + dist::to_string(trial.change->kind) + ") mid-run and re-negotiated");
     return out;
   }
 
@@ -616,45 +621,31 @@ dist::RetransmissionPolicy retransmission(const Trial& trial, const Params& p, c
 
 Summary planning_summary(const core::Problem& problem, const dist::PlanningResult& r, const Trial& trial) {
   Summary out;
-  out.solution = r.solution;
-  out.reason = r.team_changed ? "plans distributed; the team changed and was re-planned" : "plans distributed (network quiet)";
-  out.believed_solved = r.believed_solved;
-  out.mismatched = r.mismatched;
-  const json st = r.stats();
+  out.details = r.protocol_stats();
+  out.details["maintenance_replans"] = r.maintenance_replans;
   Figures& f = out.figures;
   f.time_to_solution = r.time_to_solution;
   f.cpu_seconds = r.cpu_seconds;
   f.messages = r.messages();
   f.bytes = r.bytes();
   f.operations = r.operations;
-  f.by_type = st["by_type"];
+  f.by_type = r.by_type();
   f.maintenance_messages = r.maintenance_messages;
   f.maintenance_bytes = r.maintenance_bytes;
   f.maintenance_operations = r.maintenance_operations;
   // Robots only: a station node is not part of the team.
   const std::vector<dist::NodeStats> robots(r.nodes.begin(), r.nodes.begin() + static_cast<std::ptrdiff_t>(
-                                                                  std::min(r.nodes.size(), r.solution.robots.size())));
-  f.robots = robot_figures(robots, r.believed_solved, [](const dist::NodeStats& x) { return x.plan_at; });
-  for (const char* k : {"retransmissions", "malformed", "without_plan", "agreement", "distinct_solutions", "disagreeing_robots",
-                        "consistency", "network", "retransmission", "execution", "failed_explicitly", "failure_reasons",
-                        "waiting", "detections", "elections", "replans_on_detection", "restarts", "rejected_messages"})
-    if (st.contains(k)) out.details[k] = st[k];
-  out.details["maintenance_replans"] = r.maintenance_replans;
+                                                                  std::min(r.nodes.size(), static_cast<std::size_t>(problem.size()))));
+  f.robots = robot_figures(robots, r.beliefs, [](const dist::NodeStats& x) { return x.plan_at; });
   network_figures(f, r.network);
   f.agreement = r.agreement;
   f.distinct_solutions = r.distinct_solutions;
   f.detections = static_cast<std::int64_t>(r.detections);
   f.consistency_messages = r.consistency_messages;
   f.retransmission = r.retransmission;
-  // A live robot that holds no plan at the end is left waiting (it never reported failure).
-  std::vector<int> waiting = r.waiting;
-  for (int x : r.without_plan)
-    if (std::find(waiting.begin(), waiting.end(), x) == waiting.end() &&
-        std::find(r.failed_explicitly.begin(), r.failed_explicitly.end(), x) == r.failed_explicitly.end())
-      waiting.push_back(x);
-  out.timeline = r.timeline;
-  world_outcome(out, problem, r.evaluation, r.network, waiting, trial);
-  event_budget(out, r.network);
+  world_outcome(out, problem, team_report(r), r.network, trial);
+  out.termination =
+      termination_of(r.network, r.team_changed ? "plans distributed; the team changed and was re-planned" : "plans distributed (network quiet)");
   return out;
 }
 

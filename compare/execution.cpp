@@ -653,7 +653,7 @@ json GuidanceTimes::to_json() const {
           {"asked", asked_},
           {"planned", planned_},
           {"unplanned", unplanned_},
-          {"mean_seconds", answered_ > 0 ? json(answered_seconds_ / answered_) : json(nullptr)}};
+          {"mean_seconds", mean_seconds() ? json(*mean_seconds()) : json(nullptr)}};
 }
 
 json Execution::to_json(const core::Scenario& scenario, const World& world, bool with_paths) const {

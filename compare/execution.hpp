@@ -164,6 +164,8 @@ class GuidanceTimes {
   int asked() const { return asked_; }       // calls
   int planned() const { return planned_; }   // distinct (guide, previous, robot) planned
   int unplanned() const { return unplanned_; }  // of those, without a path
+  // Mean seconds over the calls answered (nullopt: none answered).
+  std::optional<double> mean_seconds() const { return answered_ > 0 ? std::optional<double>(answered_seconds_ / answered_) : std::nullopt; }
   // {source: "world", asked, planned, unplanned, mean_seconds (over the calls answered)}.
   nlohmann::json to_json() const;
 

@@ -27,20 +27,22 @@ void DeathWatch::observe(const distributed::TraceRecord& e) {
                           std::to_string(distributed::to_seconds(e.time)) + " s");
 }
 
-std::vector<std::string> check_invariants(const core::Problem& problem, const Summary& s, const core::Evaluation& e,
-                                          std::optional<double> mission_end) {
+std::vector<std::string> check_invariants(const core::Problem& problem, const Result& result, std::optional<double> mission_end) {
+  const Summary& s = result.summary;
+  const core::Evaluation& e = result.evaluation;
   std::vector<std::string> out;
   const auto alive = [&](core::RobotIdx r) { return s.alive.empty() || (static_cast<std::size_t>(r) < s.alive.size() && s.alive[static_cast<std::size_t>(r)]); };
   // A run its budget cut short has no end state: its robots are mid-negotiation, which its
   // status (budget_exhausted) already says; the other invariants still hold at any moment.
-  if (!s.waiting.empty() && !s.stopped_by_budget) out.push_back("robots left waiting (neither solved nor failed): " + listed(problem, s.waiting));
+  if (!result.waiting.empty() && s.termination.kind != Termination::Kind::kBudget)
+    out.push_back("robots left waiting (neither solved nor failed): " + listed(problem, result.waiting));
   const bool undetectable = mission_end && s.last_fault_at && *s.last_fault_at >= *mission_end;
-  if (!s.mismatched.empty() && !undetectable)
-    out.push_back("belief_mismatch " + std::to_string(s.mismatched.size()) + ": " + listed(problem, s.mismatched));
+  if (!result.mismatched.empty() && !undetectable)
+    out.push_back("belief_mismatch " + std::to_string(result.mismatched.size()) + ": " + listed(problem, result.mismatched));
   std::vector<core::RobotIdx> relying;
-  for (std::size_t r = 0; r < s.solution.robots.size(); ++r) {
-    if (!alive(static_cast<core::RobotIdx>(r)) || !s.solution.robots[r]) continue;
-    for (const auto& rc : s.solution.robots[r]->receive)
+  for (std::size_t r = 0; r < result.solution.robots.size(); ++r) {
+    if (!alive(static_cast<core::RobotIdx>(r)) || !result.solution.robots[r]) continue;
+    for (const auto& rc : result.solution.robots[r]->receive)
       if (rc.from != core::kNoRobot && !alive(rc.from)) {
         relying.push_back(static_cast<core::RobotIdx>(r));
         break;

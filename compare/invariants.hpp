@@ -39,7 +39,7 @@ class DeathWatch {
 // failure after it (monitors stop there, paper/MODEL.md "Plans confirmed at the end"), so a
 // belief mismatch in a run whose last fault struck at or after it is counted in belief_mismatch
 // but is no violation.
-std::vector<std::string> check_invariants(const core::Problem& problem, const Summary& summary, const core::Evaluation& evaluation,
+std::vector<std::string> check_invariants(const core::Problem& problem, const Result& result,
                                           std::optional<double> mission_end = std::nullopt);
 
 }  // namespace asymtre::compare

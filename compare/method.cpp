@@ -18,6 +18,14 @@ const char* to_string(Status status) {
   return "?";
 }
 
+const char* to_string(Termination::Kind kind) {
+  switch (kind) {
+    case Termination::Kind::kCompleted: return "completed";
+    case Termination::Kind::kBudget: return "budget";
+  }
+  return "?";
+}
+
 void MethodRegistry::add(std::unique_ptr<Method> method) {
   if (!method || method->id().empty()) throw std::logic_error("MethodRegistry::add: a method needs an id");
   if (find(method->id())) throw std::logic_error("MethodRegistry::add: duplicate method \"" + method->id() + "\"");
@@ -91,13 +99,13 @@ nlohmann::json Result::to_json(const core::Problem& problem) const {
   return {{"method", method},
           {"seed", seed},
           {"status", to_string(status)},
-          {"reason", summary.reason},
+          {"reason", summary.termination.message},
           {"valid", evaluation.valid},
           {"success", evaluation.success},
           {"solved", evaluation.solved},
           {"quality", evaluation.quality},
           {"belief_mismatch", belief_mismatch()},
-          {"mismatched", robot_ids(problem, summary.mismatched)},
+          {"mismatched", robot_ids(problem, mismatched)},
           {"params", params},
           {"invariant_violations", invariant_violations},
           {"stats", std::move(stats)}};
@@ -126,23 +134,40 @@ Result run_method(const Method& method, const core::Problem& problem, const nloh
       watch.observe(e);
       if (user) user(e);
     };
+    if (trial.timeline_period > 0.0) watched.beliefs = timeline_judge(problem, trial.change, trial.timeline_period, r.timeline);
     r.summary = method.solve(problem, p, watched);
   } else {
     r.summary = method.solve(problem, p, trial);
   }
   r.summary.figures.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  // The method never scores itself: core judges, on the true team at the end when the run
-  // changed it (Summary::evaluation), else on the problem.
-  r.evaluation = r.summary.evaluation ? *r.summary.evaluation : core::evaluate(problem, r.summary.solution);
+  // The method never scores itself: its robots' beliefs are assembled and core judges, on the
+  // true team at the end when the run changed it; else core judges its team solution.
+  if (const std::optional<TeamReport>& team = r.summary.team) {
+    TeamJudgement j = judge(problem, *team);
+    r.solution = std::move(j.team.solution);
+    r.evaluation = std::move(j.team.evaluation);
+    r.believed_solved = std::move(j.team.believed_solved);
+    r.mismatched = std::move(j.team.mismatched);
+    r.waiting = std::move(j.team.waiting);
+    r.summary.details["waiting"] = j.reported_waiting;
+    if (j.sequential) {
+      nlohmann::json& seq = r.summary.details["sequential"] = j.sequential->to_json();
+      if (!team->help_durations.is_null()) seq["help_durations"] = team->help_durations;
+    }
+    if (j.recovery && j.recovery->fault_at) r.summary.details["recovery"] = j.recovery->to_json();
+  } else {
+    r.solution = r.summary.solution;
+    r.evaluation = core::evaluate(problem, r.solution);
+  }
   if (method.simulated()) {
     // The execution phase's end, after which no fault can be detected in time (invariants.hpp).
     std::optional<double> mission_end;
     if (p.has("execution") && p.boolean("execution") && p.has("mission_time")) mission_end = p.number("mission_time");
-    r.invariant_violations = check_invariants(problem, r.summary, r.evaluation, mission_end);
+    r.invariant_violations = check_invariants(problem, r, mission_end);
     for (const std::string& v : watch.violations()) r.invariant_violations.push_back(v);
   }
   if (!r.evaluation.valid) r.status = Status::kInvalid;
-  else if (r.summary.stopped_by_budget) r.status = Status::kBudgetExhausted;
+  else if (r.summary.termination.kind == Termination::Kind::kBudget) r.status = Status::kBudgetExhausted;
   else if (r.evaluation.success) r.status = Status::kSolved;
   else if (r.evaluation.solved > 0) r.status = Status::kPartial;
   else r.status = Status::kFailed;

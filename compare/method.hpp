@@ -6,8 +6,12 @@
 // that knows which methods exist; the CLI and the harness both dispatch through it, so a new
 // method is one registration (builtin_methods.cpp).
 //
-// A method never judges its own result: run_method() hands the team solution to core's
-// validator and quality function and derives the status from that judgement.
+// A method never judges its own result. It returns what it produced — a team solution
+// (search, exact) or every robot's final belief with what the world did to the team (simulated
+// methods, TeamReport) — how it terminated, and its figures; run_method() alone assembles the
+// team solution (team_judgement.hpp), has core's validator and quality function judge it, and
+// sets the one Status. Solver-internal outcomes (a search's TerminationKind, a proof status, the
+// simulator's StopReason) are mapped onto Termination by the method's registration.
 #pragma once
 
 #include <cstdint>
@@ -20,6 +24,7 @@
 
 #include "asymtre/centralized/termination.hpp"
 #include "asymtre/compare/params.hpp"
+#include "asymtre/compare/team_judgement.hpp"
 #include "asymtre/core/problem.hpp"
 #include "asymtre/core/solution.hpp"
 #include "asymtre/core/validator.hpp"
@@ -38,8 +43,10 @@ struct Trial {
   distributed::NetworkOptions network;           // medium, loss, jitter, robot outages
   std::optional<distributed::TeamChange> change; // a team change during the run (maintenance)
   distributed::FaultSchedule faults;             // faults beyond the network's uniform loss
-  // The caller's budget (default: never), honoured by search and exact; simulated methods stop
-  // on their own declared budgets (budget_ms, max_events, max_in_flight) instead.
+  // The caller's budget (default: never), honoured by every method besides its own declared
+  // budgets: the searches poll it; exact-mip takes its wall time as CBC's deadline; simulated
+  // methods take its wall time as their wall budget and its iteration budget as their event
+  // budget (TerminationCondition::limit), whichever is tighter.
   centralized::TerminationCondition termination;
   distributed::TraceEventHook trace;             // every message event, typed (simulated methods)
   distributed::TraceHook records;                // the same events undecoded (cheap; run_method's death watch)
@@ -48,9 +55,12 @@ struct Trial {
   // unacknowledged broadcast). A method's retransmit_* / acknowledged params override it; the
   // policy used is printed in stats.retransmission.
   std::optional<distributed::RetransmissionPolicy> retransmission;
-  // Seconds between two samples of the robots' beliefs (distributed/timeline.hpp; simulated
-  // methods fill Summary::timeline); 0: not sampled.
+  // Seconds between two samples of the robots' beliefs (distributed/timeline.hpp; judged into
+  // Result::timeline); 0: not sampled.
   double timeline_period = 0.0;
+  // Set by run_method: where a simulated method sends its belief snapshots
+  // (SimulatorOptions::on_beliefs with timeline_period); the boundary judges them.
+  distributed::BeliefObserver beliefs;
 };
 
 // The simulator hook a simulated method passes on: `records` then, decoded, `trace` (nullptr
@@ -105,24 +115,29 @@ struct Figures {
   std::optional<double> ordering_space;
 };
 
+// How a method's run ended, as the method reports it; run_method turns it into the Status.
+struct Termination {
+  enum class Kind {
+    kCompleted,  // ran to its end: the search closed or proved, the network fell quiet, the mission ended
+    kBudget,     // a budget stopped it (wall time, operations, nodes, events, memory): the result is its incumbent
+  };
+  Kind kind = Kind::kCompleted;
+  std::string message;  // why it stopped / what happened, one line
+};
+const char* to_string(Termination::Kind kind);
+
 struct Summary {
+  // What the method produced: a team solution (search, exact), or what every robot reported
+  // (simulated methods; run_method assembles the team solution from it and judges it).
   core::TeamSolution solution;
-  bool stopped_by_budget = false;     // set by the method
-  std::string reason;                 // why it stopped / what happened, one line
-  std::vector<core::RobotIdx> believed_solved, mismatched;  // from the robots' beliefs
-  // Simulated methods: core's judgement on the true team at the end of the run (sensors that
-  // failed are gone, a robot that left is out), which run_method then uses instead of judging
-  // `solution` on the problem as it was at the start.
-  std::optional<core::Evaluation> evaluation;
-  // Robots alive at the end (simulated methods; empty = all), and those still waiting: alive,
-  // neither believing they are solved nor having reported failure (the "nothing lost" invariant).
+  std::optional<TeamReport> team;
+  Termination termination;
+  // Robots alive at the end (simulated methods; empty = all).
   std::vector<char> alive;
-  std::vector<core::RobotIdx> waiting;
   std::uint64_t open_holds = 0;  // capacity held for a requester at the end (ASyMTRe-D)
   // Simulated methods: the first fault that struck (a death, a sensor failure, the team
-  // change), virtual seconds; and the belief timeline when Trial::timeline_period > 0.
+  // change), virtual seconds.
   std::optional<double> fault_at, last_fault_at;  // the first and the last to strike
-  distributed::BeliefTimeline timeline;
   Figures figures;
   // The method's own extra output for `solve`'s JSON (traces, per-kind counters); never read back
   // by the harness: every figure a row or a report uses is a typed field above.
@@ -159,25 +174,33 @@ class MethodRegistry {
 
 const MethodRegistry& builtin_methods();
 
-// A method's summary judged by core: the status and the figures every report shares.
+// A method's summary judged at the boundary: the team solution, core's evaluation, the status.
 struct Result {
   std::string method;
   std::uint64_t seed = 0;
   Status status = Status::kFailed;
   Summary summary;
-  core::Evaluation evaluation;
+  core::TeamSolution solution;  // the method's, or assembled from its robots' beliefs
+  core::Evaluation evaluation;  // by core (simulated: on the true team at the end of the run)
+  // From the robots' beliefs (simulated methods): believed solved; believed solved but failed in
+  // `solution`; still waiting at the end — alive, neither solved nor having reported failure
+  // (the "nothing lost" invariant).
+  std::vector<core::RobotIdx> believed_solved, mismatched, waiting;
+  BeliefTimeline timeline;  // judged belief snapshots when Trial::timeline_period > 0
   nlohmann::json params;  // the validated parameters, defaults filled in
   // "Nothing lost" (paper/MODEL.md "Invariants"), checked after every simulated run; each entry
   // says what broke. A trial with any is reported loudly with its seed and fault schedule.
   std::vector<std::string> invariant_violations;
-  int belief_mismatch() const { return static_cast<int>(summary.mismatched.size()); }
+  int belief_mismatch() const { return static_cast<int>(mismatched.size()); }
   // {method, seed, status, reason, valid, success, solved, quality, belief_mismatch, mismatched,
   //  stats: {figures..., details...}, params}
   nlohmann::json to_json(const core::Problem& problem) const;
 };
 
-// Validates `params` (throws core::InputError naming the key), solves, judges with core, and
-// checks the invariants of a simulated run (Result::invariant_violations).
+// Validates `params` (throws core::InputError naming the key), solves, assembles and judges with
+// core, sets the status (kInvalid, else kBudgetExhausted for a Termination::Kind::kBudget, else
+// by how many robots are solved) and checks the invariants of a simulated run
+// (Result::invariant_violations).
 Result run_method(const Method& method, const core::Problem& problem, const nlohmann::json& params, const Trial& trial);
 
 }  // namespace asymtre::compare

@@ -91,7 +91,7 @@ TrialRow make_row(const core::Problem& problem, const Trial& trial, const Result
   row.method_figures.robots.clear();
   row.method_figures.by_type = json::object();
 
-  const distributed::BeliefTimeline& t = r.summary.timeline;
+  const BeliefTimeline& t = r.timeline;
   row.fault_at = r.summary.fault_at;
   row.last_fault_at = r.summary.last_fault_at;
   if (!t.empty()) row.all_solved_at = t.all_solved_from(0.0);

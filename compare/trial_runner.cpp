@@ -275,7 +275,7 @@ TrialRow run_trial(const ExperimentSpec& spec, std::size_t index, const MethodRe
   }
   if (spec.execute || problem.scenario().world) {
     const World world = read_world(problem.scenario(), seed);
-    const Execution ex = check_execution(problem, r.summary.solution, world, seed);
+    const Execution ex = check_execution(problem, r.solution, world, seed);
     row.executable = ex.executable;
     row.makespan = ex.makespan;
     row.execution_reason = ex.reason();

@@ -2,7 +2,6 @@ asymtre_library(distributed
   SOURCES
     asymtre_d.cpp
     asymtre_d_agent.cpp
-    belief.cpp
     byte_codec.cpp
     capability_wire.cpp
     central_protocol.cpp

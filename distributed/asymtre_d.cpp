@@ -24,28 +24,37 @@ std::vector<std::optional<Belief>> beliefs_of(const std::vector<AsymtreDAgent*>&
 
 }  // namespace
 
-nlohmann::json NegotiationResult::stats() const {
-  nlohmann::json j;
-  j["seed"] = seed;
-  j["time_to_solution"] = time_to_solution;
-  j["operations"] = operations;
-  std::array<std::uint64_t, kMessageKinds> msgs{}, bytes{};
-  std::uint64_t rank = 0, rounds = 0;
-  nlohmann::json per = nlohmann::json::array();
-  for (std::size_t r = 0; r < robots.size(); ++r) {
-    const AgentStats& a = robots[r];
+std::uint64_t NegotiationResult::messages() const {
+  std::uint64_t m = 0;
+  for (const AgentStats& a : robots) m += std::accumulate(a.sent.begin(), a.sent.end(), std::uint64_t{0});
+  return m;
+}
+
+std::uint64_t NegotiationResult::bytes() const {
+  std::uint64_t b = 0;
+  for (const AgentStats& a : robots) b += std::accumulate(a.bytes.begin(), a.bytes.end(), std::uint64_t{0});
+  return b;
+}
+
+nlohmann::json NegotiationResult::by_type() const {
+  std::array<std::uint64_t, kMessageKinds> msgs{}, sizes{};
+  for (const AgentStats& a : robots)
     for (std::size_t k = 0; k < kMessageKinds; ++k) {
       msgs[k] += a.sent[k];
-      bytes[k] += a.bytes[k];
+      sizes[k] += a.bytes[k];
     }
+  nlohmann::json out = nlohmann::json::object();
+  for (std::size_t k = 0; k < kMessageKinds; ++k)
+    out[std::string(wire::paper_tag(static_cast<wire::MessageKind>(k + 1)))] = {{"messages", msgs[k]}, {"bytes", sizes[k]}};
+  return out;
+}
+
+nlohmann::json NegotiationResult::protocol_stats() const {
+  nlohmann::json j;
+  std::uint64_t rank = 0, rounds = 0;
+  for (const AgentStats& a : robots) {
     rank += a.rank_messages;
     rounds += a.rounds;
-    nlohmann::json pr{{"messages_sent", std::accumulate(a.sent.begin(), a.sent.end(), std::uint64_t{0})},
-                      {"received", a.received}, {"rank_messages", a.rank_messages}, {"replies", a.replies},
-                      {"operations", a.operations}, {"rounds", a.rounds}};
-    pr["solved_at"] = a.solved_at ? nlohmann::json(*a.solved_at) : nlohmann::json(nullptr);
-    pr["failed_at"] = a.failed_at ? nlohmann::json(*a.failed_at) : nlohmann::json(nullptr);
-    per.push_back(std::move(pr));
   }
   std::map<std::size_t, std::uint64_t> sizes;
   for (const AgentStats& a : robots)
@@ -53,22 +62,7 @@ nlohmann::json NegotiationResult::stats() const {
   nlohmann::json size_distribution = nlohmann::json::object();
   for (const auto& [size, count] : sizes) size_distribution[std::to_string(size)] = count;
   j["size_distribution"] = std::move(size_distribution);
-  nlohmann::json by_type = nlohmann::json::object();
-  std::uint64_t total = 0, total_bytes = 0;
-  for (std::size_t k = 0; k < kMessageKinds; ++k) {
-    const auto kind = static_cast<wire::MessageKind>(k + 1);
-    by_type[std::string(wire::paper_tag(kind))] = {{"messages", msgs[k]}, {"bytes", bytes[k]}};
-    total += msgs[k];
-    total_bytes += bytes[k];
-  }
-  j["messages"] = total;
-  j["bytes"] = total_bytes;
-  j["mean_message_size"] = total ? static_cast<double>(total_bytes) / static_cast<double>(total) : 0.0;
-  j["by_type"] = std::move(by_type);
   j["rank_messages_per_round"] = rounds ? static_cast<double>(rank) / static_cast<double>(rounds) : 0.0;
-  j["believed_solved"] = believed_solved;
-  j["belief_mismatch"] = belief_mismatch;
-  j["mismatched"] = mismatched;
   j["network"] = {{"deliveries", network.deliveries}, {"losses", network.losses},
                   {"dead_drops", network.dead_drops}, {"collision_drops", network.collision_drops},
                   {"events", network.events_executed}, {"final_time", to_seconds(network.final_time)}};
@@ -77,24 +71,33 @@ nlohmann::json NegotiationResult::stats() const {
   for (int k = 0; k < kRejections; ++k)
     rejected[to_string(static_cast<Rejection>(k))] = network.rejected[static_cast<std::size_t>(k)];
   j["rejected_messages"] = std::move(rejected);
-  j["robots"] = std::move(per);
   j["execution"] = {{"streams", streams}, {"detections", detections}, {"withdrawals", withdrawals},
                     {"renegotiations", renegotiations}, {"stale_streams", stale_streams}};
-  if (fault_at)
-    j["recovery"] = {{"fault_at", *fault_at}, {"survivors", survivors}, {"survivors_solved", survivors_solved},
-                     {"recovery_time", recovery_time ? nlohmann::json(*recovery_time) : nlohmann::json(nullptr)}};
   if (team_changed)
     j["maintenance"] = {{"messages", maintenance_messages}, {"bytes", maintenance_bytes}, {"operations", maintenance_operations}};
-  if (sequential) {
-    nlohmann::json later = nlohmann::json::array();
-    for (const auto& [r, t] : sequential->solved_later) later.push_back({{"robot", r}, {"at", t}});
-    nlohmann::json waves = nlohmann::json::array();
-    for (const auto& w : sequential->waves)
-      waves.push_back({{"time", w.time}, {"valid", w.evaluation.valid}, {"solved", w.evaluation.solved},
-                       {"quality", w.evaluation.quality}});
-    j["sequential"] = {{"waves", std::move(waves)}, {"solved_later", std::move(later)},
-                       {"all_served", sequential->all_served}, {"all_valid", sequential->all_valid}};
+  return j;
+}
+
+nlohmann::json NegotiationResult::stats() const {
+  nlohmann::json j = protocol_stats();
+  j["seed"] = seed;
+  j["time_to_solution"] = time_to_solution;
+  j["operations"] = operations;
+  const std::uint64_t total = messages(), total_bytes = bytes();
+  j["messages"] = total;
+  j["bytes"] = total_bytes;
+  j["mean_message_size"] = total ? static_cast<double>(total_bytes) / static_cast<double>(total) : 0.0;
+  j["by_type"] = by_type();
+  nlohmann::json per = nlohmann::json::array();
+  for (const AgentStats& a : robots) {
+    nlohmann::json pr{{"messages_sent", std::accumulate(a.sent.begin(), a.sent.end(), std::uint64_t{0})},
+                      {"received", a.received}, {"rank_messages", a.rank_messages}, {"replies", a.replies},
+                      {"operations", a.operations}, {"rounds", a.rounds}};
+    pr["solved_at"] = a.solved_at ? nlohmann::json(*a.solved_at) : nlohmann::json(nullptr);
+    pr["failed_at"] = a.failed_at ? nlohmann::json(*a.failed_at) : nlohmann::json(nullptr);
+    per.push_back(std::move(pr));
   }
+  j["robots"] = std::move(per);
   return j;
 }
 
@@ -163,19 +166,17 @@ NegotiationResult run_asymtre_d(const core::Problem& problem, const AsymtreDOpti
   } else if (trace) {
     sim.set_trace(trace);
   }
-  sample_timeline(
-      sim, problem, sim_options.timeline_period,
+  sample_beliefs(
+      sim, sim_options.timeline_period,
       [&agents, &sim] {
         TeamView v{beliefs_of(agents, sim), std::vector<char>(agents.size(), 0)};
         for (std::size_t r = 0; r < agents.size(); ++r) v.live[r] = sim.alive(static_cast<RobotId>(r)) && !agents[r]->departed();
         return v;
       },
-      change, res.timeline);
+      sim_options.on_beliefs);
   if (options.sequential_help) {
     NegotiationResult::Sequential seq;
-    std::vector<char> served(static_cast<std::size_t>(n), 0);
     const Time exec = seconds(options.execution_time);
-    seq.all_valid = true;
     // Helps of their own durations (help_duration): a snapshot just before the earliest release,
     // which moves earlier when a shorter help starts meanwhile.
     const bool timed = static_cast<bool>(options.help_duration);
@@ -195,42 +196,22 @@ NegotiationResult run_asymtre_d(const core::Problem& problem, const AsymtreDOpti
       } else {
         part = sim.run(RunLimits{k * exec - 1, UINT64_MAX, {}});
       }
-      TeamAssembly team = assemble_team(problem, beliefs_of(agents, sim));
-      const bool first = seq.waves.empty();
-      if (first) res.mismatched = team.mismatched;
-      NegotiationResult::Wave w{to_seconds(sim.now()), std::move(team.solution), std::move(team.evaluation)};
-      seq.all_valid = seq.all_valid && w.evaluation.valid;
-      for (int r = 0; r < n; ++r) {
-        if (!w.solution.robots[static_cast<std::size_t>(r)] || served[static_cast<std::size_t>(r)]) continue;
-        served[static_cast<std::size_t>(r)] = 1;
-        if (!first) seq.solved_later.emplace_back(r, res.robots[static_cast<std::size_t>(r)].solved_at.value_or(0.0));
-      }
-      seq.waves.push_back(std::move(w));
+      seq.waves.push_back({to_seconds(sim.now()), beliefs_of(agents, sim)});
       if (part.reason == StopReason::Quiet || part.reason == StopReason::EventLimit || part.reason == StopReason::MemoryLimit || part.reason == StopReason::WallLimit ||
           k >= 10000)
         break;
       if (release != kForever) sim.run(RunLimits{release, UINT64_MAX, {}});  // the releases
     }
-    seq.all_served = std::all_of(served.begin(), served.end(), [](char c) { return c != 0; });
-    res.solution = seq.waves.front().solution;
-    res.evaluation = seq.waves.front().evaluation;
     res.sequential = std::move(seq);
   } else {
     sim.run();
   }
   sim.stop();
   res.network = sim.summary();
-  TeamAssembly team = judge_team(problem, beliefs_of(agents, sim), change, res.network.faults);
-  res.believed_solved = team.believed_solved;
-  res.waiting = team.waiting;
+  res.beliefs = beliefs_of(agents, sim);
+  res.change = change;
   for (std::size_t r = 0; r < agents.size(); ++r)
     if (sim.alive(static_cast<RobotId>(r))) res.open_holds += agents[r]->open_holds();
-  if (!res.sequential) {
-    res.solution = std::move(team.solution);
-    res.evaluation = std::move(team.evaluation);
-    res.mismatched = std::move(team.mismatched);
-  }
-  res.belief_mismatch = static_cast<int>(res.mismatched.size());
   for (const AgentStats& a : res.robots) {
     res.operations += a.operations;
     res.time_to_solution = std::max({res.time_to_solution, a.solved_at.value_or(0.0), a.failed_at.value_or(0.0)});
@@ -256,18 +237,7 @@ NegotiationResult run_asymtre_d(const core::Problem& problem, const AsymtreDOpti
     if (f.kind == AppliedFault::Kind::Death || f.kind == AppliedFault::Kind::SensorFailure) earliest(f.at);
   if (change) earliest(change->at);
   res.fault_at = first;
-  for (int r = 0; r < n; ++r) {
-    if (!sim.alive(r) || agents[static_cast<std::size_t>(r)]->departed()) continue;
-    ++res.survivors;
-    if (res.solution.robots[static_cast<std::size_t>(r)]) ++res.survivors_solved;
-  }
-  if (first && res.survivors_solved == res.survivors) {
-    double last = *first;
-    for (int r = 0; r < n; ++r)
-      if (sim.alive(r) && !agents[static_cast<std::size_t>(r)]->departed())
-        last = std::max(last, res.robots[static_cast<std::size_t>(r)].solved_at.value_or(*first));
-    res.recovery_time = last - *first;
-  }
+  for (int r = 0; r < n; ++r) res.in_team.push_back(sim.alive(r) && !agents[static_cast<std::size_t>(r)]->departed() ? 1 : 0);
   return res;
 }
 

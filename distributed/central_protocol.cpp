@@ -114,27 +114,21 @@ std::uint64_t PlanningResult::bytes() const {
   return b;
 }
 
-nlohmann::json PlanningResult::stats() const {
-  nlohmann::json j;
-  j["method"] = method;
-  j["seed"] = seed;
-  j["time_to_solution"] = time_to_solution;
-  j["operations"] = operations;
-  j["cpu_seconds"] = cpu_seconds;
-  const auto total = messages(), total_bytes = bytes();
-  j["messages"] = total;
-  j["bytes"] = total_bytes;
-  j["mean_message_size"] = total ? static_cast<double>(total_bytes) / static_cast<double>(total) : 0.0;
-  nlohmann::json by_type = nlohmann::json::object();
+nlohmann::json PlanningResult::by_type() const {
+  nlohmann::json out = nlohmann::json::object();
   for (std::size_t k = 0; k < capwire::kKinds; ++k) {
     std::uint64_t m = 0, b = 0;
     for (const auto& n : nodes) {
       m += n.sent[k];
       b += n.bytes[k];
     }
-    by_type[std::string(capwire::kind_name(static_cast<capwire::Kind>(k + 0x10)))] = {{"messages", m}, {"bytes", b}};
+    out[std::string(capwire::kind_name(static_cast<capwire::Kind>(k + 0x10)))] = {{"messages", m}, {"bytes", b}};
   }
-  j["by_type"] = std::move(by_type);
+  return out;
+}
+
+nlohmann::json PlanningResult::protocol_stats() const {
+  nlohmann::json j;
   std::uint64_t retrans = 0, malformed = 0;
   for (const auto& n : nodes) {
     retrans += n.retransmissions;
@@ -142,14 +136,9 @@ nlohmann::json PlanningResult::stats() const {
   }
   j["retransmissions"] = retrans;
   j["malformed"] = malformed;
-  j["cascaded_failures"] = cascaded_failures;
-  j["believed_solved"] = believed_solved;
-  j["belief_mismatch"] = mismatched.size();
-  j["mismatched"] = mismatched;
   j["without_plan"] = without_plan;
   j["failed_explicitly"] = failed_explicitly;
   j["failure_reasons"] = failure_reasons;
-  j["waiting"] = waiting;
   j["retransmission"] = retransmission.to_json();
   j["execution"] = {{"enabled", execution.enabled}, {"period", execution.period},
                     {"detection_timeout", execution.detection_timeout}, {"duration", execution.duration}};
@@ -161,8 +150,6 @@ nlohmann::json PlanningResult::stats() const {
   j["distinct_solutions"] = distinct_solutions;
   j["disagreeing_robots"] = disagreeing_robots;
   j["consistency"] = {{"messages", consistency_messages}, {"bytes", consistency_bytes}};
-  j["maintenance"] = {{"team_changed", team_changed}, {"messages", maintenance_messages}, {"bytes", maintenance_bytes},
-                      {"operations", maintenance_operations}, {"replans", maintenance_replans}};
   j["network"] = {{"deliveries", network.deliveries}, {"losses", network.losses}, {"dead_drops", network.dead_drops},
                   {"collision_drops", network.collision_drops}, {"events", network.events_executed}, {"final_time", to_seconds(network.final_time)}};
   // Hostile or inconsistent messages rejected by the robots (runtime.hpp Rejection), by reason.
@@ -170,6 +157,24 @@ nlohmann::json PlanningResult::stats() const {
   for (int k = 0; k < kRejections; ++k)
     rejected[to_string(static_cast<Rejection>(k))] = network.rejected[static_cast<std::size_t>(k)];
   j["rejected_messages"] = std::move(rejected);
+  return j;
+}
+
+nlohmann::json PlanningResult::stats() const {
+  nlohmann::json j = protocol_stats();
+  j["method"] = method;
+  j["seed"] = seed;
+  j["time_to_solution"] = time_to_solution;
+  j["operations"] = operations;
+  j["cpu_seconds"] = cpu_seconds;
+  const auto total = messages(), total_bytes = bytes();
+  j["messages"] = total;
+  j["bytes"] = total_bytes;
+  j["mean_message_size"] = total ? static_cast<double>(total_bytes) / static_cast<double>(total) : 0.0;
+  j["by_type"] = by_type();
+  j["cascaded_failures"] = cascaded_failures;
+  j["maintenance"] = {{"team_changed", team_changed}, {"messages", maintenance_messages}, {"bytes", maintenance_bytes},
+                      {"operations", maintenance_operations}, {"replans", maintenance_replans}};
   return j;
 }
 
@@ -353,79 +358,14 @@ int roster_size(int n, const std::optional<TeamChange>& change) {
 
 }  // namespace planning
 
-namespace {
-// A belief in team indices -> the sub-problem's indices (robots outside it dropped).
-Belief restrict_to(const std::map<RobotId, int>& sub, const Belief& b) {
-  auto map = [&](RobotId r) {
-    auto it = sub.find(r);
-    return it == sub.end() ? core::kNoRobot : it->second;
-  };
-  Belief out;
-  out.waiting = b.waiting;
-  if (b.own) {
-    out.own = b.own;
-    for (auto& rc : out.own->receive) rc.from = map(rc.from);
-  }
-  for (const auto& p : b.provides)
-    if (map(p.to) != core::kNoRobot) out.provides.push_back({map(p.to), p.item});
-  return out;
-}
-}  // namespace
-
-TeamAssembly judge_team(const core::Problem& problem, const std::vector<std::optional<Belief>>& beliefs,
-                        const std::optional<TeamChange>& change, const std::vector<AppliedFault>& faults) {
-  const core::Scenario& sc = problem.scenario();
-  const int n = problem.size();
-  std::map<RobotId, std::set<std::uint32_t>> lost;
-  if (change && change->kind == TeamChangeKind::SensorLoss) lost[change->robot].insert(static_cast<std::uint32_t>(change->sensor));
-  for (const AppliedFault& f : faults)
-    if (f.kind == AppliedFault::Kind::SensorFailure && f.sensor >= 0 && f.robot >= 0 && f.robot < n)
-      lost[f.robot].insert(static_cast<std::uint32_t>(f.sensor));
-  const bool leave = change && change->kind == TeamChangeKind::Leave;
-  if (lost.empty() && !leave) return assemble_team(problem, beliefs);
-  KnowledgeBase kb;
-  for (int r = 0; r < n; ++r) {
-    capwire::Capability c = capability_of(sc, r);
-    if (const auto it = lost.find(r); it != lost.end())
-      std::erase_if(c.sensors, [&](std::uint32_t x) { return it->second.count(x) != 0; });
-    if (leave && change->robot == r) c.departed = true;
-    kb.update(c);
-  }
-  const KnownProblem after = pose_problem(sc, kb, problem.c_max());
-  TeamAssembly out;
-  if (!after.problem) {
-    out.solution = core::TeamSolution::all_failed(n);
-    out.evaluation = core::evaluate(problem, out.solution);
-    return out;
-  }
-  std::map<RobotId, int> sub;
-  for (std::size_t i = 0; i < after.robots.size(); ++i) sub[after.robots[i]] = static_cast<int>(i);
-  std::vector<std::optional<Belief>> sub_beliefs;
-  for (RobotId r : after.robots) {
-    const auto& b = beliefs[static_cast<std::size_t>(r)];
-    sub_beliefs.push_back(b ? std::optional<Belief>(restrict_to(sub, *b)) : std::nullopt);
-  }
-  out = assemble_team(*after.problem, sub_beliefs);
-  out.solution = lift(after, out.solution, n);
-  for (auto& r : out.believed_solved) r = after.robots[static_cast<std::size_t>(r)];
-  for (auto& r : out.mismatched) r = after.robots[static_cast<std::size_t>(r)];
-  for (auto& r : out.waiting) r = after.robots[static_cast<std::size_t>(r)];
-  return out;
-}
-
 namespace planning {
 
 void finish(PlanningResult& result, const core::Problem& problem, const std::optional<TeamChange>& change,
             const std::vector<std::optional<Belief>>& beliefs, const std::vector<bool>& holds_plan, const Host& sim) {
   const int n = problem.size();
   result.team_changed = change.has_value();
-  // Judged on the true team at the end (a leaver is no longer part of it, lost sensors gone).
-  const TeamAssembly a = judge_team(problem, beliefs, change, sim.summary().faults);
-  result.solution = a.solution;
-  result.evaluation = a.evaluation;
-  result.believed_solved = a.believed_solved;
-  result.waiting = a.waiting;
-  result.mismatched = a.mismatched;
+  result.change = change;
+  result.beliefs = beliefs;
   const bool leaver_known = change && change->kind == TeamChangeKind::Leave;
   for (int r = 0; r < n; ++r) {
     if ((leaver_known && change->robot == r) || !sim.alive(r)) continue;
@@ -995,9 +935,7 @@ PlanningResult run_central(const core::Problem& problem, const CentralOptions& o
       if (sim.alive(c.robot)) agents[static_cast<std::size_t>(c.robot)]->change(c);
     });
   }
-  BeliefTimeline timeline;
-  sample_timeline(sim, problem, so.timeline_period, [&] { return planning::team_view(agents, n, sim, options.change); }, options.change,
-                  timeline);
+  sample_beliefs(sim, so.timeline_period, [&] { return planning::team_view(agents, n, sim, options.change); }, so.on_beliefs);
   sim.run();
   sim.stop();
 
@@ -1010,7 +948,6 @@ PlanningResult run_central(const core::Problem& problem, const CentralOptions& o
   }
   PlanningResult result;
   result.method = options.fallback ? "central-fallback" : "central";
-  result.timeline = std::move(timeline);
   result.seed = sim_options.seed;
   result.nodes = stats;
   result.retransmission = options.retransmission;

@@ -27,9 +27,9 @@
 // Moments (Runtime::mark): kFirstReply when a robot first sends its capability (the base: its
 // first acknowledgement), kConfirmed when it first holds a plan, kExecuting right after.
 // Every node is an actor (robot_knowledge.hpp): it starts from its own robot, the library and
-// the roster size, and learns the rest from messages. The team solution is assembled from what
-// each robot ends up believing (belief.hpp assemble_team()); robots that never received a plan
-// are failed. Judged by core::evaluate.
+// the roster size, and learns the rest from messages. A run returns what each robot ends up
+// believing (belief.hpp); the method boundary assembles and judges it
+// (compare/team_judgement.hpp), so robots that never received a plan are failed there.
 //
 // Team changes (maintenance, Table V's last column) are injected by the harness at a given
 // time; everything sent from then on is counted as maintenance.
@@ -89,18 +89,6 @@ struct TeamTruth {
 };
 TeamTruth team_truth(const core::Scenario& scenario, const std::optional<TeamChange>& change);
 
-// The robots' beliefs assembled (belief.hpp) and judged on the true team at the end of a run:
-// the sensors lost (the team change's and the fault schedule's) gone, a robot that left out;
-// indices stay the team's. Without either, assemble_team(problem, beliefs) itself.
-TeamAssembly judge_team(const core::Problem& problem, const std::vector<std::optional<Belief>>& beliefs,
-                        const std::optional<TeamChange>& change, const std::vector<AppliedFault>& faults);
-
-// Samples `view()` on `sim` every `period` seconds from time 0 into `out` (timeline.hpp; `out`
-// must outlive the run), judged with judge_team() on the true team at each sample (`change`
-// from its time on). Call before the first run(); period <= 0 does nothing.
-void sample_timeline(Host& sim, const core::Problem& problem, double period, std::function<TeamView()> view,
-                     const std::optional<TeamChange>& change, BeliefTimeline& out);
-
 // Per-node figures.
 struct NodeStats {
   std::array<std::uint64_t, capwire::kKinds> sent{};   // by capwire::kind_index
@@ -129,21 +117,19 @@ std::optional<capwire::Message> receive_capability(std::span<const std::uint8_t>
 
 struct PlanningResult {
   std::string method;                   // "central" | "replicated"
-  core::TeamSolution solution;          // assembled from the robots' beliefs, team indices
-  core::Evaluation evaluation;          // by core, on the true team at the end of the run
+  // Each robot's final report (nullopt: dead, departed, or holds no plan and believes nothing).
+  std::vector<std::optional<Belief>> beliefs;
+  std::optional<TeamChange> change;     // the team change applied during the run
   int cascaded_failures = 0;
   std::vector<NodeStats> nodes;         // robots, then the station node when there is one
   SimulationSummary network;
   double time_to_solution = 0.0;        // virtual seconds until the last robot held its final plan
   std::uint64_t operations = 0;         // summed over every node
   double cpu_seconds = 0.0;
-  std::vector<int> believed_solved;     // robots whose held plan gives them a solution
-  std::vector<int> waiting;             // robots still waiting for a plan at the end (Belief::waiting)
-  std::vector<int> mismatched;          // ... that are failed in the assembled solution
   std::vector<int> without_plan;        // robots (alive at the end) that hold no plan
   // Robots alive at the end that report an explicit failure (their plan leaves them unsolved,
   // they rely on a silent robot, or no plan can come), with the reason. (With the execution
-  // phase on, `waiting` stays empty: the mission end turns every wait into a failure.)
+  // phase on, no robot reports waiting: the mission end turns every wait into a failure.)
   std::vector<int> failed_explicitly;
   std::vector<std::string> failure_reasons;  // parallel to failed_explicitly
   RetransmissionPolicy retransmission;  // the policy the run used
@@ -159,11 +145,18 @@ struct PlanningResult {
   std::uint64_t maintenance_messages = 0, maintenance_bytes = 0, maintenance_operations = 0;
   std::uint64_t maintenance_replans = 0;
   std::uint64_t seed = 0;
-  BeliefTimeline timeline;  // sampled when SimulatorOptions::timeline_period > 0
 
   std::uint64_t messages() const;
   std::uint64_t bytes() const;
-  nlohmann::json stats() const;  // DESIGN §3 "stats" object
+  nlohmann::json by_type() const;  // capability-protocol kind -> {messages, bytes}
+  // The protocol's own figures: retransmissions, malformed, without_plan, failed_explicitly,
+  // failure_reasons, retransmission, execution, detections, elections, replans_on_detection,
+  // restarts, agreement, distinct_solutions, disagreeing_robots, consistency, network,
+  // rejected_messages.
+  nlohmann::json protocol_stats() const;
+  // DESIGN §3 "stats" object: protocol_stats() and method, seed, time_to_solution, operations,
+  // cpu_seconds, messages, bytes, mean_message_size, by_type, cascaded_failures, maintenance.
+  nlohmann::json stats() const;
 };
 
 struct CentralOptions {

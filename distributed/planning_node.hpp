@@ -85,7 +85,7 @@ TeamView team_view(const std::vector<PlanningAgent*>& agents, int n, const Host&
 // The deploy-time roster size (a robot that joins later is not on it).
 int roster_size(int n, const std::optional<TeamChange>& change);
 
-// Fills the result's solution, evaluation, belief figures and totals. `beliefs[r]` is robot
+// Fills the result's beliefs, the robots without a plan and the totals. `beliefs[r]` is robot
 // r's final report (nullopt: dead, departed, or holds no plan and believes nothing).
 void finish(PlanningResult& result, const core::Problem& problem, const std::optional<TeamChange>& change,
             const std::vector<std::optional<Belief>>& beliefs, const std::vector<bool>& holds_plan, const Host& sim);

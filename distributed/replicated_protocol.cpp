@@ -401,9 +401,7 @@ PlanningResult run_replicated(const core::Problem& problem, const ReplicatedOpti
       if (sim.alive(c.robot)) robots[static_cast<std::size_t>(c.robot)]->change(c);
     });
   }
-  BeliefTimeline timeline;
-  sample_timeline(sim, problem, so.timeline_period, [&] { return planning::team_view(robots, n, sim, options.change); }, options.change,
-                  timeline);
+  sample_beliefs(sim, so.timeline_period, [&] { return planning::team_view(robots, n, sim, options.change); }, so.on_beliefs);
   sim.run();
   sim.stop();
 
@@ -415,7 +413,6 @@ PlanningResult run_replicated(const core::Problem& problem, const ReplicatedOpti
   }
   PlanningResult result;
   result.method = "replicated";
-  result.timeline = std::move(timeline);
   result.seed = sim_options.seed;
   result.nodes = stats;
   result.retransmission = options.retransmission;

@@ -32,6 +32,7 @@
 #include "asymtre/distributed/moment_triggers.hpp"
 #include "asymtre/distributed/network.hpp"
 #include "asymtre/distributed/runtime.hpp"
+#include "asymtre/distributed/timeline.hpp"
 
 namespace asymtre::distributed {
 
@@ -75,8 +76,10 @@ struct SimulatorOptions {
   // Delivered at their times through Simulator::inject (receivers checked against the team).
   std::vector<Injection> injections;
   // Seconds between two samples of the robots' beliefs (timeline.hpp), taken by the protocol
-  // runners (run_asymtre_d, run_central, run_replicated); 0: none. The simulator ignores it.
+  // runners (run_asymtre_d, run_central, run_replicated) and handed to `on_beliefs`; 0 or no
+  // observer: none. The simulator ignores both.
   double timeline_period = 0.0;
+  BeliefObserver on_beliefs;
   // Set: the team runs on the in-process real-time runtime (realtime_runtime.hpp) with these
   // options instead of on the simulator (make_host, host.hpp); the agents are the same.
   std::optional<RealtimeOptions> realtime;

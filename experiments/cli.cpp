@@ -271,7 +271,7 @@ int cmd_solve_impl(const std::string& source, const std::string& method_name, st
                        {"mismatched", r["mismatched"]},
                        {"robot_quality", report["robot_quality"]},
                        {"coalitions", report["coalitions"]},
-                       {"solution", core::to_json(problem.scenario(), result.summary.solution)},
+                       {"solution", core::to_json(problem.scenario(), result.solution)},
                        {"params", r["params"]},
                        {"stats", r["stats"]}};
   if (!result.invariant_violations.empty()) {
@@ -289,7 +289,7 @@ int cmd_solve_impl(const std::string& source, const std::string& method_name, st
     std::cerr << "  reproduce: " << command << "\n";
   }
   if (world)
-    report_out["execution"] = compare::check_execution(problem, result.summary.solution, *world, seed).to_json(problem.scenario(), *world);
+    report_out["execution"] = compare::check_execution(problem, result.solution, *world, seed).to_json(problem.scenario(), *world);
   write_json(out, report_out);
   return e.valid && result.invariant_violations.empty() ? kExitOk : kExitInvalid;
 }

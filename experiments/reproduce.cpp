@@ -7,6 +7,7 @@
 #include <numeric>
 #include <sstream>
 
+#include "asymtre/compare/team_judgement.hpp"
 #include "asymtre/core/builtin_scenarios.hpp"
 #include "asymtre/core/generator.hpp"
 #include "asymtre/core/random.hpp"
@@ -70,10 +71,11 @@ json orders_for(const core::Problem& p, std::int64_t jitter, const ReproduceOpti
     so.seed = o.seed + static_cast<std::uint64_t>(trials);
     if (jitter > 0) so.network.jitter = Jitter::uniform(jitter);
     const auto r = distributed::run_asymtre_d(p, {}, so, distributed::StartOrder{order, o.start_gap});
-    success += r.evaluation.success ? 1 : 0;
-    quality += r.evaluation.quality;
+    const compare::TeamAssembly team = compare::judge(p, compare::team_report(r)).team;
+    success += team.evaluation.success ? 1 : 0;
+    quality += team.evaluation.quality;
     time += r.time_to_solution;
-    ++structures[structure(p, r.solution)];
+    ++structures[structure(p, team.solution)];
     ++trials;
     runs.tick();
   } while (std::next_permutation(order.begin(), order.end()));

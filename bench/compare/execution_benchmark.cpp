@@ -24,7 +24,7 @@ Fixture make(int n, std::uint64_t seed) {
   for (core::Robot& r : s.team) r.start = r.goal = std::nullopt;
   core::Problem p(s);
   const compare::Method* search = compare::builtin_methods().find("search");
-  core::TeamSolution sol = compare::run_method(*search, p, nlohmann::json::object(), compare::Trial{}).summary.solution;
+  core::TeamSolution sol = compare::run_method(*search, p, nlohmann::json::object(), compare::Trial{}).solution;
   compare::World w = compare::read_world(p.scenario(), seed);
   return {std::move(p), std::move(sol), std::move(w)};
 }

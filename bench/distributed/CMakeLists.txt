@@ -3,4 +3,4 @@ asymtre_benchmark(distributed
     asymtre_d_benchmark.cpp
     event_queue_benchmark.cpp
     network_benchmark.cpp
-  DEPS asymtre::distributed)
+  DEPS asymtre::distributed asymtre::compare)  # the boundary's judgement of a run

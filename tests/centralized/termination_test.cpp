@@ -49,5 +49,17 @@ TEST(Termination, OrReportsTheFirstPartThatFiredAndAndNeedsBoth) {
   EXPECT_STREQ(to_string(TerminationKind::kProvenOptimal), "proven_optimal");
 }
 
+TEST(Termination, LimitStatesTheBoundOfEachKind) {
+  EXPECT_FALSE(never().limit(TerminationKind::kWallTime));
+  EXPECT_FALSE(first_solution().limit(TerminationKind::kWallTime));
+  const auto t = wall_time(2.5) || iteration_budget(40) || wall_time(1.5);
+  EXPECT_EQ(t.limit(TerminationKind::kWallTime), 1.5);  // either stops it: the sooner
+  EXPECT_EQ(t.limit(TerminationKind::kIterationBudget), 40.0);
+  EXPECT_FALSE(t.limit(TerminationKind::kOperationBudget));
+  EXPECT_EQ((wall_time(2.0) && wall_time(3.0)).limit(TerminationKind::kWallTime), 3.0);  // both must fire: the later
+  EXPECT_FALSE((wall_time(2.0) && first_solution()).limit(TerminationKind::kWallTime));  // the other part may never fire
+  EXPECT_EQ(operation_budget(7).limit(TerminationKind::kOperationBudget), 7.0);
+}
+
 }  // namespace
 }  // namespace asymtre::centralized

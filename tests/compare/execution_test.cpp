@@ -198,7 +198,7 @@ Case transport(const std::function<void(json&)>& edit_world = {}) {
   if (edit_world) edit_world(j["world"]);
   core::Problem p(core::scenario_from_json(j));
   const Method* exact = builtin_methods().find("exact");
-  core::TeamSolution s = run_method(*exact, p, json::object(), Trial{}).summary.solution;
+  core::TeamSolution s = run_method(*exact, p, json::object(), Trial{}).solution;
   return {std::move(p), std::move(s)};
 }
 
@@ -301,7 +301,7 @@ Case open_map(const std::string& help) {
   json j = open_map_scenario();
   j["world"]["help"] = help;
   core::Problem p(core::scenario_from_json(j));
-  core::TeamSolution s = run_method(*builtin_methods().find("exact"), p, json::object(), Trial{}).summary.solution;
+  core::TeamSolution s = run_method(*builtin_methods().find("exact"), p, json::object(), Trial{}).solution;
   return {std::move(p), std::move(s)};
 }
 
@@ -356,7 +356,7 @@ TEST(Execution, AGuideWhoseLineLosesSightTakesItsRobotsOneAfterAnother) {
   core::Scenario sc = core::parse_scenario(core::transport_simple_json());
   for (core::Robot& r : sc.team) r.start = r.goal = std::nullopt;
   const core::Problem p(sc);
-  const core::TeamSolution sol = run_method(*builtin_methods().find("search"), p, json::object(), Trial{}).summary.solution;
+  const core::TeamSolution sol = run_method(*builtin_methods().find("search"), p, json::object(), Trial{}).solution;
   const World w = read_world(p.scenario(), 1);
   const Execution ex = check_execution(p, sol, w, 1);
   ASSERT_TRUE(ex.executable) << ex.reason();

@@ -13,9 +13,15 @@ const core::Problem& simple() {
   return p;
 }
 
+// The result as run_method leaves it: core's evaluation of its team solution.
+Result evaluated(const core::Problem& p, Result r) {
+  r.evaluation = core::evaluate(p, r.solution);
+  return r;
+}
+
 // r5 (IV) alone, every other robot failed: valid, nobody relies on anybody.
-Summary one_solved() {
-  Summary s;
+Result one_solved() {
+  Result s;
   s.solution = core::TeamSolution::all_failed(simple().size());
   for (int k = 0; k < static_cast<int>(simple().potential(4).size()); ++k)
     if (simple().potential(4)[static_cast<std::size_t>(k)].local()) {
@@ -26,16 +32,16 @@ Summary one_solved() {
 }
 
 TEST(Invariants, AHealthyRunBreaksNone) {
-  const Summary s = one_solved();
-  EXPECT_TRUE(check_invariants(simple(), s, core::evaluate(simple(), s.solution)).empty());
+  const Result s = one_solved();
+  EXPECT_TRUE(check_invariants(simple(), evaluated(simple(), s)).empty());
 }
 
 TEST(Invariants, EachBrokenOneIsNamed) {
-  Summary s = one_solved();
+  Result s = one_solved();
   s.waiting = {0, 1};
   s.mismatched = {2};
-  s.open_holds = 3;
-  const auto v = check_invariants(simple(), s, core::evaluate(simple(), s.solution));
+  s.summary.open_holds = 3;
+  const auto v = check_invariants(simple(), evaluated(simple(), s));
   ASSERT_EQ(v.size(), 3u);
   EXPECT_EQ(v[0], "robots left waiting (neither solved nor failed): r1, r2");
   EXPECT_EQ(v[1], "belief_mismatch 1: r3");
@@ -45,11 +51,11 @@ TEST(Invariants, EachBrokenOneIsNamed) {
 // A run its budget cut short has robots mid-negotiation: that is its status, not a broken
 // invariant; what must hold at any moment still does.
 TEST(Invariants, ABudgetStopIsNotLeftWaiting) {
-  Summary s = one_solved();
+  Result s = one_solved();
   s.waiting = {0, 1};
   s.mismatched = {2};
-  s.stopped_by_budget = true;
-  const auto v = check_invariants(simple(), s, core::evaluate(simple(), s.solution));
+  s.summary.termination.kind = Termination::Kind::kBudget;
+  const auto v = check_invariants(simple(), evaluated(simple(), s));
   ASSERT_EQ(v.size(), 1u);
   EXPECT_EQ(v[0], "belief_mismatch 1: r3");
 }
@@ -58,22 +64,22 @@ TEST(Invariants, ABudgetStopIsNotLeftWaiting) {
 // there): a mismatch after one is counted, not a violation (soak seed 11 trial 616: asymtre-d's
 // r4 died 1.1 s past the end, after confirming its receiver r5). One before the end still is.
 TEST(Invariants, AMismatchAfterAFaultPastTheMissionEndIsNoViolation) {
-  Summary s = one_solved();
+  Result s = one_solved();
   s.mismatched = {2};
-  s.last_fault_at = 21.1;
-  EXPECT_TRUE(check_invariants(simple(), s, core::evaluate(simple(), s.solution), 20.0).empty());
-  EXPECT_EQ(check_invariants(simple(), s, core::evaluate(simple(), s.solution), 21.2),
+  s.summary.last_fault_at = 21.1;
+  EXPECT_TRUE(check_invariants(simple(), evaluated(simple(), s), 20.0).empty());
+  EXPECT_EQ(check_invariants(simple(), evaluated(simple(), s), 21.2),
             std::vector<std::string>{"belief_mismatch 1: r3"});
-  EXPECT_EQ(check_invariants(simple(), s, core::evaluate(simple(), s.solution)), std::vector<std::string>{"belief_mismatch 1: r3"});
+  EXPECT_EQ(check_invariants(simple(), evaluated(simple(), s)), std::vector<std::string>{"belief_mismatch 1: r3"});
   s.waiting = {0};  // only the mismatch is excused
-  EXPECT_EQ(check_invariants(simple(), s, core::evaluate(simple(), s.solution), 20.0),
+  EXPECT_EQ(check_invariants(simple(), evaluated(simple(), s), 20.0),
             std::vector<std::string>{"robots left waiting (neither solved nor failed): r1"});
 }
 
 TEST(Invariants, ReliesOnADeadRobot) {
   const core::Problem& p = simple();
   // r2 (II) helped by r5 (IV), which is dead at the end.
-  Summary s;
+  Result s;
   s.solution = core::TeamSolution::all_failed(p.size());
   bool placed = false;
   for (int k = 0; k < static_cast<int>(p.potential(1).size()) && !placed; ++k) {
@@ -83,16 +89,16 @@ TEST(Invariants, ReliesOnADeadRobot) {
     placed = true;
   }
   ASSERT_TRUE(placed);
-  s.alive = {1, 1, 1, 1, 0};
-  const auto v = check_invariants(p, s, core::evaluate(p, s.solution));
+  s.summary.alive = {1, 1, 1, 1, 0};
+  const auto v = check_invariants(p, evaluated(p, s));
   ASSERT_GE(v.size(), 1u);
   EXPECT_EQ(v[0], "live robots rely on a dead one: r2");
 }
 
 TEST(Invariants, AnInvalidSolutionIsOne) {
-  Summary s = one_solved();
+  Result s = one_solved();
   s.solution.robots[1] = s.solution.robots[4];  // r2 (II) has no laser for what IV runs
-  const auto v = check_invariants(simple(), s, core::evaluate(simple(), s.solution));
+  const auto v = check_invariants(simple(), evaluated(simple(), s));
   ASSERT_EQ(v.size(), 1u);
   EXPECT_EQ(v[0].rfind("the team solution is invalid: ", 0), 0u) << v[0];
 }

@@ -93,10 +93,12 @@ TEST(RunMethod, StatusComesFromCoresJudgement) {
   EXPECT_EQ(run_method(failed, p, json::object(), {}).status, Status::kFailed);
   const Fake budget("b", [](const core::Problem& q) {
     Summary s = with(core::TeamSolution::all_failed(q.size()));
-    s.stopped_by_budget = true;
+    s.termination = {Termination::Kind::kBudget, "out of budget"};
     return s;
   });
-  EXPECT_EQ(run_method(budget, p, json::object(), {}).status, Status::kBudgetExhausted);
+  const Result b = run_method(budget, p, json::object(), {});
+  EXPECT_EQ(b.status, Status::kBudgetExhausted);
+  EXPECT_EQ(b.to_json(p)["reason"], "out of budget");
   // A method that claims a robot runs a schema it does not have is judged invalid.
   const Fake liar("l", [](const core::Problem& q) {
     core::TeamSolution t = core::TeamSolution::all_failed(q.size());
@@ -172,8 +174,8 @@ TEST(BuiltinMethods, BeliefMismatchUnderLossIsCounted) {
     const json j = r.to_json(p);
     EXPECT_EQ(j["belief_mismatch"], j["mismatched"].size()) << seed;
     // Every mismatched robot believes it is solved and is failed in the assembly.
-    for (core::RobotIdx m : r.summary.mismatched) {
-      EXPECT_FALSE(r.summary.solution.robots[static_cast<std::size_t>(m)]) << seed;
+    for (core::RobotIdx m : r.mismatched) {
+      EXPECT_FALSE(r.solution.robots[static_cast<std::size_t>(m)]) << seed;
       EXPECT_TRUE(r.summary.figures.robots[static_cast<std::size_t>(m)].believes_solved) << seed;
     }
     mismatched_runs += r.belief_mismatch() > 0 ? 1 : 0;
@@ -210,7 +212,7 @@ TEST(BuiltinMethods, SimulationsStopAtTheirEventBudget) {
   const core::Problem p = simple();
   const Result r = run_method(*builtin_methods().find("asymtre-d"), p, json{{"max_events", 50}}, {});
   EXPECT_EQ(r.status, Status::kBudgetExhausted);
-  EXPECT_EQ(r.summary.reason, "stopped by its event budget (max_events) after 50 events");
+  EXPECT_EQ(r.summary.termination.message, "stopped by its event budget (max_events) after 50 events");
   EXPECT_EQ(r.summary.details["network"]["events"], 50);
   for (const char* id : {"central", "replicated"}) {
     const Result c = run_method(*builtin_methods().find(id), core::Problem(core::replicate_team(p.scenario(), 4)),
@@ -221,14 +223,47 @@ TEST(BuiltinMethods, SimulationsStopAtTheirEventBudget) {
   const Result w = run_method(*builtin_methods().find("replicated"), core::Problem(core::replicate_team(p.scenario(), 40)),
                               json{{"budget_ms", 1}}, {});
   EXPECT_EQ(w.status, Status::kBudgetExhausted);
-  EXPECT_EQ(w.summary.reason.rfind("stopped by its wall-clock budget (budget_ms)", 0), 0u) << w.summary.reason;
+  EXPECT_EQ(w.summary.termination.message.rfind("stopped by its wall-clock budget (budget_ms)", 0), 0u) << w.summary.termination.message;
   // And a memory budget: messages in flight (receiver copies) at most.
   for (const auto& id : {"asymtre-d", "central", "replicated"}) {
     const Result m = run_method(*builtin_methods().find(id), core::Problem(core::replicate_team(p.scenario(), 4)),
                                 json{{"max_in_flight", 10}}, {});
     EXPECT_EQ(m.status, Status::kBudgetExhausted) << id;
-    EXPECT_EQ(m.summary.reason.rfind("stopped by its memory budget (max_in_flight messages in flight)", 0), 0u) << m.summary.reason;
+    EXPECT_EQ(m.summary.termination.message.rfind("stopped by its memory budget (max_in_flight messages in flight)", 0), 0u) << m.summary.termination.message;
   }
+}
+
+// Trial::termination binds every method besides its own budgets (the searches poll it, their own
+// tests show): CBC takes its wall time as the deadline, a simulation its wall time and its
+// iteration budget as events.
+TEST(BuiltinMethods, EveryMethodHonoursTheTrialsTermination) {
+  const core::Problem p = simple();
+  for (const char* id : {"asymtre-d", "central", "central-fallback", "replicated"}) {
+    Trial t;
+    t.termination = centralized::iteration_budget(40);
+    const Result r = run_method(*builtin_methods().find(id), p, json::object(), t);
+    EXPECT_EQ(r.status, Status::kBudgetExhausted) << id;
+    EXPECT_EQ(r.summary.termination.message, "stopped by its event budget (max_events) after 40 events") << id;
+    EXPECT_EQ(r.summary.details["network"]["events"], 40) << id;
+    // The method's own, tighter budget still wins.
+    EXPECT_EQ(run_method(*builtin_methods().find(id), p, json{{"max_events", 30}}, t).summary.details["network"]["events"], 30) << id;
+  }
+  const core::Problem big(core::replicate_team(p.scenario(), 40));
+  for (const char* id : {"asymtre-d", "replicated"}) {
+    Trial t;
+    t.termination = centralized::wall_time(0.0);
+    const Result w = run_method(*builtin_methods().find(id), big, json::object(), t);
+    EXPECT_EQ(w.status, Status::kBudgetExhausted) << id;
+    EXPECT_EQ(w.summary.termination.message.rfind("stopped by its wall-clock budget (budget_ms)", 0), 0u) << w.summary.termination.message;
+  }
+  // CBC's deadline: a 50-robot model is not closed within its default 10 s budget; with the
+  // trial's 0.5 s it stops at half a second (a run that ignored it would take the 10 s).
+  const core::Problem fifty(core::replicate_team(p.scenario(), 10));
+  Trial wall;
+  wall.termination = centralized::wall_time(0.5);
+  const Result mip = run_method(*builtin_methods().find("exact-mip"), fifty, json::object(), wall);
+  EXPECT_EQ(mip.status, Status::kBudgetExhausted) << mip.summary.termination.message;
+  EXPECT_LT(mip.summary.figures.wall_seconds, 5.0);
 }
 
 }  // namespace

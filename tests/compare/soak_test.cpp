@@ -120,8 +120,8 @@ TEST(SoakRegression, ReplicatedWatchesARobotKnownOnlySecondHand) {
                                                simple().scenario(), "faults");
   const Result r = run_method(*builtin_methods().find("replicated"), simple(), {{"jitter_us", 2000}}, t);
   EXPECT_EQ(r.invariant_violations, std::vector<std::string>{});
-  ASSERT_EQ(r.summary.solution.robots.size(), 5u);
-  for (std::size_t i = 0; i < 4; ++i) EXPECT_TRUE(r.summary.solution.robots[i].has_value()) << "r" << i + 1;
+  ASSERT_EQ(r.solution.robots.size(), 5u);
+  for (std::size_t i = 0; i < 4; ++i) EXPECT_TRUE(r.solution.robots[i].has_value()) << "r" << i + 1;
 }
 
 // One run of the soak (asymtre-d unless told): trial `trial` at master seed `seed`; the
@@ -201,7 +201,7 @@ TEST(SoakRegression, AsymtreDStreamsNameTheItemsTheyServe) {
                              R"({"base_death": {"at": "after_confirm"}, "deaths": [{"robot": "r2", "at": "before_negotiation"}]})",
                              1577646542234780618ULL);
   EXPECT_EQ(r.invariant_violations, std::vector<std::string>{});
-  EXPECT_TRUE(r.summary.mismatched.empty());
+  EXPECT_TRUE(r.mismatched.empty());
   EXPECT_EQ(r.evaluation.solved, 4);  // every survivor (r2 is dead)
 }
 
@@ -217,7 +217,7 @@ TEST(SoakRegression, CentralFallbackConfirmsPlansByContent) {
                                  "deaths": [{"robot": "r4", "at": 6.192774714979801}]})",
                              1578522401969394291ULL);
   EXPECT_EQ(r.invariant_violations, std::vector<std::string>{});
-  EXPECT_TRUE(r.summary.mismatched.empty());
+  EXPECT_TRUE(r.mismatched.empty());
   EXPECT_EQ(r.summary.details.at("elections"), 2);  // the split brain is still there; it is no longer believed
 }
 

@@ -1,3 +1,4 @@
+#include "tests/distributed/judged_run.hpp"
 #include "asymtre/distributed/asymtre_d.hpp"
 
 #include <gtest/gtest.h>
@@ -328,7 +329,7 @@ std::string structure(const core::Problem& p, const core::TeamSolution& t) {
 
 TEST(SimpleCase, DefaultOrderFormsFig3Left) {
   const core::Problem p = simple_case(2);
-  const NegotiationResult r = run_asymtre_d(p, {}, SimulatorOptions{});
+  const JudgedNegotiation r = judged_asymtre_d(p, {}, SimulatorOptions{});
   ASSERT_TRUE(r.evaluation.valid);
   EXPECT_TRUE(r.evaluation.success);
   EXPECT_EQ(structure(p, r.solution), "r2<r5 r3<r5 r4<r1");
@@ -348,7 +349,7 @@ Tally run_orders(const core::Problem& p, Time jitter, std::size_t from = 0, std:
     SimulatorOptions so;
     so.seed = 1000 + i;
     if (jitter > 0) so.network.jitter = Jitter::uniform(jitter);
-    const NegotiationResult r = run_asymtre_d(p, {}, so, StartOrder{orders[i], 0.1});
+    const JudgedNegotiation r = judged_asymtre_d(p, {}, so, StartOrder{orders[i], 0.1});
     EXPECT_TRUE(r.evaluation.valid) << r.evaluation.violations.front().message;
     t.success += r.evaluation.success ? 1 : 0;
     ++t.structures[structure(p, r.solution)];
@@ -387,7 +388,7 @@ TEST(Determinism, SameSeedSameTraceDifferentSeedDifferentTrace) {
     so.network.jitter = Jitter::uniform(milliseconds(2));
     so.network.loss_probability = 0.1;
     TraceSink sink;
-    run_asymtre_d(p, {}, so, StartOrder{{3, 1, 0, 4, 2}, 0.1}, &sink);
+    judged_asymtre_d(p, {}, so, StartOrder{{3, 1, 0, 4, 2}, 0.1}, &sink);
     return sink.lines;
   };
   EXPECT_EQ(trace_of(5), trace_of(5));
@@ -410,7 +411,7 @@ TEST(Determinism, AllOrdersSameOnOneOrTwoThreads) {
 
 TEST(Results, StatsCountMessagesByPaperTag) {
   const core::Problem p = simple_case(2);
-  const NegotiationResult r = run_asymtre_d(p, {}, SimulatorOptions{});
+  const JudgedNegotiation r = judged_asymtre_d(p, {}, SimulatorOptions{});
   const nlohmann::json s = r.stats();
   std::uint64_t sum = 0;
   for (const char* tag : {"F1", "F2", "H1", "H2", "C", "A"}) sum += s["by_type"][tag]["messages"].get<std::uint64_t>();
@@ -425,7 +426,7 @@ TEST(Results, RobotDeadAtTheEndFailsWithItsReceivers) {
   const core::Problem p = simple_case(2);
   SimulatorOptions so;
   so.network.outages = {{4, seconds(20.0), std::nullopt}};  // IV dies after the negotiation
-  const NegotiationResult r = run_asymtre_d(p, {}, so);
+  const JudgedNegotiation r = judged_asymtre_d(p, {}, so);
   ASSERT_TRUE(r.evaluation.valid);
   EXPECT_FALSE(r.evaluation.success);
   EXPECT_EQ(r.evaluation.solved, 2);  // r1 and r4; the IIs relied on r5
@@ -436,9 +437,9 @@ TEST(Results, BadOptionsAreRejected) {
   const core::Problem p = simple_case(2);
   AsymtreDOptions o;
   o.pn_wait = -1;
-  EXPECT_THROW(run_asymtre_d(p, o, SimulatorOptions{}), std::invalid_argument);
-  EXPECT_THROW(run_asymtre_d(p, {}, SimulatorOptions{}, StartOrder{{0, 1, 2}, 0.1}), std::invalid_argument);
-  EXPECT_THROW(run_asymtre_d(p, {}, SimulatorOptions{}, StartOrder{{0, 1, 2, 3, 3}, 0.1}), std::invalid_argument);
+  EXPECT_THROW(judged_asymtre_d(p, o, SimulatorOptions{}), std::invalid_argument);
+  EXPECT_THROW(judged_asymtre_d(p, {}, SimulatorOptions{}, StartOrder{{0, 1, 2}, 0.1}), std::invalid_argument);
+  EXPECT_THROW(judged_asymtre_d(p, {}, SimulatorOptions{}, StartOrder{{0, 1, 2, 3, 3}, 0.1}), std::invalid_argument);
 }
 
 }  // namespace
@@ -467,7 +468,7 @@ TEST(RandomScenarios, SolutionsAlwaysPassTheValidator) {
     if (seed % 3 == 0) so.network.loss_probability = 0.1;
     AsymtreDOptions o;
     o.simple_requests = seed % 2 == 0;
-    const NegotiationResult r = run_asymtre_d(p, o, so);
+    const JudgedNegotiation r = judged_asymtre_d(p, o, so);
     ASSERT_TRUE(r.evaluation.valid) << "seed " << seed << ": " << r.evaluation.violations.front().kind << " "
                                     << r.evaluation.violations.front().message;
     success += r.evaluation.success ? 1 : 0;
@@ -495,7 +496,7 @@ TEST(SequentialHelp, FailedRobotsAreServedAfterAHelperIsReleased) {
     AsymtreDOptions o;
     o.sequential_help = true;
     o.execution_time = 30.0;
-    const NegotiationResult r = run_asymtre_d(p, o, so, StartOrder{orders[i], 0.1});
+    const JudgedNegotiation r = judged_asymtre_d(p, o, so, StartOrder{orders[i], 0.1});
     ASSERT_TRUE(r.sequential);
     ASSERT_TRUE(r.evaluation.valid);
     EXPECT_TRUE(r.sequential->all_valid);
@@ -571,7 +572,7 @@ TEST(Beliefs, FailedRobotStillListsWhatItProvides) {
   auto b = core::testing::transport_builder();
   b.type("L", {"laser", "comm"}, {"PS1", "CS1"});  // no MS1: it can never solve the task
   const core::Problem p(b.robot("l", "L").robot("c", "III").build());
-  const NegotiationResult r = run_asymtre_d(p, {}, SimulatorOptions{});
+  const JudgedNegotiation r = judged_asymtre_d(p, {}, SimulatorOptions{});
   ASSERT_TRUE(r.evaluation.valid);
   EXPECT_EQ(r.evaluation.solved, 1);
   ASSERT_TRUE(r.solution.robots[1]);
@@ -620,9 +621,9 @@ TEST(Beliefs, AgentsBuiltFromKnowledgeAloneGiveRunAsymtreDsResult) {
       so.network.loss_probability = loss;
       const StartOrder order{orders[i], 0.1};
       const auto actors = run_actors(p, so, order);
-      const NegotiationResult r = run_asymtre_d(p, {}, so, order);
+      const JudgedNegotiation r = judged_asymtre_d(p, {}, so, order);
       const std::vector<std::optional<Belief>> beliefs = actors->beliefs();
-      const TeamAssembly a = assemble_team(p, beliefs);
+      const compare::TeamAssembly a = compare::assemble_team(p, beliefs);
       EXPECT_EQ(a.solution, r.solution) << "order " << i << " loss " << loss;
       EXPECT_EQ(a.mismatched, r.mismatched);
       EXPECT_EQ(a.believed_solved, r.believed_solved);
@@ -643,12 +644,13 @@ TEST(Beliefs, NoMismatchWithoutFaults) {
       SimulatorOptions so;
       so.seed = 1000 + i;
       so.network.jitter = Jitter::uniform(milliseconds(2));
-      const NegotiationResult r = run_asymtre_d(p, {}, so, StartOrder{orders[i], 0.1});
+      const JudgedNegotiation r = judged_asymtre_d(p, {}, so, StartOrder{orders[i], 0.1});
       EXPECT_EQ(r.belief_mismatch, 0) << "k " << k << " order " << i;
       EXPECT_EQ(static_cast<int>(r.believed_solved.size()), r.evaluation.solved);
+      // The protocol's figures carry no judgement: that is the boundary's.
       const nlohmann::json s = r.stats();
-      EXPECT_EQ(s["belief_mismatch"], 0);
-      EXPECT_TRUE(s["mismatched"].empty());
+      EXPECT_FALSE(s.contains("belief_mismatch"));
+      EXPECT_FALSE(s.contains("mismatched"));
     }
   }
 }
@@ -664,11 +666,11 @@ TEST(Beliefs, LossMakesMismatchesAndAssembledSolutionsStayValid) {
     so.seed = seed;
     so.network.jitter = Jitter::uniform(milliseconds(2));
     so.network.loss_probability = 0.3;
-    const NegotiationResult r = run_asymtre_d(p, {}, so, StartOrder{orders[(seed * 37) % orders.size()], 0.1});
+    const JudgedNegotiation r = judged_asymtre_d(p, {}, so, StartOrder{orders[(seed * 37) % orders.size()], 0.1});
     ASSERT_TRUE(r.evaluation.valid) << "seed " << seed << ": " << r.evaluation.violations.front().message;
     EXPECT_EQ(r.belief_mismatch, static_cast<int>(r.mismatched.size()));
-    EXPECT_EQ(r.stats()["mismatched"], r.mismatched);
     for (int m : r.mismatched) {
+      EXPECT_TRUE(r.beliefs[static_cast<std::size_t>(m)] && r.beliefs[static_cast<std::size_t>(m)]->solved());
       EXPECT_FALSE(r.solution.robots[static_cast<std::size_t>(m)]);
       EXPECT_NE(std::find(r.believed_solved.begin(), r.believed_solved.end(), m), r.believed_solved.end());
     }
@@ -695,16 +697,16 @@ namespace {
 // robots per type are served per round. The reply back-off spreads the offers.
 TEST(AtScale, ReplyBackoffServesCopiesThatFirstComeFirstServedStarves) {
   const core::Problem p(core::replicate_team(core::parse_scenario(core::transport_simple_json()), 15));  // n = 75
-  const NegotiationResult paper = run_asymtre_d(p, AsymtreDOptions::paper(), SimulatorOptions{});
+  const JudgedNegotiation paper = judged_asymtre_d(p, AsymtreDOptions::paper(), SimulatorOptions{});
   ASSERT_TRUE(paper.evaluation.valid);
   EXPECT_LT(paper.evaluation.solved, 75);
   AsymtreDOptions o;
   o.reply_backoff = 0.2;
-  const NegotiationResult r = run_asymtre_d(p, o, SimulatorOptions{});
+  const JudgedNegotiation r = judged_asymtre_d(p, o, SimulatorOptions{});
   ASSERT_TRUE(r.evaluation.valid);
   EXPECT_EQ(r.evaluation.solved, 75);
   EXPECT_EQ(r.belief_mismatch, 0);
-  const NegotiationResult s = run_asymtre_d(p, AsymtreDOptions::at_scale(), SimulatorOptions{});
+  const JudgedNegotiation s = judged_asymtre_d(p, AsymtreDOptions::at_scale(), SimulatorOptions{});
   ASSERT_TRUE(s.evaluation.valid);
   EXPECT_EQ(s.evaluation.solved, 75);
   EXPECT_EQ(s.belief_mismatch, 0);
@@ -715,10 +717,10 @@ TEST(AtScale, ReplyBackoffServesCopiesThatFirstComeFirstServedStarves) {
 // from, so the negotiation itself is the same.
 TEST(AtScale, AddressedRepliesChangeDeliveriesNotDecisions) {
   const core::Problem p(core::replicate_team(core::parse_scenario(core::transport_simple_json()), 4));
-  const NegotiationResult b = run_asymtre_d(p, {}, SimulatorOptions{});
+  const JudgedNegotiation b = judged_asymtre_d(p, {}, SimulatorOptions{});
   AsymtreDOptions o;
   o.broadcast_replies = false;
-  const NegotiationResult a = run_asymtre_d(p, o, SimulatorOptions{});
+  const JudgedNegotiation a = judged_asymtre_d(p, o, SimulatorOptions{});
   EXPECT_EQ(a.network.messages_sent, b.network.messages_sent);
   EXPECT_EQ(a.network.bytes_sent, b.network.bytes_sent);
   EXPECT_LT(a.network.deliveries, b.network.deliveries);
@@ -735,7 +737,7 @@ TEST(AtScale, BadOptionsAreRejected) {
   EXPECT_NE(o.validate().find("reply_backoff"), std::string::npos);
   o.reply_timeout.reset();  // the scenario's 0.75 s: the agent rejects it
   EXPECT_EQ(o.validate(), "");
-  EXPECT_THROW(run_asymtre_d(simple_case(2), o, SimulatorOptions{}), std::invalid_argument);
+  EXPECT_THROW(judged_asymtre_d(simple_case(2), o, SimulatorOptions{}), std::invalid_argument);
 }
 
 // Robot x (type V: laser, comm, CS2, no goal schema PS2) can only receive its goal F4 through
@@ -756,7 +758,7 @@ TEST(ServeWhileNegotiating, ARobotWhoseNegotiationIsOpenServesWhatItDerivesLocal
   ASSERT_FALSE(p.self_sufficient(0));
   // The paper: x serves only once it has reported failure (after its 10 s window), and by then
   // a and b have reported failure too.
-  const NegotiationResult paper = run_asymtre_d(p, AsymtreDOptions::paper(), SimulatorOptions{});
+  const JudgedNegotiation paper = judged_asymtre_d(p, AsymtreDOptions::paper(), SimulatorOptions{});
   ASSERT_TRUE(paper.evaluation.valid);
   EXPECT_EQ(paper.evaluation.solved, 0);
   ASSERT_TRUE(paper.robots[0].failed_at);
@@ -764,7 +766,7 @@ TEST(ServeWhileNegotiating, ARobotWhoseNegotiationIsOpenServesWhatItDerivesLocal
 
   AsymtreDOptions o;
   o.serve_while_negotiating = true;
-  const NegotiationResult r = run_asymtre_d(p, o, SimulatorOptions{});
+  const JudgedNegotiation r = judged_asymtre_d(p, o, SimulatorOptions{});
   ASSERT_TRUE(r.evaluation.valid);
   EXPECT_EQ(r.evaluation.solved, 2);
   EXPECT_EQ(r.belief_mismatch, 0);
@@ -796,7 +798,7 @@ TEST(ServeWhileNegotiating, HelpsGraphStaysAcyclicOnRandomScenarios) {
     AsymtreDOptions o = AsymtreDOptions::at_scale();
     o.simple_requests = seed % 2 == 0;
     if (seed % 4 == 0) o.broadcast_replies = true;
-    const NegotiationResult r = run_asymtre_d(p, o, so);
+    const JudgedNegotiation r = judged_asymtre_d(p, o, so);
     ASSERT_TRUE(r.evaluation.valid) << "seed " << seed << ": " << r.evaluation.violations.front().kind << " "
                                     << r.evaluation.violations.front().message;
     if (so.network.loss_probability == 0) {
@@ -816,7 +818,7 @@ TEST(ServeWhileNegotiating, SimpleCaseAllOrdersStillSucceedWithKTwo) {
     SimulatorOptions so;
     so.seed = seed++;
     so.network.jitter = Jitter::uniform(milliseconds(2));
-    const NegotiationResult r = run_asymtre_d(p, AsymtreDOptions::at_scale(), so, StartOrder{order, 0.1});
+    const JudgedNegotiation r = judged_asymtre_d(p, AsymtreDOptions::at_scale(), so, StartOrder{order, 0.1});
     ASSERT_TRUE(r.evaluation.valid);
     ok += r.evaluation.success ? 1 : 0;
   }
@@ -844,8 +846,8 @@ core::Problem simple_team() {
 
 TEST(Execution, OffLeavesTheNegotiationAsItWasAndOnStreamsUntilTheConfirmationEnd) {
   const core::Problem p = simple_team();
-  const NegotiationResult off = run_asymtre_d(p, {}, SimulatorOptions{});
-  const NegotiationResult on = run_asymtre_d(p, executing(), SimulatorOptions{});
+  const JudgedNegotiation off = judged_asymtre_d(p, {}, SimulatorOptions{});
+  const JudgedNegotiation on = judged_asymtre_d(p, executing(), SimulatorOptions{});
   EXPECT_EQ(off.streams, 0u);
   EXPECT_EQ(structure(p, off.solution), "r2<r5 r3<r5 r4<r1");
   EXPECT_EQ(structure(p, on.solution), "r2<r5 r3<r5 r4<r1");  // the same negotiation
@@ -871,7 +873,7 @@ TEST(Execution, HelperDeathDuringExecutionSurvivorsAreSolvedAgain) {
   const core::Problem p = simple_team();
   SimulatorOptions so;
   so.network.outages = {{4, seconds(3.0), std::nullopt}};
-  const NegotiationResult r = run_asymtre_d(p, executing(), so);
+  const JudgedNegotiation r = judged_asymtre_d(p, executing(), so);
   ASSERT_TRUE(r.evaluation.valid);
   EXPECT_EQ(structure(p, r.solution), "r2<r4 r3<r4 r4<r1 r5:x");
   EXPECT_EQ(r.survivors, 4);
@@ -892,7 +894,7 @@ TEST(Execution, HelperDeathDuringExecutionSurvivorsAreSolvedAgain) {
 TEST(Execution, HelperSensorFailureWithdrawsAndItsReceiversRenegotiate) {
   const core::Problem p = simple_team();
   const TeamChange loss{TeamChangeKind::SensorLoss, 4, p.scenario().find_sensor("camera"), 3.0};
-  const NegotiationResult r = run_asymtre_d(p, executing(), SimulatorOptions{}, {}, loss, nullptr);
+  const JudgedNegotiation r = judged_asymtre_d(p, executing(), SimulatorOptions{}, {}, loss, nullptr);
   ASSERT_TRUE(r.evaluation.valid);
   EXPECT_TRUE(r.evaluation.success);
   EXPECT_EQ(structure(p, r.solution), "r2<r4 r3<r4 r4<r1");
@@ -904,7 +906,7 @@ TEST(Execution, HelperSensorFailureWithdrawsAndItsReceiversRenegotiate) {
   EXPECT_GT(r.maintenance_messages, 0u);
   EXPECT_GT(r.maintenance_operations, 0u);
   // Without the execution phase the withdrawal works the same (it is a cancellation).
-  const NegotiationResult paper = run_asymtre_d(p, {}, SimulatorOptions{}, {}, loss, nullptr);
+  const JudgedNegotiation paper = judged_asymtre_d(p, {}, SimulatorOptions{}, {}, loss, nullptr);
   EXPECT_EQ(structure(p, paper.solution), "r2<r4 r3<r4 r4<r1");
 }
 
@@ -913,7 +915,7 @@ TEST(Execution, HelperSensorFailureWithdrawsAndItsReceiversRenegotiate) {
 TEST(Execution, OwnSensorFailureRenegotiatesForItself) {
   const core::Problem p = simple_team();
   const TeamChange loss{TeamChangeKind::SensorLoss, 3, p.scenario().find_sensor("camera"), 3.0};
-  const NegotiationResult r = run_asymtre_d(p, executing(), SimulatorOptions{}, {}, loss, nullptr);
+  const JudgedNegotiation r = judged_asymtre_d(p, executing(), SimulatorOptions{}, {}, loss, nullptr);
   ASSERT_TRUE(r.evaluation.valid);
   EXPECT_EQ(structure(p, r.solution), "r2<r5 r3<r5 r4:x");
   EXPECT_EQ(r.belief_mismatch, 0);
@@ -927,7 +929,7 @@ TEST(Execution, OwnSensorFailureRenegotiatesForItself) {
 TEST(Execution, LeaveAndJoinAreRealTeamChanges) {
   const core::Problem p = simple_team();
   // r5 leaves at 3 s: r2 and r3 are told (cancellations) and re-negotiate with r4.
-  const NegotiationResult leave = run_asymtre_d(p, executing(), SimulatorOptions{}, {},
+  const JudgedNegotiation leave = judged_asymtre_d(p, executing(), SimulatorOptions{}, {},
                                                 TeamChange{TeamChangeKind::Leave, 4, -1, 3.0}, nullptr);
   ASSERT_TRUE(leave.evaluation.valid);
   EXPECT_TRUE(leave.evaluation.success);  // judged on the team without r5
@@ -936,7 +938,7 @@ TEST(Execution, LeaveAndJoinAreRealTeamChanges) {
   EXPECT_EQ(leave.belief_mismatch, 0);
   EXPECT_EQ(leave.detections, 0u);
   // r5 joins at 3 s: until then r2 and r3 take r4 (k = 2); nothing forces a change after.
-  const NegotiationResult join = run_asymtre_d(p, executing(), SimulatorOptions{}, {},
+  const JudgedNegotiation join = judged_asymtre_d(p, executing(), SimulatorOptions{}, {},
                                                TeamChange{TeamChangeKind::Join, 4, -1, 3.0}, nullptr);
   ASSERT_TRUE(join.evaluation.valid);
   EXPECT_TRUE(join.evaluation.success);
@@ -955,7 +957,7 @@ TEST(Execution, NoBeliefMismatchUnderLossAndLostConfirmationsAreRepaired) {
     so.seed = seed;
     so.network.loss_probability = 0.3;
     int lost = 0;
-    const NegotiationResult r = run_asymtre_d(p, executing(), so, {}, typed_trace([&lost](const TraceEvent& e) {
+    const JudgedNegotiation r = judged_asymtre_d(p, executing(), so, {}, typed_trace([&lost](const TraceEvent& e) {
       if (e.event != TraceKind::Drop) return;
       if (const auto* m = std::get_if<wire::Message>(&e.message))
         if (const auto* c = std::get_if<wire::Confirmation>(m); c && c->to == e.to) ++lost;
@@ -964,7 +966,7 @@ TEST(Execution, NoBeliefMismatchUnderLossAndLostConfirmationsAreRepaired) {
     EXPECT_EQ(r.belief_mismatch, 0) << "seed " << seed;
     success += r.evaluation.success ? 1 : 0;
     lost_confirmations += lost;
-    paper_mismatches += run_asymtre_d(p, {}, so).belief_mismatch > 0 ? 1 : 0;
+    paper_mismatches += judged_asymtre_d(p, {}, so).belief_mismatch > 0 ? 1 : 0;
   }
   EXPECT_GT(lost_confirmations, 5);
   EXPECT_GT(paper_mismatches, 0);  // the same seeds without the execution phase
@@ -1060,7 +1062,7 @@ TEST_F(ProtocolStep, StaleStreamIsAnsweredWithACancellation) {
 namespace asymtre::distributed {
 namespace {
 
-std::uint64_t confirmations_sent(const NegotiationResult& r) {
+std::uint64_t confirmations_sent(const JudgedNegotiation& r) {
   std::uint64_t c = 0;
   for (const AgentStats& a : r.robots) c += a.sent[static_cast<std::size_t>(wire::MessageKind::Confirmation) - 1];
   return c;
@@ -1070,19 +1072,19 @@ std::uint64_t confirmations_sent(const NegotiationResult& r) {
 // out 1 + count times; acknowledged ones stop at the provider's first stream.
 TEST(Execution, ConfirmationsFollowTheRetransmissionPolicy) {
   const core::Problem p = simple_team();
-  const NegotiationResult once = run_asymtre_d(p, executing(), SimulatorOptions{});
+  const JudgedNegotiation once = judged_asymtre_d(p, executing(), SimulatorOptions{});
   ASSERT_TRUE(once.evaluation.success);
   const std::uint64_t base = confirmations_sent(once);
   ASSERT_GT(base, 0u);
   AsymtreDOptions blind = executing();
   blind.confirmations = RetransmissionPolicy{3, 0.1, false};
-  const NegotiationResult b = run_asymtre_d(p, blind, SimulatorOptions{});
+  const JudgedNegotiation b = judged_asymtre_d(p, blind, SimulatorOptions{});
   EXPECT_EQ(confirmations_sent(b), 4 * base);
   EXPECT_EQ(structure(p, b.solution), structure(p, once.solution));
   EXPECT_EQ(b.belief_mismatch, 0);
   AsymtreDOptions acked = executing();
   acked.confirmations = RetransmissionPolicy{3, 0.1, true};
-  const NegotiationResult a = run_asymtre_d(p, acked, SimulatorOptions{});
+  const JudgedNegotiation a = judged_asymtre_d(p, acked, SimulatorOptions{});
   EXPECT_GE(confirmations_sent(a), base);
   EXPECT_LT(confirmations_sent(a), 4 * base);
   EXPECT_EQ(structure(p, a.solution), structure(p, once.solution));
@@ -1096,7 +1098,7 @@ TEST(Execution, ConfirmationsFollowTheRetransmissionPolicy) {
 class AsymtreDOnEveryRuntime : public fixture::EveryRuntime {};
 ASYMTRE_ON_EVERY_RUNTIME(AsymtreDOnEveryRuntime);
 
-void expect_every_robot_solved(const NegotiationResult& r) {
+void expect_every_robot_solved(const JudgedNegotiation& r) {
   EXPECT_EQ(r.network.reason, StopReason::Quiet);
   ASSERT_TRUE(r.evaluation.valid);
   EXPECT_TRUE(r.evaluation.success);
@@ -1106,13 +1108,13 @@ void expect_every_robot_solved(const NegotiationResult& r) {
 }
 
 TEST_P(AsymtreDOnEveryRuntime, SimpleCaseEveryRobotSolvedAndValidated) {
-  expect_every_robot_solved(run_asymtre_d(simple_case(2), {}, on_runtime()));
+  expect_every_robot_solved(judged_asymtre_d(simple_case(2), {}, on_runtime()));
 }
 
 TEST_P(AsymtreDOnEveryRuntime, StaggeredStartOrdersEveryRobotSolved) {
   for (const std::vector<RobotIdx>& order : {std::vector<RobotIdx>{4, 3, 2, 1, 0}, std::vector<RobotIdx>{1, 3, 0, 4, 2}}) {
     SCOPED_TRACE(::testing::PrintToString(order));
-    expect_every_robot_solved(run_asymtre_d(simple_case(2), {}, on_runtime(), StartOrder{order, 0.1}));
+    expect_every_robot_solved(judged_asymtre_d(simple_case(2), {}, on_runtime(), StartOrder{order, 0.1}));
   }
 }
 
@@ -1121,7 +1123,7 @@ TEST_P(AsymtreDOnEveryRuntime, StaggeredStartOrdersEveryRobotSolved) {
 TEST_P(AsymtreDOnEveryRuntime, HelperDeathDuringExecutionSurvivorsSolvedAgain) {
   SimulatorOptions so;
   so.network.outages = {{4, seconds(3.0), std::nullopt}};
-  const NegotiationResult r = run_asymtre_d(simple_case(2), executing(), on_runtime(so));
+  const JudgedNegotiation r = judged_asymtre_d(simple_case(2), executing(), on_runtime(so));
   ASSERT_TRUE(r.evaluation.valid);
   EXPECT_EQ(r.survivors, 4);
   EXPECT_EQ(r.survivors_solved, 4);
@@ -1133,7 +1135,7 @@ TEST_P(AsymtreDOnEveryRuntime, NoBeliefMismatchUnderLoss) {
   SimulatorOptions so;
   so.seed = 7;
   so.network.loss_probability = 0.1;
-  const NegotiationResult r = run_asymtre_d(simple_case(2), executing(), on_runtime(so));
+  const JudgedNegotiation r = judged_asymtre_d(simple_case(2), executing(), on_runtime(so));
   EXPECT_TRUE(r.evaluation.valid);
   EXPECT_EQ(r.belief_mismatch, 0);
   EXPECT_GT(r.network.losses, 0u);

@@ -1,3 +1,4 @@
+#include "tests/distributed/judged_run.hpp"
 #include "asymtre/distributed/central_protocol.hpp"
 
 #include <set>
@@ -112,7 +113,7 @@ TEST(KnowledgeBase, PresentCountAndDigestFollowEveryUpdate) {
 
 TEST(CentralProtocol, LosslessSimpleCaseMatchesExact) {
   const core::Problem p = simple();
-  const PlanningResult r = run_central(p, unlimited_central(), SimulatorOptions{});
+  const JudgedPlanning r = judged_central(p, unlimited_central(), SimulatorOptions{});
   ASSERT_TRUE(r.evaluation.valid);
   const auto exact = centralized::ExactSearch::solve(p, {});
   ASSERT_EQ(exact.status, centralized::ExactSearch::Status::kProvenOptimal);
@@ -133,7 +134,7 @@ TEST(CentralProtocol, RetransmissionCompletesUnderLoss) {
     SimulatorOptions sim;
     sim.seed = seed;
     sim.network.loss_probability = 0.3;
-    const PlanningResult r = run_central(p, CentralOptions{}, sim);
+    const JudgedPlanning r = judged_central(p, CentralOptions{}, sim);
     EXPECT_TRUE(r.evaluation.valid) << seed;
     EXPECT_TRUE(r.without_plan.empty()) << "seed " << seed;
     EXPECT_GT(r.stats()["retransmissions"].get<int>(), 0) << seed;
@@ -145,7 +146,7 @@ TEST(CentralProtocol, BaseStationDeathFailsEveryRobot) {
   const core::Problem p = simple();
   SimulatorOptions sim;
   sim.network.outages.push_back({0, 1, std::nullopt});  // dies at 1 us, before planning
-  const PlanningResult r = run_central(p, CentralOptions{}, sim);
+  const JudgedPlanning r = judged_central(p, CentralOptions{}, sim);
   EXPECT_TRUE(r.evaluation.valid);
   EXPECT_EQ(r.evaluation.solved, 0);
   EXPECT_FALSE(r.evaluation.success);
@@ -155,7 +156,7 @@ TEST(CentralProtocol, StationNodeIsNotPartOfTheTeam) {
   const core::Problem p = simple();
   CentralOptions o = unlimited_central();
   o.station_node = true;
-  const PlanningResult r = run_central(p, o, SimulatorOptions{});
+  const JudgedPlanning r = judged_central(p, o, SimulatorOptions{});
   EXPECT_EQ(r.nodes.size(), 6U);
   EXPECT_EQ(r.stats()["by_type"]["Capability"]["messages"], 5);
   EXPECT_TRUE(r.evaluation.success);
@@ -166,7 +167,7 @@ TEST(CentralProtocol, SensorLossIsMaintained) {
   CentralOptions o = unlimited_central();
   o.change = TeamChange{TeamChangeKind::SensorLoss, 3, p.scenario().find_sensor("camera"), 2.0};
   ASSERT_EQ(o.change->validate(p.scenario()), "");
-  const PlanningResult r = run_central(p, o, SimulatorOptions{});
+  const JudgedPlanning r = judged_central(p, o, SimulatorOptions{});
   EXPECT_TRUE(r.evaluation.valid);
   // Update + ack, re-plan, plan broadcast + acks.
   EXPECT_EQ(r.maintenance_messages, 2U + 1U + 4U);
@@ -177,7 +178,7 @@ TEST(CentralProtocol, RejectsBadOptions) {
   const core::Problem p = simple();
   CentralOptions o;
   o.base = 9;
-  EXPECT_THROW(run_central(p, o, SimulatorOptions{}), std::invalid_argument);
+  EXPECT_THROW(judged_central(p, o, SimulatorOptions{}), std::invalid_argument);
   o.base = 0;
   o.retransmission.interval = 0.0;
   EXPECT_EQ(o.validate(5), "retransmission.interval: must be in [0.001, 1e6] seconds, got 0.0");
@@ -193,7 +194,7 @@ TEST(ReplicatedProtocol, LosslessAllAgreeOnTheOptimum) {
   const core::Problem p = simple();
   ReplicatedOptions o;
   o.search = centralized::AnytimeSearch::Options{};
-  const PlanningResult r = run_replicated(p, o, SimulatorOptions{});
+  const JudgedPlanning r = judged_replicated(p, o, SimulatorOptions{});
   EXPECT_TRUE(r.agreement);
   EXPECT_EQ(r.distinct_solutions, 1);
   const auto exact = centralized::ExactSearch::solve(p, {});
@@ -216,7 +217,7 @@ TEST(ReplicatedProtocol, DroppedCapabilityIsDetectedAsDisagreementAndFixedByCons
       (void)other_drops;
     };
     ReplicatedOptions o;
-    const PlanningResult r = run_replicated(p, o, sim, hook);
+    const JudgedPlanning r = judged_replicated(p, o, sim, hook);
     if (capability_drops != 1) continue;
     // Exactly one capability copy lost: one robot plans without it.
     EXPECT_FALSE(r.agreement) << seed;
@@ -224,7 +225,7 @@ TEST(ReplicatedProtocol, DroppedCapabilityIsDetectedAsDisagreementAndFixedByCons
     EXPECT_EQ(r.disagreeing_robots, 1);
     ReplicatedOptions fixed = o;
     fixed.consistency_rounds = 2;
-    const PlanningResult f = run_replicated(p, fixed, sim);
+    const JudgedPlanning f = judged_replicated(p, fixed, sim);
     EXPECT_GT(f.consistency_messages, 0U);
     if (f.network.losses <= 1) {
       EXPECT_TRUE(f.agreement) << seed;
@@ -246,9 +247,9 @@ TEST(ReplicatedProtocol, RandomScenariosGiveValidSolutions) {
     SimulatorOptions sim;
     sim.seed = seed;
     sim.network.loss_probability = 0.1;
-    const PlanningResult rep = run_replicated(p, ReplicatedOptions{}, sim);
+    const JudgedPlanning rep = judged_replicated(p, ReplicatedOptions{}, sim);
     EXPECT_TRUE(rep.evaluation.valid) << seed;
-    const PlanningResult cen = run_central(p, CentralOptions{}, sim);
+    const JudgedPlanning cen = judged_central(p, CentralOptions{}, sim);
     EXPECT_TRUE(cen.evaluation.valid) << seed;
   }
 }
@@ -294,7 +295,7 @@ TEST(CentralRecovery, HelperDeathDuringExecutionIsDetectedAndReplannedWithoutIt)
   const core::Problem p = simple();
   CentralOptions o = unlimited_central();
   o.execution = short_mission();
-  const PlanningResult before = run_central(p, o, SimulatorOptions{});
+  const JudgedPlanning before = judged_central(p, o, SimulatorOptions{});
   ASSERT_TRUE(before.evaluation.success);
   EXPECT_EQ(before.detections, 0U);
   EXPECT_TRUE(before.failed_explicitly.empty());
@@ -303,7 +304,7 @@ TEST(CentralRecovery, HelperDeathDuringExecutionIsDetectedAndReplannedWithoutIt)
 
   SimulatorOptions sim;
   sim.faults.deaths.push_back({helper, When{Moment::kExecuting, 2.0}, std::nullopt});
-  const PlanningResult r = run_central(p, o, sim);
+  const JudgedPlanning r = judged_central(p, o, sim);
   ASSERT_EQ(r.network.faults.size(), 1U);
   const double died = r.network.faults[0].at;
   EXPECT_GT(died, 2.0);
@@ -327,7 +328,7 @@ TEST(CentralRecovery, BaseDeathLeavesCentralWithoutAPlanAndTheFallbackElectsANew
   SimulatorOptions sim;
   sim.base = 0;
   sim.faults.base_death = When{std::nullopt, 0.0001};  // before it plans
-  const PlanningResult plain = run_central(p, o, sim);
+  const JudgedPlanning plain = judged_central(p, o, sim);
   EXPECT_EQ(plain.evaluation.solved, 0);
   EXPECT_TRUE(plain.waiting.empty());  // nobody is left waiting: each says why it failed
   ASSERT_EQ(plain.failed_explicitly, (std::vector<int>{1, 2, 3, 4}));
@@ -335,7 +336,7 @@ TEST(CentralRecovery, BaseDeathLeavesCentralWithoutAPlanAndTheFallbackElectsANew
   EXPECT_EQ(plain.elections, 0U);
 
   o.fallback = true;
-  const PlanningResult fb = run_central(p, o, sim);
+  const JudgedPlanning fb = judged_central(p, o, sim);
   EXPECT_EQ(fb.method, "central-fallback");
   EXPECT_EQ(fb.nodes[1].elections, 1U);  // the lowest live id claims the role
   EXPECT_EQ(fb.elections, 1U);
@@ -355,14 +356,14 @@ TEST(CentralRecovery, BaseDeathDuringExecutionWithAndWithoutFallback) {
   sim.base = 5;
   sim.faults.base_death = When{Moment::kExecuting, 1.0};
   sim.faults.deaths.push_back({3, When{std::nullopt, 4.0}, std::nullopt});  // and later a robot
-  const PlanningResult plain = run_central(p, o, sim);
+  const JudgedPlanning plain = judged_central(p, o, sim);
   // Nobody re-plans: robot 3's receivers (if any) give it up and say so.
   EXPECT_EQ(plain.nodes[5].plans, 1U);
   EXPECT_EQ(relying_on(plain.solution, 3), 0);
   EXPECT_TRUE(plain.mismatched.empty());
   EXPECT_TRUE(plain.waiting.empty());
   o.fallback = true;
-  const PlanningResult fb = run_central(p, o, sim);
+  const JudgedPlanning fb = judged_central(p, o, sim);
   EXPECT_EQ(fb.elections, 1U);
   EXPECT_EQ(fb.nodes[0].elections, 1U);
   EXPECT_EQ(fb.evaluation.solved, solvable_without(p, 3));
@@ -377,7 +378,7 @@ TEST(CentralRecovery, SensorFailureReannouncesAndReplans) {
   o.execution = short_mission();
   SimulatorOptions sim;
   sim.faults.sensor_failures.push_back({4, p.scenario().find_sensor("camera"), When{std::nullopt, 3.0}});
-  const PlanningResult r = run_central(p, o, sim);
+  const JudgedPlanning r = judged_central(p, o, sim);
   EXPECT_EQ(r.nodes[4].sent[capwire::kind_index(capwire::Kind::Capability)], 2U);  // first, then after the failure
   EXPECT_EQ(r.nodes[0].plans, 2U);
   EXPECT_TRUE(r.mismatched.empty());
@@ -388,13 +389,13 @@ TEST(ReplicatedRecovery, SurvivorsReplanAfterADeathAndAgree) {
   ReplicatedOptions o;
   o.search = centralized::AnytimeSearch::Options{};
   o.execution = short_mission();
-  const PlanningResult before = run_replicated(p, o, SimulatorOptions{});
+  const JudgedPlanning before = judged_replicated(p, o, SimulatorOptions{});
   ASSERT_TRUE(before.evaluation.success);
   const RobotId helper = some_helper(before.solution, kBroadcast);
   ASSERT_NE(helper, kBroadcast);
   SimulatorOptions sim;
   sim.faults.deaths.push_back({helper, When{Moment::kExecuting, 2.0}, std::nullopt});
-  const PlanningResult r = run_replicated(p, o, sim);
+  const JudgedPlanning r = judged_replicated(p, o, sim);
   EXPECT_TRUE(r.agreement);
   EXPECT_EQ(r.detections, 4U);  // every survivor noticed once
   EXPECT_EQ(r.replans_on_detection, 4U);
@@ -405,7 +406,7 @@ TEST(ReplicatedRecovery, SurvivorsReplanAfterADeathAndAgree) {
   // A robot that comes back is heard again and planned with again.
   SimulatorOptions back = sim;
   back.faults.deaths[0].revive_after = 3.0;
-  const PlanningResult rv = run_replicated(p, o, back);
+  const JudgedPlanning rv = judged_replicated(p, o, back);
   EXPECT_TRUE(rv.agreement);
   EXPECT_TRUE(rv.evaluation.success);
 }
@@ -418,7 +419,7 @@ TEST(ReplicatedRecovery, SurvivorsReplanAfterADeathAndAgree) {
 TEST(ReplicatedRecovery, NoDigestStormAtDeployment) {
   ReplicatedOptions o;
   o.execution = short_mission();
-  const PlanningResult r = run_replicated(simple(10), o, SimulatorOptions{});
+  const JudgedPlanning r = judged_replicated(simple(10), o, SimulatorOptions{});
   EXPECT_TRUE(r.evaluation.success);
   EXPECT_TRUE(r.agreement);
   EXPECT_EQ(r.stats()["by_type"]["Digest"]["messages"], 0);
@@ -433,9 +434,9 @@ TEST(ReplicatedRecovery, LostCapabilitiesAreRepairedDuringExecution) {
     sim.seed = seed;
     sim.network.loss_probability = 0.15;
     ReplicatedOptions o;
-    disagreed_without += run_replicated(p, o, sim).agreement ? 0 : 1;
+    disagreed_without += judged_replicated(p, o, sim).agreement ? 0 : 1;
     o.execution = short_mission();
-    const PlanningResult r = run_replicated(p, o, sim);
+    const JudgedPlanning r = judged_replicated(p, o, sim);
     disagreed_with += r.agreement ? 0 : 1;
     EXPECT_TRUE(r.mismatched.empty()) << seed;
   }
@@ -502,7 +503,7 @@ TEST(RobotKnowledge, OwnModelIsTheRobotsRowsOfTheTeamModel) {
 // Runs agents made by `make(robot, stats)` on a simulator of their own; the beliefs of the robots
 // alive at the end, assembled.
 template <class Make>
-TeamAssembly run_by_hand(const core::Problem& p, std::vector<NodeStats>& stats, Make make,
+compare::TeamAssembly run_by_hand(const core::Problem& p, std::vector<NodeStats>& stats, Make make,
                          const SimulatorOptions& so = SimulatorOptions{}) {
   Simulator sim(so);
   stats.assign(static_cast<std::size_t>(p.size()), {});
@@ -516,7 +517,7 @@ TeamAssembly run_by_hand(const core::Problem& p, std::vector<NodeStats>& stats, 
   sim.stop();
   std::vector<std::optional<Belief>> beliefs;
   for (int r = 0; r < p.size(); ++r) beliefs.push_back(sim.alive(r) ? agents[static_cast<std::size_t>(r)]->belief() : std::nullopt);
-  return assemble_team(p, beliefs);
+  return compare::assemble_team(p, beliefs);
 }
 
 // Agents put on a simulator by hand, built only from what their robots know, give what the
@@ -526,19 +527,19 @@ TEST(Actors, CentralAndReplicatedNodesBuiltFromTheirOwnKnowledgeOnly) {
   const int n = p.size();
   std::vector<NodeStats> stats;
   const CentralOptions co;
-  const TeamAssembly central = run_by_hand(p, stats, [&](int r, NodeStats& st) {
+  const compare::TeamAssembly central = run_by_hand(p, stats, [&](int r, NodeStats& st) {
     return r == 0 ? make_central_base(knowledge_of(p, r), true, co, n, kForever, st)
                   : make_central_robot(knowledge_of(p, r), co, 0, kForever, st);
   });
-  EXPECT_EQ(central.solution, run_central(p, co, SimulatorOptions{}).solution);
+  EXPECT_EQ(central.solution, judged_central(p, co, SimulatorOptions{}).solution);
   EXPECT_TRUE(central.evaluation.success);
   EXPECT_EQ(central.belief_mismatch(), 0);
 
   const ReplicatedOptions ro;
-  const TeamAssembly replicated = run_by_hand(p, stats, [&](int r, NodeStats& st) {
+  const compare::TeamAssembly replicated = run_by_hand(p, stats, [&](int r, NodeStats& st) {
     return make_replicated_robot(knowledge_of(p, r), ro, n, false, kForever, st);
   });
-  EXPECT_EQ(replicated.solution, run_replicated(p, ro, SimulatorOptions{}).solution);
+  EXPECT_EQ(replicated.solution, judged_replicated(p, ro, SimulatorOptions{}).solution);
   EXPECT_TRUE(replicated.evaluation.success);
   // Every robot searched on its own (no shared cache): each paid for a search.
   for (const auto& s : stats) EXPECT_GT(s.operations, 0u);
@@ -563,7 +564,7 @@ TEST(Incarnations, ARevivedBaseReplansWithEveryRobot) {
       CentralOptions o = unlimited_central();
       o.execution = short_mission();
       o.fallback = fallback;
-      const PlanningResult r = run_central(p, o, sim);
+      const JudgedPlanning r = judged_central(p, o, sim);
       ASSERT_EQ(r.network.faults.size(), 2U) << after;  // the death and the revival
       EXPECT_EQ(r.evaluation.solved, 5) << after << " fallback " << fallback;
       EXPECT_EQ(r.detections, 0U) << after;  // nobody noticed the death itself
@@ -584,12 +585,12 @@ TEST(Incarnations, TheBaseReplansForARevivedRobot) {
   const core::Problem p = simple();
   CentralOptions o = unlimited_central();
   o.execution = short_mission();
-  const PlanningResult before = run_central(p, o, SimulatorOptions{});
+  const JudgedPlanning before = judged_central(p, o, SimulatorOptions{});
   const RobotId helper = some_helper(before.solution, 0);
   ASSERT_NE(helper, kBroadcast);
   SimulatorOptions sim;
   sim.faults.deaths.push_back({helper, When{Moment::kExecuting, 2.0}, 1.0});
-  const PlanningResult r = run_central(p, o, sim);
+  const JudgedPlanning r = judged_central(p, o, sim);
   EXPECT_TRUE(r.evaluation.success);
   EXPECT_EQ(r.detections, 0U);
   EXPECT_EQ(r.nodes[0].restarts, 1U);
@@ -610,7 +611,7 @@ TEST(Incarnations, AReplicatedRobotRevivedInsideTheTimeoutRelearnsTheTeam) {
     for (const double after : {0.01, 1.0, 1.4}) {
       SimulatorOptions sim;
       sim.faults.deaths.push_back({victim, When{Moment::kConfirmed, 0.0}, after});
-      const PlanningResult r = run_replicated(p, o, sim);
+      const JudgedPlanning r = judged_replicated(p, o, sim);
       EXPECT_TRUE(r.evaluation.success) << victim << " " << after;
       EXPECT_TRUE(r.agreement) << victim << " " << after;
       EXPECT_EQ(r.detections, 0U);
@@ -630,7 +631,7 @@ TEST(Incarnations, AnOlderIncarnationIsRefused) {
   // After the last heartbeat (10 s + 3 detection timeouts), over r3's own link to r2.
   sim.injections.push_back({seconds(15.0), 2, 1, capwire::encode(capwire::Heartbeat{0, 1, false, 5}), false});
   sim.injections.push_back({seconds(15.1), 2, 1, capwire::encode(capwire::Heartbeat{0, 1, false, 4}), false});
-  const PlanningResult r = run_central(p, o, sim);
+  const JudgedPlanning r = judged_central(p, o, sim);
   EXPECT_EQ(r.network.rejected[static_cast<std::size_t>(Rejection::kUnsolicited)], 1U);
   EXPECT_EQ(r.nodes[1].restarts, 1U);  // incarnation 5 heard once; 4 refused
   EXPECT_EQ(r.restarts, 1U);
@@ -672,19 +673,19 @@ TEST(Actors, HandBuiltNodesMatchTheRunnerUnderFaults) {
     co.execution = short_mission();
     ReplicatedOptions ro;
     ro.execution = short_mission();
-    const TeamAssembly central = run_by_hand(p, stats, [&](int r, NodeStats& st) {
+    const compare::TeamAssembly central = run_by_hand(p, stats, [&](int r, NodeStats& st) {
       return r == 0 ? make_central_base(knowledge_of(p, r), true, co, n, kForever, st)
                     : make_central_robot(knowledge_of(p, r), co, 0, kForever, st);
     }, so);
     SimulatorOptions cso = so;
     cso.base = 0;
-    const PlanningResult rc = run_central(p, co, cso);
+    const JudgedPlanning rc = judged_central(p, co, cso);
     EXPECT_EQ(central.solution, rc.solution) << "central, seed " << seed;
     EXPECT_EQ(central.mismatched, rc.mismatched) << seed;
-    const TeamAssembly replicated = run_by_hand(p, stats, [&](int r, NodeStats& st) {
+    const compare::TeamAssembly replicated = run_by_hand(p, stats, [&](int r, NodeStats& st) {
       return make_replicated_robot(knowledge_of(p, r), ro, n, false, kForever, st);
     }, so);
-    const PlanningResult rr = run_replicated(p, ro, so);
+    const JudgedPlanning rr = judged_replicated(p, ro, so);
     EXPECT_EQ(replicated.solution, rr.solution) << "replicated, seed " << seed;
     EXPECT_EQ(replicated.mismatched, rr.mismatched) << seed;
   }
@@ -694,7 +695,7 @@ TEST(Actors, HandBuiltNodesMatchTheRunnerUnderFaults) {
 // propagate down relay chains; believing robots that are failed are the mismatch.
 TEST(AssembleTeam, ReceiptsNeedTheProvidersBeliefAndPropagate) {
   const core::Problem p = simple();
-  const PlanningResult r = run_central(p, unlimited_central(), SimulatorOptions{});
+  const JudgedPlanning r = judged_central(p, unlimited_central(), SimulatorOptions{});
   ASSERT_TRUE(r.evaluation.success);
   std::vector<std::optional<Belief>> beliefs;
   for (int x = 0; x < p.size(); ++x) {
@@ -705,7 +706,7 @@ TEST(AssembleTeam, ReceiptsNeedTheProvidersBeliefAndPropagate) {
         if (rc.from == x) b.provides.push_back({y, rc.item});
     beliefs.push_back(b);
   }
-  TeamAssembly all = assemble_team(p, beliefs);
+  compare::TeamAssembly all = compare::assemble_team(p, beliefs);
   EXPECT_EQ(all.solution, r.solution);
   EXPECT_EQ(all.belief_mismatch(), 0);
   // A helper that does not believe it helps: its receivers are failed, and they are the mismatch.
@@ -719,14 +720,14 @@ TEST(AssembleTeam, ReceiptsNeedTheProvidersBeliefAndPropagate) {
   ASSERT_GE(helper, 0);
   auto forgetful = beliefs;
   forgetful[static_cast<std::size_t>(helper)]->provides.clear();
-  const TeamAssembly a = assemble_team(p, forgetful);
+  const compare::TeamAssembly a = compare::assemble_team(p, forgetful);
   EXPECT_TRUE(a.evaluation.valid);
   EXPECT_EQ(std::set<int>(a.mismatched.begin(), a.mismatched.end()), helped);
   for (int y : helped) EXPECT_FALSE(a.solution.robots[static_cast<std::size_t>(y)]);
   // A dead helper reports nothing: the same receivers fail, the helper is not a mismatch.
   auto dead = beliefs;
   dead[static_cast<std::size_t>(helper)].reset();
-  const TeamAssembly d = assemble_team(p, dead);
+  const compare::TeamAssembly d = compare::assemble_team(p, dead);
   EXPECT_EQ(std::set<int>(d.mismatched.begin(), d.mismatched.end()), helped);
   EXPECT_FALSE(d.solution.robots[static_cast<std::size_t>(helper)]);
 }
@@ -736,7 +737,7 @@ TEST(AssembleTeam, ReceiptsNeedTheProvidersBeliefAndPropagate) {
 class PlanningOnEveryRuntime : public fixture::EveryRuntime {};
 ASYMTRE_ON_EVERY_RUNTIME(PlanningOnEveryRuntime);
 
-void expect_every_robot_solved(const PlanningResult& r) {
+void expect_every_robot_solved(const JudgedPlanning& r) {
   EXPECT_EQ(r.network.reason, StopReason::Quiet);
   ASSERT_TRUE(r.evaluation.valid);
   EXPECT_TRUE(r.evaluation.success);
@@ -746,20 +747,20 @@ void expect_every_robot_solved(const PlanningResult& r) {
 }
 
 TEST_P(PlanningOnEveryRuntime, CentralEveryRobotSolvedAndValidated) {
-  expect_every_robot_solved(run_central(simple(), CentralOptions{}, on_runtime()));
+  expect_every_robot_solved(judged_central(simple(), CentralOptions{}, on_runtime()));
 }
 
 TEST_P(PlanningOnEveryRuntime, CentralStationNodeWithKnowledgeOfItsOwn) {
   CentralOptions o;
   o.station_node = true;
-  const PlanningResult r = run_central(simple(), o, on_runtime());
+  const JudgedPlanning r = judged_central(simple(), o, on_runtime());
   expect_every_robot_solved(r);
   ASSERT_EQ(r.nodes.size(), 6u);
   EXPECT_GT(r.nodes[5].plans, 0u);  // the station planned
 }
 
 TEST_P(PlanningOnEveryRuntime, ReplicatedEveryRobotAgreesAndIsSolved) {
-  const PlanningResult r = run_replicated(simple(), ReplicatedOptions{}, on_runtime());
+  const JudgedPlanning r = judged_replicated(simple(), ReplicatedOptions{}, on_runtime());
   expect_every_robot_solved(r);
   EXPECT_TRUE(r.agreement);
 }
@@ -770,7 +771,7 @@ TEST_P(PlanningOnEveryRuntime, ReplicatedConsistencyRoundsUnderLossStayValid) {
   so.network.loss_probability = 0.1;
   ReplicatedOptions o;
   o.consistency_rounds = 2;
-  const PlanningResult r = run_replicated(simple(), o, on_runtime(so));
+  const JudgedPlanning r = judged_replicated(simple(), o, on_runtime(so));
   EXPECT_TRUE(r.evaluation.valid);
   EXPECT_TRUE(r.mismatched.empty());
   EXPECT_GT(r.consistency_messages, 0u);
@@ -783,7 +784,7 @@ TEST_P(PlanningOnEveryRuntime, CentralHelperDeathDuringExecutionIsReplannedWitho
   const RobotId helper = 4;  // the type IV robot guides the type II robots in every optimum
   SimulatorOptions so;
   so.network.outages = {{helper, seconds(3.0), std::nullopt}};
-  const PlanningResult r = run_central(p, o, on_runtime(so));
+  const JudgedPlanning r = judged_central(p, o, on_runtime(so));
   ASSERT_TRUE(r.evaluation.valid);
   EXPECT_TRUE(r.mismatched.empty());
   EXPECT_EQ(r.evaluation.solved, solvable_without(p, helper));
@@ -798,7 +799,7 @@ TEST_P(PlanningOnEveryRuntime, CentralFallbackElectsANewBaseWhenTheBaseDies) {
   o.fallback = true;
   SimulatorOptions so;
   so.network.outages = {{0, seconds(3.0), std::nullopt}};
-  const PlanningResult r = run_central(p, o, on_runtime(so));
+  const JudgedPlanning r = judged_central(p, o, on_runtime(so));
   ASSERT_TRUE(r.evaluation.valid);
   EXPECT_TRUE(r.mismatched.empty());
   EXPECT_GE(r.elections, 1u);
@@ -811,7 +812,7 @@ TEST_P(PlanningOnEveryRuntime, ReplicatedSurvivorsReplanAfterADeath) {
   o.execution = short_mission();
   SimulatorOptions so;
   so.network.outages = {{4, seconds(3.0), std::nullopt}};
-  const PlanningResult r = run_replicated(p, o, on_runtime(so));
+  const JudgedPlanning r = judged_replicated(p, o, on_runtime(so));
   ASSERT_TRUE(r.evaluation.valid);
   EXPECT_TRUE(r.mismatched.empty());
   EXPECT_TRUE(r.agreement);

@@ -1,4 +1,5 @@
 // The simulator applying fault schedules (the description: tests/core/fault_schedule_test.cpp).
+#include "tests/distributed/judged_run.hpp"
 #include "asymtre/distributed/faults.hpp"
 
 #include <gtest/gtest.h>
@@ -157,7 +158,7 @@ TEST(FaultSimulation, RevivalInsideTheDetectionTimeoutEveryProtocol) {
     c.execution = e;
     for (const bool fallback : {false, true}) {
       c.fallback = fallback;
-      const PlanningResult r = run_central(p, c, sim);
+      const JudgedPlanning r = judged_central(p, c, sim);
       EXPECT_EQ(r.network.faults.size(), 2U);
       EXPECT_EQ(r.evaluation.solved, 5) << "central fallback " << fallback << " victim " << victim;
       EXPECT_EQ(r.detections, 0U);
@@ -166,13 +167,13 @@ TEST(FaultSimulation, RevivalInsideTheDetectionTimeoutEveryProtocol) {
     }
     ReplicatedOptions ro;
     ro.execution = e;
-    const PlanningResult rr = run_replicated(p, ro, sim);
+    const JudgedPlanning rr = judged_replicated(p, ro, sim);
     EXPECT_EQ(rr.evaluation.solved, 5) << "replicated victim " << victim;
     EXPECT_EQ(rr.restarts, 4U);
     EXPECT_TRUE(rr.mismatched.empty());
     AsymtreDOptions ao;
     ao.execution = e;
-    const NegotiationResult a = run_asymtre_d(p, ao, sim);
+    const JudgedNegotiation a = judged_asymtre_d(p, ao, sim);
     EXPECT_EQ(a.evaluation.solved, 5) << "asymtre-d victim " << victim;  // it re-negotiates
     EXPECT_EQ(a.belief_mismatch, 0);
   }
@@ -241,18 +242,18 @@ TEST_P(FaultsOnEveryRuntime, RevivalAfterTheConfirmationEveryProtocol) {
   so = on_runtime(so);
   CentralOptions c;
   c.execution = e;
-  const PlanningResult central = run_central(p, c, so);
+  const JudgedPlanning central = judged_central(p, c, so);
   EXPECT_EQ(central.network.faults.size(), 2U);
   EXPECT_EQ(central.evaluation.solved, 5);
   EXPECT_TRUE(central.mismatched.empty());
   ReplicatedOptions ro;
   ro.execution = e;
-  const PlanningResult replicated = run_replicated(p, ro, so);
+  const JudgedPlanning replicated = judged_replicated(p, ro, so);
   EXPECT_EQ(replicated.evaluation.solved, 5);
   EXPECT_TRUE(replicated.mismatched.empty());
   AsymtreDOptions ao;
   ao.execution = e;
-  const NegotiationResult a = run_asymtre_d(p, ao, so);
+  const JudgedNegotiation a = judged_asymtre_d(p, ao, so);
   EXPECT_EQ(a.evaluation.solved, 5);
   EXPECT_EQ(a.belief_mismatch, 0);
 }
@@ -266,7 +267,7 @@ TEST_P(FaultsOnEveryRuntime, HelperKilledMidNegotiation) {
   AsymtreDOptions ao;
   ao.execution.enabled = true;
   ao.execution.duration = 10.0;
-  const NegotiationResult a = run_asymtre_d(p, ao, on_runtime(so));
+  const JudgedNegotiation a = judged_asymtre_d(p, ao, on_runtime(so));
   ASSERT_TRUE(a.evaluation.valid);
   EXPECT_EQ(a.belief_mismatch, 0);
   EXPECT_EQ(a.survivors, 4);
@@ -282,7 +283,7 @@ TEST_P(FaultsOnEveryRuntime, ForgedRepliesAreScreenedOutAndChangeNothing) {
     const RobotId to = i % 2 == 0 ? 1 : 3;  // the robots that need help
     so.injections.push_back({milliseconds(50 + 100 * i), 2, to, wire::encode(wire::Message{wire::ComplexReply{4, to, 1, 0, 1.0F}}), true});
   }
-  const NegotiationResult r = run_asymtre_d(p, {}, on_runtime(so));
+  const JudgedNegotiation r = judged_asymtre_d(p, {}, on_runtime(so));
   ASSERT_TRUE(r.evaluation.valid);
   EXPECT_TRUE(r.evaluation.success);
   EXPECT_EQ(r.belief_mismatch, 0);

@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/distributed/judged_run.hpp"
 #include "asymtre/core/builtin_scenarios.hpp"
 #include "asymtre/core/scenario_io.hpp"
 #include "asymtre/distributed/asymtre_d.hpp"
@@ -51,7 +52,7 @@ TEST(GoldenTrace, SimpleCaseByteForByte) {
   const core::Problem p(core::parse_scenario(core::transport_simple_json()));
   ASSERT_EQ(p.scenario().parameters.max_to_help, 2);
   TraceSink sink;
-  const NegotiationResult r = run_asymtre_d(p, {}, seed42(), StartOrder{{3, 1, 0, 4, 2}, 0.1}, &sink);
+  const JudgedNegotiation r = judged_asymtre_d(p, {}, seed42(), StartOrder{{3, 1, 0, 4, 2}, 0.1}, &sink);
   ASSERT_TRUE(r.evaluation.success);
   expect_golden(sink, "simple_case_seed42.jsonl");
 }
@@ -61,7 +62,7 @@ TEST(GoldenTrace, CentralSimpleCaseByteForByte) {
   CentralOptions o;
   o.execution = short_mission();
   TraceSink sink;
-  const PlanningResult r = run_central(p, o, seed42(), jsonl_trace(sink));
+  const JudgedPlanning r = judged_central(p, o, seed42(), jsonl_trace(sink));
   ASSERT_TRUE(r.evaluation.success);
   expect_golden(sink, "central_simple_case_seed42.jsonl");
 }
@@ -71,7 +72,7 @@ TEST(GoldenTrace, ReplicatedSimpleCaseByteForByte) {
   ReplicatedOptions o;
   o.execution = short_mission();
   TraceSink sink;
-  const PlanningResult r = run_replicated(p, o, seed42(), jsonl_trace(sink));
+  const JudgedPlanning r = judged_replicated(p, o, seed42(), jsonl_trace(sink));
   ASSERT_TRUE(r.evaluation.success);
   expect_golden(sink, "replicated_simple_case_seed42.jsonl");
 }

@@ -2,6 +2,7 @@
 // (SimulatorOptions::injections -> Simulator::inject) are rejected, counted per reason at the
 // robot that received them, and change none of its commitments: the run ends exactly as the
 // same run without them (assembled solution, beliefs, holds, plans, re-negotiations).
+#include "tests/distributed/judged_run.hpp"
 #include "asymtre/distributed/asymtre_d.hpp"
 #include "asymtre/distributed/central_protocol.hpp"
 #include "asymtre/distributed/replicated_protocol.hpp"
@@ -200,7 +201,7 @@ AsymtreDOptions executing() {
   return o;
 }
 
-void expect_same_end(const NegotiationResult& base, const NegotiationResult& r) {
+void expect_same_end(const JudgedNegotiation& base, const JudgedNegotiation& r) {
   EXPECT_EQ(r.solution, base.solution);
   EXPECT_EQ(r.believed_solved, base.believed_solved);
   EXPECT_EQ(r.waiting, base.waiting);
@@ -212,13 +213,13 @@ void expect_same_end(const NegotiationResult& base, const NegotiationResult& r) 
   EXPECT_EQ(r.evaluation.solved, base.evaluation.solved);
 }
 
-void run_cases(const core::Problem& p, const AsymtreDOptions& o, const SimulatorOptions& sim, const NegotiationResult& base,
+void run_cases(const core::Problem& p, const AsymtreDOptions& o, const SimulatorOptions& sim, const JudgedNegotiation& base,
                const std::vector<Case>& cases) {
   for (const Case& c : cases) {
     SCOPED_TRACE(c.name);
     SimulatorOptions with = sim;
     with.injections.push_back(c.injection);
-    const NegotiationResult r = run_asymtre_d(p, o, with);
+    const JudgedNegotiation r = judged_asymtre_d(p, o, with);
     const auto to = static_cast<std::size_t>(c.injection.to);
     expect_counted(base.network, r.network, c);
     if (c.expect) {
@@ -234,24 +235,24 @@ void run_cases(const core::Problem& p, const AsymtreDOptions& o, const Simulator
 
 TEST(HostileMessages, FaultFreeRunsRejectNothing) {
   const core::Problem p = simple_team();
-  const NegotiationResult a = run_asymtre_d(p, executing(), SimulatorOptions{});
+  const JudgedNegotiation a = judged_asymtre_d(p, executing(), SimulatorOptions{});
   EXPECT_EQ(total(a.network), 0u);
   const nlohmann::json rejected = a.stats()["rejected_messages"];  // a copy: the stats object is a temporary
   for (const auto& [reason, n] : rejected.items()) EXPECT_EQ(n.get<std::uint64_t>(), 0u) << reason;
   EXPECT_EQ(rejected.size(), static_cast<std::size_t>(kRejections));
   CentralOptions co;
   co.execution = executing().execution;
-  EXPECT_EQ(total(run_central(p, co, SimulatorOptions{}).network), 0u);
+  EXPECT_EQ(total(judged_central(p, co, SimulatorOptions{}).network), 0u);
   ReplicatedOptions ro;
   ro.execution = executing().execution;
-  EXPECT_EQ(total(run_replicated(p, ro, SimulatorOptions{}).network), 0u);
+  EXPECT_EQ(total(judged_replicated(p, ro, SimulatorOptions{}).network), 0u);
 }
 
 TEST(HostileMessages, AsymtreDRejectsForgedAndInconsistentMessagesAndKeepsItsCommitments) {
   const core::Problem p = simple_team();
   const AsymtreDOptions o = executing();
   Recorder rec;
-  const NegotiationResult base = run_asymtre_d(p, o, SimulatorOptions{}, StartOrder{}, rec.hook());
+  const JudgedNegotiation base = judged_asymtre_d(p, o, SimulatorOptions{}, StartOrder{}, rec.hook());
   ASSERT_TRUE(base.evaluation.success);
   ASSERT_EQ(base.solution.robots[r2]->receive.at(0).from, r5);
 
@@ -306,7 +307,7 @@ TEST(HostileMessages, AsymtreDRepliesToADeadRobotNeverReachItsNewLife) {
   SimulatorOptions sim;
   sim.network.outages.push_back({r4, seconds(3.0), seconds(4.0)});
   Recorder rec;
-  const NegotiationResult base = run_asymtre_d(p, o, sim, StartOrder{}, rec.hook());
+  const JudgedNegotiation base = judged_asymtre_d(p, o, sim, StartOrder{}, rec.hook());
   const Seen& old_offer = rec.first(r1, r4, is_wire<wire::ComplexReply>);
   ASSERT_LT(old_offer.time, seconds(3.0));
   // Its first request after revival, and the reply window that opens then.
@@ -335,7 +336,7 @@ ExecutionOptions short_mission() {
   return e;
 }
 
-void expect_same_end(const PlanningResult& base, const PlanningResult& r) {
+void expect_same_end(const JudgedPlanning& base, const JudgedPlanning& r) {
   EXPECT_EQ(r.solution, base.solution);
   EXPECT_EQ(r.believed_solved, base.believed_solved);
   EXPECT_EQ(r.waiting, base.waiting);
@@ -348,13 +349,13 @@ void expect_same_end(const PlanningResult& base, const PlanningResult& r) {
   EXPECT_EQ(r.evaluation.solved, base.evaluation.solved);
 }
 
-void run_planning_cases(const std::function<PlanningResult(const SimulatorOptions&)>& run, const Maker& team,
-                        const SimulatorOptions& sim, const PlanningResult& base, const std::vector<Case>& cases) {
+void run_planning_cases(const std::function<JudgedPlanning(const SimulatorOptions&)>& run, const Maker& team,
+                        const SimulatorOptions& sim, const JudgedPlanning& base, const std::vector<Case>& cases) {
   for (const Case& c : cases) {
     SCOPED_TRACE(c.name);
     SimulatorOptions with = sim;
     with.injections.push_back(c.injection);
-    const PlanningResult r = run(with);
+    const JudgedPlanning r = run(with);
     const auto to = static_cast<std::size_t>(c.injection.to);
     expect_counted(base.network, r.network, c);
     // (A duplicate plan is acknowledged again, and the base counts that duplicate too.)
@@ -417,7 +418,7 @@ TEST(HostileMessages, CentralAndCentralFallbackRejectForgedMessagesAndKeepTheirP
     SimulatorOptions sim;
     sim.network.outages.push_back({r4, seconds(3.0), seconds(3.7)});
     Recorder rec;
-    const PlanningResult base = run_central(p, o, sim, rec.hook());
+    const JudgedPlanning base = judged_central(p, o, sim, rec.hook());
     ASSERT_TRUE(base.evaluation.success);
     ASSERT_EQ(base.nodes[0].plans, 2u);
     ASSERT_EQ(base.nodes[0].restarts, 1u);
@@ -428,7 +429,7 @@ TEST(HostileMessages, CentralAndCentralFallbackRejectForgedMessagesAndKeepTheirP
       cases.push_back(hostile("a base heartbeat from a robot that is not the base",
                               {seconds(5.0), r3, r2, capwire::encode(capwire::Heartbeat{1, 0, true}), false},
                               Rejection::kUnsolicited));
-    run_planning_cases([&](const SimulatorOptions& s) { return run_central(p, o, s); }, central_team(p, o), sim, base, cases);
+    run_planning_cases([&](const SimulatorOptions& s) { return judged_central(p, o, s); }, central_team(p, o), sim, base, cases);
   }
 }
 
@@ -439,7 +440,7 @@ TEST(HostileMessages, ReplicatedRejectsForgedMessagesAndKeepsItsView) {
   SimulatorOptions sim;
   sim.network.outages.push_back({r4, seconds(3.0), seconds(3.7)});
   Recorder rec;
-  const PlanningResult base = run_replicated(p, o, sim, rec.hook());
+  const JudgedPlanning base = judged_replicated(p, o, sim, rec.hook());
   ASSERT_TRUE(base.evaluation.success);
   ASSERT_TRUE(base.agreement);
   const Time during = seconds(5.0);
@@ -472,7 +473,7 @@ TEST(HostileMessages, ReplicatedRejectsForgedMessagesAndKeepsItsView) {
       hostile("malformed bytes", {during, r3, r2, Bytes{wire::kWireVersion, 0x10}, false}, Rejection::kMalformed),
       lost("a capability to r4 while it is dead", {seconds(3.5), r3, r4, announced.bytes, false}),
   };
-  run_planning_cases([&](const SimulatorOptions& s) { return run_replicated(p, o, s); }, replicated_team(p, o), sim, base, cases);
+  run_planning_cases([&](const SimulatorOptions& s) { return judged_replicated(p, o, s); }, replicated_team(p, o), sim, base, cases);
 }
 
 // ---- the injection path itself ----------------------------------------------------------------

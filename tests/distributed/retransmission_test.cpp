@@ -1,3 +1,4 @@
+#include "tests/distributed/judged_run.hpp"
 #include "asymtre/distributed/retransmission.hpp"
 
 #include <cmath>
@@ -115,7 +116,7 @@ TEST(Retransmitter, AcknowledgedStopsAtTheAcknowledgement) {
 
 core::Problem simple() { return core::Problem(core::parse_scenario(core::transport_simple_json())); }
 
-std::uint64_t by_type(const PlanningResult& r, const char* kind) { return r.stats()["by_type"][kind]["messages"].get<std::uint64_t>(); }
+std::uint64_t by_type(const JudgedPlanning& r, const char* kind) { return r.stats()["by_type"][kind]["messages"].get<std::uint64_t>(); }
 
 // Every copy is lost: each of the four robots resends its capability exactly `count` times and
 // nobody is acknowledged; the base (robot 0) plans alone after the collect window and, knowing
@@ -126,7 +127,7 @@ TEST(Retransmission, CentralResendsExactlyCountTimesOnADeadLink) {
   o.retransmission = {3, 0.05, true};
   SimulatorOptions sim;
   sim.network.loss_probability = 1.0;
-  const PlanningResult r = run_central(p, o, sim);
+  const JudgedPlanning r = judged_central(p, o, sim);
   EXPECT_EQ(r.stats()["retransmissions"], 4 * 3);
   EXPECT_EQ(by_type(r, "Capability"), 4U * (1 + 3));
   EXPECT_EQ(by_type(r, "SolutionPlan"), 1U);
@@ -143,7 +144,7 @@ TEST(Retransmission, CentralResendsMatchWhatWasSentUnderLoss) {
     SimulatorOptions sim;
     sim.seed = seed;
     sim.network.loss_probability = 0.4;
-    const PlanningResult r = run_central(p, CentralOptions{}, sim);
+    const JudgedPlanning r = judged_central(p, CentralOptions{}, sim);
     std::uint64_t resends = 0;
     for (int robot = 1; robot < 5; ++robot) {
       const NodeStats& n = r.nodes[static_cast<std::size_t>(robot)];
@@ -161,7 +162,7 @@ TEST(Retransmission, UnacknowledgedCentralSendsBlindCopiesAndNoAcks) {
   const core::Problem p = simple();
   CentralOptions o;
   o.retransmission = {2, 0.05, false};
-  const PlanningResult r = run_central(p, o, SimulatorOptions{});
+  const JudgedPlanning r = judged_central(p, o, SimulatorOptions{});
   EXPECT_EQ(by_type(r, "Capability"), 4U * 3);
   EXPECT_EQ(by_type(r, "SolutionPlan"), 3U);
   EXPECT_EQ(by_type(r, "CapabilityAck"), 0U);
@@ -174,7 +175,7 @@ TEST(Retransmission, ReplicatedAcknowledgedBroadcasts) {
   ReplicatedOptions o;
   o.retransmission = {4, 0.05, true};
   // Lossless: every robot's one broadcast is acknowledged by the four others, no resend.
-  const PlanningResult ok = run_replicated(p, o, SimulatorOptions{});
+  const JudgedPlanning ok = judged_replicated(p, o, SimulatorOptions{});
   EXPECT_EQ(by_type(ok, "Capability"), 5U);
   EXPECT_EQ(by_type(ok, "CapabilityAck"), 20U);
   EXPECT_EQ(ok.stats()["retransmissions"], 0);
@@ -182,11 +183,11 @@ TEST(Retransmission, ReplicatedAcknowledgedBroadcasts) {
   // Dead medium: every robot resends exactly `count` times.
   SimulatorOptions dead;
   dead.network.loss_probability = 1.0;
-  const PlanningResult lost = run_replicated(p, o, dead);
+  const JudgedPlanning lost = judged_replicated(p, o, dead);
   EXPECT_EQ(lost.stats()["retransmissions"], 5 * 4);
   EXPECT_EQ(by_type(lost, "Capability"), 5U * 5);
   // The historical default: one unacknowledged broadcast each.
-  const PlanningResult legacy = run_replicated(p, ReplicatedOptions{}, dead);
+  const JudgedPlanning legacy = judged_replicated(p, ReplicatedOptions{}, dead);
   EXPECT_EQ(by_type(legacy, "Capability"), 5U);
   EXPECT_EQ(legacy.stats()["retransmission"]["acknowledged"], false);
 }

@@ -1,7 +1,9 @@
-// The belief timeline (distributed/timeline.hpp): what the samples say at the moments that
-// matter, that sampling does not change the run, and the recovery read from it.
+// The belief timeline (the snapshots of distributed/timeline.hpp, judged by
+// compare::timeline_judge): what the samples say at the moments that matter, that sampling does
+// not change the run, and the recovery read from it.
 #include <gtest/gtest.h>
 
+#include "tests/distributed/judged_run.hpp"
 #include "asymtre/core/builtin_scenarios.hpp"
 #include "asymtre/core/scenario_io.hpp"
 #include "asymtre/distributed/asymtre_d.hpp"
@@ -9,11 +11,13 @@
 #include "asymtre/distributed/replicated_protocol.hpp"
 #include "asymtre/distributed/timeline.hpp"
 
-namespace asymtre::distributed {
-
+namespace asymtre::compare {
 void PrintTo(const TimelineSample& s, std::ostream* os) {
   *os << "{" << s.at << ", " << s.live << ", " << s.believe_solved << ", " << s.solved << "}";
 }
+}  // namespace asymtre::compare
+
+namespace asymtre::distributed {
 
 namespace {
 
@@ -25,21 +29,21 @@ AsymtreDOptions executing() {
   return o;
 }
 
-const TimelineSample& last_before(const BeliefTimeline& t, double at) {
-  const TimelineSample* out = &t.samples.front();
+const compare::TimelineSample& last_before(const compare::BeliefTimeline& t, double at) {
+  const compare::TimelineSample* out = &t.samples.front();
   for (const auto& s : t.samples)
     if (s.at < at - 1e-9) out = &s;
   return *out;
 }
 
-const TimelineSample& at_or_after(const BeliefTimeline& t, double at) {
+const compare::TimelineSample& at_or_after(const compare::BeliefTimeline& t, double at) {
   for (const auto& s : t.samples)
     if (s.at >= at - 1e-9) return s;
   return t.samples.back();
 }
 
 TEST(BeliefTimeline, ReadsRecoveryAndSettlingFromTheSamples) {
-  BeliefTimeline t;
+  compare::BeliefTimeline t;
   t.period = 0.5;
   t.samples = {{0.0, 5, 0, 0}, {0.5, 5, 5, 5}, {1.0, 4, 4, 2}, {1.5, 4, 4, 2}, {2.0, 4, 3, 3}, {2.5, 4, 4, 4}, {3.0, 4, 4, 4}};
   EXPECT_EQ(t.all_solved_from(0.0), 0.5);
@@ -60,8 +64,8 @@ TEST(BeliefTimeline, HelperDeathShowsBeliefAheadOfTruthUntilRecovery) {
   plain.network.outages = {{4, seconds(3.0), std::nullopt}};
   SimulatorOptions sampled = plain;
   sampled.timeline_period = 0.05;
-  const NegotiationResult a = run_asymtre_d(p, executing(), plain);
-  const NegotiationResult r = run_asymtre_d(p, executing(), sampled);
+  const JudgedNegotiation a = judged_asymtre_d(p, executing(), plain);
+  const JudgedNegotiation r = judged_asymtre_d(p, executing(), sampled);
   EXPECT_TRUE(a.timeline.empty());
   // Sampling only reads: the same run.
   EXPECT_EQ(r.network.messages_sent, a.network.messages_sent);
@@ -70,13 +74,13 @@ TEST(BeliefTimeline, HelperDeathShowsBeliefAheadOfTruthUntilRecovery) {
   EXPECT_EQ(r.evaluation.quality, a.evaluation.quality);
   ASSERT_FALSE(r.timeline.empty());
   EXPECT_EQ(r.timeline.period, 0.05);
-  EXPECT_EQ(r.timeline.samples.front(), (TimelineSample{0.0, 5, 0, 0}));
-  const TimelineSample before = last_before(r.timeline, 3.0);
+  EXPECT_EQ(r.timeline.samples.front(), (compare::TimelineSample{0.0, 5, 0, 0}));
+  const compare::TimelineSample before = last_before(r.timeline, 3.0);
   EXPECT_GT(before.at, 2.0);
   EXPECT_EQ(before.live, 5);
   EXPECT_EQ(before.solved, 5);
   EXPECT_EQ(before.believe_solved, 5);
-  EXPECT_EQ(at_or_after(r.timeline, 3.0), (TimelineSample{3.0, 4, 4, 2}));
+  EXPECT_EQ(at_or_after(r.timeline, 3.0), (compare::TimelineSample{3.0, 4, 4, 2}));
   EXPECT_EQ(r.timeline.samples.back().live, 4);
   EXPECT_EQ(r.timeline.samples.back().solved, 4);
   EXPECT_EQ(r.timeline.samples.back().believe_solved, 4);
@@ -99,11 +103,11 @@ TEST(BeliefTimeline, CentralAndReplicatedRecoverFromAHelperDeath) {
   c.execution.enabled = true;
   ReplicatedOptions rep;
   rep.execution.enabled = true;
-  for (const PlanningResult& r : {run_central(p, c, sim), run_replicated(p, rep, sim)}) {
+  for (const JudgedPlanning& r : {judged_central(p, c, sim), judged_replicated(p, rep, sim)}) {
     SCOPED_TRACE(r.method);
     ASSERT_EQ(r.network.faults.size(), 1U);
     const double died = r.network.faults[0].at;
-    const TimelineSample& just_after = at_or_after(r.timeline, died);
+    const compare::TimelineSample& just_after = at_or_after(r.timeline, died);
     EXPECT_EQ(just_after.live, 4);
     EXPECT_EQ(just_after.believe_solved, 4);
     EXPECT_LT(just_after.solved, 4);
