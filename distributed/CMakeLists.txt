@@ -4,6 +4,7 @@ asymtre_library(distributed
     asymtre_d_agent.cpp
     byte_codec.cpp
     capability_wire.cpp
+    central_node.cpp
     central_protocol.cpp
     event_queue.cpp
     execution.cpp
@@ -11,6 +12,9 @@ asymtre_library(distributed
     hosting.cpp
     knowledge_base.cpp
     moment_triggers.cpp
+    plan_cache.cpp
+    planning_node.cpp
+    planning_result.cpp
     network.cpp
     realtime_runtime.cpp
     replicated_protocol.cpp
@@ -18,6 +22,7 @@ asymtre_library(distributed
     screening.cpp
     robot_knowledge.cpp
     simulator.cpp
+    team_change.cpp
     faults.cpp
     timeline.cpp
     trace.cpp

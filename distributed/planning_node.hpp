@@ -1,10 +1,13 @@
 // Implementation details shared by the central and replicated protocols (not installed): the
-// counted send, a planning node's private search, the belief a held plan gives, and the result
-// assembly from the robots' beliefs.
+// counted send, a planning node's private search, the belief a held plan gives, the result
+// filled from the robots' reports, and the one runner both protocols use.
 #pragma once
 
+#include <functional>
+#include <memory>
 #include <optional>
 #include <set>
+#include <string>
 #include <vector>
 
 #include "asymtre/distributed/belief.hpp"
@@ -89,5 +92,26 @@ int roster_size(int n, const std::optional<TeamChange>& change);
 // r's final report (nullopt: dead, departed, or holds no plan and believes nothing).
 void finish(PlanningResult& result, const core::Problem& problem, const std::optional<TeamChange>& change,
             const std::vector<std::optional<Belief>>& beliefs, const std::vector<bool>& holds_plan, const Host& sim);
+
+// What the runner needs to know of a planning protocol.
+struct Protocol {
+  std::string method;  // PlanningResult::method
+  int nodes = 0;       // robots 0..n-1, then any station node
+  std::optional<RobotId> base;  // SimulatorOptions::base (where a base_death strikes), when it has one
+  std::optional<TeamChange> change;
+  RetransmissionPolicy retransmission;
+  ExecutionOptions execution;
+};
+// Builds node `id` (its figures go to `stats`) on `host`.
+using NodeFactory = std::function<std::unique_ptr<PlanningAgent>(int id, NodeStats& stats, const Host& host)>;
+// Adds a protocol's own figures to the result from its robots (0..n-1) before the host goes.
+using ResultTail = std::function<void(PlanningResult& result, const std::vector<PlanningAgent*>& robots, const Host& host)>;
+
+// The runner both planning protocols share: the host `sim` asks for (a joining robot absent until
+// the change), one node per id from `make`, the team change applied to its robot at its time,
+// belief snapshots to SimulatorOptions::on_beliefs, the run to its end, and the result filled
+// from each robot's final report (the dead report nothing).
+PlanningResult run_planning_protocol(const core::Problem& problem, const Protocol& protocol, const SimulatorOptions& sim,
+                                     const TraceHook& trace, const NodeFactory& make, const ResultTail& tail = {});
 
 }  // namespace asymtre::distributed::planning

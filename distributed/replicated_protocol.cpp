@@ -376,73 +376,41 @@ PlanningResult run_replicated(const core::Problem& problem, const ReplicatedOpti
   }
   const Time change_at = planning::change_time(options.change);
   const int roster = planning::roster_size(n, options.change);
-  std::vector<NodeStats> stats(static_cast<std::size_t>(n));
-
-  SimulatorOptions so = sim_options;
   const bool join = options.change && options.change->kind == TeamChangeKind::Join;
-  if (join) so.network.outages.push_back({options.change->robot, 0, change_at});
-  const std::unique_ptr<Host> host = make_host(so);
-  Host& sim = *host;
-  if (trace) sim.set_trace(trace);
-  std::vector<PlanningAgent*> robots;
   // Where compute() charges the modelled cost, one memo serves every robot (each is still
   // charged its search); on a real runtime each robot keeps its own.
   PlanCache memo;
-  PlanCache* shared = sim.charges_modelled_cost() ? &memo : nullptr;
-  for (int r = 0; r < n; ++r) {
-    auto agent = make_replicated_robot(knowledge_of(problem, r), options, roster, join && options.change->robot == r, change_at,
-                                       stats[static_cast<std::size_t>(r)], shared);
-    robots.push_back(agent.get());
-    sim.add_agent(std::move(agent));
-  }
-  if (options.change && !join) {
-    const TeamChange c = *options.change;
-    sim.at(change_at, [&sim, &robots, c] {
-      if (sim.alive(c.robot)) robots[static_cast<std::size_t>(c.robot)]->change(c);
-    });
-  }
-  sample_beliefs(sim, so.timeline_period, [&] { return planning::team_view(robots, n, sim, options.change); }, so.on_beliefs);
-  sim.run();
-  sim.stop();
-
-  std::vector<std::optional<Belief>> beliefs(static_cast<std::size_t>(n));
-  std::vector<bool> holds(static_cast<std::size_t>(n), false);
-  for (int r = 0; r < n; ++r) {
-    holds[static_cast<std::size_t>(r)] = robots[static_cast<std::size_t>(r)]->held().has_value();
-    if (sim.alive(r)) beliefs[static_cast<std::size_t>(r)] = robots[static_cast<std::size_t>(r)]->belief();
-  }
-  PlanningResult result;
-  result.method = "replicated";
-  result.seed = sim_options.seed;
-  result.nodes = stats;
-  result.retransmission = options.retransmission;
-  result.execution = options.execution;
-  for (const auto& s : stats) {
-    result.consistency_messages += s.consistency_messages;
-    result.consistency_bytes += s.consistency_bytes;
-  }
-  planning::finish(result, problem, options.change, beliefs, holds, sim);
-  planning::outcomes(result, robots, sim, options.change);
-
-  // Disagreement among the robots that are alive and still in the team.
-  std::vector<std::pair<core::TeamSolution, int>> groups;
-  int voters = 0;
-  for (int r = 0; r < n; ++r) {
-    if (!sim.alive(r)) continue;
-    if (options.change && options.change->kind == TeamChangeKind::Leave && options.change->robot == r) continue;
-    const auto& b = robots[static_cast<std::size_t>(r)]->held();
-    ++voters;
-    const core::TeamSolution held = b ? *b : core::TeamSolution{};
-    auto it = std::find_if(groups.begin(), groups.end(), [&](const auto& g) { return g.first == held; });
-    if (it == groups.end()) groups.emplace_back(held, 1);
-    else ++it->second;
-  }
-  int majority = 0;
-  for (const auto& [k, count] : groups) majority = std::max(majority, count);
-  result.distinct_solutions = static_cast<int>(groups.size());
-  result.agreement = groups.size() <= 1;
-  result.disagreeing_robots = voters - majority;
-  return result;
+  const planning::Protocol protocol{"replicated", n, std::nullopt, options.change, options.retransmission, options.execution};
+  const auto make = [&](int r, NodeStats& st, const Host& host) {
+    return make_replicated_robot(knowledge_of(problem, r), options, roster, join && options.change->robot == r, change_at, st,
+                                 host.charges_modelled_cost() ? &memo : nullptr);
+  };
+  return planning::run_planning_protocol(problem, protocol, sim_options, trace, make, [&](PlanningResult& result,
+                                                                                         const std::vector<PlanningAgent*>& robots,
+                                                                                         const Host& sim) {
+    for (const NodeStats& s : result.nodes) {
+      result.consistency_messages += s.consistency_messages;
+      result.consistency_bytes += s.consistency_bytes;
+    }
+    // Disagreement among the robots that are alive and still in the team.
+    std::vector<std::pair<core::TeamSolution, int>> groups;
+    int voters = 0;
+    for (int r = 0; r < n; ++r) {
+      if (!sim.alive(r)) continue;
+      if (options.change && options.change->kind == TeamChangeKind::Leave && options.change->robot == r) continue;
+      const auto& b = robots[static_cast<std::size_t>(r)]->held();
+      ++voters;
+      const core::TeamSolution held = b ? *b : core::TeamSolution{};
+      auto it = std::find_if(groups.begin(), groups.end(), [&](const auto& g) { return g.first == held; });
+      if (it == groups.end()) groups.emplace_back(held, 1);
+      else ++it->second;
+    }
+    int majority = 0;
+    for (const auto& [k, count] : groups) majority = std::max(majority, count);
+    result.distinct_solutions = static_cast<int>(groups.size());
+    result.agreement = groups.size() <= 1;
+    result.disagreeing_robots = voters - majority;
+  });
 }
 
 }  // namespace asymtre::distributed
