@@ -9,8 +9,12 @@ asymtre_library(centralized
     bound.cpp
     anytime_search.cpp
     exact.cpp
+    exact_bounds.cpp
+    exact_level1.cpp
+    exact_level2.cpp
     brute_force.cpp
     solver_exact.cpp
     level2_lp.cpp
   PUBLIC_DEPS asymtre::core
-  PRIVATE_DEPS PkgConfig::CBC)
+  PRIVATE_DEPS PkgConfig::CBC
+  PRIVATE_HEADERS exact_solver.hpp)
