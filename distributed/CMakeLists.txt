@@ -28,4 +28,4 @@ asymtre_library(distributed
     trace.cpp
     wire.cpp
   PUBLIC_DEPS asymtre::core asymtre::centralized
-  PRIVATE_HEADERS hosting.hpp planning_node.hpp)
+  PRIVATE_HEADERS hosting.hpp network_stats.hpp planning_node.hpp)

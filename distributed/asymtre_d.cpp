@@ -1,6 +1,7 @@
 #include "asymtre/distributed/asymtre_d.hpp"
 
 #include "asymtre/distributed/knowledge_base.hpp"
+#include "asymtre/distributed/network_stats.hpp"
 
 #include <algorithm>
 #include <map>
@@ -63,14 +64,7 @@ nlohmann::json NegotiationResult::protocol_stats() const {
   for (const auto& [size, count] : sizes) size_distribution[std::to_string(size)] = count;
   j["size_distribution"] = std::move(size_distribution);
   j["rank_messages_per_round"] = rounds ? static_cast<double>(rank) / static_cast<double>(rounds) : 0.0;
-  j["network"] = {{"deliveries", network.deliveries}, {"losses", network.losses},
-                  {"dead_drops", network.dead_drops}, {"collision_drops", network.collision_drops},
-                  {"events", network.events_executed}, {"final_time", to_seconds(network.final_time)}};
-  // Hostile or inconsistent messages rejected by the robots (runtime.hpp Rejection), by reason.
-  nlohmann::json rejected = nlohmann::json::object();
-  for (int k = 0; k < kRejections; ++k)
-    rejected[to_string(static_cast<Rejection>(k))] = network.rejected[static_cast<std::size_t>(k)];
-  j["rejected_messages"] = std::move(rejected);
+  add_network_stats(j, network);
   j["execution"] = {{"streams", streams}, {"detections", detections}, {"withdrawals", withdrawals},
                     {"renegotiations", renegotiations}, {"stale_streams", stale_streams}};
   if (team_changed)

@@ -2,6 +2,8 @@
 
 #include <numeric>
 
+#include "asymtre/distributed/network_stats.hpp"
+
 namespace asymtre::distributed {
 
 std::optional<capwire::Message> receive_capability(std::span<const std::uint8_t> bytes, NodeStats& stats, Runtime& rt) {
@@ -74,13 +76,7 @@ nlohmann::json PlanningResult::protocol_stats() const {
   j["distinct_solutions"] = distinct_solutions;
   j["disagreeing_robots"] = disagreeing_robots;
   j["consistency"] = {{"messages", consistency_messages}, {"bytes", consistency_bytes}};
-  j["network"] = {{"deliveries", network.deliveries}, {"losses", network.losses}, {"dead_drops", network.dead_drops},
-                  {"collision_drops", network.collision_drops}, {"events", network.events_executed}, {"final_time", to_seconds(network.final_time)}};
-  // Hostile or inconsistent messages rejected by the robots (runtime.hpp Rejection), by reason.
-  nlohmann::json rejected = nlohmann::json::object();
-  for (int k = 0; k < kRejections; ++k)
-    rejected[to_string(static_cast<Rejection>(k))] = network.rejected[static_cast<std::size_t>(k)];
-  j["rejected_messages"] = std::move(rejected);
+  add_network_stats(j, network);
   return j;
 }
 
