@@ -2,9 +2,9 @@ asymtre_library(distributed
   SOURCES
     asymtre_d.cpp
     asymtre_d_agent.cpp
-    belief.cpp
     byte_codec.cpp
     capability_wire.cpp
+    central_node.cpp
     central_protocol.cpp
     dds_runtime.cpp
     event_queue.cpp
@@ -13,6 +13,9 @@ asymtre_library(distributed
     hosting.cpp
     knowledge_base.cpp
     moment_triggers.cpp
+    plan_cache.cpp
+    planning_node.cpp
+    planning_result.cpp
     network.cpp
     realtime_runtime.cpp
     replicated_protocol.cpp
@@ -20,13 +23,14 @@ asymtre_library(distributed
     screening.cpp
     robot_knowledge.cpp
     simulator.cpp
+    team_change.cpp
     faults.cpp
     timeline.cpp
     trace.cpp
     wire.cpp
   PUBLIC_DEPS asymtre::core asymtre::centralized
   PRIVATE_DEPS CycloneDDS::ddsc
-  PRIVATE_HEADERS hosting.hpp planning_node.hpp)
+  PRIVATE_HEADERS hosting.hpp network_stats.hpp planning_node.hpp)
 
 # The DDS data types (ROS 2 naming, idl/asymtre_msgs.idl), compiled by idlc into the library
 # itself: idlc_generate's INTERFACE target is not linked (it would have to be exported).

@@ -19,6 +19,7 @@
 #include <nlohmann/json.hpp>
 
 #include "asymtre/compare/method.hpp"
+#include "asymtre/compare/team_judgement.hpp"
 #include "asymtre/core/problem.hpp"
 #include "asymtre/core/scenario_io.hpp"
 #include "asymtre/distributed/central_protocol.hpp"
@@ -200,7 +201,7 @@ TeamOutcome run_dds(const core::Problem& problem, const std::string& scenario, c
                         {"messages", rep.messages}, {"bytes", rep.bytes}, {"rejected", rep.rejected}});
   }
   // The simulator's assembly and judgement (no team change, no fault schedule here).
-  const dist::TeamAssembly team = dist::judge_team(problem, beliefs, std::nullopt, {});
+  const compare::TeamAssembly team = compare::judge_team(problem, beliefs, std::nullopt, {});
   t.solution = team.solution;
   t.evaluation = team.evaluation;
   return t;
@@ -214,7 +215,7 @@ TeamOutcome run_sim(const core::Problem& problem, const std::string& method, con
   TeamOutcome t;
   t.method = method;
   t.transport = "sim";
-  t.solution = r.summary.solution;
+  t.solution = r.solution;
   t.evaluation = r.evaluation;
   t.messages = r.summary.figures.messages;
   t.bytes = r.summary.figures.bytes;

@@ -2,7 +2,7 @@
 //   dds  launches one asymtre-robot process per robot on this machine (a process group, reaped;
 //        none outlives the command, on failure, timeout or Ctrl-C), or with --print-commands
 //        prints their command lines to run elsewhere; reads back their reports, assembles the
-//        team solution from their beliefs with the simulator's function (distributed::judge_team)
+//        team solution from their beliefs with the simulator's function (compare::judge_team)
 //        and has core judge it;
 //   sim  runs the same method on the simulator (compare::run_method) for the report beside it.
 // Reports per run: valid, solved, quality, the coalitions, time to the team solution (wall and
