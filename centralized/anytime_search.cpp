@@ -73,9 +73,8 @@ std::vector<RobotIdx> heuristic_order(const Problem& problem) {
   std::vector<RobotIdx> order;
   for (RobotIdx r = 0; r < problem.size(); ++r)
     if (!problem.self_sufficient(r)) order.push_back(r);
-  std::stable_sort(order.begin(), order.end(), [&](RobotIdx a, RobotIdx b) {
-    return pn[static_cast<std::size_t>(a)] < pn[static_cast<std::size_t>(b)];
-  });
+  std::stable_sort(order.begin(), order.end(),
+                   [&](RobotIdx a, RobotIdx b) { return pn[static_cast<std::size_t>(a)] < pn[static_cast<std::size_t>(b)]; });
   return order;
 }
 
@@ -180,8 +179,7 @@ Configuration configure(const Problem& problem, const std::vector<RobotIdx>& ord
     const int c = own[static_cast<std::size_t>(r)];
     if (c < 0) continue;
     ++out.solved;
-    out.solution.robots[static_cast<std::size_t>(r)] =
-        core::make_assignment(problem, r, c, providers[static_cast<std::size_t>(r)]);
+    out.solution.robots[static_cast<std::size_t>(r)] = core::make_assignment(problem, r, c, providers[static_cast<std::size_t>(r)]);
     total += core::penalized_quality(base[static_cast<std::size_t>(r)], coalitions.size(r), lambda);
   }
   out.quality = n > 0 ? total / n : 0.0;
@@ -195,8 +193,7 @@ std::string AnytimeSearch::Options::validate() const {
 }
 
 AnytimeSearch::Summary AnytimeSearch::solve(const Problem& problem, const Options& options) {
-  if (const std::string err = options.validate(); !err.empty())
-    throw std::invalid_argument("AnytimeSearch::Options: " + err);
+  if (const std::string err = options.validate(); !err.empty()) throw std::invalid_argument("AnytimeSearch::Options: " + err);
   Progress progress;
   const TerminationCondition stop =
       options.max_orderings ? options.termination || iteration_budget(*options.max_orderings) : options.termination;
@@ -213,8 +210,7 @@ AnytimeSearch::Summary AnytimeSearch::solve(const Problem& problem, const Option
     Configuration c = configure(problem, order, &progress.operations);
     ++progress.iterations;
     ++progress.solutions;
-    if (!have_best || c.solved > best.solved ||
-        (c.solved == best.solved && c.quality > best.quality + core::kQualityTolerance)) {
+    if (!have_best || c.solved > best.solved || (c.solved == best.solved && c.quality > best.quality + core::kQualityTolerance)) {
 #ifndef NDEBUG
       const core::Evaluation ev = core::evaluate(problem, c.solution);
       assert(ev.valid && ev.solved == c.solved && std::fabs(ev.quality - c.quality) < 1e-9);
@@ -222,8 +218,7 @@ AnytimeSearch::Summary AnytimeSearch::solve(const Problem& problem, const Option
       best = std::move(c);
       have_best = true;
       summary.trace.push_back({progress.operations, progress.elapsed_seconds(), best.quality, best.solved});
-      if (best.solved == bound.solved_ub && best.quality >= bound.quality_ub - core::kQualityTolerance)
-        progress.proven_optimal = true;
+      if (best.solved == bound.solved_ub && best.quality >= bound.quality_ub - core::kQualityTolerance) progress.proven_optimal = true;
     }
     if (options.stop_at_proven_optimum && progress.proven_optimal) {
       why = TerminationKind::kProvenOptimal;
@@ -289,9 +284,15 @@ AnytimeSearch::Summary AnytimeSearch::solve(const Problem& problem, const Option
   summary.operations = progress.operations;
   summary.seconds = progress.elapsed_seconds();
   switch (why) {
-    case TerminationKind::kExhausted: summary.message = "all orderings tried"; break;
-    case TerminationKind::kProvenOptimal: summary.message = "incumbent meets the optimistic upper bound"; break;
-    default: summary.message = "stopped by " + stop.description(); break;
+    case TerminationKind::kExhausted:
+      summary.message = "all orderings tried";
+      break;
+    case TerminationKind::kProvenOptimal:
+      summary.message = "incumbent meets the optimistic upper bound";
+      break;
+    default:
+      summary.message = "stopped by " + stop.description();
+      break;
   }
   (void)n;
   return summary;

@@ -47,16 +47,15 @@ struct Configuration {
   int solved = 0;
   double quality = 0.0;  // the search's own fast score; equals core::evaluate (asserted in debug)
 };
-Configuration configure(const core::Problem& problem, const std::vector<core::RobotIdx>& order,
-                        std::int64_t* operations = nullptr);
+Configuration configure(const core::Problem& problem, const std::vector<core::RobotIdx>& order, std::int64_t* operations = nullptr);
 
 class AnytimeSearch {
  public:
   struct Options {
-    TerminationCondition termination;               // default: never (run until exhausted)
-    std::optional<std::int64_t> max_orderings;      // >= 1 when set
-    bool use_symmetry = true;                       // false: every permutation of robots (naive, O(m·n!))
-    bool stop_at_proven_optimum = true;             // stop when the incumbent meets the bound
+    TerminationCondition termination;           // default: never (run until exhausted)
+    std::optional<std::int64_t> max_orderings;  // >= 1 when set
+    bool use_symmetry = true;                   // false: every permutation of robots (naive, O(m·n!))
+    bool stop_at_proven_optimum = true;         // stop when the incumbent meets the bound
     // Empty when valid, else what is wrong.
     std::string validate() const;
   };
@@ -73,12 +72,12 @@ class AnytimeSearch {
     std::string termination_name;  // to_string(termination)
     std::string message;
     core::TeamSolution best;
-    core::Evaluation evaluation;   // core::evaluate(best)
-    std::int64_t orderings = 0;    // orderings tried
-    double ordering_space = 0.0;   // distinct orderings there are (multinomial; n! when naive)
-    std::int64_t operations = 0;   // utility evaluations
+    core::Evaluation evaluation;  // core::evaluate(best)
+    std::int64_t orderings = 0;   // orderings tried
+    double ordering_space = 0.0;  // distinct orderings there are (multinomial; n! when naive)
+    std::int64_t operations = 0;  // utility evaluations
     double seconds = 0.0;
-    std::vector<TracePoint> trace; // one point per improvement of the incumbent
+    std::vector<TracePoint> trace;  // one point per improvement of the incumbent
   };
 
   // Throws std::invalid_argument when options.validate() is not empty.

@@ -25,16 +25,15 @@ TeamBound optimistic_bound(const core::Problem& problem) {
     rep.push_back(problem.class_representative(c));
     count.push_back(problem.class_size(c));
   }
-  std::vector<std::vector<std::optional<double>>> best_service(
-      static_cast<std::size_t>(classes), std::vector<std::optional<double>>(static_cast<std::size_t>(items)));
+  std::vector<std::vector<std::optional<double>>> best_service(static_cast<std::size_t>(classes),
+                                                               std::vector<std::optional<double>>(static_cast<std::size_t>(items)));
   auto worst_service = best_service;
   for (int c = 0; c < classes; ++c) {
     const RobotIdx p = rep[static_cast<std::size_t>(c)];
     const int m = static_cast<int>(problem.potential(p).size());
     for (int own = -1; own < m; ++own) {
       // A self-sufficient provider only ever runs a local solution (or fails).
-      if (own >= 0 && problem.self_sufficient(p) && !problem.potential(p)[static_cast<std::size_t>(own)].local())
-        continue;
+      if (own >= 0 && problem.self_sufficient(p) && !problem.potential(p)[static_cast<std::size_t>(own)].local()) continue;
       for (int i = 0; i < items; ++i)
         if (const auto& sv = problem.service(p, own, i)) {
           auto& b = best_service[static_cast<std::size_t>(c)][static_cast<std::size_t>(i)];
@@ -118,8 +117,7 @@ int max_matching(const std::vector<std::vector<int>>& adj, int right) {
 // split[j][x]: least Σ cost(x_i) over exactly j parts x_i in [1, x_max] summing to x.
 std::vector<std::vector<double>> splits(int parts, int total, int x_max, const std::vector<double>& cost) {
   constexpr double kInf = std::numeric_limits<double>::infinity();
-  std::vector<std::vector<double>> a(static_cast<std::size_t>(parts) + 1,
-                                     std::vector<double>(static_cast<std::size_t>(total) + 1, kInf));
+  std::vector<std::vector<double>> a(static_cast<std::size_t>(parts) + 1, std::vector<double>(static_cast<std::size_t>(total) + 1, kInf));
   a[0][0] = 0.0;
   for (int j = 1; j <= parts; ++j)
     for (int x = j; x <= total; ++x)
@@ -134,8 +132,7 @@ std::vector<std::vector<double>> splits(int parts, int total, int x_max, const s
 
 }  // namespace
 
-double coalition_penalty_lower_bound(const core::Problem& problem, const std::vector<int>& choice,
-                                     double floor_at) {
+double coalition_penalty_lower_bound(const core::Problem& problem, const std::vector<int>& choice, double floor_at) {
   constexpr double kInf = std::numeric_limits<double>::infinity();
   const int n = problem.size();
   const auto& params = problem.scenario().parameters;
@@ -290,8 +287,7 @@ double pair_relaxation_flow(const PairRelaxation& x, std::vector<double>* row_co
       const PairRelaxation::Comp& b = x.comps[static_cast<std::size_t>(bc)];
       if (x.cap && a.size + b.size > *x.cap) continue;
       double w = c.utility - x.lambda * (a.solved * b.size + b.solved * a.size);
-      if (b.open)
-        w -= x.lambda * (a.solved * anc_size[static_cast<std::size_t>(bc)] + a.size * anc_solved[static_cast<std::size_t>(bc)]);
+      if (b.open) w -= x.lambda * (a.solved * anc_size[static_cast<std::size_t>(bc)] + a.size * anc_solved[static_cast<std::size_t>(bc)]);
       double& slot = weight[static_cast<std::size_t>(i) * static_cast<std::size_t>(n) + static_cast<std::size_t>(q)];
       if (slot == kNone) cands.push_back(q);
       slot = std::max(slot, w);
@@ -321,15 +317,20 @@ double pair_relaxation_flow(const PairRelaxation& x, std::vector<double>* row_co
   if (static_cast<int>(comp_provs.size()) < C) comp_provs.resize(static_cast<std::size_t>(C));
   for (int c = 0; c < C; ++c) comp_provs[static_cast<std::size_t>(c)].clear();
   for (int j = 0; j < P; ++j)
-    comp_provs[static_cast<std::size_t>(comp_node[static_cast<std::size_t>(x.comp[static_cast<std::size_t>(prov_robot[static_cast<std::size_t>(j)])])])].push_back(j);
-  row_flow.assign(static_cast<std::size_t>(rows), -1);  // provider node index
+    comp_provs[static_cast<std::size_t>(
+                   comp_node[static_cast<std::size_t>(x.comp[static_cast<std::size_t>(prov_robot[static_cast<std::size_t>(j)])])])]
+        .push_back(j);
+  row_flow.assign(static_cast<std::size_t>(rows), -1);                             // provider node index
   prov_rows.resize(static_cast<std::size_t>(P) * static_cast<std::size_t>(rows));  // rows of each provider
   touched.clear();
   const auto w_of = [&](int i, int j) {
-    return weight[static_cast<std::size_t>(i) * static_cast<std::size_t>(n) + static_cast<std::size_t>(prov_robot[static_cast<std::size_t>(j)])];
+    return weight[static_cast<std::size_t>(i) * static_cast<std::size_t>(n) +
+                  static_cast<std::size_t>(prov_robot[static_cast<std::size_t>(j)])];
   };
   const auto cap_of = [&](int j) { return std::min(x.capacity[static_cast<std::size_t>(prov_robot[static_cast<std::size_t>(j)])], rows); };
-  const auto comp_of = [&](int j) { return comp_node[static_cast<std::size_t>(x.comp[static_cast<std::size_t>(prov_robot[static_cast<std::size_t>(j)])])]; };
+  const auto comp_of = [&](int j) {
+    return comp_node[static_cast<std::size_t>(x.comp[static_cast<std::size_t>(prov_robot[static_cast<std::size_t>(j)])])];
+  };
   const double two_lambda = 2.0 * x.lambda;
   // Initial potentials: shortest distances in the acyclic network without flow.
   pot.assign(static_cast<std::size_t>(V), 0.0);
@@ -345,7 +346,8 @@ double pair_relaxation_flow(const PairRelaxation& x, std::vector<double>* row_co
     pc = std::min(pc, pot[static_cast<std::size_t>(p0 + j)]);
   }
   pot[static_cast<std::size_t>(sink)] = kInf;
-  for (int c = 0; c < C; ++c) pot[static_cast<std::size_t>(sink)] = std::min(pot[static_cast<std::size_t>(sink)], pot[static_cast<std::size_t>(c0 + c)]);
+  for (int c = 0; c < C; ++c)
+    pot[static_cast<std::size_t>(sink)] = std::min(pot[static_cast<std::size_t>(sink)], pot[static_cast<std::size_t>(c0 + c)]);
   dist.resize(static_cast<std::size_t>(V));
   prev.resize(static_cast<std::size_t>(V));
   done.resize(static_cast<std::size_t>(V));
@@ -399,8 +401,7 @@ double pair_relaxation_flow(const PairRelaxation& x, std::vector<double>* row_co
     }
     const double d_sink = dist[static_cast<std::size_t>(sink)];
     if (!(d_sink < kInf)) return kNone;
-    for (int v = 0; v < V; ++v)
-      pot[static_cast<std::size_t>(v)] += std::min(dist[static_cast<std::size_t>(v)], d_sink);
+    for (int v = 0; v < V; ++v) pot[static_cast<std::size_t>(v)] += std::min(dist[static_cast<std::size_t>(v)], d_sink);
     // Augment one unit along the path.
     // Along the path only arc flows change; then the per-provider row lists are rebuilt from
     // row_flow for the providers touched.
@@ -489,7 +490,8 @@ double pair_relaxation_bound(const PairRelaxation& x, std::vector<double>* row_c
   }
   // Hungarian method (rows <= cols), potentials u, v; 1-based as in the classic formulation.
   const auto cost = [&](int i, int j) {
-    const double w = weight[static_cast<std::size_t>(i) * static_cast<std::size_t>(n) + static_cast<std::size_t>(col_robot[static_cast<std::size_t>(j)])];
+    const double w = weight[static_cast<std::size_t>(i) * static_cast<std::size_t>(n) +
+                            static_cast<std::size_t>(col_robot[static_cast<std::size_t>(j)])];
     if (w == kNone) return kBig;
     return -(w - 2.0 * x.lambda * col_unit[static_cast<std::size_t>(j)]);
   };

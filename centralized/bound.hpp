@@ -56,10 +56,9 @@ TeamBound optimistic_bound(const core::Problem& problem);
 // solution) in every completion that matters, e.g. when no robot may fail any more; it pays.
 inline constexpr int kUndecided = -2;
 inline constexpr int kUndecidedSolved = -3;
-double coalition_penalty_lower_bound(const core::Problem& problem, const std::vector<int>& choice,
-                                     double floor_at);
+double coalition_penalty_lower_bound(const core::Problem& problem, const std::vector<int>& choice, double floor_at);
 
-// Pair relaxation of the provider assignment (issue 13), for choice vectors in which every
+// Pair relaxation of the provider assignment, for choice vectors in which every
 // receiver has exactly one open item. Σ_r λ·(|coalition(r)| − 1) over the solved robots is λ times
 // the ordered pairs of solved robots sharing a coalition; the relaxation counts a subset of those
 // pairs that only depends on who provides to whom, so that the rest is an assignment problem
@@ -115,7 +114,6 @@ struct PairRelaxation {
 // bound − cost bounds that branch.
 // `shared`, when given (the assignment form only), is set when the optimal assignment sends two
 // rows to different providers of one coalition: only then can the per-coalition form be lower.
-double pair_relaxation_bound(const PairRelaxation& relaxation, std::vector<double>* row_cost = nullptr,
-                             bool* shared = nullptr);
+double pair_relaxation_bound(const PairRelaxation& relaxation, std::vector<double>* row_cost = nullptr, bool* shared = nullptr);
 
 }  // namespace asymtre::centralized

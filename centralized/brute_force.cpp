@@ -41,8 +41,7 @@ class Enumerator {
         const int c = choice_[static_cast<std::size_t>(x)];
         if (c < 0) continue;
         const auto& recv = p_.potential(x)[static_cast<std::size_t>(c)].receive;
-        for (int pos = 0; pos < static_cast<int>(recv.size()); ++pos)
-          slots_.push_back({x, pos, recv[static_cast<std::size_t>(pos)]});
+        for (int pos = 0; pos < static_cast<int>(recv.size()); ++pos) slots_.push_back({x, pos, recv[static_cast<std::size_t>(pos)]});
       }
       from_.assign(slots_.size(), core::kNoRobot);
       helped_.assign(static_cast<std::size_t>(n_), 0);
@@ -115,8 +114,7 @@ class Enumerator {
           p_.service(from_[i], choice_[static_cast<std::size_t>(from_[i])], slots_[i].item)->utility;
     for (RobotIdx r = 0; r < n_; ++r)
       if (choice_[static_cast<std::size_t>(r)] >= 0)
-        total += core::penalized_quality(q[static_cast<std::size_t>(r)], coalitions.size(r),
-                                         p_.scenario().parameters.coalition_penalty);
+        total += core::penalized_quality(q[static_cast<std::size_t>(r)], coalitions.size(r), p_.scenario().parameters.coalition_penalty);
     const double quality = n_ > 0 ? total / n_ : 0.0;
     if (count_ > 1 && (solved < best_solved_ || (solved == best_solved_ && quality <= best_quality_ + 1e-12))) return;
     best_solved_ = solved;

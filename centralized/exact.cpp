@@ -13,8 +13,10 @@ using exact_detail::Solver;
 
 const char* to_string(ExactSearch::Status status) {
   switch (status) {
-    case ExactSearch::Status::kProvenOptimal: return "proven_optimal";
-    case ExactSearch::Status::kBudgetExhausted: return "budget_exhausted";
+    case ExactSearch::Status::kProvenOptimal:
+      return "proven_optimal";
+    case ExactSearch::Status::kBudgetExhausted:
+      return "budget_exhausted";
   }
   return "?";
 }
@@ -25,8 +27,7 @@ std::string ExactSearch::Options::validate() const {
 }
 
 ExactSearch::Summary ExactSearch::solve(const Problem& problem, const Options& options) {
-  if (const std::string err = options.validate(); !err.empty())
-    throw std::invalid_argument("ExactSearch::Options: " + err);
+  if (const std::string err = options.validate(); !err.empty()) throw std::invalid_argument("ExactSearch::Options: " + err);
   Summary summary;
   Solver solver(problem, options, summary);
   solver.run();
@@ -48,8 +49,7 @@ ExactSearch::Summary ExactSearch::solve(const Problem& problem, const Options& o
     } else if (solver.open_solved() == summary.bound_solved) {
       summary.bound_quality = std::max(summary.bound_quality, solver.open_quality());
     }
-    summary.message = std::string("stopped by ") + options.termination.description() +
-                      "; bound is the best over the unexplored branches";
+    summary.message = std::string("stopped by ") + options.termination.description() + "; bound is the best over the unexplored branches";
   } else {
     summary.status = Status::kProvenOptimal;
     summary.termination = TerminationKind::kExhausted;
@@ -57,8 +57,7 @@ ExactSearch::Summary ExactSearch::solve(const Problem& problem, const Options& o
     summary.bound_quality = summary.evaluation.quality;
     summary.message = "search tree closed";
   }
-  summary.gap = certified_gap(summary.evaluation.solved, summary.evaluation.quality, summary.bound_solved,
-                              summary.bound_quality);
+  summary.gap = certified_gap(summary.evaluation.solved, summary.evaluation.quality, summary.bound_solved, summary.bound_quality);
   summary.status_name = to_string(summary.status);
   summary.termination_name = to_string(summary.termination);
   return summary;

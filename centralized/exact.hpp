@@ -37,7 +37,7 @@ class ExactSearch {
     TerminationCondition termination;  // default: never (run to proof)
     bool use_symmetry = true;
     bool seed_with_greedy = true;
-    bool use_penalty_bound = true;     // level 2: coalition_penalty_lower_bound (bound.hpp)
+    bool use_penalty_bound = true;  // level 2: coalition_penalty_lower_bound (bound.hpp)
     // Level 1 too: the penalty bound with the robots not yet fixed as free sources (kUndecided).
     // Off by default: measured, it does not pay (copies n = 100: 435 nodes instead of more, but
     // 17.7 ms CPU instead of 2.6 ms; jittered teams: no node saved, paper/centralized.md).
@@ -75,8 +75,8 @@ class ExactSearch {
     // ... only once the search's level-2 budget is at least this (the widening passes multiply
     // it by 8: 64 000 = from the third pass), so that vectors the DFS closes soon keep the DFS.
     std::int64_t level2_lp_after = 64'000;
-    std::string validate() const;      // empty when valid
-    // The configuration before issue 13 (greedy seed, level-2 penalty bound only), kept so that
+    std::string validate() const;  // empty when valid
+    // The configuration before the pair relaxation and the LP level (greedy seed, level-2 penalty bound only), kept so that
     // the benchmark can still measure it.
     static Options legacy() {
       Options o;
@@ -96,20 +96,20 @@ class ExactSearch {
 
   struct Summary {
     Status status = Status::kBudgetExhausted;
-    std::string status_name;               // "proven_optimal" | "budget_exhausted"
+    std::string status_name;  // "proven_optimal" | "budget_exhausted"
     TerminationKind termination = TerminationKind::kNone;
     std::string termination_name;
     std::string message;
     core::TeamSolution best;
-    core::Evaluation evaluation;           // core::evaluate(best)
-    int bound_solved = 0;                  // no solution solves more robots
-    double bound_quality = 0.0;            // no solution with bound_solved robots has higher Q
-                                           // (budget_exhausted: best over the unexplored branches)
-    std::optional<double> gap;             // certified: (bound_quality − Q) / bound_quality, 0 when
-                                           // proven; none when bound_solved > evaluation.solved
-    std::int64_t nodes = 0;                // level-1 plus level-2 nodes (also the operation count)
-    std::int64_t memo_hits = 0;            // level-2 nodes closed by Options::use_level2_memo
-    std::int64_t level2_lp_closed = 0;     // choice vectors closed by Options::use_level2_lp
+    core::Evaluation evaluation;        // core::evaluate(best)
+    int bound_solved = 0;               // no solution solves more robots
+    double bound_quality = 0.0;         // no solution with bound_solved robots has higher Q
+                                        // (budget_exhausted: best over the unexplored branches)
+    std::optional<double> gap;          // certified: (bound_quality − Q) / bound_quality, 0 when
+                                        // proven; none when bound_solved > evaluation.solved
+    std::int64_t nodes = 0;             // level-1 plus level-2 nodes (also the operation count)
+    std::int64_t memo_hits = 0;         // level-2 nodes closed by Options::use_level2_memo
+    std::int64_t level2_lp_closed = 0;  // choice vectors closed by Options::use_level2_lp
     double seconds = 0.0;
     std::vector<AnytimeSearch::TracePoint> trace;  // incumbent improvements (operations = nodes)
   };

@@ -104,7 +104,8 @@ double Solver::level1_pair_bound(int depth) {
     };
     if (decided_[i]) consider(choice_[i]);
     else if (!x.solved[i]) consider(-1);
-    else for (int o : bound_.robots[i].options) consider(o);
+    else
+      for (int o : bound_.robots[i].options) consider(o);
     return best;
   };
   for (RobotIdx r = 0; r < n_; ++r) {

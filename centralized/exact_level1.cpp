@@ -18,8 +18,8 @@ void Solver::run() {
       // the budget (about 0.1 s).
       a.termination = opt_.termination || operation_budget(20'000'000);
       const AnytimeSearch::Summary any = AnytimeSearch::solve(p_, a);
-      if (any.evaluation.valid && (any.evaluation.solved > best_solved_ ||
-                                   (any.evaluation.solved == best_solved_ && any.evaluation.quality > best_quality_))) {
+      if (any.evaluation.valid &&
+          (any.evaluation.solved > best_solved_ || (any.evaluation.solved == best_solved_ && any.evaluation.quality > best_quality_))) {
         best_ = any.best;
         best_solved_ = any.evaluation.solved;
         best_quality_ = any.evaluation.quality;
@@ -31,8 +31,7 @@ void Solver::run() {
 
   // Level-1 order: grouped by class (symmetry), within a class by index.
   for (RobotIdx r = 0; r < n_; ++r) order_.push_back(r);
-  std::stable_sort(order_.begin(), order_.end(),
-                   [&](RobotIdx a, RobotIdx b) { return p_.robot_class(a) < p_.robot_class(b); });
+  std::stable_sort(order_.begin(), order_.end(), [&](RobotIdx a, RobotIdx b) { return p_.robot_class(a) < p_.robot_class(b); });
   // Options per robot: best optimistic value first; failing last.
   options_.resize(static_cast<std::size_t>(n_));
   for (RobotIdx r = 0; r < n_; ++r) {
@@ -80,8 +79,7 @@ void Solver::run() {
     }
     l2_budget_ = l2_budget_ > std::numeric_limits<std::int64_t>::max() / 8 ? 0 : l2_budget_ * 8;
   }
-  if (aborted_ && have_pass_ &&
-      (pass_solved_ < open_solved_ || (pass_solved_ == open_solved_ && pass_sum_ < open_sum_))) {
+  if (aborted_ && have_pass_ && (pass_solved_ < open_solved_ || (pass_solved_ == open_solved_ && pass_sum_ < open_sum_))) {
     open_solved_ = pass_solved_;
     open_sum_ = pass_sum_;
   }
@@ -134,9 +132,9 @@ void Solver::level1(int depth, int solved, double ub_sum, double raw_sum, int re
     level1(depth + 1, solved + (o.solution >= 0 ? 1 : 0), ub_sum + o.ub, raw_sum + o.raw, receivers + (receives ? 1 : 0));
     if (aborted_)  // the child noted its own open part; the untried siblings are open too
       for (int j = i + 1; j < static_cast<int>(opts.size()); ++j)
-        note_open(solved + (opts[static_cast<std::size_t>(j)].solution >= 0 ? 1 : 0) +
-                      suffix_solvable_[static_cast<std::size_t>(depth) + 1],
-                  std::min(quality_ub, ub_sum + opts[static_cast<std::size_t>(j)].ub + suffix_ub_[static_cast<std::size_t>(depth) + 1]));
+        note_open(
+            solved + (opts[static_cast<std::size_t>(j)].solution >= 0 ? 1 : 0) + suffix_solvable_[static_cast<std::size_t>(depth) + 1],
+            std::min(quality_ub, ub_sum + opts[static_cast<std::size_t>(j)].ub + suffix_ub_[static_cast<std::size_t>(depth) + 1]));
   }
   choice_[static_cast<std::size_t>(r)] = -1;
   partial_[static_cast<std::size_t>(r)] = kUndecided;

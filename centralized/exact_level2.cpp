@@ -32,9 +32,7 @@ void Solver::level2_start() {
     }
   }
   // Most constrained items first (static order: the symmetry argument needs nothing more).
-  std::stable_sort(slots_.begin(), slots_.end(), [](const Slot& a, const Slot& b) {
-    return a.candidates.size() < b.candidates.size();
-  });
+  std::stable_sort(slots_.begin(), slots_.end(), [](const Slot& a, const Slot& b) { return a.candidates.size() < b.candidates.size(); });
   edges_.assign(static_cast<std::size_t>(n_) * static_cast<std::size_t>(n_), 0);
   out_.assign(static_cast<std::size_t>(n_), {});
   receivers_.assign(static_cast<std::size_t>(n_), 0);
@@ -79,8 +77,7 @@ void Solver::level2_start() {
   // A choice vector whose LP did not close (pricing budget) is tried again only by a later pass.
   const auto failed = lp_failed_.find(choice_);
   if (soft_ && opt_.use_level2_lp && l2_budget_ >= opt_.level2_lp_after && pair_ok_ &&
-      (failed == lp_failed_.end() || failed->second < l2_budget_) &&
-      level2_lp()) {
+      (failed == lp_failed_.end() || failed->second < l2_budget_) && level2_lp()) {
     // Closed: the notes of the DFS's open subtrees are void.
     soft_ = false;
     aborted_ = false;
@@ -123,8 +120,8 @@ Solver::MemoEntry Solver::memo_key(std::size_t idx) {
     if (live == 0) continue;
     const RobotIdx root = coalitions_.root(r);
     int& label = memo_label_[static_cast<std::size_t>(root)];
-    std::uint64_t v = static_cast<std::uint64_t>(r) | live << 20 |
-                      static_cast<std::uint64_t>(receivers_[static_cast<std::size_t>(r)]) << 22;
+    std::uint64_t v =
+        static_cast<std::uint64_t>(r) | live << 20 | static_cast<std::uint64_t>(receivers_[static_cast<std::size_t>(r)]) << 22;
     if (label < 0) {  // a coalition's sizes go with its first robot that matters
       label = static_cast<int>(labels++);
       key.h1 = mix(key.h1, static_cast<std::uint64_t>(coalitions_.root_size(root)) |
@@ -166,8 +163,7 @@ void Solver::level2(std::size_t idx) {
   if (memo) {
     key = memo_key(idx);
     const MemoEntry& seen = memo_slot(key);
-    if (seen.used && seen.h1 == key.h1 && seen.h2 == key.h2 &&
-        key.base <= seen.base + kMemoEps) {
+    if (seen.used && seen.h1 == key.h1 && seen.h2 == key.h2 && key.base <= seen.base + kMemoEps) {
       ++memo_hits_;
       return;
     }
@@ -285,8 +281,7 @@ bool Solver::level2_lp() {
   for (RobotIdx r = 0; r < n_; ++r) t.solved[static_cast<std::size_t>(r)] = choice_[static_cast<std::size_t>(r)] >= 0;
   for (const Slot& s : slots_)
     for (const Candidate& c : s.candidates) t.candidates[static_cast<std::size_t>(s.receiver)].push_back({c.provider, c.utility});
-  const double inc = solved_now_ == best_solved_ ? best_quality_ * n_ + kPruneEps * n_
-                                                 : -std::numeric_limits<double>::infinity();
+  const double inc = solved_now_ == best_solved_ ? best_quality_ * n_ + kPruneEps * n_ : -std::numeric_limits<double>::infinity();
   Level2LpOptions lo;
   lo.max_pricing_nodes *= std::max<std::int64_t>(1, l2_budget_ / std::max<std::int64_t>(1, opt_.level2_lp_after));
   lo.stop = [this] { return opt_.termination.check(progress_) != TerminationKind::kNone; };

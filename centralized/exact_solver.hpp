@@ -38,7 +38,7 @@ struct Candidate {
 
 struct Slot {
   RobotIdx receiver;
-  int position;  // index in the receiver's potential-solution receive list
+  int position;                       // index in the receiver's potential-solution receive list
   std::vector<Candidate> candidates;  // best utility first, then lower index
 };
 
@@ -108,9 +108,7 @@ class Solver {
     }
   }
 
-  void record_trace() {
-    sum_.trace.push_back({progress_.iterations, progress_.elapsed_seconds(), best_quality_, best_solved_});
-  }
+  void record_trace() { sum_.trace.push_back({progress_.iterations, progress_.elapsed_seconds(), best_quality_, best_solved_}); }
 
   // raw_sum: the prefix's option bounds before the penalty; receivers: non-local prefix choices.
   void level1(int depth, int solved, double ub_sum, double raw_sum, int receivers);

@@ -73,7 +73,7 @@ class Pricer {
     double max_sum = 0.0;     // Σ_sources max(0, max rc): exact when complete
     std::int64_t nodes = 0;
     bool complete = true;
-    bool overflow = false;    // more than `limit` trees
+    bool overflow = false;  // more than `limit` trees
   };
 
   // Trees with rc > floor, at most per_source per source (the best) and limit in all; budget:
@@ -199,8 +199,7 @@ class Pricer {
     visit();
     if (size_limit_ > 0 && static_cast<int>(members_.size()) >= size_limit_) return;
     if (l_.cap && static_cast<int>(members_.size()) >= *l_.cap) return;
-    if ((budget_ > 0 && nodes_ >= budget_) || spent_ + nodes_ >= total_ ||
-        (stop_ && (++polls_ & 1023) == 0 && stop_())) {
+    if ((budget_ > 0 && nodes_ >= budget_) || spent_ + nodes_ >= total_ || (stop_ && (++polls_ & 1023) == 0 && stop_())) {
       hit_ = true;  // incomplete: the caller does not close anything on it
       return;
     }
@@ -354,9 +353,8 @@ Level2LpResult solve_level2_lp(const Level2Trees& l, double incumbent_sum, const
     for (double v : pi) sum_pi += v;
     // An exact round need only show that no source's trees beat its share of the gap to the
     // incumbent: then UB ≤ incumbent, and the pruning is much stronger than at 0.
-    const double share = incumbent_sum > -kInf
-                             ? std::max(1e-9, (incumbent_sum - sum_pi) / static_cast<double>(pricer.sources().size()))
-                             : 1e-9;
+    const double share =
+        incumbent_sum > -kInf ? std::max(1e-9, (incumbent_sum - sum_pi) / static_cast<double>(pricer.sources().size())) : 1e-9;
     const std::int64_t left = o.max_pricing_nodes - out.pricing_nodes;
     if (left <= 0) return out;  // not closed: the DFS goes on as before
     Pricer::Result res = pricer.price(pi, 1e-9, o.columns_per_source, exact ? left : std::min(left, o.pricing_budget),
@@ -377,8 +375,7 @@ Level2LpResult solve_level2_lp(const Level2Trees& l, double incumbent_sum, const
   const auto take = [&](const Master& master, const Master::Ip& ip) {
     for (int j : ip.chosen) {
       const Tree& t = master.tree(j);
-      for (std::size_t i = 0; i < t.members.size(); ++i)
-        out.provider[static_cast<std::size_t>(t.members[i])] = t.parent[i];
+      for (std::size_t i = 0; i < t.members.size(); ++i) out.provider[static_cast<std::size_t>(t.members[i])] = t.parent[i];
     }
     out.has_best = true;
     out.best = ip.value;
@@ -404,8 +401,8 @@ Level2LpResult solve_level2_lp(const Level2Trees& l, double incumbent_sum, const
   if (!(target > -kInf)) return out;
   // (upper is that of the last duals: the loop ended on an exact round with share = 1e-9 < gap.)
   // (its own node budget: near the optimum these trees are few)
-  Pricer::Result res = pricer.price(pi, target - last_upper - 1e-9, std::numeric_limits<int>::max(), o.max_pricing_nodes,
-                                    o.max_enumerated, -kInf, o.max_pricing_nodes);
+  Pricer::Result res = pricer.price(pi, target - last_upper - 1e-9, std::numeric_limits<int>::max(), o.max_pricing_nodes, o.max_enumerated,
+                                    -kInf, o.max_pricing_nodes);
   out.pricing_nodes += res.nodes;
   out.enumerated = static_cast<std::int64_t>(res.trees.size());
   if (res.overflow || !res.complete) return out;

@@ -17,9 +17,9 @@
 
 #include <CbcEventHandler.hpp>
 #include <CbcModel.hpp>
+#include <CbcSolver.hpp>
 #include <ClpEventHandler.hpp>
 #include <ClpSimplex.hpp>
-#include <CbcSolver.hpp>
 #include <CoinPackedMatrix.hpp>
 #include <CoinPackedVector.hpp>
 #include <OsiClpSolverInterface.hpp>
@@ -74,7 +74,7 @@ class Model {
   std::vector<std::vector<int>> x;  // column of x[r][o]
   std::vector<Slot> slots;
   std::vector<std::vector<int>> edge, same, pay;  // e[q][r], s[a][b], t[r][q] (-1: none)
-  std::vector<int> order_col, q_col, floor_col;    // u[r], Q_r, h_r (-1: none)
+  std::vector<int> order_col, q_col, floor_col;   // u[r], Q_r, h_r (-1: none)
 
   // The full column vector of a valid team solution (a MIP start): what `read` would turn back
   // into it. Empty when the solution uses something the model left out.
@@ -264,7 +264,8 @@ class Model {
     std::vector<char> provides(n, 0), receives(n, 0);
     for (RobotIdx q = 0; q < n_; ++q)
       for (RobotIdx r = 0; r < n_; ++r)
-        if (edge[static_cast<std::size_t>(q)][static_cast<std::size_t>(r)] >= 0) provides[static_cast<std::size_t>(q)] = receives[static_cast<std::size_t>(r)] = 1;
+        if (edge[static_cast<std::size_t>(q)][static_cast<std::size_t>(r)] >= 0)
+          provides[static_cast<std::size_t>(q)] = receives[static_cast<std::size_t>(r)] = 1;
     for (RobotIdx q = 0; q < n_; ++q)
       for (RobotIdx r = 0; r < n_; ++r) {
         const int e = edge[static_cast<std::size_t>(q)][static_cast<std::size_t>(r)];
@@ -281,7 +282,8 @@ class Model {
     if (strong_)
       for (RobotIdx q = 0; q < n_; ++q)
         for (RobotIdx r = q + 1; r < n_; ++r) {
-          const int qr = edge[static_cast<std::size_t>(q)][static_cast<std::size_t>(r)], rq = edge[static_cast<std::size_t>(r)][static_cast<std::size_t>(q)];
+          const int qr = edge[static_cast<std::size_t>(q)][static_cast<std::size_t>(r)],
+                    rq = edge[static_cast<std::size_t>(r)][static_cast<std::size_t>(q)];
           if (qr < 0 || rq < 0) continue;
           Row& row = add_row(-kInf, 1.0);
           term(row, qr, 1.0);
@@ -298,7 +300,8 @@ class Model {
       for (RobotIdx a = 0; a < n_; ++a)
         for (RobotIdx b = a + 1; b < n_; ++b) {
           Column c;
-          same[static_cast<std::size_t>(a)][static_cast<std::size_t>(b)] = same[static_cast<std::size_t>(b)][static_cast<std::size_t>(a)] = add_col(c);
+          same[static_cast<std::size_t>(a)][static_cast<std::size_t>(b)] = same[static_cast<std::size_t>(b)][static_cast<std::size_t>(a)] =
+              add_col(c);
         }
       for (RobotIdx a = 0; a < n_; ++a)
         for (RobotIdx b = 0; b < n_; ++b)
@@ -337,7 +340,9 @@ class Model {
         for (RobotIdx a = 0; a < n_; ++a) {
           std::vector<RobotIdx> near;
           for (RobotIdx b = 0; b < n_; ++b)
-            if (edge[static_cast<std::size_t>(a)][static_cast<std::size_t>(b)] >= 0 || edge[static_cast<std::size_t>(b)][static_cast<std::size_t>(a)] >= 0) near.push_back(b);
+            if (edge[static_cast<std::size_t>(a)][static_cast<std::size_t>(b)] >= 0 ||
+                edge[static_cast<std::size_t>(b)][static_cast<std::size_t>(a)] >= 0)
+              near.push_back(b);
           const int most_degree = std::min(static_cast<int>(near.size()), k + most_items);
           for (int j = 1; j < most_degree; ++j) {
             Row& row = add_row(-0.5 * j * (j + 1), kInf);  // Σ s_bc − j·Σ e ≥ −j(j+1)/2
@@ -438,11 +443,15 @@ std::vector<double> Model::columns_of(const core::TeamSolution& sol, const core:
     choice[static_cast<std::size_t>(r)] = static_cast<int>(it - opts.begin());
     v[static_cast<std::size_t>(x[static_cast<std::size_t>(r)][static_cast<std::size_t>(choice[static_cast<std::size_t>(r)])])] = 1.0;
   }
-  const auto own = [&](RobotIdx q) { const int c = choice[static_cast<std::size_t>(q)]; return c < 0 ? -1 : options[static_cast<std::size_t>(q)][static_cast<std::size_t>(c)]; };
+  const auto own = [&](RobotIdx q) {
+    const int c = choice[static_cast<std::size_t>(q)];
+    return c < 0 ? -1 : options[static_cast<std::size_t>(q)][static_cast<std::size_t>(c)];
+  };
   std::vector<std::vector<RobotIdx>> children(n);
   std::vector<double> raw(n, 0.0);  // U_r: local plus service utilities
   for (RobotIdx r = 0; r < n_; ++r)
-    if (const int c = choice[static_cast<std::size_t>(r)]; c >= 0) raw[static_cast<std::size_t>(r)] = p_.local_utility(r, options[static_cast<std::size_t>(r)][static_cast<std::size_t>(c)]);
+    if (const int c = choice[static_cast<std::size_t>(r)]; c >= 0)
+      raw[static_cast<std::size_t>(r)] = p_.local_utility(r, options[static_cast<std::size_t>(r)][static_cast<std::size_t>(c)]);
   for (const Slot& s : slots) {
     if (choice[static_cast<std::size_t>(s.receiver)] != s.option) continue;
     const RobotIdx from = sol.robots[static_cast<std::size_t>(s.receiver)]->receive[static_cast<std::size_t>(s.position)].from;
@@ -497,8 +506,8 @@ struct PhaseResult {
 // n = 40. So every simplex iteration anywhere in CBC checks this deadline, and every CBC event.
 struct Deadline {
   std::chrono::steady_clock::time_point start, at;
-  bool fired = false;       // an LP was stopped: bounds from then on are not trusted
-  bool disarmed = false;    // branch and bound is over: postprocessing's LP must run to its end
+  bool fired = false;         // an LP was stopped: bounds from then on are not trusted
+  bool disarmed = false;      // branch and bound is over: postprocessing's LP must run to its end
   double safe_bound = -kInf;  // best lower bound (CBC minimises) CBC reported before `fired`
   bool passed() const { return std::chrono::steady_clock::now() >= at; }
   void note(double lower) {
@@ -557,8 +566,7 @@ class MipDeadline final : public CbcEventHandler {
 
 // Solves max Σ weight·x; CBC minimises, so the objective is negated. `start`: a full column
 // vector of a feasible solution (CBC's MIP start), or empty.
-PhaseResult run_phase(OsiClpSolverInterface& base, const std::vector<double>& weight, double seconds,
-                      const std::vector<double>& start) {
+PhaseResult run_phase(OsiClpSolverInterface& base, const std::vector<double>& weight, double seconds, const std::vector<double>& start) {
   if (seconds < 0.005) return {};  // not even CBC's set-up fits
   const auto now = std::chrono::steady_clock::now();
   Deadline deadline{now, now + std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(seconds))};
@@ -587,9 +595,9 @@ PhaseResult run_phase(OsiClpSolverInterface& base, const std::vector<double>& we
   // The feasibility pump is off (its LP solves could overrun the budget by most of it). At most
   // 20 root cut passes: small models took 100, which doubled the CPU and changed no gap
   // (paper/MEASUREMENTS.md "Figures behind code decisions").
-  const char* argv[] = {"asymtre", "-logLevel", "0", "-slogLevel", "0", "-timeMode", "elapsed", "-seconds", sec.c_str(), "-ratioGap", "0", "-allowableGap", "1e-10",
-                        "-integerTolerance", "1e-9", "-feas", "off", "-passCuts", "20",
-                        "-solve", "-quit"};
+  const char* argv[] = {"asymtre",   "-logLevel", "0",  "-slogLevel",    "0",     "-timeMode",         "elapsed", "-seconds",
+                        sec.c_str(), "-ratioGap", "0",  "-allowableGap", "1e-10", "-integerTolerance", "1e-9",    "-feas",
+                        "off",       "-passCuts", "20", "-solve",        "-quit"};
   tl_deadline = &deadline;
   CbcMain1(static_cast<int>(sizeof(argv) / sizeof(argv[0])), argv, model, on_step, data);
   tl_deadline = nullptr;
@@ -614,8 +622,10 @@ PhaseResult run_phase(OsiClpSolverInterface& base, const std::vector<double>& we
 
 const char* to_string(MipExact::Status status) {
   switch (status) {
-    case MipExact::Status::kProvenOptimal: return "proven_optimal";
-    case MipExact::Status::kBudgetExhausted: return "budget_exhausted";
+    case MipExact::Status::kProvenOptimal:
+      return "proven_optimal";
+    case MipExact::Status::kBudgetExhausted:
+      return "budget_exhausted";
   }
   return "?";
 }
@@ -664,8 +674,7 @@ MipExact::Summary MipExact::solve(const Problem& problem, const Options& options
     row_hi.push_back(r.hi);
   }
   const CoinPackedMatrix matrix(false, static_cast<int>(m.cols.size()), static_cast<int>(m.rows.size()),
-                                static_cast<CoinBigIndex>(element.size()), element.data(), index.data(), begin.data(),
-                                length.data());
+                                static_cast<CoinBigIndex>(element.size()), element.data(), index.data(), begin.data(), length.data());
   std::vector<double> col_lo, col_hi, zero(m.cols.size(), 0.0), w1, w2;
   for (const Column& c : m.cols) {
     col_lo.push_back(c.lo);
@@ -789,7 +798,7 @@ MipExact::Summary MipExact::solve(const Problem& problem, const Options& options
     std::snprintf(figures, sizeof figures, "incumbent %d solved, Q %.6g; bound %d solved, Q %.6g", out.evaluation.solved,
                   out.evaluation.quality, out.bound_solved, out.bound_quality);
     out.message = "stopped by the time budget (" + std::to_string(options.max_seconds) + " s): " + figures + "; bound " +
-                  (!cbc_bound ? "without CBC (every Q_r at its maximum in the model: CBC's root LP did not finish)"
+                  (!cbc_bound        ? "without CBC (every Q_r at its maximum in the model: CBC's root LP did not finish)"
                    : p2.stopped_hard ? "is CBC's best possible before the deadline stopped an LP"
                                      : "is CBC's best possible");
   }

@@ -43,11 +43,11 @@ namespace asymtre::centralized {
 class MipExact {
  public:
   struct Options {
-    double max_seconds = 10.0;  // wall-clock budget of everything, > 0; honoured inside CBC's root too
-    bool use_start = true;       // CBC starts from the anytime search's incumbent (a MIP start)
+    double max_seconds = 10.0;           // wall-clock budget of everything, > 0; honoured inside CBC's root too
+    bool use_start = true;               // CBC starts from the anytime search's incumbent (a MIP start)
     std::int64_t start_orderings = 256;  // orderings of that search, >= 1
-    bool strong_rows = true;     // valid inequalities that tighten the relaxation (see the .cpp)
-    std::string validate() const;  // empty when valid
+    bool strong_rows = true;             // valid inequalities that tighten the relaxation (see the .cpp)
+    std::string validate() const;        // empty when valid
   };
 
   enum class Status { kProvenOptimal, kBudgetExhausted };
@@ -57,15 +57,15 @@ class MipExact {
     std::string status_name;  // "proven_optimal" | "budget_exhausted"
     std::string message;
     core::TeamSolution best;
-    core::Evaluation evaluation;  // core::evaluate(best)
-    int bound_solved = 0;         // no solution solves more robots
-    double bound_quality = 0.0;   // no solution with bound_solved robots has higher Q
-    std::optional<double> gap;    // (bound_quality − Q) / bound_quality (0 when both are 0);
-                                  // none when bound_solved > evaluation.solved
+    core::Evaluation evaluation;          // core::evaluate(best)
+    int bound_solved = 0;                 // no solution solves more robots
+    double bound_quality = 0.0;           // no solution with bound_solved robots has higher Q
+    std::optional<double> gap;            // (bound_quality − Q) / bound_quality (0 when both are 0);
+                                          // none when bound_solved > evaluation.solved
     std::optional<double> start_quality;  // Q of CBC's MIP start (checked against every row), if given
-    std::int64_t nodes = 0;       // CBC branch-and-bound nodes, both phases
+    std::int64_t nodes = 0;               // CBC branch-and-bound nodes, both phases
     double seconds = 0.0;
-    int columns = 0, rows = 0;    // size of the phase-2 model
+    int columns = 0, rows = 0;  // size of the phase-2 model
   };
 
   // Throws std::invalid_argument when options.validate() is not empty.

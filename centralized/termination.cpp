@@ -8,13 +8,20 @@ namespace asymtre::centralized {
 
 const char* to_string(TerminationKind kind) {
   switch (kind) {
-    case TerminationKind::kNone: return "none";
-    case TerminationKind::kWallTime: return "wall_time";
-    case TerminationKind::kOperationBudget: return "operation_budget";
-    case TerminationKind::kIterationBudget: return "iteration_budget";
-    case TerminationKind::kFirstSolution: return "first_solution";
-    case TerminationKind::kExhausted: return "exhausted";
-    case TerminationKind::kProvenOptimal: return "proven_optimal";
+    case TerminationKind::kNone:
+      return "none";
+    case TerminationKind::kWallTime:
+      return "wall_time";
+    case TerminationKind::kOperationBudget:
+      return "operation_budget";
+    case TerminationKind::kIterationBudget:
+      return "iteration_budget";
+    case TerminationKind::kFirstSolution:
+      return "first_solution";
+    case TerminationKind::kExhausted:
+      return "exhausted";
+    case TerminationKind::kProvenOptimal:
+      return "proven_optimal";
   }
   return "?";
 }
@@ -41,7 +48,8 @@ struct TerminationCondition::Node {
 
   TerminationKind check(const Progress& p) const {
     switch (op) {
-      case Op::kLeaf: return predicate && predicate(p) ? kind : TerminationKind::kNone;
+      case Op::kLeaf:
+        return predicate && predicate(p) ? kind : TerminationKind::kNone;
       case Op::kOr: {
         const TerminationKind a = left->check(p);
         return a != TerminationKind::kNone ? a : right->check(p);
@@ -101,8 +109,7 @@ TerminationCondition never() { return TerminationCondition(); }
 TerminationCondition wall_time(double seconds) {
   if (!(seconds >= 0.0)) throw std::invalid_argument("wall_time: seconds must be >= 0");
   // Convert once so polling is one clock read and one comparison.
-  const auto budget = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-      std::chrono::duration<double>(seconds));
+  const auto budget = std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(seconds));
   return {TerminationKind::kWallTime, "wall_time(" + std::to_string(seconds) + " s)",
           [budget](const Progress& p) { return std::chrono::steady_clock::now() - p.start >= budget; }, seconds};
 }

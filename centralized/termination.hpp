@@ -33,9 +33,7 @@ struct Progress {
   std::int64_t solutions = 0;   // complete team solutions produced so far
   bool exhausted = false;
   bool proven_optimal = false;
-  double elapsed_seconds() const {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  }
+  double elapsed_seconds() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); }
 };
 
 class TerminationCondition {
@@ -68,7 +66,7 @@ class TerminationCondition {
 };
 
 TerminationCondition never();
-TerminationCondition wall_time(double seconds);             // seconds >= 0
+TerminationCondition wall_time(double seconds);  // seconds >= 0
 TerminationCondition operation_budget(std::int64_t operations);
 TerminationCondition iteration_budget(std::int64_t iterations);
 TerminationCondition first_solution();

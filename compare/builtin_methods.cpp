@@ -75,12 +75,15 @@ class SearchMethod final : public Method {
     using O = centralized::AnytimeSearch::Options;
     table_.params().add(search_budget_params("operations", "utility-evaluation budget (default: none)"));
     table_
-        .optional_integer("max_orderings", [](O& o) -> std::optional<std::int64_t>& { return o.max_orderings; }, 1,
-                          std::numeric_limits<std::int64_t>::max(), "orderings to try at most (default: all)")
-        .boolean("symmetry", [](O& o) -> bool& { return o.use_symmetry; },
-                 "false: every permutation of robots instead of class orderings (naive, O(m·n!))")
-        .boolean("stop_at_bound", [](O& o) -> bool& { return o.stop_at_proven_optimum; },
-                 "stop when the incumbent meets the optimistic bound (false: try every ordering, Table V's O(mn!))");
+        .optional_integer(
+            "max_orderings", [](O& o) -> std::optional<std::int64_t>& { return o.max_orderings; }, 1,
+            std::numeric_limits<std::int64_t>::max(), "orderings to try at most (default: all)")
+        .boolean(
+            "symmetry", [](O& o) -> bool& { return o.use_symmetry; },
+            "false: every permutation of robots instead of class orderings (naive, O(m·n!))")
+        .boolean(
+            "stop_at_bound", [](O& o) -> bool& { return o.stop_at_proven_optimum; },
+            "stop when the incumbent meets the optimistic bound (false: try every ordering, Table V's O(mn!))");
     table_.params().boolean("first_solution", false,
                             "stop at the first complete team solution (the cost of a first plan, Table V's O(mn²))");
   }
@@ -103,8 +106,10 @@ class SearchMethod final : public Method {
     out.figures.operations = static_cast<std::uint64_t>(s.operations);
     out.figures.orderings = s.orderings;
     out.figures.ordering_space = s.ordering_space;
-    out.details = {{"termination", s.termination_name}, {"orderings", s.orderings},
-                   {"ordering_space", s.ordering_space}, {"trace", trace_json(s.trace)}};
+    out.details = {{"termination", s.termination_name},
+                   {"orderings", s.orderings},
+                   {"ordering_space", s.ordering_space},
+                   {"trace", trace_json(s.trace)}};
     return out;
   }
 
@@ -133,11 +138,14 @@ class ExactMethod final : public Method {
     out.figures.time_to_solution = s.seconds;
     out.figures.cpu_seconds = s.seconds;
     out.figures.operations = static_cast<std::uint64_t>(s.nodes);
-    out.details = {{"proof", s.status_name}, {"termination", s.termination_name}, {"nodes", s.nodes},
+    out.details = {{"proof", s.status_name},
+                   {"termination", s.termination_name},
+                   {"nodes", s.nodes},
                    {"memo_hits", s.memo_hits},
                    {"bound", {{"solved", s.bound_solved}, {"quality", s.bound_quality}}},
                    {"incumbent", {{"solved", s.evaluation.solved}, {"quality", s.evaluation.quality}}},
-                   {"gap", s.gap ? json(*s.gap) : json(nullptr)}, {"trace", trace_json(s.trace)}};
+                   {"gap", s.gap ? json(*s.gap) : json(nullptr)},
+                   {"trace", trace_json(s.trace)}};
     return out;
   }
 
@@ -172,7 +180,10 @@ class ExactMipMethod final : public Method {
     out.figures.time_to_solution = s.seconds;
     out.figures.cpu_seconds = s.seconds;
     out.figures.operations = static_cast<std::uint64_t>(s.nodes);
-    out.details = {{"proof", s.status_name}, {"nodes", s.nodes}, {"columns", s.columns}, {"rows", s.rows},
+    out.details = {{"proof", s.status_name},
+                   {"nodes", s.nodes},
+                   {"columns", s.columns},
+                   {"rows", s.rows},
                    {"bound", {{"solved", s.bound_solved}, {"quality", s.bound_quality}}},
                    {"incumbent", {{"solved", s.evaluation.solved}, {"quality", s.evaluation.quality}}},
                    {"gap", s.gap ? json(*s.gap) : json(nullptr)}};
@@ -238,7 +249,8 @@ dist::SimulatorOptions simulator(const Trial& trial, const Params& p) {
   // The trial's termination, whichever is tighter: its wall time bounds the real seconds, its
   // iteration budget the simulation events.
   using K = centralized::TerminationKind;
-  if (const auto w = trial.termination.limit(K::kWallTime)) sim.max_wall_seconds = std::max(kMinWallSeconds, std::min(sim.max_wall_seconds, *w));
+  if (const auto w = trial.termination.limit(K::kWallTime))
+    sim.max_wall_seconds = std::max(kMinWallSeconds, std::min(sim.max_wall_seconds, *w));
   if (const auto e = trial.termination.limit(K::kIterationBudget))
     sim.max_events = std::min(sim.max_events, static_cast<std::uint64_t>(std::max(1.0, *e)));
   sim.faults = trial.faults;
@@ -256,7 +268,8 @@ void network_figures(Figures& f, const dist::SimulationSummary& net) {
 // boundary to judge, who is alive, and the faults applied.
 void world_outcome(Summary& out, const core::Problem& problem, TeamReport report, const dist::SimulationSummary& net, const Trial& trial) {
   out.team = std::move(report);
-  for (std::size_t r = 0; r < net.robots.size() && r < static_cast<std::size_t>(problem.size()); ++r) out.alive.push_back(net.robots[r].alive ? 1 : 0);
+  for (std::size_t r = 0; r < net.robots.size() && r < static_cast<std::size_t>(problem.size()); ++r)
+    out.alive.push_back(net.robots[r].alive ? 1 : 0);
   json applied = json::array();
   for (const dist::AppliedFault& f : net.faults) {
     json x{{"kind", dist::to_string(f.kind)}, {"at", f.at}};
@@ -274,7 +287,7 @@ void world_outcome(Summary& out, const core::Problem& problem, TeamReport report
     out.last_fault_at = out.last_fault_at ? std::max(*out.last_fault_at, at) : at;
   };
   for (const dist::AppliedFault& f : net.faults)
-    if (f.kind == dist::AppliedFault::Kind::Death || f.kind == dist::AppliedFault::Kind::SensorFailure) struck(f.at);
+    if (f.kind == dist::AppliedFault::Kind::kDeath || f.kind == dist::AppliedFault::Kind::kSensorFailure) struck(f.at);
   if (trial.change && trial.change->at <= dist::to_seconds(net.final_time)) struck(trial.change->at);
   out.details["faults"] = {{"schedule", trial.faults.to_json(problem.scenario())},
                            {"loss", net.losses},
@@ -289,14 +302,17 @@ void world_outcome(Summary& out, const core::Problem& problem, TeamReport report
 Termination termination_of(const dist::SimulationSummary& network, std::string completed) {
   const std::string after = " after " + std::to_string(network.events_executed) + " events";
   switch (network.reason) {
-    case dist::StopReason::MemoryLimit:
+    case dist::StopReason::kMemoryLimit:
       return {Termination::Kind::kBudget, "stopped by its memory budget (max_in_flight messages in flight)" + after};
-    case dist::StopReason::WallLimit: return {Termination::Kind::kBudget, "stopped by its wall-clock budget (budget_ms)" + after};
-    case dist::StopReason::EventLimit: return {Termination::Kind::kBudget, "stopped by its event budget (max_events)" + after};
-    case dist::StopReason::Quiet:
-    case dist::StopReason::TimeLimit:
-    case dist::StopReason::Predicate:
-    case dist::StopReason::Requested: break;
+    case dist::StopReason::kWallLimit:
+      return {Termination::Kind::kBudget, "stopped by its wall-clock budget (budget_ms)" + after};
+    case dist::StopReason::kEventLimit:
+      return {Termination::Kind::kBudget, "stopped by its event budget (max_events)" + after};
+    case dist::StopReason::kQuiet:
+    case dist::StopReason::kTimeLimit:
+    case dist::StopReason::kPredicate:
+    case dist::StopReason::kRequested:
+      break;
   }
   return {Termination::Kind::kCompleted, std::move(completed)};
 }
@@ -309,10 +325,14 @@ std::string secs(double x) { return json(x).dump(); }
 template <class Options>
 void execution_fields(OptionTable<Options>& t, std::function<dist::ExecutionOptions&(Options&)> e, const char* execution_doc,
                       const char* period_doc, const char* detection_doc, const char* mission_doc) {
-  t.boolean("execution", [e](Options& o) -> bool& { return e(o).enabled; }, execution_doc)
-      .number("period", [e](Options& o) -> double& { return e(o).period; }, 1e-3, kMaxSeconds, period_doc)
-      .number("detection_timeout", [e](Options& o) -> double& { return e(o).detection_timeout; }, 1e-3, kMaxSeconds, detection_doc)
-      .number("mission_time", [e](Options& o) -> double& { return e(o).duration; }, 0, kMaxSeconds, mission_doc);
+  t.boolean(
+       "execution", [e](Options& o) -> bool& { return e(o).enabled; }, execution_doc)
+      .number(
+          "period", [e](Options& o) -> double& { return e(o).period; }, 1e-3, kMaxSeconds, period_doc)
+      .number(
+          "detection_timeout", [e](Options& o) -> double& { return e(o).detection_timeout; }, 1e-3, kMaxSeconds, detection_doc)
+      .number(
+          "mission_time", [e](Options& o) -> double& { return e(o).duration; }, 0, kMaxSeconds, mission_doc);
   t.params().constraint("detection_timeout", [](const Params& p, const core::Scenario&) -> std::string {
     if (p.number("detection_timeout") > p.number("period")) return "";
     return "must be longer than the period (" + secs(p.number("period")) + " s: every stream message would be late), got " +
@@ -360,8 +380,8 @@ class ReplySpread {
   void observe(const dist::TraceRecord& e) {
     if (e.bytes.size() < 2) return;
     const auto kind = static_cast<dist::wire::MessageKind>(e.bytes[1]);
-    const bool request = e.kind == dist::TraceKind::Send && kind == dist::wire::MessageKind::ComplexRequest;
-    const bool reply = e.kind == dist::TraceKind::Deliver && kind == dist::wire::MessageKind::ComplexReply;
+    const bool request = e.kind == dist::TraceKind::kSend && kind == dist::wire::MessageKind::kComplexRequest;
+    const bool reply = e.kind == dist::TraceKind::kDeliver && kind == dist::wire::MessageKind::kComplexReply;
     if (!request && !reply) return;
     const auto decoded = dist::wire::decode(e.bytes);
     const auto* m = std::get_if<dist::wire::Message>(&decoded);
@@ -401,38 +421,54 @@ class AsymtreDMethod final : public Method {
   AsymtreDMethod() {
     using R = AsymtreDRun;
     table_.params().string("order", nullptr, "start order, robot ids separated by commas (every robot once); default: all at once");
-    table_.number("start_gap", [](R& r) -> double& { return r.order.start_gap; }, 0, kMaxSeconds, "seconds between robots starting in `order`")
-        .boolean("simple_requests", [](R& r) -> bool& { return r.agent.simple_requests; },
-                 "probe with simple requests and wait pn·pn_wait before complex requests")
-        .number("pn_wait", [](R& r) -> double& { return r.agent.pn_wait; }, 0, kMaxSeconds, "seconds of priority wait per potential helper")
-        .boolean("sequential_help", [](R& r) -> bool& { return r.agent.sequential_help; },
-                 "a helper is released after execution_time and helps the next robot")
-        .number("execution_time", [](R& r) -> double& { return r.agent.execution_time; }, 1e-3, kMaxSeconds,
-                "seconds a helper helps one robot (sequential help)");
-    table_.params().boolean("world_durations", true,
-                            "sequential help in a scenario with a world: a helper is freed when its guidance ends (planned as the execution check plans it) instead of after execution_time");
     table_
-        .optional_number("reply_timeout", [](R& r) -> std::optional<double>& { return r.agent.reply_timeout; }, 1e-3, kMaxSeconds,
-                         "Table III t: wait for replies (default: the scenario's)")
-        .optional_number("request_window", [](R& r) -> std::optional<double>& { return r.agent.request_window; }, 1e-3, kMaxSeconds,
-                         "repeat requests this long, then fail (default: the scenario's)")
-        .optional_number("confirmation_timeout", [](R& r) -> std::optional<double>& { return r.agent.confirmation_timeout; }, 1e-3,
-                         kMaxSeconds, "a helper holds its offer this long (default: the scenario's)")
-        .boolean("broadcast_replies", [](R& r) -> bool& { return r.agent.broadcast_replies; },
-                 "not in the paper when false: replies and offer releases go to their one robot")
-        .number("reply_backoff", [](R& r) -> double& { return r.agent.reply_backoff; }, 0, kMaxSeconds,
-                "not in the paper when > 0: a helper takes a complex request up to this many seconds late (random), so helpers spread their offers")
-        .boolean("serve_while_negotiating", [](R& r) -> bool& { return r.agent.serve_while_negotiating; },
-                 "not in the paper when true: a robot still negotiating serves what it derives locally (paper/asymtre_d.md, At scale)");
+        .number(
+            "start_gap", [](R& r) -> double& { return r.order.start_gap; }, 0, kMaxSeconds, "seconds between robots starting in `order`")
+        .boolean(
+            "simple_requests", [](R& r) -> bool& { return r.agent.simple_requests; },
+            "probe with simple requests and wait pn·pn_wait before complex requests")
+        .number(
+            "pn_wait", [](R& r) -> double& { return r.agent.pn_wait; }, 0, kMaxSeconds, "seconds of priority wait per potential helper")
+        .boolean(
+            "sequential_help", [](R& r) -> bool& { return r.agent.sequential_help; },
+            "a helper is released after execution_time and helps the next robot")
+        .number(
+            "execution_time", [](R& r) -> double& { return r.agent.execution_time; }, 1e-3, kMaxSeconds,
+            "seconds a helper helps one robot (sequential help)");
+    table_.params().boolean("world_durations", true,
+                            "sequential help in a scenario with a world: a helper is freed when its guidance ends (planned as the "
+                            "execution check plans it) instead of after execution_time");
+    table_
+        .optional_number(
+            "reply_timeout", [](R& r) -> std::optional<double>& { return r.agent.reply_timeout; }, 1e-3, kMaxSeconds,
+            "Table III t: wait for replies (default: the scenario's)")
+        .optional_number(
+            "request_window", [](R& r) -> std::optional<double>& { return r.agent.request_window; }, 1e-3, kMaxSeconds,
+            "repeat requests this long, then fail (default: the scenario's)")
+        .optional_number(
+            "confirmation_timeout", [](R& r) -> std::optional<double>& { return r.agent.confirmation_timeout; }, 1e-3, kMaxSeconds,
+            "a helper holds its offer this long (default: the scenario's)")
+        .boolean(
+            "broadcast_replies", [](R& r) -> bool& { return r.agent.broadcast_replies; },
+            "not in the paper when false: replies and offer releases go to their one robot")
+        .number(
+            "reply_backoff", [](R& r) -> double& { return r.agent.reply_backoff; }, 0, kMaxSeconds,
+            "not in the paper when > 0: a helper takes a complex request up to this many seconds late (random), so helpers spread their "
+            "offers")
+        .boolean(
+            "serve_while_negotiating", [](R& r) -> bool& { return r.agent.serve_while_negotiating; },
+            "not in the paper when true: a robot still negotiating serves what it derives locally (paper/asymtre_d.md, At scale)");
     execution_fields<R>(
         table_, [](R& r) -> dist::ExecutionOptions& { return r.agent.execution; },
-        "execution phase after the negotiation: helpers stream to their receivers, silent or withdrawn providers are re-negotiated (false: the paper's negotiation only)",
+        "execution phase after the negotiation: helpers stream to their receivers, silent or withdrawn providers are re-negotiated (false: "
+        "the paper's negotiation only)",
         "seconds between two stream messages of a helper to a receiver (execution phase)",
         "seconds of silence before a receiver gives its provider up (> period)",
         "the mission (execution phase) ends at this virtual time, seconds; bounds the run");
     table_.params()
         .boolean("acknowledged_confirmations", true,
-                 "confirmations resent under the trial's retransmission policy until acknowledged (false: the paper's single broadcast confirmation)")
+                 "confirmations resent under the trial's retransmission policy until acknowledged (false: the paper's single broadcast "
+                 "confirmation)")
         .add(network_params());
     // Derived constraints, against the timeouts in force (the parameter's or the scenario's).
     table_.params()
@@ -521,8 +557,7 @@ class AsymtreDMethod final : public Method {
       if (!seen.insert(r).second) bad("robot \"" + id + "\" listed twice");
       out.push_back(r);
     }
-    if (out.size() != s.team.size())
-      bad("names " + std::to_string(out.size()) + " robots, the team has " + std::to_string(s.team.size()));
+    if (out.size() != s.team.size()) bad("names " + std::to_string(out.size()) + " robots, the team has " + std::to_string(s.team.size()));
     return out;
   }
 
@@ -575,22 +610,27 @@ class AsymtreDMethod final : public Method {
 // model, the network, the retransmission policy and the execution phase.
 template <class Options>
 void planning_fields(OptionTable<Options>& t) {
-  t.params().integer("operations", dist::kDefaultOperationBudget, 1, 1'000'000'000'000, "search budget of each plan, in utility evaluations");
-  t.number("seconds_per_operation", [](Options& o) -> double& { return o.seconds_per_operation; }, 0, 1,
-           "virtual CPU seconds per search operation")
-      .number("collect_window", [](Options& o) -> double& { return o.collect_window; }, 0, kMaxSeconds,
-              "plan with what is known this long after the start");
+  t.params().integer("operations", dist::kDefaultOperationBudget, 1, 1'000'000'000'000,
+                     "search budget of each plan, in utility evaluations");
+  t.number(
+       "seconds_per_operation", [](Options& o) -> double& { return o.seconds_per_operation; }, 0, 1,
+       "virtual CPU seconds per search operation")
+      .number(
+          "collect_window", [](Options& o) -> double& { return o.collect_window; }, 0, kMaxSeconds,
+          "plan with what is known this long after the start");
   t.params()
       .add(network_params())
       .integer("retransmit_count", nullptr, 0, dist::RetransmissionPolicy::kMaxCount,
                "resends of a capability or plan at most (default: the trial's policy, else the method's)")
       .number("retransmit_interval", nullptr, dist::RetransmissionPolicy::kMinInterval, dist::RetransmissionPolicy::kMaxInterval,
               "seconds between resends (default: the trial's policy, else the method's)")
-      .boolean("acknowledged", nullptr, "receivers acknowledge and acknowledged messages are not resent (default: the trial's policy, else the method's)");
-  execution_fields<Options>(t, [](Options& o) -> dist::ExecutionOptions& { return o.execution; },
-                            "execution phase after planning: heartbeats every period, silent nodes detected and planned without",
-                            "seconds between heartbeats (execution phase)", "seconds of silence before a node is presumed dead (> period)",
-                            "the mission (execution phase) ends at this virtual time, seconds");
+      .boolean("acknowledged", nullptr,
+               "receivers acknowledge and acknowledged messages are not resent (default: the trial's policy, else the method's)");
+  execution_fields<Options>(
+      t, [](Options& o) -> dist::ExecutionOptions& { return o.execution; },
+      "execution phase after planning: heartbeats every period, silent nodes detected and planned without",
+      "seconds between heartbeats (execution phase)", "seconds of silence before a node is presumed dead (> period)",
+      "the mission (execution phase) ends at this virtual time, seconds");
 }
 
 // The planning methods' defaults: their options struct with the execution phase on.
@@ -634,8 +674,8 @@ Summary planning_summary(const core::Problem& problem, const dist::PlanningResul
   f.maintenance_bytes = r.maintenance_bytes;
   f.maintenance_operations = r.maintenance_operations;
   // Robots only: a station node is not part of the team.
-  const std::vector<dist::NodeStats> robots(r.nodes.begin(), r.nodes.begin() + static_cast<std::ptrdiff_t>(
-                                                                  std::min(r.nodes.size(), static_cast<std::size_t>(problem.size()))));
+  const std::vector<dist::NodeStats> robots(
+      r.nodes.begin(), r.nodes.begin() + static_cast<std::ptrdiff_t>(std::min(r.nodes.size(), static_cast<std::size_t>(problem.size()))));
   f.robots = robot_figures(robots, r.beliefs, [](const dist::NodeStats& x) { return x.plan_at; });
   network_figures(f, r.network);
   f.agreement = r.agreement;
@@ -644,8 +684,8 @@ Summary planning_summary(const core::Problem& problem, const dist::PlanningResul
   f.consistency_messages = r.consistency_messages;
   f.retransmission = r.retransmission;
   world_outcome(out, problem, team_report(r), r.network, trial);
-  out.termination =
-      termination_of(r.network, r.team_changed ? "plans distributed; the team changed and was re-planned" : "plans distributed (network quiet)");
+  out.termination = termination_of(
+      r.network, r.team_changed ? "plans distributed; the team changed and was re-planned" : "plans distributed (network quiet)");
   return out;
 }
 
@@ -660,12 +700,11 @@ class CentralMethod final : public Method {
   // fallback: robots elect a new base when the base falls silent ("central-fallback").
   explicit CentralMethod(bool fallback) : fallback_(fallback) {
     planning_fields(table_);
-    table_.boolean("station_node", [](dist::CentralOptions& o) -> bool& { return o.station_node; },
-                   "the base station is an extra node, not robot 0");
-    table_.params().constraint("collect_window",
-                    [](const Params& p, const core::Scenario&) {
-                      return planning_before_mission_end(p, p.number("collect_window"), "the base would plan at");
-                    });
+    table_.boolean(
+        "station_node", [](dist::CentralOptions& o) -> bool& { return o.station_node; }, "the base station is an extra node, not robot 0");
+    table_.params().constraint("collect_window", [](const Params& p, const core::Scenario&) {
+      return planning_before_mission_end(p, p.number("collect_window"), "the base would plan at");
+    });
     if (fallback_)
       table_.params().constraint("execution", [](const Params& p, const core::Scenario&) -> std::string {
         return executing(p) ? "" : "central-fallback needs the execution phase to detect a silent base";
@@ -675,7 +714,8 @@ class CentralMethod final : public Method {
   std::string description() const override {
     return fallback_ ? "central with a fallback election: when the base falls silent the lowest live robot becomes the base, "
                        "collects the capabilities again and re-plans (simulated network)"
-                     : "base station collects every robot's capability, runs the anytime search, broadcasts the plan (Table V row 2; simulated network)";
+                     : "base station collects every robot's capability, runs the anytime search, broadcasts the plan (Table V row 2; "
+                       "simulated network)";
   }
   const ParamSet& params() const override { return table_.params(); }
   bool simulated() const override { return true; }
@@ -700,8 +740,11 @@ class ReplicatedMethod final : public Method {
   ReplicatedMethod() {
     using O = dist::ReplicatedOptions;
     planning_fields(table_);
-    table_.integer("consistency_rounds", [](O& o) -> int& { return o.consistency_rounds; }, 0, 100, "digest rounds before planning (0: none)")
-        .number("digest_interval", [](O& o) -> double& { return o.digest_interval; }, 1e-3, kMaxSeconds, "seconds between digest rounds");
+    table_
+        .integer(
+            "consistency_rounds", [](O& o) -> int& { return o.consistency_rounds; }, 0, 100, "digest rounds before planning (0: none)")
+        .number(
+            "digest_interval", [](O& o) -> double& { return o.digest_interval; }, 1e-3, kMaxSeconds, "seconds between digest rounds");
     table_.params()
         .constraint("collect_window",
                     [](const Params& p, const core::Scenario&) {
@@ -709,7 +752,8 @@ class ReplicatedMethod final : public Method {
                     })
         .constraint("consistency_rounds", [](const Params& p, const core::Scenario&) {
           // The digest rounds run after the collect window, one every digest_interval.
-          const double planning_at = p.number("collect_window") + static_cast<double>(p.integer("consistency_rounds")) * p.number("digest_interval");
+          const double planning_at =
+              p.number("collect_window") + static_cast<double>(p.integer("consistency_rounds")) * p.number("digest_interval");
           return planning_before_mission_end(p, planning_at, "with the digest rounds the robots would plan at");
         });
   }

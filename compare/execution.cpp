@@ -10,7 +10,6 @@
 #include <mutex>
 #include <set>
 
-#include <Eigen/Dense>
 #include <ompl/base/ProblemDefinition.h>
 #include <ompl/base/SpaceInformation.h>
 #include <ompl/base/StateValidityChecker.h>
@@ -19,6 +18,7 @@
 #include <ompl/geometric/PathGeometric.h>
 #include <ompl/geometric/planners/rrt/RRTConnect.h>
 #include <ompl/util/Console.h>
+#include <Eigen/Dense>
 
 #include "asymtre/core/random.hpp"
 #include "asymtre/core/validator.hpp"
@@ -51,9 +51,7 @@ Vec2 position(const ob::State* s) {
 // query's result does not depend on what ran before it or on other threads.
 class SeededSampler : public ob::RealVectorStateSampler {
  public:
-  SeededSampler(const ob::StateSpace* space, std::uint_fast32_t seed) : ob::RealVectorStateSampler(space) {
-    rng_.setLocalSeed(seed);
-  }
+  SeededSampler(const ob::StateSpace* space, std::uint_fast32_t seed) : ob::RealVectorStateSampler(space) { rng_.setLocalSeed(seed); }
 };
 
 class DiscValidity : public ob::StateValidityChecker {
@@ -143,9 +141,12 @@ Pose pose_at(const std::vector<Vec2>& path, const std::vector<double>& cum, doub
 
 const char* to_string(PlanStatus status) {
   switch (status) {
-    case PlanStatus::Ok: return "ok";
-    case PlanStatus::NoPath: return "no_path";
-    case PlanStatus::Timeout: return "planning_timeout";
+    case PlanStatus::kOk:
+      return "ok";
+    case PlanStatus::kNoPath:
+      return "no_path";
+    case PlanStatus::kTimeout:
+      return "planning_timeout";
   }
   return "?";
 }
@@ -164,16 +165,16 @@ PlannedPath plan_path(const World& world, const FreeSpaceGrid& grid, const Vec2&
   PlannedPath out;
   auto done = [&](PlanStatus status) {
     out.status = status;
-    if (status != PlanStatus::Ok) out.points.clear();
+    if (status != PlanStatus::kOk) out.points.clear();
     out.length = length_of(out.points);
     out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return out;
   };
   const double margin = grid.clearance();
-  if (!world.free(from, margin) || !world.free(to, margin) || !grid.connected(from, to)) return done(PlanStatus::NoPath);
+  if (!world.free(from, margin) || !world.free(to, margin) || !grid.connected(from, to)) return done(PlanStatus::kNoPath);
   if (segment_free(world, from, to, margin)) {
     out.points = {from, to};
-    return done(PlanStatus::Ok);
+    return done(PlanStatus::kOk);
   }
   quiet_ompl();
   auto space = std::make_shared<ob::RealVectorStateSpace>(2);
@@ -184,9 +185,8 @@ PlannedPath plan_path(const World& world, const FreeSpaceGrid& grid, const Vec2&
   bounds.setHigh(1, world.hi.y());
   space->setBounds(bounds);
   const auto local_seed = static_cast<std::uint_fast32_t>((seed ^ (seed >> 32)) & 0xffffffffu);
-  space->setStateSamplerAllocator([local_seed](const ob::StateSpace* s) -> ob::StateSamplerPtr {
-    return std::make_shared<SeededSampler>(s, local_seed);
-  });
+  space->setStateSamplerAllocator(
+      [local_seed](const ob::StateSpace* s) -> ob::StateSamplerPtr { return std::make_shared<SeededSampler>(s, local_seed); });
   auto si = std::make_shared<ob::SpaceInformation>(space);
   si->setStateValidityChecker(std::make_shared<DiscValidity>(si, world, margin));
   si->setStateValidityCheckingResolution(world.resolution / space->getMaximumExtent());
@@ -204,14 +204,14 @@ PlannedPath plan_path(const World& world, const FreeSpaceGrid& grid, const Vec2&
   planner->setProblemDefinition(pdef);
   planner->setup();
   const ob::PlannerStatus status = planner->solve(ob::timedPlannerTerminationCondition(world.planning_seconds));
-  if (status != ob::PlannerStatus::EXACT_SOLUTION || !pdef->hasExactSolution()) return done(PlanStatus::Timeout);
+  if (status != ob::PlannerStatus::EXACT_SOLUTION || !pdef->hasExactSolution()) return done(PlanStatus::kTimeout);
   auto* path = pdef->getSolutionPath()->as<og::PathGeometric>();
   std::vector<Vec2> pts;
   for (const ob::State* s : path->getStates()) pts.push_back(position(s));
   pts.front() = from;
   pts.back() = to;
   out.points = shortcut(world, pts, margin);
-  return done(PlanStatus::Ok);
+  return done(PlanStatus::kOk);
 }
 
 // --- SE(2) ----------------------------------------------------------------------------------------
@@ -321,8 +321,7 @@ Vec2 position_at(const RobotExecution& re, double t) {
 
 std::string Execution::reason() const { return problems.empty() ? "" : problems.front().message; }
 
-Execution check_execution(const core::Problem& problem, const core::TeamSolution& solution, const World& world,
-                          std::uint64_t seed) {
+Execution check_execution(const core::Problem& problem, const core::TeamSolution& solution, const World& world, std::uint64_t seed) {
   const core::Scenario& sc = problem.scenario();
   const int n = problem.size();
   const auto un = static_cast<std::size_t>(n);
@@ -365,8 +364,7 @@ Execution check_execution(const core::Problem& problem, const core::TeamSolution
     const bool own_camera = std::any_of(a->activate.begin(), a->activate.end(), uses_camera);
     for (const core::Receipt& rc : a->receive) {
       const auto& info = sc.information;
-      if (!info[static_cast<std::size_t>(rc.item.info)].relational && !info[static_cast<std::size_t>(rc.item.sent)].relational)
-        continue;
+      if (!info[static_cast<std::size_t>(rc.item.info)].relational && !info[static_cast<std::size_t>(rc.item.sent)].relational) continue;
       const auto p = static_cast<std::size_t>(rc.from);
       const int own = solution.robots[p] ? core::find_potential(problem, rc.from, *solution.robots[p]) : -1;
       const int item = problem.find_item(rc.item);
@@ -398,7 +396,8 @@ Execution check_execution(const core::Problem& problem, const core::TeamSolution
 
   const FreeSpaceGrid grid(world);
   auto plan_on = [&](const FreeSpaceGrid& g, core::RobotIdx who, int query, const Vec2& from, const Vec2& to) {
-    PlannedPath p = plan_path(world, g, from, to, core::derive_seed(seed, {kPlanStream, static_cast<std::uint64_t>(who), static_cast<std::uint64_t>(query)}));
+    PlannedPath p = plan_path(world, g, from, to,
+                              core::derive_seed(seed, {kPlanStream, static_cast<std::uint64_t>(who), static_cast<std::uint64_t>(query)}));
     ex.planning_seconds += p.seconds;
     ++ex.queries;
     return p;
@@ -413,14 +412,15 @@ Execution check_execution(const core::Problem& problem, const core::TeamSolution
     auto it = convoy_grids.find(clearance);
     if (it == convoy_grids.end()) it = convoy_grids.emplace(clearance, FreeSpaceGrid(world, clearance)).first;
     PlannedPath p = plan_on(it->second, who, query, from, to);
-    return p.status == PlanStatus::Ok || clearance <= world.robot_radius ? p : plan_on(grid, who, query, from, to);
+    return p.status == PlanStatus::kOk || clearance <= world.robot_radius ? p : plan_on(grid, who, query, from, to);
   };
   const int capacity = world.help == "sequential" ? 1 : std::max(1, sc.parameters.max_to_help);
-  auto plan_problem = [&](const PlannedPath& p, core::RobotIdx who, core::RobotIdx partner, const Vec2& from, const Vec2& to,
-                          double t, const std::string& what) {
+  auto plan_problem = [&](const PlannedPath& p, core::RobotIdx who, core::RobotIdx partner, const Vec2& from, const Vec2& to, double t,
+                          const std::string& what) {
     std::string m = what + ": ";
-    if (p.status == PlanStatus::NoPath)
-      m += "no path from " + pt(from) + " to " + pt(to) + " (not connected in the free space, grid cell " + num(grid.cell(), 1000.0) + " m)";
+    if (p.status == PlanStatus::kNoPath)
+      m +=
+          "no path from " + pt(from) + " to " + pt(to) + " (not connected in the free space, grid cell " + num(grid.cell(), 1000.0) + " m)";
     else
       m += "no path from " + pt(from) + " to " + pt(to) + " found within the planning limit of " + num(world.planning_seconds, 1000.0) +
            " s (world.planning_seconds)";
@@ -502,8 +502,8 @@ Execution check_execution(const core::Problem& problem, const core::TeamSolution
         std::vector<double> cum{0.0};
         struct Follower {
           core::RobotIdx robot;
-          double lag;               // m of the guide's path behind it
-          std::size_t join = 0;     // index in `tour` of its start
+          double lag;                       // m of the guide's path behind it
+          std::size_t join = 0;             // index in `tour` of its start
           std::optional<std::size_t> drop;  // index in `tour` of its goal, once delivered
         };
         std::vector<Follower> line;
@@ -517,8 +517,9 @@ Execution check_execution(const core::Problem& problem, const core::TeamSolution
         for (const core::RobotIdx g : batch) {
           const auto gi = static_cast<std::size_t>(g);
           const bool towing = !line.empty();
-          const PlannedPath leg = towing ? plan_convoy(ri, query++, lag_max, tour.back(), world.start[gi]) : plan(ri, query++, tour.back(), world.start[gi]);
-          if (leg.status != PlanStatus::Ok) {
+          const PlannedPath leg =
+              towing ? plan_convoy(ri, query++, lag_max, tour.back(), world.start[gi]) : plan(ri, query++, tour.back(), world.start[gi]);
+          if (leg.status != PlanStatus::kOk) {
             plan_problem(leg, ri, g, tour.back(), world.start[gi], t + cum.back() / v, id(ri) + " cannot reach " + id(g));
             continue;
           }
@@ -540,7 +541,7 @@ Execution check_execution(const core::Problem& problem, const core::TeamSolution
           aboard.erase(next);
           const auto gi = static_cast<std::size_t>(f.robot);
           const PlannedPath leg = plan_convoy(f.robot, 0, lag_max, tour.back(), world.goal[gi]);
-          if (leg.status != PlanStatus::Ok) {
+          if (leg.status != PlanStatus::kOk) {
             plan_problem(leg, f.robot, ri, tour.back(), world.goal[gi], t + cum.back() / v, id(f.robot) + " (guided by " + id(ri) + ")");
           } else {
             append(re, leg.points, "convoy", t + cum.back() / v);
@@ -558,7 +559,8 @@ Execution check_execution(const core::Problem& problem, const core::TeamSolution
           RobotExecution& ge = ex.robots[gi];
           const double delay = f.lag / v;
           const double meet = t + cum[f.join] / v;
-          const std::vector<Vec2> own(tour.begin() + static_cast<std::ptrdiff_t>(f.join), tour.begin() + static_cast<std::ptrdiff_t>(*f.drop) + 1);
+          const std::vector<Vec2> own(tour.begin() + static_cast<std::ptrdiff_t>(f.join),
+                                      tour.begin() + static_cast<std::ptrdiff_t>(*f.drop) + 1);
           append(ge, own, "convoy", meet + delay);
           const double end = t + cum[*f.drop] / v + delay;
           batch_end = std::max(batch_end, end);
@@ -569,7 +571,8 @@ Execution check_execution(const core::Problem& problem, const core::TeamSolution
             const double when = meet + delay + cc.at_length / v;
             add_problem({"camera_constraint", f.robot, ri, cc.at, when,
                          id(f.robot) + " loses sight of its guide " + id(ri) + " at " + pt(cc.at) + ", " + num(cc.at_length) +
-                             " m along its path, t = " + num(when) + " s: " + cc.why + " (observer: " + (guide_observes[gi] ? id(ri) : id(f.robot)) + ")"});
+                             " m along its path, t = " + num(when) + " s: " + cc.why +
+                             " (observer: " + (guide_observes[gi] ? id(ri) : id(f.robot)) + ")"});
             continue;
           }
           ge.arrival = end;
@@ -597,7 +600,7 @@ Execution check_execution(const core::Problem& problem, const core::TeamSolution
     }
     // (`re` still names ex.robots[r]: assigning a vector of the same size keeps its storage.)
     const PlannedPath home = plan(ri, 0, pos, world.goal[r]);
-    if (home.status != PlanStatus::Ok) {
+    if (home.status != PlanStatus::kOk) {
       plan_problem(home, ri, core::kNoRobot, pos, world.goal[r], t, id(ri));
       continue;
     }
@@ -625,7 +628,8 @@ std::optional<double> GuidanceTimes::seconds(core::RobotIdx guide, core::RobotId
   auto it = cache_.find(key);
   if (it == cache_.end()) {
     ++planned_;
-    const Vec2 at = previous == core::kNoRobot ? world_.start[static_cast<std::size_t>(guide)] : world_.goal[static_cast<std::size_t>(previous)];
+    const Vec2 at =
+        previous == core::kNoRobot ? world_.start[static_cast<std::size_t>(guide)] : world_.goal[static_cast<std::size_t>(previous)];
     const auto r = static_cast<std::size_t>(robot);
     auto stream = [&](std::uint64_t leg) {
       return core::derive_seed(seed_, {kHelpStream, static_cast<std::uint64_t>(guide), static_cast<std::uint64_t>(previous + 1),
@@ -633,10 +637,10 @@ std::optional<double> GuidanceTimes::seconds(core::RobotIdx guide, core::RobotId
     };
     std::optional<double> out;
     const PlannedPath approach = plan_path(world_, grid_, at, world_.start[r], stream(0));
-    if (approach.status == PlanStatus::Ok) {
+    if (approach.status == PlanStatus::kOk) {
       PlannedPath route = plan_path(world_, convoy_grid_, world_.start[r], world_.goal[r], stream(1));
-      if (route.status != PlanStatus::Ok) route = plan_path(world_, grid_, world_.start[r], world_.goal[r], stream(1));
-      if (route.status == PlanStatus::Ok) out = (approach.length + route.length + world_.follow_gap) / world_.speed;
+      if (route.status != PlanStatus::kOk) route = plan_path(world_, grid_, world_.start[r], world_.goal[r], stream(1));
+      if (route.status == PlanStatus::kOk) out = (approach.length + route.length + world_.follow_gap) / world_.speed;
     }
     if (!out) ++unplanned_;
     it = cache_.emplace(key, out).first;
@@ -673,8 +677,13 @@ json Execution::to_json(const core::Scenario& scenario, const World& world, bool
   }
   json guid = json::array();
   for (const Guidance& g : guidance)
-    guid.push_back({{"guide", id(g.guide)}, {"robot", id(g.robot)}, {"observer", g.guide_observes ? "guide" : "robot"},
-                    {"camera_range", g.camera_range}, {"meet", g.meet}, {"end", g.end}, {"lag", g.lag}});
+    guid.push_back({{"guide", id(g.guide)},
+                    {"robot", id(g.robot)},
+                    {"observer", g.guide_observes ? "guide" : "robot"},
+                    {"camera_range", g.camera_range},
+                    {"meet", g.meet},
+                    {"end", g.end},
+                    {"lag", g.lag}});
   json robot_list = json::array();
   for (std::size_t r = 0; r < robots.size(); ++r) {
     const RobotExecution& re = robots[r];
@@ -691,10 +700,8 @@ json Execution::to_json(const core::Scenario& scenario, const World& world, bool
               {"generated_goal", r < world.generated_goal.size() && world.generated_goal[r]},
               {"arrival", opt(re.arrival)},
               {"path_length", re.path_length}};
-    if (re.mean_error)
-      e["position_error"] = {{"mean", *re.mean_error}, {"max", *re.max_error}, {"final", *re.final_error}};
-    else
-      e["position_error"] = nullptr;
+    if (re.mean_error) e["position_error"] = {{"mean", *re.mean_error}, {"max", *re.max_error}, {"final", *re.final_error}};
+    else e["position_error"] = nullptr;
     if (with_paths) {
       json pts = json::array();
       for (const Vec2& p : re.path) pts.push_back(xy(p));

@@ -1,4 +1,4 @@
-// Can a team solution be executed in a world (issue 12)? Every self-sufficient robot drives start
+// Can a team solution be executed in a world? Every self-sufficient robot drives start
 // -> goal; every guided robot is led to its goal by its guide while the camera constraint holds
 // (distance within the observer's camera range, line of sight free of obstacles); a guide serves
 // its robots one after another, then drives to its own goal. Paths are planned with OMPL
@@ -26,14 +26,14 @@ inline constexpr std::uint64_t kPlanStream = 0x706c616e;  // "plan": one stream 
 
 // --- path planning ------------------------------------------------------------------------------
 
-enum class PlanStatus { Ok, NoPath, Timeout };
+enum class PlanStatus { kOk, kNoPath, kTimeout };
 const char* to_string(PlanStatus status);
 
 struct PlannedPath {
-  PlanStatus status = PlanStatus::Ok;
+  PlanStatus status = PlanStatus::kOk;
   std::vector<Vec2> points;  // from .. to, simplified; empty unless Ok
   double length = 0.0;
-  double seconds = 0.0;      // wall clock of the query
+  double seconds = 0.0;  // wall clock of the query
 };
 
 // One query from -> to with the grid's clearance: NoPath when the grid does not connect them (a
@@ -69,12 +69,12 @@ double guided_position_error(const Pose& guide, const Pose& robot, bool guide_ob
 
 struct ConvoyCheck {
   bool ok = true;
-  int samples = 0;            // positions checked (every world.resolution of the guided path)
+  int samples = 0;  // positions checked (every world.resolution of the guided path)
   // First position where the guide is not seen:
-  double at_length = 0.0;     // arc length along the path
-  Vec2 at = Vec2::Zero();     // the guided robot's position there
+  double at_length = 0.0;        // arc length along the path
+  Vec2 at = Vec2::Zero();        // the guided robot's position there
   Vec2 guide_at = Vec2::Zero();  // the guide there
-  std::string why;            // "line of sight blocked by world.map.obstacles[3]" / "distance ... > camera range ..."
+  std::string why;               // "line of sight blocked by world.map.obstacles[3]" / "distance ... > camera range ..."
   double mean_error = 0.0, max_error = 0.0, final_error = 0.0;  // expected position error, m
 };
 
@@ -90,7 +90,7 @@ ConvoyCheck check_follower(const World& world, const std::vector<Vec2>& path, do
 // --- the whole team ---------------------------------------------------------------------------------
 
 struct ExecutionProblem {
-  std::string kind;     // no_path | planning_timeout | camera_constraint | unsupported | invalid_solution
+  std::string kind;                         // no_path | planning_timeout | camera_constraint | unsupported | invalid_solution
   core::RobotIdx robot = core::kNoRobot;    // who cannot move / who loses its guide
   core::RobotIdx partner = core::kNoRobot;  // the guide (or the robot a guide drives to)
   std::optional<Vec2> at;
@@ -103,21 +103,21 @@ struct Guidance {
   bool guide_observes = true;  // the guide's camera sees the robot (else the robot's camera sees the guide)
   double camera_range = 0.0;
   double meet = 0.0, end = 0.0;  // s: the guide reaches the robot's start; the robot reaches its goal
-  double lag = 0.0;             // m of the guide's path the robot keeps behind it (i * follow_gap, i its place in the line)
+  double lag = 0.0;              // m of the guide's path the robot keeps behind it (i * follow_gap, i its place in the line)
 };
 
 struct RobotExecution {
-  std::string role = "self";   // self | guide | guided | failed (no solution: does not move)
-  std::string localization;    // own sensors | guide's camera | own camera | none
+  std::string role = "self";  // self | guide | guided | failed (no solution: does not move)
+  std::string localization;   // own sensors | guide's camera | own camera | none
   core::RobotIdx guided_by = core::kNoRobot;
   std::vector<core::RobotIdx> guides;  // in the order served
   Vec2 start = Vec2::Zero(), goal = Vec2::Zero();
-  std::vector<Vec2> path;      // everything it drives, in order
-  std::vector<double> times;   // s, when it is at each point of `path` (a repeated point: it waits there)
-  std::vector<int> legs;       // index in `path` where each leg starts
+  std::vector<Vec2> path;              // everything it drives, in order
+  std::vector<double> times;           // s, when it is at each point of `path` (a repeated point: it waits there)
+  std::vector<int> legs;               // index in `path` where each leg starts
   std::vector<std::string> leg_kinds;  // per leg: approach (to a robot it guides) | convoy | goal
   double path_length = 0.0;
-  std::optional<double> arrival;  // s; none when it cannot reach its goal
+  std::optional<double> arrival;                             // s; none when it cannot reach its goal
   std::optional<double> mean_error, max_error, final_error;  // guided robots: expected position error
 };
 
@@ -133,7 +133,7 @@ struct Execution {
   std::vector<RobotExecution> robots;
   std::vector<Guidance> guidance;
   std::vector<ExecutionProblem> problems;
-  std::string reason() const;      // "" when executable, else the first problem's message
+  std::string reason() const;  // "" when executable, else the first problem's message
   // {executable, makespan, reason, planning_seconds, queries, map, problems, guidance, robots}.
   nlohmann::json to_json(const core::Scenario& scenario, const World& world, bool with_paths = true) const;
 };
@@ -141,8 +141,7 @@ struct Execution {
 // Checks `solution` (judged valid by core; otherwise the result says invalid_solution) in
 // `world`. Query q of robot r is seeded by derive_seed(seed, {kPlanStream, r, q}), so the
 // result is the same for a seed whatever runs before or beside it.
-Execution check_execution(const core::Problem& problem, const core::TeamSolution& solution, const World& world,
-                          std::uint64_t seed);
+Execution check_execution(const core::Problem& problem, const core::TeamSolution& solution, const World& world, std::uint64_t seed);
 
 // --- sequential help in a world ----------------------------------------------------------------
 
@@ -161,8 +160,8 @@ class GuidanceTimes {
   // `previous`: the robot the guide helped last (it is at that robot's goal), or kNoRobot (at its
   // start). nullopt when a leg has no path (or none within the planning limit).
   std::optional<double> seconds(core::RobotIdx guide, core::RobotIdx previous, core::RobotIdx robot);
-  int asked() const { return asked_; }       // calls
-  int planned() const { return planned_; }   // distinct (guide, previous, robot) planned
+  int asked() const { return asked_; }          // calls
+  int planned() const { return planned_; }      // distinct (guide, previous, robot) planned
   int unplanned() const { return unplanned_; }  // of those, without a path
   // Mean seconds over the calls answered (nullopt: none answered).
   std::optional<double> mean_seconds() const { return answered_ > 0 ? std::optional<double>(answered_seconds_ / answered_) : std::nullopt; }

@@ -20,9 +20,9 @@ void DeathWatch::observe(const distributed::TraceRecord& e) {
   using distributed::TraceKind;
   const auto in_team = [&](distributed::RobotId r) { return r >= 0 && static_cast<std::size_t>(r) < dead_.size(); };
   if (!in_team(e.from)) return;
-  if (e.kind == TraceKind::Die) dead_[static_cast<std::size_t>(e.from)] = 1;
-  else if (e.kind == TraceKind::Revive) dead_[static_cast<std::size_t>(e.from)] = 0;
-  else if (e.kind == TraceKind::Deliver && dead_[static_cast<std::size_t>(e.from)] && violations_.size() < kListed)
+  if (e.kind == TraceKind::kDie) dead_[static_cast<std::size_t>(e.from)] = 1;
+  else if (e.kind == TraceKind::kRevive) dead_[static_cast<std::size_t>(e.from)] = 0;
+  else if (e.kind == TraceKind::kDeliver && dead_[static_cast<std::size_t>(e.from)] && violations_.size() < kListed)
     violations_.push_back("a message from dead robot #" + std::to_string(e.from) + " was delivered to #" + std::to_string(e.to) + " at " +
                           std::to_string(distributed::to_seconds(e.time)) + " s");
 }
@@ -31,7 +31,9 @@ std::vector<std::string> check_invariants(const core::Problem& problem, const Re
   const Summary& s = result.summary;
   const core::Evaluation& e = result.evaluation;
   std::vector<std::string> out;
-  const auto alive = [&](core::RobotIdx r) { return s.alive.empty() || (static_cast<std::size_t>(r) < s.alive.size() && s.alive[static_cast<std::size_t>(r)]); };
+  const auto alive = [&](core::RobotIdx r) {
+    return s.alive.empty() || (static_cast<std::size_t>(r) < s.alive.size() && s.alive[static_cast<std::size_t>(r)]);
+  };
   // A run its budget cut short has no end state: its robots are mid-negotiation, which its
   // status (budget_exhausted) already says; the other invariants still hold at any moment.
   if (!result.waiting.empty() && s.termination.kind != Termination::Kind::kBudget)

@@ -1,4 +1,4 @@
-// "Nothing lost" (issue 10, paper/MODEL.md "Invariants"): what must hold after every simulated
+// "Nothing lost" (paper/MODEL.md "Invariants"): what must hold after every simulated
 // run of every method, whatever the faults. A violation is a defect of a method or of the
 // runtime, never an expected outcome: run_method lists it in Result::invariant_violations, the
 // CLI exits 1 naming the seed and fault schedule, the harness counts it, the soak fails on it.

@@ -9,19 +9,26 @@ namespace asymtre::compare {
 
 const char* to_string(Status status) {
   switch (status) {
-    case Status::kSolved: return "solved";
-    case Status::kPartial: return "partial";
-    case Status::kFailed: return "failed";
-    case Status::kBudgetExhausted: return "budget_exhausted";
-    case Status::kInvalid: return "invalid";
+    case Status::kSolved:
+      return "solved";
+    case Status::kPartial:
+      return "partial";
+    case Status::kFailed:
+      return "failed";
+    case Status::kBudgetExhausted:
+      return "budget_exhausted";
+    case Status::kInvalid:
+      return "invalid";
   }
   return "?";
 }
 
 const char* to_string(Termination::Kind kind) {
   switch (kind) {
-    case Termination::Kind::kCompleted: return "completed";
-    case Termination::Kind::kBudget: return "budget";
+    case Termination::Kind::kCompleted:
+      return "completed";
+    case Termination::Kind::kBudget:
+      return "budget";
   }
   return "?";
 }

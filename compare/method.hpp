@@ -39,17 +39,17 @@ namespace asymtre::compare {
 
 // What the trial gives every method alike (DESIGN §4a: same seed, network, faults).
 struct Trial {
-  std::uint64_t seed = 1;                        // master seed; every stream derives from it
-  distributed::NetworkOptions network;           // medium, loss, jitter, robot outages
-  std::optional<distributed::TeamChange> change; // a team change during the run (maintenance)
-  distributed::FaultSchedule faults;             // faults beyond the network's uniform loss
+  std::uint64_t seed = 1;                         // master seed; every stream derives from it
+  distributed::NetworkOptions network;            // medium, loss, jitter, robot outages
+  std::optional<distributed::TeamChange> change;  // a team change during the run (maintenance)
+  distributed::FaultSchedule faults;              // faults beyond the network's uniform loss
   // The caller's budget (default: never), honoured by every method besides its own declared
   // budgets: the searches poll it; exact-mip takes its wall time as CBC's deadline; simulated
   // methods take its wall time as their wall budget and its iteration budget as their event
   // budget (TerminationCondition::limit), whichever is tighter.
   centralized::TerminationCondition termination;
-  distributed::TraceEventHook trace;             // every message event, typed (simulated methods)
-  distributed::TraceHook records;                // the same events undecoded (cheap; run_method's death watch)
+  distributed::TraceEventHook trace;  // every message event, typed (simulated methods)
+  distributed::TraceHook records;     // the same events undecoded (cheap; run_method's death watch)
   // The reliability budget every protocol gets alike (capabilities, plans, requests); nullopt:
   // each method's historical default (central 20 x 50 ms acknowledged, replicated one
   // unacknowledged broadcast). A method's retransmit_* / acknowledged params override it; the
@@ -187,7 +187,7 @@ struct Result {
   // (the "nothing lost" invariant).
   std::vector<core::RobotIdx> believed_solved, mismatched, waiting;
   BeliefTimeline timeline;  // judged belief snapshots when Trial::timeline_period > 0
-  nlohmann::json params;  // the validated parameters, defaults filled in
+  nlohmann::json params;    // the validated parameters, defaults filled in
   // "Nothing lost" (paper/MODEL.md "Invariants"), checked after every simulated run; each entry
   // says what broke. A trial with any is reported loudly with its seed and fault schedule.
   std::vector<std::string> invariant_violations;

@@ -29,17 +29,21 @@ std::string shown(const json& v) {
 
 const char* to_string(ParamType type) {
   switch (type) {
-    case ParamType::Number: return "number";
-    case ParamType::Integer: return "integer";
-    case ParamType::Boolean: return "boolean";
-    case ParamType::String: return "string";
+    case ParamType::kNumber:
+      return "number";
+    case ParamType::kInteger:
+      return "integer";
+    case ParamType::kBoolean:
+      return "boolean";
+    case ParamType::kString:
+      return "string";
   }
   return "?";
 }
 
 std::string ParamSpec::range() const {
   auto bound = [&](double x) {
-    if (type != ParamType::Integer) return num(x);
+    if (type != ParamType::kInteger) return num(x);
     return x >= 9.2e18 ? std::string("2^63-1") : std::to_string(static_cast<std::int64_t>(x));
   };
   std::string out = "[";
@@ -52,7 +56,7 @@ std::string ParamSpec::range() const {
 
 std::string ParamSpec::describe() const {
   std::string s = name + " (" + to_string(type);
-  if (type == ParamType::Number || type == ParamType::Integer) s += " in " + range();
+  if (type == ParamType::kNumber || type == ParamType::kInteger) s += " in " + range();
   if (!default_value.is_null()) s += ", default " + default_value.dump();
   return s + "): " + doc;
 }
@@ -73,16 +77,16 @@ ParamSet& ParamSet::declare(ParamSpec spec) {
   return *this;
 }
 ParamSet& ParamSet::number(std::string name, json d, double min, double max, std::string doc) {
-  return declare({std::move(name), ParamType::Number, std::move(d), min, max, std::move(doc)});
+  return declare({std::move(name), ParamType::kNumber, std::move(d), min, max, std::move(doc)});
 }
 ParamSet& ParamSet::integer(std::string name, json d, std::int64_t min, std::int64_t max, std::string doc) {
-  return declare({std::move(name), ParamType::Integer, std::move(d), static_cast<double>(min), static_cast<double>(max), std::move(doc)});
+  return declare({std::move(name), ParamType::kInteger, std::move(d), static_cast<double>(min), static_cast<double>(max), std::move(doc)});
 }
 ParamSet& ParamSet::boolean(std::string name, json d, std::string doc) {
-  return declare({std::move(name), ParamType::Boolean, std::move(d), 0, 0, std::move(doc)});
+  return declare({std::move(name), ParamType::kBoolean, std::move(d), 0, 0, std::move(doc)});
 }
 ParamSet& ParamSet::string(std::string name, json d, std::string doc) {
-  return declare({std::move(name), ParamType::String, std::move(d), 0, 0, std::move(doc)});
+  return declare({std::move(name), ParamType::kString, std::move(d), 0, 0, std::move(doc)});
 }
 ParamSet& ParamSet::add(const ParamSet& other) {
   for (const auto& s : other.specs_) declare(s);
@@ -122,26 +126,26 @@ Params ParamSet::validate(const json& given, const std::string& method) const {
           "unknown parameter for " + method + " (known: " + (known.empty() ? "none" : known) + ")");
     }
     switch (s->type) {
-      case ParamType::Number: {
+      case ParamType::kNumber: {
         if (!v.is_number()) bad(key, "expected a number, got " + shown(v));
         const double x = v.get<double>();
         if (!(x >= s->min && x <= s->max)) bad(key, "must be in " + s->range() + ", got " + shown(v));
         break;
       }
-      case ParamType::Integer: {
+      case ParamType::kInteger: {
         // Unsigned JSON integers above int64 and floats with a fraction are rejected, not wrapped.
-        const bool integral = v.is_number_integer() && !(v.is_number_unsigned() && v.get<std::uint64_t>() >
-                                                          static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max()));
+        const bool integral =
+            v.is_number_integer() &&
+            !(v.is_number_unsigned() && v.get<std::uint64_t>() > static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max()));
         if (!integral) bad(key, "expected an integer in " + s->range() + ", got " + shown(v));
         const auto x = v.get<std::int64_t>();
-        if (static_cast<double>(x) < s->min || static_cast<double>(x) > s->max)
-          bad(key, "must be in " + s->range() + ", got " + shown(v));
+        if (static_cast<double>(x) < s->min || static_cast<double>(x) > s->max) bad(key, "must be in " + s->range() + ", got " + shown(v));
         break;
       }
-      case ParamType::Boolean:
+      case ParamType::kBoolean:
         if (!v.is_boolean()) bad(key, "expected true or false, got " + shown(v));
         break;
-      case ParamType::String:
+      case ParamType::kString:
         if (!v.is_string()) bad(key, "expected a string, got " + shown(v));
         break;
     }
@@ -154,7 +158,7 @@ json ParamSet::to_json() const {
   json out = json::array();
   for (const auto& s : specs_) {
     json j{{"name", s.name}, {"type", to_string(s.type)}, {"default", s.default_value}, {"doc", s.doc}};
-    if (s.type == ParamType::Number || s.type == ParamType::Integer) {
+    if (s.type == ParamType::kNumber || s.type == ParamType::kInteger) {
       j["min"] = s.min;
       j["max"] = s.max;
     }

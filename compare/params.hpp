@@ -18,12 +18,12 @@
 
 namespace asymtre::compare {
 
-enum class ParamType { Number, Integer, Boolean, String };
+enum class ParamType { kNumber, kInteger, kBoolean, kString };
 const char* to_string(ParamType type);
 
 struct ParamSpec {
   std::string name;
-  ParamType type = ParamType::Number;
+  ParamType type = ParamType::kNumber;
   nlohmann::json default_value;  // null: unset (the scenario's or the model's value applies)
   double min = 0.0, max = 0.0;   // Number and Integer, inclusive
   std::string doc;

@@ -1,10 +1,10 @@
 #include "asymtre/compare/soak.hpp"
 
 #include <algorithm>
-#include <iterator>
 #include <array>
 #include <atomic>
 #include <exception>
+#include <iterator>
 #include <mutex>
 #include <thread>
 
@@ -76,11 +76,18 @@ Drawn draw_issue10(core::Rng& rng) {
     if (!sensors.empty()) f.sensor_failures.push_back({r, sensors[rng.below(sensors.size())], draw_when(rng)});
   }
   if (rng.bernoulli(0.2)) f.burst = dist::BurstLoss{0.05, 0.3, 0.0, 0.9};
-  if (rng.bernoulli(0.15)) f.partitions.push_back({{static_cast<dist::RobotId>(rng.below(static_cast<std::uint64_t>(n)))}, rng.uniform(0.0, 4.0), rng.uniform(4.5, 8.0)});
+  if (rng.bernoulli(0.15))
+    f.partitions.push_back(
+        {{static_cast<dist::RobotId>(rng.below(static_cast<std::uint64_t>(n)))}, rng.uniform(0.0, 4.0), rng.uniform(4.5, 8.0)});
   if (rng.bernoulli(0.2)) f.base_death = draw_when(rng);
   const std::uint64_t seed = rng.below(UINT64_MAX);
-  json desc{{"family", "transport"}, {"robots", n}, {"k", sc.parameters.max_to_help}, {"loss", loss}, {"generator_seed", t.seed},
-            {"jitter", t.cost_jitter}, {"coalition_penalty", sc.parameters.coalition_penalty}};
+  json desc{{"family", "transport"},
+            {"robots", n},
+            {"k", sc.parameters.max_to_help},
+            {"loss", loss},
+            {"generator_seed", t.seed},
+            {"jitter", t.cost_jitter},
+            {"coalition_penalty", sc.parameters.coalition_penalty}};
   desc["max_coalition_size"] = sc.parameters.max_coalition_size ? json(*sc.parameters.max_coalition_size) : json(nullptr);
   return Drawn{core::Problem(std::move(sc)), seed, std::move(desc), std::move(f), json{{"loss", loss}}};
 }
@@ -113,7 +120,7 @@ constexpr double kWithinTimeout = 1.45;
 Drawn draw_wide(core::Rng& rng, const std::vector<std::string>& families) {
   static const core::Scenario transport = core::parse_scenario(core::transport_simple_json());
   static const core::Scenario tracking = core::parse_scenario(core::tracking_json());
-  const std::string family = families[rng.below(families.size())];
+  const std::string& family = families[rng.below(families.size())];
   json desc{{"family", family}};
   core::Scenario sc;
   if (family == "library") {
@@ -160,7 +167,8 @@ Drawn draw_wide(core::Rng& rng, const std::vector<std::string>& families) {
   }
   if (rng.bernoulli(0.25)) {
     // Central's base (robot 0) dies at a protocol moment and is back before anyone can notice.
-    dist::RobotDeath d{0, dist::When{static_cast<dist::Moment>(rng.below(dist::kMoments)), rng.bernoulli(0.5) ? 0.0 : rng.uniform(0.0, 2.0)},
+    dist::RobotDeath d{0,
+                       dist::When{static_cast<dist::Moment>(rng.below(dist::kMoments)), rng.bernoulli(0.5) ? 0.0 : rng.uniform(0.0, 2.0)},
                        rng.uniform(0.01, kWithinTimeout)};
     f.deaths.push_back(d);
   }
@@ -212,9 +220,7 @@ SoakFailure record(const SoakOptions& o, const Drawn& d, int trial, const std::s
 }
 }  // namespace
 
-SoakFailure describe_trial(const SoakOptions& o, int trial, const std::string& method) {
-  return record(o, draw(o, trial), trial, method);
-}
+SoakFailure describe_trial(const SoakOptions& o, int trial, const std::string& method) { return record(o, draw(o, trial), trial, method); }
 
 std::string SoakOptions::validate() const {
   if (count < 1 || count > 1'000'000) return "--count: " + std::to_string(count) + " is not in [1, 1000000]";
@@ -236,13 +242,26 @@ std::string SoakOptions::validate() const {
 json SoakSummary::to_json() const {
   json f = json::array();
   for (const SoakFailure& x : failures)
-    f.push_back({{"trial", x.trial}, {"method", x.method}, {"seed", x.seed}, {"scenario", x.scenario}, {"params", x.params},
-                 {"faults", x.faults}, {"violations", x.violations}, {"error", x.error}, {"command", x.command},
-                 {"solve", x.solve}, {"scenario_json", x.scenario_json}});
-  return {{"trials", trials}, {"runs", runs},
-          {"status", {{"solved", solved}, {"partial", partial}, {"failed", failed}, {"budget_exhausted", budget_exhausted}, {"invalid", invalid}}},
-          {"faults_applied", faults_applied}, {"faults_not_applied", faults_not_applied},
-          {"violations", violations}, {"failures_kept", failures.size()}, {"failures", std::move(f)}};
+    f.push_back({{"trial", x.trial},
+                 {"method", x.method},
+                 {"seed", x.seed},
+                 {"scenario", x.scenario},
+                 {"params", x.params},
+                 {"faults", x.faults},
+                 {"violations", x.violations},
+                 {"error", x.error},
+                 {"command", x.command},
+                 {"solve", x.solve},
+                 {"scenario_json", x.scenario_json}});
+  return {{"trials", trials},
+          {"runs", runs},
+          {"status",
+           {{"solved", solved}, {"partial", partial}, {"failed", failed}, {"budget_exhausted", budget_exhausted}, {"invalid", invalid}}},
+          {"faults_applied", faults_applied},
+          {"faults_not_applied", faults_not_applied},
+          {"violations", violations},
+          {"failures_kept", failures.size()},
+          {"failures", std::move(f)}};
 }
 
 SoakSummary run_soak(const SoakOptions& o) {
@@ -267,11 +286,21 @@ SoakSummary run_soak(const SoakOptions& o) {
       try {
         const Result r = run_method(*builtin_methods().find(id), d.problem, d.params, trial);
         switch (r.status) {
-          case Status::kSolved: ++t.solved; break;
-          case Status::kPartial: ++t.partial; break;
-          case Status::kFailed: ++t.failed; break;
-          case Status::kBudgetExhausted: ++t.budget_exhausted; break;
-          case Status::kInvalid: ++t.invalid; break;
+          case Status::kSolved:
+            ++t.solved;
+            break;
+          case Status::kPartial:
+            ++t.partial;
+            break;
+          case Status::kFailed:
+            ++t.failed;
+            break;
+          case Status::kBudgetExhausted:
+            ++t.budget_exhausted;
+            break;
+          case Status::kInvalid:
+            ++t.invalid;
+            break;
         }
         if (const auto it = r.summary.details.find("faults"); it != r.summary.details.end()) {
           t.faults_applied += it->at("applied").size();

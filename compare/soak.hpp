@@ -1,4 +1,4 @@
-// The soak (issue 10): random fault schedules over random scenarios, every simulated method,
+// The soak: random fault schedules over random scenarios, every simulated method,
 // the "nothing lost" invariants (invariants.hpp) checked on each run. A trial is drawn only from
 // its index and the master seed, so one failing trial is reproduced alone from what the report
 // prints: the `asymtre soak --first I --count 1` command, and the same run as an `asymtre solve`
@@ -18,10 +18,10 @@
 namespace asymtre::compare {
 
 struct SoakOptions {
-  int count = 100;                 // random (scenario, schedule) trials; each runs every method
-  int first = 0;                   // index of the first trial (reproduce trial i alone: first = i, count = 1)
+  int count = 100;  // random (scenario, schedule) trials; each runs every method
+  int first = 0;    // index of the first trial (reproduce trial i alone: first = i, count = 1)
   std::uint64_t seed = 1;
-  int threads = 1;                 // capped at count and the hardware
+  int threads = 1;  // capped at count and the hardware
   std::vector<std::string> methods{"asymtre-d", "central", "central-fallback", "replicated"};
   // Scenario families a trial is drawn from (each trial one, uniformly): "transport" (random
   // teams of the paper's transport types), "library" (core::random_library: random schema
@@ -34,21 +34,21 @@ struct SoakOptions {
   distributed::TraceEventHook trace;  // every message event of every run (one trial, one method: a readable trace)
   // Called after each finished trial with (trials done, count), from one thread at a time.
   std::function<void(int, int)> progress;
-  std::string validate() const;    // empty when valid, else "--flag: problem"
+  std::string validate() const;  // empty when valid, else "--flag: problem"
 };
 
 struct SoakFailure {
   int trial = 0;
   std::string method;
   std::uint64_t seed = 0;
-  nlohmann::json scenario;         // family, generator seed, team size, k, cap, λ, loss
-  nlohmann::json faults;           // the schedule, named
+  nlohmann::json scenario;  // family, generator seed, team size, k, cap, λ, loss
+  nlohmann::json faults;    // the schedule, named
   std::vector<std::string> violations;
-  std::string error;               // an exception instead of a result
-  nlohmann::json params;           // the method parameters of the run (loss, jitter)
-  std::string command;             // `asymtre soak ...` that runs this trial and method alone
-  std::string solve;               // the same run as `asymtre solve` on scenario_json saved as SCENARIO.json
-  nlohmann::json scenario_json;    // the drawn scenario (failures only)
+  std::string error;             // an exception instead of a result
+  nlohmann::json params;         // the method parameters of the run (loss, jitter)
+  std::string command;           // `asymtre soak ...` that runs this trial and method alone
+  std::string solve;             // the same run as `asymtre solve` on scenario_json saved as SCENARIO.json
+  nlohmann::json scenario_json;  // the drawn scenario (failures only)
 };
 
 // Failures a summary keeps (those of the lowest trial indices, whatever the thread count); the

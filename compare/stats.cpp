@@ -45,9 +45,8 @@ SampleSummary summarize(std::span<const double> values) {
 }
 
 nlohmann::json to_json(const SampleSummary& s) {
-  return nlohmann::json{{"n", s.count},        {"mean", s.mean}, {"stddev", s.stddev},
-                        {"ci95", s.ci95_half}, {"ci95_lo", s.lo()}, {"ci95_hi", s.hi()},
-                        {"min", s.min},        {"max", s.max}};
+  return nlohmann::json{{"n", s.count},      {"mean", s.mean},    {"stddev", s.stddev}, {"ci95", s.ci95_half},
+                        {"ci95_lo", s.lo()}, {"ci95_hi", s.hi()}, {"min", s.min},       {"max", s.max}};
 }
 
 std::optional<PowerFit> fit_power_law(std::span<const double> x, std::span<const double> y) {

@@ -11,12 +11,12 @@ namespace asymtre::compare {
 
 namespace capwire = distributed::capwire;
 using distributed::AppliedFault;
-using distributed::capability_of;
-using distributed::lift;
-using distributed::pose_problem;
 using distributed::Belief;
+using distributed::capability_of;
 using distributed::KnowledgeBase;
 using distributed::KnownProblem;
+using distributed::lift;
+using distributed::pose_problem;
 using distributed::Provision;
 using distributed::RobotId;
 using distributed::TeamChange;
@@ -93,17 +93,16 @@ TeamAssembly judge_team(const core::Problem& problem, const std::vector<std::opt
   const core::Scenario& sc = problem.scenario();
   const int n = problem.size();
   std::map<RobotId, std::set<std::uint32_t>> lost;
-  if (change && change->kind == TeamChangeKind::SensorLoss) lost[change->robot].insert(static_cast<std::uint32_t>(change->sensor));
+  if (change && change->kind == TeamChangeKind::kSensorLoss) lost[change->robot].insert(static_cast<std::uint32_t>(change->sensor));
   for (const AppliedFault& f : faults)
-    if (f.kind == AppliedFault::Kind::SensorFailure && f.sensor >= 0 && f.robot >= 0 && f.robot < n)
+    if (f.kind == AppliedFault::Kind::kSensorFailure && f.sensor >= 0 && f.robot >= 0 && f.robot < n)
       lost[f.robot].insert(static_cast<std::uint32_t>(f.sensor));
-  const bool leave = change && change->kind == TeamChangeKind::Leave;
+  const bool leave = change && change->kind == TeamChangeKind::kLeave;
   if (lost.empty() && !leave) return assemble_team(problem, beliefs);
   KnowledgeBase kb;
   for (int r = 0; r < n; ++r) {
     capwire::Capability c = capability_of(sc, r);
-    if (const auto it = lost.find(r); it != lost.end())
-      std::erase_if(c.sensors, [&](std::uint32_t x) { return it->second.count(x) != 0; });
+    if (const auto it = lost.find(r); it != lost.end()) std::erase_if(c.sensors, [&](std::uint32_t x) { return it->second.count(x) != 0; });
     if (leave && change->robot == r) c.departed = true;
     kb.update(c);
   }
@@ -186,7 +185,9 @@ TeamJudgement judge(const core::Problem& problem, const TeamReport& report) {
   if (report.recovery_from || !report.in_team.empty()) {
     TeamJudgement::Recovery rec;
     rec.fault_at = report.recovery_from;
-    const auto in_team = [&](int r) { return static_cast<std::size_t>(r) < report.in_team.size() && report.in_team[static_cast<std::size_t>(r)]; };
+    const auto in_team = [&](int r) {
+      return static_cast<std::size_t>(r) < report.in_team.size() && report.in_team[static_cast<std::size_t>(r)];
+    };
     for (int r = 0; r < n; ++r) {
       if (!in_team(r)) continue;
       ++rec.survivors;
@@ -208,7 +209,8 @@ nlohmann::json TeamJudgement::Sequential::to_json() const {
   nlohmann::json later = nlohmann::json::array();
   for (const auto& [r, t] : solved_later) later.push_back({{"robot", r}, {"at", t}});
   nlohmann::json w = nlohmann::json::array();
-  for (const auto& x : waves) w.push_back({{"time", x.time}, {"valid", x.evaluation.valid}, {"solved", x.evaluation.solved}, {"quality", x.evaluation.quality}});
+  for (const auto& x : waves)
+    w.push_back({{"time", x.time}, {"valid", x.evaluation.valid}, {"solved", x.evaluation.solved}, {"quality", x.evaluation.quality}});
   return {{"waves", std::move(w)}, {"solved_later", std::move(later)}, {"all_served", all_served}, {"all_valid", all_valid}};
 }
 

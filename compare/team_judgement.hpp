@@ -79,7 +79,7 @@ TeamReport team_report(const distributed::NegotiationResult& result);
 TeamReport team_report(const distributed::PlanningResult& result);
 
 struct TeamJudgement {
-  TeamAssembly team;  // waiting: the reported waits, then the robots holding nothing
+  TeamAssembly team;                             // waiting: the reported waits, then the robots holding nothing
   std::vector<core::RobotIdx> reported_waiting;  // Belief::waiting alone
   struct Wave {
     double time = 0.0;
@@ -91,10 +91,10 @@ struct TeamJudgement {
     std::vector<std::pair<int, double>> solved_later;  // robot, virtual seconds
     bool all_served = false;                           // every robot solved in some wave
     bool all_valid = false;                            // every wave passes the validator
-    nlohmann::json to_json() const;  // {waves: [{time, valid, solved, quality}], solved_later, all_served, all_valid}
+    nlohmann::json to_json() const;                    // {waves: [{time, valid, solved, quality}], solved_later, all_served, all_valid}
   };
   std::optional<Sequential> sequential;
-  struct Recovery {  // judged when the report has in_team or recovery_from
+  struct Recovery {                  // judged when the report has in_team or recovery_from
     std::optional<double> fault_at;  // recovery_from
     int survivors = 0, survivors_solved = 0;
     // From the fault to the last survivor's (re)solution when every survivor is solved.

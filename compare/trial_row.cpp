@@ -52,7 +52,7 @@ TrialRow make_row(const core::Problem& problem, const Trial& trial, const Result
   // Who is gone is what happened in the run (a death at a moment that never came did not).
   std::vector<bool> gone(static_cast<std::size_t>(n), false);
   for (std::size_t i = 0; i < r.summary.alive.size() && i < gone.size(); ++i) gone[i] = !r.summary.alive[i];
-  const bool leave = trial.change && trial.change->kind == distributed::TeamChangeKind::Leave;
+  const bool leave = trial.change && trial.change->kind == distributed::TeamChangeKind::kLeave;
   if (leave && trial.change->robot >= 0 && trial.change->robot < n) gone[static_cast<std::size_t>(trial.change->robot)] = true;
   row.team = n - (leave ? 1 : 0);
   row.solved_fraction = static_cast<double>(eval.solved) / static_cast<double>(std::max(row.team, 1));
@@ -175,30 +175,97 @@ json TrialRow::to_json() const {
 }
 
 const std::vector<std::string>& required_row_fields() {
-  static const std::vector<std::string> fields{
-      "index", "point", "method", "seed", "n", "potential_solutions", "status", "valid", "success", "solved", "team",
-      "solved_fraction", "quality", "belief_mismatch", "invariant_violations", "gap", "time_to_solution", "messages", "bytes",
-      "operations", "mean_message_size", "maintenance_messages", "maintenance_operations", "rank_messages", "reply_spread",
-      "reply_rounds", "collisions", "final_time", "agreement", "distinct_solutions", "detections", "consistency_messages",
-      "spec_hash", "survivors", "survivors_solved_fraction", "survivors_success", "quality_retained", "fault_at",
-      "last_fault_at", "all_solved_at", "recovery_time", "recovered", "settle_time", "retransmission", "executable", "timing"};
+  static const std::vector<std::string> fields{"index",
+                                               "point",
+                                               "method",
+                                               "seed",
+                                               "n",
+                                               "potential_solutions",
+                                               "status",
+                                               "valid",
+                                               "success",
+                                               "solved",
+                                               "team",
+                                               "solved_fraction",
+                                               "quality",
+                                               "belief_mismatch",
+                                               "invariant_violations",
+                                               "gap",
+                                               "time_to_solution",
+                                               "messages",
+                                               "bytes",
+                                               "operations",
+                                               "mean_message_size",
+                                               "maintenance_messages",
+                                               "maintenance_operations",
+                                               "rank_messages",
+                                               "reply_spread",
+                                               "reply_rounds",
+                                               "collisions",
+                                               "final_time",
+                                               "agreement",
+                                               "distinct_solutions",
+                                               "detections",
+                                               "consistency_messages",
+                                               "spec_hash",
+                                               "survivors",
+                                               "survivors_solved_fraction",
+                                               "survivors_success",
+                                               "quality_retained",
+                                               "fault_at",
+                                               "last_fault_at",
+                                               "all_solved_at",
+                                               "recovery_time",
+                                               "recovered",
+                                               "settle_time",
+                                               "retransmission",
+                                               "executable",
+                                               "timing"};
   return fields;
 }
 
 const std::vector<std::string>& metric_names() {
-  static const std::vector<std::string> m{
-      "success", "solved_fraction", "quality", "gap", "gap_low", "gap_high", "time_to_solution", "messages", "bytes", "operations",
-      "belief_mismatch", "valid", "mean_message_size", "rank_messages", "reply_spread", "collisions", "final_time",
-      "agreement", "distinct_solutions", "detections", "consistency_messages", "survivors", "survivors_solved_fraction",
-      "survivors_success", "quality_retained", "recovery_time", "recovered", "settle_time", "all_solved_at",
-      "invariant_violations", "maintenance_messages", "maintenance_operations", "potential_solutions", "executable",
-      "makespan", "wall_seconds", "cpu_seconds"};
+  static const std::vector<std::string> m{"success",
+                                          "solved_fraction",
+                                          "quality",
+                                          "gap",
+                                          "gap_low",
+                                          "gap_high",
+                                          "time_to_solution",
+                                          "messages",
+                                          "bytes",
+                                          "operations",
+                                          "belief_mismatch",
+                                          "valid",
+                                          "mean_message_size",
+                                          "rank_messages",
+                                          "reply_spread",
+                                          "collisions",
+                                          "final_time",
+                                          "agreement",
+                                          "distinct_solutions",
+                                          "detections",
+                                          "consistency_messages",
+                                          "survivors",
+                                          "survivors_solved_fraction",
+                                          "survivors_success",
+                                          "quality_retained",
+                                          "recovery_time",
+                                          "recovered",
+                                          "settle_time",
+                                          "all_solved_at",
+                                          "invariant_violations",
+                                          "maintenance_messages",
+                                          "maintenance_operations",
+                                          "potential_solutions",
+                                          "executable",
+                                          "makespan",
+                                          "wall_seconds",
+                                          "cpu_seconds"};
   return m;
 }
 
-bool is_timing_metric(const std::string& name) {
-  return name == "wall_seconds" || name == "cpu_seconds" || name == "planning_seconds";
-}
+bool is_timing_metric(const std::string& name) { return name == "wall_seconds" || name == "cpu_seconds" || name == "planning_seconds"; }
 
 const json* metric_value(const json& row, const std::string& name) {
   if (row.contains(name)) return &row[name];

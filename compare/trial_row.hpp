@@ -47,13 +47,13 @@ Reference compute_reference(const core::Problem& problem, std::int64_t node_budg
 struct TrialRow {
   std::size_t index = 0;
   nlohmann::json point = nlohmann::json::object();  // axis -> value ("faults": the schedule's name)
-  std::string method;                                // the spec's label
+  std::string method;                               // the spec's label
   std::uint64_t seed = 0;
   int n = 0;
   double potential_solutions = 0.0;  // m: potential solutions per robot, mean over the team
   std::string status;                // compare::Status
   bool valid = false;
-  int violations = 0;                // core's validator
+  int violations = 0;  // core's validator
   bool success = false;
   int solved = 0, team = 0;
   double solved_fraction = 0.0;

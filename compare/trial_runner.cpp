@@ -22,8 +22,8 @@ namespace {
 using nlohmann::json;
 
 // Stream ids of the draws a spec adds to a trial (core::derive_seed's first path element).
-constexpr std::uint64_t kTeamStream = 0x7465616d;    // "team": a random team per seed
-constexpr std::uint64_t kOrderStream = 0x6f726472;   // "ordr": the start order
+constexpr std::uint64_t kTeamStream = 0x7465616d;   // "team": a random team per seed
+constexpr std::uint64_t kOrderStream = 0x6f726472;  // "ordr": the start order
 
 std::uint64_t fnv1a(const std::string& s, std::uint64_t h = 1469598103934665603ULL) {
   for (const char c : s) {
@@ -155,9 +155,9 @@ std::optional<distributed::TeamChange> draw_team_change(const json& change, cons
   if (!change.contains("kind") || !change["kind"].is_string()) throw core::InputError(path + ".kind: required, a string");
   const std::string kind = change["kind"].get<std::string>();
   distributed::TeamChange c;
-  if (kind == "sensor_loss") c.kind = distributed::TeamChangeKind::SensorLoss;
-  else if (kind == "join") c.kind = distributed::TeamChangeKind::Join;
-  else if (kind == "leave") c.kind = distributed::TeamChangeKind::Leave;
+  if (kind == "sensor_loss") c.kind = distributed::TeamChangeKind::kSensorLoss;
+  else if (kind == "join") c.kind = distributed::TeamChangeKind::kJoin;
+  else if (kind == "leave") c.kind = distributed::TeamChangeKind::kLeave;
   else throw core::InputError(path + ".kind: \"" + kind + "\" is not one of sensor_loss, join, leave");
   if (!change.contains("at") || !change["at"].is_number() || !(change["at"].get<double>() > 0.0) ||
       !(change["at"].get<double>() <= core::kMaxSeconds))
@@ -168,7 +168,7 @@ std::optional<distributed::TeamChange> draw_team_change(const json& change, cons
   core::Rng rng(core::derive_seed(seed, {kFaultStream, 2}));
   // Robot 0 is the base station of `central`: a change there is the base-death fault's business.
   c.robot = 1 + static_cast<int>(rng.below(static_cast<std::uint64_t>(n - 1)));
-  if (c.kind != distributed::TeamChangeKind::SensorLoss) return c;
+  if (c.kind != distributed::TeamChangeKind::kSensorLoss) return c;
   // A robot with a sensor to lose.
   for (int tries = 0; tries < n; ++tries) {
     const auto& type = s.robot_types[static_cast<std::size_t>(s.team[static_cast<std::size_t>(c.robot)].type)];
@@ -205,7 +205,7 @@ TrialRow run_trial(const ExperimentSpec& spec, std::size_t index, const MethodRe
   };
   if (!spec.faults.is_null()) trial.faults = schedule(spec.faults, "faults");
   for (std::size_t i = 0; i < spec.sweep.size(); ++i) {
-    if (spec.sweep[i].target == AxisTarget::Faults) {
+    if (spec.sweep[i].target == AxisTarget::kFaults) {
       const json& v = point[i];
       const std::string path = "sweep[" + std::to_string(i) + "].values[" + v["name"].get<std::string>() + "]";
       trial.faults = schedule(v["faults"], path + ".faults");
@@ -215,7 +215,7 @@ TrialRow run_trial(const ExperimentSpec& spec, std::size_t index, const MethodRe
       continue;
     }
     axes[spec.sweep[i].name] = point[i];
-    if (spec.sweep[i].target == AxisTarget::Method && method.params().find(spec.sweep[i].name)) params[spec.sweep[i].name] = point[i];
+    if (spec.sweep[i].target == AxisTarget::kMethod && method.params().find(spec.sweep[i].name)) params[spec.sweep[i].name] = point[i];
   }
   // The start order (asymtre-d's robot priority), drawn per seed.
   if (method.params().find("order") && !params.contains("order") && spec.order != "identity") {

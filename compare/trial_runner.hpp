@@ -39,7 +39,7 @@ nlohmann::json draw_random_robots(const nlohmann::json& faults, const core::Scen
 
 // The team change of a faults-axis value's "change" (nullopt without one), its robot drawn
 // from `seed`'s fault stream. Throws core::InputError naming `path` for a bad value.
-std::optional<distributed::TeamChange> draw_team_change(const nlohmann::json& change, const core::Scenario& scenario,
-                                                        std::uint64_t seed, const std::string& path);
+std::optional<distributed::TeamChange> draw_team_change(const nlohmann::json& change, const core::Scenario& scenario, std::uint64_t seed,
+                                                        const std::string& path);
 
 }  // namespace asymtre::compare

@@ -67,7 +67,9 @@ FreeSpaceGrid::FreeSpaceGrid(const World& world, double clearance)
   std::vector<char> free(cells, 0);
   auto centre = [&](int x, int y) { return Vec2{world.lo.x() + (x + 0.5) * cell_, world.lo.y() + (y + 0.5) * cell_}; };
   for (int y = 0; y < ny_; ++y)
-    for (int x = 0; x < nx_; ++x) free[static_cast<std::size_t>(y) * static_cast<std::size_t>(nx_) + static_cast<std::size_t>(x)] = world.free(centre(x, y), clearance_);
+    for (int x = 0; x < nx_; ++x)
+      free[static_cast<std::size_t>(y) * static_cast<std::size_t>(nx_) + static_cast<std::size_t>(x)] =
+          world.free(centre(x, y), clearance_);
   label_.assign(cells, -1);
   int next = 0;
   std::deque<int> queue;

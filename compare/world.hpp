@@ -24,7 +24,7 @@ using Vec2 = core::Vec2;
 // world) with every robot's start and goal position, given or drawn for the trial's seed.
 struct World : core::WorldSpec {
   std::vector<double> camera_ranges;  // per robot (camera_range_for)
-  std::vector<Vec2> start, goal;   // per robot, given or generated
+  std::vector<Vec2> start, goal;      // per robot, given or generated
   std::vector<bool> generated_start, generated_goal;
 };
 

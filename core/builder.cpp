@@ -14,28 +14,26 @@ ScenarioBuilder& ScenarioBuilder::info(const std::string& name, bool relational)
 }
 
 ScenarioBuilder& ScenarioBuilder::ps(const std::string& name, std::vector<std::string> sensors,
-                                     std::vector<std::vector<std::string>> inputs, std::vector<std::string> outputs,
-                                     double cost, double probability) {
-  schemas_.push_back({name, SchemaKind::PS, std::move(sensors), std::move(inputs), std::move(outputs), {}, cost, probability});
+                                     std::vector<std::vector<std::string>> inputs, std::vector<std::string> outputs, double cost,
+                                     double probability) {
+  schemas_.push_back({name, SchemaKind::kPS, std::move(sensors), std::move(inputs), std::move(outputs), {}, cost, probability});
   return *this;
 }
 
 ScenarioBuilder& ScenarioBuilder::ms(const std::string& name, std::vector<std::string> sensors,
-                                     std::vector<std::vector<std::string>> inputs, std::vector<std::string> outputs,
-                                     double cost, double probability) {
-  schemas_.push_back({name, SchemaKind::MS, std::move(sensors), std::move(inputs), std::move(outputs), {}, cost, probability});
+                                     std::vector<std::vector<std::string>> inputs, std::vector<std::string> outputs, double cost,
+                                     double probability) {
+  schemas_.push_back({name, SchemaKind::kMS, std::move(sensors), std::move(inputs), std::move(outputs), {}, cost, probability});
   return *this;
 }
 
 ScenarioBuilder& ScenarioBuilder::cs(const std::string& name, std::vector<std::string> sensors,
-                                     std::vector<std::pair<std::string, std::string>> transfers, double cost,
-                                     double probability) {
-  schemas_.push_back({name, SchemaKind::CS, std::move(sensors), {}, {}, std::move(transfers), cost, probability});
+                                     std::vector<std::pair<std::string, std::string>> transfers, double cost, double probability) {
+  schemas_.push_back({name, SchemaKind::kCS, std::move(sensors), {}, {}, std::move(transfers), cost, probability});
   return *this;
 }
 
-ScenarioBuilder& ScenarioBuilder::type(const std::string& name, std::vector<std::string> sensors,
-                                       std::vector<std::string> schemas) {
+ScenarioBuilder& ScenarioBuilder::type(const std::string& name, std::vector<std::string> sensors, std::vector<std::string> schemas) {
   types_.push_back({name, std::move(sensors), std::move(schemas)});
   return *this;
 }
@@ -45,8 +43,7 @@ ScenarioBuilder& ScenarioBuilder::robot(const std::string& id, const std::string
   return *this;
 }
 
-ScenarioBuilder& ScenarioBuilder::override_schema(const std::string& robot, const std::string& schema, double cost,
-                                                  double probability) {
+ScenarioBuilder& ScenarioBuilder::override_schema(const std::string& robot, const std::string& schema, double cost, double probability) {
   overrides_.push_back({robot, schema, cost, probability});
   return *this;
 }
@@ -92,7 +89,7 @@ Scenario ScenarioBuilder::build() const {
     sc.kind = spec.kind;
     sc.sensors = sensor_ids(spec.sensors);
     for (const auto& alt : spec.inputs) sc.inputs.push_back(infos(alt));
-    if (sc.kind != SchemaKind::CS && sc.inputs.empty()) sc.inputs.push_back({});
+    if (sc.kind != SchemaKind::kCS && sc.inputs.empty()) sc.inputs.push_back({});
     sc.outputs = infos(spec.outputs);
     for (const auto& [sent, recv] : spec.transfers)
       sc.transfers.emplace_back(need(s.find_information(sent), "information type", sent),

@@ -14,15 +14,13 @@ class ScenarioBuilder {
   explicit ScenarioBuilder(std::string name);
 
   ScenarioBuilder& info(const std::string& name, bool relational = false);
-  ScenarioBuilder& ps(const std::string& name, std::vector<std::string> sensors,
-                      std::vector<std::vector<std::string>> inputs, std::vector<std::string> outputs,
-                      double cost, double probability);
-  ScenarioBuilder& ms(const std::string& name, std::vector<std::string> sensors,
-                      std::vector<std::vector<std::string>> inputs, std::vector<std::string> outputs,
-                      double cost, double probability);
+  ScenarioBuilder& ps(const std::string& name, std::vector<std::string> sensors, std::vector<std::vector<std::string>> inputs,
+                      std::vector<std::string> outputs, double cost, double probability);
+  ScenarioBuilder& ms(const std::string& name, std::vector<std::string> sensors, std::vector<std::vector<std::string>> inputs,
+                      std::vector<std::string> outputs, double cost, double probability);
   // transfers: (sent, received)
-  ScenarioBuilder& cs(const std::string& name, std::vector<std::string> sensors,
-                      std::vector<std::pair<std::string, std::string>> transfers, double cost, double probability);
+  ScenarioBuilder& cs(const std::string& name, std::vector<std::string> sensors, std::vector<std::pair<std::string, std::string>> transfers,
+                      double cost, double probability);
   ScenarioBuilder& type(const std::string& name, std::vector<std::string> sensors, std::vector<std::string> schemas);
   ScenarioBuilder& robot(const std::string& id, const std::string& type);
   ScenarioBuilder& override_schema(const std::string& robot, const std::string& schema, double cost, double probability);

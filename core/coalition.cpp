@@ -80,12 +80,10 @@ double base_quality(const Problem& problem, const TeamSolution& solution, RobotI
 
 double robot_quality(const Problem& problem, const TeamSolution& solution, RobotIdx r, int coalition_size) {
   if (!solution.robots[static_cast<std::size_t>(r)]) return 0.0;
-  return penalized_quality(base_quality(problem, solution, r), coalition_size,
-                           problem.scenario().parameters.coalition_penalty);
+  return penalized_quality(base_quality(problem, solution, r), coalition_size, problem.scenario().parameters.coalition_penalty);
 }
 
-int merged_coalition_size(const std::set<std::pair<RobotIdx, RobotIdx>>& edges, const std::set<RobotIdx>& members,
-                          RobotIdx self) {
+int merged_coalition_size(const std::set<std::pair<RobotIdx, RobotIdx>>& edges, const std::set<RobotIdx>& members, RobotIdx self) {
   // Compact the ids that occur, then one CoalitionTracker over them.
   std::vector<RobotIdx> ids;
   for (const auto& [a, b] : edges)
@@ -98,9 +96,7 @@ int merged_coalition_size(const std::set<std::pair<RobotIdx, RobotIdx>>& edges, 
   if (self >= 0) ids.push_back(self);
   std::sort(ids.begin(), ids.end());
   ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
-  const auto at = [&](RobotIdx r) {
-    return static_cast<RobotIdx>(std::lower_bound(ids.begin(), ids.end(), r) - ids.begin());
-  };
+  const auto at = [&](RobotIdx r) { return static_cast<RobotIdx>(std::lower_bound(ids.begin(), ids.end(), r) - ids.begin()); };
   CoalitionTracker t(static_cast<int>(ids.size()));
   for (const auto& [a, b] : edges)
     if (a >= 0 && b >= 0) t.join(at(a), at(b));

@@ -24,7 +24,6 @@ constexpr struct {
     {Moment::kExecuting, "during_execution", "executing"},
 };
 
-
 std::string num(double x) {
   json j = x;
   return j.dump();
@@ -161,8 +160,10 @@ std::string FaultSchedule::validate(int team_size) const {
   if (entries() > kMaxFaultEntries) return "faults: " + too_many_entries(entries());
   if (burst) {
     const std::string p = "faults.burst.";
-    for (const auto& [v, f] : {std::pair{burst->p_enter_bad, "p_enter_bad"}, {burst->p_leave_bad, "p_leave_bad"},
-                               {burst->loss_good, "loss_good"}, {burst->loss_bad, "loss_bad"}})
+    for (const auto& [v, f] : {std::pair{burst->p_enter_bad, "p_enter_bad"},
+                               {burst->p_leave_bad, "p_leave_bad"},
+                               {burst->loss_good, "loss_good"},
+                               {burst->loss_bad, "loss_bad"}})
       if (!(e = check_probability(v, p + f)).empty()) return e;
   }
   for (std::size_t i = 0; i < spikes.size(); ++i) {
@@ -217,8 +218,10 @@ std::string robot_name(RobotIdx r, const Scenario& sc) {
 json FaultSchedule::to_json(const Scenario& sc) const {
   json j = json::object();
   if (burst)
-    j["burst"] = {{"p_enter_bad", burst->p_enter_bad}, {"p_leave_bad", burst->p_leave_bad},
-                  {"loss_good", burst->loss_good}, {"loss_bad", burst->loss_bad}};
+    j["burst"] = {{"p_enter_bad", burst->p_enter_bad},
+                  {"p_leave_bad", burst->p_leave_bad},
+                  {"loss_good", burst->loss_good},
+                  {"loss_bad", burst->loss_bad}};
   for (const auto& s : spikes) j["latency_spikes"].push_back({{"at", s.at}, {"duration", s.duration}, {"extra", s.extra}});
   for (const auto& q : partitions) {
     json r = json::array();
@@ -406,8 +409,7 @@ Partition parse_partition(std::string_view text, const Scenario& sc, const std::
   if (dash != std::string_view::npos) q.heal_at = parse_number(times.substr(dash + 1), flag + " heal");
   FaultSchedule one;
   one.partitions.push_back(q);
-  if (std::string e = one.validate(static_cast<int>(sc.team.size())); !e.empty())
-    throw InputError(flag + ": " + e.substr(e.find(']') + 2));
+  if (std::string e = one.validate(static_cast<int>(sc.team.size())); !e.empty()) throw InputError(flag + ": " + e.substr(e.find(']') + 2));
   return q;
 }
 
@@ -416,7 +418,8 @@ LatencySpike parse_spike(std::string_view text, const std::string& flag) {
   const auto colon = text.find(':');
   if (plus == std::string_view::npos || colon == std::string_view::npos || colon < plus)
     throw InputError(flag + ": '" + std::string(text.substr(0, 60)) + "' is not AT+DURATION:EXTRA (seconds)");
-  LatencySpike s{parse_number(text.substr(0, plus), flag + " at"), parse_number(text.substr(plus + 1, colon - plus - 1), flag + " duration"),
+  LatencySpike s{parse_number(text.substr(0, plus), flag + " at"),
+                 parse_number(text.substr(plus + 1, colon - plus - 1), flag + " duration"),
                  parse_number(text.substr(colon + 1), flag + " extra")};
   FaultSchedule one;
   one.spikes.push_back(s);

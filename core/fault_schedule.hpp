@@ -37,13 +37,13 @@ namespace asymtre::core {
 // strike at the moment that matters (DESIGN §4a) whatever the method. Each agent maps its own
 // protocol steps onto these; the runtime only forwards them (to faults, traces and figures).
 enum class Moment : std::uint8_t {
-  kStart,        // the robot begins taking part (marked by the runtime itself, before start())
-  kFirstReply,   // mid-negotiation: right after the robot first answers another robot
-                 // (ASyMTRe-D: its first H1/H2; central/replicated: its first capability sent)
-  kConfirmed,    // right after the robot's help is settled (ASyMTRe-D: it sent or received a
-                 // confirmation naming it; central/replicated: it holds its first plan)
-  kExecuting,    // the execution phase began for it (its first stream message or, with
-                 // nothing to stream, the moment it starts executing its own schemas)
+  kStart,       // the robot begins taking part (marked by the runtime itself, before start())
+  kFirstReply,  // mid-negotiation: right after the robot first answers another robot
+                // (ASyMTRe-D: its first H1/H2; central/replicated: its first capability sent)
+  kConfirmed,   // right after the robot's help is settled (ASyMTRe-D: it sent or received a
+                // confirmation naming it; central/replicated: it holds its first plan)
+  kExecuting,   // the execution phase began for it (its first stream message or, with
+                // nothing to stream, the moment it starts executing its own schemas)
 };
 inline constexpr int kMoments = 4;
 const char* to_string(Moment moment);
@@ -67,7 +67,7 @@ struct BurstLoss {
   double loss_good = 0.0;
   double loss_bad = 1.0;
   double mean_burst() const { return p_leave_bad > 0.0 ? 1.0 / p_leave_bad : 0.0; }  // messages
-  double stationary_loss() const;  // long-run loss rate of one link
+  double stationary_loss() const;                                                    // long-run loss rate of one link
   friend bool operator==(const BurstLoss&, const BurstLoss&) = default;
 };
 
@@ -135,6 +135,5 @@ SensorFailure parse_sensor_fail(std::string_view text, const Scenario& scenario,
 Partition parse_partition(std::string_view text, const Scenario& scenario, const std::string& flag);
 LatencySpike parse_spike(std::string_view text, const std::string& flag);
 BurstLoss parse_burst(std::string_view text, const std::string& flag);
-
 
 }  // namespace asymtre::core

@@ -52,10 +52,8 @@ void RandomTeamOptions::validate(const Scenario& base) const {
   }
   if (!type_weights.empty() && !(total > 0.0)) bad("type_weights: at least one weight must be > 0");
   for (const auto& [label, j] : {std::pair{"cost_jitter", cost_jitter}, std::pair{"probability_jitter", probability_jitter}})
-    if (!std::isfinite(j) || j < 0.0 || j > 1.0)
-      bad(std::string(label) + " must be in [0, 1], got " + std::to_string(j));
-  if (!std::isfinite(world_size) || !(world_size > 0.0))
-    bad("world_size must be a finite number > 0, got " + std::to_string(world_size));
+    if (!std::isfinite(j) || j < 0.0 || j > 1.0) bad(std::string(label) + " must be in [0, 1], got " + std::to_string(j));
+  if (!std::isfinite(world_size) || !(world_size > 0.0)) bad("world_size must be a finite number > 0, got " + std::to_string(world_size));
 }
 
 Scenario random_team(const Scenario& base, const RandomTeamOptions& options) {

@@ -49,7 +49,7 @@ struct RandomLibraryOptions {
   int min_ps = 2, max_ps = 6;
   int max_cs = 2;
   int min_types = 1, max_types = 4;
-  double override_probability = 0.15;    // per robot: override one schema (a class of its own)
+  double override_probability = 0.15;  // per robot: override one schema (a class of its own)
 };
 Scenario random_library(std::uint64_t seed, const RandomLibraryOptions& options = {});
 

@@ -12,7 +12,8 @@ namespace {
 bool plain_key(const std::string& k) {
   if (k.empty()) return false;
   for (const char ch : k)
-    if (const auto c = static_cast<unsigned char>(ch); c < 0x20 || c == '.' || c == '[' || c == ']' || c == '"' || c == ' ' || c == '\\') return false;
+    if (const auto c = static_cast<unsigned char>(ch); c < 0x20 || c == '.' || c == '[' || c == ']' || c == '"' || c == ' ' || c == '\\')
+      return false;
   return true;
 }
 }  // namespace
@@ -20,18 +21,14 @@ bool plain_key(const std::string& k) {
 // ---------------------------------------------------------------------------------------------
 // Paths and messages
 
-std::string quote(const std::string& s) {
-  return json(s).dump(-1, ' ', false, json::error_handler_t::replace);
-}
+std::string quote(const std::string& s) { return json(s).dump(-1, ' ', false, json::error_handler_t::replace); }
 
 std::string child(const std::string& path, const std::string& key) {
   if (!plain_key(key)) return path + "[" + quote(key) + "]";
   return path.empty() ? key : path + "." + key;
 }
 
-std::string at_index(const std::string& path, std::size_t i) {
-  return path + "[" + std::to_string(i) + "]";
-}
+std::string at_index(const std::string& path, std::size_t i) { return path + "[" + std::to_string(i) + "]"; }
 
 [[noreturn]] void fail(const std::string& path, const std::string& problem) {
   throw InputError((path.empty() ? std::string("(root)") : path) + ": " + problem);
@@ -105,8 +102,7 @@ std::int64_t get_integer(const json& j, const std::string& path) {
   if (j.is_number_integer() && !j.is_number_unsigned()) return j.get<std::int64_t>();
   if (j.is_number_unsigned()) {
     const auto u = j.get<std::uint64_t>();
-    if (u > static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max()))
-      fail(path, "integer out of range, got " + shown(j));
+    if (u > static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max())) fail(path, "integer out of range, got " + shown(j));
     return static_cast<std::int64_t>(u);
   }
   if (j.is_number_float()) {
@@ -119,8 +115,7 @@ std::int64_t get_integer(const json& j, const std::string& path) {
 
 int get_int(const json& j, const std::string& path) {
   const std::int64_t v = get_integer(j, path);
-  if (v > std::numeric_limits<int>::max() || v < std::numeric_limits<int>::min())
-    fail(path, "integer out of range, got " + shown(j));
+  if (v > std::numeric_limits<int>::max() || v < std::numeric_limits<int>::min()) fail(path, "integer out of range, got " + shown(j));
   return static_cast<int>(v);
 }
 

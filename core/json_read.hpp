@@ -37,7 +37,7 @@ const json& require(const json& obj, const std::string& path, const std::string&
 std::string get_string(const json& j, const std::string& path);
 std::string get_name(const json& j, const std::string& path);  // a non-empty string
 bool get_bool(const json& j, const std::string& path);
-double get_number(const json& j, const std::string& path);     // finite
+double get_number(const json& j, const std::string& path);  // finite
 // Integers may be written as 2 or 2.0; anything else is an error, never a truncation.
 std::int64_t get_integer(const json& j, const std::string& path);
 int get_int(const json& j, const std::string& path);

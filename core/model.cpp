@@ -8,9 +8,12 @@ namespace asymtre::core {
 
 const char* to_string(SchemaKind kind) {
   switch (kind) {
-    case SchemaKind::PS: return "PS";
-    case SchemaKind::CS: return "CS";
-    case SchemaKind::MS: return "MS";
+    case SchemaKind::kPS:
+      return "PS";
+    case SchemaKind::kCS:
+      return "CS";
+    case SchemaKind::kMS:
+      return "MS";
   }
   return "?";
 }
@@ -30,16 +33,20 @@ int find_by(const std::vector<T>& v, F&& name_of, const std::string& name) {
 }  // namespace
 
 InfoId Scenario::find_information(const std::string& n) const {
-  return find_by(information, [](const InformationType& x) -> const std::string& { return x.name; }, n);
+  return find_by(
+      information, [](const InformationType& x) -> const std::string& { return x.name; }, n);
 }
 SensorId Scenario::find_sensor(const std::string& n) const {
-  return find_by(sensors, [](const std::string& x) -> const std::string& { return x; }, n);
+  return find_by(
+      sensors, [](const std::string& x) -> const std::string& { return x; }, n);
 }
 SchemaId Scenario::find_schema(const std::string& n) const {
-  return find_by(schemas, [](const Schema& x) -> const std::string& { return x.name; }, n);
+  return find_by(
+      schemas, [](const Schema& x) -> const std::string& { return x.name; }, n);
 }
 TypeId Scenario::find_type(const std::string& n) const {
-  return find_by(robot_types, [](const RobotType& x) -> const std::string& { return x.name; }, n);
+  return find_by(
+      robot_types, [](const RobotType& x) -> const std::string& { return x.name; }, n);
 }
 RobotIdx Scenario::find_robot(const std::string& n) const { return robot_ids.find(team, n); }
 
@@ -78,7 +85,8 @@ RobotIdx RobotIdCache::find(const std::vector<Robot>& team, const std::string& i
     if (i < team.size() && team[i].id == id) return it->second;
   }
   // Absent, or the team changed since the index was built: the scan decides.
-  const RobotIdx r = find_by(team, [](const Robot& x) -> const std::string& { return x.id; }, id);
+  const RobotIdx r = find_by(
+      team, [](const Robot& x) -> const std::string& { return x.id; }, id);
   if (r >= 0) rebuild(team);
   return r;
 }
@@ -124,12 +132,11 @@ bool is_format(std::int32_t c) {
   struct Range {
     std::int32_t lo, hi;
   };
-  static constexpr Range kCf[] = {
-      {0x00AD, 0x00AD},   {0x0600, 0x0605},   {0x061C, 0x061C},   {0x06DD, 0x06DD},   {0x070F, 0x070F},
-      {0x0890, 0x0891},   {0x08E2, 0x08E2},   {0x180E, 0x180E},   {0x200B, 0x200F},   {0x202A, 0x202E},
-      {0x2060, 0x2064},   {0x2066, 0x206F},   {0xFEFF, 0xFEFF},   {0xFFF9, 0xFFFB},   {0x110BD, 0x110BD},
-      {0x110CD, 0x110CD}, {0x13430, 0x1343F}, {0x1BCA0, 0x1BCA3}, {0x1D173, 0x1D17A}, {0xE0001, 0xE0001},
-      {0xE0020, 0xE007F}};
+  static constexpr Range kCf[] = {{0x00AD, 0x00AD},   {0x0600, 0x0605},   {0x061C, 0x061C},   {0x06DD, 0x06DD},   {0x070F, 0x070F},
+                                  {0x0890, 0x0891},   {0x08E2, 0x08E2},   {0x180E, 0x180E},   {0x200B, 0x200F},   {0x202A, 0x202E},
+                                  {0x2060, 0x2064},   {0x2066, 0x206F},   {0xFEFF, 0xFEFF},   {0xFFF9, 0xFFFB},   {0x110BD, 0x110BD},
+                                  {0x110CD, 0x110CD}, {0x13430, 0x1343F}, {0x1BCA0, 0x1BCA3}, {0x1D173, 0x1D17A}, {0xE0001, 0xE0001},
+                                  {0xE0020, 0xE007F}};
   for (const Range& r : kCf)
     if (c >= r.lo && c <= r.hi) return true;
   return false;
@@ -137,8 +144,8 @@ bool is_format(std::int32_t c) {
 
 // Unicode White_Space.
 bool is_space(std::int32_t c) {
-  return (c >= 0x09 && c <= 0x0D) || c == 0x20 || c == 0x85 || c == 0xA0 || c == 0x1680 ||
-         (c >= 0x2000 && c <= 0x200A) || c == 0x2028 || c == 0x2029 || c == 0x202F || c == 0x205F || c == 0x3000;
+  return (c >= 0x09 && c <= 0x0D) || c == 0x20 || c == 0x85 || c == 0xA0 || c == 0x1680 || (c >= 0x2000 && c <= 0x200A) || c == 0x2028 ||
+         c == 0x2029 || c == 0x202F || c == 0x205F || c == 0x3000;
 }
 
 std::string u_plus(std::int32_t c) {
@@ -200,8 +207,8 @@ std::string robot_id_problem(std::string_view id) {
     if (is_format(c)) return shown + " contains " + u_plus(c) + ", an invisible format character";
     // Ids are compared as written (no NFC normalisation), so a decomposed "e" + U+0301 and a
     // precomposed U+00E9 would be two robots: combining marks are rejected.
-    if ((c >= 0x0300 && c <= 0x036F) || (c >= 0x1AB0 && c <= 0x1AFF) || (c >= 0x1DC0 && c <= 0x1DFF) ||
-        (c >= 0x20D0 && c <= 0x20FF) || (c >= 0xFE20 && c <= 0xFE2F))
+    if ((c >= 0x0300 && c <= 0x036F) || (c >= 0x1AB0 && c <= 0x1AFF) || (c >= 0x1DC0 && c <= 0x1DFF) || (c >= 0x20D0 && c <= 0x20FF) ||
+        (c >= 0xFE20 && c <= 0xFE2F))
       return shown + " contains " + u_plus(c) + ", a combining mark (write the precomposed character)";
   }
   if (is_space(first)) return shown + " begins with whitespace (" + u_plus(first) + ")";

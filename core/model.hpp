@@ -23,7 +23,7 @@ namespace asymtre::core {
 // Information types are kept in 64-bit masks by the enumeration and the services.
 inline constexpr int kMaxInformationTypes = 64;
 
-enum class SchemaKind { PS, CS, MS };
+enum class SchemaKind { kPS, kCS, kMS };
 
 const char* to_string(SchemaKind kind);
 
@@ -44,10 +44,10 @@ struct Quantity {
 
 struct Schema {
   std::string name;
-  SchemaKind kind = SchemaKind::PS;
-  std::vector<SensorId> sensors;               // sorted, unique
-  std::vector<std::vector<InfoId>> inputs;     // OR of AND; {{}} = no inputs. Empty for CS.
-  std::vector<InfoId> outputs;                 // PS and MS. Empty for CS.
+  SchemaKind kind = SchemaKind::kPS;
+  std::vector<SensorId> sensors;                     // sorted, unique
+  std::vector<std::vector<InfoId>> inputs;           // OR of AND; {{}} = no inputs. Empty for CS.
+  std::vector<InfoId> outputs;                       // PS and MS. Empty for CS.
   std::vector<std::pair<InfoId, InfoId>> transfers;  // CS only: (sent, received), sorted by sent
   Quantity cost;
   Quantity probability;
@@ -56,8 +56,8 @@ struct Schema {
 
 struct RobotType {
   std::string name;
-  std::vector<SensorId> sensors;   // sorted, unique
-  std::vector<SchemaId> schemas;   // sorted, unique
+  std::vector<SensorId> sensors;  // sorted, unique
+  std::vector<SchemaId> schemas;  // sorted, unique
   friend bool operator==(const RobotType&, const RobotType&) = default;
 };
 
@@ -79,7 +79,7 @@ struct Robot {
 // Robot ids (paper/MODEL.md "Robot ids"): not empty, no leading or trailing whitespace, and no
 // control characters (U+0000-U+001F, U+007F-U+009F), line or paragraph separators (U+2028,
 // U+2029) or format characters (Unicode category Cf, e.g. U+200B zero-width space, U+FEFF)
-// anywhere; valid UTF-8; and none of `@ , :` (issue 22: the separators of the fault and order
+// anywhere; valid UTF-8; and none of `@ , :` (the separators of the fault and order
 // flags, --kill ROBOT@WHEN, --sensor-fail ROBOT:SENSOR@WHEN, --partition R1,R2@AT, --order
 // R1,R2, so every id a scenario accepts can be named on the command line). Returns what is
 // wrong with `id` ("" when it is a valid id), e.g. `robot id "r1\u200b" contains U+200B, a
@@ -127,10 +127,10 @@ struct Timeouts {
 };
 
 struct Parameters {
-  double w = 0.5;                          // Eq. 2 weight of probability against cost
-  int max_to_help = 2;                     // k: distinct receivers per provider
-  std::optional<int> max_coalition_size;   // nullopt = unlimited
-  double coalition_penalty = 0.0;          // lambda per extra coalition member
+  double w = 0.5;                         // Eq. 2 weight of probability against cost
+  int max_to_help = 2;                    // k: distinct receivers per provider
+  std::optional<int> max_coalition_size;  // nullopt = unlimited
+  double coalition_penalty = 0.0;         // lambda per extra coalition member
   Timeouts timeouts;
   friend bool operator==(const Parameters&, const Parameters&) = default;
 };
@@ -147,18 +147,18 @@ struct Scenario {
   std::string name;
   Levels levels = Levels::defaults();
   std::vector<InformationType> information;
-  std::vector<std::string> sensors;   // every sensor name used by a schema or a robot type
+  std::vector<std::string> sensors;  // every sensor name used by a schema or a robot type
   std::vector<Schema> schemas;
   std::vector<RobotType> robot_types;
   std::vector<Robot> team;
-  std::vector<SchemaId> task;         // motor schemas every robot must run
+  std::vector<SchemaId> task;  // motor schemas every robot must run
   Parameters parameters;
   // The optional "world" section (map, motion and sensing options, core/world_spec.hpp) and
   // "faults" section (core/fault_schedule.hpp), read and checked when the scenario is loaded, so
   // that a scenario `validate` accepts is one every command can run.
   WorldSection world;
   std::optional<FaultSchedule> faults;
-  RobotIdCache robot_ids;             // find_robot's index; not part of the value
+  RobotIdCache robot_ids;  // find_robot's index; not part of the value
 
   // Lookups by name; -1 when absent.
   InfoId find_information(const std::string& name) const;

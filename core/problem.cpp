@@ -4,9 +4,9 @@
 #include <cassert>
 #include <cmath>
 #include <map>
-#include <string>
 #include <set>
 #include <stdexcept>
+#include <string>
 #include <tuple>
 
 namespace asymtre::core {
@@ -36,9 +36,7 @@ bool subset(const std::vector<T>& a, const std::vector<T>& b) {
   return std::includes(b.begin(), b.end(), a.begin(), a.end());
 }
 
-bool subset(const Option& a, const Option& b) {
-  return subset(a.activate, b.activate) && subset(a.receive, b.receive);
-}
+bool subset(const Option& a, const Option& b) { return subset(a.activate, b.activate) && subset(a.receive, b.receive); }
 
 // Keeps only options no other option is contained in (duplicates collapse to one). A superset
 // of another way of obtaining the same information can never be part of a minimal solution.
@@ -47,8 +45,7 @@ void keep_minimal(std::vector<Option>& opts) {
   opts.erase(std::unique(opts.begin(), opts.end()), opts.end());
   std::vector<char> dominated(opts.size(), 0);
   for (std::size_t i = 0; i < opts.size(); ++i)
-    for (std::size_t j = 0; j < opts.size() && !dominated[i]; ++j)
-      dominated[i] = j != i && subset(opts[j], opts[i]);
+    for (std::size_t j = 0; j < opts.size() && !dominated[i]; ++j) dominated[i] = j != i && subset(opts[j], opts[i]);
   std::vector<Option> kept;
   for (std::size_t i = 0; i < opts.size(); ++i)
     if (!dominated[i]) kept.push_back(std::move(opts[i]));
@@ -81,14 +78,16 @@ std::uint64_t bit(InfoId i) { return std::uint64_t{1} << i; }
 // shared sub-derivations (X_i ← X_{i+1}, X_{i+2}) are computed once: polynomial, not Fibonacci.
 class Deriver {
  public:
-  Deriver(const Scenario& s, std::vector<char> usable, std::vector<std::vector<int>> receivable_by_info,
-          std::uint64_t reusable)
-      : s_(s), usable_(std::move(usable)), receivable_(std::move(receivable_by_info)), reusable_(reusable),
+  Deriver(const Scenario& s, std::vector<char> usable, std::vector<std::vector<int>> receivable_by_info, std::uint64_t reusable)
+      : s_(s),
+        usable_(std::move(usable)),
+        receivable_(std::move(receivable_by_info)),
+        reusable_(reusable),
         reach_(s.information.size(), 0) {
     // Direct inputs of the producers of each type, then the transitive closure.
     for (std::size_t si = 0; si < s_.schemas.size(); ++si) {
       const Schema& sc = s_.schemas[si];
-      if (!usable_[si] || sc.kind != SchemaKind::PS) continue;
+      if (!usable_[si] || sc.kind != SchemaKind::kPS) continue;
       std::uint64_t in = 0;
       for (const auto& alt : sc.inputs)
         for (InfoId y : alt) in |= bit(y);
@@ -133,7 +132,7 @@ class Deriver {
     for (int item : receivable_[static_cast<std::size_t>(x)]) res.push_back({{}, {item}});
     for (std::size_t si = 0; si < s_.schemas.size(); ++si) {
       const Schema& sc = s_.schemas[si];
-      if (!usable_[si] || sc.kind != SchemaKind::PS) continue;
+      if (!usable_[si] || sc.kind != SchemaKind::kPS) continue;
       if (std::find(sc.outputs.begin(), sc.outputs.end(), x) == sc.outputs.end()) continue;
       for (const auto& alt : sc.inputs)
         for (Option o : all(alt, path | bit(x))) {
@@ -192,18 +191,14 @@ Problem::Problem(Scenario scenario, std::optional<double> c_max) : scenario_(std
   build_services();
 }
 
-double Problem::utility(RobotIdx r, SchemaId s) const {
-  return utility_[static_cast<std::size_t>(r)][static_cast<std::size_t>(s)];
-}
+double Problem::utility(RobotIdx r, SchemaId s) const { return utility_[static_cast<std::size_t>(r)][static_cast<std::size_t>(s)]; }
 
-bool Problem::can_run(RobotIdx r, SchemaId s) const {
-  return can_run_[static_cast<std::size_t>(r)][static_cast<std::size_t>(s)] != 0;
-}
+bool Problem::can_run(RobotIdx r, SchemaId s) const { return can_run_[static_cast<std::size_t>(r)][static_cast<std::size_t>(s)] != 0; }
 
 void Problem::build_items() {
   for (std::size_t c = 0; c < scenario_.schemas.size(); ++c) {
     const Schema& sc = scenario_.schemas[c];
-    if (sc.kind != SchemaKind::CS) continue;
+    if (sc.kind != SchemaKind::kCS) continue;
     for (auto [sent, received] : sc.transfers) items_.push_back({received, sent, static_cast<SchemaId>(c)});
   }
   std::sort(items_.begin(), items_.end());
@@ -222,8 +217,7 @@ void Problem::build_potential() {
     std::vector<char> usable(s.schemas.size(), 0);
     for (SchemaId sc : type.schemas) {
       const auto& sensors = s.schemas[static_cast<std::size_t>(sc)].sensors;
-      usable[static_cast<std::size_t>(sc)] = std::includes(type.sensors.begin(), type.sensors.end(),
-                                                           sensors.begin(), sensors.end());
+      usable[static_cast<std::size_t>(sc)] = std::includes(type.sensors.begin(), type.sensors.end(), sensors.begin(), sensors.end());
     }
     std::vector<std::vector<int>> receivable(s.information.size());
     for (std::size_t i = 0; i < items_.size(); ++i)
@@ -312,8 +306,7 @@ void Problem::build_classes() {
     const auto ri = static_cast<RobotIdx>(r);
     std::vector<std::pair<double, double>> values;
     for (std::size_t sc = 0; sc < scenario_.schemas.size(); ++sc)
-      values.emplace_back(scenario_.cost(ri, static_cast<SchemaId>(sc)),
-                          scenario_.probability(ri, static_cast<SchemaId>(sc)));
+      values.emplace_back(scenario_.cost(ri, static_cast<SchemaId>(sc)), scenario_.probability(ri, static_cast<SchemaId>(sc)));
     auto key = std::make_pair(scenario_.team[r].type, std::move(values));
     auto [it, inserted] = seen.emplace(std::move(key), static_cast<int>(class_rep_.size()));
     if (inserted) {
@@ -341,9 +334,8 @@ std::optional<Service> Problem::service_for(RobotIdx p, std::uint64_t reusable, 
   try {
     ways = d.info(it.sent, 0);
   } catch (const TooManyDerivations&) {
-    throw std::invalid_argument("team: robot " + s.team[static_cast<std::size_t>(p)].id + ": more than " +
-                                std::to_string(kMaxOptions) + " candidate derivations of " +
-                                s.information[static_cast<std::size_t>(it.sent)].name +
+    throw std::invalid_argument("team: robot " + s.team[static_cast<std::size_t>(p)].id + ": more than " + std::to_string(kMaxOptions) +
+                                " candidate derivations of " + s.information[static_cast<std::size_t>(it.sent)].name +
                                 " to provide (the enumeration limit, paper/MODEL.md)");
   }
   for (const Option& o : ways) {
@@ -351,9 +343,8 @@ std::optional<Service> Problem::service_for(RobotIdx p, std::uint64_t reusable, 
     cand.utility = sum_utility(u, cand.dedicated);
     // Highest utility; ties: fewer activations, then lexicographically smaller set.
     if (!best || cand.utility > best->utility + 1e-12 ||
-        (cand.utility > best->utility - 1e-12 &&
-         (cand.dedicated.size() < best->dedicated.size() ||
-          (cand.dedicated.size() == best->dedicated.size() && cand.dedicated < best->dedicated))))
+        (cand.utility > best->utility - 1e-12 && (cand.dedicated.size() < best->dedicated.size() ||
+                                                  (cand.dedicated.size() == best->dedicated.size() && cand.dedicated < best->dedicated))))
       best = std::move(cand);
   }
   return best;
@@ -375,8 +366,7 @@ void Problem::build_services() {
 
 const std::optional<Service>& Problem::service(RobotIdx p, int own_solution, int item) const {
   assert(own_solution >= -1 && own_solution < static_cast<int>(potential(p).size()));
-  return services_[static_cast<std::size_t>(robot_class(p))][static_cast<std::size_t>(own_solution + 1)]
-                  [static_cast<std::size_t>(item)];
+  return services_[static_cast<std::size_t>(robot_class(p))][static_cast<std::size_t>(own_solution + 1)][static_cast<std::size_t>(item)];
 }
 
 }  // namespace asymtre::core

@@ -22,10 +22,10 @@ struct ReceivedItem {
 };
 
 struct PotentialSolution {
-  std::vector<SchemaId> activate;  // PS and MS activations, sorted
-  std::vector<int> receive;        // indices into Problem::items(), sorted
-  std::uint64_t info_mask = 0;     // every information type the solution makes available
-  std::uint64_t reusable_mask = 0; // the non-relational part of info_mask
+  std::vector<SchemaId> activate;   // PS and MS activations, sorted
+  std::vector<int> receive;         // indices into Problem::items(), sorted
+  std::uint64_t info_mask = 0;      // every information type the solution makes available
+  std::uint64_t reusable_mask = 0;  // the non-relational part of info_mask
   bool local() const { return receive.empty(); }
   friend bool operator==(const PotentialSolution&, const PotentialSolution&) = default;
 };

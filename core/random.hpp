@@ -18,11 +18,11 @@ class Rng {
  public:
   explicit Rng(std::uint64_t seed);
   std::uint64_t next();
-  double uniform();                                  // [0, 1)
-  double uniform(double lo, double hi);              // [lo, hi)
-  std::uint64_t below(std::uint64_t n);              // [0, n), unbiased; n > 0
+  double uniform();                      // [0, 1)
+  double uniform(double lo, double hi);  // [lo, hi)
+  std::uint64_t below(std::uint64_t n);  // [0, n), unbiased; n > 0
   bool bernoulli(double p);
-  double normal(double mean, double stddev);         // Box-Muller
+  double normal(double mean, double stddev);  // Box-Muller
   double exponential(double mean);
 
   // UniformRandomBitGenerator, for std::shuffle-free code that wants it.

@@ -97,10 +97,10 @@ class StrictSax {
   struct Frame {
     json* value = nullptr;
     bool array = false;
-    std::size_t next = 0;                // arrays: index of the next element
-    std::size_t current = 0;             // arrays: index of the element being read
-    const std::string* key = nullptr;    // objects: key being read
-    json* element = nullptr;             // objects: its value
+    std::size_t next = 0;              // arrays: index of the next element
+    std::size_t current = 0;           // arrays: index of the element being read
+    const std::string* key = nullptr;  // objects: key being read
+    json* element = nullptr;           // objects: its value
   };
 
   // Stores a value where the parser is; returns it.
@@ -173,8 +173,7 @@ std::pair<std::size_t, std::size_t> line_column(const std::string& text, std::si
 // ---------------------------------------------------------------------------------------------
 // Scenario reading
 
-constexpr const char* kTableIMotorOnly =
-    "is produced only by motor schemas (Table I: MS output feeds actuators only)";
+constexpr const char* kTableIMotorOnly = "is produced only by motor schemas (Table I: MS output feeds actuators only)";
 
 class ScenarioReader {
  public:
@@ -182,8 +181,7 @@ class ScenarioReader {
 
   Scenario read() {
     expect_object(root_, "");
-    check_keys(root_, "", {"name", "levels", "information", "schemas", "robot_types", "team", "task",
-                           "parameters", "world", "faults"});
+    check_keys(root_, "", {"name", "levels", "information", "schemas", "robot_types", "team", "task", "parameters", "world", "faults"});
     s_.name = get_name(require(root_, "", "name"), "name");
     if (const json* l = find_key(root_, "levels")) read_levels(*l);
     read_information(require(root_, "", "information"));
@@ -232,8 +230,8 @@ class ScenarioReader {
   void read_information(const json& j) {
     expect_object(j, "information");
     if (j.size() > static_cast<std::size_t>(kMaxInformationTypes))
-      fail("information", "at most " + std::to_string(kMaxInformationTypes) +
-                              " information types are supported, got " + std::to_string(j.size()));
+      fail("information",
+           "at most " + std::to_string(kMaxInformationTypes) + " information types are supported, got " + std::to_string(j.size()));
     for (auto it = j.begin(); it != j.end(); ++it) {
       const std::string p = child("information", it.key());
       if (it.key().empty()) fail(p, "name must not be empty");
@@ -261,8 +259,7 @@ class ScenarioReader {
       const std::string n = j.get<std::string>();
       const auto& levels = is_cost ? s_.levels.cost : s_.levels.probability;
       auto it = levels.find(n);
-      if (it == levels.end())
-        fail(path, std::string("unknown ") + (is_cost ? "cost" : "probability") + " level " + quote(n));
+      if (it == levels.end()) fail(path, std::string("unknown ") + (is_cost ? "cost" : "probability") + " level " + quote(n));
       q.value = it->second;
       q.level = n;
       return q;
@@ -290,24 +287,24 @@ class ScenarioReader {
     sc.name = name;
     const std::string kp = child(p, "kind");
     const std::string kind = get_string(require(j, p, "kind"), kp);
-    if (kind == "PS") sc.kind = SchemaKind::PS;
-    else if (kind == "CS") sc.kind = SchemaKind::CS;
-    else if (kind == "MS") sc.kind = SchemaKind::MS;
+    if (kind == "PS") sc.kind = SchemaKind::kPS;
+    else if (kind == "CS") sc.kind = SchemaKind::kCS;
+    else if (kind == "MS") sc.kind = SchemaKind::kMS;
     else fail(kp, "must be \"PS\", \"CS\" or \"MS\", got " + quote(kind));
 
     // Table I: only a CS connects robots; PS and MS connect within a robot.
-    if (sc.kind == SchemaKind::CS) {
+    if (sc.kind == SchemaKind::kCS) {
       for (const char* k : {"inputs", "outputs"})
         if (find_key(j, k)) fail(child(p, k), "not allowed for a CS (use transfers)");
     } else if (find_key(j, "transfers")) {
-      fail(child(p, "transfers"), std::string("not allowed for a ") + to_string(sc.kind) +
-                                      " (only a CS transfers information between robots)");
+      fail(child(p, "transfers"),
+           std::string("not allowed for a ") + to_string(sc.kind) + " (only a CS transfers information between robots)");
     }
 
     RawSchema raw;
     raw.sensors = get_name_list(require(j, p, "sensors"), child(p, "sensors"), "sensor");
 
-    if (sc.kind != SchemaKind::CS) {
+    if (sc.kind != SchemaKind::kCS) {
       const std::string ip = child(p, "inputs");
       const json& in = expect_array(require(j, p, "inputs"), ip);
       if (in.empty()) fail(ip, "must list at least one alternative ([[]] = no inputs)");
@@ -359,12 +356,10 @@ class ScenarioReader {
   void check_table_one() {
     std::vector<char> by_ms(s_.information.size(), 0), by_other(s_.information.size(), 0);
     for (const Schema& sc : s_.schemas) {
-      for (InfoId o : sc.outputs) (sc.kind == SchemaKind::MS ? by_ms : by_other)[static_cast<std::size_t>(o)] = 1;
+      for (InfoId o : sc.outputs) (sc.kind == SchemaKind::kMS ? by_ms : by_other)[static_cast<std::size_t>(o)] = 1;
       for (const auto& [sent, received] : sc.transfers) by_other[static_cast<std::size_t>(received)] = 1;
     }
-    auto motor_only = [&](InfoId i) {
-      return by_ms[static_cast<std::size_t>(i)] && !by_other[static_cast<std::size_t>(i)];
-    };
+    auto motor_only = [&](InfoId i) { return by_ms[static_cast<std::size_t>(i)] && !by_other[static_cast<std::size_t>(i)]; };
     for (std::size_t k = 0; k < s_.schemas.size(); ++k) {
       Schema& sc = s_.schemas[k];
       const std::string p = child("schemas", sc.name);
@@ -386,8 +381,7 @@ class ScenarioReader {
         std::sort(alt.begin(), alt.end());
         auto same = std::find(sorted.begin(), sorted.end(), alt);
         if (same != sorted.end())
-          fail(at_index(child(p, "inputs"), a),
-               "duplicate alternative (same as inputs[" + std::to_string(same - sorted.begin()) + "])");
+          fail(at_index(child(p, "inputs"), a), "duplicate alternative (same as inputs[" + std::to_string(same - sorted.begin()) + "])");
         sorted.push_back(std::move(alt));
       }
       sc.inputs = std::move(sorted);
@@ -456,8 +450,7 @@ class ScenarioReader {
       const json& id = require(e, p, "id");
       r.id = get_name(id, child(p, "id"));
       if (const std::string why = robot_id_problem(r.id); !why.empty()) fail(child(p, "id"), why);
-      if (!seen.insert(id.get_ref<const std::string&>()).second)
-        fail(child(p, "id"), "duplicate robot id " + quote(r.id));
+      if (!seen.insert(id.get_ref<const std::string&>()).second) fail(child(p, "id"), "duplicate robot id " + quote(r.id));
       // Look-alikes: ids equal up to ASCII letter case are rejected, naming the first one.
       std::string folded = r.id;
       for (char& c : folded)
@@ -487,8 +480,7 @@ class ScenarioReader {
           if (it.value().empty()) fail(sp, "must set cost or probability");
           SchemaOverride o;
           if (const json* c = find_key(it.value(), "cost")) o.cost = quantity(*c, child(sp, "cost"), true);
-          if (const json* pr = find_key(it.value(), "probability"))
-            o.probability = quantity(*pr, child(sp, "probability"), false);
+          if (const json* pr = find_key(it.value(), "probability")) o.probability = quantity(*pr, child(sp, "probability"), false);
           r.overrides[sid->second] = std::move(o);
         }
       }
@@ -503,8 +495,7 @@ class ScenarioReader {
       const std::string p = at_index("task", i);
       auto f = schema_ids_.find(names[i]);
       if (f == schema_ids_.end()) fail(p, "unknown schema " + quote(names[i]));
-      if (s_.schemas[static_cast<std::size_t>(f->second)].kind != SchemaKind::MS)
-        fail(p, quote(names[i]) + " is not a motor schema");
+      if (s_.schemas[static_cast<std::size_t>(f->second)].kind != SchemaKind::kMS) fail(p, quote(names[i]) + " is not a motor schema");
       s_.task.push_back(f->second);
     }
     std::sort(s_.task.begin(), s_.task.end());
@@ -528,8 +519,7 @@ class ScenarioReader {
       if (v < 1) fail("parameters.max_coalition_size", "must be >= 1 or null, got " + shown(*m));
       q.max_coalition_size = v;
     }
-    if (const json* c = find_key(j, "coalition_penalty"))
-      q.coalition_penalty = get_nonnegative(*c, "parameters.coalition_penalty");
+    if (const json* c = find_key(j, "coalition_penalty")) q.coalition_penalty = get_nonnegative(*c, "parameters.coalition_penalty");
     if (const json* t = find_key(j, "timeouts")) {
       const std::string tp = "parameters.timeouts";
       expect_object(*t, tp);
@@ -538,8 +528,7 @@ class ScenarioReader {
       // the flag would not (a 0.4 µs reply timeout rounded to 0 ticks failed only at solve).
       auto timeout = [&](const json& v, const std::string& path) {
         const double x = get_number(v, path);
-        if (!(x >= kMinTimeout && x <= kMaxSeconds))
-          fail(path, "must be in [0.001, 1e6] seconds, got " + shown(v));
+        if (!(x >= kMinTimeout && x <= kMaxSeconds)) fail(path, "must be in [0.001, 1e6] seconds, got " + shown(v));
         return x;
       };
       if (const json* v = find_key(*t, "reply")) q.timeouts.reply = timeout(*v, tp + ".reply");
@@ -551,8 +540,8 @@ class ScenarioReader {
       if (q.timeouts.confirmation <= q.timeouts.reply) {
         const std::string why = " s: every offer would expire before the requester ranks), got ";
         if (confirmation)
-          fail(tp + ".confirmation", "must be longer than the reply timeout (" + json(q.timeouts.reply).dump() + why +
-                                         json(q.timeouts.confirmation).dump());
+          fail(tp + ".confirmation",
+               "must be longer than the reply timeout (" + json(q.timeouts.reply).dump() + why + json(q.timeouts.confirmation).dump());
         fail(tp + ".reply", "must be shorter than the confirmation timeout (" + json(q.timeouts.confirmation).dump() + why +
                                 json(q.timeouts.reply).dump());
       }
@@ -608,13 +597,12 @@ json parse_json_text(const std::string& text) {
   const std::size_t nul = text.find('\0');
   if (nul != std::string::npos && (ok || (sax.syntax_error() && sax.syntax_position() > nul))) {
     const auto [line, column] = line_column(text, nul + 1);
-    throw InputError("line " + std::to_string(line) + ", column " + std::to_string(column) +
-                     ": NUL byte at byte offset " + std::to_string(nul) + " (JSON text cannot contain one)");
+    throw InputError("line " + std::to_string(line) + ", column " + std::to_string(column) + ": NUL byte at byte offset " +
+                     std::to_string(nul) + " (JSON text cannot contain one)");
   }
   if (ok) return root;
   if (!sax.duplicate().empty()) throw InputError(sax.duplicate());
-  if (sax.depth_exceeded())
-    throw InputError("nesting deeper than " + std::to_string(kMaxJsonDepth) + " levels");
+  if (sax.depth_exceeded()) throw InputError("nesting deeper than " + std::to_string(kMaxJsonDepth) + " levels");
   if (sax.syntax_error()) {
     const auto [line, column] = line_column(text, sax.syntax_position());
     throw InputError("line " + std::to_string(line) + ", column " + std::to_string(column) + ": " +
@@ -708,7 +696,7 @@ nlohmann::json to_json(const Scenario& s) {
     json e = json::object();
     e["kind"] = to_string(sc.kind);
     e["sensors"] = names(sc.sensors, sensor_name);
-    if (sc.kind == SchemaKind::CS) {
+    if (sc.kind == SchemaKind::kCS) {
       json t = json::object();
       for (const auto& [sent, received] : sc.transfers) t[info_name(sent)] = info_name(received);
       e["transfers"] = std::move(t);
@@ -758,8 +746,7 @@ nlohmann::json to_json(const Scenario& s) {
       {"max_coalition_size", p.max_coalition_size ? json(*p.max_coalition_size) : json(nullptr)},
       {"coalition_penalty", p.coalition_penalty},
       {"timeouts",
-       {{"reply", p.timeouts.reply}, {"request_window", p.timeouts.request_window},
-        {"confirmation", p.timeouts.confirmation}}}};
+       {{"reply", p.timeouts.reply}, {"request_window", p.timeouts.request_window}, {"confirmation", p.timeouts.confirmation}}}};
   if (s.world) j["world"] = to_json(*s.world, s);
   if (s.faults) j["faults"] = s.faults->to_json(s);
   return j;
@@ -843,18 +830,14 @@ TeamSolution solution_from_json(const Scenario& s, const nlohmann::json& j) {
   return out;
 }
 
-TeamSolution parse_solution(const Scenario& s, const std::string& text) {
-  return solution_from_json(s, parse_json_text(text));
-}
+TeamSolution parse_solution(const Scenario& s, const std::string& text) { return solution_from_json(s, parse_json_text(text)); }
 
-TeamSolution load_solution(const Scenario& s, const std::string& path) {
-  return parse_solution(s, read_text_file(path));
-}
+TeamSolution load_solution(const Scenario& s, const std::string& path) { return parse_solution(s, read_text_file(path)); }
 
 nlohmann::json to_json(const Scenario& s, const TeamSolution& solution) {
   if (solution.robots.size() != s.team.size())
-    throw std::invalid_argument("to_json: solution has " + std::to_string(solution.robots.size()) +
-                                " robots, scenario " + std::to_string(s.team.size()));
+    throw std::invalid_argument("to_json: solution has " + std::to_string(solution.robots.size()) + " robots, scenario " +
+                                std::to_string(s.team.size()));
   json robots = json::object();
   for (std::size_t r = 0; r < s.team.size(); ++r) {
     const auto& a = solution.robots[r];

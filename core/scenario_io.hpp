@@ -30,16 +30,16 @@ inline constexpr std::size_t kMaxJsonDepth = 256;
 // duplicate object keys (which nlohmann would silently merge) "PATH: duplicate key", more than
 // kMaxJsonDepth levels "nesting deeper than 256 levels", and a NUL byte (which nlohmann would
 // take for the end of the input) "line L, column C: NUL byte at byte offset N".
-nlohmann::json parse_json_text(const std::string& text);   // throws InputError
+nlohmann::json parse_json_text(const std::string& text);  // throws InputError
 // The whole file. InputError "PATH: problem": "empty file name" (no path), "is a directory",
 // "cannot open", "cannot read", "larger than 64 MiB (the input size limit)".
 std::string read_text_file(const std::string& path, std::size_t max_bytes = kMaxInputBytes);
 // The whole stream (e.g. std::cin), with the same size limit; `name` prefixes the errors.
 std::string read_text_stream(std::istream& in, const std::string& name, std::size_t max_bytes = kMaxInputBytes);
 
-Scenario scenario_from_json(const nlohmann::json& j);      // throws InputError
-Scenario parse_scenario(const std::string& text);          // throws InputError (incl. syntax)
-Scenario load_scenario(const std::string& path);           // throws InputError (incl. I/O)
+Scenario scenario_from_json(const nlohmann::json& j);  // throws InputError
+Scenario parse_scenario(const std::string& text);      // throws InputError (incl. syntax)
+Scenario load_scenario(const std::string& path);       // throws InputError (incl. I/O)
 nlohmann::json to_json(const Scenario& s);
 
 // Solution JSON: {"robots": {"r1": {"activate": [...], "receive": [...]}, "r2": null}}.

@@ -5,8 +5,7 @@
 
 namespace asymtre::core {
 
-Assignment make_assignment(const Problem& problem, RobotIdx r, int solution,
-                           const std::vector<RobotIdx>& providers) {
+Assignment make_assignment(const Problem& problem, RobotIdx r, int solution, const std::vector<RobotIdx>& providers) {
   const PotentialSolution& p = problem.potential(r)[static_cast<std::size_t>(solution)];
   assert(providers.size() == p.receive.size());
   Assignment a;

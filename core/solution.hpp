@@ -35,8 +35,7 @@ struct TeamSolution {
 };
 
 // Robot r takes its potential solution `solution`; providers[i] provides its i-th item.
-Assignment make_assignment(const Problem& problem, RobotIdx r, int solution,
-                           const std::vector<RobotIdx>& providers);
+Assignment make_assignment(const Problem& problem, RobotIdx r, int solution, const std::vector<RobotIdx>& providers);
 
 // Index of the potential solution of r that `a` is, or -1.
 int find_potential(const Problem& problem, RobotIdx r, const Assignment& a);

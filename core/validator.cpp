@@ -58,10 +58,10 @@ class Checker {
     bool ok = true;
     for (SchemaId c : a.activate) {
       const Schema& sc = schema(c);
-      if (sc.kind == SchemaKind::CS || !std::binary_search(type.schemas.begin(), type.schemas.end(), c)) {
+      if (sc.kind == SchemaKind::kCS || !std::binary_search(type.schemas.begin(), type.schemas.end(), c)) {
         add(violation::kSchemaNotOnRobot, r,
-            sc.kind == SchemaKind::CS ? sc.name + " is a CS; transfers are listed under receive"
-                                      : sc.name + " is not pre-programmed on type " + type.name);
+            sc.kind == SchemaKind::kCS ? sc.name + " is a CS; transfers are listed under receive"
+                                       : sc.name + " is not pre-programmed on type " + type.name);
         ok = false;
         continue;
       }
@@ -75,7 +75,7 @@ class Checker {
     for (const Receipt& rc : a.receive) {
       const Schema& cs = schema(rc.item.via);
       const auto tr = std::make_pair(rc.item.sent, rc.item.info);
-      if (cs.kind != SchemaKind::CS || std::find(cs.transfers.begin(), cs.transfers.end(), tr) == cs.transfers.end()) {
+      if (cs.kind != SchemaKind::kCS || std::find(cs.transfers.begin(), cs.transfers.end(), tr) == cs.transfers.end()) {
         add(violation::kBadTransfer, r, cs.name + " does not transfer " + info(rc.item.sent) + " as " + info(rc.item.info));
         ok = false;
         continue;
@@ -171,8 +171,7 @@ class Checker {
         what = "inputs " + what + " (one of its alternatives)";
       }
       add(violation::kMissingInput, r,
-          sc.name + " is missing " + what +
-              ": not received and not produced by an activated schema whose inputs are met");
+          sc.name + " is missing " + what + ": not received and not produced by an activated schema whose inputs are met");
     }
   }
 
@@ -186,8 +185,7 @@ class Checker {
         std::string who = "no robot (no provider given)";
         if (auto it = sol_.unknown_providers.find({r, i}); it != sol_.unknown_providers.end())
           who = "an unknown robot " + shown_id(it->second);
-        else if (rc.from != kNoRobot)
-          who = "an unknown robot (index " + std::to_string(rc.from) + ")";
+        else if (rc.from != kNoRobot) who = "an unknown robot (index " + std::to_string(rc.from) + ")";
         add(violation::kUnknownProvider, r, "receives " + info(rc.item.info) + " from " + who);
         continue;
       }
@@ -256,8 +254,8 @@ class Checker {
   // robots and their receivers in the same order as the recursive search would.
   void check_cycles(const std::vector<std::vector<RobotIdx>>& out) {
     const std::size_t n = static_cast<std::size_t>(p_.size());
-    std::vector<int> state(n, 0);                       // 0 new, 1 on the path, 2 done
-    std::vector<std::size_t> depth(n, 0);               // position on the path while state 1
+    std::vector<int> state(n, 0);                        // 0 new, 1 on the path, 2 done
+    std::vector<std::size_t> depth(n, 0);                // position on the path while state 1
     std::vector<std::pair<RobotIdx, std::size_t>> path;  // robot, index of its next receiver
     for (RobotIdx root = 0; static_cast<std::size_t>(root) < n; ++root) {
       if (state[static_cast<std::size_t>(root)] != 0) continue;
@@ -322,8 +320,8 @@ Evaluation evaluate(const Problem& problem, const TeamSolution& solution) {
     const auto& a = solution.robots[static_cast<std::size_t>(r)];
     if (!a) continue;
     ++ev.solved;
-    const double q = robot_quality(problem, solution, r,
-                                   ev.coalition_size[static_cast<std::size_t>(ev.coalition[static_cast<std::size_t>(r)])]);
+    const double q =
+        robot_quality(problem, solution, r, ev.coalition_size[static_cast<std::size_t>(ev.coalition[static_cast<std::size_t>(r)])]);
     ev.robot_quality[static_cast<std::size_t>(r)] = q;
     total += q;
   }

@@ -10,14 +10,14 @@ namespace asymtre::core {
 
 // Violation kinds, by the names reports and tests use.
 namespace violation {
-inline constexpr const char* kWrongSize = "wrong_size";                    // solution has != n robots
-inline constexpr const char* kSchemaNotOnRobot = "schema_not_on_robot";    // not pre-programmed on r
-inline constexpr const char* kSensorMissing = "sensor_missing";            // r lacks a schema's sensor
-inline constexpr const char* kMissingInput = "missing_input";              // no input alternative satisfied
-inline constexpr const char* kTaskNotCovered = "task_not_covered";         // a task MS not activated
-inline constexpr const char* kCsUnavailable = "cs_unavailable";            // receiver cannot run the CS
-inline constexpr const char* kBadTransfer = "bad_transfer";                // CS has no such transfer
-inline constexpr const char* kNotMinimal = "not_minimal";                  // feasible but not minimal
+inline constexpr const char* kWrongSize = "wrong_size";                  // solution has != n robots
+inline constexpr const char* kSchemaNotOnRobot = "schema_not_on_robot";  // not pre-programmed on r
+inline constexpr const char* kSensorMissing = "sensor_missing";          // r lacks a schema's sensor
+inline constexpr const char* kMissingInput = "missing_input";            // no input alternative satisfied
+inline constexpr const char* kTaskNotCovered = "task_not_covered";       // a task MS not activated
+inline constexpr const char* kCsUnavailable = "cs_unavailable";          // receiver cannot run the CS
+inline constexpr const char* kBadTransfer = "bad_transfer";              // CS has no such transfer
+inline constexpr const char* kNotMinimal = "not_minimal";                // feasible but not minimal
 inline constexpr const char* kSelfSufficientReceives = "self_sufficient_receives";
 inline constexpr const char* kUnknownProvider = "unknown_provider";
 inline constexpr const char* kSelfProvider = "self_provider";

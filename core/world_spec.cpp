@@ -40,8 +40,7 @@ double number(const json& j, const std::string& path) {
 double number_in(const json& j, const std::string& path, double lo, double hi, bool open_lo) {
   const double v = number(j, path);
   if (v > hi || v < lo || (open_lo && v == lo))
-    fail(path, std::string("must be in ") + (open_lo ? "(" : "[") + number_text(lo) + ", " + number_text(hi) +
-                   "], got " + cut(j));
+    fail(path, std::string("must be in ") + (open_lo ? "(" : "[") + number_text(lo) + ", " + number_text(hi) + "], got " + cut(j));
   return v;
 }
 
@@ -148,8 +147,8 @@ Obstacle read_obstacle(const json& j, const std::string& path) {
           continue;
         }
         if (segments_intersect(a, b, c, d))
-          fail(pp, "self-intersecting: edges " + std::to_string(i) + " (" + pt(a) + "-" + pt(b) + ") and " +
-                       std::to_string(k) + " (" + pt(c) + "-" + pt(d) + ") cross");
+          fail(pp, "self-intersecting: edges " + std::to_string(i) + " (" + pt(a) + "-" + pt(b) + ") and " + std::to_string(k) + " (" +
+                       pt(c) + "-" + pt(d) + ") cross");
       }
     if (std::fabs(area2) < 1e-12) fail(pp, "has zero area");
   }
@@ -229,8 +228,7 @@ double WorldSpec::clearance(const Vec2& p) const {
 int WorldSpec::obstacle_at(const Vec2& p) const {
   for (std::size_t i = 0; i < obstacles.size(); ++i) {
     const Obstacle& o = obstacles[i];
-    if ((p.array() >= o.lo.array()).all() && (p.array() <= o.hi.array()).all() && inside_polygon(p, o.points))
-      return static_cast<int>(i);
+    if ((p.array() >= o.lo.array()).all() && (p.array() <= o.hi.array()).all() && inside_polygon(p, o.points)) return static_cast<int>(i);
   }
   return -1;
 }
@@ -280,8 +278,9 @@ bool operator==(const WorldSection& a, const WorldSection& b) {
 WorldSpec read_world_spec(const json& j, const Scenario& scenario) {
   const std::string p = "world";
   expect_object(j, p);
-  check_keys(j, p, {"map", "robot_radius", "speed", "camera_range", "camera_ranges", "follow_gap", "resolution",
-                    "planning_seconds", "camera_sensor", "help", "noise"});
+  check_keys(j, p,
+             {"map", "robot_radius", "speed", "camera_range", "camera_ranges", "follow_gap", "resolution", "planning_seconds",
+              "camera_sensor", "help", "noise"});
   WorldSpec w;
   const json* m = find_key(j, "map");
   if (m == nullptr || (m->is_string() && m->get<std::string>() == "default")) {
@@ -297,16 +296,15 @@ WorldSpec read_world_spec(const json& j, const Scenario& scenario) {
   if (const json* v = find_key(j, "camera_range")) w.camera_range = number_in(*v, child(p, "camera_range"), 0.0, 1e4, true);
   if (const json* v = find_key(j, "follow_gap")) w.follow_gap = number_in(*v, child(p, "follow_gap"), 0.0, 1e4, true);
   if (const json* v = find_key(j, "resolution")) w.resolution = number_in(*v, child(p, "resolution"), 1e-3, 10.0, false);
-  if (const json* v = find_key(j, "planning_seconds"))
-    w.planning_seconds = number_in(*v, child(p, "planning_seconds"), 0.0, 60.0, true);
+  if (const json* v = find_key(j, "planning_seconds")) w.planning_seconds = number_in(*v, child(p, "planning_seconds"), 0.0, 60.0, true);
   if (const json* v = find_key(j, "camera_sensor")) {
     if (!v->is_string() || v->get<std::string>().empty()) fail(child(p, "camera_sensor"), "expected a sensor name");
     w.camera_sensor = v->get<std::string>();
   }
   if (const json* v = find_key(j, "help")) {
     if (!v->is_string() || (v->get<std::string>() != "simultaneous" && v->get<std::string>() != "sequential"))
-      fail(child(p, "help"), "expected \"simultaneous\" (a guide leads up to k robots at once) or \"sequential\" (one after another), got " +
-                                 cut(*v));
+      fail(child(p, "help"),
+           "expected \"simultaneous\" (a guide leads up to k robots at once) or \"sequential\" (one after another), got " + cut(*v));
     w.help = v->get<std::string>();
   }
   if (const json* v = find_key(j, "noise")) read_noise(*v, child(p, "noise"), w.noise);
@@ -321,8 +319,8 @@ WorldSpec read_world_spec(const json& j, const Scenario& scenario) {
   }
   // Derived constraints: a guide must keep a gap a robot fits in, and a robot must fit the map.
   if (w.follow_gap < 2.0 * w.robot_radius)
-    fail(child(p, "follow_gap"), "must be at least the robot diameter " + number_text(2.0 * w.robot_radius) + " m, got " +
-                                     number_text(w.follow_gap));
+    fail(child(p, "follow_gap"),
+         "must be at least the robot diameter " + number_text(2.0 * w.robot_radius) + " m, got " + number_text(w.follow_gap));
   if ((w.hi - w.lo).minCoeff() < 2.0 * w.robot_radius) fail(child(p, "robot_radius"), "robots do not fit in the map");
   check_positions(w, scenario);
   return w;
@@ -372,7 +370,7 @@ json to_json(const WorldSpec& w, const Scenario& scenario) {
   j["camera_sensor"] = w.camera_sensor;
   j["help"] = w.help;
   const NoiseModel& n = w.noise;
-  j["noise"] = {{"laser_position", n.laser_position}, {"laser_heading", n.laser_heading}, {"camera_range", n.camera_range},
+  j["noise"] = {{"laser_position", n.laser_position},         {"laser_heading", n.laser_heading},   {"camera_range", n.camera_range},
                 {"camera_range_per_m", n.camera_range_per_m}, {"camera_bearing", n.camera_bearing}, {"camera_heading", n.camera_heading}};
   return j;
 }

@@ -29,27 +29,27 @@ struct Obstacle {
 
 // Standard deviations of the sensing noise model (paper/MODEL.md "Executing a solution").
 struct NoiseModel {
-  double laser_position = 0.05;   // m, per axis: laser localization (PS1)
-  double laser_heading = 0.01;    // rad
-  double camera_range = 0.02;     // m, at zero distance ...
+  double laser_position = 0.05;      // m, per axis: laser localization (PS1)
+  double laser_heading = 0.01;       // rad
+  double camera_range = 0.02;        // m, at zero distance ...
   double camera_range_per_m = 0.02;  // ... plus this many m per m of distance
-  double camera_bearing = 0.01;   // rad
-  double camera_heading = 0.03;   // rad: relative heading from the camera (PS3)
+  double camera_bearing = 0.01;      // rad
+  double camera_heading = 0.03;      // rad: relative heading from the camera (PS3)
   friend bool operator==(const NoiseModel&, const NoiseModel&) = default;
 };
 
 struct WorldSpec {
-  std::string map = "default";     // "default" (the embedded map) or "inline"
+  std::string map = "default";  // "default" (the embedded map) or "inline"
   Vec2 lo{0.0, 0.0}, hi{20.0, 20.0};
   std::vector<Obstacle> obstacles;
-  double robot_radius = 0.25;      // m: robots are discs
-  double speed = 0.5;              // m/s, every robot
-  double camera_range = 3.0;       // m: default camera range
+  double robot_radius = 0.25;                  // m: robots are discs
+  double speed = 0.5;                          // m/s, every robot
+  double camera_range = 3.0;                   // m: default camera range
   std::map<RobotIdx, double> camera_range_of;  // "camera_ranges": robots with a range of their own
-  double follow_gap = 1.0;         // m of path the guide keeps ahead of the guided robot
-  double resolution = 0.05;        // m: collision and convoy checks along a path
-  double planning_seconds = 1.0;   // wall-clock limit of one planning query
-  std::string camera_sensor = "camera";  // the sensor whose schemas make a guidance relation
+  double follow_gap = 1.0;                     // m of path the guide keeps ahead of the guided robot
+  double resolution = 0.05;                    // m: collision and convoy checks along a path
+  double planning_seconds = 1.0;               // wall-clock limit of one planning query
+  std::string camera_sensor = "camera";        // the sensor whose schemas make a guidance relation
   // "simultaneous": a guide leads up to k (parameters.max_to_help) robots at once in one convoy;
   // "sequential": one after another.
   std::string help = "simultaneous";

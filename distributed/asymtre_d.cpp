@@ -65,8 +65,11 @@ nlohmann::json NegotiationResult::protocol_stats() const {
   j["size_distribution"] = std::move(size_distribution);
   j["rank_messages_per_round"] = rounds ? static_cast<double>(rank) / static_cast<double>(rounds) : 0.0;
   add_network_stats(j, network);
-  j["execution"] = {{"streams", streams}, {"detections", detections}, {"withdrawals", withdrawals},
-                    {"renegotiations", renegotiations}, {"stale_streams", stale_streams}};
+  j["execution"] = {{"streams", streams},
+                    {"detections", detections},
+                    {"withdrawals", withdrawals},
+                    {"renegotiations", renegotiations},
+                    {"stale_streams", stale_streams}};
   if (team_changed)
     j["maintenance"] = {{"messages", maintenance_messages}, {"bytes", maintenance_bytes}, {"operations", maintenance_operations}};
   return j;
@@ -85,8 +88,11 @@ nlohmann::json NegotiationResult::stats() const {
   nlohmann::json per = nlohmann::json::array();
   for (const AgentStats& a : robots) {
     nlohmann::json pr{{"messages_sent", std::accumulate(a.sent.begin(), a.sent.end(), std::uint64_t{0})},
-                      {"received", a.received}, {"rank_messages", a.rank_messages}, {"replies", a.replies},
-                      {"operations", a.operations}, {"rounds", a.rounds}};
+                      {"received", a.received},
+                      {"rank_messages", a.rank_messages},
+                      {"replies", a.replies},
+                      {"operations", a.operations},
+                      {"rounds", a.rounds}};
     pr["solved_at"] = a.solved_at ? nlohmann::json(*a.solved_at) : nlohmann::json(nullptr);
     pr["failed_at"] = a.failed_at ? nlohmann::json(*a.failed_at) : nlohmann::json(nullptr);
     per.push_back(std::move(pr));
@@ -95,19 +101,18 @@ nlohmann::json NegotiationResult::stats() const {
   return j;
 }
 
-NegotiationResult run_asymtre_d(const core::Problem& problem, const AsymtreDOptions& options,
-                                const SimulatorOptions& sim_options, const StartOrder& order, TraceSink* trace) {
+NegotiationResult run_asymtre_d(const core::Problem& problem, const AsymtreDOptions& options, const SimulatorOptions& sim_options,
+                                const StartOrder& order, TraceSink* trace) {
   return run_asymtre_d(problem, options, sim_options, order, trace ? jsonl_trace(*trace) : TraceHook{});
 }
 
-NegotiationResult run_asymtre_d(const core::Problem& problem, const AsymtreDOptions& options,
-                                const SimulatorOptions& sim_options, const StartOrder& order, const TraceHook& trace) {
+NegotiationResult run_asymtre_d(const core::Problem& problem, const AsymtreDOptions& options, const SimulatorOptions& sim_options,
+                                const StartOrder& order, const TraceHook& trace) {
   return run_asymtre_d(problem, options, sim_options, order, std::nullopt, trace);
 }
 
-NegotiationResult run_asymtre_d(const core::Problem& problem, const AsymtreDOptions& options,
-                                const SimulatorOptions& sim_options_in, const StartOrder& order,
-                                const std::optional<TeamChange>& change, const TraceHook& trace) {
+NegotiationResult run_asymtre_d(const core::Problem& problem, const AsymtreDOptions& options, const SimulatorOptions& sim_options_in,
+                                const StartOrder& order, const std::optional<TeamChange>& change, const TraceHook& trace) {
   if (const std::string e = options.validate(); !e.empty()) throw std::invalid_argument(e);
   if (change) {
     if (const std::string e = change->validate(problem.scenario()); !e.empty()) throw std::invalid_argument(e);
@@ -115,7 +120,7 @@ NegotiationResult run_asymtre_d(const core::Problem& problem, const AsymtreDOpti
   }
   SimulatorOptions sim_options = sim_options_in;
   const Time change_at = change ? seconds(change->at) : kForever;
-  if (change && change->kind == TeamChangeKind::Join) sim_options.network.outages.push_back({change->robot, 0, change_at});
+  if (change && change->kind == TeamChangeKind::kJoin) sim_options.network.outages.push_back({change->robot, 0, change_at});
   const int n = problem.size();
   std::vector<Time> delay(static_cast<std::size_t>(n), 0);
   if (!order.order.empty()) {
@@ -136,15 +141,14 @@ NegotiationResult run_asymtre_d(const core::Problem& problem, const AsymtreDOpti
   Host& sim = *host;
   std::vector<AsymtreDAgent*> agents;
   for (int r = 0; r < n; ++r)
-    agents.push_back(&sim.emplace_agent<AsymtreDAgent>(knowledge_of(problem, r), options,
-                                                      delay[static_cast<std::size_t>(r)],
-                                                      res.robots[static_cast<std::size_t>(r)]));
+    agents.push_back(&sim.emplace_agent<AsymtreDAgent>(knowledge_of(problem, r), options, delay[static_cast<std::size_t>(r)],
+                                                       res.robots[static_cast<std::size_t>(r)]));
   NegotiationResult res_m;  // maintenance counters
   if (change) {
     // Negotiation traffic from the change on (the execution phase's streams are not maintenance).
     sim.set_trace([&res_m, change_at, trace](const TraceRecord& rec) {
-      if (rec.kind == TraceKind::Send && rec.time >= change_at &&
-          !(rec.bytes.size() > 1 && rec.bytes[1] == static_cast<std::uint8_t>(wire::MessageKind::Stream))) {
+      if (rec.kind == TraceKind::kSend && rec.time >= change_at &&
+          !(rec.bytes.size() > 1 && rec.bytes[1] == static_cast<std::uint8_t>(wire::MessageKind::kStream))) {
         ++res_m.maintenance_messages;
         res_m.maintenance_bytes += rec.size;
       }
@@ -154,8 +158,8 @@ NegotiationResult run_asymtre_d(const core::Problem& problem, const AsymtreDOpti
     sim.at(change_at, [&sim, &agents, &res, &res_m, c] {
       for (const AgentStats& a : res.robots) res_m.maintenance_operations += a.operations;  // before the change
       if (!sim.alive(c.robot)) return;
-      if (c.kind == TeamChangeKind::Leave) agents[static_cast<std::size_t>(c.robot)]->leave();
-      if (c.kind == TeamChangeKind::SensorLoss) agents[static_cast<std::size_t>(c.robot)]->on_sensor_failure(c.sensor);
+      if (c.kind == TeamChangeKind::kLeave) agents[static_cast<std::size_t>(c.robot)]->leave();
+      if (c.kind == TeamChangeKind::kSensorLoss) agents[static_cast<std::size_t>(c.robot)]->on_sensor_failure(c.sensor);
     });
   } else if (trace) {
     sim.set_trace(trace);
@@ -186,13 +190,13 @@ NegotiationResult run_asymtre_d(const core::Problem& problem, const AsymtreDOpti
       if (timed) {
         release = earliest_release();
         part = sim.run(RunLimits{release == kForever ? kForever : release - 1, UINT64_MAX, [&] { return earliest_release() < release; }});
-        if (part.reason == StopReason::Predicate && k < 10000) continue;
+        if (part.reason == StopReason::kPredicate && k < 10000) continue;
       } else {
         part = sim.run(RunLimits{k * exec - 1, UINT64_MAX, {}});
       }
       seq.waves.push_back({to_seconds(sim.now()), beliefs_of(agents, sim)});
-      if (part.reason == StopReason::Quiet || part.reason == StopReason::EventLimit || part.reason == StopReason::MemoryLimit || part.reason == StopReason::WallLimit ||
-          k >= 10000)
+      if (part.reason == StopReason::kQuiet || part.reason == StopReason::kEventLimit || part.reason == StopReason::kMemoryLimit ||
+          part.reason == StopReason::kWallLimit || k >= 10000)
         break;
       if (release != kForever) sim.run(RunLimits{release, UINT64_MAX, {}});  // the releases
     }
@@ -209,7 +213,7 @@ NegotiationResult run_asymtre_d(const core::Problem& problem, const AsymtreDOpti
   for (const AgentStats& a : res.robots) {
     res.operations += a.operations;
     res.time_to_solution = std::max({res.time_to_solution, a.solved_at.value_or(0.0), a.failed_at.value_or(0.0)});
-    res.streams += a.sent[static_cast<std::size_t>(wire::MessageKind::Stream) - 1];
+    res.streams += a.sent[static_cast<std::size_t>(wire::MessageKind::kStream) - 1];
     res.detections += a.detections;
     res.withdrawals += a.withdrawals;
     res.renegotiations += a.renegotiations;
@@ -228,7 +232,7 @@ NegotiationResult run_asymtre_d(const core::Problem& problem, const AsymtreDOpti
   for (const Outage& o : sim_options_in.network.outages)
     if (to_seconds(o.die_at) <= end) earliest(to_seconds(o.die_at));
   for (const AppliedFault& f : res.network.faults)
-    if (f.kind == AppliedFault::Kind::Death || f.kind == AppliedFault::Kind::SensorFailure) earliest(f.at);
+    if (f.kind == AppliedFault::Kind::kDeath || f.kind == AppliedFault::Kind::kSensorFailure) earliest(f.at);
   if (change) earliest(change->at);
   res.fault_at = first;
   for (int r = 0; r < n; ++r) res.in_team.push_back(sim.alive(r) && !agents[static_cast<std::size_t>(r)]->departed() ? 1 : 0);

@@ -40,9 +40,9 @@ struct NegotiationResult {
   std::vector<char> in_team;         // alive and not departed at the end
   std::vector<AgentStats> robots;
   SimulationSummary network;
-  double time_to_solution = 0.0;     // virtual seconds until the last robot settled
+  double time_to_solution = 0.0;  // virtual seconds until the last robot settled
   std::uint64_t operations = 0;
-  std::uint64_t open_holds = 0;      // offers live robots still hold for a requester at the end
+  std::uint64_t open_holds = 0;  // offers live robots still hold for a requester at the end
   // Sequential help only: the beliefs just before each round of releases (at multiples of
   // execution_time, or just before the earliest release when helps have their own durations,
   // AsymtreDOptions::help_duration; a robot served in one round is still helped at the next
@@ -79,22 +79,19 @@ struct NegotiationResult {
   nlohmann::json stats() const;
 };
 
-
 // Runs one negotiation of the whole team on the simulator (and, with options.execution on, the
 // execution phase until the mission end). Robots dead or departed at the end report no belief.
 // `trace` sees every network event (trace.hpp: typed_trace() decodes them).
-NegotiationResult run_asymtre_d(const core::Problem& problem, const AsymtreDOptions& options,
-                                const SimulatorOptions& sim, const StartOrder& order = {},
-                                const TraceHook& trace = nullptr);
+NegotiationResult run_asymtre_d(const core::Problem& problem, const AsymtreDOptions& options, const SimulatorOptions& sim,
+                                const StartOrder& order = {}, const TraceHook& trace = nullptr);
 // The same, recording the trace as JSONL lines (trace.hpp to_jsonl()).
-NegotiationResult run_asymtre_d(const core::Problem& problem, const AsymtreDOptions& options,
-                                const SimulatorOptions& sim, const StartOrder& order, TraceSink* trace);
+NegotiationResult run_asymtre_d(const core::Problem& problem, const AsymtreDOptions& options, const SimulatorOptions& sim,
+                                const StartOrder& order, TraceSink* trace);
 // With a team change during the run (maintenance): Join = the robot is absent until change.at,
 // then starts; Leave = it announces its departure at change.at and takes no further part;
 // SensorLoss = Agent::on_sensor_failure at change.at (the boundary judges on the true team at
 // the end: the leaver removed, lost sensors gone).
-NegotiationResult run_asymtre_d(const core::Problem& problem, const AsymtreDOptions& options,
-                                const SimulatorOptions& sim, const StartOrder& order,
-                                const std::optional<TeamChange>& change, const TraceHook& trace);
+NegotiationResult run_asymtre_d(const core::Problem& problem, const AsymtreDOptions& options, const SimulatorOptions& sim,
+                                const StartOrder& order, const std::optional<TeamChange>& change, const TraceHook& trace);
 
 }  // namespace asymtre::distributed

@@ -54,10 +54,13 @@ AsymtreDOptions AsymtreDOptions::at_scale() {
   return o;
 }
 
-AsymtreDAgent::AsymtreDAgent(const RobotKnowledge& knowledge, const AsymtreDOptions& options, Time start_delay,
-                             AgentStats& stats)
-    : knowledge_(knowledge), model_(std::make_unique<core::Problem>(own_problem(knowledge))), options_(options),
-      self_(knowledge.self), start_delay_(start_delay), stats_(stats),
+AsymtreDAgent::AsymtreDAgent(const RobotKnowledge& knowledge, const AsymtreDOptions& options, Time start_delay, AgentStats& stats)
+    : knowledge_(knowledge),
+      model_(std::make_unique<core::Problem>(own_problem(knowledge))),
+      options_(options),
+      self_(knowledge.self),
+      start_delay_(start_delay),
+      stats_(stats),
       streams_(confirming(options.execution), [this](RobotId r) { emit_stream(r); }),
       monitor_(options.execution, [this](RobotId p) { on_silent(p); }) {
   if (const std::string e = knowledge.validate(); !e.empty()) throw std::invalid_argument("knowledge." + e);
@@ -120,9 +123,7 @@ void AsymtreDAgent::link(RobotId provider, RobotId receiver) {
   rs.push_back(receiver);
 }
 
-const std::vector<RobotId>* AsymtreDAgent::heard_receivers(RobotId provider) const {
-  return entry(view_, provider);
-}
+const std::vector<RobotId>* AsymtreDAgent::heard_receivers(RobotId provider) const { return entry(view_, provider); }
 
 void AsymtreDAgent::unlink(RobotId provider, RobotId receiver) {
   std::vector<RobotId>* rs = entry(view_, provider);
@@ -153,9 +154,7 @@ bool AsymtreDAgent::fits_cap(const std::set<RobotId>& joined, RobotId helper) co
   return within_coalition_cap(with);
 }
 
-const std::optional<core::Service>& AsymtreDAgent::service(int item) const {
-  return model_->service(kMe, completed_ ? -1 : own_, item);
-}
+const std::optional<core::Service>& AsymtreDAgent::service(int item) const { return model_->service(kMe, completed_ ? -1 : own_, item); }
 
 void AsymtreDAgent::start(Runtime& rt) {
   rt_ = &rt;
@@ -178,7 +177,7 @@ void AsymtreDAgent::mark(Moment m) {
 void AsymtreDAgent::on_message(RobotId from, std::span<const std::uint8_t> bytes) {
   if (departed_) return;
   ++stats_.received;
-  if (phase_ == Phase::ComplexRequesting) ++stats_.rank_messages;
+  if (phase_ == Phase::kComplexRequesting) ++stats_.rank_messages;
   // Most traffic is broadcast replies meant for other robots; the handlers ignore those, so they
   // need no decoding (counted above all the same).
   if (const auto to = wire::peek_reply_addressee(bytes); to && *to != self_) return;
@@ -204,8 +203,7 @@ void AsymtreDAgent::on_message(RobotId from, std::span<const std::uint8_t> bytes
           } else {
             serve_complex_request(from, msg);
           }
-        }
-        else if constexpr (std::is_same_v<T, wire::SimpleReply>) collect_pn(from, msg);
+        } else if constexpr (std::is_same_v<T, wire::SimpleReply>) collect_pn(from, msg);
         else if constexpr (std::is_same_v<T, wire::ComplexReply>) collect_offer(from, msg);
         else if constexpr (std::is_same_v<T, wire::Confirmation>) on_confirmation(from, msg);
         else if constexpr (std::is_same_v<T, wire::Cancellation>) on_cancellation(from, msg);
@@ -225,7 +223,7 @@ void AsymtreDAgent::on_message(RobotId from, std::span<const std::uint8_t> bytes
 // solution up and negotiates again, seeing the others' edges.
 void AsymtreDAgent::check_cap() {
   const auto& cap = model_->scenario().parameters.max_coalition_size;
-  if (!cap || !options_.execution.enabled || phase_ != Phase::Solved || providers_.empty()) return;
+  if (!cap || !options_.execution.enabled || phase_ != Phase::kSolved || providers_.empty()) return;
   std::vector<RobotId> members{self_};
   RobotId top_receiver = -1;
   for (std::size_t i = 0; i < members.size(); ++i) {
@@ -258,7 +256,7 @@ bool AsymtreDAgent::fresh_request(RobotId from, std::uint32_t round) {
 }
 
 void AsymtreDAgent::reset() {
-  phase_ = Phase::Idle;
+  phase_ = Phase::kIdle;
   own_ = -1;
   completed_ = false;
   providers_.clear();
@@ -284,10 +282,8 @@ void AsymtreDAgent::reset() {
   streams_.attach(*rt_);
   monitor_.attach(*rt_);
   const Time end = options_.execution.end_on(*rt_), last = confirming(options_.execution).end_on(*rt_);
-  if (rt_->now() < end)
-    rt_->schedule(end - rt_->now(), [this] { end_mission(); });
-  else
-    mission_over_ = true;
+  if (rt_->now() < end) rt_->schedule(end - rt_->now(), [this] { end_mission(); });
+  else mission_over_ = true;
   if (rt_->now() < last) rt_->schedule(last - rt_->now(), [this] { end_confirmation(); });
 }
 
@@ -299,22 +295,18 @@ void AsymtreDAgent::send(wire::Message m, std::optional<RobotId> to) {
   ++stats_.sent[k];
   stats_.bytes[k] += b.size();
   ++stats_.sizes[b.size()];
-  if (to)
-    rt_->send(*to, std::move(b));
-  else
-    rt_->broadcast(std::move(b));
-  if (kind == wire::MessageKind::SimpleReply || kind == wire::MessageKind::ComplexReply) mark(Moment::kFirstReply);
-  else if (kind == wire::MessageKind::Confirmation) mark(Moment::kConfirmed);
-  else if (kind == wire::MessageKind::Stream) mark(Moment::kExecuting);
+  if (to) rt_->send(*to, std::move(b));
+  else rt_->broadcast(std::move(b));
+  if (kind == wire::MessageKind::kSimpleReply || kind == wire::MessageKind::kComplexReply) mark(Moment::kFirstReply);
+  else if (kind == wire::MessageKind::kConfirmation) mark(Moment::kConfirmed);
+  else if (kind == wire::MessageKind::kStream) mark(Moment::kExecuting);
 }
 
 // Replies, and cancellations that only release an offer (no helps edge to withdraw): to
 // everyone (the paper), or addressed when broadcast_replies is false.
 void AsymtreDAgent::send_addressed(wire::Message m, RobotId to) {
-  if (options_.broadcast_replies)
-    send(std::move(m));
-  else
-    send(std::move(m), to);
+  if (options_.broadcast_replies) send(std::move(m));
+  else send(std::move(m), to);
 }
 
 std::set<RobotId> AsymtreDAgent::downstream_of(RobotId from) const {
@@ -334,8 +326,7 @@ std::vector<wire::Item> AsymtreDAgent::request_items() const {
   std::vector<wire::Item> out;
   for (int i : wanted_) {
     const core::ReceivedItem& it = model_->items()[static_cast<std::size_t>(i)];
-    out.push_back({static_cast<std::uint32_t>(it.info), static_cast<std::uint32_t>(it.sent),
-                   static_cast<std::uint32_t>(it.via)});
+    out.push_back({static_cast<std::uint32_t>(it.info), static_cast<std::uint32_t>(it.sent), static_cast<std::uint32_t>(it.via)});
   }
   return out;
 }
@@ -355,14 +346,12 @@ void AsymtreDAgent::begin() {
     return;
   }
   window_end_ = rt_->now() + window_;
-  if (options_.simple_requests)
-    make_simple_request();
-  else
-    make_complex_request();
+  if (options_.simple_requests) make_simple_request();
+  else make_complex_request();
 }
 
 void AsymtreDAgent::make_simple_request() {
-  phase_ = Phase::SimpleRequesting;
+  phase_ = Phase::kSimpleRequesting;
   responders_.clear();
   round_ = next_round_++;
   send(wire::SimpleRequest{self_, round_, request_items()});
@@ -371,7 +360,7 @@ void AsymtreDAgent::make_simple_request() {
 
 void AsymtreDAgent::collect_pn(RobotId from, const wire::SimpleReply& m) {
   if (m.to != self_ || m.from != from) return;
-  if (phase_ != Phase::SimpleRequesting || m.request_id != round_) rt_->reject(Rejection::kUnsolicited);
+  if (phase_ != Phase::kSimpleRequesting || m.request_id != round_) rt_->reject(Rejection::kUnsolicited);
   else if (!responders_.insert(from).second) rt_->reject(Rejection::kDuplicate);
 }
 
@@ -383,7 +372,7 @@ void AsymtreDAgent::after_simple_replies() {
     return;
   }
   // Robots with fewer potential helpers ask first: they have fewer chances.
-  phase_ = Phase::PriorityWait;
+  phase_ = Phase::kPriorityWait;
   timer_ = rt_->schedule(pn * pn_wait_, [this] {
     timer_ = kNoTimer;
     // The request window (Table III: repeat requests, then report failure) counts from the
@@ -394,7 +383,7 @@ void AsymtreDAgent::after_simple_replies() {
 }
 
 void AsymtreDAgent::make_complex_request() {
-  phase_ = Phase::ComplexRequesting;
+  phase_ = Phase::kComplexRequesting;
   offers_.clear();
   round_ = next_round_++;
   ++stats_.rounds;
@@ -405,7 +394,7 @@ void AsymtreDAgent::make_complex_request() {
 void AsymtreDAgent::collect_offer(RobotId from, const wire::ComplexReply& m) {
   if (m.to != self_ || m.from != from) return;
   // An offer for a round that is not open, or for an item it did not ask for.
-  if (phase_ != Phase::ComplexRequesting || m.request_id != round_ || m.item >= wanted_.size() || !std::isfinite(m.utility)) {
+  if (phase_ != Phase::kComplexRequesting || m.request_id != round_ || m.item >= wanted_.size() || !std::isfinite(m.utility)) {
     rt_->reject(Rejection::kUnsolicited);
     return;
   }
@@ -505,8 +494,7 @@ void AsymtreDAgent::serve_complex_request(RobotId from, const wire::ComplexReque
 }
 
 // What position `position` of `from`'s request `round` asked for; nullopt when it does not know.
-std::optional<core::ReceivedItem> AsymtreDAgent::requested_item(RobotId from, std::uint32_t round,
-                                                                std::uint32_t position) const {
+std::optional<core::ReceivedItem> AsymtreDAgent::requested_item(RobotId from, std::uint32_t round, std::uint32_t position) const {
   const auto it = requests_.find(from);
   if (it == requests_.end() || it->second.round != round || position >= it->second.items.size()) return std::nullopt;
   return it->second.items[position];
@@ -530,8 +518,7 @@ void AsymtreDAgent::on_confirmation(RobotId from, const wire::Confirmation& m) {
     // the usual refusal, so a requester this robot forgot re-negotiates.
     rt_->reject(Rejection::kUnsolicited);
     const std::int64_t* last = entry(last_request_, from);
-    if (last && *last != kNoRound && m.request_id <= *last)
-      send(wire::Cancellation{self_, from, m.request_id, m.item});
+    if (last && *last != kNoRound && m.request_id <= *last) send(wire::Cancellation{self_, from, m.request_id, m.item});
     return;
   }
   mark(Moment::kConfirmed);
@@ -545,10 +532,8 @@ void AsymtreDAgent::on_confirmation(RobotId from, const wire::Confirmation& m) {
   const bool void_offer = v != voided_.end() && m.request_id <= v->second;  // offered before it re-negotiated
   const bool honour = fits && acyclic && !void_offer && item && serving() && (held || has_capacity_for(from));  // before the release
   release(from);
-  if (honour)
-    commit(from, m.request_id, m.item, *item);
-  else
-    send(wire::Cancellation{self_, from, m.request_id, m.item});  // cannot honour it
+  if (honour) commit(from, m.request_id, m.item, *item);
+  else send(wire::Cancellation{self_, from, m.request_id, m.item});  // cannot honour it
 }
 
 void AsymtreDAgent::commit(RobotId r, std::uint32_t round, std::uint32_t position, const core::ReceivedItem& item) {
@@ -564,10 +549,8 @@ void AsymtreDAgent::commit(RobotId r, std::uint32_t round, std::uint32_t positio
   receivers_[r].insert(item);
   serving_items_[r] |= std::uint64_t{1} << position;  // position < wire::kMaxItems = 64 (decoded request)
   if (executing()) {
-    if (streaming)
-      streams_.ack(r);  // confirmed again (it heard nothing): answer at once
-    else
-      streams_.add(r);  // the first stream acknowledges the confirmation
+    if (streaming) streams_.ack(r);  // confirmed again (it heard nothing): answer at once
+    else streams_.add(r);            // the first stream acknowledges the confirmation
   }
   if (!options_.sequential_help) return;
   // One timer per receiver and help session: a receiver confirmed again in a new round (after
@@ -715,9 +698,9 @@ void AsymtreDAgent::rank_and_confirm() {
     confirm_tx_[to].start(
         *rt_, *options_.confirmations,
         [this, c, round](int attempt) {
-          if (attempt == 0 || (round_ == round && phase_ == Phase::Solved)) send(c);
+          if (attempt == 0 || (round_ == round && phase_ == Phase::kSolved)) send(c);
         },
-        [this, to, round] { return round_ != round || phase_ != Phase::Solved || !unheard_.count(to); });
+        [this, to, round] { return round_ != round || phase_ != Phase::kSolved || !unheard_.count(to); });
   }
   // Releases the others at once; the broadcast confirmations release them too (Sec. III.B).
   for (RobotId h : repliers)
@@ -731,7 +714,7 @@ std::uint32_t AsymtreDAgent::position_of(int item) const {
 }
 
 void AsymtreDAgent::settle_solved(int k, std::vector<RobotId> prov) {
-  phase_ = Phase::Solved;
+  phase_ = Phase::kSolved;
   own_ = k;
   providers_ = std::move(prov);
   stats_.solved_at = secs();
@@ -740,7 +723,7 @@ void AsymtreDAgent::settle_solved(int k, std::vector<RobotId> prov) {
 }
 
 void AsymtreDAgent::settle_failed() {
-  phase_ = Phase::Failed;
+  phase_ = Phase::kFailed;
   own_ = -1;
   providers_.clear();
   stats_.failed_at = secs();
@@ -756,10 +739,10 @@ void AsymtreDAgent::on_cancellation(RobotId from, const wire::Cancellation& m) {
   // it again since); 0 = withdraw everything.
   const auto sr = serving_round_.find(from);
   if (m.request_id == 0 || sr == serving_round_.end() || m.request_id >= sr->second) stop_helping(from);
-  if (phase_ == Phase::ComplexRequesting && m.request_id == round_)
+  if (phase_ == Phase::kComplexRequesting && m.request_id == round_)
     std::erase_if(offers_, [from](const Offer& o) { return o.from == from; });
   // A provider withdrew its help (0), or its offer for the round it was confirmed in ended.
-  if (phase_ == Phase::Solved && (m.request_id == 0 || m.request_id == round_) &&
+  if (phase_ == Phase::kSolved && (m.request_id == 0 || m.request_id == round_) &&
       std::find(providers_.begin(), providers_.end(), from) != providers_.end())
     lose_solution();
 }
@@ -768,12 +751,12 @@ void AsymtreDAgent::on_help_ended(RobotId from, const wire::HelpEnded& m) {
   if (m.from != from) return;
   if (m.to != self_) {
     // Overheard: a helper is free again, so a robot that failed may try again.
-    if (options_.sequential_help && phase_ == Phase::Failed && receivers_.empty()) begin();
+    if (options_.sequential_help && phase_ == Phase::kFailed && receivers_.empty()) begin();
     return;
   }
   // The task is done, nothing was withdrawn. What it had only through that help is gone: from
   // now on it serves like a robot without a solution of its own.
-  if (phase_ == Phase::Solved && !stats_.completed_at) stats_.completed_at = secs();
+  if (phase_ == Phase::kSolved && !stats_.completed_at) stats_.completed_at = secs();
   completed_ = true;
 }
 
@@ -849,10 +832,8 @@ void AsymtreDAgent::emit_stream(RobotId receiver) {
   // confirmation it missed within a period (soak trial 470). Else to the receiver only.
   const auto served = serving_items_.find(receiver);
   const wire::Stream st{self_, receiver, id, served == serving_items_.end() ? 0 : served->second};
-  if (model_->scenario().parameters.max_coalition_size)
-    send(st);
-  else
-    send(st, receiver);
+  if (model_->scenario().parameters.max_coalition_size) send(st);
+  else send(st, receiver);
 }
 
 // Solved: expect every provider's stream; a robot that needs nobody starts executing now, unless
@@ -870,7 +851,7 @@ void AsymtreDAgent::after_settle_solved() {
   if (alone_timer_ != kNoTimer) rt_->cancel(alone_timer_);
   alone_timer_ = rt_->schedule(confirmation_, [this] {
     alone_timer_ = kNoTimer;
-    if (phase_ == Phase::Solved) mark(Moment::kExecuting);
+    if (phase_ == Phase::kSolved) mark(Moment::kExecuting);
   });
 }
 
@@ -887,8 +868,8 @@ void AsymtreDAgent::on_stream(RobotId from, const wire::Stream& m) {
     return;
   }
   const std::uint32_t round = m.request_id & ~wire::kStreamConfirmed;
-  const bool mine = phase_ == Phase::Solved && round == round_ &&
-                    std::find(providers_.begin(), providers_.end(), from) != providers_.end();
+  const bool mine =
+      phase_ == Phase::kSolved && round == round_ && std::find(providers_.begin(), providers_.end(), from) != providers_.end();
   if (!mine) {
     // A helper serving a confirmation this robot no longer holds (its cancellation was lost,
     // or this robot re-negotiated since): tell it again.
@@ -900,7 +881,7 @@ void AsymtreDAgent::on_stream(RobotId from, const wire::Stream& m) {
   // A stream that leaves out an item this robot takes from `from` (its confirmation of that item
   // was lost, or the helper could not honour it): the helper does not give it everything it
   // believes, so it is not heard. Its silence detection confirms every item again (on_silent),
-  // then re-negotiates (soak: tracking teams, two items from one helper, issue 22).
+  // then re-negotiates (soak: tracking teams, two items from one helper).
   if (const std::uint64_t want = positions_from(from); (m.items & want) != want) {
     ++stats_.partial_streams;
     return;
@@ -911,8 +892,7 @@ void AsymtreDAgent::on_stream(RobotId from, const wire::Stream& m) {
   if (unheard_.erase(from) && unheard_.empty()) mark(Moment::kExecuting);  // everything it needs arrives
   if (mission_over_ && (m.request_id & wire::kStreamConfirmed) && !confirmed_) {
     confirmed_by_.insert(from);
-    if (std::all_of(providers_.begin(), providers_.end(), [this](RobotId p) { return confirmed_by_.count(p) != 0; }))
-      become_confirmed();
+    if (std::all_of(providers_.begin(), providers_.end(), [this](RobotId p) { return confirmed_by_.count(p) != 0; })) become_confirmed();
   }
 }
 
@@ -931,7 +911,7 @@ std::uint64_t AsymtreDAgent::positions_from(RobotId provider) const {
 // confirms again what that provider gives it (a lost confirmation is repaired there, and a
 // stream lost by bad luck costs no negotiation); silent once more, it negotiates again.
 void AsymtreDAgent::on_silent(RobotId provider) {
-  if (phase_ != Phase::Solved || std::find(providers_.begin(), providers_.end(), provider) == providers_.end()) return;
+  if (phase_ != Phase::kSolved || std::find(providers_.begin(), providers_.end(), provider) == providers_.end()) return;
   ++stats_.detections;
   if (probed_.insert(provider).second) {
     const auto& sol = model_->potential(kMe)[static_cast<std::size_t>(own_)];
@@ -949,7 +929,7 @@ void AsymtreDAgent::on_silent(RobotId provider) {
 void AsymtreDAgent::end_mission() {
   mission_over_ = true;
   monitor_.clear();
-  if (phase_ == Phase::SimpleRequesting || phase_ == Phase::PriorityWait || phase_ == Phase::ComplexRequesting) {
+  if (phase_ == Phase::kSimpleRequesting || phase_ == Phase::kPriorityWait || phase_ == Phase::kComplexRequesting) {
     if (timer_ != kNoTimer) rt_->cancel(timer_);
     timer_ = kNoTimer;
     offers_.clear();
@@ -970,7 +950,7 @@ void AsymtreDAgent::become_confirmed() {
 // does not know its solution works: it reports failure. No message goes out any more.
 void AsymtreDAgent::end_confirmation() {
   streams_.clear();
-  if (phase_ != Phase::Solved || confirmed_) return;
+  if (phase_ != Phase::kSolved || confirmed_) return;
   stats_.unconfirmed = true;
   receivers_.clear();  // they were not confirmed either: nothing went out confirmed from here
   serving_round_.clear();
@@ -982,8 +962,7 @@ void AsymtreDAgent::end_confirmation() {
 void AsymtreDAgent::withdraw_unservable() {
   std::vector<RobotId> gone;
   for (const auto& [r, items] : receivers_)
-    if (!std::all_of(items.begin(), items.end(), [this](const core::ReceivedItem& it) { return can_provide(it); }))
-      gone.push_back(r);
+    if (!std::all_of(items.begin(), items.end(), [this](const core::ReceivedItem& it) { return can_provide(it); })) gone.push_back(r);
   for (RobotId r : gone) {
     ++stats_.withdrawals;
     stop_helping(r);
@@ -1020,8 +999,9 @@ void AsymtreDAgent::on_sensor_failure(int sensor) {
   compute_wanted();
   const int still = mine ? core::find_potential(*model_, kMe, *mine) : -1;
   switch (phase_) {
-    case Phase::Idle: return;  // it begins with what it has
-    case Phase::Solved:
+    case Phase::kIdle:
+      return;  // it begins with what it has
+    case Phase::kSolved:
       if (still >= 0) {
         own_ = still;
         withdraw_unservable();
@@ -1029,12 +1009,12 @@ void AsymtreDAgent::on_sensor_failure(int sensor) {
       }
       lose_solution();  // withdraws from its receivers and providers, then negotiates again
       return;
-    case Phase::Failed:
+    case Phase::kFailed:
       withdraw_unservable();
       return;
-    case Phase::SimpleRequesting:
-    case Phase::PriorityWait:
-    case Phase::ComplexRequesting:
+    case Phase::kSimpleRequesting:
+    case Phase::kPriorityWait:
+    case Phase::kComplexRequesting:
       // Its request lists items of its old model: ask again with the new one.
       withdraw_unservable();
       ++stats_.renegotiations;

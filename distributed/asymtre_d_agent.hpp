@@ -46,7 +46,7 @@ struct AsymtreDOptions {
   // (it broadcasts a cancellation); robots that reported failure then try again.
   bool sequential_help = false;
   double execution_time = 30.0;
-  // Sequential help with a motion model (issue 12, compare::GuidanceTimes): the seconds `helper`
+  // Sequential help with a motion model (compare::GuidanceTimes): the seconds `helper`
   // needs to help `receiver` when it was last freed from helping `previous` (-1: nobody yet, it is
   // at its start); nullopt (or unset): execution_time. Asked when a help session starts.
   std::function<std::optional<double>(RobotId helper, RobotId previous, RobotId receiver)> help_duration;
@@ -69,7 +69,7 @@ struct AsymtreDOptions {
   // that (indirectly) helps it, as far as it has heard: the helps graph stays acyclic.
   bool serve_while_negotiating = false;
 
-  // Execution phase (not in the paper's experiments; issue 10, paper/asymtre_d.md "Execution
+  // Execution phase (not in the paper's experiments; paper/asymtre_d.md "Execution
   // phase"): after the negotiation every helper streams what it provides to each receiver
   // (wire::Stream, every execution.period); a receiver that hears nothing from a provider for
   // execution.detection_timeout, or hears it withdraw, re-negotiates; a helper that loses a
@@ -101,12 +101,12 @@ struct AgentStats {
   std::array<std::uint64_t, kMessageKinds> bytes{};  // bytes sent by kind
   std::map<std::size_t, std::uint64_t> sizes;        // encoded size -> messages sent
   std::uint64_t received = 0;
-  std::uint64_t rank_messages = 0;  // messages received while waiting to rank (Eq. 3's e)
-  std::uint64_t replies = 0;        // complex replies addressed to it
-  std::uint64_t operations = 0;     // utility evaluations and comparisons
-  std::uint64_t rounds = 0;         // complex-request rounds
-  std::optional<double> solved_at;  // seconds after its mission start when it last obtained a solution
-  std::optional<double> failed_at;  // seconds after its mission start when it reported failure
+  std::uint64_t rank_messages = 0;     // messages received while waiting to rank (Eq. 3's e)
+  std::uint64_t replies = 0;           // complex replies addressed to it
+  std::uint64_t operations = 0;        // utility evaluations and comparisons
+  std::uint64_t rounds = 0;            // complex-request rounds
+  std::optional<double> solved_at;     // seconds after its mission start when it last obtained a solution
+  std::optional<double> failed_at;     // seconds after its mission start when it reported failure
   std::optional<double> completed_at;  // sequential help: when its helpers finished
   // Execution phase and recovery.
   std::uint64_t streams_received = 0;  // stream messages from its providers for its round
@@ -118,15 +118,14 @@ struct AgentStats {
   std::uint64_t cap_withdrawals = 0;   // solutions given up: its coalition was over the cap (check_cap)
   std::uint64_t sensor_failures = 0;
   std::optional<double> executing_at;  // first Moment::kExecuting
-  bool unconfirmed = false;  // solved at the mission end, never confirmed: it reported failure
+  bool unconfirmed = false;            // solved at the mission end, never confirmed: it reported failure
 };
 
 class AsymtreDAgent final : public Agent {
  public:
   // Knows only what its robot is programmed with; max_to_help, the coalition cap and the
   // default timeouts come from knowledge.library.parameters. Starts `start_delay` after start.
-  AsymtreDAgent(const RobotKnowledge& knowledge, const AsymtreDOptions& options, Time start_delay,
-                AgentStats& stats);
+  AsymtreDAgent(const RobotKnowledge& knowledge, const AsymtreDOptions& options, Time start_delay, AgentStats& stats);
 
   void start(Runtime& rt) override;
   void on_revive(Runtime& rt) override;
@@ -141,11 +140,11 @@ class AsymtreDAgent final : public Agent {
 
   // Final state.
   RobotId self() const { return self_; }
-  const core::Problem& model() const { return *model_; }  // its own model (changes with a sensor failure)
-  int own() const { return own_; }  // potential-solution index in its own model, -1 = none
+  const core::Problem& model() const { return *model_; }                // its own model (changes with a sensor failure)
+  int own() const { return own_; }                                      // potential-solution index in its own model, -1 = none
   const std::vector<RobotId>& providers() const { return providers_; }  // per item, team ids
   bool serves(RobotId r) const { return receivers_.count(r) != 0; }
-  bool failed() const { return phase_ == Phase::Failed; }
+  bool failed() const { return phase_ == Phase::kFailed; }
   // Sequential help: when the earliest help session still running ends, after its mission start
   // (kForever: none).
   Time next_help_end() const;
@@ -158,12 +157,12 @@ class AsymtreDAgent final : public Agent {
 
  private:
   enum class Phase {
-    Idle,
-    SimpleRequesting,   // step 1: simple requests out, counting potential helpers pn
-    PriorityWait,       // step 1: waiting pn * pn_wait before the complex requests
-    ComplexRequesting,  // step 1: complex requests out; offers collected for step 3
-    Solved,
-    Failed,
+    kIdle,
+    kSimpleRequesting,   // step 1: simple requests out, counting potential helpers pn
+    kPriorityWait,       // step 1: waiting pn * pn_wait before the complex requests
+    kComplexRequesting,  // step 1: complex requests out; offers collected for step 3
+    kSolved,
+    kFailed,
   };
   struct Offer {
     RobotId from;
@@ -175,7 +174,7 @@ class AsymtreDAgent final : public Agent {
   struct Candidate {
     int solution = -1;
     double utility = 0.0;
-    std::uint64_t last_arrival = 0;  // latest arrival among its picks (FCFS between solutions)
+    std::uint64_t last_arrival = 0;   // latest arrival among its picks (FCFS between solutions)
     std::vector<const Offer*> picks;  // per received item
   };
   // Step 2: a requester's latest complex request, kept to know what a confirmation refers to.
@@ -218,14 +217,15 @@ class AsymtreDAgent final : public Agent {
   void collect_offer(RobotId from, const wire::ComplexReply& m);
 
   // Step 2: serve request and submit help (helper side).
-  bool settled() const { return phase_ == Phase::Solved || phase_ == Phase::Failed; }
+  bool settled() const { return phase_ == Phase::kSolved || phase_ == Phase::kFailed; }
   bool serving() const { return settled() || options_.serve_while_negotiating; }
   void send_addressed(wire::Message m, RobotId to);
   // The robots `from` helps directly or indirectly, in the helps graph as heard (view_, which
   // holds this robot's own edges too).
   std::set<RobotId> downstream_of(RobotId from) const;
   bool upstream(RobotId r) const;
-  bool relies_on(RobotId r) const;  // its own solution takes information from r (or upstream(r))  // r helps this robot, directly or not (serving while negotiating)
+  bool relies_on(RobotId r) const;  // its own solution takes information from r (or upstream(r))  // r helps this robot, directly or not
+                                    // (serving while negotiating)
   bool has_capacity_for(RobotId r) const;
   int item_index(const wire::Item& it) const;
   const std::optional<core::Service>& service(int item) const;
@@ -272,8 +272,8 @@ class AsymtreDAgent final : public Agent {
   void compute_wanted();
 
   static constexpr core::RobotIdx kMe = 0;  // this robot in model_
-  RobotKnowledge knowledge_;  // what it is programmed with (a sensor failure edits its own type)
-  std::unique_ptr<core::Problem> model_;  // own_problem(knowledge_): its parameters are the library's
+  RobotKnowledge knowledge_;                // what it is programmed with (a sensor failure edits its own type)
+  std::unique_ptr<core::Problem> model_;    // own_problem(knowledge_): its parameters are the library's
   AsymtreDOptions options_;
   Time reply_, window_, confirmation_, pn_wait_, execution_, backoff_;
   RobotId self_;
@@ -282,14 +282,14 @@ class AsymtreDAgent final : public Agent {
   Runtime* rt_ = nullptr;
   std::vector<int> wanted_;
 
-  Phase phase_ = Phase::Idle;
+  Phase phase_ = Phase::kIdle;
   int own_ = -1;
-  bool completed_ = false;  // sequential help: its helpers have finished
+  bool completed_ = false;    // sequential help: its helpers have finished
   RobotId last_helped_ = -1;  // sequential help: the receiver whose help ended last (where it is)
   std::vector<RobotId> providers_;
   std::map<RobotId, std::set<core::ReceivedItem>> receivers_;  // confirmed: what it provides to whom
-  std::map<RobotId, std::uint32_t> serving_round_;  // the receiver's round those items were confirmed in
-  std::map<RobotId, std::uint64_t> serving_items_;  // their request positions in that round (bit i: position i)
+  std::map<RobotId, std::uint32_t> serving_round_;             // the receiver's round those items were confirmed in
+  std::map<RobotId, std::uint64_t> serving_items_;             // their request positions in that round (bit i: position i)
   std::map<RobotId, Request> requests_;
   std::map<RobotId, std::uint32_t> voided_;  // requester -> last round offered before it re-negotiated
   // Newest round heard per requester (by id; kNoRound: none), kept across reset(). A vector, as
@@ -303,7 +303,7 @@ class AsymtreDAgent final : public Agent {
   // provider -> receivers heard of, indexed by the provider's id (every robot hears every
   // confirmation on the shared medium, so a hash map per robot was n^2 nodes at scale).
   std::vector<std::vector<RobotId>> view_;
-  int view_edges_from_ = 0;  // providers with at least one receiver heard of
+  int view_edges_from_ = 0;                                             // providers with at least one receiver heard of
   const std::vector<RobotId>* heard_receivers(RobotId provider) const;  // nullptr when none heard
   std::uint32_t round_ = 0, next_round_ = 1;
   std::uint64_t arrivals_ = 0;
@@ -314,9 +314,9 @@ class AsymtreDAgent final : public Agent {
   StreamSender streams_;
   StreamMonitor monitor_;
   std::map<RobotId, Retransmitter> confirm_tx_;  // per provider, under options_.confirmations
-  std::set<RobotId> unheard_;  // providers not heard yet since it settled (kExecuting)
-  std::set<RobotId> probed_;   // silent providers sent the confirmation again, once
-  TimerId alone_timer_ = kNoTimer;  // a solved robot nobody confirmed starts executing alone
+  std::set<RobotId> unheard_;                    // providers not heard yet since it settled (kExecuting)
+  std::set<RobotId> probed_;                     // silent providers sent the confirmation again, once
+  TimerId alone_timer_ = kNoTimer;               // a solved robot nobody confirmed starts executing alone
   bool mission_over_ = false;
   // Confirmed at the end (as central/replicated, paper/MODEL.md "Plans confirmed at the end"):
   // from the mission end (the freeze: nothing is negotiated any more) streams run two more

@@ -36,9 +36,7 @@ void put_f64(Bytes& out, double d) {
 std::uint64_t Reader::varint(std::string_view field, std::uint64_t max) {
   if (failed()) return 0;
   const std::size_t start = pos_;
-  auto at = [&](const char* what) {
-    return std::string(what) + " at byte " + std::to_string(start) + " (" + std::string(field) + ")";
-  };
+  auto at = [&](const char* what) { return std::string(what) + " at byte " + std::to_string(start) + " (" + std::string(field) + ")"; };
   std::uint64_t value = 0;
   for (int shift = 0;; shift += 7) {
     if (pos_ >= bytes_.size()) {
@@ -61,8 +59,8 @@ std::uint64_t Reader::varint(std::string_view field, std::uint64_t max) {
     }
   }
   if (value > max) {
-    fail(start, std::string(field) + " " + std::to_string(value) + " exceeds limit " + std::to_string(max) +
-                    " at byte " + std::to_string(start));
+    fail(start,
+         std::string(field) + " " + std::to_string(value) + " exceeds limit " + std::to_string(max) + " at byte " + std::to_string(start));
     return 0;
   }
   return value;
@@ -72,8 +70,8 @@ std::uint64_t Reader::le(std::string_view field, int bytes) {
   if (failed()) return 0;
   const auto need = static_cast<std::size_t>(bytes);
   if (remaining() < need) {
-    fail(pos_, "truncated " + std::string(field) + " at byte " + std::to_string(pos_) + ": need " +
-                   std::to_string(need) + " bytes, have " + std::to_string(remaining()));
+    fail(pos_, "truncated " + std::string(field) + " at byte " + std::to_string(pos_) + ": need " + std::to_string(need) + " bytes, have " +
+                   std::to_string(remaining()));
     return 0;
   }
   std::uint64_t bits = 0;
@@ -82,9 +80,7 @@ std::uint64_t Reader::le(std::string_view field, int bytes) {
   return bits;
 }
 
-float Reader::f32(std::string_view field) {
-  return std::bit_cast<float>(static_cast<std::uint32_t>(le(field, 4)));
-}
+float Reader::f32(std::string_view field) { return std::bit_cast<float>(static_cast<std::uint32_t>(le(field, 4))); }
 
 double Reader::f64(std::string_view field) {
   const std::size_t start = pos_;

@@ -15,10 +15,10 @@ namespace {
 template <class>
 [[maybe_unused]] inline constexpr bool kAlwaysFalse = false;
 
-using codec::put_f64;
-using codec::put_u64le;
 using codec::kMaxU32;
+using codec::put_f64;
 using codec::put_robot;
+using codec::put_u64le;
 using codec::put_varint;
 
 template <class T>
@@ -45,7 +45,6 @@ class Reader : public codec::Reader {
     return v;
   }
 };
-
 
 void put(Bytes& out, const Capability& m) {
   put_robot(out, m.robot);
@@ -128,8 +127,7 @@ Capability get_capability(Reader& in) {
       in.fail(at, prefix + "schema " + std::to_string(o.schema) + " is not above the previous override");
     const std::size_t mask_at = in.pos();
     const auto mask = in.varint(prefix + "mask", kMaxU32);
-    if (!in.failed() && (mask == 0 || mask > 3))
-      in.fail(mask_at, prefix + "mask " + std::to_string(mask) + " is not 1, 2 or 3");
+    if (!in.failed() && (mask == 0 || mask > 3)) in.fail(mask_at, prefix + "mask " + std::to_string(mask) + " is not 1, 2 or 3");
     if ((mask & 1U) != 0) o.cost = in.f64(prefix + "cost");
     if ((mask & 2U) != 0) o.probability = in.f64(prefix + "probability");
     m.overrides.push_back(o);
@@ -193,21 +191,19 @@ CapabilityRequest get_request(Reader& in) {
 
 }  // namespace
 
-bool is_capability_kind(std::span<const std::uint8_t> bytes) {
-  return bytes.size() >= 2 && bytes[1] >= 0x10 && bytes[1] <= 0x1f;
-}
+bool is_capability_kind(std::span<const std::uint8_t> bytes) { return bytes.size() >= 2 && bytes[1] >= 0x10 && bytes[1] <= 0x1f; }
 
 Kind kind_of(const Message& message) {
   return std::visit(
       [](const auto& m) {
         using T = std::decay_t<decltype(m)>;
-        if constexpr (std::is_same_v<T, Capability>) return Kind::Capability;
-        else if constexpr (std::is_same_v<T, CapabilityAck>) return Kind::CapabilityAck;
-        else if constexpr (std::is_same_v<T, SolutionPlan>) return Kind::SolutionPlan;
-        else if constexpr (std::is_same_v<T, SolutionAck>) return Kind::SolutionAck;
-        else if constexpr (std::is_same_v<T, Digest>) return Kind::Digest;
-        else if constexpr (std::is_same_v<T, CapabilityRequest>) return Kind::CapabilityRequest;
-        else if constexpr (std::is_same_v<T, Heartbeat>) return Kind::Heartbeat;
+        if constexpr (std::is_same_v<T, Capability>) return Kind::kCapability;
+        else if constexpr (std::is_same_v<T, CapabilityAck>) return Kind::kCapabilityAck;
+        else if constexpr (std::is_same_v<T, SolutionPlan>) return Kind::kSolutionPlan;
+        else if constexpr (std::is_same_v<T, SolutionAck>) return Kind::kSolutionAck;
+        else if constexpr (std::is_same_v<T, Digest>) return Kind::kDigest;
+        else if constexpr (std::is_same_v<T, CapabilityRequest>) return Kind::kCapabilityRequest;
+        else if constexpr (std::is_same_v<T, Heartbeat>) return Kind::kHeartbeat;
         else static_assert(kAlwaysFalse<T>, "message kind without a number");
       },
       message);
@@ -215,13 +211,20 @@ Kind kind_of(const Message& message) {
 
 std::string_view kind_name(Kind kind) {
   switch (kind) {
-    case Kind::Capability: return "Capability";
-    case Kind::CapabilityAck: return "CapabilityAck";
-    case Kind::SolutionPlan: return "SolutionPlan";
-    case Kind::SolutionAck: return "SolutionAck";
-    case Kind::Digest: return "Digest";
-    case Kind::CapabilityRequest: return "CapabilityRequest";
-    case Kind::Heartbeat: return "Heartbeat";
+    case Kind::kCapability:
+      return "Capability";
+    case Kind::kCapabilityAck:
+      return "CapabilityAck";
+    case Kind::kSolutionPlan:
+      return "SolutionPlan";
+    case Kind::kSolutionAck:
+      return "SolutionAck";
+    case Kind::kDigest:
+      return "Digest";
+    case Kind::kCapabilityRequest:
+      return "CapabilityRequest";
+    case Kind::kHeartbeat:
+      return "Heartbeat";
   }
   return "unknown";
 }
@@ -243,8 +246,7 @@ namespace {
 // It repeats codec::Reader::varint on purpose: going through the Reader here is measurably
 // slower at scale (paper/MEASUREMENTS.md "Figures behind code decisions").
 std::optional<Heartbeat> fast_heartbeat(std::span<const std::uint8_t> bytes) {
-  if (bytes.size() < 6 || bytes[0] != wire::kWireVersion || bytes[1] != static_cast<std::uint8_t>(Kind::Heartbeat))
-    return std::nullopt;
+  if (bytes.size() < 6 || bytes[0] != wire::kWireVersion || bytes[1] != static_cast<std::uint8_t>(Kind::kHeartbeat)) return std::nullopt;
   std::size_t pos = 2;
   auto u32 = [&bytes, &pos](std::uint32_t& out) {
     std::uint64_t v = 0;
@@ -276,19 +278,29 @@ DecodeResult decode(std::span<const std::uint8_t> bytes) {
   Reader in(bytes, 2);
   Message message;
   switch (static_cast<Kind>(bytes[1])) {
-    case Kind::Capability: message = get_capability(in); break;
-    case Kind::CapabilityAck: {
+    case Kind::kCapability:
+      message = get_capability(in);
+      break;
+    case Kind::kCapabilityAck: {
       CapabilityAck m;
       m.robot = in.robot("robot");
       m.epoch = in.u32("epoch");
       message = m;
       break;
     }
-    case Kind::SolutionPlan: message = get_plan(in); break;
-    case Kind::SolutionAck: message = SolutionAck{in.u32("plan")}; break;
-    case Kind::Digest: message = get_digest(in); break;
-    case Kind::CapabilityRequest: message = get_request(in); break;
-    case Kind::Heartbeat: {
+    case Kind::kSolutionPlan:
+      message = get_plan(in);
+      break;
+    case Kind::kSolutionAck:
+      message = SolutionAck{in.u32("plan")};
+      break;
+    case Kind::kDigest:
+      message = get_digest(in);
+      break;
+    case Kind::kCapabilityRequest:
+      message = get_request(in);
+      break;
+    case Kind::kHeartbeat: {
       Heartbeat m;
       m.term = in.u32("term");
       m.plan = in.u32("plan");

@@ -35,20 +35,20 @@
 namespace asymtre::distributed::capwire {
 
 enum class Kind : std::uint8_t {
-  Capability = 0x10,
-  CapabilityAck = 0x11,
-  SolutionPlan = 0x12,
-  SolutionAck = 0x13,
-  Digest = 0x14,
-  CapabilityRequest = 0x15,
-  Heartbeat = 0x16,
+  kCapability = 0x10,
+  kCapabilityAck = 0x11,
+  kSolutionPlan = 0x12,
+  kSolutionAck = 0x13,
+  kDigest = 0x14,
+  kCapabilityRequest = 0x15,
+  kHeartbeat = 0x16,
 };
 inline constexpr std::size_t kKinds = 7;
 inline constexpr std::size_t kind_index(Kind k) { return static_cast<std::size_t>(k) - 0x10; }
 
-inline constexpr std::size_t kMaxList = 1024;     // sensors, schemas, overrides, digest entries
-inline constexpr std::size_t kMaxRobots = 4096;   // robots in a plan / request
-inline constexpr std::size_t kMaxReceipts = 64;   // per robot in a plan
+inline constexpr std::size_t kMaxList = 1024;    // sensors, schemas, overrides, digest entries
+inline constexpr std::size_t kMaxRobots = 4096;  // robots in a plan / request
+inline constexpr std::size_t kMaxReceipts = 64;  // per robot in a plan
 
 // True when byte 1 of a message names one of this codec's kinds (0x10-0x1f range).
 bool is_capability_kind(std::span<const std::uint8_t> bytes);
@@ -61,9 +61,9 @@ struct Override {
 };
 
 struct Capability {
-  RobotId robot = 0;           // whose capability (may be forwarded by another robot)
-  std::uint32_t epoch = 0;     // bumped at every change of this robot (join, sensor loss, leave)
-  bool departed = false;       // the robot left the team
+  RobotId robot = 0;                   // whose capability (may be forwarded by another robot)
+  std::uint32_t epoch = 0;             // bumped at every change of this robot (join, sensor loss, leave)
+  bool departed = false;               // the robot left the team
   std::vector<std::uint32_t> sensors;  // sorted, unique
   std::vector<std::uint32_t> schemas;  // sorted, unique
   std::vector<Override> overrides;     // sorted by schema
@@ -88,8 +88,8 @@ struct PlanEntry {
   friend bool operator==(const PlanEntry&, const PlanEntry&) = default;
 };
 struct SolutionPlan {
-  std::uint32_t plan = 0;          // plan number (re-plans after team changes count up)
-  std::vector<PlanEntry> robots;   // by robot id
+  std::uint32_t plan = 0;         // plan number (re-plans after team changes count up)
+  std::vector<PlanEntry> robots;  // by robot id
   friend bool operator==(const SolutionPlan&, const SolutionPlan&) = default;
 };
 
@@ -115,7 +115,7 @@ struct CapabilityRequest {
   friend bool operator==(const CapabilityRequest&, const CapabilityRequest&) = default;
 };
 
-// Liveness during execution (issue 10): robots tell their base (central) or everyone
+// Liveness during execution: robots tell their base (central) or everyone
 // (replicated) that they are alive and which plan they run; a base station broadcasts its own,
 // with the election term it was elected in (0: the deployed base; a fallback base claims the
 // role with term + 1, and the lowest id wins a term).
@@ -124,8 +124,8 @@ struct CapabilityRequest {
 // died, paper/MODEL.md "Incarnations").
 struct Heartbeat {
   std::uint32_t term = 0;
-  std::uint32_t plan = 0;   // plan number the sender holds (0: none)
-  bool base = false;        // the sender acts as the base station
+  std::uint32_t plan = 0;  // plan number the sender holds (0: none)
+  bool base = false;       // the sender acts as the base station
   std::uint32_t incarnation = 0;
   friend bool operator==(const Heartbeat&, const Heartbeat&) = default;
 };

@@ -16,13 +16,22 @@ namespace {
 // the library, C_max, the roster size and the protocol options; learns the rest from messages.
 class CentralNode final : public PlanningAgent {
  public:
-  CentralNode(const RobotKnowledge& knowledge, bool is_robot, RobotId base, const CentralOptions& options, int roster,
-              Time change_at, NodeStats& stats)
-      : options_(options), self_(knowledge.self), deployed_base_(base), roster_(roster), team_size_(knowledge.team_size),
-        c_max_(knowledge.c_max), change_at_(change_at), stats_(stats), library_(knowledge.library), knowledge_(knowledge),
+  CentralNode(const RobotKnowledge& knowledge, bool is_robot, RobotId base, const CentralOptions& options, int roster, Time change_at,
+              NodeStats& stats)
+      : options_(options),
+        self_(knowledge.self),
+        deployed_base_(base),
+        roster_(roster),
+        team_size_(knowledge.team_size),
+        c_max_(knowledge.c_max),
+        change_at_(change_at),
+        stats_(stats),
+        library_(knowledge.library),
+        knowledge_(knowledge),
         beat_(planning::heartbeat_options(options.execution), [this](RobotId) { heartbeat(); }),
         monitor_(options.execution, [this](RobotId r) { silent(r); }),
-        end_(options.execution.end()), freeze_(planning::freeze_time(options.execution)) {
+        end_(options.execution.end()),
+        freeze_(planning::freeze_time(options.execution)) {
     if (is_robot) cap_ = own_capability(knowledge);
   }
 
@@ -88,7 +97,7 @@ class CentralNode final : public PlanningAgent {
     } else if (const auto* hb = std::get_if<capwire::Heartbeat>(&*msg)) {
       if (hb->base && from != base_ && !options_.fallback)
         return rt_->reject(Rejection::kUnsolicited);  // no elections in plain central: not our base
-      if (from >= 0) {  // link sources are nodes (screened)
+      if (from >= 0) {                                // link sources are nodes (screened)
         if (static_cast<std::size_t>(from) >= peer_plan_.size()) peer_plan_.resize(static_cast<std::size_t>(from) + 1);
         planning::Announced& a = peer_plan_[static_cast<std::size_t>(from)];
         // An older incarnation cannot speak after a newer one (the dead send nothing): stale.
@@ -114,7 +123,7 @@ class CentralNode final : public PlanningAgent {
 
   void on_sensor_failure(int sensor) override {
     if (!rt_ || !cap_) return;
-    change(TeamChange{TeamChangeKind::SensorLoss, self_, sensor, to_seconds(mission_time(*rt_))});
+    change(TeamChange{TeamChangeKind::kSensorLoss, self_, sensor, to_seconds(mission_time(*rt_))});
   }
 
   // The robot itself changes (its sensor fails, it leaves): it re-announces (the base robot
@@ -149,8 +158,7 @@ class CentralNode final : public PlanningAgent {
     // to that robot) no longer says anything (soak seed 3, trial 2248: r4 confirmed through r1,
     // still suspecting r1's provider r2, dropped its solution, and its receiver r3, confirmed
     // by r4, believed in help r4 no longer gave).
-    if ((!confirmed_ && planning::relies_on(*held_, self_, suspected_) != kBroadcast) || void_ || (frozen() && !confirmed_))
-      b.own.reset();
+    if ((!confirmed_ && planning::relies_on(*held_, self_, suspected_) != kBroadcast) || void_ || (frozen() && !confirmed_)) b.own.reset();
     return b;
   }
   const std::optional<core::TeamSolution>& held() const override { return held_; }
@@ -399,8 +407,7 @@ class CentralNode final : public PlanningAgent {
     }
     computing_ = true;
     dirty_ = false;
-    const PlanOutcome out =
-        plan_from_knowledge(library_, planning::without(kb_, suspected_), team_size_, c_max_, options_.search);
+    const PlanOutcome out = plan_from_knowledge(library_, planning::without(kb_, suspected_), team_size_, c_max_, options_.search);
     const Time cost = planning::tally_search(stats_, out, mission_time(*rt_), change_at_, options_.seconds_per_operation);
     const std::uint32_t term = term_;
     rt_->compute(cost, [this, term, sol = out.solution] {
@@ -501,7 +508,7 @@ class CentralNode final : public PlanningAgent {
   KnowledgeBase kb_;
   int plans_started_ = 0, expected_ = 0;
   bool computing_ = false, dirty_ = false;
-  std::uint32_t plan_no_ = 0;  // stable: the last plan number it published
+  std::uint32_t plan_no_ = 0;          // stable: the last plan number it published
   bool revived_without_plan_ = false;  // revived, and published nothing since
   capwire::SolutionPlan plan_;
   std::uint32_t plan_key_ = 0;  // planning::plan_key of plan_
@@ -517,8 +524,8 @@ std::unique_ptr<PlanningAgent> make_central_robot(const RobotKnowledge& knowledg
   return std::make_unique<CentralNode>(knowledge, true, base, options, knowledge.team_size, change_at, stats);
 }
 
-std::unique_ptr<PlanningAgent> make_central_base(const RobotKnowledge& knowledge, bool is_robot, const CentralOptions& options,
-                                                 int roster, Time change_at, NodeStats& stats) {
+std::unique_ptr<PlanningAgent> make_central_base(const RobotKnowledge& knowledge, bool is_robot, const CentralOptions& options, int roster,
+                                                 Time change_at, NodeStats& stats) {
   return std::make_unique<CentralNode>(knowledge, is_robot, knowledge.self, options, roster, change_at, stats);
 }
 

@@ -28,8 +28,8 @@ centralized::AnytimeSearch::Options CentralOptions::default_search() {
 std::string CentralOptions::validate(int team_size) const {
   if (!station_node && (base < 0 || base >= team_size))
     return "base: " + std::to_string(base) + " is not a robot of the team (0.." + std::to_string(team_size - 1) + ")";
-  for (auto e : {check_seconds("seconds_per_operation", seconds_per_operation, true),
-                 check_seconds("collect_window", collect_window, true)})
+  for (auto e :
+       {check_seconds("seconds_per_operation", seconds_per_operation, true), check_seconds("collect_window", collect_window, true)})
     if (!e.empty()) return e;
   if (auto e = retransmission.validate("retransmission"); !e.empty()) return e;
   if (auto e = execution.validate(); !e.empty()) return e;
@@ -48,8 +48,12 @@ PlanningResult run_central(const core::Problem& problem, const CentralOptions& o
   const RobotId base_id = options.station_node ? n : options.base;
   const Time change_at = planning::change_time(options.change);
   const int roster = planning::roster_size(n, options.change);
-  const planning::Protocol protocol{options.fallback ? "central-fallback" : "central", n + (options.station_node ? 1 : 0), base_id,
-                                    options.change, options.retransmission, options.execution};
+  const planning::Protocol protocol{options.fallback ? "central-fallback" : "central",
+                                    n + (options.station_node ? 1 : 0),
+                                    base_id,
+                                    options.change,
+                                    options.retransmission,
+                                    options.execution};
   // Each node is built from what its robot knows (deployment), nothing else.
   return planning::run_planning_protocol(problem, protocol, sim_options, trace, [&](int r, NodeStats& st, const Host&) {
     const RobotKnowledge k = r < n ? knowledge_of(problem, r) : station_knowledge(problem, r);

@@ -13,7 +13,7 @@
 //   4. a capability that changes the base's knowledge later (a late robot, a team change, a
 //      sensor failure: Agent::on_sensor_failure re-announces) makes it re-plan and broadcast
 //      plan number + 1.
-// Execution phase (`execution.enabled`, execution.hpp; issue 10): every node broadcasts a
+// Execution phase (`execution.enabled`, execution.hpp): every node broadcasts a
 // Heartbeat every `execution.period` until the mission ends, and watches every node it has
 // heard from. A node silent for `execution.detection_timeout` is presumed dead: the base drops
 // it from what it plans with and re-plans (plan number + 1); a robot stops relying on it (a robot
@@ -61,11 +61,11 @@ struct CentralOptions {
   // Search options; default: the anytime search with an operation budget of
   // kDefaultOperationBudget (stops earlier when the incumbent is proven optimal).
   centralized::AnytimeSearch::Options search = default_search();
-  double collect_window = 1.0;      // s: plan with what is known by then
+  double collect_window = 1.0;  // s: plan with what is known by then
   // Capabilities and plans; off: no acknowledgements, 1 + count blind copies.
   RetransmissionPolicy retransmission = RetransmissionPolicy::central_default();
-  ExecutionOptions execution;       // heartbeats, detection and the mission end (off by default)
-  bool fallback = false;            // elect a new base when the base falls silent
+  ExecutionOptions execution;  // heartbeats, detection and the mission end (off by default)
+  bool fallback = false;       // elect a new base when the base falls silent
   std::optional<TeamChange> change;
 
   static centralized::AnytimeSearch::Options default_search();
@@ -78,8 +78,8 @@ struct CentralOptions {
 std::unique_ptr<PlanningAgent> make_central_robot(const RobotKnowledge& knowledge, const CentralOptions& options, RobotId base,
                                                   Time change_at, NodeStats& stats);
 // `is_robot` false: a station node (id knowledge.self) with no capability of its own.
-std::unique_ptr<PlanningAgent> make_central_base(const RobotKnowledge& knowledge, bool is_robot, const CentralOptions& options,
-                                                 int roster, Time change_at, NodeStats& stats);
+std::unique_ptr<PlanningAgent> make_central_base(const RobotKnowledge& knowledge, bool is_robot, const CentralOptions& options, int roster,
+                                                 Time change_at, NodeStats& stats);
 
 // Runs the protocol on the host `sim` asks for (make_host: the simulator, or the real-time
 // runtime; robot i = runtime node i). The outages may kill any node, the base included

@@ -43,13 +43,12 @@ std::string range_error(const char* field, double value, double lo, double hi) {
 std::string DdsOptions::validate() const {
   if (team_size < 2 || team_size > kMaxDdsTeam)
     return "team_size: " + std::to_string(team_size) + " is outside [2, " + std::to_string(kMaxDdsTeam) + "]";
-  if (self < 0 || self >= team_size)
-    return "self: robot " + std::to_string(self) + " is not in a team of " + std::to_string(team_size);
+  if (self < 0 || self >= team_size) return "self: robot " + std::to_string(self) + " is not in a team of " + std::to_string(team_size);
   if (domain_id < 0 || domain_id > kMaxDdsDomain)
     return "domain_id: " + std::to_string(domain_id) + " is outside [0, " + std::to_string(kMaxDdsDomain) + "]";
   for (const std::string& e : {range_error("clock_rate", clock_rate, 0.01, 100.0), range_error("lease", lease, 0.05, 60.0),
-                               range_error("discovery_timeout", discovery_timeout, 0.1, 600.0),
-                               range_error("linger", linger, 0.0, 60.0), range_error("deadline", deadline, 0.1, 86400.0)})
+                               range_error("discovery_timeout", discovery_timeout, 0.1, 600.0), range_error("linger", linger, 0.0, 60.0),
+                               range_error("deadline", deadline, 0.1, 86400.0)})
     if (!e.empty()) return e;
   return "";
 }
@@ -113,7 +112,9 @@ struct DdsRuntime::Dds {
 };
 
 DdsRuntime::DdsRuntime(const DdsOptions& options, Agent& agent)
-    : options_(options), agent_(agent), dds_(std::make_unique<Dds>()),
+    : options_(options),
+      agent_(agent),
+      dds_(std::make_unique<Dds>()),
       rng_(core::derive_seed(options.seed, {kRobotStream, static_cast<std::uint64_t>(options.self)})) {
   if (std::string e = options_.validate(); !e.empty()) throw std::invalid_argument(e);
   core::Rng clock(core::derive_seed(options_.seed, {kClockStream, static_cast<std::uint64_t>(options_.self)}));
@@ -128,8 +129,9 @@ DdsRuntime::DdsRuntime(const DdsOptions& options, Agent& agent)
   d.participant = check(dds_create_participant(domain, nullptr, nullptr), "create_participant");
   d.frame_topic = check(dds_create_topic(d.participant, &asymtre_msgs_msg_dds__Frame__desc, broadcast_topic().c_str(), nullptr, nullptr),
                         "create_topic broadcast");
-  d.presence_topic = check(dds_create_topic(d.participant, &asymtre_msgs_msg_dds__Presence__desc, presence_topic().c_str(), nullptr, nullptr),
-                           "create_topic presence");
+  d.presence_topic =
+      check(dds_create_topic(d.participant, &asymtre_msgs_msg_dds__Presence__desc, presence_topic().c_str(), nullptr, nullptr),
+            "create_topic presence");
 
   dds_qos_t* partition = dds_create_qos();
   const std::string team = team_partition(options_.team_key);
@@ -152,10 +154,10 @@ DdsRuntime::DdsRuntime(const DdsOptions& options, Agent& agent)
   d.broadcast_reader = check(dds_create_reader(d.subscriber, d.frame_topic, frames, nullptr), "create_reader broadcast");
   d.inbox_writers.assign(static_cast<std::size_t>(n), 0);
   for (RobotId r = 0; r < n; ++r) {
-    const dds_entity_t topic = check(dds_create_topic(d.participant, &asymtre_msgs_msg_dds__Frame__desc, inbox_topic(r).c_str(), nullptr, nullptr),
-                                     "create_topic inbox");
-    if (r == options_.self)
-      d.inbox_reader = check(dds_create_reader(d.subscriber, topic, frames, nullptr), "create_reader inbox");
+    const dds_entity_t topic =
+        check(dds_create_topic(d.participant, &asymtre_msgs_msg_dds__Frame__desc, inbox_topic(r).c_str(), nullptr, nullptr),
+              "create_topic inbox");
+    if (r == options_.self) d.inbox_reader = check(dds_create_reader(d.subscriber, topic, frames, nullptr), "create_reader inbox");
     else
       d.inbox_writers[static_cast<std::size_t>(r)] = check(dds_create_writer(d.publisher, topic, frames, nullptr), "create_writer inbox");
   }
@@ -181,9 +183,7 @@ DdsRuntime::DdsRuntime(const DdsOptions& options, Agent& agent)
 
 DdsRuntime::~DdsRuntime() = default;
 
-double DdsRuntime::real_seconds() const {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - origin_).count();
-}
+double DdsRuntime::real_seconds() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - origin_).count(); }
 
 Time DdsRuntime::now() const { return static_cast<Time>(real_seconds() * 1e6 * options_.clock_rate) + offset_; }
 
@@ -285,8 +285,8 @@ void DdsRuntime::take_frames(bool inbox) {
       const auto k = static_cast<std::size_t>(i);
       if (!infos[k].valid_data) continue;
       const auto* f = static_cast<const Frame*>(samples[k]);
-      unresolved_.push_back({inbox, infos[k].publication_handle, f->life, at,
-                             Bytes(f->payload._buffer, f->payload._buffer + f->payload._length)});
+      unresolved_.push_back(
+          {inbox, infos[k].publication_handle, f->life, at, Bytes(f->payload._buffer, f->payload._buffer + f->payload._length)});
     }
     dds_return_loan(reader, samples.data(), got);
     last_frame_at_ = at;
@@ -345,8 +345,7 @@ void DdsRuntime::take_presence() {
         // of it (a restarted process) takes over once the old one is gone.
         if (peer.seen && peer.participant != *g && peer.alive) continue;
         if (peer.participant != *g)
-          for (auto it = d.sources.begin(); it != d.sources.end();)
-            it = it->second == p->robot ? d.sources.erase(it) : std::next(it);
+          for (auto it = d.sources.begin(); it != d.sources.end();) it = it->second == p->robot ? d.sources.erase(it) : std::next(it);
         peer.seen = peer.alive = true;
         peer.participant = *g;
         peer.life = p->life;
@@ -431,8 +430,7 @@ DdsSummary DdsRuntime::run() {
       std::pop_heap(heap_.begin(), heap_.end(), std::greater<>());
       heap_.pop_back();
     }
-    if (!heap_.empty())
-      wait = std::min(wait, static_cast<double>(heap_.front().due - now()) / 1e6 / options_.clock_rate);
+    if (!heap_.empty()) wait = std::min(wait, static_cast<double>(heap_.front().due - now()) / 1e6 / options_.clock_rate);
     poll(std::min(wait, options_.deadline - real_seconds()));
   }
   stopped_ = true;

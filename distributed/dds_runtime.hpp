@@ -35,7 +35,7 @@
 
 namespace asymtre::distributed {
 
-inline constexpr int kMaxDdsTeam = 100;   // participant indices stay inside a domain's port range
+inline constexpr int kMaxDdsTeam = 100;    // participant indices stay inside a domain's port range
 inline constexpr int kMaxDdsDomain = 232;  // Cyclone's highest domain id with the default ports
 
 struct DdsOptions {
@@ -45,15 +45,15 @@ struct DdsOptions {
   // The team's DDS partition key: robots of different teams that share a domain (two runs
   // with the same id, on a shared machine) never match each other's readers and writers.
   std::uint32_t team_key = 0;
-  std::uint64_t seed = 1;          // the robot's random stream and its clock offset
-  double clock_rate = 1.0;         // agent seconds per real second (as RealtimeOptions)
+  std::uint64_t seed = 1;   // the robot's random stream and its clock offset
+  double clock_rate = 1.0;  // agent seconds per real second (as RealtimeOptions)
   // Negotiation frames reliable (acknowledged, resent by DDS, keep-all) instead of best effort:
   // for the measurement of what DDS reliability changes (paper/MODEL.md "The DDS runtime").
   bool reliable = false;
-  double lease = 1.0;              // real seconds: liveliness lease of the presence writer
-  double discovery_timeout = 10.0; // real seconds to wait for the team before the mission starts
-  double linger = 0.5;             // real seconds the team must stay idle and quiet before the end
-  double deadline = 120.0;         // real seconds from the start of run(): the process ends then
+  double lease = 1.0;               // real seconds: liveliness lease of the presence writer
+  double discovery_timeout = 10.0;  // real seconds to wait for the team before the mission starts
+  double linger = 0.5;              // real seconds the team must stay idle and quiet before the end
+  double deadline = 120.0;          // real seconds from the start of run(): the process ends then
 
   std::string validate() const;  // empty when valid, else "field: problem"
 };
@@ -75,12 +75,12 @@ struct PeerLoss {
 };
 
 struct DdsSummary {
-  std::string reason;              // "team idle" or "deadline"
-  bool team_discovered = false;    // every robot's presence seen before the mission start
-  double discovery_seconds = 0.0;  // real seconds from run() to the mission start
+  std::string reason;                      // "team idle" or "deadline"
+  bool team_discovered = false;            // every robot's presence seen before the mission start
+  double discovery_seconds = 0.0;          // real seconds from run() to the mission start
   std::int64_t mission_start_unix_us = 0;  // system clock at the mission start
-  double wall_seconds = 0.0;       // real seconds of run()
-  RobotStats stats;                // this robot's messages (payload bytes) and rejections
+  double wall_seconds = 0.0;               // real seconds of run()
+  RobotStats stats;                        // this robot's messages (payload bytes) and rejections
   std::vector<PeerLoss> losses;
 };
 
@@ -135,7 +135,7 @@ class DdsRuntime final : public Runtime {
   Time mission_start_ = 0;
   bool started_ = false, stopped_ = false;
   std::vector<std::pair<RobotId, std::pair<bool, Bytes>>> early_;  // frames before the mission start
-  struct Pending {  // a frame whose sender's presence has not arrived yet
+  struct Pending {                                                 // a frame whose sender's presence has not arrived yet
     bool inbox = false;
     std::uint64_t publication = 0;
     std::uint32_t life = 0;

@@ -35,13 +35,20 @@ void sift_down_front(std::vector<E>& heap) {
 
 std::string_view to_string(StopReason reason) {
   switch (reason) {
-    case StopReason::Quiet: return "quiet";
-    case StopReason::TimeLimit: return "time_limit";
-    case StopReason::EventLimit: return "event_limit";
-    case StopReason::Predicate: return "predicate";
-    case StopReason::Requested: return "requested";
-    case StopReason::MemoryLimit: return "memory_limit";
-    case StopReason::WallLimit: return "wall_limit";
+    case StopReason::kQuiet:
+      return "quiet";
+    case StopReason::kTimeLimit:
+      return "time_limit";
+    case StopReason::kEventLimit:
+      return "event_limit";
+    case StopReason::kPredicate:
+      return "predicate";
+    case StopReason::kRequested:
+      return "requested";
+    case StopReason::kMemoryLimit:
+      return "memory_limit";
+    case StopReason::kWallLimit:
+      return "wall_limit";
   }
   return "unknown";
 }
@@ -91,9 +98,8 @@ void EventQueue::schedule_group(std::span<const Time> times, std::function<void(
   }
   if (!sorted) {
     for (std::uint32_t i = 0; i < g.times.size(); ++i) g.order.push_back(i);
-    std::sort(g.order.begin(), g.order.end(), [&g](std::uint32_t a, std::uint32_t b) {
-      return g.times[a] != g.times[b] ? g.times[a] < g.times[b] : a < b;
-    });
+    std::sort(g.order.begin(), g.order.end(),
+              [&g](std::uint32_t a, std::uint32_t b) { return g.times[a] != g.times[b] ? g.times[a] < g.times[b] : a < b; });
     scratch_times_.clear();
     for (std::uint32_t i : g.order) scratch_times_.push_back(g.times[i]);
     g.times.swap(scratch_times_);
@@ -108,8 +114,7 @@ void EventQueue::schedule_group(std::span<const Time> times, std::function<void(
 }
 
 bool EventQueue::is_pending(EventId id) const {
-  return id.valid() && id.slot_ < slots_.size() && slots_[id.slot_].pending &&
-         slots_[id.slot_].generation == id.generation_;
+  return id.valid() && id.slot_ < slots_.size() && slots_[id.slot_].pending && slots_[id.slot_].generation == id.generation_;
 }
 
 void EventQueue::release(std::uint32_t slot) {
@@ -131,9 +136,7 @@ bool EventQueue::cancel(EventId id) {
 }
 
 void EventQueue::compact() {
-  std::erase_if(heap_, [this](const Entry& e) {
-    return e.generation != kGroup && slots_[e.slot].generation != e.generation;
-  });
+  std::erase_if(heap_, [this](const Entry& e) { return e.generation != kGroup && slots_[e.slot].generation != e.generation; });
   std::make_heap(heap_.begin(), heap_.end(), Later{});
   stale_ = 0;
 }
@@ -209,26 +212,26 @@ RunSummary EventQueue::run(const RunLimits& limits) {
   while (true) {
     skip_stale();
     if (heap_.empty()) {
-      summary.reason = StopReason::Quiet;
+      summary.reason = StopReason::kQuiet;
       break;
     }
     if (heap_.front().time > limits.until) {
       if (limits.until > now_) now_ = limits.until;
-      summary.reason = StopReason::TimeLimit;
+      summary.reason = StopReason::kTimeLimit;
       break;
     }
     if (summary.events_executed >= limits.max_events) {
-      summary.reason = StopReason::EventLimit;
+      summary.reason = StopReason::kEventLimit;
       break;
     }
     execute_top();
     ++summary.events_executed;
     if (stop_requested_) {
-      summary.reason = StopReason::Requested;
+      summary.reason = StopReason::kRequested;
       break;
     }
     if (limits.stop_when && limits.stop_when()) {
-      summary.reason = StopReason::Predicate;
+      summary.reason = StopReason::kPredicate;
       break;
     }
   }

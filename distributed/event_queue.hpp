@@ -32,8 +32,7 @@ class EventId {
 
  private:
   friend class EventQueue;
-  constexpr EventId(std::uint32_t slot, std::uint32_t generation)
-      : slot_(slot), generation_(generation) {}
+  constexpr EventId(std::uint32_t slot, std::uint32_t generation) : slot_(slot), generation_(generation) {}
   std::uint32_t slot_ = 0;
   std::uint32_t generation_ = 0;
 };
@@ -51,11 +50,11 @@ struct RunLimits {
 
 // MemoryLimit, WallLimit: set by the simulator (not the queue) when its messages in flight or its
 // real running time exceed their budgets.
-enum class StopReason { Quiet, TimeLimit, EventLimit, Predicate, Requested, MemoryLimit, WallLimit };
+enum class StopReason { kQuiet, kTimeLimit, kEventLimit, kPredicate, kRequested, kMemoryLimit, kWallLimit };
 std::string_view to_string(StopReason reason);
 
 struct RunSummary {
-  StopReason reason = StopReason::Quiet;
+  StopReason reason = StopReason::kQuiet;
   std::uint64_t events_executed = 0;  // in this run() call
   Time end_time = 0;                  // clock when run() returned
 };
@@ -114,10 +113,10 @@ class EventQueue {
   // Entries with generation kGroup index groups_ instead of slots_ (slot generations skip 0).
   static constexpr std::uint32_t kGroup = 0;
   struct Group {
-    std::vector<Time> times;            // in run order; capacity kept across reuses
-    std::vector<std::uint32_t> order;   // member index of each position; empty = identity
-    std::uint32_t next = 0;             // first position not yet run
-    std::uint64_t base_seq = 0;         // member i has sequence number base_seq + i
+    std::vector<Time> times;           // in run order; capacity kept across reuses
+    std::vector<std::uint32_t> order;  // member index of each position; empty = identity
+    std::uint32_t next = 0;            // first position not yet run
+    std::uint64_t base_seq = 0;        // member i has sequence number base_seq + i
     std::function<void(std::uint32_t)> fn;
     std::uint32_t index(std::uint32_t pos) const { return order.empty() ? pos : order[pos]; }
   };

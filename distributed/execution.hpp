@@ -1,4 +1,4 @@
-// The execution phase every protocol can share (issue 10 part 2): after the negotiation, a helper
+// The execution phase every protocol can share: after the negotiation, a helper
 // streams the information it provides to each of its receivers every `period`; a receiver that
 // hears nothing from a provider for `detection_timeout` gives it up (the protocol then
 // re-negotiates: the paper's "activation of the negotiation process among a coalition or the
@@ -30,7 +30,7 @@ struct ExecutionOptions {
   double detection_timeout = 1.5;  // seconds of silence before a receiver gives its provider up
   double duration = 20.0;          // seconds from the robot's mission start to the mission end
 
-  std::string validate() const;  // empty when valid, else "execution.field: problem"
+  std::string validate() const;                   // empty when valid, else "execution.field: problem"
   Time end() const { return seconds(duration); }  // after the mission start
   // The mission end on `rt`'s own clock.
   Time end_on(const Runtime& rt) const { return rt.mission_start() + end(); }
@@ -43,8 +43,8 @@ class StreamSender {
   using Emit = std::function<void(RobotId receiver)>;  // send one stream message to `receiver`
   StreamSender(const ExecutionOptions& options, Emit emit);
 
-  void attach(Runtime& rt);        // forgets every receiver (after start or revival)
-  void add(RobotId receiver);      // starts (or keeps) streaming to it; nothing after the mission end
+  void attach(Runtime& rt);    // forgets every receiver (after start or revival)
+  void add(RobotId receiver);  // starts (or keeps) streaming to it; nothing after the mission end
   void remove(RobotId receiver);
   void clear();
   // One message to `receiver` now, out of period (it confirmed again: the answer is the stream).
@@ -80,12 +80,12 @@ class StreamMonitor {
   using Silent = std::function<void(RobotId provider)>;
   StreamMonitor(const ExecutionOptions& options, Silent on_silent);
 
-  void attach(Runtime& rt);          // forgets every provider
-  void expect(RobotId provider);     // the clock starts now (kept if already expected)
+  void attach(Runtime& rt);       // forgets every provider
+  void expect(RobotId provider);  // the clock starts now (kept if already expected)
   // The same with its own timeout for this watch (e.g. a shorter second chance after a probe);
   // the next heard() brings it back to the default timeout.
   void expect(RobotId provider, Time timeout);
-  bool heard(RobotId provider);      // resets its clock; false when it is not expected
+  bool heard(RobotId provider);  // resets its clock; false when it is not expected
   void forget(RobotId provider);
   void clear();
   bool expecting(RobotId provider) const { return watch(provider) != nullptr; }

@@ -30,12 +30,12 @@ using core::When;
 
 // One fault the simulator applied (or could not apply), in time order.
 struct AppliedFault {
-  enum class Kind { Death, Revival, SensorFailure, PartitionStart, PartitionHeal, SpikeStart, SpikeEnd };
-  Kind kind = Kind::Death;
-  double at = 0.0;          // virtual seconds
+  enum class Kind { kDeath, kRevival, kSensorFailure, kPartitionStart, kPartitionHeal, kSpikeStart, kSpikeEnd };
+  Kind kind = Kind::kDeath;
+  double at = 0.0;  // virtual seconds
   RobotId robot = kBroadcast;
   core::SensorId sensor = -1;
-  std::string when;         // the schedule's When, e.g. "after_confirm+0.5"
+  std::string when;  // the schedule's When, e.g. "after_confirm+0.5"
 };
 const char* to_string(AppliedFault::Kind kind);
 

@@ -40,8 +40,7 @@ capwire::Capability capability_of(const core::Scenario& library, const core::Rob
   return c;
 }
 
-KnowledgeBase::KnowledgeBase(const KnowledgeBase& other)
-    : entries_(other.entries_), digest_(other.digest_), present_(other.present_) {
+KnowledgeBase::KnowledgeBase(const KnowledgeBase& other) : entries_(other.entries_), digest_(other.digest_), present_(other.present_) {
   reindex();
 }
 
@@ -173,9 +172,8 @@ core::TeamSolution lift(const KnownProblem& known, const core::TeamSolution& sub
     if (!sub.robots[i]) continue;
     core::Assignment a = *sub.robots[i];
     for (auto& rc : a.receive)
-      rc.from = rc.from >= 0 && static_cast<std::size_t>(rc.from) < known.robots.size()
-                    ? known.robots[static_cast<std::size_t>(rc.from)]
-                    : core::kNoRobot;
+      rc.from = rc.from >= 0 && static_cast<std::size_t>(rc.from) < known.robots.size() ? known.robots[static_cast<std::size_t>(rc.from)]
+                                                                                        : core::kNoRobot;
     const RobotId team_id = known.robots[i];
     if (team_id >= 0 && team_id < n) out.robots[static_cast<std::size_t>(team_id)] = std::move(a);
   }

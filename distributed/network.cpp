@@ -11,10 +11,17 @@ namespace asymtre::distributed {
 Time Jitter::draw(core::Rng& rng) const {
   double v = 0.0;
   switch (kind) {
-    case JitterKind::None: return 0;
-    case JitterKind::Uniform: v = rng.uniform(0.0, static_cast<double>(a)); break;
-    case JitterKind::Exponential: v = rng.exponential(static_cast<double>(a)); break;
-    case JitterKind::Normal: v = rng.normal(static_cast<double>(a), static_cast<double>(b)); break;
+    case JitterKind::kNone:
+      return 0;
+    case JitterKind::kUniform:
+      v = rng.uniform(0.0, static_cast<double>(a));
+      break;
+    case JitterKind::kExponential:
+      v = rng.exponential(static_cast<double>(a));
+      break;
+    case JitterKind::kNormal:
+      v = rng.normal(static_cast<double>(a), static_cast<double>(b));
+      break;
   }
   if (!(v > 0.0)) return 0;
   // Bounded so a pathological draw cannot overflow the clock.
@@ -36,8 +43,10 @@ std::string field_error(const std::string& field, const T& value, const char* wh
 
 const char* to_string(MediumModel model) {
   switch (model) {
-    case MediumModel::Ideal: return "ideal";
-    case MediumModel::Dcf80211b: return "802.11b";
+    case MediumModel::kIdeal:
+      return "ideal";
+    case MediumModel::kDcf80211b:
+      return "802.11b";
   }
   return "?";
 }
@@ -46,18 +55,22 @@ NetworkOptions timing_model(const std::string& name) {
   NetworkOptions o;
   if (name == "ideal") return o;
   if (name != "paper") throw std::invalid_argument("timing model \"" + name + "\" is not one of ideal, paper");
-  o.medium = MediumModel::Dcf80211b;
+  o.medium = MediumModel::kDcf80211b;
   o.cpu.serial = true;
   o.processing_delay = 0;
   return o;
 }
 
 std::string NetworkOptions::validate() const {
-  if (!std::isfinite(bandwidth_bps) || bandwidth_bps <= 0.0)
-    return field_error("bandwidth_bps", bandwidth_bps, "must be finite and > 0");
-  for (const auto& [name, t] : std::initializer_list<std::pair<const char*, Time>>{{"dcf.slot", dcf.slot}, {"dcf.sifs", dcf.sifs}, {"dcf.difs", dcf.difs},
-                                {"dcf.plcp", dcf.plcp}, {"dcf.ack", dcf.ack}, {"cpu.per_message", cpu.per_message},
-                                {"cpu.per_utility", cpu.per_utility}, {"start_offset_max", start_offset_max}})
+  if (!std::isfinite(bandwidth_bps) || bandwidth_bps <= 0.0) return field_error("bandwidth_bps", bandwidth_bps, "must be finite and > 0");
+  for (const auto& [name, t] : std::initializer_list<std::pair<const char*, Time>>{{"dcf.slot", dcf.slot},
+                                                                                   {"dcf.sifs", dcf.sifs},
+                                                                                   {"dcf.difs", dcf.difs},
+                                                                                   {"dcf.plcp", dcf.plcp},
+                                                                                   {"dcf.ack", dcf.ack},
+                                                                                   {"cpu.per_message", cpu.per_message},
+                                                                                   {"cpu.per_utility", cpu.per_utility},
+                                                                                   {"start_offset_max", start_offset_max}})
     if (t < 0 || t > kTicksPerSecond * 1'000'000) return field_error(name, t, "must be in [0, 1e12] ticks");
   if (dcf.cw_min < 0 || dcf.cw_max < dcf.cw_min || dcf.cw_max > 65535)
     return field_error("dcf.cw_max", dcf.cw_max, "must be in [cw_min, 65535] with cw_min >= 0");
@@ -67,17 +80,15 @@ std::string NetworkOptions::validate() const {
   if (processing_delay < 0) return field_error("processing_delay", processing_delay, "must be >= 0");
   if (jitter.a < 0) return field_error("jitter.a", jitter.a, "must be >= 0");
   if (jitter.b < 0) return field_error("jitter.b", jitter.b, "must be >= 0");
-  if (jitter.kind != JitterKind::Normal && jitter.b != 0)
+  if (jitter.kind != JitterKind::kNormal && jitter.b != 0)
     return field_error("jitter.b", jitter.b, "is only used by normal jitter (set it to 0)");
-  if (!(loss_probability >= 0.0 && loss_probability <= 1.0))
-    return field_error("loss_probability", loss_probability, "is not in [0, 1]");
+  if (!(loss_probability >= 0.0 && loss_probability <= 1.0)) return field_error("loss_probability", loss_probability, "is not in [0, 1]");
   for (std::size_t i = 0; i < outages.size(); ++i) {
     const Outage& o = outages[i];
     const std::string at = "outages[" + std::to_string(i) + "]";
     if (o.robot < 0) return field_error(at + ".robot", o.robot, "must be >= 0");
     if (o.die_at < 0) return field_error(at + ".die_at", o.die_at, "must be >= 0");
-    if (o.revive_at && *o.revive_at <= o.die_at)
-      return field_error(at + ".revive_at", *o.revive_at, "must be after die_at");
+    if (o.revive_at && *o.revive_at <= o.die_at) return field_error(at + ".revive_at", *o.revive_at, "must be after die_at");
   }
   return {};
 }
@@ -93,7 +104,7 @@ std::string NetworkOptions::validate(int team_size) const {
 }
 
 Time NetworkOptions::airtime(std::size_t payload_bytes) const {
-  const bool dcf80211 = medium == MediumModel::Dcf80211b;
+  const bool dcf80211 = medium == MediumModel::kDcf80211b;
   const double bits = static_cast<double>(payload_bytes + header_bytes + (dcf80211 ? dcf.mac_overhead_bytes : 0)) * 8.0;
   const double ticks = bits * static_cast<double>(kTicksPerSecond) / bandwidth_bps;
   // The small slack keeps exact quotients (88 bits at 11 Mb/s = 8 us) from rounding up.
@@ -148,7 +159,7 @@ Medium::Transmission Medium::reserve_dcf(Time now, std::size_t payload_bytes, bo
 }
 
 Medium::Transmission Medium::reserve(Time now, std::size_t payload_bytes, bool unicast) {
-  if (options_->medium == MediumModel::Dcf80211b) return reserve_dcf(now, payload_bytes, unicast);
+  if (options_->medium == MediumModel::kDcf80211b) return reserve_dcf(now, payload_bytes, unicast);
   const Time start = std::max(now, free_at_);
   const Time air = options_->airtime(payload_bytes);
   free_at_ = start + air;

@@ -12,7 +12,7 @@
 //
 // That is the default ("ideal") model. The "paper" timing model (timing_model() below, selected
 // per trial) adds the two mechanisms the paper's Sec. IV.C appeals to:
-//  - an 802.11b-like shared medium (Medium with MediumModel::Dcf80211b): every frame pays the
+//  - an 802.11b-like shared medium (Medium with MediumModel::kDcf80211b): every frame pays the
 //    PLCP preamble and header, DIFS, a contention back-off when it found the medium busy, MAC/LLC
 //    header bytes, and (unicast) SIFS + ACK; two frames that contend for the same idle period and
 //    draw the same back-off slot collide: a collided broadcast is lost for every receiver (802.11
@@ -33,17 +33,17 @@
 
 namespace asymtre::distributed {
 
-enum class JitterKind { None, Uniform, Exponential, Normal };
+enum class JitterKind { kNone, kUniform, kExponential, kNormal };
 
 // Extra latency per (message, receiver), drawn from the sender->receiver link stream, in ticks.
 struct Jitter {
-  JitterKind kind = JitterKind::None;
+  JitterKind kind = JitterKind::kNone;
   Time a = 0;  // Uniform: upper bound (draws in [0, a]); Exponential: mean; Normal: mean
   Time b = 0;  // Normal: standard deviation
   static Jitter none() { return {}; }
-  static Jitter uniform(Time max) { return {JitterKind::Uniform, max, 0}; }
-  static Jitter exponential(Time mean) { return {JitterKind::Exponential, mean, 0}; }
-  static Jitter normal(Time mean, Time stddev) { return {JitterKind::Normal, mean, stddev}; }
+  static Jitter uniform(Time max) { return {JitterKind::kUniform, max, 0}; }
+  static Jitter exponential(Time mean) { return {JitterKind::kExponential, mean, 0}; }
+  static Jitter normal(Time mean, Time stddev) { return {JitterKind::kNormal, mean, stddev}; }
   // Rounded to whole ticks; Normal draws are clipped at 0 (no message arrives early).
   Time draw(core::Rng& rng) const;
 };
@@ -56,7 +56,7 @@ struct Outage {
   std::optional<Time> revive_at = std::nullopt;
 };
 
-enum class MediumModel { Ideal, Dcf80211b };
+enum class MediumModel { kIdeal, kDcf80211b };
 const char* to_string(MediumModel model);
 
 // IEEE 802.11b-1999 DSSS PHY, DCF basic access (Clause 15 PHY characteristics, Clause 9 MAC):
@@ -80,8 +80,8 @@ struct CpuModel {
 };
 
 struct NetworkOptions {
-  double bandwidth_bps = 11e6;        // paper: 11 Mb/s wireless (Eq. 3)
-  MediumModel medium = MediumModel::Ideal;
+  double bandwidth_bps = 11e6;  // paper: 11 Mb/s wireless (Eq. 3)
+  MediumModel medium = MediumModel::kIdeal;
   Dcf dcf;
   CpuModel cpu;
   // Each robot starts up to this many ticks late, drawn per robot from the trial seed (clocks
@@ -95,7 +95,7 @@ struct NetworkOptions {
   // delay: receivers are not modeled as a queue. 100 us is a typical embedded UDP receive path.
   Time processing_delay = 100;
   Jitter jitter;
-  double loss_probability = 0.0;      // independently per receiver and message
+  double loss_probability = 0.0;  // independently per receiver and message
   std::vector<Outage> outages;
 
   // Empty when valid, else one message naming the field: "network.loss_probability: 1.5 is

@@ -11,8 +11,9 @@ namespace asymtre::distributed {
 // j["rejected_messages"]: hostile or inconsistent messages rejected by the robots (runtime.hpp
 // Rejection), by reason.
 inline void add_network_stats(nlohmann::json& j, const SimulationSummary& network) {
-  j["network"] = {{"deliveries", network.deliveries}, {"losses", network.losses}, {"dead_drops", network.dead_drops},
-                  {"collision_drops", network.collision_drops}, {"events", network.events_executed}, {"final_time", to_seconds(network.final_time)}};
+  j["network"] = {{"deliveries", network.deliveries},  {"losses", network.losses},
+                  {"dead_drops", network.dead_drops},  {"collision_drops", network.collision_drops},
+                  {"events", network.events_executed}, {"final_time", to_seconds(network.final_time)}};
   nlohmann::json rejected = nlohmann::json::object();
   for (int k = 0; k < kRejections; ++k) rejected[to_string(static_cast<Rejection>(k))] = network.rejected[static_cast<std::size_t>(k)];
   j["rejected_messages"] = std::move(rejected);

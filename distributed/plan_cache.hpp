@@ -23,7 +23,7 @@ inline constexpr std::int64_t kDefaultOperationBudget = 200'000;
 // node is programmed with), search, lift to team indices. Deterministic in `kb`; `cache`
 // (optional, private to one node) reuses the result for an identical knowledge base.
 struct PlanOutcome {
-  core::TeamSolution solution;   // team indices
+  core::TeamSolution solution;  // team indices
   std::int64_t operations = 0;
   double cpu_seconds = 0.0;
   int known = 0;

@@ -48,8 +48,8 @@ Belief belief_from_plan(const core::TeamSolution& plan, RobotId self) {
 capwire::Capability changed_capability(const capwire::Capability& c, const TeamChange& change) {
   capwire::Capability out = c;
   ++out.epoch;
-  if (change.kind == TeamChangeKind::Leave) out.departed = true;
-  if (change.kind == TeamChangeKind::SensorLoss) std::erase(out.sensors, static_cast<std::uint32_t>(change.sensor));
+  if (change.kind == TeamChangeKind::kLeave) out.departed = true;
+  if (change.kind == TeamChangeKind::kSensorLoss) std::erase(out.sensors, static_cast<std::uint32_t>(change.sensor));
   return out;
 }
 
@@ -78,8 +78,7 @@ std::uint32_t plan_key(const core::TeamSolution& plan) {
   return h == 0 ? 1 : h;  // 0: no plan
 }
 
-RobotId unconfirmed(const core::TeamSolution& plan, RobotId self, std::uint32_t key, const std::vector<Announced>& heard,
-                    Time since) {
+RobotId unconfirmed(const core::TeamSolution& plan, RobotId self, std::uint32_t key, const std::vector<Announced>& heard, Time since) {
   if (self < 0 || static_cast<std::size_t>(self) >= plan.robots.size() || !plan.robots[static_cast<std::size_t>(self)]) return kBroadcast;
   for (const auto& rc : plan.robots[static_cast<std::size_t>(self)]->receive) {
     if (rc.from < 0 || static_cast<std::size_t>(rc.from) >= heard.size()) return rc.from;
@@ -97,18 +96,19 @@ KnowledgeBase without(const KnowledgeBase& kb, const std::set<RobotId>& silent) 
   return out;
 }
 
-void outcomes(PlanningResult& result, const std::vector<PlanningAgent*>& robots, const Host& sim,
-              const std::optional<TeamChange>& change) {
+void outcomes(PlanningResult& result, const std::vector<PlanningAgent*>& robots, const Host& sim, const std::optional<TeamChange>& change) {
   for (std::size_t r = 0; r < robots.size(); ++r) {
     const auto id = static_cast<RobotId>(r);
-    if (!sim.alive(id) || (change && change->kind == TeamChangeKind::Leave && change->robot == id)) continue;
+    if (!sim.alive(id) || (change && change->kind == TeamChangeKind::kLeave && change->robot == id)) continue;
     switch (robots[r]->outcome()) {
-      case NodeOutcome::kSolved: break;
+      case NodeOutcome::kSolved:
+        break;
       case NodeOutcome::kFailed:
         result.failed_explicitly.push_back(id);
         result.failure_reasons.push_back(robots[r]->failure_reason());
         break;
-      case NodeOutcome::kWaiting: break;  // reported through Belief::waiting (finish())
+      case NodeOutcome::kWaiting:
+        break;  // reported through Belief::waiting (finish())
     }
   }
   for (const auto& n : result.nodes) {
@@ -121,7 +121,7 @@ void outcomes(PlanningResult& result, const std::vector<PlanningAgent*>& robots,
 
 TeamView team_view(const std::vector<PlanningAgent*>& agents, int n, const Host& sim, const std::optional<TeamChange>& change) {
   TeamView v{std::vector<std::optional<Belief>>(static_cast<std::size_t>(n)), std::vector<char>(static_cast<std::size_t>(n), 0)};
-  const bool left = change && change->kind == TeamChangeKind::Leave && sim.now() >= seconds(change->at);
+  const bool left = change && change->kind == TeamChangeKind::kLeave && sim.now() >= seconds(change->at);
   for (int r = 0; r < n; ++r) {
     if (!sim.alive(r) || (left && change->robot == r)) continue;
     v.live[static_cast<std::size_t>(r)] = 1;
@@ -130,9 +130,7 @@ TeamView team_view(const std::vector<PlanningAgent*>& agents, int n, const Host&
   return v;
 }
 
-int roster_size(int n, const std::optional<TeamChange>& change) {
-  return n - (change && change->kind == TeamChangeKind::Join ? 1 : 0);
-}
+int roster_size(int n, const std::optional<TeamChange>& change) { return n - (change && change->kind == TeamChangeKind::kJoin ? 1 : 0); }
 
 void finish(PlanningResult& result, const core::Problem& problem, const std::optional<TeamChange>& change,
             const std::vector<std::optional<Belief>>& beliefs, const std::vector<bool>& holds_plan, const Host& sim) {
@@ -140,7 +138,7 @@ void finish(PlanningResult& result, const core::Problem& problem, const std::opt
   result.team_changed = change.has_value();
   result.change = change;
   result.beliefs = beliefs;
-  const bool leaver_known = change && change->kind == TeamChangeKind::Leave;
+  const bool leaver_known = change && change->kind == TeamChangeKind::kLeave;
   for (int r = 0; r < n; ++r) {
     if ((leaver_known && change->robot == r) || !sim.alive(r)) continue;
     if (!holds_plan[static_cast<std::size_t>(r)]) result.without_plan.push_back(r);
@@ -165,7 +163,7 @@ PlanningResult run_planning_protocol(const core::Problem& problem, const Protoco
   const Time change_at = change_time(change);
   std::vector<NodeStats> stats(static_cast<std::size_t>(protocol.nodes));
   SimulatorOptions so = sim_options;
-  if (change && change->kind == TeamChangeKind::Join) so.network.outages.push_back({change->robot, 0, change_at});
+  if (change && change->kind == TeamChangeKind::kJoin) so.network.outages.push_back({change->robot, 0, change_at});
   if (protocol.base) so.base = *protocol.base;
   const std::unique_ptr<Host> host = make_host(so);
   Host& sim = *host;
@@ -176,13 +174,14 @@ PlanningResult run_planning_protocol(const core::Problem& problem, const Protoco
     agents.push_back(agent.get());
     sim.add_agent(std::move(agent));
   }
-  if (change && change->kind != TeamChangeKind::Join) {
+  if (change && change->kind != TeamChangeKind::kJoin) {
     const TeamChange c = *change;
     sim.at(change_at, [&sim, &agents, c] {
       if (sim.alive(c.robot)) agents[static_cast<std::size_t>(c.robot)]->change(c);
     });
   }
-  sample_beliefs(sim, so.timeline_period, [&] { return team_view(agents, n, sim, change); }, so.on_beliefs);
+  sample_beliefs(
+      sim, so.timeline_period, [&] { return team_view(agents, n, sim, change); }, so.on_beliefs);
   sim.run();
   sim.stop();
 

@@ -38,8 +38,7 @@ RobotId relies_on(const core::TeamSolution& plan, RobotId self, const std::set<R
 KnowledgeBase without(const KnowledgeBase& kb, const std::set<RobotId>& silent);
 // Fills the result's explicit failures, waiting robots and liveness totals from the robots'
 // own reports (alive robots still in the team only).
-void outcomes(PlanningResult& result, const std::vector<PlanningAgent*>& robots, const Host& sim,
-              const std::optional<TeamChange>& change);
+void outcomes(PlanningResult& result, const std::vector<PlanningAgent*>& robots, const Host& sim, const std::optional<TeamChange>& change);
 
 // After the mission end (no new suspicion is raised then) heartbeats run one detection timeout,
 // so a robot presumed dead just before the end can still be heard and taken back; then plans are
@@ -78,8 +77,7 @@ inline bool restarted(const Announced& a, std::uint32_t incarnation, std::uint32
 // after `since` (kBroadcast: every one did). `heard` is indexed by node id; an entry never
 // written (key 0) or beyond its end is a node not heard from: a map insert per heartbeat was
 // most of the cost of a node that hears every other at n = 1000.
-RobotId unconfirmed(const core::TeamSolution& plan, RobotId self, std::uint32_t key, const std::vector<Announced>& heard,
-                    Time since);
+RobotId unconfirmed(const core::TeamSolution& plan, RobotId self, std::uint32_t key, const std::vector<Announced>& heard, Time since);
 
 // What robots 0..n-1 report now (the belief timeline, timeline.hpp): the beliefs of the live
 // robots still in the team (a leaver is out from the change's time on).
@@ -95,8 +93,8 @@ void finish(PlanningResult& result, const core::Problem& problem, const std::opt
 
 // What the runner needs to know of a planning protocol.
 struct Protocol {
-  std::string method;  // PlanningResult::method
-  int nodes = 0;       // robots 0..n-1, then any station node
+  std::string method;           // PlanningResult::method
+  int nodes = 0;                // robots 0..n-1, then any station node
   std::optional<RobotId> base;  // SimulatorOptions::base (where a base_death strikes), when it has one
   std::optional<TeamChange> change;
   RetransmissionPolicy retransmission;

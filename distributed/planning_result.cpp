@@ -19,12 +19,14 @@ std::optional<capwire::Message> receive_capability(std::span<const std::uint8_t>
   return std::nullopt;
 }
 
-
 const char* to_string(NodeOutcome outcome) {
   switch (outcome) {
-    case NodeOutcome::kSolved: return "solved";
-    case NodeOutcome::kFailed: return "failed";
-    case NodeOutcome::kWaiting: return "waiting";
+    case NodeOutcome::kSolved:
+      return "solved";
+    case NodeOutcome::kFailed:
+      return "failed";
+    case NodeOutcome::kWaiting:
+      return "waiting";
   }
   return "unknown";
 }
@@ -66,8 +68,10 @@ nlohmann::json PlanningResult::protocol_stats() const {
   j["failed_explicitly"] = failed_explicitly;
   j["failure_reasons"] = failure_reasons;
   j["retransmission"] = retransmission.to_json();
-  j["execution"] = {{"enabled", execution.enabled}, {"period", execution.period},
-                    {"detection_timeout", execution.detection_timeout}, {"duration", execution.duration}};
+  j["execution"] = {{"enabled", execution.enabled},
+                    {"period", execution.period},
+                    {"detection_timeout", execution.detection_timeout},
+                    {"duration", execution.duration}};
   j["detections"] = detections;
   j["elections"] = elections;
   j["replans_on_detection"] = replans_on_detection;
@@ -93,8 +97,11 @@ nlohmann::json PlanningResult::stats() const {
   j["mean_message_size"] = total ? static_cast<double>(total_bytes) / static_cast<double>(total) : 0.0;
   j["by_type"] = by_type();
   j["cascaded_failures"] = cascaded_failures;
-  j["maintenance"] = {{"team_changed", team_changed}, {"messages", maintenance_messages}, {"bytes", maintenance_bytes},
-                      {"operations", maintenance_operations}, {"replans", maintenance_replans}};
+  j["maintenance"] = {{"team_changed", team_changed},
+                      {"messages", maintenance_messages},
+                      {"bytes", maintenance_bytes},
+                      {"operations", maintenance_operations},
+                      {"replans", maintenance_replans}};
   return j;
 }
 

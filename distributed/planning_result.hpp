@@ -23,23 +23,23 @@ namespace asymtre::distributed {
 
 // Per-node figures.
 struct NodeStats {
-  std::array<std::uint64_t, capwire::kKinds> sent{};   // by capwire::kind_index
+  std::array<std::uint64_t, capwire::kKinds> sent{};  // by capwire::kind_index
   std::array<std::uint64_t, capwire::kKinds> bytes{};
   std::uint64_t received = 0;
-  std::uint64_t malformed = 0;          // messages rejected by the decoder
+  std::uint64_t malformed = 0;  // messages rejected by the decoder
   std::uint64_t retransmissions = 0;
-  std::uint64_t plans = 0;              // searches run on this node
-  std::uint64_t operations = 0;         // search operations on this node
-  double cpu_seconds = 0.0;             // real CPU time of those searches
-  std::optional<double> plan_at;        // seconds after its mission start when it got (or computed) its final plan
+  std::uint64_t plans = 0;        // searches run on this node
+  std::uint64_t operations = 0;   // search operations on this node
+  double cpu_seconds = 0.0;       // real CPU time of those searches
+  std::optional<double> plan_at;  // seconds after its mission start when it got (or computed) its final plan
   // Everything sent at or after the team change (maintenance).
   std::uint64_t maintenance_messages = 0, maintenance_bytes = 0, maintenance_operations = 0;
-  std::uint64_t maintenance_plans = 0;  // searches started at or after the change
+  std::uint64_t maintenance_plans = 0;                            // searches started at or after the change
   std::uint64_t consistency_messages = 0, consistency_bytes = 0;  // replicated: digests, requests, forwarded
-  std::uint64_t detections = 0;         // nodes it presumed dead (silent for the detection timeout)
-  std::uint64_t elections = 0;          // times it claimed the base-station role (central-fallback)
-  std::uint64_t replans_on_detection = 0;  // searches started because a node fell silent or came back
-  std::uint64_t restarts = 0;           // new incarnations heard (a node that died and revived)
+  std::uint64_t detections = 0;                                   // nodes it presumed dead (silent for the detection timeout)
+  std::uint64_t elections = 0;                                    // times it claimed the base-station role (central-fallback)
+  std::uint64_t replans_on_detection = 0;                         // searches started because a node fell silent or came back
+  std::uint64_t restarts = 0;                                     // new incarnations heard (a node that died and revived)
 };
 
 // Counts a received message and decodes it when it is a capability-protocol message: nullopt
@@ -48,29 +48,29 @@ struct NodeStats {
 std::optional<capwire::Message> receive_capability(std::span<const std::uint8_t> bytes, NodeStats& stats, Runtime& rt);
 
 struct PlanningResult {
-  std::string method;                   // "central" | "replicated"
+  std::string method;  // "central" | "replicated"
   // Each robot's final report (nullopt: dead, departed, or holds no plan and believes nothing).
   std::vector<std::optional<Belief>> beliefs;
-  std::optional<TeamChange> change;     // the team change applied during the run
+  std::optional<TeamChange> change;  // the team change applied during the run
   int cascaded_failures = 0;
-  std::vector<NodeStats> nodes;         // robots, then the station node when there is one
+  std::vector<NodeStats> nodes;  // robots, then the station node when there is one
   SimulationSummary network;
-  double time_to_solution = 0.0;        // virtual seconds until the last robot held its final plan
-  std::uint64_t operations = 0;         // summed over every node
+  double time_to_solution = 0.0;  // virtual seconds until the last robot held its final plan
+  std::uint64_t operations = 0;   // summed over every node
   double cpu_seconds = 0.0;
-  std::vector<int> without_plan;        // robots (alive at the end) that hold no plan
+  std::vector<int> without_plan;  // robots (alive at the end) that hold no plan
   // Robots alive at the end that report an explicit failure (their plan leaves them unsolved,
   // they rely on a silent robot, or no plan can come), with the reason. (With the execution
   // phase on, no robot reports waiting: the mission end turns every wait into a failure.)
   std::vector<int> failed_explicitly;
   std::vector<std::string> failure_reasons;  // parallel to failed_explicitly
-  RetransmissionPolicy retransmission;  // the policy the run used
+  RetransmissionPolicy retransmission;       // the policy the run used
   ExecutionOptions execution;
   std::uint64_t detections = 0, elections = 0, replans_on_detection = 0, restarts = 0;
   // Replicated: whether every alive robot computed the same team solution.
   bool agreement = true;
   int distinct_solutions = 1;
-  int disagreeing_robots = 0;           // alive robots whose solution differs from the most common one
+  int disagreeing_robots = 0;                                     // alive robots whose solution differs from the most common one
   std::uint64_t consistency_messages = 0, consistency_bytes = 0;  // digests, requests, forwarded capabilities
   // Maintenance phase (after TeamChange::at); zeros without a change.
   bool team_changed = false;
@@ -91,7 +91,7 @@ struct PlanningResult {
   nlohmann::json stats() const;
 };
 
-// What a robot reports about itself at the end (issue 10: none left waiting).
+// What a robot reports about itself at the end (none left waiting).
 enum class NodeOutcome { kSolved, kFailed, kWaiting };
 const char* to_string(NodeOutcome outcome);
 

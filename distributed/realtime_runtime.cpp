@@ -14,9 +14,9 @@ namespace {
 // What the simulator models and a real clock cannot: refused rather than silently ignored.
 std::string unsupported(const SimulatorOptions& o) {
   const std::string why = " is the simulator's alone (the real-time runtime runs on the machine's own timing)";
-  if (o.network.medium != MediumModel::Ideal) return "network.medium" + why;
+  if (o.network.medium != MediumModel::kIdeal) return "network.medium" + why;
   if (o.network.cpu.serial) return "network.cpu" + why;
-  if (o.network.jitter.kind != JitterKind::None) return "network.jitter" + why;
+  if (o.network.jitter.kind != JitterKind::kNone) return "network.jitter" + why;
   if (!o.faults.partitions.empty()) return "faults.partitions" + why;
   if (!o.faults.spikes.empty()) return "faults.latency_spikes" + why;
   if (o.faults.burst) return "faults.burst" + why;
@@ -28,7 +28,10 @@ std::string unsupported(const SimulatorOptions& o) {
 class RealtimeTeam::RobotRuntime final : public Runtime {
  public:
   RobotRuntime(RealtimeTeam& team, RobotId id, std::unique_ptr<Agent> agent, Time offset)
-      : team_(team), id_(id), agent_(std::move(agent)), offset_(offset),
+      : team_(team),
+        id_(id),
+        agent_(std::move(agent)),
+        offset_(offset),
         rng_(core::derive_seed(team.options_.seed, {kRobotStream, static_cast<std::uint64_t>(id)})) {}
 
   Time now() const override { return team_.now() + offset_; }
@@ -109,8 +112,8 @@ Time RealtimeTeam::now() const {
 }
 
 void RealtimeTeam::sleep_until(Time due) const {
-  const auto real = origin_ + std::chrono::duration_cast<Clock::duration>(
-                                  std::chrono::duration<double, std::micro>(static_cast<double>(due) / rate_));
+  const auto real =
+      origin_ + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double, std::micro>(static_cast<double>(due) / rate_));
   std::this_thread::sleep_until(real);
 }
 
@@ -159,7 +162,7 @@ void RealtimeTeam::begin() {
       const bool source_is_node = in.source >= 0 && in.source < size();
       if (source_is_node && !robots_[static_cast<std::size_t>(in.source)]->alive_) {
         ++totals_.sender_dead_drops;
-        emit({now(), TraceKind::Drop, in.source, in.to, in.bytes.size(), in.bytes, DropReason::SenderDead});
+        emit({now(), TraceKind::kDrop, in.source, in.to, in.bytes.size(), in.bytes, DropReason::kSenderDead});
         return;
       }
       receive(in.source, in.to, 0, receiver.incarnation_, in.unicast, in.bytes, false);
@@ -190,21 +193,21 @@ SimulationSummary RealtimeTeam::run(const RunLimits& limits) {
   std::uint64_t in_call = 0;
   while (true) {
     if (walled && Clock::now() >= deadline) {
-      totals_.reason = StopReason::WallLimit;
+      totals_.reason = StopReason::kWallLimit;
       break;
     }
     if (executed_ >= options_.max_events || in_call >= limits.max_events) {
-      totals_.reason = StopReason::EventLimit;
+      totals_.reason = StopReason::kEventLimit;
       break;
     }
     if (!skip_cancelled()) {
-      totals_.reason = StopReason::Quiet;
+      totals_.reason = StopReason::kQuiet;
       break;
     }
     const Entry top = heap_.top();
     if (top.due > limits.until) {
       if (limits.until != kForever && now() < limits.until) sleep_until(limits.until);
-      totals_.reason = StopReason::TimeLimit;
+      totals_.reason = StopReason::kTimeLimit;
       break;
     }
     if (top.due > now()) {
@@ -225,7 +228,7 @@ SimulationSummary RealtimeTeam::run(const RunLimits& limits) {
     ++in_call;
     fn();
     if (limits.stop_when && limits.stop_when()) {
-      totals_.reason = StopReason::Predicate;
+      totals_.reason = StopReason::kPredicate;
       break;
     }
   }
@@ -255,7 +258,7 @@ void RealtimeTeam::transmit(RobotId from, RobotId to, Bytes bytes) {
   const Time t = now();
   const std::size_t n_bytes = bytes.size();
   if (to != kBroadcast && (to < 0 || to >= size() || to == from)) {
-    emit({t, TraceKind::Drop, from, to, n_bytes, bytes, DropReason::BadDestination});
+    emit({t, TraceKind::kDrop, from, to, n_bytes, bytes, DropReason::kBadDestination});
     return;
   }
   RobotRuntime& sender = *robots_[static_cast<std::size_t>(from)];
@@ -263,7 +266,7 @@ void RealtimeTeam::transmit(RobotId from, RobotId to, Bytes bytes) {
   sender.stats_.bytes_sent += n_bytes;
   ++totals_.messages_sent;
   totals_.bytes_sent += n_bytes;
-  emit({t, TraceKind::Send, from, to, n_bytes, bytes, DropReason::None});
+  emit({t, TraceKind::kSend, from, to, n_bytes, bytes, DropReason::kNone});
   auto payload = std::make_shared<const Bytes>(std::move(bytes));
   const bool unicast = to != kBroadcast;
   for (RobotId r = unicast ? to : 0; r <= (unicast ? to : size() - 1); ++r) {
@@ -274,7 +277,7 @@ void RealtimeTeam::transmit(RobotId from, RobotId to, Bytes bytes) {
     if (lost || !receiver.alive_) {
       ++(lost ? totals_.losses : totals_.dead_drops);
       if (lost) ++receiver.stats_.messages_lost;
-      emit({t, TraceKind::Drop, from, r, n_bytes, *payload, lost ? DropReason::Loss : DropReason::ReceiverDead});
+      emit({t, TraceKind::kDrop, from, r, n_bytes, *payload, lost ? DropReason::kLoss : DropReason::kReceiverDead});
       continue;
     }
     post(t, [this, from, r, from_life = sender.incarnation_, to_life = receiver.incarnation_, unicast, payload] {
@@ -283,33 +286,33 @@ void RealtimeTeam::transmit(RobotId from, RobotId to, Bytes bytes) {
   }
 }
 
-void RealtimeTeam::receive(RobotId source, RobotId to, std::uint32_t from_life, std::uint32_t to_life, bool unicast,
-                           const Bytes& payload, bool check_sender_life) {
+void RealtimeTeam::receive(RobotId source, RobotId to, std::uint32_t from_life, std::uint32_t to_life, bool unicast, const Bytes& payload,
+                           bool check_sender_life) {
   RobotRuntime& receiver = *robots_[static_cast<std::size_t>(to)];
   const Time t = now();
   if (!receiver.alive_ || receiver.incarnation_ != to_life || !receiver.started_) {
     ++totals_.dead_drops;
-    emit({t, TraceKind::Drop, source, to, payload.size(), payload, DropReason::ReceiverDead});
+    emit({t, TraceKind::kDrop, source, to, payload.size(), payload, DropReason::kReceiverDead});
     return;
   }
   if (check_sender_life) {
     const RobotRuntime& sender = *robots_[static_cast<std::size_t>(source)];
     if (!sender.alive_ || sender.incarnation_ != from_life) {
       ++totals_.sender_dead_drops;
-      emit({t, TraceKind::Drop, source, to, payload.size(), payload, DropReason::SenderDead});
+      emit({t, TraceKind::kDrop, source, to, payload.size(), payload, DropReason::kSenderDead});
       return;
     }
   }
   if (stopped_) return;
   if (const std::optional<Rejection> why = screen(source, to, unicast, size(), payload)) {
     count_rejection(receiver, *why);
-    emit({t, TraceKind::Drop, source, to, payload.size(), payload, DropReason::Rejected});
+    emit({t, TraceKind::kDrop, source, to, payload.size(), payload, DropReason::kRejected});
     return;
   }
   ++receiver.stats_.messages_received;
   receiver.stats_.bytes_received += payload.size();
   ++totals_.deliveries;
-  emit({t, TraceKind::Deliver, source, to, payload.size(), payload, DropReason::None});
+  emit({t, TraceKind::kDeliver, source, to, payload.size(), payload, DropReason::kNone});
   receiver.agent_->on_message(source, payload);
 }
 
@@ -321,7 +324,7 @@ void RealtimeTeam::die(RobotId id) {
   rt.alive_ = false;
   ++rt.incarnation_;
   ++rt.stats_.deaths;
-  emit({now(), TraceKind::Die, id, kBroadcast, 0, {}, DropReason::None});
+  emit({now(), TraceKind::kDie, id, kBroadcast, 0, {}, DropReason::kNone});
 }
 
 void RealtimeTeam::revive(RobotId id) {
@@ -329,7 +332,7 @@ void RealtimeTeam::revive(RobotId id) {
   if (rt.alive_ || stopped_) return;
   rt.alive_ = true;
   ++rt.incarnation_;
-  emit({now(), TraceKind::Revive, id, kBroadcast, 0, {}, DropReason::None});
+  emit({now(), TraceKind::kRevive, id, kBroadcast, 0, {}, DropReason::kNone});
   const Time start_at = options_.start_times.empty() ? 0 : options_.start_times[static_cast<std::size_t>(id)];
   if (rt.started_) {
     rt.agent_->on_revive(rt);
@@ -349,26 +352,32 @@ void RealtimeTeam::at_when(RobotId robot, const When& when, std::function<void()
 }
 
 void RealtimeTeam::kill(RobotId robot, const When& when, std::optional<double> revive_after) {
-  at_when(robot, when, [this, robot, when, revive_after] {
-    if (!robots_[static_cast<std::size_t>(robot)]->alive_) return;
-    die(robot);
-    record(AppliedFault::Kind::Death, robot, -1, &when);
-    if (revive_after)
-      at(now() + seconds(*revive_after), [this, robot] {
-        if (robots_[static_cast<std::size_t>(robot)]->alive_ || stopped_) return;
-        revive(robot);
-        record(AppliedFault::Kind::Revival, robot, -1, nullptr);
-      });
-  }, true);
+  at_when(
+      robot, when,
+      [this, robot, when, revive_after] {
+        if (!robots_[static_cast<std::size_t>(robot)]->alive_) return;
+        die(robot);
+        record(AppliedFault::Kind::kDeath, robot, -1, &when);
+        if (revive_after)
+          at(now() + seconds(*revive_after), [this, robot] {
+            if (robots_[static_cast<std::size_t>(robot)]->alive_ || stopped_) return;
+            revive(robot);
+            record(AppliedFault::Kind::kRevival, robot, -1, nullptr);
+          });
+      },
+      true);
 }
 
 void RealtimeTeam::fail_sensor(RobotId robot, core::SensorId sensor, const When& when) {
-  at_when(robot, when, [this, robot, sensor, when] {
-    RobotRuntime& rt = *robots_[static_cast<std::size_t>(robot)];
-    record(AppliedFault::Kind::SensorFailure, robot, sensor, &when);
-    if (rt.alive_ && rt.started_ && !stopped_) rt.agent_->on_sensor_failure(sensor);
-    else lost_while_down_[static_cast<std::size_t>(robot)].push_back(sensor);
-  }, false);
+  at_when(
+      robot, when,
+      [this, robot, sensor, when] {
+        RobotRuntime& rt = *robots_[static_cast<std::size_t>(robot)];
+        record(AppliedFault::Kind::kSensorFailure, robot, sensor, &when);
+        if (rt.alive_ && rt.started_ && !stopped_) rt.agent_->on_sensor_failure(sensor);
+        else lost_while_down_[static_cast<std::size_t>(robot)].push_back(sensor);
+      },
+      false);
 }
 
 void RealtimeTeam::schedule_faults() {

@@ -95,7 +95,7 @@ class RealtimeTeam final : public Host {
   std::vector<core::Rng> links_;  // n*n, row = sender (loss draws)
   std::priority_queue<Entry, std::vector<Entry>, std::greater<>> heap_;
   std::map<std::uint64_t, std::function<void()>> pending_;  // by event id; absent: ran or cancelled
-  std::uint64_t next_seq_ = 1;  // 0 is kNoTimer
+  std::uint64_t next_seq_ = 1;                              // 0 is kNoTimer
   MomentTriggers triggers_;
   std::vector<std::vector<core::SensorId>> lost_while_down_;
   TraceHook trace_;

@@ -36,12 +36,21 @@ class ReplicatedRobot final : public PlanningAgent {
  public:
   ReplicatedRobot(const RobotKnowledge& knowledge, const ReplicatedOptions& options, int roster, bool joins_late, Time change_at,
                   NodeStats& stats, PlanCache* memo)
-      : options_(options), self_(knowledge.self), roster_(roster), team_size_(knowledge.team_size), c_max_(knowledge.c_max),
-        joins_late_(joins_late), change_at_(change_at), stats_(stats), library_(knowledge.library),
-        cap_(own_capability(knowledge)), memo_(memo),
+      : options_(options),
+        self_(knowledge.self),
+        roster_(roster),
+        team_size_(knowledge.team_size),
+        c_max_(knowledge.c_max),
+        joins_late_(joins_late),
+        change_at_(change_at),
+        stats_(stats),
+        library_(knowledge.library),
+        cap_(own_capability(knowledge)),
+        memo_(memo),
         beat_(planning::heartbeat_options(options.execution), [this](RobotId) { heartbeat(); }),
         monitor_(options.execution, [this](RobotId r) { silent(r); }),
-        end_(options.execution.end()), freeze_(planning::freeze_time(options.execution)),
+        end_(options.execution.end()),
+        freeze_(planning::freeze_time(options.execution)),
         period_(seconds(options.execution.period)) {}
 
   void start(Runtime& rt) override {
@@ -82,8 +91,7 @@ class ReplicatedRobot final : public PlanningAgent {
       // Planned with, so watched, even when known only second-hand: a robot that died with its
       // capability in flight reached some robots only, the others learned it forwarded and,
       // never hearing it, never suspected it (it planned with a dead robot to the end).
-      if (options_.execution.enabled && c->robot != self_ && !c->departed && rt_->now() < end_)
-        monitor_.expect(c->robot);
+      if (options_.execution.enabled && c->robot != self_ && !c->departed && rt_->now() < end_) monitor_.expect(c->robot);
       // A robot we never heard of announcing itself after we planned: a joiner. Tell it who we are.
       if (!was_known && c->robot == from && plans_ > 0 && !joins_late_) send(from, cap_, false);
       if (plans_ > 0 || (rounds_done() && static_cast<int>(kb_.present()) >= roster_) || joiner()) plan();
@@ -102,7 +110,7 @@ class ReplicatedRobot final : public PlanningAgent {
       if (!acks_.insert(from).second) rt_->reject(Rejection::kDuplicate);
     } else if (const auto* hb = std::get_if<capwire::Heartbeat>(&*msg)) {
       if (hb->base) return rt_->reject(Rejection::kUnsolicited);  // no base station in this protocol
-      if (from >= 0 && from < team_size_) {  // link sources are team nodes (screened)
+      if (from >= 0 && from < team_size_) {                       // link sources are team nodes (screened)
         if (announced_.empty()) announced_.resize(static_cast<std::size_t>(team_size_));
         planning::Announced& a = announced_[static_cast<std::size_t>(from)];
         // An older incarnation cannot speak after a newer one (the dead send nothing): stale.
@@ -126,7 +134,7 @@ class ReplicatedRobot final : public PlanningAgent {
 
   void on_sensor_failure(int sensor) override {
     if (!rt_) return;
-    change(TeamChange{TeamChangeKind::SensorLoss, self_, sensor, to_seconds(mission_time(*rt_))});
+    change(TeamChange{TeamChangeKind::kSensorLoss, self_, sensor, to_seconds(mission_time(*rt_))});
   }
 
   NodeOutcome outcome() const override {
@@ -305,10 +313,9 @@ class ReplicatedRobot final : public PlanningAgent {
     computing_ = true;
     dirty_ = false;
     // Without a suspect the knowledge base itself (a copy per plan was n^2 capability copies).
-    const PlanOutcome out = suspected_.empty()
-                                ? plan_from_knowledge(library_, kb_, team_size_, c_max_, options_.search, memo())
-                                : plan_from_knowledge(library_, planning::without(kb_, suspected_), team_size_, c_max_,
-                                                      options_.search, memo());
+    const PlanOutcome out =
+        suspected_.empty() ? plan_from_knowledge(library_, kb_, team_size_, c_max_, options_.search, memo())
+                           : plan_from_knowledge(library_, planning::without(kb_, suspected_), team_size_, c_max_, options_.search, memo());
     const Time cost = planning::tally_search(stats_, out, mission_time(*rt_), change_at_, options_.seconds_per_operation);
     rt_->compute(cost, [this, sol = out.solution] {
       computing_ = false;
@@ -343,14 +350,14 @@ class ReplicatedRobot final : public PlanningAgent {
   PlanCache own_memo_;         // else its own
   PlanCache* memo() { return memo_ ? memo_ : &own_memo_; }
   std::optional<core::TeamSolution> held_;
-  std::uint32_t held_key_ = 0;  // key_of(*held_), 0: none
-  bool confirmed_ = false;      // after the freeze: its providers confirmed the plan it holds
+  std::uint32_t held_key_ = 0;                  // key_of(*held_), 0: none
+  bool confirmed_ = false;                      // after the freeze: its providers confirmed the plan it holds
   std::vector<planning::Announced> announced_;  // by robot: the plan key it last announced (empty: none heard)
   int plans_ = 0;
   bool computing_ = false, dirty_ = false, rounds_finished_ = false;
   Retransmitter tx_;
   std::multiset<std::pair<RobotId, RobotId>> asked_;  // (robot asked, capability) requests not answered yet
-  std::set<RobotId> acks_;  // robots that acknowledged the current capability
+  std::set<RobotId> acks_;                            // robots that acknowledged the current capability
   StreamSender beat_;
   StreamMonitor monitor_;
   std::set<RobotId> suspected_;
@@ -366,17 +373,16 @@ std::unique_ptr<PlanningAgent> make_replicated_robot(const RobotKnowledge& knowl
   return std::make_unique<ReplicatedRobot>(knowledge, options, roster, joins_late, change_at, stats, memo);
 }
 
-PlanningResult run_replicated(const core::Problem& problem, const ReplicatedOptions& options,
-                              const SimulatorOptions& sim_options, const TraceHook& trace) {
+PlanningResult run_replicated(const core::Problem& problem, const ReplicatedOptions& options, const SimulatorOptions& sim_options,
+                              const TraceHook& trace) {
   const int n = problem.size();
   if (auto e = options.validate(); !e.empty()) throw std::invalid_argument("replicated options: " + e);
   if (options.change) {
-    if (auto e = options.change->validate(problem.scenario()); !e.empty())
-      throw std::invalid_argument("replicated options: " + e);
+    if (auto e = options.change->validate(problem.scenario()); !e.empty()) throw std::invalid_argument("replicated options: " + e);
   }
   const Time change_at = planning::change_time(options.change);
   const int roster = planning::roster_size(n, options.change);
-  const bool join = options.change && options.change->kind == TeamChangeKind::Join;
+  const bool join = options.change && options.change->kind == TeamChangeKind::kJoin;
   // Where compute() charges the modelled cost, one memo serves every robot (each is still
   // charged its search); on a real runtime each robot keeps its own.
   PlanCache memo;
@@ -385,32 +391,31 @@ PlanningResult run_replicated(const core::Problem& problem, const ReplicatedOpti
     return make_replicated_robot(knowledge_of(problem, r), options, roster, join && options.change->robot == r, change_at, st,
                                  host.charges_modelled_cost() ? &memo : nullptr);
   };
-  return planning::run_planning_protocol(problem, protocol, sim_options, trace, make, [&](PlanningResult& result,
-                                                                                         const std::vector<PlanningAgent*>& robots,
-                                                                                         const Host& sim) {
-    for (const NodeStats& s : result.nodes) {
-      result.consistency_messages += s.consistency_messages;
-      result.consistency_bytes += s.consistency_bytes;
-    }
-    // Disagreement among the robots that are alive and still in the team.
-    std::vector<std::pair<core::TeamSolution, int>> groups;
-    int voters = 0;
-    for (int r = 0; r < n; ++r) {
-      if (!sim.alive(r)) continue;
-      if (options.change && options.change->kind == TeamChangeKind::Leave && options.change->robot == r) continue;
-      const auto& b = robots[static_cast<std::size_t>(r)]->held();
-      ++voters;
-      const core::TeamSolution held = b ? *b : core::TeamSolution{};
-      auto it = std::find_if(groups.begin(), groups.end(), [&](const auto& g) { return g.first == held; });
-      if (it == groups.end()) groups.emplace_back(held, 1);
-      else ++it->second;
-    }
-    int majority = 0;
-    for (const auto& [k, count] : groups) majority = std::max(majority, count);
-    result.distinct_solutions = static_cast<int>(groups.size());
-    result.agreement = groups.size() <= 1;
-    result.disagreeing_robots = voters - majority;
-  });
+  return planning::run_planning_protocol(
+      problem, protocol, sim_options, trace, make, [&](PlanningResult& result, const std::vector<PlanningAgent*>& robots, const Host& sim) {
+        for (const NodeStats& s : result.nodes) {
+          result.consistency_messages += s.consistency_messages;
+          result.consistency_bytes += s.consistency_bytes;
+        }
+        // Disagreement among the robots that are alive and still in the team.
+        std::vector<std::pair<core::TeamSolution, int>> groups;
+        int voters = 0;
+        for (int r = 0; r < n; ++r) {
+          if (!sim.alive(r)) continue;
+          if (options.change && options.change->kind == TeamChangeKind::kLeave && options.change->robot == r) continue;
+          const auto& b = robots[static_cast<std::size_t>(r)]->held();
+          ++voters;
+          const core::TeamSolution held = b ? *b : core::TeamSolution{};
+          auto it = std::find_if(groups.begin(), groups.end(), [&](const auto& g) { return g.first == held; });
+          if (it == groups.end()) groups.emplace_back(held, 1);
+          else ++it->second;
+        }
+        int majority = 0;
+        for (const auto& [k, count] : groups) majority = std::max(majority, count);
+        result.distinct_solutions = static_cast<int>(groups.size());
+        result.agreement = groups.size() <= 1;
+        result.disagreeing_robots = voters - majority;
+      });
 }
 
 }  // namespace asymtre::distributed

@@ -18,7 +18,7 @@
 // capabilities (forwarded). Robots plan after the last round; messages of the round are counted
 // as consistency cost.
 //
-// Execution phase (`execution.enabled`, execution.hpp; issue 10): every robot broadcasts a
+// Execution phase (`execution.enabled`, execution.hpp): every robot broadcasts a
 // Heartbeat every `execution.period` until the mission ends and watches every robot it has
 // heard from; one silent for `execution.detection_timeout` is removed from what it plans with
 // and the robot re-plans locally (deterministic in what it knows, so survivors that detected the
@@ -43,11 +43,11 @@ namespace asymtre::distributed {
 struct ReplicatedOptions {
   double seconds_per_operation = kDefaultSecondsPerOperation;
   centralized::AnytimeSearch::Options search = CentralOptions::default_search();
-  double collect_window = 1.0;   // s
+  double collect_window = 1.0;                                                       // s
   RetransmissionPolicy retransmission = RetransmissionPolicy::replicated_default();  // capability broadcasts
-  ExecutionOptions execution;    // heartbeats, detection and the mission end (off by default)
-  int consistency_rounds = 0;    // 0 = no consistency round
-  double digest_interval = 0.05; // s
+  ExecutionOptions execution;     // heartbeats, detection and the mission end (off by default)
+  int consistency_rounds = 0;     // 0 = no consistency round
+  double digest_interval = 0.05;  // s
   std::optional<TeamChange> change;
 
   std::string validate() const;  // empty when valid
@@ -64,11 +64,10 @@ struct ReplicatedOptions {
 // elapsed time, which a shared memo would make free for all but the first: nullptr, and the
 // robot keeps a memo of its own (same plans; paper/MODEL.md "The runtime interface").
 std::unique_ptr<PlanningAgent> make_replicated_robot(const RobotKnowledge& knowledge, const ReplicatedOptions& options, int roster,
-                                                     bool joins_late, Time change_at, NodeStats& stats,
-                                                     PlanCache* memo = nullptr);
+                                                     bool joins_late, Time change_at, NodeStats& stats, PlanCache* memo = nullptr);
 
 // Throws std::invalid_argument for invalid options.
-PlanningResult run_replicated(const core::Problem& problem, const ReplicatedOptions& options,
-                              const SimulatorOptions& sim, const TraceHook& trace = nullptr);
+PlanningResult run_replicated(const core::Problem& problem, const ReplicatedOptions& options, const SimulatorOptions& sim,
+                              const TraceHook& trace = nullptr);
 
 }  // namespace asymtre::distributed

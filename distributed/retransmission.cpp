@@ -14,13 +14,12 @@ std::string RetransmissionPolicy::validate(const std::string& path) const {
   if (count < 0 || count > kMaxCount)
     return path + ".count: must be in [0, " + std::to_string(kMaxCount) + "], got " + std::to_string(count);
   if (!std::isfinite(interval) || interval < kMinInterval || interval > kMaxInterval)
-    return path + ".interval: must be in [0.001, 1e6] seconds, got " + (std::isfinite(interval) ? number_text(interval) : "a non-finite number");
+    return path + ".interval: must be in [0.001, 1e6] seconds, got " +
+           (std::isfinite(interval) ? number_text(interval) : "a non-finite number");
   return "";
 }
 
-nlohmann::json RetransmissionPolicy::to_json() const {
-  return {{"count", count}, {"interval", interval}, {"acknowledged", acknowledged}};
-}
+nlohmann::json RetransmissionPolicy::to_json() const { return {{"count", count}, {"interval", interval}, {"acknowledged", acknowledged}}; }
 
 RetransmissionPolicy parse_retransmission(const nlohmann::json& j, const std::string& path, const RetransmissionPolicy& defaults) {
   if (!j.is_object()) throw core::InputError(path + ": must be an object {count, interval, acknowledged}");
@@ -31,8 +30,7 @@ RetransmissionPolicy parse_retransmission(const nlohmann::json& j, const std::st
       if (!value.is_number_integer()) throw core::InputError(at + ": must be an integer");
       const auto c = value.get<std::int64_t>();
       if (c < 0 || c > RetransmissionPolicy::kMaxCount)
-        throw core::InputError(at + ": must be in [0, " + std::to_string(RetransmissionPolicy::kMaxCount) + "], got " +
-                               value.dump());
+        throw core::InputError(at + ": must be in [0, " + std::to_string(RetransmissionPolicy::kMaxCount) + "], got " + value.dump());
       p.count = static_cast<int>(c);
     } else if (key == "interval") {
       if (!value.is_number()) throw core::InputError(at + ": must be a number of seconds");

@@ -1,4 +1,4 @@
-// One retransmission policy for every protocol (issue 10, DESIGN §4a: the same reliability
+// One retransmission policy for every protocol (DESIGN §4a: the same reliability
 // budget for every method of a comparison). A message that matters (a capability, a plan, a
 // request) is sent once and then resent up to `count` times, `interval` seconds apart:
 //  - acknowledged: the receiver(s) acknowledge; resending stops as soon as the sender's
@@ -44,8 +44,7 @@ struct RetransmissionPolicy {
 
 // Reads {"count", "interval", "acknowledged"} (each optional, defaults from `defaults`); throws
 // core::InputError "PATH.key: problem" for unknown keys, wrong types and out-of-range values.
-RetransmissionPolicy parse_retransmission(const nlohmann::json& j, const std::string& path,
-                                          const RetransmissionPolicy& defaults = {});
+RetransmissionPolicy parse_retransmission(const nlohmann::json& j, const std::string& path, const RetransmissionPolicy& defaults = {});
 
 // Sends a message under a policy: start() sends at once and schedules the resends; each resend
 // first asks `satisfied` (acknowledged policies only: true stops the resending for good). Lives

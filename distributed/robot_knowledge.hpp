@@ -29,7 +29,7 @@ struct RobotKnowledge {
 
   bool is_station() const { return library.team.empty(); }
   const core::Robot& robot() const { return library.team.front(); }  // not for a station
-  std::string validate() const;  // empty when valid
+  std::string validate() const;                                      // empty when valid
 };
 
 // What robot r of `team` is programmed with.

@@ -35,9 +35,7 @@ inline Time seconds(double s) {
 }
 inline constexpr Time microseconds(std::int64_t us) { return us; }
 inline constexpr Time milliseconds(std::int64_t ms) { return ms * 1000; }
-inline constexpr double to_seconds(Time t) {
-  return static_cast<double>(t) / static_cast<double>(kTicksPerSecond);
-}
+inline constexpr double to_seconds(Time t) { return static_cast<double>(t) / static_cast<double>(kTicksPerSecond); }
 
 // Robots are numbered 0..n-1 inside a runtime; kBroadcast stands for "everyone" in traces.
 using RobotId = int;
@@ -65,19 +63,19 @@ using Bytes = std::vector<std::uint8_t>;
 using core::kMoments;
 using core::Moment;
 
-// Why a received message was rejected (issue 10: hostile or inconsistent messages). A rejected
+// Why a received message was rejected (hostile or inconsistent messages). A rejected
 // message changes nothing the robot has committed to (holds, confirmations, plans, beliefs); the
 // runtime counts it per reason (RobotStats::rejected). Every runtime screens the link level
 // (the first three; screening.hpp); agents report the rest through Runtime::reject().
 enum class Rejection : std::uint8_t {
-  kUnknownSender,   // the link source, or a robot the message speaks for, is not a team node
-  kSpoofedSender,   // the message names a sender other than the link it came over
-  kMisaddressed,    // a unicast naming another addressee, or an addressee not in the team
-  kMalformed,       // the payload does not decode
-  kUnsolicited,     // an answer (reply, confirmation, ack, plan, forwarded capability) to
-                    // nothing this robot asked for or has outstanding, or sent to the wrong role
-  kDuplicate,       // a message the protocol sends once, or state already held, seen again
-  kNotOurHelper,    // an execution stream from a robot that is not (or no longer) its provider
+  kUnknownSender,  // the link source, or a robot the message speaks for, is not a team node
+  kSpoofedSender,  // the message names a sender other than the link it came over
+  kMisaddressed,   // a unicast naming another addressee, or an addressee not in the team
+  kMalformed,      // the payload does not decode
+  kUnsolicited,    // an answer (reply, confirmation, ack, plan, forwarded capability) to
+                   // nothing this robot asked for or has outstanding, or sent to the wrong role
+  kDuplicate,      // a message the protocol sends once, or state already held, seen again
+  kNotOurHelper,   // an execution stream from a robot that is not (or no longer) its provider
 };
 inline constexpr int kRejections = 7;
 const char* to_string(Rejection reason);  // "unknown_sender", "spoofed_sender", ...

@@ -4,8 +4,7 @@
 
 namespace asymtre::distributed {
 
-std::optional<Rejection> screen(RobotId source, RobotId receiver, bool unicast, int team_size,
-                                std::span<const std::uint8_t> payload) {
+std::optional<Rejection> screen(RobotId source, RobotId receiver, bool unicast, int team_size, std::span<const std::uint8_t> payload) {
   if (source < 0 || source >= team_size) return Rejection::kUnknownSender;
   const std::optional<wire::Parties> p = wire::peek_parties(payload);
   if (!p) return std::nullopt;

@@ -17,7 +17,6 @@
 namespace asymtre::distributed {
 
 // nullopt: hand the message to the agent; else why the runtime drops it (Rejection's first three).
-std::optional<Rejection> screen(RobotId source, RobotId receiver, bool unicast, int team_size,
-                                std::span<const std::uint8_t> payload);
+std::optional<Rejection> screen(RobotId source, RobotId receiver, bool unicast, int team_size, std::span<const std::uint8_t> payload);
 
 }  // namespace asymtre::distributed

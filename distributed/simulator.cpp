@@ -13,38 +13,58 @@ namespace asymtre::distributed {
 
 std::string_view to_string(TraceKind kind) {
   switch (kind) {
-    case TraceKind::Send: return "send";
-    case TraceKind::Deliver: return "deliver";
-    case TraceKind::Drop: return "drop";
-    case TraceKind::Die: return "die";
-    case TraceKind::Revive: return "revive";
+    case TraceKind::kSend:
+      return "send";
+    case TraceKind::kDeliver:
+      return "deliver";
+    case TraceKind::kDrop:
+      return "drop";
+    case TraceKind::kDie:
+      return "die";
+    case TraceKind::kRevive:
+      return "revive";
   }
   return "unknown";
 }
 
 std::string_view to_string(DropReason reason) {
   switch (reason) {
-    case DropReason::None: return "none";
-    case DropReason::Loss: return "loss";
-    case DropReason::ReceiverDead: return "receiver_dead";
-    case DropReason::BadDestination: return "bad_destination";
-    case DropReason::Partition: return "partition";
-    case DropReason::SenderDead: return "sender_dead";
-    case DropReason::Collision: return "collision";
-    case DropReason::Rejected: return "rejected";
+    case DropReason::kNone:
+      return "none";
+    case DropReason::kLoss:
+      return "loss";
+    case DropReason::kReceiverDead:
+      return "receiver_dead";
+    case DropReason::kBadDestination:
+      return "bad_destination";
+    case DropReason::kPartition:
+      return "partition";
+    case DropReason::kSenderDead:
+      return "sender_dead";
+    case DropReason::kCollision:
+      return "collision";
+    case DropReason::kRejected:
+      return "rejected";
   }
   return "unknown";
 }
 
 const char* to_string(Rejection reason) {
   switch (reason) {
-    case Rejection::kUnknownSender: return "unknown_sender";
-    case Rejection::kSpoofedSender: return "spoofed_sender";
-    case Rejection::kMisaddressed: return "misaddressed";
-    case Rejection::kMalformed: return "malformed";
-    case Rejection::kUnsolicited: return "unsolicited";
-    case Rejection::kDuplicate: return "duplicate";
-    case Rejection::kNotOurHelper: return "not_our_helper";
+    case Rejection::kUnknownSender:
+      return "unknown_sender";
+    case Rejection::kSpoofedSender:
+      return "spoofed_sender";
+    case Rejection::kMisaddressed:
+      return "misaddressed";
+    case Rejection::kMalformed:
+      return "malformed";
+    case Rejection::kUnsolicited:
+      return "unsolicited";
+    case Rejection::kDuplicate:
+      return "duplicate";
+    case Rejection::kNotOurHelper:
+      return "not_our_helper";
   }
   return "unknown";
 }
@@ -55,8 +75,7 @@ std::string SimulatorOptions::validate() const {
     if (std::string e = realtime->validate(); !e.empty()) return e;
   if (std::string e = faults.validate(std::numeric_limits<int>::max()); !e.empty()) return e;
   for (std::size_t i = 0; i < start_times.size(); ++i) {
-    if (start_times[i] < 0)
-      return "start_times[" + std::to_string(i) + "]: " + std::to_string(start_times[i]) + " must be >= 0";
+    if (start_times[i] < 0) return "start_times[" + std::to_string(i) + "]: " + std::to_string(start_times[i]) + " must be >= 0";
   }
   return {};
 }
@@ -75,8 +94,7 @@ std::string SimulatorOptions::validate(int team_size) const {
   if (base != kBroadcast && (base < 0 || base >= team_size))
     return "base: node " + std::to_string(base) + " is not in the team of " + std::to_string(team_size);
   if (!start_times.empty() && start_times.size() != static_cast<std::size_t>(team_size))
-    return "start_times: " + std::to_string(start_times.size()) + " entries for a team of " +
-           std::to_string(team_size);
+    return "start_times: " + std::to_string(start_times.size()) + " entries for a team of " + std::to_string(team_size);
   return {};
 }
 
@@ -84,7 +102,9 @@ std::string SimulatorOptions::validate(int team_size) const {
 class Simulator::RobotRuntime final : public Runtime {
  public:
   RobotRuntime(Simulator& sim, RobotId id, std::unique_ptr<Agent> agent)
-      : sim_(sim), id_(id), agent_(std::move(agent)),
+      : sim_(sim),
+        id_(id),
+        agent_(std::move(agent)),
         rng_(core::derive_seed(sim.options_.seed, {kRobotStream, static_cast<std::uint64_t>(id)})) {}
 
   Time now() const override { return sim_.queue_.now(); }
@@ -110,9 +130,7 @@ class Simulator::RobotRuntime final : public Runtime {
     });
     return TimerId(id.raw());
   }
-  bool cancel(TimerId timer) override {
-    return timer != kNoTimer && sim_.queue_.cancel(EventId::from_raw(timer.value()));
-  }
+  bool cancel(TimerId timer) override { return timer != kNoTimer && sim_.queue_.cancel(EventId::from_raw(timer.value())); }
   // The work costs `cost` of virtual time: the continuation is a timer that long.
   void compute(Time cost, std::function<void()> then) override { schedule(cost, std::move(then)); }
   core::Rng& rng() override { return rng_; }
@@ -200,17 +218,20 @@ void Simulator::at_when(RobotId robot, const When& when, std::function<void()> f
 }
 
 void Simulator::kill(RobotId robot, const When& when, std::optional<double> revive_after) {
-  at_when(robot, when, [this, robot, when, revive_after] {
-    if (!robots_[static_cast<std::size_t>(robot)]->alive_) return;
-    die(robot);
-    record(AppliedFault::Kind::Death, robot, -1, &when);
-    if (revive_after)
-      queue_.schedule_in(seconds(*revive_after), [this, robot] {
-        if (robots_[static_cast<std::size_t>(robot)]->alive_ || stopped_) return;
-        revive(robot);
-        record(AppliedFault::Kind::Revival, robot, -1, nullptr);
-      });
-  }, true);
+  at_when(
+      robot, when,
+      [this, robot, when, revive_after] {
+        if (!robots_[static_cast<std::size_t>(robot)]->alive_) return;
+        die(robot);
+        record(AppliedFault::Kind::kDeath, robot, -1, &when);
+        if (revive_after)
+          queue_.schedule_in(seconds(*revive_after), [this, robot] {
+            if (robots_[static_cast<std::size_t>(robot)]->alive_ || stopped_) return;
+            revive(robot);
+            record(AppliedFault::Kind::kRevival, robot, -1, nullptr);
+          });
+      },
+      true);
 }
 
 void Simulator::schedule_faults() {
@@ -228,12 +249,15 @@ void Simulator::schedule_faults() {
     const RobotId r = sf.robot;
     const core::SensorId sensor = sf.sensor;
     const When when = sf.when;
-    at_when(r, when, [this, r, sensor, when] {
-      RobotRuntime& rt = *robots_[static_cast<std::size_t>(r)];
-      record(AppliedFault::Kind::SensorFailure, r, sensor, &when);
-      if (rt.alive_ && rt.started_ && !stopped_) rt.agent_->on_sensor_failure(sensor);
-      else lost_while_down_[static_cast<std::size_t>(r)].push_back(sensor);
-    }, false);
+    at_when(
+        r, when,
+        [this, r, sensor, when] {
+          RobotRuntime& rt = *robots_[static_cast<std::size_t>(r)];
+          record(AppliedFault::Kind::kSensorFailure, r, sensor, &when);
+          if (rt.alive_ && rt.started_ && !stopped_) rt.agent_->on_sensor_failure(sensor);
+          else lost_while_down_[static_cast<std::size_t>(r)].push_back(sensor);
+        },
+        false);
   }
   partition_sides_.assign(f.partitions.size(), std::vector<char>(n, 0));
   partition_active_.assign(f.partitions.size(), 0);
@@ -242,30 +266,29 @@ void Simulator::schedule_faults() {
     for (RobotId r : p.robots) partition_sides_[i][static_cast<std::size_t>(r)] = 1;
     queue_.schedule_at(seconds(p.at), [this, i] {
       partition_active_[i] = 1;
-      record(AppliedFault::Kind::PartitionStart, kBroadcast, -1, nullptr);
+      record(AppliedFault::Kind::kPartitionStart, kBroadcast, -1, nullptr);
     });
     if (p.heal_at)
       queue_.schedule_at(seconds(*p.heal_at), [this, i] {
         partition_active_[i] = 0;
-        record(AppliedFault::Kind::PartitionHeal, kBroadcast, -1, nullptr);
+        record(AppliedFault::Kind::kPartitionHeal, kBroadcast, -1, nullptr);
       });
   }
   for (const LatencySpike& sp : f.spikes) {
     const Time extra = seconds(sp.extra);
     queue_.schedule_at(seconds(sp.at), [this, extra] {
       spike_extra_ += extra;
-      record(AppliedFault::Kind::SpikeStart, kBroadcast, -1, nullptr);
+      record(AppliedFault::Kind::kSpikeStart, kBroadcast, -1, nullptr);
     });
     queue_.schedule_at(seconds(sp.at) + seconds(sp.duration), [this, extra] {
       spike_extra_ -= extra;
-      record(AppliedFault::Kind::SpikeEnd, kBroadcast, -1, nullptr);
+      record(AppliedFault::Kind::kSpikeEnd, kBroadcast, -1, nullptr);
     });
   }
 }
 
 void Simulator::on_mark(RobotId id, Moment moment) {
-  triggers_.mark(id, moment, queue_.now(),
-                 [this](Time delay, std::function<void()> fire) { queue_.schedule_in(delay, std::move(fire)); });
+  triggers_.mark(id, moment, queue_.now(), [this](Time delay, std::function<void()> fire) { queue_.schedule_in(delay, std::move(fire)); });
 }
 
 Time Simulator::marked_at(RobotId id, Moment moment) const {
@@ -300,12 +323,12 @@ SimulationSummary Simulator::run(const RunLimits& limits) {
   const std::uint64_t done = queue_.executed();
   bounded.max_events = std::min(bounded.max_events, options_.max_events > done ? options_.max_events - done : 0);
   if (over_memory_ || over_time_) {
-    totals_.reason = over_memory_ ? StopReason::MemoryLimit : StopReason::WallLimit;
+    totals_.reason = over_memory_ ? StopReason::kMemoryLimit : StopReason::kWallLimit;
     return summary();
   }
   totals_.reason = queue_.run(bounded).reason;
-  if (over_memory_) totals_.reason = StopReason::MemoryLimit;
-  else if (over_time_) totals_.reason = StopReason::WallLimit;
+  if (over_memory_) totals_.reason = StopReason::kMemoryLimit;
+  else if (over_time_) totals_.reason = StopReason::kWallLimit;
   return summary();
 }
 
@@ -333,7 +356,7 @@ void Simulator::transmit(RobotId from, RobotId to, Bytes bytes) {
   const Time t = queue_.now();
   const std::size_t n_bytes = bytes.size();
   if (to != kBroadcast && (to < 0 || to >= size() || to == from)) {
-    emit({t, TraceKind::Drop, from, to, n_bytes, bytes, DropReason::BadDestination});
+    emit({t, TraceKind::kDrop, from, to, n_bytes, bytes, DropReason::kBadDestination});
     return;
   }
   RobotRuntime& sender = *robots_[static_cast<std::size_t>(from)];
@@ -341,7 +364,7 @@ void Simulator::transmit(RobotId from, RobotId to, Bytes bytes) {
   sender.stats_.bytes_sent += n_bytes;
   ++totals_.messages_sent;
   totals_.bytes_sent += n_bytes;
-  emit({t, TraceKind::Send, from, to, n_bytes, bytes, DropReason::None});
+  emit({t, TraceKind::kSend, from, to, n_bytes, bytes, DropReason::kNone});
 
   const Medium::Transmission tx = medium_.reserve(t, n_bytes, to != kBroadcast);
   if (tx.previous_collided)
@@ -360,7 +383,7 @@ void Simulator::transmit(RobotId from, RobotId to, Bytes bytes) {
   const RobotId last = to == kBroadcast ? size() - 1 : to;
   // Without loss, jitter or bursts the link streams decide nothing: not touching them leaves
   // every outcome as it was, and spares a cache miss per receiver (n^2 streams).
-  const bool draws = net.loss_probability > 0.0 || net.jitter.kind != JitterKind::None || options_.faults.burst;
+  const bool draws = net.loss_probability > 0.0 || net.jitter.kind != JitterKind::kNone || options_.faults.burst;
   pending_.clear();
   for (RobotId r = first; r <= last; ++r) {
     if (r == from) continue;
@@ -382,18 +405,18 @@ void Simulator::transmit(RobotId from, RobotId to, Bytes bytes) {
     }
     if (!partition_sides_.empty() && partitioned(from, r)) {
       ++totals_.partition_drops;
-      emit({t, TraceKind::Drop, from, r, n_bytes, payload, DropReason::Partition});
+      emit({t, TraceKind::kDrop, from, r, n_bytes, payload, DropReason::kPartition});
       continue;
     }
     if (tx.collided) {  // after the loss and jitter draws, so they stay as without collisions
       ++totals_.collision_drops;
-      emit({t, TraceKind::Drop, from, r, n_bytes, payload, DropReason::Collision});
+      emit({t, TraceKind::kDrop, from, r, n_bytes, payload, DropReason::kCollision});
       continue;
     }
     if (lost || !receiver.alive_) {
       ++(lost ? totals_.losses : totals_.dead_drops);
       if (lost) ++receiver.stats_.messages_lost;
-      emit({t, TraceKind::Drop, from, r, n_bytes, payload, lost ? DropReason::Loss : DropReason::ReceiverDead});
+      emit({t, TraceKind::kDrop, from, r, n_bytes, payload, lost ? DropReason::kLoss : DropReason::kReceiverDead});
       continue;
     }
     pending_.push_back({tx.end + jitter + spike_extra_ + net.processing_delay, r, receiver.incarnation_});
@@ -402,9 +425,7 @@ void Simulator::transmit(RobotId from, RobotId to, Bytes bytes) {
   // In delivery order (ties by receiver id = the order they were drawn in), so each delivery
   // reads the entry next to the previous one. The group's events keep the (time, draw order)
   // order that one schedule_at per receiver had.
-  const auto before = [](const PendingDelivery& a, const PendingDelivery& b) {
-    return a.at != b.at ? a.at < b.at : a.to < b.to;
-  };
+  const auto before = [](const PendingDelivery& a, const PendingDelivery& b) { return a.at != b.at ? a.at < b.at : a.to < b.to; };
   if (!std::is_sorted(pending_.begin(), pending_.end(), before)) std::sort(pending_.begin(), pending_.end(), before);
   group_times_.clear();
   fanout->receivers.reserve(pending_.size());
@@ -457,7 +478,8 @@ void Simulator::deliver(const std::shared_ptr<Fanout>& shared, std::uint32_t i) 
   if (fanout.collided) {
     --in_flight_;
     ++totals_.collision_drops;
-    emit({queue_.now(), TraceKind::Drop, fanout.from, fanout.receivers[i].id, fanout.payload.size(), fanout.payload, DropReason::Collision});
+    emit({queue_.now(), TraceKind::kDrop, fanout.from, fanout.receivers[i].id, fanout.payload.size(), fanout.payload,
+          DropReason::kCollision});
     return;
   }
   if (options_.network.cpu.serial) {
@@ -478,13 +500,13 @@ void Simulator::handle(const Fanout& fanout, std::uint32_t i) {
   // A robot that has not started yet (start offsets, staggered starts) is not listening either.
   if (!receiver.alive_ || receiver.incarnation_ != fanout.receivers[i].life || !receiver.started_) {
     ++totals_.dead_drops;
-    emit({now, TraceKind::Drop, fanout.from, receiver.id_, payload.size(), payload, DropReason::ReceiverDead});
+    emit({now, TraceKind::kDrop, fanout.from, receiver.id_, payload.size(), payload, DropReason::kReceiverDead});
     return;
   }
   const RobotRuntime& sender = *robots_[static_cast<std::size_t>(fanout.from)];
   if (!sender.alive_ || sender.incarnation_ != fanout.from_life) {
     ++totals_.sender_dead_drops;
-    emit({now, TraceKind::Drop, fanout.from, receiver.id_, payload.size(), payload, DropReason::SenderDead});
+    emit({now, TraceKind::kDrop, fanout.from, receiver.id_, payload.size(), payload, DropReason::kSenderDead});
     return;
   }
   if (stopped_) return;
@@ -497,13 +519,13 @@ void Simulator::receive(RobotRuntime& receiver, RobotId source, bool unicast, st
   const Time now = queue_.now();
   if (const std::optional<Rejection> why = screen(source, receiver.id_, unicast, size(), payload)) {
     count_rejection(receiver, *why);
-    emit({now, TraceKind::Drop, source, receiver.id_, payload.size(), payload, DropReason::Rejected});
+    emit({now, TraceKind::kDrop, source, receiver.id_, payload.size(), payload, DropReason::kRejected});
     return;
   }
   ++receiver.stats_.messages_received;
   receiver.stats_.bytes_received += payload.size();
   ++totals_.deliveries;
-  emit({now, TraceKind::Deliver, source, receiver.id_, payload.size(), payload, DropReason::None});
+  emit({now, TraceKind::kDeliver, source, receiver.id_, payload.size(), payload, DropReason::kNone});
   receiver.agent_->on_message(source, payload);
 }
 
@@ -517,13 +539,13 @@ void Simulator::inject(Time at, RobotId source, RobotId to, Bytes bytes, bool un
     const Time now = queue_.now();
     if (!receiver.alive_ || !receiver.started_) {
       ++totals_.dead_drops;
-      emit({now, TraceKind::Drop, source, to, payload.size(), payload, DropReason::ReceiverDead});
+      emit({now, TraceKind::kDrop, source, to, payload.size(), payload, DropReason::kReceiverDead});
       return;
     }
-    // Nothing from a dead node is delivered after its death, forged or not (issue 10 invariant).
+    // Nothing from a dead node is delivered after its death, forged or not (an invariant).
     if (source >= 0 && source < size() && !robots_[static_cast<std::size_t>(source)]->alive_) {
       ++totals_.sender_dead_drops;
-      emit({now, TraceKind::Drop, source, to, payload.size(), payload, DropReason::SenderDead});
+      emit({now, TraceKind::kDrop, source, to, payload.size(), payload, DropReason::kSenderDead});
       return;
     }
     if (stopped_) return;
@@ -537,7 +559,7 @@ void Simulator::die(RobotId id) {
   rt.alive_ = false;
   ++rt.incarnation_;
   ++rt.stats_.deaths;
-  emit({queue_.now(), TraceKind::Die, id, kBroadcast, 0, {}, DropReason::None});
+  emit({queue_.now(), TraceKind::kDie, id, kBroadcast, 0, {}, DropReason::kNone});
 }
 
 void Simulator::revive(RobotId id) {
@@ -545,7 +567,7 @@ void Simulator::revive(RobotId id) {
   if (rt.alive_ || stopped_) return;
   rt.alive_ = true;
   ++rt.incarnation_;
-  emit({queue_.now(), TraceKind::Revive, id, kBroadcast, 0, {}, DropReason::None});
+  emit({queue_.now(), TraceKind::kRevive, id, kBroadcast, 0, {}, DropReason::kNone});
   const Time start_at = options_.start_times.empty() ? 0 : options_.start_times[static_cast<std::size_t>(id)];
   if (rt.started_) {
     rt.agent_->on_revive(rt);

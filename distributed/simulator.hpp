@@ -53,21 +53,21 @@ struct Injection {
 };
 
 struct SimulatorOptions {
-  std::uint64_t seed = 0;     // the trial's master seed
+  std::uint64_t seed = 0;  // the trial's master seed
   NetworkOptions network;
   // Start time of each robot (the protocol's robot ordering can be staggered here); empty =
   // every robot starts at 0. Robots starting at the same time start in id order.
   std::vector<Time> start_times;
-  // Events over the simulator's lifetime at most: a run stops there with StopReason::EventLimit
+  // Events over the simulator's lifetime at most: a run stops there with StopReason::kEventLimit
   // (an event storm from hostile timeouts cannot exhaust the machine).
   std::uint64_t max_events = kDefaultMaxEvents;
   static constexpr std::uint64_t kDefaultMaxEvents = 100'000'000;
   // Receiver copies of messages in flight (scheduled, not yet delivered) at most, ~16 bytes
-  // each: beyond, the run stops with StopReason::MemoryLimit instead of exhausting memory.
+  // each: beyond, the run stops with StopReason::kMemoryLimit instead of exhausting memory.
   std::uint64_t max_in_flight = kDefaultMaxInFlight;
   static constexpr std::uint64_t kDefaultMaxInFlight = 30'000'000;
   // Real seconds the run may take (measured from the first run() call), 0 = unbounded. The only
-  // limit that depends on the machine: a run it stops says so (StopReason::WallLimit).
+  // limit that depends on the machine: a run it stops says so (StopReason::kWallLimit).
   double max_wall_seconds = 0.0;
   // Faults beyond NetworkOptions' uniform loss and outages (faults.hpp). `base` names the node
   // a base_death strikes (kBroadcast: the method has no base station; recorded as such).
@@ -88,8 +88,8 @@ struct SimulatorOptions {
   std::string validate(int team_size) const;  // plus ids and sizes against the team
 };
 
-enum class TraceKind { Send, Deliver, Drop, Die, Revive };
-enum class DropReason { None, Loss, ReceiverDead, BadDestination, Partition, SenderDead, Collision, Rejected };
+enum class TraceKind { kSend, kDeliver, kDrop, kDie, kRevive };
+enum class DropReason { kNone, kLoss, kReceiverDead, kBadDestination, kPartition, kSenderDead, kCollision, kRejected };
 std::string_view to_string(TraceKind kind);
 std::string_view to_string(DropReason reason);
 
@@ -105,44 +105,44 @@ std::string_view to_string(DropReason reason);
 //  Die / Revive: robot `from` died / came back (to = kBroadcast, no bytes).
 struct TraceRecord {
   Time time = 0;
-  TraceKind kind = TraceKind::Send;
+  TraceKind kind = TraceKind::kSend;
   RobotId from = kBroadcast;
   RobotId to = kBroadcast;
   std::size_t size = 0;
   std::span<const std::uint8_t> bytes;  // valid only during the hook call
-  DropReason reason = DropReason::None;
+  DropReason reason = DropReason::kNone;
 };
 using TraceHook = std::function<void(const TraceRecord&)>;
 
 struct RobotStats {
-  std::uint64_t messages_sent = 0;      // broadcasts and unicasts handed to the medium
-  std::uint64_t bytes_sent = 0;         // payload bytes of those
+  std::uint64_t messages_sent = 0;  // broadcasts and unicasts handed to the medium
+  std::uint64_t bytes_sent = 0;     // payload bytes of those
   std::uint64_t messages_received = 0;
   std::uint64_t bytes_received = 0;
-  std::uint64_t messages_lost = 0;      // copies addressed to this robot that were lost
+  std::uint64_t messages_lost = 0;  // copies addressed to this robot that were lost
   std::uint64_t timers_fired = 0;
   std::uint64_t deaths = 0;
   // Messages rejected at this robot, by Rejection: by its runtime at the link level, or by
   // its agent (Runtime::reject). Rejected messages change none of its commitments.
   std::array<std::uint64_t, kRejections> rejected{};
-  bool alive = true;                    // at the time of the summary
+  bool alive = true;  // at the time of the summary
 };
 
 struct SimulationSummary {
-  StopReason reason = StopReason::Quiet;  // of the last run() call
+  StopReason reason = StopReason::kQuiet;  // of the last run() call
   Time final_time = 0;
-  std::uint64_t events_executed = 0;      // over the simulator's lifetime
+  std::uint64_t events_executed = 0;  // over the simulator's lifetime
   std::uint64_t messages_sent = 0;
   std::uint64_t bytes_sent = 0;
   std::uint64_t deliveries = 0;
-  std::uint64_t losses = 0;               // dropped by loss_probability
-  std::uint64_t dead_drops = 0;           // dropped because the receiver was dead
-  Time medium_busy = 0;                   // total airtime
-  std::uint64_t partition_drops = 0;      // copies a partition stopped
-  std::uint64_t sender_dead_drops = 0;    // copies whose sender died before they arrived
-  std::uint64_t collision_drops = 0;      // copies of broadcasts lost in an 802.11b collision
-  std::vector<AppliedFault> faults;       // what the fault schedule did, in time order
-  std::vector<std::string> faults_not_applied;  // e.g. "kill r5@after_confirm: moment never came"
+  std::uint64_t losses = 0;                           // dropped by loss_probability
+  std::uint64_t dead_drops = 0;                       // dropped because the receiver was dead
+  Time medium_busy = 0;                               // total airtime
+  std::uint64_t partition_drops = 0;                  // copies a partition stopped
+  std::uint64_t sender_dead_drops = 0;                // copies whose sender died before they arrived
+  std::uint64_t collision_drops = 0;                  // copies of broadcasts lost in an 802.11b collision
+  std::vector<AppliedFault> faults;                   // what the fault schedule did, in time order
+  std::vector<std::string> faults_not_applied;        // e.g. "kill r5@after_confirm: moment never came"
   std::array<std::uint64_t, kRejections> rejected{};  // summed over the robots, by Rejection
   std::vector<RobotStats> robots;
 };
@@ -219,7 +219,7 @@ class Simulator final : public Host {
   void transmit(RobotId from, RobotId to, Bytes bytes);
   void deliver(const std::shared_ptr<Fanout>& fanout, std::uint32_t i);  // arrival (queues under CpuModel::serial)
   void prefetch_ahead(const Fanout& fanout, std::uint32_t i) const;      // cache hints only (no agent code)
-  void handle(const Fanout& fanout, std::uint32_t i);                     // the agent takes it in
+  void handle(const Fanout& fanout, std::uint32_t i);                    // the agent takes it in
   void receive(RobotRuntime& receiver, RobotId source, bool unicast, std::span<const std::uint8_t> payload);
   void count_rejection(RobotRuntime& receiver, Rejection reason);
   Time cpu_cost(const Fanout& fanout) const;
@@ -241,8 +241,8 @@ class Simulator final : public Host {
   void tell_lost_sensors(RobotId robot);
   std::vector<std::vector<char>> partition_sides_;  // per partition: robot -> on the listed side
   std::vector<char> partition_active_;
-  std::vector<char> burst_bad_;                   // per directed link: Gilbert–Elliott state
-  Time spike_extra_ = 0;                          // active spikes, summed
+  std::vector<char> burst_bad_;  // per directed link: Gilbert–Elliott state
+  Time spike_extra_ = 0;         // active spikes, summed
   void emit(const TraceRecord& record) {
     if (trace_) trace_(record);
   }
@@ -252,7 +252,7 @@ class Simulator final : public Host {
   EventQueue queue_;
   Medium medium_;
   std::vector<std::unique_ptr<RobotRuntime>> robots_;
-  std::vector<core::Rng> links_;  // n*n, row = sender; created in begin()
+  std::vector<core::Rng> links_;          // n*n, row = sender; created in begin()
   std::vector<PendingDelivery> pending_;  // scratch for transmit()
   std::vector<Time> group_times_;         // scratch for transmit()
   TraceHook trace_;

@@ -9,7 +9,7 @@
 
 namespace asymtre::distributed {
 
-enum class TeamChangeKind { Join, Leave, SensorLoss };
+enum class TeamChangeKind { kJoin, kLeave, kSensorLoss };
 const char* to_string(TeamChangeKind kind);
 
 // One change of the team at virtual time `at` (seconds):
@@ -17,7 +17,7 @@ const char* to_string(TeamChangeKind kind);
 //  Leave: `robot` announces its departure at `at` (and stops taking part);
 //  SensorLoss: `robot` loses sensor `sensor` (scenario sensor id) at `at` and re-announces.
 struct TeamChange {
-  TeamChangeKind kind = TeamChangeKind::SensorLoss;
+  TeamChangeKind kind = TeamChangeKind::kSensorLoss;
   core::RobotIdx robot = 0;
   core::SensorId sensor = -1;
   double at = 1.0;

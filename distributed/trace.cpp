@@ -41,9 +41,9 @@ TraceHook jsonl_trace(TraceSink& sink) {
 std::string describe(const capwire::Message& message) {
   struct V {
     std::string operator()(const capwire::Capability& c) const {
-      return "Capability{robot=" + std::to_string(c.robot) + ",epoch=" + std::to_string(c.epoch) +
-             (c.departed ? ",departed" : "") + ",sensors=" + std::to_string(c.sensors.size()) +
-             ",schemas=" + std::to_string(c.schemas.size()) + ",overrides=" + std::to_string(c.overrides.size()) + "}";
+      return "Capability{robot=" + std::to_string(c.robot) + ",epoch=" + std::to_string(c.epoch) + (c.departed ? ",departed" : "") +
+             ",sensors=" + std::to_string(c.sensors.size()) + ",schemas=" + std::to_string(c.schemas.size()) +
+             ",overrides=" + std::to_string(c.overrides.size()) + "}";
     }
     std::string operator()(const capwire::CapabilityAck& a) const {
       return "CapabilityAck{robot=" + std::to_string(a.robot) + ",epoch=" + std::to_string(a.epoch) + "}";
@@ -55,9 +55,7 @@ std::string describe(const capwire::Message& message) {
              ",assigned=" + std::to_string(assigned) + "}";
     }
     std::string operator()(const capwire::SolutionAck& a) const { return "SolutionAck{plan=" + std::to_string(a.plan) + "}"; }
-    std::string operator()(const capwire::Digest& d) const {
-      return "Digest{entries=" + std::to_string(d.entries.size()) + "}";
-    }
+    std::string operator()(const capwire::Digest& d) const { return "Digest{entries=" + std::to_string(d.entries.size()) + "}"; }
     std::string operator()(const capwire::CapabilityRequest& q) const {
       return "CapabilityRequest{robots=" + std::to_string(q.robots.size()) + "}";
     }
@@ -84,7 +82,7 @@ std::string to_jsonl(const TraceEvent& e) {
       j["type"] = e.type;
       j["msg"] = describe(*c);
     }
-    if (e.event == TraceKind::Drop) j["reason"] = to_string(e.reason);
+    if (e.event == TraceKind::kDrop) j["reason"] = to_string(e.reason);
   }
   return j.dump();
 }

@@ -22,15 +22,15 @@ namespace asymtre::distributed {
 
 struct TraceEvent {
   Time time = 0;
-  TraceKind event = TraceKind::Send;
+  TraceKind event = TraceKind::kSend;
   RobotId from = kBroadcast;  // sender (Send, Deliver, Drop) or the robot (Die, Revive)
   RobotId to = kBroadcast;    // destination, kBroadcast for broadcasts
   std::size_t size = 0;
-  DropReason reason = DropReason::None;
+  DropReason reason = DropReason::kNone;
   // The decoded message (monostate: no bytes, or bytes neither codec accepts).
   std::variant<std::monostate, wire::Message, capwire::Message> message;
   std::string type;  // paper tag ("F2", "H2", ...) or capability kind name; empty when undecoded
-  bool is_message_event() const { return event == TraceKind::Send || event == TraceKind::Deliver || event == TraceKind::Drop; }
+  bool is_message_event() const { return event == TraceKind::kSend || event == TraceKind::kDeliver || event == TraceKind::kDrop; }
 };
 using TraceEventHook = std::function<void(const TraceEvent&)>;
 

@@ -43,7 +43,6 @@ void put_reply(Bytes& out, const Reply& m) {
   put_varint(out, m.item);
 }
 
-
 template <class Request>
 Request get_request(Reader& in) {
   Request m;
@@ -104,14 +103,14 @@ MessageKind kind_of(const Message& message) {
   return std::visit(
       [](const auto& m) {
         using T = std::decay_t<decltype(m)>;
-        if constexpr (std::is_same_v<T, SimpleRequest>) return MessageKind::SimpleRequest;
-        else if constexpr (std::is_same_v<T, ComplexRequest>) return MessageKind::ComplexRequest;
-        else if constexpr (std::is_same_v<T, SimpleReply>) return MessageKind::SimpleReply;
-        else if constexpr (std::is_same_v<T, ComplexReply>) return MessageKind::ComplexReply;
-        else if constexpr (std::is_same_v<T, Confirmation>) return MessageKind::Confirmation;
-        else if constexpr (std::is_same_v<T, Cancellation>) return MessageKind::Cancellation;
-        else if constexpr (std::is_same_v<T, HelpEnded>) return MessageKind::HelpEnded;
-        else if constexpr (std::is_same_v<T, Stream>) return MessageKind::Stream;
+        if constexpr (std::is_same_v<T, SimpleRequest>) return MessageKind::kSimpleRequest;
+        else if constexpr (std::is_same_v<T, ComplexRequest>) return MessageKind::kComplexRequest;
+        else if constexpr (std::is_same_v<T, SimpleReply>) return MessageKind::kSimpleReply;
+        else if constexpr (std::is_same_v<T, ComplexReply>) return MessageKind::kComplexReply;
+        else if constexpr (std::is_same_v<T, Confirmation>) return MessageKind::kConfirmation;
+        else if constexpr (std::is_same_v<T, Cancellation>) return MessageKind::kCancellation;
+        else if constexpr (std::is_same_v<T, HelpEnded>) return MessageKind::kHelpEnded;
+        else if constexpr (std::is_same_v<T, Stream>) return MessageKind::kStream;
         else static_assert(kAlwaysFalse<T>, "message kind without a number");
       },
       message);
@@ -119,28 +118,44 @@ MessageKind kind_of(const Message& message) {
 
 std::string_view kind_name(MessageKind kind) {
   switch (kind) {
-    case MessageKind::SimpleRequest: return "SimpleRequest";
-    case MessageKind::ComplexRequest: return "ComplexRequest";
-    case MessageKind::SimpleReply: return "SimpleReply";
-    case MessageKind::ComplexReply: return "ComplexReply";
-    case MessageKind::Confirmation: return "Confirmation";
-    case MessageKind::Cancellation: return "Cancellation";
-    case MessageKind::HelpEnded: return "HelpEnded";
-    case MessageKind::Stream: return "Stream";
+    case MessageKind::kSimpleRequest:
+      return "SimpleRequest";
+    case MessageKind::kComplexRequest:
+      return "ComplexRequest";
+    case MessageKind::kSimpleReply:
+      return "SimpleReply";
+    case MessageKind::kComplexReply:
+      return "ComplexReply";
+    case MessageKind::kConfirmation:
+      return "Confirmation";
+    case MessageKind::kCancellation:
+      return "Cancellation";
+    case MessageKind::kHelpEnded:
+      return "HelpEnded";
+    case MessageKind::kStream:
+      return "Stream";
   }
   return "unknown";
 }
 
 std::string_view paper_tag(MessageKind kind) {
   switch (kind) {
-    case MessageKind::SimpleRequest: return "F1";
-    case MessageKind::ComplexRequest: return "F2";
-    case MessageKind::SimpleReply: return "H1";
-    case MessageKind::ComplexReply: return "H2";
-    case MessageKind::Confirmation: return "C";
-    case MessageKind::Cancellation: return "A";
-    case MessageKind::HelpEnded: return "E";
-    case MessageKind::Stream: return "S";
+    case MessageKind::kSimpleRequest:
+      return "F1";
+    case MessageKind::kComplexRequest:
+      return "F2";
+    case MessageKind::kSimpleReply:
+      return "H1";
+    case MessageKind::kComplexReply:
+      return "H2";
+    case MessageKind::kConfirmation:
+      return "C";
+    case MessageKind::kCancellation:
+      return "A";
+    case MessageKind::kHelpEnded:
+      return "E";
+    case MessageKind::kStream:
+      return "S";
   }
   return "?";
 }
@@ -180,22 +195,34 @@ DecodeResult decode(std::span<const std::uint8_t> bytes) {
   Reader in(bytes, 2);
   Message message;
   switch (static_cast<MessageKind>(bytes[1])) {
-    case MessageKind::SimpleRequest: message = get_request<SimpleRequest>(in); break;
-    case MessageKind::ComplexRequest: message = get_request<ComplexRequest>(in); break;
-    case MessageKind::SimpleReply: message = get_reply<SimpleReply>(in); break;
-    case MessageKind::ComplexReply: {
+    case MessageKind::kSimpleRequest:
+      message = get_request<SimpleRequest>(in);
+      break;
+    case MessageKind::kComplexRequest:
+      message = get_request<ComplexRequest>(in);
+      break;
+    case MessageKind::kSimpleReply:
+      message = get_reply<SimpleReply>(in);
+      break;
+    case MessageKind::kComplexReply: {
       auto m = get_reply<ComplexReply>(in);
       const std::size_t at = in.pos();
       m.utility = in.f32("utility");
       if (!in.failed() && !std::isfinite(m.utility)) in.fail(at, "utility is not finite");
       if (!in.failed() && m.utility < 0.0F) in.fail(at, "utility " + fmt_float(m.utility) + " is negative");
-      message = std::move(m);
+      message = m;
       break;
     }
-    case MessageKind::Confirmation: message = get_reply<Confirmation>(in); break;
-    case MessageKind::Cancellation: message = get_reply<Cancellation>(in); break;
-    case MessageKind::HelpEnded: message = get_session<HelpEnded>(in); break;
-    case MessageKind::Stream: {
+    case MessageKind::kConfirmation:
+      message = get_reply<Confirmation>(in);
+      break;
+    case MessageKind::kCancellation:
+      message = get_reply<Cancellation>(in);
+      break;
+    case MessageKind::kHelpEnded:
+      message = get_session<HelpEnded>(in);
+      break;
+    case MessageKind::kStream: {
       auto m = get_session<Stream>(in);
       m.items = in.varint("items", std::numeric_limits<std::uint64_t>::max());
       message = m;
@@ -218,7 +245,7 @@ DecodeResult decode(std::span<const std::uint8_t> bytes) {
 std::optional<RobotId> peek_reply_addressee(std::span<const std::uint8_t> bytes) {
   if (bytes.size() < 2 || bytes[0] != kWireVersion) return std::nullopt;
   const auto kind = static_cast<MessageKind>(bytes[1]);
-  if (kind != MessageKind::SimpleReply && kind != MessageKind::ComplexReply) return std::nullopt;
+  if (kind != MessageKind::kSimpleReply && kind != MessageKind::kComplexReply) return std::nullopt;
   Reader in(bytes, 2);
   in.robot("from");
   const RobotId to = in.robot("to");
@@ -229,11 +256,11 @@ std::optional<RobotId> peek_reply_addressee(std::span<const std::uint8_t> bytes)
 std::optional<Parties> peek_parties(std::span<const std::uint8_t> bytes) {
   if (bytes.size() < 2 || bytes[0] != kWireVersion) return std::nullopt;
   const auto kind = static_cast<MessageKind>(bytes[1]);
-  if (kind < MessageKind::SimpleRequest || kind > MessageKind::Stream) return std::nullopt;
+  if (kind < MessageKind::kSimpleRequest || kind > MessageKind::kStream) return std::nullopt;
   Reader in(bytes, 2);
   Parties p;
   p.from = in.robot("from");
-  if (kind != MessageKind::SimpleRequest && kind != MessageKind::ComplexRequest) p.to = in.robot("to");
+  if (kind != MessageKind::kSimpleRequest && kind != MessageKind::kComplexRequest) p.to = in.robot("to");
   if (in.failed()) return std::nullopt;
   return p;
 }
@@ -248,8 +275,7 @@ std::string describe(const Message& message) {
           s += ",request=" + std::to_string(m.request_id) + ",items=[";
           for (std::size_t i = 0; i < m.items.size(); ++i) {
             if (i) s += ",";
-            s += "(" + std::to_string(m.items[i].info) + "," + std::to_string(m.items[i].sent) + "," +
-                 std::to_string(m.items[i].cs) + ")";
+            s += "(" + std::to_string(m.items[i].info) + "," + std::to_string(m.items[i].sent) + "," + std::to_string(m.items[i].cs) + ")";
           }
           s += "]";
         } else if constexpr (std::is_same_v<T, HelpEnded> || std::is_same_v<T, Stream>) {
@@ -260,8 +286,7 @@ std::string describe(const Message& message) {
             s += std::string(",items=0x") + mask;
           }
         } else {
-          s += ",to=" + std::to_string(m.to) + ",request=" + std::to_string(m.request_id) +
-               ",item=" + std::to_string(m.item);
+          s += ",to=" + std::to_string(m.to) + ",request=" + std::to_string(m.request_id) + ",item=" + std::to_string(m.item);
           if constexpr (std::is_same_v<T, ComplexReply>) s += ",utility=" + fmt_float(m.utility);
         }
         return s + "}";

@@ -45,14 +45,14 @@ inline constexpr std::uint8_t kWireVersion = 2;
 inline constexpr std::size_t kMaxItems = 64;  // per request; decoder rejects more
 
 enum class MessageKind : std::uint8_t {
-  SimpleRequest = 0x01,   // paper 'F1'
-  ComplexRequest = 0x02,  // paper 'F2'
-  SimpleReply = 0x03,     // paper 'H1'
-  ComplexReply = 0x04,    // paper 'H2'
-  Confirmation = 0x05,    // paper 'C'
-  Cancellation = 0x06,    // paper 'A'
-  HelpEnded = 0x07,       // not in the paper ("E"): sequential help only
-  Stream = 0x08,          // not in the paper ("S"): execution phase, helper -> receiver
+  kSimpleRequest = 0x01,   // paper 'F1'
+  kComplexRequest = 0x02,  // paper 'F2'
+  kSimpleReply = 0x03,     // paper 'H1'
+  kComplexReply = 0x04,    // paper 'H2'
+  kConfirmation = 0x05,    // paper 'C'
+  kCancellation = 0x06,    // paper 'A'
+  kHelpEnded = 0x07,       // not in the paper ("E"): sequential help only
+  kStream = 0x08,          // not in the paper ("S"): execution phase, helper -> receiver
 };
 
 // One requested piece of information: the information type wanted at the requester, the type
@@ -126,7 +126,7 @@ struct HelpEnded {
 // is confirmed (asymtre_d_agent.hpp, "confirmed at the end"); rounds never reach that bit.
 // `items` says which of the round's items it serves (bit i: request position i; positions are
 // below kMaxItems = 64): a receiver that confirmed two items with one helper and lost one
-// confirmation hears a stream that does not cover both (issue 22's belief mismatch).
+// confirmation hears a stream that does not cover both (a belief mismatch the soak found).
 struct Stream {
   RobotId from = 0;
   RobotId to = 0;
@@ -136,12 +136,11 @@ struct Stream {
 };
 inline constexpr std::uint32_t kStreamConfirmed = 0x80000000U;
 
-using Message = std::variant<SimpleRequest, ComplexRequest, SimpleReply, ComplexReply,
-                             Confirmation, Cancellation, HelpEnded, Stream>;
+using Message = std::variant<SimpleRequest, ComplexRequest, SimpleReply, ComplexReply, Confirmation, Cancellation, HelpEnded, Stream>;
 
 struct DecodeError {
-  std::string reason;       // e.g. "truncated varint at byte 5 (request_id)"
-  std::size_t offset = 0;   // byte where decoding failed
+  std::string reason;      // e.g. "truncated varint at byte 5 (request_id)"
+  std::size_t offset = 0;  // byte where decoding failed
   friend bool operator==(const DecodeError&, const DecodeError&) = default;
 };
 using DecodeResult = std::variant<Message, DecodeError>;

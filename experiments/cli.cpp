@@ -16,23 +16,23 @@
 
 #include <nlohmann/json.hpp>
 
-#include "asymtre/core/problem.hpp"
-#include "asymtre/core/scenario_io.hpp"
-#include "asymtre/core/validator.hpp"
 #include "asymtre/compare/method.hpp"
 #include "asymtre/compare/params.hpp"
 #include "asymtre/compare/soak.hpp"
+#include "asymtre/core/problem.hpp"
+#include "asymtre/core/scenario_io.hpp"
+#include "asymtre/core/validator.hpp"
 #include "asymtre/distributed/trace.hpp"
 #include "asymtre/experiments/demo.hpp"
 #include "asymtre/experiments/durable_write.hpp"
+#include "asymtre/experiments/experiment_command.hpp"
 #include "asymtre/experiments/fault_args.hpp"
 #include "asymtre/experiments/flag_values.hpp"
-#include "asymtre/experiments/experiment_command.hpp"
 #include "asymtre/experiments/generate.hpp"
 #include "asymtre/experiments/progress.hpp"
 #include "asymtre/experiments/render_command.hpp"
-#include "asymtre/experiments/reproduce.hpp"
 #include "asymtre/experiments/report.hpp"
+#include "asymtre/experiments/reproduce.hpp"
 #include "asymtre/experiments/scenario_arg.hpp"
 #include "asymtre/experiments/table5_command.hpp"
 #include "asymtre/experiments/team_command.hpp"
@@ -63,16 +63,15 @@ std::string join(const std::vector<std::string>& names, const char* none = "none
 
 const std::vector<std::string>& command_names() {
   static const std::vector<std::string> names = [] {
-    std::vector<std::string> n{"check", "demo", "generate", "potential", "render", "reproduce", "soak", "solve", "table5", "team", "validate"};
+    std::vector<std::string> n{"check", "demo",  "generate", "potential", "render",  "reproduce",
+                               "soak",  "solve", "table5",   "team",      "validate"};
     for (const auto& e : experiment_command_names()) n.push_back(e);
     return n;
   }();
   return names;
 }
 
-std::string scenario_help() {
-  return "Scenario JSON file, - for stdin, or builtin:NAME (" + join(builtin_scenario_names()) + ")";
-}
+std::string scenario_help() { return "Scenario JSON file, - for stdin, or builtin:NAME (" + join(builtin_scenario_names()) + ")"; }
 
 // The scenario prepared for solving; errors name the scenario source.
 core::Problem make_problem(const std::string& source, core::Scenario scenario) {
@@ -83,9 +82,7 @@ core::Problem make_problem(const std::string& source, core::Scenario scenario) {
   }
 }
 
-core::Problem load_problem(const std::string& source) {
-  return make_problem(source, load_scenario_arg(source));
-}
+core::Problem load_problem(const std::string& source) { return make_problem(source, load_scenario_arg(source)); }
 
 // A solution file, or a `solve` result (its "solution" member); "-" reads stdin.
 core::TeamSolution load_solution_arg(const core::Scenario& scenario, const std::string& path) {
@@ -129,18 +126,18 @@ CLI::Validator integer_in(std::int64_t lo, std::int64_t hi) {
         } catch (const std::exception&) {
           used = 0;
         }
-        if (v.empty() || used != v.size() || x < lo || x > hi) return "must be an integer in " + range + ", got \"" + v.substr(0, 40) + "\"";
+        if (v.empty() || used != v.size() || x < lo || x > hi)
+          return "must be an integer in " + range + ", got \"" + v.substr(0, 40) + "\"";
         return "";
       },
       "INT");
 }
 
 CLI::Validator finite_in(double lo, double hi) {
-  return CLI::Validator(
-      [lo, hi](std::string& v) -> std::string { return number_problem(v, lo, hi); }, "NUMBER");
+  return CLI::Validator([lo, hi](std::string& v) -> std::string { return number_problem(v, lo, hi); }, "NUMBER");
 }
 
-// A repeatable flag naming one thing twice (issue 22: one value per thing): exit 2 naming it.
+// A repeatable flag naming one thing twice (one value per thing): exit 2 naming it.
 template <class T>
 void once_each(const std::vector<T>& values, const char* flag) {
   for (std::size_t i = 0; i < values.size(); ++i)
@@ -154,8 +151,8 @@ int cmd_validate(const std::string& source, std::ostream& err) {
   const core::Problem problem = load_problem(source);
   const core::Scenario& s = problem.scenario();
   // Every section (world and faults included) was read and checked by the load.
-  err << source << ": valid (" << s.team.size() << " robots, " << s.robot_types.size() << " robot types, "
-      << s.schemas.size() << " schemas" << (s.world ? ", a world" : "") << ")\n";
+  err << source << ": valid (" << s.team.size() << " robots, " << s.robot_types.size() << " robot types, " << s.schemas.size() << " schemas"
+      << (s.world ? ", a world" : "") << ")\n";
   return kExitOk;
 }
 
@@ -204,13 +201,12 @@ std::string unknown_method(const std::string& name) {
 
 // `flags`: parameter key -> the flag that set it (--order sets "order"), so an error about the
 // value names what the user typed.
-int cmd_solve_impl(const std::string& source, const std::string& method_name, std::uint64_t seed,
-                   std::vector<std::string> param_items, const std::string& trace_path, bool execute, const FaultArgs& faults,
-                   std::ostream& out);
+int cmd_solve_impl(const std::string& source, const std::string& method_name, std::uint64_t seed, std::vector<std::string> param_items,
+                   const std::string& trace_path, bool execute, const FaultArgs& faults, std::ostream& out);
 
-int cmd_solve(const std::string& source, const std::string& method_name, std::uint64_t seed,
-              const std::vector<std::string>& param_items, const std::string& trace_path,
-              const std::map<std::string, std::string>& flags, bool execute, const FaultArgs& faults, std::ostream& out) {
+int cmd_solve(const std::string& source, const std::string& method_name, std::uint64_t seed, const std::vector<std::string>& param_items,
+              const std::string& trace_path, const std::map<std::string, std::string>& flags, bool execute, const FaultArgs& faults,
+              std::ostream& out) {
   try {
     return cmd_solve_impl(source, method_name, seed, param_items, trace_path, execute, faults, out);
   } catch (const compare::ParamError& e) {
@@ -219,9 +215,8 @@ int cmd_solve(const std::string& source, const std::string& method_name, std::ui
   }
 }
 
-int cmd_solve_impl(const std::string& source, const std::string& method_name, std::uint64_t seed,
-                   std::vector<std::string> param_items, const std::string& trace_path, bool execute, const FaultArgs& faults,
-                   std::ostream& out) {
+int cmd_solve_impl(const std::string& source, const std::string& method_name, std::uint64_t seed, std::vector<std::string> param_items,
+                   const std::string& trace_path, bool execute, const FaultArgs& faults, std::ostream& out) {
   const compare::Method* method = compare::builtin_methods().find(method_name);
   if (!method) throw UsageError(unknown_method(method_name));
   const core::Problem problem = load_problem(source);
@@ -248,29 +243,30 @@ int cmd_solve_impl(const std::string& source, const std::string& method_name, st
   const Json report = evaluation_json(problem, e);
   const json r = result.to_json(problem);
   Json report_out = Json{{"method", method->id()},
-                       {"scenario", problem.scenario().name},
-                       {"seed", seed},
-                       {"status", r["status"]},
-                       {"reason", r["reason"]},
-                       {"valid", e.valid},
-                       {"violations", report["violations"]},
-                       {"success", e.success},
-                       {"solved", e.solved},
-                       {"quality", e.quality},
-                       {"belief_mismatch", r["belief_mismatch"]},
-                       {"mismatched", r["mismatched"]},
-                       {"robot_quality", report["robot_quality"]},
-                       {"coalitions", report["coalitions"]},
-                       {"solution", core::to_json(problem.scenario(), result.solution)},
-                       {"params", r["params"]},
-                       {"stats", r["stats"]}};
+                         {"scenario", problem.scenario().name},
+                         {"seed", seed},
+                         {"status", r["status"]},
+                         {"reason", r["reason"]},
+                         {"valid", e.valid},
+                         {"violations", report["violations"]},
+                         {"success", e.success},
+                         {"solved", e.solved},
+                         {"quality", e.quality},
+                         {"belief_mismatch", r["belief_mismatch"]},
+                         {"mismatched", r["mismatched"]},
+                         {"robot_quality", report["robot_quality"]},
+                         {"coalitions", report["coalitions"]},
+                         {"solution", core::to_json(problem.scenario(), result.solution)},
+                         {"params", r["params"]},
+                         {"stats", r["stats"]}};
   if (!result.invariant_violations.empty()) {
-    // Loud (issue 10): what broke, with what reproduces it.
+    // Loud: what broke, with what reproduces it.
     report_out["invariant_violations"] = result.invariant_violations;
-    // The whole run as a command (issue 22: the loss was missing): scenario, method, seed, every
+    // The whole run as a command (the loss was missing): scenario, method, seed, every
     // parameter given (the loss of --loss among them) and the fault schedule with the flags' faults.
     const std::string schedule = trial.faults.to_json(problem.scenario()).dump();
-    std::string command = "asymtre solve " + compare::shell_word(source) + " --method " + compare::shell_word(method->id()) + " --seed " + std::to_string(seed);
+    std::string command = "asymtre solve " + compare::shell_word(source) + " --method " + compare::shell_word(method->id()) + " --seed " +
+                          std::to_string(seed);
     for (const std::string& item : param_items) command += " --param " + compare::shell_word(item);
     command += " --faults <(echo " + compare::shell_word(schedule) + ")";
     std::cerr << "asymtre solve: INVARIANT VIOLATED (seed " << seed << ", params " << r["params"].dump() << ", faults " << schedule
@@ -278,8 +274,7 @@ int cmd_solve_impl(const std::string& source, const std::string& method_name, st
     for (const auto& v : result.invariant_violations) std::cerr << "  " << v << "\n";
     std::cerr << "  reproduce: " << command << "\n";
   }
-  if (world)
-    report_out["execution"] = compare::check_execution(problem, result.solution, *world, seed).to_json(problem.scenario(), *world);
+  if (world) report_out["execution"] = compare::check_execution(problem, result.solution, *world, seed).to_json(problem.scenario(), *world);
   write_json(out, report_out);
   return e.valid && result.invariant_violations.empty() ? kExitOk : kExitInvalid;
 }
@@ -289,10 +284,8 @@ int cmd_generate(const GenerateOptions& options, const std::string& output, std:
   // What we write must load back: check it before it reaches a file.
   const std::string text = core::to_json(scenario).dump(2) + "\n";
   (void)make_problem("generated scenario", core::parse_scenario(text));
-  if (output.empty() || output == "-")
-    out << text;
-  else
-    write_file_durably(output, text, "-o");
+  if (output.empty() || output == "-") out << text;
+  else write_file_durably(output, text, "-o");
   return kExitOk;
 }
 
@@ -307,9 +300,10 @@ int print_parse_error(const CLI::ParseError& e, const std::string& command, std:
 }  // namespace
 
 int run_cli(int argc, const char* const* argv, std::ostream& out, std::ostream& err) {
-  CLI::App app{"ASyMTRe / ASyMTRe-D multi-robot coalition formation (Tang & Parker).\n"
-               "Exit codes: 0 ok, 1 invalid solution, 2 bad input or flags, 3 internal error.",
-               "asymtre"};
+  CLI::App app{
+      "ASyMTRe / ASyMTRe-D multi-robot coalition formation (Tang & Parker).\n"
+      "Exit codes: 0 ok, 1 invalid solution, 2 bad input or flags, 3 internal error.",
+      "asymtre"};
   app.set_version_flag("--version", std::string("asymtre ") + ASYMTRE_VERSION);
   app.require_subcommand(1);
   std::string max_input_mib;
@@ -334,24 +328,31 @@ int run_cli(int argc, const char* const* argv, std::ostream& out, std::ostream& 
 
   auto* check = app.add_subcommand("check", "Validate and score a team solution (exit 0 valid, 1 invalid)");
   check->add_option("scenario", scenario, scenario_help())->required();
-  check->add_option("solution", solution_path,
-                    "Solution JSON {\"robots\": {...}} or a `solve` result; - reads stdin")->required();
+  check->add_option("solution", solution_path, "Solution JSON {\"robots\": {...}} or a `solve` result; - reads stdin")->required();
 
   auto* generate = app.add_subcommand("generate", "Write a scenario: a base team replicated or randomized");
   auto* base_opt = generate->add_option("--base", gen.base, "Base scenario JSON file (or builtin:NAME)");
   auto* builtin_opt = generate->add_option("--builtin", gen.builtin, "Base builtin scenario (" + join(builtin_scenario_names()) + ")");
   base_opt->excludes(builtin_opt);
-  auto* copies_opt = generate->add_option("--copies", gen.copies, "Replicate the base team N times, N in [1, 20000]")->check(integer_in(1, 20'000));
-  auto* random_opt = generate->add_option("--random", gen.random, "A random team of N robots of the base types, N in [1, 100000]")->check(integer_in(1, 100'000));
+  auto* copies_opt =
+      generate->add_option("--copies", gen.copies, "Replicate the base team N times, N in [1, 20000]")->check(integer_in(1, 20'000));
+  auto* random_opt = generate->add_option("--random", gen.random, "A random team of N robots of the base types, N in [1, 100000]")
+                         ->check(integer_in(1, 100'000));
   copies_opt->excludes(random_opt);
   auto* seed_opt = generate->add_option("--seed", gen.seed, "Seed of the random team, in [0, 2^64-1] (default 1)")->check(seed_text());
   auto* mix_opt = generate->add_option("--mix", gen.mix, "Type weights of the random team, e.g. I=1,II=2 (default: equal)");
-  auto* cost_opt = generate->add_option("--cost-jitter", gen.cost_jitter, "Relative jitter of schema costs per robot (random team), in [0, 1]")->check(finite_in(0, 1));
-  auto* prob_opt = generate->add_option("--probability-jitter", gen.probability_jitter, "Jitter of schema probabilities per robot (random team), in [0, 1]")->check(finite_in(0, 1));
+  auto* cost_opt =
+      generate->add_option("--cost-jitter", gen.cost_jitter, "Relative jitter of schema costs per robot (random team), in [0, 1]")
+          ->check(finite_in(0, 1));
+  auto* prob_opt =
+      generate
+          ->add_option("--probability-jitter", gen.probability_jitter, "Jitter of schema probabilities per robot (random team), in [0, 1]")
+          ->check(finite_in(0, 1));
   for (auto* opt : {seed_opt, mix_opt, cost_opt, prob_opt}) opt->needs(random_opt);
   generate->add_option("-o,--output", output, "Output file (default: stdout)");
 
-  auto* solve = app.add_subcommand("solve", "Form coalitions with a method; prints {method, status, success, quality, belief_mismatch, solution, stats}");
+  auto* solve = app.add_subcommand(
+      "solve", "Form coalitions with a method; prints {method, status, success, quality, belief_mismatch, solution, stats}");
   solve->footer("Methods (--method ID) and their parameters (--param KEY=VALUE):\n" + compare::builtin_methods().describe() +
                 "search and exact stop after budget_ms (default 10 s), simulated methods after budget_ms (default 60 s),\n"
                 "max_events (default 1e8) or max_in_flight (default 3e7), and report status budget_exhausted then.");
@@ -378,22 +379,34 @@ int run_cli(int argc, const char* const* argv, std::ostream& out, std::ostream& 
   render->add_option("scenario", render_opts.scenario, scenario_help())->required();
   render->add_option("solution", render_opts.solution, "Solution JSON or a `solve` result (its seed is used); - reads stdin")->required();
   render->add_option("--out", render_opts.out, "Output FILE.svg (written directly) or FILE.png (through gnuplot)")->required();
-  auto* render_seed = render->add_option("--seed", render_opts.seed, "Trial seed for generated poses and planning, in [0, 2^64-1] (default: the solve result's, else 1)")->check(seed_text());
-  render->add_option("--width", render_opts.width, "Width of the map in pixels, in [200, 4000] (default 900)")->check(integer_in(200, 4000));
+  auto* render_seed = render
+                          ->add_option("--seed", render_opts.seed,
+                                       "Trial seed for generated poses and planning, in [0, 2^64-1] (default: the solve result's, else 1)")
+                          ->check(seed_text());
+  render->add_option("--width", render_opts.width, "Width of the map in pixels, in [200, 4000] (default 900)")
+      ->check(integer_in(200, 4000));
   double render_at_value = 0.0;
-  auto* render_at = render->add_option("--at", render_at_value, "Draw the team at this moment, seconds in [0, 1e6] (the execution starts at 0; the trace's clock)");
+  auto* render_at = render->add_option("--at", render_at_value,
+                                       "Draw the team at this moment, seconds in [0, 1e6] (the execution starts at 0; the trace's clock)");
   render->add_option("--trace", render_opts.trace, "A `solve --trace` JSONL file: robots dead at --at are drawn dead (needs --at)");
 
-  auto* reproduce = app.add_subcommand("reproduce", "ASyMTRe-D, Sec. IV.B/IV.C: the simple case over all 120 start orders (k = 1, 2) and Eq. 3");
+  auto* reproduce =
+      app.add_subcommand("reproduce", "ASyMTRe-D, Sec. IV.B/IV.C: the simple case over all 120 start orders (k = 1, 2) and Eq. 3");
   ReproduceOptions repro;
   bool repro_json = false;
-  reproduce->add_option("--jitter-us", repro.jitter_us, "Uniform latency jitter bound, microseconds, in [0, 1e9] (default 2000)")->check(integer_in(0, 1'000'000'000));
-  reproduce->add_option("--start-gap", repro.start_gap, "Seconds between robots starting, in [0, 1e6] (default 0.1)")->check(finite_in(0, 1e6));
-  reproduce->add_option("--eq3-copies", repro.eq3_team_copies, "Eq. 3 team: copies of the simple team, in [1, 200] (default 2, n = 10)")->check(integer_in(1, 200));
-  reproduce->add_option("--eq3-trials", repro.eq3_trials, "Eq. 3: random start orders, in [1, 100000] (default 100)")->check(integer_in(1, 100'000));
+  reproduce->add_option("--jitter-us", repro.jitter_us, "Uniform latency jitter bound, microseconds, in [0, 1e9] (default 2000)")
+      ->check(integer_in(0, 1'000'000'000));
+  reproduce->add_option("--start-gap", repro.start_gap, "Seconds between robots starting, in [0, 1e6] (default 0.1)")
+      ->check(finite_in(0, 1e6));
+  reproduce->add_option("--eq3-copies", repro.eq3_team_copies, "Eq. 3 team: copies of the simple team, in [1, 200] (default 2, n = 10)")
+      ->check(integer_in(1, 200));
+  reproduce->add_option("--eq3-trials", repro.eq3_trials, "Eq. 3: random start orders, in [1, 100000] (default 100)")
+      ->check(integer_in(1, 100'000));
   reproduce->add_option("--seed", repro.seed, "Trial i uses seed + i, in [0, 2^64-1] (default 1000)")->check(seed_text());
-  reproduce->add_option("--eq3-budget-s", repro.eq3_budget_seconds,
-                        "Wall-clock seconds for the Eq. 3 trials, in [1, 86400] (default 600: no trial starts after it, the report says how many ran; a trial of 200 copies takes 30-60 s)")
+  reproduce
+      ->add_option("--eq3-budget-s", repro.eq3_budget_seconds,
+                   "Wall-clock seconds for the Eq. 3 trials, in [1, 86400] (default 600: no trial starts after it, the report says how "
+                   "many ran; a trial of 200 copies takes 30-60 s)")
       ->check(finite_in(1, 86400));
   reproduce->add_flag("--json", repro_json, "Print the JSON report instead of Markdown");
 
@@ -402,33 +415,51 @@ int run_cli(int argc, const char* const* argv, std::ostream& out, std::ostream& 
 
   Table5CommandOptions t5;
   auto* table5 = app.add_subcommand(
-      "table5", "Measure the paper's Table V (the suite experiments/table5.json, compiled in) through the one trial runner; Markdown on stdout");
+      "table5",
+      "Measure the paper's Table V (the suite experiments/table5.json, compiled in) through the one trial runner; Markdown on stdout");
   table5->add_option("--n-min", t5.n_min, "Smallest team (multiple of 5, in [5, 1000]; default: the spec's 5)")->check(integer_in(5, 1000));
   table5->add_option("--n-max", t5.n_max, "Largest team (multiple of 5, in [5, 1000]; default: the spec's 50)")->check(integer_in(5, 1000));
-  table5->add_option("--n-step", t5.n_step, "Team-size step (multiple of 5, in [5, 1000]; default: the spec's 5)")->check(integer_in(5, 1000));
-  table5->add_option("--report-n", t5.report_n, "The n the Markdown table states, one of the swept n (default 20)")->check(integer_in(5, 1000));
-  table5->add_option("--seeds", t5.seeds, "Master seeds of the protocol and variant trials, each in [0, 2^64-1] (default: the specs' 1..10)")->check(seed_text());
-  table5->add_option("--threads", t5.threads, "Trials run in parallel, in [1, 256] (results do not depend on it; default 2)")->check(integer_in(1, 256));
-  table5->add_flag("--heterogeneous", t5.heterogeneous, "Random teams of the paper's types (a new team per seed, cost and probability jitter 0.3) instead of copies; unproven optima give gap intervals");
-  table5->add_option("--exact-budget", t5.exact_budget, "Node budget of the exact optimum per team, in [1, 1e10] (default 2000000)")->check(integer_in(1, 10'000'000'000));
-  table5->add_option("--out", t5.out_dir, "Result directory of the trials, one sub-directory per member spec (default results/table5; a rerun resumes)");
+  table5->add_option("--n-step", t5.n_step, "Team-size step (multiple of 5, in [5, 1000]; default: the spec's 5)")
+      ->check(integer_in(5, 1000));
+  table5->add_option("--report-n", t5.report_n, "The n the Markdown table states, one of the swept n (default 20)")
+      ->check(integer_in(5, 1000));
+  table5
+      ->add_option("--seeds", t5.seeds, "Master seeds of the protocol and variant trials, each in [0, 2^64-1] (default: the specs' 1..10)")
+      ->check(seed_text());
+  table5->add_option("--threads", t5.threads, "Trials run in parallel, in [1, 256] (results do not depend on it; default 2)")
+      ->check(integer_in(1, 256));
+  table5->add_flag("--heterogeneous", t5.heterogeneous,
+                   "Random teams of the paper's types (a new team per seed, cost and probability jitter 0.3) instead of copies; unproven "
+                   "optima give gap intervals");
+  table5->add_option("--exact-budget", t5.exact_budget, "Node budget of the exact optimum per team, in [1, 1e10] (default 2000000)")
+      ->check(integer_in(1, 10'000'000'000));
+  table5->add_option("--out", t5.out_dir,
+                     "Result directory of the trials, one sub-directory per member spec (default results/table5; a rerun resumes)");
   table5->add_option("-o,--output", t5.output, "JSON report file (default results/table5.json; - for none)");
   table5->add_flag("--json", t5.json, "Print the JSON report instead of the Markdown table");
-  table5->footer("Bounded: 5884 trials, each within its method's budgets (budget_ms 60 s, max_events 1e8); the exhaustive\n"
-                 "orderings search stops at 6e7 operations. Default run: about 30 s and 170 MB on 2 idle cores (under 2 minutes loaded).");
+  table5->footer(
+      "Bounded: 5884 trials, each within its method's budgets (budget_ms 60 s, max_events 1e8); the exhaustive\n"
+      "orderings search stops at 6e7 operations. Default run: about 30 s and 170 MB on 2 idle cores (under 2 minutes loaded).");
 
   compare::SoakOptions soak_opts;
   std::string soak_output, soak_trace;
-  auto* soak = app.add_subcommand("soak", "Random fault schedules over random scenarios, every simulated method; the invariants of "
-                                          "every run checked (exit 1 naming the trials that break one, with commands that reproduce them). Bounded: --count trials x the methods");
-  soak->add_option("--count", soak_opts.count, "Trials, in [1, 1000000] (default 100; the full soak is 1000)")->check(integer_in(1, 1'000'000));
-  soak->add_option("--first", soak_opts.first, "Index of the first trial, in [0, 1e9] (a failure's trial alone: --first I --count 1)")->check(integer_in(0, 1'000'000'000));
+  auto* soak = app.add_subcommand("soak",
+                                  "Random fault schedules over random scenarios, every simulated method; the invariants of "
+                                  "every run checked (exit 1 naming the trials that break one, with commands that reproduce them). "
+                                  "Bounded: --count trials x the methods");
+  soak->add_option("--count", soak_opts.count, "Trials, in [1, 1000000] (default 100; the full soak is 1000)")
+      ->check(integer_in(1, 1'000'000));
+  soak->add_option("--first", soak_opts.first, "Index of the first trial, in [0, 1e9] (a failure's trial alone: --first I --count 1)")
+      ->check(integer_in(0, 1'000'000'000));
   soak->add_option("--seed", soak_opts.seed, "Master seed, in [0, 2^64-1] (default 1)")->check(seed_text());
-  soak->add_option("--threads", soak_opts.threads, "Trials in parallel, in [1, 1024] (results do not depend on it; default 1)")->check(integer_in(1, 1024));
-  soak->add_option("--method", soak_opts.methods, "Simulated methods to run (repeatable; default asymtre-d central central-fallback replicated)");
+  soak->add_option("--threads", soak_opts.threads, "Trials in parallel, in [1, 1024] (results do not depend on it; default 1)")
+      ->check(integer_in(1, 1024));
+  soak->add_option("--method", soak_opts.methods,
+                   "Simulated methods to run (repeatable; default asymtre-d central central-fallback replicated)");
   soak->add_option("--family", soak_opts.families,
                    "Scenario families, repeatable: transport, library (random schema libraries), tracking (default all three)");
-  soak->add_flag("--issue10-draw", soak_opts.issue10_draw, "Issue 10's draw (transport teams only, its loss levels), as earlier reports name trials");
+  soak->add_flag("--issue10-draw", soak_opts.issue10_draw,
+                 "Issue 10's draw (transport teams only, its loss levels), as earlier reports name trials");
   soak->add_option("-o,--output", soak_output, "JSON report file (default: stdout)");
   soak->add_option("--trace", soak_trace, "Write the JSONL message trace to FILE (needs --count 1 and one --method)");
   const auto experiment_commands = add_experiment_commands(app);
@@ -471,7 +502,7 @@ int run_cli(int argc, const char* const* argv, std::ostream& out, std::ostream& 
       return cmd_generate(gen, output, out);
     }
     if (solve->parsed()) {
-      // One value per parameter (issue 22): a key given by --param twice, or by its flag and by
+      // One value per parameter: a key given by --param twice, or by its flag and by
       // --param, is refused naming both rather than one silently winning.
       auto shown = [](const std::string& s) { return s.size() > 60 ? s.substr(0, 60) + "…" : s; };
       std::map<std::string, std::string> given;  // key -> how it was given
@@ -510,10 +541,8 @@ int run_cli(int argc, const char* const* argv, std::ostream& out, std::ostream& 
       const compare::SoakSummary s = compare::run_soak(soak_opts);
       if (trace_file) trace_file->commit();
       const std::string text = s.to_json().dump(2) + "\n";
-      if (soak_output.empty() || soak_output == "-")
-        out << text;
-      else
-        write_file_durably(soak_output, text, "-o");
+      if (soak_output.empty() || soak_output == "-") out << text;
+      else write_file_durably(soak_output, text, "-o");
       for (const auto& f : s.failures)
         err << "asymtre soak: trial " << f.trial << " (" << f.method << ", seed " << f.seed << ", " << f.scenario.dump() << ", params "
             << f.params.dump() << ", faults " << f.faults.dump() << ") "
@@ -537,10 +566,8 @@ int run_cli(int argc, const char* const* argv, std::ostream& out, std::ostream& 
         progress->set(done, total);
       };
       const json report = reproduce_simple_case(repro);
-      if (repro_json)
-        write_json(out, report);
-      else
-        print_reproduction(report, out);
+      if (repro_json) write_json(out, report);
+      else print_reproduction(report, out);
       return kExitOk;
     }
     if (table5->parsed()) {

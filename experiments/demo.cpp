@@ -39,9 +39,8 @@ std::string set_text(const core::Scenario& s, const std::vector<core::SchemaId>&
 }
 
 std::string item_text(const core::Scenario& s, const core::ReceivedItem& item) {
-  return s.information[static_cast<std::size_t>(item.info)].name + " <- " +
-         s.information[static_cast<std::size_t>(item.sent)].name + " via " +
-         s.schemas[static_cast<std::size_t>(item.via)].name;
+  return s.information[static_cast<std::size_t>(item.info)].name + " <- " + s.information[static_cast<std::size_t>(item.sent)].name +
+         " via " + s.schemas[static_cast<std::size_t>(item.via)].name;
 }
 
 void print_potential(std::ostream& out, const core::Problem& problem) {
@@ -55,16 +54,15 @@ void print_potential(std::ostream& out, const core::Problem& problem) {
     if (potential.empty()) out << "    none: this robot cannot do the task even with help\n";
     for (std::size_t i = 0; i < potential.size(); ++i) {
       std::string line = set_text(s, potential[i].activate);
-      for (int item : potential[i].receive)
-        line += " + " + item_text(s, problem.items()[static_cast<std::size_t>(item)]);
-      out << "    " << pad(std::to_string(i + 1) + ". " + line, 52) << " U = "
-          << fixed(problem.local_utility(r, static_cast<int>(i))) << "\n";
+      for (int item : potential[i].receive) line += " + " + item_text(s, problem.items()[static_cast<std::size_t>(item)]);
+      out << "    " << pad(std::to_string(i + 1) + ". " + line, 52) << " U = " << fixed(problem.local_utility(r, static_cast<int>(i)))
+          << "\n";
     }
   }
 }
 
-void print_figure(std::ostream& out, const core::Problem& problem, const Figure& figure,
-                  const core::TeamSolution& solution, const core::Evaluation& e) {
+void print_figure(std::ostream& out, const core::Problem& problem, const Figure& figure, const core::TeamSolution& solution,
+                  const core::Evaluation& e) {
   const core::Scenario& s = problem.scenario();
   out << "\n" << figure.description << "\n";
   for (core::RobotIdx r = 0; r < problem.size(); ++r) {
@@ -76,26 +74,22 @@ void print_figure(std::ostream& out, const core::Problem& problem, const Figure&
       line += set_text(s, a->activate);
       for (const core::Receipt& receipt : a->receive) {
         line += " + " + item_text(s, receipt.item) + " from ";
-        line += receipt.from >= 0 && receipt.from < problem.size()
-                    ? s.team[static_cast<std::size_t>(receipt.from)].id
-                    : std::string("?");
+        line += receipt.from >= 0 && receipt.from < problem.size() ? s.team[static_cast<std::size_t>(receipt.from)].id : std::string("?");
       }
     }
-    const double q = static_cast<std::size_t>(r) < e.robot_quality.size()
-                         ? e.robot_quality[static_cast<std::size_t>(r)] : 0.0;
+    const double q = static_cast<std::size_t>(r) < e.robot_quality.size() ? e.robot_quality[static_cast<std::size_t>(r)] : 0.0;
     out << "  " << pad(line, 56) << " Q_r = " << fixed(q) << "\n";
   }
   out << "  coalitions:";
   for (const auto& members : coalitions(e)) {
     out << " {";
-    for (std::size_t i = 0; i < members.size(); ++i)
-      out << (i ? ", " : "") << s.team[static_cast<std::size_t>(members[i])].id;
+    for (std::size_t i = 0; i < members.size(); ++i) out << (i ? ", " : "") << s.team[static_cast<std::size_t>(members[i])].id;
     out << "}";
   }
   out << "\n";
   for (const core::Violation& v : e.violations) out << "  violation " << v.kind << ": " << v.message << "\n";
-  out << "  valid: " << (e.valid ? "yes" : "no") << ", success: " << (e.success ? "yes" : "no")
-      << ", quality Q = " << fixed(e.quality) << "\n";
+  out << "  valid: " << (e.valid ? "yes" : "no") << ", success: " << (e.success ? "yes" : "no") << ", quality Q = " << fixed(e.quality)
+      << "\n";
 }
 
 }  // namespace
@@ -123,9 +117,7 @@ core::TeamSolution resolve(const core::Scenario& s, const NamedSolution& named) 
 std::vector<Figure> fig3_coalitions() {
   // r1: type I, r2 and r3: type II, r4: type III, r5: type IV (builtin:transport_simple).
   const NamedAssignment local{{"PS1", "PS2", "MS1"}, {}};
-  auto type2_from = [](const std::string& from) {
-    return NamedAssignment{{"PS2", "MS1"}, {{"F1", "F2", "CS1", from}}};
-  };
+  auto type2_from = [](const std::string& from) { return NamedAssignment{{"PS2", "MS1"}, {{"F1", "F2", "CS1", from}}}; };
   const NamedAssignment type3_from_r1{{"PS2", "PS3", "PS4", "MS1"}, {{"F2", "F1", "CS1", "r1"}}};
   return {
       {"fig3_left",
@@ -145,8 +137,8 @@ int run_demo(std::ostream& out, bool as_json) {
   json figures = json::array();
   if (!as_json) {
     out << "ASyMTRe demo: the transport task of Tang & Parker, Sec. IV-B (" << source << ")\n"
-        << problem.size() << " robots, w = " << s.parameters.w
-        << ", max_to_help k = " << s.parameters.max_to_help << ", C_max = " << problem.c_max() << "\n\n";
+        << problem.size() << " robots, w = " << s.parameters.w << ", max_to_help k = " << s.parameters.max_to_help
+        << ", C_max = " << problem.c_max() << "\n\n";
     print_potential(out, problem);
   }
   bool all_valid = true;

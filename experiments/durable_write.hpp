@@ -1,4 +1,4 @@
-// Durable output (issue 22): every file a command writes goes to a temporary file in the
+// Durable output: every file a command writes goes to a temporary file in the
 // target's directory, is flushed, fsync'ed and checked, then renamed over the target, so a
 // reader finds the old file or the new one, never a torn one. A failed write is a WriteError — a
 // core::InputError, the CLI's exit 2 — naming the file and the OS error

@@ -41,9 +41,10 @@ std::shared_ptr<ExperimentCommands> add_experiment_commands(CLI::App& app) {
   c->experiment->add_option("--threads", c->threads, "Trials in parallel, in [1, 256] (default: every core; results do not depend on it)")
       ->check(CLI::Range(1, 256));
   c->experiment->add_option("--shard", c->shard, "Run only shard I of N (trials with index % N == I), written to DIR/trials.I-of-N.jsonl");
-  c->experiment->add_option("--min-free-mib", c->min_free_mib,
-                            "Refuse to start (exit 2) when DIR has less free space, MiB in [0, 1048576] (default: 1 MiB + 4 KiB per "
-                            "trial; 0: no check)")
+  c->experiment
+      ->add_option("--min-free-mib", c->min_free_mib,
+                   "Refuse to start (exit 2) when DIR has less free space, MiB in [0, 1048576] (default: 1 MiB + 4 KiB per "
+                   "trial; 0: no check)")
       ->check(CLI::Range(std::uint64_t{0}, std::uint64_t{1} << 20));
   c->experiment->footer(
       "Every trial is bounded by its method's budgets (simulations: budget_ms 60 s, max_events 1e8; search/exact: budget_ms 10 s).\n"
@@ -56,7 +57,8 @@ std::shared_ptr<ExperimentCommands> add_experiment_commands(CLI::App& app) {
   c->merge->add_option("--out", c->merge_out, "Merged result directory")->required();
   c->report = app.add_subcommand("report", "Write the reproduction report (Markdown with figures) from result directories");
   c->report->add_option("dirs", c->dirs, "Result directories (an experiment's DIR, or a suite's DIR holding several)")->required();
-  c->report->add_option("-o,--output", c->report_out, "Markdown file (default paper/REPORT.md; figures are copied to its folder's figures/)");
+  c->report->add_option("-o,--output", c->report_out,
+                        "Markdown file (default paper/REPORT.md; figures are copied to its folder's figures/)");
   return c;
 }
 
@@ -105,7 +107,8 @@ int run_experiment_commands(const ExperimentCommands& c, const std::string& comm
     }
     // A suite's members share one pool, so one member's tail overlaps the next one's trials.
     const auto t0 = std::chrono::steady_clock::now();
-    const std::vector<RunOutcome> done = run_experiments(members, options, suite ? j.value("name", std::string("suite")) : parsed.front().name, err);
+    const std::vector<RunOutcome> done =
+        run_experiments(members, options, suite ? j.value("name", std::string("suite")) : parsed.front().name, err);
     const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     for (std::size_t k = 0; k < parsed.size(); ++k)
       out << parsed[k].name << ": " << done[k].total << " trials (" << done[k].resumed << " resumed, " << done[k].ran << " run), done at "

@@ -21,8 +21,7 @@ std::shared_ptr<ExperimentCommands> add_experiment_commands(CLI::App& app);
 
 // Runs whichever of them was parsed: its exit code, or -1 when none was. Throws
 // core::InputError for bad input (the CLI's exit 2).
-int run_experiment_commands(const ExperimentCommands& commands, const std::string& command_line, std::ostream& out,
-                            std::ostream& err);
+int run_experiment_commands(const ExperimentCommands& commands, const std::string& command_line, std::ostream& out, std::ostream& err);
 
 const std::vector<std::string>& experiment_command_names();  // experiment, merge, report
 

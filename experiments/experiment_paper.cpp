@@ -43,7 +43,6 @@ double mean(const json& agg, const std::string& m) {
   return s ? (*s)["mean"].get<double>() : std::nan("");
 }
 
-
 // The aggregates table: one row per point and method.
 std::string table(const json& rep, const std::vector<std::string>& metrics) {
   std::vector<std::string> axes;
@@ -181,7 +180,8 @@ std::string discussion(const json& rep) {
   } else if (name == "fig4_fig5") {
     o << "The paper (Fig. 4) reports that time to solution grows linearly with n \"because more messages need to be "
          "processed\", and (Fig. 5) that quality degrades as n grows because each robot is greedy. Ours, per method, "
-         "smallest and largest team:\n\n| method | model | time at smallest n (s) | time at largest n (s) | quality at smallest n | quality at largest n |\n|---|---|---|---|---|---|\n";
+         "smallest and largest team:\n\n| method | model | time at smallest n (s) | time at largest n (s) | quality at smallest n | "
+         "quality at largest n |\n|---|---|---|---|---|---|\n";
     std::map<std::string, std::pair<const json*, const json*>> ends;
     for (const auto& a : aggs) {
       const std::string key = a["method"].get<std::string>() + "|" + vtext(a["point"].value("model", json("paper")));
@@ -222,10 +222,11 @@ std::string discussion(const json& rep) {
          "execution phase until the 20 s mission end — a heartbeat from every robot every 0.5 s carrying a digest of "
          "what it knows, and a robot that hears a different view answers with its full digest (unicast), so views "
          "missed at deployment are repaired. Per point:\n\n| n | model | success | quality | time to solution (s) | "
-         "messages | collisions | last delivery (s) | robots presumed silent | distinct team solutions |\n|---|---|---|---|---|---|---|---|---|---|\n";
+         "messages | collisions | last delivery (s) | robots presumed silent | distinct team solutions "
+         "|\n|---|---|---|---|---|---|---|---|---|---|\n";
     for (const auto& a : aggs)
-      o << "| " << vtext(a["point"]["n"]) << " | " << vtext(a["point"].value("model", json("ideal"))) << " | " << mean_ci(a, "success") << " | "
-        << mean_ci(a, "quality") << " | " << mean_ci(a, "time_to_solution") << " | " << mean_ci(a, "messages") << " | "
+      o << "| " << vtext(a["point"]["n"]) << " | " << vtext(a["point"].value("model", json("ideal"))) << " | " << mean_ci(a, "success")
+        << " | " << mean_ci(a, "quality") << " | " << mean_ci(a, "time_to_solution") << " | " << mean_ci(a, "messages") << " | "
         << mean_ci(a, "collisions") << " | " << mean_ci(a, "final_time") << " | " << mean_ci(a, "detections") << " | "
         << mean_ci(a, "distinct_solutions") << " |\n";
     o << "\nUnder the ideal model the repair converges within about a second and every robot holds the same plan. "
@@ -233,7 +234,8 @@ std::string discussion(const json& rep) {
          "period, and at about 0.9 ms per 802.11b unicast frame the team's medium carries about 1 100 frames a "
          "second, so the heartbeats and digests queue at the medium for seconds — the last delivery comes seconds "
          "later than under the ideal model — late heartbeats exceed the 1.5 s detection timeout so robots presume "
-         "live robots silent (no robot dies in these runs) and re-plan without them, and at the end of the run the robots hold several different team "
+         "live robots silent (no robot dies in these runs) and re-plan without them, and at the end of the run the robots hold several "
+         "different team "
          "solutions; a robot whose provider holds another plan is not served, and quality falls. This is the drop an "
          "earlier run of Fig. 5 showed (0.69 ± 0.28 at n = 50 under the paper model, before later fixes to "
          "replicated): a saturation of the medium by the repair traffic, not the 1 s collection window closing on "
@@ -243,7 +245,8 @@ std::string discussion(const json& rep) {
     // Plateau: mean quality for t >= 1 s; threshold: smallest t from which quality stays within 2 % of it.
     std::map<std::string, std::vector<const json*>> by;
     for (const auto& a : aggs) by[vtext(a["point"].value("model", json("paper")))].push_back(&a);
-    o << "| model | plateau quality (t ≥ 1 s) | threshold t read from the data | e (messages per rank step) | s (bytes) | v observed (s) | t_min = n e s / r + v (s) |\n|---|---|---|---|---|---|---|\n";
+    o << "| model | plateau quality (t ≥ 1 s) | threshold t read from the data | e (messages per rank step) | s (bytes) | v observed (s) | "
+         "t_min = n e s / r + v (s) |\n|---|---|---|---|---|---|---|\n";
     for (auto& [model, list] : by) {
       std::sort(list.begin(), list.end(), [](const json* a, const json* b) {
         return (*a)["point"]["reply_timeout"].get<double>() < (*b)["point"]["reply_timeout"].get<double>();
@@ -264,7 +267,8 @@ std::string discussion(const json& rep) {
       // Eq. 3 at the paper's t = 0.75 s (or the nearest swept value).
       const json* at = list.front();
       for (const json* a : list)
-        if (std::abs((*a)["point"]["reply_timeout"].get<double>() - 0.75) < std::abs((*at)["point"]["reply_timeout"].get<double>() - 0.75)) at = a;
+        if (std::abs((*a)["point"]["reply_timeout"].get<double>() - 0.75) < std::abs((*at)["point"]["reply_timeout"].get<double>() - 0.75))
+          at = a;
       const double n = 10, e = mean(*at, "rank_messages"), s = mean(*at, "mean_message_size"), v = mean(*at, "reply_spread");
       o << "| " << model << " | " << fmt(plateau) << " | " << fmt(threshold) << " | " << fmt(e) << " | " << fmt(s) << " | " << fmt(v, 4)
         << " | " << fmt(n * e * s * 8 / 11e6 + v, 5) << " |\n";
@@ -345,7 +349,8 @@ void write_paper_report(const std::vector<std::string>& dirs, const std::string&
   fs::create_directories(figdir, ec);
   if (ec) throw core::InputError("--output: " + figdir.string() + ": cannot create");
   // Paper order.
-  const std::vector<std::string> order{"simple_case", "heatmap_k1", "sensitivity_k1", "fig4_fig5", "fig5_replicated_execution", "fig6_fig7", "table5_copies", "table5_random"};
+  const std::vector<std::string> order{"simple_case", "heatmap_k1",    "sensitivity_k1", "fig4_fig5", "fig5_replicated_execution",
+                                       "fig6_fig7",   "table5_copies", "table5_random"};
   std::vector<json> reps;
   for (const auto& d : exps) {
     std::ifstream in(d / "report.json");
@@ -363,8 +368,11 @@ void write_paper_report(const std::vector<std::string>& dirs, const std::string&
   });
   std::ostringstream md;
   md << "# Reproduction report: Tang & Parker, ASyMTRe-D (Sec. IV)\n\n"
-     << "Generated by `asymtre report " << dirs.front() << (dirs.size() > 1 ? " ..." : "") << "` from `asymtre experiment "
-        "experiments/reproduce_all.json --out " << dirs.front() << "`; every number below is a mean over the seeds (or start "
+     << "Generated by `asymtre report " << dirs.front() << (dirs.size() > 1 ? " ..." : "")
+     << "` from `asymtre experiment "
+        "experiments/reproduce_all.json --out "
+     << dirs.front()
+     << "`; every number below is a mean over the seeds (or start "
         "orders) of one point, ± the 95 % Student-t confidence half-width over those seeds, never pooled across a swept axis. "
         "Timing models: `ideal` (the simulator's default: FIFO medium, 100 µs fixed processing) and `paper` (802.11b DCF "
         "medium and per-robot serial processing; paper/MODEL.md, \"Timing models\").\n\n";
@@ -373,8 +381,9 @@ void write_paper_report(const std::vector<std::string>& dirs, const std::string&
     md << "## " << (r["title"].get<std::string>().empty() ? r["experiment"].get<std::string>() : r["title"].get<std::string>()) << "\n\n"
        << "Spec `" << p.value("spec_source", std::string("?")) << "`, " << r["trials"] << " trials, commit `"
        << p.value("commit", std::string("unknown")).substr(0, 12) << "`, " << p.value("threads", 0) << " threads, "
-       << (p.contains("pool") ? "finished " + fmt(p.value("run_seconds", 0.0), 3) + " s into the `" + p["pool"].get<std::string>() + "` run (one pool for the suite)"
-                                 : fmt(p.value("run_seconds", 0.0), 3) + " s")
+       << (p.contains("pool") ? "finished " + fmt(p.value("run_seconds", 0.0), 3) + " s into the `" + p["pool"].get<std::string>() +
+                                    "` run (one pool for the suite)"
+                              : fmt(p.value("run_seconds", 0.0), 3) + " s")
        << ".\n\n";
     md << discussion(r);
     for (const auto& f : r["spec"].value("figures", json::array())) {
@@ -391,7 +400,8 @@ void write_paper_report(const std::vector<std::string>& dirs, const std::string&
     }
     md << figures(r, "figures");
     md << "<details><summary>All points</summary>\n\n"
-       << table(r, {"success", "quality", "time_to_solution", "messages", "mean_message_size", "rank_messages", "reply_spread", "final_time"})
+       << table(r,
+                {"success", "quality", "time_to_solution", "messages", "mean_message_size", "rank_messages", "reply_spread", "final_time"})
        << "\n</details>\n\n";
   }
   write_file_durably(out, md.str(), "--output");

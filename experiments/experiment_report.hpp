@@ -34,7 +34,7 @@ void write_report(const ExperimentSpec& spec, const std::vector<nlohmann::json>&
 // returns one job per figure (its .dat/.gp files and gnuplot runs), which may run on any thread
 // while `spec` lives.
 std::vector<std::function<void()>> write_report_data(const ExperimentSpec& spec, const std::vector<nlohmann::json>& rows,
-                                                    const std::string& dir, const nlohmann::json& provenance, std::ostream& err);
+                                                     const std::string& dir, const nlohmann::json& provenance, std::ostream& err);
 
 // paper/REPORT.md from result directories (each an experiment directory with report.json, or a
 // directory of them); figures are copied next to the Markdown file (FIGDIR = OUTPUT's folder /

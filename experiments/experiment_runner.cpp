@@ -5,25 +5,25 @@
 
 #include <algorithm>
 #include <atomic>
-#include <condition_variable>
-#include <deque>
-#include <functional>
-#include <memory>
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <cstdio>
+#include <deque>
 #include <exception>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <numeric>
 #include <set>
 #include <sstream>
 #include <thread>
 
-#include "asymtre/compare/trial_runner.hpp"
 #include "asymtre/compare/method.hpp"
+#include "asymtre/compare/trial_runner.hpp"
 #include "asymtre/core/generator.hpp"
 #include "asymtre/core/random.hpp"
 #include "asymtre/core/scenario_io.hpp"
@@ -153,11 +153,11 @@ struct Member {
   const ExperimentSpec* spec = nullptr;
   RunOptions options;
   std::string hash, file;
-  std::optional<DirLock> lock;    // held for the whole run: one writer per DIR
+  std::optional<DirLock> lock;  // held for the whole run: one writer per DIR
   std::optional<AppendFile> sink;
   std::mutex sink_mu;
-  std::size_t written = 0;        // rows in DIR (resumed and appended; guarded by sink_mu)
-  std::size_t left = 0;  // trials still running or queued (guarded by the pool's mutex)
+  std::size_t written = 0;  // rows in DIR (resumed and appended; guarded by sink_mu)
+  std::size_t left = 0;     // trials still running or queued (guarded by the pool's mutex)
   RunOutcome outcome;
 };
 
@@ -253,8 +253,9 @@ void check_free_space(const std::vector<std::unique_ptr<Member>>& members) {
     if (bytes == 0 || free >= bytes) continue;
     auto kib = [](std::uint64_t b) { return std::to_string((b + 1023) / 1024) + " KiB"; };
     throw WriteError("--out: " + m->options.out_dir + ": " + kib(free) + " free, this run needs about " + kib(bytes) + " (" +
-                     (m->options.min_free_bytes ? "--min-free-mib" : std::to_string(kFreeFloorBytes >> 20) + " MiB + " +
-                                                                      std::to_string(kFreeBytesPerTrial / 1024) + " KiB per trial") +
+                     (m->options.min_free_bytes ? "--min-free-mib"
+                                                : std::to_string(kFreeFloorBytes >> 20) + " MiB + " +
+                                                      std::to_string(kFreeBytesPerTrial / 1024) + " KiB per trial") +
                      "); free some space, use another directory, or lower --min-free-mib (0: no check)");
   }
 }
@@ -293,8 +294,8 @@ std::vector<RunOutcome> run_experiments(const std::vector<const ExperimentSpec*>
   const int requested = options.empty() ? 0 : options.front().threads;
   int threads = requested > 0 ? requested : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   const auto t0 = std::chrono::steady_clock::now();
-  std::size_t next = 0;      // next entry of `order` (guarded by mu)
-  std::size_t running = 0;   // trials and report jobs being run (guarded by mu)
+  std::size_t next = 0;                    // next entry of `order` (guarded by mu)
+  std::size_t running = 0;                 // trials and report jobs being run (guarded by mu)
   std::deque<std::function<void()>> jobs;  // report work, taken before trials (guarded by mu)
   bool failed = false;
   std::exception_ptr error;
@@ -434,7 +435,8 @@ void merge_results(const std::vector<std::string>& dirs, const std::string& out,
     RowScan scan = scan_rows(d, record["spec_hash"].get<std::string>(), spec.trials());
     for (const RejectedLine& r : scan.rejected) {
       if (r.reason.rfind("a second, different row", 0) == 0)
-        throw core::InputError("merge: " + r.file.string() + " line " + std::to_string(r.line) + ": " + r.reason + "; remove the wrong one");
+        throw core::InputError("merge: " + r.file.string() + " line " + std::to_string(r.line) + ": " + r.reason +
+                               "; remove the wrong one");
       err << "merge: " << r.file.string() << " line " << r.line << ": " << r.reason << " (not used)\n";
     }
     for (ScannedRow& row : scan.rows) {
@@ -453,8 +455,8 @@ void merge_results(const std::vector<std::string>& dirs, const std::string& out,
   for (std::size_t i = 0; i < spec.trials(); ++i)
     if (!rows.count(i) && missing++ == 0) first_missing = i;
   if (missing)
-    throw core::InputError("merge: " + std::to_string(missing) + " of " + std::to_string(spec.trials()) +
-                           " trials missing (first: index " + std::to_string(first_missing) + "); run the missing shards first");
+    throw core::InputError("merge: " + std::to_string(missing) + " of " + std::to_string(spec.trials()) + " trials missing (first: index " +
+                           std::to_string(first_missing) + "); run the missing shards first");
   prepare_dir(out, "--out");
   const DirLock lock(out, "--out");
   write_text(fs::path(out) / "spec.json", record.dump(2) + "\n");

@@ -11,7 +11,7 @@
 // DIR/trials.I-of-N.jsonl) with one write(2); a rerun with the same spec skips the trials found
 // there. A DIR holding another spec's results is refused.
 //
-// Durable (issue 22): one run per DIR (an advisory lock, durable_write.hpp DirLock; a second run
+// Durable: one run per DIR (an advisory lock, durable_write.hpp DirLock; a second run
 // exits 2 naming the holder's pid); free space checked before the first trial (statvfs: at
 // least RunOptions::min_free_bytes, by default kFreeFloorBytes + kFreeBytesPerTrial per trial of
 // the run, else exit 2 naming DIR); the first failed write stops the run (exit 2 naming the file
@@ -36,23 +36,23 @@
 
 namespace asymtre::experiments {
 
-inline constexpr std::uint64_t kFreeFloorBytes = 1ull << 20;   // spec.json, CSVs, figures, slack
-inline constexpr std::uint64_t kFreeBytesPerTrial = 4096;      // a row in trials.jsonl and report.json, a CSV line
+inline constexpr std::uint64_t kFreeFloorBytes = 1ull << 20;  // spec.json, CSVs, figures, slack
+inline constexpr std::uint64_t kFreeBytesPerTrial = 4096;     // a row in trials.jsonl and report.json, a CSV line
 inline constexpr const char* kRejectedFile = "trials.rejected.jsonl";
 
 struct RunOptions {
   std::string out_dir;
-  int threads = 0;        // 0: every core (std::thread::hardware_concurrency)
+  int threads = 0;  // 0: every core (std::thread::hardware_concurrency)
   int shard = 0, shards = 1;
   std::string command_line;
   std::optional<std::uint64_t> min_free_bytes = std::nullopt;  // free space DIR needs to start; default: the estimate above; 0: no check
 };
 
 struct RunOutcome {
-  std::size_t total = 0;       // trials of this shard
-  std::size_t resumed = 0;     // found finished in DIR
+  std::size_t total = 0;    // trials of this shard
+  std::size_t resumed = 0;  // found finished in DIR
   std::size_t ran = 0;
-  double seconds = 0.0;        // wall time of this run (pooled: from the pool's start to the member's last trial)
+  double seconds = 0.0;  // wall time of this run (pooled: from the pool's start to the member's last trial)
   bool report_written = false;
 };
 
@@ -73,7 +73,6 @@ RunOutcome run_experiment(const ExperimentSpec& spec, const RunOptions& options,
 std::vector<RunOutcome> run_experiments(const std::vector<const ExperimentSpec*>& specs, const std::vector<RunOptions>& options,
                                         const std::string& name, std::ostream& err);
 
-
 struct ScannedRow {
   nlohmann::json row;
   std::filesystem::path file;
@@ -86,8 +85,8 @@ struct RejectedLine {
   std::string text, reason;
 };
 struct RowScan {
-  std::vector<ScannedRow> rows;             // good rows, by index, one per trial
-  std::vector<RejectedLine> rejected;       // in file and line order
+  std::vector<ScannedRow> rows;                  // good rows, by index, one per trial
+  std::vector<RejectedLine> rejected;            // in file and line order
   std::set<std::filesystem::path> unterminated;  // files whose last line has no newline
 };
 
@@ -101,7 +100,6 @@ std::vector<nlohmann::json> read_rows(const std::string& dir, const std::string&
 // Merges shard directories into `out`: same spec in each (else InputError naming the DIR),
 // every trial present (two different rows for one trial: InputError naming both files; identical
 // duplicates are fine); writes out/spec.json, out/trials.jsonl and the report under out's lock.
-void merge_results(const std::vector<std::string>& dirs, const std::string& out, const std::string& command_line,
-                   std::ostream& err);
+void merge_results(const std::vector<std::string>& dirs, const std::string& out, const std::string& command_line, std::ostream& err);
 
 }  // namespace asymtre::experiments

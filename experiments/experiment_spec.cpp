@@ -64,10 +64,10 @@ std::string text(const Ctx& c, const json& v, const std::string& path) {
 }
 
 const std::vector<std::string> kTeamAxes{"n", "cost_jitter", "probability_jitter", "mix"};
-const std::vector<std::string> kScenarioAxes{"k", "w", "lambda", "max_coalition_size", "reply_timeout", "request_window",
-                                             "confirmation_timeout"};
-const std::vector<std::string> kNetworkAxes{"model", "jitter_us", "loss", "bandwidth_bps", "processing_us", "start_offset_max",
-                                            "cpu_message_us", "cpu_utility_us"};
+const std::vector<std::string> kScenarioAxes{
+    "k", "w", "lambda", "max_coalition_size", "reply_timeout", "request_window", "confirmation_timeout"};
+const std::vector<std::string> kNetworkAxes{"model",         "jitter_us",        "loss",           "bandwidth_bps",
+                                            "processing_us", "start_offset_max", "cpu_message_us", "cpu_utility_us"};
 
 }  // namespace
 
@@ -191,8 +191,9 @@ ExperimentSpec load_experiment_spec(const std::string& path) { return parse_expe
 
 ExperimentSpec parse_experiment_spec(const json& j, const std::string& source) {
   const Ctx c{source};
-  only_keys(c, j, "", {"name", "title", "description", "scenario", "team", "parameters", "network", "start", "methods", "sweep",
-                       "seeds", "figures", "schema", "faults", "retransmission", "timeline_period", "reference", "execute", "report"});
+  only_keys(c, j, "",
+            {"name", "title", "description", "scenario", "team", "parameters", "network", "start", "methods", "sweep", "seeds", "figures",
+             "schema", "faults", "retransmission", "timeline_period", "reference", "execute", "report"});
   ExperimentSpec s;
   s.source = source;
   s.raw = j;
@@ -245,7 +246,9 @@ ExperimentSpec parse_experiment_spec(const json& j, const std::string& source) {
     const json& p = j["parameters"];
     if (!p.is_object()) c.fail("parameters", "must be an object");
     for (const auto& [k, v] : p.items()) {
-      if (!in(kScenarioAxes, k)) c.fail("parameters." + k, "unknown scenario parameter (known: k, w, lambda, max_coalition_size, reply_timeout, request_window, confirmation_timeout)");
+      if (!in(kScenarioAxes, k))
+        c.fail("parameters." + k,
+               "unknown scenario parameter (known: k, w, lambda, max_coalition_size, reply_timeout, request_window, confirmation_timeout)");
       check_value(c, s, k, v, "parameters." + k);
     }
     s.parameters = p;
@@ -254,7 +257,10 @@ ExperimentSpec parse_experiment_spec(const json& j, const std::string& source) {
     const json& p = j["network"];
     if (!p.is_object()) c.fail("network", "must be an object");
     for (const auto& [k, v] : p.items()) {
-      if (!in(kNetworkAxes, k)) c.fail("network." + k, "unknown network key (known: model, jitter_us, loss, bandwidth_bps, processing_us, start_offset_max, cpu_message_us, cpu_utility_us)");
+      if (!in(kNetworkAxes, k))
+        c.fail("network." + k,
+               "unknown network key (known: model, jitter_us, loss, bandwidth_bps, processing_us, start_offset_max, cpu_message_us, "
+               "cpu_utility_us)");
       check_value(c, s, k, v, "network." + k);
     }
     s.network = p;
@@ -394,15 +400,14 @@ ExperimentSpec parse_experiment_spec(const json& j, const std::string& source) {
         if (ax.name == "faults" && j.contains("faults")) fixed = "faults";
         for (std::size_t m = 0; m < s.methods.size() && fixed.empty(); ++m)
           if (s.methods[m].params.contains(ax.name)) fixed = "methods[" + std::to_string(m) + "].params." + ax.name;
-        if (!fixed.empty())
-          c.fail(at + ".axis", "\"" + ax.name + "\" is swept and also fixed at " + fixed + "; give it in one place");
+        if (!fixed.empty()) c.fail(at + ".axis", "\"" + ax.name + "\" is swept and also fixed at " + fixed + "; give it in one place");
       }
-      if (in(kTeamAxes, ax.name)) ax.target = AxisTarget::Team;
-      else if (in(kScenarioAxes, ax.name)) ax.target = AxisTarget::Scenario;
-      else if (in(kNetworkAxes, ax.name)) ax.target = AxisTarget::Network;
-      else ax.target = AxisTarget::Method;
+      if (in(kTeamAxes, ax.name)) ax.target = AxisTarget::kTeam;
+      else if (in(kScenarioAxes, ax.name)) ax.target = AxisTarget::kScenario;
+      else if (in(kNetworkAxes, ax.name)) ax.target = AxisTarget::kNetwork;
+      else ax.target = AxisTarget::kMethod;
       if (ax.name == "faults") {
-        ax.target = AxisTarget::Faults;
+        ax.target = AxisTarget::kFaults;
         for (std::size_t v = 0; v < ax.values.size(); ++v) {
           const std::string vp = at + ".values[" + std::to_string(v) + "]";
           const json& fv = ax.values[v];
@@ -428,7 +433,7 @@ ExperimentSpec parse_experiment_spec(const json& j, const std::string& source) {
       if (ax.name == "n" && s.order == "permutations") c.fail(at + ".axis", "n cannot be swept with start.order permutations");
       for (std::size_t v = 0; v < ax.values.size(); ++v) {
         const std::string vp = at + ".values[" + std::to_string(v) + "]";
-        if (ax.target != AxisTarget::Method) {
+        if (ax.target != AxisTarget::kMethod) {
           check_value(c, s, ax.name, ax.values[v], vp);
           continue;
         }
@@ -457,7 +462,7 @@ ExperimentSpec parse_experiment_spec(const json& j, const std::string& source) {
 
   // A faults value's "loss" is the loss of its trials: no other place may set it.
   for (std::size_t i = 0; i < s.sweep.size(); ++i) {
-    if (s.sweep[i].target != AxisTarget::Faults) continue;
+    if (s.sweep[i].target != AxisTarget::kFaults) continue;
     for (std::size_t v = 0; v < s.sweep[i].values.size(); ++v) {
       if (!s.sweep[i].values[v].contains("loss")) continue;
       const std::string vp = "sweep[" + std::to_string(i) + "].values[" + std::to_string(v) + "].loss";
@@ -555,8 +560,9 @@ ExperimentSpec parse_experiment_spec(const json& j, const std::string& source) {
           for (const std::string& a : {fs.x, fs.y}) {
             const auto ax = std::find_if(s.sweep.begin(), s.sweep.end(), [&](const SweepAxis& x) { return x.name == a; });
             // A faults value is named by its name, as in a row's point.
-            auto named = [&](const json& v) { return ax->target == AxisTarget::Faults && v.is_object() ? v["name"] : v; };
-            if (ax != s.sweep.end() && std::none_of(ax->values.begin(), ax->values.end(), [&](const json& v) { return named(v) == cell[a]; }))
+            auto named = [&](const json& v) { return ax->target == AxisTarget::kFaults && v.is_object() ? v["name"] : v; };
+            if (ax != s.sweep.end() &&
+                std::none_of(ax->values.begin(), ax->values.end(), [&](const json& v) { return named(v) == cell[a]; }))
               c.fail(cp + "." + a, cell[a].dump() + " is not one of the axis's values");
           }
         }

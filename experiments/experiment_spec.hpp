@@ -27,7 +27,7 @@
 //                 "xlabel": "team size n", "ylabel": "time to solution (s)",
 //                 "paper": {"vline": 0.5, "label": "paper threshold"} | {"points": [[x, y], ...]},
 //                 "kind": "lines" | "heatmap", "z": "success", "where": {"method": "asymtre-d"}}]}
-// Resilience metrics (issue 10): a trial with faults (a schedule, or loss > 0) also runs its
+// Resilience metrics: a trial with faults (a schedule, or loss > 0) also runs its
 // fault-free twin (same seed, method, parameters and point, no schedule, no loss) for
 // quality_retained = quality / fault-free quality. survivors_* count the robots alive (and in the
 // team) at the end; recovery_time = last fault of the schedule -> first timeline sample at which
@@ -75,6 +75,5 @@ std::vector<std::string> suite_members(const nlohmann::json& j, const std::strin
 ExperimentSpec parse_experiment_spec(const nlohmann::json& j, const std::string& source);
 ExperimentSpec load_experiment_spec(const std::string& path);
 nlohmann::json load_spec_json(const std::string& path);  // the file's JSON (InputError)
-
 
 }  // namespace asymtre::experiments

@@ -15,7 +15,8 @@ void FaultArgs::add_to(CLI::App& c) {
                "Robot death, repeatable: ROBOT@WHEN[~REVIVE_AFTER]; WHEN is seconds or MOMENT[+SECONDS] with MOMENT one of "
                "before_negotiation, mid_negotiation, after_confirm, during_execution");
   c.add_option("--sensor-fail", sensor_fail, "Sensor failure, repeatable: ROBOT:SENSOR@WHEN");
-  c.add_option("--partition", partition, "Partition, repeatable: R1,R2,...@AT[-HEAL] (seconds): the robots named are cut off from the rest");
+  c.add_option("--partition", partition,
+               "Partition, repeatable: R1,R2,...@AT[-HEAL] (seconds): the robots named are cut off from the rest");
   c.add_option("--spike", spike, "Latency spike, repeatable: AT+DURATION:EXTRA (seconds)");
   c.add_option("--kill-base", kill_base, "Base-station death at WHEN (central methods; others record it as not applicable)");
   c.add_option("--faults", faults_file, "Fault schedule JSON file (the scenario's \"faults\" object form); replaces the scenario's own");

@@ -1,4 +1,4 @@
-// The fault flags of `asymtre solve` (issue 10): every kind of distributed/faults.hpp, plus a
+// The fault flags of `asymtre solve`: every kind of distributed/faults.hpp, plus a
 // schedule from a file or from the scenario's own "faults" section. Flags add to the schedule
 // the scenario or --faults FILE gives (same order: file/scenario first, then flags).
 #pragma once

@@ -35,8 +35,7 @@ std::map<std::string, double> parse_mix(const core::Scenario& base, const std::s
     const std::size_t comma = std::min(mix.find(',', pos), mix.size());
     const std::string item = mix.substr(pos, comma - pos);
     const std::size_t eq = item.find('=');
-    if (eq == std::string::npos || eq == 0)
-      throw core::InputError("--mix: expected TYPE=WEIGHT, got \"" + item + "\"");
+    if (eq == std::string::npos || eq == 0) throw core::InputError("--mix: expected TYPE=WEIGHT, got \"" + item + "\"");
     const std::string type = item.substr(0, eq);
     if (base.find_type(type) < 0) {
       std::string known;
@@ -54,8 +53,7 @@ std::map<std::string, double> parse_mix(const core::Scenario& base, const std::s
 }
 
 core::Scenario generate_scenario(const GenerateOptions& options) {
-  const std::string source =
-      options.base.empty() ? std::string(kBuiltinPrefix) + options.builtin : options.base;
+  const std::string source = options.base.empty() ? std::string(kBuiltinPrefix) + options.builtin : options.base;
   const core::Scenario base = load_scenario_arg(source);
   try {
     if (options.copies > 0) return core::replicate_team(base, options.copies);

@@ -10,12 +10,12 @@
 namespace asymtre::experiments {
 
 struct GenerateOptions {
-  std::string base;      // scenario file or builtin:NAME (--base)
-  std::string builtin;   // builtin name (--builtin)
-  int copies = 0;        // --copies N: the base team replicated N times
-  int random = 0;        // --random N: N robots drawn from the base types
+  std::string base;     // scenario file or builtin:NAME (--base)
+  std::string builtin;  // builtin name (--builtin)
+  int copies = 0;       // --copies N: the base team replicated N times
+  int random = 0;       // --random N: N robots drawn from the base types
   std::uint64_t seed = 1;
-  std::string mix;       // "I=1,II=2": type weights; empty = every base type equally likely
+  std::string mix;  // "I=1,II=2": type weights; empty = every base type equally likely
   double cost_jitter = 0.0;
   double probability_jitter = 0.0;
 };

@@ -3,11 +3,11 @@
 // PR_SET_PDEATHSIG), so not even kill -9 of the command leaves robots running.
 #pragma once
 
+#include <sys/types.h>
 #include <csignal>
 #include <functional>
 #include <optional>
 #include <string>
-#include <sys/types.h>
 #include <vector>
 
 namespace asymtre::experiments {
@@ -32,8 +32,7 @@ class ProcessGroup {
   // non-zero (a signal handler's flag; may be null). Returns false on timeout or stop, after
   // killing the group and reaping it. `tick` (optional) is called every poll (about 20 ms)
   // with the real seconds since the call, to act on the children meanwhile.
-  bool wait_all(double timeout, const volatile std::sig_atomic_t* stop = nullptr,
-                const std::function<void(double)>& tick = nullptr);
+  bool wait_all(double timeout, const volatile std::sig_atomic_t* stop = nullptr, const std::function<void(double)>& tick = nullptr);
   // SIGKILL to the whole group, then reaps.
   void kill_all();
 

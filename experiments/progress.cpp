@@ -7,8 +7,15 @@
 namespace asymtre::experiments {
 
 Progress::Progress(std::ostream& err, std::string name, std::size_t total, std::size_t done, std::string unit)
-    : err_(err), name_(std::move(name)), unit_(std::move(unit)), total_(total), done_(done), start_done_(done),
-      tty_(isatty(STDERR_FILENO) == 1), start_(std::chrono::steady_clock::now()), last_(start_) {}
+    : err_(err),
+      name_(std::move(name)),
+      unit_(std::move(unit)),
+      total_(total),
+      done_(done),
+      start_done_(done),
+      tty_(isatty(STDERR_FILENO) == 1),
+      start_(std::chrono::steady_clock::now()),
+      last_(start_) {}
 
 void Progress::set(std::size_t done, std::size_t total) {
   done_ = done;

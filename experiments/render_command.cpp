@@ -36,14 +36,14 @@ struct Stroke {
   double opacity = 1.0;
 };
 
-enum class Kind { Polygon, Line, Circle, Square, Arrow, Text, Cross };
+enum class Kind { kPolygon, kLine, kCircle, kSquare, kArrow, kText, kCross };
 
 struct Item {
-  Kind kind = Kind::Line;
+  Kind kind = Kind::kLine;
   std::vector<Vec2> pts;
-  std::string fill;    // "" = none
+  std::string fill;  // "" = none
   Stroke stroke;
-  double size = 0.0;   // circle/square: radius / half side, text: font size, cross: half size; all px
+  double size = 0.0;  // circle/square: radius / half side, text: font size, cross: half size; all px
   std::string text;
 };
 
@@ -153,23 +153,27 @@ Drawing build_moment(const core::Problem& problem, const core::TeamSolution& sol
   std::vector<Vec2> pos(n);
   for (std::size_t r = 0; r < n; ++r) pos[r] = compare::position_at(ex.robots[r], std::min(t, stop[r]));
 
-  d.items.push_back({Kind::Polygon, {world.lo, {world.hi.x(), world.lo.y()}, world.hi, {world.lo.x(), world.hi.y()}}, "#fcfcfc",
-                     Stroke{"#000000", 1.5, false, 1.0}, 0.0, ""});
+  d.items.push_back({Kind::kPolygon,
+                     {world.lo, {world.hi.x(), world.lo.y()}, world.hi, {world.lo.x(), world.hi.y()}},
+                     "#fcfcfc",
+                     Stroke{"#000000", 1.5, false, 1.0},
+                     0.0,
+                     ""});
   for (const compare::Obstacle& o : world.obstacles)
-    d.items.push_back({Kind::Polygon, o.points, "#a0a0a0", Stroke{"#5a5a5a", 1.0, false, 1.0}, 0.0, ""});
+    d.items.push_back({Kind::kPolygon, o.points, "#a0a0a0", Stroke{"#5a5a5a", 1.0, false, 1.0}, 0.0, ""});
   // The whole plan pale and thin, the part driven by t solid.
   for (std::size_t r = 0; r < n; ++r) {
     const compare::RobotExecution& re = ex.robots[r];
     if (re.path.size() < 2) continue;
-    d.items.push_back({Kind::Line, re.path, "", Stroke{col.of_robot[r], 1.5, true, 0.4}, 0.0, ""});
+    d.items.push_back({Kind::kLine, re.path, "", Stroke{col.of_robot[r], 1.5, true, 0.4}, 0.0, ""});
     std::vector<Vec2> done;
     const double until = std::min(t, stop[r]);
     for (std::size_t i = 0; i < re.path.size() && re.times[i] <= until; ++i) done.push_back(re.path[i]);
     done.push_back(pos[r]);
-    if (done.size() > 1) d.items.push_back({Kind::Line, done, "", Stroke{col.of_robot[r], 3.0, false, 1.0}, 0.0, ""});
+    if (done.size() > 1) d.items.push_back({Kind::kLine, done, "", Stroke{col.of_robot[r], 3.0, false, 1.0}, 0.0, ""});
   }
   for (std::size_t r = 0; r < n; ++r)
-    d.items.push_back({Kind::Square, {ex.robots[r].goal}, "#ffffff", Stroke{col.of_robot[r], 2.0, false, 1.0}, 6.0, ""});
+    d.items.push_back({Kind::kSquare, {ex.robots[r].goal}, "#ffffff", Stroke{col.of_robot[r], 2.0, false, 1.0}, 6.0, ""});
 
   // Convoys under way at t.
   std::vector<std::vector<std::string>> leads(n);
@@ -182,7 +186,7 @@ Drawing build_moment(const core::Problem& problem, const core::TeamSolution& sol
     const Vec2 a = pos[gi], b = pos[ri];
     const bool holds = (a - b).norm() <= g.camera_range && world.line_of_sight(a, b);
     broken += holds ? 0 : 1;
-    d.items.push_back({Kind::Line, {a, b}, "", Stroke{holds ? col.of_robot[gi] : kBreak, holds ? 2.5 : 3.0, !holds, 1.0}, 0.0, ""});
+    d.items.push_back({Kind::kLine, {a, b}, "", Stroke{holds ? col.of_robot[gi] : kBreak, holds ? 2.5 : 3.0, !holds, 1.0}, 0.0, ""});
     status[ri] = "led by " + id(gi) + " (" + (g.guide_observes ? id(gi) : id(ri)) + "'s camera; convoy " + fmt(g.meet, 1) + "-" +
                  fmt(g.end, 1) + " s)" + (holds ? "" : ": camera constraint broken now");
   }
@@ -203,8 +207,9 @@ Drawing build_moment(const core::Problem& problem, const core::TeamSolution& sol
       status[r] = "leads ";
       for (std::size_t i = 0; i < leads[r].size(); ++i) status[r] += (i ? ", " : "") + leads[r][i];
     } else if (led[r]) {
-      status[r] = t < led[r]->meet ? "waits for its guide " + id(static_cast<std::size_t>(led[r]->guide)) + " (meets at " + fmt(led[r]->meet, 1) + " s)"
-                                   : "led by " + id(static_cast<std::size_t>(led[r]->guide));
+      status[r] = t < led[r]->meet
+                      ? "waits for its guide " + id(static_cast<std::size_t>(led[r]->guide)) + " (meets at " + fmt(led[r]->meet, 1) + " s)"
+                      : "led by " + id(static_cast<std::size_t>(led[r]->guide));
     } else if (re.times.size() > 1 && t < re.times.back()) {
       // The leg it is on.
       std::string kind = "goal";
@@ -217,10 +222,10 @@ Drawing build_moment(const core::Problem& problem, const core::TeamSolution& sol
   }
   for (std::size_t r = 0; r < n; ++r) {
     const bool gone = dead(r) || !solution.robots[r];
-    d.items.push_back({Kind::Circle, {pos[r]}, gone ? kFailed : col.of_robot[r], Stroke{"#000000", 1.0, false, 1.0}, 8.0, ""});
-    if (dead(r)) d.items.push_back({Kind::Cross, {pos[r]}, "", Stroke{kBreak, 3.0, false, 1.0}, 9.0, ""});
-    d.items.push_back({Kind::Text, {pos[r] + Vec2(10 * px, 8 * px)}, "", Stroke{"#000000", 1.0, false, 1.0}, 14.0,
-                       id(r) + (dead(r) ? " (dead)" : "")});
+    d.items.push_back({Kind::kCircle, {pos[r]}, gone ? kFailed : col.of_robot[r], Stroke{"#000000", 1.0, false, 1.0}, 8.0, ""});
+    if (dead(r)) d.items.push_back({Kind::kCross, {pos[r]}, "", Stroke{kBreak, 3.0, false, 1.0}, 9.0, ""});
+    d.items.push_back(
+        {Kind::kText, {pos[r] + Vec2(10 * px, 8 * px)}, "", Stroke{"#000000", 1.0, false, 1.0}, 14.0, id(r) + (dead(r) ? " (dead)" : "")});
   }
 
   d.subtitle = "t = " + fmt(t, 1) + " s";
@@ -250,12 +255,13 @@ Drawing build_moment(const core::Problem& problem, const core::TeamSolution& sol
   d.legend.push_back({"#444444", Stroke{"#444444", 3.0, false, 1.0}, "solid: driven by t; dashed: the rest of the plan"});
   d.legend.push_back({"#444444", Stroke{"#444444", 2.5, false, 1.0}, "line between robots: a convoy under way"});
   d.legend.push_back({kBreak, Stroke{kBreak, 3.0, true, 1.0}, "red: camera constraint broken at t; x: dead"});
-  for (std::size_t r = 0; r < n; ++r) d.legend.push_back({col.of_robot[r], Stroke{col.of_robot[r], 0.0, false, 1.0}, id(r) + ": " + status[r]});
+  for (std::size_t r = 0; r < n; ++r)
+    d.legend.push_back({col.of_robot[r], Stroke{col.of_robot[r], 0.0, false, 1.0}, id(r) + ": " + status[r]});
   return d;
 }
 
-Drawing build(const core::Problem& problem, const core::TeamSolution& solution, const compare::World& world,
-              const compare::Execution& ex, const std::string& title, int width) {
+Drawing build(const core::Problem& problem, const core::TeamSolution& solution, const compare::World& world, const compare::Execution& ex,
+              const std::string& title, int width) {
   const double px = (world.hi - world.lo).maxCoeff() / width;  // metres per pixel
   const core::Scenario& sc = problem.scenario();
   const core::Evaluation eval = core::evaluate(problem, solution);
@@ -263,8 +269,7 @@ Drawing build(const core::Problem& problem, const core::TeamSolution& solution, 
   d.lo = world.lo;
   d.hi = world.hi;
   d.title = title;
-  d.subtitle = ex.executable ? "executable, makespan " + fmt(*ex.makespan, 1) + " s"
-                             : "NOT executable: " + ex.reason();
+  d.subtitle = ex.executable ? "executable, makespan " + fmt(*ex.makespan, 1) + " s" : "NOT executable: " + ex.reason();
   auto id = [&](core::RobotIdx r) { return sc.team[static_cast<std::size_t>(r)].id; };
   const std::size_t n = sc.team.size();
   // Coalitions with more than one robot get colours in order; singletons share the first unused.
@@ -279,17 +284,21 @@ Drawing build(const core::Problem& problem, const core::TeamSolution& solution, 
     colour[r] = it->second;
   }
 
-  Item frame{Kind::Polygon, {world.lo, {world.hi.x(), world.lo.y()}, world.hi, {world.lo.x(), world.hi.y()}}, "#fcfcfc",
-             Stroke{"#000000", 1.5, false, 1.0}, 0.0, ""};
+  Item frame{Kind::kPolygon,
+             {world.lo, {world.hi.x(), world.lo.y()}, world.hi, {world.lo.x(), world.hi.y()}},
+             "#fcfcfc",
+             Stroke{"#000000", 1.5, false, 1.0},
+             0.0,
+             ""};
   d.items.push_back(frame);
   for (const compare::Obstacle& o : world.obstacles)
-    d.items.push_back({Kind::Polygon, o.points, "#a0a0a0", Stroke{"#5a5a5a", 1.0, false, 1.0}, 0.0, ""});
+    d.items.push_back({Kind::kPolygon, o.points, "#a0a0a0", Stroke{"#5a5a5a", 1.0, false, 1.0}, 0.0, ""});
 
   // Guided paths first, as wide pale bands under the guide's line.
   for (std::size_t r = 0; r < n; ++r) {
     const compare::RobotExecution& re = ex.robots[r];
     if (re.role == "guided" && re.path.size() > 1)
-      d.items.push_back({Kind::Line, re.path, "", Stroke{colour[r], 11.0, false, 0.28}, 0.0, ""});
+      d.items.push_back({Kind::kLine, re.path, "", Stroke{colour[r], 11.0, false, 0.28}, 0.0, ""});
   }
   for (std::size_t r = 0; r < n; ++r) {
     const compare::RobotExecution& re = ex.robots[r];
@@ -299,11 +308,11 @@ Drawing build(const core::Problem& problem, const core::TeamSolution& solution, 
       std::vector<Vec2> leg(re.path.begin() + static_cast<std::ptrdiff_t>(from), re.path.begin() + static_cast<std::ptrdiff_t>(to) + 1);
       const std::string& kind = re.leg_kinds[k];
       if (re.role == "guided") {
-        d.items.push_back({Kind::Line, leg, "", Stroke{colour[r], 1.2, true, 1.0}, 0.0, ""});
+        d.items.push_back({Kind::kLine, leg, "", Stroke{colour[r], 1.2, true, 1.0}, 0.0, ""});
         continue;
       }
       Stroke s{colour[r], kind == "convoy" ? 3.0 : 2.2, kind == "approach", 1.0};
-      d.items.push_back({Kind::Line, leg, "", s, 0.0, ""});
+      d.items.push_back({Kind::kLine, leg, "", s, 0.0, ""});
     }
   }
   // Who guides whom: an arrow from the guide's start to the robot it meets.
@@ -313,28 +322,47 @@ Drawing build(const core::Problem& problem, const core::TeamSolution& solution, 
     const Vec2 dir = (b - a).norm() > 1e-9 ? Vec2((b - a).normalized()) : Vec2(1.0, 0.0);
     const double gap = world.robot_radius * 1.6;
     if ((b - a).norm() > 3 * gap)
-      d.items.push_back({Kind::Arrow, {a + dir * gap, b - dir * gap}, "", Stroke{colour[static_cast<std::size_t>(g.guide)], 2.0, false, 1.0}, 0.0, ""});
+      d.items.push_back(
+          {Kind::kArrow, {a + dir * gap, b - dir * gap}, "", Stroke{colour[static_cast<std::size_t>(g.guide)], 2.0, false, 1.0}, 0.0, ""});
   }
   // "r5 -> r2" at the middle of each guided route, with the times of the convoy.
   for (const compare::Guidance& g : ex.guidance) {
     const compare::RobotExecution& re = ex.robots[static_cast<std::size_t>(g.robot)];
     if (re.path.size() < 2) continue;
-    d.items.push_back({Kind::Text, {midpoint(re.path) + Vec2(8 * px, 4 * px)}, "", Stroke{colour[static_cast<std::size_t>(g.guide)], 1.0, false, 1.0}, 12.0,
+    d.items.push_back({Kind::kText,
+                       {midpoint(re.path) + Vec2(8 * px, 4 * px)},
+                       "",
+                       Stroke{colour[static_cast<std::size_t>(g.guide)], 1.0, false, 1.0},
+                       12.0,
                        id(g.guide) + " -> " + id(g.robot) + " (" + fmt(g.meet, 0) + "-" + fmt(g.end, 0) + " s)"});
   }
   for (std::size_t r = 0; r < n; ++r) {
     const compare::RobotExecution& re = ex.robots[r];
-    d.items.push_back({Kind::Square, {re.goal}, "#ffffff", Stroke{colour[r], 2.0, false, 1.0}, 6.0, ""});
-    d.items.push_back({Kind::Text, {re.goal + Vec2(9 * px, -14 * px)}, "", Stroke{colour[r], 1.0, false, 1.0}, 11.0, id(static_cast<core::RobotIdx>(r)) + " goal"});
-    d.items.push_back({Kind::Circle, {re.start}, colour[r], Stroke{"#000000", 1.0, false, 1.0}, 8.0, ""});
-    d.items.push_back({Kind::Text, {re.start + Vec2(10 * px, 8 * px)}, "", Stroke{"#000000", 1.0, false, 1.0}, 14.0, id(static_cast<core::RobotIdx>(r))});
+    d.items.push_back({Kind::kSquare, {re.goal}, "#ffffff", Stroke{colour[r], 2.0, false, 1.0}, 6.0, ""});
+    d.items.push_back({Kind::kText,
+                       {re.goal + Vec2(9 * px, -14 * px)},
+                       "",
+                       Stroke{colour[r], 1.0, false, 1.0},
+                       11.0,
+                       id(static_cast<core::RobotIdx>(r)) + " goal"});
+    d.items.push_back({Kind::kCircle, {re.start}, colour[r], Stroke{"#000000", 1.0, false, 1.0}, 8.0, ""});
+    d.items.push_back({Kind::kText,
+                       {re.start + Vec2(10 * px, 8 * px)},
+                       "",
+                       Stroke{"#000000", 1.0, false, 1.0},
+                       14.0,
+                       id(static_cast<core::RobotIdx>(r))});
   }
   for (const compare::ExecutionProblem& p : ex.problems) {
     if (!p.at) continue;
     const bool camera = p.kind == "camera_constraint";
-    d.items.push_back({Kind::Cross, {*p.at}, "", Stroke{kBreak, 3.0, false, 1.0}, 9.0, ""});
-    d.items.push_back({Kind::Text, {*p.at + Vec2(12 * px, -18 * px)}, "",
-                       Stroke{kBreak, 1.0, false, 1.0}, 12.0, camera ? "camera constraint broken" : p.kind});
+    d.items.push_back({Kind::kCross, {*p.at}, "", Stroke{kBreak, 3.0, false, 1.0}, 9.0, ""});
+    d.items.push_back({Kind::kText,
+                       {*p.at + Vec2(12 * px, -18 * px)},
+                       "",
+                       Stroke{kBreak, 1.0, false, 1.0},
+                       12.0,
+                       camera ? "camera constraint broken" : p.kind});
   }
 
   // Legend: coalitions, then what the line styles mean, then who guides whom.
@@ -348,7 +376,8 @@ Drawing build(const core::Problem& problem, const core::TeamSolution& solution, 
     d.legend.push_back({colour_of_coalition[c], Stroke{colour_of_coalition[c], 3.0, false, 1.0}, t});
   }
   for (std::size_t r = 0; r < n; ++r)
-    if (!solution.robots[r]) d.legend.push_back({kFailed, Stroke{kFailed, 3.0, false, 1.0}, id(static_cast<core::RobotIdx>(r)) + ": no solution"});
+    if (!solution.robots[r])
+      d.legend.push_back({kFailed, Stroke{kFailed, 3.0, false, 1.0}, id(static_cast<core::RobotIdx>(r)) + ": no solution"});
   d.legend.push_back({"#444444", Stroke{"#444444", 3.0, false, 1.0}, "solid: drives (thick: leads a convoy)"});
   d.legend.push_back({"#444444", Stroke{"#444444", 2.2, true, 1.0}, "dashed: guide drives to the robot it guides"});
   d.legend.push_back({"#444444", Stroke{"#444444", 11.0, false, 0.28}, "pale band: guided robot's path"});
@@ -386,11 +415,20 @@ std::string xml(const std::string& s) {
   std::string o;
   for (char c : s) {
     switch (c) {
-      case '&': o += "&amp;"; break;
-      case '<': o += "&lt;"; break;
-      case '>': o += "&gt;"; break;
-      case '"': o += "&quot;"; break;
-      default: o += c;
+      case '&':
+        o += "&amp;";
+        break;
+      case '<':
+        o += "&lt;";
+        break;
+      case '>':
+        o += "&gt;";
+        break;
+      case '"':
+        o += "&quot;";
+        break;
+      default:
+        o += c;
     }
   }
   return o;
@@ -407,13 +445,14 @@ std::string svg_of(const Drawing& d, int width) {
   auto X = [&](double x) { return fmt(margin + (x - d.lo.x()) * scale, 1); };
   auto Y = [&](double y) { return fmt(top + (d.hi.y() - y) * scale, 1); };
   auto stroke = [](const Stroke& s) {
-    std::string o = " stroke=\"" + on_white(s.color, s.opacity) + "\" stroke-width=\"" + fmt(s.width, 1) + "\" stroke-linecap=\"round\" stroke-linejoin=\"round\"";
+    std::string o = " stroke=\"" + on_white(s.color, s.opacity) + "\" stroke-width=\"" + fmt(s.width, 1) +
+                    "\" stroke-linecap=\"round\" stroke-linejoin=\"round\"";
     if (s.dashed) o += " stroke-dasharray=\"8 5\"";
     return o;
   };
   std::ostringstream o;
-  o << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << fmt(W, 0) << "\" height=\"" << fmt(H, 0) << "\" viewBox=\"0 0 "
-    << fmt(W, 0) << " " << fmt(H, 0) << "\" font-family=\"DejaVu Sans, Arial, sans-serif\">\n";
+  o << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << fmt(W, 0) << "\" height=\"" << fmt(H, 0) << "\" viewBox=\"0 0 " << fmt(W, 0)
+    << " " << fmt(H, 0) << "\" font-family=\"DejaVu Sans, Arial, sans-serif\">\n";
   o << "<rect x=\"0\" y=\"0\" width=\"" << fmt(W, 0) << "\" height=\"" << fmt(H, 0) << "\" fill=\"#ffffff\"/>\n";
   o << "<text x=\"" << margin << "\" y=\"24\" font-size=\"18\" font-weight=\"bold\">" << xml(d.title) << "</text>\n";
   for (std::size_t i = 0; i < sub.size(); ++i)
@@ -421,48 +460,50 @@ std::string svg_of(const Drawing& d, int width) {
       << (d.subtitle.rfind("NOT", 0) == 0 ? kBreak : "#222222") << "\">" << xml(sub[i]) << "</text>\n";
   for (const Item& it : d.items) {
     switch (it.kind) {
-      case Kind::Polygon: {
+      case Kind::kPolygon: {
         o << "<polygon points=\"";
         for (const Vec2& p : it.pts) o << X(p.x()) << "," << Y(p.y()) << " ";
         o << "\" fill=\"" << (it.fill.empty() ? "none" : it.fill) << "\"" << stroke(it.stroke) << "/>\n";
         break;
       }
-      case Kind::Line: {
+      case Kind::kLine: {
         o << "<polyline points=\"";
         for (const Vec2& p : it.pts) o << X(p.x()) << "," << Y(p.y()) << " ";
         o << "\" fill=\"none\"" << stroke(it.stroke) << "/>\n";
         break;
       }
-      case Kind::Arrow: {
+      case Kind::kArrow: {
         // The head as a triangle of its own (markers are not drawn by every renderer).
         const double ax = std::stod(X(it.pts[0].x())), ay = std::stod(Y(it.pts[0].y()));
         const double bx = std::stod(X(it.pts[1].x())), by = std::stod(Y(it.pts[1].y()));
         const double len = std::max(1e-9, std::hypot(bx - ax, by - ay)), ux = (bx - ax) / len, uy = (by - ay) / len;
         const double hl = 13.0, hw = 5.5;
-        o << "<line x1=\"" << fmt(ax, 1) << "\" y1=\"" << fmt(ay, 1) << "\" x2=\"" << fmt(bx - ux * hl, 1) << "\" y2=\"" << fmt(by - uy * hl, 1)
-          << "\"" << stroke(it.stroke) << "/>\n";
-        o << "<polygon points=\"" << fmt(bx, 1) << "," << fmt(by, 1) << " " << fmt(bx - ux * hl - uy * hw, 1) << "," << fmt(by - uy * hl + ux * hw, 1)
-          << " " << fmt(bx - ux * hl + uy * hw, 1) << "," << fmt(by - uy * hl - ux * hw, 1) << "\" fill=\"" << it.stroke.color << "\"/>\n";
+        o << "<line x1=\"" << fmt(ax, 1) << "\" y1=\"" << fmt(ay, 1) << "\" x2=\"" << fmt(bx - ux * hl, 1) << "\" y2=\""
+          << fmt(by - uy * hl, 1) << "\"" << stroke(it.stroke) << "/>\n";
+        o << "<polygon points=\"" << fmt(bx, 1) << "," << fmt(by, 1) << " " << fmt(bx - ux * hl - uy * hw, 1) << ","
+          << fmt(by - uy * hl + ux * hw, 1) << " " << fmt(bx - ux * hl + uy * hw, 1) << "," << fmt(by - uy * hl - ux * hw, 1)
+          << "\" fill=\"" << it.stroke.color << "\"/>\n";
         break;
       }
-      case Kind::Circle:
-        o << "<circle cx=\"" << X(it.pts[0].x()) << "\" cy=\"" << Y(it.pts[0].y()) << "\" r=\"" << fmt(it.size, 1)
-          << "\" fill=\"" << it.fill << "\"" << stroke(it.stroke) << "/>\n";
+      case Kind::kCircle:
+        o << "<circle cx=\"" << X(it.pts[0].x()) << "\" cy=\"" << Y(it.pts[0].y()) << "\" r=\"" << fmt(it.size, 1) << "\" fill=\""
+          << it.fill << "\"" << stroke(it.stroke) << "/>\n";
         break;
-      case Kind::Square: {
+      case Kind::kSquare: {
         const double h = it.size;
-        o << "<rect x=\"" << fmt(std::stod(X(it.pts[0].x())) - h, 1) << "\" y=\"" << fmt(std::stod(Y(it.pts[0].y())) - h, 1) << "\" width=\""
-          << fmt(2 * h, 1) << "\" height=\"" << fmt(2 * h, 1) << "\" fill=\"" << it.fill << "\"" << stroke(it.stroke) << "/>\n";
+        o << "<rect x=\"" << fmt(std::stod(X(it.pts[0].x())) - h, 1) << "\" y=\"" << fmt(std::stod(Y(it.pts[0].y())) - h, 1)
+          << "\" width=\"" << fmt(2 * h, 1) << "\" height=\"" << fmt(2 * h, 1) << "\" fill=\"" << it.fill << "\"" << stroke(it.stroke)
+          << "/>\n";
         break;
       }
-      case Kind::Text:
+      case Kind::kText:
         // A white halo under the text (drawn first: paint-order is not understood everywhere).
         for (int halo = 1; halo >= 0; --halo)
           o << "<text x=\"" << X(it.pts[0].x()) << "\" y=\"" << Y(it.pts[0].y()) << "\" font-size=\"" << fmt(it.size, 0) << "\" fill=\""
             << (halo ? "#ffffff" : it.stroke.color) << "\""
             << (halo ? " stroke=\"#ffffff\" stroke-width=\"3\" stroke-linejoin=\"round\"" : "") << ">" << xml(it.text) << "</text>\n";
         break;
-      case Kind::Cross: {
+      case Kind::kCross: {
         const double cx = std::stod(X(it.pts[0].x())), cy = std::stod(Y(it.pts[0].y())), h = it.size;
         o << "<path d=\"M " << fmt(cx - h, 1) << " " << fmt(cy - h, 1) << " L " << fmt(cx + h, 1) << " " << fmt(cy + h, 1) << " M "
           << fmt(cx - h, 1) << " " << fmt(cy + h, 1) << " L " << fmt(cx + h, 1) << " " << fmt(cy - h, 1) << "\" fill=\"none\""
@@ -477,10 +518,10 @@ std::string svg_of(const Drawing& d, int width) {
   for (const LegendEntry& e : d.legend) {
     ly += 20.0;
     if (e.stroke.width > 0.0)
-      o << "<line x1=\"" << fmt(lx, 1) << "\" y1=\"" << fmt(ly - 4, 1) << "\" x2=\"" << fmt(lx + 30, 1) << "\" y2=\"" << fmt(ly - 4, 1) << "\""
-        << stroke(e.stroke) << "/>\n";
-    o << "<text x=\"" << fmt(lx + 38, 1) << "\" y=\"" << fmt(ly, 1) << "\" font-size=\"12\" fill=\"" << (e.stroke.width > 0.0 ? "#222222" : e.color)
-      << "\">" << xml(e.text) << "</text>\n";
+      o << "<line x1=\"" << fmt(lx, 1) << "\" y1=\"" << fmt(ly - 4, 1) << "\" x2=\"" << fmt(lx + 30, 1) << "\" y2=\"" << fmt(ly - 4, 1)
+        << "\"" << stroke(e.stroke) << "/>\n";
+    o << "<text x=\"" << fmt(lx + 38, 1) << "\" y=\"" << fmt(ly, 1) << "\" font-size=\"12\" fill=\""
+      << (e.stroke.width > 0.0 ? "#222222" : e.color) << "\">" << xml(e.text) << "</text>\n";
   }
   o << "</svg>\n";
   return o.str();
@@ -536,7 +577,7 @@ std::string gnuplot_of(const Drawing& d, int width, const std::string& png) {
   };
   for (const Item& it : d.items) {
     switch (it.kind) {
-      case Kind::Polygon: {
+      case Kind::kPolygon: {
         if (it.fill == "#fcfcfc") break;  // the frame: gnuplot's border
         o << "set object " << ++obj << " polygon from ";
         for (std::size_t i = 0; i <= it.pts.size(); ++i)
@@ -544,39 +585,36 @@ std::string gnuplot_of(const Drawing& d, int width, const std::string& png) {
         o << " fc rgb " << gq(it.fill) << " fillstyle solid 1.0 border lc rgb " << gq(it.stroke.color) << " back\n";
         break;
       }
-      case Kind::Line:
+      case Kind::kLine:
         plots.push_back(data(it.pts) + " with lines " + line_style(it.stroke) + " notitle");
         break;
-      case Kind::Arrow:
+      case Kind::kArrow:
         o << "set arrow from " << fmt(it.pts[0].x(), 4) << "," << fmt(it.pts[0].y(), 4) << " to " << fmt(it.pts[1].x(), 4) << ","
           << fmt(it.pts[1].y(), 4) << " lc rgb " << gq(it.stroke.color) << " lw 2 head filled size screen 0.012,25 front\n";
         break;
-      case Kind::Circle:
+      case Kind::kCircle:
         o << "set object " << ++obj << " circle at " << fmt(it.pts[0].x(), 4) << "," << fmt(it.pts[0].y(), 4) << " size "
           << fmt(it.size / scale, 4) << " fc rgb " << gq(it.fill) << " fillstyle solid 1.0 border lc rgb \"#000000\" front\n";
         break;
-      case Kind::Square: {
+      case Kind::kSquare: {
         const double h = it.size / scale;
-        o << "set object " << ++obj << " rect center " << fmt(it.pts[0].x(), 4) << "," << fmt(it.pts[0].y(), 4) << " size "
-          << fmt(2 * h, 4) << "," << fmt(2 * h, 4) << " fc rgb \"#ffffff\" fillstyle solid 1.0 border lc rgb " << gq(it.stroke.color)
-          << " lw 2 front\n";
+        o << "set object " << ++obj << " rect center " << fmt(it.pts[0].x(), 4) << "," << fmt(it.pts[0].y(), 4) << " size " << fmt(2 * h, 4)
+          << "," << fmt(2 * h, 4) << " fc rgb \"#ffffff\" fillstyle solid 1.0 border lc rgb " << gq(it.stroke.color) << " lw 2 front\n";
         break;
       }
-      case Kind::Text:
+      case Kind::kText:
         o << "set label " << gq(it.text) << " at " << fmt(it.pts[0].x(), 4) << "," << fmt(it.pts[0].y(), 4) << " font \","
           << fmt(it.size * 0.8, 0) << "\" tc rgb " << gq(it.stroke.color) << " front\n";
         break;
-      case Kind::Cross:  // a label's point: drawn in front of the robot markers
+      case Kind::kCross:  // a label's point: drawn in front of the robot markers
         o << "set label \"\" at " << fmt(it.pts[0].x(), 4) << "," << fmt(it.pts[0].y(), 4) << " point pt 2 ps 3 lw 3 lc rgb "
           << gq(it.stroke.color) << " front\n";
         break;
     }
   }
   for (const LegendEntry& e : d.legend) {
-    if (e.stroke.width > 0.0)
-      plots.push_back("NaN with lines " + line_style(e.stroke) + " title " + gq(e.text));
-    else
-      plots.push_back("NaN with lines lc rgb \"#ffffff\" lw 0 title " + gq(e.text));
+    if (e.stroke.width > 0.0) plots.push_back("NaN with lines " + line_style(e.stroke) + " title " + gq(e.text));
+    else plots.push_back("NaN with lines lc rgb \"#ffffff\" lw 0 title " + gq(e.text));
   }
   o << "plot ";
   for (std::size_t i = 0; i < plots.size(); ++i) o << (i ? ", \\\n     " : "") << plots[i];
@@ -691,10 +729,12 @@ int run_render_command(const RenderOptions& o, std::ostream& /*out*/, std::ostre
   if (o.scenario == "-" && o.solution == "-")
     throw core::InputError("render: the scenario and the solution cannot both be - (stdin can be read only once)");
   const bool png = ends_with(o.out, ".png");
-  if (!png && !ends_with(o.out, ".svg")) throw core::InputError("--out: expected a file name ending in .svg or .png, got \"" + o.out.substr(0, 60) + "\"");
+  if (!png && !ends_with(o.out, ".svg"))
+    throw core::InputError("--out: expected a file name ending in .svg or .png, got \"" + o.out.substr(0, 60) + "\"");
   if (o.width < 200 || o.width > 4000) throw core::InputError("--width: must be in [200, 4000], got " + std::to_string(o.width));
   if (o.at && (!std::isfinite(*o.at) || *o.at < 0.0 || *o.at > 1e6))
-    throw core::InputError("--at: must be a finite number of seconds in [0, 1e6], got " + (std::isnan(*o.at) ? std::string("nan") : json(*o.at).dump()));
+    throw core::InputError("--at: must be a finite number of seconds in [0, 1e6], got " +
+                           (std::isnan(*o.at) ? std::string("nan") : json(*o.at).dump()));
   if (!o.trace.empty() && !o.at) throw core::InputError("--trace: needs --at SECONDS (the moment of the run to draw)");
   core::Scenario scenario = load_scenario_arg(o.scenario);
   core::Problem problem = [&] {
@@ -711,7 +751,8 @@ int run_render_command(const RenderOptions& o, std::ostream& /*out*/, std::ostre
   std::optional<Moment> moment;
   if (o.at) {
     if (o.trace.empty()) {
-      moment = Moment{*o.at, std::vector<std::optional<double>>(problem.scenario().team.size()), std::vector<int>(problem.scenario().team.size(), 0)};
+      moment = Moment{*o.at, std::vector<std::optional<double>>(problem.scenario().team.size()),
+                      std::vector<int>(problem.scenario().team.size(), 0)};
     } else {
       moment = read_moment(o.trace, problem.scenario(), *o.at);
     }
@@ -746,8 +787,8 @@ int run_render_command(const RenderOptions& o, std::ostream& /*out*/, std::ostre
       throw WriteError("--out: " + o.out + ": " + std::strerror(error));
     }
   }
-  err << "render: " << o.out << ": " << (ex.executable ? "executable, makespan " + fmt(*ex.makespan, 1) + " s" : "not executable: " + ex.reason())
-      << "\n";
+  err << "render: " << o.out << ": "
+      << (ex.executable ? "executable, makespan " + fmt(*ex.makespan, 1) + " s" : "not executable: " + ex.reason()) << "\n";
   // Exit 1 only for an invalid solution (as `check`); a drawn non-executable one is a result.
   return !ex.problems.empty() && ex.problems.front().kind == "invalid_solution" ? 1 : 0;
 }

@@ -7,8 +7,8 @@
 #include <cstdint>
 #include <optional>
 #include <ostream>
-#include <vector>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -23,9 +23,9 @@ compare::World load_world_arg(const std::string& source, const core::Scenario& s
 
 struct RenderOptions {
   std::string scenario;
-  std::string solution;      // solution JSON or a `solve` result; "-" reads stdin
-  std::string out;           // FILE.svg or FILE.png
-  std::uint64_t seed = 1;    // trial seed (generated poses, planning); a solve result's own seed by default
+  std::string solution;    // solution JSON or a `solve` result; "-" reads stdin
+  std::string out;         // FILE.svg or FILE.png
+  std::uint64_t seed = 1;  // trial seed (generated poses, planning); a solve result's own seed by default
   bool seed_given = false;
   int width = 900;           // pixels of the map part, in [200, 4000]
   std::optional<double> at;  // --at: draw the team at this moment (s), in [0, 1e6]
@@ -34,9 +34,9 @@ struct RenderOptions {
 
 // What a run's trace says about each robot at one moment (`render --at --trace`).
 struct Moment {
-  double t = 0.0;                              // s, on the trace's clock (the execution starts at 0)
+  double t = 0.0;                                 // s, on the trace's clock (the execution starts at 0)
   std::vector<std::optional<double>> dead_since;  // per robot: dead at t since then (s)
-  std::vector<int> deaths;                     // per robot: deaths up to t
+  std::vector<int> deaths;                        // per robot: deaths up to t
 };
 
 // Reads a `solve --trace` JSONL file and the robots' state at t. Every line must be a trace event
@@ -50,8 +50,8 @@ std::string render_svg(const core::Problem& problem, const core::TeamSolution& s
                        const std::optional<Moment>& moment = std::nullopt);
 // The same drawing as a gnuplot script writing a PNG to `png_path`.
 std::string render_gnuplot(const core::Problem& problem, const core::TeamSolution& solution, const compare::World& world,
-                           const compare::Execution& execution, const std::string& title, int width,
-                           const std::string& png_path, const std::optional<Moment>& moment = std::nullopt);
+                           const compare::Execution& execution, const std::string& title, int width, const std::string& png_path,
+                           const std::optional<Moment>& moment = std::nullopt);
 
 // Throws core::InputError naming the argument or flag (exit 2). Prints a one-line summary on `err`.
 int run_render_command(const RenderOptions& options, std::ostream& out, std::ostream& err);

@@ -11,12 +11,8 @@ namespace {
 
 using json = Json;
 
-const std::string& schema_name(const core::Scenario& s, core::SchemaId id) {
-  return s.schemas[static_cast<std::size_t>(id)].name;
-}
-const std::string& info_name(const core::Scenario& s, core::InfoId id) {
-  return s.information[static_cast<std::size_t>(id)].name;
-}
+const std::string& schema_name(const core::Scenario& s, core::SchemaId id) { return s.schemas[static_cast<std::size_t>(id)].name; }
+const std::string& info_name(const core::Scenario& s, core::InfoId id) { return s.information[static_cast<std::size_t>(id)].name; }
 
 }  // namespace
 
@@ -41,9 +37,7 @@ json potential_json(const core::Problem& problem, core::RobotIdx r) {
   for (const std::string& name : schema_names(s, type.schemas)) {
     const core::SchemaId id = s.find_schema(name);
     if (!problem.can_run(r, id)) continue;
-    schemas[name] = {{"cost", s.cost(r, id)},
-                                   {"probability", s.probability(r, id)},
-                                   {"utility", problem.utility(r, id)}};
+    schemas[name] = {{"cost", s.cost(r, id)}, {"probability", s.probability(r, id)}, {"utility", problem.utility(r, id)}};
   }
 
   json solutions = json::array();
@@ -54,9 +48,7 @@ json potential_json(const core::Problem& problem, core::RobotIdx r) {
     json receive = json::array();
     for (int item_index : p.receive) {
       const core::ReceivedItem& item = problem.items()[static_cast<std::size_t>(item_index)];
-      receive.push_back({{"info", info_name(s, item.info)},
-                         {"sent", info_name(s, item.sent)},
-                         {"via", schema_name(s, item.via)}});
+      receive.push_back({{"info", info_name(s, item.info)}, {"sent", info_name(s, item.sent)}, {"via", schema_name(s, item.via)}});
     }
     solutions.push_back({{"activate", std::move(activate)},
                          {"receive", std::move(receive)},
@@ -80,11 +72,8 @@ json potential_report(const core::Problem& problem, const std::vector<core::Robo
   } else {
     for (core::RobotIdx r : robots) list.push_back(potential_json(problem, r));
   }
-  return {{"scenario", s.name},
-          {"team_size", problem.size()},
-          {"w", s.parameters.w},
-          {"c_max", problem.c_max()},
-          {"robots", std::move(list)}};
+  return {
+      {"scenario", s.name}, {"team_size", problem.size()}, {"w", s.parameters.w}, {"c_max", problem.c_max()}, {"robots", std::move(list)}};
 }
 
 std::vector<std::vector<core::RobotIdx>> coalitions(const core::Evaluation& e) {
@@ -114,10 +103,8 @@ json evaluation_json(const core::Problem& problem, const core::Evaluation& e) {
   entries.reserve(std::min(e.robot_quality.size(), s.team.size()));
   std::unordered_set<std::string_view> seen;
   for (std::size_t r = 0; r < e.robot_quality.size() && r < s.team.size(); ++r) {
-    if (seen.insert(s.team[r].id).second)
-      entries.emplace_back(s.team[r].id, e.robot_quality[r]);
-    else
-      robot_quality[s.team[r].id] = e.robot_quality[r];
+    if (seen.insert(s.team[r].id).second) entries.emplace_back(s.team[r].id, e.robot_quality[r]);
+    else robot_quality[s.team[r].id] = e.robot_quality[r];
   }
   json groups = json::array();
   for (const auto& members : coalitions(e)) {
@@ -125,13 +112,8 @@ json evaluation_json(const core::Problem& problem, const core::Evaluation& e) {
     for (core::RobotIdx r : members) ids.push_back(robot_id(r));
     groups.push_back(std::move(ids));
   }
-  return {{"valid", e.valid},
-          {"violations", std::move(violations)},
-          {"success", e.success},
-          {"solved", e.solved},
-          {"quality", e.quality},
-          {"robot_quality", std::move(robot_quality)},
-          {"coalitions", std::move(groups)}};
+  return {{"valid", e.valid},     {"violations", std::move(violations)},       {"success", e.success},           {"solved", e.solved},
+          {"quality", e.quality}, {"robot_quality", std::move(robot_quality)}, {"coalitions", std::move(groups)}};
 }
 
 }  // namespace asymtre::experiments

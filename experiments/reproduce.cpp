@@ -18,8 +18,8 @@ namespace asymtre::experiments {
 
 namespace {
 
-using nlohmann::json;
 using distributed::Jitter;
+using nlohmann::json;
 
 // Coalition structure by robot type: e.g. "II<IV II<IV III<I" (who helps whom).
 std::string structure(const core::Problem& p, const core::TeamSolution& t) {
@@ -84,9 +84,13 @@ json orders_for(const core::Problem& p, std::int64_t jitter, const ReproduceOpti
     const char* fig = fig3_name(s);
     st.push_back({{"structure", s}, {"count", c}, {"figure", fig ? json(fig) : json(nullptr)}});
   }
-  return {{"jitter_us", jitter}, {"trials", trials}, {"success", success},
-          {"success_rate", static_cast<double>(success) / trials}, {"mean_quality", quality / trials},
-          {"mean_time_to_solution", time / trials}, {"structures", st}};
+  return {{"jitter_us", jitter},
+          {"trials", trials},
+          {"success", success},
+          {"success_rate", static_cast<double>(success) / trials},
+          {"mean_quality", quality / trials},
+          {"mean_time_to_solution", time / trials},
+          {"structures", st}};
 }
 
 json eq3(const core::Scenario& base, const ReproduceOptions& o, RunCount& runs) {
@@ -124,10 +128,17 @@ json eq3(const core::Scenario& base, const ReproduceOptions& o, RunCount& runs) 
   const double r = 11e6, v = 0.5;
   json dist = json::object();
   for (const auto& [size, count] : sizes) dist[std::to_string(size)] = count;
-  return {{"n", n}, {"trials", ran}, {"trials_asked", o.eq3_trials}, {"budget_seconds", o.eq3_budget_seconds},
-          {"stopped_by_budget", ran < o.eq3_trials}, {"mean_message_size_bytes", s}, {"size_distribution", dist},
+  return {{"n", n},
+          {"trials", ran},
+          {"trials_asked", o.eq3_trials},
+          {"budget_seconds", o.eq3_budget_seconds},
+          {"stopped_by_budget", ran < o.eq3_trials},
+          {"mean_message_size_bytes", s},
+          {"size_distribution", dist},
           {"messages_in_rank_step", e},
-          {"t_min", n * e * s * 8.0 / r + v}, {"v", v}, {"bandwidth_bps", r},
+          {"t_min", n * e * s * 8.0 / r + v},
+          {"v", v},
+          {"bandwidth_bps", r},
           {"paper", {{"mean_message_size_bytes", 11}, {"messages_in_rank_step", 8}, {"t_min", 0.50064}}}};
 }
 
@@ -141,11 +152,16 @@ json reproduce_simple_case(const ReproduceOptions& o) {
     core::Scenario s = base;
     s.parameters.max_to_help = k;
     const core::Problem p(s);
-    cases.push_back({{"k", k}, {"paper_success_rate", k == 2 ? 1.0 : 0.5},
-                     {"no_jitter", orders_for(p, 0, o, runs)}, {"jitter", orders_for(p, o.jitter_us, o, runs)}});
+    cases.push_back({{"k", k},
+                     {"paper_success_rate", k == 2 ? 1.0 : 0.5},
+                     {"no_jitter", orders_for(p, 0, o, runs)},
+                     {"jitter", orders_for(p, o.jitter_us, o, runs)}});
   }
   return {{"experiment", "asymtre-d simple case (Sec. IV.B) and Eq. 3 (Sec. IV.C)"},
-          {"seed", o.seed}, {"start_gap", o.start_gap}, {"simple_case", cases}, {"eq3", eq3(base, o, runs)}};
+          {"seed", o.seed},
+          {"start_gap", o.start_gap},
+          {"simple_case", cases},
+          {"eq3", eq3(base, o, runs)}};
 }
 
 void print_reproduction(const json& rep, std::ostream& out) {
@@ -156,12 +172,12 @@ void print_reproduction(const json& rep, std::ostream& out) {
   for (const auto& c : rep["simple_case"]) {
     const auto& nj = c["no_jitter"];
     const auto& j = c["jitter"];
-    out << "| " << c["k"].get<int>() << " | " << std::setprecision(0) << 100 * c["paper_success_rate"].get<double>()
-        << " % | " << nj["success"].get<int>() << "/120 | " << j["success"].get<int>() << "/120 | "
-        << std::setprecision(3) << j["mean_quality"].get<double>() << " | " << j["mean_time_to_solution"].get<double>()
-        << " |\n";
+    out << "| " << c["k"].get<int>() << " | " << std::setprecision(0) << 100 * c["paper_success_rate"].get<double>() << " % | "
+        << nj["success"].get<int>() << "/120 | " << j["success"].get<int>() << "/120 | " << std::setprecision(3)
+        << j["mean_quality"].get<double>() << " | " << j["mean_time_to_solution"].get<double>() << " |\n";
   }
-  out << "\nCoalition structures found (receiver<provider, by robot type):\n\n| k | network | structure | count | paper |\n|---|---|---|---|---|\n";
+  out << "\nCoalition structures found (receiver<provider, by robot type):\n\n| k | network | structure | count | paper "
+         "|\n|---|---|---|---|---|\n";
   for (const auto& c : rep["simple_case"])
     for (const char* which : {"no_jitter", "jitter"})
       for (const auto& st : c[which]["structures"])

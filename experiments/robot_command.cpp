@@ -150,7 +150,8 @@ bool parse_robot_args(int argc, const char* const* argv, RobotCommandOptions& o,
     } else if (flag == "--method") {
       bool known = false;
       for (const auto& m : robot_methods()) known = known || m == v;
-      if (!known) throw core::InputError("--method: \"" + v.substr(0, 40) + "\" is not one of asymtre-d, central, central-fallback, replicated");
+      if (!known)
+        throw core::InputError("--method: \"" + v.substr(0, 40) + "\" is not one of asymtre-d, central, central-fallback, replicated");
       o.method = v;
     } else if (flag == "--run") {
       o.run = static_cast<int>(integer_flag(flag, v, dist::kMaxDdsDomain));

@@ -17,18 +17,18 @@ namespace asymtre::experiments {
 const std::vector<std::string>& robot_methods();
 
 struct RobotCommandOptions {
-  std::string scenario;          // --scenario FILE (or builtin:NAME)
-  std::string robot;             // --robot ID: the scenario's robot id, or its index
-  int run = 0;                   // --run K: the run id, the DDS domain id, [0, 232]
+  std::string scenario;  // --scenario FILE (or builtin:NAME)
+  std::string robot;     // --robot ID: the scenario's robot id, or its index
+  int run = 0;           // --run K: the run id, the DDS domain id, [0, 232]
   std::string method = "asymtre-d";
-  std::string out;               // --out FILE: the JSON report
-  std::uint64_t seed = 1;        // --seed
-  std::uint32_t team_key = 0;    // --team-key: the team's DDS partition, [0, 2^32-1]
-  double deadline = 120.0;       // --deadline SEC: real seconds, [1, 3600]
-  double clock_rate = 1.0;       // --clock-rate R: agent seconds per real second, [0.1, 20]
+  std::string out;                  // --out FILE: the JSON report
+  std::uint64_t seed = 1;           // --seed
+  std::uint32_t team_key = 0;       // --team-key: the team's DDS partition, [0, 2^32-1]
+  double deadline = 120.0;          // --deadline SEC: real seconds, [1, 3600]
+  double clock_rate = 1.0;          // --clock-rate R: agent seconds per real second, [0.1, 20]
   double discovery_timeout = 10.0;  // --discovery-timeout SEC, [0.5, 600]
-  double lease = 1.0;            // --lease SEC: liveliness lease, [0.1, 60]
-  bool reliable = false;         // --reliable yes|no: negotiation frames on reliable DDS QoS
+  double lease = 1.0;               // --lease SEC: liveliness lease, [0.1, 60]
+  bool reliable = false;            // --reliable yes|no: negotiation frames on reliable DDS QoS
 };
 
 // Parses the arguments (argv[0] is the program). Throws core::InputError naming the flag;

@@ -40,14 +40,16 @@ distributed::Belief belief_from(const json& j, const std::string& path, const co
     core::Assignment a;
     const std::string act_path = jr::child(own_path, "activate");
     const json& act = jr::expect_array(jr::require(own, own_path, "activate"), act_path);
-    for (std::size_t i = 0; i < act.size(); ++i) a.activate.push_back(index_in(act[i], jr::at_index(act_path, i), s.schemas.size(), "schema"));
+    for (std::size_t i = 0; i < act.size(); ++i)
+      a.activate.push_back(index_in(act[i], jr::at_index(act_path, i), s.schemas.size(), "schema"));
     const std::string rec_path = jr::child(own_path, "receive");
     const json& rec = jr::expect_array(jr::require(own, own_path, "receive"), rec_path);
     for (std::size_t i = 0; i < rec.size(); ++i) {
       const std::string p = jr::at_index(rec_path, i);
       jr::expect_object(rec[i], p);
       jr::check_keys(rec[i], p, {"info", "sent", "via", "from"});
-      a.receive.push_back({item_from(rec[i], p, s), index_in(jr::require(rec[i], p, "from"), jr::child(p, "from"), s.team.size(), "robot")});
+      a.receive.push_back(
+          {item_from(rec[i], p, s), index_in(jr::require(rec[i], p, "from"), jr::child(p, "from"), s.team.size(), "robot")});
     }
     b.own = std::move(a);
   }
@@ -106,12 +108,21 @@ json to_json(const RobotReport& r) {
           {"seed", r.seed},
           {"belief", std::move(belief)},
           {"figures",
-           {{"messages", r.messages}, {"bytes", r.bytes}, {"received", r.received}, {"operations", r.operations},
+           {{"messages", r.messages},
+            {"bytes", r.bytes},
+            {"received", r.received},
+            {"operations", r.operations},
             {"solved_at", r.solved_at ? json(*r.solved_at) : json(nullptr)}}},
           {"runtime",
-           {{"reason", r.reason}, {"team_discovered", r.team_discovered}, {"discovery_seconds", r.discovery_seconds},
-            {"mission_start_unix_us", r.mission_start_unix_us}, {"wall_seconds", r.wall_seconds}, {"cpu_seconds", r.cpu_seconds}, {"clock_rate", r.clock_rate},
-            {"losses", std::move(losses)}, {"rejected", r.rejected}}}};
+           {{"reason", r.reason},
+            {"team_discovered", r.team_discovered},
+            {"discovery_seconds", r.discovery_seconds},
+            {"mission_start_unix_us", r.mission_start_unix_us},
+            {"wall_seconds", r.wall_seconds},
+            {"cpu_seconds", r.cpu_seconds},
+            {"clock_rate", r.clock_rate},
+            {"losses", std::move(losses)},
+            {"rejected", r.rejected}}}};
 }
 
 RobotReport robot_report_from_json(const core::Problem& problem, const json& j, const std::string& source) {

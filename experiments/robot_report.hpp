@@ -30,8 +30,8 @@ struct RobotReport {
   std::uint64_t seed = 0;
   std::optional<distributed::Belief> belief;  // nullopt: it reports none (departed, no plan)
   std::uint64_t messages = 0, bytes = 0, received = 0, operations = 0;
-  std::optional<double> solved_at;            // agent seconds after its mission start
-  std::string reason;                         // why its runtime ended
+  std::optional<double> solved_at;  // agent seconds after its mission start
+  std::string reason;               // why its runtime ended
   bool team_discovered = false;
   double discovery_seconds = 0.0, wall_seconds = 0.0, clock_rate = 1.0;
   double cpu_seconds = 0.0;  // user + system CPU of the whole process (getrusage)

@@ -14,10 +14,8 @@ namespace {
 // The builtins are given as JSON text or as a json value; accept either.
 template <class T>
 core::Scenario from_builtin(const T& value) {
-  if constexpr (std::is_convertible_v<const T&, std::string_view>)
-    return core::parse_scenario(std::string(std::string_view(value)));
-  else
-    return core::scenario_from_json(value);
+  if constexpr (std::is_convertible_v<const T&, std::string_view>) return core::parse_scenario(std::string(std::string_view(value)));
+  else return core::scenario_from_json(value);
 }
 
 std::string join(const std::vector<std::string>& names) {
@@ -62,8 +60,7 @@ core::Scenario load_scenario_arg(const std::string& arg) {
       const std::string name = arg.substr(std::string_view(kBuiltinPrefix).size());
       if (name == "transport_simple") return from_builtin(core::transport_simple_json());
       if (name == "tracking") return from_builtin(core::tracking_json());
-      throw core::InputError("unknown builtin scenario \"" + name + "\" (known: " +
-                             join(builtin_scenario_names()) + ")");
+      throw core::InputError("unknown builtin scenario \"" + name + "\" (known: " + join(builtin_scenario_names()) + ")");
     }
     return core::parse_scenario(read_input_arg(arg, "scenario"));
   } catch (const core::InputError& e) {

@@ -69,7 +69,8 @@ json fit_json(const std::optional<compare::PowerFit>& f) {
 json n_axis(const Table5CommandOptions& o, const json& current) {
   if (!o.n_min && !o.n_max && !o.n_step) return current;
   const int lo = o.n_min.value_or(5), hi = o.n_max.value_or(50), step = o.n_step.value_or(5);
-  if (lo % 5 != 0) throw core::InputError("--n-min: " + std::to_string(lo) + " must be a multiple of 5 (copies of the 5-robot simple case)");
+  if (lo % 5 != 0)
+    throw core::InputError("--n-min: " + std::to_string(lo) + " must be a multiple of 5 (copies of the 5-robot simple case)");
   if (hi % 5 != 0 || hi < lo) throw core::InputError("--n-max: " + std::to_string(hi) + " must be a multiple of 5 and >= --n-min");
   if (step % 5 != 0) throw core::InputError("--n-step: " + std::to_string(step) + " must be a positive multiple of 5");
   json v = json::array();
@@ -201,8 +202,8 @@ Table5Report render_table5(const std::vector<ExperimentSpec>& specs, const std::
   std::vector<Exhaustive> exhaustive;
   for (const json& r : rows[3])
     if (r["method"] == exhaustive_label)
-      exhaustive.push_back({r["n"].get<int>(), r["operations"].get<double>(), r["ordering_space"].is_number() ? r["ordering_space"].get<double>() : 0.0,
-                            r["status"] != "budget_exhausted"});
+      exhaustive.push_back({r["n"].get<int>(), r["operations"].get<double>(),
+                            r["ordering_space"].is_number() ? r["ordering_space"].get<double>() : 0.0, r["status"] != "budget_exhausted"});
   std::sort(exhaustive.begin(), exhaustive.end(), [](const Exhaustive& a, const Exhaustive& b) { return a.n < b.n; });
   const auto fit_robot = compare::fit_power_law(xs, y_robot), fit_total = compare::fit_power_law(xs, y_total),
              fit_first = compare::fit_power_law(xs, y_first), fit_rep = compare::fit_power_law(xs, y_rep),
@@ -270,10 +271,13 @@ Table5Report render_table5(const std::vector<ExperimentSpec>& specs, const std::
     if (d) {
       std::vector<double> own;
       for (int n : ns) own.push_back(mean_of(P(m, "none", "operations", n)) / n);
-      cxc = "paper O(mn). ops/robot ∝ n^" + exponent(compare::fit_power_law(xs, own)) + ", ∝ m^" + exponent(fitm_robot) + " (n=" + std::to_string(m_n) +
-            ", " + std::to_string(ms.size()) + " mixes, m " + (ms.empty() ? std::string("n/a") : fmt("%.1f", *std::min_element(ms.begin(), ms.end())) + "–" + fmt("%.1f", *std::max_element(ms.begin(), ms.end()))) +
-            "); team total ∝ n^" + exponent(fit_total) + "; n=" + std::to_string(N) + ": " +
-            fmt("%.0f", mean_of(P(m, "none", "operations", N)) / N) + " ops/robot";
+      cxc =
+          "paper O(mn). ops/robot ∝ n^" + exponent(compare::fit_power_law(xs, own)) + ", ∝ m^" + exponent(fitm_robot) +
+          " (n=" + std::to_string(m_n) + ", " + std::to_string(ms.size()) + " mixes, m " +
+          (ms.empty() ? std::string("n/a")
+                      : fmt("%.1f", *std::min_element(ms.begin(), ms.end())) + "–" + fmt("%.1f", *std::max_element(ms.begin(), ms.end()))) +
+          "); team total ∝ n^" + exponent(fit_total) + "; n=" + std::to_string(N) + ": " +
+          fmt("%.0f", mean_of(P(m, "none", "operations", N)) / N) + " ops/robot";
     } else {
       const bool every = kind == "search on every robot";
       cxc = "paper first O(mn²), optimum O(mn!). first solution ∝ n^" + exponent(every ? fit_rep : fit_first) +
@@ -281,7 +285,9 @@ Table5Report render_table5(const std::vector<ExperimentSpec>& specs, const std::
             exhaustive_cell;
     }
     std::string ql = "Q " + mean_ci(P(m, "none", "quality", N)) + "; gap to optimum " + pct_ci(P(m, "none", "gap", N));
-    auto surv = [&](const std::string& method, const std::string& fault) { return pct_ci(P(method, fault, "survivors_solved_fraction", N)); };
+    auto surv = [&](const std::string& method, const std::string& fault) {
+      return pct_ci(P(method, fault, "survivors_solved_fraction", N));
+    };
     std::string rb = "survivors solved: 10% loss " + surv(m, "loss10") + "; a robot dies mid-negotiation " +
                      surv(m, "robot_death_mid_negotiation") + ", right after confirming " + surv(m, "robot_death") +
                      ", 2 s into execution " + surv(m, "robot_death_during_execution");
@@ -290,8 +296,7 @@ Table5Report render_table5(const std::vector<ExperimentSpec>& specs, const std::
       rb += "; base station dies collecting " + surv(m, "base_death") + ", 2 s into execution " + surv(m, "base_death_during_execution") +
             " (" + fb + ": " + pct_ci(V(fb, "base_death", "survivors_solved_fraction", N)) + ", " +
             pct_ci(V(fb, "base_death_during_execution", "survivors_solved_fraction", N)) + ")";
-    } else
-      rb += "; base station dies: n/a (no base station)";
+    } else rb += "; base station dies: n/a (no base station)";
     rb += "; all solved under loss " + pct_ci(P(m, "loss10", "success", N)) + "; robots believing they are solved but not: under loss " +
           mean_ci(P(m, "loss10", "belief_mismatch", N), "%.2f") + ", after a death right after confirming " +
           mean_ci(P(m, "robot_death", "belief_mismatch", N), "%.2f") + " per trial";
@@ -315,14 +320,16 @@ Table5Report render_table5(const std::vector<ExperimentSpec>& specs, const std::
     md << "| " << title << " | " << cxc << " | " << ql << " | " << rb << " | " << mt << " | " << tm << " |\n";
   }
   const json& raw_seeds = sp.raw["seeds"];
-  const std::string seeds0 = raw_seeds.is_object() ? std::to_string(sp.seeds.front()) + ".." + std::to_string(sp.seeds.back()) : raw_seeds.dump();
+  const std::string seeds0 =
+      raw_seeds.is_object() ? std::to_string(sp.seeds.front()) + ".." + std::to_string(sp.seeds.back()) : raw_seeds.dump();
   md << "\nEvery cell at n = " << N << ": mean ± 95% CI (Student t) over " << sp.seeds.size()
      << " seeds (start offsets up to 10 ms, latency jitter up to 2 ms and the start order drawn per seed; seeds " << seeds0
      << "), never pooled across n; every n is in the JSON report. "
      << (sp.team_kind == "random" ? "Random teams of the paper's types (a new team per seed, cost and probability jitter 0.3)."
-                                        : "Copies of the simple case.")
-     << " Fits: least squares on log-log of the per-n means (n = " << ns.front() << ".." << ns.back() << "), and of the per-mix means at n = "
-     << m_n << " for m. Wall time is this machine's, one trial on one thread; CPU is the searches' own.\n\n";
+                                  : "Copies of the simple case.")
+     << " Fits: least squares on log-log of the per-n means (n = " << ns.front() << ".." << ns.back()
+     << "), and of the per-mix means at n = " << m_n
+     << " for m. Wall time is this machine's, one trial on one thread; CPU is the searches' own.\n\n";
   md << "| n | ASyMTRe-D ops/robot | ASyMTRe-D ops total | first-solution ops | exact B&B nodes |\n"
      << "|---|---|---|---|---|\n";
   for (const auto& c : points) {
@@ -334,23 +341,28 @@ Table5Report render_table5(const std::vector<ExperimentSpec>& specs, const std::
   out.markdown = md.str();
   json cxj = json::array();
   for (const auto& c : points)
-    cxj.push_back({{"n", c.n}, {"asymtre_d_ops_per_robot", c.d_robot}, {"asymtre_d_ops_total", c.d_total}, {"first_solution_ops", c.first},
-                   {"exact_nodes", c.exact}, {"exact_proven", c.exact_proven}});
-  out.json = {{"report", "asymtre.table5"},
-              {"version", 2},
-              {"stated_n", N},
-              {"markdown", out.markdown},
-              {"complexity", cxj},
-              {"fits",
-               {{"asymtre_d_ops_per_robot_n", fit_json(fit_robot)},
-                {"asymtre_d_ops_total_n", fit_json(fit_total)},
-                {"first_solution_ops_n", fit_json(fit_first)},
-                {"replicated_first_ops_total_n", fit_json(fit_rep)},
-                {"exact_nodes_n", fit_json(fit_exact)},
-                {"asymtre_d_ops_per_robot_m", fit_json(fitm_robot)},
-                {"first_solution_ops_m", fit_json(fitm_first)}}},
-              {"specs", json::array({sp.raw, sv.raw, sc.raw, se.raw, sm.raw})},
-              {"aggregates", {{sp.name, prot.all()}, {sv.name, var.all()}, {sc.name, cx.all()}, {se.name, exh.all()}, {sm.name, mm.all()}}}};
+    cxj.push_back({{"n", c.n},
+                   {"asymtre_d_ops_per_robot", c.d_robot},
+                   {"asymtre_d_ops_total", c.d_total},
+                   {"first_solution_ops", c.first},
+                   {"exact_nodes", c.exact},
+                   {"exact_proven", c.exact_proven}});
+  out.json = {
+      {"report", "asymtre.table5"},
+      {"version", 2},
+      {"stated_n", N},
+      {"markdown", out.markdown},
+      {"complexity", cxj},
+      {"fits",
+       {{"asymtre_d_ops_per_robot_n", fit_json(fit_robot)},
+        {"asymtre_d_ops_total_n", fit_json(fit_total)},
+        {"first_solution_ops_n", fit_json(fit_first)},
+        {"replicated_first_ops_total_n", fit_json(fit_rep)},
+        {"exact_nodes_n", fit_json(fit_exact)},
+        {"asymtre_d_ops_per_robot_m", fit_json(fitm_robot)},
+        {"first_solution_ops_m", fit_json(fitm_first)}}},
+      {"specs", json::array({sp.raw, sv.raw, sc.raw, se.raw, sm.raw})},
+      {"aggregates", {{sp.name, prot.all()}, {sv.name, var.all()}, {sc.name, cx.all()}, {se.name, exh.all()}, {sm.name, mm.all()}}}};
   return out;
 }
 

@@ -22,8 +22,8 @@
 namespace asymtre::experiments {
 
 struct Table5CommandOptions {
-  std::optional<int> n_min, n_max, n_step;   // override the specs' n axis (multiples of 5)
-  std::vector<std::uint64_t> seeds;          // override the seeds of table5_protocols and table5_variants (default: 1..10)
+  std::optional<int> n_min, n_max, n_step;  // override the specs' n axis (multiples of 5)
+  std::vector<std::uint64_t> seeds;         // override the seeds of table5_protocols and table5_variants (default: 1..10)
   int threads = 2;
   std::optional<std::int64_t> exact_budget;  // reference and exact node budget (default 2000000)
   bool heterogeneous = false;                // random teams of the paper's types, a new team per seed

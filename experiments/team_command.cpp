@@ -2,6 +2,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <unistd.h>
 #include <algorithm>
 #include <chrono>
 #include <climits>
@@ -14,7 +15,6 @@
 #include <optional>
 #include <random>
 #include <sstream>
-#include <unistd.h>
 
 #include <nlohmann/json.hpp>
 
@@ -71,7 +71,8 @@ class InterruptGuard {
   InterruptGuard& operator=(const InterruptGuard&) = delete;
 
  private:
-  struct sigaction old_int_ {}, old_term_ {};
+  struct sigaction old_int_ {
+  }, old_term_{};
 };
 
 struct Settings {
@@ -121,9 +122,29 @@ std::vector<std::string> robot_command(const fs::path& binary, const std::string
   rate << s.clock_rate;
   deadline << s.deadline;
   discovery << s.discovery_timeout;
-  return {binary.string(), "--scenario", scenario, "--robot", std::to_string(robot), "--method", method,
-          "--run", std::to_string(s.run), "--team-key", std::to_string(s.team_key), "--seed", std::to_string(s.seed), "--deadline", deadline.str(),
-          "--clock-rate", rate.str(), "--discovery-timeout", discovery.str(), "--reliable", s.reliable ? "yes" : "no", "--out", out.string()};
+  return {binary.string(),
+          "--scenario",
+          scenario,
+          "--robot",
+          std::to_string(robot),
+          "--method",
+          method,
+          "--run",
+          std::to_string(s.run),
+          "--team-key",
+          std::to_string(s.team_key),
+          "--seed",
+          std::to_string(s.seed),
+          "--deadline",
+          deadline.str(),
+          "--clock-rate",
+          rate.str(),
+          "--discovery-timeout",
+          discovery.str(),
+          "--reliable",
+          s.reliable ? "yes" : "no",
+          "--out",
+          out.string()};
 }
 
 std::string report_path(const fs::path& dir, const std::string& method, int robot) {
@@ -175,8 +196,8 @@ TeamOutcome run_dds(const core::Problem& problem, const std::string& scenario, c
     }
     if (!st || !WIFEXITED(*st) || WEXITSTATUS(*st) != 0) {
       ++t.failed_processes;
-      t.problems.push_back("robot " + id + " (pid " + std::to_string(group.pid(static_cast<std::size_t>(r))) + "): " +
-                           (st ? ProcessGroup::describe(*st) : std::string("killed")));
+      t.problems.push_back("robot " + id + " (pid " + std::to_string(group.pid(static_cast<std::size_t>(r))) +
+                           "): " + (st ? ProcessGroup::describe(*st) : std::string("killed")));
       continue;
     }
     const std::string path = report_path(dir, method, r);
@@ -196,9 +217,15 @@ TeamOutcome run_dds(const core::Problem& problem, const std::string& scenario, c
     for (const auto& [peer, at] : rep.losses)
       t.problems.push_back("robot " + id + " lost " + problem.scenario().team[static_cast<std::size_t>(peer)].id + "'s liveliness at " +
                            std::to_string(at) + " s");
-    t.robots.push_back({{"robot", id}, {"solved_at", rep.solved_at ? json(*rep.solved_at) : json(nullptr)},
-                        {"discovery_seconds", rep.discovery_seconds}, {"wall_seconds", rep.wall_seconds}, {"cpu_seconds", rep.cpu_seconds}, {"reason", rep.reason},
-                        {"messages", rep.messages}, {"bytes", rep.bytes}, {"rejected", rep.rejected}});
+    t.robots.push_back({{"robot", id},
+                        {"solved_at", rep.solved_at ? json(*rep.solved_at) : json(nullptr)},
+                        {"discovery_seconds", rep.discovery_seconds},
+                        {"wall_seconds", rep.wall_seconds},
+                        {"cpu_seconds", rep.cpu_seconds},
+                        {"reason", rep.reason},
+                        {"messages", rep.messages},
+                        {"bytes", rep.bytes},
+                        {"rejected", rep.rejected}});
   }
   // The simulator's assembly and judgement (no team change, no fault schedule here).
   const compare::TeamAssembly team = compare::judge_team(problem, beliefs, std::nullopt, {});
@@ -288,22 +315,29 @@ Json to_json(const core::Problem& problem, const TeamOutcome& t) {
 
 std::shared_ptr<TeamCommand> add_team_command(CLI::App& app) {
   auto c = std::make_shared<TeamCommand>();
-  CLI::App* team = app.add_subcommand("team", "The team as real processes: `team run SCENARIO` (one asymtre-robot process per robot, Cyclone DDS on loopback)");
+  CLI::App* team = app.add_subcommand(
+      "team", "The team as real processes: `team run SCENARIO` (one asymtre-robot process per robot, Cyclone DDS on loopback)");
   team->require_subcommand(1);
   c->run = team->add_subcommand(
-      "run", "Launch one robot process per robot for each method, assemble and judge the team solution; report time to solution, messages, bytes");
+      "run",
+      "Launch one robot process per robot for each method, assemble and judge the team solution; report time to solution, messages, bytes");
   c->run->add_option("scenario", c->scenario, "Scenario JSON file or builtin:NAME (every robot process reads it)")->required();
   c->run->add_option("--method", c->methods, "asymtre-d, central, central-fallback, replicated (repeatable; default all four)");
-  c->run->add_option("--transport", c->transports, "dds (robot processes) or sim (the simulator), repeatable for both side by side (default dds)");
-  c->run->add_option("--run", c->run_id, "Run id in [0, 232], the DDS domain id: teams with different ids run side by side (default: from the process id)");
+  c->run->add_option("--transport", c->transports,
+                     "dds (robot processes) or sim (the simulator), repeatable for both side by side (default dds)");
+  c->run->add_option("--run", c->run_id,
+                     "Run id in [0, 232], the DDS domain id: teams with different ids run side by side (default: from the process id)");
   c->run->add_option("--seed", c->seed, "Master seed in [0, 2^64-1] (default 1)");
   c->run->add_option("--deadline", c->deadline, "Real seconds in [1, 3600] after which every robot stops (default 120)");
   c->run->add_option("--clock-rate", c->clock_rate, "Agent seconds per real second in [0.1, 20] for the robots (default 1: real time)");
-  c->run->add_option("--discovery-timeout", c->discovery_timeout, "Real seconds in [0.5, 600] a robot waits for the whole team (default 10)");
+  c->run->add_option("--discovery-timeout", c->discovery_timeout,
+                     "Real seconds in [0.5, 600] a robot waits for the whole team (default 10)");
   c->run->add_option("--out", c->out_dir, "Keep the robots' reports in this directory (default: a temporary one, removed)");
-  c->run->add_flag("--print-commands", c->print_commands, "Print the robots' command lines (to run them on other machines) instead of launching them");
+  c->run->add_flag("--print-commands", c->print_commands,
+                   "Print the robots' command lines (to run them on other machines) instead of launching them");
   c->run->add_flag("--json", c->json, "Print the runs as a JSON array");
-  c->run->add_option("--kill", c->kills, "ROBOT@SECONDS: SIGKILL that robot's process SECONDS (in [0, 3600]) of real time after the launch (dds; repeatable)");
+  c->run->add_option("--kill", c->kills,
+                     "ROBOT@SECONDS: SIGKILL that robot's process SECONDS (in [0, 3600]) of real time after the launch (dds; repeatable)");
   c->run->add_flag("--reliable", c->reliable, "Negotiation frames on reliable DDS QoS instead of best effort (to measure what it changes)");
   return c;
 }
@@ -355,7 +389,8 @@ int run_team_command(const TeamCommand& c, std::ostream& out, std::ostream& err)
     for (const std::string& m : methods)
       for (int r = 0; r < problem.size(); ++r) {
         std::string line;
-        for (const std::string& a : robot_command(binary, scenario, m, r, s, report_path(dir, m, r))) line += (line.empty() ? "" : " ") + quoted(a);
+        for (const std::string& a : robot_command(binary, scenario, m, r, s, report_path(dir, m, r)))
+          line += (line.empty() ? "" : " ") + quoted(a);
         out << line << "\n";
       }
     return kExitOk;
@@ -363,7 +398,8 @@ int run_team_command(const TeamCommand& c, std::ostream& out, std::ostream& err)
   if (dds) {
     if (dir.empty()) {
       std::string tmpl = (fs::temp_directory_path() / "asymtre-team-XXXXXX").string();
-      if (!mkdtemp(tmpl.data())) throw core::InputError("team run: cannot create a temporary directory in " + fs::temp_directory_path().string());
+      if (!mkdtemp(tmpl.data()))
+        throw core::InputError("team run: cannot create a temporary directory in " + fs::temp_directory_path().string());
       dir = tmpl;
       temporary = dir;
     } else {
@@ -393,7 +429,8 @@ int run_team_command(const TeamCommand& c, std::ostream& out, std::ostream& err)
               << "  time to solution: " << seconds_text(o.time_to_solution) << (o.transport == "dds" ? " agent s" : " virtual s");
           if (o.transport == "dds") out << ", " << seconds_text(o.wall_to_solution) << " s wall from the launch";
           out << "; run " << seconds_text(o.wall_seconds) << " s wall";
-          if (o.transport == "dds") out << ", CPU per robot process " << seconds_text(o.cpu_mean) << " s mean, " << seconds_text(o.cpu_max) << " s max";
+          if (o.transport == "dds")
+            out << ", CPU per robot process " << seconds_text(o.cpu_mean) << " s mean, " << seconds_text(o.cpu_max) << " s max";
           out << "\n"
               << "  messages " << o.messages << ", payload bytes " << o.bytes << " ("
               << seconds_text(o.messages ? static_cast<double>(o.bytes) / static_cast<double>(o.messages) : 0.0) << " per message)\n";

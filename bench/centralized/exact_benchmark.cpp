@@ -1,6 +1,6 @@
 // The exact methods: time to a proven optimum on N copies of the paper's simple team, and side
 // by side on random teams of the transport types with per-robot jitter (little symmetry):
-// brute force (n <= 7), the branch and bound as before issue 13 (ExactSearch::Options::legacy),
+// brute force (n <= 7), the branch and bound without the pair relaxation and the LP level (ExactSearch::Options::legacy),
 // the improved one, and the MIP on CBC. 10 s budget each; nodes, seconds, proven and the
 // certified gap as counters (gap -1: the bound still solves more robots than the incumbent).
 #include <benchmark/benchmark.h>
@@ -43,9 +43,7 @@ BENCHMARK(BM_ExactProof_Copies)->DenseRange(5, 30, 5)->Arg(50)->Arg(100)->Unit(b
 
 // A random team of the paper's types with cost and probability jitter 0.3 (the target is about
 // random teams, so the benchmarks below take several seeds).
-core::Problem seeded_random_team(int n, std::uint64_t seed) {
-  return core::Problem(core::testing::jittered_transport_team(n, seed));
-}
+core::Problem seeded_random_team(int n, std::uint64_t seed) { return core::Problem(core::testing::jittered_transport_team(n, seed)); }
 
 // The random team of the issue: seed 7.
 core::Problem random_team(int n) { return seeded_random_team(n, 7); }

@@ -34,8 +34,7 @@ void BM_ScheduleThenRun(benchmark::State& state) {
   std::uint64_t sink = 0;
   for (auto _ : state) {
     EventQueue q;
-    for (std::int64_t i = 0; i < state.range(0); ++i)
-      q.schedule_at(static_cast<Time>(rng.below(1'000'000)), [&sink] { ++sink; });
+    for (std::int64_t i = 0; i < state.range(0); ++i) q.schedule_at(static_cast<Time>(rng.below(1'000'000)), [&sink] { ++sink; });
     q.run();
   }
   benchmark::DoNotOptimize(sink);

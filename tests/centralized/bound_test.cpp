@@ -265,7 +265,9 @@ void check_pair_bound(const Instance& in, std::uint64_t seed, PairCounts& counts
         // Forcing a row onto its own provider in the solution: the reduced cost keeps it admissible.
         std::size_t row_index = 0;
         for (core::RobotIdx r = 0; r < n; ++r) {
-          if (c[static_cast<std::size_t>(r)] < 0 || parent[static_cast<std::size_t>(r)] == core::kNoRobot || assigned[static_cast<std::size_t>(r)]) continue;
+          if (c[static_cast<std::size_t>(r)] < 0 || parent[static_cast<std::size_t>(r)] == core::kNoRobot ||
+              assigned[static_cast<std::size_t>(r)])
+            continue;
           EXPECT_GE(ub - cost[row_index * nn + static_cast<std::size_t>(parent[static_cast<std::size_t>(r)])] + 1e-9, value)
               << "per coalition " << per_coalition << " mask " << mask << " robot " << r;
           ++row_index;
@@ -286,8 +288,8 @@ TEST(PairBound, NeverBelowAValidSolution) {
     SCOPED_TRACE("instance " + std::to_string(i));
     check_pair_bound(ps[i], i, counts);
   }
-  std::printf("[ bound    ] pair relaxation: %d checks, %d tight, flow below the assignment on %d\n", counts.checked,
-              counts.tight, counts.tighter);
+  std::printf("[ bound    ] pair relaxation: %d checks, %d tight, flow below the assignment on %d\n", counts.checked, counts.tight,
+              counts.tighter);
   EXPECT_GT(counts.checked, 500);
   EXPECT_GT(counts.tight, counts.checked / 10);
 }
@@ -329,8 +331,10 @@ TEST(PairBound, NeverBelowAValidSolutionWithCoalitionsOfFourOrMore) {
     SCOPED_TRACE("large-coalition instance " + std::to_string(i));
     check_pair_bound(ps[i], 0x4000 + i, counts);
   }
-  std::printf("[ bound    ] coalitions of 4+: %zu instances, %d checks (%d of solutions with a 4+ coalition), "
-              "flow below the assignment on %d\n", ps.size(), counts.checked, counts.large, counts.tighter);
+  std::printf(
+      "[ bound    ] coalitions of 4+: %zu instances, %d checks (%d of solutions with a 4+ coalition), "
+      "flow below the assignment on %d\n",
+      ps.size(), counts.checked, counts.large, counts.tighter);
   EXPECT_GT(counts.large, 50);
 }
 
@@ -367,7 +371,8 @@ TEST(ExactSearch, EveryConfigurationEqualsBruteForce) {
     no_l1.use_level1_penalty_bound = true;  // the switch that is off by default, on
     no_l2.use_level2_capacity_bound = false;
     no_seed.seed_orderings = 0;
-    for (const ExactSearch::Options& o : {ExactSearch::Options{}, ExactSearch::Options::legacy(), no_l1, no_l2, no_seed, no_pair, per_provider, widen1, widen3, no_memo}) {
+    for (const ExactSearch::Options& o :
+         {ExactSearch::Options{}, ExactSearch::Options::legacy(), no_l1, no_l2, no_seed, no_pair, per_provider, widen1, widen3, no_memo}) {
       const ExactSearch::Summary ex = ExactSearch::solve(p, o);
       ASSERT_EQ(ex.status, ExactSearch::Status::kProvenOptimal);
       EXPECT_EQ(core::compare(ex.evaluation, ps[i].optimum.evaluation), 0);

@@ -68,11 +68,11 @@ TEST(ExactProperty, EqualsBruteForceAndAnytimeGapIsMeasured) {
       if (any.evaluation.solved < ex.evaluation.solved) ++solved_misses;
     }
   }
-  std::printf("[ property ] %d instances (%d optima with cooperation); anytime-all-orderings below the optimum on %d "
-              "(%.1f%%), %d of them with fewer robots solved\n",
-              kInstances, cooperative, misses, 100.0 * misses / kInstances, solved_misses);
-  for (const auto& [k, total] : by_k_total)
-    std::printf("[ property ]   k=%d: %d/%d below the optimum\n", k, by_k_miss[k], total);
+  std::printf(
+      "[ property ] %d instances (%d optima with cooperation); anytime-all-orderings below the optimum on %d "
+      "(%.1f%%), %d of them with fewer robots solved\n",
+      kInstances, cooperative, misses, 100.0 * misses / kInstances, solved_misses);
+  for (const auto& [k, total] : by_k_total) std::printf("[ property ]   k=%d: %d/%d below the optimum\n", k, by_k_miss[k], total);
   RecordProperty("anytime_misses", misses);
 }
 
@@ -112,9 +112,10 @@ TEST(ExactProperty, TransportTeamsEqualBruteForceAndAnytimeGapIsMeasured) {
       if (any.evaluation.solved < ex.evaluation.solved) ++solved_misses;
     }
   }
-  std::printf("[ property ] %d transport teams: anytime-all-orderings below the optimum on %d (%.1f%%), %d of them "
-              "with fewer robots solved\n",
-              kTeams, misses, 100.0 * misses / kTeams, solved_misses);
+  std::printf(
+      "[ property ] %d transport teams: anytime-all-orderings below the optimum on %d (%.1f%%), %d of them "
+      "with fewer robots solved\n",
+      kTeams, misses, 100.0 * misses / kTeams, solved_misses);
 }
 
 }  // namespace

@@ -61,7 +61,8 @@ TEST(PaperClaim, AllOrderingsMissTheOptimumOnTheCappedTransportTeam) {
 // dragging r2 into a penalized coalition; the optimum takes r4, whose Q is floored at 0.
 core::Scenario penalty_externality() {
   core::ScenarioBuilder b("penalty-externality");
-  b.info("F1", true).info("done")
+  b.info("F1", true)
+      .info("done")
       .ps("PS0", {}, {{}}, {"F1"}, 0, 1.0)
       .ps("PS2", {"E0"}, {{}}, {"F1"}, 3, 1.0)
       .cs("CS0", {"comm"}, {{"F1", "F1"}}, 2, 1.0)
@@ -69,7 +70,10 @@ core::Scenario penalty_externality() {
       .type("T0", {"comm"}, {"PS0", "CS0", "MS0"})
       .type("T1", {"comm"}, {"CS0", "MS0"})
       .type("T2", {"E0", "comm"}, {"PS2", "CS0", "MS0"})
-      .robot("r2", "T0").robot("r4", "T2").robot("r5", "T1").task({"MS0"});
+      .robot("r2", "T0")
+      .robot("r4", "T2")
+      .robot("r5", "T1")
+      .task({"MS0"});
   core::Parameters p;
   p.w = 0.3;
   p.max_to_help = 1;

@@ -4,8 +4,8 @@
 
 #include <chrono>
 #include <cmath>
-#include <string>
 #include <stdexcept>
+#include <string>
 
 #include "asymtre/centralized/brute_force.hpp"
 #include "asymtre/centralized/exact.hpp"

@@ -44,6 +44,7 @@ TEST(Termination, OrReportsTheFirstPartThatFiredAndAndNeedsBoth) {
   EXPECT_EQ(both.check(p), TerminationKind::kOperationBudget);
   EXPECT_EQ(both.description(), "(first_solution && operation_budget(5))");
   // Copies share the immutable tree.
+  // NOLINTNEXTLINE(performance-unnecessary-copy-initialization): the copy is the subject
   const TerminationCondition copy = both;
   EXPECT_EQ(copy.check(p), TerminationKind::kOperationBudget);
   EXPECT_STREQ(to_string(TerminationKind::kProvenOptimal), "proven_optimal");

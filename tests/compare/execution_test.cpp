@@ -10,8 +10,8 @@
 #include <utility>
 #include <variant>
 
-#include "asymtre/compare/trial_runner.hpp"
 #include "asymtre/compare/method.hpp"
+#include "asymtre/compare/trial_runner.hpp"
 #include "asymtre/core/builtin_scenarios.hpp"
 #include "asymtre/core/scenario_io.hpp"
 #include "asymtre/distributed/trace.hpp"
@@ -40,7 +40,7 @@ TEST(PlanPath, FindsThePathThroughTheGapOfAKnownMap) {
   const World w = world_of(kGapWall);
   const FreeSpaceGrid grid(w);
   const PlannedPath p = plan_path(w, grid, {1, 1}, {9, 1}, 42);
-  ASSERT_EQ(p.status, PlanStatus::Ok);
+  ASSERT_EQ(p.status, PlanStatus::kOk);
   EXPECT_EQ(p.points.front(), Vec2(1, 1));
   EXPECT_EQ(p.points.back(), Vec2(9, 1));
   EXPECT_TRUE(path_free(w, p.points));
@@ -63,7 +63,7 @@ TEST(PlanPath, FindsThePathThroughTheGapOfAKnownMap) {
 TEST(PlanPath, StraightLineWhenNothingIsInTheWay) {
   const World w = world_of(json::array());
   const PlannedPath p = plan_path(w, FreeSpaceGrid(w), {1, 1}, {4, 5}, 1);
-  ASSERT_EQ(p.status, PlanStatus::Ok);
+  ASSERT_EQ(p.status, PlanStatus::kOk);
   EXPECT_EQ(p.points.size(), 2u);
   EXPECT_DOUBLE_EQ(p.length, 5.0);
 }
@@ -71,7 +71,7 @@ TEST(PlanPath, StraightLineWhenNothingIsInTheWay) {
 TEST(PlanPath, NoPathWhenTheFreeSpaceIsSplit) {
   const World w = world_of(json::array({json{{"rectangle", {{4.5, -1}, {5.5, 11}}}}}));
   const PlannedPath p = plan_path(w, FreeSpaceGrid(w), {1, 1}, {9, 1}, 1);
-  EXPECT_EQ(p.status, PlanStatus::NoPath);
+  EXPECT_EQ(p.status, PlanStatus::kNoPath);
   EXPECT_TRUE(p.points.empty());
 }
 
@@ -79,14 +79,14 @@ TEST(PlanPath, TimeoutWhenTheLimitCutsTheSearch) {
   World w = world_of(kGapWall);
   w.planning_seconds = 1e-9;
   const PlannedPath p = plan_path(w, FreeSpaceGrid(w), {1, 1}, {9, 1}, 1);
-  EXPECT_EQ(p.status, PlanStatus::Timeout);
+  EXPECT_EQ(p.status, PlanStatus::kTimeout);
 }
 
 TEST(PlanPath, SameSeedSamePathWhateverRanBeforeOrBeside) {
   const World w = world_of(kGapWall);
   const FreeSpaceGrid grid(w);
   const PlannedPath first = plan_path(w, grid, {1, 1}, {9, 9}, 5);
-  ASSERT_EQ(first.status, PlanStatus::Ok);
+  ASSERT_EQ(first.status, PlanStatus::kOk);
   (void)plan_path(w, grid, {1, 9}, {9, 1}, 6);
   (void)plan_path(w, grid, {1, 2}, {9, 3}, 7);
   EXPECT_EQ(plan_path(w, grid, {1, 1}, {9, 9}, 5).points, first.points);
@@ -288,8 +288,8 @@ TEST(Execution, TheTransportCoalitionsAreExecutableInTheirMap) {
 // and every time exact (speed 0.5 m/s, follow_gap 1 m).
 json open_map_scenario() {
   json j = core::parse_json_text(core::read_text_file(kTransport));
-  const json points = {{"r1", {{1, 9}, {9, 9}}}, {"r2", {{3, 1}, {9, 3}}}, {"r3", {{5, 1}, {9, 1}}}, {"r4", {{3, 9}, {7, 9}}},
-                       {"r5", {{1, 1}, {9, 5}}}};
+  const json points = {
+      {"r1", {{1, 9}, {9, 9}}}, {"r2", {{3, 1}, {9, 3}}}, {"r3", {{5, 1}, {9, 1}}}, {"r4", {{3, 9}, {7, 9}}}, {"r5", {{1, 1}, {9, 5}}}};
   for (json& r : j["team"]) {
     r["start"] = points[r["id"].get<std::string>()][0];
     r["goal"] = points[r["id"].get<std::string>()][1];
@@ -486,7 +486,7 @@ TEST(SequentialHelp, AHelperIsFreedWhenItsGuidanceEnds) {
     Trial t;
     t.seed = 1;
     t.trace = [&ended](const distributed::TraceEvent& e) {
-      if (e.event != distributed::TraceKind::Send) return;
+      if (e.event != distributed::TraceKind::kSend) return;
       if (const auto* m = std::get_if<distributed::wire::Message>(&e.message))
         if (const auto* h = std::get_if<distributed::wire::HelpEnded>(m))
           ended.push_back({h->from, h->to, distributed::to_seconds(e.time)});
@@ -502,7 +502,7 @@ TEST(SequentialHelp, AHelperIsFreedWhenItsGuidanceEnds) {
   ASSERT_EQ(fig.size(), 5u);
   // Helpers are freed (approach + route + follow_gap) / speed after their receiver is solved.
   const double r5_r4 = (std::sqrt(68.0) + 4.0 + 1.0) / 0.5;  // from r5's start (1, 1) to r4's (3, 9)
-  const double r4_r2 = (8.0 + std::sqrt(40.0) + 1.0) / 0.5;   // r4's start (3, 9) to r2's (3, 1)
+  const double r4_r2 = (8.0 + std::sqrt(40.0) + 1.0) / 0.5;  // r4's start (3, 9) to r2's (3, 1)
   const double r5_r3 = (std::sqrt(68.0) + 4.0 + 1.0) / 0.5;  // from r4's goal (7, 9), where r5 is then
   ASSERT_EQ(world_ended.size(), 3u);
   auto solved_at = [&](int r) { return *fig[static_cast<std::size_t>(r)].solved_at; };

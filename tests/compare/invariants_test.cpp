@@ -68,8 +68,7 @@ TEST(Invariants, AMismatchAfterAFaultPastTheMissionEndIsNoViolation) {
   s.mismatched = {2};
   s.summary.last_fault_at = 21.1;
   EXPECT_TRUE(check_invariants(simple(), evaluated(simple(), s), 20.0).empty());
-  EXPECT_EQ(check_invariants(simple(), evaluated(simple(), s), 21.2),
-            std::vector<std::string>{"belief_mismatch 1: r3"});
+  EXPECT_EQ(check_invariants(simple(), evaluated(simple(), s), 21.2), std::vector<std::string>{"belief_mismatch 1: r3"});
   EXPECT_EQ(check_invariants(simple(), evaluated(simple(), s)), std::vector<std::string>{"belief_mismatch 1: r3"});
   s.waiting = {0};  // only the mismatch is excused
   EXPECT_EQ(check_invariants(simple(), evaluated(simple(), s), 20.0),
@@ -106,17 +105,17 @@ TEST(Invariants, AnInvalidSolutionIsOne) {
 TEST(Invariants, DeathWatchSeesDeliveriesFromTheDead) {
   DeathWatch w(3);
   distributed::TraceRecord die;
-  die.kind = distributed::TraceKind::Die;
+  die.kind = distributed::TraceKind::kDie;
   die.from = 1;
   w.observe(die);
   distributed::TraceRecord d;
-  d.kind = distributed::TraceKind::Deliver;
+  d.kind = distributed::TraceKind::kDeliver;
   d.from = 1;
   d.to = 2;
   d.time = 1'500'000;
   w.observe(d);
   distributed::TraceRecord rev = die;
-  rev.kind = distributed::TraceKind::Revive;
+  rev.kind = distributed::TraceKind::kRevive;
   w.observe(rev);
   w.observe(d);  // alive again: fine
   ASSERT_EQ(w.violations().size(), 1u);

@@ -113,7 +113,8 @@ TEST(RunMethod, StatusComesFromCoresJudgement) {
 }
 
 TEST(BuiltinMethods, TheIdsOfDesignSectionOneAndTheSearch) {
-  EXPECT_EQ(builtin_methods().ids(), (std::vector<std::string>{"asymtre-d", "central", "replicated", "central-fallback", "exact", "search", "exact-mip"}));
+  EXPECT_EQ(builtin_methods().ids(),
+            (std::vector<std::string>{"asymtre-d", "central", "replicated", "central-fallback", "exact", "search", "exact-mip"}));
   for (const auto& id : builtin_methods().ids()) {
     const Method* m = builtin_methods().find(id);
     EXPECT_EQ(m->simulated(), id != "exact" && id != "search" && id != "exact-mip") << id;
@@ -193,7 +194,7 @@ TEST(BuiltinMethods, SimulatedMethodsShareTheTrialsNetworkAndTrace) {
     Trial t;
     std::size_t sends = 0, decoded = 0;
     t.trace = [&](const distributed::TraceEvent& e) {
-      if (e.event != distributed::TraceKind::Send) return;
+      if (e.event != distributed::TraceKind::kSend) return;
       ++sends;
       decoded += e.type.empty() ? 0 : 1;
     };
@@ -215,21 +216,22 @@ TEST(BuiltinMethods, SimulationsStopAtTheirEventBudget) {
   EXPECT_EQ(r.summary.termination.message, "stopped by its event budget (max_events) after 50 events");
   EXPECT_EQ(r.summary.details["network"]["events"], 50);
   for (const char* id : {"central", "replicated"}) {
-    const Result c = run_method(*builtin_methods().find(id), core::Problem(core::replicate_team(p.scenario(), 4)),
-                                json{{"max_events", 10}}, {});
+    const Result c =
+        run_method(*builtin_methods().find(id), core::Problem(core::replicate_team(p.scenario(), 4)), json{{"max_events", 10}}, {});
     EXPECT_EQ(c.status, Status::kBudgetExhausted) << id;
   }
   // A wall-clock budget too (the one machine-dependent limit, said in the reason).
-  const Result w = run_method(*builtin_methods().find("replicated"), core::Problem(core::replicate_team(p.scenario(), 40)),
-                              json{{"budget_ms", 1}}, {});
+  const Result w =
+      run_method(*builtin_methods().find("replicated"), core::Problem(core::replicate_team(p.scenario(), 40)), json{{"budget_ms", 1}}, {});
   EXPECT_EQ(w.status, Status::kBudgetExhausted);
   EXPECT_EQ(w.summary.termination.message.rfind("stopped by its wall-clock budget (budget_ms)", 0), 0u) << w.summary.termination.message;
   // And a memory budget: messages in flight (receiver copies) at most.
   for (const auto& id : {"asymtre-d", "central", "replicated"}) {
-    const Result m = run_method(*builtin_methods().find(id), core::Problem(core::replicate_team(p.scenario(), 4)),
-                                json{{"max_in_flight", 10}}, {});
+    const Result m =
+        run_method(*builtin_methods().find(id), core::Problem(core::replicate_team(p.scenario(), 4)), json{{"max_in_flight", 10}}, {});
     EXPECT_EQ(m.status, Status::kBudgetExhausted) << id;
-    EXPECT_EQ(m.summary.termination.message.rfind("stopped by its memory budget (max_in_flight messages in flight)", 0), 0u) << m.summary.termination.message;
+    EXPECT_EQ(m.summary.termination.message.rfind("stopped by its memory budget (max_in_flight messages in flight)", 0), 0u)
+        << m.summary.termination.message;
   }
 }
 

@@ -24,10 +24,14 @@ struct Demo {
 
 OptionTable<Demo> demo_table() {
   OptionTable<Demo> t;
-  t.number("gap", [](Demo& d) -> double& { return d.gap; }, 0, 10, "a gap")
-      .integer("rounds", [](Demo& d) -> int& { return d.rounds; }, 0, 100, "rounds")
-      .boolean("fast", [](Demo& d) -> bool& { return d.fast; }, "fast")
-      .optional_number("timeout", [](Demo& d) -> std::optional<double>& { return d.timeout; }, 1e-3, 10, "a timeout");
+  t.number(
+       "gap", [](Demo& d) -> double& { return d.gap; }, 0, 10, "a gap")
+      .integer(
+          "rounds", [](Demo& d) -> int& { return d.rounds; }, 0, 100, "rounds")
+      .boolean(
+          "fast", [](Demo& d) -> bool& { return d.fast; }, "fast")
+      .optional_number(
+          "timeout", [](Demo& d) -> std::optional<double>& { return d.timeout; }, 1e-3, 10, "a timeout");
   return t;
 }
 

@@ -35,7 +35,7 @@ TEST(Soak, HundredRandomFaultSchedules) {
     std::cerr << "soak: trial " << f.trial << " " << f.method << " seed " << f.seed << " scenario " << f.scenario.dump() << " faults "
               << f.faults.dump() << ": " << (f.error.empty() ? f.violations.front() : f.error) << "\n";
   }
-  EXPECT_EQ(errors, 0);  // every run ends with a result
+  EXPECT_EQ(errors, 0);              // every run ends with a result
   EXPECT_EQ(s.failures.size(), 0u);  // no method breaks an invariant (listed above if one does)
 }
 
@@ -132,7 +132,7 @@ std::vector<std::string> soak_broken(int trial, std::uint64_t seed, const std::s
   o.count = 1;
   o.seed = seed;
   o.methods = {method};
-  o.issue10_draw = true;  // the trials these regressions name were drawn by issue 10's soak
+  o.issue10_draw = true;  // the trials these regressions name were drawn by the first fault soak
   const SoakSummary s = run_soak(o);
   EXPECT_EQ(s.runs, 1);
   return s.failures.empty() ? std::vector<std::string>{} : s.failures.front().violations;
@@ -161,11 +161,9 @@ TEST(SoakRegression, AsymtreDStreamsRepairTheHelpsGraphUnderACap) {
 // reached it as it died, the newer plan was lost while it was dead and the base died before it
 // came back: the revived r4 believed in a plan that needs the laser. A plan whose own part the
 // robot's current sensors cannot run is void (soak master seed 3, trial 624).
-TEST(SoakRegression, CentralPlanFromBeforeASensorLossIsVoid) {
-  EXPECT_EQ(soak_broken(624, 3, "central"), std::vector<std::string>{});
-}
+TEST(SoakRegression, CentralPlanFromBeforeASensorLossIsVoid) { EXPECT_EQ(soak_broken(624, 3, "central"), std::vector<std::string>{}); }
 
-// --- Regressions of the widened soak (issue 22): each trial rebuilt from what its failure printed
+// --- Regressions of the widened soak: each trial rebuilt from what its failure printed
 
 // A random team of `base`'s types as the soak draws it (generator seed, size, jitter, k, cap, λ).
 core::Problem team_of(const std::string& base, std::uint64_t generator_seed, int n, double jitter, int k, std::optional<int> cap,
@@ -181,8 +179,7 @@ core::Problem team_of(const std::string& base, std::uint64_t generator_seed, int
   return core::Problem(std::move(sc));
 }
 
-Result run_trial(const core::Problem& p, const std::string& method, const nlohmann::json& params, const char* faults,
-                 std::uint64_t seed) {
+Result run_trial(const core::Problem& p, const std::string& method, const nlohmann::json& params, const char* faults, std::uint64_t seed) {
   Trial t;
   t.seed = seed;
   t.faults = distributed::parse_fault_schedule(nlohmann::json::parse(faults), p.scenario(), "faults");

@@ -30,7 +30,7 @@ ExperimentSpec spec_of(std::vector<SpecMethod> methods, std::vector<std::uint64_
 void faults_axis(ExperimentSpec& s, std::vector<json> values) {
   SweepAxis a;
   a.name = "faults";
-  a.target = AxisTarget::Faults;
+  a.target = AxisTarget::kFaults;
   a.values = std::move(values);
   s.sweep.push_back(std::move(a));
 }
@@ -40,7 +40,7 @@ void faults_axis(ExperimentSpec& s, std::vector<json> values) {
 TEST(TrialRow, EveryFigureHasOneFormula) {
   const core::Problem p(simple());
   Trial t;
-  t.change = distributed::TeamChange{distributed::TeamChangeKind::Leave, 2, -1, 12.0};
+  t.change = distributed::TeamChange{distributed::TeamChangeKind::kLeave, 2, -1, 12.0};
   Result r;
   r.method = "m";
   r.seed = 9;
@@ -55,12 +55,12 @@ TEST(TrialRow, EveryFigureHasOneFormula) {
   ref.proven = true;
   ref.quality = 0.8;
   const TrialRow row = make_row(p, t, r, &ref);
-  EXPECT_EQ(row.team, 4);                                 // n - the leaver
-  EXPECT_DOUBLE_EQ(row.solved_fraction, 3.0 / 4.0);       // solved / team
-  EXPECT_EQ(row.survivors, 3);                            // neither the leaver nor the dead
-  EXPECT_DOUBLE_EQ(row.survivors_solved_fraction, 1.0);   // min(1, 3 / 3)
+  EXPECT_EQ(row.team, 4);                                // n - the leaver
+  EXPECT_DOUBLE_EQ(row.solved_fraction, 3.0 / 4.0);      // solved / team
+  EXPECT_EQ(row.survivors, 3);                           // neither the leaver nor the dead
+  EXPECT_DOUBLE_EQ(row.survivors_solved_fraction, 1.0);  // min(1, 3 / 3)
   EXPECT_TRUE(row.survivors_success);
-  EXPECT_FALSE(row.gap.has_value());                      // a team change: no gap
+  EXPECT_FALSE(row.gap.has_value());  // a team change: no gap
   const json j = row.to_json();
   EXPECT_DOUBLE_EQ(j["mean_message_size"].get<double>(), 11.5);
   for (const auto& k : required_row_fields()) EXPECT_TRUE(j.contains(k)) << k;
@@ -125,8 +125,8 @@ TEST(TrialRunner, BaseDeathCollectingStrikesBeforeThePlan) {
     t.faults.base_death = distributed::When{distributed::Moment::kFirstReply, 0.0};
     std::optional<double> died, planned;
     t.trace = [&](const distributed::TraceEvent& e) {
-      if (e.event == distributed::TraceKind::Die && !died) died = distributed::to_seconds(e.time);
-      if (e.event == distributed::TraceKind::Send && !planned)
+      if (e.event == distributed::TraceKind::kDie && !died) died = distributed::to_seconds(e.time);
+      if (e.event == distributed::TraceKind::kSend && !planned)
         if (const auto* m = std::get_if<distributed::capwire::Message>(&e.message))
           if (std::holds_alternative<distributed::capwire::SolutionPlan>(*m)) planned = distributed::to_seconds(e.time);
     };
@@ -217,8 +217,7 @@ TEST(TrialRunner, RandomLibrariesAreValidForEveryMethod) {
     s.base = core::random_library(lib);
     for (const std::string& id : registry.ids()) s.methods.push_back({id, id, json::object()});
     s.seeds = {1, 2};
-    faults_axis(s, {{{"name", "none"}, {"faults", json::object()}},
-                    {{"name", "loss10"}, {"faults", json::object()}, {"loss", 0.1}}});
+    faults_axis(s, {{{"name", "none"}, {"faults", json::object()}}, {{"name", "loss10"}, {"faults", json::object()}, {"loss", 0.1}}});
     ASSERT_EQ(s.trials(), registry.ids().size() * 2 * 2);
     for (std::size_t i = 0; i < s.trials(); ++i) {
       const TrialRow row = run_trial(s, i);

@@ -49,7 +49,8 @@ TEST(World, ScenarioReadsTheWorldSectionAndWritesItBack) {
   EXPECT_EQ(core::scenario_from_json(core::to_json(s)).world, s.world);
   EXPECT_EQ(read_world(s, 1).speed, 0.7);
   // An inline map written back reads as the same world.
-  const core::Scenario inline_map = with_map(json::array({json{{"rectangle", {{4, 0}, {6, 8}}}}, json{{"polygon", {{1, 1}, {3, 1}, {2, 2}}}}}));
+  const core::Scenario inline_map =
+      with_map(json::array({json{{"rectangle", {{4, 0}, {6, 8}}}}, json{{"polygon", {{1, 1}, {3, 1}, {2, 2}}}}}));
   EXPECT_EQ(core::scenario_from_json(core::to_json(inline_map)).world, inline_map.world);
   EXPECT_FALSE(core::scenario_from_json(core::to_json(inline_map)).world == s.world);
 }
@@ -68,16 +69,16 @@ TEST(World, GivenPosesOfAScenarioBuiltInCodeAreChecked) {
 
 TEST(World, GeometryClearanceAndLineOfSight) {
   const World w = read_world(with_map(json::array({json{{"rectangle", {{4, 0}, {6, 8}}}}})), 1);
-  EXPECT_DOUBLE_EQ(w.clearance({1, 1}), 1.0);        // the map edge
-  EXPECT_DOUBLE_EQ(w.clearance({3, 4}), 1.0);        // the wall's face
-  EXPECT_DOUBLE_EQ(w.clearance({5, 9}), 1.0);        // above the wall: its top and the map edge
-  EXPECT_DOUBLE_EQ(w.clearance({5, 4}), 0.0);        // inside
+  EXPECT_DOUBLE_EQ(w.clearance({1, 1}), 1.0);  // the map edge
+  EXPECT_DOUBLE_EQ(w.clearance({3, 4}), 1.0);  // the wall's face
+  EXPECT_DOUBLE_EQ(w.clearance({5, 9}), 1.0);  // above the wall: its top and the map edge
+  EXPECT_DOUBLE_EQ(w.clearance({5, 4}), 0.0);  // inside
   EXPECT_EQ(w.obstacle_at({5, 4}), 0);
   EXPECT_EQ(w.obstacle_at({3, 4}), -1);
-  EXPECT_FALSE(w.line_of_sight({3, 4}, {7, 4}));     // through the wall
+  EXPECT_FALSE(w.line_of_sight({3, 4}, {7, 4}));  // through the wall
   EXPECT_EQ(w.blocking_obstacle({3, 4}, {7, 4}), 0);
-  EXPECT_TRUE(w.line_of_sight({3, 9}, {7, 9}));      // over it
-  EXPECT_FALSE(w.line_of_sight({3, 8.5}, {7, 7.5})); // dips below the wall's top (8) at x = 5
+  EXPECT_TRUE(w.line_of_sight({3, 9}, {7, 9}));       // over it
+  EXPECT_FALSE(w.line_of_sight({3, 8.5}, {7, 7.5}));  // dips below the wall's top (8) at x = 5
   EXPECT_TRUE(w.line_of_sight({3, 8.5}, {7, 8.5}));
   EXPECT_TRUE(w.free({3, 4}));
   EXPECT_FALSE(w.free({3.8, 4}));  // 0.2 m from the wall < radius 0.25
@@ -89,9 +90,8 @@ TEST(World, GridConnectivity) {
   const FreeSpaceGrid g(split);
   EXPECT_TRUE(g.connected({1, 1}, {1, 9}));
   EXPECT_FALSE(g.connected({1, 1}, {9, 1}));
-  const World gap = read_world(with_map(json::array({json{{"rectangle", {{4.5, -1}, {5.5, 4}}}},
-                                                      json{{"rectangle", {{4.5, 5}, {5.5, 11}}}}})),
-                               1);
+  const World gap =
+      read_world(with_map(json::array({json{{"rectangle", {{4.5, -1}, {5.5, 4}}}}, json{{"rectangle", {{4.5, 5}, {5.5, 11}}}}})), 1);
   EXPECT_TRUE(FreeSpaceGrid(gap).connected({1, 1}, {9, 1}));
   // The 1 m gap holds a robot (0.5 m) but not a convoy route (clearance 0.5 m each side).
   EXPECT_FALSE(FreeSpaceGrid(gap, gap.convoy_clearance()).connected({1, 1}, {9, 1}));
@@ -122,7 +122,8 @@ TEST(World, MissingPosesAreDrawnFreeReachableAndFromTheSeed) {
 TEST(World, PerRobotCameraRanges) {
   core::Scenario s = with_map(json::array());
   s.world = core::world_section(
-      {{"map", {{"bounds", {{0, 0}, {10, 10}}}, {"obstacles", json::array()}}}, {"camera_range", 2.5}, {"camera_ranges", {{"r4", 1.5}}}}, s);
+      {{"map", {{"bounds", {{0, 0}, {10, 10}}}, {"obstacles", json::array()}}}, {"camera_range", 2.5}, {"camera_ranges", {{"r4", 1.5}}}},
+      s);
   const World w = read_world(s, 1);
   EXPECT_EQ(w.camera_ranges, (std::vector<double>{2.5, 2.5, 2.5, 1.5, 2.5}));
 }

@@ -70,14 +70,10 @@ class CoalitionQuality : public ::testing::Test {
  protected:
   CoalitionQuality() : problem_(testing::transport_simple(2)), s_(problem_.scenario()) {}
   SchemaId sc(const char* n) const { return s_.find_schema(n); }
-  ReceivedItem item(const char* info, const char* sent) const {
-    return {s_.find_information(info), s_.find_information(sent), sc("CS1")};
-  }
+  ReceivedItem item(const char* info, const char* sent) const { return {s_.find_information(info), s_.find_information(sent), sc("CS1")}; }
   Assignment local() const { return {{sc("PS1"), sc("PS2"), sc("MS1")}, {}}; }
   Assignment helped_ii(RobotIdx from) const { return {{sc("PS2"), sc("MS1")}, {{item("F1", "F2"), from}}}; }
-  Assignment helped_iii(RobotIdx from) const {
-    return {{sc("PS2"), sc("PS3"), sc("PS4"), sc("MS1")}, {{item("F2", "F1"), from}}};
-  }
+  Assignment helped_iii(RobotIdx from) const { return {{sc("PS2"), sc("PS3"), sc("PS4"), sc("MS1")}, {{item("F2", "F1"), from}}}; }
   // Fig. 3 left: r5 gives F1 to r2 and r3, r1 gives F2 to r4.
   TeamSolution fig3_left() const { return {{local(), helped_ii(4), helped_ii(4), helped_iii(0), local()}}; }
 
@@ -141,15 +137,15 @@ TEST_F(CoalitionQuality, RobotQualityPenaltyAndFloor) {
 
 TEST(MergedCoalitionSize, HandMade) {
   const std::set<std::pair<RobotIdx, RobotIdx>> edges{{1, 2}, {4, 3}, {4, 5}, {20, 10}};
-  EXPECT_EQ(merged_coalition_size(edges, {}, 1), 2);          // {1, 2}
-  EXPECT_EQ(merged_coalition_size(edges, {2}, 1), 2);         // already together
-  EXPECT_EQ(merged_coalition_size(edges, {3}, 1), 5);         // {1, 2} + {3, 4, 5}
-  EXPECT_EQ(merged_coalition_size(edges, {7}, 1), 3);         // 7 knows nobody
-  EXPECT_EQ(merged_coalition_size(edges, {10, 5}, 0), 6);     // {0} + {10, 20} + {3, 4, 5}
-  EXPECT_EQ(merged_coalition_size(edges, {1, 5}), 5);         // no self
+  EXPECT_EQ(merged_coalition_size(edges, {}, 1), 2);       // {1, 2}
+  EXPECT_EQ(merged_coalition_size(edges, {2}, 1), 2);      // already together
+  EXPECT_EQ(merged_coalition_size(edges, {3}, 1), 5);      // {1, 2} + {3, 4, 5}
+  EXPECT_EQ(merged_coalition_size(edges, {7}, 1), 3);      // 7 knows nobody
+  EXPECT_EQ(merged_coalition_size(edges, {10, 5}, 0), 6);  // {0} + {10, 20} + {3, 4, 5}
+  EXPECT_EQ(merged_coalition_size(edges, {1, 5}), 5);      // no self
   EXPECT_EQ(merged_coalition_size(edges, {}), 0);
   EXPECT_EQ(merged_coalition_size({}, {}, 6), 1);
-  EXPECT_EQ(merged_coalition_size({{-1, 2}}, {2}, 6), 2);     // negative ids are not robots
+  EXPECT_EQ(merged_coalition_size({{-1, 2}}, {2}, 6), 2);  // negative ids are not robots
 }
 
 // The ASyMTRe-D agent's flood fill (distributed/asymtre_d_agent.cpp merged_size) as reference.

@@ -61,7 +61,8 @@ TEST(FaultSchedule, RejectsWithPaths) {
   auto err = [](const char* text) { return error_of([&] { parse_fault_schedule(json::parse(text), team(), "faults"); }); };
   EXPECT_EQ(err(R"({"deaths": [{"robot": "r9", "at": 1}]})"), "faults.deaths[0].robot: unknown robot 'r9'");
   EXPECT_EQ(err(R"({"deaths": [{"robot": "r1", "at": "later"}]})"),
-            "faults.deaths[0].at: 'later' is neither seconds nor a moment (before_negotiation, mid_negotiation, after_confirm, during_execution)");
+            "faults.deaths[0].at: 'later' is neither seconds nor a moment (before_negotiation, mid_negotiation, after_confirm, "
+            "during_execution)");
   EXPECT_EQ(err(R"({"deaths": [{"robot": "r1", "at": -1}]})"), "faults.deaths[0].at: -1.0 is not in [0, 1e6] seconds");
   EXPECT_EQ(err(R"({"deaths": [{"robot": "r1", "at": 1, "delay": 2}]})"), "faults.deaths[0].delay: only with a moment in at");
   EXPECT_EQ(err(R"({"deaths": [{"robot": "r1", "at": 1, "revive_after": 0}]})"),
@@ -114,8 +115,9 @@ TEST(FaultSchedule, CliForms) {
 
   EXPECT_EQ(error_of([] { parse_kill("r5", team(), "--kill"); }), "--kill: 'r5' is not ROBOT@WHEN[~REVIVE_AFTER]");
   EXPECT_EQ(error_of([] { parse_kill("x@1", team(), "--kill"); }), "--kill: unknown robot 'x'");
-  EXPECT_EQ(error_of([] { parse_kill("r1@soon", team(), "--kill"); }),
-            "--kill: 'soon' is neither seconds nor MOMENT[+SECONDS] (before_negotiation, mid_negotiation, after_confirm, during_execution)");
+  EXPECT_EQ(
+      error_of([] { parse_kill("r1@soon", team(), "--kill"); }),
+      "--kill: 'soon' is neither seconds nor MOMENT[+SECONDS] (before_negotiation, mid_negotiation, after_confirm, during_execution)");
   EXPECT_EQ(error_of([] { parse_kill("r1@nan", team(), "--kill"); }),
             "--kill: 'nan' is neither seconds nor MOMENT[+SECONDS] (before_negotiation, mid_negotiation, after_confirm, during_execution)");
   EXPECT_EQ(error_of([] { parse_kill("r1@1e7", team(), "--kill"); }), "--kill: 10000000.0 is not in [0, 1e6] seconds");

@@ -12,17 +12,18 @@ namespace asymtre::core::testing {
 // makes F2 from ES2, or CS2 receives it.
 inline Scenario fig1(bool both_sensors = true) {
   ScenarioBuilder b("fig1");
-  b.info("F1").info("F2").info("F3").info("F4")
+  b.info("F1")
+      .info("F2")
+      .info("F3")
+      .info("F4")
       .ps("PS1", {"ES1"}, {{}}, {"F3"}, 1, 0.9)
       .ps("PS2", {}, {{"F3"}}, {"F1"}, 1, 0.9)
       .ps("PS3", {"ES2"}, {{}}, {"F2"}, 1, 0.9)
       .cs("CS1", {"comm"}, {{"F3", "F3"}}, 1, 0.9)
       .cs("CS2", {"comm"}, {{"F2", "F2"}}, 1, 0.9)
       .ms("MS1", {}, {{"F1", "F2"}}, {"F4"}, 0, 0.9);
-  if (both_sensors)
-    b.type("R", {"ES1", "ES2", "comm"}, {"PS1", "PS2", "PS3", "CS1", "CS2", "MS1"});
-  else
-    b.type("R", {"ES2", "comm"}, {"PS1", "PS2", "PS3", "CS1", "CS2", "MS1"});
+  if (both_sensors) b.type("R", {"ES1", "ES2", "comm"}, {"PS1", "PS2", "PS3", "CS1", "CS2", "MS1"});
+  else b.type("R", {"ES2", "comm"}, {"PS1", "PS2", "PS3", "CS1", "CS2", "MS1"});
   return b.robot("r1", "R").task({"MS1"}).build();
 }
 
@@ -30,7 +31,11 @@ inline Scenario fig1(bool both_sensors = true) {
 // none/low/medium/high = 1.0/0.5/0.7/0.9), PS4 -> F1.
 inline ScenarioBuilder transport_builder() {
   ScenarioBuilder b("transport-simple");
-  b.info("F1").info("F2", true).info("F3", true).info("F4").info("F5")
+  b.info("F1")
+      .info("F2", true)
+      .info("F3", true)
+      .info("F4")
+      .info("F5")
       .ps("PS1", {"laser"}, {{}}, {"F1"}, 3, 0.9)
       .ps("PS2", {}, {{}}, {"F4"}, 0, 1.0)
       .ps("PS3", {"camera"}, {{}}, {"F3"}, 2, 0.7)

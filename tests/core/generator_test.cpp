@@ -6,8 +6,8 @@
 #include <stdexcept>
 
 #include "asymtre/core/builtin_scenarios.hpp"
-#include "tests/core/scenario_equal.hpp"
 #include "asymtre/core/scenario_io.hpp"
+#include "tests/core/scenario_equal.hpp"
 
 namespace asymtre::core {
 namespace {

@@ -1,4 +1,4 @@
-// Inputs a hostile user could give (issue 9, "no crash on any input"): deep JSON nesting, NUL
+// Inputs a hostile user could give ("no crash on any input"): deep JSON nesting, NUL
 // bytes, oversized and non-regular files, look-alike robot ids, and teams large and deep enough
 // to break recursion or quadratic lookups. Everything is generated here, nothing is checked in.
 #include <algorithm>
@@ -34,9 +34,7 @@ std::string error_of(const std::function<void()>& f) {
   return "(no error)";
 }
 
-std::string nested(std::size_t depth, const std::string& inner = "") {
-  return std::string(depth, '[') + inner + std::string(depth, ']');
-}
+std::string nested(std::size_t depth, const std::string& inner = "") { return std::string(depth, '[') + inner + std::string(depth, ']'); }
 
 // --- JSON nesting ---------------------------------------------------------------------------
 
@@ -60,22 +58,18 @@ TEST(HostileInput, DeepNestingInScenarioAndSolutionFiles) {
   const std::string deep_scenario = text.substr(0, text.size() - 1) + ", \"x\": " + nested(100000) + "}";
   EXPECT_EQ(error_of([&] { parse_scenario(deep_scenario); }), "nesting deeper than 256 levels");
   const Scenario s = parse_scenario(text);
-  EXPECT_EQ(error_of([&] { parse_solution(s, "{\"robots\": " + nested(100000) + "}"); }),
-            "nesting deeper than 256 levels");
+  EXPECT_EQ(error_of([&] { parse_solution(s, "{\"robots\": " + nested(100000) + "}"); }), "nesting deeper than 256 levels");
 }
 
 // --- NUL bytes ------------------------------------------------------------------------------
 
 TEST(HostileInput, NulBytesAreRejectedWithTheirOffset) {
   using namespace std::string_literals;
-  EXPECT_EQ(error_of([] { parse_json_text("{}\0"s); }),
-            "line 1, column 3: NUL byte at byte offset 2 (JSON text cannot contain one)");
+  EXPECT_EQ(error_of([] { parse_json_text("{}\0"s); }), "line 1, column 3: NUL byte at byte offset 2 (JSON text cannot contain one)");
   EXPECT_EQ(error_of([] { parse_json_text("{\"a\": 1}\n\0garbage"s); }),
             "line 2, column 1: NUL byte at byte offset 9 (JSON text cannot contain one)");
-  EXPECT_EQ(error_of([] { parse_json_text("[1, \0"s); }),
-            "line 1, column 5: NUL byte at byte offset 4 (JSON text cannot contain one)");
-  EXPECT_EQ(error_of([] { parse_json_text("[\"a\0\"]"s); }),
-            "line 1, column 4: NUL byte at byte offset 3 (JSON text cannot contain one)");
+  EXPECT_EQ(error_of([] { parse_json_text("[1, \0"s); }), "line 1, column 5: NUL byte at byte offset 4 (JSON text cannot contain one)");
+  EXPECT_EQ(error_of([] { parse_json_text("[\"a\0\"]"s); }), "line 1, column 4: NUL byte at byte offset 3 (JSON text cannot contain one)");
   // A syntax error before the NUL is reported as such.
   EXPECT_EQ(error_of([] { parse_json_text("[1,,\0"s).dump(); }).rfind("line 1, column 4: syntax error", 0), 0u);
   const Scenario s = parse_scenario(transport_simple_json());
@@ -90,8 +84,8 @@ TEST(HostileInput, NulBytesAreRejectedWithTheirOffset) {
 class HostileFiles : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::path(::testing::TempDir()) / ("asymtre_hostile_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
-                                             "_" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ = fs::path(::testing::TempDir()) / ("asymtre_hostile_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) + "_" +
+                                             ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }
@@ -114,14 +108,12 @@ TEST_F(HostileFiles, SizeLimit) {
   EXPECT_EQ(read_text_file(file, 102).size(), 102u);
   EXPECT_EQ(error_of([&] { read_text_file(file, 101); }), file + ": larger than 101 bytes (the input size limit)");
   std::istringstream in(std::string(3u << 20, 'x'));
-  EXPECT_EQ(error_of([&] { read_text_stream(in, "<stdin>", std::size_t{2} << 20); }),
-            "<stdin>: larger than 2 MiB (the input size limit)");
+  EXPECT_EQ(error_of([&] { read_text_stream(in, "<stdin>", std::size_t{2} << 20); }), "<stdin>: larger than 2 MiB (the input size limit)");
   std::istringstream small("[1]");
   EXPECT_EQ(read_text_stream(small, "<stdin>"), "[1]");
   // A device that never ends is read only up to the limit.
   if (fs::exists("/dev/zero")) {
-    EXPECT_EQ(error_of([] { read_text_file("/dev/zero", std::size_t{1} << 20); }),
-              "/dev/zero: larger than 1 MiB (the input size limit)");
+    EXPECT_EQ(error_of([] { read_text_file("/dev/zero", std::size_t{1} << 20); }), "/dev/zero: larger than 1 MiB (the input size limit)");
   }
 }
 
@@ -134,10 +126,8 @@ std::string scenario_with_id(const std::string& id) {
 }
 
 TEST(HostileInput, LookAlikeRobotIdsAreRejectedAtLoad) {
-  EXPECT_EQ(error_of([] { parse_scenario(scenario_with_id("r2 ")); }),
-            "team[1].id: robot id \"r2 \" ends with whitespace (U+0020)");
-  EXPECT_EQ(error_of([] { parse_scenario(scenario_with_id(" r2")); }),
-            "team[1].id: robot id \" r2\" begins with whitespace (U+0020)");
+  EXPECT_EQ(error_of([] { parse_scenario(scenario_with_id("r2 ")); }), "team[1].id: robot id \"r2 \" ends with whitespace (U+0020)");
+  EXPECT_EQ(error_of([] { parse_scenario(scenario_with_id(" r2")); }), "team[1].id: robot id \" r2\" begins with whitespace (U+0020)");
   EXPECT_EQ(error_of([] { parse_scenario(scenario_with_id("r2\u00a0")); }),
             "team[1].id: robot id \"r2\\u00a0\" ends with whitespace (U+00A0)");
   EXPECT_EQ(error_of([] { parse_scenario(scenario_with_id("r1\u200b")); }),
@@ -160,7 +150,7 @@ TEST(HostileInput, LookAlikeRobotIdsAreRejectedAtLoad) {
             "team[1].id: robot id \"R1\" differs from team[0].id \"r1\" only in letter case (look-alike ids are rejected)");
   for (const char* ok : {"robot 2", "R2", "r\u00e9", "\u30ed\u30dc\u30c3\u30c8"})
     EXPECT_EQ(parse_scenario(scenario_with_id(ok)).team[1].id, ok);
-  // The separators of the fault and order flags (issue 22): every id that loads can be named there.
+  // The separators of the fault and order flags: every id that loads can be named there.
   for (const char* bad : {"c@1", "d:e", "a,b", "@", "r1,"})
     EXPECT_NE(robot_id_problem(bad).find("a separator of the fault and order flags"), std::string::npos) << bad;
   for (const char* ok : {"r-1", "r.1", "r_1", "r~1", "r+1", "r=1"}) EXPECT_EQ(robot_id_problem(ok), "") << ok;
@@ -212,8 +202,9 @@ TEST(HostileInput, LongCycleIsReportedOnceAndCut) {
     if (v.kind != violation::kCycle) continue;
     ++cycles;
     EXPECT_EQ(v.robot, 0);
-    EXPECT_EQ(v.message, "r1: depends on itself: r1 -> r2 -> r3 -> r4 -> r5 -> r6 -> r7 -> r8 -> \u2026 (19984 more) \u2026 -> "
-                         "r19993 -> r19994 -> r19995 -> r19996 -> r19997 -> r19998 -> r19999 -> r20000 -> r1");
+    EXPECT_EQ(v.message,
+              "r1: depends on itself: r1 -> r2 -> r3 -> r4 -> r5 -> r6 -> r7 -> r8 -> \u2026 (19984 more) \u2026 -> "
+              "r19993 -> r19994 -> r19995 -> r19996 -> r19997 -> r19998 -> r19999 -> r20000 -> r1");
   }
   EXPECT_EQ(cycles, 1);
 }
@@ -281,7 +272,10 @@ TEST(HostileInput, UnknownProviderIsNamed) {
 // PS_a) or simply lack an input.
 Scenario loop_scenario() {
   ScenarioBuilder b("loop");
-  b.info("X").info("Y").info("Z").info("M")
+  b.info("X")
+      .info("Y")
+      .info("Z")
+      .info("M")
       .ps("PS_a", {}, {{"Y"}}, {"X"}, 1, 0.9)
       .ps("PS_b", {}, {{"X"}, {"Z"}}, {"Y"}, 1, 0.9)
       .ps("PS_z", {}, {{}}, {"Z"}, 1, 0.9)

@@ -1,5 +1,5 @@
 // Large and deep generated scenarios, shared by tests/core and bench/core (the hostile-input
-// cases of issue 9): a relay chain of n robots and a chain of schemas n deep.
+// cases of the hostile-input review): a relay chain of n robots and a chain of schemas n deep.
 #pragma once
 
 #include <algorithm>
@@ -21,7 +21,8 @@ struct Chain {
 
 inline Chain relay_chain(int n, bool closed = false) {
   ScenarioBuilder b("relay_chain");
-  b.info("L").info("M")
+  b.info("L")
+      .info("M")
       .ps("PS_sense", {"laser"}, {{}}, {"L"}, 1, 0.9)
       .ms("MS_go", {}, {{"L"}}, {"M"}, 0, 0.9)
       .cs("CS_share", {"radio"}, {{"L", "L"}}, 1, 0.9)
@@ -39,10 +40,8 @@ inline Chain relay_chain(int n, bool closed = false) {
   for (int i = 0; i < n; ++i) {
     Assignment a;
     a.activate = {s.find_schema("MS_go")};
-    if (i == 0 && !closed)
-      a.activate.push_back(s.find_schema("PS_sense"));
-    else
-      a.receive.push_back({item, i == 0 ? n - 1 : i - 1});
+    if (i == 0 && !closed) a.activate.push_back(s.find_schema("PS_sense"));
+    else a.receive.push_back({item, i == 0 ? n - 1 : i - 1});
     std::sort(a.activate.begin(), a.activate.end());
     c.solution.robots[static_cast<std::size_t>(i)] = std::move(a);
   }

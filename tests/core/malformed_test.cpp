@@ -69,8 +69,7 @@ TEST(MalformedCorpus, EveryFileHasAnExpectedMessageAndViceVersa) {
   std::set<std::string> listed, present;
   for (const Case& c : cases) listed.insert(c.file);
   for (const auto& e : fs::directory_iterator(corpus_dir()))
-    if (e.path().extension() == ".json" && e.path().filename() != "expected.json")
-      present.insert(e.path().filename().string());
+    if (e.path().extension() == ".json" && e.path().filename() != "expected.json") present.insert(e.path().filename().string());
   EXPECT_EQ(listed, present);
 }
 

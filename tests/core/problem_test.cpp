@@ -23,8 +23,8 @@ std::string show(const Problem& p, const PotentialSolution& sol) {
   out += " |";
   for (int i : sol.receive) {
     const ReceivedItem& it = p.items()[static_cast<std::size_t>(i)];
-    out += " " + s.information[static_cast<std::size_t>(it.info)].name + "<" +
-           s.information[static_cast<std::size_t>(it.sent)].name + ":" + s.schemas[static_cast<std::size_t>(it.via)].name;
+    out += " " + s.information[static_cast<std::size_t>(it.info)].name + "<" + s.information[static_cast<std::size_t>(it.sent)].name + ":" +
+           s.schemas[static_cast<std::size_t>(it.via)].name;
   }
   return out;
 }
@@ -66,8 +66,7 @@ TEST(PotentialSolutions, TransportRobotTypes) {
   // Type III: receives F1, or receives F2 and combines it with its own F3 in PS4.
   EXPECT_EQ(shown(p, 3), (std::set<std::string>{"MS1 PS2 | F1<F2:CS1", "MS1 PS2 PS3 PS4 | F2<F1:CS1"}));
   // Type IV: all three.
-  EXPECT_EQ(shown(p, 4),
-            (std::set<std::string>{"MS1 PS1 PS2 |", "MS1 PS2 | F1<F2:CS1", "MS1 PS2 PS3 PS4 | F2<F1:CS1"}));
+  EXPECT_EQ(shown(p, 4), (std::set<std::string>{"MS1 PS1 PS2 |", "MS1 PS2 | F1<F2:CS1", "MS1 PS2 PS3 PS4 | F2<F1:CS1"}));
   EXPECT_TRUE(p.self_sufficient(0));
   EXPECT_FALSE(p.self_sufficient(1));
   EXPECT_FALSE(p.self_sufficient(3));
@@ -112,8 +111,12 @@ TEST(Utility, CmaxIsLargestCostOnAnyRobotIncludingOverrides) {
 
 TEST(Utility, ZeroCmaxDropsTheCostTerm) {
   ScenarioBuilder b("free");
-  b.info("F1").ps("PS1", {}, {{}}, {"F1"}, 0, 0.8).ms("MS1", {}, {{"F1"}}, {}, 0, 0.6)
-      .type("T", {}, {"PS1", "MS1"}).robot("r1", "T").task({"MS1"});
+  b.info("F1")
+      .ps("PS1", {}, {{}}, {"F1"}, 0, 0.8)
+      .ms("MS1", {}, {{"F1"}}, {}, 0, 0.6)
+      .type("T", {}, {"PS1", "MS1"})
+      .robot("r1", "T")
+      .task({"MS1"});
   const Problem p(b.build());
   EXPECT_DOUBLE_EQ(p.c_max(), 0.0);
   EXPECT_DOUBLE_EQ(p.utility(0, 0), 0.4);

@@ -56,7 +56,7 @@ TEST(ScenarioIo, TransportLoadsWithExpectedIdsAndContents) {
   for (std::size_t i = 0; i < order.size(); ++i) EXPECT_EQ(s.schemas[i].name, order[i]);
 
   const Schema& ps1 = s.schemas[static_cast<std::size_t>(s.find_schema("PS1"))];
-  EXPECT_EQ(ps1.kind, SchemaKind::PS);
+  EXPECT_EQ(ps1.kind, SchemaKind::kPS);
   EXPECT_EQ(ps1.sensors, (std::vector<SensorId>{s.find_sensor("laser")}));
   EXPECT_EQ(ps1.inputs, (std::vector<std::vector<InfoId>>{{}}));
   EXPECT_EQ(names_of_info(s, ps1.outputs), (std::vector<std::string>{"F1"}));
@@ -81,7 +81,7 @@ TEST(ScenarioIo, TransportLoadsWithExpectedIdsAndContents) {
   EXPECT_EQ(names_of_info(s, ps5.outputs), (std::vector<std::string>{"F2"}));
 
   const Schema& cs1 = s.schemas[static_cast<std::size_t>(s.find_schema("CS1"))];
-  EXPECT_EQ(cs1.kind, SchemaKind::CS);
+  EXPECT_EQ(cs1.kind, SchemaKind::kCS);
   EXPECT_TRUE(cs1.inputs.empty());
   EXPECT_TRUE(cs1.outputs.empty());
   const InfoId f1 = s.find_information("F1"), f2 = s.find_information("F2");
@@ -91,7 +91,7 @@ TEST(ScenarioIo, TransportLoadsWithExpectedIdsAndContents) {
   EXPECT_EQ(cs1.probability.value, 0.9);
 
   const Schema& ms1 = s.schemas[static_cast<std::size_t>(s.find_schema("MS1"))];
-  EXPECT_EQ(ms1.kind, SchemaKind::MS);
+  EXPECT_EQ(ms1.kind, SchemaKind::kMS);
   EXPECT_EQ(names_of_info(s, ms1.inputs[0]), (std::vector<std::string>{"F1", "F4"}));
   EXPECT_EQ(names_of_info(s, ms1.outputs), (std::vector<std::string>{"F5"}));
 
@@ -239,8 +239,7 @@ TEST(ScenarioIo, TimeoutsAreRangeCheckedAtLoad) {
   EXPECT_EQ(error_of([&] { scenario_from_json(j); }), "parameters.timeouts.confirmation: must be in [0.001, 1e6] seconds, got 0");
   j = transport();
   j["parameters"]["timeouts"]["request_window"] = 2e6;
-  EXPECT_EQ(error_of([&] { scenario_from_json(j); }),
-            "parameters.timeouts.request_window: must be in [0.001, 1e6] seconds, got 2000000.0");
+  EXPECT_EQ(error_of([&] { scenario_from_json(j); }), "parameters.timeouts.request_window: must be in [0.001, 1e6] seconds, got 2000000.0");
   j = transport();
   j["parameters"]["timeouts"] = {{"reply", 0.001}, {"request_window", 1e6}, {"confirmation", 4}};
   EXPECT_EQ(scenario_from_json(j).parameters.timeouts.reply, 0.001);
@@ -249,16 +248,16 @@ TEST(ScenarioIo, TimeoutsAreRangeCheckedAtLoad) {
 TEST(ScenarioIo, MixedProducersAreNotMotorOnly) {
   // F5 produced by a PS as well as the MS: Table I allows the PS output to feed a schema.
   json j = transport();
-  j["schemas"]["PS6"] = json::parse(
-      R"({"kind": "PS", "sensors": ["laser"], "inputs": [[]], "outputs": ["F5"], "cost": 1, "probability": 0.5})");
-  j["schemas"]["PS7"] = json::parse(
-      R"({"kind": "PS", "sensors": [], "inputs": [["F5"]], "outputs": ["F4"], "cost": 1, "probability": 0.5})");
+  j["schemas"]["PS6"] =
+      json::parse(R"({"kind": "PS", "sensors": ["laser"], "inputs": [[]], "outputs": ["F5"], "cost": 1, "probability": 0.5})");
+  j["schemas"]["PS7"] =
+      json::parse(R"({"kind": "PS", "sensors": [], "inputs": [["F5"]], "outputs": ["F4"], "cost": 1, "probability": 0.5})");
   EXPECT_NO_THROW(scenario_from_json(j));
   // A CS that receives F5 also makes it non-motor-only.
   j = transport();
   j["schemas"]["CS1"]["transfers"]["F4"] = "F5";
-  j["schemas"]["CS2"] = json::parse(
-      R"({"kind": "CS", "sensors": ["comm"], "transfers": {"F5": "F5"}, "cost": "low", "probability": "high"})");
+  j["schemas"]["CS2"] =
+      json::parse(R"({"kind": "CS", "sensors": ["comm"], "transfers": {"F5": "F5"}, "cost": "low", "probability": "high"})");
   EXPECT_NO_THROW(scenario_from_json(j));
 }
 
@@ -308,8 +307,7 @@ TEST(ScenarioIo, MissingFile) {
 
 TeamSolution sample_solution(const Scenario& s) {
   TeamSolution sol = TeamSolution::all_failed(static_cast<int>(s.team.size()));
-  const SchemaId ps1 = s.find_schema("PS1"), ps2 = s.find_schema("PS2"), ms1 = s.find_schema("MS1"),
-                 cs1 = s.find_schema("CS1");
+  const SchemaId ps1 = s.find_schema("PS1"), ps2 = s.find_schema("PS2"), ms1 = s.find_schema("MS1"), cs1 = s.find_schema("CS1");
   const InfoId f1 = s.find_information("F1"), f2 = s.find_information("F2");
   sol.robots[0] = Assignment{{ms1, ps1, ps2}, {}};
   sol.robots[1] = Assignment{{ms1, ps2}, {Receipt{ReceivedItem{f1, f2, cs1}, 4}}};
@@ -353,21 +351,25 @@ TEST(SolutionIo, Rejections) {
             "robots.r1.activate[0]: unknown schema \"PS9\"");
   EXPECT_EQ(err(R"({"robots": {"r1": {"activate": ["PS1", "PS1"], "receive": []}, )" + rest + "}}"),
             "robots.r1.activate[1]: duplicate schema \"PS1\"");
-  EXPECT_EQ(err(R"({"robots": {"r1": {"activate": [], "receive": [{"info": "F7", "sent": "F2", "via": "CS1", "from": "r2"}]}, )" + rest + "}}"),
-            "robots.r1.receive[0].info: unknown information type \"F7\"");
-  EXPECT_EQ(err(R"({"robots": {"r1": {"activate": [], "receive": [{"info": "F1", "sent": "F2", "via": "CS9", "from": "r2"}]}, )" + rest + "}}"),
-            "robots.r1.receive[0].via: unknown schema \"CS9\"");
+  EXPECT_EQ(
+      err(R"({"robots": {"r1": {"activate": [], "receive": [{"info": "F7", "sent": "F2", "via": "CS1", "from": "r2"}]}, )" + rest + "}}"),
+      "robots.r1.receive[0].info: unknown information type \"F7\"");
+  EXPECT_EQ(
+      err(R"({"robots": {"r1": {"activate": [], "receive": [{"info": "F1", "sent": "F2", "via": "CS9", "from": "r2"}]}, )" + rest + "}}"),
+      "robots.r1.receive[0].via: unknown schema \"CS9\"");
   EXPECT_EQ(err(R"({"robots": {"r1": {"activate": [], "receive": [{"info": "F1", "sent": "F2", "via": "CS1"}]}, )" + rest + "}}"),
             "robots.r1.receive[0].from: required key missing");
-  EXPECT_EQ(err(R"({"robots": {"r1": {"activate": [], "receive": [{"info": "F1", "sent": "F2", "via": "CS1", "from": 3}]}, )" + rest + "}}"),
-            "robots.r1.receive[0].from: expected a string, got number");
+  EXPECT_EQ(
+      err(R"({"robots": {"r1": {"activate": [], "receive": [{"info": "F1", "sent": "F2", "via": "CS1", "from": 3}]}, )" + rest + "}}"),
+      "robots.r1.receive[0].from: expected a string, got number");
   EXPECT_EQ(err(R"({"robots": {"r1": {"activate": []}, )" + rest + "}}"), "robots.r1.receive: required key missing");
   EXPECT_EQ(err(R"({"robots": {"r1": {"activate": [], "receive": [], "why": 1}, )" + rest + "}}"), "robots.r1.why: unknown key");
   EXPECT_EQ(err(R"({"robots": {"r1": true, )" + rest + "}}"), "robots.r1: expected an object, got boolean");
   EXPECT_EQ(err(R"({"robots": [], "x": 1})"), "x: unknown key");
   EXPECT_EQ(err(R"({})"), "robots: required key missing");
   EXPECT_EQ(err(R"([])"), "(root): expected an object, got array");
-  EXPECT_EQ(err(R"({"robots": {)"), "line 1, column 13: syntax error while parsing object key - unexpected end of input; expected string literal");
+  EXPECT_EQ(err(R"({"robots": {)"),
+            "line 1, column 13: syntax error while parsing object key - unexpected end of input; expected string literal");
   EXPECT_EQ(error_of([&] { load_solution(s, "/nonexistent/sol.json"); }), "/nonexistent/sol.json: cannot open");
 }
 

@@ -18,9 +18,7 @@ class ValidatorTest : public ::testing::Test {
   ReceivedItem item(const char* info, const char* sent) const { return {in(info), in(sent), sc("CS1")}; }
   Assignment local() const { return {{sc("PS1"), sc("PS2"), sc("MS1")}, {}}; }
   Assignment helped_ii(RobotIdx from) const { return {{sc("PS2"), sc("MS1")}, {{item("F1", "F2"), from}}}; }
-  Assignment helped_iii(RobotIdx from) const {
-    return {{sc("PS2"), sc("PS3"), sc("PS4"), sc("MS1")}, {{item("F2", "F1"), from}}};
-  }
+  Assignment helped_iii(RobotIdx from) const { return {{sc("PS2"), sc("PS3"), sc("PS4"), sc("MS1")}, {{item("F2", "F1"), from}}}; }
 
   // Fig. 3 left: IV (r5) gives F1 to both IIs, I (r1) gives F2 to III (r4).
   TeamSolution fig3_left() const { return {{local(), helped_ii(4), helped_ii(4), helped_iii(0), local()}}; }
@@ -28,8 +26,7 @@ class ValidatorTest : public ::testing::Test {
   TeamSolution fig3_right() const { return {{local(), helped_ii(3), helped_ii(4), helped_iii(0), local()}}; }
 
   static bool has(const Evaluation& ev, const std::string& kind, RobotIdx robot) {
-    return std::any_of(ev.violations.begin(), ev.violations.end(),
-                       [&](const Violation& v) { return v.kind == kind && v.robot == robot; });
+    return std::any_of(ev.violations.begin(), ev.violations.end(), [&](const Violation& v) { return v.kind == kind && v.robot == robot; });
   }
 
   Problem problem_;
@@ -40,8 +37,8 @@ class ValidatorTest : public ::testing::Test {
 // U(PS1) = 0, U(PS2) = 0.5, U(PS3..5) = 0.35 - 1/3, U(CS1) = 0.45 - 1/6, U(MS1) = 0.45.
 constexpr double kU345 = 0.35 - 1.0 / 3.0;
 constexpr double kUcs = 0.45 - 1.0 / 6.0;
-constexpr double kLocal = 0.0 + 0.5 + 0.45;                 // PS1 PS2 MS1
-constexpr double kHelpedII = 0.5 + 0.45 + 2 * kU345 + kUcs;  // own PS2 MS1 + provider's PS3 PS5 CS1
+constexpr double kLocal = 0.0 + 0.5 + 0.45;                       // PS1 PS2 MS1
+constexpr double kHelpedII = 0.5 + 0.45 + 2 * kU345 + kUcs;       // own PS2 MS1 + provider's PS3 PS5 CS1
 constexpr double kHelpedIII = 0.5 + kU345 + kU345 + 0.45 + kUcs;  // own PS2 PS3 PS4 MS1 + CS1
 
 TEST_F(ValidatorTest, Fig3LeftQualityByHand) {
@@ -207,8 +204,7 @@ TEST_F(ValidatorTest, Cycle) {
   t.robots[3] = helped_iii(1);
   const Evaluation ev = evaluate(problem_, t);
   EXPECT_FALSE(ev.valid);
-  EXPECT_TRUE(std::any_of(ev.violations.begin(), ev.violations.end(),
-                          [](const Violation& v) { return v.kind == violation::kCycle; }));
+  EXPECT_TRUE(std::any_of(ev.violations.begin(), ev.violations.end(), [](const Violation& v) { return v.kind == violation::kCycle; }));
 }
 
 TEST_F(ValidatorTest, CoalitionTooLarge) {
@@ -220,9 +216,7 @@ TEST_F(ValidatorTest, CoalitionTooLarge) {
   EXPECT_EQ(ev.violations.size(), 1u);
 }
 
-TEST_F(ValidatorTest, WrongSize) {
-  EXPECT_TRUE(has(evaluate(problem_, TeamSolution::all_failed(4)), violation::kWrongSize, kNoRobot));
-}
+TEST_F(ValidatorTest, WrongSize) { EXPECT_TRUE(has(evaluate(problem_, TeamSolution::all_failed(4)), violation::kWrongSize, kNoRobot)); }
 
 TEST_F(ValidatorTest, PenaltyFloorsRobotQualityAtZero) {
   auto sc2 = testing::transport_simple();

@@ -1,5 +1,5 @@
-#include "tests/distributed/judged_run.hpp"
 #include "asymtre/distributed/asymtre_d.hpp"
+#include "tests/distributed/judged_run.hpp"
 
 #include <gtest/gtest.h>
 
@@ -42,10 +42,8 @@ class ScriptedPeer final : public Agent {
     self_ = rt.self();
     for (const Step& s : script_)
       rt.schedule(s.at, [this, s] {
-        if (s.to)
-          rt_->send(*s.to, wire::encode(s.message));
-        else
-          rt_->broadcast(wire::encode(s.message));
+        if (s.to) rt_->send(*s.to, wire::encode(s.message));
+        else rt_->broadcast(wire::encode(s.message));
       });
   }
   void on_message(RobotId from, std::span<const std::uint8_t> bytes) override {
@@ -180,13 +178,13 @@ TEST_F(ProtocolStep, LostConfirmationHelperWithdrawsAfterConfirmationTimeout) {
 
 TEST_F(ProtocolStep, ConfirmationToAnotherRobotReleasesAtOnce) {
   team({"II", "IV", "II", "IV"}, 1);
-  ScriptedPeer& req = peer({{0, wire::ComplexRequest{0, 7, {item("F1", "F2")}}, std::nullopt},
-                            {seconds(0.5), wire::Confirmation{0, 3, 7, 0}, std::nullopt}});
+  ScriptedPeer& req = peer(
+      {{0, wire::ComplexRequest{0, 7, {item("F1", "F2")}}, std::nullopt}, {seconds(0.5), wire::Confirmation{0, 3, 7, 0}, std::nullopt}});
   AsymtreDAgent& iv = real();
   ScriptedPeer& other = peer({{seconds(0.6), wire::ComplexRequest{2, 1, {item("F1", "F2")}}, std::nullopt}});
   peer();  // r3, the confirmed one (scripted, silent)
   sim_->run();
-  EXPECT_EQ(req.got<wire::Cancellation>().size(), 0u);  // released silently, no withdrawal
+  EXPECT_EQ(req.got<wire::Cancellation>().size(), 0u);    // released silently, no withdrawal
   ASSERT_EQ(other.got<wire::ComplexReply>().size(), 1u);  // the slot was free again at 0.6 s
   // r2 never confirmed: after 4 s r1 withdraws its offer to r2.
   ASSERT_EQ(other.got<wire::Cancellation>().size(), 1u);
@@ -196,8 +194,8 @@ TEST_F(ProtocolStep, ConfirmationToAnotherRobotReleasesAtOnce) {
 
 TEST_F(ProtocolStep, ConfirmedHelperCommits) {
   team({"II", "IV"}, 1);
-  ScriptedPeer& req = peer({{0, wire::ComplexRequest{0, 7, {item("F1", "F2")}}, std::nullopt},
-                            {seconds(0.5), wire::Confirmation{0, 1, 7, 0}, std::nullopt}});
+  ScriptedPeer& req = peer(
+      {{0, wire::ComplexRequest{0, 7, {item("F1", "F2")}}, std::nullopt}, {seconds(0.5), wire::Confirmation{0, 1, 7, 0}, std::nullopt}});
   AsymtreDAgent& iv = real();
   sim_->run();
   EXPECT_TRUE(iv.serves(0));
@@ -218,7 +216,7 @@ TEST_F(ProtocolStep, MaxToHelpRespectedUnderConcurrentRequests) {
   EXPECT_EQ(reqs[2]->got<wire::ComplexReply>().size(), 0u);
   EXPECT_TRUE(iv.serves(1));
   EXPECT_TRUE(iv.serves(2));
-  EXPECT_FALSE(iv.serves(3));  // its unsolicited confirmation is refused ...
+  EXPECT_FALSE(iv.serves(3));                                // its unsolicited confirmation is refused ...
   EXPECT_EQ(reqs[2]->got<wire::Cancellation>().size(), 1u);  // ... with a cancellation
 }
 
@@ -363,7 +361,7 @@ Tally run_orders(const core::Problem& p, Time jitter, std::size_t from = 0, std:
 TEST(SimpleCase, AllOrdersKTwoAlwaysSucceedsAndShowsBothFig3Coalitions) {
   Tally t = run_orders(simple_case(2), milliseconds(2));
   EXPECT_EQ(t.success, 120);
-  EXPECT_GT(t.structures["r2<r5 r3<r5 r4<r1"], 0);  // Fig. 3 left
+  EXPECT_GT(t.structures["r2<r5 r3<r5 r4<r1"], 0);                                      // Fig. 3 left
   EXPECT_GT(t.structures["r2<r4 r3<r5 r4<r1"] + t.structures["r2<r5 r3<r4 r4<r1"], 0);  // Fig. 3 right
 }
 
@@ -547,14 +545,13 @@ TEST_F(ProtocolStep, SequentialHelpTimerRestartsWhenTheReceiverIsConfirmedAgain)
     EXPECT_LT(ended[0].first, seconds(36.6));
     EXPECT_EQ(ended[0].second.request_id, 2u);
     EXPECT_FALSE(iv.serves(1));
-    EXPECT_EQ(stats_[0].sent[static_cast<std::size_t>(wire::MessageKind::HelpEnded) - 1], 1u);
+    EXPECT_EQ(stats_[0].sent[static_cast<std::size_t>(wire::MessageKind::kHelpEnded) - 1], 1u);
   }
 }
 
 TEST_F(ProtocolStep, BeliefNamesTheItemsConfirmedNotTheirPositions) {
   team({"II", "IV"}, 1);
-  const core::ReceivedItem f1_as_f2{problem_->scenario().find_information("F1"),
-                                    problem_->scenario().find_information("F2"),
+  const core::ReceivedItem f1_as_f2{problem_->scenario().find_information("F1"), problem_->scenario().find_information("F2"),
                                     problem_->scenario().find_schema("CS1")};
   // Position 1 of the request is the one confirmed: the belief holds that item, not "1".
   peer({{0, wire::ComplexRequest{0, 7, {item("F2", "F1"), item("F1", "F2")}}, std::nullopt},
@@ -602,8 +599,8 @@ std::unique_ptr<Actors> run_actors(const core::Problem& p, const SimulatorOption
   for (int r = 0; r < p.size(); ++r) {
     const RobotKnowledge k = knowledge_of(p, r);
     out->stats.emplace_back();
-    out->agents.push_back(&out->sim->emplace_agent<AsymtreDAgent>(k, AsymtreDOptions{}, delay[static_cast<std::size_t>(r)],
-                                                                  out->stats.back()));
+    out->agents.push_back(
+        &out->sim->emplace_agent<AsymtreDAgent>(k, AsymtreDOptions{}, delay[static_cast<std::size_t>(r)], out->stats.back()));
   }
   out->sim->run();
   out->sim->stop();
@@ -678,8 +675,7 @@ TEST(Beliefs, LossMakesMismatchesAndAssembledSolutionsStayValid) {
     mismatched_robots += r.belief_mismatch;
     success += r.evaluation.success ? 1 : 0;
   }
-  std::printf("loss 0.3, 40 seeds: %d with mismatch (%d robots), %d successful\n", with_mismatch, mismatched_robots,
-              success);
+  std::printf("loss 0.3, 40 seeds: %d with mismatch (%d robots), %d successful\n", with_mismatch, mismatched_robots, success);
   EXPECT_GT(with_mismatch, 0);
 }
 
@@ -828,7 +824,7 @@ TEST(ServeWhileNegotiating, SimpleCaseAllOrdersStillSucceedWithKTwo) {
 }  // namespace
 }  // namespace asymtre::distributed
 
-// ---- Execution phase and recovery (issue 10) ----------------------------------------------------
+// ---- Execution phase and recovery ----------------------------------------------------
 
 namespace asymtre::distributed {
 namespace {
@@ -879,7 +875,7 @@ TEST(Execution, HelperDeathDuringExecutionSurvivorsAreSolvedAgain) {
   EXPECT_EQ(r.survivors, 4);
   EXPECT_EQ(r.survivors_solved, 4);
   EXPECT_EQ(r.belief_mismatch, 0);
-  EXPECT_EQ(r.detections, 4u);      // r2 and r3: silent, confirmed again, silent again
+  EXPECT_EQ(r.detections, 4u);  // r2 and r3: silent, confirmed again, silent again
   EXPECT_EQ(r.renegotiations, 2u);
   ASSERT_TRUE(r.fault_at && r.recovery_time);
   EXPECT_EQ(*r.fault_at, 3.0);
@@ -893,7 +889,7 @@ TEST(Execution, HelperDeathDuringExecutionSurvivorsAreSolvedAgain) {
 // without that camera, everyone is solved.
 TEST(Execution, HelperSensorFailureWithdrawsAndItsReceiversRenegotiate) {
   const core::Problem p = simple_team();
-  const TeamChange loss{TeamChangeKind::SensorLoss, 4, p.scenario().find_sensor("camera"), 3.0};
+  const TeamChange loss{TeamChangeKind::kSensorLoss, 4, p.scenario().find_sensor("camera"), 3.0};
   const JudgedNegotiation r = judged_asymtre_d(p, executing(), SimulatorOptions{}, {}, loss, nullptr);
   ASSERT_TRUE(r.evaluation.valid);
   EXPECT_TRUE(r.evaluation.success);
@@ -914,7 +910,7 @@ TEST(Execution, HelperSensorFailureWithdrawsAndItsReceiversRenegotiate) {
 // longer use r1's help (PS4 needs the camera); it cancels r1 and asks again with what is left.
 TEST(Execution, OwnSensorFailureRenegotiatesForItself) {
   const core::Problem p = simple_team();
-  const TeamChange loss{TeamChangeKind::SensorLoss, 3, p.scenario().find_sensor("camera"), 3.0};
+  const TeamChange loss{TeamChangeKind::kSensorLoss, 3, p.scenario().find_sensor("camera"), 3.0};
   const JudgedNegotiation r = judged_asymtre_d(p, executing(), SimulatorOptions{}, {}, loss, nullptr);
   ASSERT_TRUE(r.evaluation.valid);
   EXPECT_EQ(structure(p, r.solution), "r2<r5 r3<r5 r4:x");
@@ -929,8 +925,8 @@ TEST(Execution, OwnSensorFailureRenegotiatesForItself) {
 TEST(Execution, LeaveAndJoinAreRealTeamChanges) {
   const core::Problem p = simple_team();
   // r5 leaves at 3 s: r2 and r3 are told (cancellations) and re-negotiate with r4.
-  const JudgedNegotiation leave = judged_asymtre_d(p, executing(), SimulatorOptions{}, {},
-                                                TeamChange{TeamChangeKind::Leave, 4, -1, 3.0}, nullptr);
+  const JudgedNegotiation leave =
+      judged_asymtre_d(p, executing(), SimulatorOptions{}, {}, TeamChange{TeamChangeKind::kLeave, 4, -1, 3.0}, nullptr);
   ASSERT_TRUE(leave.evaluation.valid);
   EXPECT_TRUE(leave.evaluation.success);  // judged on the team without r5
   EXPECT_EQ(structure(p, leave.solution), "r2<r4 r3<r4 r4<r1 r5:x");
@@ -938,8 +934,8 @@ TEST(Execution, LeaveAndJoinAreRealTeamChanges) {
   EXPECT_EQ(leave.belief_mismatch, 0);
   EXPECT_EQ(leave.detections, 0u);
   // r5 joins at 3 s: until then r2 and r3 take r4 (k = 2); nothing forces a change after.
-  const JudgedNegotiation join = judged_asymtre_d(p, executing(), SimulatorOptions{}, {},
-                                               TeamChange{TeamChangeKind::Join, 4, -1, 3.0}, nullptr);
+  const JudgedNegotiation join =
+      judged_asymtre_d(p, executing(), SimulatorOptions{}, {}, TeamChange{TeamChangeKind::kJoin, 4, -1, 3.0}, nullptr);
   ASSERT_TRUE(join.evaluation.valid);
   EXPECT_TRUE(join.evaluation.success);
   EXPECT_EQ(structure(p, join.solution), "r2<r4 r3<r4 r4<r1");
@@ -958,10 +954,10 @@ TEST(Execution, NoBeliefMismatchUnderLossAndLostConfirmationsAreRepaired) {
     so.network.loss_probability = 0.3;
     int lost = 0;
     const JudgedNegotiation r = judged_asymtre_d(p, executing(), so, {}, typed_trace([&lost](const TraceEvent& e) {
-      if (e.event != TraceKind::Drop) return;
-      if (const auto* m = std::get_if<wire::Message>(&e.message))
-        if (const auto* c = std::get_if<wire::Confirmation>(m); c && c->to == e.to) ++lost;
-    }));
+                                                   if (e.event != TraceKind::kDrop) return;
+                                                   if (const auto* m = std::get_if<wire::Message>(&e.message))
+                                                     if (const auto* c = std::get_if<wire::Confirmation>(m); c && c->to == e.to) ++lost;
+                                                 }));
     EXPECT_TRUE(r.evaluation.valid) << "seed " << seed;
     EXPECT_EQ(r.belief_mismatch, 0) << "seed " << seed;
     success += r.evaluation.success ? 1 : 0;
@@ -1031,9 +1027,9 @@ TEST_F(ProtocolStep, AStreamThatLeavesAnItemOutIsNotHeard) {
       continue;
     }
     EXPECT_EQ(stats_[0].partial_streams, 6u);  // 0.8 s ... 3.3 s; the stream at 3.8 s is stale
-    ASSERT_EQ(confirmations.size(), 4u);      // both at 0.75 s, both again at 2.25 s
+    ASSERT_EQ(confirmations.size(), 4u);       // both at 0.75 s, both again at 2.25 s
     EXPECT_NEAR(at_s(confirmations[2].first), 2.25, 1e-3);
-    ASSERT_EQ(requests.size(), 2u);           // then the re-request
+    ASSERT_EQ(requests.size(), 2u);  // then the re-request
     EXPECT_NEAR(at_s(requests[1].first), 3.75, 1e-3);
     EXPECT_EQ(stats_[0].detections, 2u);
     EXPECT_EQ(stats_[0].renegotiations, 1u);
@@ -1064,7 +1060,7 @@ namespace {
 
 std::uint64_t confirmations_sent(const JudgedNegotiation& r) {
   std::uint64_t c = 0;
-  for (const AgentStats& a : r.robots) c += a.sent[static_cast<std::size_t>(wire::MessageKind::Confirmation) - 1];
+  for (const AgentStats& a : r.robots) c += a.sent[static_cast<std::size_t>(wire::MessageKind::kConfirmation) - 1];
   return c;
 }
 
@@ -1099,7 +1095,7 @@ class AsymtreDOnEveryRuntime : public fixture::EveryRuntime {};
 ASYMTRE_ON_EVERY_RUNTIME(AsymtreDOnEveryRuntime);
 
 void expect_every_robot_solved(const JudgedNegotiation& r) {
-  EXPECT_EQ(r.network.reason, StopReason::Quiet);
+  EXPECT_EQ(r.network.reason, StopReason::kQuiet);
   ASSERT_TRUE(r.evaluation.valid);
   EXPECT_TRUE(r.evaluation.success);
   EXPECT_EQ(r.belief_mismatch, 0);

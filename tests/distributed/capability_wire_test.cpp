@@ -13,8 +13,16 @@ std::vector<Message> samples() {
   Capability c{3, 2, false, {0, 1}, {0, 2, 5}, {{2, 1.5, std::nullopt}, {5, std::nullopt, 0.25}}};
   Capability gone{7, 1, true, {}, {}, {}};
   SolutionPlan plan{4, {PlanEntry{true, {1, 4}, {{0, 1, 3, 2}}}, PlanEntry{}, PlanEntry{true, {2}, {}}}};
-  return {c, gone, CapabilityAck{3, 2}, plan, SolutionAck{4}, Digest{{{0, 0}, {3, 2}}, 0x0123456789abcdefULL},
-          CapabilityRequest{{1, 300}}, Heartbeat{2, 7, true, 0}, Heartbeat{0, 0, false, 0}, Heartbeat{1, 3, false, 300}};
+  return {c,
+          gone,
+          CapabilityAck{3, 2},
+          plan,
+          SolutionAck{4},
+          Digest{{{0, 0}, {3, 2}}, 0x0123456789abcdefULL},
+          CapabilityRequest{{1, 300}},
+          Heartbeat{2, 7, true, 0},
+          Heartbeat{0, 0, false, 0},
+          Heartbeat{1, 3, false, 300}};
 }
 
 TEST(CapabilityWire, RoundTripsEveryKind) {

@@ -1,5 +1,5 @@
-#include "tests/distributed/judged_run.hpp"
 #include "asymtre/distributed/central_protocol.hpp"
+#include "tests/distributed/judged_run.hpp"
 
 #include <set>
 
@@ -36,8 +36,7 @@ TEST(KnowledgeBase, FullKnowledgePosesTheSameModel) {
   ASSERT_EQ(known.problem->size(), p.size());
   for (int r = 0; r < p.size(); ++r) {
     EXPECT_EQ(known.problem->potential(r), p.potential(r)) << r;
-    for (int s = 0; s < static_cast<int>(p.scenario().schemas.size()); ++s)
-      EXPECT_DOUBLE_EQ(known.problem->utility(r, s), p.utility(r, s));
+    for (int s = 0; s < static_cast<int>(p.scenario().schemas.size()); ++s) EXPECT_DOUBLE_EQ(known.problem->utility(r, s), p.utility(r, s));
   }
 }
 
@@ -65,6 +64,7 @@ TEST(KnowledgeBase, LookupsByIdSurviveCopiesAndUpdates) {
   EXPECT_EQ(kb.find(70000), nullptr);
   KnowledgeBase copy = kb;
   {
+    // NOLINTNEXTLINE(performance-unnecessary-copy-initialization): the copy is the subject
     const KnowledgeBase gone = kb;
     copy = gone;  // assigned from one that dies
   }
@@ -165,7 +165,7 @@ TEST(CentralProtocol, StationNodeIsNotPartOfTheTeam) {
 TEST(CentralProtocol, SensorLossIsMaintained) {
   const core::Problem p = simple();
   CentralOptions o = unlimited_central();
-  o.change = TeamChange{TeamChangeKind::SensorLoss, 3, p.scenario().find_sensor("camera"), 2.0};
+  o.change = TeamChange{TeamChangeKind::kSensorLoss, 3, p.scenario().find_sensor("camera"), 2.0};
   ASSERT_EQ(o.change->validate(p.scenario()), "");
   const JudgedPlanning r = judged_central(p, o, SimulatorOptions{});
   EXPECT_TRUE(r.evaluation.valid);
@@ -213,7 +213,7 @@ TEST(ReplicatedProtocol, DroppedCapabilityIsDetectedAsDisagreementAndFixedByCons
     sim.network.loss_probability = 0.15;
     int capability_drops = 0, other_drops = 0;
     TraceHook hook = [&](const TraceRecord& rec) {
-      if (rec.kind == TraceKind::Drop) ++capability_drops;
+      if (rec.kind == TraceKind::kDrop) ++capability_drops;
       (void)other_drops;
     };
     ReplicatedOptions o;
@@ -254,8 +254,7 @@ TEST(ReplicatedProtocol, RandomScenariosGiveValidSolutions) {
   }
 }
 
-
-// --- issue 10: detection and recovery -------------------------------------------------------------
+// --- detection and recovery -------------------------------------------------------------
 
 ExecutionOptions short_mission() {
   ExecutionOptions e;
@@ -379,7 +378,7 @@ TEST(CentralRecovery, SensorFailureReannouncesAndReplans) {
   SimulatorOptions sim;
   sim.faults.sensor_failures.push_back({4, p.scenario().find_sensor("camera"), When{std::nullopt, 3.0}});
   const JudgedPlanning r = judged_central(p, o, sim);
-  EXPECT_EQ(r.nodes[4].sent[capwire::kind_index(capwire::Kind::Capability)], 2U);  // first, then after the failure
+  EXPECT_EQ(r.nodes[4].sent[capwire::kind_index(capwire::Kind::kCapability)], 2U);  // first, then after the failure
   EXPECT_EQ(r.nodes[0].plans, 2U);
   EXPECT_TRUE(r.mismatched.empty());
 }
@@ -410,7 +409,6 @@ TEST(ReplicatedRecovery, SurvivorsReplanAfterADeathAndAgree) {
   EXPECT_TRUE(rv.agreement);
   EXPECT_TRUE(rv.evaluation.success);
 }
-
 
 // Views that differ after a lost capability copy are repaired during execution: heartbeats carry
 // a digest of what each robot knows, and a differing one starts the digest/request exchange.
@@ -504,7 +502,7 @@ TEST(RobotKnowledge, OwnModelIsTheRobotsRowsOfTheTeamModel) {
 // alive at the end, assembled.
 template <class Make>
 compare::TeamAssembly run_by_hand(const core::Problem& p, std::vector<NodeStats>& stats, Make make,
-                         const SimulatorOptions& so = SimulatorOptions{}) {
+                                  const SimulatorOptions& so = SimulatorOptions{}) {
   Simulator sim(so);
   stats.assign(static_cast<std::size_t>(p.size()), {});
   std::vector<PlanningAgent*> agents;
@@ -536,9 +534,8 @@ TEST(Actors, CentralAndReplicatedNodesBuiltFromTheirOwnKnowledgeOnly) {
   EXPECT_EQ(central.belief_mismatch(), 0);
 
   const ReplicatedOptions ro;
-  const compare::TeamAssembly replicated = run_by_hand(p, stats, [&](int r, NodeStats& st) {
-    return make_replicated_robot(knowledge_of(p, r), ro, n, false, kForever, st);
-  });
+  const compare::TeamAssembly replicated =
+      run_by_hand(p, stats, [&](int r, NodeStats& st) { return make_replicated_robot(knowledge_of(p, r), ro, n, false, kForever, st); });
   EXPECT_EQ(replicated.solution, judged_replicated(p, ro, SimulatorOptions{}).solution);
   EXPECT_TRUE(replicated.evaluation.success);
   // Every robot searched on its own (no shared cache): each paid for a search.
@@ -548,7 +545,7 @@ TEST(Actors, CentralAndReplicatedNodesBuiltFromTheirOwnKnowledgeOnly) {
 // What both protocols keep of heartbeats is a vector by node id: a node never heard (an entry
 // never written, or beyond the end of a vector sized on demand) is unconfirmed, exactly as a
 // node absent from a map was; a confirmation counts only with the held key, at or after `since`.
-// --- issue 22: a node that dies and revives inside one detection timeout --------------------------
+// --- a node that dies and revives inside one detection timeout --------------------------
 
 // The base (robot 0) dies as it holds its first plan, 0.2-0.4 ms in, and is back `after` seconds
 // later, before anyone can notice its silence (1.5 s). It forgot what it knew (kb, plan); only
@@ -646,16 +643,16 @@ TEST(Planning, UnconfirmedTreatsUnheardProvidersAsUnconfirmed) {
   const std::uint32_t key = 7, ok = key | planning::kConfirmedBit;
   const Time since = 100;
   using A = planning::Announced;
-  EXPECT_EQ(planning::unconfirmed(plan, 1, key, {}, since), 0);                       // nothing heard
-  EXPECT_EQ(planning::unconfirmed(plan, 1, key, std::vector<A>(4), since), 0);        // sized, never written
-  EXPECT_EQ(planning::unconfirmed(plan, 1, key, {A{ok, since}}, since), 2);           // 2 beyond the end
+  EXPECT_EQ(planning::unconfirmed(plan, 1, key, {}, since), 0);                 // nothing heard
+  EXPECT_EQ(planning::unconfirmed(plan, 1, key, std::vector<A>(4), since), 0);  // sized, never written
+  EXPECT_EQ(planning::unconfirmed(plan, 1, key, {A{ok, since}}, since), 2);     // 2 beyond the end
   EXPECT_EQ(planning::unconfirmed(plan, 1, key, {A{ok, since}, {}, A{ok, since}}, since), kBroadcast);
   EXPECT_EQ(planning::unconfirmed(plan, 1, key, {A{ok, since}, {}, A{ok, since - 1}}, since), 2);  // before the freeze
   EXPECT_EQ(planning::unconfirmed(plan, 1, key, {A{key, since}, {}, A{ok, since}}, since), 0);     // not confirmed
   EXPECT_EQ(planning::unconfirmed(plan, 1, key, {A{ok + 1, since}, {}, A{ok, since}}, since), 0);  // another plan
-  EXPECT_EQ(planning::unconfirmed(plan, 0, key, {}, since), kBroadcast);              // receives nothing
-  EXPECT_EQ(planning::unconfirmed(plan, 3, key, {}, since), kBroadcast);              // holds no assignment
-  EXPECT_EQ(planning::unconfirmed(plan, 9, key, {}, since), kBroadcast);              // not in the plan
+  EXPECT_EQ(planning::unconfirmed(plan, 0, key, {}, since), kBroadcast);                           // receives nothing
+  EXPECT_EQ(planning::unconfirmed(plan, 3, key, {}, since), kBroadcast);                           // holds no assignment
+  EXPECT_EQ(planning::unconfirmed(plan, 9, key, {}, since), kBroadcast);                           // not in the plan
 }
 
 // Hand-built nodes match the runner under faults too (loss, a death mid-mission, several seeds):
@@ -673,18 +670,20 @@ TEST(Actors, HandBuiltNodesMatchTheRunnerUnderFaults) {
     co.execution = short_mission();
     ReplicatedOptions ro;
     ro.execution = short_mission();
-    const compare::TeamAssembly central = run_by_hand(p, stats, [&](int r, NodeStats& st) {
-      return r == 0 ? make_central_base(knowledge_of(p, r), true, co, n, kForever, st)
-                    : make_central_robot(knowledge_of(p, r), co, 0, kForever, st);
-    }, so);
+    const compare::TeamAssembly central = run_by_hand(
+        p, stats,
+        [&](int r, NodeStats& st) {
+          return r == 0 ? make_central_base(knowledge_of(p, r), true, co, n, kForever, st)
+                        : make_central_robot(knowledge_of(p, r), co, 0, kForever, st);
+        },
+        so);
     SimulatorOptions cso = so;
     cso.base = 0;
     const JudgedPlanning rc = judged_central(p, co, cso);
     EXPECT_EQ(central.solution, rc.solution) << "central, seed " << seed;
     EXPECT_EQ(central.mismatched, rc.mismatched) << seed;
-    const compare::TeamAssembly replicated = run_by_hand(p, stats, [&](int r, NodeStats& st) {
-      return make_replicated_robot(knowledge_of(p, r), ro, n, false, kForever, st);
-    }, so);
+    const compare::TeamAssembly replicated = run_by_hand(
+        p, stats, [&](int r, NodeStats& st) { return make_replicated_robot(knowledge_of(p, r), ro, n, false, kForever, st); }, so);
     const JudgedPlanning rr = judged_replicated(p, ro, so);
     EXPECT_EQ(replicated.solution, rr.solution) << "replicated, seed " << seed;
     EXPECT_EQ(replicated.mismatched, rr.mismatched) << seed;
@@ -738,7 +737,7 @@ class PlanningOnEveryRuntime : public fixture::EveryRuntime {};
 ASYMTRE_ON_EVERY_RUNTIME(PlanningOnEveryRuntime);
 
 void expect_every_robot_solved(const JudgedPlanning& r) {
-  EXPECT_EQ(r.network.reason, StopReason::Quiet);
+  EXPECT_EQ(r.network.reason, StopReason::kQuiet);
   ASSERT_TRUE(r.evaluation.valid);
   EXPECT_TRUE(r.evaluation.success);
   EXPECT_TRUE(r.mismatched.empty());

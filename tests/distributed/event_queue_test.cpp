@@ -19,7 +19,7 @@ TEST(EventQueue, SameTimeEventsRunFirstInFirstOut) {
   q.schedule_at(5, [&] { order += 'c'; });
   q.schedule_at(5, [&] { order += 'd'; });
   q.schedule_at(3, [&] { order += 'e'; });
-  EXPECT_EQ(q.run().reason, StopReason::Quiet);
+  EXPECT_EQ(q.run().reason, StopReason::kQuiet);
   EXPECT_EQ(order, "beacd");
   EXPECT_EQ(q.now(), 5);
   EXPECT_EQ(q.executed(), 5u);
@@ -88,16 +88,16 @@ TEST(EventQueue, RunUntilTimeLimitRunsEventsAtTheLimitAndAdvancesTheClock) {
   std::vector<Time> ran;
   for (Time t : {1, 5, 10, 11, 30}) q.schedule_at(t, [&ran, &q] { ran.push_back(q.now()); });
   RunSummary s = q.run({.until = 10});
-  EXPECT_EQ(s.reason, StopReason::TimeLimit);
+  EXPECT_EQ(s.reason, StopReason::kTimeLimit);
   EXPECT_EQ(s.events_executed, 3u);
   EXPECT_EQ(s.end_time, 10);
   EXPECT_EQ(ran, (std::vector<Time>{1, 5, 10}));
   s = q.run({.until = 20});
-  EXPECT_EQ(s.reason, StopReason::TimeLimit);
+  EXPECT_EQ(s.reason, StopReason::kTimeLimit);
   EXPECT_EQ(q.now(), 20);
   EXPECT_EQ(*q.next_time(), 30);
   s = q.run();
-  EXPECT_EQ(s.reason, StopReason::Quiet);
+  EXPECT_EQ(s.reason, StopReason::kQuiet);
   EXPECT_EQ(s.end_time, 30);
   EXPECT_EQ(q.executed(), 5u);
 }
@@ -106,16 +106,16 @@ TEST(EventQueue, RunUntilEventLimitPredicateAndStopRequest) {
   EventQueue q;
   int count = 0;
   for (int i = 0; i < 10; ++i) q.schedule_at(i, [&] { ++count; });
-  EXPECT_EQ(q.run({.max_events = 3}).reason, StopReason::EventLimit);
+  EXPECT_EQ(q.run({.max_events = 3}).reason, StopReason::kEventLimit);
   EXPECT_EQ(count, 3);
   RunSummary s = q.run({.stop_when = [&] { return count == 6; }});
-  EXPECT_EQ(s.reason, StopReason::Predicate);
+  EXPECT_EQ(s.reason, StopReason::kPredicate);
   EXPECT_EQ(s.events_executed, 3u);
   q.schedule_at(7, [&] { q.request_stop(); });  // after the time-7 event already queued
   s = q.run();
-  EXPECT_EQ(s.reason, StopReason::Requested);
+  EXPECT_EQ(s.reason, StopReason::kRequested);
   EXPECT_EQ(count, 8);
-  EXPECT_EQ(q.run().reason, StopReason::Quiet);
+  EXPECT_EQ(q.run().reason, StopReason::kQuiet);
   EXPECT_EQ(count, 10);
 }
 
@@ -180,7 +180,7 @@ TEST(EventQueue, GroupTiesRunByIndexAndMembersCountAsEvents) {
   q.schedule_group({}, [&](std::uint32_t) { order += '!'; });  // empty group: nothing
   EXPECT_EQ(q.pending(), 6u);
   EXPECT_EQ(*q.next_time(), 3);
-  EXPECT_EQ(q.run({.max_events = 2}).reason, StopReason::EventLimit);
+  EXPECT_EQ(q.run({.max_events = 2}).reason, StopReason::kEventLimit);
   EXPECT_EQ(order, "13");
   EXPECT_EQ(q.pending(), 4u);
   EXPECT_EQ(q.run().events_executed, 4u);

@@ -22,11 +22,13 @@ ExecutionOptions opts(double period, double timeout, double duration) {
 class Streamer final : public Agent {
  public:
   Streamer(const ExecutionOptions& o, Time add_at, Time remove_at)
-      : sender_(o, [this](RobotId r) {
-          emitted.push_back(rt_->now());
-          rt_->send(r, Bytes{0x42});
-        }),
-        add_at_(add_at), remove_at_(remove_at) {}
+      : sender_(o,
+                [this](RobotId r) {
+                  emitted.push_back(rt_->now());
+                  rt_->send(r, Bytes{0x42});
+                }),
+        add_at_(add_at),
+        remove_at_(remove_at) {}
   void start(Runtime& rt) override {
     rt_ = &rt;
     sender_.attach(rt);
@@ -141,8 +143,7 @@ TEST(Execution, OneTimerWatchesManyProvidersEachReportedAtItsOwnDeadline) {
   sim.events().schedule_at(seconds(0.5), [&w] { w.monitor_.forget(4); });
   sim.events().schedule_at(seconds(1.0), [&w] { w.heard.push_back(w.monitor_.heard(3)); });
   sim.run();
-  EXPECT_EQ(w.silent, (std::vector<std::pair<Time, RobotId>>{
-                          {seconds(1.5), 0}, {seconds(1.6), 2}, {seconds(1.9), 5}, {seconds(2.5), 3}}));
+  EXPECT_EQ(w.silent, (std::vector<std::pair<Time, RobotId>>{{seconds(1.5), 0}, {seconds(1.6), 2}, {seconds(1.9), 5}, {seconds(2.5), 3}}));
   EXPECT_EQ(w.heard, std::vector<bool>{true});
   EXPECT_EQ(w.monitor_.detections(), 4u);
   // One timer for the five watches, armed at the earliest deadline: it fired at 1.5, 1.6, 1.9 and

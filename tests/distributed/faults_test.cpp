@@ -1,6 +1,6 @@
 // The simulator applying fault schedules (the description: tests/core/fault_schedule_test.cpp).
-#include "tests/distributed/judged_run.hpp"
 #include "asymtre/distributed/faults.hpp"
+#include "tests/distributed/judged_run.hpp"
 
 #include <gtest/gtest.h>
 
@@ -77,7 +77,7 @@ TEST(FaultSimulation, PartitionCutsAndHeals) {
   const SimulationSummary s = b.sim.summary();
   EXPECT_EQ(s.partition_drops, 4u * 4u);  // 4 ticks x (0->1, 0->2, 1->0, 2->0)
   ASSERT_EQ(s.faults.size(), 2u);
-  EXPECT_EQ(s.faults[0].kind, AppliedFault::Kind::PartitionStart);
+  EXPECT_EQ(s.faults[0].kind, AppliedFault::Kind::kPartitionStart);
   EXPECT_DOUBLE_EQ(s.faults[1].at, 0.75);
 }
 
@@ -135,15 +135,15 @@ TEST(FaultSimulation, KillAtAMomentAndSenderDeadDrops) {
   EXPECT_EQ(b.sim.marked_at(1, Moment::kExecuting), kForever);
   const SimulationSummary s = b.sim.summary();
   ASSERT_EQ(s.faults.size(), 2u);
-  EXPECT_EQ(s.faults[0].kind, AppliedFault::Kind::Death);
+  EXPECT_EQ(s.faults[0].kind, AppliedFault::Kind::kDeath);
   EXPECT_EQ(s.faults[0].when, "mid_negotiation");
   EXPECT_DOUBLE_EQ(s.faults[0].at, 0.2);
-  EXPECT_EQ(s.faults[1].kind, AppliedFault::Kind::Revival);
+  EXPECT_EQ(s.faults[1].kind, AppliedFault::Kind::kRevival);
   EXPECT_DOUBLE_EQ(s.faults[1].at, 0.7);
   EXPECT_TRUE(s.faults_not_applied.empty());
 }
 
-// Death and revival inside one detection timeout (issue 22), every protocol: the team never
+// Death and revival inside one detection timeout, every protocol: the team never
 // suspects the robot (no detection), yet every survivor and the revived robot end solved as
 // without the fault — the revived robot's new incarnation, not its silence, tells the team.
 TEST(FaultSimulation, RevivalInsideTheDetectionTimeoutEveryProtocol) {

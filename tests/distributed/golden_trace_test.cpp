@@ -8,13 +8,13 @@
 
 #include <gtest/gtest.h>
 
-#include "tests/distributed/judged_run.hpp"
 #include "asymtre/core/builtin_scenarios.hpp"
 #include "asymtre/core/scenario_io.hpp"
 #include "asymtre/distributed/asymtre_d.hpp"
 #include "asymtre/distributed/central_protocol.hpp"
 #include "asymtre/distributed/replicated_protocol.hpp"
 #include "asymtre/distributed/trace.hpp"
+#include "tests/distributed/judged_run.hpp"
 
 namespace asymtre::distributed {
 namespace {

@@ -2,12 +2,12 @@
 // (SimulatorOptions::injections -> Simulator::inject) are rejected, counted per reason at the
 // robot that received them, and change none of its commitments: the run ends exactly as the
 // same run without them (assembled solution, beliefs, holds, plans, re-negotiations).
-#include "tests/distributed/judged_run.hpp"
 #include "asymtre/distributed/asymtre_d.hpp"
 #include "asymtre/distributed/central_protocol.hpp"
 #include "asymtre/distributed/replicated_protocol.hpp"
 #include "asymtre/distributed/robot_knowledge.hpp"
 #include "asymtre/distributed/simulator.hpp"
+#include "tests/distributed/judged_run.hpp"
 
 #include <gtest/gtest.h>
 
@@ -46,7 +46,7 @@ struct Recorder {
   std::vector<Seen> delivered;
   TraceHook hook() {
     return [this](const TraceRecord& r) {
-      if (r.kind == TraceKind::Deliver) delivered.push_back({r.time, r.from, r.to, Bytes(r.bytes.begin(), r.bytes.end())});
+      if (r.kind == TraceKind::kDeliver) delivered.push_back({r.time, r.from, r.to, Bytes(r.bytes.begin(), r.bytes.end())});
     };
   }
   // The first delivery at `to` from `from` whose bytes satisfy `pred`.
@@ -269,32 +269,30 @@ TEST(HostileMessages, AsymtreDRejectsForgedAndInconsistentMessagesAndKeepsItsCom
 
   const std::vector<Case> cases = {
       hostile("unknown sender: a radio outside the team confirms r5",
-       {during, 42, r5, wire::encode(wire::Confirmation{42, r5, round, 0}), false}, Rejection::kUnknownSender, true),
-      hostile("r3 claims to be r2 and withdraws r2 from r5",
-       {during, r3, r5, wire::encode(wire::Cancellation{r2, r5, 0, 0}), false}, Rejection::kSpoofedSender, true),
-      hostile("a unicast to r5 naming r4 as its addressee",
-       {during, r2, r5, wire::encode(wire::Confirmation{r2, r4, round, 0}), true}, Rejection::kMisaddressed, true),
+              {during, 42, r5, wire::encode(wire::Confirmation{42, r5, round, 0}), false}, Rejection::kUnknownSender, true),
+      hostile("r3 claims to be r2 and withdraws r2 from r5", {during, r3, r5, wire::encode(wire::Cancellation{r2, r5, 0, 0}), false},
+              Rejection::kSpoofedSender, true),
+      hostile("a unicast to r5 naming r4 as its addressee", {during, r2, r5, wire::encode(wire::Confirmation{r2, r4, round, 0}), true},
+              Rejection::kMisaddressed, true),
       hostile("a confirmation addressed to a robot outside the team",
-       {during, r2, r5, wire::encode(wire::Confirmation{r2, 77, round, 0}), false}, Rejection::kMisaddressed, true),
+              {during, r2, r5, wire::encode(wire::Confirmation{r2, 77, round, 0}), false}, Rejection::kMisaddressed, true),
       hostile("malformed bytes", {during, r2, r5, Bytes{wire::kWireVersion, 0x05, 0x01}, false}, Rejection::kMalformed),
-      hostile("a confirmation for a request r1 never made",
-       {during, r1, r5, wire::encode(wire::Confirmation{r1, r5, 999, 0}), true}, Rejection::kUnsolicited),
+      hostile("a confirmation for a request r1 never made", {during, r1, r5, wire::encode(wire::Confirmation{r1, r5, 999, 0}), true},
+              Rejection::kUnsolicited),
       hostile("a confirmation for a round r2 did not ask r5 in",
-       {during, r2, r5, wire::encode(wire::Confirmation{r2, r5, round + 7, 0}), true}, Rejection::kUnsolicited),
-      hostile("an offer to r2 after its round closed",
-       {during, r5, r2, wire::encode(wire::ComplexReply{r5, r2, round, 0, 0.9F}), false}, Rejection::kUnsolicited),
+              {during, r2, r5, wire::encode(wire::Confirmation{r2, r5, round + 7, 0}), true}, Rejection::kUnsolicited),
+      hostile("an offer to r2 after its round closed", {during, r5, r2, wire::encode(wire::ComplexReply{r5, r2, round, 0, 0.9F}), false},
+              Rejection::kUnsolicited),
       // r5 holds its offer for r2 until r2 confirms (0.75 s later): a confirmation of another
       // round must not release it.
       hostile("a confirmation of r2's earlier round while r5 holds its offer",
-              {offer.time + 1, r2, r5, wire::encode(wire::Confirmation{r2, r5, simple_round, 0}), true},
-              Rejection::kUnsolicited),
-      hostile("a replayed complex request of r2 at r5",
-       {request.time + 1, r2, r5, request.bytes, false}, Rejection::kDuplicate),
+              {offer.time + 1, r2, r5, wire::encode(wire::Confirmation{r2, r5, simple_round, 0}), true}, Rejection::kUnsolicited),
+      hostile("a replayed complex request of r2 at r5", {request.time + 1, r2, r5, request.bytes, false}, Rejection::kDuplicate),
       hostile("a replayed offer of r5 while r2 ranks", {offer.time + 1, r5, r2, offer.bytes, false}, Rejection::kDuplicate),
-      hostile("a stream to r2 from r3, which is not its helper",
-       {during, r3, r2, wire::encode(wire::Stream{r3, r2, round}), true}, Rejection::kNotOurHelper),
-      hostile("a stream broadcast to r2 naming r3 as its addressee",
-       {during, r5, r2, wire::encode(wire::Stream{r5, r3, round}), false}, Rejection::kMisaddressed),
+      hostile("a stream to r2 from r3, which is not its helper", {during, r3, r2, wire::encode(wire::Stream{r3, r2, round}), true},
+              Rejection::kNotOurHelper),
+      hostile("a stream broadcast to r2 naming r3 as its addressee", {during, r5, r2, wire::encode(wire::Stream{r5, r3, round}), false},
+              Rejection::kMisaddressed),
   };
   run_cases(p, o, SimulatorOptions{}, base, cases);
 }
@@ -321,8 +319,8 @@ TEST(HostileMessages, AsymtreDRepliesToADeadRobotNeverReachItsNewLife) {
   const std::vector<Case> cases = {
       lost("an offer delivered to r4 while it is dead", {seconds(3.5), r1, r4, old_offer.bytes, true}),
       lost("a forged stream from r4 while it is dead", {seconds(3.5), r4, r1, wire::encode(wire::Stream{r4, r1, 1}), true}),
-      hostile("the offer of its previous life, replayed while its new round is open",
-       {again->time + 1, r1, r4, old_offer.bytes, false}, Rejection::kUnsolicited),
+      hostile("the offer of its previous life, replayed while its new round is open", {again->time + 1, r1, r4, old_offer.bytes, false},
+              Rejection::kUnsolicited),
   };
   run_cases(p, o, sim, base, cases);
 }
@@ -349,8 +347,8 @@ void expect_same_end(const JudgedPlanning& base, const JudgedPlanning& r) {
   EXPECT_EQ(r.evaluation.solved, base.evaluation.solved);
 }
 
-void run_planning_cases(const std::function<JudgedPlanning(const SimulatorOptions&)>& run, const Maker& team,
-                        const SimulatorOptions& sim, const JudgedPlanning& base, const std::vector<Case>& cases) {
+void run_planning_cases(const std::function<JudgedPlanning(const SimulatorOptions&)>& run, const Maker& team, const SimulatorOptions& sim,
+                        const JudgedPlanning& base, const std::vector<Case>& cases) {
   for (const Case& c : cases) {
     SCOPED_TRACE(c.name);
     SimulatorOptions with = sim;
@@ -386,21 +384,21 @@ std::vector<Case> central_cases(const core::Problem& p, const Recorder& rec) {
   for (auto& e : other.robots) e.assigned = false;
   return {
       hostile("unknown sender: a capability over a link outside the team", {during, 42, r1, capwire::encode(stranger), true},
-       Rejection::kUnknownSender, true),
+              Rejection::kUnknownSender, true),
       hostile("r3 announces a capability in r4's name", {during, r3, r1, capwire::encode(lesser), true}, Rejection::kSpoofedSender),
       hostile("a capability sent to a robot that is not the base", {during, r4, r2, capwire::encode(capability(p, r4)), true},
-       Rejection::kUnsolicited),
-      hostile("an acknowledgement of a capability r2 never sent",
-       {during, r1, r2, capwire::encode(capwire::CapabilityAck{r2, 9}), true}, Rejection::kUnsolicited),
-      hostile("an acknowledgement of a plan the base never sent",
-       {during, r3, r1, capwire::encode(capwire::SolutionAck{77}), true}, Rejection::kUnsolicited),
+              Rejection::kUnsolicited),
+      hostile("an acknowledgement of a capability r2 never sent", {during, r1, r2, capwire::encode(capwire::CapabilityAck{r2, 9}), true},
+              Rejection::kUnsolicited),
+      hostile("an acknowledgement of a plan the base never sent", {during, r3, r1, capwire::encode(capwire::SolutionAck{77}), true},
+              Rejection::kUnsolicited),
       hostile("a plan from a robot that is not the base", {during, r3, r2, capwire::encode(other), true}, Rejection::kUnsolicited),
-      hostile("an acknowledgement naming another robot",
-       {during, r1, r2, capwire::encode(capwire::CapabilityAck{r3, 0}), true}, Rejection::kMisaddressed),
+      hostile("an acknowledgement naming another robot", {during, r1, r2, capwire::encode(capwire::CapabilityAck{r3, 0}), true},
+              Rejection::kMisaddressed),
       hostile("the base's plan delivered again", {plan.time + seconds(0.5), r1, r2, plan.bytes, true}, Rejection::kDuplicate),
       hostile("malformed bytes", {during, r1, r2, Bytes{wire::kWireVersion, 0x12, 0x80}, true}, Rejection::kMalformed),
-      hostile("a negotiation message at a central node",
-       {during, r1, r2, wire::encode(wire::Confirmation{r1, r2, 1, 0}), true}, Rejection::kMalformed),
+      hostile("a negotiation message at a central node", {during, r1, r2, wire::encode(wire::Confirmation{r1, r2, 1, 0}), true},
+              Rejection::kMalformed),
       lost("a plan to r4 while it is dead", {seconds(3.5), r1, r4, plan.bytes, true}),
       lost("a capability forged from r4 while it is dead", {seconds(3.5), r4, r1, capwire::encode(capability(p, r4)), true}),
   };
@@ -414,7 +412,7 @@ TEST(HostileMessages, CentralAndCentralFallbackRejectForgedMessagesAndKeepTheirP
     o.execution = short_mission();
     o.fallback = fallback;
     // r4 is dead from 3 s to 3.7 s (shorter than the detection timeout: nobody suspects it); it
-    // comes back a new incarnation, so the base plans once more (issue 22), the same plan.
+    // comes back a new incarnation, so the base plans once more, the same plan.
     SimulatorOptions sim;
     sim.network.outages.push_back({r4, seconds(3.0), seconds(3.7)});
     Recorder rec;
@@ -427,8 +425,7 @@ TEST(HostileMessages, CentralAndCentralFallbackRejectForgedMessagesAndKeepTheirP
     // (central-fallback takes it as an election claim: a team member's claim is trusted.)
     if (!fallback)
       cases.push_back(hostile("a base heartbeat from a robot that is not the base",
-                              {seconds(5.0), r3, r2, capwire::encode(capwire::Heartbeat{1, 0, true}), false},
-                              Rejection::kUnsolicited));
+                              {seconds(5.0), r3, r2, capwire::encode(capwire::Heartbeat{1, 0, true}), false}, Rejection::kUnsolicited));
     run_planning_cases([&](const SimulatorOptions& s) { return judged_central(p, o, s); }, central_team(p, o), sim, base, cases);
   }
 }
@@ -454,22 +451,18 @@ TEST(HostileMessages, ReplicatedRejectsForgedMessagesAndKeepsItsView) {
   digest.entries.push_back({50, 1});
   const std::vector<Case> cases = {
       hostile("unknown sender", {during, 42, r2, capwire::encode(capability(p, r3)), false}, Rejection::kUnknownSender, true),
-      hostile("a capability of a robot outside the team", {during, r3, r2, capwire::encode(stranger), false},
-       Rejection::kUnknownSender),
-      hostile("r3 forwards r4's capability nobody asked for", {during, r3, r2, capwire::encode(lesser), false},
-       Rejection::kUnsolicited),
-      hostile("r3's announcement delivered again", {announced.time + seconds(0.1), r3, r2, announced.bytes, false},
-       Rejection::kDuplicate),
-      hostile("an acknowledgement of a capability never sent",
-       {during, r3, r2, capwire::encode(capwire::CapabilityAck{r2, 4}), true}, Rejection::kUnsolicited),
-      hostile("an acknowledgement naming another robot",
-       {during, r3, r2, capwire::encode(capwire::CapabilityAck{r5, 0}), true}, Rejection::kMisaddressed),
+      hostile("a capability of a robot outside the team", {during, r3, r2, capwire::encode(stranger), false}, Rejection::kUnknownSender),
+      hostile("r3 forwards r4's capability nobody asked for", {during, r3, r2, capwire::encode(lesser), false}, Rejection::kUnsolicited),
+      hostile("r3's announcement delivered again", {announced.time + seconds(0.1), r3, r2, announced.bytes, false}, Rejection::kDuplicate),
+      hostile("an acknowledgement of a capability never sent", {during, r3, r2, capwire::encode(capwire::CapabilityAck{r2, 4}), true},
+              Rejection::kUnsolicited),
+      hostile("an acknowledgement naming another robot", {during, r3, r2, capwire::encode(capwire::CapabilityAck{r5, 0}), true},
+              Rejection::kMisaddressed),
       hostile("a plan in a protocol without a base", {during, r3, r2, capwire::encode(capwire::SolutionPlan{9, {}}), true},
-       Rejection::kUnsolicited),
+              Rejection::kUnsolicited),
       hostile("a base-station heartbeat", {during, r3, r2, capwire::encode(capwire::Heartbeat{3, 0, true}), false},
-       Rejection::kUnsolicited),
-      hostile("a digest naming a robot outside the team", {during, r3, r2, capwire::encode(digest), true},
-       Rejection::kUnknownSender),
+              Rejection::kUnsolicited),
+      hostile("a digest naming a robot outside the team", {during, r3, r2, capwire::encode(digest), true}, Rejection::kUnknownSender),
       hostile("malformed bytes", {during, r3, r2, Bytes{wire::kWireVersion, 0x10}, false}, Rejection::kMalformed),
       lost("a capability to r4 while it is dead", {seconds(3.5), r3, r4, announced.bytes, false}),
   };
@@ -491,7 +484,7 @@ TEST(HostileMessages, InjectionTakesTheReceivePathWithTheTrueLinkSource) {
   Listener& b = sim.emplace_agent<Listener>();
   std::vector<DropReason> drops;
   sim.set_trace([&](const TraceRecord& r) {
-    if (r.kind == TraceKind::Drop) drops.push_back(r.reason);
+    if (r.kind == TraceKind::kDrop) drops.push_back(r.reason);
   });
   sim.inject(10, 1, 0, wire::encode(wire::Stream{1, 0, 3}), true);   // genuine: delivered as from 1
   sim.inject(20, 7, 0, wire::encode(wire::Stream{7, 0, 3}), true);   // no node 7
@@ -500,7 +493,7 @@ TEST(HostileMessages, InjectionTakesTheReceivePathWithTheTrueLinkSource) {
   const SimulationSummary s = sim.run();
   EXPECT_EQ(a.from, (std::vector<RobotId>{1}));
   EXPECT_EQ(b.from, (std::vector<RobotId>{0}));
-  EXPECT_EQ(drops, (std::vector<DropReason>{DropReason::Rejected, DropReason::Rejected}));
+  EXPECT_EQ(drops, (std::vector<DropReason>{DropReason::kRejected, DropReason::kRejected}));
   EXPECT_EQ(rejected_at(s, 0, Rejection::kUnknownSender), 1u);
   EXPECT_EQ(rejected_at(s, 0, Rejection::kSpoofedSender), 1u);
   EXPECT_EQ(total(s), 2u);

@@ -13,10 +13,14 @@ TEST(MomentTriggers, TheFirstMarkStrikesImmediateOnesNowAndTheRestLater) {
   MomentTriggers t;
   t.resize(2);
   std::vector<std::string> fired;
-  t.add(1, Moment::kConfirmed, 0.0, [&] { fired.push_back("death"); }, true);
-  t.add(1, Moment::kConfirmed, 0.0, [&] { fired.push_back("sensor"); }, false);
-  t.add(1, Moment::kConfirmed, 0.5, [&] { fired.push_back("late death"); }, true);
-  t.add(1, Moment::kExecuting, 0.0, [&] { fired.push_back("never"); }, true);
+  t.add(
+      1, Moment::kConfirmed, 0.0, [&] { fired.push_back("death"); }, true);
+  t.add(
+      1, Moment::kConfirmed, 0.0, [&] { fired.push_back("sensor"); }, false);
+  t.add(
+      1, Moment::kConfirmed, 0.5, [&] { fired.push_back("late death"); }, true);
+  t.add(
+      1, Moment::kExecuting, 0.0, [&] { fired.push_back("never"); }, true);
   std::vector<std::pair<Time, std::function<void()>>> later;
   const MomentTriggers::Later defer = [&](Time delay, std::function<void()> fn) { later.emplace_back(delay, std::move(fn)); };
   t.mark(1, Moment::kConfirmed, seconds(2.0), defer);

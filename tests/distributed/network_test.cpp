@@ -15,11 +15,11 @@ namespace {
 
 TEST(TimingModel, IdealIsTheDefaultAndPaperSwitchesBothMechanismsOn) {
   const NetworkOptions ideal = timing_model("ideal");
-  EXPECT_EQ(ideal.medium, MediumModel::Ideal);
+  EXPECT_EQ(ideal.medium, MediumModel::kIdeal);
   EXPECT_FALSE(ideal.cpu.serial);
   EXPECT_EQ(ideal.processing_delay, 100);
   const NetworkOptions paper = timing_model("paper");
-  EXPECT_EQ(paper.medium, MediumModel::Dcf80211b);
+  EXPECT_EQ(paper.medium, MediumModel::kDcf80211b);
   EXPECT_TRUE(paper.cpu.serial);
   EXPECT_EQ(paper.processing_delay, 0);
   EXPECT_EQ(paper.bandwidth_bps, 11e6);

@@ -43,8 +43,14 @@ TEST(RealtimeTeam, TimersFireInDueOrderOnTheRealClockAndCancelIsSafe) {
   TimerId cancelled = kNoTimer, fired = kNoTimer;
   p.script = [&](Runtime& rt) {
     const Time t0 = rt.now();
-    fired = rt.schedule(milliseconds(30), [&, t0] { order.push_back(30); fired_after.push_back(rt.now() - t0); });
-    rt.schedule(milliseconds(10), [&, t0] { order.push_back(10); fired_after.push_back(rt.now() - t0); });
+    fired = rt.schedule(milliseconds(30), [&, t0] {
+      order.push_back(30);
+      fired_after.push_back(rt.now() - t0);
+    });
+    rt.schedule(milliseconds(10), [&, t0] {
+      order.push_back(10);
+      fired_after.push_back(rt.now() - t0);
+    });
     cancelled = rt.schedule(milliseconds(20), [&] { order.push_back(20); });
     EXPECT_NE(fired, cancelled);
     EXPECT_TRUE(rt.cancel(cancelled));
@@ -54,12 +60,12 @@ TEST(RealtimeTeam, TimersFireInDueOrderOnTheRealClockAndCancelIsSafe) {
   const auto wall0 = Clock::now();
   const SimulationSummary s = team.run();
   const double wall = std::chrono::duration<double>(Clock::now() - wall0).count();
-  EXPECT_EQ(s.reason, StopReason::Quiet);
+  EXPECT_EQ(s.reason, StopReason::kQuiet);
   EXPECT_EQ(order, (std::vector<int>{10, 30}));
   ASSERT_EQ(fired_after.size(), 2u);
   EXPECT_GE(fired_after[0], milliseconds(10));  // never early
   EXPECT_GE(fired_after[1], milliseconds(30));
-  EXPECT_GE(wall, 0.03);  // real time passed
+  EXPECT_GE(wall, 0.03);                        // real time passed
   EXPECT_FALSE(team.runtime(0).cancel(fired));  // already fired
 }
 
@@ -71,7 +77,7 @@ TEST(RealtimeTeam, EveryRobotHasAClockOfItsOwnAndTheMissionStartsOnIt) {
   Probe& b = team.emplace_agent<Probe>();
   team.run();
   const Time skew = a.rt->now() - b.rt->now();  // two reads, microseconds apart
-  EXPECT_GT(std::abs(skew), seconds(1.0));  // no shared epoch
+  EXPECT_GT(std::abs(skew), seconds(1.0));      // no shared epoch
   // The mission start is one instant, read on two clocks.
   EXPECT_NEAR(static_cast<double>(a.rt->mission_start() - b.rt->mission_start()), static_cast<double>(skew), 1e5);
   EXPECT_GE(a.started_at, a.rt->mission_start());
@@ -98,12 +104,11 @@ TEST(RealtimeTeam, ComputeChargesTheRealWorkNotTheModelledCost) {
   p.script = [&](Runtime& rt) {
     before = rt.now();
     const auto until = Clock::now() + std::chrono::milliseconds(20);
-    while (Clock::now() < until) {
-    }  // the work itself
+    while (Clock::now() < until) {}  // the work itself
     rt.compute(seconds(100.0), [&] { after = rt.now(); });
   };
   const SimulationSummary s = team.run();
-  EXPECT_EQ(s.reason, StopReason::Quiet);
+  EXPECT_EQ(s.reason, StopReason::kQuiet);
   EXPECT_GE(after - before, milliseconds(20));
   EXPECT_LT(after - before, seconds(5.0));  // not the 100 s a model would charge
 }
@@ -144,8 +149,8 @@ TEST(RealtimeTeam, DeathAtAMomentStrikesAndTheRobotRevives) {
   };
   const SimulationSummary s = team.run();
   ASSERT_EQ(s.faults.size(), 2u);
-  EXPECT_EQ(s.faults[0].kind, AppliedFault::Kind::Death);
-  EXPECT_EQ(s.faults[1].kind, AppliedFault::Kind::Revival);
+  EXPECT_EQ(s.faults[0].kind, AppliedFault::Kind::kDeath);
+  EXPECT_EQ(s.faults[1].kind, AppliedFault::Kind::kRevival);
   EXPECT_GE(s.faults[1].at - s.faults[0].at, 0.5);
   EXPECT_EQ(ticks_after_death, 1);  // the revived robot's start scheduled a new one; the old died
   EXPECT_TRUE(team.alive(1));
@@ -173,7 +178,7 @@ TEST(RealtimeTeam, AWallLimitEndsARunThatNeverGoesQuiet) {
   p.script = [&](Runtime&) { again(); };
   const auto wall0 = Clock::now();
   const SimulationSummary s = team.run();
-  EXPECT_EQ(s.reason, StopReason::WallLimit);
+  EXPECT_EQ(s.reason, StopReason::kWallLimit);
   EXPECT_LT(std::chrono::duration<double>(Clock::now() - wall0).count(), 2.0);
   team.stop();
 }

@@ -1,5 +1,5 @@
-#include "tests/distributed/judged_run.hpp"
 #include "asymtre/distributed/retransmission.hpp"
+#include "tests/distributed/judged_run.hpp"
 
 #include <cmath>
 #include <limits>
@@ -24,8 +24,7 @@ TEST(RetransmissionPolicy, ValidateNamesThePathAndTheRange) {
   EXPECT_EQ((RetransmissionPolicy{1001, 0.05, true}).validate("points[2].retransmission"),
             "points[2].retransmission.count: must be in [0, 1000], got 1001");
   EXPECT_EQ((RetransmissionPolicy{3, 0.0, true}).validate(), "retransmission.interval: must be in [0.001, 1e6] seconds, got 0.0");
-  EXPECT_EQ((RetransmissionPolicy{3, 2e6, false}).validate(),
-            "retransmission.interval: must be in [0.001, 1e6] seconds, got 2000000.0");
+  EXPECT_EQ((RetransmissionPolicy{3, 2e6, false}).validate(), "retransmission.interval: must be in [0.001, 1e6] seconds, got 2000000.0");
   EXPECT_EQ((RetransmissionPolicy{3, std::numeric_limits<double>::quiet_NaN(), true}).validate(),
             "retransmission.interval: must be in [0.001, 1e6] seconds, got a non-finite number");
   EXPECT_EQ((RetransmissionPolicy{0, 0.001, false}).validate(), "");
@@ -66,7 +65,8 @@ class Sender : public Agent {
   void start(Runtime& rt) override {
     if (rt.self() != 0) return;
     tx.start(
-        rt, policy, [this, &rt](int attempt) {
+        rt, policy,
+        [this, &rt](int attempt) {
           attempts.push_back(attempt);
           rt.send(1, Bytes{1});
         },
@@ -148,11 +148,11 @@ TEST(Retransmission, CentralResendsMatchWhatWasSentUnderLoss) {
     std::uint64_t resends = 0;
     for (int robot = 1; robot < 5; ++robot) {
       const NodeStats& n = r.nodes[static_cast<std::size_t>(robot)];
-      EXPECT_EQ(n.sent[capwire::kind_index(capwire::Kind::Capability)], 1 + n.retransmissions) << seed << " robot " << robot;
+      EXPECT_EQ(n.sent[capwire::kind_index(capwire::Kind::kCapability)], 1 + n.retransmissions) << seed << " robot " << robot;
       resends += n.retransmissions;
     }
     const NodeStats& base = r.nodes[0];
-    EXPECT_EQ(base.sent[capwire::kind_index(capwire::Kind::SolutionPlan)], base.plans + base.retransmissions) << seed;
+    EXPECT_EQ(base.sent[capwire::kind_index(capwire::Kind::kSolutionPlan)], base.plans + base.retransmissions) << seed;
     EXPECT_GT(resends + base.retransmissions, 0U) << seed;
     EXPECT_EQ(r.evaluation.solved, 5) << seed;
   }

@@ -12,7 +12,8 @@ namespace {
 
 // The transport team with a world and a fault schedule that kills r2.
 core::Problem team_with_world_and_faults() {
-  nlohmann::json j = core::parse_json_text(core::read_text_file(std::string(ASYMTRE_SOURCE_DIR) + "/experiments/scenarios/transport_simple.json"));
+  nlohmann::json j =
+      core::parse_json_text(core::read_text_file(std::string(ASYMTRE_SOURCE_DIR) + "/experiments/scenarios/transport_simple.json"));
   j["faults"] = {{"deaths", {{{"robot", "r2"}, {"at", 1.0}}}}};
   return core::Problem(core::scenario_from_json(j));
 }

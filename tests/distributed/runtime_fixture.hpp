@@ -20,7 +20,7 @@ enum class RuntimeKind { kSimulated, kRealtime };
 // 10 s request window) become tens of milliseconds, a 20 s mission one second, while the
 // shortest timer of a test (a 0.5 s heartbeat) stays at 25 ms, far above the loop's latency.
 inline constexpr double kTestClockRate = 20.0;
-// A run that has not ended by then has hung: it stops with StopReason::WallLimit (and fails).
+// A run that has not ended by then has hung: it stops with StopReason::kWallLimit (and fails).
 inline constexpr double kTestWallSeconds = 30.0;
 
 class EveryRuntime : public ::testing::TestWithParam<RuntimeKind> {
@@ -45,8 +45,8 @@ inline std::string runtime_name(const ::testing::TestParamInfo<RuntimeKind>& inf
 }  // namespace asymtre::distributed::fixture
 
 // Instantiates `suite` (derived from EveryRuntime) on both runtimes.
-#define ASYMTRE_ON_EVERY_RUNTIME(suite)                                                                       \
-  INSTANTIATE_TEST_SUITE_P(Runtimes, suite,                                                                   \
-                           ::testing::Values(::asymtre::distributed::fixture::RuntimeKind::kSimulated,       \
-                                             ::asymtre::distributed::fixture::RuntimeKind::kRealtime),      \
+#define ASYMTRE_ON_EVERY_RUNTIME(suite)                                                                \
+  INSTANTIATE_TEST_SUITE_P(Runtimes, suite,                                                            \
+                           ::testing::Values(::asymtre::distributed::fixture::RuntimeKind::kSimulated, \
+                                             ::asymtre::distributed::fixture::RuntimeKind::kRealtime), \
                            ::asymtre::distributed::fixture::runtime_name)

@@ -17,7 +17,7 @@ TEST(Screen, TheLinkDecidesWhoSpeaks) {
   EXPECT_EQ(screen(7, 2, true, 3, reply(1, 2)), Rejection::kUnknownSender);
   EXPECT_EQ(screen(-1, 2, true, 3, reply(1, 2)), Rejection::kUnknownSender);
   EXPECT_EQ(screen(0, 2, true, 3, reply(1, 2)), Rejection::kSpoofedSender);
-  EXPECT_EQ(screen(1, 0, true, 3, reply(1, 2)), Rejection::kMisaddressed);  // unicast to another
+  EXPECT_EQ(screen(1, 0, true, 3, reply(1, 2)), Rejection::kMisaddressed);   // unicast to another
   EXPECT_EQ(screen(1, 0, false, 3, reply(1, 9)), Rejection::kMisaddressed);  // nobody of the team
 }
 

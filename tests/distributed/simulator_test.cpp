@@ -55,8 +55,8 @@ struct Team {
 
 TEST(Network, AirtimeIsExactAndRoundsUp) {
   NetworkOptions net;
-  EXPECT_EQ(net.airtime(11), 8);    // 88 bits at 11 Mb/s
-  EXPECT_EQ(net.airtime(1), 1);     // 0.73 us -> 1 tick
+  EXPECT_EQ(net.airtime(11), 8);  // 88 bits at 11 Mb/s
+  EXPECT_EQ(net.airtime(1), 1);   // 0.73 us -> 1 tick
   EXPECT_EQ(net.airtime(1000), 728);
   EXPECT_EQ(net.airtime(0), 0);
   net.header_bytes = 11;
@@ -100,8 +100,8 @@ TEST(Simulator, ProcessingDelayAddsToEveryDeliveryAndBusyMediumDelaysLaterSends)
   o.network.processing_delay = 250;
   Team t(o, 2);
   t[0].script = [](Runtime& rt) {
-    rt.broadcast(msg(1100));                                 // airtime 800
-    rt.schedule(100, [&rt] { rt.broadcast(msg(11, 3)); });   // medium busy until 800 (fill 3: not a wire version)
+    rt.broadcast(msg(1100));                                // airtime 800
+    rt.schedule(100, [&rt] { rt.broadcast(msg(11, 3)); });  // medium busy until 800 (fill 3: not a wire version)
   };
   t.sim.run();
   ASSERT_EQ(t[1].received.size(), 2u);
@@ -117,11 +117,11 @@ TEST(Simulator, UnicastUsesTheMediumButReachesOnlyItsDestination) {
   t[1].script = [](Runtime& rt) { rt.broadcast(msg(11, 1)); };
   std::vector<TraceRecord> drops;
   t.sim.set_trace([&](const TraceRecord& r) {
-    if (r.kind == TraceKind::Drop) drops.push_back(r);
+    if (r.kind == TraceKind::kDrop) drops.push_back(r);
   });
   t[2].reaction = [](Runtime& rt, RobotId, std::span<const std::uint8_t>) {
-    rt.send(2, msg(3));   // to self: an agent bug, dropped
-    rt.send(9, msg(3));   // outside the team
+    rt.send(2, msg(3));  // to self: an agent bug, dropped
+    rt.send(9, msg(3));  // outside the team
   };
   const SimulationSummary s = t.sim.run();
   EXPECT_TRUE(t[1].received.empty());
@@ -130,7 +130,7 @@ TEST(Simulator, UnicastUsesTheMediumButReachesOnlyItsDestination) {
   EXPECT_EQ(t[2].received[1].time, 16);
   EXPECT_EQ(t[0].received.size(), 1u);
   ASSERT_EQ(drops.size(), 4u);
-  EXPECT_EQ(drops[0].reason, DropReason::BadDestination);
+  EXPECT_EQ(drops[0].reason, DropReason::kBadDestination);
   EXPECT_EQ(drops[1].to, 9);
   EXPECT_EQ(s.messages_sent, 2u) << "dropped bad sends never reach the medium";
 }
@@ -146,7 +146,7 @@ TEST(Simulator, LossProbabilityIsStatisticallyRightAndExactUnderAFixedSeed) {
     };
     std::vector<std::pair<Time, RobotId>> lost;
     t.sim.set_trace([&](const TraceRecord& r) {
-      if (r.kind == TraceKind::Drop) lost.emplace_back(r.time, r.to);
+      if (r.kind == TraceKind::kDrop) lost.emplace_back(r.time, r.to);
     });
     const SimulationSummary s = t.sim.run();
     EXPECT_EQ(s.losses + s.deliveries, 10000u);
@@ -170,14 +170,17 @@ TEST(Simulator, DeadRobotNeitherReceivesNorFiresTimersAndRevives) {
   o.network.outages = {{.robot = 1, .die_at = 50, .revive_at = 1000}};
   Team t(o, 2);
   t[0].script = [](Runtime& rt) {
-    rt.broadcast(msg(11, 1));                                    // in flight at death: lost
-    rt.schedule(500, [&rt] { rt.broadcast(msg(11, 2)); });      // receiver dead: lost
-    rt.schedule(2000, [&rt] { rt.broadcast(msg(11, 3)); });     // after revival: delivered
+    rt.broadcast(msg(11, 1));                                // in flight at death: lost
+    rt.schedule(500, [&rt] { rt.broadcast(msg(11, 2)); });   // receiver dead: lost
+    rt.schedule(2000, [&rt] { rt.broadcast(msg(11, 3)); });  // after revival: delivered
   };
   int fired = 0;
   t[1].script = [&fired](Runtime& rt) {
-    rt.schedule(300, [&] { ++fired; rt.broadcast(msg(5)); });   // during death: dropped
-    rt.schedule(1500, [&] { ++fired; });                        // after revival: still dropped
+    rt.schedule(300, [&] {
+      ++fired;
+      rt.broadcast(msg(5));
+    });                                   // during death: dropped
+    rt.schedule(1500, [&] { ++fired; });  // after revival: still dropped
   };
   std::vector<std::tuple<Time, TraceKind, RobotId, DropReason>> trace;
   t.sim.set_trace([&](const TraceRecord& r) { trace.emplace_back(r.time, r.kind, r.from, r.reason); });
@@ -193,9 +196,9 @@ TEST(Simulator, DeadRobotNeitherReceivesNorFiresTimersAndRevives) {
   using K = TraceKind;
   using D = DropReason;
   const std::vector<std::tuple<Time, TraceKind, RobotId, DropReason>> expected = {
-      {0, K::Send, 0, D::None},       {50, K::Die, 1, D::None},         {108, K::Drop, 0, D::ReceiverDead},
-      {500, K::Send, 0, D::None},     {500, K::Drop, 0, D::ReceiverDead}, {1000, K::Revive, 1, D::None},
-      {2000, K::Send, 0, D::None},    {2108, K::Deliver, 0, D::None}};
+      {0, K::kSend, 0, D::kNone},    {50, K::kDie, 1, D::kNone},           {108, K::kDrop, 0, D::kReceiverDead},
+      {500, K::kSend, 0, D::kNone},  {500, K::kDrop, 0, D::kReceiverDead}, {1000, K::kRevive, 1, D::kNone},
+      {2000, K::kSend, 0, D::kNone}, {2108, K::kDeliver, 0, D::kNone}};
   EXPECT_EQ(trace, expected);
 }
 
@@ -290,8 +293,7 @@ TEST(Simulator, PerRobotStreamsAreSeededAndDistinct) {
 }
 
 // A chatty random protocol: every robot rebroadcasts with random delays and message sizes.
-std::vector<std::tuple<Time, TraceKind, RobotId, RobotId, Bytes>> chatter_trace(std::uint64_t seed, Jitter jitter,
-                                                                               double loss) {
+std::vector<std::tuple<Time, TraceKind, RobotId, RobotId, Bytes>> chatter_trace(std::uint64_t seed, Jitter jitter, double loss) {
   SimulatorOptions o;
   o.seed = seed;
   o.network.jitter = jitter;
@@ -311,9 +313,7 @@ std::vector<std::tuple<Time, TraceKind, RobotId, RobotId, Bytes>> chatter_trace(
     };
   }
   std::vector<std::tuple<Time, TraceKind, RobotId, RobotId, Bytes>> trace;
-  t.sim.set_trace([&](const TraceRecord& r) {
-    trace.emplace_back(r.time, r.kind, r.from, r.to, Bytes(r.bytes.begin(), r.bytes.end()));
-  });
+  t.sim.set_trace([&](const TraceRecord& r) { trace.emplace_back(r.time, r.kind, r.from, r.to, Bytes(r.bytes.begin(), r.bytes.end())); });
   t.sim.run();
   return trace;
 }

@@ -3,13 +3,13 @@
 // not change the run, and the recovery read from it.
 #include <gtest/gtest.h>
 
-#include "tests/distributed/judged_run.hpp"
 #include "asymtre/core/builtin_scenarios.hpp"
 #include "asymtre/core/scenario_io.hpp"
 #include "asymtre/distributed/asymtre_d.hpp"
 #include "asymtre/distributed/central_protocol.hpp"
 #include "asymtre/distributed/replicated_protocol.hpp"
 #include "asymtre/distributed/timeline.hpp"
+#include "tests/distributed/judged_run.hpp"
 
 namespace asymtre::compare {
 void PrintTo(const TimelineSample& s, std::ostream* os) {

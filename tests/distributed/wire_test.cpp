@@ -37,10 +37,10 @@ TEST(Wire, EveryKindRoundTripsWithExpectedSize) {
 // needs a sentinel item to mean "help ended".
 TEST(Wire, HelpEndedIsItsOwnKind) {
   const HelpEnded m{.from = 4, .to = 2, .request_id = 300};
-  EXPECT_EQ(kind_of(m), MessageKind::HelpEnded);
-  EXPECT_EQ(static_cast<int>(MessageKind::HelpEnded), 0x07);
-  EXPECT_EQ(kind_name(MessageKind::HelpEnded), "HelpEnded");
-  EXPECT_EQ(paper_tag(MessageKind::HelpEnded), "E");
+  EXPECT_EQ(kind_of(m), MessageKind::kHelpEnded);
+  EXPECT_EQ(static_cast<int>(MessageKind::kHelpEnded), 0x07);
+  EXPECT_EQ(kind_name(MessageKind::kHelpEnded), "HelpEnded");
+  EXPECT_EQ(paper_tag(MessageKind::kHelpEnded), "E");
   EXPECT_EQ(encode(m), (Bytes{0x02, 0x07, 0x04, 0x02, 0xac, 0x02}));
   EXPECT_EQ(roundtrip_ok(m).size(), 6u);
   EXPECT_EQ(describe(m), "HelpEnded{from=4,to=2,request=300}");
@@ -59,17 +59,15 @@ TEST(Wire, ExtremeValuesRoundTrip) {
   std::vector<Item> many(kMaxItems, Item{kMaxU32, 0, 127});
   EXPECT_EQ(roundtrip_ok(ComplexRequest{.from = kMaxRobot, .request_id = kMaxU32, .items = many}).size(),
             2u + 5 + 5 + 1 + kMaxItems * (5 + 1 + 1));
-  roundtrip_ok(ComplexReply{.from = kMaxRobot, .to = 0, .request_id = kMaxU32, .item = kMaxU32,
-                            .utility = std::numeric_limits<float>::max()});
+  roundtrip_ok(
+      ComplexReply{.from = kMaxRobot, .to = 0, .request_id = kMaxU32, .item = kMaxU32, .utility = std::numeric_limits<float>::max()});
   roundtrip_ok(ComplexReply{.from = 0, .to = 1, .request_id = 0, .item = 0, .utility = 0.0F});
-  roundtrip_ok(ComplexReply{.from = 0, .to = 1, .request_id = 0, .item = 0,
-                            .utility = std::numeric_limits<float>::denorm_min()});
+  roundtrip_ok(ComplexReply{.from = 0, .to = 1, .request_id = 0, .item = 0, .utility = std::numeric_limits<float>::denorm_min()});
 }
 
 TEST(Wire, ExactBytesAreStable) {
   // Pinned: a layout change must bump kWireVersion.
-  EXPECT_EQ(encode(Confirmation{.from = 3, .to = 1, .request_id = 7, .item = 0}),
-            (Bytes{0x02, 0x05, 0x03, 0x01, 0x07, 0x00}));
+  EXPECT_EQ(encode(Confirmation{.from = 3, .to = 1, .request_id = 7, .item = 0}), (Bytes{0x02, 0x05, 0x03, 0x01, 0x07, 0x00}));
   EXPECT_EQ(encode(ComplexReply{.from = 1, .to = 3, .request_id = 300, .item = 2, .utility = 1.0F}),
             (Bytes{0x02, 0x04, 0x01, 0x03, 0xac, 0x02, 0x02, 0x00, 0x00, 0x80, 0x3f}));
   EXPECT_EQ(encode(SimpleRequest{.from = 4, .request_id = 1, .items = {{1, 2, 6}}}),
@@ -78,13 +76,13 @@ TEST(Wire, ExactBytesAreStable) {
 
 TEST(Wire, KindNamesKeepPaperTagsApartFromInformationTypes) {
   EXPECT_EQ(kind_name(kind_of(SimpleRequest{})), "SimpleRequest");
-  EXPECT_EQ(paper_tag(MessageKind::SimpleRequest), "F1");
-  EXPECT_EQ(paper_tag(MessageKind::ComplexRequest), "F2");
-  EXPECT_EQ(paper_tag(MessageKind::SimpleReply), "H1");
-  EXPECT_EQ(paper_tag(MessageKind::ComplexReply), "H2");
-  EXPECT_EQ(paper_tag(MessageKind::Confirmation), "C");
-  EXPECT_EQ(paper_tag(MessageKind::Cancellation), "A");
-  EXPECT_EQ(paper_tag(MessageKind::HelpEnded), "E");  // not in the paper
+  EXPECT_EQ(paper_tag(MessageKind::kSimpleRequest), "F1");
+  EXPECT_EQ(paper_tag(MessageKind::kComplexRequest), "F2");
+  EXPECT_EQ(paper_tag(MessageKind::kSimpleReply), "H1");
+  EXPECT_EQ(paper_tag(MessageKind::kComplexReply), "H2");
+  EXPECT_EQ(paper_tag(MessageKind::kConfirmation), "C");
+  EXPECT_EQ(paper_tag(MessageKind::kCancellation), "A");
+  EXPECT_EQ(paper_tag(MessageKind::kHelpEnded), "E");  // not in the paper
   EXPECT_EQ(describe(ComplexReply{.from = 3, .to = 1, .request_id = 7, .item = 0, .utility = 0.85F}),
             "ComplexReply{from=3,to=1,request=7,item=0,utility=0.85}");
   EXPECT_EQ(describe(ComplexRequest{.from = 2, .request_id = 5, .items = {{1, 2, 6}, {3, 3, 6}}}),
@@ -114,21 +112,21 @@ TEST(Wire, MalformedInputsAreRejectedWithExactReasons) {
       {"trailing", {0x02, 0x05, 0x03, 0x01, 0x07, 0x00, 0x00, 0x00}, "2 trailing bytes at byte 6", 6},
       {"too many items", {0x02, 0x01, 0x02, 0x05, 0xac, 0x02}, "item count 300 exceeds limit 64", 4},
       {"no items", {0x02, 0x02, 0x02, 0x05, 0x00}, "item count 0: a request needs at least 1 item", 4},
-      {"cut item", {0x02, 0x02, 0x02, 0x05, 0x02, 0x01, 0x02, 0x06, 0x01},
-       "truncated varint at byte 9 (items[1].sent)", 9},
+      {"cut item", {0x02, 0x02, 0x02, 0x05, 0x02, 0x01, 0x02, 0x06, 0x01}, "truncated varint at byte 9 (items[1].sent)", 9},
       {"nan utility", {0x02, 0x04, 0x03, 0x01, 0x07, 0x00, 0x00, 0x00, 0xc0, 0x7f}, "utility is not finite", 6},
       {"inf utility", {0x02, 0x04, 0x03, 0x01, 0x07, 0x00, 0x00, 0x00, 0x80, 0x7f}, "utility is not finite", 6},
-      {"negative utility", {0x02, 0x04, 0x03, 0x01, 0x07, 0x00, 0x00, 0x00, 0x80, 0xbf},
-       "utility -1 is negative", 6},
-      {"cut utility", {0x02, 0x04, 0x03, 0x01, 0x07, 0x00, 0x00, 0x00},
-       "truncated utility at byte 6: need 4 bytes, have 2", 6},
+      {"negative utility", {0x02, 0x04, 0x03, 0x01, 0x07, 0x00, 0x00, 0x00, 0x80, 0xbf}, "utility -1 is negative", 6},
+      {"cut utility", {0x02, 0x04, 0x03, 0x01, 0x07, 0x00, 0x00, 0x00}, "truncated utility at byte 6: need 4 bytes, have 2", 6},
       {"overlong varint", {0x02, 0x05, 0x83, 0x00, 0x01, 0x07, 0x00}, "non-canonical varint at byte 2 (from)", 2},
-      {"robot id > int", {0x02, 0x05, 0x80, 0x80, 0x80, 0x80, 0x08, 0x01, 0x07, 0x00},
-       "from 2147483648 exceeds limit 2147483647 at byte 2", 2},
-      {"request id > u32", {0x02, 0x05, 0x03, 0x01, 0x80, 0x80, 0x80, 0x80, 0x10, 0x00},
-       "request_id 4294967296 exceeds limit 4294967295 at byte 4", 4},
-      {"varint > 64 bits", {0x02, 0x05, 0xff, 0xff, 0xff, 0xff, 0xff, 0xff, 0xff, 0xff, 0xff, 0x7f},
-       "varint too long at byte 2 (from)", 2},
+      {"robot id > int",
+       {0x02, 0x05, 0x80, 0x80, 0x80, 0x80, 0x08, 0x01, 0x07, 0x00},
+       "from 2147483648 exceeds limit 2147483647 at byte 2",
+       2},
+      {"request id > u32",
+       {0x02, 0x05, 0x03, 0x01, 0x80, 0x80, 0x80, 0x80, 0x10, 0x00},
+       "request_id 4294967296 exceeds limit 4294967295 at byte 4",
+       4},
+      {"varint > 64 bits", {0x02, 0x05, 0xff, 0xff, 0xff, 0xff, 0xff, 0xff, 0xff, 0xff, 0xff, 0x7f}, "varint too long at byte 2 (from)", 2},
   };
   for (const Malformed& c : cases) {
     const DecodeResult r = decode(c.bytes);

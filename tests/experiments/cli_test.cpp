@@ -1,8 +1,8 @@
 // Runs the built `asymtre` binary with good and bad arguments, as scripts outside the project
 // do (DESIGN §3 CLI contract), and checks exit codes, stdout and stderr.
 #include <sys/wait.h>
-#include <csignal>
 #include <unistd.h>
+#include <csignal>
 
 #include <cstdio>
 #include <cstdlib>
@@ -17,8 +17,8 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "asymtre/core/builtin_scenarios.hpp"
 #include "asymtre/compare/method.hpp"
+#include "asymtre/core/builtin_scenarios.hpp"
 #include "asymtre/experiments/durable_write.hpp"
 
 namespace {
@@ -44,16 +44,13 @@ std::string read_file(const fs::path& p) {
   return ss.str();
 }
 
-void write_file(const fs::path& p, const std::string& text) {
-  std::ofstream(p, std::ios::binary) << text;
-}
+void write_file(const fs::path& p, const std::string& text) { std::ofstream(p, std::ios::binary) << text; }
 
 class Cli : public ::testing::Test {
  protected:
   void SetUp() override {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::path(::testing::TempDir()) /
-           ("asymtre_cli_" + std::string(info->name()) + "_" + std::to_string(::getpid()));
+    dir_ = fs::path(::testing::TempDir()) / ("asymtre_cli_" + std::string(info->name()) + "_" + std::to_string(::getpid()));
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }
@@ -350,8 +347,8 @@ TEST_F(Cli, GenerateCopiesThreeGivesFifteenRobotsThatValidate) {
 }
 
 TEST_F(Cli, GenerateRandomIsDeterministicAndChecksFlags) {
-  const std::vector<std::string> args{"generate", "--base", scenario_file(), "--random", "8", "--seed", "7",
-                                      "--mix", "I=1,II=2", "--cost-jitter", "0.1"};
+  const std::vector<std::string> args{"generate", "--base", scenario_file(), "--random",      "8",  "--seed",
+                                      "7",        "--mix",  "I=1,II=2",      "--cost-jitter", "0.1"};
   const Result a = run(args), b = run(args);
   ASSERT_EQ(a.code, 0) << a.err;
   EXPECT_EQ(a.out, b.out);
@@ -433,8 +430,9 @@ TEST_F(Cli, Table5PrintsThePaperLayoutAndWritesTheReport) {
   ASSERT_EQ(r.code, 0) << r.err;
   // Progress on stderr (its last line counts every trial of the run).
   EXPECT_NE(r.err.find("asymtre table5: "), std::string::npos) << r.err;
-  EXPECT_NE(r.out.find("| Method | Computational Complexity | Solution Quality | Robustness | Maintenance of Knowledge Base | Time per trial |"),
-            std::string::npos)
+  EXPECT_NE(
+      r.out.find("| Method | Computational Complexity | Solution Quality | Robustness | Maintenance of Knowledge Base | Time per trial |"),
+      std::string::npos)
       << r.out;
   for (const char* row : {"| 1. ASyMTRe-D (with execution phase and acknowledged confirmations) |",
                           "| 1p. ASyMTRe-D, the paper's protocol (negotiation only, one confirmation) |",
@@ -444,11 +442,13 @@ TEST_F(Cli, Table5PrintsThePaperLayoutAndWritesTheReport) {
   EXPECT_NE(r.out.find("Every cell at n = 10: mean ± 95% CI (Student t) over 2 seeds"), std::string::npos) << r.out;
   // Copies close at the root (paper/centralized.md): a constant node count, not a fitted exponent;
   // the exhaustive search is measured where it finishes and extrapolated (marked) beyond.
-  EXPECT_NE(r.out.find("optimum: B&B nodes 1 at every n (each proven); exhaustive orderings 5.04e+04 ops at n=10 (measured, 720 orderings)"),
-            std::string::npos)
+  EXPECT_NE(
+      r.out.find("optimum: B&B nodes 1 at every n (each proven); exhaustive orderings 5.04e+04 ops at n=10 (measured, 720 orderings)"),
+      std::string::npos)
       << r.out;
   // At a larger n the same cell is marked as an extrapolation.
-  const Result big = run({"table5", "--n-min", "15", "--n-max", "20", "--report-n", "20", "--seeds", "1", "--out", path("t5x").string(), "-o", "-"});
+  const Result big =
+      run({"table5", "--n-min", "15", "--n-max", "20", "--report-n", "20", "--seeds", "1", "--out", path("t5x").string(), "-o", "-"});
   ASSERT_EQ(big.code, 0) << big.err;
   EXPECT_NE(big.out.find("exhaustive orderings: measured up to n=15"), std::string::npos) << big.out;
   EXPECT_NE(big.out.find("ops EXTRAPOLATED (ops per ordering x n/15 x orderings)"), std::string::npos) << big.out;
@@ -467,7 +467,8 @@ TEST_F(Cli, Table5PrintsThePaperLayoutAndWritesTheReport) {
   EXPECT_NE(again.err.find("table5_protocols: 208 of 208 trials already in"), std::string::npos) << again.err;
   EXPECT_NE(again.err.find("table5_variants: 24 of 24 trials already in"), std::string::npos) << again.err;  // the same seeds
   EXPECT_EQ(again.out, r.out);
-  const Result het = run({"table5", "--heterogeneous", "--n-min", "5", "--n-max", "5", "--seeds", "1", "--out", path("t5h").string(), "-o", "-"});
+  const Result het =
+      run({"table5", "--heterogeneous", "--n-min", "5", "--n-max", "5", "--seeds", "1", "--out", path("t5h").string(), "-o", "-"});
   ASSERT_EQ(het.code, 0) << het.err;
   EXPECT_NE(het.out.find("Random teams of the paper's types (a new team per seed"), std::string::npos) << het.out;
   const Result bad = run({"table5", "--n-min", "7"});
@@ -484,10 +485,10 @@ namespace {
 
 // The mission-end rules hold only with the execution phase: without it there is no mission end.
 TEST_F(Cli, MissionEndRulesApplyOnlyWithTheExecutionPhase) {
-  for (const std::vector<std::string>& args :
-       {std::vector<std::string>{"--method", "asymtre-d", "--param", "execution=false", "--order", "r1,r2,r3,r4,r5", "--param", "start_gap=5"},
-        {"--method", "asymtre-d", "--param", "execution=false", "--param", "mission_time=0"},
-        {"--method", "central", "--param", "execution=false", "--param", "collect_window=20"}}) {
+  for (const std::vector<std::string>& args : {std::vector<std::string>{"--method", "asymtre-d", "--param", "execution=false", "--order",
+                                                                        "r1,r2,r3,r4,r5", "--param", "start_gap=5"},
+                                               {"--method", "asymtre-d", "--param", "execution=false", "--param", "mission_time=0"},
+                                               {"--method", "central", "--param", "execution=false", "--param", "collect_window=20"}}) {
     std::vector<std::string> full{"solve", "builtin:transport_simple"};
     full.insert(full.end(), args.begin(), args.end());
     const Result r = run(full);
@@ -513,7 +514,7 @@ TEST_F(Cli, BadMethodParametersNameTheKey) {
       {{"--method", "asymtre-d", "--order", "r1,r2"}, "--order: names 2 robots, the team has 5\n"},
       {{"--method", "central", "--loss", "2"}, "--loss: must be in [0.0, 1.0], got 2\n"},
       {{"--method", "central", "--loss", "x"}, "--loss: expected a number, got \"x\"\n"},
-      // Given twice, it is the conflict that is refused (issue 22), before either value is read.
+      // Given twice, it is the conflict that is refused, before either value is read.
       {{"--method", "central", "--param", "loss=0.5", "--loss", "2"},
        "asymtre solve: --loss 2 and --param loss=0.5 both set loss; give it once\n"},
       // A key no flag set keeps its --param name, also when some flag was given.
@@ -527,11 +528,14 @@ TEST_F(Cli, BadMethodParametersNameTheKey) {
        "--param detection_timeout: must be longer than the period (2.0 s: every stream message would be late), got 2.0\n"},
       // A helper's hold against the requester's reply timeout, whichever of the two is given.
       {{"--method", "asymtre-d", "--param", "confirmation_timeout=0.5"},
-       "--param confirmation_timeout: must be longer than the reply timeout (0.75 s: every offer would expire before the requester ranks), got 0.5\n"},
+       "--param confirmation_timeout: must be longer than the reply timeout (0.75 s: every offer would expire before the requester ranks), "
+       "got 0.5\n"},
       {{"--method", "asymtre-d", "--param", "reply_timeout=5"},
-       "--param reply_timeout: must be shorter than the confirmation timeout (4.0 s: every offer would expire before the requester ranks), got 5.0\n"},
+       "--param reply_timeout: must be shorter than the confirmation timeout (4.0 s: every offer would expire before the requester ranks), "
+       "got 5.0\n"},
       {{"--method", "asymtre-d", "--param", "reply_timeout=2", "--param", "confirmation_timeout=2"},
-       "--param confirmation_timeout: must be longer than the reply timeout (2.0 s: every offer would expire before the requester ranks), got 2.0\n"},
+       "--param confirmation_timeout: must be longer than the reply timeout (2.0 s: every offer would expire before the requester ranks), "
+       "got 2.0\n"},
       // The backoff is compared in the agent's microsecond ticks: one that rounds to the timeout.
       {{"--method", "asymtre-d", "--param", "reply_timeout=0.001", "--param", "reply_backoff=0.0009999999"},
        "--param reply_backoff: must be shorter than the reply timeout (0.001 s), got 0.0009999999\n"},
@@ -545,7 +549,8 @@ TEST_F(Cli, BadMethodParametersNameTheKey) {
       {{"--method", "replicated", "--param", "collect_window=25", "--param", "mission_time=25"},
        "--param collect_window: the robots would plan at 25.0 s, not before the mission end (mission_time 25.0 s)\n"},
       {{"--method", "replicated", "--param", "consistency_rounds=10", "--param", "digest_interval=2"},
-       "--param consistency_rounds: with the digest rounds the robots would plan at 21.0 s, not before the mission end (mission_time 20.0 s)\n"},
+       "--param consistency_rounds: with the digest rounds the robots would plan at 21.0 s, not before the mission end (mission_time 20.0 "
+       "s)\n"},
       // Derived constraints: a backoff no reply could wait out, against the reply timeout in force.
       {{"--method", "asymtre-d", "--param", "reply_backoff=1"},
        "--param reply_backoff: must be shorter than the reply timeout (0.75 s), got 1.0\n"},
@@ -576,7 +581,7 @@ TEST_F(Cli, BadMethodParametersNameTheKey) {
   }
 }
 
-// --- hostile input (issue 9): exit 2 with an exact message, never a signal ---------------------
+// --- hostile input: exit 2 with an exact message, never a signal ---------------------
 
 TEST_F(Cli, DeeplyNestedFilesAreRejectedNotCrashedOn) {
   const std::string deep = std::string(150000, '[') + std::string(150000, ']');
@@ -660,8 +665,7 @@ TEST_F(Cli, CheckNamesTheUnknownProviderAndTheMissingInput) {
   std::set<std::string> messages;
   for (const json& v : out["violations"]) messages.insert(v["message"].get<std::string>());
   EXPECT_TRUE(messages.count("r2: receives F1 from an unknown robot \"r9\"")) << r.out;
-  EXPECT_TRUE(messages.count(
-      "r3: MS1 is missing input F1: not received and not produced by an activated schema whose inputs are met"))
+  EXPECT_TRUE(messages.count("r3: MS1 is missing input F1: not received and not produced by an activated schema whose inputs are met"))
       << r.out;
   EXPECT_EQ(r.out.find("without a cycle"), std::string::npos) << r.out;
 }
@@ -713,7 +717,8 @@ TEST_F(Cli, NumericFlagsAreRangeCheckedNotWrapped) {
       {{"solve", "builtin:transport_simple", "--method", "search", "--seed", "18446744073709551616"},
        "asymtre solve: --seed: a seed is an integer in [0, 18446744073709551615], got \"18446744073709551616\""},
       {{"reproduce", "--start-gap", "nan"}, "asymtre reproduce: --start-gap: must be a number in [0.0, 1000000.0], got \"nan\""},
-      {{"reproduce", "--jitter-us", "2147483648"}, "asymtre reproduce: --jitter-us: must be an integer in [0, 1000000000], got \"2147483648\""},
+      {{"reproduce", "--jitter-us", "2147483648"},
+       "asymtre reproduce: --jitter-us: must be an integer in [0, 1000000000], got \"2147483648\""},
       {{"generate", "--builtin", "transport_simple", "--copies", "0"},
        "asymtre generate: --copies: must be an integer in [1, 20000], got \"0\""},
       {{"generate", "--builtin", "transport_simple", "--copies", "2147483647"},
@@ -754,7 +759,7 @@ TEST_F(Cli, TheInputLimitIsAFlag) {
   EXPECT_EQ(r.code, 0) << r.err;
 }
 
-// --- issue 22: durable results, one writer, flags that cannot conflict ----------------------
+// --- durable results, one writer, flags that cannot conflict ----------------------
 
 // Runs `script` with sh; stdout and stderr captured apart. ASYMTRE stands for the binary (a
 // build path: no quotes or spaces, so it can stand inside quoted text too).
@@ -784,10 +789,9 @@ std::string quick_spec(const fs::path& file, int count) {
 }
 
 TEST_F(Cli, StdoutThatCannotBeWrittenIsExitTwoNamingIt) {
-  for (const std::string& args : {std::string("solve builtin:transport_simple --method central"),
-                                  std::string("generate --builtin transport_simple --copies 400"),
-                                  std::string("potential builtin:transport_simple"), std::string("demo --json"),
-                                  std::string("soak --count 1 --method central")}) {
+  for (const std::string& args :
+       {std::string("solve builtin:transport_simple --method central"), std::string("generate --builtin transport_simple --copies 400"),
+        std::string("potential builtin:transport_simple"), std::string("demo --json"), std::string("soak --count 1 --method central")}) {
     const Result r = shell("ASYMTRE " + args + " >/dev/full", dir_);
     EXPECT_EQ(r.code, 2) << args << "\n" << r.err;
     EXPECT_NE(r.err.find("asymtre: stdout: write failed: No space left on device"), std::string::npos) << args << "\n" << r.err;
@@ -807,7 +811,8 @@ TEST_F(Cli, OutputFilesThatCannotBeWrittenAreExitTwoNamingFileAndError) {
       {{"soak", "--count", "1", "--method", "central", "--trace", "/dev/full", "-o", path("s.json").string()},
        "--trace: /dev/full: No space left on device"},
       {{"solve", "builtin:transport_simple", "--method", "central", "--trace", "/dev/full"}, "--trace: /dev/full: No space left on device"},
-      {{"table5", "--n-max", "5", "--seeds", "1", "--out", path("t5full").string(), "-o", "/dev/full"}, "--output: /dev/full: No space left on device"},
+      {{"table5", "--n-max", "5", "--seeds", "1", "--out", path("t5full").string(), "-o", "/dev/full"},
+       "--output: /dev/full: No space left on device"},
       {{"generate", "--builtin", "transport_simple", "--copies", "2", "-o", missing},
        "-o: " + missing + ": cannot create a temporary file in " + path("no/such/dir").string() + ": No such file or directory"},
   };
@@ -833,8 +838,8 @@ TEST_F(Cli, AFullDiskStopsTheExperimentAtTheFirstFailedWrite) {
   EXPECT_NE(r.err.find(" KiB free, this run needs about 21024 KiB (1 MiB + 4 KiB per trial)"), std::string::npos) << r.err;
   // Without the check the disk fills: exit 2 naming trials.jsonl and ENOSPC, no trial after it,
   // and every row kept whole.
-  r = in_tmpfs("256k", "ASYMTRE experiment " + spec + " --threads 1 --min-free-mib 0 --out " + (disk / "x").string() +
-                           "; rc=$?; cp " + (disk / "x" / "trials.jsonl").string() + " " + kept.string() + "; exit $rc");
+  r = in_tmpfs("256k", "ASYMTRE experiment " + spec + " --threads 1 --min-free-mib 0 --out " + (disk / "x").string() + "; rc=$?; cp " +
+                           (disk / "x" / "trials.jsonl").string() + " " + kept.string() + "; exit $rc");
   EXPECT_EQ(r.code, 2) << r.err;
   EXPECT_NE(r.err.find("--out: " + (disk / "x" / "trials.jsonl").string() + ": No space left on device"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("q: stopped at the first failed write; trials kept: "), std::string::npos) << r.err;
@@ -856,10 +861,10 @@ TEST_F(Cli, ASecondExperimentIntoTheSameDirectoryExitsTwoNamingTheFirstsPid) {
   const std::string spec = quick_spec(path("q.json"), 100000);
   const fs::path out = path("out"), pidfile = path("first.pid");
   // The first run, in the background (its own process), holds the lock while it runs.
-  ASSERT_EQ(shell("ASYMTRE experiment " + spec + " --threads 1 --out " + out.string() + " >/dev/null 2>&1 & echo $! > " + pidfile.string(),
-                  dir_)
-                .code,
-            0);
+  ASSERT_EQ(
+      shell("ASYMTRE experiment " + spec + " --threads 1 --out " + out.string() + " >/dev/null 2>&1 & echo $! > " + pidfile.string(), dir_)
+          .code,
+      0);
   const std::string pid = [&] {
     std::string p = read_file(pidfile);
     while (!p.empty() && p.back() == '\n') p.pop_back();
@@ -896,8 +901,10 @@ TEST_F(Cli, AKeyGivenTwiceIsExitTwoNamingBoth) {
       {{"--param", "loss=0.5", "--loss", "0.1"}, "asymtre solve: --loss 0.1 and --param loss=0.5 both set loss; give it once"},
       {{"--order", "r1,r2,r3,r4,r5", "--param", "order=r5,r4,r3,r2,r1"},
        "asymtre solve: --order r1,r2,r3,r4,r5 and --param order=r5,r4,r3,r2,r1 both set order; give it once"},
-      {{"--budget-ms", "100", "--param", "budget_ms=200"}, "asymtre solve: --budget-ms 100 and --param budget_ms=200 both set budget_ms; give it once"},
-      {{"--param", "pn_wait=1", "--param", "pn_wait=2"}, "asymtre solve: --param pn_wait=1 and --param pn_wait=2 both set pn_wait; give it once"},
+      {{"--budget-ms", "100", "--param", "budget_ms=200"},
+       "asymtre solve: --budget-ms 100 and --param budget_ms=200 both set budget_ms; give it once"},
+      {{"--param", "pn_wait=1", "--param", "pn_wait=2"},
+       "asymtre solve: --param pn_wait=1 and --param pn_wait=2 both set pn_wait; give it once"},
   };
   for (const Case& c : cases) {
     std::vector<std::string> args{"solve", "builtin:transport_simple", "--method", "asymtre-d"};
@@ -991,8 +998,8 @@ TEST_F(Cli, ValidateAndSolveRefuseABadFaultsSectionAlike) {
   const fs::path bad = path("bad_faults.json");
   write_file(bad, s.dump());
   const std::string message = bad.string() + ": faults.deaths[0].robot: unknown robot 'zz'\n";
-  for (const auto& args : std::vector<std::vector<std::string>>{{"validate", bad.string()},
-                                                                {"solve", bad.string(), "--method", "central"}}) {
+  for (const auto& args :
+       std::vector<std::vector<std::string>>{{"validate", bad.string()}, {"solve", bad.string(), "--method", "central"}}) {
     const Result r = run(args);
     EXPECT_EQ(r.code, 2) << args[0];
     EXPECT_EQ(r.err, message) << args[0];
@@ -1005,7 +1012,8 @@ TEST_F(Cli, ValidateAndSolveRefuseABadFaultsSectionAlike) {
   write_file(big, s.dump());
   const Result r = run({"validate", big.string()});
   EXPECT_EQ(r.code, 2);
-  EXPECT_EQ(r.err, big.string() + ": faults: 10001 entries (latency_spikes + partitions + deaths + sensor_failures) exceed the limit of 10000\n");
+  EXPECT_EQ(r.err,
+            big.string() + ": faults: 10001 entries (latency_spikes + partitions + deaths + sensor_failures) exceed the limit of 10000\n");
 }
 
 // The Eq. 3 trials stop at their wall-clock budget and the report says how many ran; the flag is

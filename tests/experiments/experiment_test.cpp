@@ -85,7 +85,7 @@ TEST(ExperimentSpec, ErrorsNameTheJsonPath) {
   EXPECT_EQ(error_of(j), "s.json: sweep[1].values[0]: must be {\"name\": \"...\", \"faults\": {...}}");
   j = small_spec();
   j["sweep"][1] = {{"axis", "faults"}, {"values", {{{"name", "none"}, {"faults", json::object()}}}}};
-  EXPECT_EQ(parse_experiment_spec(j, "s.json").sweep[1].target, AxisTarget::Faults);
+  EXPECT_EQ(parse_experiment_spec(j, "s.json").sweep[1].target, AxisTarget::kFaults);
   j = small_spec();
   j["extra"] = 1;
   EXPECT_NE(error_of(j).find("s.json: extra: unknown key"), std::string::npos);
@@ -241,9 +241,9 @@ TEST(ExperimentReport, FiguresShowEverySeriesAndSpanTheirData) {
   EXPECT_NE(t.find("title \"central = replicated\""), std::string::npos) << t;
   EXPECT_EQ(t.find("title \"replicated\""), std::string::npos) << t;
   EXPECT_NE(t.find("with yerrorlines"), std::string::npos) << t;
-  EXPECT_NE(t.find("set logscale x\n"), std::string::npos) << t;   // 0.01 .. 1: two decades
+  EXPECT_NE(t.find("set logscale x\n"), std::string::npos) << t;  // 0.01 .. 1: two decades
   EXPECT_NE(t.find("set autoscale xfix\n"), std::string::npos) << t;
-  EXPECT_EQ(c.find("with yerrorlines"), std::string::npos) << c;     // categories: not joined
+  EXPECT_EQ(c.find("with yerrorlines"), std::string::npos) << c;  // categories: not joined
   EXPECT_NE(c.find("with yerrorbars"), std::string::npos) << c;
   EXPECT_NE(c.find("set yrange [-0.03:1.03]"), std::string::npos) << c;
   EXPECT_NE(h.find("set object 1 rect from 2-0.5, 0-0.5 to 2+0.5, 0+0.5"), std::string::npos) << h;
@@ -354,7 +354,7 @@ TEST(ExperimentRunner, ResilienceRowsReadRecoveryFromTheTimeline) {
   }
 }
 
-// --- issue 22: specs that cannot conflict, durable results ---------------------------------
+// --- specs that cannot conflict, durable results ---------------------------------
 
 TEST(ExperimentSpec, RepeatedSweepValuesAndFixedSweptKeysAreRefused) {
   json j = small_spec();

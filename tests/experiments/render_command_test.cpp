@@ -49,7 +49,8 @@ std::string slurp(const fs::path& p) {
 class Render : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::path(::testing::TempDir()) / ("asymtre_render_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+    dir_ =
+        fs::path(::testing::TempDir()) / ("asymtre_render_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }
@@ -94,8 +95,8 @@ TEST_F(Render, SvgIsWrittenAndIdenticalForAFixedSeed) {
   ASSERT_EQ(cli({"render", kTransport, solution, "--out", path("b.svg"), "--seed", "3"}).code, 0);
   const std::string a = slurp(path("a.svg"));
   EXPECT_EQ(a.rfind("<svg ", 0), 0u);
-  EXPECT_NE(a.find("r5 -&gt; r2"), std::string::npos);   // who guides whom, labelled
-  EXPECT_NE(a.find("(seed 3)"), std::string::npos);      // the solve result's seed
+  EXPECT_NE(a.find("r5 -&gt; r2"), std::string::npos);  // who guides whom, labelled
+  EXPECT_NE(a.find("(seed 3)"), std::string::npos);     // the solve result's seed
   EXPECT_NE(a.find("executable, makespan"), std::string::npos);
   EXPECT_EQ(a, slurp(path("b.svg")));
 }

@@ -27,9 +27,9 @@ namespace {
 
 namespace fs = std::filesystem;
 using asymtre::experiments::ProcessGroup;
-using nlohmann::json;
 using asymtre::test::children_of;
 using asymtre::test::process_exists;
+using nlohmann::json;
 
 const std::string kScenario = std::string(ASYMTRE_SOURCE_DIR) + "/experiments/scenarios/transport_simple.json";
 
@@ -49,8 +49,9 @@ std::string run_id(int salt) { return std::to_string((::getpid() * 7 + salt) % 2
 class Team : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::path(::testing::TempDir()) / ("asymtre_team_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) +
-                                            "_" + std::to_string(::getpid()));
+    dir_ =
+        fs::path(::testing::TempDir()) /
+        ("asymtre_team_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + "_" + std::to_string(::getpid()));
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }
@@ -176,7 +177,8 @@ TEST_F(Team, SimTransportReportsTheSimulatorsRun) {
 }
 
 TEST_F(Team, PrintCommandsPrintsOneLinePerRobotAndLaunchesNothing) {
-  const Run r = cli({"team", "run", kScenario, "--method", "asymtre-d", "--run", "7", "--print-commands", "--out", (dir_ / "rep").string()});
+  const Run r =
+      cli({"team", "run", kScenario, "--method", "asymtre-d", "--run", "7", "--print-commands", "--out", (dir_ / "rep").string()});
   ASSERT_EQ(r.code, 0) << r.err;
   std::istringstream lines(r.out);
   std::string line;
@@ -197,7 +199,8 @@ TEST_F(Team, PrintCommandsPrintsOneLinePerRobotAndLaunchesNothing) {
 
 // Ctrl-C of the command: the robots it launched are killed and reaped, none outlives it.
 TEST_F(Team, InterruptKillsEveryRobotProcess) {
-  const std::size_t i = group_.spawn({ASYMTRE_CLI, "team", "run", kScenario, "--method", "central", "--run", run_id(2), "--deadline", "60"});
+  const std::size_t i =
+      group_.spawn({ASYMTRE_CLI, "team", "run", kScenario, "--method", "central", "--run", run_id(2), "--deadline", "60"});
   const pid_t cli_pid = group_.pid(i);
   std::vector<pid_t> robots;
   for (int k = 0; k < 200 && robots.size() < 5; ++k) {
@@ -237,19 +240,19 @@ TEST_P(TeamBadInput, ExitsTwoNamingTheFlag) {
 
 INSTANTIATE_TEST_SUITE_P(
     Flags, TeamBadInput,
-    ::testing::Values(BadInput{{"SCENARIO", "--run", "233"}, "--run: must be an integer in [0, 232], got \"233\""},
-                      BadInput{{"SCENARIO", "--run", "-1"}, "--run: must be an integer in [0, 232], got \"-1\""},
-                      BadInput{{"SCENARIO", "--seed", "x"}, "--seed: must be an integer in [0, 18446744073709551615], got \"x\""},
-                      BadInput{{"SCENARIO", "--deadline", "0.5"}, "--deadline: must be a number in [1.0, 3600.0], got \"0.5\""},
-                      BadInput{{"SCENARIO", "--clock-rate", "50"}, "--clock-rate: must be a number in [0.1, 20.0], got \"50\""},
-                      BadInput{{"SCENARIO", "--discovery-timeout", "nan"}, "--discovery-timeout: must be a number in [0.5, 600.0], got \"nan\""},
-                      BadInput{{"SCENARIO", "--method", "exact"}, "--method: \"exact\" is not one of asymtre-d, central, central-fallback, replicated"},
-                      BadInput{{"SCENARIO", "--transport", "udp"}, "--transport: \"udp\" is neither dds nor sim"},
-                      BadInput{{"SCENARIO", "--kill", "r9@3"}, "--kill: \"r9\" is not a robot of the scenario"},
-                      BadInput{{"SCENARIO", "--kill", "r5"}, "--kill: \"r5\" is not ROBOT@SECONDS"},
-                      BadInput{{"SCENARIO", "--kill", "r5@-1"}, "--kill: must be a number in [0.0, 3600.0], got \"-1\""},
-                      BadInput{{"-"}, "scenario: - (stdin) cannot reach n robot processes"},
-                      BadInput{{"no-such-file.json"}, "no-such-file.json"}));
+    ::testing::Values(
+        BadInput{{"SCENARIO", "--run", "233"}, "--run: must be an integer in [0, 232], got \"233\""},
+        BadInput{{"SCENARIO", "--run", "-1"}, "--run: must be an integer in [0, 232], got \"-1\""},
+        BadInput{{"SCENARIO", "--seed", "x"}, "--seed: must be an integer in [0, 18446744073709551615], got \"x\""},
+        BadInput{{"SCENARIO", "--deadline", "0.5"}, "--deadline: must be a number in [1.0, 3600.0], got \"0.5\""},
+        BadInput{{"SCENARIO", "--clock-rate", "50"}, "--clock-rate: must be a number in [0.1, 20.0], got \"50\""},
+        BadInput{{"SCENARIO", "--discovery-timeout", "nan"}, "--discovery-timeout: must be a number in [0.5, 600.0], got \"nan\""},
+        BadInput{{"SCENARIO", "--method", "exact"}, "--method: \"exact\" is not one of asymtre-d, central, central-fallback, replicated"},
+        BadInput{{"SCENARIO", "--transport", "udp"}, "--transport: \"udp\" is neither dds nor sim"},
+        BadInput{{"SCENARIO", "--kill", "r9@3"}, "--kill: \"r9\" is not a robot of the scenario"},
+        BadInput{{"SCENARIO", "--kill", "r5"}, "--kill: \"r5\" is not ROBOT@SECONDS"},
+        BadInput{{"SCENARIO", "--kill", "r5@-1"}, "--kill: must be a number in [0.0, 3600.0], got \"-1\""},
+        BadInput{{"-"}, "scenario: - (stdin) cannot reach n robot processes"}, BadInput{{"no-such-file.json"}, "no-such-file.json"}));
 
 class RobotBadInput : public Team, public ::testing::WithParamInterface<BadInput> {};
 
@@ -264,26 +267,26 @@ TEST_P(RobotBadInput, ExitsTwoNamingTheFlag) {
 
 INSTANTIATE_TEST_SUITE_P(
     Flags, RobotBadInput,
-    ::testing::Values(BadInput{{"--robot", "0", "--out", "OUT"}, "--scenario: required"},
-                      BadInput{{"--scenario", "SCENARIO", "--out", "OUT"}, "--robot: required"},
-                      BadInput{{"--scenario", "SCENARIO", "--robot", "0"}, "--out: required"},
-                      BadInput{{"--scenario", "SCENARIO", "--robot", "r9", "--out", "OUT"},
-                               "--robot: \"r9\" is neither a robot of the scenario (r1, r2, r3, r4, r5) nor an index in [0, 4]"},
-                      BadInput{{"--scenario", "SCENARIO", "--robot", "5", "--out", "OUT"}, "--robot: \"5\" is neither"},
-                      BadInput{{"--scenario", "SCENARIO", "--robot", "0", "--out", "OUT", "--run", "300"},
-                               "--run: must be an integer in [0, 232], got \"300\""},
-                      BadInput{{"--scenario", "SCENARIO", "--robot", "0", "--out", "OUT", "--deadline", "4000"},
-                               "--deadline: must be a number in [1.0, 3600.0], got \"4000\""},
-                      BadInput{{"--scenario", "SCENARIO", "--robot", "0", "--out", "OUT", "--lease", "0"},
-                               "--lease: must be a number in [0.1, 60.0], got \"0\""},
-                      BadInput{{"--scenario", "SCENARIO", "--robot", "0", "--out", "OUT", "--team-key", "4294967296"},
-                               "--team-key: must be an integer in [0, 4294967295], got \"4294967296\""},
-                      BadInput{{"--scenario", "SCENARIO", "--robot", "0", "--out", "OUT", "--method", "exact"},
-                               "--method: \"exact\" is not one of"},
-                      BadInput{{"--scenario", "SCENARIO", "--robot", "0", "--out", "OUT", "--frobnicate", "1"}, "unknown flag --frobnicate"},
-                      BadInput{{"--scenario", "SCENARIO", "--robot", "0", "--out"}, "--out: needs a value"},
-                      BadInput{{"--scenario", "SCENARIO", "--robot", "0", "--out", "OUT", "--reliable", "maybe"},
-                               "--reliable: must be yes or no, got \"maybe\""},
-                      BadInput{{"--scenario", "nope.json", "--robot", "0", "--out", "OUT"}, "nope.json"}));
+    ::testing::Values(
+        BadInput{{"--robot", "0", "--out", "OUT"}, "--scenario: required"},
+        BadInput{{"--scenario", "SCENARIO", "--out", "OUT"}, "--robot: required"},
+        BadInput{{"--scenario", "SCENARIO", "--robot", "0"}, "--out: required"},
+        BadInput{{"--scenario", "SCENARIO", "--robot", "r9", "--out", "OUT"},
+                 "--robot: \"r9\" is neither a robot of the scenario (r1, r2, r3, r4, r5) nor an index in [0, 4]"},
+        BadInput{{"--scenario", "SCENARIO", "--robot", "5", "--out", "OUT"}, "--robot: \"5\" is neither"},
+        BadInput{{"--scenario", "SCENARIO", "--robot", "0", "--out", "OUT", "--run", "300"},
+                 "--run: must be an integer in [0, 232], got \"300\""},
+        BadInput{{"--scenario", "SCENARIO", "--robot", "0", "--out", "OUT", "--deadline", "4000"},
+                 "--deadline: must be a number in [1.0, 3600.0], got \"4000\""},
+        BadInput{{"--scenario", "SCENARIO", "--robot", "0", "--out", "OUT", "--lease", "0"},
+                 "--lease: must be a number in [0.1, 60.0], got \"0\""},
+        BadInput{{"--scenario", "SCENARIO", "--robot", "0", "--out", "OUT", "--team-key", "4294967296"},
+                 "--team-key: must be an integer in [0, 4294967295], got \"4294967296\""},
+        BadInput{{"--scenario", "SCENARIO", "--robot", "0", "--out", "OUT", "--method", "exact"}, "--method: \"exact\" is not one of"},
+        BadInput{{"--scenario", "SCENARIO", "--robot", "0", "--out", "OUT", "--frobnicate", "1"}, "unknown flag --frobnicate"},
+        BadInput{{"--scenario", "SCENARIO", "--robot", "0", "--out"}, "--out: needs a value"},
+        BadInput{{"--scenario", "SCENARIO", "--robot", "0", "--out", "OUT", "--reliable", "maybe"},
+                 "--reliable: must be yes or no, got \"maybe\""},
+        BadInput{{"--scenario", "nope.json", "--robot", "0", "--out", "OUT"}, "nope.json"}));
 
 }  // namespace

@@ -56,7 +56,8 @@ capwire::Message build(FuzzedDataProvider& in) {
       }
       return c;
     }
-    case 1: return capwire::CapabilityAck{robot(in), in.ConsumeIntegral<std::uint32_t>()};
+    case 1:
+      return capwire::CapabilityAck{robot(in), in.ConsumeIntegral<std::uint32_t>()};
     case 2: {
       capwire::SolutionPlan p;
       p.plan = in.ConsumeIntegral<std::uint32_t>();
@@ -66,11 +67,13 @@ capwire::Message build(FuzzedDataProvider& in) {
         if (!e.assigned) continue;
         e.activate = sorted_ids(in, 8);
         e.receive.resize(in.ConsumeIntegralInRange<std::size_t>(0, 4));
-        for (auto& r : e.receive) r = {in.ConsumeIntegral<std::uint32_t>(), in.ConsumeIntegral<std::uint32_t>(), in.ConsumeIntegral<std::uint32_t>(), robot(in)};
+        for (auto& r : e.receive)
+          r = {in.ConsumeIntegral<std::uint32_t>(), in.ConsumeIntegral<std::uint32_t>(), in.ConsumeIntegral<std::uint32_t>(), robot(in)};
       }
       return p;
     }
-    case 3: return capwire::SolutionAck{in.ConsumeIntegral<std::uint32_t>()};
+    case 3:
+      return capwire::SolutionAck{in.ConsumeIntegral<std::uint32_t>()};
     case 4: {
       capwire::Digest d;
       std::set<int> robots;

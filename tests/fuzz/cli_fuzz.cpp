@@ -32,15 +32,20 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   try {
     const core::TeamSolution t = core::solution_from_json(simple().scenario(), core::parse_json_text(solution));
     (void)core::evaluate(simple(), t);
-  } catch (const core::InputError&) {
-  }
+  } catch (const core::InputError&) {}
   if (nul == std::string::npos) return 0;
 
   static const char* const kMethods[] = {"asymtre-d", "central", "replicated", "search", "exact"};
   const std::string rest = input.substr(nul + 1);
-  std::vector<std::string> args{"asymtre", "solve", "builtin:transport_simple", "--method",
+  std::vector<std::string> args{"asymtre",
+                                "solve",
+                                "builtin:transport_simple",
+                                "--method",
                                 kMethods[rest.empty() ? 0 : static_cast<unsigned char>(rest[0]) % 5],
-                                "--param", "max_events=200000", "--param", "budget_ms=50"};
+                                "--param",
+                                "max_events=200000",
+                                "--param",
+                                "budget_ms=50"};
   std::istringstream lines(rest.empty() ? rest : rest.substr(1));
   std::string line;
   for (int i = 0; i < 8 && std::getline(lines, line); ++i) {

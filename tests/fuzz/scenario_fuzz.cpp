@@ -16,7 +16,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const nlohmann::json j = to_json(s);
     if (to_json(scenario_from_json(j)) != j) std::abort();
     if (to_json(parse_scenario(j.dump())) != j) std::abort();
-  } catch (const InputError&) {
-  }
+  } catch (const InputError&) {}
   return 0;
 }

@@ -37,17 +37,23 @@ wire::Message build(FuzzedDataProvider& in) {
   const auto request = in.ConsumeIntegral<std::uint32_t>();
   const auto item = in.ConsumeIntegral<std::uint32_t>();
   switch (in.ConsumeIntegralInRange<int>(0, 6)) {
-    case 0: return wire::SimpleRequest{from, request, items(in)};
-    case 1: return wire::ComplexRequest{from, request, items(in)};
-    case 2: return wire::SimpleReply{from, to, request, item};
+    case 0:
+      return wire::SimpleRequest{from, request, items(in)};
+    case 1:
+      return wire::ComplexRequest{from, request, items(in)};
+    case 2:
+      return wire::SimpleReply{from, to, request, item};
     case 3: {
       float u = std::fabs(in.ConsumeFloatingPoint<float>());
       if (!std::isfinite(u)) u = 0.0F;
       return wire::ComplexReply{from, to, request, item, u};
     }
-    case 4: return wire::Confirmation{from, to, request, item};
-    case 5: return wire::Cancellation{from, to, request, item};
-    default: return wire::HelpEnded{from, to, request};
+    case 4:
+      return wire::Confirmation{from, to, request, item};
+    case 5:
+      return wire::Cancellation{from, to, request, item};
+    default:
+      return wire::HelpEnded{from, to, request};
   }
 }
 
