@@ -416,6 +416,30 @@ dist::TraceHook with_spread(const Trial& trial, ReplySpread& spread) {
   };
 }
 
+// A protocol robot's counters on a runtime of its own (RobotNode); AgentStats and NodeStats
+// count alike.
+template <class Stats>
+RobotNode::Counters counters_of(const Stats& s, std::optional<double> solved_at) {
+  RobotNode::Counters c;
+  for (const auto v : s.sent) c.messages += v;
+  for (const auto v : s.bytes) c.bytes += v;
+  c.received = s.received;
+  c.operations = s.operations;
+  c.solved_at = solved_at;
+  return c;
+}
+
+// A planning protocol's robot as a RobotNode; `state` owns `stats` and the agent's options.
+RobotNode planning_node(std::unique_ptr<dist::PlanningAgent> agent, std::shared_ptr<void> state, const dist::NodeStats& stats) {
+  const dist::PlanningAgent* a = agent.get();
+  RobotNode node;
+  node.agent = std::move(agent);
+  node.belief = [a]() -> std::optional<dist::Belief> { return a->belief(); };
+  node.counters = [&stats] { return counters_of(stats, stats.plan_at); };
+  node.state = std::move(state);
+  return node;
+}
+
 class AsymtreDMethod final : public Method {
  public:
   AsymtreDMethod() {
@@ -542,6 +566,33 @@ class AsymtreDMethod final : public Method {
       return out;
     }
     return with_change(problem, o, sim, order, trial, spread);
+  }
+
+  std::optional<RobotNode> robot_node(const core::Problem& problem, const Params& p, int robot) const override {
+    struct State {
+      AsymtreDRun run;
+      dist::AgentStats stats;
+    };
+    auto st = std::make_shared<State>();
+    st->run = table_.options(p);
+    // A robot of `order` starts start_gap after the one before it, counted from mission start.
+    dist::Time delay = 0;
+    if (p.has("order")) {
+      const std::vector<core::RobotIdx> order = parse_order(problem.scenario(), p.string("order"));
+      const auto at = std::find(order.begin(), order.end(), robot) - order.begin();
+      delay = dist::seconds(static_cast<double>(at) * st->run.order.start_gap);
+    }
+    auto agent = std::make_unique<dist::AsymtreDAgent>(dist::knowledge_of(problem, robot), st->run.agent, delay, st->stats);
+    const dist::AsymtreDAgent* a = agent.get();
+    RobotNode node;
+    node.agent = std::move(agent);
+    node.belief = [a]() -> std::optional<dist::Belief> {
+      if (a->departed()) return std::nullopt;
+      return a->belief();
+    };
+    node.counters = [st] { return counters_of(st->stats, st->stats.solved_at); };
+    node.state = st;
+    return node;
   }
 
  private:
@@ -729,6 +780,25 @@ class CentralMethod final : public Method {
     sim.base = o.station_node ? problem.size() : o.base;  // where a base_death strikes
     return planning_summary(problem, dist::run_central(problem, o, sim, trace_hook(trial)), trial);
   }
+  std::optional<RobotNode> robot_node(const core::Problem& problem, const Params& p, int robot) const override {
+    struct State {
+      dist::CentralOptions options;
+      dist::NodeStats stats;
+    };
+    auto st = std::make_shared<State>();
+    dist::CentralOptions& o = st->options;
+    o = table_.options(p);
+    if (o.station_node)
+      throw core::InputError("--param station_node: not on a team of robot processes (robot " + std::to_string(o.base) + " is the base)");
+    o.search = plan_search(p);
+    o.retransmission = retransmission(Trial{}, p, dist::RetransmissionPolicy::central_default());
+    o.fallback = fallback_;
+    const dist::RobotKnowledge k = dist::knowledge_of(problem, robot);
+    std::unique_ptr<dist::PlanningAgent> agent = robot == o.base
+                                                     ? dist::make_central_base(k, true, o, problem.size(), dist::kForever, st->stats)
+                                                     : dist::make_central_robot(k, o, o.base, dist::kForever, st->stats);
+    return planning_node(std::move(agent), st, st->stats);
+  }
 
  private:
   bool fallback_;
@@ -769,6 +839,19 @@ class ReplicatedMethod final : public Method {
     o.retransmission = retransmission(trial, p, dist::RetransmissionPolicy::replicated_default());
     o.change = trial.change;
     return planning_summary(problem, dist::run_replicated(problem, o, simulator(trial, p), trace_hook(trial)), trial);
+  }
+  std::optional<RobotNode> robot_node(const core::Problem& problem, const Params& p, int robot) const override {
+    struct State {
+      dist::ReplicatedOptions options;
+      dist::NodeStats stats;
+    };
+    auto st = std::make_shared<State>();
+    dist::ReplicatedOptions& o = st->options;
+    o = table_.options(p);
+    o.search = plan_search(p);
+    o.retransmission = retransmission(Trial{}, p, dist::RetransmissionPolicy::replicated_default());
+    auto agent = dist::make_replicated_robot(dist::knowledge_of(problem, robot), o, problem.size(), false, dist::kForever, st->stats);
+    return planning_node(std::move(agent), st, st->stats);
   }
 
  private:

@@ -15,6 +15,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -144,6 +145,20 @@ struct Summary {
   nlohmann::json details = nlohmann::json::object();
 };
 
+// One robot of a protocol built for a runtime other than the simulator, one per OS process
+// (asymtre-robot over DDS): its agent, what it reports at the end, and its counters. It owns what
+// the agent refers to (options, stats).
+struct RobotNode {
+  struct Counters {
+    std::uint64_t messages = 0, bytes = 0, received = 0, operations = 0;
+    std::optional<double> solved_at;  // agent seconds: confirmed (asymtre-d) or holding a plan
+  };
+  std::unique_ptr<distributed::Agent> agent;
+  std::function<std::optional<distributed::Belief>()> belief;  // nullopt: it left the team
+  std::function<Counters()> counters;
+  std::shared_ptr<void> state;
+};
+
 class Method {
  public:
   virtual ~Method() = default;
@@ -157,6 +172,11 @@ class Method {
   // `params` has been validated against params(). Throws core::InputError for values that
   // only the problem can reject (e.g. an unknown robot in a start order).
   virtual Summary solve(const core::Problem& problem, const Params& params, const Trial& trial) const = 0;
+  // Robot `robot` of this protocol with the validated `params` (defaults as solve() runs them),
+  // for a runtime of one process per robot; nullopt for a method that has no robot agents.
+  virtual std::optional<RobotNode> robot_node(const core::Problem& /*problem*/, const Params& /*params*/, int /*robot*/) const {
+    return std::nullopt;
+  }
 };
 
 class MethodRegistry {

@@ -178,22 +178,6 @@ int cmd_check(const std::string& source, const std::string& solution_path, std::
   return e.valid ? kExitOk : kExitInvalid;
 }
 
-// KEY=VALUE; VALUE is JSON when it parses as JSON (numbers, true, [..]), else a string.
-json parse_params(const std::vector<std::string>& items) {
-  json params = json::object();
-  for (const auto& item : items) {
-    const auto eq = item.find('=');
-    if (eq == std::string::npos || eq == 0)
-      throw UsageError("--param: expected KEY=VALUE, got \"" + (item.size() > 60 ? item.substr(0, 60) + "…" : item) + "\"");
-    const std::string key = item.substr(0, eq), value = item.substr(eq + 1);
-    // Parameters are scalars: only a scalar is parsed as JSON (no nested input to recurse on).
-    const bool scalar = !value.empty() && value.front() != '[' && value.front() != '{';
-    json v = scalar ? json::parse(value, nullptr, /*allow_exceptions=*/false) : json(json::value_t::discarded);
-    params[key] = v.is_discarded() ? json(value) : v;
-  }
-  return params;
-}
-
 std::string unknown_method(const std::string& name) {
   return "--method: unknown method \"" + name + "\"; the methods and their parameters (--param KEY=VALUE):\n" +
          compare::builtin_methods().describe();
@@ -222,7 +206,13 @@ int cmd_solve_impl(const std::string& source, const std::string& method_name, st
   const core::Problem problem = load_problem(source);
   compare::Trial trial;
   faults.apply(problem.scenario(), trial, param_items);
-  const json params = parse_params(param_items);
+  const json params = [&] {
+    try {
+      return parse_params(param_items);
+    } catch (const core::InputError& e) {
+      throw UsageError(e.what());  // named after the command, as every flag error
+    }
+  }();
   (void)method->params().validate(params, method->id(), problem.scenario());  // bad flags before any work
   // The execution check runs when asked or when the scenario has a world; its positions are drawn
   // for the seed before the method runs (a draw that finds no free point is exit 2).

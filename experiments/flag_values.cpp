@@ -51,4 +51,20 @@ std::uint64_t integer_flag(const std::string& flag, const std::string& value, st
   return std::stoull(value);
 }
 
+nlohmann::json parse_params(const std::vector<std::string>& items) {
+  nlohmann::json params = nlohmann::json::object();
+  for (const auto& item : items) {
+    const auto eq = item.find('=');
+    if (eq == std::string::npos || eq == 0)
+      throw core::InputError("--param: expected KEY=VALUE, got \"" + (item.size() > 60 ? item.substr(0, 60) + "…" : item) + "\"");
+    const std::string key = item.substr(0, eq), value = item.substr(eq + 1);
+    // Parameters are scalars: only a scalar is parsed as JSON (no nested input to recurse on).
+    const bool scalar = !value.empty() && value.front() != '[' && value.front() != '{';
+    nlohmann::json v =
+        scalar ? nlohmann::json::parse(value, nullptr, /*allow_exceptions=*/false) : nlohmann::json(nlohmann::json::value_t::discarded);
+    params[key] = v.is_discarded() ? nlohmann::json(value) : v;
+  }
+  return params;
+}
+
 }  // namespace asymtre::experiments

@@ -4,6 +4,9 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
 
 namespace asymtre::experiments {
 
@@ -15,5 +18,9 @@ std::string count_problem(const std::string& value, std::uint64_t hi);
 // The value; throws core::InputError "FLAG: problem".
 double number_flag(const std::string& flag, const std::string& value, double lo, double hi);
 std::uint64_t integer_flag(const std::string& flag, const std::string& value, std::uint64_t hi);
+
+// --param KEY=VALUE items as a JSON object; VALUE is JSON when it parses as a JSON scalar
+// (numbers, true), else a string. Throws core::InputError "--param: expected KEY=VALUE, ...".
+nlohmann::json parse_params(const std::vector<std::string>& items);
 
 }  // namespace asymtre::experiments

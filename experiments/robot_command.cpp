@@ -4,17 +4,13 @@
 
 #include <cmath>
 #include <memory>
-#include <numeric>
 #include <sstream>
 #include <stdexcept>
 
+#include "asymtre/compare/method.hpp"
 #include "asymtre/core/problem.hpp"
 #include "asymtre/core/scenario_io.hpp"
-#include "asymtre/distributed/asymtre_d_agent.hpp"
-#include "asymtre/distributed/central_protocol.hpp"
 #include "asymtre/distributed/dds_runtime.hpp"
-#include "asymtre/distributed/replicated_protocol.hpp"
-#include "asymtre/distributed/robot_knowledge.hpp"
 #include "asymtre/experiments/cli.hpp"
 #include "asymtre/experiments/durable_write.hpp"
 #include "asymtre/experiments/flag_values.hpp"
@@ -30,6 +26,7 @@ namespace {
 constexpr const char* kUsage =
     "usage: asymtre-robot --scenario FILE --robot ID --out FILE [--method M] [--run K] [--seed S] [--team-key K]\n"
     "                     [--deadline SEC] [--clock-rate R] [--discovery-timeout SEC] [--lease SEC] [--reliable yes|no]\n"
+    "                     [--param KEY=VALUE ...]\n"
     "One robot of a team, on Cyclone DDS (loopback), in this process. The team is the scenario's robots, one\n"
     "process each; the central methods' base station is robot 0's process.\n"
     "  --scenario FILE         scenario JSON, - for stdin, or builtin:NAME\n"
@@ -44,6 +41,8 @@ constexpr const char* kUsage =
     "  --discovery-timeout SEC real seconds in [0.5, 600] to wait for the whole team before starting (default 10)\n"
     "  --lease SEC             liveliness lease in real seconds, [0.1, 60] (default 1)\n"
     "  --reliable yes|no       negotiation frames on reliable DDS QoS instead of best effort (default no)\n"
+    "  --param KEY=VALUE       a parameter of the method, as `asymtre solve --param` (repeatable; `asymtre solve --help`\n"
+    "                          lists them with their ranges; defaults as `solve` runs the method)\n"
     "Exit: 0 ran to its end, 2 bad arguments or input, 3 internal error.\n";
 
 int robot_index(const core::Scenario& s, const std::string& id) {
@@ -63,67 +62,23 @@ int robot_index(const core::Scenario& s, const std::string& id) {
                          std::to_string(s.team.size() - 1) + "]");
 }
 
-// What the agent of each protocol reports, gathered once its runtime has ended.
-struct Node {
-  std::unique_ptr<dist::Agent> agent;
-  std::function<std::optional<dist::Belief>()> belief;
-  std::function<void(RobotReport&)> figures;
-};
-
-// The counters both protocols' stats have alike (dist::AgentStats, dist::NodeStats).
-template <class Stats>
-void message_figures(const Stats& s, RobotReport& r) {
-  r.messages = std::accumulate(s.sent.begin(), s.sent.end(), std::uint64_t{0});
-  r.bytes = std::accumulate(s.bytes.begin(), s.bytes.end(), std::uint64_t{0});
-  r.received = s.received;
-  r.operations = s.operations;
-}
-
-Node make_node(const std::string& method, const core::Problem& problem, int robot, dist::AgentStats& a, dist::NodeStats& ns,
-               dist::AsymtreDOptions& ado, dist::CentralOptions& co, dist::ReplicatedOptions& ro) {
-  Node node;
-  const dist::RobotKnowledge k = dist::knowledge_of(problem, robot);
-  const int n = problem.size();
-  if (method == "asymtre-d") {
-    ado.execution.enabled = true;  // as the method's defaults (compare/builtin_methods.cpp)
-    auto agent = std::make_unique<dist::AsymtreDAgent>(k, ado, 0, a);
-    dist::AsymtreDAgent* p = agent.get();
-    node.agent = std::move(agent);
-    node.belief = [p]() -> std::optional<dist::Belief> {
-      if (p->departed()) return std::nullopt;
-      return p->belief();
-    };
-    node.figures = [&a](RobotReport& r) {
-      message_figures(a, r);
-      r.solved_at = a.solved_at;
-    };
-    return node;
-  }
-  std::unique_ptr<dist::PlanningAgent> agent;
-  if (method == "replicated") {
-    ro.execution.enabled = true;
-    agent = dist::make_replicated_robot(k, ro, n, false, dist::kForever, ns, nullptr);
-  } else {
-    co.execution.enabled = true;
-    co.fallback = method == "central-fallback";
-    agent = robot == co.base ? dist::make_central_base(k, true, co, n, dist::kForever, ns)
-                             : dist::make_central_robot(k, co, co.base, dist::kForever, ns);
-  }
-  dist::PlanningAgent* p = agent.get();
-  node.agent = std::move(agent);
-  node.belief = [p] { return p->belief(); };
-  node.figures = [&ns](RobotReport& r) {
-    message_figures(ns, r);
-    r.solved_at = ns.plan_at;
-  };
-  return node;
-}
-
 }  // namespace
 
 const std::vector<std::string>& robot_methods() {
-  static const std::vector<std::string> m{"asymtre-d", "central", "central-fallback", "replicated"};
+  // The registered protocols: methods whose robots are agents (Method::robot_node).
+  static const std::vector<std::string> m = [] {
+    std::vector<std::string> ids;
+    for (const std::string& id : compare::builtin_methods().ids())
+      if (compare::builtin_methods().find(id)->simulated()) ids.push_back(id);
+    return ids;
+  }();
   return m;
+}
+
+std::string robot_method_list() {
+  std::string out;
+  for (const auto& m : robot_methods()) out += (out.empty() ? "" : ", ") + m;
+  return out;
 }
 
 bool parse_robot_args(int argc, const char* const* argv, RobotCommandOptions& o, std::ostream& out) {
@@ -150,8 +105,7 @@ bool parse_robot_args(int argc, const char* const* argv, RobotCommandOptions& o,
     } else if (flag == "--method") {
       bool known = false;
       for (const auto& m : robot_methods()) known = known || m == v;
-      if (!known)
-        throw core::InputError("--method: \"" + v.substr(0, 40) + "\" is not one of asymtre-d, central, central-fallback, replicated");
+      if (!known) throw core::InputError("--method: \"" + v.substr(0, 40) + "\" is not one of " + robot_method_list());
       o.method = v;
     } else if (flag == "--run") {
       o.run = static_cast<int>(integer_flag(flag, v, dist::kMaxDdsDomain));
@@ -168,6 +122,8 @@ bool parse_robot_args(int argc, const char* const* argv, RobotCommandOptions& o,
     } else if (flag == "--reliable") {
       if (v != "yes" && v != "no") throw core::InputError("--reliable: must be yes or no, got \"" + v.substr(0, 40) + "\"");
       o.reliable = v == "yes";
+    } else if (flag == "--param") {
+      o.params.push_back(v);
     } else if (flag == "--lease") {
       o.lease = number_flag(flag, v, 0.1, 60);
     } else {
@@ -186,12 +142,11 @@ int run_robot(const RobotCommandOptions& o, std::ostream& /*err*/) {
   if (problem.size() < 2 || problem.size() > dist::kMaxDdsTeam)
     throw core::InputError(o.scenario + ": a DDS team has 2 to " + std::to_string(dist::kMaxDdsTeam) + " robots, this one " +
                            std::to_string(problem.size()));
-  dist::AgentStats a;
-  dist::NodeStats ns;
-  dist::AsymtreDOptions ado;
-  dist::CentralOptions co;
-  dist::ReplicatedOptions ro;
-  Node node = make_node(o.method, problem, robot, a, ns, ado, co, ro);
+  // The method's own parameters and defaults, validated as `solve` validates them.
+  const compare::Method& method = *compare::builtin_methods().find(o.method);
+  const compare::Params params = method.params().validate(parse_params(o.params), o.method, problem.scenario());
+  std::optional<compare::RobotNode> node = method.robot_node(problem, params, robot);
+  if (!node) throw core::InputError("--method: " + o.method + " has no robot agents");
 
   dist::DdsOptions d;
   d.team_size = problem.size();
@@ -204,7 +159,7 @@ int run_robot(const RobotCommandOptions& o, std::ostream& /*err*/) {
   d.reliable = o.reliable;
   d.discovery_timeout = o.discovery_timeout;
   d.deadline = o.deadline;
-  dist::DdsRuntime runtime(d, *node.agent);
+  dist::DdsRuntime runtime(d, *node->agent);
   const dist::DdsSummary s = runtime.run();
 
   RobotReport r;
@@ -212,8 +167,13 @@ int run_robot(const RobotCommandOptions& o, std::ostream& /*err*/) {
   r.robot = robot;
   r.run = o.run;
   r.seed = o.seed;
-  r.belief = node.belief();
-  node.figures(r);
+  r.belief = node->belief();
+  const compare::RobotNode::Counters counters = node->counters();
+  r.messages = counters.messages;
+  r.bytes = counters.bytes;
+  r.received = counters.received;
+  r.operations = counters.operations;
+  r.solved_at = counters.solved_at;
   r.reason = s.reason;
   r.team_discovered = s.team_discovered;
   r.discovery_seconds = s.discovery_seconds;

@@ -15,6 +15,7 @@ namespace asymtre::experiments {
 
 // The protocols a robot process can run (compare's method ids).
 const std::vector<std::string>& robot_methods();
+std::string robot_method_list();  // "asymtre-d, central, ..." for messages
 
 struct RobotCommandOptions {
   std::string scenario;  // --scenario FILE (or builtin:NAME)
@@ -29,6 +30,7 @@ struct RobotCommandOptions {
   double discovery_timeout = 10.0;  // --discovery-timeout SEC, [0.5, 600]
   double lease = 1.0;               // --lease SEC: liveliness lease, [0.1, 60]
   bool reliable = false;            // --reliable yes|no: negotiation frames on reliable DDS QoS
+  std::vector<std::string> params;  // --param KEY=VALUE (repeatable): the method's parameters
 };
 
 // Parses the arguments (argv[0] is the program). Throws core::InputError naming the flag;

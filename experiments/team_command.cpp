@@ -41,7 +41,7 @@ using Json = nlohmann::ordered_json;
 struct TeamCommand {
   CLI::App* run = nullptr;
   std::string scenario;
-  std::vector<std::string> methods, transports, kills;
+  std::vector<std::string> methods, transports, kills, params;
   std::string run_id, seed = "1", deadline = "120", clock_rate = "1", discovery_timeout = "10", out_dir;
   bool print_commands = false, json = false, reliable = false;
 };
@@ -82,6 +82,7 @@ struct Settings {
   double deadline = 120, clock_rate = 1, discovery_timeout = 10;
   bool reliable = false;
   std::vector<std::pair<int, double>> kills;  // robot, real seconds after the launch
+  std::vector<std::string> params;            // --param KEY=VALUE, for every robot and the simulator alike
 };
 
 // One team's outcome, the same fields for both transports.
@@ -122,29 +123,34 @@ std::vector<std::string> robot_command(const fs::path& binary, const std::string
   rate << s.clock_rate;
   deadline << s.deadline;
   discovery << s.discovery_timeout;
-  return {binary.string(),
-          "--scenario",
-          scenario,
-          "--robot",
-          std::to_string(robot),
-          "--method",
-          method,
-          "--run",
-          std::to_string(s.run),
-          "--team-key",
-          std::to_string(s.team_key),
-          "--seed",
-          std::to_string(s.seed),
-          "--deadline",
-          deadline.str(),
-          "--clock-rate",
-          rate.str(),
-          "--discovery-timeout",
-          discovery.str(),
-          "--reliable",
-          s.reliable ? "yes" : "no",
-          "--out",
-          out.string()};
+  std::vector<std::string> args{binary.string(),
+                                "--scenario",
+                                scenario,
+                                "--robot",
+                                std::to_string(robot),
+                                "--method",
+                                method,
+                                "--run",
+                                std::to_string(s.run),
+                                "--team-key",
+                                std::to_string(s.team_key),
+                                "--seed",
+                                std::to_string(s.seed),
+                                "--deadline",
+                                deadline.str(),
+                                "--clock-rate",
+                                rate.str(),
+                                "--discovery-timeout",
+                                discovery.str(),
+                                "--reliable",
+                                s.reliable ? "yes" : "no",
+                                "--out",
+                                out.string()};
+  for (const std::string& p : s.params) {
+    args.push_back("--param");
+    args.push_back(p);
+  }
+  return args;
 }
 
 std::string report_path(const fs::path& dir, const std::string& method, int robot) {
@@ -238,7 +244,7 @@ TeamOutcome run_sim(const core::Problem& problem, const std::string& method, con
   const compare::Method* m = compare::builtin_methods().find(method);
   compare::Trial trial;
   trial.seed = s.seed;
-  const compare::Result r = compare::run_method(*m, problem, json::object(), trial);
+  const compare::Result r = compare::run_method(*m, problem, parse_params(s.params), trial);
   TeamOutcome t;
   t.method = method;
   t.transport = "sim";
@@ -339,6 +345,8 @@ std::shared_ptr<TeamCommand> add_team_command(CLI::App& app) {
   c->run->add_option("--kill", c->kills,
                      "ROBOT@SECONDS: SIGKILL that robot's process SECONDS (in [0, 3600]) of real time after the launch (dds; repeatable)");
   c->run->add_flag("--reliable", c->reliable, "Negotiation frames on reliable DDS QoS instead of best effort (to measure what it changes)");
+  c->run->add_option("--param", c->params,
+                     "Method parameter KEY=VALUE for every robot and the simulator alike (repeatable; as `asymtre solve --param`)");
   return c;
 }
 
@@ -354,10 +362,11 @@ int run_team_command(const TeamCommand& c, std::ostream& out, std::ostream& err)
   s.clock_rate = number_flag("--clock-rate", c.clock_rate, 0.1, 20);
   s.discovery_timeout = number_flag("--discovery-timeout", c.discovery_timeout, 0.5, 600);
   s.reliable = c.reliable;
+  s.params = c.params;
   std::vector<std::string> methods = c.methods.empty() ? robot_methods() : c.methods;
   for (const std::string& m : methods)
     if (std::find(robot_methods().begin(), robot_methods().end(), m) == robot_methods().end())
-      throw core::InputError("--method: \"" + m.substr(0, 40) + "\" is not one of asymtre-d, central, central-fallback, replicated");
+      throw core::InputError("--method: \"" + m.substr(0, 40) + "\" is not one of " + robot_method_list());
   std::vector<std::string> transports = c.transports.empty() ? std::vector<std::string>{"dds"} : c.transports;
   for (const std::string& t : transports)
     if (t != "dds" && t != "sim") throw core::InputError("--transport: \"" + t.substr(0, 40) + "\" is neither dds nor sim");
@@ -368,6 +377,11 @@ int run_team_command(const TeamCommand& c, std::ostream& out, std::ostream& err)
   if (dds && (problem.size() < 2 || problem.size() > dist::kMaxDdsTeam))
     throw core::InputError(c.scenario + ": a DDS team has 2 to " + std::to_string(dist::kMaxDdsTeam) + " robots, this one " +
                            std::to_string(problem.size()));
+  // A bad parameter is refused here, once, not by n robot processes.
+  for (const std::string& m : methods) {
+    const compare::Method& method = *compare::builtin_methods().find(m);
+    (void)method.params().validate(parse_params(s.params), m, problem.scenario());
+  }
   // The robots resolve the scenario themselves, from wherever they are started.
   for (const std::string& k : c.kills) {
     const auto at = k.find('@');

@@ -268,5 +268,25 @@ TEST(BuiltinMethods, EveryMethodHonoursTheTrialsTermination) {
   EXPECT_LT(mip.summary.figures.wall_seconds, 5.0);
 }
 
+// Every protocol's robot can be built for a runtime of its own (one process per robot), from the
+// method's validated parameters; the other methods have no robots.
+TEST(BuiltinMethods, EveryProtocolBuildsItsRobotsFromItsParameters) {
+  const core::Problem problem(core::parse_scenario(core::transport_simple_json()));
+  for (const std::string& id : builtin_methods().ids()) {
+    const Method& m = *builtin_methods().find(id);
+    const Params p = m.params().validate(nlohmann::json::object(), id, problem.scenario());
+    std::optional<RobotNode> node = m.robot_node(problem, p, 1);
+    ASSERT_EQ(node.has_value(), m.simulated()) << id;
+    if (!node) continue;
+    EXPECT_NE(node->agent, nullptr) << id;
+    const RobotNode::Counters c = node->counters();
+    EXPECT_EQ(c.messages, 0u) << id;  // nothing sent before its runtime starts it
+    EXPECT_FALSE(c.solved_at.has_value()) << id;
+  }
+  const Method& central = *builtin_methods().find("central");
+  const Params station = central.params().validate({{"station_node", true}}, "central", problem.scenario());
+  EXPECT_THROW((void)central.robot_node(problem, station, 0), core::InputError);
+}
+
 }  // namespace
 }  // namespace asymtre::compare

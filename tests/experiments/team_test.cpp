@@ -177,8 +177,8 @@ TEST_F(Team, SimTransportReportsTheSimulatorsRun) {
 }
 
 TEST_F(Team, PrintCommandsPrintsOneLinePerRobotAndLaunchesNothing) {
-  const Run r =
-      cli({"team", "run", kScenario, "--method", "asymtre-d", "--run", "7", "--print-commands", "--out", (dir_ / "rep").string()});
+  const Run r = cli({"team", "run", kScenario, "--method", "asymtre-d", "--run", "7", "--print-commands", "--out", (dir_ / "rep").string(),
+                     "--param", "execution=false", "--param", "start_gap=0.2"});
   ASSERT_EQ(r.code, 0) << r.err;
   std::istringstream lines(r.out);
   std::string line;
@@ -188,6 +188,8 @@ TEST_F(Team, PrintCommandsPrintsOneLinePerRobotAndLaunchesNothing) {
     ++count;
     EXPECT_NE(line.find("asymtre-robot --scenario " + kScenario), std::string::npos) << line;
     EXPECT_NE(line.find("--method asymtre-d --run 7 --team-key "), std::string::npos) << line;
+    // The method's parameters reach every robot as given.
+    EXPECT_NE(line.find(" --param execution=false --param start_gap=0.2"), std::string::npos) << line;
     const auto at = line.find("--robot ");
     ASSERT_NE(at, std::string::npos);
     robots.insert(line.substr(at + 8, 1));
@@ -247,7 +249,10 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{{"SCENARIO", "--deadline", "0.5"}, "--deadline: must be a number in [1.0, 3600.0], got \"0.5\""},
         BadInput{{"SCENARIO", "--clock-rate", "50"}, "--clock-rate: must be a number in [0.1, 20.0], got \"50\""},
         BadInput{{"SCENARIO", "--discovery-timeout", "nan"}, "--discovery-timeout: must be a number in [0.5, 600.0], got \"nan\""},
-        BadInput{{"SCENARIO", "--method", "exact"}, "--method: \"exact\" is not one of asymtre-d, central, central-fallback, replicated"},
+        BadInput{{"SCENARIO", "--method", "exact"}, "--method: \"exact\" is not one of asymtre-d, central, replicated, central-fallback"},
+        BadInput{{"SCENARIO", "--param", "loss=2"}, "--param loss: must be in [0.0, 1.0], got 2"},
+        BadInput{{"SCENARIO", "--method", "central", "--param", "bogus=1"}, "--param bogus: unknown parameter"},
+        BadInput{{"SCENARIO", "--param", "novalue"}, "--param: expected KEY=VALUE, got \"novalue\""},
         BadInput{{"SCENARIO", "--transport", "udp"}, "--transport: \"udp\" is neither dds nor sim"},
         BadInput{{"SCENARIO", "--kill", "r9@3"}, "--kill: \"r9\" is not a robot of the scenario"},
         BadInput{{"SCENARIO", "--kill", "r5"}, "--kill: \"r5\" is not ROBOT@SECONDS"},
@@ -284,6 +289,10 @@ INSTANTIATE_TEST_SUITE_P(
                  "--team-key: must be an integer in [0, 4294967295], got \"4294967296\""},
         BadInput{{"--scenario", "SCENARIO", "--robot", "0", "--out", "OUT", "--method", "exact"}, "--method: \"exact\" is not one of"},
         BadInput{{"--scenario", "SCENARIO", "--robot", "0", "--out", "OUT", "--frobnicate", "1"}, "unknown flag --frobnicate"},
+        BadInput{{"--scenario", "SCENARIO", "--robot", "0", "--out", "OUT", "--param", "reply_backoff=5"},
+                 "--param reply_backoff: must be shorter than the reply timeout"},
+        BadInput{{"--scenario", "SCENARIO", "--robot", "0", "--out", "OUT", "--method", "central", "--param", "station_node=true"},
+                 "--param station_node: not on a team of robot processes"},
         BadInput{{"--scenario", "SCENARIO", "--robot", "0", "--out"}, "--out: needs a value"},
         BadInput{{"--scenario", "SCENARIO", "--robot", "0", "--out", "OUT", "--reliable", "maybe"},
                  "--reliable: must be yes or no, got \"maybe\""},
