@@ -409,7 +409,9 @@ DdsSummary DdsRuntime::run() {
   std::vector<std::pair<RobotId, std::pair<bool, Bytes>>> early = std::move(early_);
   for (const auto& [source, frame] : early) deliver(source, frame.first, frame.second);
 
-  std::optional<double> idle_since;
+  // When the whole team last became idle; negative: not idle (a plain double: GCC's
+  // -Wmaybe-uninitialized misreads an optional<double> here under -fsanitize=thread).
+  double idle_since = -1.0;
   summary_.reason = "deadline";
   while (real_seconds() < options_.deadline) {
     run_due_timers();
@@ -417,13 +419,13 @@ DdsSummary DdsRuntime::run() {
     publish_presence(idle);
     const double t = real_seconds();
     if (idle && team_idle()) {
-      if (!idle_since) idle_since = t;
-      if (t - *idle_since >= options_.linger && t - last_frame_at_ >= options_.linger) {
+      if (idle_since < 0) idle_since = t;
+      if (t - idle_since >= options_.linger && t - last_frame_at_ >= options_.linger) {
         summary_.reason = "team idle";
         break;
       }
     } else {
-      idle_since.reset();
+      idle_since = -1.0;
     }
     double wait = 0.05;
     while (!heap_.empty() && !pending_.count(heap_.front().seq)) {
